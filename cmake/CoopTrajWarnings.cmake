@@ -1,0 +1,14 @@
+# cooptraj_set_warnings(<target>)
+# The one warning set every CoopTraj target compiles with.
+function(cooptraj_set_warnings target)
+  target_compile_options(${target} PRIVATE
+    $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+      -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference
+      -Wimplicit-fallthrough>
+    $<$<COMPILE_LANGUAGE:C>:-Wall -Wextra -Wpedantic -Wshadow>)
+endfunction()
+
+# Generated code is compiled without our warning set (it is not ours to fix).
+function(cooptraj_quiet_generated target)
+  target_compile_options(${target} PRIVATE -w)
+endfunction()

@@ -1,0 +1,11 @@
+# common/: one target per module.
+#   core    - pure: time, clock, status/error, geometry (SE(3), paper eqs), oriented boxes, messages
+#   geodesy - pure: lat/lon/alt <-> UTM, local ENU map frame (GeographicLib)
+#   config  - YAML -> validated structs with file/line/key errors (yaml-cpp)
+#   log     - spdlog set-up and rate-limited warnings
+#   dds     - adapter: typed and raw pub/sub over Fast DDS or Cyclone DDS
+add_subdirectory(core)
+add_subdirectory(geodesy)
+add_subdirectory(config)
+add_subdirectory(log)
+add_subdirectory(dds)

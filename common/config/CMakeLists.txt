@@ -1,0 +1,5 @@
+add_library(cooptraj_config src/config.cpp)
+add_library(cooptraj::config ALIAS cooptraj_config)
+target_include_directories(cooptraj_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(cooptraj_config PUBLIC cooptraj::common yaml-cpp)
+cooptraj_set_warnings(cooptraj_config)

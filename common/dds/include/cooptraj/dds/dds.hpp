@@ -1,0 +1,376 @@
+#pragma once
+/// @file dds.hpp
+/// Typed and raw publish/subscribe over DDS with two interchangeable backends,
+/// eProsima Fast DDS and Eclipse Cyclone DDS (C API), chosen at run time.
+///
+/// Application code sees only CoopTraj's own message types (messages.hpp); the
+/// IDL-generated types live inside the backends and are converted there, in one
+/// place. Reader listeners only convert and enqueue: processing happens on the
+/// application's threads, which `take()` / `wait()` from a bounded queue.
+///
+/// Raw samples are serialized CDR bytes *including* the 4-byte encapsulation
+/// header, exactly as rosbag2 stores them, so a recorder can store them without
+/// deserialising and a player can publish them again on either vendor.
+
+#include <chrono>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "cooptraj/common/messages.hpp"
+#include "cooptraj/common/status.hpp"
+#include "cooptraj/common/time.hpp"
+
+namespace cooptraj::dds {
+
+/// DDS implementation.
+enum class Vendor { kFastDds, kCycloneDds };
+
+/// "fastdds" / "cyclonedds".
+const char* to_string(Vendor vendor) noexcept;
+/// Parses "fastdds" or "cyclonedds"; throws cooptraj::ConfigError otherwise.
+Vendor parse_vendor(std::string_view name);
+
+/// Named QoS profiles. Sensor streams are best-effort keep-last; tracks,
+/// status and anything that is recorded is reliable.
+enum class QosProfile {
+  kSensorStream,  ///< "sensor_stream": best effort, keep last 10, volatile
+  kReliable,      ///< "reliable": reliable, keep last 100, volatile
+};
+
+/// "sensor_stream" / "reliable".
+const char* to_string(QosProfile profile) noexcept;
+/// Parses a profile name; throws cooptraj::ConfigError on an unknown name.
+QosProfile parse_qos_profile(std::string_view name);
+
+/// The QoS a profile stands for. Both backends build their endpoints from this
+/// table (Fast DDS may override it by XML profiles of the same name, see README).
+struct QosSettings {
+  bool reliable = true;
+  int history_depth = 100;                 ///< keep-last depth [samples]
+  bool transient_local = false;            ///< durability
+  DurationNs liveliness_lease_ns = 2 * kNsPerSecond;  ///< automatic liveliness lease
+};
+
+/// The settings of a named profile.
+QosSettings qos_settings(QosProfile profile) noexcept;
+
+/// The message types that travel over DDS.
+enum class MessageType { kDetectionArray, kEgoState, kVehicleState, kTrackArray, kAgentStatus };
+
+/// DDS type name on the wire, e.g. "cooptraj_msgs::msg::DetectionArray".
+const char* dds_type_name(MessageType type) noexcept;
+/// ROS-style type name, e.g. "cooptraj_msgs/msg/DetectionArray" (rosbag2).
+const char* ros_type_name(MessageType type) noexcept;
+/// Finds a type by its DDS or ROS-style name.
+std::optional<MessageType> message_type_from_name(std::string_view name) noexcept;
+
+/// Maps a domain message struct to its MessageType.
+template <typename T>
+struct MessageTraits;
+template <> struct MessageTraits<DetectionArray> { static constexpr MessageType kType = MessageType::kDetectionArray; };
+template <> struct MessageTraits<EgoState> { static constexpr MessageType kType = MessageType::kEgoState; };
+template <> struct MessageTraits<VehicleState> { static constexpr MessageType kType = MessageType::kVehicleState; };
+template <> struct MessageTraits<TrackArray> { static constexpr MessageType kType = MessageType::kTrackArray; };
+template <> struct MessageTraits<AgentStatus> { static constexpr MessageType kType = MessageType::kAgentStatus; };
+
+/// How to create a participant.
+struct ParticipantConfig {
+  Vendor vendor = Vendor::kFastDds;
+  int domain_id = 0;        ///< 0..232
+  /// Vendor configuration file: a Fast DDS XML profiles file or a Cyclone DDS
+  /// XML configuration. Empty = the vendor's built-in defaults (all interfaces).
+  std::string config_file;
+  /// Fast DDS only: the participant profile to use from `config_file`.
+  std::string fastdds_participant_profile = "cooptraj_participant";
+  std::string participant_name = "cooptraj";
+};
+
+/// Metadata of a received sample.
+struct SampleInfo {
+  TimestampNs source_stamp_ns = 0;     ///< the writer's source timestamp
+  TimestampNs reception_stamp_ns = 0;  ///< when the sample reached this reader (system clock)
+  std::string writer_id;               ///< writer GUID, 32 lower-case hex digits
+};
+
+/// A received typed sample.
+template <typename T>
+struct Received {
+  T message;
+  SampleInfo info;
+};
+
+/// A received serialized sample: CDR including its 4-byte encapsulation header.
+struct RawSample {
+  std::vector<std::uint8_t> cdr;
+  SampleInfo info;
+};
+
+/// A matched writer became alive or lost its liveliness (process died, stalled).
+struct LivelinessEvent {
+  std::string writer_id;         ///< writer GUID as in SampleInfo::writer_id
+  bool alive = false;            ///< true: became alive, false: lost
+  TimestampNs stamp_ns = 0;      ///< when the reader noticed (system clock)
+};
+
+/// Counters of one reader.
+struct ReaderStats {
+  std::uint64_t received = 0;             ///< samples taken from DDS
+  std::uint64_t dropped_queue_full = 0;   ///< oldest samples dropped because the app was slow
+  std::uint64_t conversion_errors = 0;    ///< samples that could not be converted
+};
+
+namespace detail {
+
+/// Backend side of a writer.
+class WriterEndpoint {
+ public:
+  virtual ~WriterEndpoint() = default;
+  /// `message` points to the domain struct of the endpoint's MessageType.
+  virtual Status write(const void* message, TimestampNs source_stamp_ns) = 0;
+  virtual Status write_raw(std::span<const std::uint8_t> cdr, TimestampNs source_stamp_ns) = 0;
+  [[nodiscard]] virtual int matched_readers() const = 0;
+};
+
+/// Where a backend reader delivers what it takes; called on middleware threads.
+class ReaderSink {
+ public:
+  virtual ~ReaderSink() = default;
+  /// `message` points to a domain struct of the reader's MessageType; it may be moved from.
+  virtual void deliver(void* message, SampleInfo&& info) = 0;
+  virtual void deliver_raw(RawSample&& sample) = 0;
+  virtual void liveliness_changed(LivelinessEvent&& event) = 0;
+  virtual void conversion_failed() = 0;
+};
+
+/// Backend side of a reader.
+class ReaderEndpoint {
+ public:
+  virtual ~ReaderEndpoint() = default;
+  [[nodiscard]] virtual int matched_writers() const = 0;
+};
+
+}  // namespace detail
+
+/// A DDS domain participant of one vendor. Thread-safe.
+class Participant {
+ public:
+  /// Creates a participant; throws cooptraj::DdsError (middleware refused) or
+  /// cooptraj::ConfigError (bad domain id, unreadable config file) naming the cause.
+  static std::unique_ptr<Participant> create(const ParticipantConfig& config);
+
+  virtual ~Participant() = default;
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  [[nodiscard]] virtual Vendor vendor() const noexcept = 0;
+  [[nodiscard]] virtual int domain_id() const noexcept = 0;
+
+  /// Backend hooks used by Publisher / Subscriber; throw cooptraj::DdsError.
+  virtual std::unique_ptr<detail::WriterEndpoint> create_writer(MessageType type, const std::string& topic,
+                                                                QosProfile profile) = 0;
+  virtual std::unique_ptr<detail::ReaderEndpoint> create_reader(MessageType type, const std::string& topic,
+                                                                QosProfile profile, detail::ReaderSink& sink,
+                                                                bool raw) = 0;
+
+ protected:
+  Participant() = default;
+};
+
+/// A bounded, thread-safe FIFO that drops its oldest item when full.
+template <typename Item>
+class BoundedQueue {
+ public:
+  explicit BoundedQueue(std::size_t capacity) : capacity_(capacity == 0 ? 1 : capacity) {}
+
+  /// Adds an item; returns false if the oldest item had to be dropped.
+  bool push(Item&& item) {
+    bool dropped = false;
+    {
+      std::lock_guard lock(mutex_);
+      if (items_.size() >= capacity_) {
+        items_.pop_front();
+        dropped = true;
+      }
+      items_.push_back(std::move(item));
+    }
+    cv_.notify_all();
+    return !dropped;
+  }
+  std::optional<Item> pop() {
+    std::lock_guard lock(mutex_);
+    if (items_.empty()) return std::nullopt;
+    Item item = std::move(items_.front());
+    items_.pop_front();
+    return item;
+  }
+  std::vector<Item> pop_all(std::size_t max_items) {
+    std::lock_guard lock(mutex_);
+    std::vector<Item> out;
+    while (!items_.empty() && out.size() < max_items) {
+      out.push_back(std::move(items_.front()));
+      items_.pop_front();
+    }
+    return out;
+  }
+  /// Waits until the queue is non-empty or `timeout` passes; true if non-empty.
+  bool wait(std::chrono::nanoseconds timeout) {
+    std::unique_lock lock(mutex_);
+    return cv_.wait_for(lock, timeout, [&] { return !items_.empty(); });
+  }
+  [[nodiscard]] std::size_t size() const {
+    std::lock_guard lock(mutex_);
+    return items_.size();
+  }
+
+ private:
+  std::size_t capacity_;
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Item> items_;
+};
+
+/// Options of a subscriber.
+struct SubscriberOptions {
+  std::size_t queue_capacity = 1000;  ///< samples kept for the app before the oldest is dropped
+};
+
+namespace detail {
+
+/// Queue, counters and liveliness events shared by typed and raw subscribers.
+template <typename Item>
+class SubscriberBase : public ReaderSink {
+ public:
+  explicit SubscriberBase(std::size_t capacity) : queue_(capacity) {}
+
+  void liveliness_changed(LivelinessEvent&& event) override {
+    std::lock_guard lock(mutex_);
+    liveliness_.push_back(std::move(event));
+  }
+  void conversion_failed() override {
+    std::lock_guard lock(mutex_);
+    ++stats_.conversion_errors;
+  }
+
+ protected:
+  void enqueue(Item&& item) {
+    const bool kept = queue_.push(std::move(item));
+    std::lock_guard lock(mutex_);
+    ++stats_.received;
+    if (!kept) ++stats_.dropped_queue_full;
+  }
+
+ public:
+  /// The oldest queued sample, if any.
+  std::optional<Item> take() { return queue_.pop(); }
+  /// Up to `max_items` queued samples, oldest first.
+  std::vector<Item> take_all(std::size_t max_items = SIZE_MAX) { return queue_.pop_all(max_items); }
+  /// Waits up to `timeout` for a sample; true if one is queued.
+  bool wait(std::chrono::nanoseconds timeout) { return queue_.wait(timeout); }
+  /// Liveliness changes of matched writers since the last call.
+  std::vector<LivelinessEvent> take_liveliness_events() {
+    std::lock_guard lock(mutex_);
+    std::vector<LivelinessEvent> out;
+    out.swap(liveliness_);
+    return out;
+  }
+  [[nodiscard]] ReaderStats stats() const {
+    std::lock_guard lock(mutex_);
+    return stats_;
+  }
+  [[nodiscard]] int matched_writers() const { return endpoint_ ? endpoint_->matched_writers() : 0; }
+
+ protected:
+  BoundedQueue<Item> queue_;
+  mutable std::mutex mutex_;
+  ReaderStats stats_;
+  std::vector<LivelinessEvent> liveliness_;
+  // Declared last: destroyed first, so no delivery reaches a dead queue.
+  std::unique_ptr<ReaderEndpoint> endpoint_;
+};
+
+}  // namespace detail
+
+/// Publishes domain messages of type T on one topic.
+template <typename T>
+class Publisher {
+ public:
+  Publisher(Participant& participant, const std::string& topic, QosProfile profile)
+      : endpoint_(participant.create_writer(MessageTraits<T>::kType, topic, profile)) {}
+
+  /// Publishes `message`; `source_stamp_ns` = 0 lets the middleware stamp it.
+  Status publish(const T& message, TimestampNs source_stamp_ns = 0) {
+    return endpoint_->write(&message, source_stamp_ns);
+  }
+  [[nodiscard]] int matched_readers() const { return endpoint_->matched_readers(); }
+
+ private:
+  std::unique_ptr<detail::WriterEndpoint> endpoint_;
+};
+
+/// Subscribes to domain messages of type T on one topic.
+template <typename T>
+class Subscriber final : public detail::SubscriberBase<Received<T>> {
+ public:
+  Subscriber(Participant& participant, const std::string& topic, QosProfile profile,
+             SubscriberOptions options = {})
+      : detail::SubscriberBase<Received<T>>(options.queue_capacity) {
+    this->endpoint_ = participant.create_reader(MessageTraits<T>::kType, topic, profile, *this, false);
+  }
+  ~Subscriber() override { this->endpoint_.reset(); }
+  Subscriber(const Subscriber&) = delete;
+  Subscriber& operator=(const Subscriber&) = delete;
+
+ private:
+  void deliver(void* message, SampleInfo&& info) override {
+    this->enqueue(Received<T>{std::move(*static_cast<T*>(message)), std::move(info)});
+  }
+  void deliver_raw(RawSample&& /*sample*/) override {}
+};
+
+/// Publishes serialized CDR samples of one message type (replay).
+class RawPublisher {
+ public:
+  RawPublisher(Participant& participant, MessageType type, const std::string& topic, QosProfile profile)
+      : endpoint_(participant.create_writer(type, topic, profile)) {}
+
+  /// Publishes `cdr` (with its encapsulation header). Bytes that do not form a
+  /// valid sample of the type may be rejected with kInvalidArgument.
+  Status publish(std::span<const std::uint8_t> cdr, TimestampNs source_stamp_ns = 0) {
+    return endpoint_->write_raw(cdr, source_stamp_ns);
+  }
+  [[nodiscard]] int matched_readers() const { return endpoint_->matched_readers(); }
+
+ private:
+  std::unique_ptr<detail::WriterEndpoint> endpoint_;
+};
+
+/// Takes serialized CDR samples of one message type without deserialising them (recording).
+class RawSubscriber final : public detail::SubscriberBase<RawSample> {
+ public:
+  RawSubscriber(Participant& participant, MessageType type, const std::string& topic, QosProfile profile,
+                SubscriberOptions options = {})
+      : detail::SubscriberBase<RawSample>(options.queue_capacity) {
+    endpoint_ = participant.create_reader(type, topic, profile, *this, true);
+  }
+  ~RawSubscriber() override { endpoint_.reset(); }
+  RawSubscriber(const RawSubscriber&) = delete;
+  RawSubscriber& operator=(const RawSubscriber&) = delete;
+
+ private:
+  void deliver(void* /*message*/, SampleInfo&& /*info*/) override {}
+  void deliver_raw(RawSample&& sample) override { enqueue(std::move(sample)); }
+};
+
+/// 16 GUID bytes as 32 lower-case hex digits.
+std::string guid_to_string(const std::uint8_t (&bytes)[16]);
+
+}  // namespace cooptraj::dds

@@ -1,0 +1,476 @@
+// Fast DDS backend: fastddsgen-generated types, converted to and from the
+// domain structs here and nowhere else.
+
+#include "fastdds_backend.hpp"
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TopicDataType.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/common/SerializedPayload.h>
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <mutex>
+
+#include "cooptraj/common/clock.hpp"
+#include "cooptraj/common/error.hpp"
+#include "cooptraj_msgsPubSubTypes.h"
+#include "message_fields.hpp"
+
+namespace cooptraj::dds::detail {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace gen = cooptraj_msgs::msg;
+using eprosima::fastrtps::rtps::SerializedPayload_t;
+using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
+
+// ---- conversions domain <-> generated ------------------------------------
+
+#define FD_TO_SCALAR(f) out.f(to_wire(in.f));
+#define FD_TO_STRING(f) out.f(in.f);
+#define FD_TO_ARRAY(f) std::copy(in.f.begin(), in.f.end(), out.f().begin());
+#define FD_TO_STRUCT(f) to_dds(in.f, out.f());
+#define FD_TO_SEQ(f)                                                     \
+  out.f().resize(in.f.size());                                           \
+  for (std::size_t i = 0; i < in.f.size(); ++i) to_dds(in.f[i], out.f()[i]);
+
+#define FD_FROM_SCALAR(f) from_wire(out.f, in.f());
+#define FD_FROM_STRING(f) out.f = in.f();
+#define FD_FROM_ARRAY(f) std::copy(in.f().begin(), in.f().end(), out.f.begin());
+#define FD_FROM_STRUCT(f) from_dds(in.f(), out.f);
+#define FD_FROM_SEQ(f)                                                   \
+  out.f.resize(in.f().size());                                           \
+  for (std::size_t i = 0; i < in.f().size(); ++i) from_dds(in.f()[i], out.f[i]);
+
+#define FD_DEFINE_CONVERSIONS(Type)                                                                    \
+  [[maybe_unused]] void to_dds(const cooptraj::Type& in, gen::Type& out) {                             \
+    COOPTRAJ_FIELDS_##Type(FD_TO_SCALAR, FD_TO_STRING, FD_TO_ARRAY, FD_TO_STRUCT, FD_TO_SEQ)           \
+  }                                                                                                    \
+  [[maybe_unused]] void from_dds(const gen::Type& in, cooptraj::Type& out) {                           \
+    COOPTRAJ_FIELDS_##Type(FD_FROM_SCALAR, FD_FROM_STRING, FD_FROM_ARRAY, FD_FROM_STRUCT, FD_FROM_SEQ) \
+  }
+
+COOPTRAJ_FOR_EACH_STRUCT(FD_DEFINE_CONVERSIONS)
+
+// ---- a topic type that carries either a generated sample or raw CDR ------
+
+template <typename Gen>
+struct Envelope {
+  bool raw = false;
+  Gen typed;
+  std::vector<std::uint8_t> bytes;  // CDR with encapsulation header
+};
+
+/// Wraps the generated PubSubType: typed samples are (de)serialized by it, raw
+/// samples are copied as they are. One registered type serves both, because a
+/// participant cannot register two types under the same name.
+template <typename Gen, typename PubSub>
+class HybridType final : public fdds::TopicDataType {
+ public:
+  using Data = Envelope<Gen>;
+
+  HybridType() {
+    setName(inner_.getName());
+    m_typeSize = inner_.m_typeSize;
+    m_isGetKeyDefined = false;
+  }
+
+  bool serialize(void* data, SerializedPayload_t* payload) override {
+    auto* envelope = static_cast<Data*>(data);
+    if (!envelope->raw) return inner_.serialize(&envelope->typed, payload);
+    const auto size = static_cast<std::uint32_t>(envelope->bytes.size());
+    if (size < 4 || payload->max_size < size) return false;
+    std::memcpy(payload->data, envelope->bytes.data(), size);
+    payload->length = size;
+    payload->encapsulation = (envelope->bytes[1] & 0x01) != 0 ? CDR_LE : CDR_BE;
+    return true;
+  }
+
+  bool deserialize(SerializedPayload_t* payload, void* data) override {
+    auto* envelope = static_cast<Data*>(data);
+    if (envelope->raw) {
+      envelope->bytes.assign(payload->data, payload->data + payload->length);
+      return true;
+    }
+    try {
+      return inner_.deserialize(payload, &envelope->typed);
+    } catch (const std::exception&) {  // e.g. bad_alloc on a garbage sequence length
+      return false;
+    }
+  }
+
+  std::function<std::uint32_t()> getSerializedSizeProvider(void* data) override {
+    auto* envelope = static_cast<Data*>(data);
+    if (envelope->raw) {
+      const auto size = static_cast<std::uint32_t>(envelope->bytes.size());
+      return [size] { return size; };
+    }
+    return inner_.getSerializedSizeProvider(&envelope->typed);
+  }
+
+  void* createData() override { return new Data(); }
+  void deleteData(void* data) override { delete static_cast<Data*>(data); }
+  bool getKey(void* /*data*/, eprosima::fastrtps::rtps::InstanceHandle_t* /*handle*/,
+              bool /*force_md5*/) override {
+    return false;
+  }
+
+  /// True if `cdr` deserializes as a sample of the type.
+  bool validate(std::span<const std::uint8_t> cdr) {
+    SerializedPayload_t payload(static_cast<std::uint32_t>(cdr.size()));
+    std::memcpy(payload.data, cdr.data(), cdr.size());
+    payload.length = static_cast<std::uint32_t>(cdr.size());
+    Gen sample;
+    try {
+      return inner_.deserialize(&payload, &sample);
+    } catch (const std::exception&) {
+      return false;
+    }
+  }
+
+ private:
+  PubSub inner_;
+};
+
+std::string guid_string(const eprosima::fastrtps::rtps::GUID_t& guid) {
+  std::uint8_t bytes[16];
+  std::copy(guid.guidPrefix.value, guid.guidPrefix.value + 12, bytes);
+  std::copy(guid.entityId.value, guid.entityId.value + 4, bytes + 12);
+  return guid_to_string(bytes);
+}
+
+std::string handle_string(const fdds::InstanceHandle_t& handle) {
+  std::uint8_t bytes[16];
+  for (std::size_t i = 0; i < 16; ++i) bytes[i] = handle.value[i];
+  return guid_to_string(bytes);
+}
+
+TimestampNs to_ns(const eprosima::fastrtps::rtps::Time_t& t) {
+  return static_cast<TimestampNs>(t.seconds()) * kNsPerSecond + static_cast<TimestampNs>(t.nanosec());
+}
+
+fdds::DataWriterQos writer_qos(const QosSettings& s) {
+  fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
+  qos.reliability().kind = s.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = s.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = s.history_depth;
+  qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  qos.liveliness().lease_duration = eprosima::fastrtps::Duration_t(to_seconds(s.liveliness_lease_ns));
+  qos.liveliness().announcement_period = eprosima::fastrtps::Duration_t(to_seconds(s.liveliness_lease_ns) / 3.0);
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  qos.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
+  return qos;
+}
+
+fdds::DataReaderQos reader_qos(const QosSettings& s) {
+  fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
+  qos.reliability().kind = s.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = s.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = s.history_depth;
+  qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  qos.liveliness().lease_duration = eprosima::fastrtps::Duration_t(to_seconds(s.liveliness_lease_ns));
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  return qos;
+}
+
+std::string writer_profile_name(QosProfile p) { return std::string("cooptraj_") + to_string(p) + "_writer"; }
+std::string reader_profile_name(QosProfile p) { return std::string("cooptraj_") + to_string(p) + "_reader"; }
+
+// ---- participant ---------------------------------------------------------
+
+template <typename DomainT, typename Gen, typename PubSub>
+class FastWriter final : public WriterEndpoint {
+ public:
+  FastWriter(fdds::Publisher* publisher, fdds::Topic* topic, HybridType<Gen, PubSub>* type,
+             const fdds::DataWriterQos& qos)
+      : publisher_(publisher), type_(type) {
+    writer_ = publisher_->create_datawriter(topic, qos, &listener_, fdds::StatusMask::publication_matched());
+    if (writer_ == nullptr) throw DdsError("Fast DDS refused to create a writer on topic '" + topic->get_name() + "'");
+  }
+  ~FastWriter() override {
+    writer_->set_listener(nullptr);
+    publisher_->delete_datawriter(writer_);
+  }
+
+  Status write(const void* message, TimestampNs source_stamp_ns) override {
+    Envelope<Gen> envelope;
+    to_dds(*static_cast<const DomainT*>(message), envelope.typed);
+    return send(envelope, source_stamp_ns);
+  }
+
+  Status write_raw(std::span<const std::uint8_t> cdr, TimestampNs source_stamp_ns) override {
+    if (cdr.size() < 4 || !type_->validate(cdr)) {
+      return {StatusCode::kInvalidArgument,
+              "raw sample of " + std::to_string(cdr.size()) + " bytes is not a valid " + type_->getName()};
+    }
+    Envelope<Gen> envelope;
+    envelope.raw = true;
+    envelope.bytes.assign(cdr.begin(), cdr.end());
+    return send(envelope, source_stamp_ns);
+  }
+
+  [[nodiscard]] int matched_readers() const override { return listener_.matched.load(); }
+
+ private:
+  Status send(Envelope<Gen>& envelope, TimestampNs source_stamp_ns) {
+    ReturnCode rc;
+    if (source_stamp_ns > 0) {
+      eprosima::fastrtps::Time_t stamp(static_cast<std::int32_t>(source_stamp_ns / kNsPerSecond),
+                                       static_cast<std::uint32_t>(source_stamp_ns % kNsPerSecond));
+      rc = writer_->write_w_timestamp(&envelope, fdds::HANDLE_NIL, stamp);
+    } else {
+      rc = writer_->write(&envelope) ? ReturnCode::RETCODE_OK : ReturnCode::RETCODE_ERROR;
+    }
+    if (rc != ReturnCode::RETCODE_OK) {
+      return {StatusCode::kUnavailable, "Fast DDS write failed on " + writer_->get_topic()->get_name()};
+    }
+    return Status::ok();
+  }
+
+  struct Listener final : fdds::DataWriterListener {
+    std::atomic<int> matched{0};
+    void on_publication_matched(fdds::DataWriter* /*w*/, const fdds::PublicationMatchedStatus& s) override {
+      matched.store(s.current_count);
+    }
+  };
+
+  fdds::Publisher* publisher_;
+  HybridType<Gen, PubSub>* type_;
+  Listener listener_;
+  fdds::DataWriter* writer_ = nullptr;
+};
+
+template <typename DomainT, typename Gen, typename PubSub>
+class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener {
+ public:
+  FastReader(fdds::Subscriber* subscriber, fdds::Topic* topic, const fdds::DataReaderQos& qos, ReaderSink& sink,
+             bool raw)
+      : subscriber_(subscriber), sink_(sink), raw_(raw) {
+    const auto mask = fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched()
+                      << fdds::StatusMask::liveliness_changed();
+    reader_ = subscriber_->create_datareader(topic, qos, this, mask);
+    if (reader_ == nullptr) throw DdsError("Fast DDS refused to create a reader on topic '" + topic->get_name() + "'");
+  }
+  ~FastReader() override {
+    {
+      std::lock_guard lock(mutex_);
+      closed_ = true;
+    }
+    reader_->set_listener(nullptr);
+    subscriber_->delete_datareader(reader_);
+  }
+
+  [[nodiscard]] int matched_writers() const override { return matched_.load(); }
+
+ private:
+  void on_data_available(fdds::DataReader* reader) override {
+    std::lock_guard lock(mutex_);
+    if (closed_) return;
+    Envelope<Gen> envelope;
+    envelope.raw = raw_;
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&envelope, &info) == ReturnCode::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      SampleInfo meta;
+      meta.source_stamp_ns = to_ns(info.source_timestamp);
+      meta.reception_stamp_ns = clock_.now_ns();
+      meta.writer_id = guid_string(info.sample_identity.writer_guid());
+      if (raw_) {
+        sink_.deliver_raw(RawSample{std::move(envelope.bytes), std::move(meta)});
+        envelope.bytes.clear();
+      } else {
+        DomainT message;
+        from_dds(envelope.typed, message);
+        sink_.deliver(&message, std::move(meta));
+      }
+    }
+  }
+
+  void on_subscription_matched(fdds::DataReader* /*r*/, const fdds::SubscriptionMatchedStatus& s) override {
+    matched_.store(s.current_count);
+  }
+
+  void on_liveliness_changed(fdds::DataReader* /*r*/, const fdds::LivelinessChangedStatus& s) override {
+    std::lock_guard lock(mutex_);
+    if (closed_) return;
+    LivelinessEvent event;
+    event.writer_id = handle_string(s.last_publication_handle);
+    event.alive = s.alive_count_change > 0;
+    event.stamp_ns = clock_.now_ns();
+    sink_.liveliness_changed(std::move(event));
+  }
+
+  fdds::Subscriber* subscriber_;
+  ReaderSink& sink_;
+  bool raw_;
+  std::mutex mutex_;
+  bool closed_ = false;
+  std::atomic<int> matched_{0};
+  SystemClock clock_;
+  fdds::DataReader* reader_ = nullptr;
+};
+
+/// Per-message-type glue: the generated types of a domain struct.
+template <MessageType M> struct FastTypes;
+template <> struct FastTypes<MessageType::kDetectionArray> { using Domain = DetectionArray; using Gen = gen::DetectionArray; using PubSub = gen::DetectionArrayPubSubType; };
+template <> struct FastTypes<MessageType::kEgoState> { using Domain = EgoState; using Gen = gen::EgoState; using PubSub = gen::EgoStatePubSubType; };
+template <> struct FastTypes<MessageType::kVehicleState> { using Domain = VehicleState; using Gen = gen::VehicleState; using PubSub = gen::VehicleStatePubSubType; };
+template <> struct FastTypes<MessageType::kTrackArray> { using Domain = TrackArray; using Gen = gen::TrackArray; using PubSub = gen::TrackArrayPubSubType; };
+template <> struct FastTypes<MessageType::kAgentStatus> { using Domain = AgentStatus; using Gen = gen::AgentStatus; using PubSub = gen::AgentStatusPubSubType; };
+
+template <typename F>
+decltype(auto) dispatch(MessageType type, F&& f) {
+  switch (type) {
+    case MessageType::kDetectionArray: return f(FastTypes<MessageType::kDetectionArray>{});
+    case MessageType::kEgoState: return f(FastTypes<MessageType::kEgoState>{});
+    case MessageType::kVehicleState: return f(FastTypes<MessageType::kVehicleState>{});
+    case MessageType::kTrackArray: return f(FastTypes<MessageType::kTrackArray>{});
+    case MessageType::kAgentStatus: return f(FastTypes<MessageType::kAgentStatus>{});
+  }
+  throw DdsError("unknown message type");
+}
+
+class FastParticipant final : public Participant {
+ public:
+  explicit FastParticipant(const ParticipantConfig& config) : config_(config) {
+    auto* factory = fdds::DomainParticipantFactory::get_instance();
+    if (!config.config_file.empty()) {
+      if (!std::filesystem::exists(config.config_file)) {
+        throw ConfigError("Fast DDS profiles file '" + config.config_file + "' does not exist");
+      }
+      if (factory->load_XML_profiles_file(config.config_file) != ReturnCode::RETCODE_OK) {
+        throw ConfigError("Fast DDS could not load profiles file '" + config.config_file + "'");
+      }
+      fdds::DomainParticipantQos qos;
+      if (factory->get_participant_qos_from_profile(config.fastdds_participant_profile, qos) !=
+          ReturnCode::RETCODE_OK) {
+        throw ConfigError("Fast DDS participant profile '" + config.fastdds_participant_profile +
+                          "' not found in '" + config.config_file + "'");
+      }
+      qos.name(config.participant_name);
+      participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(config.domain_id), qos);
+    } else {
+      fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
+      qos.name(config.participant_name);
+      participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(config.domain_id), qos);
+    }
+    if (participant_ == nullptr) {
+      throw DdsError("Fast DDS refused to create a participant on domain " + std::to_string(config.domain_id));
+    }
+    publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    if (publisher_ == nullptr || subscriber_ == nullptr) throw DdsError("Fast DDS refused a publisher/subscriber");
+  }
+
+  ~FastParticipant() override {
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+
+  [[nodiscard]] Vendor vendor() const noexcept override { return Vendor::kFastDds; }
+  [[nodiscard]] int domain_id() const noexcept override { return config_.domain_id; }
+
+  std::unique_ptr<WriterEndpoint> create_writer(MessageType type, const std::string& topic,
+                                                QosProfile profile) override {
+    return dispatch(type, [&](auto types) -> std::unique_ptr<WriterEndpoint> {
+      using T = decltype(types);
+      auto* hybrid = register_type<typename T::Gen, typename T::PubSub>();
+      fdds::Topic* t = find_or_create_topic(topic, hybrid->getName());
+      return std::make_unique<FastWriter<typename T::Domain, typename T::Gen, typename T::PubSub>>(
+          publisher_, t, hybrid, resolve_writer_qos(profile));
+    });
+  }
+
+  std::unique_ptr<ReaderEndpoint> create_reader(MessageType type, const std::string& topic, QosProfile profile,
+                                                ReaderSink& sink, bool raw) override {
+    return dispatch(type, [&](auto types) -> std::unique_ptr<ReaderEndpoint> {
+      using T = decltype(types);
+      auto* hybrid = register_type<typename T::Gen, typename T::PubSub>();
+      fdds::Topic* t = find_or_create_topic(topic, hybrid->getName());
+      return std::make_unique<FastReader<typename T::Domain, typename T::Gen, typename T::PubSub>>(
+          subscriber_, t, resolve_reader_qos(profile), sink, raw);
+    });
+  }
+
+ private:
+  template <typename Gen, typename PubSub>
+  HybridType<Gen, PubSub>* register_type() {
+    std::lock_guard lock(mutex_);
+    PubSub probe;
+    const std::string name = probe.getName();
+    auto it = types_.find(name);
+    if (it != types_.end()) return static_cast<HybridType<Gen, PubSub>*>(it->second.get());
+    auto* hybrid = new HybridType<Gen, PubSub>();
+    fdds::TypeSupport support(hybrid);  // owns `hybrid`
+    if (support.register_type(participant_) != ReturnCode::RETCODE_OK) {
+      throw DdsError("Fast DDS refused to register type " + name);
+    }
+    types_.emplace(name, support);
+    return hybrid;
+  }
+
+  fdds::Topic* find_or_create_topic(const std::string& topic, const std::string& type_name) {
+    std::lock_guard lock(mutex_);
+    auto it = topics_.find(topic);
+    if (it != topics_.end()) {
+      if (it->second->get_type_name() != type_name) {
+        throw DdsError("topic '" + topic + "' already carries " + it->second->get_type_name() + ", not " + type_name);
+      }
+      return it->second;
+    }
+    fdds::Topic* t = participant_->create_topic(topic, type_name, fdds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) throw DdsError("Fast DDS refused to create topic '" + topic + "' of type " + type_name);
+    topics_.emplace(topic, t);
+    return t;
+  }
+
+  // XML profiles of the same name override the built-in table (see README).
+  fdds::DataWriterQos resolve_writer_qos(QosProfile profile) {
+    fdds::DataWriterQos qos;
+    if (!config_.config_file.empty() &&
+        publisher_->get_datawriter_qos_from_profile(writer_profile_name(profile), qos) ==
+            ReturnCode::RETCODE_OK) {
+      return qos;
+    }
+    return writer_qos(qos_settings(profile));
+  }
+  fdds::DataReaderQos resolve_reader_qos(QosProfile profile) {
+    fdds::DataReaderQos qos;
+    if (!config_.config_file.empty() &&
+        subscriber_->get_datareader_qos_from_profile(reader_profile_name(profile), qos) ==
+            ReturnCode::RETCODE_OK) {
+      return qos;
+    }
+    return reader_qos(qos_settings(profile));
+  }
+
+  ParticipantConfig config_;
+  std::mutex mutex_;
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, fdds::TypeSupport> types_;
+  std::map<std::string, fdds::Topic*> topics_;
+};
+
+}  // namespace
+
+std::unique_ptr<Participant> create_fastdds_participant(const ParticipantConfig& config) {
+  return std::make_unique<FastParticipant>(config);
+}
+
+}  // namespace cooptraj::dds::detail

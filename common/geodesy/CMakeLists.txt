@@ -1,0 +1,6 @@
+add_library(cooptraj_geodesy src/geodesy.cpp)
+add_library(cooptraj::geodesy ALIAS cooptraj_geodesy)
+target_include_directories(cooptraj_geodesy PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(cooptraj_geodesy PUBLIC cooptraj::common PRIVATE ${GeographicLib_LIBRARIES})
+target_include_directories(cooptraj_geodesy PRIVATE ${GeographicLib_INCLUDE_DIRS})
+cooptraj_set_warnings(cooptraj_geodesy)

@@ -1,0 +1,5 @@
+add_library(cooptraj_log src/logging.cpp)
+add_library(cooptraj::log ALIAS cooptraj_log)
+target_include_directories(cooptraj_log PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(cooptraj_log PUBLIC cooptraj::common spdlog::spdlog)
+cooptraj_set_warnings(cooptraj_log)

@@ -1,0 +1,1 @@
+cooptraj_generate_idl(cooptraj_idl cooptraj_msgs.idl)

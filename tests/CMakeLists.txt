@@ -1,0 +1,36 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Directory of the shared public test data (../shared/data beside the repository).
+set(COOPTRAJ_SHARED_DATA_DIR ${PROJECT_SOURCE_DIR}/../shared/data CACHE PATH "Shared public test data")
+
+# cooptraj_add_test(<name> LABEL <unit|integration|system> SOURCES ... LIBS ... [TIMEOUT s])
+function(cooptraj_add_test name)
+  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    COOPTRAJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    COOPTRAJ_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    COOPTRAJ_SHARED_DATA_DIR="${COOPTRAJ_SHARED_DATA_DIR}")
+  cooptraj_set_warnings(${name})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
+  gtest_discover_tests(${name}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
+    DISCOVERY_TIMEOUT 30)
+endfunction()
+
+function(cooptraj_add_unit_test name)
+  cooptraj_add_test(${name} LABEL unit ${ARGN})
+endfunction()
+
+function(cooptraj_add_integration_test name)
+  cooptraj_add_test(${name} LABEL integration ${ARGN})
+endfunction()
+
+add_subdirectory(unit)
+add_subdirectory(dds)
+add_subdirectory(system)

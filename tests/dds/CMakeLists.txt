@@ -1,0 +1,6 @@
+# Real DDS over loopback (tests/dds/profiles), each test on its own domain id.
+cooptraj_add_integration_test(test_dds_interop
+  SOURCES test_dds_interop.cpp
+  LIBS cooptraj::dds
+  TIMEOUT 60)
+target_include_directories(test_dds_interop PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
