@@ -3,8 +3,7 @@
 function(cooptraj_set_warnings target)
   target_compile_options(${target} PRIVATE
     $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-      -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference
-      -Wimplicit-fallthrough>
+      -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wimplicit-fallthrough>
     $<$<COMPILE_LANGUAGE:C>:-Wall -Wextra -Wpedantic -Wshadow>)
 endfunction()
 

@@ -4,8 +4,10 @@
 #   config  - YAML -> validated structs with file/line/key errors (yaml-cpp)
 #   log     - spdlog set-up and rate-limited warnings
 #   dds     - adapter: typed and raw pub/sub over Fast DDS or Cyclone DDS
+#   app     - app layer of the programs: stop signal, shared config sections, main wrapper
 add_subdirectory(core)
 add_subdirectory(geodesy)
 add_subdirectory(config)
 add_subdirectory(log)
 add_subdirectory(dds)
+add_subdirectory(app)

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "cooptraj/common/time.hpp"
@@ -26,6 +27,15 @@ enum class TrackStatus : std::uint8_t { kTentative = 0, kConfirmed = 1, kCoastin
 enum class AgentKind : std::uint8_t { kUnknown = 0, kCav = 1, kRsu = 2, kServer = 3 };
 /// Coarse health of an agent.
 enum class Health : std::uint8_t { kOk = 0, kDegraded = 1, kError = 2, kStale = 3 };
+
+/// "car" for ObjectClass::kCar; the names are unknown, car, truck, pedestrian, cyclist.
+const char* to_string(ObjectClass c) noexcept;
+/// Parses an object class name; false (and `out` untouched) for an unknown name.
+bool parse_object_class(std::string_view name, ObjectClass& out) noexcept;
+/// "ok", "degraded", "error", "stale".
+const char* to_string(Health h) noexcept;
+/// "unknown", "cav", "rsu", "server".
+const char* to_string(AgentKind k) noexcept;
 
 /// 3x3 row-major covariance [unit^2].
 using Covariance3 = std::array<double, 9>;

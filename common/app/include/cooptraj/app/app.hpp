@@ -1,0 +1,73 @@
+#pragma once
+/// @file app.hpp
+/// What every CoopTraj program shares in its app layer: the stop signal, the
+/// configuration sections common to all programs (DDS, map frame, logging)
+/// and the one place exceptions are caught.
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "cooptraj/config/config.hpp"
+#include "cooptraj/dds/dds.hpp"
+#include "cooptraj/geodesy/geodesy.hpp"
+#include "cooptraj/log/logging.hpp"
+
+namespace cooptraj::log {
+/// The `log` section (level, console, file, flush_level); found by ADL.
+void bind(config::Node& node, LogConfig& section);
+}  // namespace cooptraj::log
+
+namespace cooptraj::geodesy {
+/// A geographic point in YAML: latitude_deg, longitude_deg, altitude_m; found by ADL.
+void bind(config::Node& node, GeoPoint& point);
+}  // namespace cooptraj::geodesy
+
+namespace cooptraj::app {
+
+/// SIGINT / SIGTERM handling: the handler only sets a flag; loops poll it.
+class StopSignal {
+ public:
+  /// Installs the handlers (idempotent).
+  static void install();
+  /// True once SIGINT or SIGTERM arrived, or `request()` was called.
+  [[nodiscard]] static bool requested() noexcept;
+  /// Asks every loop to stop (e.g. when the input is exhausted).
+  static void request() noexcept;
+  /// Sleeps up to `duration`, waking early when a stop is requested; true if requested.
+  static bool sleep_for(std::chrono::nanoseconds duration);
+};
+
+/// The `dds` section of every program's configuration.
+struct DdsSection {
+  std::string vendor = "fastdds";  ///< fastdds | cyclonedds
+  int domain_id = 0;               ///< 0..232
+  /// Fast DDS XML profiles or Cyclone DDS XML; relative to the config file. Empty = vendor defaults.
+  std::filesystem::path config_file;
+  std::string fastdds_participant_profile = "cooptraj_participant";
+};
+void bind(config::Node& node, DdsSection& section);
+
+/// The participant a DdsSection describes; `base_dir` resolves a relative config_file.
+dds::ParticipantConfig participant_config(const DdsSection& section, const std::filesystem::path& base_dir,
+                                          const std::string& participant_name);
+
+/// The `map_frame` section: which map frame and where its origin is.
+struct MapFrameSection {
+  std::string kind = "utm";        ///< utm | local_enu
+  geodesy::GeoPoint origin{34.0689, -118.4452, 0.0};  ///< [deg, deg, m]
+  int utm_zone = 0;                ///< 0 = the origin's standard zone
+};
+void bind(config::Node& node, MapFrameSection& section);
+geodesy::MapFrameConfig map_frame_config(const MapFrameSection& section);
+
+
+/// `path` if absolute or empty, else `base_dir / path`.
+std::filesystem::path resolve_path(const std::filesystem::path& base_dir, const std::filesystem::path& path);
+
+/// Runs `body`, catching exceptions once: ConfigError -> exit 2, any other
+/// error -> exit 1, each with one line on stderr naming `program`.
+int run_main(const char* program, const std::function<int()>& body);
+
+}  // namespace cooptraj::app

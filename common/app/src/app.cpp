@@ -1,0 +1,110 @@
+#include "cooptraj/app/app.hpp"
+
+#include <atomic>
+#include <csignal>
+#include <iostream>
+#include <thread>
+
+#include "cooptraj/common/error.hpp"
+
+namespace cooptraj::geodesy {
+void bind(config::Node& node, GeoPoint& point) {
+  node.optional("latitude_deg", point.latitude_deg, config::Range{-90.0, 90.0});
+  node.optional("longitude_deg", point.longitude_deg, config::Range{-180.0, 180.0});
+  node.optional("altitude_m", point.altitude_m);
+}
+}  // namespace cooptraj::geodesy
+
+namespace cooptraj::log {
+void bind(config::Node& node, LogConfig& section) {
+  node.optional("level", section.level, config::Choices(kLevelNames));
+  node.optional("console", section.console);
+  node.optional("file", section.file);
+  node.optional("flush_level", section.flush_level, config::Choices(kLevelNames));
+}
+}  // namespace cooptraj::log
+
+namespace cooptraj::app {
+namespace {
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_stop_signal(int /*signal*/) { g_stop.store(true); }
+}  // namespace
+
+void StopSignal::install() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+bool StopSignal::requested() noexcept { return g_stop.load(); }
+
+void StopSignal::request() noexcept { g_stop.store(true); }
+
+bool StopSignal::sleep_for(std::chrono::nanoseconds duration) {
+  const auto deadline = std::chrono::steady_clock::now() + duration;
+  while (!requested()) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) return false;
+    std::this_thread::sleep_for(std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::milliseconds(50)));
+  }
+  return true;
+}
+
+void bind(config::Node& node, DdsSection& section) {
+  node.optional("vendor", section.vendor, {"fastdds", "cyclonedds"});
+  node.optional("domain_id", section.domain_id, config::Range{0, 232});
+  node.optional("config_file", section.config_file);
+  node.optional("fastdds_participant_profile", section.fastdds_participant_profile);
+}
+
+dds::ParticipantConfig participant_config(const DdsSection& section, const std::filesystem::path& base_dir,
+                                          const std::string& participant_name) {
+  dds::ParticipantConfig config;
+  config.vendor = dds::parse_vendor(section.vendor);
+  config.domain_id = section.domain_id;
+  config.config_file = section.config_file.empty() ? std::string() : resolve_path(base_dir, section.config_file).string();
+  config.fastdds_participant_profile = section.fastdds_participant_profile;
+  config.participant_name = participant_name;
+  return config;
+}
+
+void bind(config::Node& node, MapFrameSection& section) {
+  node.optional("kind", section.kind, {"utm", "local_enu"});
+  node.optional("origin", section.origin);
+  node.optional("utm_zone", section.utm_zone, config::Range{0, 60});
+}
+
+geodesy::MapFrameConfig map_frame_config(const MapFrameSection& section) {
+  geodesy::MapFrameConfig config;
+  config.kind = section.kind == "local_enu" ? geodesy::MapFrameConfig::Kind::kLocalEnu
+                                            : geodesy::MapFrameConfig::Kind::kUtm;
+  config.origin = section.origin;
+  config.utm_zone = section.utm_zone;
+  return config;
+}
+
+
+std::filesystem::path resolve_path(const std::filesystem::path& base_dir, const std::filesystem::path& path) {
+  if (path.empty() || path.is_absolute()) return path;
+  return (base_dir / path).lexically_normal();
+}
+
+int run_main(const char* program, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const ConfigError& e) {
+    std::cerr << program << ": configuration error: " << e.what() << '\n';
+    return exit_code::kConfigError;
+  } catch (const Error& e) {
+    std::cerr << program << ": error: " << e.what() << '\n';
+    return exit_code::kFailure;
+  } catch (const std::exception& e) {
+    std::cerr << program << ": unexpected error: " << e.what() << '\n';
+    return exit_code::kFailure;
+  }
+}
+
+}  // namespace cooptraj::app

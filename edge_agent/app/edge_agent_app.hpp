@@ -1,0 +1,52 @@
+#pragma once
+/// @file edge_agent_app.hpp
+/// The edge agent program: reads its source, builds the frame messages and
+/// publishes them over DDS with a periodic AgentStatus heartbeat.
+
+#include <filesystem>
+#include <string>
+
+#include "cooptraj/app/app.hpp"
+#include "cooptraj/common/messages.hpp"
+
+namespace cooptraj::edge {
+
+/// The agent's identity and sensor mounting.
+struct AgentSection {
+  std::string id = "cav1";
+  std::string kind = "cav";              ///< cav | rsu
+  std::string lidar_frame_id = "lidar";
+  Pose3D lidar_mount;                    ///< T_base_lidar [m, rad]
+};
+
+void bind(config::Node& node, AgentSection& section);
+
+/// Where frames come from. Only the scripted CSV drive exists so far; the
+/// sensor drivers (LiDAR, GNSS/INS, CAN) plug in here.
+struct SourceSection {
+  std::string kind = "scripted_csv";     ///< scripted_csv
+  std::filesystem::path path;            ///< relative to the config file
+  double speed = 1.0;                    ///< playback speed factor; 0 = as fast as possible
+  bool loop = false;                     ///< start over at the end
+};
+
+void bind(config::Node& node, SourceSection& section);
+
+/// Whole configuration of edge_agent (see deploy/config/edge_agent.yaml).
+struct EdgeAgentConfig {
+  AgentSection agent;
+  app::MapFrameSection map_frame;
+  app::DdsSection dds;
+  SourceSection source;
+  DurationNs status_period_ns = kNsPerSecond;           ///< AgentStatus heartbeat period
+  DurationNs wait_for_subscribers_ns = 5 * kNsPerSecond; ///< wait this long for a detections reader
+  DurationNs linger_ns = kNsPerSecond;                   ///< keep the writers after the last frame
+  log::LogConfig log;
+};
+void bind(config::Node& node, EdgeAgentConfig& config);
+
+/// Runs the agent until the source ends (and linger passed) or a stop signal.
+/// Throws cooptraj::Error subclasses for start-up failures.
+int run_edge_agent(const EdgeAgentConfig& config, const std::filesystem::path& config_dir);
+
+}  // namespace cooptraj::edge

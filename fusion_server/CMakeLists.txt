@@ -1,0 +1,10 @@
+# fusion_server: pure library (lib/) and the daemon (app/).
+add_library(cooptraj_fusion lib/src/agent_registry.cpp lib/src/detection_table.cpp)
+add_library(cooptraj::fusion ALIAS cooptraj_fusion)
+target_include_directories(cooptraj_fusion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib/include)
+target_link_libraries(cooptraj_fusion PUBLIC cooptraj::common)
+cooptraj_set_warnings(cooptraj_fusion)
+
+add_executable(fusion_server app/main.cpp app/fusion_server_app.cpp)
+target_link_libraries(fusion_server PRIVATE cooptraj::fusion cooptraj::app nlohmann_json::nlohmann_json CLI11::CLI11)
+cooptraj_set_warnings(fusion_server)
