@@ -1,5 +1,4 @@
-#include <array>
-#include <cstdio>
+// Participant factory: picks the backend.
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/dds/dds.hpp"
@@ -7,92 +6,9 @@
 #include "fastdds_backend.hpp"
 
 namespace cooptraj::dds {
-
 namespace {
-
-struct TypeNames {
-  MessageType type;
-  const char* dds;
-  const char* ros;
-};
-
-constexpr std::array<TypeNames, 5> kTypeNames{{
-    {MessageType::kDetectionArray, "cooptraj_msgs::msg::DetectionArray", "cooptraj_msgs/msg/DetectionArray"},
-    {MessageType::kEgoState, "cooptraj_msgs::msg::EgoState", "cooptraj_msgs/msg/EgoState"},
-    {MessageType::kVehicleState, "cooptraj_msgs::msg::VehicleState", "cooptraj_msgs/msg/VehicleState"},
-    {MessageType::kTrackArray, "cooptraj_msgs::msg::TrackArray", "cooptraj_msgs/msg/TrackArray"},
-    {MessageType::kAgentStatus, "cooptraj_msgs::msg::AgentStatus", "cooptraj_msgs/msg/AgentStatus"},
-}};
-
 constexpr int kMaxDomainId = 232;  // RTPS port mapping limit with the default port parameters
-
 }  // namespace
-
-const char* to_string(Vendor vendor) noexcept {
-  return vendor == Vendor::kFastDds ? "fastdds" : "cyclonedds";
-}
-
-Vendor parse_vendor(std::string_view name) {
-  if (name == "fastdds") return Vendor::kFastDds;
-  if (name == "cyclonedds") return Vendor::kCycloneDds;
-  throw ConfigError("unknown DDS vendor '" + std::string(name) + "' (expected fastdds or cyclonedds)");
-}
-
-const char* to_string(QosProfile profile) noexcept {
-  return profile == QosProfile::kSensorStream ? "sensor_stream" : "reliable";
-}
-
-QosProfile parse_qos_profile(std::string_view name) {
-  if (name == "sensor_stream") return QosProfile::kSensorStream;
-  if (name == "reliable") return QosProfile::kReliable;
-  throw ConfigError("unknown QoS profile '" + std::string(name) + "' (expected sensor_stream or reliable)");
-}
-
-QosSettings qos_settings(QosProfile profile) noexcept {
-  QosSettings s;
-  switch (profile) {
-    case QosProfile::kSensorStream:
-      s.reliable = false;
-      s.history_depth = 10;
-      break;
-    case QosProfile::kReliable:
-      s.reliable = true;
-      s.history_depth = 100;
-      break;
-  }
-  return s;
-}
-
-const char* dds_type_name(MessageType type) noexcept {
-  for (const auto& t : kTypeNames) {
-    if (t.type == type) return t.dds;
-  }
-  return "";
-}
-
-const char* ros_type_name(MessageType type) noexcept {
-  for (const auto& t : kTypeNames) {
-    if (t.type == type) return t.ros;
-  }
-  return "";
-}
-
-std::optional<MessageType> message_type_from_name(std::string_view name) noexcept {
-  for (const auto& t : kTypeNames) {
-    if (name == t.dds || name == t.ros) return t.type;
-  }
-  return std::nullopt;
-}
-
-std::string guid_to_string(const std::uint8_t (&bytes)[16]) {
-  std::string out(32, '0');
-  static constexpr char kHex[] = "0123456789abcdef";
-  for (int i = 0; i < 16; ++i) {
-    out[static_cast<std::size_t>(2 * i)] = kHex[bytes[i] >> 4];
-    out[static_cast<std::size_t>(2 * i + 1)] = kHex[bytes[i] & 0x0f];
-  }
-  return out;
-}
 
 std::unique_ptr<Participant> Participant::create(const ParticipantConfig& config) {
   if (config.domain_id < 0 || config.domain_id > kMaxDomainId) {

@@ -1,0 +1,173 @@
+// System test of the vertical slice: real edge_agent and fusion_server
+// processes over real DDS on loopback (Fast DDS and Cyclone DDS together),
+// counting what arrives.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "dds_test_support.hpp"
+#include "process.hpp"
+
+namespace cooptraj {
+namespace {
+
+namespace fs = std::filesystem;
+using std::chrono::milliseconds;
+using testing::Process;
+
+const std::string kBin = std::string(COOPTRAJ_BINARY_DIR) + "/bin/";
+const std::string kSource = COOPTRAJ_SOURCE_DIR;
+constexpr std::size_t kBoxesPerDrive = 600;  // deploy/demo/slice/cav{1,2}.csv
+constexpr std::size_t kFramesPerDrive = 100;
+
+class VerticalSlice : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("cooptraj_slice_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  std::string dds_yaml(const std::string& vendor, int domain) const {
+    const std::string profiles = kSource + "/tests/dds/profiles/";
+    if (vendor == "fastdds") {
+      return "dds: {vendor: fastdds, domain_id: " + std::to_string(domain) + ", config_file: " + profiles +
+             "fastdds_loopback.xml, fastdds_participant_profile: cooptraj_test_loopback}\n";
+    }
+    return "dds: {vendor: cyclonedds, domain_id: " + std::to_string(domain) + ", config_file: " + profiles +
+           "cyclonedds_loopback.xml}\n";
+  }
+
+  std::string write(const std::string& name, const std::string& text) const {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+
+  std::string agent_config(const std::string& id, const std::string& vendor, int domain, double speed,
+                           const std::string& extra = {}) const {
+    return write(id + ".yaml", "agent: {id: " + id + ", lidar_mount: {x: 1.0, z: 1.8}}\n" + dds_yaml(vendor, domain) +
+                                   "source: {path: " + kSource + "/deploy/demo/slice/" + id +
+                                   ".csv, speed: " + std::to_string(speed) + "}\n" + "linger: 500ms\n" + extra);
+  }
+
+  std::string server_config(int domain, const std::string& run) const {
+    return write("server.yaml", dds_yaml("fastdds", domain) + "output: {directory: " + (dir_ / "out").string() +
+                                    "}\nagents: {stale_after: 1s}\nrun: " + run + "\n");
+  }
+
+  std::size_t csv_rows() const {
+    std::ifstream in(dir_ / "out" / "detections.csv");
+    std::string line;
+    std::size_t rows = 0;
+    bool header = true;
+    while (std::getline(in, line)) {
+      if (header) {
+        header = false;
+        continue;
+      }
+      EXPECT_EQ(std::count(line.begin(), line.end(), ','), 13) << "incomplete row: " << line;
+      ++rows;
+    }
+    return rows;
+  }
+
+  nlohmann::json summary() const {
+    std::ifstream in(dir_ / "out" / "summary.json");
+    return nlohmann::json::parse(in);
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(VerticalSlice, TwoAgentsOnDifferentVendorsReachTheServer) {
+  const int domain = testing::test_domain_id(70);
+  Process server(kBin + "fusion_server", {"-c", server_config(domain, "{exit_when_idle: 1500ms, duration: 60s}")},
+                 (dir_ / "server.log").string());
+  Process cav1(kBin + "edge_agent", {"-c", agent_config("cav1", "fastdds", domain, 10.0)},
+               (dir_ / "cav1.log").string());
+  Process cav2(kBin + "edge_agent", {"-c", agent_config("cav2", "cyclonedds", domain, 10.0)},
+               (dir_ / "cav2.log").string());
+
+  EXPECT_EQ(cav1.wait(milliseconds(30000)), 0) << cav1.output();
+  EXPECT_EQ(cav2.wait(milliseconds(30000)), 0) << cav2.output();
+  ASSERT_EQ(server.wait(milliseconds(30000)), 0) << server.output();
+
+  EXPECT_EQ(csv_rows(), 2 * kBoxesPerDrive) << server.output();
+  const auto s = summary();
+  for (const char* id : {"cav1", "cav2"}) {
+    ASSERT_TRUE(s["agents"].contains(id)) << s.dump(2);
+    EXPECT_EQ(s["agents"][id]["streams"]["detections"]["accepted"], kFramesPerDrive) << s.dump(2);
+    EXPECT_EQ(s["agents"][id]["streams"]["ego_state"]["accepted"], kFramesPerDrive) << s.dump(2);
+    EXPECT_GE(s["agents"][id]["streams"]["status"]["accepted"], 1) << s.dump(2);
+    EXPECT_EQ(s["agents"][id]["stale"], true) << "agent should have gone away: " << s.dump(2);
+  }
+  EXPECT_EQ(s["queue_drops"], 0);
+  EXPECT_EQ(s["conversion_errors"], 0);
+}
+
+// An agent killed mid-run is detected as lost; what arrived before stays in
+// the table, and the server carries on and stops cleanly.
+TEST_F(VerticalSlice, KilledAgentGoesStaleAndFinishedRowsStayReadable) {
+  const int domain = testing::test_domain_id(71);
+  Process server(kBin + "fusion_server", {"-c", server_config(domain, "{exit_when_idle: 1500ms, duration: 60s}")},
+                 (dir_ / "server.log").string());
+  Process cav1(kBin + "edge_agent", {"-c", agent_config("cav1", "cyclonedds", domain, 1.0)},
+               (dir_ / "cav1.log").string());
+  // Let it publish for ~2 s of its 10 s drive, then kill it without warning.
+  ASSERT_TRUE(testing::wait_until([&] { return std::filesystem::exists(dir_ / "out" / "detections.csv") && csv_rows() > 60; },
+                                  milliseconds(20000)))
+      << server.output();
+  cav1.signal(SIGKILL);
+  EXPECT_EQ(cav1.wait(milliseconds(5000)), 128 + SIGKILL);
+
+  ASSERT_EQ(server.wait(milliseconds(20000)), 0) << server.output();
+  const std::size_t rows = csv_rows();
+  EXPECT_GT(rows, 60U);
+  EXPECT_LT(rows, kBoxesPerDrive);
+  EXPECT_EQ(rows % 6, 0U) << "each frame carries 6 boxes; a partial frame means a torn write";
+  const auto s = summary();
+  EXPECT_EQ(s["agents"]["cav1"]["stale"], true);
+  EXPECT_EQ(s["agents"]["cav1"]["streams"]["detections"]["accepted"], rows / 6);
+}
+
+TEST_F(VerticalSlice, ServerStopsCleanlyOnSigterm) {
+  const int domain = testing::test_domain_id(72);
+  Process server(kBin + "fusion_server", {"-c", server_config(domain, "{}")}, (dir_ / "server.log").string());
+  ASSERT_TRUE(testing::wait_until([&] { return server.output().find("listening") != std::string::npos; }));
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(milliseconds(10000)), 0) << server.output();
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "summary.json"));
+}
+
+TEST_F(VerticalSlice, BadConfigExitsWithCodeTwoNamingFileAndKey) {
+  const std::string path = write("bad.yaml", "agent: {id: cav1}\ndds: {vendor: fastdds, domian_id: 3}\nsource: {path: x.csv}\n");
+  Process agent(kBin + "edge_agent", {"-c", path}, (dir_ / "bad.log").string());
+  EXPECT_EQ(agent.wait(milliseconds(10000)), 2);
+  const std::string out = agent.output();
+  EXPECT_NE(out.find("bad.yaml:2"), std::string::npos) << out;
+  EXPECT_NE(out.find("dds.domian_id"), std::string::npos) << out;
+}
+
+TEST_F(VerticalSlice, MissingDriveFileIsOneClearError) {
+  const int domain = testing::test_domain_id(73);
+  const std::string path = write("missing.yaml", "agent: {id: cav9}\n" + dds_yaml("fastdds", domain) +
+                                                      "source: {path: /nonexistent/drive.csv}\n");
+  Process agent(kBin + "edge_agent", {"-c", path}, (dir_ / "missing.log").string());
+  EXPECT_EQ(agent.wait(milliseconds(10000)), 1);
+  EXPECT_NE(agent.output().find("/nonexistent/drive.csv"), std::string::npos) << agent.output();
+}
+
+}  // namespace
+}  // namespace cooptraj

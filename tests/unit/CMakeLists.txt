@@ -1,0 +1,5 @@
+cooptraj_add_unit_test(test_geometry SOURCES test_geometry.cpp LIBS cooptraj::common)
+cooptraj_add_unit_test(test_oriented_box SOURCES test_oriented_box.cpp LIBS cooptraj::common)
+cooptraj_add_unit_test(test_geodesy SOURCES test_geodesy.cpp LIBS cooptraj::geodesy)
+cooptraj_add_unit_test(test_config SOURCES test_config.cpp LIBS cooptraj::config)
+cooptraj_add_unit_test(test_logging SOURCES test_logging.cpp LIBS cooptraj::log)
