@@ -3,3 +3,4 @@ cooptraj_add_unit_test(test_oriented_box SOURCES test_oriented_box.cpp LIBS coop
 cooptraj_add_unit_test(test_geodesy SOURCES test_geodesy.cpp LIBS cooptraj::geodesy)
 cooptraj_add_unit_test(test_config SOURCES test_config.cpp LIBS cooptraj::config)
 cooptraj_add_unit_test(test_logging SOURCES test_logging.cpp LIBS cooptraj::log)
+cooptraj_add_unit_test(test_oriented_box_vs_boost SOURCES test_oriented_box_vs_boost.cpp LIBS cooptraj::common)

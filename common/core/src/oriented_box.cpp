@@ -45,10 +45,12 @@ void clip_half_plane(const Polygon& in, const Eigen::Vector2d& centre, const Eig
 
 /// Shoelace area of a simple polygon listed counter-clockwise [m^2].
 double polygon_area(const Polygon& poly) {
+  // Fan from the first vertex: relative coordinates keep slivers accurate.
   double twice_area = 0.0;
-  for (std::size_t i = 0; i < poly.size; ++i) {
-    const Eigen::Vector2d& p = poly.vertices[i];
-    const Eigen::Vector2d& q = poly.vertices[(i + 1) % poly.size];
+  const Eigen::Vector2d& origin = poly.vertices[0];
+  for (std::size_t i = 1; i + 1 < poly.size; ++i) {
+    const Eigen::Vector2d p = poly.vertices[i] - origin;
+    const Eigen::Vector2d q = poly.vertices[i + 1] - origin;
     twice_area += p.x() * q.y() - p.y() * q.x();
   }
   return std::max(0.0, 0.5 * twice_area);
@@ -138,9 +140,18 @@ double iou_3d(const OrientedBox3D& a, const OrientedBox3D& b) {
 }
 
 std::vector<double> iou_bev_many(const OrientedBox2D& a, std::span<const OrientedBox2D> others) {
-  std::vector<double> ious;
-  ious.reserve(others.size());
-  for (const OrientedBox2D& other : others) ious.push_back(iou_bev(a, other));
+  std::vector<double> ious(others.size(), 0.0);
+  if (!is_valid(a)) return ious;
+  const double area_a = area(a);
+  const double radius_a = bounding_radius(a);
+  for (std::size_t i = 0; i < others.size(); ++i) {
+    const OrientedBox2D& b = others[i];
+    // Cheap axis-aligned reject first: the bounding radius of b is at most (length + width) / 2.
+    const double reach = radius_a + 0.5 * (std::abs(b.length) + std::abs(b.width));
+    if (std::abs(b.cx - a.cx) >= reach || std::abs(b.cy - a.cy) >= reach) continue;
+    if (!is_valid(b)) continue;
+    ious[i] = ratio_of_union(intersection_area(a, b), area_a, area(b));
+  }
   return ious;
 }
 

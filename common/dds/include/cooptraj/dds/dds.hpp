@@ -160,7 +160,9 @@ class ReaderEndpoint {
 
 }  // namespace detail
 
-/// A DDS domain participant of one vendor. Thread-safe.
+/// A DDS domain participant of one vendor. Thread-safe. Publishers and
+/// subscribers created on it must be destroyed before it (declare the
+/// participant first).
 class Participant {
  public:
   /// Creates a participant; throws cooptraj::DdsError (middleware refused) or

@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# Runs every benchmark program of a build and summarises them.
+#   bench/run-benchmarks.sh <build_dir> [extra Google Benchmark flags...]
+# Each <build_dir>/bin/bench_* writes <build_dir>/bench/<name>.json; then
+# cooptraj_bench_summary writes <build_dir>/bench/summary.json and prints the
+# table. Any <build_dir>/bench/extra/*.json (lists of records written by other
+# tools) is merged in. Exits non-zero when a benchmark fails.
+# Environment: BENCH_MIN_TIME (default 0.2) [s of measurement per case].
+set -euo pipefail
+
+if [[ $# -lt 1 ]]; then
+  echo "usage: $0 <build_dir> [benchmark flags...]" >&2
+  exit 2
+fi
+BUILD_DIR="$(cd "$1" && pwd)"
+shift
+BIN_DIR="$BUILD_DIR/bin"
+OUT_DIR="$BUILD_DIR/bench"
+SUMMARY_TOOL="$BIN_DIR/cooptraj_bench_summary"
+MIN_TIME="${BENCH_MIN_TIME:-0.2}"
+
+if [[ ! -x "$SUMMARY_TOOL" ]]; then
+  echo "run-benchmarks: $SUMMARY_TOOL is missing (built with COOPTRAJ_BUILD_BENCHMARKS=ON?)" >&2
+  exit 2
+fi
+shopt -s nullglob
+benches=("$BIN_DIR"/bench_*)
+extras=("$OUT_DIR"/extra/*.json)
+shopt -u nullglob
+if [[ ${#benches[@]} -eq 0 ]]; then
+  echo "run-benchmarks: no bench_* programs in $BIN_DIR" >&2
+  exit 2
+fi
+
+mkdir -p "$OUT_DIR"
+outputs=()
+failed=()
+for bench in "${benches[@]}"; do
+  [[ -f "$bench" && -x "$bench" ]] || continue
+  name="$(basename "$bench")"
+  out="$OUT_DIR/$name.json"
+  rm -f "$out"
+  echo "== $name" >&2
+  # Console progress goes to stderr so stdout carries only the summary table.
+  if "$bench" --benchmark_format=json --benchmark_out="$out" --benchmark_out_format=json \
+    --benchmark_min_time="$MIN_TIME" "$@" >/dev/null; then
+    outputs+=("$out")
+  else
+    echo "run-benchmarks: $name failed (exit $?)" >&2
+    failed+=("$name")
+    # A partial output still carries the cases that ran.
+    if [[ -s "$out" ]]; then outputs+=("$out"); fi
+  fi
+done
+
+summary_args=(--out "$OUT_DIR/summary.json")
+for extra in "${extras[@]}"; do summary_args+=(--extra "$extra"); done
+status=0
+if [[ ${#outputs[@]} -gt 0 || ${#extras[@]} -gt 0 ]]; then
+  "$SUMMARY_TOOL" "${summary_args[@]}" "${outputs[@]}" || status=$?
+  if [[ $status -le 1 ]]; then echo "wrote $OUT_DIR/summary.json" >&2; fi
+fi
+
+if [[ ${#failed[@]} -gt 0 ]]; then
+  echo "run-benchmarks: failed: ${failed[*]}" >&2
+  exit 1
+fi
+exit "$status"
