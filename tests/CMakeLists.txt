@@ -20,7 +20,8 @@ function(cooptraj_add_test name)
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT}
-    DISCOVERY_TIMEOUT 30)
+    DISCOVERY_TIMEOUT 30
+    NO_PRETTY_VALUES)
 endfunction()
 
 function(cooptraj_add_unit_test name)

@@ -1,5 +1,7 @@
 #include "edge_agent_app.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <fstream>
 
 #include "cooptraj/common/clock.hpp"
@@ -23,6 +25,11 @@ namespace cooptraj::edge {
 
 void bind(config::Node& node, AgentSection& s) {
   node.required("id", s.id);
+  // The id names the agent in every table and topic: keep it CSV- and file-name-safe.
+  const bool safe = !s.id.empty() && std::all_of(s.id.begin(), s.id.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' || c == '.';
+  });
+  if (!safe) node.fail("id", "must be non-empty and use only letters, digits, '_', '-' and '.'");
   node.optional("kind", s.kind, {"cav", "rsu"});
   node.optional("lidar_frame_id", s.lidar_frame_id);
   node.optional("lidar_mount", s.lidar_mount);

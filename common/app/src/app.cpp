@@ -104,6 +104,9 @@ int run_main(const char* program, const std::function<int()>& body) {
   } catch (const std::exception& e) {
     std::cerr << program << ": unexpected error: " << e.what() << '\n';
     return exit_code::kFailure;
+  } catch (...) {
+    std::cerr << program << ": unexpected error (not a std::exception)\n";
+    return exit_code::kFailure;
   }
 }
 

@@ -10,6 +10,8 @@ namespace {
 
 constexpr std::size_t kEgoFields = 10;
 constexpr std::size_t kBoxFields = 12;
+/// Drive times beyond this do not fit int64 nanoseconds once added to an epoch stamp [s].
+constexpr double kMaxDriveTimeS = 1e9;
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
@@ -81,17 +83,22 @@ class Parser {
   }
 
   void ego(const std::vector<std::string_view>& fields) {
+    // Any ego record closes the open frame: boxes after a bad one must not
+    // join the previous frame.
+    current_open_ = false;
     std::vector<double> v;
     if (!numbers(fields, kEgoFields, kEgoFields, v)) return;
+    if (std::abs(v[0]) > kMaxDriveTimeS) {
+      skip("time " + std::string(fields[1]) + " s is outside +-" + std::to_string(kMaxDriveTimeS) + " s");
+      return;
+    }
     const DurationNs t_ns = from_seconds(v[0]);
     if (!frames_.empty() && t_ns <= frames_.back().t_ns) {
       skip("time " + std::string(fields[1]) + " s does not increase");
-      current_open_ = false;
       return;
     }
     if (std::abs(v[1]) > 90.0 || std::abs(v[2]) > 180.0) {
       skip("latitude/longitude out of range");
-      current_open_ = false;
       return;
     }
     ScriptedFrame frame;

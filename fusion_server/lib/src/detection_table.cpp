@@ -53,11 +53,16 @@ std::string detection_csv_header() {
 
 std::string detection_csv_row(const MapDetection& d) {
   const DetectedBox& b = d.box;
-  const double heading_deg = wrap_angle(b.yaw) * 180.0 / std::numbers::pi;
+  // Round first, then wrap, so that the printed value is in (-180, 180].
+  double heading_deg = std::round(wrap_angle(b.yaw) * 180.0 / std::numbers::pi * 1000.0) / 1000.0;
+  if (heading_deg <= -180.0) heading_deg += 360.0;
+  const bool negative = d.sensor_stamp_ns < 0;
+  const auto magnitude = negative ? -static_cast<unsigned long long>(d.sensor_stamp_ns)
+                                  : static_cast<unsigned long long>(d.sensor_stamp_ns);
+  const auto ns_per_s = static_cast<unsigned long long>(kNsPerSecond);
   char buffer[512];
-  std::snprintf(buffer, sizeof buffer, "%lld.%09lld,%s,%u,%u,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%s,%u",
-                static_cast<long long>(d.sensor_stamp_ns / kNsPerSecond),
-                static_cast<long long>(d.sensor_stamp_ns % kNsPerSecond), d.agent_id.c_str(), d.sequence_number,
+  std::snprintf(buffer, sizeof buffer, "%s%llu.%09llu,%s,%u,%u,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%s,%u",
+                negative ? "-" : "", magnitude / ns_per_s, magnitude % ns_per_s, d.agent_id.c_str(), d.sequence_number,
                 d.box_index, b.center_x, b.center_y, b.center_z, b.length, b.width, b.height, heading_deg,
                 static_cast<double>(b.score), to_string(b.class_label), b.point_count);
   return buffer;

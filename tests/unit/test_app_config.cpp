@@ -1,0 +1,366 @@
+// Unit tests of the shared app layer (common/app): the dds / map_frame / log
+// configuration sections, participant_config, resolve_path and run_main's exit
+// codes; and the edge_agent program's configuration (EdgeAgentConfig), whose
+// binding is compiled into this test from edge_agent/app. All YAML is in memory.
+
+#include "cooptraj/app/app.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include "cooptraj/common/error.hpp"
+#include "cooptraj/config/config.hpp"
+#include "edge_agent_app.hpp"
+
+namespace {
+
+namespace app = cooptraj::app;
+namespace config = cooptraj::config;
+namespace dds = cooptraj::dds;
+namespace fs = std::filesystem;
+using cooptraj::ConfigError;
+
+/// The message of the ConfigError that loading `yaml` as `T` throws ("" if none).
+template <typename T>
+std::string load_error(const std::string& yaml, std::string_view root_key = {}) {
+  try {
+    (void)config::load_string<T>(yaml, "test.yaml", root_key);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+/// `haystack` contains `needle`, with both printed on failure.
+::testing::AssertionResult contains(const std::string& haystack, const std::string& needle) {
+  if (haystack.find(needle) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "'" << haystack << "' does not contain '" << needle << "'";
+}
+
+/// A section under its own key, as in a program's file ("dds:\n  ...").
+struct DdsFile {
+  app::DdsSection dds;
+};
+void bind(config::Node& node, DdsFile& f) { node.optional("dds", f.dds); }
+
+struct MapFrameFile {
+  app::MapFrameSection map_frame;
+};
+void bind(config::Node& node, MapFrameFile& f) { node.optional("map_frame", f.map_frame); }
+
+struct LogFile {
+  cooptraj::log::LogConfig log;
+};
+void bind(config::Node& node, LogFile& f) { node.optional("log", f.log); }
+
+// ---------------------------------------------------------------- dds --
+
+TEST(DdsSection, EmptySectionKeepsTheDefaults) {
+  const DdsFile f = config::load_string<DdsFile>("dds: {}\n", "test.yaml");
+  EXPECT_EQ(f.dds.vendor, "fastdds");
+  EXPECT_EQ(f.dds.domain_id, 0);
+  EXPECT_TRUE(f.dds.config_file.empty());
+  EXPECT_EQ(f.dds.fastdds_participant_profile, "cooptraj_participant");
+  const DdsFile absent = config::load_string<DdsFile>("", "test.yaml");
+  EXPECT_EQ(absent.dds.vendor, "fastdds");
+}
+
+TEST(DdsSection, ReadsEveryKey) {
+  const DdsFile f = config::load_string<DdsFile>(
+      "dds:\n"
+      "  vendor: cyclonedds\n"
+      "  domain_id: 232\n"
+      "  config_file: dds/cyclone.xml\n"
+      "  fastdds_participant_profile: lab\n",
+      "test.yaml");
+  EXPECT_EQ(f.dds.vendor, "cyclonedds");
+  EXPECT_EQ(f.dds.domain_id, 232);
+  EXPECT_EQ(f.dds.config_file, fs::path("dds/cyclone.xml"));
+  EXPECT_EQ(f.dds.fastdds_participant_profile, "lab");
+}
+
+TEST(DdsSection, UnknownVendorNamesTheKey) {
+  const std::string error = load_error<DdsFile>("dds:\n  vendor: rti\n");
+  EXPECT_TRUE(contains(error, "test.yaml:2:"));
+  EXPECT_TRUE(contains(error, "dds.vendor"));
+  EXPECT_TRUE(contains(error, "rti"));
+  EXPECT_TRUE(contains(error, "fastdds"));
+  EXPECT_TRUE(contains(error, "cyclonedds"));
+}
+
+TEST(DdsSection, DomainIdOutsideZeroTo232IsAnError) {
+  const std::string error = load_error<DdsFile>("dds:\n  domain_id: 300\n");
+  EXPECT_TRUE(contains(error, "dds.domain_id"));
+  EXPECT_TRUE(contains(error, "300"));
+  EXPECT_TRUE(contains(error, "[0, 232]"));
+  EXPECT_TRUE(contains(load_error<DdsFile>("dds:\n  domain_id: -1\n"), "dds.domain_id"));
+  EXPECT_TRUE(contains(load_error<DdsFile>("dds:\n  domain_id: 3.5\n"), "dds.domain_id"));
+  EXPECT_TRUE(contains(load_error<DdsFile>("dds:\n  domain_id: \"7\"\n"), "dds.domain_id"));
+}
+
+TEST(DdsSection, UnknownKeyIsAnError) {
+  const std::string error = load_error<DdsFile>("dds:\n  vendor: fastdds\n  domian_id: 3\n");
+  EXPECT_TRUE(contains(error, "test.yaml:3:"));
+  EXPECT_TRUE(contains(error, "unknown key 'dds.domian_id'"));
+}
+
+TEST(DdsSection, LoadsAsARootKeySection) {
+  const app::DdsSection s = config::load_string<app::DdsSection>("dds:\n  domain_id: 9\nother: 1\n", "test.yaml", "dds");
+  EXPECT_EQ(s.domain_id, 9);
+  EXPECT_TRUE(contains(load_error<app::DdsSection>("dds:\n  vendor: opendds\n", "dds"), "dds.vendor"));
+}
+
+// ------------------------------------------------------------ map_frame --
+
+TEST(MapFrameSection, DefaultsGiveAUtmFrameThatConstructs) {
+  const MapFrameFile f = config::load_string<MapFrameFile>("", "test.yaml");
+  EXPECT_EQ(f.map_frame.kind, "utm");
+  EXPECT_EQ(f.map_frame.utm_zone, 0);
+  const cooptraj::geodesy::MapFrameConfig c = app::map_frame_config(f.map_frame);
+  EXPECT_EQ(c.kind, cooptraj::geodesy::MapFrameConfig::Kind::kUtm);
+  EXPECT_DOUBLE_EQ(c.origin.latitude_deg, 34.0689);
+  EXPECT_DOUBLE_EQ(c.origin.longitude_deg, -118.4452);
+  EXPECT_EQ(cooptraj::geodesy::MapFrame(c).utm_zone(), 11);
+}
+
+TEST(MapFrameSection, ReadsLocalEnuWithOrigin) {
+  const MapFrameFile f = config::load_string<MapFrameFile>(
+      "map_frame:\n"
+      "  kind: local_enu\n"
+      "  origin: {latitude_deg: 48.1, longitude_deg: 11.5, altitude_m: 520}\n",
+      "test.yaml");
+  const cooptraj::geodesy::MapFrameConfig c = app::map_frame_config(f.map_frame);
+  EXPECT_EQ(c.kind, cooptraj::geodesy::MapFrameConfig::Kind::kLocalEnu);
+  EXPECT_DOUBLE_EQ(c.origin.latitude_deg, 48.1);
+  EXPECT_DOUBLE_EQ(c.origin.longitude_deg, 11.5);
+  EXPECT_DOUBLE_EQ(c.origin.altitude_m, 520.0);
+}
+
+TEST(MapFrameSection, BadValuesNameTheirKeys) {
+  EXPECT_TRUE(contains(load_error<MapFrameFile>("map_frame:\n  kind: ecef\n"), "map_frame.kind"));
+  EXPECT_TRUE(contains(load_error<MapFrameFile>("map_frame:\n  utm_zone: 61\n"), "map_frame.utm_zone"));
+  EXPECT_TRUE(contains(load_error<MapFrameFile>("map_frame:\n  origin:\n    latitude_deg: 91\n"),
+                       "map_frame.origin.latitude_deg"));
+  EXPECT_TRUE(contains(load_error<MapFrameFile>("map_frame:\n  origin:\n    lat: 34\n"),
+                       "unknown key 'map_frame.origin.lat'"));
+}
+
+// ------------------------------------------------------------------ log --
+
+TEST(LogSection, ReadsLevelsAndRejectsUnknownOnes) {
+  const LogFile f = config::load_string<LogFile>("log:\n  level: debug\n  console: false\n  file: a.log\n", "test.yaml");
+  EXPECT_EQ(f.log.level, "debug");
+  EXPECT_FALSE(f.log.console);
+  EXPECT_EQ(f.log.file, "a.log");
+  EXPECT_EQ(f.log.flush_level, "warn");
+  EXPECT_TRUE(contains(load_error<LogFile>("log:\n  level: loud\n"), "log.level"));
+  EXPECT_TRUE(contains(load_error<LogFile>("log:\n  flush_level: never\n"), "log.flush_level"));
+  // The pattern is not a configurable key.
+  EXPECT_TRUE(contains(load_error<LogFile>("log:\n  pattern: '%v'\n"), "unknown key 'log.pattern'"));
+}
+
+// ----------------------------------------------------- participant_config --
+
+TEST(ParticipantConfig, ResolvesARelativeConfigFileAgainstTheBaseDir) {
+  app::DdsSection s;
+  s.vendor = "cyclonedds";
+  s.domain_id = 7;
+  s.config_file = "dds/cyclone.xml";
+  s.fastdds_participant_profile = "lab";
+  const dds::ParticipantConfig c = app::participant_config(s, "/etc/cooptraj", "edge_agent/cav1");
+  EXPECT_EQ(c.vendor, dds::Vendor::kCycloneDds);
+  EXPECT_EQ(c.domain_id, 7);
+  EXPECT_EQ(c.config_file, "/etc/cooptraj/dds/cyclone.xml");
+  EXPECT_EQ(c.fastdds_participant_profile, "lab");
+  EXPECT_EQ(c.participant_name, "edge_agent/cav1");
+}
+
+TEST(ParticipantConfig, NormalisesDotDotInARelativeConfigFile) {
+  app::DdsSection s;
+  s.config_file = "../shared/profiles.xml";
+  EXPECT_EQ(app::participant_config(s, "/etc/cooptraj/agents", "p").config_file, "/etc/cooptraj/shared/profiles.xml");
+}
+
+TEST(ParticipantConfig, KeepsAnAbsoluteConfigFileAndAnEmptyOne) {
+  app::DdsSection s;
+  s.config_file = "/opt/dds/profiles.xml";
+  EXPECT_EQ(app::participant_config(s, "/etc/cooptraj", "p").config_file, "/opt/dds/profiles.xml");
+  s.config_file.clear();
+  EXPECT_EQ(app::participant_config(s, "/etc/cooptraj", "p").config_file, "");
+  EXPECT_EQ(app::participant_config(s, "/etc/cooptraj", "p").vendor, dds::Vendor::kFastDds);
+}
+
+TEST(ParticipantConfig, UnknownVendorThrowsConfigError) {
+  app::DdsSection s;
+  s.vendor = "rti";  // bypassing the binding's check
+  EXPECT_THROW((void)app::participant_config(s, "/etc", "p"), ConfigError);
+}
+
+// --------------------------------------------------------- resolve_path --
+
+TEST(ResolvePath, JoinsRelativePathsToTheBaseDir) {
+  EXPECT_EQ(app::resolve_path("/etc/cooptraj", "drives/a.csv"), fs::path("/etc/cooptraj/drives/a.csv"));
+  EXPECT_EQ(app::resolve_path("/etc/cooptraj", "./a.csv"), fs::path("/etc/cooptraj/a.csv"));
+  EXPECT_EQ(app::resolve_path("/etc/cooptraj", "../a.csv"), fs::path("/etc/a.csv"));
+  EXPECT_EQ(app::resolve_path("config", "a.csv"), fs::path("config/a.csv"));
+  // A config file given as a bare name has an empty parent directory.
+  EXPECT_EQ(app::resolve_path("", "a.csv"), fs::path("a.csv"));
+}
+
+TEST(ResolvePath, LeavesAbsoluteAndEmptyPathsAlone) {
+  EXPECT_EQ(app::resolve_path("/etc/cooptraj", "/data/a.csv"), fs::path("/data/a.csv"));
+  EXPECT_EQ(app::resolve_path("/etc/cooptraj", ""), fs::path());
+}
+
+// ------------------------------------------------------------- run_main --
+
+TEST(RunMain, ReturnsTheBodysExitCode) {
+  EXPECT_EQ(app::run_main("prog", [] { return cooptraj::exit_code::kOk; }), 0);
+  EXPECT_EQ(app::run_main("prog", [] { return 3; }), 3);
+}
+
+TEST(RunMain, ConfigErrorExitsWithTwoAndOneLine) {
+  ::testing::internal::CaptureStderr();
+  const int code = app::run_main("edge_agent", []() -> int { throw ConfigError("a.yaml:1:1: bad key"); });
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(code, 2);
+  EXPECT_EQ(code, cooptraj::exit_code::kConfigError);
+  EXPECT_EQ(err, "edge_agent: configuration error: a.yaml:1:1: bad key\n");
+}
+
+TEST(RunMain, OtherErrorsExitWithOne) {
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(app::run_main("prog", []() -> int { throw cooptraj::Error("boom"); }), 1);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(err, "prog: error: boom\n");
+
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(app::run_main("prog", []() -> int { throw cooptraj::IoError("no file"); }), 1);
+  EXPECT_EQ(app::run_main("prog", []() -> int { throw cooptraj::DdsError("no participant"); }), 1);
+  EXPECT_EQ(app::run_main("prog", []() -> int { throw std::runtime_error("std"); }), 1);
+  const std::string more = ::testing::internal::GetCapturedStderr();
+  EXPECT_TRUE(contains(more, "prog: error: no file\n"));
+  EXPECT_TRUE(contains(more, "prog: unexpected error: std\n"));
+  EXPECT_EQ(cooptraj::exit_code::kFailure, 1);
+}
+
+TEST(RunMain, NonStandardExceptionExitsWithOne) {
+  EXPECT_EXIT(std::exit(app::run_main("prog", []() -> int { throw 42; })), ::testing::ExitedWithCode(1), "prog");
+}
+
+// -------------------------------------------------------- EdgeAgentConfig --
+
+constexpr const char* kMinimalEdgeYaml =
+    "agent:\n"
+    "  id: cav7\n"
+    "dds: {}\n"
+    "source:\n"
+    "  path: drives/cav7.csv\n";
+
+TEST(EdgeAgentConfig, MinimalFileTakesTheDefaults) {
+  const auto c = config::load_string<cooptraj::edge::EdgeAgentConfig>(kMinimalEdgeYaml, "edge_agent.yaml");
+  EXPECT_EQ(c.agent.id, "cav7");
+  EXPECT_EQ(c.agent.kind, "cav");
+  EXPECT_EQ(c.agent.lidar_frame_id, "lidar");
+  EXPECT_EQ(c.agent.lidar_mount, cooptraj::Pose3D{});
+  EXPECT_EQ(c.source.kind, "scripted_csv");
+  EXPECT_EQ(c.source.path, fs::path("drives/cav7.csv"));
+  EXPECT_DOUBLE_EQ(c.source.speed, 1.0);
+  EXPECT_FALSE(c.source.loop);
+  EXPECT_EQ(c.dds.vendor, "fastdds");
+  EXPECT_EQ(c.map_frame.kind, "utm");
+  EXPECT_EQ(c.status_period_ns, cooptraj::kNsPerSecond);
+  EXPECT_EQ(c.wait_for_subscribers_ns, 5 * cooptraj::kNsPerSecond);
+  EXPECT_EQ(c.linger_ns, cooptraj::kNsPerSecond);
+  EXPECT_EQ(c.log.level, "info");
+}
+
+TEST(EdgeAgentConfig, ReadsAFullFile) {
+  const auto c = config::load_string<cooptraj::edge::EdgeAgentConfig>(
+      "agent:\n"
+      "  id: rsu1\n"
+      "  kind: rsu\n"
+      "  lidar_frame_id: lidar_pole\n"
+      "  lidar_mount: {x: 0.5, z: 6.0, yaw: -1.2}\n"
+      "map_frame:\n"
+      "  kind: local_enu\n"
+      "dds:\n"
+      "  vendor: cyclonedds\n"
+      "  domain_id: 42\n"
+      "source:\n"
+      "  path: /data/rsu1.csv\n"
+      "  speed: 0\n"
+      "  loop: true\n"
+      "status_period: 250ms\n"
+      "wait_for_subscribers: 1.5s\n"
+      "linger: 0\n"
+      "log:\n"
+      "  level: warn\n",
+      "edge_agent.yaml");
+  EXPECT_EQ(c.agent.id, "rsu1");
+  EXPECT_EQ(c.agent.kind, "rsu");
+  EXPECT_EQ(c.agent.lidar_frame_id, "lidar_pole");
+  EXPECT_EQ(c.agent.lidar_mount, (cooptraj::Pose3D{0.5, 0.0, 6.0, 0.0, 0.0, -1.2}));
+  EXPECT_EQ(c.map_frame.kind, "local_enu");
+  EXPECT_EQ(c.dds.vendor, "cyclonedds");
+  EXPECT_EQ(c.dds.domain_id, 42);
+  EXPECT_EQ(c.source.path, fs::path("/data/rsu1.csv"));
+  EXPECT_DOUBLE_EQ(c.source.speed, 0.0);
+  EXPECT_TRUE(c.source.loop);
+  EXPECT_EQ(c.status_period_ns, 250'000'000);
+  EXPECT_EQ(c.wait_for_subscribers_ns, 1'500'000'000);
+  EXPECT_EQ(c.linger_ns, 0);
+  EXPECT_EQ(c.log.level, "warn");
+}
+
+TEST(EdgeAgentConfig, MissingAgentIdNamesTheKey) {
+  const std::string error = load_error<cooptraj::edge::EdgeAgentConfig>(
+      "agent:\n  kind: cav\ndds: {}\nsource:\n  path: a.csv\n");
+  EXPECT_TRUE(contains(error, "missing required key 'agent.id'"));
+}
+
+TEST(EdgeAgentConfig, MissingSourcePathNamesTheKey) {
+  const std::string error =
+      load_error<cooptraj::edge::EdgeAgentConfig>("agent:\n  id: cav1\ndds: {}\nsource:\n  loop: true\n");
+  EXPECT_TRUE(contains(error, "missing required key 'source.path'"));
+}
+
+TEST(EdgeAgentConfig, EmptyAgentIdIsAnError) {
+  const std::string error = load_error<cooptraj::edge::EdgeAgentConfig>(
+      "agent:\n  id: ''\ndds: {}\nsource:\n  path: a.csv\n");
+  EXPECT_TRUE(contains(error, "agent.id"));
+}
+
+TEST(EdgeAgentConfig, MissingSectionsNameTheirKeys) {
+  EXPECT_TRUE(contains(load_error<cooptraj::edge::EdgeAgentConfig>("dds: {}\nsource:\n  path: a.csv\n"),
+                       "missing required key 'agent'"));
+  EXPECT_TRUE(contains(load_error<cooptraj::edge::EdgeAgentConfig>("agent:\n  id: a\nsource:\n  path: a.csv\n"),
+                       "missing required key 'dds'"));
+  EXPECT_TRUE(contains(load_error<cooptraj::edge::EdgeAgentConfig>("agent:\n  id: a\ndds: {}\n"),
+                       "missing required key 'source'"));
+}
+
+TEST(EdgeAgentConfig, BadValuesNameTheirKeys) {
+  const std::string base = kMinimalEdgeYaml;
+  using Config = cooptraj::edge::EdgeAgentConfig;
+  EXPECT_TRUE(contains(load_error<Config>(base + "status_period: 250\n"), "status_period"));
+  EXPECT_TRUE(contains(load_error<Config>(base + "linger: soon\n"), "linger"));
+  EXPECT_TRUE(contains(load_error<Config>(base + "status_perod: 1s\n"), "unknown key 'status_perod'"));
+  EXPECT_TRUE(contains(load_error<Config>("agent:\n  id: a\n  kind: bus\ndds: {}\nsource:\n  path: a.csv\n"),
+                       "agent.kind"));
+  EXPECT_TRUE(contains(load_error<Config>("agent:\n  id: a\ndds: {}\nsource:\n  path: a.csv\n  speed: 2000\n"),
+                       "source.speed"));
+  EXPECT_TRUE(contains(load_error<Config>("agent:\n  id: a\ndds: {}\nsource:\n  path: a.csv\n  kind: pcap\n"),
+                       "source.kind"));
+  EXPECT_TRUE(contains(
+      load_error<Config>("agent:\n  id: a\n  lidar_mount: {x: 1, yaww: 0}\ndds: {}\nsource:\n  path: a.csv\n"),
+      "unknown key 'agent.lidar_mount.yaww'"));
+  EXPECT_TRUE(contains(load_error<Config>("agent:\n  id: a\ndds:\n  domain_id: 300\nsource:\n  path: a.csv\n"),
+                       "dds.domain_id"));
+}
+
+}  // namespace
