@@ -11,7 +11,7 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen
   cyclonedds-dev cyclonedds-tools
   # maths, geometry, perception
-  libeigen3-dev libpcl-dev libopencv-dev libgeographiclib-dev libboost-math-dev
+  libeigen3-dev libpcl-dev libopencv-dev libgeographiclib-dev libboost-math-dev libboost-dev
   # configuration, logging, CLI, formats
   libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libcli11-dev
   libpcap-dev libsqlite3-dev
@@ -19,10 +19,14 @@ PACKAGES=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
 )
 
+# One dpkg-query for all packages; a package it does not know prints nothing.
+declare -A installed=()
+while read -r pkg status; do
+  [[ "$status" == ii* ]] && installed["$pkg"]=1
+done < <(dpkg-query -W -f='${Package} ${db:Status-Abbrev}\n' "${PACKAGES[@]}" 2>/dev/null || true)
 missing=()
 for pkg in "${PACKAGES[@]}"; do
-  status=$(dpkg-query -W -f='${db:Status-Abbrev}' "$pkg" 2>/dev/null || true)
-  [[ "$status" == ii* ]] || missing+=("$pkg")
+  [[ -n "${installed[$pkg]:-}" ]] || missing+=("$pkg")
 done
 
 if ((${#missing[@]} == 0)); then
