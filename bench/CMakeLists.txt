@@ -22,3 +22,9 @@ cooptraj_add_benchmark(bench_geometry
 add_executable(cooptraj_bench_summary bench_summary.cpp)
 target_link_libraries(cooptraj_bench_summary PRIVATE cooptraj::common nlohmann_json::nlohmann_json)
 cooptraj_set_warnings(cooptraj_bench_summary)
+
+# Benchmarks of other modules register themselves in bench/<module>.cmake.
+file(GLOB COOPTRAJ_BENCH_MODULES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+foreach(module_file ${COOPTRAJ_BENCH_MODULES})
+  include(${module_file})
+endforeach()

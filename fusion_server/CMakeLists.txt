@@ -1,4 +1,13 @@
-# fusion_server: pure library (lib/) and the daemon (app/).
+# fusion_server: pure libraries (lib/) and the daemon (app/).
+# One module per folder under lib/ (each with its own CMakeLists.txt).
+add_subdirectory(lib/output)
+# Modules being built up (tracking, metrics, worldmodel, postprocess) join when present.
+foreach(module tracking metrics worldmodel postprocess)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib/${module}/CMakeLists.txt)
+    add_subdirectory(lib/${module})
+  endif()
+endforeach()
+
 add_library(cooptraj_fusion lib/src/agent_registry.cpp lib/src/detection_table.cpp)
 add_library(cooptraj::fusion ALIAS cooptraj_fusion)
 target_include_directories(cooptraj_fusion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib/include)

@@ -1,0 +1,338 @@
+#include "cooptraj/output/output_table.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace cooptraj::output {
+namespace {
+
+const std::vector<std::string> kColumns = {
+    "ID", "Time", "distance_sv", "pos_x_sv_f", "pos_y_sv_f", "pos_x_sv_m", "pos_y_sv_m", "heading_sv_m",
+    "dim_x_sv", "dim_y_sv", "dim_z_sv", "speed_sv", "acc_sv", "closest_distance_longitudinal",
+    "closest_distance_lateral", "lanelet_id_sv", "lane_id_sv", "total_lanes",
+    // CoopTraj extras
+    "pos_z_sv_m", "vel_x_sv_m", "vel_y_sv_m", "yaw_rate_sv", "class", "score", "status", "observed_by"};
+
+enum Column : std::size_t {
+  kId, kTime, kDistance, kFrenetS, kFrenetD, kMapX, kMapY, kHeading, kDimX, kDimY, kDimZ, kSpeed, kAcc,
+  kClosestLon, kClosestLat, kLanelet, kLane, kTotalLanes, kMapZ, kVelX, kVelY, kYawRate, kClass, kScore,
+  kStatus, kObservedBy, kColumnCount
+};
+
+std::string fixed(double v, int decimals = 3) {
+  if (!std::isfinite(v)) return {};
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
+  // Avoid "-0.000".
+  if (std::string_view(buffer).find_first_not_of("-0.") == std::string_view::npos && buffer[0] == '-') {
+    return buffer + 1;
+  }
+  return buffer;
+}
+
+std::string optional_fixed(const std::optional<double>& v) { return v ? fixed(*v) : std::string(); }
+
+template <typename I>
+std::string optional_int(const std::optional<I>& v) {
+  return v ? std::to_string(*v) : std::string();
+}
+
+std::string time_text(TimestampNs t_ns) {
+  const bool negative = t_ns < 0;
+  const auto magnitude = negative ? -static_cast<unsigned long long>(t_ns) : static_cast<unsigned long long>(t_ns);
+  const auto ns_per_s = static_cast<unsigned long long>(kNsPerSecond);
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%s%llu.%09llu", negative ? "-" : "", magnitude / ns_per_s,
+                magnitude % ns_per_s);
+  return buffer;
+}
+
+std::string join(const std::vector<std::string>& parts, char sep) {
+  std::string out;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    if (i > 0) out += sep;
+    out += parts[i];
+  }
+  return out;
+}
+
+std::vector<std::string_view> split(std::string_view line, char sep) {
+  std::vector<std::string_view> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t pos = line.find(sep, start);
+    out.push_back(line.substr(start, pos == std::string_view::npos ? std::string_view::npos : pos - start));
+    if (pos == std::string_view::npos) return out;
+    start = pos + 1;
+  }
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.back() == '\r' || s.back() == ' ')) s.remove_suffix(1);
+  while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
+  return s;
+}
+
+bool parse_double(std::string_view text, double& out) {
+  const auto* end = text.data() + text.size();
+  auto [ptr, ec] = std::from_chars(text.data(), end, out);
+  return ec == std::errc() && ptr == end && std::isfinite(out);
+}
+
+template <typename I>
+bool parse_int(std::string_view text, I& out) {
+  const auto* end = text.data() + text.size();
+  auto [ptr, ec] = std::from_chars(text.data(), end, out);
+  return ec == std::errc() && ptr == end;
+}
+
+/// "1700000000.123456789" -> ns, exactly; up to 9 fraction digits.
+bool parse_time(std::string_view text, TimestampNs& out) {
+  bool negative = false;
+  if (!text.empty() && text.front() == '-') {
+    negative = true;
+    text.remove_prefix(1);
+  }
+  const std::size_t dot = text.find('.');
+  const std::string_view whole = text.substr(0, dot);
+  std::string_view fraction = dot == std::string_view::npos ? std::string_view() : text.substr(dot + 1);
+  if (whole.empty() || fraction.size() > 9) return false;
+  std::int64_t seconds = 0;
+  if (!parse_int(whole, seconds) || seconds < 0 || seconds > 9'000'000'000LL) return false;
+  std::int64_t nanos = 0;
+  if (!fraction.empty()) {
+    if (!parse_int(fraction, nanos) || nanos < 0) return false;
+    for (std::size_t i = fraction.size(); i < 9; ++i) nanos *= 10;
+  }
+  out = seconds * kNsPerSecond + nanos;
+  if (negative) out = -out;
+  return true;
+}
+
+class RowParser {
+ public:
+  RowParser(std::string_view source, ReadReport& report) : source_(source), report_(report) {}
+
+  /// Maps header names to column indices; error names a missing column.
+  Status header(std::string_view line) {
+    const auto names = split(trim(line), ',');
+    index_.assign(kColumnCount, SIZE_MAX);
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const std::string_view name = trim(names[i]);
+      bool known = false;
+      for (std::size_t c = 0; c < kColumns.size(); ++c) {
+        if (name == kColumns[c]) {
+          if (index_[c] != SIZE_MAX) {
+            return {StatusCode::kInvalidArgument, std::string(source_) + ":1: column '" + std::string(name) + "' appears twice"};
+          }
+          index_[c] = i;
+          known = true;
+        }
+      }
+      if (!known) extra_.emplace_back(i, std::string(name));
+    }
+    for (std::size_t c = 0; c < kColumnCount; ++c) {
+      if (index_[c] == SIZE_MAX) {
+        return {StatusCode::kInvalidArgument, std::string(source_) + ":1: missing column '" + kColumns[c] + "'"};
+      }
+    }
+    width_ = names.size();
+    for (const auto& [i, name] : extra_) report_.extra_columns.push_back(name);
+    return Status::ok();
+  }
+
+  std::optional<OutputRow> row(std::string_view line, std::size_t line_number) {
+    line_ = line_number;
+    const auto cells = split(trim(line), ',');
+    if (cells.size() != width_) {
+      return skip("has " + std::to_string(cells.size()) + " cells, expected " + std::to_string(width_));
+    }
+    cells_ = &cells;
+    OutputRow r;
+    bool ok = parse_int(cell(kId), r.id) && parse_time(cell(kTime), r.time_ns) && optional(kDistance, r.distance_sv) &&
+              optional(kFrenetS, r.pos_x_sv_f) && optional(kFrenetD, r.pos_y_sv_f) && number(kMapX, r.pos_x_sv_m) &&
+              number(kMapY, r.pos_y_sv_m) && number(kHeading, r.heading_sv_m_deg) && number(kDimX, r.dim_x_sv) &&
+              number(kDimY, r.dim_y_sv) && number(kDimZ, r.dim_z_sv) && number(kSpeed, r.speed_sv) &&
+              optional(kAcc, r.acc_sv) && optional(kClosestLon, r.closest_distance_longitudinal) &&
+              optional(kClosestLat, r.closest_distance_lateral) && optional_integer(kLanelet, r.lanelet_id_sv) &&
+              optional_integer(kLane, r.lane_id_sv) && optional_integer(kTotalLanes, r.total_lanes) &&
+              number(kMapZ, r.pos_z_sv_m) && number(kVelX, r.vel_x_sv_m) && number(kVelY, r.vel_y_sv_m) &&
+              number(kYawRate, r.yaw_rate_sv_deg) && number(kScore, r.score);
+    if (!ok) return skip("column '" + kColumns[failed_] + "' has '" + std::string(cell(failed_)) + "'");
+    if (!parse_object_class(cell(kClass), r.object_class)) {
+      return skip("unknown class '" + std::string(cell(kClass)) + "'");
+    }
+    if (!parse_track_status(cell(kStatus), r.status)) {
+      return skip("unknown status '" + std::string(cell(kStatus)) + "'");
+    }
+    if (!cell(kObservedBy).empty()) {
+      for (const auto part : split(cell(kObservedBy), '|')) r.observed_by.emplace_back(part);
+    }
+    for (const auto& [i, name] : extra_) r.extra[name] = std::string(trim(cells[i]));
+    ++report_.rows;
+    return r;
+  }
+
+ private:
+  std::string_view cell(std::size_t column) {
+    failed_ = column;
+    return trim((*cells_)[index_[column]]);
+  }
+  bool number(std::size_t column, double& out) { return parse_double(cell(column), out); }
+  bool optional(std::size_t column, std::optional<double>& out) {
+    const auto text = cell(column);
+    if (text.empty()) return true;
+    double v = 0;
+    if (!parse_double(text, v)) return false;
+    out = v;
+    return true;
+  }
+  template <typename I>
+  bool optional_integer(std::size_t column, std::optional<I>& out) {
+    const auto text = cell(column);
+    if (text.empty()) return true;
+    I v{};
+    if (!parse_int(text, v)) return false;
+    out = v;
+    return true;
+  }
+  std::optional<OutputRow> skip(const std::string& reason) {
+    ++report_.skipped;
+    if (report_.problems.size() < ReadReport::kMaxProblems) {
+      report_.problems.push_back(std::string(source_) + ":" + std::to_string(line_) + ": row " + reason);
+    }
+    return std::nullopt;
+  }
+
+  std::string_view source_;
+  ReadReport& report_;
+  std::vector<std::size_t> index_;
+  std::vector<std::pair<std::size_t, std::string>> extra_;
+  std::size_t width_ = 0;
+  std::size_t line_ = 0;
+  std::size_t failed_ = 0;
+  const std::vector<std::string_view>* cells_ = nullptr;
+};
+
+}  // namespace
+
+const std::vector<std::string>& column_names() { return kColumns; }
+
+const char* to_string(TrackStatus status) noexcept {
+  switch (status) {
+    case TrackStatus::kTentative: return "tentative";
+    case TrackStatus::kConfirmed: return "confirmed";
+    case TrackStatus::kCoasting: return "coasting";
+  }
+  return "confirmed";
+}
+
+bool parse_track_status(std::string_view name, TrackStatus& out) noexcept {
+  for (const TrackStatus s : {TrackStatus::kTentative, TrackStatus::kConfirmed, TrackStatus::kCoasting}) {
+    if (name == to_string(s)) {
+      out = s;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string csv_header(const std::vector<std::string>& extra_columns) {
+  std::string out = join(kColumns, ',');
+  for (const auto& c : extra_columns) out += "," + c;
+  return out;
+}
+
+std::string csv_row(const OutputRow& r, const std::vector<std::string>& extra_columns) {
+  std::vector<std::string> cells(kColumnCount);
+  cells[kId] = std::to_string(r.id);
+  cells[kTime] = time_text(r.time_ns);
+  cells[kDistance] = optional_fixed(r.distance_sv);
+  cells[kFrenetS] = optional_fixed(r.pos_x_sv_f);
+  cells[kFrenetD] = optional_fixed(r.pos_y_sv_f);
+  cells[kMapX] = fixed(r.pos_x_sv_m);
+  cells[kMapY] = fixed(r.pos_y_sv_m);
+  cells[kHeading] = fixed(r.heading_sv_m_deg);
+  cells[kDimX] = fixed(r.dim_x_sv);
+  cells[kDimY] = fixed(r.dim_y_sv);
+  cells[kDimZ] = fixed(r.dim_z_sv);
+  cells[kSpeed] = fixed(r.speed_sv);
+  cells[kAcc] = optional_fixed(r.acc_sv);
+  cells[kClosestLon] = optional_fixed(r.closest_distance_longitudinal);
+  cells[kClosestLat] = optional_fixed(r.closest_distance_lateral);
+  cells[kLanelet] = optional_int(r.lanelet_id_sv);
+  cells[kLane] = optional_int(r.lane_id_sv);
+  cells[kTotalLanes] = optional_int(r.total_lanes);
+  cells[kMapZ] = fixed(r.pos_z_sv_m);
+  cells[kVelX] = fixed(r.vel_x_sv_m);
+  cells[kVelY] = fixed(r.vel_y_sv_m);
+  cells[kYawRate] = fixed(r.yaw_rate_sv_deg);
+  cells[kClass] = cooptraj::to_string(r.object_class);
+  cells[kScore] = fixed(r.score);
+  cells[kStatus] = to_string(r.status);
+  cells[kObservedBy] = join(r.observed_by, '|');
+  std::string out = join(cells, ',');
+  for (const auto& c : extra_columns) {
+    const auto it = r.extra.find(c);
+    out += ',';
+    if (it != r.extra.end()) out += it->second;
+  }
+  return out;
+}
+
+std::string json_row(const OutputRow& r) {
+  auto opt = [](const auto& v) -> nlohmann::json { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  auto num = [](double v) -> nlohmann::json { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  nlohmann::ordered_json j;
+  j["ID"] = r.id;
+  j["Time"] = static_cast<double>(r.time_ns) * 1e-9;
+  j["time_ns"] = r.time_ns;
+  j["distance_sv"] = opt(r.distance_sv);
+  j["pos_x_sv_f"] = opt(r.pos_x_sv_f);
+  j["pos_y_sv_f"] = opt(r.pos_y_sv_f);
+  j["pos_x_sv_m"] = num(r.pos_x_sv_m);
+  j["pos_y_sv_m"] = num(r.pos_y_sv_m);
+  j["heading_sv_m"] = num(r.heading_sv_m_deg);
+  j["dim_x_sv"] = num(r.dim_x_sv);
+  j["dim_y_sv"] = num(r.dim_y_sv);
+  j["dim_z_sv"] = num(r.dim_z_sv);
+  j["speed_sv"] = num(r.speed_sv);
+  j["acc_sv"] = opt(r.acc_sv);
+  j["closest_distance_longitudinal"] = opt(r.closest_distance_longitudinal);
+  j["closest_distance_lateral"] = opt(r.closest_distance_lateral);
+  j["lanelet_id_sv"] = opt(r.lanelet_id_sv);
+  j["lane_id_sv"] = opt(r.lane_id_sv);
+  j["total_lanes"] = opt(r.total_lanes);
+  j["pos_z_sv_m"] = num(r.pos_z_sv_m);
+  j["vel_x_sv_m"] = num(r.vel_x_sv_m);
+  j["vel_y_sv_m"] = num(r.vel_y_sv_m);
+  j["yaw_rate_sv"] = num(r.yaw_rate_sv_deg);
+  j["class"] = cooptraj::to_string(r.object_class);
+  j["score"] = num(r.score);
+  j["status"] = to_string(r.status);
+  j["observed_by"] = r.observed_by;
+  for (const auto& [k, v] : r.extra) j[k] = v;
+  return j.dump();
+}
+
+Result<std::vector<OutputRow>> read_csv(std::istream& in, std::string_view source_name, ReadReport& report) {
+  RowParser parser(source_name, report);
+  std::string line;
+  if (!std::getline(in, line)) {
+    return Status{StatusCode::kInvalidArgument, std::string(source_name) + ": empty file, no header"};
+  }
+  if (Status s = parser.header(line); !s) return s;
+  std::vector<OutputRow> rows;
+  std::size_t number = 1;
+  while (std::getline(in, line)) {
+    ++number;
+    if (trim(line).empty()) continue;
+    if (auto row = parser.row(line, number)) rows.push_back(std::move(*row));
+  }
+  return rows;
+}
+
+}  // namespace cooptraj::output
