@@ -14,6 +14,6 @@ target_include_directories(cooptraj_fusion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/li
 target_link_libraries(cooptraj_fusion PUBLIC cooptraj::common)
 cooptraj_set_warnings(cooptraj_fusion)
 
-add_executable(fusion_server app/main.cpp app/fusion_server_app.cpp)
+add_executable(fusion_server app/main.cpp app/cmd_run.cpp app/fusion_server_app.cpp)
 target_link_libraries(fusion_server PRIVATE cooptraj::fusion cooptraj::app nlohmann_json::nlohmann_json CLI11::CLI11)
 cooptraj_set_warnings(fusion_server)

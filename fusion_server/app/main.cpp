@@ -1,27 +1,46 @@
-// fusion_server: subscribes to every agent on the DDS domain and writes the map-frame table.
+// fusion_server: the fusion daemon and its offline tools, one program.
+//   fusion_server [run] -c FILE [--set k=v]...   the daemon (DDS in, tables out)
+// Further subcommands register in kSubcommands below.
 
 #include <CLI/CLI.hpp>
+#include <map>
 
+#include "cmd_run.hpp"
+#include "cooptraj/app/app.hpp"
 #include "cooptraj/common/error.hpp"
-#include "fusion_server_app.hpp"
+
+namespace {
+
+using cooptraj::fusion::SubcommandAction;
+using cooptraj::fusion::SubcommandFactory;
+
+constexpr SubcommandFactory kSubcommands[] = {
+    cooptraj::fusion::add_run_command,
+};
+
+}  // namespace
 
 int main(int argc, char** argv) {
   return cooptraj::app::run_main("fusion_server", [&] {
-    CLI::App cli{"CoopTraj fusion server: agents over DDS in, map-frame tables out"};
-    std::string config_path;
-    std::vector<std::string> overrides;
-    cli.add_option("-c,--config", config_path, "YAML configuration file")->required();
-    cli.add_option("-s,--set", overrides, "override a config key, e.g. --set output.directory=out (repeatable)");
+    CLI::App cli{"CoopTraj fusion server: agents over DDS in, map-frame trajectory tables out"};
+    cli.require_subcommand(0, 1);
+    // Without a subcommand, the top-level options run the daemon.
+    const SubcommandAction run_default = cooptraj::fusion::add_run_options(cli);
+    std::vector<std::pair<CLI::App*, SubcommandAction>> actions;
+    for (const SubcommandFactory factory : kSubcommands) {
+      const std::size_t before = cli.get_subcommands({}).size();
+      SubcommandAction action = factory(cli);
+      actions.emplace_back(cli.get_subcommands({}).at(before), std::move(action));
+    }
     try {
       cli.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
       const int code = cli.exit(e);
       return code == 0 ? 0 : cooptraj::exit_code::kConfigError;
     }
-    const auto config =
-        cooptraj::config::load_file<cooptraj::fusion::FusionServerConfig>(config_path, {}, overrides);
-    cooptraj::log::init(config.log);
-    cooptraj::app::StopSignal::install();
-    return cooptraj::fusion::run_fusion_server(config, std::filesystem::path(config_path).parent_path());
+    for (auto& [sub, action] : actions) {
+      if (sub->parsed()) return action();
+    }
+    return run_default();
   });
 }
