@@ -2,7 +2,7 @@
 # One module per folder under lib/ (each with its own CMakeLists.txt).
 add_subdirectory(lib/output)
 # Modules being built up (tracking, metrics, worldmodel, postprocess) join when present.
-foreach(module tracking metrics worldmodel postprocess)
+foreach(module tracking metrics worldmodel postprocess pipeline)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib/${module}/CMakeLists.txt)
     add_subdirectory(lib/${module})
   endif()
