@@ -1,6 +1,7 @@
 # fusion_server: pure libraries (lib/) and the daemon (app/).
 # One module per folder under lib/ (each with its own CMakeLists.txt).
 add_subdirectory(lib/output)
+add_subdirectory(lib/engine)
 # Modules being built up (tracking, metrics, worldmodel, postprocess) join when present.
 foreach(module tracking metrics worldmodel postprocess pipeline)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib/${module}/CMakeLists.txt)

@@ -1,0 +1,60 @@
+#pragma once
+/// @file rotating_file.hpp
+/// Line-oriented output files that are flushed after every batch (so a crash
+/// keeps every finished batch readable) and rotated by size or age: name.csv,
+/// then name.1.csv, name.2.csv, ... each starting with the header line.
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "cooptraj/common/status.hpp"
+#include "cooptraj/common/time.hpp"
+
+namespace cooptraj::fusion {
+
+struct RotationConfig {
+  std::uint64_t max_bytes = 0;  ///< rotate when a file reaches this size [bytes]; 0 = never
+  DurationNs max_age_ns = 0;    ///< rotate when a file is this old (by data time) [ns]; 0 = never
+};
+
+class RotatingFile {
+ public:
+  /// Opens `path` (truncating); `header` (may be empty) starts every part.
+  /// Throws cooptraj::IoError naming the file when it cannot be created.
+  RotatingFile(std::filesystem::path path, std::string header, RotationConfig rotation);
+  ~RotatingFile();
+  RotatingFile(const RotatingFile&) = delete;
+  RotatingFile& operator=(const RotatingFile&) = delete;
+
+  /// Starts a batch (one fusion tick): rotates first if the current part is
+  /// too big or too old by `data_time_ns`, so a batch never spans two parts.
+  void begin_batch(TimestampNs data_time_ns);
+  /// Appends one line (newline added).
+  void write_line(const std::string& line);
+  /// Flushes to the OS; kIoError (e.g. disk full) when a write failed since the last flush.
+  Status flush();
+
+  [[nodiscard]] std::uint64_t lines() const noexcept { return lines_; }
+  [[nodiscard]] int parts() const noexcept { return part_ + 1; }
+  [[nodiscard]] const std::filesystem::path& current_path() const noexcept { return current_; }
+
+ private:
+  void open_part();
+  [[nodiscard]] std::filesystem::path part_path(int part) const;
+
+  std::filesystem::path path_;
+  std::string header_;
+  RotationConfig rotation_;
+  std::FILE* file_ = nullptr;
+  std::filesystem::path current_;
+  int part_ = 0;
+  std::uint64_t bytes_ = 0;
+  std::uint64_t lines_ = 0;
+  TimestampNs part_start_ns_ = 0;
+  bool part_has_data_ = false;
+  bool failed_ = false;
+};
+
+}  // namespace cooptraj::fusion
