@@ -24,6 +24,7 @@ option(COOPTRAJ_BUILD_BENCHMARKS "Build the benchmarks" ON)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake /usr/share/cmake/geographiclib)
 include(CoopTrajWarnings)
 include(CoopTrajIdl)
+include(CoopTrajFuzz)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(GeographicLib REQUIRED)

@@ -5,6 +5,6 @@ target_include_directories(cooptraj_edge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib/
 target_link_libraries(cooptraj_edge PUBLIC cooptraj::common cooptraj::geodesy)
 cooptraj_set_warnings(cooptraj_edge)
 
-add_executable(edge_agent app/main.cpp app/edge_agent_app.cpp)
+add_executable(edge_agent app/main.cpp app/cmd_run.cpp app/edge_agent_app.cpp)
 target_link_libraries(edge_agent PRIVATE cooptraj::edge cooptraj::app CLI11::CLI11)
 cooptraj_set_warnings(edge_agent)

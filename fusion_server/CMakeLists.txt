@@ -2,8 +2,12 @@
 # One module per folder under lib/ (each with its own CMakeLists.txt).
 add_subdirectory(lib/output)
 add_subdirectory(lib/engine)
-# Modules being built up (tracking, metrics, worldmodel, postprocess) join when present.
+# Modules being built up join when present (COOPTRAJ_SKIP_MODULES lists ones to leave out).
+set(COOPTRAJ_SKIP_MODULES "" CACHE STRING "fusion_server modules to leave out of the build")
 foreach(module tracking metrics worldmodel postprocess pipeline)
+  if(module IN_LIST COOPTRAJ_SKIP_MODULES)
+    continue()
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib/${module}/CMakeLists.txt)
     add_subdirectory(lib/${module})
   endif()

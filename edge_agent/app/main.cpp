@@ -1,26 +1,44 @@
-// edge_agent: publishes an agent's detections, ego state and status over DDS.
+// edge_agent: an agent's detections, ego state and status over DDS, and its offline tools.
+//   edge_agent [run] -c FILE [--set k=v]...   the agent
+// Further subcommands register in kSubcommands below.
 
 #include <CLI/CLI.hpp>
 
+#include "cmd_run.hpp"
+#include "cooptraj/app/app.hpp"
 #include "cooptraj/common/error.hpp"
-#include "edge_agent_app.hpp"
+
+namespace {
+
+using cooptraj::edge::SubcommandAction;
+using cooptraj::edge::SubcommandFactory;
+
+constexpr SubcommandFactory kSubcommands[] = {
+    cooptraj::edge::add_run_command,
+};
+
+}  // namespace
 
 int main(int argc, char** argv) {
   return cooptraj::app::run_main("edge_agent", [&] {
     CLI::App cli{"CoopTraj edge agent: detections, ego state and status of one CAV or RSU over DDS"};
-    std::string config_path;
-    std::vector<std::string> overrides;
-    cli.add_option("-c,--config", config_path, "YAML configuration file")->required();
-    cli.add_option("-s,--set", overrides, "override a config key, e.g. --set dds.domain_id=7 (repeatable)");
+    cli.require_subcommand(0, 1);
+    const SubcommandAction run_default = cooptraj::edge::add_run_options(cli);
+    std::vector<std::pair<CLI::App*, SubcommandAction>> actions;
+    for (const SubcommandFactory factory : kSubcommands) {
+      const std::size_t before = cli.get_subcommands({}).size();
+      SubcommandAction action = factory(cli);
+      actions.emplace_back(cli.get_subcommands({}).at(before), std::move(action));
+    }
     try {
       cli.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
       const int code = cli.exit(e);
       return code == 0 ? 0 : cooptraj::exit_code::kConfigError;
     }
-    const auto config = cooptraj::config::load_file<cooptraj::edge::EdgeAgentConfig>(config_path, {}, overrides);
-    cooptraj::log::init(config.log);
-    cooptraj::app::StopSignal::install();
-    return cooptraj::edge::run_edge_agent(config, std::filesystem::path(config_path).parent_path());
+    for (auto& [sub, action] : actions) {
+      if (sub->parsed()) return action();
+    }
+    return run_default();
   });
 }
