@@ -1,4 +1,6 @@
-# edge_agent: pure library (lib/) and the program (app/).
+# edge_agent: pure libraries and adapters (lib/<module>/) and the program (app/).
+add_subdirectory(lib/capture)
+
 add_library(cooptraj_edge lib/src/scripted_drive.cpp lib/src/frame_builder.cpp)
 add_library(cooptraj::edge ALIAS cooptraj_edge)
 target_include_directories(cooptraj_edge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib/include)

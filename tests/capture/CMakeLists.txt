@@ -1,0 +1,1 @@
+cooptraj_add_unit_test(test_pcap_reader SOURCES test_pcap_reader.cpp LIBS cooptraj::capture)
