@@ -1,25 +1,45 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- CoopTraj Fast DDS profiles for deployments (trunk PCs, RSUs, server).
      Participant profiles:
-       cooptraj_participant           - every interface, UDPv4 multicast discovery + shared memory
+       cooptraj_participant           - every interface, UDPv4 multicast discovery + shared memory (same host)
        cooptraj_participant_loopback  - one host only: UDPv4 on 127.0.0.1, unicast discovery
      Endpoint profiles cooptraj_<qos profile>_{writer,reader} override the built-in
      QoS table (common/dds: sensor_stream = best effort keep-last 10,
-     reliable = reliable keep-last 100; automatic liveliness, 2 s lease). -->
+     reliable = reliable keep-last 100; automatic liveliness, 2 s lease;
+     heartbeats every 200 ms so lost fragments are repaired quickly). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <!-- UDP datagrams of at most 16 KiB: large samples (camera frames) then go
+         as several DATA_FRAGs that Cyclone DDS readers reassemble reliably;
+         with Fast DDS's default of ~64 KiB, Fast DDS -> Cyclone delivery of
+         fragmented reliable samples stalled in our interop tests. -->
     <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>cooptraj_udp</transport_id>
+        <type>UDPv4</type>
+        <maxMessageSize>16384</maxMessageSize>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>cooptraj_shm</transport_id>
+        <type>SHM</type>
+      </transport_descriptor>
       <transport_descriptor>
         <transport_id>cooptraj_udp_loopback</transport_id>
         <type>UDPv4</type>
         <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
         <maxInitialPeersRange>32</maxInitialPeersRange>
+        <maxMessageSize>16384</maxMessageSize>
       </transport_descriptor>
     </transport_descriptors>
 
     <participant profile_name="cooptraj_participant">
       <rtps>
         <name>cooptraj</name>
+        <userTransports>
+          <transport_id>cooptraj_udp</transport_id>
+          <transport_id>cooptraj_shm</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
             <leaseDuration><sec>10</sec></leaseDuration>
@@ -61,6 +81,7 @@
           <announcement_period><nanosec>666666666</nanosec></announcement_period></liveliness>
         <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
       </qos>
+      <times><heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod></times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="cooptraj_sensor_stream_reader">
@@ -82,6 +103,7 @@
           <announcement_period><nanosec>666666666</nanosec></announcement_period></liveliness>
         <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
       </qos>
+      <times><heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod></times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="cooptraj_reliable_reader">

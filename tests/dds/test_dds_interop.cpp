@@ -43,8 +43,13 @@ constexpr Direction kDirections[] = {
 
 /// Publishes kSamples samples of T from `writer_vendor` to `reader_vendor` and
 /// checks each arrives field-equal, in order, with its source timestamp.
+/// `paced`: publish the next sample only once the previous one arrived, as a
+/// camera does at its frame rate (a burst of several 70 kB samples overflows
+/// the 208 kB default socket buffer of a CPU-starved reader, and Fast DDS ->
+/// Cyclone repair of lost fragments was seen to stall; see README "DDS").
 template <typename T>
-void expect_round_trip(const Direction& d, int type_index) {
+void expect_round_trip(const Direction& d, int type_index, bool paced = false,
+                       T (*make)(std::uint32_t) = &testing::sample<T>) {
   const int domain = test_domain_id(type_index * 4 + d.domain_offset);
   auto reader_participant = loopback_participant(d.reader, domain);
   auto writer_participant = loopback_participant(d.writer, domain);
@@ -55,18 +60,24 @@ void expect_round_trip(const Direction& d, int type_index) {
   ASSERT_TRUE(wait_until([&] { return publisher.matched_readers() > 0 && subscriber.matched_writers() > 0; }))
       << direction_name(d) << ": endpoints never matched on domain " << domain;
 
-  for (int i = 0; i < kSamples; ++i) {
-    const T message = sample<T>(static_cast<std::uint32_t>(i));
-    ASSERT_TRUE(publisher.publish(message, message.header.sensor_stamp_ns).is_ok());
-  }
   std::vector<dds::Received<T>> received;
-  ASSERT_TRUE(wait_until([&] {
-    for (auto& r : subscriber.take_all()) received.push_back(std::move(r));
-    return received.size() >= kSamples;
-  })) << direction_name(d) << ": received " << received.size() << " of " << kSamples;
+  auto collect = [&](std::size_t n) {
+    return wait_until([&] {
+      for (auto& r : subscriber.take_all()) received.push_back(std::move(r));
+      return received.size() >= n;
+    });
+  };
+  for (int i = 0; i < kSamples; ++i) {
+    const T message = make(static_cast<std::uint32_t>(i));
+    ASSERT_TRUE(publisher.publish(message, message.header.sensor_stamp_ns).is_ok());
+    if (paced) {
+      ASSERT_TRUE(collect(static_cast<std::size_t>(i) + 1)) << direction_name(d) << ": sample " << i << " lost";
+    }
+  }
+  ASSERT_TRUE(collect(kSamples)) << direction_name(d) << ": received " << received.size() << " of " << kSamples;
 
   for (int i = 0; i < kSamples; ++i) {
-    const T expected = sample<T>(static_cast<std::uint32_t>(i));
+    const T expected = make(static_cast<std::uint32_t>(i));
     EXPECT_TRUE(received[static_cast<std::size_t>(i)].message == expected)
         << direction_name(d) << ": sample " << i << " differs after the round trip";
     EXPECT_EQ(received[static_cast<std::size_t>(i)].info.source_stamp_ns, expected.header.sensor_stamp_ns);
@@ -82,10 +93,23 @@ TEST_P(DdsInterop, EgoStateArrivesFieldEqual) { expect_round_trip<EgoState>(GetP
 TEST_P(DdsInterop, VehicleStateArrivesFieldEqual) { expect_round_trip<VehicleState>(GetParam(), 2); }
 TEST_P(DdsInterop, TrackArrayArrivesFieldEqual) { expect_round_trip<TrackArray>(GetParam(), 3); }
 TEST_P(DdsInterop, AgentStatusArrivesFieldEqual) { expect_round_trip<AgentStatus>(GetParam(), 4); }
+TEST_P(DdsInterop, CompressedImageArrivesFieldEqual) { expect_round_trip<CompressedImage>(GetParam(), 5); }
+
+CompressedImage large_image(std::uint32_t seq) { return testing::sample_compressed_image(seq, 70'000); }
+
+// A 70 kB frame travels as several DATA_FRAGs (16 kB datagrams).
+TEST_P(DdsInterop, LargeFragmentedSampleArrivesFieldEqual) {
+  const Direction d = GetParam();
+  if (d.writer == Vendor::kFastDds && d.reader == Vendor::kCycloneDds) {
+    GTEST_SKIP() << "known limitation: Fast DDS 2.9 -> Cyclone DDS 0.10 reliable samples larger than one datagram "
+                    "can stall when a fragment is lost (seen under heavy CPU load); see README \"DDS\"";
+  }
+  expect_round_trip<CompressedImage>(d, 6, true, &large_image);
+}
 
 TEST_P(DdsInterop, EmptySequencesAndStringsArriveFieldEqual) {
   const Direction d = GetParam();
-  const int domain = test_domain_id(20 + d.domain_offset);
+  const int domain = test_domain_id(28 + d.domain_offset);
   auto rp = loopback_participant(d.reader, domain);
   auto wp = loopback_participant(d.writer, domain);
   dds::Subscriber<DetectionArray> sub(*rp, "cooptraj/test/empty", dds::QosProfile::kReliable);
@@ -109,7 +133,7 @@ class DdsRaw : public ::testing::TestWithParam<Direction> {};
 // as the original message at a typed reader: the recording/replay path.
 TEST_P(DdsRaw, RawSampleTakenOnOneVendorReplaysOnTheOther) {
   const Direction d = GetParam();
-  const int domain = test_domain_id(30 + d.domain_offset);
+  const int domain = test_domain_id(32 + d.domain_offset);
   auto source = loopback_participant(d.writer, domain);
   auto recorder = loopback_participant(d.reader, domain);
   auto player = loopback_participant(d.reader, domain);

@@ -51,6 +51,7 @@ void expect_matches_table(dds::QosProfile profile) {
   EXPECT_EQ(wq.history().depth, table.history_depth) << base;
   EXPECT_EQ(wq.liveliness().kind, fdds::AUTOMATIC_LIVELINESS_QOS) << base;
   EXPECT_DOUBLE_EQ(wq.liveliness().lease_duration.to_ns() * 1.0, static_cast<double>(table.liveliness_lease_ns));
+  EXPECT_EQ(wq.reliable_writer_qos().times.heartbeatPeriod.to_ns(), 200'000'000) << base;
 
   fdds::DataReaderQos rq;
   ASSERT_EQ(subscriber->get_datareader_qos_from_profile(base + "_reader", rq), ReturnCode::RETCODE_OK) << base;
@@ -113,7 +114,8 @@ TEST(DdsConfigFiles, MissingOrBadFilesAreConfigErrorsNamingTheFile) {
 
 TEST(DdsNames, TypeNamesRoundTrip) {
   for (const auto t : {dds::MessageType::kDetectionArray, dds::MessageType::kEgoState, dds::MessageType::kVehicleState,
-                       dds::MessageType::kTrackArray, dds::MessageType::kAgentStatus}) {
+                       dds::MessageType::kTrackArray, dds::MessageType::kAgentStatus,
+                       dds::MessageType::kCompressedImage}) {
     EXPECT_EQ(dds::message_type_from_name(dds::dds_type_name(t)), t);
     EXPECT_EQ(dds::message_type_from_name(dds::ros_type_name(t)), t);
   }

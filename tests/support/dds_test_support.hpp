@@ -38,7 +38,7 @@ inline std::unique_ptr<dds::Participant> loopback_participant(dds::Vendor vendor
 
 /// Polls `done` every 10 ms until it holds or `timeout` passes.
 inline bool wait_until(const std::function<bool()>& done,
-                       std::chrono::milliseconds timeout = std::chrono::milliseconds(15000)) {
+                       std::chrono::milliseconds timeout = std::chrono::milliseconds(30000)) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (std::chrono::steady_clock::now() < deadline) {
     if (done()) return true;

@@ -134,6 +134,19 @@ inline AgentStatus sample_agent_status(std::uint32_t seq) {
   return m;
 }
 
+/// `bytes` of image data: 12 kB fits one 16 kB datagram, 70 kB needs fragments.
+inline CompressedImage sample_compressed_image(std::uint32_t seq, std::size_t bytes = 12'000) {
+  CompressedImage m;
+  m.header = sample_header(seq);
+  m.header.frame_id = "camera_front";
+  m.format = "jpeg";
+  m.width = 640;
+  m.height = 480;
+  m.data.resize(bytes);
+  for (std::size_t i = 0; i < m.data.size(); ++i) m.data[i] = static_cast<std::uint8_t>((i * 7 + seq) & 0xFF);
+  return m;
+}
+
 /// The sample of type T with sequence number `seq`.
 template <typename T> T sample(std::uint32_t seq);
 template <> inline DetectionArray sample<DetectionArray>(std::uint32_t s) { return sample_detection_array(s); }
@@ -141,5 +154,6 @@ template <> inline EgoState sample<EgoState>(std::uint32_t s) { return sample_eg
 template <> inline VehicleState sample<VehicleState>(std::uint32_t s) { return sample_vehicle_state(s); }
 template <> inline TrackArray sample<TrackArray>(std::uint32_t s) { return sample_track_array(s); }
 template <> inline AgentStatus sample<AgentStatus>(std::uint32_t s) { return sample_agent_status(s); }
+template <> inline CompressedImage sample<CompressedImage>(std::uint32_t s) { return sample_compressed_image(s); }
 
 }  // namespace cooptraj::testing

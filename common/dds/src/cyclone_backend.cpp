@@ -8,6 +8,7 @@
 #include <dds/ddsi/ddsi_serdata.h>
 
 #include <algorithm>
+#include <atomic>
 #include <array>
 #include <cstring>
 #include <fstream>
@@ -59,6 +60,12 @@ class Arena {
     for (std::size_t i = 0; i < in.f.size(); ++i) to_c(in.f[i], out.f._buffer[i], arena); \
   }
 
+#define CY_TO_BYTES(f)                                                      \
+  out.f._buffer = const_cast<std::uint8_t*>(in.f.data());                   \
+  out.f._length = static_cast<std::uint32_t>(in.f.size());                  \
+  out.f._maximum = out.f._length;                                           \
+  out.f._release = false;
+
 #define CY_FROM_SCALAR(f) from_wire(out.f, in.f);
 #define CY_FROM_STRING(f) out.f = in.f != nullptr ? std::string(in.f) : std::string();
 #define CY_FROM_ARRAY(f) std::copy(std::begin(in.f), std::end(in.f), out.f.begin());
@@ -67,12 +74,19 @@ class Arena {
   out.f.resize(in.f._buffer != nullptr ? in.f._length : 0);                 \
   for (std::size_t i = 0; i < out.f.size(); ++i) from_c(in.f._buffer[i], out.f[i]);
 
+#define CY_FROM_BYTES(f)                                                    \
+  if (in.f._buffer != nullptr) {                                            \
+    out.f.assign(in.f._buffer, in.f._buffer + in.f._length);                \
+  } else {                                                                  \
+    out.f.clear();                                                          \
+  }
+
 #define CY_DEFINE_CONVERSIONS(Type)                                                                     \
   [[maybe_unused]] void to_c(const cooptraj::Type& in, CY_TYPE(Type) & out, [[maybe_unused]] Arena& arena) { \
-    COOPTRAJ_FIELDS_##Type(CY_TO_SCALAR, CY_TO_STRING, CY_TO_ARRAY, CY_TO_STRUCT, CY_TO_SEQ)            \
+    COOPTRAJ_FIELDS_##Type(CY_TO_SCALAR, CY_TO_STRING, CY_TO_ARRAY, CY_TO_STRUCT, CY_TO_SEQ, CY_TO_BYTES)            \
   }                                                                                                     \
   [[maybe_unused]] void from_c(const CY_TYPE(Type) & in, cooptraj::Type& out) {                         \
-    COOPTRAJ_FIELDS_##Type(CY_FROM_SCALAR, CY_FROM_STRING, CY_FROM_ARRAY, CY_FROM_STRUCT, CY_FROM_SEQ)  \
+    COOPTRAJ_FIELDS_##Type(CY_FROM_SCALAR, CY_FROM_STRING, CY_FROM_ARRAY, CY_FROM_STRUCT, CY_FROM_SEQ, CY_FROM_BYTES)  \
   }
 
 COOPTRAJ_FOR_EACH_STRUCT(CY_DEFINE_CONVERSIONS)
@@ -84,6 +98,7 @@ template <> struct CycloneTypes<MessageType::kEgoState> { using Domain = EgoStat
 template <> struct CycloneTypes<MessageType::kVehicleState> { using Domain = VehicleState; using C = CY_TYPE(VehicleState); static const dds_topic_descriptor_t& desc() { return cooptraj_msgs_msg_VehicleState_desc; } };
 template <> struct CycloneTypes<MessageType::kTrackArray> { using Domain = TrackArray; using C = CY_TYPE(TrackArray); static const dds_topic_descriptor_t& desc() { return cooptraj_msgs_msg_TrackArray_desc; } };
 template <> struct CycloneTypes<MessageType::kAgentStatus> { using Domain = AgentStatus; using C = CY_TYPE(AgentStatus); static const dds_topic_descriptor_t& desc() { return cooptraj_msgs_msg_AgentStatus_desc; } };
+template <> struct CycloneTypes<MessageType::kCompressedImage> { using Domain = CompressedImage; using C = CY_TYPE(CompressedImage); static const dds_topic_descriptor_t& desc() { return cooptraj_msgs_msg_CompressedImage_desc; } };
 
 template <typename F>
 decltype(auto) dispatch(MessageType type, F&& f) {
@@ -93,6 +108,7 @@ decltype(auto) dispatch(MessageType type, F&& f) {
     case MessageType::kVehicleState: return f(CycloneTypes<MessageType::kVehicleState>{});
     case MessageType::kTrackArray: return f(CycloneTypes<MessageType::kTrackArray>{});
     case MessageType::kAgentStatus: return f(CycloneTypes<MessageType::kAgentStatus>{});
+    case MessageType::kCompressedImage: return f(CycloneTypes<MessageType::kCompressedImage>{});
   }
   throw DdsError("unknown message type");
 }
@@ -280,6 +296,7 @@ class CycloneReader final : public ReaderEndpoint {
     dds_listener_t* listener = dds_create_listener(this);
     dds_lset_data_available(listener, &CycloneReader::on_data_available);
     dds_lset_liveliness_changed(listener, &CycloneReader::on_liveliness_changed);
+    dds_lset_subscription_matched(listener, &CycloneReader::on_subscription_matched);
     reader_ = dds_create_reader(participant, topic, qos.qos, listener);
     dds_delete_listener(listener);
     if (reader_ < 0) throw DdsError("Cyclone DDS refused a reader on '" + topic_name + "': " + rc_text(reader_));
@@ -292,11 +309,7 @@ class CycloneReader final : public ReaderEndpoint {
     dds_delete(reader_);  // waits for running listener callbacks
   }
 
-  [[nodiscard]] int matched_writers() const override {
-    dds_subscription_matched_status_t status{};
-    if (dds_get_subscription_matched_status(reader_, &status) < 0) return 0;
-    return static_cast<int>(status.current_count);
-  }
+  [[nodiscard]] int matched_writers() const override { return matched_count_.load(); }
 
  private:
   static constexpr std::uint32_t kBatch = 16;
@@ -306,6 +319,21 @@ class CycloneReader final : public ReaderEndpoint {
   }
   static void on_liveliness_changed(dds_entity_t reader, const dds_liveliness_changed_status_t status, void* arg) {
     static_cast<CycloneReader*>(arg)->liveliness(reader, status);
+  }
+
+  static void on_subscription_matched(dds_entity_t reader, const dds_subscription_matched_status_t status,
+                                      void* arg) {
+    static_cast<CycloneReader*>(arg)->matched(reader, status);
+  }
+
+  void matched(dds_entity_t reader, const dds_subscription_matched_status_t& status) {
+    matched_count_.store(static_cast<int>(status.current_count));
+    if (status.current_count_change >= 0) return;
+    // A writer that unmatched (left the domain) is gone for the app as well.
+    std::lock_guard lock(mutex_);
+    if (closed_) return;
+    sink_.liveliness_changed(
+        LivelinessEvent{writer_ids_.lookup(reader, status.last_publication_handle), false, clock_.now_ns()});
   }
 
   void drain(dds_entity_t reader) {
@@ -377,6 +405,7 @@ class CycloneReader final : public ReaderEndpoint {
   bool closed_ = false;
   SystemClock clock_;
   WriterIds writer_ids_;
+  std::atomic<int> matched_count_{0};
   dds_entity_t reader_ = 0;
 };
 

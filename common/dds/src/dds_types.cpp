@@ -16,12 +16,13 @@ struct TypeNames {
   const char* ros;
 };
 
-constexpr std::array<TypeNames, 5> kTypeNames{{
+constexpr std::array<TypeNames, 6> kTypeNames{{
     {MessageType::kDetectionArray, "cooptraj_msgs::msg::DetectionArray", "cooptraj_msgs/msg/DetectionArray"},
     {MessageType::kEgoState, "cooptraj_msgs::msg::EgoState", "cooptraj_msgs/msg/EgoState"},
     {MessageType::kVehicleState, "cooptraj_msgs::msg::VehicleState", "cooptraj_msgs/msg/VehicleState"},
     {MessageType::kTrackArray, "cooptraj_msgs::msg::TrackArray", "cooptraj_msgs/msg/TrackArray"},
     {MessageType::kAgentStatus, "cooptraj_msgs::msg::AgentStatus", "cooptraj_msgs/msg/AgentStatus"},
+    {MessageType::kCompressedImage, "cooptraj_msgs::msg::CompressedImage", "cooptraj_msgs/msg/CompressedImage"},
 }};
 
 }  // namespace

@@ -46,6 +46,8 @@ using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
   out.f().resize(in.f.size());                                           \
   for (std::size_t i = 0; i < in.f.size(); ++i) to_dds(in.f[i], out.f()[i]);
 
+#define FD_TO_BYTES(f) out.f(in.f);
+
 #define FD_FROM_SCALAR(f) from_wire(out.f, in.f());
 #define FD_FROM_STRING(f) out.f = in.f();
 #define FD_FROM_ARRAY(f) std::copy(in.f().begin(), in.f().end(), out.f.begin());
@@ -54,12 +56,14 @@ using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
   out.f.resize(in.f().size());                                           \
   for (std::size_t i = 0; i < in.f().size(); ++i) from_dds(in.f()[i], out.f[i]);
 
+#define FD_FROM_BYTES(f) out.f = in.f();
+
 #define FD_DEFINE_CONVERSIONS(Type)                                                                    \
   [[maybe_unused]] void to_dds(const cooptraj::Type& in, gen::Type& out) {                             \
-    COOPTRAJ_FIELDS_##Type(FD_TO_SCALAR, FD_TO_STRING, FD_TO_ARRAY, FD_TO_STRUCT, FD_TO_SEQ)           \
+    COOPTRAJ_FIELDS_##Type(FD_TO_SCALAR, FD_TO_STRING, FD_TO_ARRAY, FD_TO_STRUCT, FD_TO_SEQ, FD_TO_BYTES)           \
   }                                                                                                    \
   [[maybe_unused]] void from_dds(const gen::Type& in, cooptraj::Type& out) {                           \
-    COOPTRAJ_FIELDS_##Type(FD_FROM_SCALAR, FD_FROM_STRING, FD_FROM_ARRAY, FD_FROM_STRUCT, FD_FROM_SEQ) \
+    COOPTRAJ_FIELDS_##Type(FD_FROM_SCALAR, FD_FROM_STRING, FD_FROM_ARRAY, FD_FROM_STRUCT, FD_FROM_SEQ, FD_FROM_BYTES) \
   }
 
 COOPTRAJ_FOR_EACH_STRUCT(FD_DEFINE_CONVERSIONS)
@@ -172,6 +176,8 @@ fdds::DataWriterQos writer_qos(const QosSettings& s) {
   qos.liveliness().announcement_period = eprosima::fastrtps::Duration_t(to_seconds(s.liveliness_lease_ns) / 3.0);
   qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   qos.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
+  // Heartbeat often (default 3 s) so that lost fragments of large samples are repaired quickly.
+  qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 200 * 1000 * 1000);
   return qos;
 }
 
@@ -302,6 +308,11 @@ class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener
 
   void on_subscription_matched(fdds::DataReader* /*r*/, const fdds::SubscriptionMatchedStatus& s) override {
     matched_.store(s.current_count);
+    if (s.current_count_change >= 0) return;
+    // A writer that unmatched (left the domain) is gone for the app as well.
+    std::lock_guard lock(mutex_);
+    if (closed_) return;
+    sink_.liveliness_changed(LivelinessEvent{handle_string(s.last_publication_handle), false, clock_.now_ns()});
   }
 
   void on_liveliness_changed(fdds::DataReader* /*r*/, const fdds::LivelinessChangedStatus& s) override {
@@ -331,6 +342,7 @@ template <> struct FastTypes<MessageType::kEgoState> { using Domain = EgoState; 
 template <> struct FastTypes<MessageType::kVehicleState> { using Domain = VehicleState; using Gen = gen::VehicleState; using PubSub = gen::VehicleStatePubSubType; };
 template <> struct FastTypes<MessageType::kTrackArray> { using Domain = TrackArray; using Gen = gen::TrackArray; using PubSub = gen::TrackArrayPubSubType; };
 template <> struct FastTypes<MessageType::kAgentStatus> { using Domain = AgentStatus; using Gen = gen::AgentStatus; using PubSub = gen::AgentStatusPubSubType; };
+template <> struct FastTypes<MessageType::kCompressedImage> { using Domain = CompressedImage; using Gen = gen::CompressedImage; using PubSub = gen::CompressedImagePubSubType; };
 
 template <typename F>
 decltype(auto) dispatch(MessageType type, F&& f) {
@@ -340,6 +352,7 @@ decltype(auto) dispatch(MessageType type, F&& f) {
     case MessageType::kVehicleState: return f(FastTypes<MessageType::kVehicleState>{});
     case MessageType::kTrackArray: return f(FastTypes<MessageType::kTrackArray>{});
     case MessageType::kAgentStatus: return f(FastTypes<MessageType::kAgentStatus>{});
+    case MessageType::kCompressedImage: return f(FastTypes<MessageType::kCompressedImage>{});
   }
   throw DdsError("unknown message type");
 }

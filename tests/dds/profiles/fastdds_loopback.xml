@@ -10,7 +10,8 @@
         <transport_id>cooptraj_test_udp_loopback</transport_id>
         <type>UDPv4</type>
         <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
-        <maxInitialPeersRange>32</maxInitialPeersRange>
+        <maxInitialPeersRange>160</maxInitialPeersRange>
+        <maxMessageSize>16384</maxMessageSize>
       </transport_descriptor>
     </transport_descriptors>
     <participant profile_name="cooptraj_test_loopback">

@@ -152,6 +152,15 @@ struct AgentStatus {
   bool operator==(const AgentStatus&) const = default;
 };
 
+/// One compressed camera frame.
+struct CompressedImage {
+  MessageHeader header;
+  std::string format = "jpeg";
+  std::uint32_t width = 0, height = 0;  ///< [px]
+  std::vector<std::uint8_t> data;       ///< the encoded image
+  bool operator==(const CompressedImage&) const = default;
+};
+
 /// Topic names used by every CoopTraj program.
 namespace topics {
 inline constexpr const char* kDetections = "cooptraj/detections";
@@ -159,6 +168,7 @@ inline constexpr const char* kEgoState = "cooptraj/ego_state";
 inline constexpr const char* kVehicleState = "cooptraj/vehicle_state";
 inline constexpr const char* kTracks = "cooptraj/tracks";
 inline constexpr const char* kAgentStatus = "cooptraj/agent_status";
+inline constexpr const char* kCameraImage = "cooptraj/camera/image";
 }  // namespace topics
 
 }  // namespace cooptraj

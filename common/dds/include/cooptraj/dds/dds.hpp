@@ -64,7 +64,7 @@ struct QosSettings {
 QosSettings qos_settings(QosProfile profile) noexcept;
 
 /// The message types that travel over DDS.
-enum class MessageType { kDetectionArray, kEgoState, kVehicleState, kTrackArray, kAgentStatus };
+enum class MessageType { kDetectionArray, kEgoState, kVehicleState, kTrackArray, kAgentStatus, kCompressedImage };
 
 /// DDS type name on the wire, e.g. "cooptraj_msgs::msg::DetectionArray".
 const char* dds_type_name(MessageType type) noexcept;
@@ -81,6 +81,7 @@ template <> struct MessageTraits<EgoState> { static constexpr MessageType kType 
 template <> struct MessageTraits<VehicleState> { static constexpr MessageType kType = MessageType::kVehicleState; };
 template <> struct MessageTraits<TrackArray> { static constexpr MessageType kType = MessageType::kTrackArray; };
 template <> struct MessageTraits<AgentStatus> { static constexpr MessageType kType = MessageType::kAgentStatus; };
+template <> struct MessageTraits<CompressedImage> { static constexpr MessageType kType = MessageType::kCompressedImage; };
 
 /// How to create a participant.
 struct ParticipantConfig {
