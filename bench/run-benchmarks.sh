@@ -25,7 +25,6 @@ if [[ ! -x "$SUMMARY_TOOL" ]]; then
 fi
 shopt -s nullglob
 benches=("$BIN_DIR"/bench_*)
-extras=("$OUT_DIR"/extra/*.json)
 shopt -u nullglob
 if [[ ${#benches[@]} -eq 0 ]]; then
   echo "run-benchmarks: no bench_* programs in $BIN_DIR" >&2
@@ -33,6 +32,9 @@ if [[ ${#benches[@]} -eq 0 ]]; then
 fi
 
 mkdir -p "$OUT_DIR"
+# Records written by benchmarks of this run only (they write into extra/).
+rm -rf "$OUT_DIR/extra"
+mkdir -p "$OUT_DIR/extra"
 outputs=()
 failed=()
 for bench in "${benches[@]}"; do
@@ -53,6 +55,9 @@ for bench in "${benches[@]}"; do
   fi
 done
 
+shopt -s nullglob
+extras=("$OUT_DIR"/extra/*.json)
+shopt -u nullglob
 summary_args=(--out "$OUT_DIR/summary.json")
 for extra in "${extras[@]}"; do summary_args+=(--extra "$extra"); done
 status=0

@@ -1,5 +1,20 @@
 # edge_agent: pure libraries and adapters (lib/<module>/) and the program (app/).
+#   capture   - adapter: pcap / pcapng reader (UDP datagrams, TCP segments)
+#   lidar     - pure: Velodyne decoding, calibration, rotations, deskew, PCD / KITTI
+#   lidar_io  - adapters: UDP, pcap, rosbag2 and ROS 1 bag sources, cloud files
+#   gnss      - pure: NovAtel, NMEA, INS CSV parsing, GPS time, ego state
+#   gnss_io   - adapters: serial, UDP, TCP, pcap, file, ROS 1 bag sources
+#   can       - pure: candump, DBC parsing and decoding, vehicle state mapping
+#   can_io    - adapters: SocketCAN, candump log replay, memory bus
+#   camera    - adapter over OpenCV (V4L2 / video files), JPEG, recording
 add_subdirectory(lib/capture)
+add_subdirectory(lib/lidar)
+add_subdirectory(lib/lidar_io)
+add_subdirectory(lib/gnss)
+add_subdirectory(lib/gnss_io)
+add_subdirectory(lib/can)
+add_subdirectory(lib/can_io)
+add_subdirectory(lib/camera)
 
 add_library(cooptraj_edge lib/src/scripted_drive.cpp lib/src/frame_builder.cpp)
 add_library(cooptraj::edge ALIAS cooptraj_edge)
@@ -7,6 +22,8 @@ target_include_directories(cooptraj_edge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib/
 target_link_libraries(cooptraj_edge PUBLIC cooptraj::common cooptraj::geodesy)
 cooptraj_set_warnings(cooptraj_edge)
 
-add_executable(edge_agent app/main.cpp app/cmd_run.cpp app/edge_agent_app.cpp)
-target_link_libraries(edge_agent PRIVATE cooptraj::edge cooptraj::app CLI11::CLI11)
+add_executable(edge_agent app/main.cpp app/cmd_run.cpp app/edge_agent_app.cpp
+  app/cmd_decode_lidar.cpp app/cmd_decode_gnss.cpp app/cmd_decode_can.cpp)
+target_link_libraries(edge_agent PRIVATE cooptraj::edge cooptraj::app cooptraj::lidar_io cooptraj::gnss_io
+  cooptraj_can_io cooptraj::can CLI11::CLI11)
 cooptraj_set_warnings(edge_agent)

@@ -1,9 +1,12 @@
 // edge_agent: an agent's detections, ego state and status over DDS, and its offline tools.
 //   edge_agent [run] -c FILE [--set k=v]...   the agent
-// Further subcommands register in kSubcommands below.
+//   edge_agent decode-lidar | decode-gnss | decode-can ...   offline decoding tools
 
 #include <CLI/CLI.hpp>
 
+#include "cmd_decode_can.hpp"
+#include "cmd_decode_gnss.hpp"
+#include "cmd_decode_lidar.hpp"
 #include "cmd_run.hpp"
 #include "cooptraj/app/app.hpp"
 #include "cooptraj/common/error.hpp"
@@ -15,6 +18,9 @@ using cooptraj::edge::SubcommandFactory;
 
 constexpr SubcommandFactory kSubcommands[] = {
     cooptraj::edge::add_run_command,
+    cooptraj::edge::add_decode_lidar_command,
+    cooptraj::edge::add_decode_gnss_command,
+    cooptraj::edge::add_decode_can_command,
 };
 
 }  // namespace

@@ -1,21 +1,45 @@
 #include "fusion_server_app.hpp"
 
-#include <cstdio>
+#include <atomic>
+#include <cmath>
 #include <fstream>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <thread>
+#include <unordered_map>
+#include <variant>
 
 #include "cooptraj/common/clock.hpp"
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/engine/world_model_road.hpp"
 #include "cooptraj/fusion/detection_table.hpp"
+#include "cooptraj/output/output_table.hpp"
+#include "cooptraj/worldmodel/osm.hpp"
+#include "cooptraj/worldmodel/world_model.hpp"
 
 namespace cooptraj::fusion {
 
-void bind(config::Node& node, OutputSection& s) { node.optional("directory", s.directory); }
+void bind(config::Node& node, OutputSection& s) {
+  node.optional("directory", s.directory);
+  node.optional("tracks_csv", s.tracks_csv);
+  node.optional("tracks_jsonl", s.tracks_jsonl);
+  node.optional("detections_csv", s.detections_csv);
+  node.optional("publish_tracks", s.publish_tracks);
+  node.optional("rotate_bytes", s.rotate_bytes);
+  node.optional_duration("rotate_age", s.rotate_age_ns);
+}
 
 void bind(config::Node& node, RunSection& s) {
   node.optional_duration("duration", s.duration_ns);
   node.optional_duration("exit_when_idle", s.exit_when_idle_ns);
   node.optional("queue_capacity", s.queue_capacity, config::Range<std::size_t>{1, 1'000'000});
+  node.optional("clock", s.clock, {"live", "data"});
+  node.optional_duration("status_period", s.status_period_ns);
+}
+
+void bind(config::Node& node, WorldSection& s) {
+  node.optional("map", s.map);
+  node.optional("lenient", s.lenient);
 }
 
 namespace {
@@ -25,40 +49,103 @@ struct AgentsSection {
 };
 void bind(config::Node& node, AgentsSection& s) { node.optional_duration("stale_after", s.stale_after_ns); }
 
-/// Appends CSV lines and flushes after each batch, so a crash leaves every
-/// finished row readable.
-class CsvFile {
- public:
-  CsvFile(const std::filesystem::path& path, const std::string& header) : path_(path) {
-    file_ = std::fopen(path.c_str(), "w");
-    if (file_ == nullptr) throw IoError("cannot create '" + path.string() + "'");
-    write_line(header);
-    flush();
-  }
-  ~CsvFile() {
-    if (file_ != nullptr) std::fclose(file_);
-  }
-  CsvFile(const CsvFile&) = delete;
-  CsvFile& operator=(const CsvFile&) = delete;
-
-  void write_line(const std::string& line) {
-    std::fputs(line.c_str(), file_);
-    std::fputc('\n', file_);
-    ++rows_;
-  }
-  /// False once the OS refused a write (e.g. disk full).
-  bool flush() { return std::fflush(file_) == 0 && std::ferror(file_) == 0; }
-  [[nodiscard]] std::uint64_t rows() const noexcept { return rows_ - 1; }
-  [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
-
- private:
-  std::filesystem::path path_;
-  std::FILE* file_ = nullptr;
-  std::uint64_t rows_ = 0;
+/// A sample handed from the ingest thread to the engine thread.
+using EngineInput = std::variant<DetectionArray, EgoState>;
+struct EngineItem {
+  EngineInput sample;
+  TimestampNs receive_ns = 0;
 };
 
-nlohmann::json summary_json(const AgentRegistry& registry, std::uint64_t rows, std::uint64_t dropped_boxes,
-                            const std::vector<dds::ReaderStats>& reader_stats) {
+/// What the engine thread hands to the output thread.
+struct OutputItem {
+  engine::EngineTick tick;
+  std::vector<MapDetection> detections;  ///< the raw map-frame boxes that arrived since the last tick
+};
+
+/// Counters shared by the threads.
+struct Counters {
+  std::atomic<std::uint64_t> engine_queue_drops{0};
+  std::atomic<std::uint64_t> output_queue_drops{0};
+  std::atomic<std::uint64_t> frames_rejected{0};
+  std::atomic<std::uint64_t> ego_rejected{0};
+  std::atomic<std::uint64_t> ticks{0};
+  std::atomic<std::uint64_t> rows{0};
+  std::atomic<std::uint64_t> boxes_dropped{0};
+  std::atomic<std::int64_t> last_tick_latency_ns{0};  ///< wall time of the latest tick's processing
+};
+
+/// The world model and its road adapter, when a map is configured.
+struct World {
+  std::unique_ptr<worldmodel::WorldModel> model;
+  std::unique_ptr<engine::WorldModelRoad> road;
+};
+
+World load_world(const WorldSection& section, const std::filesystem::path& config_dir,
+                 const geodesy::MapFrameConfig& frame, spdlog::logger& logger) {
+  World world;
+  if (section.map.empty()) return world;
+  const auto path = app::resolve_path(config_dir, section.map);
+  std::ifstream in(path);
+  if (!in) throw IoError("cannot open map '" + path.string() + "'");
+  worldmodel::OsmLoadOptions options;
+  options.lenient = section.lenient;
+  options.frame = frame;
+  options.source_name = path.string();
+  worldmodel::OsmLoadResult loaded = worldmodel::load_osm(in, options);
+  for (const auto& problem : loaded.problems) logger.warn("map: {}", problem.to_string(path.string()));
+  logger.info("map {}: {} lanelets", path.string(), loaded.map.lanelets.size());
+  world.model = std::make_unique<worldmodel::WorldModel>(std::move(loaded.map));
+  world.road = std::make_unique<engine::WorldModelRoad>(*world.model);
+  return world;
+}
+
+TrackArray track_array(const engine::EngineTick& tick, const std::string& server_id, std::uint32_t sequence) {
+  TrackArray out;
+  out.header.agent_id = server_id;
+  out.header.sensor_stamp_ns = tick.fusion_ns;
+  out.header.receive_stamp_ns = tick.tick_ns;
+  out.header.frame_id = "map";
+  out.header.sequence_number = sequence;
+  // One message per tick with the rows' world-model columns where known.
+  std::unordered_map<std::uint64_t, const output::OutputRow*> row_of;
+  for (const auto& r : tick.rows) row_of.emplace(r.id, &r);
+  for (const auto& t : tick.tracks) {
+    const auto it = row_of.find(t.id);
+    if (it == row_of.end()) continue;  // tentative or dropped off road
+    const output::OutputRow& r = *it->second;
+    TrackedObject o;
+    o.track_id = t.id;
+    o.track_status = t.status;
+    o.class_label = t.object_class;
+    o.score = static_cast<float>(t.score);
+    o.x = t.x;
+    o.y = t.y;
+    o.z = t.z;
+    o.velocity_x = t.velocity_x;
+    o.velocity_y = t.velocity_y;
+    o.acceleration_x = t.acceleration_x;
+    o.acceleration_y = t.acceleration_y;
+    o.speed = t.speed;
+    o.acceleration = r.acc_sv.value_or(t.acceleration);
+    o.heading = t.heading;
+    o.yaw_rate = t.yaw_rate;
+    o.length = t.length;
+    o.width = t.width;
+    o.height = t.height;
+    o.lanelet_id = r.lanelet_id_sv.value_or(0);
+    o.lane_id = r.lane_id_sv.value_or(0);
+    o.lane_count = r.total_lanes.value_or(0);
+    o.frenet_s = r.pos_x_sv_f.value_or(std::nan(""));
+    o.frenet_d = r.pos_y_sv_f.value_or(std::nan(""));
+    o.age_frames = t.age_frames;
+    o.hits = t.hits;
+    out.tracks.push_back(o);
+  }
+  return out;
+}
+
+nlohmann::json summary_json(const AgentRegistry& registry, const Counters& counters,
+                            const std::vector<dds::ReaderStats>& reader_stats, const engine::FusionEngine& engine) {
   nlohmann::json agents = nlohmann::json::object();
   for (const auto& [id, a] : registry.agents()) {
     nlohmann::json streams = nlohmann::json::object();
@@ -74,15 +161,37 @@ nlohmann::json summary_json(const AgentRegistry& registry, std::uint64_t rows, s
                   {"last_transport_delay_ms", static_cast<double>(a.last_transport_delay_ns) * 1e-6},
                   {"streams", streams}};
   }
-  std::uint64_t queue_drops = 0;
+  const auto& totals = engine.pipeline().totals();
+  for (const auto& status : engine.pipeline().agents()) {
+    if (!agents.contains(status.clock.agent_id)) continue;
+    auto& a = agents[status.clock.agent_id];
+    a["clock_offset_ms"] =
+        status.clock.clock_offset_ns ? nlohmann::json(static_cast<double>(*status.clock.clock_offset_ns) * 1e-6)
+                                     : nlohmann::json(nullptr);
+    a["clock_flagged"] = status.flagged;
+    a["frame_convention_flagged"] = status.frame_convention_flagged;
+  }
+  std::uint64_t queue_drops = counters.engine_queue_drops + counters.output_queue_drops;
   std::uint64_t conversion_errors = 0;
   for (const auto& s : reader_stats) {
     queue_drops += s.dropped_queue_full;
     conversion_errors += s.conversion_errors;
   }
+  const auto& tracker = engine.tracker().stats();
   return {{"agents", agents},
-          {"detection_rows", rows},
-          {"dropped_boxes", dropped_boxes},
+          {"ticks", counters.ticks.load()},
+          {"rows", counters.rows.load()},
+          {"frames_rejected", counters.frames_rejected.load()},
+          {"ego_rejected", counters.ego_rejected.load()},
+          {"boxes_rejected", totals.rejected.total_boxes()},
+          {"frames_too_late", totals.sync.frames_too_late},
+          {"frames_used_late", totals.sync.late_frames_used},
+          {"frames_expired", totals.sync.frames_expired},
+          {"tracker_batches_rejected", engine.tracker_rejections()},
+          {"tracks_born", tracker.tracks_born},
+          {"tracks_confirmed", tracker.tracks_confirmed},
+          {"detections_rejected_by_tracker", tracker.invalid_detections},
+          {"detection_rows_dropped", counters.boxes_dropped.load()},
           {"queue_drops", queue_drops},
           {"conversion_errors", conversion_errors}};
 }
@@ -96,6 +205,8 @@ void bind(config::Node& node, FusionServerConfig& c) {
   AgentsSection agents{c.stale_after_ns};
   node.optional("agents", agents);
   c.stale_after_ns = agents.stale_after_ns;
+  node.optional("engine", c.engine);
+  node.optional("world", c.world);
   node.optional("output", c.output);
   node.optional("run", c.run);
   node.optional("log", c.log);
@@ -103,8 +214,25 @@ void bind(config::Node& node, FusionServerConfig& c) {
 
 int run_fusion_server(const FusionServerConfig& config, const std::filesystem::path& config_dir) {
   auto logger = log::get("fusion_server");
+  const bool data_clock = config.run.clock == "data";
+  const geodesy::MapFrameConfig frame_config = app::map_frame_config(config.map_frame);
+  const geodesy::MapFrame map_frame(frame_config);
+  const World world = load_world(config.world, config_dir, frame_config, *logger);
+  engine::FusionEngine engine(config.engine, map_frame, world.road.get());
+
   std::filesystem::create_directories(config.output.directory);
-  CsvFile csv(config.output.directory / "detections.csv", detection_csv_header());
+  const RotationConfig rotation{config.output.rotate_bytes, config.output.rotate_age_ns};
+  std::unique_ptr<RotatingFile> tracks_csv, tracks_jsonl, detections_csv;
+  if (config.output.tracks_csv) {
+    tracks_csv = std::make_unique<RotatingFile>(config.output.directory / "tracks.csv", output::csv_header(), rotation);
+  }
+  if (config.output.tracks_jsonl) {
+    tracks_jsonl = std::make_unique<RotatingFile>(config.output.directory / "tracks.jsonl", "", rotation);
+  }
+  if (config.output.detections_csv) {
+    detections_csv =
+        std::make_unique<RotatingFile>(config.output.directory / "detections.csv", detection_csv_header(), rotation);
+  }
 
   auto participant =
       dds::Participant::create(app::participant_config(config.dds, config_dir, "fusion_server/" + config.id));
@@ -112,25 +240,139 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
   dds::Subscriber<DetectionArray> detections(*participant, topics::kDetections, dds::QosProfile::kReliable, options);
   dds::Subscriber<EgoState> ego(*participant, topics::kEgoState, dds::QosProfile::kReliable, options);
   dds::Subscriber<AgentStatus> status(*participant, topics::kAgentStatus, dds::QosProfile::kReliable, options);
-  logger->info("listening on {} domain {}, writing {}", dds::to_string(participant->vendor()),
-               participant->domain_id(), csv.path().string());
+  std::unique_ptr<dds::Publisher<TrackArray>> tracks_out;
+  if (config.output.publish_tracks) {
+    tracks_out = std::make_unique<dds::Publisher<TrackArray>>(*participant, topics::kTracks, dds::QosProfile::kReliable);
+  }
+  dds::Publisher<AgentStatus> status_out(*participant, topics::kAgentStatus, dds::QosProfile::kReliable);
+  logger->info("listening on {} domain {} ({} clock{}), writing {}", dds::to_string(participant->vendor()),
+               participant->domain_id(), config.run.clock, world.model ? ", with map" : "",
+               config.output.directory.string());
 
   AgentRegistry registry({config.stale_after_ns});
   SystemClock clock;
+  Counters counters;
+  dds::BoundedQueue<EngineItem> engine_queue(config.run.queue_capacity);
+  dds::BoundedQueue<OutputItem> output_queue(config.run.queue_capacity);
+  std::atomic<bool> ingest_done{false};
+  std::atomic<bool> engine_done{false};
+  std::atomic<TimestampNs> data_now_ns{0};  // data clock: newest agent receive stamp seen
+  std::mutex detections_mutex;
+  std::vector<MapDetection> pending_detections;  // raw map-frame boxes since the last tick
+
+  // ---- engine thread: the fixed-cadence fusion ----------------------------
+  std::thread engine_thread([&] {
+    const DurationNs period = config.engine.pipeline.sync.period_ns;
+    TimestampNs next_tick = 0;
+    std::optional<engine::EngineTick> last_tick;
+    auto now = [&] { return data_clock ? data_now_ns.load() : clock.now_ns(); };
+    auto run_tick = [&](TimestampNs tick_ns) {
+      const TimestampNs started = clock.now_ns();
+      OutputItem item;
+      item.tick = engine.tick(tick_ns);
+      counters.last_tick_latency_ns = clock.now_ns() - started;
+      ++counters.ticks;
+      {
+        std::lock_guard lock(detections_mutex);
+        item.detections.swap(pending_detections);
+      }
+      if (!output_queue.push(std::move(item))) ++counters.output_queue_drops;
+    };
+    for (;;) {
+      // Hand every queued sample to the engine.
+      for (auto& item : engine_queue.pop_all(SIZE_MAX)) {
+        Status s = std::visit([&](auto& sample) { return engine.add(std::move(sample), item.receive_ns); }, item.sample);
+        if (!s) {
+          if (std::holds_alternative<DetectionArray>(item.sample)) ++counters.frames_rejected;
+          else ++counters.ego_rejected;
+        }
+      }
+      const TimestampNs t = now();
+      if (t > 0) {
+        if (next_tick == 0) next_tick = engine.next_tick_at_or_after(t);
+        while (next_tick <= t) {
+          run_tick(next_tick);
+          next_tick += period;
+        }
+      }
+      if (ingest_done.load() && engine_queue.size() == 0) break;
+      engine_queue.wait(std::chrono::milliseconds(data_clock ? 20 : 10));
+    }
+    // Flush: run the ticks that the buffered frames still belong to.
+    if (data_clock && next_tick > 0) {
+      const TimestampNs end =
+          data_now_ns.load() + config.engine.pipeline.sync.latency_budget_ns + config.engine.pipeline.sync.period_ns;
+      while (next_tick <= end) {
+        run_tick(next_tick);
+        next_tick += period;
+      }
+    }
+    engine_done = true;
+  });
+
+  // ---- output thread: files and DDS tracks ------------------------------------
+  std::string output_error;
+  std::thread output_thread([&] {
+    std::uint32_t sequence = 0;
+    for (;;) {
+      for (auto& item : output_queue.pop_all(SIZE_MAX)) {
+        const engine::EngineTick& tick = item.tick;
+        if (tracks_csv) tracks_csv->begin_batch(tick.fusion_ns);
+        if (tracks_jsonl) tracks_jsonl->begin_batch(tick.fusion_ns);
+        for (const auto& row : tick.rows) {
+          if (tracks_csv) tracks_csv->write_line(output::csv_row(row));
+          if (tracks_jsonl) tracks_jsonl->write_line(output::json_row(row));
+        }
+        if (detections_csv) {
+          detections_csv->begin_batch(tick.fusion_ns);
+          for (const auto& d : item.detections) detections_csv->write_line(detection_csv_row(d));
+        }
+        counters.rows += tick.rows.size();
+        for (RotatingFile* f : {tracks_csv.get(), tracks_jsonl.get(), detections_csv.get()}) {
+          if (f == nullptr) continue;
+          if (Status s = f->flush(); !s && output_error.empty()) {
+            output_error = s.message();
+            logger->error("{}; stopping", output_error);
+            app::StopSignal::request();
+          }
+        }
+        if (tracks_out) (void)tracks_out->publish(track_array(tick, config.id, sequence++), tick.fusion_ns);
+      }
+      if (engine_done.load() && output_queue.size() == 0) break;
+      output_queue.wait(std::chrono::milliseconds(20));
+    }
+  });
+
+  // ---- ingest (this thread) ------------------------------------------------------
   log::RateLimitedLogger limited(logger);
-  std::uint64_t dropped_boxes = 0;
   const TimestampNs start_ns = clock.now_ns();
   TimestampNs last_data_ns = start_ns;
+  TimestampNs next_status_ns = start_ns;
+  AgentStatus server_status;
+  server_status.header.agent_id = config.id;
+  server_status.header.frame_id = "status";
+  server_status.agent_kind = AgentKind::kServer;
+  std::uint64_t ticks_at_last_status = 0;
 
+  auto receive_time = [&](const MessageHeader& h, TimestampNs local_ns) {
+    if (!data_clock) return local_ns;
+    TimestampNs expected = data_now_ns.load();
+    while (h.receive_stamp_ns > expected && !data_now_ns.compare_exchange_weak(expected, h.receive_stamp_ns)) {
+    }
+    return h.receive_stamp_ns;
+  };
   auto handle_liveliness = [&](auto& subscriber) {
     for (const auto& e : subscriber.take_liveliness_events()) {
       registry.writer_liveliness(e.writer_id, e.alive, e.stamp_ns);
-      if (!e.alive) logger->info("writer {} lost liveliness", e.writer_id);
+      if (!e.alive) logger->info("writer {} lost", e.writer_id);
     }
+  };
+  auto to_engine = [&](EngineInput sample, TimestampNs receive_ns) {
+    if (!engine_queue.push(EngineItem{std::move(sample), receive_ns})) ++counters.engine_queue_drops;
   };
 
   while (!app::StopSignal::requested()) {
-    detections.wait(std::chrono::milliseconds(100));
+    detections.wait(std::chrono::milliseconds(50));
     const TimestampNs now_ns = clock.now_ns();
     bool got_data = false;
 
@@ -138,30 +380,54 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
       got_data = true;
       if (Status st = registry.observe(Stream::kEgoState, s.message.header, s.info.writer_id, now_ns); !st) {
         limited.warn("ego state dropped: {}", st.to_string());
+        continue;
       }
+      const TimestampNs receive_ns = receive_time(s.message.header, now_ns);
+      to_engine(std::move(s.message), receive_ns);
     }
     for (auto& s : status.take_all()) {
+      if (s.message.header.agent_id == config.id) continue;  // our own heartbeat
       got_data = true;
-      if (Status st = registry.observe(Stream::kStatus, s.message.header, s.info.writer_id, now_ns); !st) {
-        limited.warn("status dropped: {}", st.to_string());
-      }
+      (void)registry.observe(Stream::kStatus, s.message.header, s.info.writer_id, now_ns);
     }
-    bool wrote = false;
     for (auto& s : detections.take_all()) {
       got_data = true;
       if (Status st = registry.observe(Stream::kDetections, s.message.header, s.info.writer_id, now_ns); !st) {
         limited.warn("detections dropped: {}", st.to_string());
         continue;
       }
-      for (const MapDetection& d : project_to_map(s.message, dropped_boxes)) csv.write_line(detection_csv_row(d));
-      wrote = true;
+      if (detections_csv) {
+        std::size_t dropped = 0;
+        auto projected = project_to_map(s.message, dropped);
+        counters.boxes_dropped += dropped;
+        std::lock_guard lock(detections_mutex);
+        for (auto& d : projected) pending_detections.push_back(std::move(d));
+      }
+      const TimestampNs receive_ns = receive_time(s.message.header, now_ns);
+      to_engine(std::move(s.message), receive_ns);
     }
-    if (wrote && !csv.flush()) throw IoError("writing '" + csv.path().string() + "' failed (disk full?)");
 
     handle_liveliness(detections);
     handle_liveliness(ego);
     handle_liveliness(status);
     for (const auto& id : registry.update(now_ns)) logger->info("agent {} is stale", id);
+
+    if (now_ns >= next_status_ns) {
+      const std::uint64_t ticks = counters.ticks.load();
+      const double period_s = to_seconds(config.run.status_period_ns);
+      server_status.header.sensor_stamp_ns = now_ns;
+      server_status.header.receive_stamp_ns = now_ns;
+      ++server_status.header.sequence_number;
+      server_status.detection_rate_hz = static_cast<float>(static_cast<double>(ticks - ticks_at_last_status) / period_s);
+      server_status.frames_dropped = counters.frames_rejected.load();
+      server_status.packets_dropped = counters.engine_queue_drops.load() + counters.output_queue_drops.load();
+      server_status.health = output_error.empty() ? Health::kOk : Health::kError;
+      server_status.message = "live_agents=" + std::to_string(registry.live_count()) +
+                              " tick_ms=" + std::to_string(static_cast<double>(counters.last_tick_latency_ns) * 1e-6);
+      (void)status_out.publish(server_status, now_ns);
+      ticks_at_last_status = ticks;
+      next_status_ns = now_ns + config.run.status_period_ns;
+    }
 
     if (got_data) last_data_ns = now_ns;
     if (config.run.duration_ns > 0 && now_ns - start_ns >= config.run.duration_ns) break;
@@ -172,15 +438,21 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
     }
   }
 
-  const auto summary = summary_json(registry, csv.rows(), dropped_boxes,
-                                    {detections.stats(), ego.stats(), status.stats()});
+  ingest_done = true;
+  engine_thread.join();
+  output_thread.join();
+
+  const auto summary =
+      summary_json(registry, counters, {detections.stats(), ego.stats(), status.stats()}, engine);
   std::ofstream(config.output.directory / "summary.json") << summary.dump(2) << '\n';
-  logger->info("wrote {} detection rows from {} agents", csv.rows(), registry.agents().size());
+  logger->info("{} ticks, {} rows, {} agents", counters.ticks.load(), counters.rows.load(), registry.agents().size());
   for (const auto& [id, a] : registry.agents()) {
     logger->info("  {}: {} detection frames, {} ego states, {} status, {} out of order, {} duplicates", id,
                  a.streams[0].accepted, a.streams[1].accepted, a.streams[3].accepted,
-                 a.streams[0].out_of_order + a.streams[1].out_of_order, a.streams[0].duplicates + a.streams[1].duplicates);
+                 a.streams[0].out_of_order + a.streams[1].out_of_order,
+                 a.streams[0].duplicates + a.streams[1].duplicates);
   }
+  if (!output_error.empty()) throw IoError(output_error);
   return exit_code::kOk;
 }
 

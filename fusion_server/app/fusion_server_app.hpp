@@ -1,31 +1,53 @@
 #pragma once
 /// @file fusion_server_app.hpp
-/// The fusion server daemon: discovers agents on the DDS domain, keeps the
-/// agent registry (liveliness, stale agents, out-of-order and duplicate
-/// stamps), projects every agent's boxes into the map frame and writes them.
+/// The fusion server daemon. Threads:
+///  - DDS listener threads convert samples and enqueue them (dds::Subscriber);
+///  - the ingest thread (main) takes them, keeps the agent registry (liveliness,
+///    stale agents, out-of-order and duplicate stamps) and hands frames on;
+///  - the engine thread runs the fusion engine at the fixed cadence (time sync,
+///    projection, late fusion, tracking, world model, output rows);
+///  - the output thread writes the tables (CSV, JSON lines, rotated, flushed
+///    per tick) and publishes TrackArray and the server's AgentStatus.
+/// Stages are joined by bounded queues whose drops are counted.
 
 #include <filesystem>
 #include <string>
 
 #include "cooptraj/app/app.hpp"
+#include "cooptraj/engine/fusion_engine.hpp"
 #include "cooptraj/fusion/agent_registry.hpp"
+#include "rotating_file.hpp"
 
 namespace cooptraj::fusion {
 
 struct OutputSection {
   std::filesystem::path directory = "out";  ///< relative to the working directory
+  bool tracks_csv = true;                   ///< tracks.csv: the paper's output table
+  bool tracks_jsonl = true;                 ///< tracks.jsonl: the same rows as JSON lines
+  bool detections_csv = true;               ///< detections.csv: every received box in the map frame
+  bool publish_tracks = true;               ///< TrackArray on cooptraj/tracks (reliable)
+  std::uint64_t rotate_bytes = 0;           ///< start a new part at this size [bytes]; 0 = never
+  DurationNs rotate_age_ns = 0;             ///< start a new part after this much data time [ns]; 0 = never
 };
-
 void bind(config::Node& node, OutputSection& section);
 
 struct RunSection {
   DurationNs duration_ns = 0;         ///< stop after this long; 0 = until SIGINT/SIGTERM
   /// Stop once every agent seen went stale and this long passed with no data; 0 = never.
   DurationNs exit_when_idle_ns = 0;
-  std::size_t queue_capacity = 1000;  ///< samples buffered per topic before the oldest is dropped
+  std::size_t queue_capacity = 1000;  ///< samples buffered per stage before the oldest is dropped
+  /// live: ticks follow this machine's clock, receive time = arrival.
+  /// data: ticks follow the agents' own receive stamps (replays faster than real time).
+  std::string clock = "live";
+  DurationNs status_period_ns = kNsPerSecond;  ///< server AgentStatus period
 };
-
 void bind(config::Node& node, RunSection& section);
+
+struct WorldSection {
+  std::filesystem::path map;  ///< Lanelet2 OSM map, relative to the config file; empty = none
+  bool lenient = false;       ///< load what is valid of a damaged map, listing the problems
+};
+void bind(config::Node& node, WorldSection& section);
 
 /// Whole configuration of fusion_server (see deploy/config/fusion_server.yaml).
 struct FusionServerConfig {
@@ -33,6 +55,8 @@ struct FusionServerConfig {
   app::DdsSection dds;
   app::MapFrameSection map_frame;
   DurationNs stale_after_ns = kNsPerSecond;  ///< agents.stale_after
+  engine::EngineConfig engine;
+  WorldSection world;
   OutputSection output;
   RunSection run;
   log::LogConfig log;

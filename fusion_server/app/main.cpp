@@ -1,11 +1,16 @@
 // fusion_server: the fusion daemon and its offline tools, one program.
 //   fusion_server [run] -c FILE [--set k=v]...   the daemon (DDS in, tables out)
-// Further subcommands register in kSubcommands below.
+//   fusion_server postprocess | postprocess-eval | eval | track-kitti | frenet ...   offline tools
 
 #include <CLI/CLI.hpp>
 #include <map>
 
+#include "cmd_eval.hpp"
+#include "cmd_frenet.hpp"
+#include "cmd_postprocess.hpp"
+#include "cmd_postprocess_eval.hpp"
 #include "cmd_run.hpp"
+#include "cmd_track_kitti.hpp"
 #include "cooptraj/app/app.hpp"
 #include "cooptraj/common/error.hpp"
 
@@ -16,6 +21,11 @@ using cooptraj::fusion::SubcommandFactory;
 
 constexpr SubcommandFactory kSubcommands[] = {
     cooptraj::fusion::add_run_command,
+    cooptraj::fusion::add_postprocess_command,
+    cooptraj::fusion::add_postprocess_eval_command,
+    cooptraj::fusion::add_eval_command,
+    cooptraj::fusion::add_track_kitti_command,
+    cooptraj::fusion::add_frenet_command,
 };
 
 }  // namespace

@@ -101,8 +101,8 @@ CompressedImage large_image(std::uint32_t seq) { return testing::sample_compress
 TEST_P(DdsInterop, LargeFragmentedSampleArrivesFieldEqual) {
   const Direction d = GetParam();
   if (d.writer == Vendor::kFastDds && d.reader == Vendor::kCycloneDds) {
-    GTEST_SKIP() << "known limitation: Fast DDS 2.9 -> Cyclone DDS 0.10 reliable samples larger than one datagram "
-                    "can stall when a fragment is lost (seen under heavy CPU load); see README \"DDS\"";
+    GTEST_SKIP() << "known limitation: a Fast DDS 2.9 writer's reliable sample larger than one datagram reaches a "
+                    "Cyclone DDS 0.10 reader only intermittently (2 of 5 runs lost one); see README \"DDS\"";
   }
   expect_round_trip<CompressedImage>(d, 6, true, &large_image);
 }

@@ -20,6 +20,7 @@
 #include "cooptraj/common/clock.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj_msgs.h"
+#include "callback_guard.hpp"
 #include "message_fields.hpp"
 
 namespace cooptraj::dds::detail {
@@ -302,10 +303,7 @@ class CycloneReader final : public ReaderEndpoint {
     if (reader_ < 0) throw DdsError("Cyclone DDS refused a reader on '" + topic_name + "': " + rc_text(reader_));
   }
   ~CycloneReader() override {
-    {
-      std::lock_guard lock(mutex_);
-      closed_ = true;
-    }
+    guard_.close();
     dds_delete(reader_);  // waits for running listener callbacks
   }
 
@@ -330,15 +328,15 @@ class CycloneReader final : public ReaderEndpoint {
     matched_count_.store(static_cast<int>(status.current_count));
     if (status.current_count_change >= 0) return;
     // A writer that unmatched (left the domain) is gone for the app as well.
-    std::lock_guard lock(mutex_);
-    if (closed_) return;
+    const CallbackGuard::Scope scope(guard_);
+    if (!scope) return;
     sink_.liveliness_changed(
         LivelinessEvent{writer_ids_.lookup(reader, status.last_publication_handle), false, clock_.now_ns()});
   }
 
   void drain(dds_entity_t reader) {
-    std::lock_guard lock(mutex_);
-    if (closed_) return;
+    const CallbackGuard::Scope scope(guard_);
+    if (!scope) return;
     if (raw_) {
       drain_raw(reader);
     } else {
@@ -390,8 +388,8 @@ class CycloneReader final : public ReaderEndpoint {
   }
 
   void liveliness(dds_entity_t reader, const dds_liveliness_changed_status_t& status) {
-    std::lock_guard lock(mutex_);
-    if (closed_) return;
+    const CallbackGuard::Scope scope(guard_);
+    if (!scope) return;
     LivelinessEvent event;
     event.writer_id = writer_ids_.lookup(reader, status.last_publication_handle);
     event.alive = status.alive_count_change > 0;
@@ -401,8 +399,7 @@ class CycloneReader final : public ReaderEndpoint {
 
   ReaderSink& sink_;
   bool raw_;
-  std::mutex mutex_;
-  bool closed_ = false;
+  CallbackGuard guard_;
   SystemClock clock_;
   WriterIds writer_ids_;
   std::atomic<int> matched_count_{0};

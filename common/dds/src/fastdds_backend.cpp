@@ -26,6 +26,7 @@
 #include "cooptraj/common/clock.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj_msgsPubSubTypes.h"
+#include "callback_guard.hpp"
 #include "message_fields.hpp"
 
 namespace cooptraj::dds::detail {
@@ -272,10 +273,7 @@ class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener
     if (reader_ == nullptr) throw DdsError("Fast DDS refused to create a reader on topic '" + topic->get_name() + "'");
   }
   ~FastReader() override {
-    {
-      std::lock_guard lock(mutex_);
-      closed_ = true;
-    }
+    guard_.close();
     reader_->set_listener(nullptr);
     subscriber_->delete_datareader(reader_);
   }
@@ -284,8 +282,8 @@ class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener
 
  private:
   void on_data_available(fdds::DataReader* reader) override {
-    std::lock_guard lock(mutex_);
-    if (closed_) return;
+    const CallbackGuard::Scope scope(guard_);
+    if (!scope) return;
     Envelope<Gen> envelope;
     envelope.raw = raw_;
     fdds::SampleInfo info;
@@ -310,14 +308,14 @@ class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener
     matched_.store(s.current_count);
     if (s.current_count_change >= 0) return;
     // A writer that unmatched (left the domain) is gone for the app as well.
-    std::lock_guard lock(mutex_);
-    if (closed_) return;
+    const CallbackGuard::Scope scope(guard_);
+    if (!scope) return;
     sink_.liveliness_changed(LivelinessEvent{handle_string(s.last_publication_handle), false, clock_.now_ns()});
   }
 
   void on_liveliness_changed(fdds::DataReader* /*r*/, const fdds::LivelinessChangedStatus& s) override {
-    std::lock_guard lock(mutex_);
-    if (closed_) return;
+    const CallbackGuard::Scope scope(guard_);
+    if (!scope) return;
     LivelinessEvent event;
     event.writer_id = handle_string(s.last_publication_handle);
     event.alive = s.alive_count_change > 0;
@@ -328,8 +326,7 @@ class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener
   fdds::Subscriber* subscriber_;
   ReaderSink& sink_;
   bool raw_;
-  std::mutex mutex_;
-  bool closed_ = false;
+  CallbackGuard guard_;
   std::atomic<int> matched_{0};
   SystemClock clock_;
   fdds::DataReader* reader_ = nullptr;

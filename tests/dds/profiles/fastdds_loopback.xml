@@ -4,6 +4,12 @@
      participant lease so that lost-agent tests finish quickly. No endpoint
      profiles: endpoints use CoopTraj's built-in QoS table. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <!-- Writer and reader of one test process talk over loopback UDP like
+       separate processes do; Fast DDS 2.9's intra-process shortcut lost every
+       sample of a reliable writer now and then (about 1 test in 250). -->
+  <library_settings>
+    <intraprocess_delivery>OFF</intraprocess_delivery>
+  </library_settings>
   <profiles>
     <transport_descriptors>
       <transport_descriptor>

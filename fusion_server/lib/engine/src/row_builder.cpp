@@ -70,8 +70,10 @@ std::vector<output::OutputRow> build_rows(const std::vector<tracking::Track>& tr
         // Along-road acceleration: the acceleration vector on the lane direction.
         r.acc_sv = t.acceleration_x * std::cos(p->road_heading_rad) + t.acceleration_y * std::sin(p->road_heading_rad);
         if (reference_road) {
-          r.closest_distance_longitudinal = p->s_m - reference_road->s_m;
-          r.closest_distance_lateral = p->d_m - reference_road->d_m;
+          if (const auto offset = road->offset_from(*reference_road, reference->x_m, reference->y_m, *p, t.x, t.y)) {
+            r.closest_distance_longitudinal = offset->longitudinal_m;
+            r.closest_distance_lateral = offset->lateral_m;
+          }
         }
       }
     } else {

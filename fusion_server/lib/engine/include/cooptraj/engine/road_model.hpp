@@ -20,12 +20,30 @@ struct RoadPosition {
   bool on_road = false;         ///< inside the road surface (with the model's margin)
 };
 
+/// A surrounding vehicle relative to the reference CAV, in Frenet terms.
+struct RoadOffset {
+  double longitudinal_m = 0;  ///< s_sv - s_cav (SV ahead > 0) [m]
+  double lateral_m = 0;       ///< d_sv - d_cav (SV to the right > 0) [m]
+};
+
 class RoadModel {
  public:
   virtual ~RoadModel() = default;
   /// The road position of (x, y) for an object heading `heading_rad` (used to
   /// pick among overlapping lanelets); nullopt when no lanelet is near.
   [[nodiscard]] virtual std::optional<RoadPosition> locate(double x_m, double y_m, double heading_rad) const = 0;
+  /// Where (x, y) is relative to the reference CAV at (ref_x, ref_y): by
+  /// default the difference of both positions' s and d; a lane map measures
+  /// both along the CAV's own lane so that the numbers compare across lanes.
+  [[nodiscard]] virtual std::optional<RoadOffset> offset_from(const RoadPosition& reference, double ref_x_m,
+                                                              double ref_y_m, const RoadPosition& object,
+                                                              double x_m, double y_m) const {
+    (void)ref_x_m;
+    (void)ref_y_m;
+    (void)x_m;
+    (void)y_m;
+    return RoadOffset{object.s_m - reference.s_m, object.d_m - reference.d_m};
+  }
 };
 
 }  // namespace cooptraj::engine

@@ -51,6 +51,13 @@ struct Track {
   DurationNs time_since_update_ns = 0;        ///< 0 when updated in the latest batch
   int detection_index = -1;                   ///< index in the latest batch it was associated with, -1 = none
   std::vector<std::string> observed_by;       ///< agents of the associated detection in the latest batch
+  // Added by the tracker module (fields above are the shared contract).
+  std::vector<std::string> observed_by_all;   ///< every agent that ever contributed a detection
+  double velocity_z = 0;                      ///< [m/s]
+  float last_detection_score = 0;             ///< score of the latest associated detection (raw, unclamped)
+  TimestampNs birth_stamp_ns = 0;             ///< batch stamp of the first detection
+  bool ever_confirmed = false;                ///< reached kConfirmed at least once
+  std::uint32_t heading_flips = 0;            ///< times the heading was turned by pi to match the velocity
 };
 
 }  // namespace cooptraj::tracking

@@ -1,0 +1,56 @@
+# Trajectory post-processing (fusion_server postprocess / postprocess-eval).
+# Every key is optional; the values below are the built-in defaults.
+# Paper: section "Post processing" (de-noising and outlier rejection,
+# discontinuity detection, reconstruction).
+postprocess:
+  filter:
+    # P_f of the chi-square test (eq. chi square condition); the threshold T is
+    # the chi-square quantile for the measurement dimension (4 in the map frame,
+    # 2 for Frenet [s, v], 1 for the crosstrack): 4 dof -> 18.47 at 0.001.
+    false_alarm_rate: 0.001
+    # estimate: measurement noise from the data (1.4826 * MAD of second
+    # differences / sqrt(6), pooled over all tracks), floored by the values
+    # below; fixed: the values below.
+    noise_source: estimate
+    position_sigma_m: 0.05        # [m] per axis (map x, y; Frenet s, d)
+    heading_sigma_deg: 0.5        # [deg]
+    speed_sigma_mps: 0.05         # [m/s]
+    # Process noise of the kinematic models (white-noise rates).
+    jerk_sigma_mps3: 1.0          # [m/s^3] CTRA acceleration; Frenet [s, v, a]
+    yaw_accel_sigma_radps2: 0.05  # [rad/s^2] CTRA turn rate
+    lateral_accel_sigma_mps2: 0.3 # [m/s^2] Frenet crosstrack [d, d_dot]
+    smooth: true                  # backward Rauch-Tung-Striebel pass
+    min_track_samples: 3          # shorter tracks are passed through unchanged (counted)
+    max_consecutive_rejections: 5 # then restart the filter at the first rejected sample
+    init_window: 5                # [samples] robust (median) initial state
+    derivative_half_window: 2     # [samples] central differences for speed, acceleration, yaw rate
+  link:
+    enabled: true
+    horizon_s: 3.5                # tau: largest gap between an old piece's end and a new piece's start [s]
+    eta: 0.1                      # speed error level (eq. normalized downtrack)
+    downtrack_norm_floor_m: 1.0   # [m] lower bound of v * dt * eta
+    min_speed_mps: 1.0            # [m/s] lower bound of the speed in alpha_speed
+    # Membership (eq. membership_function): 1 below the threshold, then
+    # exp(-(alpha - thresh)^2 / (2 sigma^2)).
+    downtrack_thresh: 1.0
+    downtrack_sigma: 0.5
+    speed_thresh: 0.05            # relative speed difference
+    speed_sigma: 0.1
+    box_thresh: 0.1               # mean relative length / width difference
+    box_sigma: 0.15
+    # Convex combination (eq. total_weights): k_downtrack + k_speed + k_box = 1.
+    k_downtrack: 0.5
+    k_speed: 0.25
+    k_box: 0.25
+    score_threshold: 0.7          # rho: same object iff Theta >= rho
+    # Gates beyond the paper.
+    lateral_tolerance_m: 1.0      # [m] crosstrack change allowed at zero gap
+    max_lateral_speed_mps: 1.5    # [m/s] crosstrack change rate across the gap
+    max_lane_change: 1            # [lanes] lane id change across the gap
+    max_speed_mps: 70.0           # [m/s] implied speed above this: rejected
+    implied_speed_tolerance_mps: 2.0  # [m/s] |implied - mean end speed| at zero gap
+    max_accel_mps2: 4.0           # [m/s^2] widens the implied-speed band by a * gap / 2
+    end_window: 10                # [samples] box size = median over the piece's end
+  reconstruction:
+    enabled: true
+    sample_period: 100ms          # spacing of the filled rows

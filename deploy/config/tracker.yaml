@@ -1,0 +1,57 @@
+# Multi-object tracker of the fusion server (fusion_server/lib/tracking),
+# defaults for freeway use: fused map-frame boxes from CAVs / RSUs at 10 Hz.
+# Every key is optional; the values below are the built-in defaults.
+# Units are in the key names ([m], [rad], [m/s]); durations take a unit.
+tracker:
+  # Motion model of the Kalman filter: cv (constant velocity), ca (constant
+  # acceleration) or ctrv (constant turn rate and velocity / coordinated turn).
+  motion_model: cv
+  # Process noise, continuous white-noise spectral densities.
+  process_noise:
+    acceleration: 4.0            # planar acceleration noise (cv, ctrv) [m^2/s^3]
+    jerk: 4.0                    # planar jerk noise (ca) [m^2/s^5]
+    vertical_acceleration: 0.25  # z acceleration noise [m^2/s^3]
+    yaw: 0.05                    # heading random walk (cv, ca) [rad^2/s]
+    yaw_acceleration: 0.5        # yaw-rate change (ctrv) [rad^2/s^3]
+    dimension: 0.01              # length / width / height random walk (size smoothing) [m^2/s]
+  # Measurement noise (standard deviations), used when a detection has no covariance.
+  position_std_m: 0.3
+  vertical_std_m: 0.2
+  yaw_std_rad: 0.2
+  dimension_std_m: 0.3
+  # Initial uncertainty of what a first detection does not measure.
+  initial_velocity_std_mps: 10.0
+  initial_acceleration_std_mps2: 3.0
+  initial_yaw_rate_std_rps: 0.5
+  # Association (Hungarian, per gated component): euclidean (paper: distance
+  # between predicted and detected centres), mahalanobis (squared, position
+  # innovation), iou_3d or iou_bev (cost 1 - IoU).
+  association_cost: euclidean
+  association_solver: hungarian  # hungarian (optimal, paper) or greedy (cheapest pair first)
+  euclidean_bev: false        # true: distance in x, y only
+  max_distance_m: 3.0         # euclidean gate
+  max_mahalanobis_sq: 11.34   # mahalanobis gate (chi^2, 3 dof, 99 %)
+  min_iou: 0.05               # IoU gate
+  gate_by_class: true         # only same classes associate (unknown matches any class)
+  # Detections: scores below min_detection_score are ignored (counted); an
+  # unmatched detection starts a track only from min_birth_score. Boxes with a
+  # side above max_dimension_m or a coordinate beyond max_abs_coordinate_m are
+  # rejected (counted), as are NaN / infinite ones.
+  min_detection_score: 0.0
+  min_birth_score: 0.0
+  max_dimension_m: 40.0
+  max_abs_coordinate_m: 1000000.0
+  # Track management: tentative until min_hits_to_confirm hits, then
+  # confirmed; coasting while unseen; deleted when unseen longer than
+  # max_coast (confirmed) or max_tentative_coast (tentative). Tracks updated
+  # in the first startup_confirm_batches batches confirm at once.
+  min_hits_to_confirm: 3
+  startup_confirm_batches: 0
+  max_coast: 1s
+  max_tentative_coast: 0s
+  # Heading: a box's heading is ambiguous by 180 deg; above this speed the
+  # heading is turned to agree with the direction of travel.
+  resolve_heading_with_velocity: true
+  heading_flip_min_speed_mps: 2.0
+  # Track score = EMA of detection scores; weight of the newest, (0, 1].
+  score_smoothing: 0.5

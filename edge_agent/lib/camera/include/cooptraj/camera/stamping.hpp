@@ -1,0 +1,78 @@
+#pragma once
+/// @file stamping.hpp
+/// The pure parts of the camera driver: which stamp a frame carries, the
+/// compressed-image message and the timestamp sidecar of a recording.
+
+#include <cstdint>
+#include <istream>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "cooptraj/common/messages.hpp"
+#include "cooptraj/common/status.hpp"
+#include "cooptraj/common/time.hpp"
+
+namespace cooptraj::camera {
+
+/// A compressed camera frame, shaped like the IDL's CompressedImage.
+struct CompressedImage {
+  MessageHeader header;
+  std::string format = "jpeg";     ///< "jpeg"
+  std::uint32_t width = 0;         ///< [px]
+  std::uint32_t height = 0;        ///< [px]
+  std::vector<std::uint8_t> data;  ///< the encoded bytes
+  bool operator==(const CompressedImage&) const = default;
+};
+
+/// Which stamp a frame's output (header.sensor_stamp_ns of published images,
+/// CameraFrame::stamp_ns) carries.
+enum class StampSource : std::uint8_t {
+  kReceive = 0,            ///< the host clock when the frame was read
+  kSensor = 1,             ///< the device / file stamp; frames without one are rejected
+  kSensorElseReceive = 2,  ///< the device / file stamp where there is one, else the receive stamp
+};
+
+/// "receive", "sensor", "sensor_else_receive".
+const char* to_string(StampSource s) noexcept;
+/// Parses a StampSource name; false (and `out` untouched) for an unknown name.
+bool parse_stamp_source(std::string_view name, StampSource& out) noexcept;
+
+/// The stamp `policy` selects, or nullopt when it asks for a missing sensor stamp.
+[[nodiscard]] std::optional<TimestampNs> select_stamp(StampSource policy, std::optional<TimestampNs> sensor_stamp_ns,
+                                                      TimestampNs receive_stamp_ns) noexcept;
+
+/// Sensor stamp from a capture position (OpenCV CAP_PROP_POS_MSEC) [ms] and
+/// the epoch time of position 0 [ns]. nullopt for a negative or non-finite
+/// position (the backend gave none).
+[[nodiscard]] std::optional<TimestampNs> sensor_stamp_from_position(double position_ms, TimestampNs base_ns) noexcept;
+
+/// One row of a recording's timestamp sidecar.
+struct SidecarRow {
+  std::uint64_t frame_index = 0;               ///< 0-based frame number in the video
+  std::optional<TimestampNs> sensor_stamp_ns;  ///< empty cell when the device gave none
+  TimestampNs receive_stamp_ns = 0;
+  bool operator==(const SidecarRow&) const = default;
+};
+
+/// "frame_index,sensor_stamp_ns,receive_stamp_ns" (no newline).
+[[nodiscard]] std::string sidecar_header();
+/// One sidecar line (no newline).
+[[nodiscard]] std::string sidecar_row(const SidecarRow& row);
+/// Parses one sidecar line. kInvalidArgument for a malformed line.
+[[nodiscard]] Result<SidecarRow> parse_sidecar_row(std::string_view line);
+
+/// A whole sidecar: rows, and bad lines counted (never fatal).
+struct Sidecar {
+  std::vector<SidecarRow> rows;
+  std::uint64_t rejected_lines = 0;
+  bool header_ok = false;  ///< the first line was sidecar_header()
+};
+/// Reads a sidecar from `input`.
+[[nodiscard]] Sidecar read_sidecar(std::istream& input);
+
+/// Sidecar path for a recording: "<video path>.stamps.csv".
+[[nodiscard]] std::string sidecar_path_for(std::string_view video_path);
+
+}  // namespace cooptraj::camera

@@ -1,0 +1,251 @@
+#include "cooptraj/gnss/ins_csv.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <string>
+
+#include "cooptraj/common/error.hpp"
+#include "cooptraj/gnss/gps_time.hpp"
+
+namespace cooptraj::gnss {
+namespace {
+
+enum Field : int {
+  kTime, kWeek, kLat, kLon, kAlt, kRoll, kPitch, kHeading, kVe, kVn, kVu, kVd, kFix, kSdE, kSdN, kSdU, kFieldCount
+};
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (std::isspace(static_cast<unsigned char>(s.front())) || s.front() == '"')) s.remove_prefix(1);
+  while (!s.empty() && (std::isspace(static_cast<unsigned char>(s.back())) || s.back() == '"')) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> split(std::string_view line, char delimiter) {
+  std::vector<std::string_view> out;
+  std::size_t begin = 0;
+  for (std::size_t i = 0; i <= line.size(); ++i) {
+    if (i == line.size() || line[i] == delimiter) {
+      out.push_back(trim(line.substr(begin, i - begin)));
+      begin = i + 1;
+    }
+  }
+  return out;
+}
+
+bool to_double(std::string_view s, double& out) {
+  if (s.empty()) return false;
+  if (s.front() == '+') s.remove_prefix(1);
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(out);
+}
+
+bool to_int64(std::string_view s, std::int64_t& out) {
+  if (s.empty()) return false;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+// Decimal seconds ("1700000000.25", "-3.5", "12") -> ns, exact: a double
+// cannot hold Unix time to the nanosecond.
+bool to_ns(std::string_view s, std::int64_t& ns) {
+  if (s.empty()) return false;
+  bool negative = false;
+  if (s.front() == '-' || s.front() == '+') {
+    negative = s.front() == '-';
+    s.remove_prefix(1);
+  }
+  const auto dot = s.find('.');
+  const std::string_view whole = s.substr(0, dot);
+  std::string_view frac = dot == std::string_view::npos ? std::string_view{} : s.substr(dot + 1);
+  std::int64_t w = 0;
+  if (!whole.empty()) {
+    const auto r = std::from_chars(whole.data(), whole.data() + whole.size(), w);
+    if (r.ec != std::errc() || r.ptr != whole.data() + whole.size() || w > 9'000'000'000LL) return false;
+  } else if (frac.empty()) {
+    return false;
+  }
+  std::int64_t f = 0;
+  int digits = 0;
+  for (const char c : frac) {
+    if (c < '0' || c > '9') return false;
+    if (digits < 9) {
+      f = f * 10 + (c - '0');
+      ++digits;
+    }
+  }
+  for (; digits < 9; ++digits) f *= 10;
+  ns = w * kNsPerSecond + f;
+  if (negative) ns = -ns;
+  return true;
+}
+
+}  // namespace
+
+std::string normalize_csv_header(std::string_view cell) {
+  cell = trim(cell);
+  // Drop a trailing unit: "Lat (deg)" -> "Lat", "Vel [m/s]" -> "Vel".
+  if (!cell.empty() && (cell.back() == ')' || cell.back() == ']')) {
+    const char open = cell.back() == ')' ? '(' : '[';
+    if (const auto p = cell.rfind(open); p != std::string_view::npos && p > 0) cell = trim(cell.substr(0, p));
+  }
+  std::string out(cell);
+  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return out;
+}
+
+InsCsvReader::InsCsvReader(std::istream& in, InsCsvConfig config, std::string source_name)
+    : in_(in), config_(std::move(config)), source_name_(std::move(source_name)), index_(kFieldCount, -1) {
+  std::string line;
+  while (std::getline(in_, line)) {
+    ++line_number_;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!trim(line).empty()) break;
+  }
+  if (trim(line).empty()) throw IoError(source_name_ + ": no CSV header line");
+  if (line.size() >= 3 && static_cast<unsigned char>(line[0]) == 0xEF) line.erase(0, 3);  // UTF-8 BOM
+  for (const auto cell : split(line, config_.delimiter)) header_.emplace_back(cell);
+
+  const std::pair<Field, const std::string*> names[] = {
+      {kTime, &config_.time},       {kWeek, &config_.week},          {kLat, &config_.latitude},
+      {kLon, &config_.longitude},   {kAlt, &config_.altitude},       {kRoll, &config_.roll},
+      {kPitch, &config_.pitch},     {kHeading, &config_.heading},    {kVe, &config_.velocity_east},
+      {kVn, &config_.velocity_north}, {kVu, &config_.velocity_up},   {kVd, &config_.velocity_down},
+      {kFix, &config_.fix_quality}, {kSdE, &config_.std_east},       {kSdN, &config_.std_north},
+      {kSdU, &config_.std_up}};
+  for (const auto& [field, name] : names) {
+    if (name->empty()) continue;
+    const std::string want = normalize_csv_header(*name);
+    for (std::size_t i = 0; i < header_.size(); ++i) {
+      if (normalize_csv_header(header_[i]) == want) {
+        index_[field] = static_cast<int>(i);
+        break;
+      }
+    }
+  }
+  auto require = [&](Field f, const std::string& name, const char* what) {
+    if (index_[f] < 0) {
+      throw ConfigError(source_name_ + ": " + what + " column '" + name + "' not in the header (columns: " +
+                        std::to_string(header_.size()) + ")");
+    }
+  };
+  require(kTime, config_.time, "time");
+  require(kLat, config_.latitude, "latitude");
+  require(kLon, config_.longitude, "longitude");
+  require(kAlt, config_.altitude, "altitude");
+  if (config_.time_format == InsCsvConfig::TimeFormat::kGpsWeekSeconds) require(kWeek, config_.week, "week");
+}
+
+std::optional<Result<GnssSample>> InsCsvReader::next() {
+  std::string line;
+  while (std::getline(in_, line)) {
+    ++line_number_;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (trim(line).empty()) continue;
+    ++stats_.rows;
+    const auto cells = split(line, config_.delimiter);
+    auto fail = [&](const std::string& why) -> std::optional<Result<GnssSample>> {
+      ++stats_.malformed;
+      return Result<GnssSample>(Status(StatusCode::kInvalidArgument,
+                                       source_name_ + ":" + std::to_string(line_number_) + ": " + why));
+    };
+    auto cell = [&](Field f) -> std::string_view {
+      const int i = index_[f];
+      return i >= 0 && static_cast<std::size_t>(i) < cells.size() ? cells[static_cast<std::size_t>(i)] : std::string_view{};
+    };
+    auto number = [&](Field f, double& out) { return to_double(cell(f), out); };
+    const double angle_scale = config_.angle_unit == InsCsvConfig::AngleUnit::kDegrees ? deg_to_rad(1.0) : 1.0;
+
+    GnssSample s;
+    s.message = "csv";
+    s.protocol = Protocol::kInsCsv;
+    // Time
+    switch (config_.time_format) {
+      case InsCsvConfig::TimeFormat::kUnixSeconds: {
+        if (!to_ns(cell(kTime), s.sensor_stamp_ns)) return fail("time '" + std::string(cell(kTime)) + "' is not a number");
+        break;
+      }
+      case InsCsvConfig::TimeFormat::kUnixNanoseconds: {
+        std::int64_t t = 0;
+        if (!to_int64(cell(kTime), t)) return fail("time '" + std::string(cell(kTime)) + "' is not an integer");
+        s.sensor_stamp_ns = t;
+        break;
+      }
+      case InsCsvConfig::TimeFormat::kGpsSeconds: {
+        std::int64_t gps_ns = 0;
+        if (!to_ns(cell(kTime), gps_ns) || gps_ns < 0) {
+          return fail("GPS time '" + std::string(cell(kTime)) + "' is not a number >= 0");
+        }
+        s.sensor_stamp_ns = unix_ns_from_gps_ns(gps_ns);
+        break;
+      }
+      case InsCsvConfig::TimeFormat::kGpsWeekSeconds: {
+        double t = 0, w = 0;
+        if (!number(kTime, t) || !number(kWeek, w) || !valid_gps_week_seconds(static_cast<int>(w), t)) {
+          return fail("GPS week/seconds invalid");
+        }
+        s.sensor_stamp_ns = unix_ns_from_gps(static_cast<int>(w), t);
+        break;
+      }
+    }
+    s.has_sensor_time = true;
+    // Position
+    double alt = 0;
+    if (!number(kLat, s.latitude_deg) || !number(kLon, s.longitude_deg) || !number(kAlt, alt)) {
+      return fail("latitude/longitude/altitude missing or not a number");
+    }
+    if (std::abs(s.latitude_deg) > 90.0 || std::abs(s.longitude_deg) > 360.0) return fail("latitude/longitude out of range");
+    if (config_.altitude_is_ellipsoidal) {
+      s.height_m = alt;
+    } else {
+      s.altitude_msl_m = alt;
+    }
+    s.content |= content::kPosition;
+    // Attitude
+    double roll = 0, pitch = 0, heading = 0;
+    const bool has_roll = number(kRoll, roll), has_pitch = number(kPitch, pitch), has_heading = number(kHeading, heading);
+    if (has_heading) {
+      s.yaw_rad = config_.heading_convention == InsCsvConfig::HeadingConvention::kAzimuth
+                      ? enu_yaw_from_azimuth_deg(rad_to_deg(heading * angle_scale))
+                      : std::remainder(heading * angle_scale, 2.0 * 3.14159265358979323846);
+      s.content |= content::kHeading;
+      if (has_roll && has_pitch) {
+        s.roll_rad = roll * angle_scale;
+        s.pitch_rad = config_.pitch_convention == InsCsvConfig::PitchConvention::kNoseUpPositive ? -pitch * angle_scale
+                                                                                                  : pitch * angle_scale;
+        s.content |= content::kAttitude;
+      }
+    }
+    // Velocity
+    double ve = 0, vn = 0, vu = 0;
+    if (number(kVe, ve) && number(kVn, vn)) {
+      s.velocity_east_mps = ve;
+      s.velocity_north_mps = vn;
+      if (number(kVu, vu)) {
+        s.velocity_up_mps = vu;
+      } else if (number(kVd, vu)) {
+        s.velocity_up_mps = -vu;
+      }
+      s.content |= content::kVelocity;
+    }
+    // Quality and covariance
+    s.fix_quality = config_.default_fix_quality;
+    if (index_[kFix] >= 0) {
+      double q = 0;
+      if (!number(kFix, q) || q < 0 || q > 5 || q != std::floor(q)) return fail("fix quality not an integer 0..5");
+      s.fix_quality = static_cast<FixQuality>(static_cast<int>(q));
+    }
+    double se = 0, sn = 0, su = 0;
+    if (number(kSdE, se) && number(kSdN, sn)) {
+      const double up = number(kSdU, su) ? su * su : kNaN;
+      s.position_covariance_enu_m2 = {se * se, 0, 0, 0, sn * sn, 0, 0, 0, up};
+      s.content |= content::kPositionCovariance;
+    }
+    ++stats_.decoded;
+    return Result<GnssSample>(std::move(s));
+  }
+  return std::nullopt;
+}
+
+}  // namespace cooptraj::gnss

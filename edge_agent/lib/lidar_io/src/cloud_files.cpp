@@ -1,0 +1,54 @@
+// File helpers: PCD, KITTI .bin, calibration YAML.
+
+#include "cooptraj/lidar_io/cloud_files.hpp"
+
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+#include "cooptraj/common/error.hpp"
+#include "cooptraj/lidar/kitti.hpp"
+
+namespace cooptraj::lidar_io {
+
+lidar::PointCloud read_pcd_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path.string() + ": cannot open PCD file");
+  auto cloud = lidar::read_pcd(in);
+  if (!cloud) throw IoError(path.string() + ": " + cloud.status().to_string());
+  return std::move(cloud).value();
+}
+
+void write_pcd_file(const std::filesystem::path& path, const lidar::PointCloud& cloud, lidar::PcdEncoding encoding) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw IoError(path.string() + ": cannot create PCD file");
+  const Status s = lidar::write_pcd(out, cloud, encoding);
+  out.close();
+  if (!s || !out) throw IoError(path.string() + ": writing failed");
+}
+
+lidar::PointCloud read_kitti_bin_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path.string() + ": cannot open KITTI .bin file");
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto cloud = lidar::parse_kitti_bin(bytes);
+  if (!cloud) throw IoError(path.string() + ": " + cloud.status().to_string());
+  return std::move(cloud).value();
+}
+
+void write_kitti_bin_file(const std::filesystem::path& path, const lidar::PointCloud& cloud) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw IoError(path.string() + ": cannot create KITTI .bin file");
+  const auto bytes = lidar::encode_kitti_bin(cloud);
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  if (!out) throw IoError(path.string() + ": writing failed");
+}
+
+lidar::Calibration load_calibration_file(const std::filesystem::path& path, lidar::VelodyneModel model) {
+  std::ifstream in(path);
+  if (!in) throw IoError(path.string() + ": cannot open calibration file");
+  return lidar::parse_calibration_yaml(in, path.string(), lidar::laser_count(model));
+}
+
+}  // namespace cooptraj::lidar_io

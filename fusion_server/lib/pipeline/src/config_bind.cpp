@@ -1,0 +1,87 @@
+// YAML bindings of the pipeline's config structs (found by ADL from
+// config::load_file / from_yaml). Durations are written with a unit ("150ms").
+
+#include "cooptraj/config/config.hpp"
+#include "cooptraj/pipeline/clock_offset.hpp"
+#include "cooptraj/pipeline/late_fusion.hpp"
+#include "cooptraj/pipeline/pipeline.hpp"
+#include "cooptraj/pipeline/projection.hpp"
+#include "cooptraj/pipeline/sync.hpp"
+
+namespace cooptraj::pipeline {
+
+void bind(config::Node& n, ClockOffsetConfig& c) {
+  n.optional("window", c.window, config::at_least<std::size_t>(1));
+  n.optional("min_samples", c.min_samples, config::at_least<std::size_t>(1));
+  n.optional_duration("max_abs_offset", c.max_abs_offset_ns);
+  n.optional_duration("jump_threshold", c.jump_threshold_ns);
+  n.optional("jump_confirm_samples", c.jump_confirm_samples, config::at_least<std::size_t>(1));
+  if (c.max_abs_offset_ns <= 0) n.fail("max_abs_offset", "must be > 0");
+  if (c.jump_threshold_ns <= 0) n.fail("jump_threshold", "must be > 0");
+}
+
+void bind(config::Node& n, SyncConfig& c) {
+  n.optional_duration("period", c.period_ns);
+  n.optional_duration("latency_budget", c.latency_budget_ns);
+  n.optional_duration("max_frame_age", c.max_frame_age_ns);
+  n.optional_duration("max_future", c.max_future_ns);
+  n.optional("max_buffered_frames_per_agent", c.max_buffered_frames_per_agent, config::at_least<std::size_t>(1));
+  n.optional("max_agents", c.max_agents, config::at_least<std::size_t>(1));
+  n.optional("clock", c.clock);
+  if (c.period_ns <= 0) n.fail("period", "must be > 0");
+  if (c.latency_budget_ns < 0) n.fail("latency_budget", "must be >= 0");
+  if (c.max_frame_age_ns <= 0) n.fail("max_frame_age", "must be > 0");
+  if (c.max_future_ns < 0) n.fail("max_future", "must be >= 0");
+}
+
+void bind(config::Node& n, ProjectionConfig& c) {
+  n.optional("min_box_size", c.min_box_size_m, config::greater_than(0.0));
+  n.optional("max_box_length", c.max_box_length_m, config::greater_than(0.0));
+  n.optional("max_box_width", c.max_box_width_m, config::greater_than(0.0));
+  n.optional("max_box_height", c.max_box_height_m, config::greater_than(0.0));
+  n.optional("max_range", c.max_range_m, config::greater_than(0.0));
+  n.optional("map_center", c.map_center_m);
+  n.optional("max_map_radius", c.max_map_radius_m, config::greater_than(0.0));
+  n.optional("max_agent_speed", c.max_agent_speed_mps, config::greater_than(0.0));
+  if (c.max_box_length_m < c.min_box_size_m || c.max_box_width_m < c.min_box_size_m ||
+      c.max_box_height_m < c.min_box_size_m) {
+    n.fail("min_box_size", "must not exceed max_box_length, max_box_width or max_box_height");
+  }
+}
+
+void bind(config::Node& n, FusionConfig& c) {
+  n.optional("iou_threshold", c.iou_threshold, config::Range{0.0, 1.0, false, true});
+  n.optional("iou", c.iou, config::EnumNames<IouKind>{{"bev", IouKind::kBev}, {"3d", IouKind::k3d}});
+  n.optional("merge", c.merge,
+             config::EnumNames<MergeStrategy>{{"keep_higher_confidence", MergeStrategy::kKeepHigherConfidence},
+                                              {"covariance_weighted", MergeStrategy::kCovarianceWeighted}});
+  n.optional("require_same_class", c.require_same_class);
+  n.optional("grid_cell", c.grid_cell_m, config::greater_than(0.0));
+  n.optional("default_position_sigma", c.default_position_sigma_m, config::greater_than(0.0));
+  n.optional("candidate_search", c.candidate_search,
+             config::EnumNames<CandidateSearch>{{"grid", CandidateSearch::kGrid}, {"all_pairs", CandidateSearch::kAllPairs}});
+}
+
+void bind(config::Node& n, MotionConfig& c) {
+  n.optional("compensate", c.compensate);
+  n.optional("track_gate", c.track_gate_m, config::greater_than(0.0));
+  n.optional("max_track_speed", c.max_track_speed_mps, config::greater_than(0.0));
+}
+
+void bind(config::Node& n, EgoCheckConfig& c) {
+  n.optional("map_utm_offset", c.map_utm_offset_m);
+  n.optional("max_pose_disagreement", c.max_pose_disagreement_m, config::greater_than(0.0));
+  n.optional_duration("max_ego_gap", c.max_ego_gap_ns);
+  if (c.max_ego_gap_ns <= 0) n.fail("max_ego_gap", "must be > 0");
+}
+
+void bind(config::Node& n, PipelineConfig& c) {
+  n.optional("sync", c.sync);
+  n.optional("projection", c.projection);
+  n.optional("motion", c.motion);
+  n.optional("fusion", c.fusion);
+  n.optional("ego_check", c.ego_check);
+  n.optional("reference_agent", c.reference_agent);
+}
+
+}  // namespace cooptraj::pipeline

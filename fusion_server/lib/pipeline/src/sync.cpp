@@ -1,0 +1,183 @@
+#include "cooptraj/pipeline/sync.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <utility>
+
+#include "cooptraj/common/error.hpp"
+
+namespace cooptraj::pipeline {
+namespace {
+
+/// a - b, clamped to the int64 range (stamps from bad agents may be anything).
+TimestampNs saturating_sub(TimestampNs a, DurationNs b) {
+  TimestampNs r = 0;
+  if (__builtin_sub_overflow(a, b, &r)) return b > 0 ? std::numeric_limits<TimestampNs>::min() : std::numeric_limits<TimestampNs>::max();
+  return r;
+}
+
+}  // namespace
+
+SyncCounters SyncCounters::since(const SyncCounters& b) const {
+  SyncCounters d;
+  d.frames_received = frames_received - b.frames_received;
+  d.frames_accepted = frames_accepted - b.frames_accepted;
+  d.frames_used = frames_used - b.frames_used;
+  d.late_frames_used = late_frames_used - b.late_frames_used;
+  d.frames_too_late = frames_too_late - b.frames_too_late;
+  d.frames_expired = frames_expired - b.frames_expired;
+  d.frames_superseded = frames_superseded - b.frames_superseded;
+  d.duplicates = duplicates - b.duplicates;
+  d.out_of_order = out_of_order - b.out_of_order;
+  d.future_stamps = future_stamps - b.future_stamps;
+  d.clock_inconsistent = clock_inconsistent - b.clock_inconsistent;
+  d.buffer_overflows = buffer_overflows - b.buffer_overflows;
+  d.rejected_invalid = rejected_invalid - b.rejected_invalid;
+  d.ticks_out_of_order = ticks_out_of_order - b.ticks_out_of_order;
+  return d;
+}
+
+void validate(const SyncConfig& c) {
+  if (c.period_ns <= 0) throw ConfigError("sync.period must be > 0");
+  if (c.latency_budget_ns < 0) throw ConfigError("sync.latency_budget must be >= 0");
+  if (c.max_frame_age_ns <= 0) throw ConfigError("sync.max_frame_age must be > 0");
+  if (c.max_future_ns < 0) throw ConfigError("sync.max_future must be >= 0");
+  if (c.max_buffered_frames_per_agent == 0) throw ConfigError("sync.max_buffered_frames_per_agent must be >= 1");
+  if (c.max_agents == 0) throw ConfigError("sync.max_agents must be >= 1");
+  const ClockOffsetEstimator check(c.clock);  // throws for a bad clock section
+  (void)check;
+}
+
+FrameSynchronizer::FrameSynchronizer(const SyncConfig& config) : config_(config) { validate(config_); }
+
+Status FrameSynchronizer::add_frame(DetectionArray frame, TimestampNs receive_ns) {
+  ++counters_.frames_received;
+  if (frame.header.agent_id.empty()) {
+    ++counters_.rejected_invalid;
+    return {StatusCode::kInvalidArgument, "frame without agent id"};
+  }
+  auto it = agents_.find(frame.header.agent_id);
+  if (it == agents_.end()) {
+    if (agents_.size() >= config_.max_agents) {
+      ++counters_.rejected_invalid;
+      return {StatusCode::kInvalidArgument, "too many agents; frame of '" + frame.header.agent_id + "' rejected"};
+    }
+    it = agents_.emplace(frame.header.agent_id, AgentState(config_.clock)).first;
+  }
+  AgentState& agent = it->second;
+  const TimestampNs capture_ns = frame.header.sensor_stamp_ns;
+  agent.last_receive_ns = receive_ns;
+  DurationNs sample_ns = 0;  // receive - capture
+  if (__builtin_sub_overflow(receive_ns, capture_ns, &sample_ns)) {
+    ++counters_.rejected_invalid;
+    return {StatusCode::kInvalidArgument, "capture stamp of '" + frame.header.agent_id + "' is absurd"};
+  }
+
+  // The clock estimate sees every frame first, so that a jump can be confirmed
+  // even while the jumped frames are being rejected below.
+  const OffsetVerdict verdict = agent.clock.add(sample_ns);
+  if (verdict == OffsetVerdict::kJumpConfirmed) agent.newest_capture_ns.reset();
+  if (verdict == OffsetVerdict::kEarly) {
+    ++counters_.clock_inconsistent;
+    return {StatusCode::kOutOfOrder, "capture stamp of '" + frame.header.agent_id + "' jumped ahead of its clock offset"};
+  }
+  if (sample_ns < -config_.max_future_ns) {  // capture later than arrival + max_future
+    ++counters_.future_stamps;
+    return {StatusCode::kOutOfRange, "capture stamp of '" + frame.header.agent_id + "' lies after its arrival"};
+  }
+  if (agent.newest_capture_ns) {
+    if (capture_ns == *agent.newest_capture_ns) {
+      ++counters_.duplicates;
+      return {StatusCode::kOutOfOrder, "duplicate frame of '" + frame.header.agent_id + "'"};
+    }
+    if (capture_ns < *agent.newest_capture_ns) {
+      ++counters_.out_of_order;
+      return {StatusCode::kOutOfOrder, "out-of-order frame of '" + frame.header.agent_id + "'"};
+    }
+  }
+  if (last_fusion_ns_ && capture_ns <= saturating_sub(*last_fusion_ns_, config_.max_frame_age_ns)) {
+    ++counters_.frames_too_late;
+    return {StatusCode::kOutOfRange, "frame of '" + frame.header.agent_id + "' is beyond the fusion horizon"};
+  }
+  // Sorted insert: after a confirmed jump back the buffer may hold newer stamps.
+  auto pos = std::lower_bound(agent.frames.begin(), agent.frames.end(), capture_ns,
+                              [](const Buffered& b, TimestampNs t) { return b.frame.header.sensor_stamp_ns < t; });
+  if (pos != agent.frames.end() && pos->frame.header.sensor_stamp_ns == capture_ns) {
+    ++counters_.duplicates;
+    return {StatusCode::kOutOfOrder, "duplicate frame of '" + frame.header.agent_id + "'"};
+  }
+  agent.frames.insert(pos, Buffered{std::move(frame), receive_ns});
+  if (!agent.newest_capture_ns || capture_ns > *agent.newest_capture_ns) agent.newest_capture_ns = capture_ns;
+  if (agent.frames.size() > config_.max_buffered_frames_per_agent) {
+    agent.frames.erase(agent.frames.begin());
+    ++counters_.buffer_overflows;
+  }
+  ++counters_.frames_accepted;
+  return Status::ok();
+}
+
+SyncedTick FrameSynchronizer::frames_for_tick(TimestampNs tick_ns) {
+  SyncedTick out;
+  out.tick_ns = tick_ns;
+  out.fusion_ns = saturating_sub(tick_ns, config_.latency_budget_ns);
+  if (last_tick_ns_ && tick_ns <= *last_tick_ns_) {
+    ++counters_.ticks_out_of_order;
+    return out;
+  }
+  const std::optional<TimestampNs> previous_fusion_ns = last_fusion_ns_;
+  const TimestampNs oldest_ok_ns = saturating_sub(out.fusion_ns, config_.max_frame_age_ns);  // exclusive
+  for (auto& [id, agent] : agents_) {
+    auto& frames = agent.frames;
+    // [begin, first_in) too late; [first_in, first_future) inside the horizon.
+    const auto first_in = std::find_if(frames.begin(), frames.end(), [&](const Buffered& b) {
+      return b.frame.header.sensor_stamp_ns > oldest_ok_ns;
+    });
+    const auto first_future = std::find_if(first_in, frames.end(), [&](const Buffered& b) {
+      return b.frame.header.sensor_stamp_ns > out.fusion_ns;
+    });
+    counters_.frames_expired += static_cast<std::uint64_t>(first_in - frames.begin());
+    if (first_future != first_in) {
+      counters_.frames_superseded += static_cast<std::uint64_t>(first_future - first_in - 1);
+      Buffered& chosen = *(first_future - 1);
+      SyncedFrame synced;
+      synced.late = previous_fusion_ns && chosen.frame.header.sensor_stamp_ns <= *previous_fusion_ns;
+      synced.receive_ns = chosen.receive_ns;
+      synced.frame = std::move(chosen.frame);
+      ++counters_.frames_used;
+      if (synced.late) ++counters_.late_frames_used;
+      out.frames.push_back(std::move(synced));
+    }
+    frames.erase(frames.begin(), first_future);
+  }
+  last_tick_ns_ = tick_ns;
+  last_fusion_ns_ = out.fusion_ns;
+  return out;
+}
+
+std::vector<AgentClockStatus> FrameSynchronizer::agent_status() const {
+  std::vector<AgentClockStatus> out;
+  out.reserve(agents_.size());
+  for (const auto& [id, agent] : agents_) {
+    AgentClockStatus s;
+    s.agent_id = id;
+    s.clock_offset_ns = agent.clock.offset_ns();
+    s.offset_suspicious = agent.clock.offset_suspicious();
+    s.clock_unsettled = agent.clock.unsettled();
+    s.clock_jumps = agent.clock.jumps();
+    s.flagged = s.offset_suspicious || s.clock_unsettled || s.clock_jumps > 0;
+    s.newest_capture_ns = agent.newest_capture_ns;
+    s.last_receive_ns = agent.last_receive_ns;
+    s.buffered_frames = agent.frames.size();
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+TimestampNs FrameSynchronizer::next_tick_at_or_after(TimestampNs t_ns) const {
+  const DurationNs p = config_.period_ns;
+  TimestampNs q = t_ns / p;  // truncates toward zero
+  if (q * p < t_ns) ++q;
+  return q * p;
+}
+
+}  // namespace cooptraj::pipeline

@@ -1,0 +1,91 @@
+#pragma once
+/// @file config.hpp
+/// Parameters of trajectory post-processing (paper section "Post processing"),
+/// one aggregate per stage. Every field has its default and unit; the YAML
+/// form is deploy/config/postprocess.yaml (root key `postprocess`).
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "cooptraj/common/time.hpp"
+
+namespace cooptraj::config {
+class Node;
+}
+
+namespace cooptraj::postprocess {
+
+/// How measurement noise is obtained.
+enum class NoiseSource : std::uint8_t {
+  kEstimate = 0,  ///< robust estimate from the data (MAD of second differences), floored by the fixed values
+  kFixed = 1,     ///< the fixed values below
+};
+
+/// Kalman filtering, chi-square outlier rejection and RTS smoothing
+/// (paper eqs. innovation, statistics variable, chi square condition).
+struct FilterConfig {
+  double false_alarm_rate = 1e-3;          ///< P_f of the chi-square test, in (0, 1)
+  NoiseSource noise_source = NoiseSource::kEstimate;
+  // Measurement noise: the fixed values, and the floors of an estimate.
+  double position_sigma_m = 0.05;          ///< [m] per axis (map x, y and Frenet s, d)
+  double heading_sigma_deg = 0.5;          ///< [deg]
+  double speed_sigma_mps = 0.05;           ///< [m/s]
+  // Process noise (white-noise rates of the kinematic models).
+  double jerk_sigma_mps3 = 1.0;            ///< [m/s^3] drives the acceleration state
+  double yaw_accel_sigma_radps2 = 0.05;    ///< [rad/s^2] drives the turn-rate state (CTRA)
+  double lateral_accel_sigma_mps2 = 0.3;   ///< [m/s^2] drives the Frenet crosstrack rate
+  bool smooth = true;                      ///< run the backward (RTS) pass
+  std::size_t min_track_samples = 3;       ///< shorter tracks are passed through unchanged
+  std::size_t max_consecutive_rejections = 5;  ///< then the filter restarts at the measurement
+  std::size_t init_window = 5;             ///< samples used for the robust (median) initial state
+  std::size_t derivative_half_window = 2;  ///< [samples] central differences for speed / acceleration
+};
+
+/// Discontinuity (ID switch) detection (paper eqs. membership_function,
+/// predicted downtrack, normalized downtrack, total_weights).
+struct LinkConfig {
+  bool enabled = true;
+  double horizon_s = 3.5;                  ///< tau: the largest gap between two pieces [s]
+  double eta = 0.1;                        ///< speed error level of eq. normalized downtrack
+  double downtrack_norm_floor_m = 1.0;     ///< [m] lower bound of v * dt * eta (short gaps, slow objects)
+  double min_speed_mps = 1.0;              ///< [m/s] lower bound of the speed normalising alpha_speed
+  double downtrack_thresh = 1.0;           ///< alpha_Thresh of the downtrack channel
+  double downtrack_sigma = 0.5;            ///< sigma of the downtrack channel
+  double speed_thresh = 0.05;              ///< alpha_Thresh of the speed channel (relative difference)
+  double speed_sigma = 0.1;
+  double box_thresh = 0.1;                 ///< alpha_Thresh of the box channel (mean relative l, w difference)
+  double box_sigma = 0.15;
+  double k_downtrack = 0.5;                ///< k1; k1 + k2 + k3 must be 1
+  double k_speed = 0.25;                   ///< k2
+  double k_box = 0.25;                     ///< k3
+  double score_threshold = 0.7;            ///< rho: same object iff Theta >= rho
+  double lateral_tolerance_m = 1.0;        ///< [m] crosstrack change allowed at zero gap
+  double max_lateral_speed_mps = 1.5;      ///< [m/s] crosstrack change rate allowed across the gap
+  int max_lane_change = 1;                 ///< [lanes] lane id change allowed across the gap
+  double max_speed_mps = 70.0;             ///< [m/s] implied speed across the gap above this: rejected
+  double implied_speed_tolerance_mps = 2.0;  ///< [m/s] |implied - mean end speed| allowed at zero gap
+  double max_accel_mps2 = 4.0;             ///< [m/s^2] widens the implied-speed band with the gap
+  std::size_t end_window = 10;             ///< [samples] median of box size over the piece ends
+};
+
+/// Gap filling between linked pieces (paper eqs. position_x, position_y, p_fused).
+struct ReconstructionConfig {
+  bool enabled = true;
+  DurationNs sample_period_ns = 100 * kNsPerMs;  ///< [ns] spacing of the filled rows
+};
+
+/// All post-processing parameters.
+struct PostprocessConfig {
+  FilterConfig filter;
+  LinkConfig link;
+  ReconstructionConfig reconstruction;
+};
+
+/// YAML bindings (see cooptraj/config/config.hpp).
+void bind(config::Node& n, FilterConfig& c);
+void bind(config::Node& n, LinkConfig& c);
+void bind(config::Node& n, ReconstructionConfig& c);
+void bind(config::Node& n, PostprocessConfig& c);
+
+}  // namespace cooptraj::postprocess

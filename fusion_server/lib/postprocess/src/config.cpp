@@ -1,0 +1,68 @@
+// YAML bindings of the post-processing parameters.
+
+#include "cooptraj/postprocess/config.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "cooptraj/config/config.hpp"
+
+namespace cooptraj::postprocess {
+
+void bind(config::Node& n, FilterConfig& c) {
+  n.optional("false_alarm_rate", c.false_alarm_rate, config::Range{0.0, 1.0, true, true});
+  n.optional("noise_source", c.noise_source,
+             config::EnumNames<NoiseSource>{{"estimate", NoiseSource::kEstimate}, {"fixed", NoiseSource::kFixed}});
+  n.optional("position_sigma_m", c.position_sigma_m, config::greater_than(0.0));
+  n.optional("heading_sigma_deg", c.heading_sigma_deg, config::greater_than(0.0));
+  n.optional("speed_sigma_mps", c.speed_sigma_mps, config::greater_than(0.0));
+  n.optional("jerk_sigma_mps3", c.jerk_sigma_mps3, config::greater_than(0.0));
+  n.optional("yaw_accel_sigma_radps2", c.yaw_accel_sigma_radps2, config::greater_than(0.0));
+  n.optional("lateral_accel_sigma_mps2", c.lateral_accel_sigma_mps2, config::greater_than(0.0));
+  n.optional("smooth", c.smooth);
+  n.optional("min_track_samples", c.min_track_samples, config::Range<std::size_t>{2, 1000000});
+  n.optional("max_consecutive_rejections", c.max_consecutive_rejections, config::Range<std::size_t>{1, 1000000});
+  n.optional("init_window", c.init_window, config::Range<std::size_t>{1, 1000});
+  n.optional("derivative_half_window", c.derivative_half_window, config::Range<std::size_t>{1, 100});
+}
+
+void bind(config::Node& n, LinkConfig& c) {
+  n.optional("enabled", c.enabled);
+  n.optional("horizon_s", c.horizon_s, config::greater_than(0.0));
+  n.optional("eta", c.eta, config::greater_than(0.0));
+  n.optional("downtrack_norm_floor_m", c.downtrack_norm_floor_m, config::greater_than(0.0));
+  n.optional("min_speed_mps", c.min_speed_mps, config::greater_than(0.0));
+  n.optional("downtrack_thresh", c.downtrack_thresh, config::at_least(0.0));
+  n.optional("downtrack_sigma", c.downtrack_sigma, config::greater_than(0.0));
+  n.optional("speed_thresh", c.speed_thresh, config::at_least(0.0));
+  n.optional("speed_sigma", c.speed_sigma, config::greater_than(0.0));
+  n.optional("box_thresh", c.box_thresh, config::at_least(0.0));
+  n.optional("box_sigma", c.box_sigma, config::greater_than(0.0));
+  n.optional("k_downtrack", c.k_downtrack, config::Range{0.0, 1.0});
+  n.optional("k_speed", c.k_speed, config::Range{0.0, 1.0});
+  n.optional("k_box", c.k_box, config::Range{0.0, 1.0});
+  n.optional("score_threshold", c.score_threshold, config::Range{0.0, 1.0});
+  n.optional("lateral_tolerance_m", c.lateral_tolerance_m, config::at_least(0.0));
+  n.optional("max_lateral_speed_mps", c.max_lateral_speed_mps, config::at_least(0.0));
+  n.optional("max_lane_change", c.max_lane_change, config::Range{0, 100});
+  n.optional("max_speed_mps", c.max_speed_mps, config::greater_than(0.0));
+  n.optional("implied_speed_tolerance_mps", c.implied_speed_tolerance_mps, config::at_least(0.0));
+  n.optional("max_accel_mps2", c.max_accel_mps2, config::at_least(0.0));
+  n.optional("end_window", c.end_window, config::Range<std::size_t>{1, 1000});
+  const double sum = c.k_downtrack + c.k_speed + c.k_box;
+  if (std::abs(sum - 1.0) > 1e-6) n.fail("k_downtrack + k_speed + k_box must be 1, got " + std::to_string(sum));
+}
+
+void bind(config::Node& n, ReconstructionConfig& c) {
+  n.optional("enabled", c.enabled);
+  n.optional_duration("sample_period", c.sample_period_ns);
+  if (c.sample_period_ns <= 0) n.fail("sample_period", "must be positive");
+}
+
+void bind(config::Node& n, PostprocessConfig& c) {
+  n.optional("filter", c.filter);
+  n.optional("link", c.link);
+  n.optional("reconstruction", c.reconstruction);
+}
+
+}  // namespace cooptraj::postprocess

@@ -1,0 +1,171 @@
+// Discontinuity (ID switch) detection: fuzzy score, gates, global assignment.
+
+#include "cooptraj/postprocess/linking.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace cooptraj::postprocess {
+
+double membership(double alpha, double alpha_thresh, double sigma) {
+  const double a = std::abs(alpha);
+  if (a < alpha_thresh) return 1.0;
+  const double z = (a - alpha_thresh) / sigma;
+  return std::exp(-0.5 * z * z);
+}
+
+LinkScore score_link(const PieceEnd& old_end, const PieceEnd& new_start, const LinkConfig& config) {
+  LinkScore score;
+  if (new_start.time_ns <= old_end.time_ns) {
+    score.gate = LinkGate::kNotAfter;
+    return score;
+  }
+  const double dt = to_seconds(new_start.time_ns - old_end.time_ns);
+  score.gap_s = dt;
+  if (dt > config.horizon_s) {
+    score.gate = LinkGate::kBeyondHorizon;
+    return score;
+  }
+  // Downtrack and crosstrack of the new start relative to the old end.
+  double ds = 0, dd = 0;
+  if (old_end.s_m && new_start.s_m) {
+    ds = *new_start.s_m - *old_end.s_m;
+    dd = (old_end.d_m && new_start.d_m) ? *new_start.d_m - *old_end.d_m : 0.0;
+  } else {
+    const double ex = new_start.x_m - old_end.x_m, ey = new_start.y_m - old_end.y_m;
+    const double c = std::cos(old_end.heading_rad), s = std::sin(old_end.heading_rad);
+    ds = ex * c + ey * s;
+    dd = ex * s - ey * c;  // positive right
+  }
+  // Lane consistency.
+  const bool lane_jump = old_end.lane_id && new_start.lane_id &&
+                         std::abs(*new_start.lane_id - *old_end.lane_id) > config.max_lane_change;
+  if (lane_jump || std::abs(dd) > config.lateral_tolerance_m + config.max_lateral_speed_mps * dt) {
+    score.gate = LinkGate::kLane;
+    return score;
+  }
+  // Speed implied by the displacement across the gap.
+  score.implied_speed_mps = ds / dt;
+  const double v_mean = 0.5 * (old_end.speed_mps + new_start.speed_mps);
+  const double band = config.implied_speed_tolerance_mps + 0.5 * config.max_accel_mps2 * dt;
+  if (std::abs(score.implied_speed_mps) > config.max_speed_mps ||
+      std::abs(score.implied_speed_mps - v_mean) > band) {
+    score.gate = LinkGate::kImpliedSpeed;
+    return score;
+  }
+  // eq. predicted downtrack, forward from the old end and backward from the new start.
+  const double delta_f = ds - old_end.speed_mps * dt;    // first point of the new piece - forward prediction
+  const double delta_b = (ds - new_start.speed_mps * dt);  // backward prediction - last point of the old piece
+  const double delta = 0.5 * (delta_f + delta_b);
+  const double norm = std::max(v_mean * dt * config.eta, config.downtrack_norm_floor_m);
+  score.alpha_downtrack = std::abs(delta / norm);  // eq. normalized downtrack
+  score.alpha_speed = std::abs(new_start.speed_mps - old_end.speed_mps) /
+                      std::max(old_end.speed_mps, config.min_speed_mps);
+  const double l = std::max(old_end.length_m, 0.1), w = std::max(old_end.width_m, 0.1);
+  score.alpha_box = 0.5 * (std::abs(old_end.length_m - new_start.length_m) / l +
+                           std::abs(old_end.width_m - new_start.width_m) / w);
+  score.theta_downtrack = membership(score.alpha_downtrack, config.downtrack_thresh, config.downtrack_sigma);
+  score.theta_speed = membership(score.alpha_speed, config.speed_thresh, config.speed_sigma);
+  score.theta_box = membership(score.alpha_box, config.box_thresh, config.box_sigma);
+  score.theta = config.k_downtrack * score.theta_downtrack + config.k_speed * score.theta_speed +
+                config.k_box * score.theta_box;  // eq. total_weights
+  if (score.theta < config.score_threshold) score.gate = LinkGate::kBelowThreshold;
+  return score;
+}
+
+std::vector<int> min_cost_assignment(std::span<const double> cost, std::size_t rows, std::size_t cols) {
+  std::vector<int> result(rows, -1);
+  if (rows == 0 || cols == 0) return result;
+  // Jonker-Volgenant style O(n^3) Hungarian on the transposed problem when rows > cols.
+  const bool transpose = rows > cols;
+  const std::size_t n = transpose ? cols : rows;  // n <= m
+  const std::size_t m = transpose ? rows : cols;
+  auto c = [&](std::size_t i, std::size_t j) { return transpose ? cost[j * cols + i] : cost[i * cols + j]; };
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::vector<double> u(n + 1, 0), v(m + 1, 0);
+  std::vector<std::size_t> p(m + 1, 0), way(m + 1, 0);
+  for (std::size_t i = 1; i <= n; ++i) {
+    p[0] = i;
+    std::size_t j0 = 0;
+    std::vector<double> minv(m + 1, kInf);
+    std::vector<bool> used(m + 1, false);
+    do {
+      used[j0] = true;
+      const std::size_t i0 = p[j0];
+      double delta = kInf;
+      std::size_t j1 = 0;
+      for (std::size_t j = 1; j <= m; ++j) {
+        if (used[j]) continue;
+        const double cur = c(i0 - 1, j - 1) - u[i0] - v[j];
+        if (cur < minv[j]) {
+          minv[j] = cur;
+          way[j] = j0;
+        }
+        if (minv[j] < delta) {
+          delta = minv[j];
+          j1 = j;
+        }
+      }
+      for (std::size_t j = 0; j <= m; ++j) {
+        if (used[j]) {
+          u[p[j]] += delta;
+          v[j] -= delta;
+        } else {
+          minv[j] -= delta;
+        }
+      }
+      j0 = j1;
+    } while (p[j0] != 0);
+    do {
+      const std::size_t j1 = way[j0];
+      p[j0] = p[j1];
+      j0 = j1;
+    } while (j0 != 0);
+  }
+  for (std::size_t j = 1; j <= m; ++j) {
+    if (p[j] == 0) continue;
+    if (transpose) {
+      result[j - 1] = static_cast<int>(p[j] - 1);
+    } else {
+      result[p[j] - 1] = static_cast<int>(j - 1);
+    }
+  }
+  return result;
+}
+
+std::vector<Link> decide_links(std::span<const PieceEnd> ends, std::span<const PieceEnd> starts,
+                               const LinkConfig& config) {
+  std::vector<Link> links;
+  if (ends.empty() || starts.empty()) return links;
+  std::vector<LinkScore> scores(ends.size() * starts.size());
+  // Maximum total Theta over admissible pairs = minimum of -Theta, where an
+  // inadmissible pair costs 0 (the same as leaving both unassigned).
+  std::vector<double> cost(ends.size() * starts.size(), 0.0);
+  bool any = false;
+  for (std::size_t i = 0; i < ends.size(); ++i) {
+    for (std::size_t j = 0; j < starts.size(); ++j) {
+      if (ends[i].id == starts[j].id) {
+        scores[i * starts.size() + j].gate = LinkGate::kNotAfter;
+        continue;
+      }
+      scores[i * starts.size() + j] = score_link(ends[i], starts[j], config);
+      if (scores[i * starts.size() + j].gate == LinkGate::kPassed) {
+        cost[i * starts.size() + j] = -scores[i * starts.size() + j].theta;
+        any = true;
+      }
+    }
+  }
+  if (!any) return links;
+  const std::vector<int> assignment = min_cost_assignment(cost, ends.size(), starts.size());
+  for (std::size_t i = 0; i < ends.size(); ++i) {
+    if (assignment[i] < 0) continue;
+    const auto j = static_cast<std::size_t>(assignment[i]);
+    const LinkScore& s = scores[i * starts.size() + j];
+    if (s.gate != LinkGate::kPassed) continue;
+    links.push_back({i, j, s});
+  }
+  return links;
+}
+
+}  // namespace cooptraj::postprocess

@@ -1,0 +1,578 @@
+// The post-processing pipeline: group -> de-noise (map + Frenet) -> link -> fill -> merge -> flag.
+
+#include "cooptraj/postprocess/postprocess.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <string>
+
+#include "cooptraj/common/error.hpp"
+#include "cooptraj/postprocess/kalman.hpp"
+#include "cooptraj/postprocess/linking.hpp"
+#include "cooptraj/postprocess/reconstruction.hpp"
+
+namespace cooptraj::postprocess {
+
+namespace {
+
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw ConfigError("postprocess config: " + what);
+}
+
+bool finite(double v) { return std::isfinite(v); }
+
+/// Clears a non-finite optional cell; returns whether it did.
+bool clear_nonfinite(std::optional<double>& v) {
+  if (v && !std::isfinite(*v)) {
+    v.reset();
+    return true;
+  }
+  return false;
+}
+
+struct NisAccumulator {
+  double map_sum = 0;
+  std::size_t map_n = 0;
+  double fre_sum = 0;
+  std::size_t fre_n = 0;
+};
+
+struct Track {
+  std::uint64_t id = 0;
+  std::vector<output::OutputRow> rows;
+  std::vector<bool> outlier;
+  bool filtered = false;
+};
+
+/// Central difference of `values` over +-h samples (one-sided at the ends) [unit/s].
+std::vector<double> derivative(const std::vector<TimestampNs>& t, const std::vector<double>& values, std::size_t h) {
+  const std::size_t n = values.size();
+  std::vector<double> out(n, 0.0);
+  if (n < 2) return out;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t lo = k >= h ? k - h : 0;
+    const std::size_t hi = std::min(n - 1, k + h);
+    const double dt = to_seconds(t[hi] - t[lo]);
+    out[k] = dt > 0 ? (values[hi] - values[lo]) / dt : 0.0;
+  }
+  return out;
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+bool has_all_frenet(const std::vector<output::OutputRow>& rows) {
+  return std::all_of(rows.begin(), rows.end(), [](const auto& r) { return r.pos_x_sv_f.has_value(); });
+}
+
+/// Estimated (or fixed) noise of every channel.
+void choose_noise(const std::vector<Track>& tracks, const PostprocessConfig& config, const RoadFrame* road,
+                  PostprocessReport& report) {
+  const FilterConfig& f = config.filter;
+  MapNoise map{f.position_sigma_m, f.heading_sigma_deg * kRadPerDeg, f.speed_sigma_mps};
+  FrenetNoise fre{f.position_sigma_m, f.position_sigma_m, f.speed_sigma_mps};
+  if (f.noise_source == NoiseSource::kEstimate) {
+    std::vector<double> pos, head, speed, s, d;
+    for (const Track& tr : tracks) {
+      if (tr.rows.size() < f.min_track_samples) continue;
+      std::vector<TimestampNs> t;
+      std::vector<double> x, y, h, v, sv, dv;
+      for (const auto& r : tr.rows) {
+        t.push_back(r.time_ns);
+        x.push_back(r.pos_x_sv_m);
+        y.push_back(r.pos_y_sv_m);
+        h.push_back(r.heading_sv_m_deg * kRadPerDeg);
+        v.push_back(r.speed_sv);
+      }
+      append_second_differences(t, x, pos);
+      append_second_differences(t, y, pos);
+      append_second_differences(t, unwrap_angles(h), head);
+      append_second_differences(t, v, speed);
+      if (road == nullptr && has_all_frenet(tr.rows)) {
+        for (const auto& r : tr.rows) sv.push_back(*r.pos_x_sv_f);
+        append_second_differences(t, sv, s);
+        if (std::all_of(tr.rows.begin(), tr.rows.end(), [](const auto& r) { return r.pos_y_sv_f.has_value(); })) {
+          for (const auto& r : tr.rows) dv.push_back(*r.pos_y_sv_f);
+          append_second_differences(t, dv, d);
+        }
+      }
+    }
+    auto pick = [](std::vector<double>& diffs, double floor) {
+      const auto est = robust_sigma_from_second_differences(std::move(diffs));
+      return est ? std::max(*est, floor) : floor;
+    };
+    const bool any = pos.size() >= 8;
+    map.position_sigma_m = pick(pos, f.position_sigma_m);
+    map.heading_sigma_rad = pick(head, f.heading_sigma_deg * kRadPerDeg);
+    map.speed_sigma_mps = pick(speed, f.speed_sigma_mps);
+    if (road != nullptr) {
+      // The world model maps positions: Frenet noise is the map noise.
+      fre = {map.position_sigma_m, map.position_sigma_m, map.speed_sigma_mps};
+    } else {
+      fre.s_sigma_m = s.size() >= 8 ? pick(s, f.position_sigma_m) : map.position_sigma_m;
+      fre.d_sigma_m = d.size() >= 8 ? pick(d, f.position_sigma_m) : map.position_sigma_m;
+      fre.speed_sigma_mps = map.speed_sigma_mps;
+    }
+    report.noise_estimated = any;
+  }
+  report.map_noise = map;
+  report.frenet_noise = fre;
+}
+
+/// De-noises one track in place (map frame, then Frenet), sets its outlier flags.
+void refine_track(Track& tr, const PostprocessConfig& config, const RoadFrame* road, PostprocessReport& report,
+                  std::size_t& frenet_tracks, NisAccumulator& nis) {
+  const FilterConfig& f = config.filter;
+  const std::size_t n = tr.rows.size();
+  std::vector<TimestampNs> t(n);
+  std::vector<MapMeasurement> mm(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& r = tr.rows[k];
+    t[k] = r.time_ns;
+    mm[k] = {r.time_ns, r.pos_x_sv_m, r.pos_y_sv_m, r.heading_sv_m_deg * kRadPerDeg, r.speed_sv};
+  }
+  const auto map = smooth_map_track(mm, report.map_noise, f);
+  tr.outlier = map.outlier;
+  report.filter_restarts += map.restarts;
+  nis.map_sum += map.nis_sum;
+  nis.map_n += map.nis_count;
+  for (bool o : map.outlier) report.outliers_map += o ? 1 : 0;
+
+  // Frenet measurements: from the world model (raw positions) or the input columns.
+  std::vector<FrenetMeasurement> fm;
+  bool frenet_ok = false;
+  if (road != nullptr) {
+    frenet_ok = true;
+    for (std::size_t k = 0; k < n && frenet_ok; ++k) {
+      const auto fs = road->to_frenet(mm[k].x_m, mm[k].y_m, mm[k].heading_rad);
+      if (!fs) {
+        frenet_ok = false;
+        break;
+      }
+      fm.push_back({t[k], fs->s_m, mm[k].speed_mps * std::cos(mm[k].heading_rad - fs->road_heading_rad), fs->d_m});
+    }
+  } else if (has_all_frenet(tr.rows)) {
+    frenet_ok = true;
+    for (std::size_t k = 0; k < n; ++k) {
+      fm.push_back({t[k], *tr.rows[k].pos_x_sv_f, tr.rows[k].speed_sv, tr.rows[k].pos_y_sv_f});
+    }
+  }
+  std::optional<TrackFilterResult<FrenetState>> fre;
+  if (frenet_ok) {
+    fre = smooth_frenet_track(fm, report.frenet_noise, f);
+    ++frenet_tracks;
+    report.filter_restarts += fre->restarts;
+    nis.fre_sum += fre->nis_sum;
+    nis.fre_n += fre->nis_count;
+    for (std::size_t k = 0; k < n; ++k) {
+      report.outliers_frenet += fre->outlier[k] ? 1 : 0;
+      tr.outlier[k] = tr.outlier[k] || fre->outlier[k];
+    }
+  }
+
+  // Speed, velocity, yaw rate and acceleration from the smoothed states by
+  // central differences, so that they agree with the smoothed positions.
+  std::vector<double> xs(n), ys(n), hs(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    xs[k] = map.states[k].x_m;
+    ys[k] = map.states[k].y_m;
+    hs[k] = map.states[k].heading_rad;
+  }
+  const std::size_t h = f.derivative_half_window;
+  const auto vx = derivative(t, xs, h), vy = derivative(t, ys, h), yaw_rate = derivative(t, hs, h);
+  std::vector<double> speed(n);
+  for (std::size_t k = 0; k < n; ++k) speed[k] = std::hypot(vx[k], vy[k]);
+  const auto acc_map = derivative(t, speed, h);
+
+  std::vector<std::optional<FrenetSample>> out_frenet(n);
+  std::vector<double> s_out;
+  bool s_complete = true;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (road != nullptr) {
+      out_frenet[k] = road->to_frenet(xs[k], ys[k], hs[k]);
+      if (!out_frenet[k]) ++report.road_frame_misses;
+    } else if (fre) {
+      FrenetSample fs;
+      fs.s_m = fre->states[k].s_m;
+      fs.d_m = fre->states[k].d_m.value_or(tr.rows[k].pos_y_sv_f.value_or(0.0));
+      out_frenet[k] = fs;
+    }
+    if (out_frenet[k]) {
+      s_out.push_back(out_frenet[k]->s_m);
+    } else {
+      s_complete = false;
+    }
+  }
+  std::vector<double> acc_road;
+  if (s_complete && (road != nullptr || fre)) acc_road = derivative(t, derivative(t, s_out, h), h);
+
+  for (std::size_t k = 0; k < n; ++k) {
+    auto& r = tr.rows[k];
+    const std::optional<double> old_s = r.pos_x_sv_f, old_d = r.pos_y_sv_f;
+    r.pos_x_sv_m = xs[k];
+    r.pos_y_sv_m = ys[k];
+    r.heading_sv_m_deg = wrap_to_pi(hs[k]) * kDegPerRad;
+    if (r.heading_sv_m_deg <= -180.0) r.heading_sv_m_deg = 180.0;
+    r.speed_sv = speed[k];
+    r.vel_x_sv_m = vx[k];
+    r.vel_y_sv_m = vy[k];
+    r.yaw_rate_sv_deg = yaw_rate[k] * kDegPerRad;
+    r.acc_sv = acc_road.empty() ? acc_map[k] : acc_road[k];
+    if (road != nullptr) {
+      if (out_frenet[k]) {
+        r.pos_x_sv_f = out_frenet[k]->s_m;
+        r.pos_y_sv_f = out_frenet[k]->d_m;
+        r.lanelet_id_sv = out_frenet[k]->lanelet_id;
+        r.lane_id_sv = out_frenet[k]->lane_id;
+        r.total_lanes = out_frenet[k]->total_lanes;
+      } else {
+        r.pos_x_sv_f.reset();
+        r.pos_y_sv_f.reset();
+        r.lanelet_id_sv.reset();
+        r.lane_id_sv.reset();
+        r.total_lanes.reset();
+      }
+    } else if (fre) {
+      r.pos_x_sv_f = out_frenet[k]->s_m;
+      if (fre->states[k].d_m) r.pos_y_sv_f = fre->states[k].d_m;
+    }
+    // Reference-relative columns move with the SV (first order for the distance).
+    if (old_s && r.pos_x_sv_f) {
+      const double ds = *r.pos_x_sv_f - *old_s;
+      const double dd = (old_d && r.pos_y_sv_f) ? *r.pos_y_sv_f - *old_d : 0.0;
+      if (r.distance_sv && r.closest_distance_longitudinal && r.closest_distance_lateral) {
+        const double L = *r.closest_distance_longitudinal, D = *r.closest_distance_lateral;
+        const double norm = std::hypot(L, D);
+        if (norm > 1e-6) *r.distance_sv += (ds * L + dd * D) / norm;
+      }
+      if (r.closest_distance_longitudinal) *r.closest_distance_longitudinal += ds;
+      if (r.closest_distance_lateral) *r.closest_distance_lateral += dd;
+    }
+  }
+  tr.filtered = true;
+}
+
+PieceEnd piece_end(const Track& tr, bool at_start, std::size_t window) {
+  const auto& r = at_start ? tr.rows.front() : tr.rows.back();
+  PieceEnd e;
+  e.id = tr.id;
+  e.time_ns = r.time_ns;
+  e.x_m = r.pos_x_sv_m;
+  e.y_m = r.pos_y_sv_m;
+  e.heading_rad = r.heading_sv_m_deg * kRadPerDeg;
+  e.speed_mps = r.speed_sv;
+  e.s_m = r.pos_x_sv_f;
+  e.d_m = r.pos_y_sv_f;
+  e.lane_id = r.lane_id_sv;
+  std::vector<double> l, w;
+  const std::size_t n = tr.rows.size(), m = std::min(window, n);
+  for (std::size_t i = 0; i < m; ++i) {
+    const auto& ri = at_start ? tr.rows[i] : tr.rows[n - 1 - i];
+    l.push_back(ri.dim_x_sv);
+    w.push_back(ri.dim_y_sv);
+  }
+  e.length_m = median_of(l);
+  e.width_m = median_of(w);
+  return e;
+}
+
+GapEnd gap_end(const output::OutputRow& r) {
+  return {r.time_ns, r.pos_x_sv_m, r.pos_y_sv_m, r.heading_sv_m_deg * kRadPerDeg, r.speed_sv, r.pos_x_sv_f,
+          r.pos_y_sv_f};
+}
+
+std::optional<double> lerp(const std::optional<double>& a, const std::optional<double>& b, double w) {
+  if (!a || !b) return std::nullopt;
+  return (1 - w) * *a + w * *b;
+}
+
+/// Rows filling the gap between `a` (old) and `b` (new), flagged reconstructed.
+std::vector<output::OutputRow> fill_gap(const output::OutputRow& a, const output::OutputRow& b, std::uint64_t id,
+                                        const PostprocessConfig& config, const RoadFrame* road) {
+  std::vector<output::OutputRow> out;
+  const double T = to_seconds(b.time_ns - a.time_ns);
+  for (const GapSample& g : reconstruct_gap(gap_end(a), gap_end(b), config.reconstruction.sample_period_ns)) {
+    output::OutputRow r = a;
+    const double wb = 1.0 - g.weight_forward;
+    r.id = id;
+    r.time_ns = g.time_ns;
+    r.pos_x_sv_m = g.x_m;
+    r.pos_y_sv_m = g.y_m;
+    r.pos_z_sv_m = (1 - wb) * a.pos_z_sv_m + wb * b.pos_z_sv_m;
+    r.heading_sv_m_deg = g.heading_rad * kDegPerRad;
+    r.speed_sv = g.speed_mps;
+    r.vel_x_sv_m = g.speed_mps * std::cos(g.heading_rad);
+    r.vel_y_sv_m = g.speed_mps * std::sin(g.heading_rad);
+    r.yaw_rate_sv_deg = wrap_to_pi((b.heading_sv_m_deg - a.heading_sv_m_deg) * kRadPerDeg) * kDegPerRad / T;
+    r.acc_sv = (b.speed_sv - a.speed_sv) / T;
+    r.dim_x_sv = (1 - wb) * a.dim_x_sv + wb * b.dim_x_sv;
+    r.dim_y_sv = (1 - wb) * a.dim_y_sv + wb * b.dim_y_sv;
+    r.dim_z_sv = (1 - wb) * a.dim_z_sv + wb * b.dim_z_sv;
+    r.score = std::min(a.score, b.score);
+    r.status = TrackStatus::kCoasting;  // predicted, not observed
+    r.observed_by.clear();
+    r.extra.clear();
+    const auto& nearer = wb < 0.5 ? a : b;
+    if (road != nullptr) {
+      const auto fs = road->to_frenet(g.x_m, g.y_m, g.heading_rad);
+      r.pos_x_sv_f = fs ? std::optional<double>(fs->s_m) : std::nullopt;
+      r.pos_y_sv_f = fs ? std::optional<double>(fs->d_m) : std::nullopt;
+      r.lanelet_id_sv = fs ? std::optional<std::int64_t>(fs->lanelet_id) : std::nullopt;
+      r.lane_id_sv = fs ? std::optional<std::int32_t>(fs->lane_id) : std::nullopt;
+      r.total_lanes = fs ? std::optional<std::int32_t>(fs->total_lanes) : std::nullopt;
+    } else {
+      r.pos_x_sv_f = g.s_m;
+      r.pos_y_sv_f = g.d_m;
+      r.lanelet_id_sv = nearer.lanelet_id_sv;
+      r.lane_id_sv = nearer.lane_id_sv;
+      r.total_lanes = nearer.total_lanes;
+    }
+    r.distance_sv = lerp(a.distance_sv, b.distance_sv, wb);
+    r.closest_distance_longitudinal = lerp(a.closest_distance_longitudinal, b.closest_distance_longitudinal, wb);
+    r.closest_distance_lateral = lerp(a.closest_distance_lateral, b.closest_distance_lateral, wb);
+    r.extra[kOutlierReplacedColumn] = "0";
+    r.extra[kReconstructedColumn] = "1";
+    r.extra[kMergedFromColumn] = "";
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+}  // namespace
+
+void validate(const PostprocessConfig& c) {
+  const FilterConfig& f = c.filter;
+  require(f.false_alarm_rate > 0 && f.false_alarm_rate < 1, "filter.false_alarm_rate must be in (0, 1)");
+  require(f.position_sigma_m > 0 && f.heading_sigma_deg > 0 && f.speed_sigma_mps > 0,
+          "filter noise sigmas must be positive");
+  require(f.jerk_sigma_mps3 > 0 && f.yaw_accel_sigma_radps2 > 0 && f.lateral_accel_sigma_mps2 > 0,
+          "filter process noise sigmas must be positive");
+  require(f.min_track_samples >= 2, "filter.min_track_samples must be >= 2");
+  require(f.max_consecutive_rejections >= 1 && f.init_window >= 1 && f.derivative_half_window >= 1,
+          "filter windows must be >= 1");
+  const LinkConfig& l = c.link;
+  require(l.horizon_s > 0 && l.eta > 0 && l.downtrack_norm_floor_m > 0 && l.min_speed_mps > 0,
+          "link horizon, eta, floors must be positive");
+  require(l.downtrack_sigma > 0 && l.speed_sigma > 0 && l.box_sigma > 0, "link sigmas must be positive");
+  require(l.k_downtrack >= 0 && l.k_speed >= 0 && l.k_box >= 0 &&
+              std::abs(l.k_downtrack + l.k_speed + l.k_box - 1.0) <= 1e-6,
+          "link weights k must be non-negative and sum to 1");
+  require(l.score_threshold >= 0 && l.score_threshold <= 1, "link.score_threshold must be in [0, 1]");
+  require(l.end_window >= 1, "link.end_window must be >= 1");
+  require(c.reconstruction.sample_period_ns > 0, "reconstruction.sample_period must be positive");
+}
+
+PostprocessResult postprocess(std::span<const output::OutputRow> rows,
+                              std::span<const std::string> input_extra_columns, const PostprocessConfig& config,
+                              const RoadFrame* road_frame) {
+  validate(config);
+  PostprocessResult result;
+  PostprocessReport& report = result.report;
+  report.input_rows = rows.size();
+  report.chi2_threshold_map = chi_square_threshold(4, config.filter.false_alarm_rate);
+  report.chi2_threshold_frenet = chi_square_threshold(2, config.filter.false_alarm_rate);
+
+  // 1. Group into tracks; skip rows with non-finite required values; sort; drop duplicate times.
+  std::map<std::uint64_t, Track> by_id;
+  for (const auto& in : rows) {
+    output::OutputRow r = in;
+    const bool ok = finite(r.pos_x_sv_m) && finite(r.pos_y_sv_m) && finite(r.heading_sv_m_deg) &&
+                    finite(r.speed_sv) && finite(r.dim_x_sv) && finite(r.dim_y_sv) && finite(r.dim_z_sv) &&
+                    finite(r.pos_z_sv_m) && finite(r.vel_x_sv_m) && finite(r.vel_y_sv_m) && finite(r.yaw_rate_sv_deg);
+    if (!ok) {
+      ++report.skipped_nonfinite_rows;
+      continue;
+    }
+    for (auto* v : {&r.distance_sv, &r.pos_x_sv_f, &r.pos_y_sv_f, &r.acc_sv, &r.closest_distance_longitudinal,
+                    &r.closest_distance_lateral}) {
+      (void)clear_nonfinite(*v);
+    }
+    Track& tr = by_id[r.id];
+    tr.id = r.id;
+    if (!tr.rows.empty() && r.time_ns < tr.rows.back().time_ns) ++report.reordered_rows;
+    tr.rows.push_back(std::move(r));
+  }
+  std::vector<Track> tracks;
+  for (auto& [id, tr] : by_id) {
+    std::stable_sort(tr.rows.begin(), tr.rows.end(),
+                     [](const auto& a, const auto& b) { return a.time_ns < b.time_ns; });
+    std::vector<output::OutputRow> unique;
+    for (auto& r : tr.rows) {
+      if (!unique.empty() && unique.back().time_ns == r.time_ns) {
+        ++report.skipped_duplicate_rows;
+        continue;
+      }
+      unique.push_back(std::move(r));
+    }
+    tr.rows = std::move(unique);
+    tr.outlier.assign(tr.rows.size(), false);
+    tracks.push_back(std::move(tr));
+  }
+  report.input_tracks = tracks.size();
+
+  // 2. Noise, then de-noising and outlier rejection per track.
+  choose_noise(tracks, config, road_frame, report);
+  std::size_t frenet_tracks = 0;
+  NisAccumulator nis;
+  for (Track& tr : tracks) {
+    if (tr.rows.size() < config.filter.min_track_samples) {
+      ++report.short_tracks;
+      report.short_track_rows += tr.rows.size();
+      continue;
+    }
+    refine_track(tr, config, road_frame, report, frenet_tracks, nis);
+  }
+  report.frenet_source = road_frame != nullptr ? "map" : (frenet_tracks > 0 ? "input" : "none");
+
+  // 3. Discontinuity detection over all filtered pieces at once.
+  std::vector<std::size_t> piece_track;
+  std::vector<PieceEnd> ends, starts;
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    if (!tracks[i].filtered) continue;
+    piece_track.push_back(i);
+    ends.push_back(piece_end(tracks[i], false, config.link.end_window));
+    starts.push_back(piece_end(tracks[i], true, config.link.end_window));
+  }
+  std::vector<Link> links;
+  if (config.link.enabled) {
+    for (const auto& e : ends) {
+      for (const auto& s : starts) {
+        if (e.id == s.id) continue;
+        const LinkScore sc = score_link(e, s, config.link);
+        if (sc.gate == LinkGate::kNotAfter || sc.gate == LinkGate::kBeyondHorizon) continue;
+        ++report.link_candidates;
+        report.rejected_lane += sc.gate == LinkGate::kLane ? 1 : 0;
+        report.rejected_implied_speed += sc.gate == LinkGate::kImpliedSpeed ? 1 : 0;
+        report.rejected_score += sc.gate == LinkGate::kBelowThreshold ? 1 : 0;
+      }
+    }
+    links = decide_links(ends, starts, config.link);
+  }
+  const std::size_t np = piece_track.size();
+  std::vector<std::ptrdiff_t> next(np, -1), prev(np, -1);
+  std::vector<LinkScore> next_score(np);
+  for (const Link& l : links) {
+    next[l.old_index] = static_cast<std::ptrdiff_t>(l.new_index);
+    prev[l.new_index] = static_cast<std::ptrdiff_t>(l.old_index);
+    next_score[l.old_index] = l.score;
+  }
+
+  // 4. Flags, merging (the chain keeps its oldest id) and reconstruction.
+  for (Track& tr : tracks) {
+    for (std::size_t k = 0; k < tr.rows.size(); ++k) {
+      auto& r = tr.rows[k];
+      r.extra[kOutlierReplacedColumn] = tr.outlier[k] ? "1" : "0";
+      r.extra[kReconstructedColumn] = "0";
+      r.extra[kMergedFromColumn] = "";
+      report.outlier_rows += tr.outlier[k] ? 1 : 0;
+    }
+  }
+  std::vector<output::OutputRow> out;
+  std::vector<bool> emitted(tracks.size(), false);
+  for (std::size_t p = 0; p < np; ++p) {
+    if (prev[p] >= 0) continue;  // not a chain head
+    const std::uint64_t chain_id = tracks[piece_track[p]].id;
+    const bool merged = next[p] >= 0;
+    for (std::ptrdiff_t q = static_cast<std::ptrdiff_t>(p); q >= 0; q = next[static_cast<std::size_t>(q)]) {
+      Track& tr = tracks[piece_track[static_cast<std::size_t>(q)]];
+      emitted[piece_track[static_cast<std::size_t>(q)]] = true;
+      for (auto& r : tr.rows) {
+        if (merged) r.extra[kMergedFromColumn] = std::to_string(r.id);
+        r.id = chain_id;
+        out.push_back(r);
+      }
+      const std::ptrdiff_t nq = next[static_cast<std::size_t>(q)];
+      if (nq < 0) break;
+      const Track& nt = tracks[piece_track[static_cast<std::size_t>(nq)]];
+      std::vector<output::OutputRow> filled;
+      if (config.reconstruction.enabled) filled = fill_gap(tr.rows.back(), nt.rows.front(), chain_id, config, road_frame);
+      const LinkScore& sc = next_score[static_cast<std::size_t>(q)];
+      report.links.push_back({tr.id, nt.id, sc.gap_s, sc.theta, sc.theta_downtrack, sc.theta_speed, sc.theta_box,
+                              sc.implied_speed_mps, filled.size()});
+      report.reconstructed_rows += filled.size();
+      for (auto& r : filled) out.push_back(std::move(r));
+    }
+  }
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    if (emitted[i]) continue;
+    for (auto& r : tracks[i].rows) out.push_back(std::move(r));
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    return a.time_ns != b.time_ns ? a.time_ns < b.time_ns : a.id < b.id;
+  });
+  std::map<std::uint64_t, bool> out_ids;
+  for (const auto& r : out) out_ids[r.id] = true;
+  report.output_rows = out.size();
+  report.output_tracks = out_ids.size();
+  report.nis_mean_map = nis.map_n > 0 ? nis.map_sum / static_cast<double>(nis.map_n) : 0.0;
+  report.nis_mean_frenet = nis.fre_n > 0 ? nis.fre_sum / static_cast<double>(nis.fre_n) : 0.0;
+  result.rows = std::move(out);
+
+  result.extra_columns.assign(input_extra_columns.begin(), input_extra_columns.end());
+  for (const char* c : {kOutlierReplacedColumn, kReconstructedColumn, kMergedFromColumn}) {
+    if (std::find(result.extra_columns.begin(), result.extra_columns.end(), c) == result.extra_columns.end()) {
+      result.extra_columns.emplace_back(c);
+    }
+  }
+  return result;
+}
+
+std::string report_to_json(const PostprocessReport& r) {
+  nlohmann::json j;
+  j["input_rows"] = r.input_rows;
+  j["output_rows"] = r.output_rows;
+  j["input_tracks"] = r.input_tracks;
+  j["output_tracks"] = r.output_tracks;
+  j["bad_input"] = {{"skipped_nonfinite_rows", r.skipped_nonfinite_rows},
+                    {"skipped_duplicate_rows", r.skipped_duplicate_rows},
+                    {"reordered_rows", r.reordered_rows},
+                    {"short_tracks", r.short_tracks},
+                    {"short_track_rows", r.short_track_rows}};
+  j["noise"] = {{"estimated", r.noise_estimated},
+                {"map_position_sigma_m", r.map_noise.position_sigma_m},
+                {"map_heading_sigma_deg", r.map_noise.heading_sigma_rad * kDegPerRad},
+                {"map_speed_sigma_mps", r.map_noise.speed_sigma_mps},
+                {"frenet_s_sigma_m", r.frenet_noise.s_sigma_m},
+                {"frenet_d_sigma_m", r.frenet_noise.d_sigma_m},
+                {"frenet_speed_sigma_mps", r.frenet_noise.speed_sigma_mps}};
+  j["outliers"] = {{"chi2_threshold_map_4dof", r.chi2_threshold_map},
+                   {"chi2_threshold_frenet_2dof", r.chi2_threshold_frenet},
+                   {"map", r.outliers_map},
+                   {"frenet", r.outliers_frenet},
+                   {"rows_flagged", r.outlier_rows},
+                   {"filter_restarts", r.filter_restarts},
+                   {"nis_mean_map", r.nis_mean_map},
+                   {"nis_mean_frenet", r.nis_mean_frenet}};
+  j["frenet_source"] = r.frenet_source;
+  j["road_frame_misses"] = r.road_frame_misses;
+  nlohmann::json links = nlohmann::json::array();
+  for (const auto& l : r.links) {
+    links.push_back({{"old_id", l.old_id},
+                     {"new_id", l.new_id},
+                     {"gap_s", l.gap_s},
+                     {"theta", l.theta},
+                     {"theta_downtrack", l.theta_downtrack},
+                     {"theta_speed", l.theta_speed},
+                     {"theta_box", l.theta_box},
+                     {"implied_speed_mps", l.implied_speed_mps},
+                     {"filled_rows", l.filled_rows}});
+  }
+  j["linking"] = {{"candidates", r.link_candidates},
+                  {"rejected_lane", r.rejected_lane},
+                  {"rejected_implied_speed", r.rejected_implied_speed},
+                  {"rejected_score", r.rejected_score},
+                  {"links", links}};
+  j["reconstructed_rows"] = r.reconstructed_rows;
+  return j.dump(2);
+}
+
+}  // namespace cooptraj::postprocess

@@ -1,0 +1,52 @@
+// Gap filling (paper eqs. position_x, position_y, p_fused).
+
+#include "cooptraj/postprocess/reconstruction.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "cooptraj/postprocess/kalman.hpp"
+
+namespace cooptraj::postprocess {
+
+FusionWeights fusion_weights(double dt_s, double gap_s) {
+  if (!(gap_s > 0)) return {};
+  const double r = std::clamp(dt_s / gap_s, 0.0, 1.0);
+  return {1.0 - r, r};
+}
+
+std::vector<GapSample> reconstruct_gap(const GapEnd& old_end, const GapEnd& new_start, DurationNs sample_period_ns) {
+  std::vector<GapSample> out;
+  if (sample_period_ns <= 0 || new_start.time_ns <= old_end.time_ns) return out;
+  const double T = to_seconds(new_start.time_ns - old_end.time_ns);
+  const double dheading = wrap_to_pi(new_start.heading_rad - old_end.heading_rad);
+  const bool frenet = old_end.s_m && new_start.s_m;
+  for (TimestampNs t = old_end.time_ns + sample_period_ns; t < new_start.time_ns - sample_period_ns / 2;
+       t += sample_period_ns) {
+    const double dt = to_seconds(t - old_end.time_ns);   // since the old end
+    const double dt_b = T - dt;                          // until the new start
+    const FusionWeights w = fusion_weights(dt, T);
+    // Forward prediction from the old end, backward from the new start (eqs. position_x, position_y).
+    const double xf = old_end.x_m + old_end.speed_mps * std::cos(old_end.heading_rad) * dt;
+    const double yf = old_end.y_m + old_end.speed_mps * std::sin(old_end.heading_rad) * dt;
+    const double xb = new_start.x_m - new_start.speed_mps * std::cos(new_start.heading_rad) * dt_b;
+    const double yb = new_start.y_m - new_start.speed_mps * std::sin(new_start.heading_rad) * dt_b;
+    GapSample g;
+    g.time_ns = t;
+    g.x_m = w.forward * xf + w.backward * xb;  // eq. p_fused
+    g.y_m = w.forward * yf + w.backward * yb;
+    g.heading_rad = wrap_to_pi(old_end.heading_rad + w.backward * dheading);
+    g.speed_mps = w.forward * old_end.speed_mps + w.backward * new_start.speed_mps;
+    g.weight_forward = w.forward;
+    if (frenet) {
+      const double sf = *old_end.s_m + old_end.speed_mps * dt;
+      const double sb = *new_start.s_m - new_start.speed_mps * dt_b;
+      g.s_m = w.forward * sf + w.backward * sb;
+      if (old_end.d_m && new_start.d_m) g.d_m = w.forward * *old_end.d_m + w.backward * *new_start.d_m;
+    }
+    out.push_back(g);
+  }
+  return out;
+}
+
+}  // namespace cooptraj::postprocess

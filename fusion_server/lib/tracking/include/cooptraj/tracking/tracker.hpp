@@ -1,0 +1,185 @@
+#pragma once
+/// @file tracker.hpp
+/// Multi-object tracker of the fusion server (paper, sec. "Object tracking"):
+/// (1) Kalman filter prediction of every track to the batch instant,
+/// (2) Hungarian association of predictions and detections on the Euclidean
+///     distance between positions (Mahalanobis distance and 3D / BEV IoU are
+///     options), solved per gated component,
+/// (3) track management: births from unmatched detections, tentative ->
+///     confirmed after enough hits, coasting while unseen, deletion after a
+///     configurable time unseen; ids are unique and never reused.
+///
+///     Tracker tracker(config);
+///     for (const DetectionBatch& batch : batches) {
+///       if (Status s = tracker.update(batch); !s) { ... counted in tracker.stats() ... }
+///       for (const Track& t : tracker.tracks()) ...
+///     }
+///
+/// Pure: no clock, no threads, no I/O. Time comes only from batch stamps.
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "cooptraj/common/status.hpp"
+#include "cooptraj/common/time.hpp"
+#include "cooptraj/tracking/hungarian.hpp"
+#include "cooptraj/tracking/motion_model.hpp"
+#include "cooptraj/tracking/types.hpp"
+
+namespace cooptraj::config {
+class Node;
+}
+
+namespace cooptraj::tracking {
+
+/// What the association minimises.
+enum class AssociationCost {
+  kEuclidean,    ///< distance between predicted and detected centres [m] (the paper's choice)
+  kMahalanobis,  ///< squared Mahalanobis distance of the position innovation [-]
+  kIou3d,        ///< 1 - 3D IoU of predicted and detected boxes
+  kIouBev,       ///< 1 - bird's-eye-view IoU
+};
+
+/// YAML spellings: "euclidean", "mahalanobis", "iou_3d", "iou_bev".
+inline constexpr std::array<std::pair<std::string_view, AssociationCost>, 4> kAssociationCostNames{{
+    {"euclidean", AssociationCost::kEuclidean},
+    {"mahalanobis", AssociationCost::kMahalanobis},
+    {"iou_3d", AssociationCost::kIou3d},
+    {"iou_bev", AssociationCost::kIouBev},
+}};
+
+/// How the cost matrix is solved.
+enum class AssociationSolver {
+  kHungarian,  ///< optimal (paper), per gated component
+  kGreedy,     ///< cheapest pair first; a baseline
+};
+
+/// YAML spellings: "hungarian", "greedy".
+inline constexpr std::array<std::pair<std::string_view, AssociationSolver>, 2> kAssociationSolverNames{{
+    {"hungarian", AssociationSolver::kHungarian},
+    {"greedy", AssociationSolver::kGreedy},
+}};
+
+/// Every tuning knob of the tracker; the defaults suit freeway traffic seen by
+/// LiDAR at 10 Hz. See deploy/config/tracker.yaml for the documented file.
+struct TrackerConfig {
+  MotionModel motion_model = MotionModel::kConstantVelocity;
+  ProcessNoise process_noise;
+
+  // Measurement noise (standard deviations), used when a detection carries no covariance.
+  double position_std_m = 0.3;   ///< x, y [m]
+  double vertical_std_m = 0.2;   ///< z [m]
+  double yaw_std_rad = 0.2;      ///< heading [rad]
+  double dimension_std_m = 0.3;  ///< length, width, height [m]
+
+  // Initial uncertainty of the unobserved states of a new track.
+  double initial_velocity_std_mps = 10.0;       ///< [m/s]
+  double initial_acceleration_std_mps2 = 3.0;   ///< [m/s^2] (CA)
+  double initial_yaw_rate_std_rps = 0.5;        ///< [rad/s] (CTRV)
+
+  // Association.
+  AssociationCost association_cost = AssociationCost::kEuclidean;
+  AssociationSolver association_solver = AssociationSolver::kHungarian;
+  bool euclidean_bev = false;           ///< true: Euclidean distance in x, y only
+  double max_distance_m = 3.0;          ///< gate for kEuclidean [m]
+  double max_mahalanobis_sq = 11.34;    ///< gate for kMahalanobis [-] (chi^2, 3 dof, 99 %)
+  double min_iou = 0.05;                ///< gate for the IoU costs [-]
+  bool gate_by_class = true;            ///< only same classes associate (unknown matches any)
+
+  // Detection filtering.
+  float min_detection_score = 0.0F;     ///< lower scores are ignored (counted) [-]
+  float min_birth_score = 0.0F;         ///< an unmatched detection starts a track from this score [-]
+  double max_dimension_m = 40.0;        ///< a box side above this is rejected (counted) [m]
+  double max_abs_coordinate_m = 1.0e6;  ///< |x|, |y|, |z| above this is rejected (counted) [m]
+
+  // Track management.
+  std::uint32_t min_hits_to_confirm = 3;      ///< hits for tentative -> confirmed
+  std::uint32_t startup_confirm_batches = 0;  ///< tracks updated in the first N batches confirm at once
+                                              ///< (nothing has a history yet at start-up)
+  DurationNs max_coast_ns = kNsPerSecond;     ///< a confirmed track unseen longer is deleted [ns]
+  DurationNs max_tentative_coast_ns = 0;      ///< a tentative track unseen longer is deleted [ns]
+
+  // Output shaping.
+  bool resolve_heading_with_velocity = true;  ///< flip the heading by pi when it opposes the velocity
+  double heading_flip_min_speed_mps = 2.0;    ///< ... only above this speed [m/s]
+  double score_smoothing = 0.5;  ///< weight of the newest detection score in the track score, (0, 1]
+
+  bool operator==(const TrackerConfig&) const = default;
+};
+
+/// Reads a `TrackerConfig` from YAML (config module; keys as the field names,
+/// durations with units, e.g. `max_coast: 1s`). Throws ConfigError.
+void bind(config::Node& node, TrackerConfig& config);
+/// Reads `ProcessNoise` from YAML.
+void bind(config::Node& node, ProcessNoise& noise);
+
+/// Throws ConfigError when a combination of values is unusable (e.g. a
+/// non-positive noise); `bind` calls it, direct users of the struct may too.
+void validate(const TrackerConfig& config);
+
+/// Counters over the tracker's life.
+struct TrackerStats {
+  std::uint64_t batches = 0;                ///< accepted batches
+  std::uint64_t out_of_order_batches = 0;   ///< rejected: stamp not after the previous one
+  std::uint64_t detections = 0;             ///< detections seen in accepted batches
+  std::uint64_t invalid_detections = 0;     ///< rejected: NaN / infinite / absurd box
+  std::uint64_t low_score_detections = 0;   ///< ignored: below min_detection_score
+  std::uint64_t associations = 0;           ///< detection-to-track updates
+  std::uint64_t tracks_born = 0;
+  std::uint64_t tracks_confirmed = 0;
+  std::uint64_t tracks_deleted = 0;
+  std::uint64_t tracks_diverged = 0;        ///< deleted because the filter produced a non-finite state
+};
+
+/// The multi-object tracker. Not thread-safe; one instance per stream.
+class Tracker {
+ public:
+  /// Throws ConfigError for an invalid config (see `validate`).
+  explicit Tracker(const TrackerConfig& config);
+
+  /// Advances every track to `batch.stamp_ns`, associates, updates and manages
+  /// tracks. `batch.stamp_ns` must increase from call to call: a stale or
+  /// repeated stamp returns kOutOfOrder and leaves the tracks untouched.
+  /// Invalid detections are skipped and counted (the batch is still used).
+  Status update(const DetectionBatch& batch);
+
+  /// Live tracks after the latest update (tentative, confirmed and coasting).
+  [[nodiscard]] const std::vector<Track>& tracks() const noexcept { return tracks_; }
+  /// Ids deleted by the latest update.
+  [[nodiscard]] const std::vector<std::uint64_t>& deleted_ids() const noexcept { return deleted_ids_; }
+  [[nodiscard]] const TrackerStats& stats() const noexcept { return stats_; }
+  [[nodiscard]] const TrackerConfig& config() const noexcept { return config_; }
+  /// Stamp of the latest accepted batch; 0 before the first.
+  [[nodiscard]] TimestampNs stamp_ns() const noexcept { return last_stamp_ns_; }
+
+ private:
+  struct Filter {
+    StateVector x;
+    StateMatrix P;
+  };
+
+  [[nodiscard]] bool is_valid(const Detection& d) const;
+  void predict_all(double dt_s);
+  void build_cost(const std::vector<Detection>& dets, const std::vector<int>& usable);
+  void correct(std::size_t track_index, const Detection& det, int detection_index);
+  void start_track(const Detection& det, int detection_index);
+  void publish(std::size_t track_index);
+  [[nodiscard]] Eigen::Matrix<double, kMeasurementSize, kMeasurementSize> measurement_noise(const Detection& d) const;
+
+  TrackerConfig config_;
+  std::vector<Track> tracks_;
+  std::vector<Filter> filters_;  // parallel to tracks_
+  std::vector<std::uint64_t> deleted_ids_;
+  TrackerStats stats_;
+  TimestampNs last_stamp_ns_ = 0;
+  bool has_stamp_ = false;
+  std::uint64_t next_id_ = 1;
+  // Scratch, kept to avoid allocations per batch.
+  std::vector<int> usable_;     // indices of the batch's usable detections
+  CostMatrix cost_;             // tracks x usable detections
+};
+
+}  // namespace cooptraj::tracking

@@ -1,0 +1,374 @@
+#include "cooptraj/tracking/tracker.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "cooptraj/common/error.hpp"
+#include "cooptraj/common/oriented_box.hpp"
+
+namespace cooptraj::tracking {
+namespace {
+
+using MeasVector = Eigen::Matrix<double, kMeasurementSize, 1>;
+using MeasMatrix = Eigen::Matrix<double, kMeasurementSize, kMeasurementSize>;
+
+constexpr double kPi = std::numbers::pi;
+
+/// Angle in (-pi, pi].
+double wrap_angle(double a) {
+  if (a > -kPi && a <= kPi) return a;
+  a = std::fmod(a + kPi, 2.0 * kPi);
+  if (a <= 0.0) a += 2.0 * kPi;
+  return a - kPi;
+}
+
+bool classes_compatible(ObjectClass a, ObjectClass b) {
+  return a == b || a == ObjectClass::kUnknown || b == ObjectClass::kUnknown;
+}
+
+bool covariance_usable(const Covariance3& c) {
+  bool any = false;
+  for (const double v : c) {
+    if (!std::isfinite(v)) return false;
+    any = any || v != 0.0;
+  }
+  return any && c[0] > 0.0 && c[4] > 0.0 && c[8] > 0.0;
+}
+
+OrientedBox3D box_of(const StateVector& x) {
+  return OrientedBox3D{{x(kX), x(kY), x(kLength), x(kWidth), x(kYaw)}, x(kZ), x(kHeight)};
+}
+OrientedBox3D box_of(const Detection& d) {
+  return OrientedBox3D{{d.x, d.y, d.length, d.width, d.yaw}, d.z, d.height};
+}
+
+}  // namespace
+
+void validate(const TrackerConfig& c) {
+  auto positive = [](double v, const char* name) {
+    if (!(v > 0.0) || !std::isfinite(v)) throw ConfigError(std::string("tracker: ") + name + " must be > 0");
+  };
+  positive(c.position_std_m, "position_std_m");
+  positive(c.vertical_std_m, "vertical_std_m");
+  positive(c.yaw_std_rad, "yaw_std_rad");
+  positive(c.dimension_std_m, "dimension_std_m");
+  positive(c.initial_velocity_std_mps, "initial_velocity_std_mps");
+  positive(c.initial_acceleration_std_mps2, "initial_acceleration_std_mps2");
+  positive(c.initial_yaw_rate_std_rps, "initial_yaw_rate_std_rps");
+  positive(c.max_distance_m, "max_distance_m");
+  positive(c.max_mahalanobis_sq, "max_mahalanobis_sq");
+  positive(c.max_dimension_m, "max_dimension_m");
+  positive(c.max_abs_coordinate_m, "max_abs_coordinate_m");
+  const ProcessNoise& n = c.process_noise;
+  for (const double v : {n.acceleration, n.jerk, n.vertical_acceleration, n.yaw, n.yaw_acceleration, n.dimension}) {
+    if (!(v >= 0.0) || !std::isfinite(v)) throw ConfigError("tracker: process noise densities must be >= 0");
+  }
+  if (!(c.min_iou >= 0.0 && c.min_iou < 1.0)) throw ConfigError("tracker: min_iou must be in [0, 1)");
+  if (!(c.score_smoothing > 0.0 && c.score_smoothing <= 1.0)) {
+    throw ConfigError("tracker: score_smoothing must be in (0, 1]");
+  }
+  if (c.min_hits_to_confirm < 1) throw ConfigError("tracker: min_hits_to_confirm must be >= 1");
+  if (c.max_coast_ns < 0 || c.max_tentative_coast_ns < 0) throw ConfigError("tracker: coast times must be >= 0");
+  if (!(c.heading_flip_min_speed_mps >= 0.0)) throw ConfigError("tracker: heading_flip_min_speed_mps must be >= 0");
+}
+
+Tracker::Tracker(const TrackerConfig& config) : config_(config) { validate(config_); }
+
+bool Tracker::is_valid(const Detection& d) const {
+  const double lim = config_.max_abs_coordinate_m, dim = config_.max_dimension_m;
+  for (const double v : {d.x, d.y, d.z}) {
+    if (!std::isfinite(v) || std::abs(v) > lim) return false;
+  }
+  for (const double v : {d.length, d.width, d.height}) {
+    if (!std::isfinite(v) || !(v > 0.0) || v > dim) return false;
+  }
+  return std::isfinite(d.yaw) && std::isfinite(d.score);
+}
+
+MeasMatrix Tracker::measurement_noise(const Detection& d) const {
+  MeasMatrix R = MeasMatrix::Zero();
+  if (covariance_usable(d.position_covariance)) {
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) R(r, c) = d.position_covariance[static_cast<std::size_t>(r * 3 + c)];
+    }
+  } else {
+    R(0, 0) = R(1, 1) = config_.position_std_m * config_.position_std_m;
+    R(2, 2) = config_.vertical_std_m * config_.vertical_std_m;
+  }
+  R(3, 3) = config_.yaw_std_rad * config_.yaw_std_rad;
+  R(4, 4) = R(5, 5) = R(6, 6) = config_.dimension_std_m * config_.dimension_std_m;
+  return R;
+}
+
+void Tracker::predict_all(double dt_s) {
+  StateMatrix F, Q;
+  for (Filter& f : filters_) {
+    predict_state(config_.motion_model, config_.process_noise, dt_s, f.x, F, Q);
+    f.P = F * f.P * F.transpose() + Q;
+    f.x(kYaw) = wrap_angle(f.x(kYaw));
+  }
+}
+
+void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<int>& usable) {
+  const std::size_t nt = tracks_.size(), nd = usable.size();
+  cost_.rows = nt;
+  cost_.cols = nd;
+  cost_.cost.assign(nt * nd, kForbidden);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const Filter& f = filters_[t];
+    Eigen::Matrix3d S_inv;
+    if (config_.association_cost == AssociationCost::kMahalanobis) {
+      Eigen::Matrix3d S = f.P.topLeftCorner<3, 3>();
+      S(0, 0) += config_.position_std_m * config_.position_std_m;
+      S(1, 1) += config_.position_std_m * config_.position_std_m;
+      S(2, 2) += config_.vertical_std_m * config_.vertical_std_m;
+      S_inv = S.inverse();
+    }
+    for (std::size_t j = 0; j < nd; ++j) {
+      const Detection& d = dets[static_cast<std::size_t>(usable[j])];
+      if (config_.gate_by_class && !classes_compatible(tracks_[t].object_class, d.object_class)) continue;
+      const double dx = d.x - f.x(kX), dy = d.y - f.x(kY), dz = d.z - f.x(kZ);
+      double c = kForbidden;
+      switch (config_.association_cost) {
+        case AssociationCost::kEuclidean: {
+          const double dist = std::sqrt(dx * dx + dy * dy + (config_.euclidean_bev ? 0.0 : dz * dz));
+          if (dist <= config_.max_distance_m) c = dist;
+          break;
+        }
+        case AssociationCost::kMahalanobis: {
+          const Eigen::Vector3d y(dx, dy, dz);
+          Eigen::Matrix3d S_det = S_inv;
+          if (covariance_usable(d.position_covariance)) {
+            Eigen::Matrix3d S = f.P.topLeftCorner<3, 3>();
+            for (int r = 0; r < 3; ++r) {
+              for (int k = 0; k < 3; ++k) S(r, k) += d.position_covariance[static_cast<std::size_t>(r * 3 + k)];
+            }
+            S_det = S.inverse();
+          }
+          const double m2 = y.dot(S_det * y);
+          if (m2 <= config_.max_mahalanobis_sq) c = m2;
+          break;
+        }
+        case AssociationCost::kIou3d:
+        case AssociationCost::kIouBev: {
+          // Cheap reject before the exact polygon clipping.
+          const double reach = 0.5 * (std::hypot(f.x(kLength), f.x(kWidth)) + std::hypot(d.length, d.width));
+          if (dx * dx + dy * dy > reach * reach) break;
+          const double iou = config_.association_cost == AssociationCost::kIou3d
+                                 ? iou_3d(box_of(f.x), box_of(d))
+                                 : iou_bev(box_of(f.x).bev, box_of(d).bev);
+          if (iou >= config_.min_iou && iou > 0.0) c = 1.0 - iou;
+          break;
+        }
+      }
+      cost_.at(t, j) = c;
+    }
+  }
+}
+
+void Tracker::correct(std::size_t ti, const Detection& d, int detection_index) {
+  Filter& f = filters_[ti];
+  MeasVector z;
+  z << d.x, d.y, d.z, d.yaw, d.length, d.width, d.height;
+  MeasVector y = z - f.x.head<kMeasurementSize>();
+  // A box's heading is ambiguous by pi: take the measured axis nearest the prediction.
+  double dyaw = wrap_angle(y(3));
+  if (std::abs(dyaw) > kPi / 2) dyaw = wrap_angle(dyaw + kPi);
+  y(3) = dyaw;
+  const MeasMatrix S = f.P.topLeftCorner<kMeasurementSize, kMeasurementSize>() + measurement_noise(d);
+  const Eigen::Matrix<double, kStateSize, kMeasurementSize> PHt = f.P.leftCols<kMeasurementSize>();
+  const Eigen::LDLT<MeasMatrix> ldlt(S);
+  const Eigen::Matrix<double, kStateSize, kMeasurementSize> K = ldlt.solve(PHt.transpose()).transpose();
+  f.x += K * y;
+  // Joseph-free symmetric form P = P - K S K^T (S is SPD, keeps P symmetric).
+  f.P -= K * S * K.transpose();
+  f.P = 0.5 * (f.P + f.P.transpose());
+  f.x(kYaw) = wrap_angle(f.x(kYaw));
+  for (const int i : {kLength, kWidth, kHeight}) f.x(i) = std::max(f.x(i), 0.05);
+
+  Track& t = tracks_[ti];
+  t.hits += 1;
+  t.time_since_update_ns = 0;
+  t.detection_index = detection_index;
+  t.observed_by = d.observed_by;
+  for (const std::string& agent : d.observed_by) {
+    if (std::find(t.observed_by_all.begin(), t.observed_by_all.end(), agent) == t.observed_by_all.end()) {
+      t.observed_by_all.push_back(agent);
+    }
+  }
+  if (t.object_class == ObjectClass::kUnknown) t.object_class = d.object_class;
+  const double s = std::clamp(static_cast<double>(d.score), 0.0, 1.0);
+  t.score = config_.score_smoothing * s + (1.0 - config_.score_smoothing) * t.score;
+  t.last_detection_score = d.score;
+  if (t.status != TrackStatus::kConfirmed &&
+      (t.hits >= config_.min_hits_to_confirm || stats_.batches <= config_.startup_confirm_batches)) {
+    if (!t.ever_confirmed) ++stats_.tracks_confirmed;
+    t.ever_confirmed = true;
+    t.status = TrackStatus::kConfirmed;
+  } else if (t.status == TrackStatus::kCoasting) {
+    t.status = TrackStatus::kConfirmed;
+  }
+  ++stats_.associations;
+}
+
+void Tracker::start_track(const Detection& d, int detection_index) {
+  Filter f;
+  f.x.setZero();
+  f.x << d.x, d.y, d.z, wrap_angle(d.yaw), d.length, d.width, d.height, 0, 0, 0, 0, 0, 0, 0;
+  f.P.setZero();
+  f.P.topLeftCorner<kMeasurementSize, kMeasurementSize>() = measurement_noise(d);
+  const double v2 = config_.initial_velocity_std_mps * config_.initial_velocity_std_mps;
+  const double a2 = config_.initial_acceleration_std_mps2 * config_.initial_acceleration_std_mps2;
+  const double w2 = config_.initial_yaw_rate_std_rps * config_.initial_yaw_rate_std_rps;
+  f.P(kVx, kVx) = f.P(kVy, kVy) = v2;
+  f.P(kVz, kVz) = 0.1 * v2;
+  f.P(kAx, kAx) = f.P(kAy, kAy) = a2;
+  f.P(kYawRate, kYawRate) = w2;
+  clear_unused_states(config_.motion_model, f.x, f.P);
+
+  Track t;
+  t.id = next_id_++;
+  t.status = TrackStatus::kTentative;
+  t.object_class = d.object_class;
+  t.score = std::clamp(static_cast<double>(d.score), 0.0, 1.0);
+  t.last_detection_score = d.score;
+  t.hits = 1;
+  t.age_frames = 1;
+  t.birth_stamp_ns = last_stamp_ns_;
+  t.detection_index = detection_index;
+  t.observed_by = d.observed_by;
+  t.observed_by_all = d.observed_by;
+  if (config_.min_hits_to_confirm <= 1 || stats_.batches <= config_.startup_confirm_batches) {
+    t.status = TrackStatus::kConfirmed;
+    t.ever_confirmed = true;
+    ++stats_.tracks_confirmed;
+  }
+  tracks_.push_back(std::move(t));
+  filters_.push_back(f);
+  ++stats_.tracks_born;
+}
+
+void Tracker::publish(std::size_t ti) {
+  Filter& f = filters_[ti];
+  Track& t = tracks_[ti];
+  const double vx = f.x(kVx), vy = f.x(kVy);
+  const double speed = std::hypot(vx, vy);
+  // Resolve the pi ambiguity of the box heading with the direction of travel
+  // once the velocity is trustworthy (confirmed and fast enough).
+  if (config_.resolve_heading_with_velocity && t.status != TrackStatus::kTentative &&
+      speed > config_.heading_flip_min_speed_mps &&
+      std::abs(wrap_angle(f.x(kYaw) - std::atan2(vy, vx))) > kPi / 2) {
+    f.x(kYaw) = wrap_angle(f.x(kYaw) + kPi);
+    ++t.heading_flips;
+  }
+  t.x = f.x(kX);
+  t.y = f.x(kY);
+  t.z = f.x(kZ);
+  t.heading = f.x(kYaw);
+  t.length = f.x(kLength);
+  t.width = f.x(kWidth);
+  t.height = f.x(kHeight);
+  t.velocity_x = vx;
+  t.velocity_y = vy;
+  t.velocity_z = f.x(kVz);
+  t.acceleration_x = f.x(kAx);
+  t.acceleration_y = f.x(kAy);
+  t.speed = speed;
+  t.acceleration = f.x(kAx) * std::cos(t.heading) + f.x(kAy) * std::sin(t.heading);
+  t.yaw_rate = f.x(kYawRate);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) t.position_covariance[static_cast<std::size_t>(r * 3 + c)] = f.P(r, c);
+  }
+}
+
+Status Tracker::update(const DetectionBatch& batch) {
+  deleted_ids_.clear();
+  if (has_stamp_ && batch.stamp_ns <= last_stamp_ns_) {
+    ++stats_.out_of_order_batches;
+    return {StatusCode::kOutOfOrder, "batch stamp " + std::to_string(batch.stamp_ns) +
+                                         " ns is not after the previous " + std::to_string(last_stamp_ns_) + " ns"};
+  }
+  const double dt_s = has_stamp_ ? to_seconds(batch.stamp_ns - last_stamp_ns_) : 0.0;
+  const DurationNs dt_ns = has_stamp_ ? batch.stamp_ns - last_stamp_ns_ : 0;
+  has_stamp_ = true;
+  last_stamp_ns_ = batch.stamp_ns;
+  ++stats_.batches;
+
+  // (1) Prediction.
+  predict_all(dt_s);
+  for (Track& t : tracks_) {
+    t.detection_index = -1;
+    t.observed_by.clear();
+    t.time_since_update_ns += dt_ns;
+    t.age_frames += 1;
+  }
+
+  // Usable detections.
+  usable_.clear();
+  for (std::size_t i = 0; i < batch.detections.size(); ++i) {
+    const Detection& d = batch.detections[i];
+    ++stats_.detections;
+    if (!is_valid(d)) {
+      ++stats_.invalid_detections;
+      continue;
+    }
+    if (d.score < config_.min_detection_score) {
+      ++stats_.low_score_detections;
+      continue;
+    }
+    usable_.push_back(static_cast<int>(i));
+  }
+
+  // (2) Association.
+  build_cost(batch.detections, usable_);
+  const Assignment assignment =
+      config_.association_solver == AssociationSolver::kGreedy ? solve_greedy(cost_) : solve_assignment(cost_);
+  const std::size_t existing = tracks_.size();
+  for (std::size_t t = 0; t < existing; ++t) {
+    const int j = assignment.col_of_row[t];
+    if (j < 0) continue;
+    const int det_index = usable_[static_cast<std::size_t>(j)];
+    correct(t, batch.detections[static_cast<std::size_t>(det_index)], det_index);
+  }
+
+  // (3) Management: coast or delete the unmatched, start tracks for unmatched detections.
+  std::size_t keep = 0;
+  for (std::size_t t = 0; t < existing; ++t) {
+    Track& tr = tracks_[t];
+    const bool diverged = !filters_[t].x.allFinite() || !filters_[t].P.allFinite();
+    bool drop = diverged;
+    if (tr.detection_index < 0) {
+      if (tr.status == TrackStatus::kConfirmed) tr.status = TrackStatus::kCoasting;
+      const DurationNs limit = tr.status == TrackStatus::kTentative ? config_.max_tentative_coast_ns
+                                                                    : config_.max_coast_ns;
+      if (tr.time_since_update_ns > limit) drop = true;
+    }
+    if (drop) {
+      if (diverged) ++stats_.tracks_diverged;
+      ++stats_.tracks_deleted;
+      deleted_ids_.push_back(tr.id);
+      continue;
+    }
+    if (keep != t) {
+      tracks_[keep] = std::move(tr);
+      filters_[keep] = filters_[t];
+    }
+    ++keep;
+  }
+  tracks_.resize(keep);
+  filters_.resize(keep);
+  for (std::size_t j = 0; j < usable_.size(); ++j) {
+    if (assignment.row_of_col[j] >= 0) continue;
+    const Detection& d = batch.detections[static_cast<std::size_t>(usable_[j])];
+    if (d.score < config_.min_birth_score) continue;
+    start_track(d, usable_[j]);
+  }
+  for (std::size_t t = 0; t < tracks_.size(); ++t) publish(t);
+  return Status::ok();
+}
+
+}  // namespace cooptraj::tracking

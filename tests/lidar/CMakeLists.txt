@@ -1,0 +1,17 @@
+# Lidar tests: decoding (golden nebula VLP-32C, VLP-16 / HDL-32E pcaps), rotation
+# assembly, deskew, codecs, sources (UDP loopback, pcap, rosbag2, ROS 1) and a fuzzer.
+cooptraj_add_unit_test(test_lidar_decode
+  SOURCES test_velodyne_decoder.cpp test_rotation_deskew.cpp test_codecs.cpp
+  LIBS cooptraj::lidar cooptraj::lidar_io)
+cooptraj_add_integration_test(test_lidar_io
+  SOURCES test_lidar_sources.cpp test_lidar_golden.cpp
+  LIBS cooptraj::lidar cooptraj::lidar_io)
+
+set(_lidar ${PROJECT_SOURCE_DIR}/edge_agent/lib/lidar)
+cooptraj_add_fuzzer(fuzz_velodyne
+  SOURCES ${_lidar}/src/velodyne_decoder.cpp ${_lidar}/src/calibration_defaults.cpp
+          ${_lidar}/src/rotation_assembler.cpp ${_lidar}/src/velodyne_scan_cdr.cpp
+          ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp fuzz_velodyne.cpp
+  INCLUDES ${_lidar}/include
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds
+  SECONDS 10)

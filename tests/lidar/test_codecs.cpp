@@ -1,0 +1,168 @@
+// PCD (ascii / binary, reading the nebula reference) and KITTI .bin codecs, VelodyneScan CDR.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include "cooptraj/lidar/kitti.hpp"
+#include "cooptraj/lidar/pcd.hpp"
+#include "cooptraj/lidar/velodyne_scan_cdr.hpp"
+#include "lidar_test_support.hpp"
+
+namespace cooptraj::lidar {
+namespace {
+
+PointCloud sample_cloud() {
+  PointCloud c;
+  c.stamp_ns = 1'713'492'677'327'771'785;
+  for (int i = 0; i < 50; ++i) {
+    LidarPoint p;
+    p.x_m = 0.125F * static_cast<float>(i) - 3.0F;
+    p.y_m = -1.5F + 0.01F * static_cast<float>(i * i);
+    p.z_m = 0.3F * static_cast<float>(i % 7);
+    p.intensity = static_cast<float>(i * 5 % 256);
+    p.ring = static_cast<std::uint16_t>(i % 32);
+    p.stamp_ns = c.stamp_ns + i * 55'296;
+    c.points.push_back(p);
+  }
+  return c;
+}
+
+void expect_same(const PointCloud& a, const PointCloud& b, double time_tol_ns) {
+  ASSERT_EQ(a.points.size(), b.points.size());
+  EXPECT_EQ(a.stamp_ns, b.stamp_ns);
+  for (std::size_t i = 0; i < a.points.size(); ++i) {
+    EXPECT_FLOAT_EQ(a.points[i].x_m, b.points[i].x_m);
+    EXPECT_FLOAT_EQ(a.points[i].y_m, b.points[i].y_m);
+    EXPECT_FLOAT_EQ(a.points[i].z_m, b.points[i].z_m);
+    EXPECT_FLOAT_EQ(a.points[i].intensity, b.points[i].intensity);
+    EXPECT_EQ(a.points[i].ring, b.points[i].ring);
+    EXPECT_NEAR(static_cast<double>(a.points[i].stamp_ns - b.points[i].stamp_ns), 0.0, time_tol_ns);
+  }
+}
+
+TEST(Pcd, BinaryRoundTripKeepsEveryField) {
+  const PointCloud c = sample_cloud();
+  std::stringstream ss;
+  ASSERT_TRUE(write_pcd(ss, c, PcdEncoding::kBinary).is_ok());
+  auto back = read_pcd(ss);
+  ASSERT_TRUE(back.is_ok()) << back.status().to_string();
+  expect_same(c, *back, 1.0);  // float seconds of a few ms: sub-ns
+}
+
+TEST(Pcd, AsciiRoundTripKeepsEveryField) {
+  const PointCloud c = sample_cloud();
+  std::stringstream ss;
+  ASSERT_TRUE(write_pcd(ss, c, PcdEncoding::kAscii).is_ok());
+  EXPECT_NE(ss.str().find("FIELDS x y z intensity ring time"), std::string::npos);
+  auto back = read_pcd(ss);
+  ASSERT_TRUE(back.is_ok()) << back.status().to_string();
+  expect_same(c, *back, 1.0);
+}
+
+TEST(Pcd, ReportsTruncatedAndMalformedFiles) {
+  std::stringstream ss;
+  ASSERT_TRUE(write_pcd(ss, sample_cloud(), PcdEncoding::kBinary).is_ok());
+  const std::string full = ss.str();
+  std::istringstream cut(full.substr(0, full.size() - 100));
+  EXPECT_EQ(read_pcd(cut).status().code(), StatusCode::kTruncated);
+  std::istringstream no_xyz("VERSION 0.7\nFIELDS a b\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2\n");
+  EXPECT_EQ(read_pcd(no_xyz).status().code(), StatusCode::kInvalidArgument);
+  std::istringstream garbage("\x01\x02 garbage\n");
+  EXPECT_FALSE(read_pcd(garbage).is_ok());
+  std::istringstream bad_number("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 zz 3\n");
+  EXPECT_EQ(read_pcd(bad_number).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(Pcd, ReadsNebulaReferenceCloud) {
+  std::ifstream in(testing::shared_data("lidar/vlp32c_nebula/1713492677464078412_decoded_ground_truth.pcd"), std::ios::binary);
+  if (!in) {
+    GTEST_SKIP() << "shared data missing: lidar/vlp32c_nebula reference PCD";
+  }
+  auto cloud = read_pcd(in);
+  ASSERT_TRUE(cloud.is_ok()) << cloud.status().to_string();
+  EXPECT_EQ(cloud->points.size(), 26216U);
+  for (const auto& p : cloud->points) {
+    ASSERT_GT(p.distance_m, 0.39F);
+    ASSERT_LT(p.distance_m, 50.01F);
+  }
+}
+
+TEST(Pcd, ReadsOrganisedAsciiCloud) {
+  std::ifstream in(testing::shared_data("pointclouds/autoware_ground_segmentation_test.pcd"));
+  if (!in) {
+    GTEST_SKIP() << "shared data missing: pointclouds/autoware_ground_segmentation_test.pcd";
+  }
+  auto cloud = read_pcd(in);
+  ASSERT_TRUE(cloud.is_ok()) << cloud.status().to_string();
+  EXPECT_EQ(cloud->points.size(), 1024U * 64U);
+}
+
+TEST(KittiBin, ReadsSharedScanAndRoundTrips) {
+  std::ifstream in(testing::shared_data("pointclouds/kitti_object/velodyne/000000.bin"), std::ios::binary);
+  if (!in) {
+    GTEST_SKIP() << "shared data missing: KITTI velodyne 000000.bin";
+  }
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto cloud = parse_kitti_bin(bytes);
+  ASSERT_TRUE(cloud.is_ok());
+  EXPECT_EQ(cloud->points.size(), bytes.size() / 16);
+  EXPECT_GT(cloud->points.size(), 100'000U);
+  // HDL-64E on a car: most returns within 120 m, reflectance in [0, 1].
+  std::size_t far = 0;
+  for (const auto& p : cloud->points) {
+    ASSERT_GE(p.intensity, 0.0F);
+    ASSERT_LE(p.intensity, 255.0F);
+    if (p.distance_m > 120.0F) ++far;
+  }
+  EXPECT_LT(far, cloud->points.size() / 100);
+  auto back = parse_kitti_bin(encode_kitti_bin(*cloud));
+  ASSERT_TRUE(back.is_ok());
+  ASSERT_EQ(back->points.size(), cloud->points.size());
+  for (std::size_t i = 0; i < cloud->points.size(); i += 97) {
+    EXPECT_EQ(back->points[i].x_m, cloud->points[i].x_m);
+    EXPECT_EQ(back->points[i].z_m, cloud->points[i].z_m);
+    EXPECT_NEAR(back->points[i].intensity, cloud->points[i].intensity, 1e-3);
+  }
+}
+
+TEST(KittiBin, RejectsPartialRecord) {
+  const std::vector<std::uint8_t> bytes(16 * 3 + 5, 0);
+  EXPECT_EQ(parse_kitti_bin(bytes).status().code(), StatusCode::kTruncated);
+}
+
+TEST(VelodyneScanCdr, RoundTripsAndRejectsTruncation) {
+  VelodyneScanMessage m;
+  m.header_stamp_ns = 1'713'492'677'464'078'412;
+  m.frame_id = "velodyne_front";
+  for (int i = 0; i < 3; ++i) {
+    VelodyneScanPacket p;
+    p.stamp_ns = m.header_stamp_ns + i * 1'327'104;
+    p.data = testing::make_packet(static_cast<std::uint16_t>(i * 240), 20, 100, 7, 5, 0x37, 0x28);
+    m.packets.push_back(p);
+  }
+  const auto bytes = encode_velodyne_scan_cdr(m);
+  auto back = parse_velodyne_scan_cdr(bytes);
+  ASSERT_TRUE(back.is_ok()) << back.status().to_string();
+  EXPECT_EQ(back->header_stamp_ns, m.header_stamp_ns);
+  EXPECT_EQ(back->frame_id, m.frame_id);
+  ASSERT_EQ(back->packets.size(), 3U);
+  EXPECT_EQ(back->packets[2].stamp_ns, m.packets[2].stamp_ns);
+  EXPECT_EQ(back->packets[2].data, m.packets[2].data);
+  for (std::size_t cut : {std::size_t{2}, std::size_t{10}, bytes.size() / 2, bytes.size() - 1}) {
+    EXPECT_FALSE(parse_velodyne_scan_cdr(std::span(bytes).first(cut)).is_ok()) << cut;
+  }
+  auto huge = bytes;
+  // Packet count far beyond the buffer: rejected before allocating.
+  const std::size_t count_at = 4 + 8 + 4 + 16;
+  huge[count_at + 3] = 0x7F;
+  EXPECT_EQ(parse_velodyne_scan_cdr(huge).status().code(), StatusCode::kTruncated);
+  auto unknown = bytes;
+  unknown[1] = 0x09;
+  EXPECT_EQ(parse_velodyne_scan_cdr(unknown).status().code(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace cooptraj::lidar

@@ -1,0 +1,114 @@
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "cooptraj/metrics/ground_truth.hpp"
+
+using namespace cooptraj;
+using namespace cooptraj::metrics;
+
+TEST(GroundTruthTime, ParsesSecondsExactlyToTheNanosecond) {
+  TimestampNs t = 0;
+  ASSERT_TRUE(parse_time_s("1700000000.123456789", t));
+  EXPECT_EQ(t, 1700000000123456789LL);
+  ASSERT_TRUE(parse_time_s("12.5", t));
+  EXPECT_EQ(t, 12500000000LL);
+  ASSERT_TRUE(parse_time_s("-0.000000001", t));
+  EXPECT_EQ(t, -1);
+  EXPECT_FALSE(parse_time_s("1.0000000001", t));
+  EXPECT_FALSE(parse_time_s("1e9", t));
+  EXPECT_FALSE(parse_time_s("", t));
+  EXPECT_FALSE(parse_time_s(".", t));
+  EXPECT_EQ(format_time_s(1700000000123456789LL), "1700000000.123456789");
+  EXPECT_EQ(format_time_s(-1), "-0.000000001");
+}
+
+TEST(GroundTruthCsv, WriterOutputReadsBackUnchanged) {
+  GroundTruthRow a;
+  a.time_ns = 1700000000100000000LL;
+  a.id = 7;
+  a.x_m = 12.5;
+  a.y_m = -3.25;
+  a.z_m = 0.75;
+  a.length_m = 4.5;
+  a.width_m = 1.8;
+  a.height_m = 1.5;
+  a.heading_deg = 90.5;
+  a.speed_mps = 13.75;
+  a.object_class = ObjectClass::kCar;
+  a.ref_id = "cav1";
+  a.ref_x_m = 1.0;
+  a.ref_y_m = 2.0;
+  GroundTruthRow b = a;
+  b.id = 8;
+  b.visible = false;
+  b.ref_id.clear();
+  b.ref_x_m.reset();
+  b.ref_y_m.reset();
+  std::stringstream csv;
+  csv << "# CoopTraj ground truth\n" << ground_truth_csv_header() << "\n" << ground_truth_csv_row(a) << "\n"
+      << ground_truth_csv_row(b) << "\n";
+  GroundTruthReadReport report;
+  const auto rows = read_ground_truth_csv(csv, "gt.csv", report);
+  ASSERT_TRUE(rows.is_ok()) << rows.status().to_string();
+  ASSERT_EQ(rows->size(), 2u);
+  EXPECT_EQ((*rows)[0], a);
+  EXPECT_EQ((*rows)[1], b);
+  EXPECT_EQ(report.skipped, 0u);
+}
+
+TEST(GroundTruthCsv, AcceptsAnyColumnOrderAndOptionalColumnsAbsent) {
+  std::istringstream csv(
+      "speed_mps,heading_deg,width_m,length_m,y_m,x_m,id,time,extra_note\n"
+      "10,45,1.8,4.5,2,1,3,5.000000001,hello\n");
+  GroundTruthReadReport report;
+  const auto rows = read_ground_truth_csv(csv, "gt.csv", report);
+  ASSERT_TRUE(rows.is_ok());
+  ASSERT_EQ(rows->size(), 1u);
+  const GroundTruthRow& r = rows->front();
+  EXPECT_EQ(r.time_ns, 5000000001LL);
+  EXPECT_EQ(r.id, 3u);
+  EXPECT_DOUBLE_EQ(r.x_m, 1);
+  EXPECT_DOUBLE_EQ(r.y_m, 2);
+  EXPECT_DOUBLE_EQ(r.heading_deg, 45);
+  EXPECT_TRUE(r.visible);
+  EXPECT_FALSE(r.ref_x_m.has_value());
+  EXPECT_EQ(r.object_class, ObjectClass::kUnknown);
+}
+
+TEST(GroundTruthCsv, SkipsAndCountsBadRows) {
+  std::istringstream csv(
+      "time,id,x_m,y_m,length_m,width_m,heading_deg,speed_mps,class,visible,ref_x_m,ref_y_m\n"
+      "1.0,1,0,0,4,2,0,10,car,1,,\n"          // good
+      "1.0,2,0,0,4,2,0,10,car,1\n"            // too few cells
+      "1.0,3,nan,0,4,2,0,10,car,1,,\n"        // NaN
+      "1.0,-4,0,0,4,2,0,10,car,1,,\n"         // negative id
+      "abc,5,0,0,4,2,0,10,car,1,,\n"          // bad time
+      "1.0,6,0,0,-4,2,0,10,car,1,,\n"         // negative size
+      "1.0,7,0,0,4,2,0,10,boat,1,,\n"         // unknown class
+      "1.0,8,0,0,4,2,0,10,car,2,,\n"          // bad visible
+      "1.0,9,0,0,4,2,0,10,car,1,5,\n"         // half a reference
+      "2.0,10,0,0,4,2,0,10,truck,0,3,4\n");   // good
+  GroundTruthReadReport report;
+  const auto rows = read_ground_truth_csv(csv, "gt.csv", report);
+  ASSERT_TRUE(rows.is_ok());
+  ASSERT_EQ(rows->size(), 2u);
+  EXPECT_EQ(report.rows, 2u);
+  EXPECT_EQ(report.skipped, 8u);
+  ASSERT_EQ(report.problems.size(), 8u);
+  EXPECT_EQ(report.problems[0].rfind("gt.csv:3:", 0), 0u) << report.problems[0];
+  EXPECT_EQ((*rows)[1].id, 10u);
+  EXPECT_FALSE((*rows)[1].visible);
+  EXPECT_DOUBLE_EQ(*(*rows)[1].ref_y_m, 4.0);
+}
+
+TEST(GroundTruthCsv, MissingRequiredColumnIsAnErrorNamingIt) {
+  std::istringstream csv("time,id,x_m,y_m,length_m,width_m,speed_mps\n1,1,0,0,4,2,10\n");
+  GroundTruthReadReport report;
+  const auto rows = read_ground_truth_csv(csv, "gt.csv", report);
+  ASSERT_FALSE(rows.is_ok());
+  EXPECT_EQ(rows.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(rows.status().message().find("heading_deg"), std::string::npos);
+  std::istringstream empty("# only a comment\n");
+  EXPECT_FALSE(read_ground_truth_csv(empty, "gt.csv", report).is_ok());
+}

@@ -1,0 +1,184 @@
+// Fuzzy ID-switch score, gates and the one-to-one assignment.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include "cooptraj/postprocess/linking.hpp"
+
+namespace cooptraj::postprocess {
+namespace {
+
+constexpr TimestampNs kT0 = 1'700'000'000LL * kNsPerSecond;
+
+PieceEnd end_at(std::uint64_t id, double t_s, double x, double y, double v, double length = 4.5,
+                double width = 1.8) {
+  PieceEnd e;
+  e.id = id;
+  e.time_ns = kT0 + from_seconds(t_s);
+  e.x_m = x;
+  e.y_m = y;
+  e.heading_rad = 0;
+  e.speed_mps = v;
+  e.length_m = length;
+  e.width_m = width;
+  return e;
+}
+
+TEST(Membership, IsOneBelowThresholdAndFallsAboveIt) {
+  EXPECT_DOUBLE_EQ(membership(0.0, 0.5, 0.2), 1.0);
+  EXPECT_DOUBLE_EQ(membership(0.49, 0.5, 0.2), 1.0);
+  EXPECT_DOUBLE_EQ(membership(0.5, 0.5, 0.2), 1.0);  // continuous at the threshold
+  EXPECT_LT(membership(0.6, 0.5, 0.2), 1.0);
+  EXPECT_LT(membership(0.9, 0.5, 0.2), membership(0.6, 0.5, 0.2));
+  EXPECT_DOUBLE_EQ(membership(-0.9, 0.5, 0.2), membership(0.9, 0.5, 0.2));
+  EXPECT_NEAR(membership(0.7, 0.5, 0.2), std::exp(-0.5), 1e-12);
+  EXPECT_GT(membership(100.0, 0.5, 0.2), -1e-300);
+}
+
+TEST(LinkScore, IdenticalContinuationScoresOne) {
+  const LinkConfig cfg;
+  const auto a = end_at(1, 10.0, 0, 0, 25);
+  const auto b = end_at(2, 11.5, 25 * 1.5, 0, 25);
+  const auto s = score_link(a, b, cfg);
+  EXPECT_EQ(s.gate, LinkGate::kPassed);
+  EXPECT_DOUBLE_EQ(s.alpha_downtrack, 0.0);
+  EXPECT_DOUBLE_EQ(s.alpha_speed, 0.0);
+  EXPECT_DOUBLE_EQ(s.alpha_box, 0.0);
+  EXPECT_DOUBLE_EQ(s.theta, 1.0);
+  EXPECT_NEAR(s.implied_speed_mps, 25.0, 1e-9);
+}
+
+TEST(LinkScore, EachDifferenceLowersTheScore) {
+  LinkConfig cfg;
+  cfg.score_threshold = 0.0;  // look at the scores only
+  const auto a = end_at(1, 10.0, 0, 0, 25);
+  const double base = score_link(a, end_at(2, 12.0, 50, 0, 25), cfg).theta;
+  ASSERT_DOUBLE_EQ(base, 1.0);
+  // Downtrack: 5 m further than predicted (alpha = 5 / (25 * 2 * 0.1) = 1 -> past the threshold).
+  const auto down = score_link(a, end_at(2, 12.0, 56, 0, 25), cfg);
+  EXPECT_LT(down.theta_downtrack, 1.0);
+  EXPECT_LT(down.theta, base);
+  // Speed: 20 % slower.
+  const auto speed = score_link(a, end_at(2, 12.0, 45, 0, 20), cfg);
+  EXPECT_LT(speed.theta_speed, 1.0);
+  EXPECT_LT(speed.theta, base);
+  // Box: a truck after a car.
+  const auto box = score_link(a, end_at(2, 12.0, 50, 0, 25, 12.0, 2.5), cfg);
+  EXPECT_LT(box.theta_box, 1.0);
+  EXPECT_LT(box.theta, base);
+  // Larger differences, lower scores.
+  EXPECT_LT(score_link(a, end_at(2, 12.0, 50, 0, 25, 16.0, 2.5), cfg).theta, box.theta);
+  EXPECT_LT(score_link(a, end_at(2, 12.0, 58, 0, 25), cfg).theta, down.theta);
+}
+
+TEST(LinkScore, ThresholdDecidesSameObject) {
+  LinkConfig cfg;
+  const auto a = end_at(1, 10.0, 0, 0, 25);
+  cfg.score_threshold = 0.99;
+  EXPECT_EQ(score_link(a, end_at(2, 12.0, 50, 0, 25, 12.0, 2.5), cfg).gate, LinkGate::kBelowThreshold);
+  cfg.score_threshold = 0.5;
+  EXPECT_EQ(score_link(a, end_at(2, 12.0, 50, 0, 25, 12.0, 2.5), cfg).gate, LinkGate::kPassed);
+}
+
+TEST(LinkGates, ImpliedSpeedRejectsAnImpossibleLink) {
+  const LinkConfig cfg;
+  const auto a = end_at(1, 10.0, 0, 0, 30);
+  const auto b = end_at(2, 11.0, 300, 0, 30);  // 300 m in 1 s
+  EXPECT_EQ(score_link(a, b, cfg).gate, LinkGate::kImpliedSpeed);
+  const auto back = end_at(3, 11.0, -30, 0, 30);  // moved backwards
+  EXPECT_EQ(score_link(a, back, cfg).gate, LinkGate::kImpliedSpeed);
+  const std::vector<PieceEnd> ends{a}, starts{b};
+  EXPECT_TRUE(decide_links(ends, starts, cfg).empty());
+}
+
+TEST(LinkGates, LaneAndCrosstrackMustBeConsistent) {
+  const LinkConfig cfg;
+  auto a = end_at(1, 10.0, 0, 0, 25);
+  auto b = end_at(2, 11.0, 25, 0, 25);
+  a.lane_id = 1;
+  b.lane_id = 3;
+  EXPECT_EQ(score_link(a, b, cfg).gate, LinkGate::kLane);
+  b.lane_id = 2;
+  EXPECT_EQ(score_link(a, b, cfg).gate, LinkGate::kPassed);
+  const auto lateral = end_at(3, 11.0, 25, -6.0, 25);  // 6 m to the right in 1 s
+  EXPECT_EQ(score_link(end_at(1, 10.0, 0, 0, 25), lateral, cfg).gate, LinkGate::kLane);
+}
+
+TEST(LinkGates, OrderAndHorizon) {
+  const LinkConfig cfg;
+  const auto a = end_at(1, 10.0, 0, 0, 25);
+  EXPECT_EQ(score_link(a, end_at(2, 10.0, 0, 0, 25), cfg).gate, LinkGate::kNotAfter);
+  EXPECT_EQ(score_link(a, end_at(2, 10.0 + cfg.horizon_s + 0.1, 25 * (cfg.horizon_s + 0.1), 0, 25), cfg).gate,
+            LinkGate::kBeyondHorizon);
+}
+
+TEST(DecideLinks, OneToOneAssignmentBeatsGreedy) {
+  // A1 fits B1 perfectly and B2 nearly as well; A2 fits only B1 (B2 is too far
+  // to its right). Greedy takes A1-B1 and strands A2; the assignment links both.
+  const double dt = 0.5;
+  const auto a1 = end_at(1, 10.0, 0, 0.0, 25);
+  const auto a2 = end_at(2, 10.0, 0, -1.2, 25, 6.0, 1.8);
+  const auto b1 = end_at(11, 10.0 + dt, 25 * dt, -0.6, 25);
+  const auto b2 = end_at(12, 10.0 + dt, 25 * dt, 0.6, 25, 5.5, 1.8);
+  const std::vector<PieceEnd> ends{a1, a2}, starts{b1, b2};
+  LinkConfig cfg;
+  // Scores, for the greedy contrast.
+  const auto s11 = score_link(a1, b1, cfg), s12 = score_link(a1, b2, cfg);
+  const auto s21 = score_link(a2, b1, cfg), s22 = score_link(a2, b2, cfg);
+  ASSERT_EQ(s11.gate, LinkGate::kPassed);
+  ASSERT_EQ(s12.gate, LinkGate::kPassed);
+  ASSERT_EQ(s21.gate, LinkGate::kPassed);
+  ASSERT_NE(s22.gate, LinkGate::kPassed);
+  ASSERT_GT(s11.theta, s12.theta);
+  // Greedy: best pair first.
+  const std::size_t greedy_links = 1;  // A1-B1, then A2 has only B1 left, which is taken
+  const auto links = decide_links(ends, starts, cfg);
+  ASSERT_EQ(links.size(), 2U);
+  EXPECT_GT(links.size(), greedy_links);
+  EXPECT_EQ(links[0].old_index, 0U);
+  EXPECT_EQ(links[0].new_index, 1U);
+  EXPECT_EQ(links[1].old_index, 1U);
+  EXPECT_EQ(links[1].new_index, 0U);
+}
+
+TEST(Assignment, MatchesBruteForceOnRandomMatrices) {
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (auto [rows, cols] : std::vector<std::pair<std::size_t, std::size_t>>{{4, 4}, {3, 5}, {5, 3}, {1, 4}, {6, 6}}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      std::vector<double> c(rows * cols);
+      for (double& v : c) v = u(rng);
+      const auto a = min_cost_assignment(c, rows, cols);
+      double got = 0;
+      std::size_t assigned = 0;
+      for (std::size_t i = 0; i < rows; ++i) {
+        if (a[i] >= 0) {
+          got += c[i * cols + static_cast<std::size_t>(a[i])];
+          ++assigned;
+        }
+      }
+      EXPECT_EQ(assigned, std::min(rows, cols));
+      // Brute force over permutations of the larger side.
+      const std::size_t n = std::max(rows, cols);
+      std::vector<std::size_t> perm(n);
+      std::iota(perm.begin(), perm.end(), 0);
+      double best = 1e300;
+      do {
+        double s = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          const std::size_t r = rows <= cols ? i : perm[i];
+          const std::size_t col = rows <= cols ? perm[i] : i;
+          if (r < rows && col < cols) s += c[r * cols + col];
+        }
+        best = std::min(best, s);
+      } while (std::next_permutation(perm.begin(), perm.end()));
+      EXPECT_NEAR(got, best, 1e-9);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cooptraj::postprocess

@@ -1,0 +1,73 @@
+// Gap filling: fusion weights and the forward / backward predictions.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "cooptraj/postprocess/reconstruction.hpp"
+
+namespace cooptraj::postprocess {
+namespace {
+
+constexpr TimestampNs kT0 = 1'700'000'000LL * kNsPerSecond;
+
+TEST(FusionWeights, AreOneAndZeroAtTheGapEnds) {
+  EXPECT_DOUBLE_EQ(fusion_weights(0.0, 2.0).forward, 1.0);
+  EXPECT_DOUBLE_EQ(fusion_weights(0.0, 2.0).backward, 0.0);
+  EXPECT_DOUBLE_EQ(fusion_weights(2.0, 2.0).forward, 0.0);
+  EXPECT_DOUBLE_EQ(fusion_weights(2.0, 2.0).backward, 1.0);
+  EXPECT_DOUBLE_EQ(fusion_weights(0.5, 2.0).forward, 0.75);
+  EXPECT_DOUBLE_EQ(fusion_weights(0.5, 2.0).backward, 0.25);
+}
+
+TEST(ReconstructGap, FillsAtTheSamplePeriodStrictlyInsideTheGap) {
+  const GapEnd a{kT0, 0, 0, 0, 20, {}, {}};
+  const GapEnd b{kT0 + kNsPerSecond, 20, 0, 0, 20, {}, {}};
+  const auto g = reconstruct_gap(a, b, 100 * kNsPerMs);
+  ASSERT_EQ(g.size(), 9U);
+  EXPECT_EQ(g.front().time_ns, kT0 + 100 * kNsPerMs);
+  EXPECT_EQ(g.back().time_ns, kT0 + 900 * kNsPerMs);
+  EXPECT_NEAR(g.front().weight_forward, 0.9, 1e-12);
+  EXPECT_NEAR(g.back().weight_forward, 0.1, 1e-12);
+  for (const auto& s : g) EXPECT_NEAR(s.x_m, 20.0 * to_seconds(s.time_ns - kT0), 1e-9);
+  EXPECT_TRUE(reconstruct_gap(b, a, 100 * kNsPerMs).empty());
+}
+
+TEST(ReconstructGap, FusesForwardAndBackwardPredictions) {
+  // The new piece starts 1 m to the left of the old one's prediction: the
+  // fused path moves from the forward to the backward prediction linearly.
+  const GapEnd a{kT0, 0, 0, 0, 10, {}, {}};
+  const GapEnd b{kT0 + 2 * kNsPerSecond, 20, 1.0, 0, 10, {}, {}};
+  const auto g = reconstruct_gap(a, b, 100 * kNsPerMs);
+  ASSERT_EQ(g.size(), 19U);
+  for (const auto& s : g) {
+    const double dt = to_seconds(s.time_ns - kT0);
+    EXPECT_NEAR(s.y_m, dt / 2.0 * 1.0, 1e-9);
+    EXPECT_NEAR(s.x_m, 10 * dt, 1e-9);
+  }
+}
+
+TEST(ReconstructGap, InterpolatesHeadingAlongTheShorterArcAndSpeed) {
+  const GapEnd a{kT0, 0, 0, std::numbers::pi - 0.1, 10, {}, {}};
+  const GapEnd b{kT0 + kNsPerSecond, -10, 0, -std::numbers::pi + 0.1, 20, {}, {}};
+  const auto g = reconstruct_gap(a, b, 100 * kNsPerMs);
+  ASSERT_FALSE(g.empty());
+  const auto& mid = g[4];  // 0.5 s
+  EXPECT_NEAR(std::abs(mid.heading_rad), std::numbers::pi, 1e-9);
+  EXPECT_NEAR(mid.speed_mps, 15.0, 1e-9);
+}
+
+TEST(ReconstructGap, FusesDowntrackWhenBothEndsHaveIt) {
+  GapEnd a{kT0, 0, 0, 0, 10, 100.0, 2.0};
+  GapEnd b{kT0 + kNsPerSecond, 10, 0, 0, 10, 110.0, 4.0};
+  const auto g = reconstruct_gap(a, b, 100 * kNsPerMs);
+  ASSERT_TRUE(g[4].s_m && g[4].d_m);
+  EXPECT_NEAR(*g[4].s_m, 105.0, 1e-9);
+  EXPECT_NEAR(*g[4].d_m, 3.0, 1e-9);
+  b.s_m.reset();
+  EXPECT_FALSE(reconstruct_gap(a, b, 100 * kNsPerMs)[4].s_m);
+}
+
+}  // namespace
+}  // namespace cooptraj::postprocess

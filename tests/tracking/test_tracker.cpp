@@ -1,0 +1,358 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <random>
+#include <set>
+
+#include "cooptraj/common/error.hpp"
+#include "cooptraj/config/config.hpp"
+#include "cooptraj/tracking/kitti.hpp"
+#include "cooptraj/tracking/tracker.hpp"
+
+namespace cooptraj::tracking {
+namespace {
+
+constexpr DurationNs kPeriod = 100 * kNsPerMs;  // 10 Hz
+constexpr TimestampNs kStart = 1'700'000'000 * kNsPerSecond;
+
+Detection car(double x, double y, double yaw = 0.0, float score = 0.9F) {
+  Detection d;
+  d.x = x;
+  d.y = y;
+  d.z = 0.8;
+  d.length = 4.5;
+  d.width = 1.8;
+  d.height = 1.6;
+  d.yaw = yaw;
+  d.score = score;
+  d.object_class = ObjectClass::kCar;
+  return d;
+}
+
+DetectionBatch batch_at(int frame, std::vector<Detection> dets) {
+  return DetectionBatch{kStart + frame * kPeriod, std::move(dets)};
+}
+
+TrackerConfig test_config() {
+  TrackerConfig c;
+  c.min_hits_to_confirm = 3;
+  c.max_coast_ns = 300 * kNsPerMs;
+  c.max_tentative_coast_ns = 0;
+  return c;
+}
+
+TEST(Tracker, TrackGoesTentativeConfirmedCoastingDeleted) {
+  Tracker tracker(test_config());
+  int frame = 0;
+  ASSERT_TRUE(tracker.update(batch_at(frame++, {car(0, 0)})).is_ok());
+  ASSERT_EQ(tracker.tracks().size(), 1U);
+  EXPECT_EQ(tracker.tracks()[0].status, TrackStatus::kTentative);
+  ASSERT_TRUE(tracker.update(batch_at(frame++, {car(1, 0)})).is_ok());
+  EXPECT_EQ(tracker.tracks()[0].status, TrackStatus::kTentative);
+  ASSERT_TRUE(tracker.update(batch_at(frame++, {car(2, 0)})).is_ok());
+  EXPECT_EQ(tracker.tracks()[0].status, TrackStatus::kConfirmed);
+  EXPECT_EQ(tracker.tracks()[0].hits, 3U);
+  EXPECT_EQ(tracker.tracks()[0].detection_index, 0);
+  const std::uint64_t id = tracker.tracks()[0].id;
+  // Unseen for 100, 200, 300 ms: coasting, predicted forward at ~10 m/s.
+  for (int k = 1; k <= 3; ++k) {
+    ASSERT_TRUE(tracker.update(batch_at(frame++, {})).is_ok());
+    ASSERT_EQ(tracker.tracks().size(), 1U) << "after " << k << " misses";
+    EXPECT_EQ(tracker.tracks()[0].status, TrackStatus::kCoasting);
+    EXPECT_EQ(tracker.tracks()[0].detection_index, -1);
+    EXPECT_EQ(tracker.tracks()[0].time_since_update_ns, k * kPeriod);
+  }
+  EXPECT_GT(tracker.tracks()[0].x, 2.5);
+  // 400 ms > max_coast: deleted.
+  ASSERT_TRUE(tracker.update(batch_at(frame++, {})).is_ok());
+  EXPECT_TRUE(tracker.tracks().empty());
+  ASSERT_EQ(tracker.deleted_ids().size(), 1U);
+  EXPECT_EQ(tracker.deleted_ids()[0], id);
+  EXPECT_EQ(tracker.stats().tracks_deleted, 1U);
+}
+
+TEST(Tracker, CoastingTrackIsRecoveredWithItsId) {
+  Tracker tracker(test_config());
+  int frame = 0;
+  for (int k = 0; k < 4; ++k) ASSERT_TRUE(tracker.update(batch_at(frame++, {car(k * 1.0, 0)})).is_ok());
+  const std::uint64_t id = tracker.tracks().at(0).id;
+  ASSERT_TRUE(tracker.update(batch_at(frame++, {})).is_ok());
+  ASSERT_TRUE(tracker.update(batch_at(frame++, {car(6.0, 0)})).is_ok());
+  ASSERT_EQ(tracker.tracks().size(), 1U);
+  EXPECT_EQ(tracker.tracks()[0].id, id);
+  EXPECT_EQ(tracker.tracks()[0].status, TrackStatus::kConfirmed);
+}
+
+TEST(Tracker, TentativeTrackMissingOnceIsDeleted) {
+  Tracker tracker(test_config());
+  ASSERT_TRUE(tracker.update(batch_at(0, {car(0, 0)})).is_ok());
+  ASSERT_TRUE(tracker.update(batch_at(1, {})).is_ok());
+  EXPECT_TRUE(tracker.tracks().empty());
+}
+
+TEST(Tracker, IdsAreNeverReused) {
+  Tracker tracker(test_config());
+  std::set<std::uint64_t> seen;
+  std::uint64_t last_max = 0;
+  for (int frame = 0; frame < 60; ++frame) {
+    // A new object every 5 frames far from the others, living 3 frames.
+    std::vector<Detection> dets;
+    for (int k = 0; k <= frame / 5; ++k) {
+      if (frame - k * 5 < 3) dets.push_back(car(100.0 * k, 0));
+    }
+    ASSERT_TRUE(tracker.update(batch_at(frame, dets)).is_ok());
+    for (const Track& t : tracker.tracks()) {
+      if (t.age_frames == 1) {
+        EXPECT_TRUE(seen.insert(t.id).second) << "id " << t.id << " reused";
+        EXPECT_GT(t.id, last_max);
+        last_max = t.id;
+      }
+    }
+  }
+  EXPECT_EQ(seen.size(), 12U);
+  EXPECT_EQ(*seen.begin(), 1U);
+}
+
+TEST(Tracker, HeadingFlipIsResolvedWithTheVelocityDirection) {
+  TrackerConfig c = test_config();
+  c.heading_flip_min_speed_mps = 2.0;
+  Tracker tracker(c);
+  // Driving east at 10 m/s, but the detector reports the box turned by pi.
+  for (int frame = 0; frame < 10; ++frame) {
+    ASSERT_TRUE(tracker.update(batch_at(frame, {car(frame * 1.0, 0.0, std::numbers::pi)})).is_ok());
+  }
+  ASSERT_EQ(tracker.tracks().size(), 1U);
+  const Track& t = tracker.tracks()[0];
+  EXPECT_NEAR(t.velocity_x, 10.0, 0.5);
+  EXPECT_NEAR(t.heading, 0.0, 0.05);
+  EXPECT_GE(t.heading_flips, 1U);
+  // Flipped detections keep updating the track without fighting the heading.
+  EXPECT_EQ(t.hits, 10U);
+}
+
+TEST(Tracker, HeadingFollowsTheBoxWhenResolutionIsOff) {
+  TrackerConfig c = test_config();
+  c.resolve_heading_with_velocity = false;
+  Tracker tracker(c);
+  for (int frame = 0; frame < 10; ++frame) {
+    ASSERT_TRUE(tracker.update(batch_at(frame, {car(frame * 1.0, 0.0, std::numbers::pi)})).is_ok());
+  }
+  EXPECT_NEAR(std::abs(tracker.tracks().at(0).heading), std::numbers::pi, 0.05);
+}
+
+TEST(Tracker, DimensionsAreSmoothed) {
+  Tracker tracker(test_config());
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  for (int frame = 0; frame < 50; ++frame) {
+    Detection d = car(frame * 1.0, 0.0);
+    d.length += noise(rng);
+    ASSERT_TRUE(tracker.update(batch_at(frame, {d})).is_ok());
+  }
+  EXPECT_NEAR(tracker.tracks().at(0).length, 4.5, 0.15);
+}
+
+/// Two cars on crossing paths, plus a third in the opposite lane; seeded noise.
+TEST(Tracker, CrossingTargetsKeepTheirIds) {
+  for (const MotionModel model : {MotionModel::kConstantVelocity, MotionModel::kConstantAcceleration,
+                                  MotionModel::kCtrv}) {
+    for (const AssociationCost cost : {AssociationCost::kEuclidean, AssociationCost::kMahalanobis,
+                                       AssociationCost::kIouBev}) {
+      TrackerConfig c = test_config();
+      c.motion_model = model;
+      c.association_cost = cost;
+      c.min_iou = 0.01;
+      Tracker tracker(c);
+      std::mt19937 rng(42);
+      std::normal_distribution<double> noise(0.0, 0.15);
+      std::map<int, std::uint64_t> id_of_truth;
+      int switches = 0;
+      for (int frame = 0; frame < 80; ++frame) {
+        const double t = frame * 0.1;
+        // Car 0: east at 12 m/s along y = 0, at (48, 0) at t = 4 s; car 1: 12 m/s heading 0.6 rad,
+        // through (48, 0) at t = 3.7 s (closest approach ~2 m); car 2: west at 15 m/s along y = 4,
+        // passing both.
+        const double x[3] = {12.0 * t, 48.0 + 12.0 * std::cos(0.6) * (t - 3.7), 100.0 - 15.0 * t};
+        const double y[3] = {0.0, 12.0 * std::sin(0.6) * (t - 3.7), 4.0};
+        const double yaw[3] = {0.0, 0.6, std::numbers::pi};
+        std::vector<Detection> dets;
+        std::vector<int> truth;
+        for (int k : {2, 0, 1}) {  // fixed non-sorted order
+          dets.push_back(car(x[k] + noise(rng), y[k] + noise(rng), yaw[k] + 0.3 * noise(rng)));
+          truth.push_back(k);
+        }
+        ASSERT_TRUE(tracker.update(batch_at(frame, dets)).is_ok());
+        for (const Track& tr : tracker.tracks()) {
+          if (tr.detection_index < 0 || tr.status != TrackStatus::kConfirmed) continue;
+          const int k = truth[static_cast<std::size_t>(tr.detection_index)];
+          auto [it, inserted] = id_of_truth.try_emplace(k, tr.id);
+          if (!inserted && it->second != tr.id) {
+            ++switches;
+            it->second = tr.id;
+          }
+        }
+      }
+      EXPECT_EQ(switches, 0) << "model " << static_cast<int>(model) << " cost " << static_cast<int>(cost);
+      EXPECT_EQ(id_of_truth.size(), 3U);
+      EXPECT_EQ(tracker.stats().tracks_born, 3U) << "model " << static_cast<int>(model) << " cost "
+                                                 << static_cast<int>(cost);
+    }
+  }
+}
+
+TEST(Tracker, ConstantAccelerationModelEstimatesAcceleration) {
+  TrackerConfig c = test_config();
+  c.motion_model = MotionModel::kConstantAcceleration;
+  Tracker tracker(c);
+  for (int frame = 0; frame < 60; ++frame) {
+    const double t = frame * 0.1;
+    ASSERT_TRUE(tracker.update(batch_at(frame, {car(5.0 * t + 0.5 * 2.0 * t * t, 0.0)})).is_ok());
+  }
+  const Track& tr = tracker.tracks().at(0);
+  EXPECT_NEAR(tr.acceleration, 2.0, 0.2);
+  EXPECT_NEAR(tr.speed, 5.0 + 2.0 * 5.9, 0.3);
+}
+
+TEST(Tracker, CtrvModelEstimatesTurnRate) {
+  TrackerConfig c = test_config();
+  c.motion_model = MotionModel::kCtrv;
+  Tracker tracker(c);
+  const double w = 0.3, v = 10.0, r = v / w;  // rad/s, m/s, m
+  for (int frame = 0; frame < 60; ++frame) {
+    const double a = w * frame * 0.1;
+    ASSERT_TRUE(tracker.update(batch_at(frame, {car(r * std::sin(a), r * (1 - std::cos(a)), a)})).is_ok());
+  }
+  const Track& tr = tracker.tracks().at(0);
+  EXPECT_NEAR(tr.yaw_rate, w, 0.03);
+  EXPECT_NEAR(tr.speed, v, 0.3);
+  EXPECT_NEAR(tr.heading, w * 5.9, 0.05);
+}
+
+TEST(Tracker, InvalidDetectionsAreRejectedAndCounted) {
+  Tracker tracker(test_config());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<Detection> dets = {car(0, 0), car(nan, 0), car(0, inf), car(10, 10), car(20, 20), car(30, 30),
+                                 car(2e6, 0)};
+  dets[3].length = -1.0;
+  dets[4].width = 500.0;
+  dets[5].yaw = nan;
+  ASSERT_TRUE(tracker.update(batch_at(0, dets)).is_ok());
+  EXPECT_EQ(tracker.tracks().size(), 1U);
+  EXPECT_EQ(tracker.stats().invalid_detections, 6U);
+  EXPECT_EQ(tracker.stats().detections, 7U);
+  Detection nan_score = car(1, 0);
+  nan_score.score = std::numeric_limits<float>::quiet_NaN();
+  ASSERT_TRUE(tracker.update(batch_at(1, {nan_score})).is_ok());
+  EXPECT_EQ(tracker.stats().invalid_detections, 7U);
+  for (const Track& t : tracker.tracks()) EXPECT_TRUE(std::isfinite(t.x) && std::isfinite(t.length));
+}
+
+TEST(Tracker, OutOfOrderAndDuplicateStampsAreRejectedAndCounted) {
+  Tracker tracker(test_config());
+  ASSERT_TRUE(tracker.update(batch_at(5, {car(0, 0)})).is_ok());
+  const Status dup = tracker.update(batch_at(5, {car(0, 0)}));
+  EXPECT_EQ(dup.code(), StatusCode::kOutOfOrder);
+  const Status old = tracker.update(batch_at(4, {car(0, 0)}));
+  EXPECT_EQ(old.code(), StatusCode::kOutOfOrder);
+  EXPECT_EQ(tracker.stats().out_of_order_batches, 2U);
+  EXPECT_EQ(tracker.stats().batches, 1U);
+  ASSERT_EQ(tracker.tracks().size(), 1U);
+  EXPECT_EQ(tracker.tracks()[0].hits, 1U);
+  EXPECT_TRUE(tracker.update(batch_at(6, {car(1, 0)})).is_ok());
+  EXPECT_EQ(tracker.tracks()[0].hits, 2U);
+}
+
+TEST(Tracker, LowScoreDetectionsAreIgnoredAndLowBirthScoresStartNoTrack) {
+  TrackerConfig c = test_config();
+  c.min_detection_score = 0.2F;
+  c.min_birth_score = 0.6F;
+  Tracker tracker(c);
+  ASSERT_TRUE(tracker.update(batch_at(0, {car(0, 0, 0, 0.1F), car(50, 0, 0, 0.4F)})).is_ok());
+  EXPECT_TRUE(tracker.tracks().empty());
+  EXPECT_EQ(tracker.stats().low_score_detections, 1U);
+  ASSERT_TRUE(tracker.update(batch_at(1, {car(50, 0, 0, 0.9F)})).is_ok());
+  ASSERT_EQ(tracker.tracks().size(), 1U);
+  // ... but a low-score detection still updates an existing track.
+  ASSERT_TRUE(tracker.update(batch_at(2, {car(50, 0, 0, 0.4F)})).is_ok());
+  EXPECT_EQ(tracker.tracks()[0].hits, 2U);
+}
+
+TEST(Tracker, TracksCarryObservingAgentsAndScore) {
+  TrackerConfig c = test_config();
+  c.min_hits_to_confirm = 2;
+  Tracker tracker(c);
+  Detection a = car(0, 0, 0, 0.8F);
+  a.observed_by = {"cav1"};
+  Detection b = car(1, 0, 0, 0.4F);
+  b.observed_by = {"cav2", "rsu1"};
+  ASSERT_TRUE(tracker.update(batch_at(0, {a})).is_ok());
+  ASSERT_TRUE(tracker.update(batch_at(1, {b})).is_ok());
+  const Track& t = tracker.tracks().at(0);
+  EXPECT_EQ(t.observed_by, (std::vector<std::string>{"cav2", "rsu1"}));
+  EXPECT_EQ(t.observed_by_all, (std::vector<std::string>{"cav1", "cav2", "rsu1"}));
+  EXPECT_NEAR(t.score, 0.5 * 0.4 + 0.5 * 0.8, 1e-6);  // default score_smoothing 0.5
+  ASSERT_TRUE(tracker.update(batch_at(2, {})).is_ok());
+  EXPECT_TRUE(tracker.tracks().at(0).observed_by.empty());
+}
+
+TEST(Tracker, ClassesDoNotAssociateAcrossTypes) {
+  Tracker tracker(test_config());
+  ASSERT_TRUE(tracker.update(batch_at(0, {car(0, 0)})).is_ok());
+  Detection ped = car(0.2, 0);
+  ped.object_class = ObjectClass::kPedestrian;
+  ASSERT_TRUE(tracker.update(batch_at(1, {ped})).is_ok());
+  EXPECT_EQ(tracker.stats().tracks_born, 2U);
+}
+
+TEST(Tracker, StartupConfirmationConfirmsTracksOfTheFirstBatches) {
+  TrackerConfig c = test_config();
+  c.startup_confirm_batches = 2;
+  Tracker tracker(c);
+  ASSERT_TRUE(tracker.update(batch_at(0, {car(0, 0)})).is_ok());
+  EXPECT_EQ(tracker.tracks().at(0).status, TrackStatus::kConfirmed);
+  ASSERT_TRUE(tracker.update(batch_at(1, {car(1, 0)})).is_ok());
+  ASSERT_TRUE(tracker.update(batch_at(2, {car(1.5, 0), car(40, 0)})).is_ok());
+  ASSERT_EQ(tracker.tracks().size(), 2U);
+  EXPECT_EQ(tracker.tracks()[1].status, TrackStatus::kTentative);
+}
+
+TEST(TrackerConfig, BindsFromYamlAndRejectsUnknownKeys) {
+  const auto c = config::load_string<TrackerConfig>(
+      "tracker:\n  motion_model: ctrv\n  association_cost: iou_3d\n  max_coast: 2s\n"
+      "  process_noise: {acceleration: 9.0}\n  min_hits_to_confirm: 2\n",
+      "test.yaml", "tracker");
+  EXPECT_EQ(c.motion_model, MotionModel::kCtrv);
+  EXPECT_EQ(c.association_cost, AssociationCost::kIou3d);
+  EXPECT_EQ(c.max_coast_ns, 2 * kNsPerSecond);
+  EXPECT_EQ(c.process_noise.acceleration, 9.0);
+  EXPECT_EQ(c.min_hits_to_confirm, 2U);
+  EXPECT_THROW((void)config::load_string<TrackerConfig>("max_distanse_m: 2\n", "t.yaml"), ConfigError);
+  EXPECT_THROW((void)config::load_string<TrackerConfig>("motion_model: bicycle9\n", "t.yaml"), ConfigError);
+  EXPECT_THROW((void)config::load_string<TrackerConfig>("position_std_m: -1\n", "t.yaml"), ConfigError);
+}
+
+TEST(TrackerConfig, ShippedConfigFilesLoad) {
+  const std::string dir = std::string(COOPTRAJ_SOURCE_DIR) + "/deploy/config/";
+  const auto server = config::load_file<TrackerConfig>(dir + "tracker.yaml", "tracker");
+  EXPECT_NO_THROW(validate(server));
+  EXPECT_EQ(server, TrackerConfig{}) << "tracker.yaml must list the built-in defaults";
+  const auto kitti = config::load_file<TrackerConfig>(dir + "tracker_kitti.yaml", "tracker");
+  EXPECT_NO_THROW(validate(kitti));
+  EXPECT_EQ(kitti, kitti::tuned_tracker_config()) << "tracker_kitti.yaml must match the built-in KITTI config";
+}
+
+TEST(TrackerConfig, InvalidConfigThrowsAtConstruction) {
+  TrackerConfig c;
+  c.score_smoothing = 0.0;
+  EXPECT_THROW(Tracker{c}, ConfigError);
+  c = TrackerConfig{};
+  c.min_hits_to_confirm = 0;
+  EXPECT_THROW(Tracker{c}, ConfigError);
+}
+
+}  // namespace
+}  // namespace cooptraj::tracking
