@@ -39,6 +39,7 @@ tracker:
   # rejected (counted), as are NaN / infinite ones.
   min_detection_score: 0.0
   min_birth_score: 0.0
+  birth_exclusion_m: 3.0   # no track is born within this distance of a track updated in the same batch (duplicate boxes of one object) [m]; 0 = off
   max_dimension_m: 40.0
   max_abs_coordinate_m: 1000000.0
   # Track management: tentative until min_hits_to_confirm hits, then

@@ -20,6 +20,7 @@ tracker:
   startup_confirm_batches: 3      # objects present at the start are reported at once
   max_coast: 500ms                # bridge detector misses, keep the id
   max_tentative_coast: 200ms
+  birth_exclusion_m: 0.0          # off: one detector, no duplicate boxes from several agents
   resolve_heading_with_velocity: false  # velocities are relative to the moving ego vehicle
   score_smoothing: 1.0            # track score = latest detection probability (the evaluator averages per track)
 

@@ -40,6 +40,7 @@ void bind(config::Node& node, SourceSection& s) {
   node.required("path", s.path);
   node.optional("speed", s.speed, config::Range{0.0, 1000.0});
   node.optional("loop", s.loop);
+  node.optional("start_at_ns", s.start_at_ns, config::at_least<TimestampNs>(0));
 }
 
 namespace {
@@ -134,16 +135,20 @@ int run_edge_agent(const EdgeAgentConfig& config, const std::filesystem::path& c
     rates = {0, now_ns};
   };
 
-  const TimestampNs start_ns = clock.now_ns();
+  if (config.source.start_at_ns > 0) {
+    const TimestampNs wait_ns = config.source.start_at_ns - clock.now_ns();
+    if (wait_ns > 0 && app::StopSignal::sleep_for(std::chrono::nanoseconds(wait_ns))) return exit_code::kOk;
+  }
+  const TimestampNs start_ns = config.source.start_at_ns > 0 ? config.source.start_at_ns : clock.now_ns();
   rates.window_start_ns = start_ns;
   TimestampNs next_status_ns = start_ns;
   DurationNs loop_offset_ns = 0;
   do {
     for (const ScriptedFrame& frame : frames) {
       const DurationNs drive_t_ns = loop_offset_ns + frame.t_ns - frames.front().t_ns;
+      TimestampNs due_ns = clock.now_ns();
       if (config.source.speed > 0) {
-        const TimestampNs due_ns =
-            start_ns + static_cast<DurationNs>(static_cast<double>(drive_t_ns) / config.source.speed);
+        due_ns = start_ns + static_cast<DurationNs>(static_cast<double>(drive_t_ns) / config.source.speed);
         if (const TimestampNs now = clock.now_ns(); due_ns > now &&
                                                     app::StopSignal::sleep_for(std::chrono::nanoseconds(due_ns - now))) {
           break;
@@ -151,7 +156,14 @@ int run_edge_agent(const EdgeAgentConfig& config, const std::filesystem::path& c
       }
       if (app::StopSignal::requested()) break;
       const TimestampNs now_ns = clock.now_ns();
-      Result<FrameMessages> messages = builder.build(frame, start_ns + drive_t_ns, now_ns);
+      // Stamps live on the drive's timeline: capture = start + drive time, and
+      // receive = capture + the (speed-scaled) delay of this frame, so a replay
+      // at any speed keeps the spacing a live drive has.
+      const TimestampNs capture_ns = start_ns + drive_t_ns;
+      const double speed = config.source.speed > 0 ? config.source.speed : 1.0;
+      const TimestampNs receive_ns =
+          capture_ns + static_cast<DurationNs>(static_cast<double>(std::max<DurationNs>(0, now_ns - due_ns)) * speed);
+      Result<FrameMessages> messages = builder.build(frame, capture_ns, receive_ns);
       if (!messages) {
         ++failed;
         limited.warn("frame at {:.3f} s skipped: {}", to_seconds(frame.t_ns), messages.status().to_string());

@@ -28,6 +28,10 @@ struct SourceSection {
   std::filesystem::path path;            ///< relative to the config file
   double speed = 1.0;                    ///< playback speed factor; 0 = as fast as possible
   bool loop = false;                     ///< start over at the end
+  /// Wall-clock instant to start at [ns since the Unix epoch]; 0 = at once.
+  /// Agents replaying one scenario get the same value, so that their drives
+  /// share one timeline (capture stamps = start_at + drive time).
+  TimestampNs start_at_ns = 0;
 };
 
 void bind(config::Node& node, SourceSection& section);

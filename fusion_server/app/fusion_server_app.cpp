@@ -2,6 +2,8 @@
 
 #include <atomic>
 #include <cmath>
+#include <limits>
+#include <map>
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -354,12 +356,31 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
   server_status.agent_kind = AgentKind::kServer;
   std::uint64_t ticks_at_last_status = 0;
 
+  // Data clock: the watermark is the slowest live agent's newest receive
+  // stamp, so a replay runs as fast as its slowest agent and no frame of a
+  // live agent is late; agents silent for stale_after (wall time) stop holding it back.
+  struct AgentClock {
+    TimestampNs newest_receive_ns = 0;
+    TimestampNs last_arrival_ns = 0;
+  };
+  std::map<std::string, AgentClock> agent_clocks;
   auto receive_time = [&](const MessageHeader& h, TimestampNs local_ns) {
     if (!data_clock) return local_ns;
-    TimestampNs expected = data_now_ns.load();
-    while (h.receive_stamp_ns > expected && !data_now_ns.compare_exchange_weak(expected, h.receive_stamp_ns)) {
-    }
+    AgentClock& c = agent_clocks[h.agent_id];
+    c.newest_receive_ns = std::max(c.newest_receive_ns, h.receive_stamp_ns);
+    c.last_arrival_ns = local_ns;
     return h.receive_stamp_ns;
+  };
+  auto update_watermark = [&](TimestampNs local_ns) {
+    if (!data_clock || agent_clocks.empty()) return;
+    TimestampNs slowest = std::numeric_limits<TimestampNs>::max();
+    TimestampNs fastest = 0;
+    for (const auto& [id, c] : agent_clocks) {
+      fastest = std::max(fastest, c.newest_receive_ns);
+      if (local_ns - c.last_arrival_ns <= config.stale_after_ns) slowest = std::min(slowest, c.newest_receive_ns);
+    }
+    const TimestampNs mark = slowest == std::numeric_limits<TimestampNs>::max() ? fastest : slowest;
+    if (mark > data_now_ns.load()) data_now_ns.store(mark);
   };
   auto handle_liveliness = [&](auto& subscriber) {
     for (const auto& e : subscriber.take_liveliness_events()) {
@@ -407,6 +428,7 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
       to_engine(std::move(s.message), receive_ns);
     }
 
+    update_watermark(now_ns);
     handle_liveliness(detections);
     handle_liveliness(ego);
     handle_liveliness(status);
@@ -438,6 +460,11 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
     }
   }
 
+  if (data_clock) {  // the end of the data: let the slowest agents' last frames count
+    TimestampNs fastest = 0;
+    for (const auto& [id, c] : agent_clocks) fastest = std::max(fastest, c.newest_receive_ns);
+    if (fastest > data_now_ns.load()) data_now_ns.store(fastest);
+  }
   ingest_done = true;
   engine_thread.join();
   output_thread.join();

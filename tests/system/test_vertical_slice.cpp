@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <map>
+#include <set>
 #include <string>
 
 #include "dds_test_support.hpp"
@@ -83,6 +85,19 @@ class VerticalSlice : public ::testing::Test {
     return rows;
   }
 
+  /// Rows per track id of tracks.csv, and the set of observed_by values seen.
+  std::map<std::uint64_t, std::size_t> track_rows(std::set<std::string>* observed = nullptr) const {
+    std::ifstream in(dir_ / "out" / "tracks.csv");
+    std::string line;
+    std::getline(in, line);  // header
+    std::map<std::uint64_t, std::size_t> rows;
+    while (std::getline(in, line)) {
+      ++rows[std::stoull(line.substr(0, line.find(',')))];
+      if (observed != nullptr) observed->insert(line.substr(line.rfind(',') + 1));
+    }
+    return rows;
+  }
+
   nlohmann::json summary() const {
     std::ifstream in(dir_ / "out" / "summary.json");
     return nlohmann::json::parse(in);
@@ -91,13 +106,14 @@ class VerticalSlice : public ::testing::Test {
   fs::path dir_;
 };
 
+// Real time, live clock: what a deployment does.
 TEST_F(VerticalSlice, TwoAgentsOnDifferentVendorsReachTheServer) {
   const int domain = testing::test_domain_id(70);
   Process server(kBin + "fusion_server", {"-c", server_config(domain, "{exit_when_idle: 1500ms, duration: 60s}")},
                  (dir_ / "server.log").string());
-  Process cav1(kBin + "edge_agent", {"-c", agent_config("cav1", "fastdds", domain, 10.0)},
+  Process cav1(kBin + "edge_agent", {"-c", agent_config("cav1", "fastdds", domain, 1.0)},
                (dir_ / "cav1.log").string());
-  Process cav2(kBin + "edge_agent", {"-c", agent_config("cav2", "cyclonedds", domain, 10.0)},
+  Process cav2(kBin + "edge_agent", {"-c", agent_config("cav2", "cyclonedds", domain, 1.0)},
                (dir_ / "cav2.log").string());
 
   EXPECT_EQ(cav1.wait(milliseconds(30000)), 0) << cav1.output();
@@ -115,6 +131,44 @@ TEST_F(VerticalSlice, TwoAgentsOnDifferentVendorsReachTheServer) {
   }
   EXPECT_EQ(s["queue_drops"], 0);
   EXPECT_EQ(s["conversion_errors"], 0);
+
+  // 6 surrounding vehicles plus each CAV seen by the other: 8 objects, each
+  // one track for the whole drive (no ID switch), some fused from both agents.
+  // Live, the agents' LiDAR phases are unsynchronised; short duplicate tracks
+  // of single-agent objects still appear then (known, see the issue notes),
+  // so only the full-length tracks are counted here.
+  std::set<std::string> observed;
+  const auto tracks = track_rows(&observed);
+  std::size_t full_length = 0;
+  for (const auto& [id, rows] : tracks) full_length += rows >= 80U ? 1 : 0;
+  EXPECT_EQ(full_length, 8U) << server.output();
+  EXPECT_TRUE(observed.contains("cav1|cav2") || observed.contains("cav2|cav1")) << "no fused track";
+}
+
+// Replayed ten times faster than real time: the server's data clock follows
+// the agents' own stamps, so the tracks come out the same as live.
+TEST_F(VerticalSlice, DataClockTracksAFastReplay) {
+  const int domain = testing::test_domain_id(74);
+  Process server(kBin + "fusion_server",
+                 {"-c", server_config(domain, "{exit_when_idle: 1500ms, duration: 60s, clock: data}")},
+                 (dir_ / "server.log").string());
+  // Both agents replay on one timeline: same start instant, 2 s from now.
+  const auto start_at = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::system_clock::now().time_since_epoch() + std::chrono::seconds(2))
+                            .count();
+  Process cav1(kBin + "edge_agent", {"-c", agent_config("cav1", "fastdds", domain, 10.0), "--set",
+                                     "source.start_at_ns=" + std::to_string(start_at)},
+               (dir_ / "cav1.log").string());
+  Process cav2(kBin + "edge_agent", {"-c", agent_config("cav2", "cyclonedds", domain, 10.0), "--set",
+                                     "source.start_at_ns=" + std::to_string(start_at)},
+               (dir_ / "cav2.log").string());
+  EXPECT_EQ(cav1.wait(milliseconds(30000)), 0) << cav1.output();
+  EXPECT_EQ(cav2.wait(milliseconds(30000)), 0) << cav2.output();
+  ASSERT_EQ(server.wait(milliseconds(30000)), 0) << server.output();
+  const auto tracks = track_rows();
+  EXPECT_EQ(tracks.size(), 8U) << server.output();
+  for (const auto& [id, rows] : tracks) EXPECT_GE(rows, 80U) << "track " << id << " is fragmented";
+  EXPECT_EQ(summary()["frames_too_late"], 0);
 }
 
 // An agent killed mid-run is detected as lost; what arrived before stays in

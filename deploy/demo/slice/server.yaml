@@ -6,3 +6,5 @@ dds:
   fastdds_participant_profile: cooptraj_participant_loopback
 output: {directory: out/demo}
 run: {exit_when_idle: 2s, duration: 120s}
+engine:
+  reference_agent: cav1   # headway and closest distances relative to CAV1 (the paper's reference CAV)

@@ -92,6 +92,9 @@ struct TrackerConfig {
   // Detection filtering.
   float min_detection_score = 0.0F;     ///< lower scores are ignored (counted) [-]
   float min_birth_score = 0.0F;         ///< an unmatched detection starts a track from this score [-]
+  /// No track is born from a detection closer than this to a track updated in
+  /// the same batch (a duplicate box of that object) [m]; 0 = off.
+  double birth_exclusion_m = 3.0;
   double max_dimension_m = 40.0;        ///< a box side above this is rejected (counted) [m]
   double max_abs_coordinate_m = 1.0e6;  ///< |x|, |y|, |z| above this is rejected (counted) [m]
 
@@ -132,6 +135,7 @@ struct TrackerStats {
   std::uint64_t tracks_confirmed = 0;
   std::uint64_t tracks_deleted = 0;
   std::uint64_t tracks_diverged = 0;        ///< deleted because the filter produced a non-finite state
+  std::uint64_t births_suppressed = 0;      ///< unmatched detections next to an updated track (duplicates)
 };
 
 /// The multi-object tracker. Not thread-safe; one instance per stream.
