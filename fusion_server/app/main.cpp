@@ -2,7 +2,6 @@
 //   fusion_server [run] -c FILE [--set k=v]...   the daemon (DDS in, tables out)
 //   fusion_server postprocess | postprocess-eval | eval | track-kitti | frenet ...   offline tools
 
-#include <CLI/CLI.hpp>
 #include <map>
 
 #include "cmd_eval.hpp"
@@ -12,11 +11,10 @@
 #include "cmd_run.hpp"
 #include "cmd_track_kitti.hpp"
 #include "cooptraj/app/app.hpp"
-#include "cooptraj/common/error.hpp"
+#include "cooptraj/app/subcommands.hpp"
 
 namespace {
 
-using cooptraj::fusion::SubcommandAction;
 using cooptraj::fusion::SubcommandFactory;
 
 constexpr SubcommandFactory kSubcommands[] = {
@@ -32,25 +30,8 @@ constexpr SubcommandFactory kSubcommands[] = {
 
 int main(int argc, char** argv) {
   return cooptraj::app::run_main("fusion_server", [&] {
-    CLI::App cli{"CoopTraj fusion server: agents over DDS in, map-frame trajectory tables out"};
-    cli.require_subcommand(0, 1);
-    // Without a subcommand, the top-level options run the daemon.
-    const SubcommandAction run_default = cooptraj::fusion::add_run_options(cli);
-    std::vector<std::pair<CLI::App*, SubcommandAction>> actions;
-    for (const SubcommandFactory factory : kSubcommands) {
-      const std::size_t before = cli.get_subcommands({}).size();
-      SubcommandAction action = factory(cli);
-      actions.emplace_back(cli.get_subcommands({}).at(before), std::move(action));
-    }
-    try {
-      cli.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      const int code = cli.exit(e);
-      return code == 0 ? 0 : cooptraj::exit_code::kConfigError;
-    }
-    for (auto& [sub, action] : actions) {
-      if (sub->parsed()) return action();
-    }
-    return run_default();
+    return cooptraj::app::run_subcommands(argc, argv,
+                                          "CoopTraj fusion server: agents over DDS in, map-frame trajectory tables out",
+                                          cooptraj::fusion::add_run_options, kSubcommands);
   });
 }

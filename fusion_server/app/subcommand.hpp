@@ -1,19 +1,13 @@
 #pragma once
 /// @file subcommand.hpp
-/// fusion_server is one program with subcommands (run, postprocess, eval,
-/// track-kitti, frenet). Each lives in app/cmd_<name>.cpp and registers
-/// itself on the parent CLI: it adds its options and returns the function
-/// main calls when that subcommand was chosen.
+/// The subcommands of fusion_server (see common/app subcommands.hpp): each lives in
+/// app/cmd_<name>.cpp and registers itself with `add_<name>_command`.
 
-#include <CLI/CLI.hpp>
-#include <functional>
+#include "cooptraj/app/subcommands.hpp"
 
 namespace cooptraj::fusion {
 
-/// What main runs for a chosen subcommand; returns the exit code.
-using SubcommandAction = std::function<int()>;
-
-/// Adds a subcommand to `parent`; the returned action reads the parsed options.
-using SubcommandFactory = SubcommandAction (*)(CLI::App& parent);
+using app::SubcommandAction;
+using app::SubcommandFactory;
 
 }  // namespace cooptraj::fusion

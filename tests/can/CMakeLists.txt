@@ -23,5 +23,5 @@ cooptraj_add_fuzzer(fuzz_dbc
 # edge_agent's main registers the same function).
 cooptraj_add_unit_test(test_cmd_decode_can
   SOURCES test_cmd_decode_can.cpp ${PROJECT_SOURCE_DIR}/edge_agent/app/cmd_decode_can.cpp
-  LIBS cooptraj::can cooptraj::log CLI11::CLI11)
+  LIBS cooptraj::can cooptraj::log cooptraj::app CLI11::CLI11)
 target_include_directories(test_cmd_decode_can PRIVATE ${PROJECT_SOURCE_DIR}/edge_agent/app)

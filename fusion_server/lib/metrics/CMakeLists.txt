@@ -1,7 +1,6 @@
 # Evaluation metrics: CLEAR MOT, HOTA, RMSE by range, the KITTI tracking
 # protocol and the simulator's ground-truth table. Pure: parses from streams.
 add_library(cooptraj_metrics
-  src/assignment.cpp
   src/kitti.cpp
   src/ground_truth.cpp
   src/track_eval.cpp)

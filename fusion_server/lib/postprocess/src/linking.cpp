@@ -74,65 +74,6 @@ LinkScore score_link(const PieceEnd& old_end, const PieceEnd& new_start, const L
   return score;
 }
 
-std::vector<int> min_cost_assignment(std::span<const double> cost, std::size_t rows, std::size_t cols) {
-  std::vector<int> result(rows, -1);
-  if (rows == 0 || cols == 0) return result;
-  // Jonker-Volgenant style O(n^3) Hungarian on the transposed problem when rows > cols.
-  const bool transpose = rows > cols;
-  const std::size_t n = transpose ? cols : rows;  // n <= m
-  const std::size_t m = transpose ? rows : cols;
-  auto c = [&](std::size_t i, std::size_t j) { return transpose ? cost[j * cols + i] : cost[i * cols + j]; };
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  std::vector<double> u(n + 1, 0), v(m + 1, 0);
-  std::vector<std::size_t> p(m + 1, 0), way(m + 1, 0);
-  for (std::size_t i = 1; i <= n; ++i) {
-    p[0] = i;
-    std::size_t j0 = 0;
-    std::vector<double> minv(m + 1, kInf);
-    std::vector<bool> used(m + 1, false);
-    do {
-      used[j0] = true;
-      const std::size_t i0 = p[j0];
-      double delta = kInf;
-      std::size_t j1 = 0;
-      for (std::size_t j = 1; j <= m; ++j) {
-        if (used[j]) continue;
-        const double cur = c(i0 - 1, j - 1) - u[i0] - v[j];
-        if (cur < minv[j]) {
-          minv[j] = cur;
-          way[j] = j0;
-        }
-        if (minv[j] < delta) {
-          delta = minv[j];
-          j1 = j;
-        }
-      }
-      for (std::size_t j = 0; j <= m; ++j) {
-        if (used[j]) {
-          u[p[j]] += delta;
-          v[j] -= delta;
-        } else {
-          minv[j] -= delta;
-        }
-      }
-      j0 = j1;
-    } while (p[j0] != 0);
-    do {
-      const std::size_t j1 = way[j0];
-      p[j0] = p[j1];
-      j0 = j1;
-    } while (j0 != 0);
-  }
-  for (std::size_t j = 1; j <= m; ++j) {
-    if (p[j] == 0) continue;
-    if (transpose) {
-      result[j - 1] = static_cast<int>(p[j] - 1);
-    } else {
-      result[p[j] - 1] = static_cast<int>(j - 1);
-    }
-  }
-  return result;
-}
 
 std::vector<Link> decide_links(std::span<const PieceEnd> ends, std::span<const PieceEnd> starts,
                                const LinkConfig& config) {

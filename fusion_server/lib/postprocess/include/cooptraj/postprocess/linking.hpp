@@ -1,4 +1,6 @@
 #pragma once
+
+#include "cooptraj/common/assignment.hpp"
 /// @file linking.hpp
 /// Discontinuity (ID switch) detection (paper section "Trajectory discontinuity
 /// detection"), in a consistent form:
@@ -89,9 +91,8 @@ struct Link {
 [[nodiscard]] std::vector<Link> decide_links(std::span<const PieceEnd> ends, std::span<const PieceEnd> starts,
                                              const LinkConfig& config);
 
-/// Minimum-cost assignment of a rows x cols cost matrix (row-major; any
-/// shape): returns, per row, the assigned column or -1. Every row (if rows <=
-/// cols) or every column is assigned. O(n^3) Hungarian algorithm.
-[[nodiscard]] std::vector<int> min_cost_assignment(std::span<const double> cost, std::size_t rows, std::size_t cols);
+/// Minimum-cost assignment of a rows x cols cost matrix (the shared O(n^3)
+/// Hungarian solver of common/core); per row the assigned column or -1.
+using cooptraj::min_cost_assignment;
 
 }  // namespace cooptraj::postprocess

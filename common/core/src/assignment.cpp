@@ -1,10 +1,10 @@
-#include "cooptraj/metrics/assignment.hpp"
+#include "cooptraj/common/assignment.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-namespace cooptraj::metrics {
+namespace cooptraj {
 
 namespace {
 
@@ -107,4 +107,4 @@ std::vector<int> min_cost_assignment(std::span<const double> cost, std::size_t r
   return result;
 }
 
-}  // namespace cooptraj::metrics
+}  // namespace cooptraj
