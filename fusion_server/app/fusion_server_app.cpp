@@ -313,7 +313,8 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
   });
 
   // ---- output thread: files and DDS tracks ------------------------------------
-  std::string output_error;
+  std::string output_error;  // written by the output thread only; read after it joined
+  std::atomic<bool> output_failed{false};
   std::thread output_thread([&] {
     std::uint32_t sequence = 0;
     for (;;) {
@@ -334,6 +335,7 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
           if (f == nullptr) continue;
           if (Status s = f->flush(); !s && output_error.empty()) {
             output_error = s.message();
+            output_failed = true;
             logger->error("{}; stopping", output_error);
             app::StopSignal::request();
           }
@@ -443,7 +445,7 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
       server_status.detection_rate_hz = static_cast<float>(static_cast<double>(ticks - ticks_at_last_status) / period_s);
       server_status.frames_dropped = counters.frames_rejected.load();
       server_status.packets_dropped = counters.engine_queue_drops.load() + counters.output_queue_drops.load();
-      server_status.health = output_error.empty() ? Health::kOk : Health::kError;
+      server_status.health = output_failed.load() ? Health::kError : Health::kOk;
       server_status.message = "live_agents=" + std::to_string(registry.live_count()) +
                               " tick_ms=" + std::to_string(static_cast<double>(counters.last_tick_latency_ns) * 1e-6);
       (void)status_out.publish(server_status, now_ns);
