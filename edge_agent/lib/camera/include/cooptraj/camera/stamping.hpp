@@ -16,15 +16,8 @@
 
 namespace cooptraj::camera {
 
-/// A compressed camera frame, shaped like the IDL's CompressedImage.
-struct CompressedImage {
-  MessageHeader header;
-  std::string format = "jpeg";     ///< "jpeg"
-  std::uint32_t width = 0;         ///< [px]
-  std::uint32_t height = 0;        ///< [px]
-  std::vector<std::uint8_t> data;  ///< the encoded bytes
-  bool operator==(const CompressedImage&) const = default;
-};
+/// A compressed camera frame: the message published on topics::kCameraImage.
+using cooptraj::CompressedImage;
 
 /// Which stamp a frame's output (header.sensor_stamp_ns of published images,
 /// CameraFrame::stamp_ns) carries.
