@@ -361,7 +361,6 @@ Status Tracker::update(const DetectionBatch& batch) {
   }
   tracks_.resize(keep);
   filters_.resize(keep);
-  const std::size_t surviving = tracks_.size();
   const double exclusion_sq = config_.birth_exclusion_m * config_.birth_exclusion_m;
   for (std::size_t j = 0; j < usable_.size(); ++j) {
     if (assignment.row_of_col[j] >= 0) continue;
@@ -369,8 +368,10 @@ Status Tracker::update(const DetectionBatch& batch) {
     if (d.score < config_.min_birth_score) continue;
     // A second box of an object that already has a track (e.g. two agents'
     // boxes the late fusion could not merge) must not start a duplicate.
+    // Tracks born earlier in this batch count too: two agents' boxes of one
+    // new object must not start two tracks.
     bool duplicate = false;
-    for (std::size_t t = 0; t < surviving && exclusion_sq > 0; ++t) {
+    for (std::size_t t = 0; t < tracks_.size() && exclusion_sq > 0; ++t) {
       const double dx = tracks_[t].x - d.x;
       const double dy = tracks_[t].y - d.y;
       if (tracks_[t].detection_index >= 0 && dx * dx + dy * dy < exclusion_sq) {
