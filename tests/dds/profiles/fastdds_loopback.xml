@@ -16,7 +16,7 @@
         <transport_id>cooptraj_test_udp_loopback</transport_id>
         <type>UDPv4</type>
         <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
-        <maxInitialPeersRange>160</maxInitialPeersRange>
+        <maxInitialPeersRange>100</maxInitialPeersRange>
         <maxMessageSize>16384</maxMessageSize>
       </transport_descriptor>
     </transport_descriptors>
