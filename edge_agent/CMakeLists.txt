@@ -7,6 +7,8 @@
 #   can       - pure: candump, DBC parsing and decoding, vehicle state mapping
 #   can_io    - adapters: SocketCAN, candump log replay, memory bus
 #   camera    - adapter over OpenCV (V4L2 / video files), JPEG, recording
+#   detection - pure: ROI, ground segmentation, clustering, box fitting (point cloud -> boxes)
+#   sim       - the scenario simulator cooptraj-sim (see sim/CMakeLists.txt)
 add_subdirectory(lib/capture)
 add_subdirectory(lib/lidar)
 add_subdirectory(lib/lidar_io)
@@ -15,6 +17,8 @@ add_subdirectory(lib/gnss_io)
 add_subdirectory(lib/can)
 add_subdirectory(lib/can_io)
 add_subdirectory(lib/camera)
+add_subdirectory(lib/detection)
+add_subdirectory(sim)
 
 add_library(cooptraj_edge lib/src/scripted_drive.cpp lib/src/frame_builder.cpp)
 add_library(cooptraj::edge ALIAS cooptraj_edge)
@@ -23,7 +27,7 @@ target_link_libraries(cooptraj_edge PUBLIC cooptraj::common cooptraj::geodesy)
 cooptraj_set_warnings(cooptraj_edge)
 
 add_executable(edge_agent app/main.cpp app/cmd_run.cpp app/edge_agent_app.cpp
-  app/cmd_decode_lidar.cpp app/cmd_decode_gnss.cpp app/cmd_decode_can.cpp)
+  app/cmd_decode_lidar.cpp app/cmd_decode_gnss.cpp app/cmd_decode_can.cpp app/cmd_detect.cpp)
 target_link_libraries(edge_agent PRIVATE cooptraj::edge cooptraj::app cooptraj::lidar_io cooptraj::gnss_io
-  cooptraj_can_io cooptraj::can CLI11::CLI11)
+  cooptraj_can_io cooptraj::can cooptraj::detection CLI11::CLI11)
 cooptraj_set_warnings(edge_agent)

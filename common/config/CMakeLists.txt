@@ -1,4 +1,4 @@
-add_library(cooptraj_config src/config.cpp)
+add_library(cooptraj_config src/config.cpp src/message_binds.cpp)
 add_library(cooptraj::config ALIAS cooptraj_config)
 target_include_directories(cooptraj_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cooptraj_config PUBLIC cooptraj::common yaml-cpp)

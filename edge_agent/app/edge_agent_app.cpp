@@ -6,20 +6,9 @@
 
 #include "cooptraj/common/clock.hpp"
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/config/message_binds.hpp"
 #include "cooptraj/edge/frame_builder.hpp"
 #include "cooptraj/edge/scripted_drive.hpp"
-
-namespace cooptraj {
-// ADL: Pose3D lives in namespace cooptraj.
-void bind(config::Node& node, Pose3D& pose) {
-  node.optional("x", pose.x);
-  node.optional("y", pose.y);
-  node.optional("z", pose.z);
-  node.optional("roll", pose.roll);
-  node.optional("pitch", pose.pitch);
-  node.optional("yaw", pose.yaw);
-}
-}  // namespace cooptraj
 
 namespace cooptraj::edge {
 

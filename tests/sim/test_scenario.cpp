@@ -1,0 +1,73 @@
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "cooptraj/common/error.hpp"
+#include "cooptraj/sim/scenario.hpp"
+
+namespace cooptraj::sim {
+namespace {
+
+TEST(Scenario, EmptyFileGivesTheDefaultExperiment) {
+  const ScenarioSpec s = parse_scenario("", "empty.yaml", "/base");
+  ASSERT_EQ(s.agents.size(), 3U);
+  EXPECT_EQ(s.agents[0].id, "cav1");
+  EXPECT_EQ(s.agents[1].follow, "cav1");
+  EXPECT_DOUBLE_EQ(s.agents[1].follow_gap_m, 40);
+  EXPECT_EQ(s.agents[2].kind, AgentKind::kRsu);
+  EXPECT_FALSE(s.agents[2].can.enabled);
+  EXPECT_EQ(s.agents[0].can.dbc, std::filesystem::path("/dbc/cooptraj_sim_tesla.dbc"));
+  EXPECT_EQ(s.agents[0].can.mapping, std::filesystem::path("/can/cav1_tesla.yaml"));
+  EXPECT_EQ(s.traffic.types.size(), 4U);
+  EXPECT_EQ(s.road.freeway.lanes, 3);
+}
+
+TEST(Scenario, ReadsNestedKeys) {
+  const ScenarioSpec s = parse_scenario(R"(
+name: test
+seed: 7
+road: {grade: 0.02, freeway: {lanes: 4, curve_radius_m: 600}}
+traffic:
+  vehicles: 10
+  slowdowns: [{at_s: 5, lane: 2}]
+agents:
+  - {id: a, lane: 3, lidar: {mount: {x: 1, z: 2}, rpm: 900}}
+  - {id: b, follow: a, gnss: {format: novatel}}
+)", "t.yaml");
+  EXPECT_EQ(s.seed, 7U);
+  EXPECT_EQ(s.road.freeway.lanes, 4);
+  EXPECT_DOUBLE_EQ(s.road.freeway.curve_radius_m, 600);
+  EXPECT_DOUBLE_EQ(s.road.grade, 0.02);
+  ASSERT_EQ(s.traffic.slowdowns.size(), 1U);
+  EXPECT_EQ(s.traffic.slowdowns[0].lane, 2);
+  ASSERT_EQ(s.agents.size(), 2U);
+  EXPECT_DOUBLE_EQ(s.agents[0].lidar.mount.z, 2);
+  EXPECT_DOUBLE_EQ(s.agents[0].lidar.rpm, 900);
+  EXPECT_EQ(s.agents[1].gnss.format, GnssSpec::Format::kNovatel);
+  EXPECT_FALSE(s.agents[1].can.enabled);  // no DBC given
+}
+
+void expect_error(const std::string& yaml, const std::string& fragment) {
+  try {
+    (void)parse_scenario(yaml, "bad.yaml");
+    ADD_FAILURE() << "no error for: " << yaml;
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("bad.yaml"), std::string::npos) << what;
+    EXPECT_NE(what.find(fragment), std::string::npos) << what;
+  }
+}
+
+TEST(Scenario, BadFilesNameFileAndKey) {
+  expect_error("traffic: {vehicels: 3}", "traffic.vehicels");
+  expect_error("road: {freeway: {lanes: 0}}", "road.freeway.lanes");
+  expect_error("agents: [{id: a}, {id: a}]", "duplicate agent id");
+  expect_error("agents: [{id: a, follow: x}]", "unknown agent 'x'");
+  expect_error("agents: [{id: a, lane: 5}]", "lane 5");
+  expect_error("agents: [{id: 'a b'}]", "agents[0].id");
+  expect_error("traffic: {desired_speed_min_mps: 30, desired_speed_max_mps: 20}", "desired_speed_min_mps");
+  expect_error("seed: [1]", "seed");
+}
+
+}  // namespace
+}  // namespace cooptraj::sim
