@@ -21,6 +21,8 @@ PACKAGES=(
   clang libclang-rt-14-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev googletest libbenchmark-dev
+  # cnn_seg tests: write small ONNX models with the ONNX protobuf classes (onnx_proto)
+  libonnx-dev libprotobuf-dev
 )
 
 # One dpkg-query for all packages; a package it does not know prints nothing.

@@ -2,3 +2,8 @@
 cooptraj_add_unit_test(test_sim_core
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_scenario.cpp ${CMAKE_CURRENT_LIST_DIR}/test_traffic.cpp
   LIBS cooptraj::sim)
+cooptraj_add_integration_test(test_sim_program
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_sim_program.cpp
+  LIBS cooptraj::metrics cooptraj::capture cooptraj::lidar_io yaml-cpp
+  TIMEOUT 300)
+add_dependencies(test_sim_program cooptraj-sim edge_agent)

@@ -1,11 +1,13 @@
 # cooptraj::lidar_io — adapters around cooptraj::lidar: packet sources (UDP,
 # pcap / pcapng replay, rosbag2 VelodyneScan, memory), the ROS 1 PointCloud2
-# bag reader and PCD / KITTI / calibration file helpers.
+# bag reader, PCD / KITTI / calibration file helpers and a UDP sink (live
+# streaming of simulated packets).
 find_package(SQLite3 REQUIRED)
 
 add_library(cooptraj_lidar_io
   src/packet_source.cpp
   src/udp_packet_source.cpp
+  src/udp_packet_sink.cpp
   src/pcap_packet_source.cpp
   src/rosbag2_velodyne.cpp
   src/rosbag1_pointcloud.cpp

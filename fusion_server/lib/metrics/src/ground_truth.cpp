@@ -34,11 +34,18 @@ bool parse_number(std::string_view text, double& out) {
   return !text.empty() && ec == std::errc() && ptr == text.data() + text.size() && std::isfinite(out);
 }
 
-enum Column { kTime, kId, kX, kY, kZ, kLength, kWidth, kHeight, kHeading, kSpeed, kClass, kVisible, kRefId, kRefX, kRefY, kCount };
+enum Column {
+  kTime, kId, kX, kY, kZ, kLength, kWidth, kHeight, kHeading, kSpeed, kClass, kVisible, kRefId, kRefX, kRefY, kVisibleBy,
+  kCount
+};
 constexpr const char* kNames[kCount] = {"time",     "id",          "x_m",       "y_m",   "z_m",     "length_m",
                                         "width_m",  "height_m",    "heading_deg", "speed_mps", "class", "visible",
-                                        "ref_id",   "ref_x_m",     "ref_y_m"};
-constexpr bool kRequired[kCount] = {true, true, true, true, false, true, true, false, true, true, false, false, false, false, false};
+                                        "ref_id",   "ref_x_m",     "ref_y_m",   "visible_by"};
+// The simulator's truth_vehicles.csv spells some columns without units.
+constexpr const char* kAliases[kCount] = {nullptr, nullptr, nullptr, nullptr, nullptr, "length", "width", "height",
+                                          nullptr, "speed", nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};
+constexpr bool kRequired[kCount] = {true,  true,  true,  true,  false, true,  true,  false,
+                                    true,  true,  false, false, false, false, false, false};
 
 }  // namespace
 
@@ -105,7 +112,8 @@ Result<std::vector<GroundTruthRow>> read_ground_truth_csv(std::istream& in, std:
   const auto names = split_csv(header);
   for (std::size_t i = 0; i < names.size(); ++i) {
     for (int c = 0; c < kCount; ++c) {
-      if (names[i] == kNames[c] && index[c] < 0) index[c] = static_cast<int>(i);
+      const bool match = names[i] == kNames[c] || (kAliases[c] != nullptr && names[i] == kAliases[c]);
+      if (match && index[c] < 0) index[c] = static_cast<int>(i);
     }
   }
   for (int c = 0; c < kCount; ++c) {
@@ -177,6 +185,8 @@ Result<std::vector<GroundTruthRow>> read_ground_truth_csv(std::istream& in, std:
         continue;
       }
     }
+    // visible_by ("cav1:120;rsu:35", empty = seen by nobody) decides when there is no visible column.
+    if (index[kVisible] < 0 && index[kVisibleBy] >= 0) r.visible = !trim(cell(kVisibleBy)).empty();
     r.ref_id = std::string(cell(kRefId));
     const bool has_rx = index[kRefX] >= 0 && !cell(kRefX).empty();
     const bool has_ry = index[kRefY] >= 0 && !cell(kRefY).empty();

@@ -19,7 +19,11 @@
 /// | visible | | no (1) | 0 = not observable by any agent (don't care: missing it is no error, tracking it no false positive) |
 /// | ref_id | | no | the reference CAV of this tick (e.g. "cav1") |
 /// | ref_x_m, ref_y_m | m | no | reference CAV position in the map frame at this tick; range bins are measured from it (map origin when absent) |
+/// | visible_by | | no | the simulator's "cav1:120;rsu:35" (LiDAR returns per agent); without a `visible` column, empty = not visible |
 ///
+/// The simulator's truth_vehicles.csv (`cooptraj-sim`) is read as it is:
+/// `length`, `width`, `height` and `speed` are accepted for `length_m`,
+/// `width_m`, `height_m` and `speed_mps`.
 /// The objects to track are the rows; the CAVs themselves should not appear
 /// as objects unless the fusion output is expected to contain them.
 

@@ -1,0 +1,233 @@
+// System tests of cooptraj-sim: the real program, its files, and the
+// project's own decoders and evaluator reading them.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "../support/process.hpp"
+#include "cooptraj/capture/pcap_reader.hpp"
+#include "cooptraj/lidar_io/udp_packet_source.hpp"
+#include "cooptraj/metrics/ground_truth.hpp"
+
+namespace cooptraj::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const std::string kBin = std::string(COOPTRAJ_BINARY_DIR) + "/bin/";
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("cooptraj_sim_test_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+/// Runs cooptraj-sim with `args`; returns its exit code, output in `log`.
+int run_sim(const std::vector<std::string>& args, const fs::path& log, std::chrono::seconds timeout = 120s) {
+  testing::Process p(kBin + "cooptraj-sim", args, log.string());
+  const int rc = p.wait(timeout);
+  if (rc != 0) std::cerr << p.output();
+  return rc;
+}
+
+/// One 2 s run of the default scenario shared by the tests (the exact acceptance invocation).
+const fs::path& default_run() {
+  static const fs::path dir = [] {
+    const fs::path d = fresh_dir("default") / "out";
+    const int rc = run_sim({"--scenario", "default", "--duration", "2", "--seed", "7", "--out", d.string()},
+                           d.parent_path() / "log.txt");
+    EXPECT_EQ(rc, 0);
+    return d;
+  }();
+  return dir;
+}
+
+TEST(SimProgram, WritesEveryOutputTheManifestNames) {
+  const fs::path& out = default_run();
+  const YAML::Node m = YAML::LoadFile((out / "manifest.yaml").string());
+  EXPECT_EQ(m["scenario"].as<std::string>(), "default");
+  EXPECT_EQ(m["seed"].as<int>(), 7);
+  EXPECT_DOUBLE_EQ(m["map_frame"]["origin"]["latitude_deg"].as<double>(), 34.0689);
+  ASSERT_TRUE(fs::exists(out / m["map"].as<std::string>()));
+  ASSERT_EQ(m["agents"].size(), 3U);
+  for (const YAML::Node& a : m["agents"]) {
+    const std::string id = a["id"].as<std::string>();
+    EXPECT_TRUE(fs::exists(out / a["lidar"]["pcap"].as<std::string>())) << id;
+    EXPECT_TRUE(fs::exists(out / a["gnss"]["file"].as<std::string>())) << id;
+    // 2 s of a 600 rpm VLP-32C: 12 firings of 55.296 us per packet.
+    EXPECT_NEAR(a["lidar"]["packets"].as<double>(), 2.0 / (12 * 55.296e-6), 3) << id;
+    if (a["kind"].as<std::string>() == "cav") {
+      EXPECT_TRUE(fs::exists(out / a["can"]["log"].as<std::string>())) << id;
+    }
+  }
+  const std::string truth = slurp(out / "truth_vehicles.csv");
+  EXPECT_EQ(truth.substr(0, truth.find('\n')),
+            "id,time,x_m,y_m,z_m,heading_deg,speed,acc,length,width,height,lanelet_id,lane_id,total_lanes,s,d,"
+            "visible_by,class,agent");
+  const std::string agents = slurp(out / "truth_agents.csv");
+  EXPECT_EQ(agents.substr(0, agents.find('\n')),
+            "agent,time,x_m,y_m,z_m,roll_deg,pitch_deg,heading_deg,speed,clock_offset_s");
+  EXPECT_EQ(std::count(agents.begin(), agents.end(), '\n'), 1 + 20 * 3);
+}
+
+TEST(SimProgram, TruthReadsWithTheEvaluatorAndVisibilityIsPlausible) {
+  const fs::path& out = default_run();
+  std::ifstream in(out / "truth_vehicles.csv");
+  metrics::GroundTruthReadReport report;
+  const auto rows = metrics::read_ground_truth_csv(in, "truth_vehicles.csv", report);
+  ASSERT_TRUE(rows) << rows.status().message();
+  EXPECT_EQ(report.skipped, 0U);
+  ASSERT_GT(rows->size(), 20U * 40U);
+  std::size_t visible = 0;
+  for (const metrics::GroundTruthRow& r : *rows) visible += r.visible ? 1 : 0;
+  EXPECT_GT(visible, rows->size() / 10);
+  EXPECT_LT(visible, rows->size());  // traffic far behind or ahead is out of range
+  // CAV2 follows CAV1: every tick, CAV1 (vehicle 1) is seen by CAV2.
+  std::istringstream lines(slurp(out / "truth_vehicles.csv"));
+  std::string line;
+  int cav1_rows = 0, cav1_seen_by_cav2 = 0;
+  while (std::getline(lines, line)) {
+    if (line.rfind("1,", 0) != 0) continue;
+    ++cav1_rows;
+    if (line.find("cav2:") != std::string::npos) ++cav1_seen_by_cav2;
+  }
+  EXPECT_EQ(cav1_rows, 20);
+  EXPECT_EQ(cav1_seen_by_cav2, 20);
+}
+
+TEST(SimProgram, OutputsDecodeWithTheProjectsDecoders) {
+  const fs::path& out = default_run();
+  const fs::path work = fresh_dir("decode");
+  {
+    testing::Process p(kBin + "edge_agent",
+                       {"decode-lidar", "--input", (out / "cav1/lidar.pcap").string(), "--model", "vlp32c",
+                        "--manual-timing", "--time-source", "sensor", "--out", (work / "pcd").string()},
+                       (work / "lidar.log").string());
+    ASSERT_EQ(p.wait(60s), 0) << p.output();
+    EXPECT_NE(p.output().find("0 bad timestamps"), std::string::npos) << p.output();
+    EXPECT_NE(p.output().find("rejected: 0 packets, 0 invalid blocks"), std::string::npos) << p.output();
+    std::size_t rotations = 0;
+    for (const auto& e : fs::directory_iterator(work / "pcd")) rotations += e.path().extension() == ".pcd" ? 1 : 0;
+    EXPECT_NEAR(static_cast<double>(rotations), 20, 1.5);
+  }
+  for (const std::string f : {"cav1/ins.csv", "cav2/novatel.log", "rsu/nmea.log"}) {
+    testing::Process p(kBin + "edge_agent", {"decode-gnss", "--input", (out / f).string(), "--out", (work / "g.csv").string()},
+                       (work / "gnss.log").string());
+    ASSERT_EQ(p.wait(60s), 0) << p.output();
+    const std::string csv = slurp(work / "g.csv");
+    const auto rows = std::count(csv.begin(), csv.end(), '\n') - 1;
+    const double expected = f == "cav1/ins.csv" ? 200 : f == "cav2/novatel.log" ? 42 : 2;  // 100 Hz, 20 Hz + BESTPOS 1 Hz, 1 Hz
+    EXPECT_GE(static_cast<double>(rows), expected) << f << "\n" << p.output();
+  }
+  {
+    const YAML::Node m = YAML::LoadFile((out / "manifest.yaml").string());
+    const YAML::Node cav1 = m["agents"][0];
+    testing::Process p(kBin + "edge_agent",
+                       {"decode-can", "--input", (out / "cav1/can.log").string(), "--dbc",
+                        cav1["can"]["dbc"].as<std::string>(), "--out", (work / "c.csv").string()},
+                       (work / "can.log").string());
+    ASSERT_EQ(p.wait(60s), 0) << p.output();
+    EXPECT_NE(p.output().find("not decoded: 0 frames"), std::string::npos) << p.output();
+  }
+}
+
+TEST(SimProgram, SameSeedGivesByteIdenticalFilesAnotherSeedDoesNot) {
+  const fs::path& a = default_run();
+  const fs::path b = fresh_dir("again") / "out";
+  ASSERT_EQ(run_sim({"--scenario", "default", "--duration", "2", "--seed", "7", "--out", b.string()},
+                    b.parent_path() / "log.txt"),
+            0);
+  std::size_t compared = 0;
+  for (const auto& e : fs::recursive_directory_iterator(a)) {
+    if (!e.is_regular_file()) continue;
+    const fs::path rel = fs::relative(e.path(), a);
+    ASSERT_TRUE(fs::exists(b / rel)) << rel;
+    EXPECT_TRUE(slurp(e.path()) == slurp(b / rel)) << rel << " differs";
+    ++compared;
+  }
+  EXPECT_GE(compared, 12U);
+  const fs::path c = fresh_dir("other") / "out";
+  ASSERT_EQ(run_sim({"--scenario", "default", "--duration", "2", "--seed", "8", "--out", c.string()},
+                    c.parent_path() / "log.txt"),
+            0);
+  EXPECT_NE(slurp(a / "truth_vehicles.csv"), slurp(c / "truth_vehicles.csv"));
+  EXPECT_NE(slurp(a / "cav1/lidar.pcap"), slurp(c / "cav1/lidar.pcap"));
+}
+
+TEST(SimProgram, BadScenarioFileGetsOneClearError) {
+  const fs::path dir = fresh_dir("bad");
+  {
+    std::ofstream f(dir / "bad.yaml");
+    f << "name: broken\ntraffic:\n  vehicles: 10\n  idm_speed: 3\n";
+  }
+  testing::Process p(kBin + "cooptraj-sim", {"--scenario", (dir / "bad.yaml").string(), "--out", (dir / "out").string()},
+                     (dir / "log.txt").string());
+  const int rc = p.wait(30s);
+  EXPECT_NE(rc, 0);
+  const std::string text = p.output();
+  EXPECT_NE(text.find("bad.yaml"), std::string::npos) << text;
+  EXPECT_NE(text.find("traffic.idm_speed"), std::string::npos) << text;
+  testing::Process missing(kBin + "cooptraj-sim", {"--scenario", "no_such_scenario", "--out", (dir / "out").string()},
+                           (dir / "log2.txt").string());
+  EXPECT_NE(missing.wait(30s), 0);
+  EXPECT_NE(missing.output().find("no_such_scenario.yaml"), std::string::npos) << missing.output();
+}
+
+TEST(SimProgram, LiveModeStreamsLidarPacketsAtRealTime) {
+  const fs::path dir = fresh_dir("live");
+  // Ports of this test process only, so parallel runs do not collide.
+  const int port = 21000 + static_cast<int>(::getpid() % 4000) * 2;
+  {
+    std::ofstream f(dir / "live.yaml");
+    f << "agents:\n"
+      << "  - {id: cav1, lane: 2, start_u_m: 240, lidar: {udp_port: " << port << "}, gnss: {udp_port: " << port + 1
+      << "}}\n";
+  }
+  lidar_io::UdpSourceConfig config;
+  config.bind_address = "127.0.0.1";
+  config.port = static_cast<std::uint16_t>(port);
+  lidar_io::UdpPacketSource source(config);
+  testing::Process p(kBin + "cooptraj-sim",
+                     {"--scenario", (dir / "live.yaml").string(), "--duration", "1", "--live", "--out",
+                      (dir / "out").string()},
+                     (dir / "log.txt").string());
+  std::atomic<bool> stop{false};
+  std::size_t packets = 0;
+  TimestampNs first = 0, last = 0;
+  std::thread receiver([&] {
+    while (!stop) {
+      if (auto packet = source.next()) {
+        if (packet->bytes.size() != 1206) continue;
+        ++packets;
+        if (first == 0) first = packet->stamp_ns;
+        last = packet->stamp_ns;
+      }
+    }
+  });
+  const int rc = p.wait(30s);
+  std::this_thread::sleep_for(300ms);
+  stop = true;
+  receiver.join();
+  EXPECT_EQ(rc, 0) << p.output();
+  EXPECT_GT(packets, 1400U);  // 1 s: ~1507 packets
+  // Paced at real time: the packets of 1 s arrive over about 1 s.
+  EXPECT_GT(static_cast<double>(last - first) * 1e-9, 0.8);
+}
+
+}  // namespace
+}  // namespace cooptraj::sim
