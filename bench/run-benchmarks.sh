@@ -55,6 +55,33 @@ for bench in "${benches[@]}"; do
   fi
 done
 
+# sim_realtime_factor: simulated seconds per wall second of cooptraj-sim on the
+# default scenario (3 agents), 2 LiDAR threads against 1 thread in the same run.
+SIM="$BIN_DIR/cooptraj-sim"
+if [[ -x "$SIM" ]]; then
+  sim_seconds="${BENCH_SIM_SECONDS:-20}"
+  sim_tmp="$(mktemp -d)"
+  sim_rate() {  # threads -> simulated seconds per wall second
+    local start end
+    start=$(date +%s.%N)
+    "$SIM" --scenario default --duration "$sim_seconds" --seed 1 --threads "$1" --quiet --out "$sim_tmp/t$1" >/dev/null
+    end=$(date +%s.%N)
+    awk -v s="$sim_seconds" -v a="$start" -v b="$end" 'BEGIN { printf "%.4f", s / (b - a) }'
+  }
+  echo "== cooptraj-sim ($sim_seconds s of the default scenario, 1 and 2 threads)" >&2
+  if one=$(sim_rate 1) && two=$(sim_rate 2); then
+    ratio=$(awk -v a="$two" -v b="$one" 'BEGIN { printf "%.4f", a / b }')
+    cat >"$OUT_DIR/extra/sim.json" <<JSON
+[{"name": "sim_realtime_factor", "value": $two, "unit": "sim s/wall s", "baseline": "one_thread",
+  "baseline_value": $one, "ratio": $ratio}]
+JSON
+  else
+    echo "run-benchmarks: cooptraj-sim failed" >&2
+    failed+=("cooptraj-sim")
+  fi
+  rm -rf "$sim_tmp"
+fi
+
 shopt -s nullglob
 extras=("$OUT_DIR"/extra/*.json)
 shopt -u nullglob

@@ -1,12 +1,14 @@
 # cooptraj_sim: scenario files, the road and its traffic (IDM + MOBIL), the
-# static clutter, the scene each sensor sees and the ground-truth rows.
+# static clutter, the scene each sensor sees, the ground-truth rows and the
+# evaluation of a detector against them.
 add_library(cooptraj_sim
   ${CMAKE_CURRENT_LIST_DIR}/src/scenario.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/traffic.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/src/world.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/src/world.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/detection_eval.cpp)
 add_library(cooptraj::sim ALIAS cooptraj_sim)
 target_link_libraries(cooptraj_sim PUBLIC cooptraj::sim_scene cooptraj::config cooptraj::worldmodel cooptraj::geodesy
-  PRIVATE fmt::fmt)
+  PRIVATE cooptraj::metrics fmt::fmt)
 cooptraj_set_warnings(cooptraj_sim)
 
 # The program. Needs the LiDAR and sensor encoder modules (lidar.cmake, sensors.cmake).

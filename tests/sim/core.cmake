@@ -1,6 +1,7 @@
 # Scenario files, traffic model, world and truth of the simulator.
 cooptraj_add_unit_test(test_sim_core
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_scenario.cpp ${CMAKE_CURRENT_LIST_DIR}/test_traffic.cpp
+          ${CMAKE_CURRENT_LIST_DIR}/test_detection_eval.cpp
   LIBS cooptraj::sim)
 cooptraj_add_integration_test(test_sim_program
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_sim_program.cpp
