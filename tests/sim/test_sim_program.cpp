@@ -14,6 +14,7 @@
 #include "cooptraj/capture/pcap_reader.hpp"
 #include "cooptraj/lidar_io/udp_packet_source.hpp"
 #include "cooptraj/metrics/ground_truth.hpp"
+#include <nlohmann/json.hpp>
 
 namespace cooptraj::sim {
 namespace {
@@ -143,6 +144,38 @@ TEST(SimProgram, OutputsDecodeWithTheProjectsDecoders) {
                        (work / "can.log").string());
     ASSERT_EQ(p.wait(60s), 0) << p.output();
     EXPECT_NE(p.output().find("not decoded: 0 frames"), std::string::npos) << p.output();
+  }
+}
+
+TEST(SimProgram, DetectorMeetsItsAccuracyGoalsOnTheSimulatedDrive) {
+  const fs::path& out = default_run();
+  const fs::path work = fresh_dir("detect");
+  for (const std::string agent : {"cav1", "rsu"}) {
+    const fs::path csv = work / (agent + ".csv");
+    testing::Process detect(kBin + "edge_agent",
+                            {"detect", "--input", (out / agent / "lidar.pcap").string(), "--out", csv.string()},
+                            (work / "detect.log").string());
+    ASSERT_EQ(detect.wait(120s), 0) << detect.output();
+    const fs::path json = work / (agent + ".json");
+    testing::Process eval(kBin + "edge_agent",
+                          {"detect-eval", "--sim", out.string(), "--agent", agent, "--detections", csv.string(),
+                           "--json", json.string()},
+                          (work / "eval.log").string());
+    ASSERT_EQ(eval.wait(60s), 0) << eval.output();
+    std::ifstream in(json);
+    const nlohmann::json m = nlohmann::json::parse(in);
+    ASSERT_EQ(m["bins"].size(), 3U);
+    // The goals: recall >= 0.95 within 40 m for vehicles with >= 20 points,
+    // median centre error <= 0.3 m, heading error <= 5 deg.
+    std::uint64_t truth = 0, found = 0;
+    for (int b = 0; b < 2; ++b) {
+      truth += m["bins"][b]["truth"].get<std::uint64_t>();
+      found += m["bins"][b]["found"].get<std::uint64_t>();
+    }
+    ASSERT_GT(truth, 20U) << agent << "\n" << eval.output();
+    EXPECT_GE(static_cast<double>(found) / static_cast<double>(truth), 0.95) << agent << "\n" << eval.output();
+    EXPECT_LE(m["overall"]["median_centre_error_m"].get<double>(), 0.3) << agent << "\n" << eval.output();
+    EXPECT_LE(m["overall"]["median_heading_error_deg"].get<double>(), 5.0) << agent << "\n" << eval.output();
   }
 }
 

@@ -70,7 +70,6 @@ agents:
     kind: rsu
     rsu_u_m: 560
     rsu_offset_m: 22
-    pole_height_m: 5
     clock_offset_ms: 1.5
     lidar: {mount: {x: 0, y: 0, z: 5.0}, udp_port: 2370, latency_ms: 2.0}
     gnss: {format: nmea, rate_hz: 1, udp_port: 3003}

@@ -157,7 +157,6 @@ void bind(config::Node& n, AgentSpec& s) {
   n.optional("follow_until_s", s.follow_until_s, config::at_least(0.0));
   n.optional("rsu_u_m", s.rsu_u_m, config::at_least(0.0));
   n.optional("rsu_offset_m", s.rsu_offset_m);
-  n.optional("pole_height_m", s.pole_height_m, config::Range{0.5, 30.0});
   n.optional("rsu_yaw_deg", s.rsu_yaw_deg, config::Range{-180.0, 180.0});
   n.optional("clock_offset_ms", s.clock_offset_ms, config::Range{-10000.0, 10000.0});
   n.optional("lidar", s.lidar);
@@ -273,7 +272,6 @@ std::vector<AgentSpec> default_agents() {
   rsu.kind = AgentKind::kRsu;
   rsu.rsu_u_m = 560;
   rsu.rsu_offset_m = 22;
-  rsu.pole_height_m = 5;
   rsu.lidar.mount = {0, 0, 5, 0, 0, 0};
   rsu.clock_offset_ms = 1.5;
   rsu.gnss.format = GnssSpec::Format::kNmea;

@@ -92,7 +92,7 @@ struct TrafficSpec {
 
 /// Where a LiDAR sits and how it behaves.
 struct LidarSpec {
-  Pose3D mount;                        ///< T_base_lidar: in the body frame [m, rad]
+  Pose3D mount{1.2, 0, 1.9, 0, 0, 0};  ///< T_base_lidar: in the body frame [m, rad] (an RSU: z = pole height)
   double rpm = 600;                    ///< [rev/min]
   double phase_ms = 0;                 ///< rotation start after each 100 ms of the agent clock [ms]
   double max_range_m = 200;            ///< [m]
@@ -139,8 +139,7 @@ struct AgentSpec {
   // RSU
   double rsu_u_m = 560;              ///< position along the reference line [m]
   double rsu_offset_m = 24;          ///< to the right of the reference line [m]
-  double pole_height_m = 5;          ///< LiDAR height above the ground [m]
-  double rsu_yaw_deg = 0;            ///< body yaw relative to the road direction [deg]
+  double rsu_yaw_deg = 0;            ///< body yaw relative to the road direction [deg]; the pole height is lidar.mount.z
   // both
   double clock_offset_ms = 0;        ///< agent clock minus true time [ms]
   LidarSpec lidar;
