@@ -111,9 +111,17 @@ TEST_F(VerticalSlice, TwoAgentsOnDifferentVendorsReachTheServer) {
   const int domain = testing::test_domain_id(70);
   Process server(kBin + "fusion_server", {"-c", server_config(domain, "{exit_when_idle: 1500ms, duration: 60s}")},
                  (dir_ / "server.log").string());
-  Process cav1(kBin + "edge_agent", {"-c", agent_config("cav1", "fastdds", domain, 1.0)},
+  // The scripted drives are one scenario: both agents start them at the same
+  // instant, as GNSS-timed sensors share true time (without it, one object is
+  // at different places in the two drives at the same stamp).
+  const auto start_at = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::system_clock::now().time_since_epoch() + std::chrono::seconds(3))
+                            .count();
+  Process cav1(kBin + "edge_agent", {"-c", agent_config("cav1", "fastdds", domain, 1.0), "--set",
+                                     "source.start_at_ns=" + std::to_string(start_at)},
                (dir_ / "cav1.log").string());
-  Process cav2(kBin + "edge_agent", {"-c", agent_config("cav2", "cyclonedds", domain, 1.0)},
+  Process cav2(kBin + "edge_agent", {"-c", agent_config("cav2", "cyclonedds", domain, 1.0), "--set",
+                                     "source.start_at_ns=" + std::to_string(start_at)},
                (dir_ / "cav2.log").string());
 
   EXPECT_EQ(cav1.wait(milliseconds(30000)), 0) << cav1.output();
@@ -132,10 +140,11 @@ TEST_F(VerticalSlice, TwoAgentsOnDifferentVendorsReachTheServer) {
   EXPECT_EQ(s["queue_drops"], 0);
   EXPECT_EQ(s["conversion_errors"], 0);
 
-  // Track quality is checked in DataClockTracksAFastReplay: live, with the
-  // agents' LiDAR phases unsynchronised, two agents' boxes of one object can
-  // still become two tracks (open problem, issue #5 note).
-  EXPECT_FALSE(track_rows().empty()) << server.output();
+  // Every object of the scenario is one track, fused where both agents see it.
+  std::set<std::string> observed;
+  const auto tracks = track_rows(&observed);
+  EXPECT_EQ(tracks.size(), 8U) << server.output();
+  for (const auto& [id, rows] : tracks) EXPECT_GE(rows, 80U) << "track " << id << " is fragmented";
 }
 
 // Replayed ten times faster than real time: the server's data clock follows
