@@ -6,6 +6,8 @@
 //                                             fusion with the uniform-grid index, keep higher)
 //   fusion_tick_100x50__baseline_all_pairs    the same tick with all-pairs IoU candidate search
 //   fusion_tick_100x50_weighted               the same tick with the covariance-weighted merge
+//   fusion_tick_100x50_2threads               the grid tick with the per-agent conversion on 2 threads
+//                                             (wall time; baseline: the same on one thread)
 //
 // Scene (drawn once from a fixed seed, before timing): 2500 vehicles on a
 // 1 km x 1 km area moving at 5-30 m/s; 100 agents placed at random, each
@@ -27,6 +29,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "cooptraj/app/parallel.hpp"
 #include "cooptraj/common/geometry.hpp"
 #include "cooptraj/pipeline/pipeline.hpp"
 
@@ -102,13 +105,14 @@ const Scene& scene() {
   return s;
 }
 
-void run_ticks(benchmark::State& state, CandidateSearch search, MergeStrategy merge) {
+void run_ticks(benchmark::State& state, CandidateSearch search, MergeStrategy merge, std::size_t threads = 1) {
   const Scene& s = scene();
   PipelineConfig config;
   config.fusion.candidate_search = search;
   config.fusion.merge = merge;
   config.sync.latency_budget_ns = 100 * kNsPerMs;
   FusionPipeline pipeline(config);
+  if (threads > 1) pipeline.set_parallel_for(cooptraj::app::ParallelFor(threads));
   std::vector<TrackHint> hints = s.hints;
   std::int64_t k = 0;
   double detections = 0;
@@ -148,6 +152,9 @@ void fusion_tick_100x50(benchmark::State& state) {
 void fusion_tick_100x50_all_pairs(benchmark::State& state) {
   run_ticks(state, CandidateSearch::kAllPairs, MergeStrategy::kKeepHigherConfidence);
 }
+void fusion_tick_100x50_2threads(benchmark::State& state) {
+  run_ticks(state, CandidateSearch::kGrid, MergeStrategy::kKeepHigherConfidence, 2);
+}
 void fusion_tick_100x50_weighted(benchmark::State& state) {
   run_ticks(state, CandidateSearch::kGrid, MergeStrategy::kCovarianceWeighted);
 }
@@ -156,4 +163,6 @@ void fusion_tick_100x50_weighted(benchmark::State& state) {
 
 BENCHMARK(fusion_tick_100x50)->Name("fusion_tick_100x50")->Unit(benchmark::kMillisecond);
 BENCHMARK(fusion_tick_100x50_all_pairs)->Name("fusion_tick_100x50__baseline_all_pairs")->Unit(benchmark::kMillisecond);
+BENCHMARK(fusion_tick_100x50_2threads)->Name("fusion_tick_100x50_2threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(fusion_tick_100x50)->Name("fusion_tick_100x50_2threads__baseline_one_thread")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(fusion_tick_100x50_weighted)->Name("fusion_tick_100x50_weighted")->Unit(benchmark::kMillisecond);

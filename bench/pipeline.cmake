@@ -6,3 +6,7 @@ if(TARGET cooptraj_pipeline)
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_pipeline.cpp
     LIBS cooptraj::pipeline)
 endif()
+if(TARGET bench_pipeline)
+  # The app layer's header-only thread pool for the 2-thread case.
+  target_include_directories(bench_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/common/app/include)
+endif()

@@ -17,5 +17,6 @@ run:
   duration: 0s              # 0 = until SIGINT/SIGTERM
   exit_when_idle: 0s        # stop when every agent is gone and nothing came for this long; 0 = never
   queue_capacity: 1000      # samples buffered per topic
+  conversion_threads: 2     # per-agent conversion (projection, motion to the fusion instant) in parallel
 log:
   level: info

@@ -11,6 +11,7 @@
 #include <unordered_map>
 #include <variant>
 
+#include "cooptraj/app/parallel.hpp"
 #include "cooptraj/common/clock.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/engine/world_model_road.hpp"
@@ -37,6 +38,7 @@ void bind(config::Node& node, RunSection& s) {
   node.optional("queue_capacity", s.queue_capacity, config::Range<std::size_t>{1, 1'000'000});
   node.optional("clock", s.clock, {"live", "data"});
   node.optional_duration("status_period", s.status_period_ns);
+  node.optional("conversion_threads", s.conversion_threads, config::Range<std::size_t>{1, 64});
 }
 
 void bind(config::Node& node, WorldSection& s) {
@@ -221,6 +223,8 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
   const geodesy::MapFrame map_frame(frame_config);
   const World world = load_world(config.world, config_dir, frame_config, *logger);
   engine::FusionEngine engine(config.engine, map_frame, world.road.get());
+  // Per-agent conversion (projection, motion to the fusion instant) on several cores.
+  if (config.run.conversion_threads > 1) engine.set_parallel_for(app::ParallelFor(config.run.conversion_threads));
 
   std::filesystem::create_directories(config.output.directory);
   const RotationConfig rotation{config.output.rotate_bytes, config.output.rotate_age_ns};

@@ -40,6 +40,7 @@ struct RunSection {
   /// data: ticks follow the agents' own receive stamps (replays faster than real time).
   std::string clock = "live";
   DurationNs status_period_ns = kNsPerSecond;  ///< server AgentStatus period
+  std::size_t conversion_threads = 2;  ///< threads for the per-agent conversion of each tick (1 = on the engine thread)
 };
 void bind(config::Node& node, RunSection& section);
 

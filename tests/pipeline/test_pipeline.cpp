@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "cooptraj/app/parallel.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/common/geometry.hpp"
 #include "cooptraj/config/config.hpp"
@@ -400,6 +401,45 @@ TEST(FusionPipelineConfig, UnknownKeyAndBadValuesAreErrors) {
   PipelineConfig bad;
   bad.motion.track_gate_m = -1;
   EXPECT_THROW(FusionPipeline{bad}, cooptraj::ConfigError);
+}
+
+}  // namespace
+
+namespace {
+
+// The app's thread pool (header-only) drives the per-agent work in parallel:
+// the batches must be identical to the sequential ones, box for box.
+TEST(FusionPipeline, ParallelProjectionAndMotionGiveTheSequentialResult) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> pos(-200, 200), vel(-30, 30), jitter(0, 60);
+  PipelineConfig config;
+  FusionPipeline sequential(config), parallel(config);
+  parallel.set_parallel_for(cooptraj::app::ParallelFor(4));
+  std::vector<TrackHint> hints;
+  for (int h = 0; h < 600; ++h) hints.push_back({pos(rng), pos(rng), vel(rng), vel(rng), kT0 - 100 * kMs});
+  for (int k = 0; k < 20; ++k) {
+    const TimestampNs t = kT0 + k * 100 * kMs;
+    for (int a = 0; a < 12; ++a) {
+      const Pose3D pose{pos(rng), pos(rng), 1.8, 0, 0, pos(rng) / 100};
+      std::vector<DetectedBox> boxes;
+      for (int b = 0; b < 120; ++b) boxes.push_back(car_seen_from(pose, pose.x + pos(rng) / 4, pose.y + pos(rng) / 4, 0, 0.7F));
+      if (a == 3) boxes[0].center_x = kNaN;  // a rejected box in the middle of one frame
+      const DetectionArray f = frame("agent" + std::to_string(a), t + static_cast<TimestampNs>(jitter(rng)) * kMs, pose, boxes);
+      (void)sequential.add(f, t + 70 * kMs);
+      (void)parallel.add(f, t + 70 * kMs);
+    }
+    for (TrackHint& h : hints) h.stamp_ns = t - 50 * kMs;
+    const TickResult a = sequential.tick(t + 200 * kMs, hints);
+    const TickResult b = parallel.tick(t + 200 * kMs, hints);
+    ASSERT_EQ(a.batch.detections.size(), b.batch.detections.size()) << "tick " << k;
+    for (std::size_t i = 0; i < a.batch.detections.size(); ++i) {
+      EXPECT_EQ(a.batch.detections[i].x, b.batch.detections[i].x);
+      EXPECT_EQ(a.batch.detections[i].y, b.batch.detections[i].y);
+    }
+    EXPECT_EQ(a.stats.boxes_compensated, b.stats.boxes_compensated);
+    EXPECT_EQ(a.stats.rejected, b.stats.rejected);
+  }
+  EXPECT_GT(sequential.totals().detections_out, 1000U);
 }
 
 }  // namespace

@@ -178,37 +178,55 @@ void FusionPipeline::compensate_motion(TimestampNs fusion_ns, std::span<const Tr
   }
   std::sort(hint_keys_.begin(), hint_keys_.end());
 
-  for (MapBox& m : boxes_) {
-    const double dt_s = to_seconds(saturating_sub(fusion_ns, m.capture_ns));
-    const std::int64_t cx = cell_of(m.box.center_x, cell);
-    const std::int64_t cy = cell_of(m.box.center_y, cell);
-    double best_d2 = gate * gate;
-    std::optional<std::uint32_t> best;
-    for (std::int64_t ix = cx - 1; ix <= cx + 1; ++ix) {
-      for (std::int64_t iy = cy - 1; iy <= cy + 1; ++iy) {
-        const std::uint64_t lo = cell_key(ix, iy) << 32U;
-        for (auto it = std::lower_bound(hint_keys_.begin(), hint_keys_.end(), lo);
-             it != hint_keys_.end() && (*it & 0xFFFFFFFF00000000ULL) == lo; ++it) {
-          const auto i = static_cast<std::uint32_t>(*it & 0xFFFFFFFFULL);
-          const TrackHint& h = tracks[i];
-          const double px = m.box.center_x + h.velocity_x_mps * dt_s - at_fusion[i][0];
-          const double py = m.box.center_y + h.velocity_y_mps * dt_s - at_fusion[i][1];
-          const double d2 = px * px + py * py;
-          if (d2 < best_d2 || (d2 == best_d2 && best && i < *best)) {
-            best_d2 = d2;
-            best = i;
+  // Boxes in chunks (in parallel when the app provides threads); each box only reads the hints.
+  constexpr std::size_t kChunk = 512;
+  const std::size_t chunks = (boxes_.size() + kChunk - 1) / kChunk;
+  std::vector<std::size_t> compensated(chunks, 0);
+  run_parallel(chunks, [&](std::size_t chunk) {
+    const std::size_t end = std::min(boxes_.size(), (chunk + 1) * kChunk);
+    for (std::size_t b = chunk * kChunk; b < end; ++b) {
+      MapBox& m = boxes_[b];
+      const double dt_s = to_seconds(saturating_sub(fusion_ns, m.capture_ns));
+      const std::int64_t cx = cell_of(m.box.center_x, cell);
+      const std::int64_t cy = cell_of(m.box.center_y, cell);
+      double best_d2 = gate * gate;
+      std::optional<std::uint32_t> best;
+      for (std::int64_t ix = cx - 1; ix <= cx + 1; ++ix) {
+        for (std::int64_t iy = cy - 1; iy <= cy + 1; ++iy) {
+          const std::uint64_t lo = cell_key(ix, iy) << 32U;
+          for (auto it = std::lower_bound(hint_keys_.begin(), hint_keys_.end(), lo);
+               it != hint_keys_.end() && (*it & 0xFFFFFFFF00000000ULL) == lo; ++it) {
+            const auto i = static_cast<std::uint32_t>(*it & 0xFFFFFFFFULL);
+            const TrackHint& h = tracks[i];
+            const double px = m.box.center_x + h.velocity_x_mps * dt_s - at_fusion[i][0];
+            const double py = m.box.center_y + h.velocity_y_mps * dt_s - at_fusion[i][1];
+            const double d2 = px * px + py * py;
+            if (d2 < best_d2 || (d2 == best_d2 && best && i < *best)) {
+              best_d2 = d2;
+              best = i;
+            }
           }
         }
       }
+      if (best) {
+        m.box.center_x += tracks[*best].velocity_x_mps * dt_s;
+        m.box.center_y += tracks[*best].velocity_y_mps * dt_s;
+        ++compensated[chunk];
+      }
     }
-    if (best) {
-      m.box.center_x += tracks[*best].velocity_x_mps * dt_s;
-      m.box.center_y += tracks[*best].velocity_y_mps * dt_s;
-      ++stats.boxes_compensated;
-    } else {
-      ++stats.boxes_uncompensated;
-    }
+  });
+  std::size_t moved = 0;
+  for (const std::size_t c : compensated) moved += c;
+  stats.boxes_compensated += moved;
+  stats.boxes_uncompensated += boxes_.size() - moved;
+}
+
+void FusionPipeline::run_parallel(std::size_t count, const std::function<void(std::size_t)>& body) const {
+  if (parallel_for_ && count > 1) {
+    parallel_for_(count, body);
+    return;
   }
+  for (std::size_t i = 0; i < count; ++i) body(i);
 }
 
 TickResult FusionPipeline::tick(TimestampNs tick_ns, std::span<const TrackHint> tracks) {
@@ -219,6 +237,8 @@ TickResult FusionPipeline::tick(TimestampNs tick_ns, std::span<const TrackHint> 
   stats.fusion_ns = synced.fusion_ns;
 
   boxes_.clear();
+  std::vector<const DetectionArray*> accepted;
+  std::vector<std::uint32_t> accepted_index;
   for (const SyncedFrame& sf : synced.frames) {
     const DetectionArray& frame = sf.frame;
     const std::uint32_t index = intern(frame.header.agent_id);
@@ -234,10 +254,22 @@ TickResult FusionPipeline::tick(TimestampNs tick_ns, std::span<const TrackHint> 
     }
     agent.frame_convention_flagged = false;
     ++agent.frames_used;
-    const std::uint64_t rejected_before = stats.rejected.total_boxes();
-    (void)project_frame(frame, index, config_.projection, boxes_, stats.rejected);  // pose already checked
-    agent.boxes_rejected += stats.rejected.total_boxes() - rejected_before;
+    accepted.push_back(&frame);
+    accepted_index.push_back(index);
     if (frame.header.agent_id == config_.reference_agent) reference_pose_ = frame.sensor_pose;
+  }
+  // Each agent's frame into the map frame, in parallel; merged in frame order.
+  frame_boxes_.resize(std::max(frame_boxes_.size(), accepted.size()));
+  frame_rejected_.assign(accepted.size(), RejectionCounts{});
+  run_parallel(accepted.size(), [&](std::size_t i) {
+    frame_boxes_[i].clear();
+    (void)project_frame(*accepted[i], accepted_index[i], config_.projection, frame_boxes_[i],
+                        frame_rejected_[i]);  // pose already checked
+  });
+  for (std::size_t i = 0; i < accepted.size(); ++i) {
+    boxes_.insert(boxes_.end(), frame_boxes_[i].begin(), frame_boxes_[i].end());
+    stats.rejected.add(frame_rejected_[i]);
+    runtime_[accepted_index[i]].boxes_rejected += frame_rejected_[i].total_boxes();
   }
   compensate_motion(synced.fusion_ns, tracks, stats);
   result.batch = fusion_.fuse(boxes_, agent_ids_, synced.fusion_ns);

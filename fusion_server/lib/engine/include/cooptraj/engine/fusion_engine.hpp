@@ -68,6 +68,9 @@ class FusionEngine {
   /// The first tick time at or after `t_ns` on the cadence grid.
   [[nodiscard]] TimestampNs next_tick_at_or_after(TimestampNs t_ns) const;
   [[nodiscard]] const pipeline::FusionPipeline& pipeline() const noexcept { return pipeline_; }
+  /// Runs the per-agent conversion of each tick through `parallel_for` (see
+  /// pipeline::FusionPipeline::set_parallel_for).
+  void set_parallel_for(pipeline::ParallelFor parallel_for) { pipeline_.set_parallel_for(std::move(parallel_for)); }
   [[nodiscard]] const tracking::Tracker& tracker() const noexcept { return tracker_; }
   [[nodiscard]] std::uint64_t tracker_rejections() const noexcept { return tracker_rejections_; }
 

@@ -31,6 +31,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <span>
@@ -142,9 +143,19 @@ struct TickResult {
   std::optional<Pose3D> T_map_reference;
 };
 
+/// Runs body(i) for every i in [0, count), possibly on several threads, and
+/// returns when all are done (the app's thread pool: app::ParallelFor).
+using ParallelFor = std::function<void(std::size_t count, const std::function<void(std::size_t)>& body)>;
+
 /// The pure fusion pipeline (see file comment).
 class FusionPipeline {
  public:
+  /// Lets the per-agent work of a tick (projecting each frame's boxes into the
+  /// map frame, moving them to the fusion instant) run through
+  /// `parallel_for`; the results are the same as sequential. Empty (the
+  /// default) = sequential.
+  void set_parallel_for(ParallelFor parallel_for) { parallel_for_ = std::move(parallel_for); }
+
   /// @throws cooptraj::ConfigError for an invalid config.
   explicit FusionPipeline(const PipelineConfig& config);
 
@@ -181,7 +192,12 @@ class FusionPipeline {
   std::optional<FrameRejection> check_frame(AgentRuntime& agent, const DetectionArray& frame);
   void compensate_motion(TimestampNs fusion_ns, std::span<const TrackHint> tracks, TickStats& stats);
 
+  void run_parallel(std::size_t count, const std::function<void(std::size_t)>& body) const;
+
   PipelineConfig config_;
+  ParallelFor parallel_for_;
+  std::vector<std::vector<MapBox>> frame_boxes_;   ///< per accepted frame of a tick
+  std::vector<RejectionCounts> frame_rejected_;    ///< per accepted frame of a tick
   FrameSynchronizer sync_;
   LateFusion fusion_;
   std::map<std::string, std::uint32_t, std::less<>> agent_index_;
