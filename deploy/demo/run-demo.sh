@@ -1,44 +1,71 @@
 #!/usr/bin/env bash
-# The main job (until the full pipeline lands: the DDS vertical slice).
-# Starts a fusion_server (Fast DDS) and two edge_agents, CAV1 on Fast DDS and
-# CAV2 on Cyclone DDS, all on loopback; the server writes the map-frame table.
-# Usage: deploy/demo/run-demo.sh <build_dir> [--speed X] [--out DIR] [--domain N]
+# The main job on the built-in default scenario:
+#  1. cooptraj-sim simulates 60 s of freeway traffic with CAV1, CAV2 and an RSU
+#     (VLP-32C pcap, INS / NovAtel / NMEA, CAN logs, Lanelet2 map, ground truth);
+#  2. three edge_agents replay their agent's recordings at --speed, detect and
+#     publish over DDS on loopback (cav1 and rsu on Fast DDS, cav2 on Cyclone DDS);
+#     a fusion_server fuses, tracks, applies the world model and writes the table;
+#  3. fusion_server postprocess refines the trajectories;
+#  4. the stages are evaluated against the ground truth: detection per agent
+#     (edge_agent detect-eval), fused tracks and refined tracks (fusion_server eval).
+# Usage: deploy/demo/run-demo.sh <build_dir> [--speed X] [--duration S] [--seed N] [--out DIR] [--domain N]
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-BUILD_DIR="${1:?usage: run-demo.sh <build_dir> [--speed X] [--out DIR] [--domain N]}"
+BUILD_DIR="${1:?usage: run-demo.sh <build_dir> [--speed X] [--duration S] [--seed N] [--out DIR] [--domain N]}"
 shift
 SPEED=1.0
+DURATION=60
+SEED=1
 OUT="$ROOT/out/demo"
 DOMAIN="${COOPTRAJ_DEMO_DOMAIN:-42}"
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --speed) SPEED="$2"; shift 2 ;;
+    --duration) DURATION="$2"; shift 2 ;;
+    --seed) SEED="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
     --domain) DOMAIN="$2"; shift 2 ;;
     *) echo "run-demo: unknown option $1" >&2; exit 2 ;;
   esac
 done
 BIN="$BUILD_DIR/bin"
-SLICE="$ROOT/deploy/demo/slice"
+CONFIG="$ROOT/deploy/config"
 mkdir -p "$OUT"
+OUT="$(cd "$OUT" && pwd)"
+SIM="$OUT/sim"
 LOGS="$OUT/logs"
-mkdir -p "$LOGS"
+EVAL="$OUT/eval"
+mkdir -p "$LOGS" "$EVAL"
+t_start=$(date +%s)
+elapsed() { echo "$(($(date +%s) - t_start)) s"; }
 
+# 1. The simulated drive (kept when the same scenario, seed and duration were simulated before).
+if [[ -f "$SIM/manifest.yaml" ]] && grep -q "^seed: $SEED\$" "$SIM/manifest.yaml" &&
+  grep -q "^duration_s: $DURATION\$" "$SIM/manifest.yaml"; then
+  echo "demo: reusing the simulated drive in $SIM (seed $SEED, $DURATION s)"
+else
+  echo "demo: simulating $DURATION s of the default scenario (seed $SEED) ..."
+  rm -rf "$SIM"
+  "$BIN/cooptraj-sim" --scenario default --duration "$DURATION" --seed "$SEED" --out "$SIM" --quiet \
+    >"$LOGS/sim.log" 2>&1 || { cat "$LOGS/sim.log" >&2; exit 1; }
+  sed 's/^/  /' "$LOGS/sim.log"
+fi
+
+# 2. The platform over DDS.
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; }
 trap cleanup EXIT INT TERM
-
-echo "demo: fusion_server + cav1 (Fast DDS) + cav2 (Cyclone DDS) on loopback domain $DOMAIN, speed x$SPEED"
-"$BIN/fusion_server" -c "$SLICE/server.yaml" --set "dds.domain_id=$DOMAIN" --set "output.directory=$OUT" \
-  >"$LOGS/fusion_server.log" 2>&1 &
+rm -f "$OUT"/tracks*.csv "$OUT"/tracks*.jsonl "$OUT"/detections*.csv "$OUT/summary.json"
+echo "demo: fusion_server + cav1, rsu (Fast DDS) + cav2 (Cyclone DDS) on loopback domain $DOMAIN, replay x$SPEED [$(elapsed)]"
+"$BIN/fusion_server" run -c "$CONFIG/sim_server.yaml" --set "dds.domain_id=$DOMAIN" --set "output.directory=$OUT" \
+  --set "world.map=$SIM/map.osm" >"$LOGS/fusion_server.log" 2>&1 &
 server=$!
 pids+=("$server")
-for cav in cav1 cav2; do
-  "$BIN/edge_agent" -c "$SLICE/$cav.yaml" --set "dds.domain_id=$DOMAIN" --set "source.speed=$SPEED" \
-    >"$LOGS/$cav.log" 2>&1 &
+for agent in cav1 cav2 rsu; do
+  "$BIN/edge_agent" run -c "$CONFIG/sim_$agent.yaml" --set "dds.domain_id=$DOMAIN" --set "source.speed=$SPEED" \
+    --set "source.data_dir=$SIM" >"$LOGS/$agent.log" 2>&1 &
   pids+=("$!")
 done
-
 status=0
 for p in "${pids[@]:1}"; do wait "$p" || status=$?; done
 wait "$server" || status=$?
@@ -48,5 +75,41 @@ if [[ $status -ne 0 ]]; then
   tail -n 5 "$LOGS"/*.log >&2
   exit "$status"
 fi
-tail -n 4 "$LOGS/fusion_server.log" | sed 's/^.*\] /  /'
-echo "demo: output in $OUT (detections.csv, summary.json, logs/)"
+tail -n 3 "$LOGS/fusion_server.log" | sed 's/^.*\] /  /'
+
+# 3. Post-processing.
+echo "demo: post-processing the trajectories [$(elapsed)]"
+"$BIN/fusion_server" postprocess --in "$OUT/tracks.csv" --out "$OUT/tracks_refined.csv" --map "$SIM/map.osm" \
+  --origin-lat 34.0689 --origin-lon -118.4452 --report "$EVAL/postprocess.json" >"$LOGS/postprocess.log" 2>&1 ||
+  { cat "$LOGS/postprocess.log" >&2; exit 1; }
+
+# 4. Evaluation against the ground truth.
+echo "demo: evaluating against the ground truth [$(elapsed)]"
+for agent in cav1 cav2 rsu; do
+  "$BIN/edge_agent" detect --input "$SIM/$agent/lidar.pcap" --out "$EVAL/detections_$agent.csv" \
+    >"$LOGS/detect_$agent.log" 2>&1
+  "$BIN/edge_agent" detect-eval --sim "$SIM" --agent "$agent" --detections "$EVAL/detections_$agent.csv" \
+    --json "$EVAL/detection_$agent.json" >"$EVAL/detection_$agent.txt"
+done
+"$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --tracks "$OUT/tracks.csv" --out "$EVAL/fused.json" \
+  >"$EVAL/fused.txt" 2>&1
+"$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --tracks "$OUT/tracks_refined.csv" \
+  --out "$EVAL/refined.json" >"$EVAL/refined.txt" 2>&1
+
+python3 - "$EVAL" <<'PY'
+import json, sys, os
+d = sys.argv[1]
+print("\nstage                      recall  precision  MOTA    IDsw  pos RMSE [m]")
+for agent in ("cav1", "cav2", "rsu"):
+    m = json.load(open(os.path.join(d, f"detection_{agent}.json")))["overall"]
+    print(f"detection {agent:<6} 0-60 m    {m['recall']:.3f}   {m['precision']:.3f}      -       -     "
+          f"{m['median_centre_error_m']:.3f} (median centre)")
+for stage, name in (("fused", "fused tracks"), ("refined", "post-processed")):
+    m = json.load(open(os.path.join(d, f"{stage}.json")))
+    mota = m["MOTA"] if m["MOTA"] is not None else float("nan")
+    print(f"{name:<26} {m['recall']:.3f}   {m['precision']:.3f}      {mota:.3f}  {m['id_switches']:>4}  "
+          f"{m['errors']['position_rmse_m']:.3f}")
+PY
+echo
+echo "demo: done in $(elapsed): output in $OUT (tracks.csv / tracks.jsonl = the paper's table, tracks_refined.csv,"
+echo "      summary.json, sim/ = simulated drive + ground truth, eval/ = metrics, logs/)"

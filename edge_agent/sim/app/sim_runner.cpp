@@ -219,14 +219,17 @@ void append_bytes(std::vector<std::uint8_t>& out, const Result<T>& encoded, std:
 
 std::string agent_kind_name(AgentKind k) { return k == AgentKind::kRsu ? "rsu" : "cav"; }
 
+/// A double as its shortest round-trip text (yaml-cpp would print 17 digits).
+YAML::Node num(double v) { return YAML::Node(fmt::format("{}", v)); }
+
 YAML::Node pose_node(const Pose3D& p) {
   YAML::Node n;
-  n["x"] = p.x;
-  n["y"] = p.y;
-  n["z"] = p.z;
-  n["roll"] = p.roll;
-  n["pitch"] = p.pitch;
-  n["yaw"] = p.yaw;
+  n["x"] = num(p.x);
+  n["y"] = num(p.y);
+  n["z"] = num(p.z);
+  n["roll"] = num(p.roll);
+  n["pitch"] = num(p.pitch);
+  n["yaw"] = num(p.yaw);
   return n;
 }
 
@@ -550,14 +553,14 @@ SimSummary run_simulation(const SimOptions& options) {
   m["scenario"] = spec.name;
   m["scenario_file"] = std::filesystem::absolute(options.scenario).lexically_normal().string();
   m["seed"] = spec.seed;
-  m["duration_s"] = summary.simulated_s;
+  m["duration_s"] = num(summary.simulated_s);
   m["start_time_ns"] = spec.start_time_ns;
   m["start_time_s"] = seconds_text(spec.start_time_ns);
   m["live"] = options.live;
   m["map_frame"]["kind"] = "local_enu";
-  m["map_frame"]["origin"]["latitude_deg"] = spec.origin.latitude_deg;
-  m["map_frame"]["origin"]["longitude_deg"] = spec.origin.longitude_deg;
-  m["map_frame"]["origin"]["altitude_m"] = spec.origin.altitude_m;
+  m["map_frame"]["origin"]["latitude_deg"] = num(spec.origin.latitude_deg);
+  m["map_frame"]["origin"]["longitude_deg"] = num(spec.origin.longitude_deg);
+  m["map_frame"]["origin"]["altitude_m"] = num(spec.origin.altitude_m);
   m["map"] = "map.osm";
   m["lane_numbering"] = fmt::format("lane_id 1 = leftmost lane in the driving direction; lane {} is the on-ramp's "
                                     "acceleration lane; lanelet_id 0 = off the map",
@@ -565,7 +568,7 @@ SimSummary run_simulation(const SimOptions& options) {
   m["truth"]["vehicles"] = "truth_vehicles.csv";
   m["truth"]["agents"] = "truth_agents.csv";
   m["truth"]["clutter"] = "clutter.csv";
-  m["truth"]["tick_s"] = 0.1;
+  m["truth"]["tick_s"] = num(0.1);
   m["truth"]["vehicle_position"] = "box centre, map frame";
   m["truth"]["agent_position"] = "rear axle centre on the ground (RSU: pole foot), map frame";
   for (const auto& rt : agents) {
@@ -574,21 +577,21 @@ SimSummary run_simulation(const SimOptions& options) {
     n["id"] = a.id;
     n["kind"] = agent_kind_name(a.kind);
     if (rt->vehicle_id != 0) n["vehicle_id"] = rt->vehicle_id;
-    n["clock_offset_s"] = a.clock_offset_ms * 1e-3;
-    n["body"]["length_m"] = a.length_m;
-    n["body"]["width_m"] = a.width_m;
-    n["body"]["height_m"] = a.height_m;
+    n["clock_offset_s"] = num(a.clock_offset_ms * 1e-3);
+    n["body"]["length_m"] = num(a.length_m);
+    n["body"]["width_m"] = num(a.width_m);
+    n["body"]["height_m"] = num(a.height_m);
     n["lidar"]["model"] = "vlp32c";
     if (!options.live) n["lidar"]["pcap"] = a.id + "/lidar.pcap";
     n["lidar"]["udp_port"] = a.lidar.udp_port;
-    n["lidar"]["rpm"] = a.lidar.rpm;
-    n["lidar"]["latency_ms"] = a.lidar.latency_ms;
+    n["lidar"]["rpm"] = num(a.lidar.rpm);
+    n["lidar"]["latency_ms"] = num(a.lidar.latency_ms);
     n["lidar"]["mount"] = pose_node(a.lidar.mount);
     n["lidar"]["packets"] = rt->lidar_packets;
     n["gnss"]["format"] = gnss_format_name(a.gnss.format);
     if (!options.live) n["gnss"]["file"] = std::filesystem::relative(rt->gnss_path, out).string();
     n["gnss"]["udp_port"] = a.gnss.udp_port;
-    n["gnss"]["rate_hz"] = a.gnss.rate_hz;
+    n["gnss"]["rate_hz"] = num(a.gnss.rate_hz);
     n["gnss"]["reference_point"] = "rear axle centre on the ground (the body origin)";
     n["gnss"]["samples"] = rt->ins_samples;
     if (rt->can) {
@@ -600,10 +603,10 @@ SimSummary run_simulation(const SimOptions& options) {
     if (a.kind == AgentKind::kRsu) {
       const AgentPose p = pose_of(*rt);
       const geodesy::GeoPoint g = frame.to_geo(p.T_map_base.T_map_body.translation());
-      n["surveyed_pose"]["latitude_deg"] = g.latitude_deg;
-      n["surveyed_pose"]["longitude_deg"] = g.longitude_deg;
-      n["surveyed_pose"]["altitude_m"] = g.altitude_m;
-      n["surveyed_pose"]["heading_deg"] = p.yaw_rad * kRadToDeg;
+      n["surveyed_pose"]["latitude_deg"] = num(g.latitude_deg);
+      n["surveyed_pose"]["longitude_deg"] = num(g.longitude_deg);
+      n["surveyed_pose"]["altitude_m"] = num(g.altitude_m);
+      n["surveyed_pose"]["heading_deg"] = num(p.yaw_rad * kRadToDeg);
     }
     m["agents"].push_back(n);
   }
@@ -613,7 +616,6 @@ SimSummary run_simulation(const SimOptions& options) {
   m["stats"]["merges"] = summary.merges;
   m["stats"]["lidar_packets"] = summary.lidar_packets;
   YAML::Emitter emitter;
-  emitter.SetDoublePrecision(12);
   emitter << m;
   std::ofstream manifest = open_output(out / "manifest.yaml");
   write_text(manifest, std::string("# cooptraj-sim scenario manifest\n") + emitter.c_str() + "\n", out / "manifest.yaml");

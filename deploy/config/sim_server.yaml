@@ -1,0 +1,27 @@
+# The fusion server of the simulated drive (cooptraj-sim default scenario):
+# Fast DDS on loopback, the simulator's map frame and Lanelet2 map, the data
+# clock (the agents replay recorded stamps). Used by ./run demo:
+#   build/bin/fusion_server run -c deploy/config/sim_server.yaml --set world.map=$PWD/out/demo/sim/map.osm
+id: server
+dds:
+  vendor: fastdds
+  domain_id: 42
+  config_file: ../dds/fastdds_profiles.xml
+  fastdds_participant_profile: cooptraj_participant_loopback
+map_frame:
+  kind: local_enu           # the simulator's map frame (manifest.yaml map_frame)
+  origin: {latitude_deg: 34.0689, longitude_deg: -118.4452, altitude_m: 100.0}
+world:
+  map: ../../out/demo/sim/map.osm   # the simulator's map (override with --set world.map=...)
+agents:
+  stale_after: 2s
+engine:
+  reference_agent: cav1     # headway and closest distances relative to CAV1 (the paper's reference CAV)
+output:
+  directory: out/demo
+run:
+  clock: data               # ticks follow the agents' stamps (recorded drive replayed at any speed)
+  exit_when_idle: 3s        # stop when every agent is gone
+  conversion_threads: 2
+log:
+  level: info
