@@ -8,6 +8,7 @@
 #   can_io    - adapters: SocketCAN, candump log replay, memory bus
 #   camera    - adapter over OpenCV (V4L2 / video files), JPEG, recording
 #   detection - pure: ROI, ground segmentation, clustering, box fitting (point cloud -> boxes)
+#   cnn_seg   - pure: Apollo-style CNN segmentation (feature map, OpenCV DNN, cell clustering)
 #   sim       - the scenario simulator cooptraj-sim (see sim/CMakeLists.txt)
 add_subdirectory(lib/capture)
 add_subdirectory(lib/lidar)
@@ -18,16 +19,19 @@ add_subdirectory(lib/can)
 add_subdirectory(lib/can_io)
 add_subdirectory(lib/camera)
 add_subdirectory(lib/detection)
+add_subdirectory(lib/cnn_seg)
 add_subdirectory(sim)
 
-add_library(cooptraj_edge lib/src/scripted_drive.cpp lib/src/frame_builder.cpp)
+add_library(cooptraj_edge lib/src/scripted_drive.cpp lib/src/frame_builder.cpp lib/src/pose_buffer.cpp
+  lib/src/sensor_config.cpp)
 add_library(cooptraj::edge ALIAS cooptraj_edge)
 target_include_directories(cooptraj_edge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib/include)
-target_link_libraries(cooptraj_edge PUBLIC cooptraj::common cooptraj::geodesy)
+target_link_libraries(cooptraj_edge PUBLIC cooptraj::common cooptraj::geodesy cooptraj::config cooptraj::detection)
 cooptraj_set_warnings(cooptraj_edge)
 
 add_executable(edge_agent app/main.cpp app/cmd_run.cpp app/edge_agent_app.cpp
-  app/cmd_decode_lidar.cpp app/cmd_decode_gnss.cpp app/cmd_decode_can.cpp app/cmd_detect.cpp)
+  app/cmd_decode_lidar.cpp app/cmd_decode_gnss.cpp app/cmd_decode_can.cpp app/cmd_detect.cpp
+  app/cmd_detect_eval.cpp app/sensor_agent.cpp)
 target_link_libraries(edge_agent PRIVATE cooptraj::edge cooptraj::app cooptraj::lidar_io cooptraj::gnss_io
-  cooptraj_can_io cooptraj::can cooptraj::detection CLI11::CLI11)
+  cooptraj_can_io cooptraj::can cooptraj::detection cooptraj::sim CLI11::CLI11)
 cooptraj_set_warnings(edge_agent)

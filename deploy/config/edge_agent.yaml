@@ -16,10 +16,81 @@ dds:
   config_file: ../dds/fastdds_profiles.xml   # Cyclone: ../dds/cyclonedds.xml
   fastdds_participant_profile: cooptraj_participant
 source:
-  kind: scripted_csv        # the built-in source (see README "Scripted drive")
-  path: ../demo/slice/cav1.csv
-  speed: 1.0                # playback speed factor; 0 = as fast as possible
-  loop: false
+  kind: scripted_csv        # scripted_csv (README "Scripted drive") | sensors (the drivers below)
+  path: ../demo/slice/cav1.csv   # scripted_csv: the drive (required)
+  # data_dir: ../../out/sim # sensors: folder lidar.path / gnss.path / can.path are relative to
+  speed: 1.0                # playback speed factor; 0 = as fast as possible (sensors: lossless, no drops)
+  loop: false               # scripted_csv only
+  start_at_ns: 0            # wall-clock start instant [ns since epoch]; 0 = at once
+# --- source.kind: sensors only (see deploy/config/sim_cav1.yaml, sim_cav2.yaml, sim_rsu.yaml) ---
+# Replays (pcap, files) share one timeline: the earliest first stamp of the
+# recordings maps to the start instant, each sample is due at its stamp / speed;
+# message stamps stay the recording's sensor stamps.
+# clock_offset: 0ms         # agent (LiDAR / CAN) clock minus GNSS time: a LiDAR stamp t takes
+#                           # the pose at GNSS time t - offset; reported in AgentStatus.clock_offset_ns
+# lidar:
+#   input: pcap             # pcap | udp
+#   path: cav1/lidar.pcap   # pcap: relative to source.data_dir (required)
+#   port: 0                 # pcap: this UDP port only (0 = any); udp: port to bind (0 = 2368)
+#   bind_address: 0.0.0.0   # udp
+#   multicast_group: ""     # udp: join this group when set
+#   receive_buffer_bytes: 8388608   # udp SO_RCVBUF request
+#   model: vlp32c           # vlp32c | vlp16 | hdl32e
+#   calibration: ""         # calibration YAML relative to this file; "" = built-in tables
+#   time_source: sensor     # sensor (us past the hour, PPS-synchronised) | receipt (capture / host time)
+#   return_mode: strongest  # strongest | last | dual
+#   min_range_m: 0.4        # [m]
+#   max_range_m: 200.0      # [m]
+#   scan_phase_deg: 0.0     # azimuth where a rotation is cut [deg]
+#   complete_only: false    # drop rotations that did not start and end at the cut
+#   deskew: false           # motion-correct each rotation to its stamp (ego motion from the pose buffer)
+#   queue_rotations: 2      # rotations waiting for detection; when full the oldest is dropped (counted)
+# gnss:
+#   input: file             # file | pcap | udp | tcp | serial | none (then fixed_pose is required)
+#   format: auto            # auto (NovAtel + NMEA) | novatel | nmea | ins_csv (input: file)
+#   path: cav1/ins.csv      # file / pcap: relative to source.data_dir (required)
+#   host: 127.0.0.1         # tcp
+#   port: 0                 # pcap: filter (0 = any); udp: bind port, tcp: server port (0 = 3001)
+#   device: /dev/ttyUSB0    # serial (required there)
+#   baud: 115200            # serial
+#   stamp: sensor           # sensor | receive: which time stamps ego states and poses
+#   imu_rate_hz: 100        # NovAtel CORRIMUDATA rate [Hz]
+#   ins_time: gps           # INS CSV time column: gps | unix | unix_ns
+#   ins_heading: azimuth    # INS CSV heading: azimuth (0 north, clockwise) | enu (0 east, CCW)
+#   ins_angles: deg         # INS CSV angles: deg | rad
+#   ins_pitch: nose_up      # INS CSV pitch sign: nose_up | nose_down positive
+#   buffer_samples: 6000    # pose buffer capacity [samples]
+#   max_extrapolation: 100ms  # a pose lookup may go this far past the first / last sample
+#   max_gap: 1s             # no interpolation across a larger gap between samples
+#   wait_for_pose: 300ms    # a rotation ahead of the GNSS data waits this long, then is dropped (counted)
+# fixed_pose:               # surveyed pose of the body origin (RSU: pole foot); replaces GNSS
+#   latitude_deg: 34.07
+#   longitude_deg: -118.44
+#   altitude_m: 100.0       # above the WGS84 ellipsoid [m]
+#   roll_deg: 0.0
+#   pitch_deg: 0.0          # nose down positive
+#   yaw_deg: 0.0            # ENU yaw: 0 = east, counter-clockwise [deg]
+# can:
+#   input: none             # none | log (candump -l) | socketcan
+#   path: cav1/can.log      # log: relative to source.data_dir (required)
+#   interface: can0         # socketcan (a kernel without AF_CAN fails with one clear error)
+#   dbc: ../sim/dbc/cooptraj_sim_tesla.dbc     # relative to this file (required unless none)
+#   mapping: ../sim/can/cav1_tesla.yaml        # YAML with a VehicleStateConfig (required unless none)
+#   mapping_section: vehicle_state             # dotted key of it in `mapping`
+#   stamp: sensor_else_receive                 # receive | sensor | sensor_else_receive
+#   publish_period: 20ms    # at most one VehicleState per period
+# detection:                # cooptraj::detection::DetectorConfig (keys: roi, ground, cluster, box,
+#   ground: {sensor_height_m: 1.9}             #   keep_unknown, min_score; see detector_config.hpp)
+# topics:                   # topic names
+#   detections: cooptraj/detections
+#   ego_state: cooptraj/ego_state
+#   vehicle_state: cooptraj/vehicle_state
+#   agent_status: cooptraj/agent_status
+# qos:                      # QoS profile per topic: reliable | sensor_stream
+#   detections: reliable
+#   ego_state: reliable
+#   vehicle_state: reliable
+#   agent_status: reliable
 status_period: 1s           # AgentStatus heartbeat
 wait_for_subscribers: 5s    # wait for a detections reader before starting
 linger: 1s                  # keep writers alive after the last frame

@@ -4,6 +4,7 @@
 
 #include "cooptraj/common/error.hpp"
 #include "edge_agent_app.hpp"
+#include "sensor_agent.hpp"
 
 namespace cooptraj::edge {
 
@@ -20,7 +21,9 @@ SubcommandAction add_run_options(CLI::App& app) {
     const auto config = config::load_file<EdgeAgentConfig>(options->config_path, {}, options->overrides);
     log::init(config.log);
     app::StopSignal::install();
-    return run_edge_agent(config, std::filesystem::path(options->config_path).parent_path());
+    const auto config_dir = std::filesystem::path(options->config_path).parent_path();
+    if (config.source.kind == "sensors") return run_sensor_agent(config, config_dir);
+    return run_edge_agent(config, config_dir);
   };
 }
 

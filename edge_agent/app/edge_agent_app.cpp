@@ -25,8 +25,12 @@ void bind(config::Node& node, AgentSection& s) {
 }
 
 void bind(config::Node& node, SourceSection& s) {
-  node.optional("kind", s.kind, {"scripted_csv"});
-  node.required("path", s.path);
+  node.optional("kind", s.kind, {"scripted_csv", "sensors"});
+  if (s.kind == "scripted_csv") {
+    node.required("path", s.path);
+  } else {
+    node.optional("data_dir", s.data_dir);
+  }
   node.optional("speed", s.speed, config::Range{0.0, 1000.0});
   node.optional("loop", s.loop);
   node.optional("start_at_ns", s.start_at_ns, config::at_least<TimestampNs>(0));
@@ -64,6 +68,7 @@ void bind(config::Node& node, EdgeAgentConfig& c) {
   node.optional("map_frame", c.map_frame);
   node.required("dds", c.dds);
   node.required("source", c.source);
+  if (c.source.kind == "sensors") bind_sensor_sections(node, c.sensors);
   node.optional_duration("status_period", c.status_period_ns);
   node.optional_duration("wait_for_subscribers", c.wait_for_subscribers_ns);
   node.optional_duration("linger", c.linger_ns);

@@ -8,6 +8,7 @@
 
 #include "cooptraj/app/app.hpp"
 #include "cooptraj/common/messages.hpp"
+#include "cooptraj/edge/sensor_config.hpp"
 
 namespace cooptraj::edge {
 
@@ -21,13 +22,16 @@ struct AgentSection {
 
 void bind(config::Node& node, AgentSection& section);
 
-/// Where frames come from. Only the scripted CSV drive exists so far; the
-/// sensor drivers (LiDAR, GNSS/INS, CAN) plug in here.
+/// Where frames come from: a scripted CSV drive, or the sensor drivers
+/// (LiDAR, GNSS/INS, CAN; sections `lidar`, `gnss`, `can`, see SensorConfig).
 struct SourceSection {
-  std::string kind = "scripted_csv";     ///< scripted_csv
-  std::filesystem::path path;            ///< relative to the config file
-  double speed = 1.0;                    ///< playback speed factor; 0 = as fast as possible
-  bool loop = false;                     ///< start over at the end
+  std::string kind = "scripted_csv";     ///< scripted_csv | sensors
+  std::filesystem::path path;            ///< scripted_csv: the drive, relative to the config file
+  /// sensors: folder the recordings (lidar.path, gnss.path, can.path) are
+  /// relative to; itself relative to the config file. Empty = the config's folder.
+  std::filesystem::path data_dir;
+  double speed = 1.0;                    ///< playback speed factor; 0 = as fast as possible (sensors: lossless)
+  bool loop = false;                     ///< scripted_csv: start over at the end
   /// Wall-clock instant to start at [ns since the Unix epoch]; 0 = at once.
   /// Agents replaying one scenario get the same value, so that their drives
   /// share one timeline (capture stamps = start_at + drive time).
@@ -42,6 +46,7 @@ struct EdgeAgentConfig {
   app::MapFrameSection map_frame;
   app::DdsSection dds;
   SourceSection source;
+  SensorConfig sensors;                  ///< source.kind sensors: lidar, gnss, fixed_pose, can, detection, topics, qos
   DurationNs status_period_ns = kNsPerSecond;           ///< AgentStatus heartbeat period
   DurationNs wait_for_subscribers_ns = 5 * kNsPerSecond; ///< wait this long for a detections reader
   DurationNs linger_ns = kNsPerSecond;                   ///< keep the writers after the last frame
@@ -49,8 +54,10 @@ struct EdgeAgentConfig {
 };
 void bind(config::Node& node, EdgeAgentConfig& config);
 
-/// Runs the agent until the source ends (and linger passed) or a stop signal.
-/// Throws cooptraj::Error subclasses for start-up failures.
+/// Runs the scripted-drive agent (source.kind scripted_csv) until the drive
+/// ends (and linger passed) or a stop signal; the sensor agent is
+/// run_sensor_agent (sensor_agent.hpp). Throws cooptraj::Error subclasses for
+/// start-up failures.
 int run_edge_agent(const EdgeAgentConfig& config, const std::filesystem::path& config_dir);
 
 }  // namespace cooptraj::edge

@@ -6,3 +6,20 @@ cooptraj_add_test(test_vertical_slice LABEL system
 target_include_directories(test_vertical_slice PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 # The programs under test must be built first.
 add_dependencies(test_vertical_slice edge_agent fusion_server)
+
+# edge_agent on simulated sensor recordings (cooptraj-sim -> edge_agent -> DDS reader).
+cooptraj_add_test(test_edge_agent_sensors LABEL system
+  SOURCES test_edge_agent_sensors.cpp
+  LIBS cooptraj::dds cooptraj::config
+  TIMEOUT 120)
+target_include_directories(test_edge_agent_sensors PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+add_dependencies(test_edge_agent_sensors edge_agent cooptraj-sim)
+
+# fusion_server against scripted misbehaving agents over real DDS (NaN boxes,
+# duplicates, out-of-order frames, a jumping clock, a wrong frame convention).
+cooptraj_add_test(test_bad_agents LABEL system
+  SOURCES test_bad_agents.cpp
+  LIBS cooptraj::dds nlohmann_json::nlohmann_json
+  TIMEOUT 120)
+target_include_directories(test_bad_agents PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+add_dependencies(test_bad_agents fusion_server)

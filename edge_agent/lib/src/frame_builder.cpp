@@ -36,7 +36,7 @@ Result<FrameMessages> FrameBuilder::build(const ScriptedFrame& frame, TimestampN
   const Rpy rpy = rpy_from_rotation(T_map_base->rotation());
   ego.roll = rpy.roll;
   ego.pitch = rpy.pitch;
-  ego.yaw = rpy.yaw;  // map-frame yaw (grid convergence applied)
+  ego.yaw = frame.ego.yaw;  // ENU yaw (messages.hpp); the map-frame yaw is in detections.sensor_pose
   ego.velocity_east = frame.ego.speed_mps * std::cos(frame.ego.yaw) * std::cos(frame.ego.pitch);
   ego.velocity_north = frame.ego.speed_mps * std::sin(frame.ego.yaw) * std::cos(frame.ego.pitch);
   ego.velocity_up = frame.ego.speed_mps * std::sin(frame.ego.pitch);

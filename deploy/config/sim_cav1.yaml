@@ -1,0 +1,63 @@
+# CAV1 of the cooptraj-sim default scenario (the paper's Tesla): VLP-32C pcap,
+# INS CSV at 100 Hz, Tesla CAN log. Replays a simulator output folder:
+#   build/bin/cooptraj-sim --scenario default --duration 60 --seed 1 --out out/sim
+#   build/bin/edge_agent run -c deploy/config/sim_cav1.yaml --set source.data_dir=$PWD/out/sim
+# Every key is documented in edge_agent.yaml; paths are relative to this file.
+agent:
+  id: cav1
+  kind: cav
+  lidar_frame_id: lidar
+  lidar_mount: {x: 1.3, y: 0.0, z: 1.85, roll: 0.0, pitch: 0.0, yaw: 0.0}   # T_base_lidar (manifest.yaml)
+map_frame:
+  kind: local_enu           # the simulator's map frame (manifest.yaml map_frame)
+  origin: {latitude_deg: 34.0689, longitude_deg: -118.4452, altitude_m: 100.0}
+dds:
+  vendor: fastdds
+  domain_id: 0
+  config_file: ../dds/fastdds_profiles.xml
+  fastdds_participant_profile: cooptraj_participant
+source:
+  kind: sensors
+  data_dir: ../../out/sim   # the simulator's --out folder (override with --set source.data_dir=...)
+  speed: 1.0                # 1 = real time, 0 = as fast as possible
+clock_offset: 3ms           # agent (LiDAR/CAN) clock minus GPS time (scenario clock_offset_ms)
+lidar:
+  input: pcap
+  path: cav1/lidar.pcap
+  model: vlp32c
+  time_source: sensor       # packet us-past-the-hour (PPS-synchronised sensor)
+  scan_phase_deg: 0.0
+  deskew: false
+  queue_rotations: 2
+gnss:
+  input: file
+  format: ins_csv
+  path: cav1/ins.csv
+  ins_time: gps
+  ins_heading: azimuth
+  max_extrapolation: 100ms
+  wait_for_pose: 300ms
+can:
+  input: log
+  path: cav1/can.log
+  dbc: ../sim/dbc/cooptraj_sim_tesla.dbc
+  mapping: ../sim/can/cav1_tesla.yaml
+  mapping_section: vehicle_state
+  publish_period: 20ms
+detection:
+  ground: {sensor_height_m: 1.85}
+topics:
+  detections: cooptraj/detections
+  ego_state: cooptraj/ego_state
+  vehicle_state: cooptraj/vehicle_state
+  agent_status: cooptraj/agent_status
+qos:
+  detections: reliable
+  ego_state: reliable
+  vehicle_state: reliable
+  agent_status: reliable
+status_period: 1s
+wait_for_subscribers: 5s
+linger: 1s
+log:
+  level: info

@@ -1,0 +1,99 @@
+#pragma once
+/// @file box_fitting.hpp
+/// Box fitting after the paper (Sec. "3D bounding box", after Naujoks and
+/// Wuensche 2018): project the cluster onto the ground plane, drop interior
+/// points, Graham-scan convex hull, rotating calipers for the minimum-area
+/// rectangle, then the three-point heuristic for the heading; height from the
+/// z range. An L-shape heading search is the alternative. Partial views of
+/// vehicles are expanded to a typical size away from the sensor. Each box gets
+/// a class by size and shape, a score and a position covariance.
+/// Callable on any cluster (e.g. from a CNN segmentation).
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "cooptraj/common/messages.hpp"
+#include "cooptraj/detection/detector_config.hpp"
+#include "cooptraj/detection/types.hpp"
+#include "cooptraj/lidar/point_cloud.hpp"
+
+namespace cooptraj::detection {
+
+/// An oriented rectangle on the ground plane.
+struct Rectangle {
+  Point2 center;        ///< [m]
+  double heading = 0;   ///< direction of the `length` side [rad]
+  double length = 0;    ///< extent along `heading` [m]
+  double width = 0;     ///< extent across `heading` [m]
+  /// length x width [m^2].
+  [[nodiscard]] double area() const { return length * width; }
+};
+
+/// Drops the points strictly inside the octagon of the eight extreme points
+/// (Akl-Toussaint): they cannot be on the hull. Returns the remaining points.
+std::vector<Point2> drop_interior_points(std::span<const Point2> points);
+
+/// Convex hull by Graham scan (Andrew's monotone-chain form), counter-clockwise,
+/// no collinear points, first point the lowest (then leftmost). 0, 1 or 2
+/// points for degenerate input (2: the ends of a collinear set).
+std::vector<Point2> convex_hull(std::span<const Point2> points);
+
+/// Minimum-area enclosing rectangle of a convex hull (counter-clockwise, as
+/// from `convex_hull`) by rotating calipers; one side lies on a hull edge.
+/// For a 2-point hull: the segment (width 0); for 1 point: a point; nullopt for none.
+std::optional<Rectangle> min_area_rectangle(std::span<const Point2> hull);
+
+/// The three-point heuristic: seen from `sensor`, the hull points of smallest
+/// and largest azimuth and the hull point nearest the sensor span the visible
+/// L; the leg supported by more of `points` (within `support_distance_m`)
+/// gives the heading [rad, in (-pi/2, pi/2]]. A degenerate L (the nearest
+/// point on the line between the extremes: one face seen) gives the direction
+/// between the two extreme points. The leg's direction is then refined by the
+/// principal axis of its supporting points (legs longer than 4 x the support
+/// distance), which averages out the range noise of the three hull points.
+double three_point_heading(std::span<const Point2> hull, std::span<const Point2> points, Point2 sensor,
+                           double support_distance_m);
+
+/// L-shape fitting: the heading in [0, pi/2) maximising the closeness
+/// criterion of Zhang et al. 2017 (points near two perpendicular edges).
+double lshape_heading(std::span<const Point2> points, double angle_step_rad, double min_distance_m);
+
+/// The rectangle with sides along `heading` / across it that encloses `points`.
+Rectangle enclosing_rectangle(std::span<const Point2> points, double heading);
+
+/// What box fitting says about one cluster (the box plus how it was made).
+struct FitResult {
+  DetectedBox box;           ///< in the LiDAR frame
+  Rectangle visible;         ///< the rectangle around the visible points, before expansion
+  bool expanded = false;     ///< grown along hidden sides
+  double fit_quality = 0;    ///< fraction of points within edge_tolerance_m of the visible box edge [0..1]
+};
+
+/// Fits boxes to clusters (buffers reused).
+class BoxFitter {
+ public:
+  /// Throws cooptraj::ConfigError for non-positive tolerances or steps.
+  explicit BoxFitter(const BoxFitConfig& config);
+
+  /// Fits one cluster (indices into `cloud`; the caller checked that they are
+  /// valid and finite). `ground_z_m`: the local ground height under the
+  /// cluster [m]. Sensor at the LiDAR origin. nullopt for an empty cluster or
+  /// one whose footprint exceeds max_footprint_m.
+  std::optional<FitResult> fit(const lidar::PointCloud& cloud, std::span<const std::uint32_t> cluster,
+                               double ground_z_m);
+
+  /// Class of a box by size and shape: footprint `length` >= `width` and
+  /// `height` [m]; `top_extent_ratio`: the extent along the length of the
+  /// points in the top third of the height over the whole length [0..1] (a
+  /// rider over a bicycle is short, the rear or side of a car is not; the
+  /// cyclist class needs it below 0.6).
+  [[nodiscard]] ObjectClass classify(double length, double width, double height, double top_extent_ratio = 1.0) const;
+
+ private:
+  BoxFitConfig config_;
+  std::vector<Point2> points_;
+};
+
+}  // namespace cooptraj::detection

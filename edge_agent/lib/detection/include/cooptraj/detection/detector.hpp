@@ -1,0 +1,72 @@
+#pragma once
+/// @file detector.hpp
+/// The LiDAR object detector: point cloud in, 3D boxes out, in the LiDAR frame.
+///   filter_roi -> GroundSegmenter -> GridClusterer (or PCL) -> BoxFitter.
+/// Pure: no files, no middleware, no clock; one instance per sensor, not
+/// thread-safe (buffers are reused between frames).
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "cooptraj/common/messages.hpp"
+#include "cooptraj/detection/box_fitting.hpp"
+#include "cooptraj/detection/clustering.hpp"
+#include "cooptraj/detection/detector_config.hpp"
+#include "cooptraj/detection/ground_segmentation.hpp"
+#include "cooptraj/detection/types.hpp"
+#include "cooptraj/lidar/point_cloud.hpp"
+
+namespace cooptraj::detection {
+
+/// The boxes of one frame and what happened on the way.
+struct DetectionResult {
+  std::vector<DetectedBox> boxes;  ///< LiDAR frame
+  DetectionCounters counters;      ///< this frame
+};
+
+/// Runs the pipeline.
+class Detector {
+ public:
+  /// Validates `config` (throws cooptraj::ConfigError).
+  explicit Detector(const DetectorConfig& config);
+  ~Detector();
+  Detector(const Detector&) = delete;
+  Detector& operator=(const Detector&) = delete;
+
+  /// Detects the objects of one cloud (e.g. a rotation). Never throws on bad
+  /// points: they are counted in the result.
+  [[nodiscard]] DetectionResult detect(const lidar::PointCloud& cloud);
+
+  /// Fits boxes to clusters found elsewhere (e.g. a CNN segmentation): ground
+  /// heights come from a ground segmentation of `cloud`; indices out of range
+  /// or of non-finite points are skipped and counted; size checks as in `detect`.
+  [[nodiscard]] DetectionResult detect_clusters(const lidar::PointCloud& cloud, std::span<const Cluster> clusters);
+
+  /// The clusters of the last `detect` call (after the size checks) — for
+  /// inspection and tests.
+  [[nodiscard]] const std::vector<Cluster>& last_clusters() const noexcept { return kept_clusters_; }
+  /// The ground points of the last call.
+  [[nodiscard]] const std::vector<std::uint32_t>& last_ground() const noexcept { return ground_; }
+
+  /// Totals over every call.
+  [[nodiscard]] const DetectionCounters& totals() const noexcept { return totals_; }
+  [[nodiscard]] const DetectorConfig& config() const noexcept { return config_; }
+
+ private:
+  void fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> clusters, DetectionResult& result);
+
+  DetectorConfig config_;
+  GroundSegmenter ground_segmenter_;
+  GridClusterer grid_;
+  std::unique_ptr<PclEuclideanClusterer> pcl_;
+  BoxFitter fitter_;
+  std::vector<std::uint32_t> roi_;
+  std::vector<std::uint32_t> obstacles_;
+  std::vector<std::uint32_t> ground_;
+  std::vector<Cluster> clusters_;
+  std::vector<Cluster> kept_clusters_;
+  DetectionCounters totals_;
+};
+
+}  // namespace cooptraj::detection

@@ -1,0 +1,132 @@
+#pragma once
+/// @file detector_config.hpp
+/// Settings of the LiDAR object detector (point cloud in, 3D boxes out).
+/// Every struct is an aggregate with defaults; lengths in metres, angles in
+/// radians, all in the LiDAR frame (x forward, y left, z up) unless a field
+/// says otherwise. `edge_agent detect --config FILE` reads them from YAML
+/// (see config_yaml.hpp).
+
+#include <cstddef>
+#include <cstdint>
+
+namespace cooptraj::detection {
+
+/// Region of interest and self-vehicle removal (first stage of the pipeline).
+struct RoiConfig {
+  double min_range_m = 0.5;    ///< points at or below this horizontal range are dropped [m]
+  double max_range_m = 80.0;   ///< points beyond this horizontal range are dropped [m]
+  double min_z_m = -10.0;      ///< points below this height in the LiDAR frame are dropped [m]
+  double max_z_m = 3.0;        ///< points above this height in the LiDAR frame are dropped [m]
+  bool remove_self_vehicle = true;  ///< drop the points inside the self box below
+  double self_min_x_m = -2.6;  ///< self-vehicle box, rear end [m] (car roof mount: sensor near the middle)
+  double self_max_x_m = 2.4;   ///< self-vehicle box, front end [m]
+  double self_min_y_m = -1.1;  ///< self-vehicle box, right side [m]
+  double self_max_y_m = 1.1;   ///< self-vehicle box, left side [m]
+  double self_min_z_m = -2.2;  ///< self-vehicle box, bottom [m]
+  double self_max_z_m = 0.4;   ///< self-vehicle box, top [m]
+};
+
+/// Ground segmentation on a polar grid: per sector, a walk outward along the
+/// ray that tracks the local ground height and slope cell by cell.
+struct GroundConfig {
+  double sensor_height_m = 1.9;     ///< sensor above the ground under it [m] (car roof ~1.9, pole RSU ~5)
+  std::size_t sector_count = 360;   ///< azimuth sectors of the polar grid (360 = 1 deg each)
+  double bin_length_m = 1.0;        ///< radial length of a polar cell [m]
+  double ground_threshold_m = 0.25; ///< a point up to this far above the local ground is ground [m]
+  double max_slope_rad = 0.15;      ///< steepest road slope the ground may follow along a ray [rad]
+  double max_step_m = 0.2;          ///< largest height step between ground cells (curbs) [m]
+  double obstacle_spread_m = 0.4;   ///< a rising cell with this much z spread holds an object, not ground [m]
+  double max_obstacle_height_m = 4.5;  ///< non-ground points higher above the local ground are dropped (canopies) [m]
+};
+
+/// Which clustering runs on the non-ground points.
+enum class ClusterBackend : std::uint8_t {
+  kGrid = 0,           ///< bird's-eye grid, connected components with a range-adaptive radius (fast)
+  kPclEuclidean = 1,   ///< pcl::EuclideanClusterExtraction on a k-d tree (reference)
+};
+
+/// Obstacle clustering.
+struct ClusterConfig {
+  ClusterBackend backend = ClusterBackend::kGrid;
+  // Grid backend. Two occupied cells are linked when their offset lies in an
+  // ellipse around the line of sight: semi-axis d_t(r) across it and d_r(r)
+  // along it, each base + per_range * r up to its cap (r: range of the cell).
+  // Along the line of sight the gaps inside one object are long (grazing
+  // faces, roof scan lines); across it they are short, and neighbours are
+  // separated there.
+  double cell_size_m = 0.2;                  ///< bird's-eye cell edge [m]
+  double base_distance_m = 0.3;              ///< d_t at range 0 [m]
+  double distance_per_range = 0.012;         ///< growth of d_t per metre of range [m/m]
+  double max_distance_m = 1.2;               ///< cap of d_t [m]
+  double radial_base_distance_m = 1.0;       ///< d_r at range 0 [m]
+  double radial_distance_per_range = 0.07;   ///< growth of d_r per metre of range [m/m]
+  double radial_max_distance_m = 2.0;        ///< cap of d_r [m]
+  /// Beyond d_t (in the elongated part of the ellipse) two cells link only
+  /// when their highest points differ by at most this: the scan lines of one
+  /// roof or the columns of one grazing side face do, a pedestrian beside a
+  /// wall does not [m].
+  double radial_height_tolerance_m = 0.3;
+  double pcl_tolerance_m = 0.5;        ///< PCL backend: fixed Euclidean (3D) tolerance [m]
+  std::size_t min_points = 4;          ///< smaller clusters are dropped (counted) [points]
+  std::size_t max_points = 40000;      ///< larger clusters are dropped (counted) [points]
+};
+
+/// How the box heading is chosen.
+enum class HeadingMethod : std::uint8_t {
+  kThreePoint = 0,    ///< paper: min-area rectangle, heading from the three-point heuristic
+  kLShape = 1,        ///< search over heading with the closeness criterion (Zhang et al. 2017)
+  kMinAreaRect = 2,   ///< the rotating-calipers rectangle as it is
+};
+
+/// One object class's plausible and typical footprint for classification and
+/// for expanding partial views.
+struct ClassSize {
+  double min_length_m = 0;  ///< [m]
+  double max_length_m = 0;  ///< [m]
+  double max_width_m = 0;   ///< [m]
+  double min_height_m = 0;  ///< [m]
+  double max_height_m = 0;  ///< [m]
+  double typical_length_m = 0;  ///< a partial view is expanded to at least this [m]
+  double typical_width_m = 0;   ///< [m]
+};
+
+/// Box fitting, classification, score and covariance.
+struct BoxFitConfig {
+  HeadingMethod heading = HeadingMethod::kThreePoint;
+  double leg_support_distance_m = 0.2;     ///< three-point: a point this close to a leg supports it [m]
+  double lshape_angle_step_rad = 0.0175;   ///< L-shape: heading search step (~1 deg) [rad]
+  double lshape_min_distance_m = 0.01;     ///< L-shape: closeness floor d0 [m]
+  bool expand_partial_views = true;        ///< grow vehicle boxes to typical size away from the sensor
+  double max_ground_gap_m = 0.6;           ///< extend the box bottom to the local ground when this close [m]
+  double max_footprint_m = 25.0;           ///< longer clusters (walls, buildings) are dropped (counted) [m]
+  double edge_tolerance_m = 0.2;           ///< fit quality: points within this of the box edge [m]
+  // Class sizes (footprint as seen; length >= width).
+  ClassSize pedestrian{0.0, 1.2, 1.0, 0.9, 2.2, 0.6, 0.6};
+  ClassSize cyclist{1.2, 2.2, 0.9, 1.3, 2.2, 1.8, 0.7};
+  ClassSize car{1.2, 6.2, 2.4, 0.9, 2.5, 4.5, 1.8};
+  ClassSize truck{2.0, 20.0, 3.2, 2.2, 4.6, 10.0, 2.5};
+  // Score.
+  double score_points_scale = 25.0;        ///< points factor 1 - exp(-n / scale) [points]
+  double score_half_range_m = 80.0;        ///< range factor 1 / (1 + (r / half)^2) [m]
+  double unknown_class_score_factor = 0.5; ///< scale of the score of unknown-class boxes
+  // Position covariance: sigma = base + per_range * range, plus half the expansion shift.
+  double sigma_base_m = 0.05;              ///< [m]
+  double sigma_radial_per_range = 0.002;   ///< radial growth per metre of range [m/m]
+  double sigma_tangential_per_range = 0.004;  ///< tangential growth per metre of range [m/m]
+  double sigma_z_m = 0.1;                  ///< [m]
+};
+
+/// The whole detector.
+struct DetectorConfig {
+  RoiConfig roi;
+  GroundConfig ground;
+  ClusterConfig cluster;
+  BoxFitConfig box;
+  bool keep_unknown = true;  ///< emit boxes whose class is unknown
+  float min_score = 0.0F;    ///< boxes below this score are dropped [0..1]
+};
+
+/// Throws cooptraj::ConfigError naming the first field out of its valid range.
+void validate(const DetectorConfig& config);
+
+}  // namespace cooptraj::detection

@@ -1,0 +1,493 @@
+// Convex-hull box fitting (paper Sec. "3D bounding box"; Naujoks and Wuensche
+// 2018), the L-shape alternative, partial-view expansion, class, score and
+// covariance.
+
+#include "cooptraj/detection/box_fitting.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "cooptraj/common/error.hpp"
+#include "fast_math.hpp"
+
+namespace cooptraj::detection {
+namespace {
+
+using detail::wrap_half_pi;
+
+double cross(Point2 o, Point2 a, Point2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
+double dot(Point2 a, Point2 b) { return a.x * b.x + a.y * b.y; }
+Point2 sub(Point2 a, Point2 b) { return {a.x - b.x, a.y - b.y}; }
+double dist2(Point2 a, Point2 b) { return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y); }
+
+/// Squared distance from `p` to the segment [a, b].
+double segment_distance2(Point2 p, Point2 a, Point2 b) {
+  const Point2 ab = sub(b, a);
+  const double len2 = dot(ab, ab);
+  double t = len2 > 0 ? dot(sub(p, a), ab) / len2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  const Point2 q{a.x + t * ab.x, a.y + t * ab.y};
+  return dist2(p, q);
+}
+
+/// Projections of `points` on the unit axis (cos h, sin h): [min, max].
+std::pair<double, double> extent(std::span<const Point2> points, double cos_h, double sin_h) {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -lo;
+  for (const auto& p : points) {
+    const double c = p.x * cos_h + p.y * sin_h;
+    lo = std::min(lo, c);
+    hi = std::max(hi, c);
+  }
+  return {lo, hi};
+}
+
+/// Grows the interval [lo, hi] on an axis to at least `target` long, away
+/// from the sensor's projection `s` (symmetrically when the sensor is beside it).
+void grow_away(double& lo, double& hi, double target, double s) {
+  const double extra = target - (hi - lo);
+  if (extra <= 0) return;
+  if (s <= lo) {
+    hi += extra;
+  } else if (s >= hi) {
+    lo -= extra;
+  } else {
+    lo -= extra / 2;
+    hi += extra / 2;
+  }
+}
+
+}  // namespace
+
+std::vector<Point2> drop_interior_points(std::span<const Point2> points) {
+  std::vector<Point2> out;
+  if (points.size() < 9) {
+    out.assign(points.begin(), points.end());
+    return out;
+  }
+  // Extreme points in eight directions, in counter-clockwise order.
+  std::array<std::size_t, 8> ext{};
+  std::array<double, 8> best{};
+  best.fill(-std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const double x = points[i].x;
+    const double y = points[i].y;
+    const std::array<double, 8> score{-y, x - y, x, x + y, y, y - x, -x, -x - y};
+    for (std::size_t d = 0; d < 8; ++d) {
+      if (score[d] > best[d]) {
+        best[d] = score[d];
+        ext[d] = i;
+      }
+    }
+  }
+  std::vector<Point2> poly;
+  for (const std::size_t e : ext) {
+    const Point2 p = points[e];
+    if (poly.empty() || !(poly.back() == p)) poly.push_back(p);
+  }
+  while (poly.size() > 1 && poly.front() == poly.back()) poly.pop_back();
+  if (poly.size() < 3) {
+    out.assign(points.begin(), points.end());
+    return out;
+  }
+  out.reserve(points.size() / 4 + 8);
+  for (const auto& p : points) {
+    bool inside = true;
+    for (std::size_t i = 0; i < poly.size() && inside; ++i) {
+      inside = cross(poly[i], poly[(i + 1) % poly.size()], p) > 1e-9;
+    }
+    if (!inside) out.push_back(p);
+  }
+  return out;
+}
+
+std::vector<Point2> convex_hull(std::span<const Point2> points) {
+  // Graham scan in Andrew's monotone-chain form: points sorted by (x, y), which
+  // is a strict weak order even for nearly collinear input (a polar-angle sort
+  // by cross products is not), then the lower and upper chains.
+  std::vector<Point2> pts(points.begin(), points.end());
+  std::sort(pts.begin(), pts.end(), [](const Point2& a, const Point2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+  if (pts.size() < 3) return pts;
+  std::vector<Point2> hull(2 * pts.size());
+  std::size_t k = 0;
+  for (const auto& p : pts) {  // lower chain
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], p) <= 1e-12) --k;
+    hull[k++] = p;
+  }
+  const std::size_t lower = k + 1;
+  for (std::size_t i = pts.size() - 1; i-- > 0;) {  // upper chain
+    const Point2 p = pts[i];
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], p) <= 1e-12) --k;
+    hull[k++] = p;
+  }
+  hull.resize(k - 1);  // the last point is the first
+  if (hull.size() < 3) {
+    // All collinear: the two ends.
+    return {pts.front(), pts.back()};
+  }
+  // Start at the lowest (then leftmost) point.
+  const auto first = std::min_element(hull.begin(), hull.end(), [](const Point2& a, const Point2& b) {
+    return a.y < b.y || (a.y == b.y && a.x < b.x);
+  });
+  std::rotate(hull.begin(), first, hull.end());
+  return hull;
+}
+
+std::optional<Rectangle> min_area_rectangle(std::span<const Point2> hull) {
+  const std::size_t n = hull.size();
+  if (n == 0) return std::nullopt;
+  if (n == 1) return Rectangle{hull[0], 0.0, 0.0, 0.0};
+  if (n == 2) {
+    const Point2 d = sub(hull[1], hull[0]);
+    return Rectangle{{(hull[0].x + hull[1].x) / 2, (hull[0].y + hull[1].y) / 2},
+                     wrap_half_pi(std::atan2(d.y, d.x)), std::sqrt(dot(d, d)), 0.0};
+  }
+  // Rotating calipers: for each edge i the far point k (across the edge) and
+  // the extreme points j (max along the edge) and m (min) move forward only.
+  auto at = [&](std::size_t i) { return hull[i % n]; };
+  std::size_t j = 1;
+  std::size_t k = 1;
+  std::size_t m = 0;
+  Rectangle best{};
+  double best_area = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point2 a = at(i);
+    const Point2 e = sub(at(i + 1), a);
+    const double len = std::sqrt(dot(e, e));
+    if (len <= 0) continue;
+    const Point2 u{e.x / len, e.y / len};
+    const Point2 nrm{-u.y, u.x};  // left of the edge: the inside of a counter-clockwise hull
+    if (i == 0) {
+      k = 1;
+      j = 1;
+    }
+    for (std::size_t g = 0; g < n && dot(sub(at(k + 1), a), nrm) > dot(sub(at(k), a), nrm); ++g) ++k;
+    for (std::size_t g = 0; g < n && dot(sub(at(j + 1), a), u) > dot(sub(at(j), a), u); ++g) ++j;
+    if (i == 0) m = k;
+    for (std::size_t g = 0; g < n && dot(sub(at(m + 1), a), u) < dot(sub(at(m), a), u); ++g) ++m;
+    const double u_hi = dot(sub(at(j), a), u);
+    const double u_lo = dot(sub(at(m), a), u);
+    const double h = dot(sub(at(k), a), nrm);
+    const double area = (u_hi - u_lo) * h;
+    if (area < best_area) {
+      best_area = area;
+      const double cu = (u_hi + u_lo) / 2;
+      best.center = {a.x + u.x * cu + nrm.x * h / 2, a.y + u.y * cu + nrm.y * h / 2};
+      best.heading = std::atan2(u.y, u.x);
+      best.length = u_hi - u_lo;
+      best.width = h;
+    }
+  }
+  if (best.width > best.length) {
+    std::swap(best.width, best.length);
+    best.heading += std::numbers::pi / 2;
+  }
+  best.heading = wrap_half_pi(best.heading);
+  return best;
+}
+
+double three_point_heading(std::span<const Point2> hull, std::span<const Point2> points, Point2 sensor,
+                           double support_distance_m) {
+  if (hull.size() < 2) return 0.0;
+  Point2 c{0, 0};
+  for (const auto& p : hull) {
+    c.x += p.x;
+    c.y += p.y;
+  }
+  c.x /= static_cast<double>(hull.size());
+  c.y /= static_cast<double>(hull.size());
+  const Point2 view = sub(c, sensor);
+  // Azimuths relative to the direction of the cluster: no wrap at +-pi.
+  std::size_t i_min = 0;
+  std::size_t i_max = 0;
+  std::size_t i_near = 0;
+  double a_min = std::numeric_limits<double>::infinity();
+  double a_max = -a_min;
+  double r_min = a_min;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Point2 v = sub(hull[i], sensor);
+    const double a = std::atan2(view.x * v.y - view.y * v.x, dot(view, v));
+    if (a < a_min) {
+      a_min = a;
+      i_min = i;
+    }
+    if (a > a_max) {
+      a_max = a;
+      i_max = i;
+    }
+    const double r = dot(v, v);
+    if (r < r_min) {
+      r_min = r;
+      i_near = i;
+    }
+  }
+  const Point2 p0 = hull[i_near];
+  const Point2 p1 = hull[i_min];
+  const Point2 p2 = hull[i_max];
+  const double tol2 = support_distance_m * support_distance_m;
+  auto support = [&](Point2 a, Point2 b) {
+    if (dist2(a, b) < 1e-12) return std::size_t{0};
+    std::size_t count = 0;
+    for (const auto& p : points) count += segment_distance2(p, a, b) <= tol2 ? 1 : 0;
+    return count;
+  };
+  Point2 a = p1;
+  Point2 b = p2;  // one face seen (the nearest point lies on the line between the extremes)
+  if (segment_distance2(p0, p1, p2) > tol2) {
+    const std::size_t s1 = support(p0, p1);
+    const std::size_t s2 = support(p0, p2);
+    a = p0;
+    b = (s1 > s2 || (s1 == s2 && dist2(p0, p1) >= dist2(p0, p2))) ? p1 : p2;
+  }
+  if (dist2(a, b) < 1e-12) return 0.0;
+  double heading = std::atan2(b.y - a.y, b.x - a.x);
+  // The direction of the leg refined by the principal axis of its supporting
+  // points (the hull points alone carry the range noise of single returns);
+  // only for a leg long against the support band.
+  if (std::sqrt(dist2(a, b)) <= 4 * support_distance_m) return wrap_half_pi(heading);
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  for (const auto& p : points) {
+    if (segment_distance2(p, a, b) > tol2) continue;
+    // Shifted by `a` for numerical range.
+    const double x = p.x - a.x;
+    const double y = p.y - a.y;
+    n += 1;
+    sx += x;
+    sy += y;
+    sxx += x * x;
+    sxy += x * y;
+    syy += y * y;
+  }
+  if (n >= 3) {
+    const double cxx = sxx - sx * sx / n;
+    const double cxy = sxy - sx * sy / n;
+    const double cyy = syy - sy * sy / n;
+    heading = 0.5 * std::atan2(2 * cxy, cxx - cyy);
+  }
+  return wrap_half_pi(heading);
+}
+
+double lshape_heading(std::span<const Point2> points, double angle_step_rad, double min_distance_m) {
+  if (points.size() < 2 || !(angle_step_rad > 0)) return 0.0;
+  double best_theta = 0.0;
+  double best_score = -1.0;
+  std::vector<double> c1(points.size());
+  std::vector<double> c2(points.size());
+  for (double theta = 0.0; theta < std::numbers::pi / 2; theta += angle_step_rad) {
+    const double ct = std::cos(theta);
+    const double st = std::sin(theta);
+    double lo1 = std::numeric_limits<double>::infinity();
+    double hi1 = -lo1;
+    double lo2 = lo1;
+    double hi2 = hi1;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      c1[i] = points[i].x * ct + points[i].y * st;
+      c2[i] = -points[i].x * st + points[i].y * ct;
+      lo1 = std::min(lo1, c1[i]);
+      hi1 = std::max(hi1, c1[i]);
+      lo2 = std::min(lo2, c2[i]);
+      hi2 = std::max(hi2, c2[i]);
+    }
+    // Closeness criterion (Zhang et al. 2017, Alg. 4): each point scores by
+    // its distance to the nearer of the two nearest edges.
+    double score = 0.0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const double d1 = std::min(hi1 - c1[i], c1[i] - lo1);
+      const double d2 = std::min(hi2 - c2[i], c2[i] - lo2);
+      score += 1.0 / std::max(std::min(d1, d2), min_distance_m);
+    }
+    if (score > best_score) {
+      best_score = score;
+      best_theta = theta;
+    }
+  }
+  return wrap_half_pi(best_theta);
+}
+
+Rectangle enclosing_rectangle(std::span<const Point2> points, double heading) {
+  Rectangle r;
+  r.heading = heading;
+  if (points.empty()) return r;
+  const double ch = std::cos(heading);
+  const double sh = std::sin(heading);
+  const auto [u_lo, u_hi] = extent(points, ch, sh);
+  const auto [v_lo, v_hi] = extent(points, -sh, ch);
+  const double cu = (u_lo + u_hi) / 2;
+  const double cv = (v_lo + v_hi) / 2;
+  r.center = {cu * ch - cv * sh, cu * sh + cv * ch};
+  r.length = u_hi - u_lo;
+  r.width = v_hi - v_lo;
+  return r;
+}
+
+BoxFitter::BoxFitter(const BoxFitConfig& config) : config_(config) {
+  if (!(config_.leg_support_distance_m > 0) || !(config_.lshape_angle_step_rad > 0) ||
+      !(config_.lshape_min_distance_m > 0) || !(config_.edge_tolerance_m > 0) || !(config_.max_footprint_m > 0)) {
+    throw ConfigError("box fitting: tolerances, steps and max_footprint_m must be > 0");
+  }
+}
+
+ObjectClass BoxFitter::classify(double length, double width, double height, double top_extent_ratio) const {
+  auto fits = [&](const ClassSize& c) {
+    return length >= c.min_length_m && length <= c.max_length_m && width <= c.max_width_m &&
+           height >= c.min_height_m && height <= c.max_height_m;
+  };
+  if (fits(config_.pedestrian)) return ObjectClass::kPedestrian;
+  // A bicycle and its rider: narrow, and the top third (the rider) much shorter than the bicycle.
+  if (fits(config_.cyclist) && top_extent_ratio < 0.6) return ObjectClass::kCyclist;
+  if (fits(config_.car)) return ObjectClass::kCar;
+  if (fits(config_.truck)) return ObjectClass::kTruck;
+  return ObjectClass::kUnknown;
+}
+
+std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::span<const std::uint32_t> cluster,
+                                        double ground_z_m) {
+  if (cluster.empty()) return std::nullopt;
+  // 1. Project onto the ground plane; z range for the height.
+  points_.clear();
+  points_.reserve(cluster.size());
+  double z_lo = std::numeric_limits<double>::infinity();
+  double z_hi = -z_lo;
+  for (const auto i : cluster) {
+    const auto& p = cloud.points[i];
+    points_.push_back({p.x_m, p.y_m});
+    z_lo = std::min(z_lo, static_cast<double>(p.z_m));
+    z_hi = std::max(z_hi, static_cast<double>(p.z_m));
+  }
+  // A cluster whose bounding box already has a side over sqrt(2) x the
+  // footprint limit cannot fit (every enclosing rectangle is at least that
+  // long): drop it before the hull (walls are the largest clusters).
+  {
+    double x_lo = points_[0].x, x_hi = x_lo, y_lo = points_[0].y, y_hi = y_lo;
+    for (const auto& p : points_) {
+      x_lo = std::min(x_lo, p.x);
+      x_hi = std::max(x_hi, p.x);
+      y_lo = std::min(y_lo, p.y);
+      y_hi = std::max(y_hi, p.y);
+    }
+    if (std::max(x_hi - x_lo, y_hi - y_lo) > std::numbers::sqrt2 * config_.max_footprint_m) return std::nullopt;
+  }
+  // 2.-4. Interior points out, Graham scan, rotating calipers.
+  const std::vector<Point2> candidates = drop_interior_points(points_);
+  const std::vector<Point2> hull = convex_hull(candidates);
+  const std::optional<Rectangle> min_rect = min_area_rectangle(hull);
+  if (!min_rect || min_rect->length > config_.max_footprint_m) return std::nullopt;
+
+  // 5. Heading.
+  const Point2 sensor{0, 0};
+  double heading = min_rect->heading;
+  switch (config_.heading) {
+    case HeadingMethod::kThreePoint:
+      heading = three_point_heading(hull, points_, sensor, config_.leg_support_distance_m);
+      break;
+    case HeadingMethod::kLShape:
+      heading = lshape_heading(points_, config_.lshape_angle_step_rad, config_.lshape_min_distance_m);
+      break;
+    case HeadingMethod::kMinAreaRect:
+      break;
+  }
+  FitResult out;
+  out.visible = enclosing_rectangle(hull, heading);
+
+  // 6. Height: the z range, its bottom extended to the local ground when near.
+  double bottom = z_lo;
+  if (ground_z_m < z_lo && z_lo - ground_z_m <= config_.max_ground_gap_m) bottom = ground_z_m;
+  const double height = z_hi - bottom;
+
+  // 7. Class by the visible size, then expand vehicles along the hidden sides.
+  const double ch = std::cos(heading);
+  const double sh = std::sin(heading);
+  auto [u_lo, u_hi] = extent(hull, ch, sh);
+  auto [v_lo, v_hi] = extent(hull, -sh, ch);
+  const double vis_u = u_hi - u_lo;
+  const double vis_v = v_hi - v_lo;
+  const double vis_long = std::max(vis_u, vis_v);
+  const double vis_short = std::min(vis_u, vis_v);
+  // Extent along the longer visible axis of the points in the top third.
+  double top_lo = std::numeric_limits<double>::infinity();
+  double top_hi = -top_lo;
+  const double top_z = z_hi - height / 3.0;
+  const bool long_is_u = vis_u >= vis_v;
+  for (std::size_t k = 0; k < cluster.size(); ++k) {
+    if (cloud.points[cluster[k]].z_m < top_z) continue;
+    const Point2 p = points_[k];
+    const double c = long_is_u ? p.x * ch + p.y * sh : -p.x * sh + p.y * ch;
+    top_lo = std::min(top_lo, c);
+    top_hi = std::max(top_hi, c);
+  }
+  const double top_ratio = vis_long > 1e-6 && top_hi >= top_lo ? (top_hi - top_lo) / vis_long : 1.0;
+  const ObjectClass cls = classify(vis_long, vis_short, height, top_ratio);
+  bool length_along_u = long_is_u;
+  if ((cls == ObjectClass::kCar || cls == ObjectClass::kTruck) && config_.expand_partial_views) {
+    const ClassSize& size = cls == ObjectClass::kCar ? config_.car : config_.truck;
+    // One face no longer than a vehicle is wide: the rear or the front; the
+    // length runs away from the sensor.
+    if (vis_long <= size.max_width_m && vis_short < 0.5 * size.typical_width_m) length_along_u = !length_along_u;
+    const double target_u = length_along_u ? size.typical_length_m : size.typical_width_m;
+    const double target_v = length_along_u ? size.typical_width_m : size.typical_length_m;
+    const double su = sensor.x * ch + sensor.y * sh;
+    const double sv = -sensor.x * sh + sensor.y * ch;
+    grow_away(u_lo, u_hi, target_u, su);
+    grow_away(v_lo, v_hi, target_v, sv);
+    out.expanded = (u_hi - u_lo) > vis_u + 1e-9 || (v_hi - v_lo) > vis_v + 1e-9;
+  }
+  const double cu = (u_lo + u_hi) / 2;
+  const double cv = (v_lo + v_hi) / 2;
+  DetectedBox& box = out.box;
+  box.center_x = cu * ch - cv * sh;
+  box.center_y = cu * sh + cv * ch;
+  box.center_z = (z_hi + bottom) / 2;
+  box.height = height;
+  if (length_along_u) {
+    box.length = u_hi - u_lo;
+    box.width = v_hi - v_lo;
+    box.yaw = wrap_half_pi(heading);
+  } else {
+    box.length = v_hi - v_lo;
+    box.width = u_hi - u_lo;
+    box.yaw = wrap_half_pi(heading + std::numbers::pi / 2);
+  }
+  box.class_label = cls;
+  box.point_count = static_cast<std::uint32_t>(cluster.size());
+
+  // 8. Score from point count, fit quality and range.
+  std::size_t on_edge = 0;
+  const Rectangle& vr = out.visible;
+  const auto [vu_lo, vu_hi] = extent(hull, ch, sh);
+  const auto [vv_lo, vv_hi] = extent(hull, -sh, ch);
+  for (const auto& p : points_) {
+    const double pu = p.x * ch + p.y * sh;
+    const double pv = -p.x * sh + p.y * ch;
+    const double d = std::min(std::min(pu - vu_lo, vu_hi - pu), std::min(pv - vv_lo, vv_hi - pv));
+    on_edge += d <= config_.edge_tolerance_m ? 1 : 0;
+  }
+  out.fit_quality = static_cast<double>(on_edge) / static_cast<double>(points_.size());
+  const double range = std::hypot(box.center_x, box.center_y);
+  const double points_factor = 1.0 - std::exp(-static_cast<double>(cluster.size()) / config_.score_points_scale);
+  const double range_factor = 1.0 / (1.0 + (range / config_.score_half_range_m) * (range / config_.score_half_range_m));
+  const double class_factor = cls == ObjectClass::kUnknown ? config_.unknown_class_score_factor : 1.0;
+  box.score = static_cast<float>(
+      std::clamp(points_factor * (0.5 + 0.5 * out.fit_quality) * (0.5 + 0.5 * range_factor) * class_factor, 0.0, 1.0));
+
+  // 9. Position covariance: radial / tangential sigma growing with range, plus
+  // the shift that the expansion of a partial view made (half of it as sigma).
+  const double sr = config_.sigma_base_m + config_.sigma_radial_per_range * range;
+  const double st = config_.sigma_base_m + config_.sigma_tangential_per_range * range;
+  const double ca = range > 1e-9 ? box.center_x / range : 1.0;
+  const double sa = range > 1e-9 ? box.center_y / range : 0.0;
+  const double dx = box.center_x - vr.center.x;
+  const double dy = box.center_y - vr.center.y;
+  const double shift2 = dx * dx + dy * dy;
+  double cxx = sr * sr * ca * ca + st * st * sa * sa + 0.25 * dx * dx + 0.01 * shift2;
+  double cyy = sr * sr * sa * sa + st * st * ca * ca + 0.25 * dy * dy + 0.01 * shift2;
+  double cxy = (sr * sr - st * st) * ca * sa + 0.25 * dx * dy;
+  const double sz = config_.sigma_z_m + config_.sigma_radial_per_range * range;
+  box.position_covariance = {cxx, cxy, 0.0, cxy, cyy, 0.0, 0.0, 0.0, sz * sz};
+  return out;
+}
+
+}  // namespace cooptraj::detection

@@ -1,0 +1,185 @@
+// DetectorConfig validation, the counters' sum and the YAML bindings.
+
+#include <cmath>
+#include <string>
+
+#include "cooptraj/common/error.hpp"
+#include "cooptraj/detection/config_yaml.hpp"
+#include "cooptraj/detection/detector_config.hpp"
+#include "cooptraj/detection/types.hpp"
+
+namespace cooptraj::detection {
+namespace {
+
+void require(bool ok, const char* field, const char* what) {
+  if (!ok) throw ConfigError(std::string("detector config: ") + field + ": " + what);
+}
+
+void check_class(const ClassSize& c, const char* name) {
+  require(c.min_length_m >= 0 && c.max_length_m > c.min_length_m, name, "need 0 <= min_length_m < max_length_m");
+  require(c.max_width_m > 0, name, "max_width_m must be > 0");
+  require(c.min_height_m >= 0 && c.max_height_m > c.min_height_m, name, "need 0 <= min_height_m < max_height_m");
+  require(c.typical_length_m >= 0 && c.typical_width_m >= 0, name, "typical sizes must be >= 0");
+}
+
+}  // namespace
+
+DetectionCounters& DetectionCounters::operator+=(const DetectionCounters& o) {
+  points_in += o.points_in;
+  points_non_finite += o.points_non_finite;
+  points_outside_roi += o.points_outside_roi;
+  points_self_vehicle += o.points_self_vehicle;
+  points_ground += o.points_ground;
+  points_above_objects += o.points_above_objects;
+  points_obstacle += o.points_obstacle;
+  clusters += o.clusters;
+  clusters_too_few_points += o.clusters_too_few_points;
+  clusters_too_many_points += o.clusters_too_many_points;
+  clusters_oversized += o.clusters_oversized;
+  clusters_bad_indices += o.clusters_bad_indices;
+  boxes_low_score += o.boxes_low_score;
+  boxes_unknown_dropped += o.boxes_unknown_dropped;
+  boxes += o.boxes;
+  return *this;
+}
+
+void validate(const DetectorConfig& c) {
+  const auto& r = c.roi;
+  require(r.min_range_m >= 0 && r.max_range_m > r.min_range_m && r.max_range_m <= 500, "roi",
+          "need 0 <= min_range_m < max_range_m <= 500");
+  require(r.max_z_m > r.min_z_m, "roi", "need min_z_m < max_z_m");
+  require(!r.remove_self_vehicle ||
+              (r.self_max_x_m > r.self_min_x_m && r.self_max_y_m > r.self_min_y_m && r.self_max_z_m > r.self_min_z_m),
+          "roi.self_*", "the self-vehicle box needs min < max on every axis");
+  const auto& g = c.ground;
+  require(g.sensor_height_m > -100 && g.sensor_height_m < 100, "ground.sensor_height_m", "must be within +-100 m");
+  require(g.sector_count >= 4 && g.sector_count <= 7200, "ground.sector_count", "must be in [4, 7200]");
+  require(g.bin_length_m >= 0.05, "ground.bin_length_m", "must be >= 0.05 m");
+  require(g.ground_threshold_m > 0, "ground.ground_threshold_m", "must be > 0");
+  require(g.max_slope_rad >= 0 && g.max_slope_rad < 1.4, "ground.max_slope_rad", "must be in [0, 1.4)");
+  require(g.max_step_m >= 0, "ground.max_step_m", "must be >= 0");
+  require(g.obstacle_spread_m > 0, "ground.obstacle_spread_m", "must be > 0");
+  require(g.max_obstacle_height_m > g.ground_threshold_m, "ground.max_obstacle_height_m",
+          "must be above ground_threshold_m");
+  const auto& k = c.cluster;
+  require(k.cell_size_m >= 0.02 && c.roi.max_range_m / k.cell_size_m <= 2048, "cluster.cell_size_m",
+          "must be >= 0.02 m and give at most 4096 cells across the ROI (roi.max_range_m / cell_size_m <= 2048)");
+  require(k.base_distance_m > 0 && k.distance_per_range >= 0 && k.max_distance_m >= k.base_distance_m &&
+              k.max_distance_m <= 50 * k.cell_size_m,
+          "cluster", "need 0 < base_distance_m <= max_distance_m <= 50 cells, distance_per_range >= 0");
+  require(k.radial_base_distance_m > 0 && k.radial_distance_per_range >= 0 &&
+              k.radial_max_distance_m >= k.radial_base_distance_m && k.radial_max_distance_m <= 50 * k.cell_size_m,
+          "cluster", "need 0 < radial_base_distance_m <= radial_max_distance_m <= 50 cells, radial_distance_per_range >= 0");
+  require(k.radial_height_tolerance_m >= 0, "cluster.radial_height_tolerance_m", "must be >= 0");
+  require(k.pcl_tolerance_m > 0, "cluster.pcl_tolerance_m", "must be > 0");
+  require(k.min_points >= 1 && k.max_points >= k.min_points, "cluster", "need 1 <= min_points <= max_points");
+  const auto& b = c.box;
+  require(b.leg_support_distance_m > 0, "box.leg_support_distance_m", "must be > 0");
+  require(b.lshape_angle_step_rad >= 1e-4 && b.lshape_angle_step_rad <= 0.2, "box.lshape_angle_step_rad",
+          "must be in [1e-4, 0.2]");
+  require(b.lshape_min_distance_m > 0, "box.lshape_min_distance_m", "must be > 0");
+  require(b.max_ground_gap_m >= 0, "box.max_ground_gap_m", "must be >= 0");
+  require(b.max_footprint_m > 0, "box.max_footprint_m", "must be > 0");
+  require(b.edge_tolerance_m > 0, "box.edge_tolerance_m", "must be > 0");
+  check_class(b.pedestrian, "box.pedestrian");
+  check_class(b.cyclist, "box.cyclist");
+  check_class(b.car, "box.car");
+  check_class(b.truck, "box.truck");
+  require(b.score_points_scale > 0 && b.score_half_range_m > 0, "box.score_*", "scales must be > 0");
+  require(b.unknown_class_score_factor >= 0 && b.unknown_class_score_factor <= 1, "box.unknown_class_score_factor",
+          "must be in [0, 1]");
+  require(b.sigma_base_m >= 0 && b.sigma_radial_per_range >= 0 && b.sigma_tangential_per_range >= 0 &&
+              b.sigma_z_m >= 0,
+          "box.sigma_*", "must be >= 0");
+  require(c.min_score >= 0 && c.min_score <= 1, "min_score", "must be in [0, 1]");
+}
+
+// ------------------------------------------------------------------ YAML --
+
+void bind(config::Node& n, RoiConfig& c) {
+  n.optional("min_range_m", c.min_range_m, config::at_least(0.0));
+  n.optional("max_range_m", c.max_range_m, config::greater_than(0.0));
+  n.optional("min_z_m", c.min_z_m);
+  n.optional("max_z_m", c.max_z_m);
+  n.optional("remove_self_vehicle", c.remove_self_vehicle);
+  n.optional("self_min_x_m", c.self_min_x_m);
+  n.optional("self_max_x_m", c.self_max_x_m);
+  n.optional("self_min_y_m", c.self_min_y_m);
+  n.optional("self_max_y_m", c.self_max_y_m);
+  n.optional("self_min_z_m", c.self_min_z_m);
+  n.optional("self_max_z_m", c.self_max_z_m);
+}
+
+void bind(config::Node& n, GroundConfig& c) {
+  n.optional("sensor_height_m", c.sensor_height_m);
+  n.optional("sector_count", c.sector_count, config::Range<std::size_t>{4, 7200});
+  n.optional("bin_length_m", c.bin_length_m, config::at_least(0.05));
+  n.optional("ground_threshold_m", c.ground_threshold_m, config::greater_than(0.0));
+  n.optional("max_slope_rad", c.max_slope_rad, config::Range{0.0, 1.4, false, true});
+  n.optional("max_step_m", c.max_step_m, config::at_least(0.0));
+  n.optional("obstacle_spread_m", c.obstacle_spread_m, config::greater_than(0.0));
+  n.optional("max_obstacle_height_m", c.max_obstacle_height_m, config::greater_than(0.0));
+}
+
+void bind(config::Node& n, ClusterConfig& c) {
+  n.optional("backend", c.backend,
+             config::EnumNames<ClusterBackend>{{"grid", ClusterBackend::kGrid},
+                                               {"pcl_euclidean", ClusterBackend::kPclEuclidean}});
+  n.optional("cell_size_m", c.cell_size_m, config::at_least(0.02));
+  n.optional("base_distance_m", c.base_distance_m, config::greater_than(0.0));
+  n.optional("distance_per_range", c.distance_per_range, config::at_least(0.0));
+  n.optional("max_distance_m", c.max_distance_m, config::greater_than(0.0));
+  n.optional("radial_base_distance_m", c.radial_base_distance_m, config::greater_than(0.0));
+  n.optional("radial_distance_per_range", c.radial_distance_per_range, config::at_least(0.0));
+  n.optional("radial_max_distance_m", c.radial_max_distance_m, config::greater_than(0.0));
+  n.optional("radial_height_tolerance_m", c.radial_height_tolerance_m, config::at_least(0.0));
+  n.optional("pcl_tolerance_m", c.pcl_tolerance_m, config::greater_than(0.0));
+  n.optional("min_points", c.min_points, config::at_least<std::size_t>(1));
+  n.optional("max_points", c.max_points, config::at_least<std::size_t>(1));
+}
+
+void bind(config::Node& n, ClassSize& c) {
+  n.optional("min_length_m", c.min_length_m, config::at_least(0.0));
+  n.optional("max_length_m", c.max_length_m, config::greater_than(0.0));
+  n.optional("max_width_m", c.max_width_m, config::greater_than(0.0));
+  n.optional("min_height_m", c.min_height_m, config::at_least(0.0));
+  n.optional("max_height_m", c.max_height_m, config::greater_than(0.0));
+  n.optional("typical_length_m", c.typical_length_m, config::at_least(0.0));
+  n.optional("typical_width_m", c.typical_width_m, config::at_least(0.0));
+}
+
+void bind(config::Node& n, BoxFitConfig& c) {
+  n.optional("heading", c.heading,
+             config::EnumNames<HeadingMethod>{{"three_point", HeadingMethod::kThreePoint},
+                                              {"l_shape", HeadingMethod::kLShape},
+                                              {"min_area_rect", HeadingMethod::kMinAreaRect}});
+  n.optional("leg_support_distance_m", c.leg_support_distance_m, config::greater_than(0.0));
+  n.optional("lshape_angle_step_rad", c.lshape_angle_step_rad, config::Range{1e-4, 0.2});
+  n.optional("lshape_min_distance_m", c.lshape_min_distance_m, config::greater_than(0.0));
+  n.optional("expand_partial_views", c.expand_partial_views);
+  n.optional("max_ground_gap_m", c.max_ground_gap_m, config::at_least(0.0));
+  n.optional("max_footprint_m", c.max_footprint_m, config::greater_than(0.0));
+  n.optional("edge_tolerance_m", c.edge_tolerance_m, config::greater_than(0.0));
+  n.optional("pedestrian", c.pedestrian);
+  n.optional("cyclist", c.cyclist);
+  n.optional("car", c.car);
+  n.optional("truck", c.truck);
+  n.optional("score_points_scale", c.score_points_scale, config::greater_than(0.0));
+  n.optional("score_half_range_m", c.score_half_range_m, config::greater_than(0.0));
+  n.optional("unknown_class_score_factor", c.unknown_class_score_factor, config::Range{0.0, 1.0});
+  n.optional("sigma_base_m", c.sigma_base_m, config::at_least(0.0));
+  n.optional("sigma_radial_per_range", c.sigma_radial_per_range, config::at_least(0.0));
+  n.optional("sigma_tangential_per_range", c.sigma_tangential_per_range, config::at_least(0.0));
+  n.optional("sigma_z_m", c.sigma_z_m, config::at_least(0.0));
+}
+
+void bind(config::Node& n, DetectorConfig& c) {
+  n.optional("roi", c.roi);
+  n.optional("ground", c.ground);
+  n.optional("cluster", c.cluster);
+  n.optional("box", c.box);
+  n.optional("keep_unknown", c.keep_unknown);
+  n.optional("min_score", c.min_score, config::Range{0.0F, 1.0F});
+}
+
+}  // namespace cooptraj::detection

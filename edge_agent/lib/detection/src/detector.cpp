@@ -1,0 +1,112 @@
+// The detection pipeline: ROI -> ground -> clusters -> boxes.
+
+#include "cooptraj/detection/detector.hpp"
+
+#include <cmath>
+
+#include "cooptraj/detection/preprocess.hpp"
+
+namespace cooptraj::detection {
+namespace {
+
+const DetectorConfig& validated(const DetectorConfig& config) {
+  validate(config);
+  return config;
+}
+
+}  // namespace
+
+Detector::Detector(const DetectorConfig& config)
+    : config_(validated(config)),
+      ground_segmenter_(config_.ground, config_.roi.max_range_m),
+      grid_(config_.cluster, config_.roi.max_range_m),
+      fitter_(config_.box) {
+  if (config_.cluster.backend == ClusterBackend::kPclEuclidean) {
+    pcl_ = std::make_unique<PclEuclideanClusterer>(config_.cluster);
+  }
+}
+
+Detector::~Detector() = default;
+
+DetectionResult Detector::detect(const lidar::PointCloud& cloud) {
+  DetectionResult result;
+  filter_roi(cloud, config_.roi, roi_, result.counters);
+  ground_segmenter_.segment(cloud, roi_, obstacles_, &ground_, result.counters);
+  if (pcl_) {
+    pcl_->cluster(cloud, obstacles_, clusters_);
+  } else {
+    grid_.cluster(cloud, obstacles_, clusters_);
+  }
+  fit_all(cloud, clusters_, result);
+  totals_ += result.counters;
+  return result;
+}
+
+DetectionResult Detector::detect_clusters(const lidar::PointCloud& cloud, std::span<const Cluster> clusters) {
+  DetectionResult result;
+  filter_roi(cloud, config_.roi, roi_, result.counters);
+  ground_segmenter_.segment(cloud, roi_, obstacles_, &ground_, result.counters);
+  // Keep only valid indices of finite points; a cluster that loses any is counted.
+  clusters_.resize(clusters.size());
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    auto& out = clusters_[c];
+    out.clear();
+    bool bad = false;
+    for (const auto i : clusters[c]) {
+      if (i >= cloud.points.size()) {
+        bad = true;
+        continue;
+      }
+      const auto& p = cloud.points[i];
+      if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m) || !std::isfinite(p.z_m)) {
+        bad = true;
+        continue;
+      }
+      out.push_back(i);
+    }
+    result.counters.clusters_bad_indices += bad ? 1 : 0;
+  }
+  fit_all(cloud, clusters_, result);
+  totals_ += result.counters;
+  return result;
+}
+
+void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> clusters, DetectionResult& result) {
+  auto& n = result.counters;
+  kept_clusters_.clear();
+  for (const auto& cluster : clusters) {
+    ++n.clusters;
+    if (cluster.size() < config_.cluster.min_points) {
+      ++n.clusters_too_few_points;
+      continue;
+    }
+    if (cluster.size() > config_.cluster.max_points) {
+      ++n.clusters_too_many_points;
+      continue;
+    }
+    // Local ground under the cluster: at its lowest point's cell.
+    std::uint32_t lowest = cluster.front();
+    for (const auto i : cluster) {
+      if (cloud.points[i].z_m < cloud.points[lowest].z_m) lowest = i;
+    }
+    const double ground_z = ground_segmenter_.ground_z_at(cloud.points[lowest].x_m, cloud.points[lowest].y_m);
+    auto fit = fitter_.fit(cloud, cluster, ground_z);
+    if (!fit) {
+      ++n.clusters_oversized;
+      continue;
+    }
+    if (fit->box.class_label == ObjectClass::kUnknown && !config_.keep_unknown) {
+      ++n.boxes_unknown_dropped;
+      continue;
+    }
+    if (fit->box.score < config_.min_score) {
+      ++n.boxes_low_score;
+      continue;
+    }
+    kept_clusters_.push_back(cluster);
+    result.boxes.push_back(fit->box);
+  }
+  n.boxes += result.boxes.size();
+}
+
+}  // namespace cooptraj::detection

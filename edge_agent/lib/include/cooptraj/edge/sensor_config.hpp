@@ -1,0 +1,122 @@
+#pragma once
+/// @file sensor_config.hpp
+/// Configuration of the edge agent's sensor path (`source.kind: sensors`):
+/// LiDAR, GNSS/INS, CAN, a fixed surveyed pose (RSU), the detector, topics and
+/// QoS, with their YAML bindings (deploy/config/edge_agent.yaml documents every
+/// key). Paths stay as written; the app resolves them (recordings against
+/// `source.data_dir`, DBC / mapping files against the config file).
+
+#include <filesystem>
+#include <string>
+
+#include "cooptraj/common/time.hpp"
+#include "cooptraj/config/config.hpp"
+#include "cooptraj/detection/detector_config.hpp"
+#include "cooptraj/geodesy/geodesy.hpp"
+
+namespace cooptraj::edge {
+
+/// The LiDAR input (`lidar:`).
+struct LidarSection {
+  std::string input = "pcap";        ///< pcap | udp
+  std::filesystem::path path;        ///< pcap: recording, relative to source.data_dir
+  int port = 0;                      ///< pcap: keep this UDP port only (0 = any); udp: port to bind (0 = 2368)
+  std::string bind_address = "0.0.0.0";  ///< udp
+  std::string multicast_group;       ///< udp: join this group when non-empty
+  int receive_buffer_bytes = 8 * 1024 * 1024;  ///< udp SO_RCVBUF request [bytes]
+  std::string model = "vlp32c";      ///< vlp32c | vlp16 | hdl32e
+  std::filesystem::path calibration; ///< calibration YAML (relative to the config file); empty = built-in
+  std::string time_source = "sensor";  ///< sensor (us past the hour, GNSS-synchronised) | receipt
+  std::string return_mode = "strongest";  ///< strongest | last | dual
+  double min_range_m = 0.4;          ///< [m]
+  double max_range_m = 200.0;        ///< [m]
+  double scan_phase_deg = 0.0;       ///< azimuth where a rotation is cut [deg]
+  bool complete_only = false;        ///< drop rotations that did not start and end at the cut (e.g. the first)
+  bool deskew = false;               ///< motion-correct each rotation to its stamp with the pose buffer's motion
+  std::size_t queue_rotations = 2;   ///< rotations waiting for detection; more are dropped (oldest first)
+};
+void bind(config::Node& node, LidarSection& section);
+
+/// The GNSS/INS input (`gnss:`).
+struct GnssSection {
+  std::string input = "file";        ///< file | pcap | udp | tcp | serial | none (fixed pose)
+  std::string format = "auto";       ///< auto | novatel | nmea | ins_csv (auto: NovAtel + NMEA byte streams)
+  std::filesystem::path path;        ///< file / pcap: relative to source.data_dir
+  std::string host = "127.0.0.1";    ///< tcp
+  int port = 0;                      ///< pcap: filter (0 = any); udp: bind port; tcp: server port
+  std::string device;                ///< serial: e.g. /dev/ttyUSB0
+  int baud = 115200;                 ///< serial
+  std::string stamp = "sensor";      ///< sensor | receive: which time stamps an ego state
+  double imu_rate_hz = 100.0;        ///< NovAtel CORRIMUDATA rate [Hz]
+  std::string ins_time = "gps";      ///< INS CSV time column: unix | unix_ns | gps
+  std::string ins_heading = "azimuth";  ///< INS CSV heading: azimuth (0 north, CW) | enu (0 east, CCW)
+  std::string ins_angles = "deg";    ///< INS CSV angles: deg | rad
+  std::string ins_pitch = "nose_up"; ///< INS CSV pitch sign: nose_up | nose_down positive
+  std::size_t buffer_samples = 6000; ///< pose buffer capacity [samples] (60 s at 100 Hz)
+  DurationNs max_extrapolation_ns = 100 * kNsPerMs;  ///< pose lookups this far past the data [ns]
+  DurationNs max_gap_ns = kNsPerSecond;  ///< no interpolation across a larger gap [ns]
+  DurationNs wait_for_pose_ns = 300 * kNsPerMs;  ///< a rotation waits this long for GNSS to cover it [ns]
+};
+void bind(config::Node& node, GnssSection& section);
+
+/// A surveyed pose of the body origin (`fixed_pose:`, RSUs).
+struct FixedPoseSection {
+  bool enabled = false;              ///< true when the section is present
+  geodesy::GeoPoint position{0, 0, 0};  ///< WGS84 [deg, deg, m above the ellipsoid]
+  double roll_deg = 0.0;             ///< [deg]
+  double pitch_deg = 0.0;            ///< [deg], nose down positive (README "Frames")
+  double yaw_deg = 0.0;              ///< ENU yaw [deg]: 0 = east, counter-clockwise
+};
+void bind(config::Node& node, FixedPoseSection& section);
+
+/// The CAN input (`can:`).
+struct CanSection {
+  std::string input = "none";        ///< none | log | socketcan
+  std::filesystem::path path;        ///< log: candump -l file, relative to source.data_dir
+  std::string interface = "can0";    ///< socketcan
+  std::filesystem::path dbc;         ///< DBC database, relative to the config file
+  std::filesystem::path mapping;     ///< YAML holding the VehicleStateConfig, relative to the config file
+  std::string mapping_section = "vehicle_state";  ///< dotted key of it in `mapping`
+  std::string stamp = "sensor_else_receive";  ///< receive | sensor | sensor_else_receive
+  DurationNs publish_period_ns = 20 * kNsPerMs;  ///< at most one VehicleState per period [ns]
+};
+void bind(config::Node& node, CanSection& section);
+
+/// Topic names (`topics:`).
+struct TopicsSection {
+  std::string detections = "cooptraj/detections";
+  std::string ego_state = "cooptraj/ego_state";
+  std::string vehicle_state = "cooptraj/vehicle_state";
+  std::string agent_status = "cooptraj/agent_status";
+};
+void bind(config::Node& node, TopicsSection& section);
+
+/// QoS profile per topic (`qos:`): sensor_stream | reliable.
+struct QosSection {
+  std::string detections = "reliable";
+  std::string ego_state = "reliable";
+  std::string vehicle_state = "reliable";
+  std::string agent_status = "reliable";
+};
+void bind(config::Node& node, QosSection& section);
+
+/// Everything the sensor path reads besides the common sections.
+struct SensorConfig {
+  LidarSection lidar;
+  GnssSection gnss;
+  FixedPoseSection fixed_pose;
+  CanSection can;
+  detection::DetectorConfig detection;
+  TopicsSection topics;
+  QosSection qos;
+  /// Agent (LiDAR / CAN) clock minus GNSS time [ns]: a LiDAR stamp t is looked
+  /// up in the pose buffer at t - clock_offset. Reported in AgentStatus.
+  DurationNs clock_offset_ns = 0;
+};
+
+/// Binds the sensor sections (lidar, gnss, fixed_pose, can, detection, topics,
+/// qos, clock_offset) of the root node. Present-but-unused sections are still
+/// validated.
+void bind_sensor_sections(config::Node& root, SensorConfig& config);
+
+}  // namespace cooptraj::edge

@@ -1,0 +1,124 @@
+#include "cooptraj/edge/sensor_config.hpp"
+
+#include "cooptraj/detection/config_yaml.hpp"
+
+namespace cooptraj::edge {
+
+void bind(config::Node& n, LidarSection& s) {
+  n.optional("input", s.input, {"pcap", "udp"});
+  if (s.input == "pcap") {
+    n.required("path", s.path);
+  } else {
+    n.optional("path", s.path);
+  }
+  n.optional("port", s.port, config::Range{0, 65535});
+  n.optional("bind_address", s.bind_address);
+  n.optional("multicast_group", s.multicast_group);
+  n.optional("receive_buffer_bytes", s.receive_buffer_bytes, config::Range{0, 1 << 30});
+  n.optional("model", s.model, {"vlp32c", "vlp16", "hdl32e"});
+  n.optional("calibration", s.calibration);
+  n.optional("time_source", s.time_source, {"sensor", "receipt"});
+  n.optional("return_mode", s.return_mode, {"strongest", "last", "dual"});
+  n.optional("min_range_m", s.min_range_m, config::at_least(0.0));
+  n.optional("max_range_m", s.max_range_m, config::greater_than(0.0));
+  if (s.max_range_m <= s.min_range_m) n.fail("max_range_m", "must be above min_range_m");
+  n.optional("scan_phase_deg", s.scan_phase_deg, config::Range{0.0, 360.0});
+  n.optional("complete_only", s.complete_only);
+  n.optional("deskew", s.deskew);
+  n.optional("queue_rotations", s.queue_rotations, config::Range<std::size_t>{1, 100});
+}
+
+void bind(config::Node& n, GnssSection& s) {
+  n.optional("input", s.input, {"file", "pcap", "udp", "tcp", "serial", "none"});
+  n.optional("format", s.format, {"auto", "novatel", "nmea", "ins_csv"});
+  if (s.input == "file" || s.input == "pcap") {
+    n.required("path", s.path);
+  } else {
+    n.optional("path", s.path);
+  }
+  if (s.format == "ins_csv" && s.input != "file" && s.input != "none") n.fail("format", "ins_csv needs input: file");
+  n.optional("host", s.host);
+  n.optional("port", s.port, config::Range{0, 65535});
+  if (s.input == "serial") {
+    n.required("device", s.device);
+  } else {
+    n.optional("device", s.device);
+  }
+  n.optional("baud", s.baud, config::Range{50, 4000000});
+  n.optional("stamp", s.stamp, {"sensor", "receive"});
+  n.optional("imu_rate_hz", s.imu_rate_hz, config::greater_than(0.0));
+  n.optional("ins_time", s.ins_time, {"unix", "unix_ns", "gps"});
+  n.optional("ins_heading", s.ins_heading, {"azimuth", "enu"});
+  n.optional("ins_angles", s.ins_angles, {"deg", "rad"});
+  n.optional("ins_pitch", s.ins_pitch, {"nose_up", "nose_down"});
+  n.optional("buffer_samples", s.buffer_samples, config::Range<std::size_t>{2, 10'000'000});
+  n.optional_duration("max_extrapolation", s.max_extrapolation_ns);
+  n.optional_duration("max_gap", s.max_gap_ns);
+  n.optional_duration("wait_for_pose", s.wait_for_pose_ns);
+  if (s.max_extrapolation_ns < 0) n.fail("max_extrapolation", "must not be negative");
+  if (s.max_gap_ns <= 0) n.fail("max_gap", "must be positive");
+  if (s.wait_for_pose_ns < 0) n.fail("wait_for_pose", "must not be negative");
+}
+
+void bind(config::Node& n, FixedPoseSection& s) {
+  s.enabled = true;
+  n.required("latitude_deg", s.position.latitude_deg, config::Range{-90.0, 90.0});
+  n.required("longitude_deg", s.position.longitude_deg, config::Range{-180.0, 180.0});
+  n.required("altitude_m", s.position.altitude_m);
+  n.optional("roll_deg", s.roll_deg, config::Range{-180.0, 180.0});
+  n.optional("pitch_deg", s.pitch_deg, config::Range{-90.0, 90.0});
+  n.optional("yaw_deg", s.yaw_deg, config::Range{-360.0, 360.0});
+}
+
+void bind(config::Node& n, CanSection& s) {
+  n.optional("input", s.input, {"none", "log", "socketcan"});
+  if (s.input == "log") {
+    n.required("path", s.path);
+  } else {
+    n.optional("path", s.path);
+  }
+  n.optional("interface", s.interface);
+  if (s.input != "none") {
+    n.required("dbc", s.dbc);
+    n.required("mapping", s.mapping);
+  } else {
+    n.optional("dbc", s.dbc);
+    n.optional("mapping", s.mapping);
+  }
+  n.optional("mapping_section", s.mapping_section);
+  n.optional("stamp", s.stamp, {"receive", "sensor", "sensor_else_receive"});
+  n.optional_duration("publish_period", s.publish_period_ns);
+  if (s.publish_period_ns < 0) n.fail("publish_period", "must not be negative");
+}
+
+void bind(config::Node& n, TopicsSection& s) {
+  n.optional("detections", s.detections);
+  n.optional("ego_state", s.ego_state);
+  n.optional("vehicle_state", s.vehicle_state);
+  n.optional("agent_status", s.agent_status);
+}
+
+void bind(config::Node& n, QosSection& s) {
+  const config::Choices profiles{"sensor_stream", "reliable"};
+  n.optional("detections", s.detections, profiles);
+  n.optional("ego_state", s.ego_state, profiles);
+  n.optional("vehicle_state", s.vehicle_state, profiles);
+  n.optional("agent_status", s.agent_status, profiles);
+}
+
+void bind_sensor_sections(config::Node& n, SensorConfig& c) {
+  n.optional("lidar", c.lidar);
+  n.optional("gnss", c.gnss);
+  if (n.has("fixed_pose")) n.optional("fixed_pose", c.fixed_pose);
+  n.optional("can", c.can);
+  n.optional("detection", c.detection);
+  detection::validate(c.detection);
+  n.optional("topics", c.topics);
+  n.optional("qos", c.qos);
+  n.optional_duration("clock_offset", c.clock_offset_ns);
+  if (c.gnss.input == "none" && !c.fixed_pose.enabled) {
+    n.fail("fixed_pose", "gnss.input is none: a fixed_pose (surveyed pose of the agent) is required");
+  }
+}
+
+}  // namespace cooptraj::edge

@@ -1,0 +1,217 @@
+// Box fitting on synthetic clusters as a LiDAR sees them: only the visible
+// faces of a box, range noise, seeded; several headings and ranges.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <numeric>
+#include <vector>
+
+#include "cooptraj/detection/box_fitting.hpp"
+#include "synthetic_lidar.hpp"
+
+namespace cooptraj::detection {
+namespace {
+
+using testing::heading_error_mod_pi;
+using testing::SceneBox;
+
+constexpr double kSensorHeight = 1.9;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+/// The points of `box` seen by a VLP-32C (no ground), as one cluster.
+struct SeenObject {
+  lidar::PointCloud cloud;
+  Cluster cluster;
+};
+
+SeenObject see(const std::vector<SceneBox>& parts, std::uint32_t seed) {
+  SeenObject s;
+  const double az = std::atan2(parts[0].center_y_m, parts[0].center_x_m) / kDeg;
+  s.cloud = testing::scan(parts, nullptr, testing::vlp32c_pattern(), seed, nullptr, az - 25.0, az + 25.0);
+  s.cluster.resize(s.cloud.points.size());
+  std::iota(s.cluster.begin(), s.cluster.end(), 0U);
+  return s;
+}
+
+SeenObject see(const SceneBox& box, std::uint32_t seed) { return see(std::vector<SceneBox>{box}, seed); }
+
+SceneBox car_at(double range, double bearing_deg, double yaw_deg) {
+  SceneBox b;
+  b.center_x_m = range * std::cos(bearing_deg * kDeg);
+  b.center_y_m = range * std::sin(bearing_deg * kDeg);
+  b.yaw_rad = yaw_deg * kDeg;
+  b.length_m = 4.5;
+  b.width_m = 1.8;
+  b.height_m = 1.5;
+  b.bottom_z_m = -kSensorHeight;
+  return b;
+}
+
+/// A car as tall as the sensor: its roof is out of sight, so from behind only its rear face shows.
+SceneBox tall_car_at(double range, double bearing_deg, double yaw_deg) {
+  SceneBox b = car_at(range, bearing_deg, yaw_deg);
+  b.height_m = 2.0;
+  return b;
+}
+
+struct Case {
+  HeadingMethod method;
+  double range;
+  double bearing_deg;
+  double yaw_deg;
+};
+
+class CarFit : public ::testing::TestWithParam<Case> {};
+
+TEST_P(CarFit, RecoversCentreHeadingAndSizeOfAPartiallySeenCar) {
+  const Case c = GetParam();
+  const SceneBox truth = car_at(c.range, c.bearing_deg, c.yaw_deg);
+  const SeenObject seen = see(truth, 42);
+  ASSERT_GT(seen.cluster.size(), 10U);
+  BoxFitConfig config;
+  config.heading = c.method;
+  BoxFitter fitter(config);
+  const auto fit = fitter.fit(seen.cloud, seen.cluster, -kSensorHeight);
+  ASSERT_TRUE(fit.has_value());
+  const auto& b = fit->box;
+  EXPECT_EQ(b.class_label, ObjectClass::kCar);
+  EXPECT_LT(heading_error_mod_pi(b.yaw, truth.yaw_rad), 6.0 * kDeg) << "yaw " << b.yaw / kDeg << " deg";
+  EXPECT_LT(std::hypot(b.center_x - truth.center_x_m, b.center_y - truth.center_y_m), 0.5)
+      << "centre " << b.center_x << ", " << b.center_y;
+  EXPECT_NEAR(b.length, 4.5, 0.5);
+  EXPECT_NEAR(b.width, 1.8, 0.35);
+  EXPECT_NEAR(b.height, 1.5, 0.2);
+  EXPECT_NEAR(b.center_z, -kSensorHeight + 0.75, 0.15);
+  EXPECT_GT(b.score, 0.0F);
+  EXPECT_LE(b.score, 1.0F);
+  EXPECT_EQ(b.point_count, seen.cluster.size());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    HeadingsAndRanges, CarFit,
+    ::testing::Values(Case{HeadingMethod::kThreePoint, 10, 20, 0}, Case{HeadingMethod::kThreePoint, 10, 20, 30},
+                      Case{HeadingMethod::kThreePoint, 12, -35, 60}, Case{HeadingMethod::kThreePoint, 15, 45, 45},
+                      Case{HeadingMethod::kThreePoint, 20, -10, 120}, Case{HeadingMethod::kThreePoint, 25, 70, 90},
+                      Case{HeadingMethod::kThreePoint, 30, 30, 150}, Case{HeadingMethod::kThreePoint, 8, 135, 20},
+                      Case{HeadingMethod::kLShape, 10, 20, 30}, Case{HeadingMethod::kLShape, 15, 45, 45},
+                      Case{HeadingMethod::kLShape, 20, -10, 120}, Case{HeadingMethod::kLShape, 30, 30, 150}));
+
+TEST(BoxFitting, ExpandsACarSeenOnlyFromBehindAwayFromTheSensor) {
+  // A car straight ahead, heading along x: only its rear face is visible.
+  const SceneBox truth = tall_car_at(15.0, 0.0, 0.0);
+  const SeenObject seen = see(truth, 7);
+  double min_x = 1e9;
+  double max_x = -1e9;
+  for (const auto& p : seen.cloud.points) {
+    min_x = std::min(min_x, static_cast<double>(p.x_m));
+    max_x = std::max(max_x, static_cast<double>(p.x_m));
+  }
+  ASSERT_LT(max_x - min_x, 0.3) << "only the rear face should be seen";
+  BoxFitter fitter(BoxFitConfig{});
+  const auto fit = fitter.fit(seen.cloud, seen.cluster, -kSensorHeight);
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_TRUE(fit->expanded);
+  EXPECT_EQ(fit->box.class_label, ObjectClass::kCar);
+  EXPECT_NEAR(fit->box.length, 4.5, 0.3);
+  EXPECT_LT(heading_error_mod_pi(fit->box.yaw, 0.0), 3.0 * kDeg);
+  // Grown away from the sensor: the centre lies behind the visible face, not on it.
+  EXPECT_NEAR(fit->box.center_x, truth.center_x_m, 0.3);
+  EXPECT_GT(fit->box.center_x, min_x + 1.8);
+}
+
+TEST(BoxFitting, WithoutExpansionTheBoxHugsTheVisiblePoints) {
+  const SceneBox truth = tall_car_at(15.0, 0.0, 0.0);
+  const SeenObject seen = see(truth, 7);
+  BoxFitConfig config;
+  config.expand_partial_views = false;
+  BoxFitter fitter(config);
+  const auto fit = fitter.fit(seen.cloud, seen.cluster, -kSensorHeight);
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_FALSE(fit->expanded);
+  EXPECT_LT(fit->box.width, 0.4);
+}
+
+TEST(BoxFitting, CovarianceGrowsWithRangeAndWithPartialViews) {
+  BoxFitter fitter(BoxFitConfig{});
+  auto trace = [](const DetectedBox& b) { return b.position_covariance[0] + b.position_covariance[4]; };
+  const auto near = fitter.fit(see(car_at(10, 20, 30), 1).cloud, see(car_at(10, 20, 30), 1).cluster, -kSensorHeight);
+  const SeenObject far_seen = see(car_at(40, 20, 30), 1);
+  const auto far = fitter.fit(far_seen.cloud, far_seen.cluster, -kSensorHeight);
+  ASSERT_TRUE(near && far);
+  EXPECT_GT(trace(far->box), trace(near->box));
+  // Symmetric, positive semi-definite.
+  const auto& c = far->box.position_covariance;
+  EXPECT_DOUBLE_EQ(c[1], c[3]);
+  EXPECT_GE(c[0] * c[4] - c[1] * c[3], 0.0);
+  EXPECT_GT(c[8], 0.0);
+  // Rear view only (length expanded by 2.6 m) > side view only (width expanded by 1.7 m) > no expansion.
+  const SeenObject rear = see(tall_car_at(15, 0, 0), 2);
+  const SeenObject side = see(tall_car_at(15, 0, 90), 2);
+  const auto fr = fitter.fit(rear.cloud, rear.cluster, -kSensorHeight);
+  const auto fs = fitter.fit(side.cloud, side.cluster, -kSensorHeight);
+  BoxFitConfig hug;
+  hug.expand_partial_views = false;
+  const auto fh = BoxFitter(hug).fit(side.cloud, side.cluster, -kSensorHeight);
+  ASSERT_TRUE(fr && fs && fh);
+  EXPECT_TRUE(fr->expanded && fs->expanded);
+  EXPECT_GT(trace(fr->box), 1.5 * trace(fs->box));
+  EXPECT_GT(trace(fs->box), 3.0 * trace(fh->box));
+  // Score falls with range.
+  EXPECT_GT(near->box.score, far->box.score);
+}
+
+TEST(BoxFitting, ClassifiesPedestrianCyclistTruckAndPoleBySize) {
+  BoxFitter fitter(BoxFitConfig{});
+  SceneBox ped{8.0, 1.0, 0.5, 0.45, 1.75, 0.3, -kSensorHeight};
+  SceneBox truck{18.0, -6.0, 10.0, 2.5, 3.4, 0.2, -kSensorHeight};
+  SceneBox pole{6.0, 3.0, 0.3, 0.3, 4.0, 0.0, -kSensorHeight};
+  SceneBox bush{6.0, -3.0, 1.5, 1.0, 0.5, 0.0, -kSensorHeight};
+  // A cyclist seen from the side: the bicycle (1.8 m long, up to 1 m) and the rider above its middle.
+  SceneBox bicycle{10.0, 3.0, 1.8, 0.1, 1.0, 0.0, -kSensorHeight};
+  SceneBox rider{10.0, 3.0, 0.5, 0.4, 0.8, 0.0, -kSensorHeight + 1.0};
+  // A van seen from behind: as wide as a cyclist is long, but a full face.
+  SceneBox van = tall_car_at(15.0, 0.0, 0.0);
+  const std::pair<std::vector<SceneBox>, ObjectClass> cases[] = {{{ped}, ObjectClass::kPedestrian},
+                                                                 {{truck}, ObjectClass::kTruck},
+                                                                 {{pole}, ObjectClass::kUnknown},
+                                                                 {{bush}, ObjectClass::kUnknown},
+                                                                 {{bicycle, rider}, ObjectClass::kCyclist},
+                                                                 {{van}, ObjectClass::kCar}};
+  for (const auto& [parts, cls] : cases) {
+    const SeenObject s = see(parts, 3);
+    const auto fit = fitter.fit(s.cloud, s.cluster, -kSensorHeight);
+    ASSERT_TRUE(fit.has_value());
+    const auto& box = parts[0];
+    EXPECT_EQ(fit->box.class_label, cls) << "object " << box.length_m << " x " << box.width_m << " x " << box.height_m
+                                         << " fitted " << fit->box.length << " x " << fit->box.width << " x "
+                                         << fit->box.height;
+  }
+}
+
+TEST(BoxFitting, TinyAndOversizedClustersAreHandled) {
+  BoxFitter fitter(BoxFitConfig{});
+  lidar::PointCloud cloud;
+  cloud.points.resize(2);
+  cloud.points[0].x_m = 5.0F;
+  cloud.points[1].x_m = 5.1F;
+  EXPECT_FALSE(fitter.fit(cloud, {}, -1.9).has_value());
+  const std::vector<std::uint32_t> one{0};
+  const auto single = fitter.fit(cloud, one, -1.9);
+  ASSERT_TRUE(single.has_value());
+  EXPECT_TRUE(std::isfinite(single->box.center_x));
+  const std::vector<std::uint32_t> two{0, 1};
+  const auto pair = fitter.fit(cloud, two, -1.9);
+  ASSERT_TRUE(pair.has_value());
+  EXPECT_TRUE(std::isfinite(pair->box.yaw));
+  // A 40 m wall: over max_footprint_m.
+  SceneBox wall{20.0, 8.0, 40.0, 0.3, 3.0, 0.0, -kSensorHeight};
+  lidar::PointCloud wc = testing::scan({wall}, nullptr, testing::vlp32c_pattern(), 1, nullptr, -10, 90);
+  Cluster all(wc.points.size());
+  std::iota(all.begin(), all.end(), 0U);
+  EXPECT_FALSE(fitter.fit(wc, all, -kSensorHeight).has_value());
+}
+
+}  // namespace
+}  // namespace cooptraj::detection

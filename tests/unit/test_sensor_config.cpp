@@ -1,0 +1,115 @@
+// The edge agent's sensor sections (lidar, gnss, fixed_pose, can, detection,
+// topics, qos, clock_offset): defaults, every key, and errors that name the key.
+
+#include "cooptraj/edge/sensor_config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "cooptraj/common/error.hpp"
+
+namespace cooptraj::edge {
+namespace {
+
+/// A file that is only the sensor sections.
+struct SensorFile {
+  SensorConfig sensors;
+};
+void bind(config::Node& n, SensorFile& f) { bind_sensor_sections(n, f.sensors); }
+
+SensorConfig load(const std::string& yaml) { return config::load_string<SensorFile>(yaml, "agent.yaml").sensors; }
+
+std::string error_of(const std::string& yaml) {
+  try {
+    (void)load(yaml);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+constexpr const char* kMinimal = "lidar: {path: cav1/lidar.pcap}\ngnss: {path: cav1/ins.csv, format: ins_csv}\n";
+
+TEST(SensorConfig, MinimalFileTakesTheDefaults) {
+  const SensorConfig c = load(kMinimal);
+  EXPECT_EQ(c.lidar.input, "pcap");
+  EXPECT_EQ(c.lidar.model, "vlp32c");
+  EXPECT_EQ(c.lidar.time_source, "sensor");
+  EXPECT_EQ(c.lidar.queue_rotations, 2U);
+  EXPECT_FALSE(c.lidar.deskew);
+  EXPECT_EQ(c.gnss.input, "file");
+  EXPECT_EQ(c.gnss.max_extrapolation_ns, 100 * kNsPerMs);
+  EXPECT_EQ(c.gnss.wait_for_pose_ns, 300 * kNsPerMs);
+  EXPECT_FALSE(c.fixed_pose.enabled);
+  EXPECT_EQ(c.can.input, "none");
+  EXPECT_EQ(c.topics.detections, "cooptraj/detections");
+  EXPECT_EQ(c.qos.vehicle_state, "reliable");
+  EXPECT_EQ(c.clock_offset_ns, 0);
+}
+
+TEST(SensorConfig, ReadsEverySection) {
+  const SensorConfig c = load(
+      "clock_offset: -4ms\n"
+      "lidar: {input: udp, port: 2369, multicast_group: 239.0.0.1, model: vlp16, time_source: receipt,\n"
+      "        return_mode: dual, scan_phase_deg: 180, deskew: true, queue_rotations: 4}\n"
+      "gnss: {input: udp, format: novatel, port: 3002, max_extrapolation: 50ms, wait_for_pose: 1s,\n"
+      "       buffer_samples: 100}\n"
+      "can: {input: socketcan, interface: vcan0, dbc: a.dbc, mapping: m.yaml, publish_period: 100ms}\n"
+      "detection: {ground: {sensor_height_m: 5.0}, min_score: 0.3}\n"
+      "topics: {detections: x/detections}\n"
+      "qos: {ego_state: sensor_stream}\n");
+  EXPECT_EQ(c.clock_offset_ns, -4 * kNsPerMs);
+  EXPECT_EQ(c.lidar.input, "udp");
+  EXPECT_EQ(c.lidar.port, 2369);
+  EXPECT_EQ(c.lidar.multicast_group, "239.0.0.1");
+  EXPECT_EQ(c.lidar.model, "vlp16");
+  EXPECT_TRUE(c.lidar.deskew);
+  EXPECT_EQ(c.lidar.queue_rotations, 4U);
+  EXPECT_EQ(c.gnss.format, "novatel");
+  EXPECT_EQ(c.gnss.max_extrapolation_ns, 50 * kNsPerMs);
+  EXPECT_EQ(c.gnss.wait_for_pose_ns, kNsPerSecond);
+  EXPECT_EQ(c.gnss.buffer_samples, 100U);
+  EXPECT_EQ(c.can.input, "socketcan");
+  EXPECT_EQ(c.can.interface, "vcan0");
+  EXPECT_EQ(c.can.publish_period_ns, 100 * kNsPerMs);
+  EXPECT_DOUBLE_EQ(c.detection.ground.sensor_height_m, 5.0);
+  EXPECT_FLOAT_EQ(c.detection.min_score, 0.3F);
+  EXPECT_EQ(c.topics.detections, "x/detections");
+  EXPECT_EQ(c.topics.ego_state, "cooptraj/ego_state");
+  EXPECT_EQ(c.qos.ego_state, "sensor_stream");
+}
+
+TEST(SensorConfig, FixedPoseReplacesGnss) {
+  const SensorConfig c = load(
+      "lidar: {path: rsu/lidar.pcap}\n"
+      "gnss: {input: none}\n"
+      "fixed_pose: {latitude_deg: 34.07, longitude_deg: -118.44, altitude_m: 105.6, yaw_deg: 17.2}\n");
+  EXPECT_TRUE(c.fixed_pose.enabled);
+  EXPECT_DOUBLE_EQ(c.fixed_pose.position.latitude_deg, 34.07);
+  EXPECT_DOUBLE_EQ(c.fixed_pose.yaw_deg, 17.2);
+  EXPECT_NE(error_of("lidar: {path: a.pcap}\ngnss: {input: none}\n").find("fixed_pose"), std::string::npos);
+}
+
+TEST(SensorConfig, MissingPathsAndBadValuesNameTheirKeys) {
+  EXPECT_NE(error_of("gnss: {path: a.csv}\n").find("missing required key 'lidar.path'"), std::string::npos);
+  EXPECT_NE(error_of("lidar: {path: a.pcap}\n").find("missing required key 'gnss.path'"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "can: {input: log, path: c.log, dbc: a.dbc}\n")
+                .find("missing required key 'can.mapping'"),
+            std::string::npos);
+  EXPECT_NE(error_of("lidar: {path: a.pcap, model: hdl64}\ngnss: {path: a.csv}\n").find("lidar.model"),
+            std::string::npos);
+  EXPECT_NE(error_of("lidar: {path: a.pcap, queue_rotations: 0}\ngnss: {path: a.csv}\n").find("lidar.queue_rotations"),
+            std::string::npos);
+  EXPECT_NE(error_of("lidar: {path: a.pcap}\ngnss: {input: udp, format: ins_csv}\n").find("gnss.format"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "qos: {detections: best}\n").find("qos.detections"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "lidr: {}\n").find("unknown key 'lidr'"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "detection: {ground: {sensor_hight_m: 2}}\n")
+                .find("detection.ground.sensor_hight_m"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "clock_offset: 3\n").find("clock_offset"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cooptraj::edge
