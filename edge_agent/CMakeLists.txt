@@ -23,10 +23,11 @@ add_subdirectory(lib/cnn_seg)
 add_subdirectory(sim)
 
 add_library(cooptraj_edge lib/src/scripted_drive.cpp lib/src/frame_builder.cpp lib/src/pose_buffer.cpp
-  lib/src/sensor_config.cpp)
+  lib/src/sensor_config.cpp lib/src/detection_stage.cpp)
 add_library(cooptraj::edge ALIAS cooptraj_edge)
 target_include_directories(cooptraj_edge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib/include)
-target_link_libraries(cooptraj_edge PUBLIC cooptraj::common cooptraj::geodesy cooptraj::config cooptraj::detection)
+target_link_libraries(cooptraj_edge PUBLIC cooptraj::common cooptraj::geodesy cooptraj::config cooptraj::detection
+  cooptraj::cnn_seg)
 cooptraj_set_warnings(cooptraj_edge)
 
 add_executable(edge_agent app/main.cpp app/cmd_run.cpp app/edge_agent_app.cpp

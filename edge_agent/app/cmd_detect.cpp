@@ -21,6 +21,7 @@
 #include "cooptraj/config/config.hpp"
 #include "cooptraj/detection/config_yaml.hpp"
 #include "cooptraj/detection/detector.hpp"
+#include "cooptraj/edge/detection_stage.hpp"
 #include "cooptraj/lidar/rotation_assembler.hpp"
 #include "cooptraj/lidar/velodyne_decoder.hpp"
 #include "cooptraj/lidar_io/cloud_files.hpp"
@@ -39,6 +40,10 @@ struct DetectOptions {
   std::string out;
   std::string config_file;
   std::string config_section;
+  std::string backend;        ///< empty: the config's
+  std::string cnn_model;      ///< cnn_seg model file (.onnx / .caffemodel / .prototxt)
+  std::string cnn_prototxt;   ///< Caffe .prototxt for a .caffemodel
+  std::string time_source = "receipt";
   std::string model = "auto";
   std::string calibration;
   std::string topic;
@@ -86,7 +91,7 @@ class BoxWriter {
 /// Runs the detector on each cloud the input yields, until max_frames.
 class FrameSink {
  public:
-  FrameSink(const DetectOptions& o, detection::Detector& detector, BoxWriter& writer)
+  FrameSink(const DetectOptions& o, DetectionStage& detector, BoxWriter& writer)
       : o_(o), detector_(detector), writer_(writer) {}
   /// False once max_frames is reached.
   bool operator()(const lidar::PointCloud& cloud) {
@@ -97,7 +102,7 @@ class FrameSink {
 
  private:
   const DetectOptions& o_;
-  detection::Detector& detector_;
+  DetectionStage& detector_;
   BoxWriter& writer_;
 };
 
@@ -130,7 +135,7 @@ void detect_packets(const DetectOptions& o, const std::function<std::unique_ptr<
   lidar::DecoderConfig dc;
   dc.model = model;
   dc.azimuth_interpolation = lidar::AzimuthInterpolation::kNebulaCompatible;
-  dc.time_source = lidar::PacketTimeSource::kReceipt;
+  dc.time_source = o.time_source == "sensor" ? lidar::PacketTimeSource::kSensorTopOfHour : lidar::PacketTimeSource::kReceipt;
   lidar::Calibration calibration = o.calibration.empty() ? lidar::default_calibration(model)
                                                          : lidar_io::load_calibration_file(o.calibration, model);
   lidar::VelodyneDecoder decoder(dc, std::move(calibration));
@@ -182,11 +187,20 @@ void print_counters(const detection::DetectionCounters& c) {
 }
 
 int run_detect(const DetectOptions& o) {
-  detection::DetectorConfig config;
+  DetectionStageConfig config;
   if (!o.config_file.empty()) {
-    config = config::load_file<detection::DetectorConfig>(o.config_file, o.config_section);
+    config = config::load_file<DetectionStageConfig>(o.config_file, o.config_section);
   }
-  detection::Detector detector(config);  // validates: ConfigError on a bad value
+  if (!o.backend.empty()) {
+    config.backend = o.backend == "cnn_seg" ? DetectionStageConfig::Backend::kCnnSeg
+                                            : DetectionStageConfig::Backend::kGeometric;
+  }
+  if (!o.cnn_model.empty()) config.cnn.model.model_path = o.cnn_model;
+  if (!o.cnn_prototxt.empty()) config.cnn.model.config_path = o.cnn_prototxt;
+  if (config.backend == DetectionStageConfig::Backend::kCnnSeg && config.cnn.model.model_path.empty()) {
+    throw ConfigError("--backend cnn_seg needs --cnn-model FILE (CoopTraj ships no weights: bring your own)");
+  }
+  DetectionStage detector(config);  // validates: ConfigError on a bad value, IoError naming a missing model
   const std::filesystem::path input(o.input);
   std::error_code ec;
   if (!std::filesystem::exists(input, ec)) throw IoError(o.input + ": no such file or directory");
@@ -235,7 +249,8 @@ SubcommandAction add_detect_command(CLI::App& parent) {
       ->required();
   cmd->add_option("--out", o->out, "CSV to write: frame,time,x,y,z,length,width,height,yaw,score,label,points")
       ->required();
-  cmd->add_option("--config", o->config_file, "detector settings YAML (keys: roi, ground, cluster, box, ...)");
+  cmd->add_option("--config", o->config_file,
+                  "detector settings YAML (keys: backend, cnn_seg, roi, ground, cluster, box, ...)");
   cmd->add_option("--config-section", o->config_section, "dotted key of the detector settings in --config (default: the root)");
   cmd->add_option("--model", o->model, "packets: sensor model (auto: from the packets' product id)")
       ->check(CLI::IsMember({"auto", "vlp32c", "vlp16", "hdl32e"}))->capture_default_str();
@@ -245,6 +260,13 @@ SubcommandAction add_detect_command(CLI::App& parent) {
   cmd->add_option("--scan-phase", o->scan_phase_deg, "packets: azimuth where a rotation is cut [deg]")
       ->check(CLI::Range(0.0, 360.0))->capture_default_str();
   cmd->add_option("--max-frames", o->max_frames, "stop after this many frames (0 = all)")->capture_default_str();
+  cmd->add_option("--backend", o->backend, "segmentation: geometric (default) or cnn_seg (needs --cnn-model)")
+      ->check(CLI::IsMember({"geometric", "cnn_seg"}));
+  cmd->add_option("--cnn-model", o->cnn_model, "cnn_seg: your model (.onnx, or Caffe .caffemodel with --cnn-prototxt)");
+  cmd->add_option("--cnn-prototxt", o->cnn_prototxt, "cnn_seg: the Caffe deploy .prototxt of --cnn-model");
+  cmd->add_option("--time-source", o->time_source,
+                  "packets: frame time from receipt (capture stamps) or sensor (us past the hour)")
+      ->check(CLI::IsMember({"receipt", "sensor"}))->capture_default_str();
   return [o]() -> int { return run_detect(*o); };
 }
 

@@ -9,3 +9,5 @@ find_package(ONNX REQUIRED)
 cooptraj_add_unit_test(test_cnn_seg
   SOURCES test_feature_map.cpp test_cluster2d.cpp test_cnn_segmenter.cpp test_model.cpp
   LIBS cooptraj::cnn_seg onnx_proto protobuf::libprotobuf)
+# The agent's detection stage with the cnn_seg backend (edge_agent/lib detection_stage.hpp).
+cooptraj_add_unit_test(test_detection_stage SOURCES test_detection_stage.cpp LIBS cooptraj::edge)

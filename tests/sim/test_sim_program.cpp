@@ -153,7 +153,8 @@ TEST(SimProgram, DetectorMeetsItsAccuracyGoalsOnTheSimulatedDrive) {
   for (const std::string agent : {"cav1", "rsu"}) {
     const fs::path csv = work / (agent + ".csv");
     testing::Process detect(kBin + "edge_agent",
-                            {"detect", "--input", (out / agent / "lidar.pcap").string(), "--out", csv.string()},
+                            {"detect", "--input", (out / agent / "lidar.pcap").string(), "--time-source", "sensor",
+                             "--out", csv.string()},
                             (work / "detect.log").string());
     ASSERT_EQ(detect.wait(120s), 0) << detect.output();
     const fs::path json = work / (agent + ".json");
