@@ -86,7 +86,8 @@ echo "demo: post-processing the trajectories [$(elapsed)]"
 # 4. Evaluation against the ground truth.
 echo "demo: evaluating against the ground truth [$(elapsed)]"
 for agent in cav1 cav2 rsu; do
-  "$BIN/edge_agent" detect --input "$SIM/$agent/lidar.pcap" --time-source sensor --out "$EVAL/detections_$agent.csv" \
+  "$BIN/edge_agent" detect --input "$SIM/$agent/lidar.pcap" --time-source sensor --config "$CONFIG/sim_$agent.yaml" \
+    --config-section detection --out "$EVAL/detections_$agent.csv" \
     >"$LOGS/detect_$agent.log" 2>&1
   "$BIN/edge_agent" detect-eval --sim "$SIM" --agent "$agent" --detections "$EVAL/detections_$agent.csv" \
     --json "$EVAL/detection_$agent.json" >"$EVAL/detection_$agent.txt"

@@ -23,6 +23,7 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
 const std::string kBin = std::string(COOPTRAJ_BINARY_DIR) + "/bin/";
+const std::string kSource = COOPTRAJ_SOURCE_DIR;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -154,7 +155,8 @@ TEST(SimProgram, DetectorMeetsItsAccuracyGoalsOnTheSimulatedDrive) {
     const fs::path csv = work / (agent + ".csv");
     testing::Process detect(kBin + "edge_agent",
                             {"detect", "--input", (out / agent / "lidar.pcap").string(), "--time-source", "sensor",
-                             "--out", csv.string()},
+                             "--config", kSource + "/deploy/config/sim_" + agent + ".yaml", "--config-section",
+                             "detection", "--out", csv.string()},
                             (work / "detect.log").string());
     ASSERT_EQ(detect.wait(120s), 0) << detect.output();
     const fs::path json = work / (agent + ".json");
