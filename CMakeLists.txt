@@ -42,6 +42,11 @@ add_subdirectory(common)
 add_subdirectory(edge_agent)
 add_subdirectory(fusion_server)
 
+# `cmake --install build --prefix /opt/cooptraj`: the programs, and the
+# configs, DDS profiles, scenarios and service units (deploy/systemd) beside them.
+install(TARGETS edge_agent fusion_server cooptraj-sim RUNTIME DESTINATION bin)
+install(DIRECTORY deploy/config deploy/dds deploy/sim deploy/systemd DESTINATION share/cooptraj)
+
 if(COOPTRAJ_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
