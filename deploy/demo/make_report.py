@@ -104,8 +104,10 @@ class Problems:
 PROBLEMS = Problems()
 
 
-def read_csv(path, required):
-    """Rows of a CSV as dicts; None when the file is absent. Rows missing a required column are skipped."""
+def read_csv(path, required, allow_empty=False):
+    """Rows of a CSV as dicts; None when the file is absent. Rows missing a required column are skipped.
+    allow_empty: a file without even a header line reads as no rows (the server creates its tables
+    before the first row)."""
     if not path or not os.path.isfile(path):
         return None
     rows = []
@@ -113,6 +115,8 @@ def read_csv(path, required):
     with open(path, newline="", encoding="utf-8", errors="replace") as f:
         reader = csv.DictReader(f)
         header = reader.fieldnames or []
+        if not header and allow_empty:
+            return []
         missing = [c for c in required if c not in header]
         if missing:
             PROBLEMS.note(f"{name}: columns {', '.join(missing)} missing; file not used")
@@ -568,12 +572,13 @@ class Plot:
         self.marks.append(f'<circle cx="{self.px(x):.1f}" cy="{self.py(y):.1f}" r="{r_px}" fill="none" '
                           f'stroke="{colour}" stroke-width="2.5"/>')
 
-    def text(self, x, y, s, colour="#222", size=10, anchor="start", data=True, weight="normal"):
+    def text(self, x, y, s, colour="#222", size=10, anchor="start", data=True, weight="normal", halo=True):
+        """Text at data (x, y), or pixel (x, y) when data=False; halo = a white outline for legibility."""
         X, Y = (self.px(x), self.py(y)) if data else (x, y)
+        h = ' paint-order="stroke" stroke="#fff" stroke-width="2.5" stroke-opacity="0.8"' if halo else ""
         (self.marks if data else self.overlay).append(
             f'<text x="{X:.1f}" y="{Y:.1f}" font-size="{size}" fill="{colour}" text-anchor="{anchor}" '
-            f'font-weight="{weight}" paint-order="stroke" stroke="#fff" stroke-width="2.5" '
-            f'stroke-opacity="0.8">{esc(s)}</text>')
+            f'font-weight="{weight}"{h}>{esc(s)}</text>')
 
     def add_legend(self, label, colour, kind="line", dash=None, width=2.0, opacity=1.0):
         self.legend.append((label, colour, kind, dash, width, opacity))
@@ -674,6 +679,17 @@ def make_plot(width, height, xlim, ylim, xlabel, ylabel, legend, title=None, equ
     return p
 
 
+def break_gaps(pts, max_gap):
+    """Inserts None (a line break) where consecutive x values are more than max_gap apart."""
+    out, last = [], None
+    for p in pts:
+        if p is not None and last is not None and p[0] - last > max_gap:
+            out.append(None)
+        out.append(p)
+        last = p[0] if p is not None else None
+    return out
+
+
 def pad(lo, hi, frac=0.04, minimum=1.0):
     span = max(hi - lo, minimum)
     return lo - span * frac, hi + span * frac
@@ -691,6 +707,7 @@ class Data:
         self.sim = os.path.join(out, "sim")
         self.eval = os.path.join(out, "eval")
         self.files = {}
+        self.counts = {}
         man_path = os.path.join(self.sim, "manifest.yaml")
         self.manifest = None
         if os.path.isfile(man_path):
@@ -758,9 +775,37 @@ class Data:
         if self.t0 is None:
             starts = [min(r["t"] for r in x) for x in (self.truth, self.tracks) if x]
             self.t0 = min(starts) if starts else 0.0
+        # Tables stamped on another clock than the truth (e.g. a live-clock run) cannot be matched to it.
+        self.warnings = []
+        if self.truth:
+            lo, hi = min(r["t"] for r in self.truth), max(r["t"] for r in self.truth)
+            for name, rows in (("tracks.csv", self.tracks), ("tracks_refined.csv", self.refined),
+                               ("detections.csv", self.detections)):
+                if rows:
+                    inside = sum(1 for r in rows if lo - 0.5 <= r["t"] <= hi + 0.5)
+                    if inside < 0.5 * len(rows):
+                        self.warnings.append(
+                            f"{name}: {len(rows) - inside:,} of {len(rows):,} rows are stamped outside the truth's "
+                            f"time span ({lo:.1f} to {hi:.1f} s since the epoch; first row at {rows[0]['t']:.1f} s): "
+                            "a different clock (live instead of data clock?), so comparisons with the truth are "
+                            "empty or wrong.")
 
-    def _seen(self, name, ok):
+    def _seen(self, name, ok, rows=None):
         self.files[name] = ok
+        if rows is not None:
+            self.counts[name] = rows
+
+    def state(self, *names):
+        """'x.csv missing' / 'x.csv has no rows' for each named input, joined."""
+        out = []
+        for n in names:
+            if not self.files.get(n):
+                out.append(f"{n} missing")
+            elif self.counts.get(n) == 0:
+                out.append(f"{n} has no rows")
+            else:
+                out.append(f"{n} read")
+        return ", ".join(out)
 
     def tick(self, t):
         return int(round((t - self.t0) / self.tick_s))
@@ -824,8 +869,8 @@ class Data:
 
     def _tracks(self, path):
         name = os.path.relpath(path, self.out)
-        rows = read_csv(path, ["ID", "Time", "pos_x_sv_m", "pos_y_sv_m"])
-        self._seen(name, rows is not None)
+        rows = read_csv(path, ["ID", "Time", "pos_x_sv_m", "pos_y_sv_m"], allow_empty=True)
+        self._seen(name, rows is not None, len(rows) if rows is not None else None)
         if rows is None:
             return None
         out = []
@@ -850,8 +895,8 @@ class Data:
         return out
 
     def _detections(self, path):
-        rows = read_csv(path, ["time_s", "agent_id", "x_m", "y_m"])
-        self._seen("detections.csv", rows is not None)
+        rows = read_csv(path, ["time_s", "agent_id", "x_m", "y_m"], allow_empty=True)
+        self._seen("detections.csv", rows is not None, len(rows) if rows is not None else None)
         if rows is None:
             return None
         out = []
@@ -1020,6 +1065,8 @@ def section_summary(data):
                      fmt(as_float(d.get("IDF1"))), fmt(as_float(get(d, "errors", "position_rmse_m"))),
                      fmt(d.get("GT")), fmt(d.get("FP"))])
     parts.append("<h3>Metrics per stage</h3>")
+    if not data.detection_eval and data.fused_eval is None and data.refined_eval is None:
+        rows = []
     if rows:
         parts.append(table(["stage", "recall", "precision", "MOTA", "ID switches", "HOTA", "IDF1",
                             "position error [m]", "truth objects", "false positives"], rows))
@@ -1027,7 +1074,8 @@ def section_summary(data):
         parts.append(note(f"Detection: <code>edge_agent detect-eval</code>, vehicles with &ge; {esc(min_pts)} LiDAR "
                           "returns must be found, bird's-eye centre gate; position error = median centre error. "
                           "Tracks: <code>fusion_server eval</code> (CLEAR MOT, HOTA, IDF1; centre gate "
-                          f"{fmt(as_float(get(data.fused_eval or data.refined_eval or {}, 'config', 'gate_m')), 1)} m); "
+                          f"{fmt(as_float(get(data.fused_eval or data.refined_eval or {}, 'config', 'gate_m')), 1)}"
+                          " m); "
                           "position error = RMSE over matches. Recall/precision/MOTA/HOTA/IDF1 are fractions."))
         det_bins = _detection_bins(data)
         if det_bins:
@@ -1080,7 +1128,8 @@ def section_summary(data):
                  f"(map {fmt(get(p, 'outliers', 'map'))}, Frenet {fmt(get(p, 'outliers', 'frenet'))})"),
                 ("ID-switch links", f"{len(links)} (candidates {fmt(get(p, 'linking', 'candidates'))}, rejected: "
                  f"lane {fmt(get(p, 'linking', 'rejected_lane'))}, implied speed "
-                 f"{fmt(get(p, 'linking', 'rejected_implied_speed'))}, score {fmt(get(p, 'linking', 'rejected_score'))})"),
+                 f"{fmt(get(p, 'linking', 'rejected_implied_speed'))}, "
+                 f"score {fmt(get(p, 'linking', 'rejected_score'))})"),
                 ("reconstructed rows", fmt(p.get("reconstructed_rows"))),
                 ("noise (estimated)", f"position {fmt(as_float(get(p, 'noise', 'map_position_sigma_m')))} m, "
                  f"speed {fmt(as_float(get(p, 'noise', 'map_speed_sigma_mps')))} m/s, heading "
@@ -1118,7 +1167,7 @@ def _detection_bins(data):
                        f"{fmt(as_float(b.get('recall')))} / {fmt(as_float(b.get('precision')))} "
                        f"<small>({fmt(b.get('truth'))}, {fmt(as_float(b.get('median_centre_error_m')), 2)} m)</small>")
         rows.append(row)
-    return ("<p>Detection by range: recall / precision <small>(truth vehicles, median centre error)</small></p>" +
+    return ("<h3>Detection by range: recall / precision <small>(truth vehicles, median centre error)</small></h3>" +
             table(header, rows))
 
 
@@ -1172,13 +1221,6 @@ def section_map(data):
                       dash=None if full or not dashed else "6 6")
         if data.clutter:
             _clutter_marks(plot, data.clutter)
-        for i, (agent, series) in enumerate(sorted((data.truth_agents or {}).items())):
-            xs = [(x, y) for _, x, y in series]
-            if len({(round(x, 1), round(y, 1)) for x, y in xs}) <= 2:  # stationary (RSU)
-                plot.points(xs[:1], agent_colour(agent, i), r=6, marker="triangle", stroke="#fff")
-                plot.text(xs[0][0], xs[0][1], f"  {agent.upper()}", agent_colour(agent, i), 11, weight="bold")
-            else:
-                plot.line(xs, agent_colour(agent, i), width=3.0 if full else 2.0, opacity=0.55)
         if tracks:
             by_id = collections.defaultdict(list)
             for r in tracks:
@@ -1192,6 +1234,13 @@ def section_map(data):
                     pts.append((r["x"], r["y"]))
                     last = r["t"]
                 plot.line(pts, track_colour(tid), width=1.0 if full else 1.6, title=f"track {tid}")
+        for i, (agent, series) in enumerate(sorted((data.truth_agents or {}).items())):
+            xs = [(x, y) for _, x, y in series]
+            if len({(round(x, 1), round(y, 1)) for x, y in xs}) <= 2:  # stationary (RSU)
+                plot.points(xs[:1], agent_colour(agent, i), r=6, marker="triangle", stroke="#fff")
+                plot.text(xs[0][0], xs[0][1], f"  {agent.upper()}", agent_colour(agent, i), 11, weight="bold")
+            else:
+                plot.line(xs, agent_colour(agent, i), width=2.5, dash="9 5", opacity=0.9)
         plot.points([(d["x"], d["y"]) for d in off_dets], "#e53935", r=1.2 if full else 2.0, opacity=0.6)
         plot.points([(r["x"], r["y"]) for r in off_tracks], "#b71c1c", r=3 if full else 4, marker="cross")
 
@@ -1200,7 +1249,7 @@ def section_map(data):
         series = data.truth_agents[agent]
         moving = len({(round(x, 1), round(y, 1)) for _, x, y in series}) > 2
         legend.append((f"{agent.upper()} path (truth)" if moving else agent.upper(), agent_colour(agent, i),
-                       "line" if moving else "triangle", None, 3.0, 0.55))
+                       "line" if moving else "triangle", "9 5", 2.5, 0.9))
     if tracks:
         legend.append(("fused tracks (colour = track ID)", PALETTE[0], "line", None, 1.5))
     if off_tracks:
@@ -1229,7 +1278,7 @@ def section_map(data):
         centre = (tracks[0]["x"], tracks[0]["y"])
     if centre:
         zoom = make_plot(1000, 520, (centre[0] - 160, centre[0] + 160), (centre[1] - 80, centre[1] + 80),
-                         "x (east) [m]", "y (north) [m]", legend, title="Zoom: 320 m around "
+                         "x (east) [m]", "y (north) [m]", legend, title="Zoom around "
                          + ("the RSU (the on-ramp merge)" if rsu else "the first fused track"), equal=True)
         draw(zoom, False)
         parts.append(figure(zoom.render(), "Same layers at a readable scale: dashed lines are lane separators."))
@@ -1238,6 +1287,8 @@ def section_map(data):
     n_tracks_ids = len({r["id"] for r in tracks}) if tracks else 0
     if tracks is None:
         rows.append(["fused track rows", '<span class="miss">tracks.csv missing</span>', ""])
+    elif not tracks:
+        rows.append(["fused track rows", '<span class="miss">tracks.csv has no rows</span>', ""])
     else:
         rows.append(["fused track rows off the road", f"{len(off_tracks):,} of {len(tracks):,}",
                      f"{len({r['id'] for r in off_tracks})} of {n_tracks_ids} track IDs"])
@@ -1255,19 +1306,31 @@ def section_map(data):
                      ", ".join(f"{esc(k)} {n}" for k, n in sorted(kinds.items()))])
     parts.append(table(["", "count", "detail"], rows))
     parts.append(note(f"Off the road = outside every lanelet of map.osm by more than {ON_ROAD_MARGIN_M} m (the world "
-                      "model's on-road margin) for detections; for track rows, an empty or 0 <code>lanelet_id_sv</code> "
+                      "model's on-road margin) for detections; for track rows, an empty or 0 "
+                      "<code>lanelet_id_sv</code> "
                       "(or an <code>off_road</code> flag) in <code>tracks.csv</code>."))
     return "".join(parts)
 
 
 def section_time_space(data):
+    def lane_rows(rows):
+        return [r for r in rows or [] if r["s"] is not None and lane_key(r["lane"], r["total"])]
+
+    if not data.refined and not data.tracks:
+        return note(f"{data.state('tracks.csv', 'tracks_refined.csv')}: no time-space diagram.")
+    # The refined table is the product; fall back to the fused one when the refined Frenet/lane columns
+    # are much sparser (e.g. recomputed from the map in another map frame).
+    fallback = ""
     table_rows, name = (data.refined, "tracks_refined.csv") if data.refined else (data.tracks, "tracks.csv")
-    if not table_rows:
-        return note("tracks.csv and tracks_refined.csv missing: no time-space diagram.")
-    with_lane = [r for r in table_rows if r["s"] is not None and lane_key(r["lane"], r["total"])]
-    if not with_lane and data.refined and data.tracks:
-        table_rows, name = data.tracks, "tracks.csv"
-        with_lane = [r for r in table_rows if r["s"] is not None and lane_key(r["lane"], r["total"])]
+    with_lane = lane_rows(table_rows)
+    if data.refined and data.tracks:
+        share_ref = len(with_lane) / len(data.refined)
+        with_lane_fused = lane_rows(data.tracks)
+        share_fused = len(with_lane_fused) / len(data.tracks)
+        if share_ref < 0.9 * share_fused:
+            fallback = (f"tracks_refined.csv has Frenet and lane values on only {100 * share_ref:.0f} % of its rows "
+                        f"(tracks.csv: {100 * share_fused:.0f} %), so the fused table is drawn. ")
+            table_rows, name, with_lane = data.tracks, "tracks.csv", with_lane_fused
     if not with_lane:
         return note(f"{name} has no Frenet (pos_x_sv_f) and lane columns (a run without a map): no time-space "
                     "diagram.")
@@ -1346,7 +1409,7 @@ def section_time_space(data):
                                            "lane against time; a lane change ends a line in one panel and continues "
                                            "it in another."))
     extra = f" {missing:,} rows without Frenet/lane values are not drawn." if missing else ""
-    parts.insert(0, note(f"Source: <code>{name}</code> ({len(with_lane):,} rows, "
+    parts.insert(0, note(f"{esc(fallback)}Source: <code>{name}</code> ({len(with_lane):,} rows, "
                          f"{len({r['id'] for r in with_lane})} track IDs); truth from truth_vehicles.csv.{extra} "
                          "Lane 1 = leftmost lane in the driving direction; each panel's s axis covers its own tracks."))
     return "".join(parts)
@@ -1400,7 +1463,7 @@ def section_distance(data):
         if p is not None:
             truth_d[data.tick(g["t"])] = math.hypot(g["x"] - p[0], g["y"] - p[1])
     if not data.tracks and not data.refined:
-        return note("tracks.csv and tracks_refined.csv missing: only the true distance is known.")
+        return note(f"{data.state('tracks.csv', 'tracks_refined.csv')}: only the true distance is known.")
     stages = []
     for name, rows, colour in (("before post-processing (tracks.csv)", data.tracks, "#1f77b4"),
                                ("after post-processing (tracks_refined.csv)", data.refined, "#2ca02c")):
@@ -1472,7 +1535,8 @@ def section_distance(data):
                       f"{ref.upper()}'s reference point (truth_agents.csv, rear axle on the ground) to {fid.upper()}'s "
                       "box centre (truth_vehicles.csv), the definition of <code>distance_sv</code>. Measured: "
                       "<code>distance_sv</code> of the track nearest to the true centre (4 m gate); where it is empty "
-                      f"it is recomputed from the track position and {ref.upper()}'s true pose ('distance recomputed')."))
+                      f"it is recomputed from the track position and {ref.upper()}'s true pose "
+                      "('distance recomputed')."))
     return "".join(parts)
 
 
@@ -1497,7 +1561,7 @@ def _links(data):
 
 def section_repair(data):
     if not data.refined:
-        return note("tracks_refined.csv missing: no ID-switch repair example.")
+        return note(f"{data.state('tracks_refined.csv')}: no ID-switch repair example.")
     links = _links(data)
     if not links:
         return note("the post-processing merged no tracks (no link in postprocess.json, merged_from empty "
@@ -1550,6 +1614,9 @@ def section_repair(data):
     end, start = old_ref[-1], new_ref[0]
     fill = [r for r in merged if r["reconstructed"] and end["t"] < r["t"] < start["t"]]
     T = start["t"] - end["t"]
+    if T <= 0:
+        parts.append(note(f"pieces {esc(old)} and {esc(new)} overlap in time: no gap to show."))
+        return "".join(parts)
 
     def predict(p, dt):
         h = math.radians(p["heading"] or 0.0)
@@ -1632,7 +1699,7 @@ def section_repair(data):
     p2.line([(g["t"] - data.t0, uv(g["x"], g["y"])[0]) for g in truth_rows], "#9e9e9e", width=5.0, opacity=0.45)
     p2.points([(r["t"] - data.t0, uv(r["x"], r["y"])[0]) for r in raw_old], "#1f77b4", r=1.8)
     p2.points([(r["t"] - data.t0, uv(r["x"], r["y"])[0]) for r in raw_new], "#d62728", r=1.8)
-    p2.line([(r["t"] - data.t0, uv(r["x"], r["y"])[0]) for r in ref_win], "#2ca02c", width=1.4)
+    p2.line(break_gaps([(r["t"] - data.t0, uv(r["x"], r["y"])[0]) for r in ref_win], 0.35), "#2ca02c", width=1.4)
     p2.points([(r["t"] - data.t0, uv(r["x"], r["y"])[0]) for r in fill], "#2ca02c", r=2.6)
     parts.append(figure(p2.render(), "Before: two IDs with a gap; after: one trajectory with the gap filled."))
     if truth_at:
@@ -1652,10 +1719,9 @@ def section_repair(data):
             p3 = make_plot(1000, 260, p2.xlim_data, (0, max(0.2, max(e_all) * 1.1)), "time since start [s]",
                            "position error [m]", legend3,
                            title=f"(c) Distance to the true vehicle ({true_id}), before and after")
-            p3.line([(t, e) for t, e in e_old], "#1f77b4", width=1.3)
-            p3.line([(t, e) for t, e in e_new], "#d62728", width=1.3)
-            p3.line([(t, e) for t, e in e_after if t < end["t"] - data.t0 + 1e-6] + [None] +
-                    [(t, e) for t, e in e_after if t > end["t"] - data.t0 + 1e-6], "#2ca02c", width=1.6)
+            p3.line(break_gaps(e_old, 0.35), "#1f77b4", width=1.3)
+            p3.line(break_gaps(e_new, 0.35), "#d62728", width=1.3)
+            p3.line(break_gaps(e_after, 0.35), "#2ca02c", width=1.6)
             p3.points(e_fill, "#2ca02c", r=2.6)
             parts.append(figure(p3.render(), "Centre distance between each row and the truth vehicle at the same "
                                              "tick: the noise the Kalman smoother removed and the error of the "
@@ -1729,7 +1795,8 @@ def section_coverage(data):
     parts.append(note(f"Seen = at least {MIN_POINTS} LiDAR returns on the vehicle (truth_vehicles.csv "
                       "<code>visible_by</code>) in a 0.1 s truth tick. Recall here = share of those vehicle-ticks with "
                       f"a track row within {GATE_M:.0f} m at the same tick (one-to-one, nearest first); it counts "
-                      "every range, unlike the per-agent detection recall below, which is limited to its range bins."))
+                      "every range, unlike the per-agent detection recall below, which is limited to its range bins. "
+                      "Vehicles = distinct vehicles in that row at least once (a vehicle can appear in several rows)."))
 
     # Single agent vs fused.
     srows = []
@@ -1750,7 +1817,8 @@ def section_coverage(data):
     parts.append(table(["source", "vehicle-ticks it sees", "share of all seen", "detection recall (own range)",
                         "recall over all seen vehicle-ticks"], srows))
     parts.append(note("A single agent can at best recover the vehicles it sees: its estimated recall over everything "
-                      "seen by any agent = its share &times; its detection recall (from eval/detection_&lt;agent&gt;.json). "
+                      "seen by any agent = its share &times; its detection recall (from "
+                      "eval/detection_&lt;agent&gt;.json). "
                       "Fused and post-processed recall over the same set are measured as above."))
     vals = [(n, v, c) for n, v, c in bars if v is not None]
     if vals:
@@ -1761,17 +1829,18 @@ def section_coverage(data):
             y = len(vals) - i - 0.5
             p.polygon([(0, y - 0.32), (v, y - 0.32), (v, y + 0.32), (0, y + 0.32)], c, opacity=0.85)
             if v > 0.85:
-                p.text(v, y - 0.12, f"{v:.3f}  ", "#fff", 11, anchor="end", weight="bold")
+                p.text(v, y - 0.12, f"{v:.3f}  ", "#fff", 11, anchor="end", weight="bold", halo=False)
             else:
                 p.text(v, y - 0.12, f"  {v:.3f}", "#111", 11)
             p.text(p.ml - 8, p.py(y) + 4, n, "#111", 11, anchor="end", data=False)
-        parts.append(figure(p.render(), "Recall over the union of what the agents see (same denominator for every bar)."))
+        parts.append(figure(p.render(), "Recall over the union of what the agents see (same denominator for "
+                                        "every bar)."))
     return "".join(parts)
 
 
 def section_inputs(data):
-    rows = [[f"<code>{esc(n)}</code>", "read" if ok else '<span class="miss">missing</span>']
-            for n, ok in sorted(data.files.items())]
+    rows = [[f"<code>{esc(n)}</code>", ("read" + (f" ({data.counts[n]:,} rows)" if n in data.counts else ""))
+             if ok else '<span class="miss">missing</span>'] for n, ok in sorted(data.files.items())]
     out = table(["input", "status"], rows)
     skipped = [f"{esc(n)}: {c:,} rows skipped" for n, c in sorted(PROBLEMS.skipped.items())]
     if skipped or PROBLEMS.notes:
@@ -1795,7 +1864,7 @@ table.counters td:nth-child(odd){text-align:left}table.kv td:first-child{font-we
 figure{margin:10px 0 18px;background:#fff;border:1px solid #ddd;padding:4px}figure svg{display:block;max-width:100%;
 height:auto}figcaption{font-size:12.5px;color:#444;padding:4px 6px}
 .note{font-size:12.5px;color:#555;margin:4px 0 10px}.miss{color:#b71c1c}.toc{font-size:14px}
-.sub{color:#555;font-size:13px}code{font-size:12px;background:#eef;padding:0 3px}
+.sub{color:#555;font-size:13px}.warn{background:#fff3cd;border:1px solid #e0b400;padding:6px 10px;font-size:13px}code{font-size:12px;background:#eef;padding:0 3px}
 """
 
 SECTIONS = [("summary", "Summary", section_summary), ("map", "Map view", section_map),
@@ -1826,6 +1895,7 @@ def build_report(out_dir):
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>CoopTraj demo report: {esc(scen)}</title><style>{CSS}</style></head><body>"
             f"<h1>CoopTraj demo report</h1><p class=\"sub\">{sub}</p><p class=\"toc\">{toc}</p>"
+            + "".join(f'<p class="warn">{esc(w)}</p>' for w in data.warnings)
             + "\n".join(body) + "</body></html>\n")
 
 

@@ -61,9 +61,14 @@ echo "demo: fusion_server + cav1, rsu (Fast DDS) + cav2 (Cyclone DDS) on loopbac
   --set "world.map=$SIM/map.osm" >"$LOGS/fusion_server.log" 2>&1 &
 server=$!
 pids+=("$server")
+# Loopback-only DDS profiles (nothing leaves this machine); CAV2 speaks Cyclone DDS to show interop.
+FASTDDS_LOOPBACK=(--set "dds.vendor=fastdds" --set "dds.config_file=$ROOT/deploy/dds/fastdds_profiles.xml"
+  --set "dds.fastdds_participant_profile=cooptraj_participant_loopback")
+CYCLONE_LOOPBACK=(--set "dds.vendor=cyclonedds" --set "dds.config_file=$ROOT/deploy/dds/cyclonedds_loopback.xml")
 for agent in cav1 cav2 rsu; do
-  "$BIN/edge_agent" run -c "$CONFIG/sim_$agent.yaml" --set "dds.domain_id=$DOMAIN" --set "source.speed=$SPEED" \
-    --set "source.data_dir=$SIM" >"$LOGS/$agent.log" 2>&1 &
+  if [[ $agent == cav2 ]]; then dds=("${CYCLONE_LOOPBACK[@]}"); else dds=("${FASTDDS_LOOPBACK[@]}"); fi
+  "$BIN/edge_agent" run -c "$CONFIG/sim_$agent.yaml" "${dds[@]}" --set "dds.domain_id=$DOMAIN" \
+    --set "source.speed=$SPEED" --set "source.data_dir=$SIM" >"$LOGS/$agent.log" 2>&1 &
   pids+=("$!")
 done
 status=0
@@ -80,7 +85,8 @@ tail -n 3 "$LOGS/fusion_server.log" | sed 's/^.*\] /  /'
 # 3. Post-processing.
 echo "demo: post-processing the trajectories [$(elapsed)]"
 "$BIN/fusion_server" postprocess --in "$OUT/tracks.csv" --out "$OUT/tracks_refined.csv" --map "$SIM/map.osm" \
-  --origin-lat 34.0689 --origin-lon -118.4452 --report "$EVAL/postprocess.json" >"$LOGS/postprocess.log" 2>&1 ||
+  --frame local_enu --origin-lat 34.0689 --origin-lon -118.4452 --origin-alt 100 --report "$EVAL/postprocess.json" \
+  >"$LOGS/postprocess.log" 2>&1 ||
   { cat "$LOGS/postprocess.log" >&2; exit 1; }
 
 # 4. Evaluation against the ground truth.
@@ -111,6 +117,7 @@ for stage, name in (("fused", "fused tracks"), ("refined", "post-processed")):
     print(f"{name:<26} {m['recall']:.3f}   {m['precision']:.3f}      {mota:.3f}  {m['id_switches']:>4}  "
           f"{m['errors']['position_rmse_m']:.3f}")
 PY
+python3 "$ROOT/deploy/demo/make_report.py" "$OUT" >"$LOGS/report.log" 2>&1 || { cat "$LOGS/report.log" >&2; exit 1; }
 echo
-echo "demo: done in $(elapsed): output in $OUT (tracks.csv / tracks.jsonl = the paper's table, tracks_refined.csv,"
+echo "demo: done in $(elapsed): report $OUT/report.html; output in $OUT (tracks.csv / tracks.jsonl = the paper's table, tracks_refined.csv,"
 echo "      summary.json, sim/ = simulated drive + ground truth, eval/ = metrics, logs/)"

@@ -77,7 +77,12 @@ int run_postprocess(const PostprocessOptions& options) {
     std::optional<geodesy::MapFrameConfig> frame;
     if (std::isfinite(options.origin_lat_deg) && std::isfinite(options.origin_lon_deg)) {
       frame = geodesy::MapFrameConfig{};
-      frame->origin = {options.origin_lat_deg, options.origin_lon_deg, 0.0};
+      if (options.frame_kind == "local_enu") {
+        frame->kind = geodesy::MapFrameConfig::Kind::kLocalEnu;
+      } else if (options.frame_kind != "utm") {
+        throw ConfigError("postprocess: --frame must be utm or local_enu, not '" + options.frame_kind + "'");
+      }
+      frame->origin = {options.origin_lat_deg, options.origin_lon_deg, options.origin_alt_m};
     }
     road = load_road_frame(options.map, frame);
   }
@@ -132,6 +137,10 @@ SubcommandAction add_postprocess_command(CLI::App& parent) {
   cmd->add_option("--origin-lat", options->origin_lat_deg,
                   "with --map: map frame origin latitude [deg] (the server's map_frame.origin; default: the map's own frame)");
   cmd->add_option("--origin-lon", options->origin_lon_deg, "with --map: map frame origin longitude [deg]");
+  cmd->add_option("--origin-alt", options->origin_alt_m, "with --map: map frame origin altitude [m] (default 0)");
+  cmd->add_option("--frame", options->frame_kind, "with --map: the server's map_frame.kind, utm or local_enu")
+      ->check(CLI::IsMember({"utm", "local_enu"}))
+      ->capture_default_str();
   cmd->add_option("-c,--config", options->config, "YAML file with a 'postprocess' section (default: built-in)");
   cmd->add_option("-s,--set", options->overrides,
                   "override a key, e.g. --set postprocess.filter.false_alarm_rate=0.01 (repeatable)");

@@ -26,6 +26,8 @@ struct PostprocessOptions {
   /// --map; NaN = the map's own frame (UTM minus its first node).
   double origin_lat_deg = std::numeric_limits<double>::quiet_NaN();
   double origin_lon_deg = std::numeric_limits<double>::quiet_NaN();
+  double origin_alt_m = 0.0;           ///< with --map: map frame origin altitude [m]
+  std::string frame_kind = "utm";      ///< with --map: utm | local_enu (the server's map_frame.kind)
 };
 
 /// Loads the config (defaults, or `path` section `postprocess`, then overrides).

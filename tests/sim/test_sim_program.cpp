@@ -80,7 +80,7 @@ TEST(SimProgram, WritesEveryOutputTheManifestNames) {
   const std::string truth = slurp(out / "truth_vehicles.csv");
   EXPECT_EQ(truth.substr(0, truth.find('\n')),
             "id,time,x_m,y_m,z_m,heading_deg,speed,acc,length,width,height,lanelet_id,lane_id,total_lanes,s,d,"
-            "visible_by,class,agent");
+            "visible_by,class,agent,ref_id,ref_x_m,ref_y_m");
   const std::string agents = slurp(out / "truth_agents.csv");
   EXPECT_EQ(agents.substr(0, agents.find('\n')),
             "agent,time,x_m,y_m,z_m,roll_deg,pitch_deg,heading_deg,speed,clock_offset_s");

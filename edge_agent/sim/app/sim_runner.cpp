@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <set>
 #include <thread>
@@ -367,8 +368,14 @@ SimSummary run_simulation(const SimOptions& options) {
 
   for (std::int64_t k = 0; k < ticks; ++k) {
     const TimestampNs tick_ns = t0 + k * kTickNs;
-    // Truth at the tick (the state before stepping through it).
+    // Truth at the tick (the state before stepping through it); ranges are measured from the reference CAV.
     std::vector<TruthVehicleRow> rows;
+    const AgentRuntime* reference = nullptr;
+    for (const auto& rt : agents) {
+      if (reference == nullptr && rt->spec->kind == AgentKind::kCav) reference = rt.get();
+    }
+    const std::optional<AgentPose> reference_pose =
+        reference != nullptr ? std::optional<AgentPose>(pose_of(*reference)) : std::nullopt;
     for (const Vehicle& v : traffic.vehicles()) {
       TruthVehicleRow r;
       r.id = v.id;
@@ -384,6 +391,11 @@ SimSummary run_simulation(const SimOptions& options) {
       r.height_m = v.height_m;
       r.object_class = v.object_class;
       r.agent = v.agent_id;
+      if (reference_pose) {
+        r.ref_id = reference->spec->id;
+        r.ref_x_m = reference_pose->T_map_base.T_map_body.translation().x();
+        r.ref_y_m = reference_pose->T_map_base.T_map_body.translation().y();
+      }
       fill_lane_columns(world, r, v.yaw_rad);
       rows.push_back(std::move(r));
     }

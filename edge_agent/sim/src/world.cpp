@@ -213,15 +213,17 @@ std::string number(double v, int decimals) {
 
 std::string truth_vehicles_header() {
   return "id,time,x_m,y_m,z_m,heading_deg,speed,acc,length,width,height,lanelet_id,lane_id,total_lanes,s,d,"
-         "visible_by,class,agent";
+         "visible_by,class,agent,ref_id,ref_x_m,ref_y_m";
 }
 
 std::string truth_vehicles_csv(const TruthVehicleRow& r) {
-  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", r.id, seconds_text(r.time_ns),
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", r.id, seconds_text(r.time_ns),
                      number(r.x_m, 3), number(r.y_m, 3), number(r.z_m, 3), number(heading_deg(r.heading_deg * std::numbers::pi / 180.0), 3),
                      number(r.speed_mps, 3), number(r.accel_mps2, 3), number(r.length_m, 3), number(r.width_m, 3),
                      number(r.height_m, 3), r.lanelet_id, r.lane_id, r.total_lanes, number(r.s_m, 3), number(r.d_m, 3),
-                     r.visible_by, to_string(r.object_class), r.agent);
+                     r.visible_by, to_string(r.object_class), r.agent, r.ref_id,
+                     r.ref_id.empty() ? std::string() : number(r.ref_x_m, 3),
+                     r.ref_id.empty() ? std::string() : number(r.ref_y_m, 3));
 }
 
 std::string truth_agents_header() {

@@ -66,12 +66,14 @@ struct TruthVehicleRow {
   std::string visible_by;            ///< "cav1:120;rsu:35" (agents with at least one return, in agent order)
   ObjectClass object_class = ObjectClass::kCar;
   std::string agent;                 ///< the agent this vehicle is, empty for surrounding traffic
+  std::string ref_id;                ///< the reference CAV (the scenario's first CAV)
+  double ref_x_m = 0, ref_y_m = 0;   ///< its position (rear axle) at this tick, map frame [m]
 };
 
 /// Fills the map-derived columns of `row` from the world model.
 void fill_lane_columns(const worldmodel::WorldModel& world, TruthVehicleRow& row, double yaw_rad);
 
-/// "id,time,x_m,...,visible_by,class,agent" (no newline).
+/// "id,time,x_m,...,visible_by,class,agent,ref_id,ref_x_m,ref_y_m" (no newline).
 [[nodiscard]] std::string truth_vehicles_header();
 [[nodiscard]] std::string truth_vehicles_csv(const TruthVehicleRow& row);
 
