@@ -79,8 +79,10 @@ source:
 #   mapping_section: vehicle_state             # dotted key of it in `mapping`
 #   stamp: sensor_else_receive                 # receive | sensor | sensor_else_receive
 #   publish_period: 20ms    # at most one VehicleState per period
-# detection:                # cooptraj::detection::DetectorConfig (keys: roi, ground, cluster, box,
-#   ground: {sensor_height_m: 1.9}             #   keep_unknown, min_score; see detector_config.hpp)
+# detection:                # cooptraj::edge::DetectionStageConfig (detection_stage.hpp):
+#   backend: geometric      # geometric (detection::Detector) | cnn_seg (bring your own weights: cnn_seg: {model_path: ...})
+#   ground: {sensor_height_m: 1.9}   # and every detection::DetectorConfig key at this level:
+#                           # roi, ground, cluster, box, keep_unknown, min_score (detector_config.hpp)
 # topics:                   # topic names
 #   detections: cooptraj/detections
 #   ego_state: cooptraj/ego_state

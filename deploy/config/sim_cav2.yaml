@@ -28,7 +28,7 @@ lidar:
   model: vlp32c
   time_source: sensor       # packet us-past-the-hour (PPS-synchronised sensor)
   scan_phase_deg: 0.0
-  deskew: false
+  deskew: true              # points to the pose at the rotation start (the ego moves ~2.7 m per rotation)
   queue_rotations: 2
 gnss:
   input: file

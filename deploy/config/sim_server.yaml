@@ -17,6 +17,14 @@ agents:
   stale_after: 2s
 engine:
   reference_agent: cav1     # headway and closest distances relative to CAV1 (the paper's reference CAV)
+  pipeline:
+    sync:
+      # A LiDAR frame is stamped at the start of its rotation and complete 100 ms later: a 200 ms budget
+      # keeps every frame in time and puts the fusion instants on the 10 Hz grid of the ground truth.
+      latency_budget: 200ms
+      max_frame_age: 400ms
+      # Arrival - capture includes the 100 ms rotation: flag offsets beyond 250 ms.
+      clock: {max_abs_offset: 250ms, jump_threshold: 150ms}
 output:
   directory: out/demo
 run:

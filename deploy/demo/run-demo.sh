@@ -98,9 +98,9 @@ for agent in cav1 cav2 rsu; do
   "$BIN/edge_agent" detect-eval --sim "$SIM" --agent "$agent" --detections "$EVAL/detections_$agent.csv" \
     --json "$EVAL/detection_$agent.json" >"$EVAL/detection_$agent.txt"
 done
-"$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --tracks "$OUT/tracks.csv" --out "$EVAL/fused.json" \
+"$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/tracks.csv" --out "$EVAL/fused.json" \
   >"$EVAL/fused.txt" 2>&1
-"$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --tracks "$OUT/tracks_refined.csv" \
+"$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/tracks_refined.csv" \
   --out "$EVAL/refined.json" >"$EVAL/refined.txt" 2>&1
 
 python3 - "$EVAL" <<'PY'

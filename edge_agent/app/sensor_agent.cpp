@@ -22,7 +22,7 @@
 #include "cooptraj/common/clock.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/common/geometry.hpp"
-#include "cooptraj/detection/detector.hpp"
+#include "cooptraj/edge/detection_stage.hpp"
 #include "cooptraj/edge/pose_buffer.hpp"
 #include "cooptraj/gnss/ego_state.hpp"
 #include "cooptraj/gnss/ins_csv.hpp"
@@ -494,7 +494,7 @@ class SensorAgent {
   lidar::RotationAssembler assembler_;
   std::unique_ptr<lidar_io::PacketSource> lidar_source_;
   bool lidar_live_;
-  detection::Detector detector_;
+  DetectionStage detector_;
   std::unique_ptr<GnssSampleSource> gnss_source_;
   bool gnss_live_;
   std::optional<Pose3D> fixed_T_map_body_;
@@ -517,6 +517,10 @@ class SensorAgent {
   std::atomic<bool> gnss_done_{false};
   std::atomic<bool> can_done_{false};
   std::atomic<bool> detection_done_{false};
+  /// Stamps of the newest rotation published: the agent's data time (a fixed-pose EgoState carries it,
+  /// so a server on the data clock is not pulled to the wall clock by a replayed RSU).
+  std::atomic<TimestampNs> newest_sensor_ns_{0};
+  std::atomic<TimestampNs> newest_receive_ns_{0};
   ReplayTimeline timeline_;
   AgentStatus heartbeat_;
   Snapshot previous_;
@@ -863,6 +867,8 @@ void SensorAgent::detection_loop() {
     msg.header.sequence_number = sequence++;
     msg.sensor_pose = to_pose3d(T_map_lidar);
     msg.boxes = std::move(result.boxes);
+    newest_sensor_ns_.store(stamp_ns);
+    newest_receive_ns_.store(job->receive_ns);
     if (const Status s = detections_pub_->publish(msg, stamp_ns); s) {
       counters_.detections_published.fetch_add(1);
     } else {
@@ -908,9 +914,11 @@ void SensorAgent::send_status() {
   if (gnss_silent) heartbeat_.message += "; no GNSS in this period";
   if (const Status s = status_pub_->publish(heartbeat_, now_ns); !s) logger_->warn("status publish failed: {}", s.to_string());
   // A fixed-pose agent has no GNSS stream: its ego state rides on the heartbeat_.
-  if (fixed_T_map_body_) {
+  if (fixed_T_map_body_ && newest_sensor_ns_.load() > 0) {
     EgoState ego;
     ego.header = heartbeat_.header;
+    ego.header.sensor_stamp_ns = newest_sensor_ns_.load();
+    ego.header.receive_stamp_ns = newest_receive_ns_.load();
     ego.header.frame_id = "map";
     ego.latitude_deg = sc_.fixed_pose.position.latitude_deg;
     ego.longitude_deg = sc_.fixed_pose.position.longitude_deg;
@@ -926,7 +934,7 @@ void SensorAgent::send_status() {
     ego.pitch = gnss::deg_to_rad(sc_.fixed_pose.pitch_deg);
     ego.yaw = gnss::deg_to_rad(sc_.fixed_pose.yaw_deg);
     ego.fix_quality = FixQuality::kRtkFixed;
-    if (ego_pub_->publish(ego, now_ns)) counters_.ego_published.fetch_add(1);
+    if (ego_pub_->publish(ego, ego.header.sensor_stamp_ns)) counters_.ego_published.fetch_add(1);
   }
   previous_ = now;
 }

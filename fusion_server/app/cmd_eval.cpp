@@ -43,6 +43,7 @@ struct EvalOptions {
   std::string frames = "truth";
   std::vector<double> range_bins_m = {0, 20, 40, 60, 80, 100, 150};
   bool skip_tentative = false;
+  std::uint32_t min_points = 0;  ///< truth with a visible_by column: fewer returns = don't care
   // KITTI mode
   bool kitti = false;
   std::string labels_dir;
@@ -280,6 +281,11 @@ int run_table(const EvalOptions& o) {
   metrics::GroundTruthReadReport truth_report;
   auto truth = metrics::read_ground_truth_csv(truth_in, o.truth_path, truth_report);
   if (!truth) throw IoError(truth.status().message());
+  if (o.min_points > 0) {
+    for (metrics::GroundTruthRow& row : truth.value()) {
+      if (row.max_points < o.min_points) row.visible = false;
+    }
+  }
   std::ifstream tracks_in(o.tracks_path);
   if (!tracks_in) throw IoError("cannot open " + o.tracks_path);
   output::ReadReport tracks_report;
@@ -333,7 +339,7 @@ int run_table(const EvalOptions& o) {
   doc["config"] = {{"match", o.match}, {"gate_m", o.gate_m}, {"min_bev_iou", o.min_bev_iou},
                    {"time_tolerance_s", o.time_tolerance_s}, {"frames", o.frames},
                    {"max_range_m", o.max_range_m}, {"range_bins_m", config.range_bin_edges_m},
-                   {"skip_tentative", o.skip_tentative}};
+                   {"skip_tentative", o.skip_tentative}, {"min_points", o.min_points}};
   doc["MOTA"] = number(r.mota);
   doc["MOTP"] = number(r.motp);
   doc["MOTP_unit"] = config.match == metrics::MatchMetric::kCenterDistance ? "m" : "bev_iou";
@@ -403,6 +409,9 @@ SubcommandAction add_eval_command(CLI::App& parent) {
   cmd->add_option("--frames", o->frames, "evaluated ticks: truth (every truth tick, default) or tracks (ticks with output rows)");
   cmd->add_option("--range-bins", o->range_bins_m, "lower edges of the range bins [m], e.g. 0,20,40 (last bin open)")->delimiter(',');
   cmd->add_flag("--skip-tentative", o->skip_tentative, "drop output rows whose status is tentative");
+  cmd->add_option("--min-points", o->min_points,
+                  "simulator truth (visible_by): vehicles whose best agent had fewer LiDAR returns are don't care "
+                  "(default 0: any return counts)");
   cmd->add_flag("--kitti", o->kitti, "KITTI tracking protocol (AB3DMOT evaluation) on --labels / --results");
   cmd->add_option("--labels", o->labels_dir, "KITTI label_02 directory (one SEQ.txt per sequence)");
   cmd->add_option("--results", o->results_dir, "KITTI results directory (SEQ.txt with scores)");

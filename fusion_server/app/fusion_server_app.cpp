@@ -75,8 +75,12 @@ struct Counters {
   std::atomic<std::uint64_t> ticks{0};
   std::atomic<std::uint64_t> rows{0};
   std::atomic<std::uint64_t> boxes_dropped{0};
+  std::atomic<std::uint64_t> ticks_skipped{0};  ///< ticks jumped over when the clock leapt ahead
   std::atomic<std::int64_t> last_tick_latency_ns{0};  ///< wall time of the latest tick's processing
 };
+
+/// The engine catches up at most this many ticks after a clock jump (10 s at 10 Hz).
+constexpr std::int64_t kMaxCatchUpTicks = 100;
 
 /// The world model and its road adapter, when a map is configured.
 struct World {
@@ -186,6 +190,7 @@ nlohmann::json summary_json(const AgentRegistry& registry, const Counters& count
           {"ticks", counters.ticks.load()},
           {"rows", counters.rows.load()},
           {"frames_rejected", counters.frames_rejected.load()},
+          {"ticks_skipped", counters.ticks_skipped.load()},
           {"ego_rejected", counters.ego_rejected.load()},
           {"boxes_rejected", totals.rejected.total_boxes()},
           {"frames_too_late", totals.sync.frames_too_late},
@@ -296,6 +301,15 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
       const TimestampNs t = now();
       if (t > 0) {
         if (next_tick == 0) next_tick = engine.next_tick_at_or_after(t);
+        // A clock that jumps far ahead (data clock: an agent stamping with the wall clock, a recording
+        // with a gap) is not ticked through period by period: skip to the last kMaxCatchUpTicks.
+        if (t - next_tick > kMaxCatchUpTicks * period) {
+          const TimestampNs resume = engine.next_tick_at_or_after(t - kMaxCatchUpTicks * period);
+          counters.ticks_skipped += static_cast<std::uint64_t>((resume - next_tick) / period);
+          logger->warn("clock jumped {:.1f} s ahead; {} ticks skipped", to_seconds(t - next_tick),
+                       (resume - next_tick) / period);
+          next_tick = resume;
+        }
         while (next_tick <= t) {
           run_tick(next_tick);
           next_tick += period;

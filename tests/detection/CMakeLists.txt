@@ -14,7 +14,7 @@ target_include_directories(test_detection_real_data SYSTEM PRIVATE ${OpenCV_INCL
 # The `detect` subcommand built into a harness of its own (see detect_main.cpp).
 add_executable(detect_harness detect_main.cpp ${PROJECT_SOURCE_DIR}/edge_agent/app/cmd_detect.cpp)
 target_include_directories(detect_harness PRIVATE ${PROJECT_SOURCE_DIR}/edge_agent/app)
-target_link_libraries(detect_harness PRIVATE cooptraj::detection cooptraj::lidar_io cooptraj::log cooptraj::app
+target_link_libraries(detect_harness PRIVATE cooptraj::edge cooptraj::detection cooptraj::lidar_io cooptraj::log cooptraj::app
   CLI11::CLI11)
 cooptraj_set_warnings(detect_harness)
 cooptraj_add_integration_test(test_detect_cli SOURCES test_detect_cli.cpp LIBS cooptraj::lidar_io)

@@ -41,6 +41,7 @@ inline DetectionArray sample_detection_array(std::uint32_t seq) {
     b.score = 0.875F - 0.125F * static_cast<float>(i);
     b.class_label = i == 2 ? ObjectClass::kTruck : ObjectClass::kCar;
     b.point_count = 250U + static_cast<std::uint32_t>(i);
+    b.capture_offset_ns = 12'345'678 + static_cast<std::int32_t>(i) * 1000;
     b.position_covariance = sample_covariance(0.1 * (i + 1));
     m.boxes.push_back(b);
   }

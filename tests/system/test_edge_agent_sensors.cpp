@@ -253,15 +253,19 @@ TEST_F(EdgeAgentSensors, Cav1PublishesDetectionsAtItsTruePoseWithEgoAndVehicleSt
   EXPECT_EQ(r.status.back().frames_dropped, 0U) << r.status.back().message;
 }
 
-// CAV2 (NovAtel INSPVAX at 20 Hz) as fast as possible, and the RSU with its
-// fixed surveyed pose.
+// CAV2 (NovAtel INSPVAX at 20 Hz + Ford CAN) as fast as possible with deskew,
+// and the RSU with its fixed surveyed pose.
 TEST_F(EdgeAgentSensors, Cav2NovatelAndRsuFixedPoseGiveTruePoses) {
   ASSERT_NO_FATAL_FAILURE(simulate());
   {
     const Truth truth(dir_ / "sim" / "truth_agents.csv", "cav2");
     ASSERT_FALSE(truth.empty());
-    const Received r = run_agent("sim_cav2.yaml", testing::test_domain_id(81), 0.0);
+    // With motion deskew (sensor_pose is unchanged by it: the cloud moves to the stamp's frame).
+    const Received r = run_agent("sim_cav2.yaml", testing::test_domain_id(81), 0.0, {"--set", "lidar.deskew=true"});
     EXPECT_GE(r.detections.size(), 27U) << output_;
+    std::size_t with_boxes = 0;
+    for (const auto& d : r.detections) with_boxes += d.boxes.empty() ? 0 : 1;
+    EXPECT_GE(with_boxes, r.detections.size() * 9 / 10);
     const double pose_error_m = worst_pose_error_m(r, truth, mount_of("cav2"));
     EXPECT_LT(pose_error_m, 0.15);
     std::printf("cav2: %zu detection arrays, worst sensor_pose error %.3f m, %zu ego states\n", r.detections.size(),
@@ -283,6 +287,31 @@ TEST_F(EdgeAgentSensors, Cav2NovatelAndRsuFixedPoseGiveTruePoses) {
     ASSERT_FALSE(r.status.empty());
     EXPECT_EQ(r.status.back().agent_kind, AgentKind::kRsu);
   }
+}
+
+// Replayed 1000 times faster than real time into a one-rotation queue: the
+// detection thread falls behind and whole rotations are dropped and counted;
+// what is published is complete and consistently numbered.
+TEST_F(EdgeAgentSensors, FallingBehindDropsWholeRotationsAndCountsThem) {
+  ASSERT_NO_FATAL_FAILURE(simulate());
+  const Truth truth(dir_ / "sim" / "truth_agents.csv", "cav1");
+  const Received r = run_agent("sim_cav1.yaml", testing::test_domain_id(83), 1000.0,
+                               {"--set", "lidar.queue_rotations=1"});
+  ASSERT_FALSE(r.status.empty());
+  const AgentStatus& last = r.status.back();
+  EXPECT_EQ(r.detections.size() + last.frames_dropped, 30U) << last.message;
+  for (std::size_t i = 0; i < r.detections.size(); ++i) {
+    EXPECT_EQ(r.detections[i].header.sequence_number, i);
+    if (i > 0) {
+      const DurationNs gap = r.detections[i].header.sensor_stamp_ns - r.detections[i - 1].header.sensor_stamp_ns;
+      const double gap_ms = static_cast<double>(gap) * 1e-6;
+      EXPECT_GE(gap_ms, 95.0);
+      EXPECT_NEAR(gap_ms - 100.0 * std::round(gap_ms / 100.0), 0.0, 5.0) << "whole rotations only";
+    }
+  }
+  EXPECT_LT(worst_pose_error_m(r, truth, mount_of("cav1")), 0.15);
+  std::printf("speed 1000, queue 1: %zu published, %llu dropped (%s)\n", r.detections.size(),
+              static_cast<unsigned long long>(last.frames_dropped), last.message.c_str());
 }
 
 /// Reads a whole file.

@@ -73,8 +73,9 @@ TEST(SensorConfig, ReadsEverySection) {
   EXPECT_EQ(c.can.input, "socketcan");
   EXPECT_EQ(c.can.interface, "vcan0");
   EXPECT_EQ(c.can.publish_period_ns, 100 * kNsPerMs);
-  EXPECT_DOUBLE_EQ(c.detection.ground.sensor_height_m, 5.0);
-  EXPECT_FLOAT_EQ(c.detection.min_score, 0.3F);
+  EXPECT_DOUBLE_EQ(c.detection.detector.ground.sensor_height_m, 5.0);
+  EXPECT_FLOAT_EQ(c.detection.detector.min_score, 0.3F);
+  EXPECT_EQ(c.detection.backend, DetectionStageConfig::Backend::kGeometric);
   EXPECT_EQ(c.topics.detections, "x/detections");
   EXPECT_EQ(c.topics.ego_state, "cooptraj/ego_state");
   EXPECT_EQ(c.qos.ego_state, "sensor_stream");

@@ -112,7 +112,7 @@ void bind_sensor_sections(config::Node& n, SensorConfig& c) {
   if (n.has("fixed_pose")) n.optional("fixed_pose", c.fixed_pose);
   n.optional("can", c.can);
   n.optional("detection", c.detection);
-  detection::validate(c.detection);
+  detection::validate(c.detection.detector);
   n.optional("topics", c.topics);
   n.optional("qos", c.qos);
   n.optional_duration("clock_offset", c.clock_offset_ns);

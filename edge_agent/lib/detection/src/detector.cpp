@@ -2,6 +2,7 @@
 
 #include "cooptraj/detection/detector.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "cooptraj/detection/preprocess.hpp"
@@ -104,6 +105,18 @@ void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> 
       continue;
     }
     kept_clusters_.push_back(cluster);
+    // When the rotating LiDAR saw the object: the mean firing time of its points (clouds without
+    // per-point times, e.g. PCD or KITTI files, give 0 = the frame stamp).
+    double offset_ns = 0;
+    std::size_t timed = 0;
+    for (const auto i : cluster) {
+      const TimestampNs t = cloud.points[i].stamp_ns;
+      if (t == 0 || cloud.stamp_ns == 0) continue;
+      offset_ns += static_cast<double>(t - cloud.stamp_ns);
+      ++timed;
+    }
+    if (timed > 0) offset_ns /= static_cast<double>(timed);
+    fit->box.capture_offset_ns = static_cast<std::int32_t>(std::clamp(offset_ns, -1e9, 1e9));
     result.boxes.push_back(fit->box);
   }
   n.boxes += result.boxes.size();

@@ -1,5 +1,6 @@
 #include "cooptraj/metrics/ground_truth.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -186,7 +187,23 @@ Result<std::vector<GroundTruthRow>> read_ground_truth_csv(std::istream& in, std:
       }
     }
     // visible_by ("cav1:120;rsu:35", empty = seen by nobody) decides when there is no visible column.
-    if (index[kVisible] < 0 && index[kVisibleBy] >= 0) r.visible = !trim(cell(kVisibleBy)).empty();
+    if (index[kVisibleBy] >= 0) {
+      // "cav1:120;rsu:35": the best-placed agent's returns.
+      std::string_view rest = trim(cell(kVisibleBy));
+      while (!rest.empty()) {
+        const std::size_t semi = rest.find(';');
+        const std::string_view item = rest.substr(0, semi);
+        const std::size_t colon = item.find(':');
+        std::uint32_t n = 0;
+        if (colon != std::string_view::npos) {
+          const std::string_view digits = item.substr(colon + 1);
+          (void)std::from_chars(digits.data(), digits.data() + digits.size(), n);
+        }
+        r.max_points = std::max(r.max_points, n);
+        rest = semi == std::string_view::npos ? std::string_view{} : rest.substr(semi + 1);
+      }
+      if (index[kVisible] < 0) r.visible = r.max_points > 0;
+    }
     r.ref_id = std::string(cell(kRefId));
     const bool has_rx = index[kRefX] >= 0 && !cell(kRefX).empty();
     const bool has_ry = index[kRefY] >= 0 && !cell(kRefY).empty();

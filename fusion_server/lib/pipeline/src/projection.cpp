@@ -1,5 +1,6 @@
 #include "cooptraj/pipeline/projection.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "cooptraj/common/error.hpp"
@@ -110,7 +111,9 @@ Status project_frame(const DetectionArray& frame, std::uint32_t agent_index, con
     }
     MapBox m;
     m.box = transform_box(T_map_lidar, box);
-    m.capture_ns = frame.header.sensor_stamp_ns;
+    // Each box at the instant the LiDAR swept it (frame stamp + the box's offset), within one second.
+    m.capture_ns = frame.header.sensor_stamp_ns +
+                   std::clamp<DurationNs>(box.capture_offset_ns, -kNsPerSecond, kNsPerSecond);
     m.agent_index = agent_index;
     m.box_index = static_cast<std::uint32_t>(i);
     out.push_back(m);

@@ -64,6 +64,10 @@ struct DetectedBox {
   float score = 0;                                  ///< confidence in [0, 1]
   ObjectClass class_label = ObjectClass::kUnknown;
   std::uint32_t point_count = 0;
+  /// When the box's points were measured: their mean firing time minus the
+  /// frame's header.sensor_stamp_ns [ns] (a rotating LiDAR sweeps an object up
+  /// to one rotation after the frame stamp; 0 = at the stamp).
+  std::int32_t capture_offset_ns = 0;
   Covariance3 position_covariance{};                ///< [m^2]
   bool operator==(const DetectedBox&) const = default;
 };

@@ -11,7 +11,7 @@
 
 #include "cooptraj/common/time.hpp"
 #include "cooptraj/config/config.hpp"
-#include "cooptraj/detection/detector_config.hpp"
+#include "cooptraj/edge/detection_stage.hpp"
 #include "cooptraj/geodesy/geodesy.hpp"
 
 namespace cooptraj::edge {
@@ -106,7 +106,7 @@ struct SensorConfig {
   GnssSection gnss;
   FixedPoseSection fixed_pose;
   CanSection can;
-  detection::DetectorConfig detection;
+  DetectionStageConfig detection;       ///< `detection:` backend (geometric | cnn_seg) and detector keys
   TopicsSection topics;
   QosSection qos;
   /// Agent (LiDAR / CAN) clock minus GNSS time [ns]: a LiDAR stamp t is looked

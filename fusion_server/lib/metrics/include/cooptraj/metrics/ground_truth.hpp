@@ -50,6 +50,7 @@ struct GroundTruthRow {
   double speed_mps = 0;                            ///< [m/s]
   ObjectClass object_class = ObjectClass::kUnknown;
   bool visible = true;                             ///< false = don't care
+  std::uint32_t max_points = 0;                    ///< visible_by: the most LiDAR returns any agent had (0 = no column)
   std::string ref_id;                              ///< reference CAV, empty if not given
   std::optional<double> ref_x_m, ref_y_m;          ///< reference CAV position, map frame [m]
 

@@ -1,0 +1,18 @@
+# cooptraj-bag: storage and format in a temp dir, and real record/play
+# processes over loopback DDS (domain ids test_domain_id(60..69)).
+cooptraj_add_unit_test(test_bag_format
+  SOURCES test_bag_format.cpp
+  LIBS cooptraj::bag
+  TIMEOUT 30)
+
+cooptraj_add_unit_test(test_bag_storage
+  SOURCES test_bag_storage.cpp
+  LIBS cooptraj::bag
+  TIMEOUT 60)
+
+cooptraj_add_integration_test(test_bag_record_play
+  SOURCES test_bag_record_play.cpp
+  LIBS cooptraj::bag cooptraj::dds
+  TIMEOUT 120)
+target_include_directories(test_bag_record_play PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+add_dependencies(test_bag_record_play cooptraj-bag)
