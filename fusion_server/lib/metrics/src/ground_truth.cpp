@@ -229,7 +229,7 @@ Result<std::vector<GroundTruthRow>> read_ground_truth_csv(std::istream& in, std:
 
 std::string ground_truth_csv_header() {
   std::string h;
-  for (int c = 0; c < kCount; ++c) {
+  for (int c = 0; c < kVisibleBy; ++c) {  // visible_by is read (the simulator's), never written
     if (c) h += ',';
     h += kNames[c];
   }
