@@ -112,3 +112,31 @@ TEST(GroundTruthCsv, MissingRequiredColumnIsAnErrorNamingIt) {
   std::istringstream empty("# only a comment\n");
   EXPECT_FALSE(read_ground_truth_csv(empty, "gt.csv", report).is_ok());
 }
+
+namespace cooptraj::metrics {
+namespace {
+
+TEST(GroundTruthCsv, ReadsTheSimulatorsTruthWithItsVisibleByColumn) {
+  std::stringstream csv;
+  csv << "id,time,x_m,y_m,z_m,heading_deg,speed,acc,length,width,height,lanelet_id,lane_id,total_lanes,s,d,"
+         "visible_by,class,agent,ref_id,ref_x_m,ref_y_m\n"
+      << "4,1780333200.100000,240.690,72.517,4.395,17.189,10.873,0.000,8.439,2.585,3.762,1678,1,3,251.370,0.000,"
+         "cav1:12;rsu:35,truck,,cav1,229.671,65.236\n"
+      << "5,1780333200.100000,300.000,80.000,4.000,17.000,25.000,0.000,4.500,1.800,1.500,,,,,,,car,,cav1,229.671,65.236\n";
+  GroundTruthReadReport report;
+  const auto rows = read_ground_truth_csv(csv, "truth_vehicles.csv", report);
+  ASSERT_TRUE(rows.is_ok()) << rows.status().to_string();
+  ASSERT_EQ(rows->size(), 2u);
+  EXPECT_EQ((*rows)[0].max_points, 35u);
+  EXPECT_TRUE((*rows)[0].visible);
+  EXPECT_DOUBLE_EQ((*rows)[0].length_m, 8.439);
+  EXPECT_DOUBLE_EQ((*rows)[0].speed_mps, 10.873);
+  EXPECT_EQ((*rows)[0].object_class, ObjectClass::kTruck);
+  ASSERT_TRUE((*rows)[0].ref_x_m.has_value());
+  EXPECT_DOUBLE_EQ(*(*rows)[0].ref_x_m, 229.671);
+  EXPECT_EQ((*rows)[1].max_points, 0u);
+  EXPECT_FALSE((*rows)[1].visible);  // seen by nobody: don't care
+}
+
+}  // namespace
+}  // namespace cooptraj::metrics
