@@ -44,7 +44,7 @@ add_subdirectory(fusion_server)
 
 # `cmake --install build --prefix /opt/cooptraj`: the programs, and the
 # configs, DDS profiles, scenarios and service units (deploy/systemd) beside them.
-install(TARGETS edge_agent fusion_server cooptraj-sim RUNTIME DESTINATION bin)
+install(TARGETS edge_agent fusion_server cooptraj-sim cooptraj-bag RUNTIME DESTINATION bin)
 install(DIRECTORY deploy/config deploy/dds deploy/sim deploy/systemd DESTINATION share/cooptraj)
 
 if(COOPTRAJ_BUILD_TESTS)

@@ -5,6 +5,7 @@
 #  2. three edge_agents replay their agent's recordings at --speed, detect and
 #     publish over DDS on loopback (cav1 and rsu on Fast DDS, cav2 on Cyclone DDS);
 #     a fusion_server fuses, tracks, applies the world model and writes the table;
+#     cooptraj-bag records the DDS traffic;
 #  3. fusion_server postprocess refines the trajectories;
 #  4. the stages are evaluated against the ground truth: detection per agent
 #     (edge_agent detect-eval), fused tracks and refined tracks (fusion_server eval).
@@ -61,6 +62,11 @@ echo "demo: fusion_server + cav1, rsu (Fast DDS) + cav2 (Cyclone DDS) on loopbac
   --set "world.map=$SIM/map.osm" >"$LOGS/fusion_server.log" 2>&1 &
 server=$!
 pids+=("$server")
+# The DDS traffic of the run, recorded as a rosbag2 sqlite3 bag (cooptraj-bag info "$OUT/bag").
+rm -rf "$OUT/bag"
+"$BIN/cooptraj-bag" record -o "$OUT/bag" --domain "$DOMAIN" --profile-file "$ROOT/deploy/dds/fastdds_profiles.xml" \
+  --fastdds-profile cooptraj_participant_loopback >"$LOGS/bag.log" 2>&1 &
+recorder=$!
 # Loopback-only DDS profiles (nothing leaves this machine); CAV2 speaks Cyclone DDS to show interop.
 FASTDDS_LOOPBACK=(--set "dds.vendor=fastdds" --set "dds.config_file=$ROOT/deploy/dds/fastdds_profiles.xml"
   --set "dds.fastdds_participant_profile=cooptraj_participant_loopback")
@@ -75,6 +81,8 @@ status=0
 for p in "${pids[@]:1}"; do wait "$p" || status=$?; done
 wait "$server" || status=$?
 pids=()
+kill -INT "$recorder" 2>/dev/null || true
+wait "$recorder" || echo "demo: the recorder failed (see $LOGS/bag.log)" >&2
 if [[ $status -ne 0 ]]; then
   echo "demo: a process failed (exit $status); logs in $LOGS" >&2
   tail -n 5 "$LOGS"/*.log >&2
@@ -120,4 +128,4 @@ PY
 python3 "$ROOT/deploy/demo/make_report.py" "$OUT" >"$LOGS/report.log" 2>&1 || { cat "$LOGS/report.log" >&2; exit 1; }
 echo
 echo "demo: done in $(elapsed): report $OUT/report.html; output in $OUT (tracks.csv / tracks.jsonl = the paper's table, tracks_refined.csv,"
-echo "      summary.json, sim/ = simulated drive + ground truth, eval/ = metrics, logs/)"
+echo "      summary.json, bag/ = the DDS recording, sim/ = simulated drive + ground truth, eval/ = metrics, logs/)"
