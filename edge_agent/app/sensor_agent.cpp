@@ -640,6 +640,7 @@ void SensorAgent::lidar_loop() {
     if (!timeline_.arrive(pending ? std::optional(pending->stamp_ns) : std::nullopt)) pending.reset();
   }
   std::uint64_t last_kernel_drops = 0;
+  TimestampNs last_packet_ns = 0;
   auto enqueue = [&](lidar::Rotation&& r, TimestampNs receive_ns) {
     counters_.rotations.fetch_add(1);
     if (sc_.lidar.complete_only && !r.complete) {
@@ -675,6 +676,7 @@ void SensorAgent::lidar_loop() {
     assembler_.add(points, done);
     for (auto& r : done) enqueue(std::move(r), packet->stamp_ns);
     done.clear();
+    last_packet_ns = packet->stamp_ns;
     const lidar_io::PacketSourceStats ss = lidar_source_->stats();
     counters_.lidar_source_errors.store(ss.truncated + ss.errors);
     const auto drops = ss.dropped;
@@ -683,7 +685,11 @@ void SensorAgent::lidar_loop() {
       last_kernel_drops = drops;
     }
   }
-  if (auto last = assembler_.flush(); last && !app::StopSignal::requested()) enqueue(std::move(*last), wall_now_ns());
+  // The last partial rotation: on the recording's timeline when replaying (a wall-clock stamp would
+  // pull a data-clock server to the present), at its arrival when live.
+  if (auto last = assembler_.flush(); last && !app::StopSignal::requested()) {
+    enqueue(std::move(*last), lidar_live_ || last_packet_ns == 0 ? wall_now_ns() : last_packet_ns);
+  }
   const lidar_io::PacketSourceStats ss = lidar_source_->stats();
   counters_.lidar_source_errors.store(ss.truncated + ss.errors);
   lidar_done_ = true;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <tuple>
 
 #include "cooptraj/dds/dds.hpp"
@@ -194,9 +196,17 @@ TEST_P(DdsLiveliness, ReaderSeesWriterComeAndGo) {
     auto wp = loopback_participant(d.writer, domain);
     dds::Publisher<AgentStatus> pub(*wp, "cooptraj/test/liveliness", dds::QosProfile::kReliable);
     ASSERT_TRUE(wait_until([&] { return pub.matched_readers() > 0; }));
-    ASSERT_TRUE(pub.publish(sample<AgentStatus>(1)).is_ok());
+    // The writer may match the reader before the reader matches the writer (asymmetric discovery
+    // across vendors): publish until one sample arrives — this test is about liveliness, not delivery.
     std::optional<dds::Received<AgentStatus>> got;
-    ASSERT_TRUE(wait_until([&] { return (got = sub.take()).has_value(); }));
+    auto last_publish = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+    ASSERT_TRUE(wait_until([&] {
+      if (std::chrono::steady_clock::now() - last_publish > std::chrono::milliseconds(200)) {
+        EXPECT_TRUE(pub.publish(sample<AgentStatus>(1)).is_ok());
+        last_publish = std::chrono::steady_clock::now();
+      }
+      return (got = sub.take()).has_value();
+    }));
     writer_id = got->info.writer_id;
   }  // the writer's participant goes away
   std::vector<dds::LivelinessEvent> events;
