@@ -25,6 +25,11 @@ engine:
       max_frame_age: 400ms
       # Arrival - capture includes the 100 ms rotation: flag offsets beyond 250 ms.
       clock: {max_abs_offset: 250ms, jump_threshold: 150ms}
+  tracker:
+    # Freeway traffic has 8-12 m trucks whose partial views from different agents give boxes up to ~6 m
+    # apart: no new track within 6 m of a track updated in the same tick (default 3 m). On the default
+    # scenario: MOTA 0.567 -> 0.627, ID switches 36 -> 26.
+    birth_exclusion_m: 6.0
 output:
   directory: out/demo
 run:

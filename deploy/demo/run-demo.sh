@@ -10,6 +10,7 @@
 #  4. the stages are evaluated against the ground truth: detection per agent
 #     (edge_agent detect-eval), fused tracks and refined tracks (fusion_server eval).
 # Usage: deploy/demo/run-demo.sh <build_dir> [--speed X] [--duration S] [--seed N] [--out DIR] [--domain N]
+#        [--server-set key=value]...   (fusion_server overrides, e.g. engine.tracker.max_distance_m=4)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 BUILD_DIR="${1:?usage: run-demo.sh <build_dir> [--speed X] [--duration S] [--seed N] [--out DIR] [--domain N]}"
@@ -19,6 +20,7 @@ DURATION=60
 SEED=1
 OUT="$ROOT/out/demo"
 DOMAIN="${COOPTRAJ_DEMO_DOMAIN:-42}"
+SERVER_SET=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --speed) SPEED="$2"; shift 2 ;;
@@ -26,6 +28,7 @@ while [[ $# -gt 0 ]]; do
     --seed) SEED="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
     --domain) DOMAIN="$2"; shift 2 ;;
+    --server-set) SERVER_SET+=(--set "$2"); shift 2 ;;
     *) echo "run-demo: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -59,7 +62,7 @@ trap cleanup EXIT INT TERM
 rm -f "$OUT"/tracks*.csv "$OUT"/tracks*.jsonl "$OUT"/detections*.csv "$OUT/summary.json"
 echo "demo: fusion_server + cav1, rsu (Fast DDS) + cav2 (Cyclone DDS) on loopback domain $DOMAIN, replay x$SPEED [$(elapsed)]"
 "$BIN/fusion_server" run -c "$CONFIG/sim_server.yaml" --set "dds.domain_id=$DOMAIN" --set "output.directory=$OUT" \
-  --set "world.map=$SIM/map.osm" >"$LOGS/fusion_server.log" 2>&1 &
+  --set "world.map=$SIM/map.osm" "${SERVER_SET[@]}" >"$LOGS/fusion_server.log" 2>&1 &
 server=$!
 pids+=("$server")
 # The DDS traffic of the run, recorded as a rosbag2 sqlite3 bag (cooptraj-bag info "$OUT/bag").
