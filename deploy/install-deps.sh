@@ -23,6 +23,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   # cnn_seg tests: write small ONNX models with the ONNX protobuf classes (onnx_proto)
   libonnx-dev libprotobuf-dev
+  # the demo's HTML report and the bag tests' independent sqlite3 check (standard library only)
+  python3
 )
 
 # One dpkg-query for all packages; a package it does not know prints nothing.
