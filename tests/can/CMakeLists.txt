@@ -11,11 +11,13 @@ set(can_src ${PROJECT_SOURCE_DIR}/edge_agent/lib/can/src)
 set(can_inc ${PROJECT_SOURCE_DIR}/edge_agent/lib/can/include)
 cooptraj_add_fuzzer(fuzz_candump
   SOURCES fuzz_candump.cpp ${can_src}/candump.cpp ${can_src}/frame.cpp
+          ${PROJECT_SOURCE_DIR}/common/core/src/stamp_source.cpp
   INCLUDES ${can_inc}
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/candump
   SECONDS 10)
 cooptraj_add_fuzzer(fuzz_dbc
   SOURCES fuzz_dbc.cpp ${can_src}/dbc.cpp ${can_src}/decoder.cpp ${can_src}/frame.cpp
+          ${PROJECT_SOURCE_DIR}/common/core/src/stamp_source.cpp
   INCLUDES ${can_inc}
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/dbc
   SECONDS 10)

@@ -12,6 +12,7 @@
 
 #include "cooptraj/common/messages.hpp"
 #include "cooptraj/common/status.hpp"
+#include "cooptraj/common/stamp_source.hpp"
 #include "cooptraj/common/time.hpp"
 
 namespace cooptraj::camera {
@@ -20,21 +21,12 @@ namespace cooptraj::camera {
 using cooptraj::CompressedImage;
 
 /// Which stamp a frame's output (header.sensor_stamp_ns of published images,
-/// CameraFrame::stamp_ns) carries.
-enum class StampSource : std::uint8_t {
-  kReceive = 0,            ///< the host clock when the frame was read
-  kSensor = 1,             ///< the device / file stamp; frames without one are rejected
-  kSensorElseReceive = 2,  ///< the device / file stamp where there is one, else the receive stamp
-};
-
-/// "receive", "sensor", "sensor_else_receive".
-const char* to_string(StampSource s) noexcept;
-/// Parses a StampSource name; false (and `out` untouched) for an unknown name.
-bool parse_stamp_source(std::string_view name, StampSource& out) noexcept;
-
-/// The stamp `policy` selects, or nullopt when it asks for a missing sensor stamp.
-[[nodiscard]] std::optional<TimestampNs> select_stamp(StampSource policy, std::optional<TimestampNs> sensor_stamp_ns,
-                                                      TimestampNs receive_stamp_ns) noexcept;
+/// CameraFrame::stamp_ns) carries (shared with the other drivers): kReceive =
+/// the host clock when the frame was read, kSensor = the device / file stamp.
+using cooptraj::parse_stamp_source;
+using cooptraj::select_stamp;
+using cooptraj::StampSource;
+using cooptraj::to_string;
 
 /// Sensor stamp from a capture position (OpenCV CAP_PROP_POS_MSEC) [ms] and
 /// the epoch time of position 0 [ns]. nullopt for a negative or non-finite

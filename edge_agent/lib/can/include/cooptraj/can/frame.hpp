@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 
+#include "cooptraj/common/stamp_source.hpp"
 #include "cooptraj/common/time.hpp"
 
 namespace cooptraj::can {
@@ -48,22 +49,11 @@ struct CanFrame {
   bool operator==(const CanFrame&) const = default;
 };
 
-/// Which stamp a sample's output carries.
-enum class StampSource : std::uint8_t {
-  kReceive = 0,           ///< always the receive stamp
-  kSensor = 1,            ///< the sensor stamp; samples without one are rejected
-  kSensorElseReceive = 2  ///< the sensor stamp where the device gives one, else the receive stamp
-};
-
-/// "receive", "sensor", "sensor_else_receive".
-const char* to_string(StampSource s) noexcept;
-/// Parses a StampSource name; false (and `out` untouched) for an unknown name.
-bool parse_stamp_source(std::string_view name, StampSource& out) noexcept;
-
-/// The stamp `policy` selects for a sample, or nullopt when it asks for a
-/// sensor stamp the sample does not have.
-[[nodiscard]] std::optional<TimestampNs> select_stamp(StampSource policy, std::optional<TimestampNs> sensor_stamp_ns,
-                                                      TimestampNs receive_stamp_ns) noexcept;
+/// Which stamp a frame's output carries (shared with the other drivers).
+using cooptraj::parse_stamp_source;
+using cooptraj::select_stamp;
+using cooptraj::StampSource;
+using cooptraj::to_string;
 
 /// Payload length of a CAN FD DLC code 0..15 (0..8, 12, 16, 20, 24, 32, 48, 64).
 [[nodiscard]] std::uint8_t fd_dlc_to_len(std::uint8_t dlc) noexcept;
