@@ -15,6 +15,7 @@ fi
 BUILD_DIR="$(cd "$1" && pwd)"
 shift
 BIN_DIR="$BUILD_DIR/bin"
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT_DIR="$BUILD_DIR/bench"
 SUMMARY_TOOL="$BIN_DIR/cooptraj_bench_summary"
 MIN_TIME="${BENCH_MIN_TIME:-0.2}"
@@ -78,6 +79,33 @@ JSON
   else
     echo "run-benchmarks: cooptraj-sim failed" >&2
     failed+=("cooptraj-sim")
+  fi
+  # batch_realtime_factor: drive seconds per wall second of `fusion_server batch`
+  # over the raw sensor recordings of the two CAVs (detection + fusion + world
+  # model + tables), agents in parallel against one agent at a time.
+  SERVER="$BIN_DIR/fusion_server"
+  if [[ -x "$SERVER" && -f "$sim_tmp/t2/manifest.yaml" ]]; then
+    batch_rate() {  # agent threads -> drive seconds per wall second
+      local start end
+      start=$(date +%s.%N)
+      "$SERVER" batch -c "$ROOT/deploy/config/sim_server.yaml" --set "output.directory=$sim_tmp/batch$1" \
+        --set "world.map=$sim_tmp/t2/map.osm" --set log.level=warn --agent "$ROOT/deploy/config/sim_cav1.yaml" \
+        --agent "$ROOT/deploy/config/sim_cav2.yaml" --agent-set "source.data_dir=$sim_tmp/t2" \
+        --agent-set log.level=warn --agent-threads "$1" >/dev/null
+      end=$(date +%s.%N)
+      awk -v s="$sim_seconds" -v a="$start" -v b="$end" 'BEGIN { printf "%.4f", s / (b - a) }'
+    }
+    echo "== fusion_server batch (two CAVs, $sim_seconds s: agents in parallel and one at a time)" >&2
+    if serial=$(batch_rate 1) && parallel=$(batch_rate 2); then
+      ratio=$(awk -v a="$parallel" -v b="$serial" 'BEGIN { printf "%.4f", a / b }')
+      cat >"$OUT_DIR/extra/batch.json" <<JSON
+[{"name": "batch_realtime_factor", "value": $parallel, "unit": "drive s/wall s", "baseline": "agents_one_at_a_time",
+  "baseline_value": $serial, "ratio": $ratio}]
+JSON
+    else
+      echo "run-benchmarks: fusion_server batch failed" >&2
+      failed+=("fusion_server batch")
+    fi
   fi
   rm -rf "$sim_tmp"
 fi

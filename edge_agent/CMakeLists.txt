@@ -20,6 +20,7 @@ add_subdirectory(lib/can_io)
 add_subdirectory(lib/camera)
 add_subdirectory(lib/detection)
 add_subdirectory(lib/cnn_seg)
+add_subdirectory(lib/sensor_bag)
 add_subdirectory(sim)
 
 add_library(cooptraj_edge lib/src/scripted_drive.cpp lib/src/frame_builder.cpp lib/src/pose_buffer.cpp
@@ -30,9 +31,18 @@ target_link_libraries(cooptraj_edge PUBLIC cooptraj::common cooptraj::geodesy co
   cooptraj::cnn_seg)
 cooptraj_set_warnings(cooptraj_edge)
 
-add_executable(edge_agent app/main.cpp app/cmd_run.cpp app/edge_agent_app.cpp
+# The agent itself (configuration, scripted and sensor agents) as a library: the
+# edge_agent program runs it over DDS, fusion_server's batch mode runs it offline.
+add_library(cooptraj_edge_agent_runtime STATIC app/edge_agent_app.cpp app/sensor_agent.cpp)
+add_library(cooptraj::edge_agent_runtime ALIAS cooptraj_edge_agent_runtime)
+target_include_directories(cooptraj_edge_agent_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
+target_link_libraries(cooptraj_edge_agent_runtime PUBLIC cooptraj::edge cooptraj::app cooptraj::lidar_io
+  cooptraj::gnss_io cooptraj_can_io cooptraj::can cooptraj::detection cooptraj::sensor_bag)
+cooptraj_set_warnings(cooptraj_edge_agent_runtime)
+
+add_executable(edge_agent app/main.cpp app/cmd_run.cpp
   app/cmd_decode_lidar.cpp app/cmd_decode_gnss.cpp app/cmd_decode_can.cpp app/cmd_detect.cpp
-  app/cmd_detect_eval.cpp app/sensor_agent.cpp)
-target_link_libraries(edge_agent PRIVATE cooptraj::edge cooptraj::app cooptraj::lidar_io cooptraj::gnss_io
-  cooptraj_can_io cooptraj::can cooptraj::detection cooptraj::sim CLI11::CLI11)
+  app/cmd_detect_eval.cpp)
+target_link_libraries(edge_agent PRIVATE cooptraj::edge_agent_runtime cooptraj::edge cooptraj::app cooptraj::lidar_io
+  cooptraj::gnss_io cooptraj_can_io cooptraj::can cooptraj::detection cooptraj::sim CLI11::CLI11)
 cooptraj_set_warnings(edge_agent)

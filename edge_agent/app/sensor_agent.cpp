@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -36,7 +37,10 @@
 #include "cooptraj/lidar/velodyne_decoder.hpp"
 #include "cooptraj/lidar_io/cloud_files.hpp"
 #include "cooptraj/lidar_io/pcap_packet_source.hpp"
+#include "cooptraj/lidar_io/rosbag2_velodyne.hpp"
 #include "cooptraj/lidar_io/udp_packet_source.hpp"
+#include "cooptraj/sensor_bag/bag_sources.hpp"
+#include "cooptraj/sensor_bag/sensor_recorder.hpp"
 
 namespace cooptraj::edge {
 namespace {
@@ -52,6 +56,33 @@ fs::path existing(const fs::path& path, const char* key) {
   if (!fs::is_regular_file(path, ec)) throw IoError(std::string(key) + ": no such file '" + path.string() + "'");
   return path;
 }
+
+/// A rosbag2 bag (directory or .db3) the config names must exist.
+fs::path existing_bag(const fs::path& path, const char* key) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw IoError(std::string(key) + ": no such bag '" + path.string() + "'");
+  return path;
+}
+
+/// Raw sensor recording shared by the driver threads; the first error is logged once.
+class Recording {
+ public:
+  explicit Recording(std::unique_ptr<sensor_bag::SensorRecorder> recorder) : recorder_(std::move(recorder)) {}
+  /// Counts and logs (once) a failed write; packets the format cannot hold are only counted.
+  void check(const Status& s) {
+    if (s || s.code() == StatusCode::kInvalidArgument || s.code() == StatusCode::kOutOfRange) return;
+    if (!failed_.exchange(true)) {
+      log::get("edge_agent")->error("raw sensor recording stopped: {} (the bag keeps what was committed)", s.message());
+    }
+  }
+  sensor_bag::SensorRecorder& operator*() { return *recorder_; }
+  sensor_bag::SensorRecorder* operator->() { return recorder_.get(); }
+  [[nodiscard]] bool failed() const { return failed_.load(); }
+
+ private:
+  std::unique_ptr<sensor_bag::SensorRecorder> recorder_;
+  std::atomic<bool> failed_{false};
+};
 
 // ------------------------------------------------------------ replay timeline --
 
@@ -230,6 +261,10 @@ lidar::DecoderConfig decoder_config(const LidarSection& s, lidar::VelodyneModel 
 }
 
 std::unique_ptr<lidar_io::PacketSource> open_lidar(const LidarSection& s, const fs::path& data_dir) {
+  if (s.input == "rosbag2") {
+    return std::make_unique<lidar_io::Rosbag2PacketSource>(
+        existing_bag(app::resolve_path(data_dir, s.path), "lidar.path"), s.topic);
+  }
   if (s.input == "pcap") {
     lidar_io::PcapSourceConfig pc;
     pc.port = static_cast<std::uint16_t>(s.port);
@@ -247,6 +282,13 @@ std::unique_ptr<lidar_io::PacketSource> open_lidar(const LidarSection& s, const 
 
 // ----------------------------------------------------------------- GNSS input --
 
+/// The stamp that places a GNSS sample on the data's timeline (receipt, else sensor time).
+std::optional<TimestampNs> sample_stamp(const gnss::GnssSample& s) {
+  if (s.has_receive_time) return s.receive_stamp_ns;
+  if (s.has_sensor_time) return s.sensor_stamp_ns;
+  return std::nullopt;
+}
+
 /// GNSS samples from a CSV table or a byte stream.
 class GnssSampleSource {
  public:
@@ -258,16 +300,35 @@ class GnssSampleSource {
   [[nodiscard]] virtual std::string describe() const = 0;
   /// Decode problems so far (malformed rows, bad checksums, truncated messages).
   [[nodiscard]] virtual std::uint64_t problems() const = 0;
+  /// Records the raw bytes read from now on (before the first next()).
+  void record_to(Recording* recording) { recording_ = recording; }
+
+ protected:
+  Recording* recording_ = nullptr;
 };
+
+/// The text of an INS CSV table from a file or a rosbag2 RawBytes stream.
+std::string ins_csv_text(gnss_io::ByteSource& source) {
+  std::string text;
+  gnss_io::ByteChunk chunk;
+  while (!source.at_end()) {
+    if (source.read(chunk, 0)) text.append(chunk.bytes.begin(), chunk.bytes.end());
+  }
+  return text;
+}
 
 class InsCsvSource final : public GnssSampleSource {
  public:
-  InsCsvSource(const fs::path& path, const gnss::InsCsvConfig& config)
-      : path_(path), in_(path), reader_((check_open(), in_), config, path.string()),
+  /// `text`: the whole table (a file, or the chunks of a recording); `path` names it.
+  InsCsvSource(const fs::path& path, std::string text, const gnss::InsCsvConfig& config)
+      : path_(path), text_(std::move(text)), in_(text_), reader_(in_, config, path.string()),
         warn_(log::get("edge_agent")) {}
   std::optional<gnss::GnssSample> next() override {
     while (auto r = reader_.next()) {
-      if (r->is_ok()) return std::move(r->value());
+      if (r->is_ok()) {
+        if (recording_ && !recorded_) record(sample_stamp(r->value()));
+        return std::move(r->value());
+      }
       warn_.warn("{}: {}", path_.string(), r->status().message());
     }
     ended_ = true;
@@ -279,11 +340,21 @@ class InsCsvSource final : public GnssSampleSource {
   [[nodiscard]] std::uint64_t problems() const override { return reader_.stats().malformed; }
 
  private:
-  void check_open() {
-    if (!in_) throw IoError("gnss.path: cannot open '" + path_.string() + "'");
+  /// A table has no arrival times: it is recorded as it is, in chunks, at its first fix's time.
+  void record(std::optional<TimestampNs> first_stamp_ns) {
+    recorded_ = true;
+    constexpr std::size_t kChunk = 64 * 1024;
+    for (std::size_t at = 0; at < text_.size(); at += kChunk) {
+      gnss_io::ByteChunk c;
+      c.bytes.assign(text_.begin() + static_cast<std::ptrdiff_t>(at),
+                     text_.begin() + static_cast<std::ptrdiff_t>(std::min(text_.size(), at + kChunk)));
+      recording_->check((*recording_)->add_gnss_chunk(c, first_stamp_ns.value_or(wall_now_ns())));
+    }
   }
   fs::path path_;
-  std::ifstream in_;
+  std::string text_;
+  std::istringstream in_;
+  bool recorded_ = false;
   gnss::InsCsvReader reader_;
   log::RateLimitedLogger warn_;
   bool ended_ = false;
@@ -314,6 +385,14 @@ class StreamSource final : public GnssSampleSource {
       samples_.clear();
       problems_.clear();
       decoder.push(chunk_.bytes, chunk_.has_receive_time, chunk_.receive_stamp_ns, samples_, &problems_);
+      if (recording_) {
+        // A chunk without an arrival time (a log file) is placed on the data's
+        // timeline by the first fix it completes, else next to the previous chunk.
+        if (!samples_.empty()) {
+          if (const auto t = sample_stamp(samples_.front())) bag_stamp_ns_ = *t;
+        }
+        recording_->check((*recording_)->add_gnss_chunk(chunk_, bag_stamp_ns_ > 0 ? bag_stamp_ns_ : wall_now_ns()));
+      }
       take();
     }
     if (ready_.empty()) return std::nullopt;
@@ -358,6 +437,7 @@ class StreamSource final : public GnssSampleSource {
   std::vector<gnss::GnssSample> ready_;
   std::uint64_t io_errors_ = 0;
   bool ended_ = false;
+  TimestampNs bag_stamp_ns_ = 0;  ///< recording: bag time of chunks without an arrival time
 };
 
 gnss::InsCsvConfig ins_csv_config(const GnssSection& s) {
@@ -374,8 +454,16 @@ gnss::InsCsvConfig ins_csv_config(const GnssSection& s) {
 
 std::unique_ptr<GnssSampleSource> open_gnss(const GnssSection& s, const fs::path& data_dir) {
   if (s.format == "ins_csv") {
-    return std::make_unique<InsCsvSource>(existing(app::resolve_path(data_dir, s.path), "gnss.path"),
-                                          ins_csv_config(s));
+    const fs::path path = app::resolve_path(data_dir, s.path);
+    std::string text;
+    if (s.input == "rosbag2") {
+      sensor_bag::BagByteSource bag(existing_bag(path, "gnss.path"), s.topic);
+      text = ins_csv_text(bag);
+    } else {
+      gnss_io::FileByteSource file(existing(path, "gnss.path"));
+      text = ins_csv_text(file);
+    }
+    return std::make_unique<InsCsvSource>(path, std::move(text), ins_csv_config(s));
   }
   gnss::StreamDecoderConfig dc;
   dc.format = s.format == "novatel" ? gnss::StreamFormat::kNovatel
@@ -386,6 +474,10 @@ std::unique_ptr<GnssSampleSource> open_gnss(const GnssSection& s, const fs::path
   bool live = true;
   if (s.input == "file") {
     bytes = std::make_unique<gnss_io::FileByteSource>(existing(app::resolve_path(data_dir, s.path), "gnss.path"));
+    live = false;
+  } else if (s.input == "rosbag2") {
+    bytes = std::make_unique<sensor_bag::BagByteSource>(existing_bag(app::resolve_path(data_dir, s.path), "gnss.path"),
+                                                        s.topic);
     live = false;
   } else if (s.input == "pcap") {
     bytes = std::make_unique<gnss_io::PcapByteSource>(existing(app::resolve_path(data_dir, s.path), "gnss.path"),
@@ -406,12 +498,6 @@ std::unique_ptr<GnssSampleSource> open_gnss(const GnssSection& s, const fs::path
   return std::make_unique<StreamSource>(std::move(bytes), dc, live);
 }
 
-/// The stamp that places a GNSS sample on the replay timeline.
-std::optional<TimestampNs> timeline_stamp(const gnss::GnssSample& s) {
-  if (s.has_receive_time) return s.receive_stamp_ns;
-  if (s.has_sensor_time) return s.sensor_stamp_ns;
-  return std::nullopt;
-}
 
 // ------------------------------------------------------------------ CAN input --
 
@@ -457,6 +543,63 @@ std::optional<Pose3D> fixed_pose_in_map(const FixedPoseSection& f, const geodesy
   return to_pose3d(*p);
 }
 
+// -------------------------------------------------------------------- outputs --
+
+/// The agent's DDS writers (created after every source opened).
+class DdsAgentOutput final : public AgentOutput {
+ public:
+  DdsAgentOutput(const EdgeAgentConfig& config, const fs::path& config_dir)
+      : participant_(
+            dds::Participant::create(app::participant_config(config.dds, config_dir, "edge_agent/" + config.agent.id))),
+        detections_(*participant_, config.sensors.topics.detections, qos(config.sensors.qos.detections)),
+        ego_(*participant_, config.sensors.topics.ego_state, qos(config.sensors.qos.ego_state)),
+        vehicle_(*participant_, config.sensors.topics.vehicle_state, qos(config.sensors.qos.vehicle_state)),
+        status_(*participant_, config.sensors.topics.agent_status, qos(config.sensors.qos.agent_status)) {}
+  Status detections(const DetectionArray& m, TimestampNs stamp_ns) override { return detections_.publish(m, stamp_ns); }
+  Status ego_state(const EgoState& m, TimestampNs stamp_ns) override { return ego_.publish(m, stamp_ns); }
+  Status vehicle_state(const VehicleState& m, TimestampNs stamp_ns) override { return vehicle_.publish(m, stamp_ns); }
+  Status status(const AgentStatus& m, TimestampNs stamp_ns) override { return status_.publish(m, stamp_ns); }
+  [[nodiscard]] std::size_t matched_readers() const override {
+    return static_cast<std::size_t>(std::max(0, detections_.matched_readers()));
+  }
+  [[nodiscard]] std::string describe() const override {
+    return fmt::format("{} domain {}", dds::to_string(participant_->vendor()), participant_->domain_id());
+  }
+
+ private:
+  std::unique_ptr<dds::Participant> participant_;
+  dds::Publisher<DetectionArray> detections_;
+  dds::Publisher<EgoState> ego_;
+  dds::Publisher<VehicleState> vehicle_;
+  dds::Publisher<AgentStatus> status_;
+};
+
+/// Collects what an offline run publishes.
+class MemoryAgentOutput final : public AgentOutput {
+ public:
+  explicit MemoryAgentOutput(std::string agent_id) { recording_.agent_id = std::move(agent_id); }
+  Status detections(const DetectionArray& m, TimestampNs) override { return keep(recording_.detections, m); }
+  Status ego_state(const EgoState& m, TimestampNs) override { return keep(recording_.ego_states, m); }
+  Status vehicle_state(const VehicleState& m, TimestampNs) override { return keep(recording_.vehicle_states, m); }
+  Status status(const AgentStatus&, TimestampNs) override { return Status::ok(); }
+  [[nodiscard]] std::size_t matched_readers() const override { return 1; }
+  [[nodiscard]] std::string describe() const override { return "memory (offline)"; }
+  AgentRecording take() {
+    std::lock_guard lock(mutex_);
+    return std::move(recording_);
+  }
+
+ private:
+  template <typename T>
+  Status keep(std::vector<T>& to, const T& message) {
+    std::lock_guard lock(mutex_);
+    to.push_back(message);
+    return Status::ok();
+  }
+  std::mutex mutex_;
+  AgentRecording recording_;
+};
+
 /// Counter values at the previous heartbeat, for its rates.
 struct Snapshot {
   std::uint64_t rotations = 0, ego = 0, can = 0, detections = 0, dropped = 0;
@@ -468,16 +611,25 @@ struct Snapshot {
 /// fails before anything is published.
 class SensorAgent {
  public:
-  SensorAgent(const EdgeAgentConfig& config, const fs::path& config_dir);
-  /// Runs the threads until the replay ended (live: until a stop signal), then lingers.
-  int run();
+  /// `offline`: lossless and as fast as possible, refusing live inputs (process_agent_offline).
+  SensorAgent(const EdgeAgentConfig& config, const fs::path& config_dir, bool offline);
+  /// Runs the threads until the replay ended (live: until a stop signal), then
+  /// lingers; everything goes to `output`, which must outlive the call.
+  int run(AgentOutput& output);
+  /// LiDAR rotations assembled and dropped so far.
+  [[nodiscard]] std::uint64_t rotations() const { return counters_.rotations.load(); }
+  [[nodiscard]] std::uint64_t rotations_dropped() const {
+    return counters_.rotations_dropped_queue.load() + counters_.rotations_dropped_no_pose.load();
+  }
 
  private:
   void lidar_loop();      ///< packets -> rotations -> queue (drops whole rotations when detection is behind)
   void gnss_loop();       ///< samples -> ego states (published) + pose buffer
   void can_loop();        ///< frames -> vehicle states (at most one per publish_period)
   void detection_loop();  ///< rotation -> pose -> (deskew) -> boxes -> DetectionArray
-  void send_status();     ///< one AgentStatus (and, with a fixed pose, its EgoState)
+  void send_status();     ///< one AgentStatus
+  /// A surveyed agent's EgoState at `sensor_ns` / `receive_ns` (data time: once per status period).
+  void publish_fixed_ego(TimestampNs sensor_ns, TimestampNs receive_ns);
   void log_summary();
   [[nodiscard]] int replay_sources() const {
     return (lidar_live_ ? 0 : 1) + (gnss_source_ && !gnss_live_ ? 1 : 0) + (can_bus_ && !can_live_ ? 1 : 0);
@@ -487,7 +639,8 @@ class SensorAgent {
   const SensorConfig& sc_;
   std::shared_ptr<spdlog::logger> logger_ = log::get("edge_agent");
   fs::path data_dir_;
-  bool lossless_;                     ///< speed 0: nothing is dropped, the sources wait instead
+  bool offline_;                      ///< process_agent_offline: no DDS, no waiting, no heartbeat
+  bool lossless_;                     ///< speed 0 or offline: nothing is dropped, the sources wait instead
   geodesy::MapFrame map_frame_;
   Pose T_base_lidar_;
   lidar::VelodyneDecoder decoder_;
@@ -504,12 +657,8 @@ class SensorAgent {
   std::unique_ptr<can_io::CanBus> can_bus_;
   can::StampSource can_stamp_ = can::StampSource::kSensorElseReceive;
   bool can_live_;
-  // Declared after the sources: created once they all opened.
-  std::unique_ptr<dds::Participant> participant_;
-  std::unique_ptr<dds::Publisher<DetectionArray>> detections_pub_;
-  std::unique_ptr<dds::Publisher<EgoState>> ego_pub_;
-  std::unique_ptr<dds::Publisher<VehicleState>> vehicle_pub_;
-  std::unique_ptr<dds::Publisher<AgentStatus>> status_pub_;
+  AgentOutput* output_ = nullptr;      ///< set by run()
+  std::unique_ptr<Recording> recording_;  ///< record: the raw sensor streams (not offline)
   AgentCounters counters_;
   SharedPoses poses_;
   dds::BoundedQueue<RotationJob> rotations_;
@@ -517,20 +666,18 @@ class SensorAgent {
   std::atomic<bool> gnss_done_{false};
   std::atomic<bool> can_done_{false};
   std::atomic<bool> detection_done_{false};
-  /// Stamps of the newest rotation published: the agent's data time (a fixed-pose EgoState carries it,
-  /// so a server on the data clock is not pulled to the wall clock by a replayed RSU).
-  std::atomic<TimestampNs> newest_sensor_ns_{0};
-  std::atomic<TimestampNs> newest_receive_ns_{0};
   ReplayTimeline timeline_;
+  TimestampNs next_fixed_ego_ns_ = 0;  ///< data time of the next fixed-pose EgoState
   AgentStatus heartbeat_;
   Snapshot previous_;
 };
 
-SensorAgent::SensorAgent(const EdgeAgentConfig& config, const fs::path& config_dir)
+SensorAgent::SensorAgent(const EdgeAgentConfig& config, const fs::path& config_dir, bool offline)
     : config_(config),
       sc_(config.sensors),
       data_dir_(app::resolve_path(config_dir, config.source.data_dir)),
-      lossless_(config.source.speed <= 0),
+      offline_(offline),
+      lossless_(offline || config.source.speed <= 0),
       map_frame_(app::map_frame_config(config.map_frame)),
       T_base_lidar_(make_pose(config.agent.lidar_mount)),
       decoder_(make_decoder(sc_.lidar, config_dir)),
@@ -544,14 +691,17 @@ SensorAgent::SensorAgent(const EdgeAgentConfig& config, const fs::path& config_d
       can_live_(sc_.can.input == "socketcan"),
       poses_(pose_buffer_config(sc_.gnss)),
       rotations_(sc_.lidar.queue_rotations),
-      timeline_(config.source.speed, replay_sources(), config.source.start_at_ns) {
+      timeline_(offline ? 0.0 : config.source.speed, replay_sources(), offline ? 0 : config.source.start_at_ns) {
   if (sc_.can.input != "none") {
     dbc_ = std::make_unique<can::DbcDatabase>(load_dbc(app::resolve_path(config_dir, sc_.can.dbc)));
     const auto mapping = config::load_file<can::VehicleStateConfig>(
         existing(app::resolve_path(config_dir, sc_.can.mapping), "can.mapping"), sc_.can.mapping_section);
     mapper_ = std::make_unique<can::VehicleStateMapper>(mapping, *dbc_);
     (void)can::parse_stamp_source(sc_.can.stamp, can_stamp_);
-    if (sc_.can.input == "log") {
+    if (sc_.can.input == "rosbag2") {
+      can_bus_ = std::make_unique<sensor_bag::BagCanBus>(existing_bag(app::resolve_path(data_dir_, sc_.can.path), "can.path"),
+                                                         sc_.can.topic);
+    } else if (sc_.can.input == "log") {
       can_io::LogBusConfig lc;
       lc.speed = 0.0;  // paced on the shared timeline instead
       can_bus_ = std::make_unique<can_io::LogBus>(existing(app::resolve_path(data_dir_, sc_.can.path), "can.path"), lc,
@@ -567,32 +717,42 @@ SensorAgent::SensorAgent(const EdgeAgentConfig& config, const fs::path& config_d
   gnss_done_ = gnss_source_ == nullptr;
   can_done_ = can_bus_ == nullptr;
 
-  participant_ =
-      dds::Participant::create(app::participant_config(config.dds, config_dir, "edge_agent/" + config.agent.id));
-  detections_pub_ = std::make_unique<dds::Publisher<DetectionArray>>(*participant_, sc_.topics.detections,
-                                                                      qos(sc_.qos.detections));
-  ego_pub_ = std::make_unique<dds::Publisher<EgoState>>(*participant_, sc_.topics.ego_state, qos(sc_.qos.ego_state));
-  vehicle_pub_ = std::make_unique<dds::Publisher<VehicleState>>(*participant_, sc_.topics.vehicle_state,
-                                                                 qos(sc_.qos.vehicle_state));
-  status_pub_ =
-      std::make_unique<dds::Publisher<AgentStatus>>(*participant_, sc_.topics.agent_status, qos(sc_.qos.agent_status));
+  if (offline_ && (lidar_live_ || gnss_live_ || can_live_)) {
+    throw ConfigError("agent " + config.agent.id + ": offline processing needs recorded inputs, but " +
+                      (lidar_live_ ? "lidar.input is udp" : gnss_live_ ? "gnss.input is live" : "can.input is socketcan") +
+                      " (record the drive first, e.g. with the agent's record section)");
+  }
   heartbeat_.header.agent_id = config.agent.id;
   heartbeat_.header.frame_id = "status";
   heartbeat_.agent_kind = config.agent.kind == "rsu" ? AgentKind::kRsu : AgentKind::kCav;
   heartbeat_.clock_offset_ns = sc_.clock_offset_ns;
-  logger_->info("agent {} ({}) on {} domain {}: lidar {}, gnss {}, can {}", config.agent.id, config.agent.kind,
-                dds::to_string(participant_->vendor()), participant_->domain_id(), lidar_source_->describe(),
-                gnss_source_ ? gnss_source_->describe() : std::string("fixed pose"),
-                can_bus_ ? can_bus_->name() : std::string("none"));
+  // Last: the bag directory is created only once every source opened.
+  if (!offline_ && !sc_.record.directory.empty()) {
+    sensor_bag::SensorRecorderConfig rc;
+    rc.directory = sc_.record.directory;
+    rc.topic_prefix = sc_.record.topic_prefix.empty() ? "/" + config.agent.id : sc_.record.topic_prefix;
+    rc.split.max_bag_size_bytes = sc_.record.max_bag_size_bytes;
+    rc.split.max_bag_duration_ns = sc_.record.max_bag_duration_ns;
+    rc.lidar_frame_id = config.agent.lidar_frame_id;
+    recording_ = std::make_unique<Recording>(std::make_unique<sensor_bag::SensorRecorder>(rc));
+    if (gnss_source_) gnss_source_->record_to(recording_.get());
+    logger_->info("recording the raw sensor streams to {} ({}, {}, {})", rc.directory.string(),
+                  (*recording_)->lidar_topic(), (*recording_)->gnss_topic(), (*recording_)->can_topic());
+  }
 }
 
-int SensorAgent::run() {
+int SensorAgent::run(AgentOutput& output) {
+  output_ = &output;
+  logger_->info("agent {} ({}) on {}: lidar {}, gnss {}, can {}", config_.agent.id, config_.agent.kind,
+                output.describe(), lidar_source_->describe(),
+                gnss_source_ ? gnss_source_->describe() : std::string("fixed pose"),
+                can_bus_ ? can_bus_->name() : std::string("none"));
   const auto wait_step = std::chrono::milliseconds(20);
-  for (DurationNs waited = 0; detections_pub_->matched_readers() == 0 && waited < config_.wait_for_subscribers_ns;
+  for (DurationNs waited = 0; !offline_ && output.matched_readers() == 0 && waited < config_.wait_for_subscribers_ns;
        waited += std::chrono::nanoseconds(wait_step).count()) {
     if (app::StopSignal::sleep_for(wait_step)) return exit_code::kOk;
   }
-  if (detections_pub_->matched_readers() == 0) {
+  if (!offline_ && output.matched_readers() == 0) {
     logger_->warn("no subscriber to {} yet; publishing anyway", sc_.topics.detections);
   }
   previous_.at_ns = wall_now_ns();
@@ -606,11 +766,27 @@ int SensorAgent::run() {
   // Heartbeat on this thread until the replay has ended (live: until stopped).
   const bool live = lidar_live_ || gnss_live_ || can_live_;
   TimestampNs next_status_ns = wall_now_ns();
+  if (offline_) {  // every source ends on its own; several agents may run in one process
+    lidar_thread.join();
+    if (gnss_thread.joinable()) gnss_thread.join();
+    if (can_thread.joinable()) can_thread.join();
+    detection_thread.join();
+    log_summary();
+    if (decoder_.stats().data_packets == 0) {
+      throw IoError("lidar.path: no Velodyne data packet decoded from " + lidar_source_->describe());
+    }
+    return exit_code::kOk;
+  }
+  TimestampNs next_commit_ns = wall_now_ns() + sc_.record.commit_interval_ns;
   while (!app::StopSignal::requested()) {
     if (!live && detection_done_ && gnss_done_ && can_done_) break;
     if (wall_now_ns() >= next_status_ns) {
       send_status();
       next_status_ns += config_.status_period_ns;
+    }
+    if (recording_ && wall_now_ns() >= next_commit_ns) {  // bounds what a crash loses
+      recording_->check((*recording_)->commit());
+      next_commit_ns += sc_.record.commit_interval_ns;
     }
     app::StopSignal::sleep_for(std::chrono::milliseconds(20));
   }
@@ -621,6 +797,15 @@ int SensorAgent::run() {
   if (gnss_thread.joinable()) gnss_thread.join();
   if (can_thread.joinable()) can_thread.join();
   detection_thread.join();
+  if (recording_) {
+    recording_->check((*recording_)->close());
+    const auto rs = (*recording_)->stats();
+    logger_->info("recorded {}: {} scans ({} packets, {} not recordable), {} GNSS chunks ({} bytes), {} CAN frames "
+                  "({} not recordable){}",
+                  (*recording_)->directory().string(), rs.lidar_scans, rs.lidar_packets, rs.lidar_not_recordable,
+                  rs.gnss_chunks, rs.gnss_bytes, rs.can_frames, rs.can_not_recordable,
+                  rs.first_error ? "" : "; stopped: " + rs.first_error.message());
+  }
   send_status();
   log_summary();
   if (!stop_requested && config_.linger_ns > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(config_.linger_ns));
@@ -667,6 +852,7 @@ void SensorAgent::lidar_loop() {
     }
     if (!lidar_live_ && !timeline_.wait_until_due(packet->stamp_ns)) break;
     counters_.lidar_packets.fetch_add(1);
+    if (recording_) recording_->check((*recording_)->add_lidar_packet(*packet));
     points.clear();
     const Status s = decoder_.decode(packet->bytes, packet->stamp_ns, points);
     if (!s) {
@@ -674,6 +860,7 @@ void SensorAgent::lidar_loop() {
       warn.warn("{}: packet at {} ns rejected: {}", lidar_source_->describe(), packet->stamp_ns, s.to_string());
     }
     assembler_.add(points, done);
+    if (recording_ && !done.empty()) recording_->check((*recording_)->end_scan(done.front().cloud.stamp_ns));
     for (auto& r : done) enqueue(std::move(r), packet->stamp_ns);
     done.clear();
     last_packet_ns = packet->stamp_ns;
@@ -706,7 +893,7 @@ void SensorAgent::gnss_loop() {
   if (!gnss_live_) {
     while (!pending && !gnss_source_->ended()) pending = gnss_source_->next();
     std::optional<TimestampNs> first;
-    if (pending) first = timeline_stamp(*pending);
+    if (pending) first = sample_stamp(*pending);
     if (!timeline_.arrive(first)) pending.reset();
   }
   while (!app::StopSignal::requested()) {
@@ -718,7 +905,7 @@ void SensorAgent::gnss_loop() {
       if (!sample) continue;
     }
     if (!gnss_live_) {
-      if (const auto t = timeline_stamp(*sample); t && !timeline_.wait_until_due(*t)) break;
+      if (const auto t = sample_stamp(*sample); t && !timeline_.wait_until_due(*t)) break;
     }
     counters_.gnss_samples.fetch_add(1);
     counters_.gnss_problems.store(gnss_source_->problems());
@@ -745,7 +932,7 @@ void SensorAgent::gnss_loop() {
       continue;
     }
     last_ego_ns = e.stamp_ns;
-    if (const Status s = ego_pub_->publish(e.state, e.stamp_ns); s) {
+    if (const Status s = output_->ego_state(e.state, e.stamp_ns); s) {
       counters_.ego_published.fetch_add(1);
     } else {
       counters_.publish_failures.fetch_add(1);
@@ -793,6 +980,7 @@ void SensorAgent::can_loop() {
     counters_.can_rejected.store(can_bus_->counters().rejected);
     if (!can_live_ && !timeline_.wait_until_due(frame->receive_stamp_ns)) break;
     counters_.can_frames.fetch_add(1);
+    if (recording_) recording_->check((*recording_)->add_can_frame(*frame));
     const auto stamp = can::select_stamp(can_stamp_, frame->sensor_stamp_ns, frame->receive_stamp_ns);
     if (!stamp || frame->error) continue;
     const auto decoded = can_decoder.decode(*frame);
@@ -805,7 +993,7 @@ void SensorAgent::can_loop() {
     VehicleState state = mapper_->state();
     state.header.agent_id = config_.agent.id;
     state.header.sequence_number = sequence++;
-    if (const Status s = vehicle_pub_->publish(state, state.header.sensor_stamp_ns); s) {
+    if (const Status s = output_->vehicle_state(state, state.header.sensor_stamp_ns); s) {
       counters_.vehicle_published.fetch_add(1);
       last_published_ns = *stamp;
     } else {
@@ -847,7 +1035,10 @@ void SensorAgent::detection_loop() {
     if (sc_.lidar.deskew && !fixed_T_map_body_) {
       // Ego motion over the next 50 ms, in the LiDAR frame at the stamp.
       constexpr DurationNs kDt = 50 * kNsPerMs;
-      if (Result<Pose3D> later = poses_.lookup(gnss_ns + kDt); later) {
+      // Waits (at most wait_for_pose) for GNSS to cover that instant rather than
+      // extrapolating: the result depends on the data only, so a replay of the
+      // recording reproduces the live detections (and a lossless replay is deterministic).
+      if (Result<Pose3D> later = poses_.wait_and_lookup(gnss_ns + kDt, sc_.gnss.wait_for_pose_ns); later) {
         const Pose T_lidar0_lidar1 = T_map_lidar.inverse() * (make_pose(*later) * T_base_lidar_);
         const double dt_s = to_seconds(kDt);
         lidar::EgoMotion m;
@@ -873,13 +1064,16 @@ void SensorAgent::detection_loop() {
     msg.header.sequence_number = sequence++;
     msg.sensor_pose = to_pose3d(T_map_lidar);
     msg.boxes = std::move(result.boxes);
-    newest_sensor_ns_.store(stamp_ns);
-    newest_receive_ns_.store(job->receive_ns);
-    if (const Status s = detections_pub_->publish(msg, stamp_ns); s) {
+    if (const Status s = output_->detections(msg, stamp_ns); s) {
       counters_.detections_published.fetch_add(1);
     } else {
       counters_.publish_failures.fetch_add(1);
       warn.warn("detections publish failed: {}", s.to_string());
+    }
+    // A fixed-pose agent has no GNSS stream: its EgoState follows the data time.
+    if (fixed_T_map_body_ && stamp_ns >= next_fixed_ego_ns_) {
+      publish_fixed_ego(stamp_ns, job->receive_ns);
+      next_fixed_ego_ns_ = stamp_ns + config_.status_period_ns;
     }
   }
   poses_.consumer_done();
@@ -911,20 +1105,27 @@ void SensorAgent::send_status() {
                             counters_.can_rejected.load();
   heartbeat_.frames_dropped = now.dropped;
   const bool gnss_silent = gnss_source_ && !gnss_done_ && now.ego == previous_.ego;
-  heartbeat_.health = (now.dropped > previous_.dropped || gnss_silent) ? Health::kDegraded : Health::kOk;
+  const bool recording_failed = recording_ && recording_->failed();
+  heartbeat_.health =
+      (now.dropped > previous_.dropped || gnss_silent || recording_failed) ? Health::kDegraded : Health::kOk;
   const std::uint64_t detected = std::max<std::uint64_t>(1, now.detections);
   heartbeat_.message = fmt::format("detect {:.1f} ms mean, {:.1f} ms max; dropped {} (queue {}, no pose {})",
                                   static_cast<double>(counters_.detect_ns_total.load()) / 1e6 / static_cast<double>(detected),
                                   static_cast<double>(counters_.detect_ns_max.load()) / 1e6, now.dropped,
                                   counters_.rotations_dropped_queue.load(), counters_.rotations_dropped_no_pose.load());
   if (gnss_silent) heartbeat_.message += "; no GNSS in this period";
-  if (const Status s = status_pub_->publish(heartbeat_, now_ns); !s) logger_->warn("status publish failed: {}", s.to_string());
-  // A fixed-pose agent has no GNSS stream: its ego state rides on the heartbeat_.
-  if (fixed_T_map_body_ && newest_sensor_ns_.load() > 0) {
+  if (recording_failed) heartbeat_.message += "; raw sensor recording stopped";
+  if (const Status s = output_->status(heartbeat_, now_ns); !s) logger_->warn("status publish failed: {}", s.to_string());
+  previous_ = now;
+}
+
+void SensorAgent::publish_fixed_ego(TimestampNs sensor_ns, TimestampNs receive_ns) {
+  {
     EgoState ego;
-    ego.header = heartbeat_.header;
-    ego.header.sensor_stamp_ns = newest_sensor_ns_.load();
-    ego.header.receive_stamp_ns = newest_receive_ns_.load();
+    ego.header.agent_id = config_.agent.id;
+    ego.header.sequence_number = static_cast<std::uint32_t>(counters_.ego_published.load());
+    ego.header.sensor_stamp_ns = sensor_ns;
+    ego.header.receive_stamp_ns = receive_ns;
     ego.header.frame_id = "map";
     ego.latitude_deg = sc_.fixed_pose.position.latitude_deg;
     ego.longitude_deg = sc_.fixed_pose.position.longitude_deg;
@@ -940,9 +1141,8 @@ void SensorAgent::send_status() {
     ego.pitch = gnss::deg_to_rad(sc_.fixed_pose.pitch_deg);
     ego.yaw = gnss::deg_to_rad(sc_.fixed_pose.yaw_deg);
     ego.fix_quality = FixQuality::kRtkFixed;
-    if (ego_pub_->publish(ego, ego.header.sensor_stamp_ns)) counters_.ego_published.fetch_add(1);
+    if (output_->ego_state(ego, sensor_ns)) counters_.ego_published.fetch_add(1);
   }
-  previous_ = now;
 }
 
 void SensorAgent::log_summary() {
@@ -976,8 +1176,19 @@ void SensorAgent::log_summary() {
 }  // namespace
 
 int run_sensor_agent(const EdgeAgentConfig& config, const fs::path& config_dir) {
-  SensorAgent agent(config, config_dir);
-  return agent.run();
+  SensorAgent agent(config, config_dir, /*offline=*/false);  // opens every source first: errors before DDS
+  DdsAgentOutput output(config, config_dir);
+  return agent.run(output);
+}
+
+AgentRecording process_agent_offline(const EdgeAgentConfig& config, const fs::path& config_dir) {
+  SensorAgent agent(config, config_dir, /*offline=*/true);
+  MemoryAgentOutput output(config.agent.id);
+  agent.run(output);
+  AgentRecording recording = output.take();
+  recording.rotations = agent.rotations();
+  recording.rotations_dropped = agent.rotations_dropped();
+  return recording;
 }
 
 }  // namespace cooptraj::edge

@@ -13,14 +13,51 @@
 /// (0 = as fast as possible, lossless).
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "edge_agent_app.hpp"
 
 namespace cooptraj::edge {
 
+/// Where the sensor agent's messages go: DDS writers (the edge agent) or
+/// memory (offline processing of a recording, e.g. the fusion server's batch
+/// mode). Called from the agent's threads concurrently.
+class AgentOutput {
+ public:
+  virtual ~AgentOutput() = default;
+  /// Each publishes one message with its DDS source timestamp [ns since epoch].
+  virtual Status detections(const DetectionArray& message, TimestampNs source_stamp_ns) = 0;
+  virtual Status ego_state(const EgoState& message, TimestampNs source_stamp_ns) = 0;
+  virtual Status vehicle_state(const VehicleState& message, TimestampNs source_stamp_ns) = 0;
+  virtual Status status(const AgentStatus& message, TimestampNs source_stamp_ns) = 0;
+  /// Readers of the detections (DDS); offline outputs have none to wait for.
+  [[nodiscard]] virtual std::size_t matched_readers() const = 0;
+  /// e.g. "fastdds domain 0", for the start-up log line.
+  [[nodiscard]] virtual std::string describe() const = 0;
+};
+
+/// What an offline run of the sensor agent produced, each stream in publish order.
+struct AgentRecording {
+  std::string agent_id;
+  std::vector<DetectionArray> detections;
+  std::vector<EgoState> ego_states;
+  std::vector<VehicleState> vehicle_states;
+  std::uint64_t rotations = 0;          ///< LiDAR rotations assembled
+  std::uint64_t rotations_dropped = 0;  ///< rotations without a pose (never for the queue: offline is lossless)
+};
+
 /// Runs the sensor agent until the replay ends (and linger passed) or a stop
 /// signal. Throws cooptraj::Error subclasses naming the file or key for
 /// start-up failures (missing recording, bad DBC, unknown signal, ...).
 int run_sensor_agent(const EdgeAgentConfig& config, const std::filesystem::path& config_dir);
+
+/// Runs the sensor agent over its recorded inputs as fast as the CPU allows,
+/// losslessly and without DDS (source.speed and the DDS section are ignored),
+/// and returns everything it would have published. Deterministic: the same
+/// recording gives the same messages. Several may run at once on different
+/// threads. Throws cooptraj::ConfigError when an input is live (UDP, TCP,
+/// serial, SocketCAN), and the start-up errors of run_sensor_agent.
+AgentRecording process_agent_offline(const EdgeAgentConfig& config, const std::filesystem::path& config_dir);
 
 }  // namespace cooptraj::edge

@@ -14,11 +14,11 @@
 #include "cooptraj/app/parallel.hpp"
 #include "cooptraj/common/clock.hpp"
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/engine/tick_schedule.hpp"
 #include "cooptraj/engine/world_model_road.hpp"
 #include "cooptraj/fusion/detection_table.hpp"
-#include "cooptraj/output/output_table.hpp"
 #include "cooptraj/worldmodel/osm.hpp"
-#include "cooptraj/worldmodel/world_model.hpp"
+#include "tick_writer.hpp"
 
 namespace cooptraj::fusion {
 
@@ -66,27 +66,7 @@ struct OutputItem {
   std::vector<MapDetection> detections;  ///< the raw map-frame boxes that arrived since the last tick
 };
 
-/// Counters shared by the threads.
-struct Counters {
-  std::atomic<std::uint64_t> engine_queue_drops{0};
-  std::atomic<std::uint64_t> output_queue_drops{0};
-  std::atomic<std::uint64_t> frames_rejected{0};
-  std::atomic<std::uint64_t> ego_rejected{0};
-  std::atomic<std::uint64_t> ticks{0};
-  std::atomic<std::uint64_t> rows{0};
-  std::atomic<std::uint64_t> boxes_dropped{0};
-  std::atomic<std::uint64_t> ticks_skipped{0};  ///< ticks jumped over when the clock leapt ahead
-  std::atomic<std::int64_t> last_tick_latency_ns{0};  ///< wall time of the latest tick's processing
-};
-
-/// The engine catches up at most this many ticks after a clock jump (10 s at 10 Hz).
-constexpr std::int64_t kMaxCatchUpTicks = 100;
-
-/// The world model and its road adapter, when a map is configured.
-struct World {
-  std::unique_ptr<worldmodel::WorldModel> model;
-  std::unique_ptr<engine::WorldModelRoad> road;
-};
+}  // namespace
 
 World load_world(const WorldSection& section, const std::filesystem::path& config_dir,
                  const geodesy::MapFrameConfig& frame, spdlog::logger& logger) {
@@ -106,6 +86,8 @@ World load_world(const WorldSection& section, const std::filesystem::path& confi
   world.road = std::make_unique<engine::WorldModelRoad>(*world.model);
   return world;
 }
+
+namespace {
 
 TrackArray track_array(const engine::EngineTick& tick, const std::string& server_id, std::uint32_t sequence) {
   TrackArray out;
@@ -152,7 +134,9 @@ TrackArray track_array(const engine::EngineTick& tick, const std::string& server
   return out;
 }
 
-nlohmann::json summary_json(const AgentRegistry& registry, const Counters& counters,
+}  // namespace
+
+nlohmann::json summary_json(const AgentRegistry& registry, const ServerCounters& counters,
                             const std::vector<dds::ReaderStats>& reader_stats, const engine::FusionEngine& engine) {
   nlohmann::json agents = nlohmann::json::object();
   for (const auto& [id, a] : registry.agents()) {
@@ -205,8 +189,6 @@ nlohmann::json summary_json(const AgentRegistry& registry, const Counters& count
           {"conversion_errors", conversion_errors}};
 }
 
-}  // namespace
-
 void bind(config::Node& node, FusionServerConfig& c) {
   node.optional("id", c.id);
   node.required("dds", c.dds);
@@ -231,19 +213,7 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
   // Per-agent conversion (projection, motion to the fusion instant) on several cores.
   if (config.run.conversion_threads > 1) engine.set_parallel_for(app::ParallelFor(config.run.conversion_threads));
 
-  std::filesystem::create_directories(config.output.directory);
-  const RotationConfig rotation{config.output.rotate_bytes, config.output.rotate_age_ns};
-  std::unique_ptr<RotatingFile> tracks_csv, tracks_jsonl, detections_csv;
-  if (config.output.tracks_csv) {
-    tracks_csv = std::make_unique<RotatingFile>(config.output.directory / "tracks.csv", output::csv_header(), rotation);
-  }
-  if (config.output.tracks_jsonl) {
-    tracks_jsonl = std::make_unique<RotatingFile>(config.output.directory / "tracks.jsonl", "", rotation);
-  }
-  if (config.output.detections_csv) {
-    detections_csv =
-        std::make_unique<RotatingFile>(config.output.directory / "detections.csv", detection_csv_header(), rotation);
-  }
+  TickWriter writer(config.output);
 
   auto participant =
       dds::Participant::create(app::participant_config(config.dds, config_dir, "fusion_server/" + config.id));
@@ -262,7 +232,7 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
 
   AgentRegistry registry({config.stale_after_ns});
   SystemClock clock;
-  Counters counters;
+  ServerCounters counters;
   dds::BoundedQueue<EngineItem> engine_queue(config.run.queue_capacity);
   dds::BoundedQueue<OutputItem> output_queue(config.run.queue_capacity);
   std::atomic<bool> ingest_done{false};
@@ -273,9 +243,7 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
 
   // ---- engine thread: the fixed-cadence fusion ----------------------------
   std::thread engine_thread([&] {
-    const DurationNs period = config.engine.pipeline.sync.period_ns;
-    TimestampNs next_tick = 0;
-    std::optional<engine::EngineTick> last_tick;
+    engine::TickSchedule schedule(config.engine.pipeline.sync.period_ns, kMaxCatchUpTicks);
     auto now = [&] { return data_clock ? data_now_ns.load() : clock.now_ns(); };
     auto run_tick = [&](TimestampNs tick_ns) {
       const TimestampNs started = clock.now_ns();
@@ -290,6 +258,10 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
       if (!output_queue.push(std::move(item))) ++counters.output_queue_drops;
     };
     for (;;) {
+      // The clock is read before the queue: every sample the data clock's
+      // watermark covers was queued before the watermark moved, so it reaches
+      // the engine before the ticks up to that watermark run (as in the batch mode).
+      const TimestampNs t = now();
       // Hand every queued sample to the engine.
       for (auto& item : engine_queue.pop_all(SIZE_MAX)) {
         Status s = std::visit([&](auto& sample) { return engine.add(std::move(sample), item.receive_ns); }, item.sample);
@@ -298,33 +270,21 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
           else ++counters.ego_rejected;
         }
       }
-      const TimestampNs t = now();
-      if (t > 0) {
-        if (next_tick == 0) next_tick = engine.next_tick_at_or_after(t);
-        // A clock that jumps far ahead (data clock: an agent stamping with the wall clock, a recording
-        // with a gap) is not ticked through period by period: skip to the last kMaxCatchUpTicks.
-        if (t - next_tick > kMaxCatchUpTicks * period) {
-          const TimestampNs resume = engine.next_tick_at_or_after(t - kMaxCatchUpTicks * period);
-          counters.ticks_skipped += static_cast<std::uint64_t>((resume - next_tick) / period);
-          logger->warn("clock jumped {:.1f} s ahead; {} ticks skipped", to_seconds(t - next_tick),
-                       (resume - next_tick) / period);
-          next_tick = resume;
-        }
-        while (next_tick <= t) {
-          run_tick(next_tick);
-          next_tick += period;
-        }
+      // A clock that jumps far ahead (data clock: an agent stamping with the wall clock, a recording
+      // with a gap) is not ticked through period by period (see TickSchedule).
+      const engine::DueTicks due = schedule.advance(t);
+      if (due.skipped > 0) {
+        counters.ticks_skipped += static_cast<std::uint64_t>(due.skipped);
+        logger->warn("clock jumped ahead; {} ticks skipped", due.skipped);
       }
+      for (const TimestampNs t : due.ticks_ns) run_tick(t);
       if (ingest_done.load() && engine_queue.size() == 0) break;
       engine_queue.wait(std::chrono::milliseconds(data_clock ? 20 : 10));
     }
     // Flush: run the ticks that the buffered frames still belong to.
-    if (data_clock && next_tick > 0) {
-      const TimestampNs end =
-          data_now_ns.load() + config.engine.pipeline.sync.latency_budget_ns + config.engine.pipeline.sync.period_ns;
-      while (next_tick <= end) {
-        run_tick(next_tick);
-        next_tick += period;
+    if (data_clock && schedule.next_ns()) {
+      for (const TimestampNs t : schedule.advance(data_now_ns.load() + flush_horizon_ns(config.engine)).ticks_ns) {
+        run_tick(t);
       }
     }
     engine_done = true;
@@ -338,26 +298,13 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
     for (;;) {
       for (auto& item : output_queue.pop_all(SIZE_MAX)) {
         const engine::EngineTick& tick = item.tick;
-        if (tracks_csv) tracks_csv->begin_batch(tick.fusion_ns);
-        if (tracks_jsonl) tracks_jsonl->begin_batch(tick.fusion_ns);
-        for (const auto& row : tick.rows) {
-          if (tracks_csv) tracks_csv->write_line(output::csv_row(row));
-          if (tracks_jsonl) tracks_jsonl->write_line(output::json_row(row));
-        }
-        if (detections_csv) {
-          detections_csv->begin_batch(tick.fusion_ns);
-          for (const auto& d : item.detections) detections_csv->write_line(detection_csv_row(d));
+        if (Status s = writer.write(tick, item.detections); !s && output_error.empty()) {
+          output_error = s.message();
+          output_failed = true;
+          logger->error("{}; stopping", output_error);
+          app::StopSignal::request();
         }
         counters.rows += tick.rows.size();
-        for (RotatingFile* f : {tracks_csv.get(), tracks_jsonl.get(), detections_csv.get()}) {
-          if (f == nullptr) continue;
-          if (Status s = f->flush(); !s && output_error.empty()) {
-            output_error = s.message();
-            output_failed = true;
-            logger->error("{}; stopping", output_error);
-            app::StopSignal::request();
-          }
-        }
         if (tracks_out) (void)tracks_out->publish(track_array(tick, config.id, sequence++), tick.fusion_ns);
       }
       if (engine_done.load() && output_queue.size() == 0) break;
@@ -437,7 +384,7 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
         limited.warn("detections dropped: {}", st.to_string());
         continue;
       }
-      if (detections_csv) {
+      if (config.output.detections_csv) {
         std::size_t dropped = 0;
         auto projected = project_to_map(s.message, dropped);
         counters.boxes_dropped += dropped;

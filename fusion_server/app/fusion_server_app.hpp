@@ -10,11 +10,19 @@
 ///    per tick) and publishes TrackArray and the server's AgentStatus.
 /// Stages are joined by bounded queues whose drops are counted.
 
+#include <atomic>
 #include <filesystem>
+#include <memory>
 #include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "cooptraj/app/app.hpp"
+#include "cooptraj/dds/dds.hpp"
 #include "cooptraj/engine/fusion_engine.hpp"
+#include "cooptraj/engine/world_model_road.hpp"
+#include "cooptraj/worldmodel/world_model.hpp"
 #include "cooptraj/fusion/agent_registry.hpp"
 #include "rotating_file.hpp"
 
@@ -66,5 +74,45 @@ void bind(config::Node& node, FusionServerConfig& config);
 
 /// Runs until a stop signal, the configured duration, or idleness.
 int run_fusion_server(const FusionServerConfig& config, const std::filesystem::path& config_dir);
+
+// ---- parts the daemon and the batch mode (batch.hpp) share ----------------
+
+/// Counters of a run (atomics: the daemon's threads update them).
+struct ServerCounters {
+  std::atomic<std::uint64_t> engine_queue_drops{0};
+  std::atomic<std::uint64_t> output_queue_drops{0};
+  std::atomic<std::uint64_t> frames_rejected{0};
+  std::atomic<std::uint64_t> ego_rejected{0};
+  std::atomic<std::uint64_t> ticks{0};
+  std::atomic<std::uint64_t> rows{0};
+  std::atomic<std::uint64_t> boxes_dropped{0};
+  std::atomic<std::uint64_t> ticks_skipped{0};  ///< ticks jumped over when the clock leapt ahead
+  std::atomic<std::int64_t> last_tick_latency_ns{0};  ///< wall time of the latest tick's processing
+};
+
+/// The engine catches up at most this many ticks after a clock jump (10 s at 10 Hz).
+inline constexpr std::int64_t kMaxCatchUpTicks = 100;
+
+/// How far past the newest data the last ticks run at the end of the data, so
+/// that the frames still buffered for the latency budget are fused [ns].
+[[nodiscard]] inline DurationNs flush_horizon_ns(const engine::EngineConfig& engine) {
+  return engine.pipeline.sync.latency_budget_ns + engine.pipeline.sync.period_ns;
+}
+
+/// The world model and its road adapter, when a map is configured.
+struct World {
+  std::unique_ptr<worldmodel::WorldModel> model;
+  std::unique_ptr<engine::WorldModelRoad> road;
+};
+
+/// Loads world.map (relative to `config_dir`); an empty World without a map.
+/// Throws cooptraj::IoError naming the file when it cannot be read.
+World load_world(const WorldSection& section, const std::filesystem::path& config_dir,
+                 const geodesy::MapFrameConfig& frame, spdlog::logger& logger);
+
+/// summary.json: per agent (streams, clock, flags) and totals of the run.
+[[nodiscard]] nlohmann::json summary_json(const AgentRegistry& registry, const ServerCounters& counters,
+                                          const std::vector<dds::ReaderStats>& reader_stats,
+                                          const engine::FusionEngine& engine);
 
 }  // namespace cooptraj::fusion

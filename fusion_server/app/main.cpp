@@ -4,6 +4,8 @@
 
 #include <map>
 
+#include "cmd_batch.hpp"
+#include "cmd_compare.hpp"
 #include "cmd_eval.hpp"
 #include "cmd_frenet.hpp"
 #include "cmd_postprocess.hpp"
@@ -19,6 +21,8 @@ using cooptraj::fusion::SubcommandFactory;
 
 constexpr SubcommandFactory kSubcommands[] = {
     cooptraj::fusion::add_run_command,
+    cooptraj::fusion::add_batch_command,
+    cooptraj::fusion::add_compare_command,
     cooptraj::fusion::add_postprocess_command,
     cooptraj::fusion::add_postprocess_eval_command,
     cooptraj::fusion::add_eval_command,

@@ -113,13 +113,13 @@ TEST(BagRecordPlay, FastDdsRecordingReplaysToCycloneFieldEqual) {
     EXPECT_GE(m.receive_stamp_ns, previous);
     previous = m.receive_stamp_ns;
     EXPECT_EQ(m.writer_id.size(), 32U);
-    if (m.topic == topics::kTracks) {
+    if (m.topic == bag::ros_topic_name(topics::kTracks)) {
       ASSERT_LT(t, tapped_tracks.size());
       EXPECT_EQ(m.cdr, tapped_tracks[t].cdr) << "track sample " << t;
       EXPECT_EQ(m.source_stamp_ns, tapped_tracks[t].info.source_stamp_ns);
       ++t;
     } else {
-      ASSERT_EQ(m.topic, topics::kEgoState);
+      ASSERT_EQ(m.topic, "/cooptraj/ego_state");  // stored under its ROS name
       ASSERT_LT(e, tapped_ego.size());
       EXPECT_EQ(m.cdr, tapped_ego[e].cdr) << "ego sample " << e;
       EXPECT_EQ(m.source_stamp_ns, tapped_ego[e].info.source_stamp_ns);
@@ -128,7 +128,7 @@ TEST(BagRecordPlay, FastDdsRecordingReplaysToCycloneFieldEqual) {
   }
   const auto& types = reader.topic_stats();
   const auto track_stats = std::find_if(types.begin(), types.end(),
-                                        [](const bag::TopicStats& s) { return s.topic.name == topics::kTracks; });
+                                        [](const bag::TopicStats& s) { return s.topic.name == bag::ros_topic_name(topics::kTracks); });
   ASSERT_NE(track_stats, types.end());
   EXPECT_EQ(track_stats->topic.type, "cooptraj_msgs/msg/TrackArray");
   EXPECT_EQ(track_stats->message_count, static_cast<std::uint64_t>(kCount));

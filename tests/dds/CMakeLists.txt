@@ -10,3 +10,10 @@ cooptraj_add_integration_test(test_dds_profiles
   LIBS cooptraj::dds fastrtps fastcdr
   TIMEOUT 60)
 target_include_directories(test_dds_profiles PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+# The offline CDR codec (no participant): encode / decode of every message type.
+cooptraj_add_unit_test(test_dds_cdr
+  SOURCES test_dds_cdr.cpp
+  LIBS cooptraj::dds
+  TIMEOUT 30)
+target_include_directories(test_dds_cdr PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

@@ -4,3 +4,4 @@ cooptraj_add_unit_test(test_road_frame_loader
   SOURCES test_road_frame_loader.cpp ${PROJECT_SOURCE_DIR}/fusion_server/app/road_frame_loader.cpp
   LIBS cooptraj::worldmodel cooptraj::postprocess cooptraj::geodesy)
 target_include_directories(test_road_frame_loader PRIVATE ${PROJECT_SOURCE_DIR}/fusion_server/app)
+cooptraj_add_unit_test(test_tick_schedule SOURCES test_tick_schedule.cpp LIBS cooptraj::engine)

@@ -1,3 +1,3 @@
 cooptraj_add_unit_test(test_metrics
-  SOURCES test_assignment.cpp test_kitti.cpp test_ground_truth.cpp test_track_eval.cpp
+  SOURCES test_assignment.cpp test_kitti.cpp test_ground_truth.cpp test_track_eval.cpp test_table_compare.cpp
   LIBS cooptraj::metrics)

@@ -23,3 +23,12 @@ cooptraj_add_test(test_bad_agents LABEL system
   TIMEOUT 120)
 target_include_directories(test_bad_agents PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_dependencies(test_bad_agents fusion_server)
+
+# fusion_server batch: a live run over DDS, its recording and the agents' raw
+# sensor recordings processed offline give the same table (fusion_server compare).
+cooptraj_add_test(test_batch LABEL system
+  SOURCES test_batch.cpp
+  LIBS cooptraj::dds nlohmann_json::nlohmann_json
+  TIMEOUT 240)
+target_include_directories(test_batch PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+add_dependencies(test_batch edge_agent fusion_server cooptraj-sim cooptraj-bag)

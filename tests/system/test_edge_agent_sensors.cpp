@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -380,6 +381,62 @@ TEST_F(EdgeAgentSensors, DamagedRecordingsAreCountedAndSkipped) {
 }
 
 // A missing recording is one clear error naming the key and the file.
+/// "N ego states" and "N vehicle states" of an agent's summary log lines.
+std::string published_counts(const std::string& log) {
+  std::string out;
+  static const std::regex kCount(R"((\d+ ego states|\d+ vehicle states))");
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), kCount); it != std::sregex_iterator(); ++it) {
+    out += it->str() + "; ";
+  }
+  return out;
+}
+
+/// Whether two detection arrays carry the same boxes from the same sensor pose.
+bool same_boxes(const DetectionArray& a, const DetectionArray& b) {
+  return a.boxes == b.boxes && a.sensor_pose == b.sensor_pose;
+}
+
+// The agent records its raw sensor streams (record.directory) while it runs in
+// real time; replaying that bag into the agent (lidar/gnss/can input rosbag2)
+// reproduces its detections, for the INS CSV CAV1 and the NovAtel CAV2.
+TEST_F(EdgeAgentSensors, RawSensorRecordingReplaysIntoTheSameDetections) {
+  ASSERT_NO_FATAL_FAILURE(simulate());
+  for (const std::string agent : {"cav1", "cav2"}) {
+    SCOPED_TRACE(agent);
+    const fs::path bag = dir_ / ("raw_" + agent);
+    const Received live = run_agent("sim_" + agent + ".yaml", testing::test_domain_id(84), 1.0,
+                                    {"--set", "record.directory=" + bag.string()});
+    const std::string live_log = output_;
+    EXPECT_NE(live_log.find("recorded " + bag.string()), std::string::npos) << live_log;
+    ASSERT_TRUE(fs::exists(bag / "metadata.yaml"));
+    const Received replay = run_agent("sim_" + agent + ".yaml", testing::test_domain_id(84), 0.0,
+                                      {"--set", "lidar.input=rosbag2", "--set", "lidar.path=" + bag.string(), "--set",
+                                       "gnss.input=rosbag2", "--set", "gnss.path=" + bag.string(), "--set",
+                                       "can.input=rosbag2", "--set", "can.path=" + bag.string()});
+    const std::string replay_log = output_;
+    ASSERT_GE(live.detections.size(), 27U) << live_log;
+    // Live in real time a rotation may be dropped when detection falls behind; the replay is lossless.
+    EXPECT_GE(replay.detections.size(), live.detections.size());
+    std::map<TimestampNs, const DetectionArray*> replayed;
+    for (const auto& d : replay.detections) replayed[d.header.sensor_stamp_ns] = &d;
+    std::size_t same = 0;
+    for (const auto& d : live.detections) {
+      const auto it = replayed.find(d.header.sensor_stamp_ns);
+      if (it != replayed.end() && same_boxes(d, *it->second) &&
+          it->second->header.receive_stamp_ns == d.header.receive_stamp_ns) {
+        ++same;
+      }
+    }
+    EXPECT_EQ(same, live.detections.size()) << "detection arrays of the live run reproduced by the replay";
+    // Ego and vehicle states as the agent counted them (a reliable keep-last-100
+    // reader may lose some of a replay as fast as possible).
+    EXPECT_EQ(published_counts(replay_log), published_counts(live_log));
+    EXPECT_FALSE(published_counts(live_log).empty()) << live_log;
+    std::printf("%s: %zu live detection arrays, %zu replayed from the raw bag, %zu identical\n", agent.c_str(),
+                live.detections.size(), replay.detections.size(), same);
+  }
+}
+
 TEST_F(EdgeAgentSensors, MissingRecordingFailsWithOneLineNamingIt) {
   Process agent(kBin + "edge_agent",
                 {"run", "-c", kSource + "/deploy/config/sim_cav1.yaml", "--set",

@@ -10,6 +10,6 @@ cooptraj_add_unit_test(test_pose_buffer SOURCES test_pose_buffer.cpp LIBS cooptr
 cooptraj_add_unit_test(test_sensor_config SOURCES test_sensor_config.cpp LIBS cooptraj::edge)
 cooptraj_add_unit_test(test_agent_registry SOURCES test_agent_registry.cpp LIBS cooptraj::fusion)
 cooptraj_add_unit_test(test_detection_table SOURCES test_detection_table.cpp LIBS cooptraj::fusion)
-cooptraj_add_unit_test(test_app_config SOURCES test_app_config.cpp ${PROJECT_SOURCE_DIR}/edge_agent/app/edge_agent_app.cpp LIBS cooptraj::app cooptraj::edge CLI11::CLI11)
+cooptraj_add_unit_test(test_app_config SOURCES test_app_config.cpp LIBS cooptraj::edge_agent_runtime CLI11::CLI11)
 target_include_directories(test_app_config PRIVATE ${PROJECT_SOURCE_DIR}/edge_agent/app)
 cooptraj_add_unit_test(test_output_table SOURCES test_output_table.cpp LIBS cooptraj::output)

@@ -45,7 +45,7 @@ class DdsSink final : public bag::PlaybackSink {
   explicit DdsSink(std::map<std::string, std::unique_ptr<dds::RawPublisher>> publishers)
       : publishers_(std::move(publishers)) {}
   Status publish(const std::string& topic, const bag::StoredMessage& message, TimestampNs source_stamp_ns) override {
-    const auto it = publishers_.find(topic);
+    const auto it = publishers_.find(bag::dds_topic_name(topic));
     if (it == publishers_.end()) return {StatusCode::kNotFound, "no publisher for " + topic};
     return it->second->publish(message.cdr, source_stamp_ns);
   }
@@ -133,7 +133,7 @@ int run_play(const PlayCliOptions& o) {
       skipped.push_back(t.topic.name);
       continue;
     }
-    const std::string out = bag::remapped_topic(options.filter, t.topic.name);
+    const std::string out = bag::dds_topic_name(bag::remapped_topic(options.filter, t.topic.name));
     if (publishers.count(out) == 0) {
       publishers[out] = std::make_unique<dds::RawPublisher>(*participant, *type, out, qos);
     }

@@ -68,7 +68,7 @@ int run_record(const RecordOptions& o) {
   std::vector<Channel> channels;
   for (const KnownTopic& t : topics) {
     Result<std::size_t> index =
-        writer.add_topic({t.name, dds::ros_type_name(t.type), bag::kSerializationFormat,
+        writer.add_topic({bag::ros_topic_name(t.name), dds::ros_type_name(t.type), bag::kSerializationFormat,
                           bag::offered_qos_profiles_yaml(offered)});
     if (!index) throw IoError(index.status().message());
     Channel c{t, index.value(), nullptr};

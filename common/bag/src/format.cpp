@@ -8,6 +8,17 @@
 #include <sstream>
 
 namespace cooptraj::bag {
+
+std::string ros_topic_name(std::string_view dds_topic) {
+  if (!dds_topic.empty() && dds_topic.front() == '/') return std::string(dds_topic);
+  return "/" + std::string(dds_topic);
+}
+
+std::string dds_topic_name(std::string_view bag_topic) {
+  if (!bag_topic.empty() && bag_topic.front() == '/') bag_topic.remove_prefix(1);
+  return std::string(bag_topic);
+}
+
 namespace {
 
 /// rosbag2 writes "infinite" durations as the largest rmw_time_t it can hold.

@@ -1,5 +1,7 @@
 #include "cooptraj/bag/playback.hpp"
 
+#include "cooptraj/bag/format.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -13,14 +15,22 @@ Result<std::pair<std::string, std::string>> parse_remap(std::string_view text) {
   return std::pair{std::string(text.substr(0, sep)), std::string(text.substr(sep + 2))};
 }
 
+namespace {
+/// A topic given with or without its leading '/' (ROS or DDS name) is the same topic.
+bool same_topic(std::string_view a, std::string_view b) { return dds_topic_name(a) == dds_topic_name(b); }
+}  // namespace
+
 bool topic_selected(const TopicFilter& filter, std::string_view topic) {
-  if (std::find(filter.deny.begin(), filter.deny.end(), topic) != filter.deny.end()) return false;
-  return filter.allow.empty() || std::find(filter.allow.begin(), filter.allow.end(), topic) != filter.allow.end();
+  auto listed = [&](const std::vector<std::string>& names) {
+    return std::any_of(names.begin(), names.end(), [&](const std::string& n) { return same_topic(n, topic); });
+  };
+  if (listed(filter.deny)) return false;
+  return filter.allow.empty() || listed(filter.allow);
 }
 
 std::string remapped_topic(const TopicFilter& filter, std::string_view topic) {
   for (const auto& [from, to] : filter.remap) {
-    if (from == topic) return to;
+    if (same_topic(from, topic)) return to;
   }
   return std::string(topic);
 }

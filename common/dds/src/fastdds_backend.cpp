@@ -334,12 +334,12 @@ class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener
 
 /// Per-message-type glue: the generated types of a domain struct.
 template <MessageType M> struct FastTypes;
-template <> struct FastTypes<MessageType::kDetectionArray> { using Domain = DetectionArray; using Gen = gen::DetectionArray; using PubSub = gen::DetectionArrayPubSubType; };
-template <> struct FastTypes<MessageType::kEgoState> { using Domain = EgoState; using Gen = gen::EgoState; using PubSub = gen::EgoStatePubSubType; };
-template <> struct FastTypes<MessageType::kVehicleState> { using Domain = VehicleState; using Gen = gen::VehicleState; using PubSub = gen::VehicleStatePubSubType; };
-template <> struct FastTypes<MessageType::kTrackArray> { using Domain = TrackArray; using Gen = gen::TrackArray; using PubSub = gen::TrackArrayPubSubType; };
-template <> struct FastTypes<MessageType::kAgentStatus> { using Domain = AgentStatus; using Gen = gen::AgentStatus; using PubSub = gen::AgentStatusPubSubType; };
-template <> struct FastTypes<MessageType::kCompressedImage> { using Domain = CompressedImage; using Gen = gen::CompressedImage; using PubSub = gen::CompressedImagePubSubType; };
+template <> struct FastTypes<MessageType::kDetectionArray> { static constexpr MessageType kType = MessageType::kDetectionArray; using Domain = DetectionArray; using Gen = gen::DetectionArray; using PubSub = gen::DetectionArrayPubSubType; };
+template <> struct FastTypes<MessageType::kEgoState> { static constexpr MessageType kType = MessageType::kEgoState; using Domain = EgoState; using Gen = gen::EgoState; using PubSub = gen::EgoStatePubSubType; };
+template <> struct FastTypes<MessageType::kVehicleState> { static constexpr MessageType kType = MessageType::kVehicleState; using Domain = VehicleState; using Gen = gen::VehicleState; using PubSub = gen::VehicleStatePubSubType; };
+template <> struct FastTypes<MessageType::kTrackArray> { static constexpr MessageType kType = MessageType::kTrackArray; using Domain = TrackArray; using Gen = gen::TrackArray; using PubSub = gen::TrackArrayPubSubType; };
+template <> struct FastTypes<MessageType::kAgentStatus> { static constexpr MessageType kType = MessageType::kAgentStatus; using Domain = AgentStatus; using Gen = gen::AgentStatus; using PubSub = gen::AgentStatusPubSubType; };
+template <> struct FastTypes<MessageType::kCompressedImage> { static constexpr MessageType kType = MessageType::kCompressedImage; using Domain = CompressedImage; using Gen = gen::CompressedImage; using PubSub = gen::CompressedImagePubSubType; };
 
 template <typename F>
 decltype(auto) dispatch(MessageType type, F&& f) {
@@ -352,6 +352,40 @@ decltype(auto) dispatch(MessageType type, F&& f) {
     case MessageType::kCompressedImage: return f(FastTypes<MessageType::kCompressedImage>{});
   }
   throw DdsError("unknown message type");
+}
+
+/// The generated PubSubType (de)serialises offline samples; the same code
+/// path as a reader's, without a participant.
+template <typename Types>
+Status decode_with(std::span<const std::uint8_t> cdr, void* message) {
+  if (cdr.size() < 4) return Status(StatusCode::kTruncated, "CDR sample shorter than its encapsulation header");
+  SerializedPayload_t payload(static_cast<std::uint32_t>(cdr.size()));
+  std::memcpy(payload.data, cdr.data(), cdr.size());
+  payload.length = static_cast<std::uint32_t>(cdr.size());
+  typename Types::PubSub type;
+  typename Types::Gen sample;
+  try {
+    if (!type.deserialize(&payload, &sample)) {
+      return Status(StatusCode::kInvalidArgument, std::string("CDR bytes are not a ") + ros_type_name(Types::kType));
+    }
+  } catch (const std::exception& e) {  // e.g. bad_alloc on a garbage sequence length
+    return Status(StatusCode::kInvalidArgument,
+                  std::string("CDR bytes are not a ") + ros_type_name(Types::kType) + ": " + e.what());
+  }
+  from_dds(sample, *static_cast<typename Types::Domain*>(message));
+  return Status::ok();
+}
+
+template <typename Types>
+Result<std::vector<std::uint8_t>> encode_with(const void* message) {
+  typename Types::PubSub type;
+  typename Types::Gen sample;
+  to_dds(*static_cast<const typename Types::Domain*>(message), sample);
+  SerializedPayload_t payload(type.getSerializedSizeProvider(&sample)());
+  if (!type.serialize(&sample, &payload)) {
+    return Status(StatusCode::kInvalidArgument, std::string("cannot serialise a ") + ros_type_name(Types::kType));
+  }
+  return std::vector<std::uint8_t>(payload.data, payload.data + payload.length);
 }
 
 class FastParticipant final : public Participant {
@@ -481,6 +515,14 @@ class FastParticipant final : public Participant {
 
 std::unique_ptr<Participant> create_fastdds_participant(const ParticipantConfig& config) {
   return std::make_unique<FastParticipant>(config);
+}
+
+Status decode_cdr(MessageType type, std::span<const std::uint8_t> cdr, void* message) {
+  return dispatch(type, [&](auto types) { return decode_with<decltype(types)>(cdr, message); });
+}
+
+Result<std::vector<std::uint8_t>> encode_cdr(MessageType type, const void* message) {
+  return dispatch(type, [&](auto types) { return encode_with<decltype(types)>(message); });
 }
 
 }  // namespace cooptraj::dds::detail

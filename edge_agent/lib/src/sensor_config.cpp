@@ -5,12 +5,13 @@
 namespace cooptraj::edge {
 
 void bind(config::Node& n, LidarSection& s) {
-  n.optional("input", s.input, {"pcap", "udp"});
-  if (s.input == "pcap") {
+  n.optional("input", s.input, {"pcap", "udp", "rosbag2"});
+  if (s.input == "pcap" || s.input == "rosbag2") {
     n.required("path", s.path);
   } else {
     n.optional("path", s.path);
   }
+  n.optional("topic", s.topic);
   n.optional("port", s.port, config::Range{0, 65535});
   n.optional("bind_address", s.bind_address);
   n.optional("multicast_group", s.multicast_group);
@@ -29,14 +30,17 @@ void bind(config::Node& n, LidarSection& s) {
 }
 
 void bind(config::Node& n, GnssSection& s) {
-  n.optional("input", s.input, {"file", "pcap", "udp", "tcp", "serial", "none"});
+  n.optional("input", s.input, {"file", "pcap", "rosbag2", "udp", "tcp", "serial", "none"});
   n.optional("format", s.format, {"auto", "novatel", "nmea", "ins_csv"});
-  if (s.input == "file" || s.input == "pcap") {
+  if (s.input == "file" || s.input == "pcap" || s.input == "rosbag2") {
     n.required("path", s.path);
   } else {
     n.optional("path", s.path);
   }
-  if (s.format == "ins_csv" && s.input != "file" && s.input != "none") n.fail("format", "ins_csv needs input: file");
+  n.optional("topic", s.topic);
+  if (s.format == "ins_csv" && s.input != "file" && s.input != "rosbag2" && s.input != "none") {
+    n.fail("format", "ins_csv needs input: file or rosbag2");
+  }
   n.optional("host", s.host);
   n.optional("port", s.port, config::Range{0, 65535});
   if (s.input == "serial") {
@@ -71,12 +75,13 @@ void bind(config::Node& n, FixedPoseSection& s) {
 }
 
 void bind(config::Node& n, CanSection& s) {
-  n.optional("input", s.input, {"none", "log", "socketcan"});
-  if (s.input == "log") {
+  n.optional("input", s.input, {"none", "log", "rosbag2", "socketcan"});
+  if (s.input == "log" || s.input == "rosbag2") {
     n.required("path", s.path);
   } else {
     n.optional("path", s.path);
   }
+  n.optional("topic", s.topic);
   n.optional("interface", s.interface);
   if (s.input != "none") {
     n.required("dbc", s.dbc);
@@ -106,6 +111,18 @@ void bind(config::Node& n, QosSection& s) {
   n.optional("agent_status", s.agent_status, profiles);
 }
 
+void bind(config::Node& n, RecordSection& s) {
+  n.optional("directory", s.directory);
+  n.optional("topic_prefix", s.topic_prefix);
+  double size_mib = static_cast<double>(s.max_bag_size_bytes) / (1024.0 * 1024.0);
+  n.optional("max_bag_size_mib", size_mib, config::at_least(0.0));
+  s.max_bag_size_bytes = static_cast<std::uint64_t>(size_mib * 1024.0 * 1024.0);
+  n.optional_duration("max_bag_duration", s.max_bag_duration_ns);
+  n.optional_duration("commit_interval", s.commit_interval_ns);
+  if (s.max_bag_duration_ns < 0) n.fail("max_bag_duration", "must not be negative");
+  if (s.commit_interval_ns <= 0) n.fail("commit_interval", "must be positive");
+}
+
 void bind_sensor_sections(config::Node& n, SensorConfig& c) {
   n.optional("lidar", c.lidar);
   n.optional("gnss", c.gnss);
@@ -115,6 +132,7 @@ void bind_sensor_sections(config::Node& n, SensorConfig& c) {
   detection::validate(c.detection.detector);
   n.optional("topics", c.topics);
   n.optional("qos", c.qos);
+  n.optional("record", c.record);
   n.optional_duration("clock_offset", c.clock_offset_ns);
   if (c.gnss.input == "none" && !c.fixed_pose.enabled) {
     n.fail("fixed_pose", "gnss.input is none: a fixed_pose (surveyed pose of the agent) is required");

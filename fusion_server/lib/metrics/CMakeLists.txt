@@ -3,7 +3,8 @@
 add_library(cooptraj_metrics
   src/kitti.cpp
   src/ground_truth.cpp
-  src/track_eval.cpp)
+  src/track_eval.cpp
+  src/table_compare.cpp)
 add_library(cooptraj::metrics ALIAS cooptraj_metrics)
 target_include_directories(cooptraj_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cooptraj_metrics PUBLIC cooptraj::common cooptraj::output)

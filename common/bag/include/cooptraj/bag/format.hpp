@@ -31,12 +31,21 @@ inline constexpr const char* kStorageIdentifier = "sqlite3";
 inline constexpr const char* kSerializationFormat = "cdr";
 inline constexpr const char* kMetadataFileName = "metadata.yaml";
 
+/// The ROS 2 name a DDS topic is stored under: "cooptraj/tracks" ->
+/// "/cooptraj/tracks" (CoopTraj's DDS topics are plain names, without ROS 2's
+/// "rt/" prefix; a name that already starts with '/' is kept).
+[[nodiscard]] std::string ros_topic_name(std::string_view dds_topic);
+
+/// The DDS topic a stored topic is played on: the leading '/' of a ROS name
+/// removed (bags written before ROS names were used hold DDS names: kept).
+[[nodiscard]] std::string dds_topic_name(std::string_view bag_topic);
+
 /// The SQL statements that create an empty .db3 file (tables and index).
 [[nodiscard]] const std::vector<std::string>& schema_statements();
 
 /// One topic of a bag (a row of the `topics` table).
 struct TopicInfo {
-  std::string name;                                     ///< e.g. "cooptraj/detections"
+  std::string name;                                     ///< ROS name, e.g. "/cooptraj/detections"
   std::string type;                                     ///< ROS style, e.g. "cooptraj_msgs/msg/DetectionArray"
   std::string serialization_format = kSerializationFormat;
   std::string offered_qos_profiles;                     ///< rosbag2 YAML list, see offered_qos_profiles_yaml

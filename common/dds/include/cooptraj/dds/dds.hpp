@@ -83,6 +83,29 @@ template <> struct MessageTraits<TrackArray> { static constexpr MessageType kTyp
 template <> struct MessageTraits<AgentStatus> { static constexpr MessageType kType = MessageType::kAgentStatus; };
 template <> struct MessageTraits<CompressedImage> { static constexpr MessageType kType = MessageType::kCompressedImage; };
 
+namespace detail {
+Status decode_cdr(MessageType type, std::span<const std::uint8_t> cdr, void* message);
+Result<std::vector<std::uint8_t>> encode_cdr(MessageType type, const void* message);
+}  // namespace detail
+
+/// Deserialises the CDR bytes of one sample (with the 4-byte encapsulation
+/// header, as rosbag2 stores them) into its domain struct, without a
+/// participant: offline processing of recorded DDS traffic. kInvalidArgument
+/// when the bytes do not form a sample of the type.
+template <typename T>
+[[nodiscard]] Result<T> decode_cdr(std::span<const std::uint8_t> cdr) {
+  T message;
+  if (Status s = detail::decode_cdr(MessageTraits<T>::kType, cdr, &message); !s) return s;
+  return message;
+}
+
+/// Serialises a domain struct to CDR with its encapsulation header (what a
+/// writer puts on the wire and a recorder stores).
+template <typename T>
+[[nodiscard]] Result<std::vector<std::uint8_t>> encode_cdr(const T& message) {
+  return detail::encode_cdr(MessageTraits<T>::kType, &message);
+}
+
 /// How to create a participant.
 struct ParticipantConfig {
   Vendor vendor = Vendor::kFastDds;

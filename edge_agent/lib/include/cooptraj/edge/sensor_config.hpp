@@ -6,6 +6,7 @@
 /// key). Paths stay as written; the app resolves them (recordings against
 /// `source.data_dir`, DBC / mapping files against the config file).
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -18,8 +19,9 @@ namespace cooptraj::edge {
 
 /// The LiDAR input (`lidar:`).
 struct LidarSection {
-  std::string input = "pcap";        ///< pcap | udp
-  std::filesystem::path path;        ///< pcap: recording, relative to source.data_dir
+  std::string input = "pcap";        ///< pcap | udp | rosbag2 (velodyne_msgs/VelodyneScan, e.g. an agent's raw recording)
+  std::filesystem::path path;        ///< pcap / rosbag2: recording, relative to source.data_dir
+  std::string topic;                 ///< rosbag2: topic; empty = every VelodyneScan topic
   int port = 0;                      ///< pcap: keep this UDP port only (0 = any); udp: port to bind (0 = 2368)
   std::string bind_address = "0.0.0.0";  ///< udp
   std::string multicast_group;       ///< udp: join this group when non-empty
@@ -39,9 +41,10 @@ void bind(config::Node& node, LidarSection& section);
 
 /// The GNSS/INS input (`gnss:`).
 struct GnssSection {
-  std::string input = "file";        ///< file | pcap | udp | tcp | serial | none (fixed pose)
+  std::string input = "file";        ///< file | pcap | rosbag2 | udp | tcp | serial | none (fixed pose)
   std::string format = "auto";       ///< auto | novatel | nmea | ins_csv (auto: NovAtel + NMEA byte streams)
-  std::filesystem::path path;        ///< file / pcap: relative to source.data_dir
+  std::filesystem::path path;        ///< file / pcap / rosbag2: relative to source.data_dir
+  std::string topic;                 ///< rosbag2: cooptraj_msgs/RawBytes topic; empty = the only one
   std::string host = "127.0.0.1";    ///< tcp
   int port = 0;                      ///< pcap: filter (0 = any); udp: bind port; tcp: server port
   std::string device;                ///< serial: e.g. /dev/ttyUSB0
@@ -71,8 +74,9 @@ void bind(config::Node& node, FixedPoseSection& section);
 
 /// The CAN input (`can:`).
 struct CanSection {
-  std::string input = "none";        ///< none | log | socketcan
-  std::filesystem::path path;        ///< log: candump -l file, relative to source.data_dir
+  std::string input = "none";        ///< none | log | rosbag2 | socketcan
+  std::filesystem::path path;        ///< log: candump -l file; rosbag2: bag; relative to source.data_dir
+  std::string topic;                 ///< rosbag2: can_msgs/Frame topic; empty = the only one
   std::string interface = "can0";    ///< socketcan
   std::filesystem::path dbc;         ///< DBC database, relative to the config file
   std::filesystem::path mapping;     ///< YAML holding the VehicleStateConfig, relative to the config file
@@ -100,6 +104,17 @@ struct QosSection {
 };
 void bind(config::Node& node, QosSection& section);
 
+/// Recording of the raw sensor streams (`record:`) into a rosbag2 bag, from
+/// the drivers (sensor_bag::SensorRecorder): Velodyne packets, GNSS/INS bytes, CAN frames.
+struct RecordSection {
+  std::filesystem::path directory;   ///< bag directory (must not exist or be empty); empty = no recording
+  std::string topic_prefix;          ///< ROS namespace of the topics; empty = "/<agent.id>"
+  std::uint64_t max_bag_size_bytes = 0;  ///< start a new .db3 at this size [bytes] (YAML: max_bag_size_mib); 0 = never
+  DurationNs max_bag_duration_ns = 0;    ///< start a new .db3 after this much receive time [ns]; 0 = never
+  DurationNs commit_interval_ns = 200 * kNsPerMs;  ///< commit period: what a crash can lose [ns]
+};
+void bind(config::Node& node, RecordSection& section);
+
 /// Everything the sensor path reads besides the common sections.
 struct SensorConfig {
   LidarSection lidar;
@@ -109,6 +124,7 @@ struct SensorConfig {
   DetectionStageConfig detection;       ///< `detection:` backend (geometric | cnn_seg) and detector keys
   TopicsSection topics;
   QosSection qos;
+  RecordSection record;                 ///< `record:` raw sensor recording (off without a directory)
   /// Agent (LiDAR / CAN) clock minus GNSS time [ns]: a LiDAR stamp t is looked
   /// up in the pose buffer at t - clock_offset. Reported in AgentStatus.
   DurationNs clock_offset_ns = 0;
