@@ -30,6 +30,9 @@ engine:
     # apart: no new track within 6 m of a track updated in the same tick (default 3 m). On the default
     # scenario: MOTA 0.567 -> 0.627, ID switches 36 -> 26.
     birth_exclusion_m: 6.0
+    # A track unseen for 0.5 s is dropped (default 1 s): coasted freeway tracks drift metres off. Batch
+    # of the default drive (seed 1): MOTA 0.687 -> 0.705, ID switches 24 -> 28; 0.3 s: 0.711 / 28.
+    max_coast: 500ms
 output:
   directory: out/demo
 run:

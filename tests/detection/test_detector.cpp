@@ -115,7 +115,9 @@ TEST(Detector, FitsGivenClustersAndCountsBadIndices) {
   with_bad.push_back(static_cast<std::uint32_t>(cloud.points.size() - 1));  // the NaN point
   with_bad.push_back(9'999'999);                                            // out of range
   const std::vector<Cluster> clusters{car, with_bad, Cluster{}, Cluster{0}};
-  Detector d(DetectorConfig{});
+  DetectorConfig config;
+  config.max_overlap_of_smaller = 1.0;  // both copies of the car are kept (no fragment suppression)
+  Detector d(config);
   const auto r = d.detect_clusters(cloud, clusters);
   EXPECT_EQ(r.counters.clusters_bad_indices, 1U);
   EXPECT_EQ(r.counters.clusters_too_few_points, 2U);
@@ -123,6 +125,38 @@ TEST(Detector, FitsGivenClustersAndCountsBadIndices) {
   EXPECT_EQ(r.boxes[0], r.boxes[1]);
   EXPECT_EQ(r.boxes[0].class_label, ObjectClass::kCar);
   EXPECT_NEAR(r.boxes[0].center_x, 12.0, 0.5);
+}
+
+// Over-segmentation: a part of a car's points as a second cluster gives a box
+// inside the car's box; it is dropped and counted. Two cars side by side in
+// adjacent lanes (boxes 3.7 m apart) both stay.
+TEST(Detector, DropsABoxMostlyInsideTheBoxOfMorePoints) {
+  testing::ScanTruth truth;
+  auto cloud = testing::scan({{12.0, -3.0, 4.5, 1.8, 1.5, 0.2, -1.9}, {12.0, 0.7, 4.5, 1.8, 1.5, 0.2, -1.9}},
+                             testing::flat_ground(1.9), testing::vlp32c_pattern(), 4, &truth, -60, 60);
+  Cluster car, other, fragment;
+  for (std::uint32_t i = 0; i < truth.object.size(); ++i) {
+    if (truth.object[i] == 0) car.push_back(i);
+    if (truth.object[i] == 1) other.push_back(i);
+  }
+  ASSERT_GT(car.size(), 40u);
+  // The car's points nearest its centre: a fragment well inside its box.
+  for (const auto i : car) {
+    if (std::abs(cloud.points[i].x_m - 12.0) < 1.0) fragment.push_back(i);
+  }
+  ASSERT_GE(fragment.size(), 5u);
+  Detector d(DetectorConfig{});
+  const auto r = d.detect_clusters(cloud, std::vector<Cluster>{fragment, car, other});
+  EXPECT_EQ(r.counters.boxes_overlap_suppressed, 1U);
+  ASSERT_EQ(r.boxes.size(), 2U);
+  EXPECT_EQ(r.boxes[0].point_count, car.size());
+  EXPECT_EQ(r.boxes[1].point_count, other.size());
+  EXPECT_EQ(d.last_clusters().size(), 2U);
+  // Off: all three.
+  DetectorConfig off;
+  off.max_overlap_of_smaller = 1.0;
+  Detector keep_all(off);
+  EXPECT_EQ(keep_all.detect_clusters(cloud, std::vector<Cluster>{fragment, car, other}).boxes.size(), 3U);
 }
 
 TEST(Detector, CanDropUnknownAndLowScoreBoxes) {

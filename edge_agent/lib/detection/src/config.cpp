@@ -39,6 +39,7 @@ DetectionCounters& DetectionCounters::operator+=(const DetectionCounters& o) {
   clusters_bad_indices += o.clusters_bad_indices;
   boxes_low_score += o.boxes_low_score;
   boxes_unknown_dropped += o.boxes_unknown_dropped;
+  boxes_overlap_suppressed += o.boxes_overlap_suppressed;
   boxes += o.boxes;
   return *this;
 }
@@ -179,6 +180,7 @@ void bind(config::Node& n, DetectorConfig& c) {
   n.optional("cluster", c.cluster);
   n.optional("box", c.box);
   n.optional("keep_unknown", c.keep_unknown);
+  n.optional("max_overlap_of_smaller", c.max_overlap_of_smaller, config::Range{0.0, 1.0});
   n.optional("min_score", c.min_score, config::Range{0.0F, 1.0F});
 }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cooptraj/common/oriented_box.hpp"
 #include "cooptraj/detection/preprocess.hpp"
 
 namespace cooptraj::detection {
@@ -72,6 +73,26 @@ DetectionResult Detector::detect_clusters(const lidar::PointCloud& cloud, std::s
   return result;
 }
 
+namespace {
+
+/// When the rotating LiDAR saw a cluster: the mean firing time of its points
+/// minus the frame stamp [ns] (clouds without per-point times, e.g. PCD or
+/// KITTI files, give 0 = the frame stamp).
+std::int32_t capture_offset_ns(const lidar::PointCloud& cloud, std::span<const std::uint32_t> cluster) {
+  double offset_ns = 0;
+  std::size_t timed = 0;
+  for (const auto i : cluster) {
+    const TimestampNs t = cloud.points[i].stamp_ns;
+    if (t == 0 || cloud.stamp_ns == 0) continue;
+    offset_ns += static_cast<double>(t - cloud.stamp_ns);
+    ++timed;
+  }
+  if (timed > 0) offset_ns /= static_cast<double>(timed);
+  return static_cast<std::int32_t>(std::clamp(offset_ns, -1e9, 1e9));
+}
+
+}  // namespace
+
 void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> clusters, DetectionResult& result) {
   auto& n = result.counters;
   kept_clusters_.clear();
@@ -105,21 +126,50 @@ void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> 
       continue;
     }
     kept_clusters_.push_back(cluster);
-    // When the rotating LiDAR saw the object: the mean firing time of its points (clouds without
-    // per-point times, e.g. PCD or KITTI files, give 0 = the frame stamp).
-    double offset_ns = 0;
-    std::size_t timed = 0;
-    for (const auto i : cluster) {
-      const TimestampNs t = cloud.points[i].stamp_ns;
-      if (t == 0 || cloud.stamp_ns == 0) continue;
-      offset_ns += static_cast<double>(t - cloud.stamp_ns);
-      ++timed;
-    }
-    if (timed > 0) offset_ns /= static_cast<double>(timed);
-    fit->box.capture_offset_ns = static_cast<std::int32_t>(std::clamp(offset_ns, -1e9, 1e9));
+    fit->box.capture_offset_ns = capture_offset_ns(cloud, cluster);
     result.boxes.push_back(fit->box);
   }
+  suppress_fragments(result);
   n.boxes += result.boxes.size();
+}
+
+void Detector::suppress_fragments(DetectionResult& result) {
+  if (config_.max_overlap_of_smaller >= 1.0 || result.boxes.size() < 2) return;
+  // Boxes of more points first: a fragment is the box with fewer points.
+  order_.resize(result.boxes.size());
+  for (std::size_t i = 0; i < order_.size(); ++i) order_[i] = i;
+  std::stable_sort(order_.begin(), order_.end(), [&](std::size_t a, std::size_t b) {
+    return result.boxes[a].point_count > result.boxes[b].point_count;
+  });
+  keep_.assign(result.boxes.size(), true);
+  for (std::size_t oi = 1; oi < order_.size(); ++oi) {
+    const std::size_t i = order_[oi];
+    const OrientedBox2D small = to_oriented_box(result.boxes[i]).bev;
+    const double own_area = area(small);
+    if (own_area <= 0) continue;
+    for (std::size_t oj = 0; oj < oi; ++oj) {
+      const std::size_t j = order_[oj];
+      if (!keep_[j]) continue;
+      if (intersection_area(small, to_oriented_box(result.boxes[j]).bev) >= config_.max_overlap_of_smaller * own_area) {
+        keep_[i] = false;
+        break;
+      }
+    }
+  }
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < result.boxes.size(); ++i) {
+    if (!keep_[i]) {
+      ++result.counters.boxes_overlap_suppressed;
+      continue;
+    }
+    if (out != i) {
+      result.boxes[out] = result.boxes[i];
+      kept_clusters_[out] = std::move(kept_clusters_[i]);
+    }
+    ++out;
+  }
+  result.boxes.resize(out);
+  kept_clusters_.resize(out);
 }
 
 }  // namespace cooptraj::detection

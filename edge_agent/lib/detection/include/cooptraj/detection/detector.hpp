@@ -55,6 +55,8 @@ class Detector {
 
  private:
   void fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> clusters, DetectionResult& result);
+  /// Drops boxes mostly inside a box of more points (DetectorConfig::max_overlap_of_smaller).
+  void suppress_fragments(DetectionResult& result);
 
   DetectorConfig config_;
   GroundSegmenter ground_segmenter_;
@@ -66,6 +68,8 @@ class Detector {
   std::vector<std::uint32_t> ground_;
   std::vector<Cluster> clusters_;
   std::vector<Cluster> kept_clusters_;
+  std::vector<std::size_t> order_;  ///< suppress_fragments scratch
+  std::vector<bool> keep_;
   DetectionCounters totals_;
 };
 

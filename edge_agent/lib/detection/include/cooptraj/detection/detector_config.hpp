@@ -123,6 +123,11 @@ struct DetectorConfig {
   ClusterConfig cluster;
   BoxFitConfig box;
   bool keep_unknown = true;  ///< emit boxes whose class is unknown
+  /// A box whose footprint lies this much (intersection / its own area) inside
+  /// the box of a cluster with more points is a fragment of that object (an
+  /// over-segmented vehicle, usually inside the other's partial-view
+  /// expansion) and is dropped [-]; 1 = off.
+  double max_overlap_of_smaller = 0.5;
   float min_score = 0.0F;    ///< boxes below this score are dropped [0..1]
 };
 

@@ -35,6 +35,7 @@ struct DetectionCounters {
   std::uint64_t clusters_bad_indices = 0;      ///< given clusters with out-of-range / non-finite indices
   std::uint64_t boxes_low_score = 0;      ///< fitted, below min_score
   std::uint64_t boxes_unknown_dropped = 0;  ///< unknown class with keep_unknown = false
+  std::uint64_t boxes_overlap_suppressed = 0;  ///< mostly inside a box of more points (a fragment of it)
   std::uint64_t boxes = 0;                ///< boxes returned
 
   /// Adds `other` field by field (totals over frames).
