@@ -769,6 +769,17 @@ class Data:
             if d is not None:
                 self.detection_eval[n] = d
         self.agent_ids = names or sorted({a for r in (self.truth or []) for a in r["vis"]})
+        # Offline batch of the DDS recording, and each agent alone through the batch mode.
+        self.offline_compare = read_json(os.path.join(self.eval, "offline_vs_live.json"))
+        self._seen("eval/offline_vs_live.json", self.offline_compare is not None)
+        self.offline_eval = read_json(os.path.join(self.eval, "offline.json"))
+        self._seen("eval/offline.json", self.offline_eval is not None)
+        self.single_eval = {}
+        for n in self.agent_ids:
+            d = read_json(os.path.join(self.eval, f"single_{n}.json"))
+            self._seen(f"eval/single_{n}.json", d is not None)
+            if d is not None:
+                self.single_eval[n] = d
 
         # Time base: the drive's start.
         self.t0 = as_float(get(self.manifest, "start_time_s"))
@@ -1798,28 +1809,26 @@ def section_coverage(data):
                       "every range, unlike the per-agent detection recall below, which is limited to its range bins. "
                       "Vehicles = distinct vehicles in that row at least once (a vehicle can appear in several rows)."))
 
-    # Single agent vs fused.
+    # Single agent vs fused: each agent's own recordings through the whole chain alone (fusion_server
+    # batch --agent), scored by fusion_server eval against the same ground truth as the fused run.
     srows = []
     bars = []
     for a in agents:
-        det = get(data.detection_eval.get(a), "overall") or {}
-        rec = as_float(det.get("recall"))
-        share = per_agent[a] / union if union else None
-        est = share * rec if share is not None and rec is not None else None
-        srows.append([esc(a.upper()), f"{per_agent[a]:,}", fmt(share, 3), fmt(rec, 3), fmt(est, 3)])
-        bars.append((f"{a.upper()} alone (est.)", est, agent_colour(a)))
-    fused_all = matched["fused"]["all"] / union if union and available["fused"] else None
-    refined_all = matched["refined"]["all"] / union if union and available["refined"] else None
-    srows.append(["<b>fused (all agents)</b>", f"{union:,}", "1.000", fmt(as_float(get(data.fused_eval, "recall")), 3)
-                  + " <small>(fusion_server eval)</small>", fmt(fused_all, 3)])
-    bars.append(("fused", fused_all, "#2ca02c"))
-    bars.append(("post-processed", refined_all, "#1b5e20"))
-    parts.append(table(["source", "vehicle-ticks it sees", "share of all seen", "detection recall (own range)",
-                        "recall over all seen vehicle-ticks"], srows))
-    parts.append(note("A single agent can at best recover the vehicles it sees: its estimated recall over everything "
-                      "seen by any agent = its share &times; its detection recall (from "
-                      "eval/detection_&lt;agent&gt;.json). "
-                      "Fused and post-processed recall over the same set are measured as above."))
+        m = data.single_eval.get(a) or {}
+        rec = as_float(m.get("recall"))
+        srows.append([esc(a.upper() + " alone"), f"{per_agent[a]:,}", fmt(per_agent[a] / union if union else None, 3),
+                      fmt(rec, 3), fmt(as_float(m.get("precision")), 3), fmt(as_float(m.get("MOTA")), 3)])
+        bars.append((f"{a.upper()} alone", rec, agent_colour(a)))
+    fe = data.fused_eval or {}
+    srows.append(["<b>fused (all agents)</b>", f"{union:,}", "1.000", fmt(as_float(fe.get("recall")), 3),
+                  fmt(as_float(fe.get("precision")), 3), fmt(as_float(fe.get("MOTA")), 3)])
+    bars.append(("fused", as_float(fe.get("recall")), "#2ca02c"))
+    bars.append(("post-processed", as_float(get(data.refined_eval, "recall")), "#1b5e20"))
+    parts.append(table(["source", "vehicle-ticks it sees", "share of all seen", "recall", "precision", "MOTA"], srows))
+    parts.append(note("Recall, precision and MOTA from <code>fusion_server eval</code> over every vehicle-tick seen by "
+                      "any agent (eval/fused.json, eval/single_&lt;agent&gt;.json). A single agent's row is that agent's "
+                      "raw sensor recordings run alone through detection, tracking and the world model by "
+                      "<code>fusion_server batch --agent</code>: what it delivers without cooperation."))
     vals = [(n, v, c) for n, v, c in bars if v is not None]
     if vals:
         p = make_plot(1000, 60 + 34 * len(vals), (0, 1.0), (0, len(vals)), "recall over all vehicle-ticks seen by "
@@ -1835,6 +1844,30 @@ def section_coverage(data):
             p.text(p.ml - 8, p.py(y) + 4, n, "#111", 11, anchor="end", data=False)
         parts.append(figure(p.render(), "Recall over the union of what the agents see (same denominator for "
                                         "every bar)."))
+    return "".join(parts)
+
+
+def section_offline(data):
+    c = data.offline_compare
+    if not c:
+        return note("eval/offline_vs_live.json missing: the recording was not processed offline.")
+    o = data.offline_eval or {}
+    f = data.fused_eval or {}
+    rows = [["rows", f"{c['rows_a']:,}", f"{c['rows_b']:,}"], ["tracks", f"{c['tracks_a']:,}", f"{c['tracks_b']:,}"],
+            ["output instants", f"{c['instants_a']:,}", f"{c['instants_b']:,}"],
+            ["rows paired with the other table", fmt(c["fraction_a_paired"], 3), fmt(c["fraction_b_paired"], 3)],
+            ["MOTA", fmt(as_float(f.get("MOTA")), 3), fmt(as_float(o.get("MOTA")), 3)],
+            ["ID switches", str(f.get("id_switches", "-")), str(o.get("id_switches", "-"))],
+            ["position RMSE [m]", fmt(as_float(get(f, "errors", "position_rmse_m")), 3),
+             fmt(as_float(get(o, "errors", "position_rmse_m")), 3)]]
+    parts = [table(["", "live (DDS)", "offline (batch of the recording)"], rows)]
+    parts.append(note(f"Rows of the two tables paired per output instant within {c['max_distance_m']:.1f} m "
+                      f"(<code>fusion_server compare</code>): median position difference "
+                      f"{c['position_diff_p50_m']:.3f} m, 95th percentile {c['position_diff_p95_m']:.3f} m, speed "
+                      f"difference p95 {c['speed_diff_p95_mps']:.2f} m/s; {c['id_changes']} changes of the id pairing. "
+                      "The offline run reads the same DetectionArray and EgoState samples from the recording and ticks "
+                      "on the same data clock; the live table differs where frames reached the server after their tick "
+                      "or in another order."))
     return "".join(parts)
 
 
@@ -1871,6 +1904,7 @@ SECTIONS = [("summary", "Summary", section_summary), ("map", "Map view", section
             ("timespace", "Time-space diagram per lane", section_time_space),
             ("distance", "Inter-vehicle distance of the followed CAV", section_distance),
             ("repair", "ID-switch repair", section_repair), ("coverage", "Coverage by agent", section_coverage),
+            ("offline", "Offline batch of the recording vs live", section_offline),
             ("inputs", "Inputs", section_inputs)]
 
 

@@ -8,9 +8,13 @@
 #     cooptraj-bag records the DDS traffic;
 #  3. fusion_server postprocess refines the trajectories;
 #  4. the stages are evaluated against the ground truth: detection per agent
-#     (edge_agent detect-eval), fused tracks and refined tracks (fusion_server eval).
+#     (edge_agent detect-eval), fused tracks and refined tracks (fusion_server eval);
+#  5. fusion_server batch processes the DDS recording offline (compared with the
+#     live table) and each agent's raw sensor recordings alone (coverage gain).
 # Usage: deploy/demo/run-demo.sh <build_dir> [--speed X] [--duration S] [--seed N] [--out DIR] [--domain N]
 #        [--server-set key=value]...   (fusion_server overrides, e.g. engine.tracker.max_distance_m=4)
+#        [--robustness]   faults in the live run: CAV1 0.5 m / 1 deg pose noise, RSU +100 ms latency,
+#                         CAV2 killed for 10 s a third into the drive (default --out out/demo_robustness)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 BUILD_DIR="${1:?usage: run-demo.sh <build_dir> [--speed X] [--duration S] [--seed N] [--out DIR] [--domain N]}"
@@ -21,18 +25,22 @@ SEED=1
 OUT="$ROOT/out/demo"
 DOMAIN="${COOPTRAJ_DEMO_DOMAIN:-42}"
 SERVER_SET=()
+ROBUSTNESS=0
+OUT_GIVEN=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --speed) SPEED="$2"; shift 2 ;;
     --duration) DURATION="$2"; shift 2 ;;
     --seed) SEED="$2"; shift 2 ;;
-    --out) OUT="$2"; shift 2 ;;
+    --out) OUT="$2"; OUT_GIVEN=1; shift 2 ;;
+    --robustness) ROBUSTNESS=1; shift ;;
     --domain) DOMAIN="$2"; shift 2 ;;
     --server-set) SERVER_SET+=(--set "$2"); shift 2 ;;
     *) echo "run-demo: unknown option $1" >&2; exit 2 ;;
   esac
 done
 BIN="$BUILD_DIR/bin"
+if [[ $ROBUSTNESS -eq 1 && $OUT_GIVEN -eq 0 ]]; then OUT="$ROOT/out/demo_robustness"; fi
 CONFIG="$ROOT/deploy/config"
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
@@ -74,13 +82,45 @@ recorder=$!
 FASTDDS_LOOPBACK=(--set "dds.vendor=fastdds" --set "dds.config_file=$ROOT/deploy/dds/fastdds_profiles.xml"
   --set "dds.fastdds_participant_profile=cooptraj_participant_loopback")
 CYCLONE_LOOPBACK=(--set "dds.vendor=cyclonedds" --set "dds.config_file=$ROOT/deploy/dds/cyclonedds_loopback.xml")
-for agent in cav1 cav2 rsu; do
+# One timeline for the three agents (an agent restarted mid-drive rejoins it in step).
+START_AT=$(($(date +%s%N) + 3000000000))
+declare -A FAULTS=()
+if [[ $ROBUSTNESS -eq 1 ]]; then
+  FAULTS[cav1]="--set fault.pose_noise_m=0.5 --set fault.pose_noise_deg=1.0"
+  FAULTS[rsu]="--set fault.extra_latency=100ms"
+fi
+start_agent() {  # agent [extra args...]
+  local agent="$1"; shift
+  local dds
   if [[ $agent == cav2 ]]; then dds=("${CYCLONE_LOOPBACK[@]}"); else dds=("${FASTDDS_LOOPBACK[@]}"); fi
+  # shellcheck disable=SC2086
   "$BIN/edge_agent" run -c "$CONFIG/sim_$agent.yaml" "${dds[@]}" --set "dds.domain_id=$DOMAIN" \
-    --set "source.speed=$SPEED" --set "source.data_dir=$SIM" >"$LOGS/$agent.log" 2>&1 &
+    --set "source.speed=$SPEED" --set "source.data_dir=$SIM" --set "source.start_at_ns=$START_AT" \
+    ${FAULTS[$agent]:-} "$@" >>"$LOGS/$agent.log" 2>&1 &
+}
+rm -f "$LOGS"/cav1.log "$LOGS"/cav2.log "$LOGS"/rsu.log
+for agent in cav1 cav2 rsu; do
+  start_agent "$agent"
   pids+=("$!")
+  if [[ $agent == cav2 ]]; then cav2_pid=$!; fi
 done
 status=0
+if [[ $ROBUSTNESS -eq 1 ]]; then
+  # CAV2 dies a third into the drive and comes back 10 s (of drive time) later, in step.
+  kill_after=$(awk -v d="$DURATION" -v s="$SPEED" 'BEGIN { printf "%.3f", 3 + d / 3 / s }')
+  back_after=$(awk -v s="$SPEED" 'BEGIN { printf "%.3f", 10 / s }')
+  skip_s=$(awk -v d="$DURATION" 'BEGIN { printf "%.3f", d / 3 + 10 }')
+  sleep "$kill_after"
+  echo "demo: robustness: killing cav2 (SIGKILL) for 10 s of drive time [$(elapsed)]"
+  kill -KILL "$cav2_pid" 2>/dev/null || true
+  wait "$cav2_pid" 2>/dev/null || true
+  sleep "$back_after"
+  echo "demo: robustness: cav2 restarts ${skip_s} s into its recording [$(elapsed)]"
+  start_agent cav2 --set "source.skip=${skip_s}s" --set wait_for_subscribers=0s
+  new_pids=()
+  for p in "${pids[@]}"; do [[ $p == "$cav2_pid" ]] || new_pids+=("$p"); done
+  pids=("${new_pids[@]}" "$!")
+fi
 for p in "${pids[@]:1}"; do wait "$p" || status=$?; done
 wait "$server" || status=$?
 pids=()
@@ -114,9 +154,31 @@ done
 "$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/tracks_refined.csv" \
   --out "$EVAL/refined.json" >"$EVAL/refined.txt" 2>&1
 
-python3 - "$EVAL" <<'PY'
+# 5. Offline: the DDS recording through the batch mode (compared with the live table), and each
+#    agent's raw sensor recordings alone (what one agent covers without cooperation).
+echo "demo: offline batch of the recording, and single-agent batches [$(elapsed)]"
+BATCH=(-c "$CONFIG/sim_server.yaml" --set "world.map=$SIM/map.osm" "${SERVER_SET[@]}")
+rm -rf "$OUT/offline" "$OUT/single"
+"$BIN/fusion_server" batch "${BATCH[@]}" --set "output.directory=$OUT/offline" --bag "$OUT/bag" \
+  >"$LOGS/offline.log" 2>&1 || { cat "$LOGS/offline.log" >&2; exit 1; }
+"$BIN/fusion_server" compare "$OUT/tracks.csv" "$OUT/offline/tracks.csv" --json "$EVAL/offline_vs_live.json" \
+  >"$EVAL/offline_vs_live.txt"
+"$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/offline/tracks.csv" \
+  --out "$EVAL/offline.json" >"$EVAL/offline.txt" 2>&1
+for agent in cav1 cav2 rsu; do
+  # shellcheck disable=SC2086
+  "$BIN/fusion_server" batch "${BATCH[@]}" --set "output.directory=$OUT/single/$agent" \
+    --agent "$CONFIG/sim_$agent.yaml" --agent-set "source.data_dir=$SIM" \
+    $(if [[ $ROBUSTNESS -eq 1 ]]; then echo "${FAULTS[$agent]:-}" | sed 's/--set/--agent-set/g'; fi) \
+    >"$LOGS/single_$agent.log" 2>&1 || { cat "$LOGS/single_$agent.log" >&2; exit 1; }
+  "$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/single/$agent/tracks.csv" \
+    --out "$EVAL/single_$agent.json" >"$EVAL/single_$agent.txt" 2>&1
+done
+
+python3 - "$EVAL" "$ROBUSTNESS" <<'PY'
 import json, sys, os
 d = sys.argv[1]
+robustness = sys.argv[2] == "1"
 print("\nstage                      recall  precision  MOTA    IDsw  pos RMSE [m]")
 for agent in ("cav1", "cav2", "rsu"):
     m = json.load(open(os.path.join(d, f"detection_{agent}.json")))["overall"]
@@ -127,6 +189,23 @@ for stage, name in (("fused", "fused tracks"), ("refined", "post-processed")):
     mota = m["MOTA"] if m["MOTA"] is not None else float("nan")
     print(f"{name:<26} {m['recall']:.3f}   {m['precision']:.3f}      {mota:.3f}  {m['id_switches']:>4}  "
           f"{m['errors']['position_rmse_m']:.3f}")
+print("\nwithout cooperation (one agent's recordings through the batch mode, same ground truth):")
+best = None
+for agent in ("cav1", "cav2", "rsu"):
+    m = json.load(open(os.path.join(d, f"single_{agent}.json")))
+    mota = m["MOTA"] if m["MOTA"] is not None else float("nan")
+    best = mota if best is None else max(best, mota)
+    print(f"{agent + ' alone':<26} {m['recall']:.3f}   {m['precision']:.3f}      {mota:.3f}  {m['id_switches']:>4}  "
+          f"{m['errors']['position_rmse_m']:.3f}")
+c = json.load(open(os.path.join(d, "offline_vs_live.json")))
+o = json.load(open(os.path.join(d, "offline.json")))
+print(f"\noffline batch of the DDS recording vs the live table: {100 * c['fraction_a_paired']:.1f} % of the live rows and "
+      f"{100 * c['fraction_b_paired']:.1f} % of the offline rows paired within {c['max_distance_m']:.1f} m, median "
+      f"difference {c['position_diff_p50_m']:.3f} m; offline MOTA {o['MOTA']:.3f}")
+if robustness:
+    fused = json.load(open(os.path.join(d, "fused.json")))["MOTA"]
+    verdict = "holds" if fused >= best else "FAILS"
+    print(f"robustness: fused MOTA {fused:.3f} vs best single agent {best:.3f}: the bar (fused >= best single) {verdict}")
 PY
 python3 "$ROOT/deploy/demo/make_report.py" "$OUT" >"$LOGS/report.log" 2>&1 || { cat "$LOGS/report.log" >&2; exit 1; }
 echo

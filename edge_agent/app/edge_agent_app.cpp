@@ -34,6 +34,8 @@ void bind(config::Node& node, SourceSection& s) {
   node.optional("speed", s.speed, config::Range{0.0, 1000.0});
   node.optional("loop", s.loop);
   node.optional("start_at_ns", s.start_at_ns, config::at_least<TimestampNs>(0));
+  node.optional_duration("skip", s.skip_ns);
+  if (s.skip_ns < 0) node.fail("skip", "must not be negative");
 }
 
 namespace {

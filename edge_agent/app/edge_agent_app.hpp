@@ -36,6 +36,10 @@ struct SourceSection {
   /// Agents replaying one scenario get the same value, so that their drives
   /// share one timeline (capture stamps = start_at + drive time).
   TimestampNs start_at_ns = 0;
+  /// sensors: replay from this far into the recording [ns]: earlier data is
+  /// skipped, later data keeps its place on the shared timeline (an agent
+  /// restarted mid-drive with the drive's start_at rejoins it in step).
+  DurationNs skip_ns = 0;
 };
 
 void bind(config::Node& node, SourceSection& section);

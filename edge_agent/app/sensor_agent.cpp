@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -126,6 +127,10 @@ class ReplayTimeline {
     return !app::StopSignal::requested();
   }
 
+  /// True for data before the replay's start (source.skip into the recording).
+  bool before_start(TimestampNs stamp_ns) const { return skip_ns_ > 0 && first_ns_ && stamp_ns < *first_ns_ + skip_ns_; }
+  void set_skip(DurationNs skip_ns) { skip_ns_ = skip_ns; }
+
   /// Sets how many sources will arrive (before any does).
   void set_participants(int participants) {
     std::lock_guard lock(mutex_);
@@ -139,6 +144,7 @@ class ReplayTimeline {
   int waiting_for_;
   TimestampNs start_at_ns_;
   std::optional<TimestampNs> first_ns_;
+  DurationNs skip_ns_ = 0;
   TimestampNs start_wall_ns_ = 0;
   bool released_ = false;
 };
@@ -668,6 +674,8 @@ class SensorAgent {
   std::atomic<bool> detection_done_{false};
   ReplayTimeline timeline_;
   TimestampNs next_fixed_ego_ns_ = 0;  ///< data time of the next fixed-pose EgoState
+  std::mt19937_64 fault_rng_;          ///< fault.pose_noise (detection thread only)
+  std::normal_distribution<double> pose_noise_{0.0, 1.0};
   AgentStatus heartbeat_;
   Snapshot previous_;
 };
@@ -726,6 +734,12 @@ SensorAgent::SensorAgent(const EdgeAgentConfig& config, const fs::path& config_d
   heartbeat_.header.frame_id = "status";
   heartbeat_.agent_kind = config.agent.kind == "rsu" ? AgentKind::kRsu : AgentKind::kCav;
   heartbeat_.clock_offset_ns = sc_.clock_offset_ns;
+  timeline_.set_skip(offline_ ? 0 : config.source.skip_ns);
+  fault_rng_.seed(sc_.fault.seed);
+  if (sc_.fault.pose_noise_m > 0 || sc_.fault.pose_noise_deg > 0 || sc_.fault.extra_latency_ns > 0) {
+    logger_->warn("fault injection: pose noise {:.2f} m / {:.2f} deg, extra latency {:.0f} ms", sc_.fault.pose_noise_m,
+                  sc_.fault.pose_noise_deg, static_cast<double>(sc_.fault.extra_latency_ns) * 1e-6);
+  }
   // Last: the bag directory is created only once every source opened.
   if (!offline_ && !sc_.record.directory.empty()) {
     sensor_bag::SensorRecorderConfig rc;
@@ -850,6 +864,7 @@ void SensorAgent::lidar_loop() {
       packet = lidar_source_->next();
       if (!packet) continue;
     }
+    if (!lidar_live_ && timeline_.before_start(packet->stamp_ns)) continue;
     if (!lidar_live_ && !timeline_.wait_until_due(packet->stamp_ns)) break;
     counters_.lidar_packets.fetch_add(1);
     if (recording_) recording_->check((*recording_)->add_lidar_packet(*packet));
@@ -905,6 +920,8 @@ void SensorAgent::gnss_loop() {
       if (!sample) continue;
     }
     if (!gnss_live_) {
+      // Skipping into the recording, GNSS starts a second early: the first rotations need poses from before.
+      if (const auto t = sample_stamp(*sample); t && timeline_.before_start(*t + kNsPerSecond)) continue;
       if (const auto t = sample_stamp(*sample); t && !timeline_.wait_until_due(*t)) break;
     }
     counters_.gnss_samples.fetch_add(1);
@@ -978,6 +995,7 @@ void SensorAgent::can_loop() {
       frame = std::move(r.value());
     }
     counters_.can_rejected.store(can_bus_->counters().rejected);
+    if (!can_live_ && timeline_.before_start(frame->receive_stamp_ns)) continue;
     if (!can_live_ && !timeline_.wait_until_due(frame->receive_stamp_ns)) break;
     counters_.can_frames.fetch_add(1);
     if (recording_) recording_->check((*recording_)->add_can_frame(*frame));
@@ -1031,6 +1049,11 @@ void SensorAgent::detection_loop() {
       T_map_body = *p;
       poses_.trim_before(gnss_ns - 2 * kNsPerSecond);
     }
+    if (sc_.fault.pose_noise_m > 0 || sc_.fault.pose_noise_deg > 0) {  // robustness runs: a poor localisation
+      T_map_body.x += pose_noise_(fault_rng_) * sc_.fault.pose_noise_m;
+      T_map_body.y += pose_noise_(fault_rng_) * sc_.fault.pose_noise_m;
+      T_map_body.yaw += pose_noise_(fault_rng_) * gnss::deg_to_rad(sc_.fault.pose_noise_deg);
+    }
     const Pose T_map_lidar = make_pose(T_map_body) * T_base_lidar_;
     if (sc_.lidar.deskew && !fixed_T_map_body_) {
       // Ego motion over the next 50 ms, in the LiDAR frame at the stamp.
@@ -1059,7 +1082,7 @@ void SensorAgent::detection_loop() {
     DetectionArray msg;
     msg.header.agent_id = config_.agent.id;
     msg.header.sensor_stamp_ns = stamp_ns;
-    msg.header.receive_stamp_ns = job->receive_ns;
+    msg.header.receive_stamp_ns = job->receive_ns + sc_.fault.extra_latency_ns;
     msg.header.frame_id = config_.agent.lidar_frame_id;
     msg.header.sequence_number = sequence++;
     msg.sensor_pose = to_pose3d(T_map_lidar);

@@ -248,6 +248,16 @@ def build_demo(root, seed=5):
                                    "false_positives": 30, "median_centre_error_m": 0.1},
                        "bins": [{"from_m": 0, "to_m": 20, "recall": rec, "precision": 0.7, "truth": 50,
                                  "median_centre_error_m": 0.05}]}, f)
+    for agent, (rec, mota) in (("cav1", (0.61, 0.55)), ("cav2", (0.52, 0.47)), ("rsu", (0.33, 0.31))):
+        with open(os.path.join(ev, f"single_{agent}.json"), "w") as f:
+            json.dump(dict(metrics, recall=rec, MOTA=mota), f)
+    with open(os.path.join(ev, "offline.json"), "w") as f:
+        json.dump(dict(metrics, MOTA=0.862), f)
+    with open(os.path.join(ev, "offline_vs_live.json"), "w") as f:
+        json.dump({"max_distance_m": 1.0, "rows_a": 480, "rows_b": 482, "tracks_a": 6, "tracks_b": 6, "instants_a": 120,
+                   "instants_b": 120, "instants_common": 120, "paired": 470, "fraction_a_paired": 0.979,
+                   "fraction_b_paired": 0.975, "position_diff_p50_m": 0.004, "position_diff_p95_m": 0.21,
+                   "position_diff_max_m": 0.9, "speed_diff_p95_mps": 0.3, "id_changes": 1}, f)
     with open(os.path.join(ev, "postprocess.json"), "w") as f:
         json.dump({"input_rows": len(fused), "output_rows": len(refined), "input_tracks": 6, "output_tracks": 5,
                    "reconstructed_rows": 10, "outliers": {"rows_flagged": 1, "map": 1, "frenet": 0},
@@ -339,7 +349,7 @@ class MakeReportTest(unittest.TestCase):
         self.assertEqual(check.errors, [])
         self.assertEqual(check.stack, [])
         self.assertEqual(check.external, [], "the report must not load anything")
-        for anchor in ("summary", "map", "timespace", "distance", "repair", "coverage", "inputs"):
+        for anchor in ("summary", "map", "timespace", "distance", "repair", "coverage", "offline", "inputs"):
             self.assertIn(anchor, check.ids)
             body = section(text, anchor)
             self.assertIsNotNone(body, anchor)
@@ -397,6 +407,21 @@ class MakeReportTest(unittest.TestCase):
         self.assertRegex(body, r"RSU only</td><td>60</td>")
         self.assertRegex(body, r"several agents</td><td>120</td>")
 
+    def test_coverage_compares_each_agent_alone_with_the_fused_run(self):
+        text, _ = self.report()
+        body = section(text, "coverage")
+        self.assertRegex(body, r"CAV1 alone</td><td>[\d,]+</td><td>[\d.]+</td><td>0.610</td><td>0.950</td><td>0.550</td>")
+        self.assertRegex(body, r"RSU alone</td>.*<td>0.310</td>")
+        self.assertRegex(body, r"fused \(all agents\)</b></td>.*<td>0.850</td>")
+
+    def test_offline_section_compares_the_batch_with_the_live_table(self):
+        text, _ = self.report()
+        body = section(text, "offline")
+        self.assertIn("0.979", body)
+        self.assertIn("0.975", body)
+        self.assertIn("0.862", body)  # offline MOTA
+        self.assertIn("median position difference 0.004 m", body)
+
     def test_missing_inputs_leave_one_line_notes(self):
         for name in ("tracks_refined.csv", "detections.csv", "summary.json"):
             os.remove(os.path.join(self.out, name))
@@ -407,6 +432,7 @@ class MakeReportTest(unittest.TestCase):
         self.assertIn("map.osm missing", section(text, "map"))
         self.assertIn("tracks_refined.csv missing", section(text, "repair"))
         self.assertIn("summary.json missing", section(text, "summary"))
+        self.assertIn("offline_vs_live.json missing", section(text, "offline"))
         self.assertIn("<svg", section(text, "timespace"))  # falls back to tracks.csv
         self.assertIn("<svg", section(text, "distance"))
 

@@ -123,6 +123,14 @@ void bind(config::Node& n, RecordSection& s) {
   if (s.commit_interval_ns <= 0) n.fail("commit_interval", "must be positive");
 }
 
+void bind(config::Node& n, FaultSection& s) {
+  n.optional("pose_noise_m", s.pose_noise_m, config::Range{0.0, 100.0});
+  n.optional("pose_noise_deg", s.pose_noise_deg, config::Range{0.0, 180.0});
+  n.optional_duration("extra_latency", s.extra_latency_ns);
+  if (s.extra_latency_ns < 0) n.fail("extra_latency", "must not be negative");
+  n.optional("seed", s.seed);
+}
+
 void bind_sensor_sections(config::Node& n, SensorConfig& c) {
   n.optional("lidar", c.lidar);
   n.optional("gnss", c.gnss);
@@ -133,6 +141,7 @@ void bind_sensor_sections(config::Node& n, SensorConfig& c) {
   n.optional("topics", c.topics);
   n.optional("qos", c.qos);
   n.optional("record", c.record);
+  n.optional("fault", c.fault);
   n.optional_duration("clock_offset", c.clock_offset_ns);
   if (c.gnss.input == "none" && !c.fixed_pose.enabled) {
     n.fail("fixed_pose", "gnss.input is none: a fixed_pose (surveyed pose of the agent) is required");

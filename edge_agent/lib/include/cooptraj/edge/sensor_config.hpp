@@ -115,6 +115,18 @@ struct RecordSection {
 };
 void bind(config::Node& node, RecordSection& section);
 
+/// Faults injected on purpose (`fault:`), for robustness runs: what the
+/// fusion server must survive. Off by default.
+struct FaultSection {
+  double pose_noise_m = 0.0;          ///< Gaussian error of each frame's sensor_pose, x and y [m] (sigma)
+  double pose_noise_deg = 0.0;        ///< ... and of its yaw [deg] (sigma)
+  /// Added to each frame's receive stamp [ns]: the frame reaches the server this much later
+  /// in data time (what a data-clock server sees of a slow link).
+  DurationNs extra_latency_ns = 0;
+  std::uint64_t seed = 1;             ///< of the pose noise
+};
+void bind(config::Node& node, FaultSection& section);
+
 /// Everything the sensor path reads besides the common sections.
 struct SensorConfig {
   LidarSection lidar;
@@ -125,6 +137,7 @@ struct SensorConfig {
   TopicsSection topics;
   QosSection qos;
   RecordSection record;                 ///< `record:` raw sensor recording (off without a directory)
+  FaultSection fault;                   ///< `fault:` injected pose noise / latency (robustness runs)
   /// Agent (LiDAR / CAN) clock minus GNSS time [ns]: a LiDAR stamp t is looked
   /// up in the pose buffer at t - clock_offset. Reported in AgentStatus.
   DurationNs clock_offset_ns = 0;
