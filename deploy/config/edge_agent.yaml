@@ -22,6 +22,7 @@ source:
   speed: 1.0                # playback speed factor; 0 = as fast as possible (sensors: lossless, no drops)
   loop: false               # scripted_csv only
   start_at_ns: 0            # wall-clock start instant [ns since epoch]; 0 = at once
+  # skip: 0s                # sensors: replay from this far into the recording, on the same timeline
 # --- source.kind: sensors only (see deploy/config/sim_cav1.yaml, sim_cav2.yaml, sim_rsu.yaml) ---
 # Replays (pcap, files) share one timeline: the earliest first stamp of the
 # recordings maps to the start instant, each sample is due at its stamp / speed;
@@ -29,8 +30,9 @@ source:
 # clock_offset: 0ms         # agent (LiDAR / CAN) clock minus GNSS time: a LiDAR stamp t takes
 #                           # the pose at GNSS time t - offset; reported in AgentStatus.clock_offset_ns
 # lidar:
-#   input: pcap             # pcap | udp
-#   path: cav1/lidar.pcap   # pcap: relative to source.data_dir (required)
+#   input: pcap             # pcap | udp | rosbag2 (velodyne_msgs/VelodyneScan, e.g. the agent's own record:)
+#   path: cav1/lidar.pcap   # pcap / rosbag2: relative to source.data_dir (required)
+#   topic: ""               # rosbag2: the VelodyneScan topic; "" = every one
 #   port: 0                 # pcap: this UDP port only (0 = any); udp: port to bind (0 = 2368)
 #   bind_address: 0.0.0.0   # udp
 #   multicast_group: ""     # udp: join this group when set
@@ -46,9 +48,10 @@ source:
 #   deskew: false           # motion-correct each rotation to its stamp (ego motion from the pose buffer)
 #   queue_rotations: 2      # rotations waiting for detection; when full the oldest is dropped (counted)
 # gnss:
-#   input: file             # file | pcap | udp | tcp | serial | none (then fixed_pose is required)
-#   format: auto            # auto (NovAtel + NMEA) | novatel | nmea | ins_csv (input: file)
-#   path: cav1/ins.csv      # file / pcap: relative to source.data_dir (required)
+#   input: file             # file | pcap | rosbag2 | udp | tcp | serial | none (then fixed_pose is required)
+#   format: auto            # auto (NovAtel + NMEA) | novatel | nmea | ins_csv (input: file or rosbag2)
+#   path: cav1/ins.csv      # file / pcap / rosbag2: relative to source.data_dir (required)
+#   topic: ""               # rosbag2: the cooptraj_msgs/RawBytes topic; "" = the only one
 #   host: 127.0.0.1         # tcp
 #   port: 0                 # pcap: filter (0 = any); udp: bind port, tcp: server port (0 = 3001)
 #   device: /dev/ttyUSB0    # serial (required there)
@@ -71,8 +74,9 @@ source:
 #   pitch_deg: 0.0          # nose down positive
 #   yaw_deg: 0.0            # ENU yaw: 0 = east, counter-clockwise [deg]
 # can:
-#   input: none             # none | log (candump -l) | socketcan
-#   path: cav1/can.log      # log: relative to source.data_dir (required)
+#   input: none             # none | log (candump -l) | rosbag2 (can_msgs/Frame) | socketcan
+#   path: cav1/can.log      # log / rosbag2: relative to source.data_dir (required)
+#   topic: ""               # rosbag2: the can_msgs/Frame topic; "" = the only one
 #   interface: can0         # socketcan (a kernel without AF_CAN fails with one clear error)
 #   dbc: ../sim/dbc/cooptraj_sim_tesla.dbc     # relative to this file (required unless none)
 #   mapping: ../sim/can/cav1_tesla.yaml        # YAML with a VehicleStateConfig (required unless none)
@@ -82,7 +86,19 @@ source:
 # detection:                # cooptraj::edge::DetectionStageConfig (detection_stage.hpp):
 #   backend: geometric      # geometric (detection::Detector) | cnn_seg (bring your own weights: cnn_seg: {model_path: ...})
 #   ground: {sensor_height_m: 1.9}   # and every detection::DetectorConfig key at this level:
-#                           # roi, ground, cluster, box, keep_unknown, min_score (detector_config.hpp)
+#                           # roi, ground, cluster, box, keep_unknown, min_score,
+#                           # max_overlap_of_smaller (0.5: a box this much inside one of more points is dropped)
+# record:                   # raw sensor streams -> rosbag2 bag, from the drivers (off without a directory)
+#   directory: ""           # bag directory (must not exist or be empty), relative to the working directory
+#   topic_prefix: ""        # ROS namespace; "" = /<agent.id> (topics .../velodyne_packets, .../gnss/raw, .../can/frames)
+#   max_bag_size_mib: 0     # start a new .db3 at this size; 0 = never
+#   max_bag_duration: 0s    # start a new .db3 after this much receive time; 0 = never
+#   commit_interval: 200ms  # a crash loses at most this much
+# fault:                    # injected faults for robustness runs (off by default)
+#   pose_noise_m: 0.0       # Gaussian error (sigma) of each frame's sensor pose, x and y [m]
+#   pose_noise_deg: 0.0     # ... and of its yaw [deg]
+#   extra_latency: 0ms      # added to each frame's receive stamp (a slow link, as a data-clock server sees it)
+#   seed: 1
 # topics:                   # topic names
 #   detections: cooptraj/detections
 #   ego_state: cooptraj/ego_state
