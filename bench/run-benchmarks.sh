@@ -62,12 +62,15 @@ SIM="$BIN_DIR/cooptraj-sim"
 if [[ -x "$SIM" ]]; then
   sim_seconds="${BENCH_SIM_SECONDS:-20}"
   sim_tmp="$(mktemp -d)"
-  sim_rate() {  # threads -> simulated seconds per wall second
+  rate_of() {  # command... -> sim_seconds per wall second the command took
     local start end
     start=$(date +%s.%N)
-    "$SIM" --scenario default --duration "$sim_seconds" --seed 1 --threads "$1" --quiet --out "$sim_tmp/t$1" >/dev/null
+    "$@" >/dev/null
     end=$(date +%s.%N)
     awk -v s="$sim_seconds" -v a="$start" -v b="$end" 'BEGIN { printf "%.4f", s / (b - a) }'
+  }
+  sim_rate() {  # threads -> simulated seconds per wall second
+    rate_of "$SIM" --scenario default --duration "$sim_seconds" --seed 1 --threads "$1" --quiet --out "$sim_tmp/t$1"
   }
   echo "== cooptraj-sim ($sim_seconds s of the default scenario, 1 and 2 threads)" >&2
   if one=$(sim_rate 1) && two=$(sim_rate 2); then
@@ -86,14 +89,10 @@ JSON
   SERVER="$BIN_DIR/fusion_server"
   if [[ -x "$SERVER" && -f "$sim_tmp/t2/manifest.yaml" ]]; then
     batch_rate() {  # agent threads -> drive seconds per wall second
-      local start end
-      start=$(date +%s.%N)
-      "$SERVER" batch -c "$ROOT/deploy/config/sim_server.yaml" --set "output.directory=$sim_tmp/batch$1" \
+      rate_of "$SERVER" batch -c "$ROOT/deploy/config/sim_server.yaml" --set "output.directory=$sim_tmp/batch$1" \
         --set "world.map=$sim_tmp/t2/map.osm" --set log.level=warn --agent "$ROOT/deploy/config/sim_cav1.yaml" \
         --agent "$ROOT/deploy/config/sim_cav2.yaml" --agent-set "source.data_dir=$sim_tmp/t2" \
-        --agent-set log.level=warn --agent-threads "$1" >/dev/null
-      end=$(date +%s.%N)
-      awk -v s="$sim_seconds" -v a="$start" -v b="$end" 'BEGIN { printf "%.4f", s / (b - a) }'
+        --agent-set log.level=warn --agent-threads "$1"
     }
     echo "== fusion_server batch (two CAVs, $sim_seconds s: agents in parallel and one at a time)" >&2
     if serial=$(batch_rate 1) && parallel=$(batch_rate 2); then

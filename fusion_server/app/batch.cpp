@@ -179,11 +179,8 @@ int run_batch(const FusionServerConfig& config, const fs::path& config_dir, cons
     throw ConfigError("batch: nothing to process (give --bag and/or --agent)");
   }
   const auto t_start = Steady::now();
-  const geodesy::MapFrameConfig frame_config = app::map_frame_config(config.map_frame);
-  const geodesy::MapFrame map_frame(frame_config);
-  const World world = load_world(config.world, config_dir, frame_config, *logger);
-  engine::FusionEngine engine(config.engine, map_frame, world.road.get());
-  if (config.run.conversion_threads > 1) engine.set_parallel_for(app::ParallelFor(config.run.conversion_threads));
+  ServerEngine core(config, config_dir, *logger);
+  engine::FusionEngine& engine = core.engine;
   TickWriter writer(config.output);
 
   // ---- inputs: recordings read, agents detected (in parallel) ----------------------

@@ -203,15 +203,21 @@ void bind(config::Node& node, FusionServerConfig& c) {
   node.optional("log", c.log);
 }
 
+ServerEngine::ServerEngine(const FusionServerConfig& config, const std::filesystem::path& config_dir,
+                           spdlog::logger& logger)
+    : map_frame(app::map_frame_config(config.map_frame)),
+      world(load_world(config.world, config_dir, app::map_frame_config(config.map_frame), logger)),
+      engine(config.engine, map_frame, world.road.get()) {
+  // Per-agent conversion (projection, motion to the fusion instant) on several cores.
+  if (config.run.conversion_threads > 1) engine.set_parallel_for(app::ParallelFor(config.run.conversion_threads));
+}
+
 int run_fusion_server(const FusionServerConfig& config, const std::filesystem::path& config_dir) {
   auto logger = log::get("fusion_server");
   const bool data_clock = config.run.clock == "data";
-  const geodesy::MapFrameConfig frame_config = app::map_frame_config(config.map_frame);
-  const geodesy::MapFrame map_frame(frame_config);
-  const World world = load_world(config.world, config_dir, frame_config, *logger);
-  engine::FusionEngine engine(config.engine, map_frame, world.road.get());
-  // Per-agent conversion (projection, motion to the fusion instant) on several cores.
-  if (config.run.conversion_threads > 1) engine.set_parallel_for(app::ParallelFor(config.run.conversion_threads));
+  ServerEngine core(config, config_dir, *logger);
+  engine::FusionEngine& engine = core.engine;
+  const World& world = core.world;
 
   TickWriter writer(config.output);
 

@@ -110,6 +110,16 @@ struct World {
 World load_world(const WorldSection& section, const std::filesystem::path& config_dir,
                  const geodesy::MapFrameConfig& frame, spdlog::logger& logger);
 
+/// The map frame, the world model and the fusion engine of a run, built from
+/// the configuration (per-agent conversion on run.conversion_threads).
+struct ServerEngine {
+  /// Throws cooptraj::IoError naming world.map when it cannot be read.
+  ServerEngine(const FusionServerConfig& config, const std::filesystem::path& config_dir, spdlog::logger& logger);
+  geodesy::MapFrame map_frame;
+  World world;
+  engine::FusionEngine engine;  ///< refers to map_frame and world: declared after them
+};
+
 /// summary.json: per agent (streams, clock, flags) and totals of the run.
 [[nodiscard]] nlohmann::json summary_json(const AgentRegistry& registry, const ServerCounters& counters,
                                           const std::vector<dds::ReaderStats>& reader_stats,
