@@ -94,6 +94,11 @@ source:
 #   max_bag_size_mib: 0     # start a new .db3 at this size; 0 = never
 #   max_bag_duration: 0s    # start a new .db3 after this much receive time; 0 = never
 #   commit_interval: 200ms  # a crash loses at most this much
+# camera:                   # optional: JPEG frames on topics.camera_image, recorded with record: (not used by detection)
+#   source: /dev/video0     # V4L2 device ("/dev/videoN" or "N") or a video file relative to source.data_dir
+#   frame_id: camera_front  # header.frame_id; the recorded topic is /<id>/<frame_id>/image_raw/compressed
+#   fps: 0                  # requested rate; width, height, fourcc, jpeg_quality, stamp_source, file_realtime:
+#                           # see edge_agent/lib/camera/include/cooptraj/camera/camera.hpp
 # fault:                    # injected faults for robustness runs (off by default)
 #   pose_noise_m: 0.0       # Gaussian error (sigma) of each frame's sensor pose, x and y [m]
 #   pose_noise_deg: 0.0     # ... and of its yaw [deg]
@@ -104,11 +109,13 @@ source:
 #   ego_state: cooptraj/ego_state
 #   vehicle_state: cooptraj/vehicle_state
 #   agent_status: cooptraj/agent_status
+#   camera_image: cooptraj/camera/image
 # qos:                      # QoS profile per topic: reliable | sensor_stream
 #   detections: reliable
 #   ego_state: reliable
 #   vehicle_state: reliable
 #   agent_status: reliable
+#   camera_image: sensor_stream
 status_period: 1s           # AgentStatus heartbeat
 wait_for_subscribers: 5s    # wait for a detections reader before starting
 linger: 1s                  # keep writers alive after the last frame

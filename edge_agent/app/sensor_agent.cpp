@@ -17,6 +17,7 @@
 
 #include <spdlog/fmt/fmt.h>
 
+#include "cooptraj/camera/camera.hpp"
 #include "cooptraj/can/dbc.hpp"
 #include "cooptraj/can/decoder.hpp"
 #include "cooptraj/can/vehicle_state.hpp"
@@ -560,11 +561,19 @@ class DdsAgentOutput final : public AgentOutput {
         detections_(*participant_, config.sensors.topics.detections, qos(config.sensors.qos.detections)),
         ego_(*participant_, config.sensors.topics.ego_state, qos(config.sensors.qos.ego_state)),
         vehicle_(*participant_, config.sensors.topics.vehicle_state, qos(config.sensors.qos.vehicle_state)),
-        status_(*participant_, config.sensors.topics.agent_status, qos(config.sensors.qos.agent_status)) {}
+        status_(*participant_, config.sensors.topics.agent_status, qos(config.sensors.qos.agent_status)) {
+    if (config.sensors.camera_enabled) {
+      image_ = std::make_unique<dds::Publisher<CompressedImage>>(*participant_, config.sensors.topics.camera_image,
+                                                                 qos(config.sensors.qos.camera_image));
+    }
+  }
   Status detections(const DetectionArray& m, TimestampNs stamp_ns) override { return detections_.publish(m, stamp_ns); }
   Status ego_state(const EgoState& m, TimestampNs stamp_ns) override { return ego_.publish(m, stamp_ns); }
   Status vehicle_state(const VehicleState& m, TimestampNs stamp_ns) override { return vehicle_.publish(m, stamp_ns); }
   Status status(const AgentStatus& m, TimestampNs stamp_ns) override { return status_.publish(m, stamp_ns); }
+  Status image(const CompressedImage& m, TimestampNs stamp_ns) override {
+    return image_ ? image_->publish(m, stamp_ns) : Status::ok();
+  }
   [[nodiscard]] std::size_t matched_readers() const override {
     return static_cast<std::size_t>(std::max(0, detections_.matched_readers()));
   }
@@ -578,6 +587,7 @@ class DdsAgentOutput final : public AgentOutput {
   dds::Publisher<EgoState> ego_;
   dds::Publisher<VehicleState> vehicle_;
   dds::Publisher<AgentStatus> status_;
+  std::unique_ptr<dds::Publisher<CompressedImage>> image_;  ///< with a camera section
 };
 
 /// Collects what an offline run publishes.
@@ -588,6 +598,7 @@ class MemoryAgentOutput final : public AgentOutput {
   Status ego_state(const EgoState& m, TimestampNs) override { return keep(recording_.ego_states, m); }
   Status vehicle_state(const VehicleState& m, TimestampNs) override { return keep(recording_.vehicle_states, m); }
   Status status(const AgentStatus&, TimestampNs) override { return Status::ok(); }
+  Status image(const CompressedImage&, TimestampNs) override { return Status::ok(); }
   [[nodiscard]] std::size_t matched_readers() const override { return 1; }
   [[nodiscard]] std::string describe() const override { return "memory (offline)"; }
   AgentRecording take() {
@@ -633,6 +644,7 @@ class SensorAgent {
   void gnss_loop();       ///< samples -> ego states (published) + pose buffer
   void can_loop();        ///< frames -> vehicle states (at most one per publish_period)
   void detection_loop();  ///< rotation -> pose -> (deskew) -> boxes -> DetectionArray
+  void camera_loop();     ///< frames -> JPEG -> published and recorded (until the other sources end)
   void send_status();     ///< one AgentStatus
   /// A surveyed agent's EgoState at `sensor_ns` / `receive_ns` (data time: once per status period).
   void publish_fixed_ego(TimestampNs sensor_ns, TimestampNs receive_ns);
@@ -665,6 +677,10 @@ class SensorAgent {
   bool can_live_;
   AgentOutput* output_ = nullptr;      ///< set by run()
   std::unique_ptr<Recording> recording_;  ///< record: the raw sensor streams (not offline)
+  std::unique_ptr<camera::Camera> camera_;  ///< camera section (not offline)
+  std::atomic<bool> camera_stop_{false};
+  std::atomic<std::uint64_t> camera_frames_{0};
+  std::atomic<std::uint64_t> camera_failures_{0};
   AgentCounters counters_;
   SharedPoses poses_;
   dds::BoundedQueue<RotationJob> rotations_;
@@ -735,6 +751,13 @@ SensorAgent::SensorAgent(const EdgeAgentConfig& config, const fs::path& config_d
   heartbeat_.agent_kind = config.agent.kind == "rsu" ? AgentKind::kRsu : AgentKind::kCav;
   heartbeat_.clock_offset_ns = sc_.clock_offset_ns;
   timeline_.set_skip(offline_ ? 0 : config.source.skip_ns);
+  if (sc_.camera_enabled && !offline_) {
+    camera::CameraConfig cc = sc_.camera;
+    const bool device = cc.source.rfind("/dev/", 0) == 0 ||
+                        (!cc.source.empty() && std::all_of(cc.source.begin(), cc.source.end(), ::isdigit));
+    if (!device) cc.source = existing(app::resolve_path(data_dir_, cc.source), "camera.source").string();
+    camera_ = std::make_unique<camera::Camera>(cc, system_clock_);
+  }
   fault_rng_.seed(sc_.fault.seed);
   if (sc_.fault.pose_noise_m > 0 || sc_.fault.pose_noise_deg > 0 || sc_.fault.extra_latency_ns > 0) {
     logger_->warn("fault injection: pose noise {:.2f} m / {:.2f} deg, extra latency {:.0f} ms", sc_.fault.pose_noise_m,
@@ -776,6 +799,8 @@ int SensorAgent::run(AgentOutput& output) {
   std::thread can_thread;
   if (can_bus_) can_thread = std::thread([this] { can_loop(); });
   std::thread detection_thread([this] { detection_loop(); });
+  std::thread camera_thread;
+  if (camera_) camera_thread = std::thread([this] { camera_loop(); });
 
   // Heartbeat on this thread until the replay has ended (live: until stopped).
   const bool live = lidar_live_ || gnss_live_ || can_live_;
@@ -805,6 +830,8 @@ int SensorAgent::run(AgentOutput& output) {
     app::StopSignal::sleep_for(std::chrono::milliseconds(20));
   }
   // The replay is over: stop the threads still reading.
+  camera_stop_ = true;
+  if (camera_thread.joinable()) camera_thread.join();
   const bool stop_requested = app::StopSignal::requested();
   if (!stop_requested) app::StopSignal::request();
   lidar_thread.join();
@@ -815,9 +842,9 @@ int SensorAgent::run(AgentOutput& output) {
     recording_->check((*recording_)->close());
     const auto rs = (*recording_)->stats();
     logger_->info("recorded {}: {} scans ({} packets, {} not recordable), {} GNSS chunks ({} bytes), {} CAN frames "
-                  "({} not recordable){}",
+                  "({} not recordable), {} camera images{}",
                   (*recording_)->directory().string(), rs.lidar_scans, rs.lidar_packets, rs.lidar_not_recordable,
-                  rs.gnss_chunks, rs.gnss_bytes, rs.can_frames, rs.can_not_recordable,
+                  rs.gnss_chunks, rs.gnss_bytes, rs.can_frames, rs.can_not_recordable, rs.camera_images,
                   rs.first_error ? "" : "; stopped: " + rs.first_error.message());
   }
   send_status();
@@ -1103,6 +1130,29 @@ void SensorAgent::detection_loop() {
   detection_done_ = true;
 }
 
+void SensorAgent::camera_loop() {
+  log::RateLimitedLogger warn(logger_);
+  std::uint32_t sequence = 0;
+  while (!camera_stop_ && !app::StopSignal::requested() && !camera_->at_end()) {
+    Result<camera::CameraFrame> frame = camera_->read();
+    if (!frame) continue;  // counted by the camera (end of file, a failed grab, no sensor stamp)
+    Result<CompressedImage> image = camera_->compress(*frame);
+    if (!image) {
+      camera_failures_.fetch_add(1);
+      warn.warn("camera frame {} not encoded: {}", frame->index, image.status().to_string());
+      continue;
+    }
+    image->header.agent_id = config_.agent.id;
+    image->header.sequence_number = sequence++;
+    camera_frames_.fetch_add(1);
+    if (recording_) recording_->check((*recording_)->add_image(*image));
+    if (const Status s = output_->image(*image, image->header.sensor_stamp_ns); !s) {
+      counters_.publish_failures.fetch_add(1);
+      warn.warn("camera image publish failed: {}", s.to_string());
+    }
+  }
+}
+
 void SensorAgent::send_status() {
   const TimestampNs now_ns = wall_now_ns();
   const double window_s = std::max(1e-9, to_seconds(now_ns - previous_.at_ns));
@@ -1193,6 +1243,11 @@ void SensorAgent::log_summary() {
     const auto cc = can_bus_->counters();
     logger_->info("can: {} frames, {} rejected, {} bad; {} vehicle states", counters_.can_frames.load(), cc.rejected,
                   counters_.can_bad.load(), counters_.vehicle_published.load());
+  }
+  if (camera_) {
+    const auto& k = camera_->counters();
+    logger_->info("camera: {} frames, {} images published, {} read failures, {} encode failures",
+                  k.frames, camera_frames_.load(), k.read_failures, camera_failures_.load());
   }
 }
 

@@ -31,6 +31,7 @@ class AgentOutput {
   virtual Status ego_state(const EgoState& message, TimestampNs source_stamp_ns) = 0;
   virtual Status vehicle_state(const VehicleState& message, TimestampNs source_stamp_ns) = 0;
   virtual Status status(const AgentStatus& message, TimestampNs source_stamp_ns) = 0;
+  virtual Status image(const CompressedImage& message, TimestampNs source_stamp_ns) = 0;
   /// Readers of the detections (DDS); offline outputs have none to wait for.
   [[nodiscard]] virtual std::size_t matched_readers() const = 0;
   /// e.g. "fastdds domain 0", for the start-up log line.

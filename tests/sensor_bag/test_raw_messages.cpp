@@ -323,3 +323,35 @@ TEST(RawMessagesMapping, NonDecimalFrameIdIsRefused) {
 
 }  // namespace
 }  // namespace cooptraj::sensor_bag
+
+namespace cooptraj::sensor_bag {
+namespace {
+
+// sensor_msgs/CompressedImage, hand-computed: stamp 1 s + 2 ns, frame_id "cam"
+// (length 4 incl. NUL), format "jpeg" (length 5), then the data length aligned to 4.
+TEST(RawMessagesCdr, CompressedImageEncodesToHandComputedBytes) {
+  CompressedImageMessage m;
+  m.header.stamp_ns = kNsPerSecond + 2;
+  m.header.frame_id = "cam";
+  m.format = "jpeg";
+  m.data = {0xFF, 0xD8, 0xFF};
+  const std::vector<std::uint8_t> expected = {
+      0x00, 0x01, 0x00, 0x00,                          // encapsulation: CDR little endian
+      0x01, 0x00, 0x00, 0x00, 0x02, 0x00, 0x00, 0x00,  // sec, nanosec
+      0x04, 0x00, 0x00, 0x00, 'c',  'a',  'm',  0x00,  // frame_id
+      0x05, 0x00, 0x00, 0x00, 'j',  'p',  'e',  'g',  0x00,  // format
+      0x00, 0x00, 0x00,                                // padding to 4
+      0x03, 0x00, 0x00, 0x00, 0xFF, 0xD8, 0xFF};       // data
+  const auto cdr = encode_compressed_image_cdr(m);
+  ASSERT_TRUE(cdr) << cdr.status().to_string();
+  EXPECT_EQ(*cdr, expected);
+  const auto back = parse_compressed_image_cdr(*cdr);
+  ASSERT_TRUE(back) << back.status().to_string();
+  EXPECT_EQ(*back, m);
+  for (std::size_t n = 0; n < cdr->size(); ++n) {
+    EXPECT_FALSE(parse_compressed_image_cdr(std::span(cdr->data(), n))) << n << " bytes";
+  }
+}
+
+}  // namespace
+}  // namespace cooptraj::sensor_bag

@@ -10,7 +10,7 @@ add_dependencies(test_vertical_slice edge_agent fusion_server)
 # edge_agent on simulated sensor recordings (cooptraj-sim -> edge_agent -> DDS reader).
 cooptraj_add_test(test_edge_agent_sensors LABEL system
   SOURCES test_edge_agent_sensors.cpp
-  LIBS cooptraj::dds cooptraj::config
+  LIBS cooptraj::dds cooptraj::config cooptraj::bag cooptraj::sensor_bag cooptraj::camera
   TIMEOUT 120)
 target_include_directories(test_edge_agent_sensors PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_dependencies(test_edge_agent_sensors edge_agent cooptraj-sim)

@@ -18,7 +18,11 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/videoio.hpp>
+
+#include "cooptraj/bag/storage.hpp"
 #include "cooptraj/common/geometry.hpp"
+#include "cooptraj/sensor_bag/raw_messages.hpp"
 #include "dds_test_support.hpp"
 #include "process.hpp"
 
@@ -435,6 +439,49 @@ TEST_F(EdgeAgentSensors, RawSensorRecordingReplaysIntoTheSameDetections) {
     std::printf("%s: %zu live detection arrays, %zu replayed from the raw bag, %zu identical\n", agent.c_str(),
                 live.detections.size(), replay.detections.size(), same);
   }
+}
+
+// A camera (here a video file) runs beside the sensors: its frames are JPEG
+// compressed, published and recorded with the raw streams as
+// sensor_msgs/CompressedImage.
+TEST_F(EdgeAgentSensors, CameraFramesAreRecordedWithTheRawSensorStreams) {
+  ASSERT_NO_FATAL_FAILURE(simulate());
+  constexpr int kFrames = 12;
+  {
+    cv::VideoWriter writer((dir_ / "sim" / "front.avi").string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0,
+                           cv::Size(160, 120));
+    ASSERT_TRUE(writer.isOpened()) << "OpenCV cannot write MJPG .avi";
+    for (int i = 0; i < kFrames; ++i) writer.write(cv::Mat(120, 160, CV_8UC3, cv::Scalar(i * 20, 100, 200)));
+  }
+  const fs::path bag = dir_ / "raw_camera";
+  run_agent("sim_cav2.yaml", testing::test_domain_id(85), 0.0,
+            {"--set", "record.directory=" + bag.string(), "--set", "camera.source=front.avi", "--set",
+             "camera.frame_id=camera_front"});
+  EXPECT_NE(output_.find("camera: 12 frames, 12 images published"), std::string::npos) << output_;
+  const bag::BagReader reader(bag);
+  std::size_t images = 0;
+  for (const auto& t : reader.topic_stats()) {
+    if (t.topic.name != "/cav2/camera_front/image_raw/compressed") continue;
+    EXPECT_EQ(t.topic.type, "sensor_msgs/msg/CompressedImage");
+    images = t.message_count;
+  }
+  EXPECT_EQ(images, static_cast<std::size_t>(kFrames));
+  bag::ReadOptions only;
+  only.topics = {"/cav2/camera_front/image_raw/compressed"};
+  auto cursor = reader.messages(only);
+  bag::StoredMessage m;
+  std::size_t jpegs = 0;
+  for (;;) {
+    const Result<bool> more = cursor.next(m);
+    ASSERT_TRUE(more) << more.status().to_string();
+    if (!*more) break;
+    const auto image = sensor_bag::parse_compressed_image_cdr(m.cdr);
+    ASSERT_TRUE(image) << image.status().to_string();
+    EXPECT_EQ(image->format, "jpeg");
+    EXPECT_EQ(image->header.frame_id, "camera_front");
+    jpegs += image->data.size() > 2 && image->data[0] == 0xFF && image->data[1] == 0xD8 ? 1 : 0;
+  }
+  EXPECT_EQ(jpegs, static_cast<std::size_t>(kFrames));
 }
 
 TEST_F(EdgeAgentSensors, MissingRecordingFailsWithOneLineNamingIt) {

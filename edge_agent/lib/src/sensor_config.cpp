@@ -101,6 +101,7 @@ void bind(config::Node& n, TopicsSection& s) {
   n.optional("ego_state", s.ego_state);
   n.optional("vehicle_state", s.vehicle_state);
   n.optional("agent_status", s.agent_status);
+  n.optional("camera_image", s.camera_image);
 }
 
 void bind(config::Node& n, QosSection& s) {
@@ -109,6 +110,7 @@ void bind(config::Node& n, QosSection& s) {
   n.optional("ego_state", s.ego_state, profiles);
   n.optional("vehicle_state", s.vehicle_state, profiles);
   n.optional("agent_status", s.agent_status, profiles);
+  n.optional("camera_image", s.camera_image, profiles);
 }
 
 void bind(config::Node& n, RecordSection& s) {
@@ -142,6 +144,8 @@ void bind_sensor_sections(config::Node& n, SensorConfig& c) {
   n.optional("qos", c.qos);
   n.optional("record", c.record);
   n.optional("fault", c.fault);
+  c.camera_enabled = n.has("camera");
+  if (c.camera_enabled) n.optional("camera", c.camera);
   n.optional_duration("clock_offset", c.clock_offset_ns);
   if (c.gnss.input == "none" && !c.fixed_pose.enabled) {
     n.fail("fixed_pose", "gnss.input is none: a fixed_pose (surveyed pose of the agent) is required");

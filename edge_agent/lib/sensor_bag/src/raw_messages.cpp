@@ -158,6 +158,7 @@ bool fits_ros_time(TimestampNs ns) {
 
 constexpr std::string_view kCanWhat = "can_msgs/Frame";
 constexpr std::string_view kRawWhat = "RawBytes";
+constexpr std::string_view kImageWhat = "sensor_msgs/CompressedImage";
 
 }  // namespace
 
@@ -207,6 +208,31 @@ Result<RawBytesMessage> parse_raw_bytes_cdr(std::span<const std::uint8_t> bytes)
   std::uint32_t length = 0;
   std::span<const std::uint8_t> data;
   Status s = r.header(m.header);
+  if (s) s = r.u32(length, "data length");
+  if (s) s = r.bytes(length, data, "data");
+  if (!s) return s;
+  m.data.assign(data.begin(), data.end());
+  return m;
+}
+
+Result<std::vector<std::uint8_t>> encode_compressed_image_cdr(const CompressedImageMessage& message) {
+  CdrWriter w;
+  if (Status s = w.header(message.header, kImageWhat); !s) return s;
+  w.string(message.format);
+  w.u32(static_cast<std::uint32_t>(message.data.size()));
+  w.bytes(message.data);
+  return w.take();
+}
+
+Result<CompressedImageMessage> parse_compressed_image_cdr(std::span<const std::uint8_t> bytes) {
+  bool little = true;
+  if (Status s = read_encapsulation(bytes, kImageWhat, little); !s) return s;
+  CdrReader r(bytes.subspan(kEncapsulationBytes), little, kImageWhat);
+  CompressedImageMessage m;
+  std::uint32_t length = 0;
+  std::span<const std::uint8_t> data;
+  Status s = r.header(m.header);
+  if (s) s = r.string(m.format, "format");
   if (s) s = r.u32(length, "data length");
   if (s) s = r.bytes(length, data, "data");
   if (!s) return s;

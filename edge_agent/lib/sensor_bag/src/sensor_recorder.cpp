@@ -166,6 +166,34 @@ Status SensorRecorder::add_can_frame(const can::CanFrame& frame) {
   return Status::ok();
 }
 
+Status SensorRecorder::add_image(const CompressedImage& image) {
+  const std::lock_guard lock(mutex_);
+  if (!recording_locked()) return refuse_locked();
+  if (image.data.empty()) {
+    ++stats_.camera_not_recordable;
+    return {StatusCode::kInvalidArgument, "empty camera image"};
+  }
+  CompressedImageMessage m;
+  m.header.stamp_ns = image.header.sensor_stamp_ns;
+  m.header.frame_id = image.header.frame_id;
+  m.format = image.format;
+  m.data = image.data;
+  Result<std::vector<std::uint8_t>> cdr = encode_compressed_image_cdr(m);
+  if (!cdr) {
+    ++stats_.camera_not_recordable;
+    return cdr.status();
+  }
+  std::string name = image.header.frame_id.empty() ? "camera" : image.header.frame_id;
+  for (char& c : name) {
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_')) c = '_';
+  }
+  const std::string topic = normalize_topic_prefix(config_.topic_prefix) + "/" + name + "/image_raw/compressed";
+  Topic& t = images_.try_emplace(topic, Topic{topic, kCompressedImageType, std::nullopt}).first->second;
+  if (Status s = write_locked(t, image.header.receive_stamp_ns, image.header.sensor_stamp_ns, *cdr); !s) return s;
+  ++stats_.camera_images;
+  return Status::ok();
+}
+
 Status SensorRecorder::commit() {
   const std::lock_guard lock(mutex_);
   if (!recording_locked()) return refuse_locked();

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <string>
 
+#include "cooptraj/camera/camera.hpp"
 #include "cooptraj/common/time.hpp"
 #include "cooptraj/config/config.hpp"
 #include "cooptraj/edge/detection_stage.hpp"
@@ -92,6 +93,7 @@ struct TopicsSection {
   std::string ego_state = "cooptraj/ego_state";
   std::string vehicle_state = "cooptraj/vehicle_state";
   std::string agent_status = "cooptraj/agent_status";
+  std::string camera_image = "cooptraj/camera/image";
 };
 void bind(config::Node& node, TopicsSection& section);
 
@@ -101,6 +103,7 @@ struct QosSection {
   std::string ego_state = "reliable";
   std::string vehicle_state = "reliable";
   std::string agent_status = "reliable";
+  std::string camera_image = "sensor_stream";
 };
 void bind(config::Node& node, QosSection& section);
 
@@ -138,6 +141,11 @@ struct SensorConfig {
   QosSection qos;
   RecordSection record;                 ///< `record:` raw sensor recording (off without a directory)
   FaultSection fault;                   ///< `fault:` injected pose noise / latency (robustness runs)
+  /// `camera:` (camera::CameraConfig keys; source relative to source.data_dir when a file): JPEG
+  /// frames published on topics.camera_image and recorded with the raw sensor streams. Not used
+  /// for detection; paced by the device (or camera.file_realtime), not by the replay timeline.
+  bool camera_enabled = false;
+  camera::CameraConfig camera;
   /// Agent (LiDAR / CAN) clock minus GNSS time [ns]: a LiDAR stamp t is looked
   /// up in the pose buffer at t - clock_offset. Reported in AgentStatus.
   DurationNs clock_offset_ns = 0;

@@ -35,6 +35,8 @@ inline constexpr std::string_view kCanFrameType = "can_msgs/msg/Frame";
 inline constexpr std::string_view kRawBytesType = "cooptraj_msgs/msg/RawBytes";
 /// ROS type name of a Velodyne scan message (codec in cooptraj/lidar/velodyne_scan_cdr.hpp).
 inline constexpr std::string_view kVelodyneScanType = "velodyne_msgs/msg/VelodyneScan";
+/// ROS 2 type of a compressed camera frame (what image_transport's compressed plugin publishes).
+inline constexpr std::string_view kCompressedImageType = "sensor_msgs/msg/CompressedImage";
 
 /// std_msgs/msg/Header.
 struct RosHeader {
@@ -62,6 +64,19 @@ struct RawBytesMessage {
   std::vector<std::uint8_t> data;
   bool operator==(const RawBytesMessage&) const = default;
 };
+
+/// sensor_msgs/msg/CompressedImage: header, format ("jpeg", "png"), data.
+struct CompressedImageMessage {
+  RosHeader header;
+  std::string format;
+  std::vector<std::uint8_t> data;
+  bool operator==(const CompressedImageMessage&) const = default;
+};
+
+/// sensor_msgs/CompressedImage as little-endian CDR (kOutOfRange for a stamp outside builtin_interfaces/Time).
+[[nodiscard]] Result<std::vector<std::uint8_t>> encode_compressed_image_cdr(const CompressedImageMessage& message);
+/// Parses it (LE or BE); kTruncated / kInvalidArgument like the other parsers.
+[[nodiscard]] Result<CompressedImageMessage> parse_compressed_image_cdr(std::span<const std::uint8_t> bytes);
 
 /// Serialises `message` as little-endian CDR with its 4-byte encapsulation
 /// header. kOutOfRange when the stamp's seconds do not fit builtin_interfaces/Time (int32).

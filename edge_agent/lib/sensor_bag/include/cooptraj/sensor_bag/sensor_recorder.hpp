@@ -10,6 +10,7 @@
 ///   <prefix>/velodyne_packets  velodyne_msgs/msg/VelodyneScan
 ///   <prefix>/gnss/raw          cooptraj_msgs/msg/RawBytes
 ///   <prefix>/can/frames        can_msgs/msg/Frame
+///   <prefix>/<camera frame_id>/image_raw/compressed  sensor_msgs/msg/CompressedImage
 ///
 /// Bag timestamps of the lidar and GNSS streams never step back (a step back
 /// of the host clock is held at the previous stamp and counted): the bag is
@@ -23,6 +24,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -32,6 +34,7 @@
 #include "cooptraj/bag/format.hpp"
 #include "cooptraj/bag/storage.hpp"
 #include "cooptraj/can/frame.hpp"
+#include "cooptraj/common/messages.hpp"
 #include "cooptraj/common/status.hpp"
 #include "cooptraj/common/time.hpp"
 #include "cooptraj/gnss_io/byte_source.hpp"
@@ -76,6 +79,8 @@ struct SensorRecorderStats {
   std::uint64_t gnss_not_recordable = 0;      ///< empty chunks, stamps outside builtin_interfaces/Time
   std::uint64_t can_frames = 0;               ///< can_msgs/Frame messages written
   std::uint64_t can_not_recordable = 0;       ///< CAN FD frames, stamps outside builtin_interfaces/Time
+  std::uint64_t camera_images = 0;            ///< sensor_msgs/CompressedImage messages written
+  std::uint64_t camera_not_recordable = 0;    ///< empty images, stamps outside builtin_interfaces/Time
   std::uint64_t bag_bytes = 0;                ///< CDR bytes handed to the bag [bytes]
   std::uint64_t stamps_held_back = 0;         ///< lidar/GNSS bag stamps raised to keep the stream order
   std::uint64_t refused_after_failure = 0;    ///< calls refused because recording had stopped
@@ -109,6 +114,10 @@ class SensorRecorder {
   /// timestamp = sensor stamp (0 when none). kInvalidArgument for CAN FD (counted).
   Status add_can_frame(const can::CanFrame& frame);
 
+  /// Records a compressed camera frame on `<prefix>/<frame_id>/image_raw/compressed` (frame_id
+  /// from its header, characters outside [A-Za-z0-9_] replaced by '_'); bag timestamp = its
+  /// receive stamp, bag source timestamp = its sensor stamp. kInvalidArgument for an empty image (counted).
+  Status add_image(const CompressedImage& image);
   /// Commits the open transaction (call on a timer: bounds what a crash loses).
   Status commit();
   /// Rewrites metadata.yaml from what was written so far.
@@ -154,6 +163,7 @@ class SensorRecorder {
   Topic lidar_;
   Topic gnss_;
   Topic can_;
+  std::map<std::string, Topic> images_;  ///< per camera frame_id
   std::vector<lidar::VelodyneScanPacket> pending_;
   TimestampNs last_lidar_bag_ns_ = 0;
   TimestampNs last_gnss_bag_ns_ = 0;
