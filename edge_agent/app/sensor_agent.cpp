@@ -314,22 +314,32 @@ class GnssSampleSource {
   Recording* recording_ = nullptr;
 };
 
-/// The text of an INS CSV table from a file or a rosbag2 RawBytes stream.
+/// The text of an INS CSV table recorded as a rosbag2 RawBytes stream.
 std::string ins_csv_text(gnss_io::ByteSource& source) {
   std::string text;
   gnss_io::ByteChunk chunk;
   while (!source.at_end()) {
-    if (source.read(chunk, 0)) text.append(chunk.bytes.begin(), chunk.bytes.end());
+    const Status s = source.read(chunk, 0);
+    if (s) {
+      text.append(chunk.bytes.begin(), chunk.bytes.end());
+    } else if (s.code() == StatusCode::kIoError) {
+      throw IoError("gnss.path: " + source.describe() + ": " + s.message());
+    }
   }
   return text;
 }
 
 class InsCsvSource final : public GnssSampleSource {
  public:
-  /// `text`: the whole table (a file, or the chunks of a recording); `path` names it.
-  InsCsvSource(const fs::path& path, std::string text, const gnss::InsCsvConfig& config)
-      : path_(path), text_(std::move(text)), in_(text_), reader_(in_, config, path.string()),
-        warn_(log::get("edge_agent")) {}
+  /// Reads the table file `path`.
+  InsCsvSource(const fs::path& path, const gnss::InsCsvConfig& config)
+      : InsCsvSource(path, std::make_unique<std::ifstream>(path), config) {}
+  /// Reads a table held in memory (the chunks of a recording); `name` names it.
+  InsCsvSource(const fs::path& name, std::string text, const gnss::InsCsvConfig& config)
+      : InsCsvSource(name, std::make_unique<std::istringstream>(text), config) {
+    text_ = std::move(text);
+    in_memory_ = true;
+  }
   std::optional<gnss::GnssSample> next() override {
     while (auto r = reader_.next()) {
       if (r->is_ok()) {
@@ -347,20 +357,36 @@ class InsCsvSource final : public GnssSampleSource {
   [[nodiscard]] std::uint64_t problems() const override { return reader_.stats().malformed; }
 
  private:
+  InsCsvSource(const fs::path& path, std::unique_ptr<std::istream> in, const gnss::InsCsvConfig& config)
+      : path_(path), in_(std::move(in)), reader_((check_open(), *in_), config, path.string()),
+        warn_(log::get("edge_agent")) {}
+  void check_open() const {
+    if (!*in_) throw IoError("gnss.path: cannot open '" + path_.string() + "'");
+  }
   /// A table has no arrival times: it is recorded as it is, in chunks, at its first fix's time.
   void record(std::optional<TimestampNs> first_stamp_ns) {
     recorded_ = true;
-    constexpr std::size_t kChunk = 64 * 1024;
-    for (std::size_t at = 0; at < text_.size(); at += kChunk) {
-      gnss_io::ByteChunk c;
-      c.bytes.assign(text_.begin() + static_cast<std::ptrdiff_t>(at),
-                     text_.begin() + static_cast<std::ptrdiff_t>(std::min(text_.size(), at + kChunk)));
-      recording_->check((*recording_)->add_gnss_chunk(c, first_stamp_ns.value_or(wall_now_ns())));
+    const TimestampNs stamp_ns = first_stamp_ns.value_or(wall_now_ns());
+    if (in_memory_) {
+      gnss_io::MemoryByteSource memory({gnss_io::ByteChunk{{text_.begin(), text_.end()}, false, 0, 0}});
+      record_all(memory, stamp_ns);
+    } else {
+      gnss_io::FileByteSource file(path_, 64 * 1024);  // a second reader: the table is never held in memory
+      record_all(file, stamp_ns);
+    }
+  }
+  void record_all(gnss_io::ByteSource& source, TimestampNs stamp_ns) {
+    gnss_io::ByteChunk c;
+    while (!source.at_end()) {
+      const Status s = source.read(c, 0);
+      if (s) recording_->check((*recording_)->add_gnss_chunk(c, stamp_ns));
+      if (s.code() == StatusCode::kIoError) break;
     }
   }
   fs::path path_;
-  std::string text_;
-  std::istringstream in_;
+  std::string text_;  ///< a table from a recording
+  bool in_memory_ = false;
+  std::unique_ptr<std::istream> in_;
   bool recorded_ = false;
   gnss::InsCsvReader reader_;
   log::RateLimitedLogger warn_;
@@ -462,15 +488,11 @@ gnss::InsCsvConfig ins_csv_config(const GnssSection& s) {
 std::unique_ptr<GnssSampleSource> open_gnss(const GnssSection& s, const fs::path& data_dir) {
   if (s.format == "ins_csv") {
     const fs::path path = app::resolve_path(data_dir, s.path);
-    std::string text;
     if (s.input == "rosbag2") {
       sensor_bag::BagByteSource bag(existing_bag(path, "gnss.path"), s.topic);
-      text = ins_csv_text(bag);
-    } else {
-      gnss_io::FileByteSource file(existing(path, "gnss.path"));
-      text = ins_csv_text(file);
+      return std::make_unique<InsCsvSource>(path, ins_csv_text(bag), ins_csv_config(s));
     }
-    return std::make_unique<InsCsvSource>(path, std::move(text), ins_csv_config(s));
+    return std::make_unique<InsCsvSource>(existing(path, "gnss.path"), ins_csv_config(s));
   }
   gnss::StreamDecoderConfig dc;
   dc.format = s.format == "novatel" ? gnss::StreamFormat::kNovatel

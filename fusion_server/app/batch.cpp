@@ -118,6 +118,22 @@ struct TimedMessage {
   std::variant<const DetectionArray*, const EgoState*> message;
 };
 
+/// Every agent's messages on one timeline, ordered by the agents' receive
+/// stamps (stable: an agent's own order is kept); `agent_count` = distinct agents.
+std::vector<TimedMessage> merge_timeline(const std::vector<AgentMessages>& agents, std::size_t& agent_count) {
+  std::map<std::string, std::size_t> agent_index;
+  std::vector<TimedMessage> timeline;
+  for (const auto& a : agents) {
+    const std::size_t idx = agent_index.try_emplace(a.agent_id, agent_index.size()).first->second;
+    for (const auto& d : a.detections) timeline.push_back({d.header.receive_stamp_ns, idx, &d});
+    for (const auto& e : a.ego_states) timeline.push_back({e.header.receive_stamp_ns, idx, &e});
+  }
+  std::stable_sort(timeline.begin(), timeline.end(),
+                   [](const TimedMessage& a, const TimedMessage& b) { return a.receive_ns < b.receive_ns; });
+  agent_count = agent_index.size();
+  return timeline;
+}
+
 }  // namespace
 
 std::vector<AgentMessages> read_dds_recording(const fs::path& bag_path, std::uint64_t& bad_samples) {
@@ -194,16 +210,8 @@ int run_batch(const FusionServerConfig& config, const fs::path& config_dir, cons
   for (auto& a : process_agents(inputs, *logger)) agents.push_back(std::move(a));
   const double agents_s = seconds_since(t_agents);
 
-  // ---- one timeline, ordered by the agents' receive stamps -----------------------------
-  std::map<std::string, std::size_t> agent_index;
-  std::vector<TimedMessage> timeline;
-  for (const auto& a : agents) {
-    const std::size_t idx = agent_index.try_emplace(a.agent_id, agent_index.size()).first->second;
-    for (const auto& d : a.detections) timeline.push_back({d.header.receive_stamp_ns, idx, &d});
-    for (const auto& e : a.ego_states) timeline.push_back({e.header.receive_stamp_ns, idx, &e});
-  }
-  std::stable_sort(timeline.begin(), timeline.end(),
-                   [](const TimedMessage& a, const TimedMessage& b) { return a.receive_ns < b.receive_ns; });
+  std::size_t agent_count = 0;
+  const std::vector<TimedMessage> timeline = merge_timeline(agents, agent_count);
   if (timeline.empty()) throw IoError("batch: the inputs hold no detection or ego-state message");
   const TimestampNs data_start_ns = timeline.front().receive_ns;
   const TimestampNs data_end_ns = timeline.back().receive_ns;
@@ -215,7 +223,7 @@ int run_batch(const FusionServerConfig& config, const fs::path& config_dir, cons
   AgentRegistry registry({config.stale_after_ns});
   ServerCounters counters;
   engine::TickSchedule schedule(config.engine.pipeline.sync.period_ns, kMaxCatchUpTicks);
-  std::vector<TimestampNs> newest(agent_index.size(), std::numeric_limits<TimestampNs>::min());
+  std::vector<TimestampNs> newest(agent_count, std::numeric_limits<TimestampNs>::min());
   std::vector<MapDetection> pending;
   const auto t_fusion = Steady::now();
   Status output_status = Status::ok();
@@ -232,7 +240,7 @@ int run_batch(const FusionServerConfig& config, const fs::path& config_dir, cons
   log::RateLimitedLogger limited(logger);
   TimestampNs fastest_ns = std::numeric_limits<TimestampNs>::min();
   for (const TimedMessage& m : timeline) {
-    if (!output_status) break;
+    if (!output_status || app::StopSignal::requested()) break;
     const auto* d = std::get_if<const DetectionArray*>(&m.message);
     const MessageHeader& header = d ? (*d)->header : std::get<const EgoState*>(m.message)->header;
     const Stream stream = d ? Stream::kDetections : Stream::kEgoState;
@@ -277,7 +285,7 @@ int run_batch(const FusionServerConfig& config, const fs::path& config_dir, cons
   std::ofstream(config.output.directory / "summary.json") << summary.dump(2) << '\n';
   logger->info("batch: {:.1f} s of data from {} agents in {:.2f} s ({:.1f}x real time: read {:.2f} s, agents {:.2f} s, "
                "fusion {:.2f} s); {} ticks, {} rows",
-               data_s, agent_index.size(), total_s, total_s > 0 ? data_s / total_s : 0.0, read_s, agents_s, fusion_s,
+               data_s, agent_count, total_s, total_s > 0 ? data_s / total_s : 0.0, read_s, agents_s, fusion_s,
                counters.ticks.load(), counters.rows.load());
   if (!output_status) throw IoError(output_status.message());
   return exit_code::kOk;
