@@ -31,8 +31,12 @@ engine:
     # scenario: MOTA 0.567 -> 0.627, ID switches 36 -> 26.
     birth_exclusion_m: 6.0
     # A track unseen for 0.5 s is dropped (default 1 s): coasted freeway tracks drift metres off. Batch
-    # of the default drive (seed 1): MOTA 0.687 -> 0.705, ID switches 24 -> 28; 0.3 s: 0.711 / 28.
+    # of the default drive (seed 1): MOTA 0.687 -> 0.705, ID switches 24 -> 28; 0.3 s: 0.711 / 28;
+    # seed 2 (with the 4 m gate): 0.730 -> 0.744.
     max_coast: 500ms
+    # Association gate 4 m (default 3 m): partial views move a box's centre by metres between frames.
+    # Batch of the default drive, seeds 1 / 2: MOTA 0.705 -> 0.730 / 0.732 -> 0.744 (5 m: 0.724 / 0.726).
+    max_distance_m: 4.0
 output:
   directory: out/demo
 run:
