@@ -69,21 +69,22 @@ cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; }
 trap cleanup EXIT INT TERM
 rm -f "$OUT"/tracks*.csv "$OUT"/tracks*.jsonl "$OUT"/detections*.csv "$OUT/summary.json"
 echo "demo: fusion_server + cav1, rsu (Fast DDS) + cav2 (Cyclone DDS) on loopback domain $DOMAIN, replay x$SPEED [$(elapsed)]"
-"$BIN/fusion_server" run -c "$CONFIG/sim_server.yaml" --set "dds.domain_id=$DOMAIN" --set "output.directory=$OUT" \
-  --set "world.map=$SIM/map.osm" "${SERVER_SET[@]}" >"$LOGS/fusion_server.log" 2>&1 &
-server=$!
-pids+=("$server")
-# The DDS traffic of the run, recorded as a rosbag2 sqlite3 bag (cooptraj-bag info "$OUT/bag").
+# The DDS traffic of the run, recorded as a rosbag2 sqlite3 bag (cooptraj-bag info "$OUT/bag"); started
+# first, so that it has matched every writer before the agents' first frame (the topics are volatile).
 rm -rf "$OUT/bag"
 "$BIN/cooptraj-bag" record -o "$OUT/bag" --domain "$DOMAIN" --profile-file "$ROOT/deploy/dds/fastdds_profiles.xml" \
   --fastdds-profile cooptraj_participant_loopback >"$LOGS/bag.log" 2>&1 &
 recorder=$!
+"$BIN/fusion_server" run -c "$CONFIG/sim_server.yaml" --set "dds.domain_id=$DOMAIN" --set "output.directory=$OUT" \
+  --set "world.map=$SIM/map.osm" "${SERVER_SET[@]}" >"$LOGS/fusion_server.log" 2>&1 &
+server=$!
+pids+=("$server")
 # Loopback-only DDS profiles (nothing leaves this machine); CAV2 speaks Cyclone DDS to show interop.
 FASTDDS_LOOPBACK=(--set "dds.vendor=fastdds" --set "dds.config_file=$ROOT/deploy/dds/fastdds_profiles.xml"
   --set "dds.fastdds_participant_profile=cooptraj_participant_loopback")
 CYCLONE_LOOPBACK=(--set "dds.vendor=cyclonedds" --set "dds.config_file=$ROOT/deploy/dds/cyclonedds_loopback.xml")
 # One timeline for the three agents (an agent restarted mid-drive rejoins it in step).
-START_AT=$(($(date +%s%N) + 3000000000))
+START_AT=$(($(date +%s%N) + 5000000000))  # 5 s: DDS discovery of every participant on loopback
 declare -A FAULTS=()
 if [[ $ROBUSTNESS -eq 1 ]]; then
   FAULTS[cav1]="--set fault.pose_noise_m=0.5 --set fault.pose_noise_deg=1.0"
@@ -107,7 +108,7 @@ done
 status=0
 if [[ $ROBUSTNESS -eq 1 ]]; then
   # CAV2 dies a third into the drive and comes back 10 s (of drive time) later, in step.
-  kill_after=$(awk -v d="$DURATION" -v s="$SPEED" 'BEGIN { printf "%.3f", 3 + d / 3 / s }')
+  kill_after=$(awk -v d="$DURATION" -v s="$SPEED" 'BEGIN { printf "%.3f", 5 + d / 3 / s }')
   back_after=$(awk -v s="$SPEED" 'BEGIN { printf "%.3f", 10 / s }')
   skip_s=$(awk -v d="$DURATION" 'BEGIN { printf "%.3f", d / 3 + 10 }')
   sleep "$kill_after"
