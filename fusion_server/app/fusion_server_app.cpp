@@ -283,7 +283,7 @@ int run_fusion_server(const FusionServerConfig& config, const std::filesystem::p
         counters.ticks_skipped += static_cast<std::uint64_t>(due.skipped);
         logger->warn("clock jumped ahead; {} ticks skipped", due.skipped);
       }
-      for (const TimestampNs t : due.ticks_ns) run_tick(t);
+      for (const TimestampNs tick_ns : due.ticks_ns) run_tick(tick_ns);
       if (ingest_done.load() && engine_queue.size() == 0) break;
       engine_queue.wait(std::chrono::milliseconds(data_clock ? 20 : 10));
     }

@@ -72,11 +72,5 @@ EngineTick FusionEngine::tick(TimestampNs tick_ns) {
   return out;
 }
 
-TimestampNs FusionEngine::next_tick_at_or_after(TimestampNs t_ns) const {
-  // Ticks sit on multiples of the period since the epoch, like the synchronizer's grid.
-  const DurationNs period = config_.pipeline.sync.period_ns;
-  const TimestampNs floor = (t_ns / period) * period - (t_ns % period < 0 ? period : 0);
-  return floor == t_ns ? t_ns : floor + period;
-}
 
 }  // namespace cooptraj::engine

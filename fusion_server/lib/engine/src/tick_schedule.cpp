@@ -2,14 +2,15 @@
 
 #include <algorithm>
 
+#include "cooptraj/pipeline/sync.hpp"
+
 namespace cooptraj::engine {
 
 TickSchedule::TickSchedule(DurationNs period_ns, std::int64_t max_catch_up_ticks)
     : period_ns_(std::max<DurationNs>(1, period_ns)), max_catch_up_ticks_(std::max<std::int64_t>(1, max_catch_up_ticks)) {}
 
 TimestampNs TickSchedule::at_or_after(TimestampNs t_ns) const noexcept {
-  const TimestampNs floor = (t_ns / period_ns_) * period_ns_ - (t_ns % period_ns_ < 0 ? period_ns_ : 0);
-  return floor == t_ns ? t_ns : floor + period_ns_;
+  return pipeline::grid_tick_at_or_after(t_ns, period_ns_);
 }
 
 DueTicks TickSchedule::advance(TimestampNs now_ns) {

@@ -173,11 +173,4 @@ std::vector<AgentClockStatus> FrameSynchronizer::agent_status() const {
   return out;
 }
 
-TimestampNs FrameSynchronizer::next_tick_at_or_after(TimestampNs t_ns) const {
-  const DurationNs p = config_.period_ns;
-  TimestampNs q = t_ns / p;  // truncates toward zero
-  if (q * p < t_ns) ++q;
-  return q * p;
-}
-
 }  // namespace cooptraj::pipeline

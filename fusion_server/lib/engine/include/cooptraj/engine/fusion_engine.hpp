@@ -65,8 +65,6 @@ class FusionEngine {
   /// cadence and latency budget).
   EngineTick tick(TimestampNs tick_ns);
 
-  /// The first tick time at or after `t_ns` on the cadence grid.
-  [[nodiscard]] TimestampNs next_tick_at_or_after(TimestampNs t_ns) const;
   [[nodiscard]] const pipeline::FusionPipeline& pipeline() const noexcept { return pipeline_; }
   /// Runs the per-agent conversion of each tick through `parallel_for` (see
   /// pipeline::FusionPipeline::set_parallel_for).

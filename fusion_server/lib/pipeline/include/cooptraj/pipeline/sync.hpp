@@ -120,6 +120,14 @@ struct SyncedTick {
   std::vector<SyncedFrame> frames;  ///< at most one per agent, ordered by agent id
 };
 
+/// The first multiple of `period_ns` (> 0) at or after `t_ns` [ns]: the
+/// fusion cadence grid, shared by the synchronizer and the tick schedule.
+[[nodiscard]] inline TimestampNs grid_tick_at_or_after(TimestampNs t_ns, DurationNs period_ns) noexcept {
+  TimestampNs q = t_ns / period_ns;  // truncates toward zero
+  if (q * period_ns < t_ns) ++q;
+  return q * period_ns;
+}
+
 /// Buffers frames per agent and hands each tick its frames (see file comment).
 class FrameSynchronizer {
  public:
@@ -142,7 +150,9 @@ class FrameSynchronizer {
   [[nodiscard]] std::vector<AgentClockStatus> agent_status() const;
   /// Server time of the first tick at or after `t_ns` on the cadence grid
   /// (multiples of period_ns since the epoch) [ns].
-  [[nodiscard]] TimestampNs next_tick_at_or_after(TimestampNs t_ns) const;
+  [[nodiscard]] TimestampNs next_tick_at_or_after(TimestampNs t_ns) const {
+    return grid_tick_at_or_after(t_ns, config_.period_ns);
+  }
   [[nodiscard]] const SyncConfig& config() const noexcept { return config_; }
 
  private:
