@@ -163,23 +163,27 @@ Status BagWriter::open_file() {
   topic_in_file_.assign(metadata_.topics_with_message_count.size(), false);
   // Every topic known so far is declared in each file, as rosbag2 does after a split.
   for (std::size_t i = 0; i < metadata_.topics_with_message_count.size(); ++i) {
-    sqlite3_stmt* st = nullptr;
-    const TopicInfo& t = metadata_.topics_with_message_count[i].topic;
-    rc = sqlite3_prepare_v2(db_, "INSERT INTO topics(id,name,type,serialization_format,offered_qos_profiles) "
-                                 "VALUES(?,?,?,?,?)", -1, &st, nullptr);
-    if (rc == SQLITE_OK) {
-      sqlite3_bind_int64(st, 1, static_cast<sqlite3_int64>(i + 1));
-      sqlite3_bind_text(st, 2, t.name.c_str(), -1, SQLITE_TRANSIENT);
-      sqlite3_bind_text(st, 3, t.type.c_str(), -1, SQLITE_TRANSIENT);
-      sqlite3_bind_text(st, 4, t.serialization_format.c_str(), -1, SQLITE_TRANSIENT);
-      sqlite3_bind_text(st, 5, t.offered_qos_profiles.c_str(), -1, SQLITE_TRANSIENT);
-      rc = sqlite3_step(st);
-    }
-    sqlite3_finalize(st);
+    rc = insert_topic_row(i + 1, metadata_.topics_with_message_count[i].topic);
     if (rc != SQLITE_DONE) return fail(sqlite_status(db_, rc, path, "insert topic"));
     topic_in_file_[i] = true;
   }
   return commit();
+}
+
+int BagWriter::insert_topic_row(std::size_t id, const TopicInfo& topic) {
+  sqlite3_stmt* st = nullptr;
+  int rc = sqlite3_prepare_v2(db_, "INSERT INTO topics(id,name,type,serialization_format,offered_qos_profiles) "
+                                   "VALUES(?,?,?,?,?)", -1, &st, nullptr);
+  if (rc == SQLITE_OK) {
+    sqlite3_bind_int64(st, 1, static_cast<sqlite3_int64>(id));
+    sqlite3_bind_text(st, 2, topic.name.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_text(st, 3, topic.type.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_text(st, 4, topic.serialization_format.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_text(st, 5, topic.offered_qos_profiles.c_str(), -1, SQLITE_TRANSIENT);
+    rc = sqlite3_step(st);
+  }
+  sqlite3_finalize(st);
+  return rc;
 }
 
 Status BagWriter::close_file() {
@@ -214,18 +218,7 @@ Result<std::size_t> BagWriter::add_topic(const TopicInfo& topic) {
   if (!failure_.is_ok()) return failure_;
   if (closed_) return Status{StatusCode::kUnavailable, "bag " + directory_.string() + " is closed"};
   if (Status s = begin_if_needed(); !s) return s;
-  sqlite3_stmt* st = nullptr;
-  int rc = sqlite3_prepare_v2(db_, "INSERT INTO topics(id,name,type,serialization_format,offered_qos_profiles) "
-                                   "VALUES(?,?,?,?,?)", -1, &st, nullptr);
-  if (rc == SQLITE_OK) {
-    sqlite3_bind_int64(st, 1, static_cast<sqlite3_int64>(topics.size() + 1));
-    sqlite3_bind_text(st, 2, topic.name.c_str(), -1, SQLITE_TRANSIENT);
-    sqlite3_bind_text(st, 3, topic.type.c_str(), -1, SQLITE_TRANSIENT);
-    sqlite3_bind_text(st, 4, topic.serialization_format.c_str(), -1, SQLITE_TRANSIENT);
-    sqlite3_bind_text(st, 5, topic.offered_qos_profiles.c_str(), -1, SQLITE_TRANSIENT);
-    rc = sqlite3_step(st);
-  }
-  sqlite3_finalize(st);
+  const int rc = insert_topic_row(topics.size() + 1, topic);
   if (rc != SQLITE_DONE) {
     return fail(sqlite_status(db_, rc, directory_ / metadata_.relative_file_paths.back(), "insert topic"));
   }

@@ -87,6 +87,8 @@ class BagWriter {
  private:
   Status open_file();
   Status close_file();
+  /// Inserts one row of the topics table of the open file; the sqlite result (SQLITE_DONE on success).
+  int insert_topic_row(std::size_t id, const TopicInfo& topic);
   Status fail(Status status);
   Status exec(const char* sql);
   Status begin_if_needed();
