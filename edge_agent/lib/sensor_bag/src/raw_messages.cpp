@@ -73,6 +73,15 @@ class CdrReader {
     out.assign(reinterpret_cast<const char*>(chars.data()), chars.size() - 1);
     return Status::ok();
   }
+  /// uint8[]: a uint32 length, then the bytes.
+  Status byte_sequence(std::vector<std::uint8_t>& out, const char* length_field, const char* field) {
+    std::uint32_t length = 0;
+    std::span<const std::uint8_t> data;
+    if (Status s = u32(length, length_field); !s) return s;
+    if (Status s = bytes(length, data, field); !s) return s;
+    out.assign(data.begin(), data.end());
+    return Status::ok();
+  }
   Status header(RosHeader& h) {
     if (Status s = time(h.stamp_ns, "header.stamp"); !s) return s;
     return string(h.frame_id, "header.frame_id");
@@ -122,6 +131,11 @@ class CdrWriter {
   }
   void u8(std::uint8_t v) { out_.push_back(v); }
   void bytes(std::span<const std::uint8_t> b) { out_.insert(out_.end(), b.begin(), b.end()); }
+  /// uint8[]: a uint32 length, then the bytes.
+  void byte_sequence(std::span<const std::uint8_t> b) {
+    u32(static_cast<std::uint32_t>(b.size()));
+    bytes(b);
+  }
   void string(const std::string& s) {
     u32(static_cast<std::uint32_t>(s.size() + 1));
     out_.insert(out_.end(), s.begin(), s.end());
@@ -195,8 +209,7 @@ Result<CanFrameMessage> parse_can_frame_cdr(std::span<const std::uint8_t> bytes)
 Result<std::vector<std::uint8_t>> encode_raw_bytes_cdr(const RawBytesMessage& message) {
   CdrWriter w;
   if (Status s = w.header(message.header, kRawWhat); !s) return s;
-  w.u32(static_cast<std::uint32_t>(message.data.size()));
-  w.bytes(message.data);
+  w.byte_sequence(message.data);
   return w.take();
 }
 
@@ -205,13 +218,9 @@ Result<RawBytesMessage> parse_raw_bytes_cdr(std::span<const std::uint8_t> bytes)
   if (Status s = read_encapsulation(bytes, kRawWhat, little); !s) return s;
   CdrReader r(bytes.subspan(kEncapsulationBytes), little, kRawWhat);
   RawBytesMessage m;
-  std::uint32_t length = 0;
-  std::span<const std::uint8_t> data;
   Status s = r.header(m.header);
-  if (s) s = r.u32(length, "data length");
-  if (s) s = r.bytes(length, data, "data");
+  if (s) s = r.byte_sequence(m.data, "data length", "data");
   if (!s) return s;
-  m.data.assign(data.begin(), data.end());
   return m;
 }
 
@@ -219,8 +228,7 @@ Result<std::vector<std::uint8_t>> encode_compressed_image_cdr(const CompressedIm
   CdrWriter w;
   if (Status s = w.header(message.header, kImageWhat); !s) return s;
   w.string(message.format);
-  w.u32(static_cast<std::uint32_t>(message.data.size()));
-  w.bytes(message.data);
+  w.byte_sequence(message.data);
   return w.take();
 }
 
@@ -229,14 +237,10 @@ Result<CompressedImageMessage> parse_compressed_image_cdr(std::span<const std::u
   if (Status s = read_encapsulation(bytes, kImageWhat, little); !s) return s;
   CdrReader r(bytes.subspan(kEncapsulationBytes), little, kImageWhat);
   CompressedImageMessage m;
-  std::uint32_t length = 0;
-  std::span<const std::uint8_t> data;
   Status s = r.header(m.header);
   if (s) s = r.string(m.format, "format");
-  if (s) s = r.u32(length, "data length");
-  if (s) s = r.bytes(length, data, "data");
+  if (s) s = r.byte_sequence(m.data, "data length", "data");
   if (!s) return s;
-  m.data.assign(data.begin(), data.end());
   return m;
 }
 
