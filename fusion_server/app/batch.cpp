@@ -65,9 +65,12 @@ std::vector<AgentMessages> process_agents(const BatchInputs& inputs, spdlog::log
   configs.reserve(n);
   for (const auto& path : inputs.agent_configs) {  // every config is checked before any agent runs
     // Overrides "ID:key=value" apply to the agent with that agent.id only (its id is read first).
-    const auto base = config::load_file<edge::EdgeAgentConfig>(path, {}, global_overrides(inputs.agent_overrides));
-    configs.push_back(
-        config::load_file<edge::EdgeAgentConfig>(path, {}, agent_overrides(inputs.agent_overrides, base.agent.id)));
+    auto agent = config::load_file<edge::EdgeAgentConfig>(path, {}, global_overrides(inputs.agent_overrides));
+    const auto own = agent_overrides(inputs.agent_overrides, agent.agent.id);
+    if (own.size() > global_overrides(inputs.agent_overrides).size()) {  // it has overrides of its own
+      agent = config::load_file<edge::EdgeAgentConfig>(path, {}, own);
+    }
+    configs.push_back(std::move(agent));
     if (configs.back().source.kind != "sensors") {
       throw ConfigError(path.string() + ": source.kind: batch processing needs 'sensors' (recorded sensor inputs), got '" +
                         configs.back().source.kind + "'");
@@ -154,6 +157,19 @@ std::vector<AgentMessages> read_dds_recording(const fs::path& bag_path, std::uin
   for (const auto& [name, type] : wanted) options.topics.push_back(name);
   auto cursor = reader.messages(options);
   log::RateLimitedLogger limited(logger);
+  // Decodes one sample into its agent's stream; undecodable ones are counted and skipped.
+  auto keep = [&]<typename T>(const bag::StoredMessage& sample, std::vector<T> AgentMessages::*stream) {
+    Result<T> decoded = dds::decode_cdr<T>(sample.cdr);
+    if (!decoded) {
+      ++bad_samples;
+      limited.warn("{}: {} at {} ns: {}", bag_path.string(), sample.topic, sample.receive_stamp_ns,
+                   decoded.status().message());
+      return;
+    }
+    AgentMessages& a = by_agent[decoded->header.agent_id];
+    a.agent_id = decoded->header.agent_id;
+    (a.*stream).push_back(std::move(decoded.value()));
+  };
   bag::StoredMessage m;
   for (;;) {
     Result<bool> more = cursor.next(m);
@@ -163,25 +179,9 @@ std::vector<AgentMessages> read_dds_recording(const fs::path& bag_path, std::uin
     }
     if (!*more) break;
     if (wanted.at(m.topic) == dds::MessageType::kDetectionArray) {
-      Result<DetectionArray> d = dds::decode_cdr<DetectionArray>(m.cdr);
-      if (!d) {
-        ++bad_samples;
-        limited.warn("{}: {} at {} ns: {}", bag_path.string(), m.topic, m.receive_stamp_ns, d.status().message());
-        continue;
-      }
-      auto& a = by_agent[d->header.agent_id];
-      a.agent_id = d->header.agent_id;
-      a.detections.push_back(std::move(d.value()));
+      keep(m, &AgentMessages::detections);
     } else {
-      Result<EgoState> e = dds::decode_cdr<EgoState>(m.cdr);
-      if (!e) {
-        ++bad_samples;
-        limited.warn("{}: {} at {} ns: {}", bag_path.string(), m.topic, m.receive_stamp_ns, e.status().message());
-        continue;
-      }
-      auto& a = by_agent[e->header.agent_id];
-      a.agent_id = e->header.agent_id;
-      a.ego_states.push_back(std::move(e.value()));
+      keep(m, &AgentMessages::ego_states);
     }
   }
   std::vector<AgentMessages> out;
