@@ -69,16 +69,20 @@ if [[ -x "$SIM" ]]; then
     end=$(date +%s.%N)
     awk -v s="$sim_seconds" -v a="$start" -v b="$end" 'BEGIN { printf "%.4f", s / (b - a) }'
   }
+  ratio_record() {  # file name unit baseline value baseline_value: one summary record, ratio = value / baseline
+    local ratio
+    ratio=$(awk -v a="$4" -v b="$6" 'BEGIN { printf "%.4f", a / b }')
+    cat >"$1" <<JSON
+[{"name": "$2", "value": $4, "unit": "$3", "baseline": "$5",
+  "baseline_value": $6, "ratio": $ratio}]
+JSON
+  }
   sim_rate() {  # threads -> simulated seconds per wall second
     rate_of "$SIM" --scenario default --duration "$sim_seconds" --seed 1 --threads "$1" --quiet --out "$sim_tmp/t$1"
   }
   echo "== cooptraj-sim ($sim_seconds s of the default scenario, 1 and 2 threads)" >&2
   if one=$(sim_rate 1) && two=$(sim_rate 2); then
-    ratio=$(awk -v a="$two" -v b="$one" 'BEGIN { printf "%.4f", a / b }')
-    cat >"$OUT_DIR/extra/sim.json" <<JSON
-[{"name": "sim_realtime_factor", "value": $two, "unit": "sim s/wall s", "baseline": "one_thread",
-  "baseline_value": $one, "ratio": $ratio}]
-JSON
+    ratio_record "$OUT_DIR/extra/sim.json" sim_realtime_factor "sim s/wall s" "$two" one_thread "$one"
   else
     echo "run-benchmarks: cooptraj-sim failed" >&2
     failed+=("cooptraj-sim")
@@ -96,11 +100,8 @@ JSON
     }
     echo "== fusion_server batch (two CAVs, $sim_seconds s: agents in parallel and one at a time)" >&2
     if serial=$(batch_rate 1) && parallel=$(batch_rate 2); then
-      ratio=$(awk -v a="$parallel" -v b="$serial" 'BEGIN { printf "%.4f", a / b }')
-      cat >"$OUT_DIR/extra/batch.json" <<JSON
-[{"name": "batch_realtime_factor", "value": $parallel, "unit": "drive s/wall s", "baseline": "agents_one_at_a_time",
-  "baseline_value": $serial, "ratio": $ratio}]
-JSON
+      ratio_record "$OUT_DIR/extra/batch.json" batch_realtime_factor "drive s/wall s" "$parallel" \
+        agents_one_at_a_time "$serial"
     else
       echo "run-benchmarks: fusion_server batch failed" >&2
       failed+=("fusion_server batch")
