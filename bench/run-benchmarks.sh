@@ -110,6 +110,18 @@ JSON
   rm -rf "$sim_tmp"
 fi
 
+# dds_record_*: sustained recording through the real `cooptraj-bag record`
+# (bursts from a writer, both vendors, small and 16 KiB samples), the
+# reliable_keep_all profile next to keep-last reliable; loss counted exactly.
+RECORD="$BIN_DIR/cooptraj_bench_record"
+if [[ -x "$RECORD" ]]; then
+  echo "== cooptraj-bag record (DDS bursts: keep-all against keep-last, both vendors)" >&2
+  if ! "$RECORD" --bag-bin "$BIN_DIR/cooptraj-bag" --out "$OUT_DIR/extra/record.json"; then
+    echo "run-benchmarks: cooptraj_bench_record failed" >&2
+    failed+=("cooptraj_bench_record")
+  fi
+fi
+
 shopt -s nullglob
 extras=("$OUT_DIR"/extra/*.json)
 shopt -u nullglob

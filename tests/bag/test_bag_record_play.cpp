@@ -12,6 +12,7 @@
 
 #include "bag_test_support.hpp"
 #include "cooptraj/bag/storage.hpp"
+#include "cooptraj/common/error.hpp"
 #include "cooptraj/common/messages.hpp"
 #include "cooptraj/dds/dds.hpp"
 #include "dds_test_support.hpp"
@@ -203,6 +204,61 @@ TEST(BagRecordPlay, RecorderKilledWithSigkillLeavesReadableBag) {
   ASSERT_EQ(info.wait(std::chrono::seconds(10)), 0) << info.output();
   EXPECT_NE(info.output().find("Messages:          " + std::to_string(stored.size())), std::string::npos)
       << info.output();
+}
+
+// reliable_keep_all: a writer bursting as fast as write() returns, far faster
+// than the recorder stores, loses nothing: the recorder's full queue holds
+// back the middleware, the writer's full history blocks write(). (With keep
+// last 100 the same burst reaches the bag as a few per cent.)
+void expect_lossless_burst(Vendor vendor, int domain) {
+  TempDir tmp;
+  const fs::path dir = tmp.path() / "burst";
+  auto source = loopback_participant(vendor, domain);
+  dds::Publisher<TrackArray> tracks(*source, topics::kTracks, dds::QosProfile::kReliableKeepAll);
+  // A small recorder queue, so the back-pressure path is taken for sure.
+  Process recorder(kBag,
+                   concat({"record", "-o", dir.string(), "--topics", topics::kTracks, "--qos", "reliable_keep_all",
+                           "--queue", "50"},
+                          dds_args(vendor, domain)),
+                   (tmp.path() / "record.log").string());
+  ASSERT_TRUE(wait_until([&] { return tracks.matched_readers() >= 1; })) << recorder.output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  constexpr int kCount = 20000;
+  TrackArray sample = testing::sample<TrackArray>(0);
+  for (int i = 0; i < kCount; ++i) {
+    sample.header.sequence_number = static_cast<std::uint32_t>(i);
+    const Status s = tracks.publish(sample);
+    ASSERT_TRUE(s.is_ok()) << "sample " << i << ": " << s.message();
+  }
+  ASSERT_TRUE(wait_until(
+      [&] {
+        try {
+          return bag::BagReader(dir).metadata().message_count >= kCount;
+        } catch (const Error&) {
+          return false;
+        }
+      },
+      std::chrono::seconds(60)))
+      << recorder.output();
+  recorder.signal(SIGINT);
+  ASSERT_EQ(recorder.wait(std::chrono::seconds(15)), 0) << recorder.output();
+  EXPECT_EQ(recorder.output().find("dropped"), std::string::npos) << recorder.output();
+
+  const auto stored = read_all(bag::BagReader(dir));
+  ASSERT_EQ(stored.size(), static_cast<std::size_t>(kCount));
+  for (int i = 0; i < kCount; ++i) {
+    Result<TrackArray> got = dds::decode_cdr<TrackArray>(stored[static_cast<std::size_t>(i)].cdr);
+    ASSERT_TRUE(got.is_ok()) << i;
+    ASSERT_EQ(got.value().header.sequence_number, static_cast<std::uint32_t>(i)) << "in writer order";
+  }
+}
+
+TEST(BagRecordPlay, KeepAllBurstIsRecordedWithoutLossFastDds) {
+  expect_lossless_burst(Vendor::kFastDds, test_domain_id(64));
+}
+
+TEST(BagRecordPlay, KeepAllBurstIsRecordedWithoutLossCycloneDds) {
+  expect_lossless_burst(Vendor::kCycloneDds, test_domain_id(65));
 }
 
 // A full disk (here a 3 MB file size limit on the recorder process) stops the

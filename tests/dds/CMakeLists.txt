@@ -17,3 +17,9 @@ cooptraj_add_unit_test(test_dds_cdr
   LIBS cooptraj::dds
   TIMEOUT 30)
 target_include_directories(test_dds_cdr PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+# The subscriber queue: drop-oldest and wait-for-room (keep-all recording).
+cooptraj_add_unit_test(test_bounded_queue
+  SOURCES test_bounded_queue.cpp
+  LIBS cooptraj::dds
+  TIMEOUT 30)

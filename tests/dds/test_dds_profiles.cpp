@@ -47,16 +47,28 @@ void expect_matches_table(dds::QosProfile profile) {
   ASSERT_EQ(publisher->get_datawriter_qos_from_profile(base + "_writer", wq), ReturnCode::RETCODE_OK) << base;
   EXPECT_EQ(wq.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS, table.reliable) << base;
   EXPECT_EQ(wq.durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS, table.transient_local) << base;
-  EXPECT_EQ(wq.history().kind, fdds::KEEP_LAST_HISTORY_QOS) << base;
-  EXPECT_EQ(wq.history().depth, table.history_depth) << base;
+  if (table.keep_all) {
+    EXPECT_EQ(wq.history().kind, fdds::KEEP_ALL_HISTORY_QOS) << base;
+    EXPECT_EQ(wq.resource_limits().max_samples, table.max_samples) << base;
+    EXPECT_EQ(wq.resource_limits().max_samples_per_instance, table.max_samples) << base;
+  } else {
+    EXPECT_EQ(wq.history().kind, fdds::KEEP_LAST_HISTORY_QOS) << base;
+    EXPECT_EQ(wq.history().depth, table.history_depth) << base;
+  }
+  EXPECT_EQ(wq.reliability().max_blocking_time.to_ns(), table.max_blocking_ns) << base;
   EXPECT_EQ(wq.liveliness().kind, fdds::AUTOMATIC_LIVELINESS_QOS) << base;
   EXPECT_DOUBLE_EQ(wq.liveliness().lease_duration.to_ns() * 1.0, static_cast<double>(table.liveliness_lease_ns));
-  EXPECT_EQ(wq.reliable_writer_qos().times.heartbeatPeriod.to_ns(), 200'000'000) << base;
+  EXPECT_EQ(wq.reliable_writer_qos().times.heartbeatPeriod.to_ns(), table.heartbeat_period_ns) << base;
 
   fdds::DataReaderQos rq;
   ASSERT_EQ(subscriber->get_datareader_qos_from_profile(base + "_reader", rq), ReturnCode::RETCODE_OK) << base;
   EXPECT_EQ(rq.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS, table.reliable) << base;
-  EXPECT_EQ(rq.history().depth, table.history_depth) << base;
+  if (table.keep_all) {
+    EXPECT_EQ(rq.history().kind, fdds::KEEP_ALL_HISTORY_QOS) << base;
+    EXPECT_EQ(rq.resource_limits().max_samples, table.max_samples) << base;
+  } else {
+    EXPECT_EQ(rq.history().depth, table.history_depth) << base;
+  }
   EXPECT_DOUBLE_EQ(rq.liveliness().lease_duration.to_ns() * 1.0, static_cast<double>(table.liveliness_lease_ns));
 
   participant->delete_contained_entities();
@@ -65,6 +77,9 @@ void expect_matches_table(dds::QosProfile profile) {
 
 TEST_F(FastDdsProfiles, SensorStreamProfileMatchesQosTable) { expect_matches_table(dds::QosProfile::kSensorStream); }
 TEST_F(FastDdsProfiles, ReliableProfileMatchesQosTable) { expect_matches_table(dds::QosProfile::kReliable); }
+TEST_F(FastDdsProfiles, ReliableKeepAllProfileMatchesQosTable) {
+  expect_matches_table(dds::QosProfile::kReliableKeepAll);
+}
 
 TEST_F(FastDdsProfiles, BothParticipantProfilesExist) {
   fdds::DomainParticipantQos qos;

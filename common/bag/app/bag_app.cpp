@@ -12,7 +12,7 @@ void add_dds_options(CLI::App& command, DdsOptions& options) {
                      "Fast DDS XML profiles or Cyclone DDS XML (e.g. a loopback profile); empty = vendor defaults");
   command.add_option("--fastdds-profile", options.fastdds_profile, "Fast DDS participant profile in --profile-file")
       ->capture_default_str();
-  command.add_option("--qos", options.qos, "QoS profile: reliable | sensor_stream")->capture_default_str();
+  command.add_option("--qos", options.qos, "QoS profile: reliable | reliable_keep_all (lossless: writers block) | sensor_stream")->capture_default_str();
 }
 
 dds::ParticipantConfig participant_config(const DdsOptions& options, const std::string& participant_name) {

@@ -64,7 +64,7 @@ int run_record(const RecordOptions& o) {
   auto participant = dds::Participant::create(participant_config(o.dds, "cooptraj_bag_record"));
   const dds::QosSettings settings = dds::qos_settings(qos);
   bag::OfferedQos offered{settings.reliable, settings.history_depth, settings.transient_local,
-                          settings.liveliness_lease_ns};
+                          settings.liveliness_lease_ns, settings.keep_all};
   std::vector<Channel> channels;
   for (const KnownTopic& t : topics) {
     Result<std::size_t> index =
@@ -72,8 +72,10 @@ int run_record(const RecordOptions& o) {
                           bag::offered_qos_profiles_yaml(offered)});
     if (!index) throw IoError(index.status().message());
     Channel c{t, index.value(), nullptr};
-    c.subscriber = std::make_unique<dds::RawSubscriber>(*participant, t.type, t.name, qos,
-                                                        dds::SubscriberOptions{o.queue_capacity});
+    // Keep-all: a full queue holds the writer back instead of dropping.
+    const dds::SubscriberOptions options{o.queue_capacity,
+                                         settings.keep_all ? dds::Overflow::kBlock : dds::Overflow::kDropOldest};
+    c.subscriber = std::make_unique<dds::RawSubscriber>(*participant, t.type, t.name, qos, options);
     channels.push_back(std::move(c));
   }
   if (Status s = writer.write_metadata(); !s) throw IoError(s.message());

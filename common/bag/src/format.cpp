@@ -92,11 +92,11 @@ const std::vector<std::string>& schema_statements() {
 }
 
 std::string offered_qos_profiles_yaml(const OfferedQos& qos) {
-  // rmw enum values: history 1 keep_last; reliability 1 reliable, 2 best_effort;
+  // rmw enum values: history 1 keep_last, 2 keep_all; reliability 1 reliable, 2 best_effort;
   // durability 1 transient_local, 2 volatile; liveliness 1 automatic.
   std::string out;
-  out += "- history: 1\n";
-  out += "  depth: " + std::to_string(qos.history_depth) + "\n";
+  out += std::string("- history: ") + (qos.keep_all ? "2" : "1") + "\n";
+  out += "  depth: " + std::to_string(qos.keep_all ? 0 : qos.history_depth) + "\n";
   out += std::string("  reliability: ") + (qos.reliable ? "1" : "2") + "\n";
   out += std::string("  durability: ") + (qos.transient_local ? "1" : "2") + "\n";
   out += "  deadline:\n" + duration_yaml(0, "    ");

@@ -126,9 +126,14 @@ struct QosHandle {
 };
 
 void apply(const QosSettings& s, dds_qos_t* qos) {
-  dds_qset_reliability(qos, s.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
+  dds_qset_reliability(qos, s.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, s.max_blocking_ns);
   dds_qset_durability(qos, s.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
-  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, s.history_depth);
+  if (s.keep_all) {
+    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED);
+    dds_qset_resource_limits(qos, s.max_samples, DDS_LENGTH_UNLIMITED, s.max_samples);
+  } else {
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, s.history_depth);
+  }
   dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, s.liveliness_lease_ns);
   // Plain final types as XCDR1: what fastddsgen 2.3 readers understand.
   const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;

@@ -38,13 +38,20 @@ Vendor parse_vendor(std::string_view name) {
 }
 
 const char* to_string(QosProfile profile) noexcept {
-  return profile == QosProfile::kSensorStream ? "sensor_stream" : "reliable";
+  switch (profile) {
+    case QosProfile::kSensorStream: return "sensor_stream";
+    case QosProfile::kReliable: return "reliable";
+    case QosProfile::kReliableKeepAll: return "reliable_keep_all";
+  }
+  return "";
 }
 
 QosProfile parse_qos_profile(std::string_view name) {
-  if (name == "sensor_stream") return QosProfile::kSensorStream;
-  if (name == "reliable") return QosProfile::kReliable;
-  throw ConfigError("unknown QoS profile '" + std::string(name) + "' (expected sensor_stream or reliable)");
+  for (QosProfile p : {QosProfile::kSensorStream, QosProfile::kReliable, QosProfile::kReliableKeepAll}) {
+    if (name == to_string(p)) return p;
+  }
+  throw ConfigError("unknown QoS profile '" + std::string(name) +
+                    "' (expected sensor_stream, reliable or reliable_keep_all)");
 }
 
 QosSettings qos_settings(QosProfile profile) noexcept {
@@ -57,6 +64,18 @@ QosSettings qos_settings(QosProfile profile) noexcept {
     case QosProfile::kReliable:
       s.reliable = true;
       s.history_depth = 100;
+      break;
+    case QosProfile::kReliableKeepAll:
+      s.reliable = true;
+      s.keep_all = true;
+      // In flight at most 500 samples (8 MiB of 16 KiB ones: more overflows
+      // socket buffers and reliable delivery crawls through repairs, see
+      // bench_record_dds.cpp); quick heartbeats bring acks back quickly. A
+      // writer that cannot get rid of a sample within a second has no reader
+      // able to keep up.
+      s.max_samples = 500;
+      s.max_blocking_ns = kNsPerSecond;
+      s.heartbeat_period_ns = 10 * kNsPerMs;
       break;
   }
   return s;

@@ -18,6 +18,8 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 
 #include <algorithm>
+#include <chrono>
+#include <thread>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -166,19 +168,35 @@ TimestampNs to_ns(const eprosima::fastrtps::rtps::Time_t& t) {
   return static_cast<TimestampNs>(t.seconds()) * kNsPerSecond + static_cast<TimestampNs>(t.nanosec());
 }
 
+eprosima::fastrtps::Duration_t duration(DurationNs ns) {
+  return {static_cast<std::int32_t>(ns / kNsPerSecond), static_cast<std::uint32_t>(ns % kNsPerSecond)};
+}
+
+void set_history(const QosSettings& s, fdds::HistoryQosPolicy& history, fdds::ResourceLimitsQosPolicy& limits) {
+  if (s.keep_all) {
+    history.kind = fdds::KEEP_ALL_HISTORY_QOS;
+    limits.max_samples = s.max_samples;
+    limits.max_samples_per_instance = s.max_samples;
+    limits.allocated_samples = std::min(s.max_samples, 100);
+  } else {
+    history.kind = fdds::KEEP_LAST_HISTORY_QOS;
+    history.depth = s.history_depth;
+  }
+}
+
 fdds::DataWriterQos writer_qos(const QosSettings& s) {
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
   qos.reliability().kind = s.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
   qos.durability().kind = s.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
-  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  qos.history().depth = s.history_depth;
+  set_history(s, qos.history(), qos.resource_limits());
+  qos.reliability().max_blocking_time = duration(s.max_blocking_ns);
   qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-  qos.liveliness().lease_duration = eprosima::fastrtps::Duration_t(to_seconds(s.liveliness_lease_ns));
-  qos.liveliness().announcement_period = eprosima::fastrtps::Duration_t(to_seconds(s.liveliness_lease_ns) / 3.0);
+  qos.liveliness().lease_duration = duration(s.liveliness_lease_ns);
+  qos.liveliness().announcement_period = duration(s.liveliness_lease_ns / 3);
   qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   qos.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
   // Heartbeat often (default 3 s) so that lost fragments of large samples are repaired quickly.
-  qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 200 * 1000 * 1000);
+  qos.reliable_writer_qos().times.heartbeatPeriod = duration(s.heartbeat_period_ns);
   return qos;
 }
 
@@ -186,10 +204,9 @@ fdds::DataReaderQos reader_qos(const QosSettings& s) {
   fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
   qos.reliability().kind = s.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
   qos.durability().kind = s.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
-  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  qos.history().depth = s.history_depth;
+  set_history(s, qos.history(), qos.resource_limits());
   qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-  qos.liveliness().lease_duration = eprosima::fastrtps::Duration_t(to_seconds(s.liveliness_lease_ns));
+  qos.liveliness().lease_duration = duration(s.liveliness_lease_ns);
   qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   return qos;
 }
@@ -204,7 +221,11 @@ class FastWriter final : public WriterEndpoint {
  public:
   FastWriter(fdds::Publisher* publisher, fdds::Topic* topic, HybridType<Gen, PubSub>* type,
              const fdds::DataWriterQos& qos)
-      : publisher_(publisher), type_(type) {
+      : publisher_(publisher),
+        type_(type),
+        keep_all_(qos.history().kind == fdds::KEEP_ALL_HISTORY_QOS &&
+                  qos.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS),
+        max_blocking_ns_(qos.reliability().max_blocking_time.to_ns()) {
     writer_ = publisher_->create_datawriter(topic, qos, &listener_, fdds::StatusMask::publication_matched());
     if (writer_ == nullptr) throw DdsError("Fast DDS refused to create a writer on topic '" + topic->get_name() + "'");
   }
@@ -234,18 +255,27 @@ class FastWriter final : public WriterEndpoint {
 
  private:
   Status send(Envelope<Gen>& envelope, TimestampNs source_stamp_ns) {
-    ReturnCode rc;
-    if (source_stamp_ns > 0) {
-      eprosima::fastrtps::Time_t stamp(static_cast<std::int32_t>(source_stamp_ns / kNsPerSecond),
-                                       static_cast<std::uint32_t>(source_stamp_ns % kNsPerSecond));
-      rc = writer_->write_w_timestamp(&envelope, fdds::HANDLE_NIL, stamp);
-    } else {
-      rc = writer_->write(&envelope) ? ReturnCode::RETCODE_OK : ReturnCode::RETCODE_ERROR;
+    ReturnCode rc = write_once(envelope, source_stamp_ns);
+    // A full keep-all history sometimes refuses at once instead of blocking
+    // for max_blocking_time: retry until that much time has passed.
+    if (rc != ReturnCode::RETCODE_OK && keep_all_) {
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::nanoseconds(max_blocking_ns_);
+      while (rc != ReturnCode::RETCODE_OK && std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        rc = write_once(envelope, source_stamp_ns);
+      }
     }
     if (rc != ReturnCode::RETCODE_OK) {
       return {StatusCode::kUnavailable, "Fast DDS write failed on " + writer_->get_topic()->get_name()};
     }
     return Status::ok();
+  }
+
+  ReturnCode write_once(Envelope<Gen>& envelope, TimestampNs source_stamp_ns) {
+    if (source_stamp_ns <= 0) return writer_->write(&envelope) ? ReturnCode::RETCODE_OK : ReturnCode::RETCODE_ERROR;
+    eprosima::fastrtps::Time_t stamp(static_cast<std::int32_t>(source_stamp_ns / kNsPerSecond),
+                                     static_cast<std::uint32_t>(source_stamp_ns % kNsPerSecond));
+    return writer_->write_w_timestamp(&envelope, fdds::HANDLE_NIL, stamp);
   }
 
   struct Listener final : fdds::DataWriterListener {
@@ -257,6 +287,8 @@ class FastWriter final : public WriterEndpoint {
 
   fdds::Publisher* publisher_;
   HybridType<Gen, PubSub>* type_;
+  bool keep_all_;
+  std::int64_t max_blocking_ns_;
   Listener listener_;
   fdds::DataWriter* writer_ = nullptr;
 };

@@ -105,7 +105,7 @@ void bind(config::Node& n, TopicsSection& s) {
 }
 
 void bind(config::Node& n, QosSection& s) {
-  const config::Choices profiles{"sensor_stream", "reliable"};
+  const config::Choices profiles{"sensor_stream", "reliable", "reliable_keep_all"};
   n.optional("detections", s.detections, profiles);
   n.optional("ego_state", s.ego_state, profiles);
   n.optional("vehicle_state", s.vehicle_state, profiles);

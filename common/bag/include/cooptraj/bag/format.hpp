@@ -57,6 +57,7 @@ struct OfferedQos {
   int history_depth = 100;              ///< keep-last depth [samples]
   bool transient_local = false;
   DurationNs liveliness_lease_ns = 0;   ///< [ns]; 0 = infinite
+  bool keep_all = false;                ///< history keep-all (depth then unused)
 };
 
 /// rosbag2's YAML text of a one-element QoS profile list (history, depth,

@@ -40,13 +40,17 @@ const char* to_string(Vendor vendor) noexcept;
 Vendor parse_vendor(std::string_view name);
 
 /// Named QoS profiles. Sensor streams are best-effort keep-last; tracks,
-/// status and anything that is recorded is reliable.
+/// status and anything that is recorded is reliable. A keep-last writer
+/// overwrites samples its readers have not acknowledged yet, so a burst faster
+/// than a reader can take loses samples; "reliable_keep_all" writers block
+/// instead (flow control), which is what a lossless recording needs.
 enum class QosProfile {
-  kSensorStream,  ///< "sensor_stream": best effort, keep last 10, volatile
-  kReliable,      ///< "reliable": reliable, keep last 100, volatile
+  kSensorStream,     ///< "sensor_stream": best effort, keep last 10, volatile
+  kReliable,         ///< "reliable": reliable, keep last 100, volatile
+  kReliableKeepAll,  ///< "reliable_keep_all": reliable, keep all (bounded), write blocks when full
 };
 
-/// "sensor_stream" / "reliable".
+/// "sensor_stream" / "reliable" / "reliable_keep_all".
 const char* to_string(QosProfile profile) noexcept;
 /// Parses a profile name; throws cooptraj::ConfigError on an unknown name.
 QosProfile parse_qos_profile(std::string_view name);
@@ -55,7 +59,16 @@ QosProfile parse_qos_profile(std::string_view name);
 /// table (Fast DDS may override it by XML profiles of the same name, see README).
 struct QosSettings {
   bool reliable = true;
-  int history_depth = 100;                 ///< keep-last depth [samples]
+  int history_depth = 100;                 ///< keep-last depth [samples]; unused with keep_all
+  /// Keep every sample until all readers acknowledged it (writer) or the app
+  /// took it (reader), up to `max_samples`; a full writer blocks in write()
+  /// for at most `max_blocking_ns`, then the write fails with kUnavailable.
+  bool keep_all = false;
+  int max_samples = 0;                     ///< keep-all bound [samples]
+  DurationNs max_blocking_ns = 100 * kNsPerMs;  ///< reliable write blocking limit
+  /// Fast DDS writers' heartbeat period (Cyclone adapts its own): how soon
+  /// lost fragments are repaired and acknowledgements come back.
+  DurationNs heartbeat_period_ns = 200 * kNsPerMs;
   bool transient_local = false;            ///< durability
   DurationNs liveliness_lease_ns = 2 * kNsPerSecond;  ///< automatic liveliness lease
 };
@@ -211,7 +224,8 @@ class Participant {
   Participant() = default;
 };
 
-/// A bounded, thread-safe FIFO that drops its oldest item when full.
+/// A bounded, thread-safe FIFO that drops its oldest item when full, or
+/// makes the producer wait for room (push_or_wait).
 template <typename Item>
 class BoundedQueue {
  public:
@@ -231,20 +245,47 @@ class BoundedQueue {
     cv_.notify_all();
     return !dropped;
   }
+  /// Adds an item, waiting while the queue is full; returns false (item
+  /// dropped) only when the queue was closed meanwhile.
+  bool push_or_wait(Item&& item) {
+    {
+      std::unique_lock lock(mutex_);
+      room_cv_.wait(lock, [&] { return closed_ || items_.size() < capacity_; });
+      if (closed_) return false;
+      items_.push_back(std::move(item));
+    }
+    cv_.notify_all();
+    return true;
+  }
+  /// Releases every waiting producer; later push_or_wait calls drop.
+  void close() {
+    {
+      std::lock_guard lock(mutex_);
+      closed_ = true;
+    }
+    room_cv_.notify_all();
+  }
   std::optional<Item> pop() {
-    std::lock_guard lock(mutex_);
-    if (items_.empty()) return std::nullopt;
-    Item item = std::move(items_.front());
-    items_.pop_front();
+    std::optional<Item> item;
+    {
+      std::lock_guard lock(mutex_);
+      if (items_.empty()) return std::nullopt;
+      item.emplace(std::move(items_.front()));
+      items_.pop_front();
+    }
+    room_cv_.notify_all();
     return item;
   }
   std::vector<Item> pop_all(std::size_t max_items) {
-    std::lock_guard lock(mutex_);
     std::vector<Item> out;
-    while (!items_.empty() && out.size() < max_items) {
-      out.push_back(std::move(items_.front()));
-      items_.pop_front();
+    {
+      std::lock_guard lock(mutex_);
+      while (!items_.empty() && out.size() < max_items) {
+        out.push_back(std::move(items_.front()));
+        items_.pop_front();
+      }
     }
+    if (!out.empty()) room_cv_.notify_all();
     return out;
   }
   /// Waits until the queue is non-empty or `timeout` passes; true if non-empty.
@@ -260,13 +301,25 @@ class BoundedQueue {
  private:
   std::size_t capacity_;
   mutable std::mutex mutex_;
-  std::condition_variable cv_;
+  std::condition_variable cv_;       ///< an item arrived
+  std::condition_variable room_cv_;  ///< an item left, or the queue closed
   std::deque<Item> items_;
+  bool closed_ = false;
+};
+
+/// What a subscriber does when its queue is full.
+enum class Overflow {
+  kDropOldest,  ///< drop the oldest queued sample (live processing wants the newest)
+  /// Hold the middleware's delivery thread until the app takes a sample: with
+  /// a reliable keep-all profile the back-pressure reaches the writer, which
+  /// blocks, and nothing is lost (recording).
+  kBlock,
 };
 
 /// Options of a subscriber.
 struct SubscriberOptions {
-  std::size_t queue_capacity = 1000;  ///< samples kept for the app before the oldest is dropped
+  std::size_t queue_capacity = 1000;  ///< samples kept for the app
+  Overflow overflow = Overflow::kDropOldest;
 };
 
 namespace detail {
@@ -275,7 +328,8 @@ namespace detail {
 template <typename Item>
 class SubscriberBase : public ReaderSink {
  public:
-  explicit SubscriberBase(std::size_t capacity) : queue_(capacity) {}
+  explicit SubscriberBase(const SubscriberOptions& options)
+      : queue_(options.queue_capacity), overflow_(options.overflow) {}
 
   void liveliness_changed(LivelinessEvent&& event) override {
     std::lock_guard lock(mutex_);
@@ -288,7 +342,8 @@ class SubscriberBase : public ReaderSink {
 
  protected:
   void enqueue(Item&& item) {
-    const bool kept = queue_.push(std::move(item));
+    const bool kept =
+        overflow_ == Overflow::kBlock ? queue_.push_or_wait(std::move(item)) : queue_.push(std::move(item));
     std::lock_guard lock(mutex_);
     ++stats_.received;
     if (!kept) ++stats_.dropped_queue_full;
@@ -315,7 +370,15 @@ class SubscriberBase : public ReaderSink {
   [[nodiscard]] int matched_writers() const { return endpoint_ ? endpoint_->matched_writers() : 0; }
 
  protected:
+  /// Derived destructors call this first: a delivery waiting for room
+  /// returns, so the endpoint can wait for its callbacks to finish.
+  void stop_endpoint() {
+    queue_.close();
+    endpoint_.reset();
+  }
+
   BoundedQueue<Item> queue_;
+  Overflow overflow_;
   mutable std::mutex mutex_;
   ReaderStats stats_;
   std::vector<LivelinessEvent> liveliness_;
@@ -348,10 +411,10 @@ class Subscriber final : public detail::SubscriberBase<Received<T>> {
  public:
   Subscriber(Participant& participant, const std::string& topic, QosProfile profile,
              SubscriberOptions options = {})
-      : detail::SubscriberBase<Received<T>>(options.queue_capacity) {
+      : detail::SubscriberBase<Received<T>>(options) {
     this->endpoint_ = participant.create_reader(MessageTraits<T>::kType, topic, profile, *this, false);
   }
-  ~Subscriber() override { this->endpoint_.reset(); }
+  ~Subscriber() override { this->stop_endpoint(); }
   Subscriber(const Subscriber&) = delete;
   Subscriber& operator=(const Subscriber&) = delete;
 
@@ -384,10 +447,10 @@ class RawSubscriber final : public detail::SubscriberBase<RawSample> {
  public:
   RawSubscriber(Participant& participant, MessageType type, const std::string& topic, QosProfile profile,
                 SubscriberOptions options = {})
-      : detail::SubscriberBase<RawSample>(options.queue_capacity) {
+      : detail::SubscriberBase<RawSample>(options) {
     endpoint_ = participant.create_reader(type, topic, profile, *this, true);
   }
-  ~RawSubscriber() override { endpoint_.reset(); }
+  ~RawSubscriber() override { stop_endpoint(); }
   RawSubscriber(const RawSubscriber&) = delete;
   RawSubscriber& operator=(const RawSubscriber&) = delete;
 
