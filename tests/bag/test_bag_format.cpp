@@ -95,6 +95,11 @@ TEST(BagQosYaml, DescribesReliabilityDurabilityAndDepth) {
   EXPECT_NE(best_effort.find("sec: 9223372036\n    nsec: 854775807\n  avoid"), std::string::npos);
 }
 
+TEST(BagQosYaml, KeepAllIsRmwHistoryTwoWithoutDepth) {
+  const std::string keep_all = offered_qos_profiles_yaml({true, 100, false, 2 * kNsPerSecond, true});
+  EXPECT_EQ(keep_all.rfind("- history: 2\n  depth: 0\n  reliability: 1\n", 0), 0U) << keep_all;
+}
+
 TEST(BagSplitPolicy, SplitsOnSizeOrDurationButNeverAnEmptyFile) {
   const SplitPolicy size_only{1000, 0};
   EXPECT_FALSE(should_split(size_only, 5000, 0, 0, 0));
