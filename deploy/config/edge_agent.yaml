@@ -87,7 +87,9 @@ source:
 #   backend: geometric      # geometric (detection::Detector) | cnn_seg (bring your own weights: cnn_seg: {model_path: ...})
 #   ground: {sensor_height_m: 1.9}   # and every detection::DetectorConfig key at this level:
 #                           # roi, ground, cluster, box, keep_unknown, min_score,
-#                           # max_overlap_of_smaller (0.5: a box this much inside one of more points is dropped)
+#                           # max_overlap_of_smaller (0.5: a box this much inside one of more points is dropped),
+#                           # seam_gap (20ms: a cluster whose firing times have a longer gap lies on the
+#                           # rotation seam, smeared between two instants; only its larger side is fitted)
 # record:                   # raw sensor streams -> rosbag2 bag, from the drivers (off without a directory)
 #   directory: ""           # bag directory (must not exist or be empty), relative to the working directory
 #   topic_prefix: ""        # ROS namespace; "" = /<agent.id> (topics .../velodyne_packets, .../gnss/raw, .../can/frames)

@@ -33,6 +33,17 @@ tracker:
   max_mahalanobis_sq: 11.34   # mahalanobis gate (chi^2, 3 dof, 99 %)
   min_iou: 0.05               # IoU gate
   gate_by_class: true         # only same classes associate (unknown matches any class)
+  # Partial views: a detection that knows its sensor (the fusion server's do)
+  # and is shorter / narrower than the track is the faces towards its sensor
+  # on a box of the track's size: its centre moves away from the sensor, its
+  # size is no measurement. A track faster than vehicle_min_speed_mps (0 = off)
+  # is at least vehicle_min_length_m x vehicle_min_width_m (a car seen only
+  # from behind is still a car's length). Default drive, batch, seeds 1 / 2:
+  # MOTA 0.730 -> 0.755 / 0.744 -> 0.773.
+  anchor_partial_views: true
+  vehicle_min_speed_mps: 8.0
+  vehicle_min_length_m: 4.0
+  vehicle_min_width_m: 1.6
   # Detections: scores below min_detection_score are ignored (counted); an
   # unmatched detection starts a track only from min_birth_score. Boxes with a
   # side above max_dimension_m or a coordinate beyond max_abs_coordinate_m are

@@ -159,6 +159,46 @@ TEST(Detector, DropsABoxMostlyInsideTheBoxOfMorePoints) {
   EXPECT_EQ(keep_all.detect_clusters(cloud, std::vector<Cluster>{fragment, car, other}).boxes.size(), 3U);
 }
 
+// A car straight ahead on the rotation seam: its right half fired at the
+// start of the rotation, its left half at the end, 98 ms later, when the car
+// (keeping pace with the sensor, moved by deskewing) is 2.6 m further: one
+// smeared cluster. Only the side with more points is fitted, at its time.
+TEST(Detector, KeepsOneSideOfAClusterOnTheRotationSeam) {
+  testing::ScanTruth truth;
+  auto cloud = testing::scan({{20.0, 0.3, 4.5, 1.8, 1.5, 0.0, -1.9}}, testing::flat_ground(1.9),
+                             testing::vlp32c_pattern(), 5, &truth, -60, 60);
+  Cluster car;
+  std::size_t late = 0;
+  for (std::uint32_t i = 0; i < truth.object.size(); ++i) {
+    lidar::LidarPoint& p = cloud.points[i];
+    const bool left = p.y_m >= 0.0F;
+    p.stamp_ns = cloud.stamp_ns + (left ? 98 : 1) * kNsPerMs;
+    if (truth.object[i] != 0) continue;
+    car.push_back(i);
+    if (left) {
+      p.x_m += 2.6F;
+      ++late;
+    }
+  }
+  ASSERT_GT(late, car.size() / 2) << "the car sits left of the seam: the late side is larger";
+  const std::vector<Cluster> clusters{car};
+  DetectorConfig off;
+  off.seam_gap_ns = 0;
+  const auto smeared = Detector(off).detect_clusters(cloud, clusters);
+  ASSERT_EQ(smeared.boxes.size(), 1U);
+  // Stamped between the two firings, at a time the car was at neither place.
+  EXPECT_GT(smeared.boxes[0].capture_offset_ns, 30 * kNsPerMs);
+  EXPECT_LT(smeared.boxes[0].capture_offset_ns, 70 * kNsPerMs);
+
+  const auto r = Detector(DetectorConfig{}).detect_clusters(cloud, clusters);
+  EXPECT_EQ(r.counters.clusters_split_at_seam, 1U);
+  ASSERT_EQ(r.boxes.size(), 1U);
+  EXPECT_EQ(r.boxes[0].capture_offset_ns, 98 * kNsPerMs);
+  EXPECT_EQ(r.boxes[0].point_count, late);
+  // The late rear face (x = 20 - 2.25 + 2.6 = 20.35), nothing of the early one.
+  EXPECT_NEAR(r.boxes[0].center_x, 20.4, 0.3);
+}
+
 TEST(Detector, CanDropUnknownAndLowScoreBoxes) {
   const auto cloud = testing::scan({{6.0, 3.0, 0.3, 0.3, 4.0, 0.0, -1.9}, {12.0, -3.0, 4.5, 1.8, 1.5, 0.2, -1.9}},
                                    testing::flat_ground(1.9), testing::vlp32c_pattern(), 3, nullptr, -60, 60);

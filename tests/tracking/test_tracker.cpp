@@ -356,3 +356,91 @@ TEST(TrackerConfig, InvalidConfigThrowsAtConstruction) {
 
 }  // namespace
 }  // namespace cooptraj::tracking
+
+namespace cooptraj::tracking {
+namespace {
+
+/// A car at `x` (centre) driving along +x at 25 m/s, seen as a whole box.
+Detection moving_car(int frame) { return car(25.0 * 0.1 * frame, 0.0); }
+
+/// Only the rear face of that car (sensor 40 m behind it): a thin box at the
+/// car's rear, length `face` m, unknown class (what the detector emits when
+/// it cannot tell it is a vehicle).
+Detection rear_face(int frame, double face = 0.4) {
+  Detection d = moving_car(frame);
+  const double rear = d.x - 0.5 * d.length;
+  d.x = rear + 0.5 * face;
+  d.length = face;
+  d.object_class = ObjectClass::kUnknown;
+  d.has_sensor = true;
+  d.sensor_x = rear - 40.0;
+  d.sensor_y = 0.0;
+  return d;
+}
+
+TEST(TrackerPartialViews, AFaceUpdatesTheTrackAsThatFaceOfABoxOfTheTracksSize) {
+  for (const bool anchor : {true, false}) {
+    TrackerConfig c = test_config();
+    c.anchor_partial_views = anchor;
+    Tracker tracker(c);
+    int frame = 0;
+    for (; frame < 10; ++frame) ASSERT_TRUE(tracker.update(batch_at(frame, {moving_car(frame)})).is_ok());
+    for (; frame < 20; ++frame) ASSERT_TRUE(tracker.update(batch_at(frame, {rear_face(frame)})).is_ok());
+    ASSERT_EQ(tracker.tracks().size(), 1U);
+    const Track& t = tracker.tracks()[0];
+    const double truth_x = moving_car(frame - 1).x;
+    if (anchor) {
+      EXPECT_NEAR(t.x, truth_x, 0.15) << "the rear face is 2.25 m behind the centre of a 4.5 m car";
+      EXPECT_NEAR(t.length, 4.5, 0.1) << "a face is no length measurement";
+    } else {
+      EXPECT_LT(t.x, truth_x - 1.0) << "as centres, faces pull the track back";
+      EXPECT_LT(t.length, 2.0);
+    }
+  }
+}
+
+TEST(TrackerPartialViews, AnObjectMovingLikeAVehicleIsAtLeastAVehicleLong) {
+  TrackerConfig c = test_config();
+  c.vehicle_min_speed_mps = 8.0;
+  c.vehicle_min_length_m = 4.0;
+  Tracker tracker(c);
+  // Seen only from behind, ever: a 1.8 m wide, 0.4 m deep face at 25 m/s.
+  for (int frame = 0; frame < 30; ++frame) ASSERT_TRUE(tracker.update(batch_at(frame, {rear_face(frame)})).is_ok());
+  ASSERT_EQ(tracker.tracks().size(), 1U);
+  const Track& t = tracker.tracks()[0];
+  const double rear = moving_car(29).x - 2.25;
+  EXPECT_NEAR(t.length, 4.0, 0.2);
+  EXPECT_NEAR(t.x, rear + 2.0, 0.3) << "centre half a vehicle ahead of the face the sensor sees";
+
+  // A slow object (a pedestrian's 0.4 m) keeps its own size.
+  Tracker slow(c);
+  for (int frame = 0; frame < 30; ++frame) {
+    Detection d = rear_face(frame);
+    d.x = 0.1 * frame;  // 1 m/s
+    d.sensor_x = d.x - 20.0;
+    ASSERT_TRUE(slow.update(batch_at(frame, {d})).is_ok());
+  }
+  EXPECT_LT(slow.tracks()[0].length, 1.0);
+}
+
+TEST(TrackerPartialViews, ABoxMeasuredEarlierThanTheBatchIsComparedWithTheTrackThen) {
+  for (const bool with_offset : {true, false}) {
+    Tracker tracker(test_config());
+    int frame = 0;
+    for (; frame < 30; ++frame) {
+      // Seen 60 ms before the batch instant: 1.5 m behind where the car is then.
+      Detection d = car(25.0 * (0.1 * frame - 0.06), 0.0);
+      if (with_offset) d.capture_offset_ns = -60 * kNsPerMs;
+      ASSERT_TRUE(tracker.update(batch_at(frame, {d})).is_ok());
+    }
+    const double truth_x = 25.0 * 0.1 * (frame - 1);
+    if (with_offset) {
+      EXPECT_NEAR(tracker.tracks()[0].x, truth_x, 0.1);
+    } else {
+      EXPECT_NEAR(tracker.tracks()[0].x, truth_x - 1.5, 0.1) << "a lag of 60 ms at 25 m/s";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cooptraj::tracking

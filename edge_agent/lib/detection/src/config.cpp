@@ -34,6 +34,7 @@ DetectionCounters& DetectionCounters::operator+=(const DetectionCounters& o) {
   points_obstacle += o.points_obstacle;
   clusters += o.clusters;
   clusters_too_few_points += o.clusters_too_few_points;
+  clusters_split_at_seam += o.clusters_split_at_seam;
   clusters_too_many_points += o.clusters_too_many_points;
   clusters_oversized += o.clusters_oversized;
   clusters_bad_indices += o.clusters_bad_indices;
@@ -181,6 +182,8 @@ void bind(config::Node& n, DetectorConfig& c) {
   n.optional("box", c.box);
   n.optional("keep_unknown", c.keep_unknown);
   n.optional("max_overlap_of_smaller", c.max_overlap_of_smaller, config::Range{0.0, 1.0});
+  n.optional_duration("seam_gap", c.seam_gap_ns);
+  if (c.seam_gap_ns < 0) n.fail("seam_gap", "must not be negative");
   n.optional("min_score", c.min_score, config::Range{0.0F, 1.0F});
 }
 

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 
 #include "cooptraj/common/oriented_box.hpp"
 #include "cooptraj/detection/preprocess.hpp"
@@ -91,13 +93,50 @@ std::int32_t capture_offset_ns(const lidar::PointCloud& cloud, std::span<const s
   return static_cast<std::int32_t>(std::clamp(offset_ns, -1e9, 1e9));
 }
 
+/// The points of `cluster` fired on one side of the rotation seam, the side
+/// with more points, when its firing times have a gap longer than `min_gap`
+/// (see DetectorConfig::seam_gap_ns); nullopt when there is no such gap.
+std::optional<Cluster> seam_side(const lidar::PointCloud& cloud, const Cluster& cluster, DurationNs min_gap) {
+  if (min_gap <= 0 || cluster.size() < 2) return std::nullopt;
+  TimestampNs lo = std::numeric_limits<TimestampNs>::max();
+  TimestampNs hi = std::numeric_limits<TimestampNs>::min();
+  for (const auto i : cluster) {
+    const TimestampNs t = cloud.points[i].stamp_ns;
+    if (t == 0) return std::nullopt;  // untimed points: nothing to tell
+    lo = std::min(lo, t);
+    hi = std::max(hi, t);
+  }
+  if (hi - lo <= min_gap) return std::nullopt;
+  Cluster by_time = cluster;
+  std::sort(by_time.begin(), by_time.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return cloud.points[a].stamp_ns < cloud.points[b].stamp_ns; });
+  std::size_t split = 0;
+  DurationNs widest = 0;
+  for (std::size_t k = 1; k < by_time.size(); ++k) {
+    const DurationNs gap = cloud.points[by_time[k]].stamp_ns - cloud.points[by_time[k - 1]].stamp_ns;
+    if (gap > widest) {
+      widest = gap;
+      split = k;
+    }
+  }
+  if (widest <= min_gap) return std::nullopt;
+  const bool early = split >= by_time.size() - split;
+  Cluster kept(early ? by_time.begin() : by_time.begin() + static_cast<std::ptrdiff_t>(split),
+               early ? by_time.begin() + static_cast<std::ptrdiff_t>(split) : by_time.end());
+  std::sort(kept.begin(), kept.end());
+  return kept;
+}
+
 }  // namespace
 
 void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> clusters, DetectionResult& result) {
   auto& n = result.counters;
   kept_clusters_.clear();
-  for (const auto& cluster : clusters) {
+  for (const auto& whole : clusters) {
     ++n.clusters;
+    const std::optional<Cluster> one_side = seam_side(cloud, whole, config_.seam_gap_ns);
+    if (one_side) ++n.clusters_split_at_seam;
+    const Cluster& cluster = one_side ? *one_side : whole;
     if (cluster.size() < config_.cluster.min_points) {
       ++n.clusters_too_few_points;
       continue;

@@ -251,6 +251,13 @@ tracking::DetectionBatch LateFusion::fuse(std::span<const MapBox> boxes, std::sp
     });
 
     tracking::Detection det = to_detection(boxes[valid_[keeper]].box);
+    // The kept box's sensor: which faces of the object it could see.
+    det.has_sensor = true;
+    // Where it was not brought to the fusion instant: when it was measured.
+    det.capture_offset_ns =
+        std::clamp<DurationNs>(boxes[valid_[keeper]].capture_ns - stamp_ns, -kNsPerSecond, kNsPerSecond);
+    det.sensor_x = boxes[valid_[keeper]].sensor_x_m;
+    det.sensor_y = boxes[valid_[keeper]].sensor_y_m;
     if (config_.merge == MergeStrategy::kCovarianceWeighted && members.size() > 1) {
       Eigen::Matrix3d info_sum = Eigen::Matrix3d::Zero();
       Eigen::Vector3d weighted = Eigen::Vector3d::Zero();

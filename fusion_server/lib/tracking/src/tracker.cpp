@@ -42,9 +42,6 @@ bool covariance_usable(const Covariance3& c) {
 OrientedBox3D box_of(const StateVector& x) {
   return OrientedBox3D{{x(kX), x(kY), x(kLength), x(kWidth), x(kYaw)}, x(kZ), x(kHeight)};
 }
-OrientedBox3D box_of(const Detection& d) {
-  return OrientedBox3D{{d.x, d.y, d.length, d.width, d.yaw}, d.z, d.height};
-}
 
 }  // namespace
 
@@ -89,6 +86,41 @@ bool Tracker::is_valid(const Detection& d) const {
   return std::isfinite(d.yaw) && std::isfinite(d.score);
 }
 
+Tracker::Footprint Tracker::footprint(const StateVector& x, const Detection& d) const {
+  Footprint out{d.x, d.y, d.length, d.width};
+  if (!config_.anchor_partial_views || !d.has_sensor) return out;
+  const double yaw = x(kYaw);
+  double dyaw = wrap_angle(d.yaw - yaw);
+  if (std::abs(dyaw) > kPi / 2) dyaw = wrap_angle(dyaw + kPi);
+  if (std::abs(dyaw) > kPi / 4) return out;  // the box's length runs across the track: no common axes
+  const double c = std::cos(yaw);
+  const double s = std::sin(yaw);
+  // The sensor in the track's axes, relative to the box centre.
+  const double su = (d.sensor_x - d.x) * c + (d.sensor_y - d.y) * s;
+  const double sv = -(d.sensor_x - d.x) * s + (d.sensor_y - d.y) * c;
+  // The size the track stands for: its own, at least a vehicle's when it moves like one.
+  double length = x(kLength);
+  double width = x(kWidth);
+  if (config_.vehicle_min_speed_mps > 0 && std::hypot(x(kVx), x(kVy)) > config_.vehicle_min_speed_mps) {
+    length = std::max(length, config_.vehicle_min_length_m);
+    width = std::max(width, config_.vehicle_min_width_m);
+  }
+  double shift_u = 0;
+  double shift_v = 0;
+  // The sensor beyond a face sees that face; the opposite one is hidden.
+  if (d.length < length && std::abs(su) > 0.5 * d.length) {
+    shift_u = (su > 0 ? -0.5 : 0.5) * (length - d.length);
+    out.length = length;
+  }
+  if (d.width < width && std::abs(sv) > 0.5 * d.width) {
+    shift_v = (sv > 0 ? -0.5 : 0.5) * (width - d.width);
+    out.width = width;
+  }
+  out.x += shift_u * c - shift_v * s;
+  out.y += shift_u * s + shift_v * c;
+  return out;
+}
+
 MeasMatrix Tracker::measurement_noise(const Detection& d) const {
   MeasMatrix R = MeasMatrix::Zero();
   if (covariance_usable(d.position_covariance)) {
@@ -131,7 +163,11 @@ void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<i
     for (std::size_t j = 0; j < nd; ++j) {
       const Detection& d = dets[static_cast<std::size_t>(usable[j])];
       if (config_.gate_by_class && !classes_compatible(tracks_[t].object_class, d.object_class)) continue;
-      const double dx = d.x - f.x(kX), dy = d.y - f.x(kY), dz = d.z - f.x(kZ);
+      const Footprint fp = footprint(f.x, d);
+      const double ago_s = to_seconds(d.capture_offset_ns);
+      const double dx = fp.x - (f.x(kX) + f.x(kVx) * ago_s);
+      const double dy = fp.y - (f.x(kY) + f.x(kVy) * ago_s);
+      const double dz = d.z - (f.x(kZ) + f.x(kVz) * ago_s);
       double c = kForbidden;
       switch (config_.association_cost) {
         case AssociationCost::kEuclidean: {
@@ -156,11 +192,11 @@ void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<i
         case AssociationCost::kIou3d:
         case AssociationCost::kIouBev: {
           // Cheap reject before the exact polygon clipping.
-          const double reach = 0.5 * (std::hypot(f.x(kLength), f.x(kWidth)) + std::hypot(d.length, d.width));
+          const double reach = 0.5 * (std::hypot(f.x(kLength), f.x(kWidth)) + std::hypot(fp.length, fp.width));
           if (dx * dx + dy * dy > reach * reach) break;
-          const double iou = config_.association_cost == AssociationCost::kIou3d
-                                 ? iou_3d(box_of(f.x), box_of(d))
-                                 : iou_bev(box_of(f.x).bev, box_of(d).bev);
+          const OrientedBox3D db{{fp.x, fp.y, fp.length, fp.width, d.yaw}, d.z, d.height};
+          const double iou = config_.association_cost == AssociationCost::kIou3d ? iou_3d(box_of(f.x), db)
+                                                                                 : iou_bev(box_of(f.x).bev, db.bev);
           if (iou >= config_.min_iou && iou > 0.0) c = 1.0 - iou;
           break;
         }
@@ -172,15 +208,22 @@ void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<i
 
 void Tracker::correct(std::size_t ti, const Detection& d, int detection_index) {
   Filter& f = filters_[ti];
+  const Footprint fp = footprint(f.x, d);
   MeasVector z;
-  z << d.x, d.y, d.z, d.yaw, d.length, d.width, d.height;
-  MeasVector y = z - f.x.head<kMeasurementSize>();
+  z << fp.x, fp.y, d.z, d.yaw, fp.length, fp.width, d.height;
+  // H: the box measures the state's pose and size; a box measured `ago`
+  // before the batch instant measures the position that long before.
+  Eigen::Matrix<double, kMeasurementSize, kStateSize> H = Eigen::Matrix<double, kMeasurementSize, kStateSize>::Zero();
+  H.leftCols<kMeasurementSize>().setIdentity();
+  const double ago_s = to_seconds(d.capture_offset_ns);
+  H(0, kVx) = H(1, kVy) = H(2, kVz) = ago_s;
+  MeasVector y = z - H * f.x;
   // A box's heading is ambiguous by pi: take the measured axis nearest the prediction.
   double dyaw = wrap_angle(y(3));
   if (std::abs(dyaw) > kPi / 2) dyaw = wrap_angle(dyaw + kPi);
   y(3) = dyaw;
-  const MeasMatrix S = f.P.topLeftCorner<kMeasurementSize, kMeasurementSize>() + measurement_noise(d);
-  const Eigen::Matrix<double, kStateSize, kMeasurementSize> PHt = f.P.leftCols<kMeasurementSize>();
+  const Eigen::Matrix<double, kStateSize, kMeasurementSize> PHt = f.P * H.transpose();
+  const MeasMatrix S = H * PHt + measurement_noise(d);
   const Eigen::LDLT<MeasMatrix> ldlt(S);
   const Eigen::Matrix<double, kStateSize, kMeasurementSize> K = ldlt.solve(PHt.transpose()).transpose();
   f.x += K * y;

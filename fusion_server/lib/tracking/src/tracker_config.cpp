@@ -51,6 +51,10 @@ void bind(config::Node& n, TrackerConfig& c) {
   n.optional("max_mahalanobis_sq", c.max_mahalanobis_sq, positive);
   n.optional("min_iou", c.min_iou, config::Range{0.0, 1.0, false, true});
   n.optional("gate_by_class", c.gate_by_class);
+  n.optional("anchor_partial_views", c.anchor_partial_views);
+  n.optional("vehicle_min_speed_mps", c.vehicle_min_speed_mps, config::at_least(0.0));
+  n.optional("vehicle_min_length_m", c.vehicle_min_length_m, config::at_least(0.0));
+  n.optional("vehicle_min_width_m", c.vehicle_min_width_m, config::at_least(0.0));
   n.optional("min_detection_score", c.min_detection_score);
   n.optional("min_birth_score", c.min_birth_score);
   n.optional("birth_exclusion_m", c.birth_exclusion_m, config::at_least(0.0));

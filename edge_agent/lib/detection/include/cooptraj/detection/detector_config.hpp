@@ -9,6 +9,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "cooptraj/common/time.hpp"
+
 namespace cooptraj::detection {
 
 /// Region of interest and self-vehicle removal (first stage of the pipeline).
@@ -128,6 +130,12 @@ struct DetectorConfig {
   /// over-segmented vehicle, usually inside the other's partial-view
   /// expansion) and is dropped [-]; 1 = off.
   double max_overlap_of_smaller = 0.5;
+  /// A cluster on the rotation seam holds points fired at the start and at
+  /// the end of the rotation, which a moving object (even one keeping pace
+  /// with the sensor: deskewing moves it by the ego's travel) shows up to a
+  /// rotation apart: a smeared box. When the cluster's firing times have a
+  /// gap longer than this, only the side with more points is kept [ns]; 0 = off.
+  DurationNs seam_gap_ns = 20 * kNsPerMs;
   float min_score = 0.0F;    ///< boxes below this score are dropped [0..1]
 };
 

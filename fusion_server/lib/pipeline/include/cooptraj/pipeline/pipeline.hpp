@@ -16,7 +16,9 @@
 /// from the tracker's tracks of the previous tick (`TrackHint`): the box is
 /// matched to the nearest hint predicted to c, within `track_gate_m`, and
 /// moved by v * (F - c). A box with no hint stays where it was captured
-/// (counted as uncompensated).
+/// (counted as uncompensated) and reaches the tracker with its capture
+/// offset, which the tracker applies with the velocity of the track it
+/// associates the box with.
 ///
 /// EgoState. Each agent's GNSS/INS state is kept; when `ego_check` has the
 /// map's UTM offset, a frame whose sensor pose is farther than

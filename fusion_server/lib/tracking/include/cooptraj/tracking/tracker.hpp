@@ -88,6 +88,18 @@ struct TrackerConfig {
   double max_mahalanobis_sq = 11.34;    ///< gate for kMahalanobis [-] (chi^2, 3 dof, 99 %)
   double min_iou = 0.05;                ///< gate for the IoU costs [-]
   bool gate_by_class = true;            ///< only same classes associate (unknown matches any)
+  /// A detection that knows its sensor and is shorter (narrower) than the
+  /// track is a partial view: only its faces towards the sensor were
+  /// measured. It is then taken as those faces on a box of the track's size
+  /// (its centre moved away from the sensor, its size not a measurement),
+  /// both for the association and the update.
+  bool anchor_partial_views = true;
+  /// ... and a track moving faster than this is a road vehicle, at least
+  /// `vehicle_min_length_m` x `vehicle_min_width_m` even when every view so
+  /// far was one face (a vehicle seen only from behind) [m/s]; 0 = off.
+  double vehicle_min_speed_mps = 8.0;
+  double vehicle_min_length_m = 4.0;  ///< [m]
+  double vehicle_min_width_m = 1.6;   ///< [m]
 
   // Detection filtering.
   float min_detection_score = 0.0F;     ///< lower scores are ignored (counted) [-]
@@ -164,8 +176,13 @@ class Tracker {
     StateVector x;
     StateMatrix P;
   };
+  /// A detection's footprint as measured against one track.
+  struct Footprint {
+    double x, y, length, width;
+  };
 
   [[nodiscard]] bool is_valid(const Detection& d) const;
+  [[nodiscard]] Footprint footprint(const StateVector& x, const Detection& d) const;
   void predict_all(double dt_s);
   void build_cost(const std::vector<Detection>& dets, const std::vector<int>& usable);
   void correct(std::size_t track_index, const Detection& det, int detection_index);

@@ -23,6 +23,14 @@ struct Detection {
   ObjectClass object_class = ObjectClass::kUnknown;
   Covariance3 position_covariance{};         ///< [m^2]; all zero = unknown (tracker uses its default)
   std::vector<std::string> observed_by;      ///< agents whose boxes produced this detection
+  /// Where the sensor that saw the box stood (map frame): the box's faces
+  /// towards it were measured, the far ones are a guess (partial view).
+  bool has_sensor = false;
+  double sensor_x = 0, sensor_y = 0;         ///< [m]
+  /// The box was measured at the batch stamp + this (a box the fusion stage
+  /// could not bring to the batch instant); the tracker compares it with
+  /// the track predicted that much earlier [ns].
+  DurationNs capture_offset_ns = 0;
 };
 
 /// All detections of one fusion instant.
