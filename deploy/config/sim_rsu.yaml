@@ -42,7 +42,9 @@ fixed_pose:                 # pole foot, from manifest.yaml surveyed_pose (defau
 can:
   input: none
 detection:
-  roi: {remove_self_vehicle: false}
+  # Points to 100 m (default 80 m): the VLP-32C sees freeway vehicles that far with >= 20 returns.
+  # Batch of the default drive, seeds 1 / 2: fused MOTA 0.821 -> 0.880 / 0.795 -> 0.869.
+  roi: {remove_self_vehicle: false, max_range_m: 100.0}
   ground: {sensor_height_m: 5.0}
 topics:
   detections: cooptraj/detections

@@ -37,6 +37,9 @@ engine:
     # Association gate 4 m (default 3 m): partial views move a box's centre by metres between frames.
     # Batch of the default drive, seeds 1 / 2: MOTA 0.705 -> 0.730 / 0.732 -> 0.744 (5 m: 0.724 / 0.726).
     max_distance_m: 4.0
+    # A new track's velocity is unknown: 0 with 20 m/s standard deviation (default 10) lets freeway
+    # speeds (25-30 m/s) in after two hits. Seeds 1 / 2: MOTA 0.876 -> 0.880 / 0.867 -> 0.869.
+    initial_velocity_std_mps: 20.0
 output:
   directory: out/demo
 run:

@@ -39,11 +39,15 @@ tracker:
   # size is no measurement. A track faster than vehicle_min_speed_mps (0 = off)
   # is at least vehicle_min_length_m x vehicle_min_width_m (a car seen only
   # from behind is still a car's length). Default drive, batch, seeds 1 / 2:
-  # MOTA 0.730 -> 0.755 / 0.744 -> 0.773.
+  # MOTA 0.730 -> 0.755 / 0.744 -> 0.773 (this alone, before the face handling below).
   anchor_partial_views: true
   vehicle_min_speed_mps: 8.0
   vehicle_min_length_m: 4.0
   vehicle_min_width_m: 1.6
+  # A box whose length runs across the track is a face (rear / front) up to
+  # this length, taken in the track's axes; a longer one has a wrong heading:
+  # only its centre is used.
+  max_face_width_m: 3.0
   # Detections: scores below min_detection_score are ignored (counted); an
   # unmatched detection starts a track only from min_birth_score. Boxes with a
   # side above max_dimension_m or a coordinate beyond max_abs_coordinate_m are

@@ -199,6 +199,49 @@ TEST(Detector, KeepsOneSideOfAClusterOnTheRotationSeam) {
   EXPECT_NEAR(r.boxes[0].center_x, 20.4, 0.3);
 }
 
+// The same car's two sides as two clusters (deskewing put them 2.6 m apart):
+// two boxes at opposite ends of the rotation, one object seen twice. The box
+// of fewer points goes. A car 12 m further on stays.
+TEST(Detector, DropsTheSmallerOfTwoBoxesOfOneObjectOnTheSeam) {
+  testing::ScanTruth truth;
+  auto cloud = testing::scan({{20.0, 0.3, 4.5, 1.8, 1.5, 0.0, -1.9}, {34.0, -0.3, 4.5, 1.8, 1.5, 0.0, -1.9}},
+                             testing::flat_ground(1.9), testing::vlp32c_pattern(), 6, &truth, -60, 60);
+  Cluster early_side, late_side, other;
+  for (std::uint32_t i = 0; i < truth.object.size(); ++i) {
+    lidar::LidarPoint& p = cloud.points[i];
+    const bool left = p.y_m >= 0.0F;
+    p.stamp_ns = cloud.stamp_ns + (left ? 98 : 1) * kNsPerMs;
+    if (truth.object[i] == 1) {
+      other.push_back(i);
+    } else if (truth.object[i] == 0) {
+      if (left) {
+        p.x_m += 2.6F;
+        late_side.push_back(i);
+      } else {
+        early_side.push_back(i);
+      }
+    }
+  }
+  ASSERT_GT(late_side.size(), early_side.size());
+  const std::vector<Cluster> clusters{early_side, late_side, other};
+  DetectorConfig off;
+  off.seam_twin_speed_mps = 0;
+  off.max_overlap_of_smaller = 1.0;
+  EXPECT_EQ(Detector(off).detect_clusters(cloud, clusters).boxes.size(), 3U);
+
+  const auto r = Detector(DetectorConfig{}).detect_clusters(cloud, clusters);
+  EXPECT_EQ(r.counters.boxes_seam_twins, 1U);
+  ASSERT_EQ(r.boxes.size(), 2U);
+  std::size_t late_boxes = 0;
+  for (const DetectedBox& b : r.boxes) {
+    if (b.center_x < 30) {
+      EXPECT_EQ(b.point_count, late_side.size()) << "the side with more points stays";
+      ++late_boxes;
+    }
+  }
+  EXPECT_EQ(late_boxes, 1U);
+}
+
 TEST(Detector, CanDropUnknownAndLowScoreBoxes) {
   const auto cloud = testing::scan({{6.0, 3.0, 0.3, 0.3, 4.0, 0.0, -1.9}, {12.0, -3.0, 4.5, 1.8, 1.5, 0.2, -1.9}},
                                    testing::flat_ground(1.9), testing::vlp32c_pattern(), 3, nullptr, -60, 60);

@@ -399,6 +399,57 @@ TEST(TrackerPartialViews, AFaceUpdatesTheTrackAsThatFaceOfABoxOfTheTracksSize) {
   }
 }
 
+// What the detector really emits for a rear face: a box whose length (the
+// face, 1.8 m) runs across the road. It is the same face in the track's axes;
+// its heading is no evidence against the track's.
+TEST(TrackerPartialViews, AFaceAcrossTheTrackIsTakenInTheTracksAxes) {
+  Tracker tracker(test_config());
+  int frame = 0;
+  for (; frame < 10; ++frame) ASSERT_TRUE(tracker.update(batch_at(frame, {moving_car(frame)})).is_ok());
+  for (; frame < 20; ++frame) {
+    Detection d = rear_face(frame, 0.1);
+    d.length = 1.8;
+    d.width = 0.1;
+    d.yaw = std::numbers::pi / 2;
+    ASSERT_TRUE(tracker.update(batch_at(frame, {d})).is_ok());
+  }
+  ASSERT_EQ(tracker.tracks().size(), 1U);
+  const Track& t = tracker.tracks()[0];
+  EXPECT_NEAR(t.x, moving_car(frame - 1).x, 0.15);
+  EXPECT_NEAR(t.heading, 0.0, 0.02);
+  EXPECT_NEAR(t.length, 4.5, 0.1);
+  EXPECT_NEAR(t.width, 1.8, 0.1);
+
+  // A whole box with a heading 90 degrees off (wider than any face): its centre only.
+  Detection wrong = moving_car(frame);
+  wrong.yaw = std::numbers::pi / 2;
+  wrong.has_sensor = true;
+  wrong.sensor_x = wrong.x - 40.0;
+  ASSERT_TRUE(tracker.update(batch_at(frame, {wrong})).is_ok());
+  EXPECT_NEAR(tracker.tracks()[0].heading, 0.0, 0.02);
+  EXPECT_NEAR(tracker.tracks()[0].length, 4.5, 0.1);
+  EXPECT_NEAR(tracker.tracks()[0].width, 1.8, 0.1);
+}
+
+// A track born from faces alone has the face's axes ("length" across the
+// road); once it moves like a vehicle its length axis turns to its travel.
+TEST(TrackerPartialViews, ATrackBornFromAFaceTurnsItsAxesToItsTravel) {
+  Tracker tracker(test_config());
+  for (int frame = 0; frame < 30; ++frame) {
+    Detection d = rear_face(frame, 0.1);
+    d.length = 1.8;
+    d.width = 0.1;
+    d.yaw = std::numbers::pi / 2;
+    ASSERT_TRUE(tracker.update(batch_at(frame, {d})).is_ok());
+  }
+  ASSERT_EQ(tracker.tracks().size(), 1U);
+  const Track& t = tracker.tracks()[0];
+  EXPECT_NEAR(std::cos(t.heading), 1.0, 0.01) << t.heading;
+  EXPECT_GE(t.length, 4.0 - 0.1);
+  EXPECT_NEAR(t.width, 1.8, 0.2);
+  EXPECT_NEAR(t.x, moving_car(29).x - 2.25 + 2.0, 0.3);
+}
+
 TEST(TrackerPartialViews, AnObjectMovingLikeAVehicleIsAtLeastAVehicleLong) {
   TrackerConfig c = test_config();
   c.vehicle_min_speed_mps = 8.0;

@@ -35,6 +35,7 @@ DetectionCounters& DetectionCounters::operator+=(const DetectionCounters& o) {
   clusters += o.clusters;
   clusters_too_few_points += o.clusters_too_few_points;
   clusters_split_at_seam += o.clusters_split_at_seam;
+  boxes_seam_twins += o.boxes_seam_twins;
   clusters_too_many_points += o.clusters_too_many_points;
   clusters_oversized += o.clusters_oversized;
   clusters_bad_indices += o.clusters_bad_indices;
@@ -183,6 +184,7 @@ void bind(config::Node& n, DetectorConfig& c) {
   n.optional("keep_unknown", c.keep_unknown);
   n.optional("max_overlap_of_smaller", c.max_overlap_of_smaller, config::Range{0.0, 1.0});
   n.optional_duration("seam_gap", c.seam_gap_ns);
+  n.optional("seam_twin_speed_mps", c.seam_twin_speed_mps, config::at_least(0.0));
   if (c.seam_gap_ns < 0) n.fail("seam_gap", "must not be negative");
   n.optional("min_score", c.min_score, config::Range{0.0F, 1.0F});
 }

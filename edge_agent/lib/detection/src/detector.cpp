@@ -127,6 +127,18 @@ std::optional<Cluster> seam_side(const lidar::PointCloud& cloud, const Cluster& 
   return kept;
 }
 
+/// First to last firing time of a cloud; 0 without per-point times.
+DurationNs rotation_span_ns(const lidar::PointCloud& cloud) {
+  TimestampNs lo = std::numeric_limits<TimestampNs>::max();
+  TimestampNs hi = std::numeric_limits<TimestampNs>::min();
+  for (const auto& p : cloud.points) {
+    if (p.stamp_ns == 0) continue;
+    lo = std::min(lo, p.stamp_ns);
+    hi = std::max(hi, p.stamp_ns);
+  }
+  return hi > lo ? hi - lo : 0;
+}
+
 }  // namespace
 
 void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> clusters, DetectionResult& result) {
@@ -168,12 +180,23 @@ void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> 
     fit->box.capture_offset_ns = capture_offset_ns(cloud, cluster);
     result.boxes.push_back(fit->box);
   }
-  suppress_fragments(result);
+  suppress_fragments(result, rotation_span_ns(cloud));
   n.boxes += result.boxes.size();
 }
 
-void Detector::suppress_fragments(DetectionResult& result) {
-  if (config_.max_overlap_of_smaller >= 1.0 || result.boxes.size() < 2) return;
+void Detector::suppress_fragments(DetectionResult& result, DurationNs rotation_ns) {
+  const bool overlaps = config_.max_overlap_of_smaller < 1.0;
+  const bool twins = config_.seam_twin_speed_mps > 0 && rotation_ns > 0;
+  if ((!overlaps && !twins) || result.boxes.size() < 2) return;
+  // Fired in the first / last fifth of the rotation.
+  auto early = [&](const DetectedBox& b) { return b.capture_offset_ns < rotation_ns / 5; };
+  auto late = [&](const DetectedBox& b) { return b.capture_offset_ns > rotation_ns - rotation_ns / 5; };
+  auto seam_twins = [&](const DetectedBox& a, const DetectedBox& b) {
+    if (!twins || !((early(a) && late(b)) || (late(a) && early(b)))) return false;
+    const double gap_s = to_seconds(std::abs(static_cast<DurationNs>(a.capture_offset_ns) - b.capture_offset_ns));
+    const double reach = 0.5 * std::max(a.length, b.length) + config_.seam_twin_speed_mps * gap_s;
+    return std::hypot(a.center_x - b.center_x, a.center_y - b.center_y) < reach;
+  };
   // Boxes of more points first: a fragment is the box with fewer points.
   order_.resize(result.boxes.size());
   for (std::size_t i = 0; i < order_.size(); ++i) order_[i] = i;
@@ -189,18 +212,22 @@ void Detector::suppress_fragments(DetectionResult& result) {
     for (std::size_t oj = 0; oj < oi; ++oj) {
       const std::size_t j = order_[oj];
       if (!keep_[j]) continue;
-      if (intersection_area(small, to_oriented_box(result.boxes[j]).bev) >= config_.max_overlap_of_smaller * own_area) {
+      if (seam_twins(result.boxes[i], result.boxes[j])) {
         keep_[i] = false;
+        ++result.counters.boxes_seam_twins;
+        break;
+      }
+      if (overlaps &&
+          intersection_area(small, to_oriented_box(result.boxes[j]).bev) >= config_.max_overlap_of_smaller * own_area) {
+        keep_[i] = false;
+        ++result.counters.boxes_overlap_suppressed;
         break;
       }
     }
   }
   std::size_t out = 0;
   for (std::size_t i = 0; i < result.boxes.size(); ++i) {
-    if (!keep_[i]) {
-      ++result.counters.boxes_overlap_suppressed;
-      continue;
-    }
+    if (!keep_[i]) continue;
     if (out != i) {
       result.boxes[out] = result.boxes[i];
       kept_clusters_[out] = std::move(kept_clusters_[i]);

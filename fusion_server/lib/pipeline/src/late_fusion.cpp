@@ -251,13 +251,15 @@ tracking::DetectionBatch LateFusion::fuse(std::span<const MapBox> boxes, std::sp
     });
 
     tracking::Detection det = to_detection(boxes[valid_[keeper]].box);
-    // The kept box's sensor: which faces of the object it could see.
+    // The kept box as its sensor measured it: where, when, and from where
+    // (which faces of the object it could see).
+    const MapBox& kept = boxes[valid_[keeper]];
+    det.x = kept.measured_x_m;
+    det.y = kept.measured_y_m;
+    det.capture_offset_ns = std::clamp<DurationNs>(kept.capture_ns - stamp_ns, -kNsPerSecond, kNsPerSecond);
     det.has_sensor = true;
-    // Where it was not brought to the fusion instant: when it was measured.
-    det.capture_offset_ns =
-        std::clamp<DurationNs>(boxes[valid_[keeper]].capture_ns - stamp_ns, -kNsPerSecond, kNsPerSecond);
-    det.sensor_x = boxes[valid_[keeper]].sensor_x_m;
-    det.sensor_y = boxes[valid_[keeper]].sensor_y_m;
+    det.sensor_x = kept.sensor_x_m;
+    det.sensor_y = kept.sensor_y_m;
     if (config_.merge == MergeStrategy::kCovarianceWeighted && members.size() > 1) {
       Eigen::Matrix3d info_sum = Eigen::Matrix3d::Zero();
       Eigen::Vector3d weighted = Eigen::Vector3d::Zero();
@@ -272,6 +274,7 @@ tracking::DetectionBatch LateFusion::fuse(std::span<const MapBox> boxes, std::sp
       det.x = x.x();
       det.y = x.y();
       det.z = x.z();
+      det.capture_offset_ns = 0;  // a blend of the boxes brought to the fusion instant
       det.position_covariance = to_array(0.5 * (P + P.transpose()));
     }
     det.observed_by.reserve(members.size());

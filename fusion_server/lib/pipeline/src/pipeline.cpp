@@ -211,7 +211,6 @@ void FusionPipeline::compensate_motion(TimestampNs fusion_ns, std::span<const Tr
       if (best) {
         m.box.center_x += tracks[*best].velocity_x_mps * dt_s;
         m.box.center_y += tracks[*best].velocity_y_mps * dt_s;
-        m.capture_ns = fusion_ns;  // the box now stands for the fusion instant
         ++compensated[chunk];
       }
     }

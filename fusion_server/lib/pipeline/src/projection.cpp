@@ -116,6 +116,8 @@ Status project_frame(const DetectionArray& frame, std::uint32_t agent_index, con
                    std::clamp<DurationNs>(box.capture_offset_ns, -kNsPerSecond, kNsPerSecond);
     m.agent_index = agent_index;
     m.box_index = static_cast<std::uint32_t>(i);
+    m.measured_x_m = m.box.center_x;
+    m.measured_y_m = m.box.center_y;
     m.sensor_x_m = T_map_lidar.translation().x();
     m.sensor_y_m = T_map_lidar.translation().y();
     out.push_back(m);

@@ -87,12 +87,23 @@ bool Tracker::is_valid(const Detection& d) const {
 }
 
 Tracker::Footprint Tracker::footprint(const StateVector& x, const Detection& d) const {
-  Footprint out{d.x, d.y, d.length, d.width};
+  Footprint out{d.x, d.y, d.yaw, d.length, d.width};
   if (!config_.anchor_partial_views || !d.has_sensor) return out;
   const double yaw = x(kYaw);
   double dyaw = wrap_angle(d.yaw - yaw);
   if (std::abs(dyaw) > kPi / 2) dyaw = wrap_angle(dyaw + kPi);
-  if (std::abs(dyaw) > kPi / 4) return out;  // the box's length runs across the track: no common axes
+  double d_length = d.length;
+  double d_width = d.width;
+  if (std::abs(dyaw) > kPi / 4) {  // the box's length runs across the track
+    if (d.length > config_.max_face_width_m) {
+      // No face (too wide for one): a box with a wrong heading; only its centre is a measurement.
+      return {d.x, d.y, yaw, x(kLength), x(kWidth)};
+    }
+    std::swap(d_length, d_width);
+    out.yaw = wrap_angle(d.yaw + (dyaw > 0 ? -kPi / 2 : kPi / 2));
+    out.length = d_length;
+    out.width = d_width;
+  }
   const double c = std::cos(yaw);
   const double s = std::sin(yaw);
   // The sensor in the track's axes, relative to the box centre.
@@ -108,12 +119,12 @@ Tracker::Footprint Tracker::footprint(const StateVector& x, const Detection& d) 
   double shift_u = 0;
   double shift_v = 0;
   // The sensor beyond a face sees that face; the opposite one is hidden.
-  if (d.length < length && std::abs(su) > 0.5 * d.length) {
-    shift_u = (su > 0 ? -0.5 : 0.5) * (length - d.length);
+  if (d_length < length && std::abs(su) > 0.5 * d_length) {
+    shift_u = (su > 0 ? -0.5 : 0.5) * (length - d_length);
     out.length = length;
   }
-  if (d.width < width && std::abs(sv) > 0.5 * d.width) {
-    shift_v = (sv > 0 ? -0.5 : 0.5) * (width - d.width);
+  if (d_width < width && std::abs(sv) > 0.5 * d_width) {
+    shift_v = (sv > 0 ? -0.5 : 0.5) * (width - d_width);
     out.width = width;
   }
   out.x += shift_u * c - shift_v * s;
@@ -142,7 +153,23 @@ void Tracker::predict_all(double dt_s) {
     predict_state(config_.motion_model, config_.process_noise, dt_s, f.x, F, Q);
     f.P = F * f.P * F.transpose() + Q;
     f.x(kYaw) = wrap_angle(f.x(kYaw));
+    align_with_travel(f);
   }
+}
+
+void Tracker::align_with_travel(Filter& f) const {
+  // A track born from a face (a vehicle's rear seen from behind) has that
+  // face's axes: its "length" runs across the road. Once it moves like a
+  // vehicle, its length axis is its direction of travel.
+  if (!config_.anchor_partial_views || config_.vehicle_min_speed_mps <= 0) return;
+  if (std::hypot(f.x(kVx), f.x(kVy)) <= config_.vehicle_min_speed_mps) return;
+  double across = wrap_angle(f.x(kYaw) - std::atan2(f.x(kVy), f.x(kVx)));
+  if (std::abs(across) > kPi / 2) across = wrap_angle(across + kPi);
+  if (std::abs(across) <= kPi / 4) return;
+  f.x(kYaw) = wrap_angle(f.x(kYaw) + (across > 0 ? -kPi / 2 : kPi / 2));
+  std::swap(f.x(kLength), f.x(kWidth));
+  f.P.row(kLength).swap(f.P.row(kWidth));
+  f.P.col(kLength).swap(f.P.col(kWidth));
 }
 
 void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<int>& usable) {
@@ -194,7 +221,7 @@ void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<i
           // Cheap reject before the exact polygon clipping.
           const double reach = 0.5 * (std::hypot(f.x(kLength), f.x(kWidth)) + std::hypot(fp.length, fp.width));
           if (dx * dx + dy * dy > reach * reach) break;
-          const OrientedBox3D db{{fp.x, fp.y, fp.length, fp.width, d.yaw}, d.z, d.height};
+          const OrientedBox3D db{{fp.x, fp.y, fp.length, fp.width, fp.yaw}, d.z, d.height};
           const double iou = config_.association_cost == AssociationCost::kIou3d ? iou_3d(box_of(f.x), db)
                                                                                  : iou_bev(box_of(f.x).bev, db.bev);
           if (iou >= config_.min_iou && iou > 0.0) c = 1.0 - iou;
@@ -210,7 +237,7 @@ void Tracker::correct(std::size_t ti, const Detection& d, int detection_index) {
   Filter& f = filters_[ti];
   const Footprint fp = footprint(f.x, d);
   MeasVector z;
-  z << fp.x, fp.y, d.z, d.yaw, fp.length, fp.width, d.height;
+  z << fp.x, fp.y, d.z, fp.yaw, fp.length, fp.width, d.height;
   // H: the box measures the state's pose and size; a box measured `ago`
   // before the batch instant measures the position that long before.
   Eigen::Matrix<double, kMeasurementSize, kStateSize> H = Eigen::Matrix<double, kMeasurementSize, kStateSize>::Zero();
@@ -271,6 +298,13 @@ void Tracker::start_track(const Detection& d, int detection_index) {
   f.P(kVz, kVz) = 0.1 * v2;
   f.P(kAx, kAx) = f.P(kAy, kAy) = a2;
   f.P(kYawRate, kYawRate) = w2;
+  // A box measured `ago` before the batch instant: the position then is the
+  // measured one plus the unknown velocity times -ago (x = z - ago v).
+  const double ago_s = to_seconds(d.capture_offset_ns);
+  for (const auto [p, v] : {std::pair{kX, kVx}, std::pair{kY, kVy}, std::pair{kZ, kVz}}) {
+    f.P(p, p) += ago_s * ago_s * f.P(v, v);
+    f.P(p, v) = f.P(v, p) = -ago_s * f.P(v, v);
+  }
   clear_unused_states(config_.motion_model, f.x, f.P);
 
   Track t;

@@ -55,6 +55,7 @@ void bind(config::Node& n, TrackerConfig& c) {
   n.optional("vehicle_min_speed_mps", c.vehicle_min_speed_mps, config::at_least(0.0));
   n.optional("vehicle_min_length_m", c.vehicle_min_length_m, config::at_least(0.0));
   n.optional("vehicle_min_width_m", c.vehicle_min_width_m, config::at_least(0.0));
+  n.optional("max_face_width_m", c.max_face_width_m, config::at_least(0.0));
   n.optional("min_detection_score", c.min_detection_score);
   n.optional("min_birth_score", c.min_birth_score);
   n.optional("birth_exclusion_m", c.birth_exclusion_m, config::at_least(0.0));

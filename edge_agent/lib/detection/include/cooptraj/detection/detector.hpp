@@ -56,7 +56,7 @@ class Detector {
  private:
   void fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> clusters, DetectionResult& result);
   /// Drops boxes mostly inside a box of more points (DetectorConfig::max_overlap_of_smaller).
-  void suppress_fragments(DetectionResult& result);
+  void suppress_fragments(DetectionResult& result, DurationNs rotation_ns);
 
   DetectorConfig config_;
   GroundSegmenter ground_segmenter_;

@@ -136,6 +136,12 @@ struct DetectorConfig {
   /// rotation apart: a smeared box. When the cluster's firing times have a
   /// gap longer than this, only the side with more points is kept [ns]; 0 = off.
   DurationNs seam_gap_ns = 20 * kNsPerMs;
+  /// The two sides of an object on the seam often form two clusters: one
+  /// fired in the first fifth of the rotation, one in the last, a rotation's
+  /// travel apart. Two such boxes whose centres are closer than half the
+  /// longer box plus this speed times their capture gap are one object seen
+  /// twice; the box of fewer points is dropped [m/s]; 0 = off.
+  double seam_twin_speed_mps = 40.0;
   float min_score = 0.0F;    ///< boxes below this score are dropped [0..1]
 };
 

@@ -16,9 +16,10 @@
 /// from the tracker's tracks of the previous tick (`TrackHint`): the box is
 /// matched to the nearest hint predicted to c, within `track_gate_m`, and
 /// moved by v * (F - c). A box with no hint stays where it was captured
-/// (counted as uncompensated) and reaches the tracker with its capture
-/// offset, which the tracker applies with the velocity of the track it
-/// associates the box with.
+/// (counted as uncompensated). The moved boxes serve the late fusion (which
+/// boxes of different agents are one object); the tracker gets each kept box
+/// as measured, with its capture time, and compares it with the track it
+/// associates it with at that time.
 ///
 /// EgoState. Each agent's GNSS/INS state is kept; when `ego_check` has the
 /// map's UTM offset, a frame whose sensor pose is farther than

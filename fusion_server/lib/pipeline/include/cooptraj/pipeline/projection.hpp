@@ -103,6 +103,7 @@ struct MapBox {
   std::uint32_t agent_index = 0;  ///< caller's index of the agent (e.g. into a name table)
   std::uint32_t box_index = 0;    ///< index in the frame's box list
   double sensor_x_m = 0, sensor_y_m = 0;  ///< the LiDAR's map-frame position at capture [m]
+  double measured_x_m = 0, measured_y_m = 0;  ///< box centre as measured (before motion compensation) [m]
 };
 
 /// Why a box is implausible, or nothing when it is fine (LiDAR-frame box).

@@ -100,6 +100,10 @@ struct TrackerConfig {
   double vehicle_min_speed_mps = 8.0;
   double vehicle_min_length_m = 4.0;  ///< [m]
   double vehicle_min_width_m = 1.6;   ///< [m]
+  /// A box whose length runs across the track is a face (a rear or front)
+  /// up to this length; a longer one has a wrong heading, and only its
+  /// centre is used [m].
+  double max_face_width_m = 3.0;
 
   // Detection filtering.
   float min_detection_score = 0.0F;     ///< lower scores are ignored (counted) [-]
@@ -176,14 +180,17 @@ class Tracker {
     StateVector x;
     StateMatrix P;
   };
-  /// A detection's footprint as measured against one track.
+  /// A detection's footprint as measured against one track, in the track's
+  /// axes (a box whose length runs across the track, e.g. a vehicle's rear
+  /// face, has its sides swapped and its yaw turned by 90 degrees).
   struct Footprint {
-    double x, y, length, width;
+    double x, y, yaw, length, width;
   };
 
   [[nodiscard]] bool is_valid(const Detection& d) const;
   [[nodiscard]] Footprint footprint(const StateVector& x, const Detection& d) const;
   void predict_all(double dt_s);
+  void align_with_travel(Filter& f) const;
   void build_cost(const std::vector<Detection>& dets, const std::vector<int>& usable);
   void correct(std::size_t track_index, const Detection& det, int detection_index);
   void start_track(const Detection& det, int detection_index);
