@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -56,7 +58,7 @@ class BatchTest : public ::testing::Test {
     sim_ok_ = sim.wait(milliseconds(60000)) == 0;
   }
   static void TearDownTestSuite() {
-    if (!::testing::Test::HasFailure()) fs::remove_all(dir_);
+    if (!std::getenv("COOPTRAJ_KEEP_TEST_DIR")) fs::remove_all(dir_);
   }
   void SetUp() override { ASSERT_TRUE(sim_ok_) << read_text(dir_ / "sim.log"); }
 
