@@ -30,10 +30,10 @@ engine:
     # apart: no new track within 6 m of a track updated in the same tick (default 3 m). On the default
     # scenario: MOTA 0.567 -> 0.627, ID switches 36 -> 26.
     birth_exclusion_m: 6.0
-    # A track unseen for 0.5 s is dropped (default 1 s): coasted freeway tracks drift metres off. Batch
-    # of the default drive (seed 1): MOTA 0.687 -> 0.705, ID switches 24 -> 28; 0.3 s: 0.711 / 28;
-    # seed 2 (with the 4 m gate): 0.730 -> 0.744.
-    max_coast: 500ms
+    # A track unseen for 0.3 s is dropped (default 1 s): coasted freeway tracks drift metres off, and
+    # post-processing joins the pieces. Batch of the default drive, seeds 1 / 2: MOTA 0.880 / 0.869 with
+    # 0.5 s, 0.898 / 0.872 with 0.3 s (0.2 s: 0.877 / 0.873; 0.8 s: 0.860 / 0.871).
+    max_coast: 300ms
     # Association gate 4 m (default 3 m): partial views move a box's centre by metres between frames.
     # Batch of the default drive, seeds 1 / 2: MOTA 0.705 -> 0.730 / 0.732 -> 0.744 (5 m: 0.724 / 0.726).
     max_distance_m: 4.0
