@@ -51,6 +51,10 @@ TrackerConfig tuned_tracker_config() {
   t.max_coast_ns = 500 * kNsPerMs;
   t.max_tentative_coast_ns = 200 * kNsPerMs;
   t.resolve_heading_with_velocity = false;
+  // Velocities are relative to the moving ego vehicle: a parked car "moves"
+  // at the ego's speed, so speed and travel direction say nothing of its size
+  // or heading (on: sAMOTA 90.12, MOTP 77.45 instead of 90.14 / 79.19).
+  t.vehicle_min_speed_mps = 0.0;
   t.score_smoothing = 1.0;
   return t;
 }

@@ -96,7 +96,9 @@ struct TrackerConfig {
   bool anchor_partial_views = true;
   /// ... and a track moving faster than this is a road vehicle, at least
   /// `vehicle_min_length_m` x `vehicle_min_width_m` even when every view so
-  /// far was one face (a vehicle seen only from behind) [m/s]; 0 = off.
+  /// far was one face (a vehicle seen only from behind), its length axis
+  /// along its travel [m/s]; 0 = off. Needs velocities over the ground (a
+  /// map frame), not relative to a moving sensor.
   double vehicle_min_speed_mps = 8.0;
   double vehicle_min_length_m = 4.0;  ///< [m]
   double vehicle_min_width_m = 1.6;   ///< [m]
