@@ -129,8 +129,14 @@ TEST(FusionPipeline, TrackVelocitiesBringBoxesFromDifferentInstantsToTheFusionIn
   const TickResult r = p.tick(kT0 + 1000 * kMs, hints);
   EXPECT_EQ(r.stats.boxes_compensated, 2U);
   ASSERT_EQ(r.batch.detections.size(), 1U);
-  EXPECT_NEAR(r.batch.detections[0].x, x_at(fusion), 1e-6);  // cav1's box (higher score) moved by 160 ms * v
-  EXPECT_EQ(r.batch.detections[0].observed_by.size(), 2U);
+  EXPECT_EQ(r.batch.detections[0].observed_by.size(), 2U);  // the moved boxes overlap: one object
+  // The tracker gets the kept box (cav1's, higher score) as measured, with its
+  // capture time: 160 ms before the fusion instant, v * 160 ms behind.
+  const cooptraj::tracking::Detection& d = r.batch.detections[0];
+  EXPECT_NEAR(d.x, x_at(c1), 1e-6);
+  EXPECT_EQ(d.capture_offset_ns, c1 - fusion);
+  EXPECT_NEAR(d.x - v * cooptraj::to_seconds(d.capture_offset_ns), x_at(fusion), 1e-6);
+  EXPECT_TRUE(d.has_sensor);
 }
 
 TEST(FusionPipeline, BoxWithoutANearbyTrackStaysWhereItWasCaptured) {

@@ -191,10 +191,10 @@ void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<i
       const Detection& d = dets[static_cast<std::size_t>(usable[j])];
       if (config_.gate_by_class && !classes_compatible(tracks_[t].object_class, d.object_class)) continue;
       const Footprint fp = footprint(f.x, d);
-      const double ago_s = to_seconds(d.capture_offset_ns);
-      const double dx = fp.x - (f.x(kX) + f.x(kVx) * ago_s);
-      const double dy = fp.y - (f.x(kY) + f.x(kVy) * ago_s);
-      const double dz = d.z - (f.x(kZ) + f.x(kVz) * ago_s);
+      const double offset_s = to_seconds(d.capture_offset_ns);
+      const double dx = fp.x - (f.x(kX) + f.x(kVx) * offset_s);
+      const double dy = fp.y - (f.x(kY) + f.x(kVy) * offset_s);
+      const double dz = d.z - (f.x(kZ) + f.x(kVz) * offset_s);
       double c = kForbidden;
       switch (config_.association_cost) {
         case AssociationCost::kEuclidean: {
@@ -238,12 +238,12 @@ void Tracker::correct(std::size_t ti, const Detection& d, int detection_index) {
   const Footprint fp = footprint(f.x, d);
   MeasVector z;
   z << fp.x, fp.y, d.z, fp.yaw, fp.length, fp.width, d.height;
-  // H: the box measures the state's pose and size; a box measured `ago`
-  // before the batch instant measures the position that long before.
+  // H: the box measures the state's pose and size; a box measured offset_s
+  // after the batch instant (negative: before) measures the position then.
   Eigen::Matrix<double, kMeasurementSize, kStateSize> H = Eigen::Matrix<double, kMeasurementSize, kStateSize>::Zero();
   H.leftCols<kMeasurementSize>().setIdentity();
-  const double ago_s = to_seconds(d.capture_offset_ns);
-  H(0, kVx) = H(1, kVy) = H(2, kVz) = ago_s;
+  const double offset_s = to_seconds(d.capture_offset_ns);
+  H(0, kVx) = H(1, kVy) = H(2, kVz) = offset_s;
   MeasVector y = z - H * f.x;
   // A box's heading is ambiguous by pi: take the measured axis nearest the prediction.
   double dyaw = wrap_angle(y(3));
@@ -298,12 +298,13 @@ void Tracker::start_track(const Detection& d, int detection_index) {
   f.P(kVz, kVz) = 0.1 * v2;
   f.P(kAx, kAx) = f.P(kAy, kAy) = a2;
   f.P(kYawRate, kYawRate) = w2;
-  // A box measured `ago` before the batch instant: the position then is the
-  // measured one plus the unknown velocity times -ago (x = z - ago v).
-  const double ago_s = to_seconds(d.capture_offset_ns);
+  // A box measured offset_s after the batch instant (negative: before): the
+  // position at the instant is the measured one minus the unknown velocity
+  // times offset_s (x = z - offset_s v).
+  const double offset_s = to_seconds(d.capture_offset_ns);
   for (const auto [p, v] : {std::pair{kX, kVx}, std::pair{kY, kVy}, std::pair{kZ, kVz}}) {
-    f.P(p, p) += ago_s * ago_s * f.P(v, v);
-    f.P(p, v) = f.P(v, p) = -ago_s * f.P(v, v);
+    f.P(p, p) += offset_s * offset_s * f.P(v, v);
+    f.P(p, v) = f.P(v, p) = -offset_s * f.P(v, v);
   }
   clear_unused_states(config_.motion_model, f.x, f.P);
 
