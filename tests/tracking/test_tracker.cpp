@@ -399,6 +399,15 @@ TEST(TrackerPartialViews, AFaceUpdatesTheTrackAsThatFaceOfABoxOfTheTracksSize) {
   }
 }
 
+/// The rear face as the detector emits it: its length (1.8 m) runs across the road.
+Detection rear_face_across(int frame) {
+  Detection d = rear_face(frame, 0.1);
+  d.length = 1.8;
+  d.width = 0.1;
+  d.yaw = std::numbers::pi / 2;
+  return d;
+}
+
 // What the detector really emits for a rear face: a box whose length (the
 // face, 1.8 m) runs across the road. It is the same face in the track's axes;
 // its heading is no evidence against the track's.
@@ -407,11 +416,7 @@ TEST(TrackerPartialViews, AFaceAcrossTheTrackIsTakenInTheTracksAxes) {
   int frame = 0;
   for (; frame < 10; ++frame) ASSERT_TRUE(tracker.update(batch_at(frame, {moving_car(frame)})).is_ok());
   for (; frame < 20; ++frame) {
-    Detection d = rear_face(frame, 0.1);
-    d.length = 1.8;
-    d.width = 0.1;
-    d.yaw = std::numbers::pi / 2;
-    ASSERT_TRUE(tracker.update(batch_at(frame, {d})).is_ok());
+    ASSERT_TRUE(tracker.update(batch_at(frame, {rear_face_across(frame)})).is_ok());
   }
   ASSERT_EQ(tracker.tracks().size(), 1U);
   const Track& t = tracker.tracks()[0];
@@ -436,11 +441,7 @@ TEST(TrackerPartialViews, AFaceAcrossTheTrackIsTakenInTheTracksAxes) {
 TEST(TrackerPartialViews, ATrackBornFromAFaceTurnsItsAxesToItsTravel) {
   Tracker tracker(test_config());
   for (int frame = 0; frame < 30; ++frame) {
-    Detection d = rear_face(frame, 0.1);
-    d.length = 1.8;
-    d.width = 0.1;
-    d.yaw = std::numbers::pi / 2;
-    ASSERT_TRUE(tracker.update(batch_at(frame, {d})).is_ok());
+    ASSERT_TRUE(tracker.update(batch_at(frame, {rear_face_across(frame)})).is_ok());
   }
   ASSERT_EQ(tracker.tracks().size(), 1U);
   const Track& t = tracker.tracks()[0];
