@@ -89,7 +89,9 @@ source:
 #                           # roi, ground, cluster, box, keep_unknown, min_score,
 #                           # max_overlap_of_smaller (0.5: a box this much inside one of more points is dropped),
 #                           # seam_gap (20ms: a cluster whose firing times have a longer gap lies on the
-#                           # rotation seam, smeared between two instants; only its larger side is fitted)
+#                           # rotation seam, smeared between two instants; only its larger side is fitted),
+#                           # seam_twin_speed_mps (40: of two boxes at opposite ends of the rotation closer than
+#                           # half the longer box + this speed x their capture gap, the one of fewer points goes)
 # record:                   # raw sensor streams -> rosbag2 bag, from the drivers (off without a directory)
 #   directory: ""           # bag directory (must not exist or be empty), relative to the working directory
 #   topic_prefix: ""        # ROS namespace; "" = /<agent.id> (topics .../velodyne_packets, .../gnss/raw, .../can/frames)
