@@ -181,9 +181,11 @@ void print_counters(const detection::DetectionCounters& c) {
             << " outside ROI, " << c.points_self_vehicle << " self vehicle, " << c.points_ground << " ground, "
             << c.points_above_objects << " above objects, " << c.points_obstacle << " obstacle\n"
             << "clusters: " << c.clusters << " found, " << c.clusters_too_few_points << " too few points, "
-            << c.clusters_too_many_points << " too many points, " << c.clusters_oversized << " oversized\n"
+            << c.clusters_too_many_points << " too many points, " << c.clusters_oversized << " oversized, "
+            << c.clusters_split_at_seam << " split at the rotation seam\n"
             << "boxes: " << c.boxes << " written, " << c.boxes_low_score << " low score, " << c.boxes_unknown_dropped
-            << " unknown dropped\n";
+            << " unknown dropped, " << c.boxes_overlap_suppressed << " inside a larger box, " << c.boxes_seam_twins
+            << " seam twins\n";
 }
 
 int run_detect(const DetectOptions& o) {

@@ -55,7 +55,9 @@ class Detector {
 
  private:
   void fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> clusters, DetectionResult& result);
-  /// Drops boxes mostly inside a box of more points (DetectorConfig::max_overlap_of_smaller).
+  /// Drops boxes mostly inside a box of more points (DetectorConfig::max_overlap_of_smaller)
+  /// and the smaller of two seam twins (DetectorConfig::seam_twin_speed_mps) of a
+  /// rotation spanning `rotation_ns`.
   void suppress_fragments(DetectionResult& result, DurationNs rotation_ns);
 
   DetectorConfig config_;
