@@ -250,10 +250,10 @@ tracking::DetectionBatch LateFusion::fuse(std::span<const MapBox> boxes, std::sp
       return agents_[a] != agents_[b] ? agents_[a] < agents_[b] : a < b;
     });
 
-    tracking::Detection det = to_detection(boxes[valid_[keeper]].box);
     // The kept box as its sensor measured it: where, when, and from where
     // (which faces of the object it could see).
     const MapBox& kept = boxes[valid_[keeper]];
+    tracking::Detection det = to_detection(kept.box);
     det.x = kept.measured_x_m;
     det.y = kept.measured_y_m;
     det.capture_offset_ns = std::clamp<DurationNs>(kept.capture_ns - stamp_ns, -kNsPerSecond, kNsPerSecond);
