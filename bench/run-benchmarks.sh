@@ -57,10 +57,11 @@ for bench in "${benches[@]}"; do
 done
 
 # sim_realtime_factor: simulated seconds per wall second of cooptraj-sim on the
-# default scenario (3 agents), 2 LiDAR threads against 1 thread in the same run.
+# default scenario (3 agents, BENCH_SIM_SECONDS, default 60: the demo's drive), 2 LiDAR
+# threads against 1 thread in the same run.
 SIM="$BIN_DIR/cooptraj-sim"
 if [[ -x "$SIM" ]]; then
-  sim_seconds="${BENCH_SIM_SECONDS:-20}"
+  sim_seconds="${BENCH_SIM_SECONDS:-60}"
   sim_tmp="$(mktemp -d)"
   rate_of() {  # command... -> sim_seconds per wall second the command took
     local start end
