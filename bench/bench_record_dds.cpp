@@ -34,6 +34,7 @@
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/common/messages.hpp"
 #include "cooptraj/dds/dds.hpp"
+#include "dds_test_support.hpp"
 #include "process.hpp"
 
 namespace cooptraj {
@@ -118,16 +119,6 @@ std::size_t tracks_for(std::size_t bytes) {
   return bytes > empty ? (bytes - empty) / one : 0;
 }
 
-template <typename Done>
-bool wait_for(Done done, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return done();
-}
-
 std::uint64_t bag_count(const fs::path& bag) {
   try {
     const bag::BagReader reader(bag);
@@ -152,7 +143,7 @@ Measurement run_case(const Options& o, const Case& c, dds::QosProfile qos, const
   testing::Process recorder(o.bag_bin, recorder_args(c.recorder, o.domain, qos, bag), log.string());
   auto participant = dds::Participant::create(participant_config(c.writer, o.domain));
   dds::Publisher<TrackArray> writer(*participant, topics::kTracks, qos);
-  if (!wait_for([&] { return writer.matched_readers() >= 1; }, std::chrono::seconds(20))) {
+  if (!testing::wait_until([&] { return writer.matched_readers() >= 1; }, std::chrono::seconds(20))) {
     throw Error("the recorder did not match within 20 s; its log: " + log.string());
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // both sides of the match settle

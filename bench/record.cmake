@@ -6,7 +6,7 @@
 if(TARGET cooptraj::bag AND TARGET cooptraj::dds)
   add_executable(cooptraj_bench_record ${CMAKE_CURRENT_LIST_DIR}/bench_record_dds.cpp)
   target_link_libraries(cooptraj_bench_record PRIVATE cooptraj::bag cooptraj::dds CLI11::CLI11)
-  # testing::Process (posix_spawn with a log file, signals, wait) is header-only.
+  # testing::Process and testing::wait_until (tests/support) are header-only.
   target_include_directories(cooptraj_bench_record PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(cooptraj_bench_record PRIVATE COOPTRAJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(cooptraj_bench_record cooptraj-bag)

@@ -19,11 +19,11 @@
 
 #include <algorithm>
 #include <chrono>
-#include <thread>
 #include <cstring>
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <thread>
 
 #include "cooptraj/common/clock.hpp"
 #include "cooptraj/common/error.hpp"

@@ -180,7 +180,7 @@ void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> 
     fit->box.capture_offset_ns = capture_offset_ns(cloud, cluster);
     result.boxes.push_back(fit->box);
   }
-  suppress_fragments(result, rotation_span_ns(cloud));
+  suppress_fragments(result, config_.seam_twin_speed_mps > 0 ? rotation_span_ns(cloud) : 0);
   n.boxes += result.boxes.size();
 }
 

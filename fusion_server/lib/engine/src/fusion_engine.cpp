@@ -72,5 +72,4 @@ EngineTick FusionEngine::tick(TimestampNs tick_ns) {
   return out;
 }
 
-
 }  // namespace cooptraj::engine
