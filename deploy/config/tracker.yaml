@@ -44,6 +44,13 @@ tracker:
   vehicle_min_speed_mps: 8.0
   vehicle_min_length_m: 4.0
   vehicle_min_width_m: 1.6
+  # ... and at most this wide (0 = no cap): a wider state comes from a view
+  # taken in the wrong axes and, with partial views anchored, would never
+  # shrink and would hold the centre off by half the excess. Default drive,
+  # batch, seeds 1 / 2 / 3: position RMSE 0.537 -> 0.517 / 0.646 -> 0.516 /
+  # 0.742 -> 0.598 m.
+  vehicle_max_width_m: 3.0
+  car_max_width_m: 2.2        # tracks of class car
   # A box whose length runs across the track is a face (rear / front) up to
   # this length, taken in the track's axes; a longer one has a wrong heading:
   # only its centre is used.

@@ -475,6 +475,40 @@ TEST(TrackerPartialViews, AnObjectMovingLikeAVehicleIsAtLeastAVehicleLong) {
   EXPECT_LT(slow.tracks()[0].length, 1.0);
 }
 
+// A car first boxed square (4.5 x 4.5: a face expanded along the wrong axis),
+// then seen from the side by a sensor 30 m to its right (4.5 x 1.8 boxes at the
+// true centre). Narrower views are partial views, so without a cap the width
+// never shrinks and every side view moves the centre 1.35 m away from the sensor.
+TEST(TrackerPartialViews, ACarIsNoWiderThanACar) {
+  for (const bool cap : {true, false}) {
+    TrackerConfig c = test_config();
+    if (!cap) c.car_max_width_m = c.vehicle_max_width_m = 0.0;
+    Tracker tracker(c);
+    int frame = 0;
+    for (; frame < 10; ++frame) {
+      Detection square = moving_car(frame);
+      square.width = 4.5;
+      ASSERT_TRUE(tracker.update(batch_at(frame, {square})).is_ok());
+    }
+    for (; frame < 30; ++frame) {
+      Detection side = moving_car(frame);
+      side.has_sensor = true;
+      side.sensor_x = side.x;
+      side.sensor_y = -30.0;
+      ASSERT_TRUE(tracker.update(batch_at(frame, {side})).is_ok());
+    }
+    ASSERT_EQ(tracker.tracks().size(), 1U);
+    const Track& t = tracker.tracks()[0];
+    if (cap) {
+      EXPECT_LE(t.width, c.car_max_width_m + 1e-9);
+      EXPECT_NEAR(t.y, 0.0, 0.25) << "at most half the cap's excess over the seen 1.8 m";
+    } else {
+      EXPECT_GT(t.width, 4.0);
+      EXPECT_GT(t.y, 1.0) << "held 1.35 m away from the sensor by the wrong width";
+    }
+  }
+}
+
 TEST(TrackerPartialViews, ABoxMeasuredEarlierThanTheBatchIsComparedWithTheTrackThen) {
   for (const bool with_offset : {true, false}) {
     Tracker tracker(test_config());

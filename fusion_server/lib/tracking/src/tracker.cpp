@@ -112,7 +112,7 @@ Tracker::Footprint Tracker::footprint(const StateVector& x, const Detection& d) 
   // The size the track stands for: its own, at least a vehicle's when it moves like one.
   double length = x(kLength);
   double width = x(kWidth);
-  if (config_.vehicle_min_speed_mps > 0 && std::hypot(x(kVx), x(kVy)) > config_.vehicle_min_speed_mps) {
+  if (moves_like_vehicle(x)) {
     length = std::max(length, config_.vehicle_min_length_m);
     width = std::max(width, config_.vehicle_min_width_m);
   }
@@ -149,20 +149,31 @@ MeasMatrix Tracker::measurement_noise(const Detection& d) const {
 
 void Tracker::predict_all(double dt_s) {
   StateMatrix F, Q;
-  for (Filter& f : filters_) {
+  for (std::size_t t = 0; t < filters_.size(); ++t) {
+    Filter& f = filters_[t];
     predict_state(config_.motion_model, config_.process_noise, dt_s, f.x, F, Q);
     f.P = F * f.P * F.transpose() + Q;
     f.x(kYaw) = wrap_angle(f.x(kYaw));
     align_with_travel(f);
+    cap_vehicle_width(f, tracks_[t].object_class);
   }
+}
+
+bool Tracker::moves_like_vehicle(const StateVector& x) const {
+  return config_.vehicle_min_speed_mps > 0 && std::hypot(x(kVx), x(kVy)) > config_.vehicle_min_speed_mps;
+}
+
+void Tracker::cap_vehicle_width(Filter& f, ObjectClass object_class) const {
+  if (!config_.anchor_partial_views || !moves_like_vehicle(f.x)) return;
+  const double cap = object_class == ObjectClass::kCar ? config_.car_max_width_m : config_.vehicle_max_width_m;
+  if (cap > 0) f.x(kWidth) = std::min(f.x(kWidth), cap);
 }
 
 void Tracker::align_with_travel(Filter& f) const {
   // A track born from a face (a vehicle's rear seen from behind) has that
   // face's axes: its "length" runs across the road. Once it moves like a
   // vehicle, its length axis is its direction of travel.
-  if (!config_.anchor_partial_views || config_.vehicle_min_speed_mps <= 0) return;
-  if (std::hypot(f.x(kVx), f.x(kVy)) <= config_.vehicle_min_speed_mps) return;
+  if (!config_.anchor_partial_views || !moves_like_vehicle(f.x)) return;
   double across = wrap_angle(f.x(kYaw) - std::atan2(f.x(kVy), f.x(kVx)));
   if (std::abs(across) > kPi / 2) across = wrap_angle(across + kPi);
   if (std::abs(across) <= kPi / 4) return;
@@ -271,6 +282,7 @@ void Tracker::correct(std::size_t ti, const Detection& d, int detection_index) {
     }
   }
   if (t.object_class == ObjectClass::kUnknown) t.object_class = d.object_class;
+  cap_vehicle_width(f, t.object_class);
   const double s = std::clamp(static_cast<double>(d.score), 0.0, 1.0);
   t.score = config_.score_smoothing * s + (1.0 - config_.score_smoothing) * t.score;
   t.last_detection_score = d.score;

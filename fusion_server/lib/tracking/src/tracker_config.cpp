@@ -55,6 +55,8 @@ void bind(config::Node& n, TrackerConfig& c) {
   n.optional("vehicle_min_speed_mps", c.vehicle_min_speed_mps, config::at_least(0.0));
   n.optional("vehicle_min_length_m", c.vehicle_min_length_m, config::at_least(0.0));
   n.optional("vehicle_min_width_m", c.vehicle_min_width_m, config::at_least(0.0));
+  n.optional("vehicle_max_width_m", c.vehicle_max_width_m, config::at_least(0.0));
+  n.optional("car_max_width_m", c.car_max_width_m, config::at_least(0.0));
   n.optional("max_face_width_m", c.max_face_width_m, config::at_least(0.0));
   n.optional("min_detection_score", c.min_detection_score);
   n.optional("min_birth_score", c.min_birth_score);

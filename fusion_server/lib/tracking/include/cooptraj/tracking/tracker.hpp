@@ -102,6 +102,12 @@ struct TrackerConfig {
   double vehicle_min_speed_mps = 8.0;
   double vehicle_min_length_m = 4.0;  ///< [m]
   double vehicle_min_width_m = 1.6;   ///< [m]
+  /// ... and at most this wide (a track of class car: car_max_width_m): a
+  /// wider state is an earlier view's wrong axes (a face taken for a side);
+  /// with partial views anchored such a state would never shrink and would
+  /// hold its centre off by half the excess [m]; 0 = no cap.
+  double vehicle_max_width_m = 3.0;
+  double car_max_width_m = 2.2;  ///< [m]
   /// A box whose length runs across the track is a face (a rear or front)
   /// up to this length; a longer one has a wrong heading, and only its
   /// centre is used [m].
@@ -193,6 +199,10 @@ class Tracker {
   [[nodiscard]] Footprint footprint(const StateVector& x, const Detection& d) const;
   void predict_all(double dt_s);
   void align_with_travel(Filter& f) const;
+  /// Whether the state moves like a road vehicle (vehicle_min_speed_mps).
+  [[nodiscard]] bool moves_like_vehicle(const StateVector& x) const;
+  /// Caps a vehicle's width at vehicle_max_width_m (car_max_width_m for cars).
+  void cap_vehicle_width(Filter& f, ObjectClass object_class) const;
   void build_cost(const std::vector<Detection>& dets, const std::vector<int>& usable);
   void correct(std::size_t track_index, const Detection& det, int detection_index);
   void start_track(const Detection& det, int detection_index);
