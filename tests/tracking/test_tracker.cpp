@@ -425,15 +425,24 @@ TEST(TrackerPartialViews, AFaceAcrossTheTrackIsTakenInTheTracksAxes) {
   EXPECT_NEAR(t.length, 4.5, 0.1);
   EXPECT_NEAR(t.width, 1.8, 0.1);
 
-  // A whole box with a heading 90 degrees off (wider than any face): its centre only.
-  Detection wrong = moving_car(frame);
-  wrong.yaw = std::numbers::pi / 2;
-  wrong.has_sensor = true;
-  wrong.sensor_x = wrong.x - 40.0;
-  ASSERT_TRUE(tracker.update(batch_at(frame, {wrong})).is_ok());
-  EXPECT_NEAR(tracker.tracks()[0].heading, 0.0, 0.02);
-  EXPECT_NEAR(tracker.tracks()[0].length, 4.5, 0.1);
-  EXPECT_NEAR(tracker.tracks()[0].width, 1.8, 0.1);
+  // A rear face the detector grew along the wrong axis (4.5 m across the
+  // road, 1.8 m along it, away from the sensor 40 m behind): its rear face is
+  // still measured, its size and centre are not.
+  for (int k = 0; k < 5; ++k, ++frame) {
+    Detection grown = moving_car(frame);
+    const double rear = grown.x - 0.5 * grown.length;
+    grown.x = rear + 0.9;
+    grown.yaw = std::numbers::pi / 2;
+    grown.has_sensor = true;
+    grown.sensor_x = rear - 40.0;
+    ASSERT_TRUE(tracker.update(batch_at(frame, {grown})).is_ok());
+  }
+  const Track& after = tracker.tracks()[0];
+  EXPECT_NEAR(after.x, moving_car(frame - 1).x, 0.15) << "the box centre is 1.35 m behind the car's";
+  EXPECT_NEAR(after.y, 0.0, 0.05);
+  EXPECT_NEAR(after.heading, 0.0, 0.02);
+  EXPECT_NEAR(after.length, 4.5, 0.1);
+  EXPECT_NEAR(after.width, 1.8, 0.1);
 }
 
 // A track born from faces alone has the face's axes ("length" across the

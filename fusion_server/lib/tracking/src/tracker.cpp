@@ -94,11 +94,14 @@ Tracker::Footprint Tracker::footprint(const StateVector& x, const Detection& d) 
   if (std::abs(dyaw) > kPi / 2) dyaw = wrap_angle(dyaw + kPi);
   double d_length = d.length;
   double d_width = d.width;
-  if (std::abs(dyaw) > kPi / 4) {  // the box's length runs across the track
-    if (d.length > config_.max_face_width_m) {
-      // No face (too wide for one): a box with a wrong heading; only its centre is a measurement.
-      return {d.x, d.y, yaw, x(kLength), x(kWidth)};
-    }
+  // A box whose length runs across the track is, up to max_face_width_m, a
+  // face (a rear or a front); a longer one is a partial view the detector grew
+  // to a vehicle's size along the wrong axis. Either is taken in the track's
+  // axes. The detector grows boxes away from the sensor only, so the grown
+  // one's faces towards the sensor are still measured, its size is not.
+  bool size_guessed = false;
+  if (std::abs(dyaw) > kPi / 4) {
+    size_guessed = d.length > config_.max_face_width_m;
     std::swap(d_length, d_width);
     out.yaw = wrap_angle(d.yaw + (dyaw > 0 ? -kPi / 2 : kPi / 2));
     out.length = d_length;
@@ -118,13 +121,18 @@ Tracker::Footprint Tracker::footprint(const StateVector& x, const Detection& d) 
   }
   double shift_u = 0;
   double shift_v = 0;
-  // The sensor beyond a face sees that face; the opposite one is hidden.
-  if (d_length < length && std::abs(su) > 0.5 * d_length) {
+  // The sensor beyond a face sees that face; the opposite one is hidden (a
+  // sensor between the faces saw both, or the box grew evenly).
+  if ((d_length < length || size_guessed) && std::abs(su) > 0.5 * d_length) {
     shift_u = (su > 0 ? -0.5 : 0.5) * (length - d_length);
     out.length = length;
   }
-  if (d_width < width && std::abs(sv) > 0.5 * d_width) {
+  if ((d_width < width || size_guessed) && std::abs(sv) > 0.5 * d_width) {
     shift_v = (sv > 0 ? -0.5 : 0.5) * (width - d_width);
+    out.width = width;
+  }
+  if (size_guessed) {
+    out.length = length;
     out.width = width;
   }
   out.x += shift_u * c - shift_v * s;
