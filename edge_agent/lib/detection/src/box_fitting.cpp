@@ -46,7 +46,8 @@ std::pair<double, double> extent(std::span<const Point2> points, double cos_h, d
 }
 
 /// Grows the interval [lo, hi] on an axis to at least `target` long, away
-/// from the sensor's projection `s` (symmetrically when the sensor is beside it).
+/// from the sensor's projection `s`. A sensor between the two ends saw both
+/// (the side of a car beside it): that extent is measured and stays.
 void grow_away(double& lo, double& hi, double target, double s) {
   const double extra = target - (hi - lo);
   if (extra <= 0) return;
@@ -54,9 +55,6 @@ void grow_away(double& lo, double& hi, double target, double s) {
     hi += extra;
   } else if (s >= hi) {
     lo -= extra;
-  } else {
-    lo -= extra / 2;
-    hi += extra / 2;
   }
 }
 

@@ -105,8 +105,8 @@ struct BoxFitConfig {
   // Class sizes (footprint as seen; length >= width).
   ClassSize pedestrian{0.0, 1.2, 1.0, 0.9, 2.2, 0.6, 0.6};
   ClassSize cyclist{1.2, 2.2, 0.9, 1.3, 2.2, 1.8, 0.7};
-  ClassSize car{1.2, 6.2, 2.4, 0.9, 2.5, 4.5, 1.8};
-  ClassSize truck{2.0, 20.0, 3.2, 2.2, 4.6, 10.0, 2.5};
+  ClassSize car{1.2, 6.2, 2.4, 0.9, 2.8, 4.5, 1.8};  // vans included (up to 2.8 m tall)
+  ClassSize truck{2.0, 20.0, 3.2, 2.8, 4.6, 10.0, 2.5};
   // Score.
   double score_points_scale = 25.0;        ///< points factor 1 - exp(-n / scale) [points]
   double score_half_range_m = 80.0;        ///< range factor 1 / (1 + (r / half)^2) [m]
