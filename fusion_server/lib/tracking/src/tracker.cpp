@@ -26,8 +26,11 @@ double wrap_angle(double a) {
   return a - kPi;
 }
 
-bool classes_compatible(ObjectClass a, ObjectClass b) {
-  return a == b || a == ObjectClass::kUnknown || b == ObjectClass::kUnknown;
+bool is_road_vehicle(ObjectClass c) { return c == ObjectClass::kCar || c == ObjectClass::kTruck; }
+
+bool classes_compatible(ObjectClass a, ObjectClass b, bool vehicles_compatible) {
+  return a == b || a == ObjectClass::kUnknown || b == ObjectClass::kUnknown ||
+         (vehicles_compatible && is_road_vehicle(a) && is_road_vehicle(b));
 }
 
 bool covariance_usable(const Covariance3& c) {
@@ -167,6 +170,20 @@ void Tracker::predict_all(double dt_s) {
   }
 }
 
+void Tracker::vote_class(std::size_t ti, ObjectClass c) {
+  if (c == ObjectClass::kUnknown) return;
+  auto& votes = filters_[ti].class_votes;
+  ++votes[static_cast<std::size_t>(c)];
+  // The class most of its boxes had (ties: the one it has).
+  Track& t = tracks_[ti];
+  const std::size_t held = static_cast<std::size_t>(t.object_class);
+  std::size_t best = held;
+  for (std::size_t k = 1; k < votes.size(); ++k) {
+    if (votes[k] > votes[best] || (best == 0 && votes[k] > 0)) best = k;
+  }
+  t.object_class = static_cast<ObjectClass>(best);
+}
+
 bool Tracker::moves_like_vehicle(const StateVector& x) const {
   return config_.vehicle_min_speed_mps > 0 && std::hypot(x(kVx), x(kVy)) > config_.vehicle_min_speed_mps;
 }
@@ -208,7 +225,10 @@ void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<i
     }
     for (std::size_t j = 0; j < nd; ++j) {
       const Detection& d = dets[static_cast<std::size_t>(usable[j])];
-      if (config_.gate_by_class && !classes_compatible(tracks_[t].object_class, d.object_class)) continue;
+      if (config_.gate_by_class &&
+          !classes_compatible(tracks_[t].object_class, d.object_class, config_.vehicle_classes_compatible)) {
+        continue;
+      }
       const Footprint fp = footprint(f.x, d);
       const double offset_s = to_seconds(d.capture_offset_ns);
       const double dx = fp.x - (f.x(kX) + f.x(kVx) * offset_s);
@@ -289,7 +309,7 @@ void Tracker::correct(std::size_t ti, const Detection& d, int detection_index) {
       t.observed_by_all.push_back(agent);
     }
   }
-  if (t.object_class == ObjectClass::kUnknown) t.object_class = d.object_class;
+  vote_class(ti, d.object_class);
   cap_vehicle_width(f, t.object_class);
   const double s = std::clamp(static_cast<double>(d.score), 0.0, 1.0);
   t.score = config_.score_smoothing * s + (1.0 - config_.score_smoothing) * t.score;
@@ -346,6 +366,7 @@ void Tracker::start_track(const Detection& d, int detection_index) {
     ++stats_.tracks_confirmed;
   }
   tracks_.push_back(std::move(t));
+  if (d.object_class != ObjectClass::kUnknown) ++f.class_votes[static_cast<std::size_t>(d.object_class)];
   filters_.push_back(f);
   ++stats_.tracks_born;
 }

@@ -88,6 +88,10 @@ struct TrackerConfig {
   double max_mahalanobis_sq = 11.34;    ///< gate for kMahalanobis [-] (chi^2, 3 dof, 99 %)
   double min_iou = 0.05;                ///< gate for the IoU costs [-]
   bool gate_by_class = true;            ///< only same classes associate (unknown matches any)
+  /// ... except car and truck, which associate with each other: far away the
+  /// detector's class of one vehicle flips with the few rings that hit it.
+  /// The track's class is the one most of its boxes had.
+  bool vehicle_classes_compatible = true;
   /// A detection that knows its sensor and is shorter (narrower) than the
   /// track is a partial view: only its faces towards the sensor were
   /// measured. It is then taken as those faces on a box of the track's size
@@ -187,6 +191,7 @@ class Tracker {
   struct Filter {
     StateVector x;
     StateMatrix P;
+    std::array<int, 5> class_votes{};  ///< boxes associated per ObjectClass
   };
   /// A detection's footprint as measured against one track, in the track's
   /// axes (a box whose length runs across the track, e.g. a vehicle's rear
@@ -199,6 +204,8 @@ class Tracker {
   [[nodiscard]] Footprint footprint(const StateVector& x, const Detection& d) const;
   void predict_all(double dt_s);
   void align_with_travel(Filter& f) const;
+  /// Counts a box's class for the track; its class becomes the most counted.
+  void vote_class(std::size_t ti, ObjectClass c);
   /// Whether the state moves like a road vehicle (vehicle_min_speed_mps).
   [[nodiscard]] bool moves_like_vehicle(const StateVector& x) const;
   /// Caps a vehicle's width at vehicle_max_width_m (car_max_width_m for cars).
