@@ -33,6 +33,10 @@ tracker:
   max_mahalanobis_sq: 11.34   # mahalanobis gate (chi^2, 3 dof, 99 %)
   min_iou: 0.05               # IoU gate
   gate_by_class: true         # only same classes associate (unknown matches any class)
+  # ... but car and truck do (far away a vehicle's class flips with the rings
+  # that hit it); a track's class is the one most of its boxes had. Default
+  # drive, batch, seed 5: MOTA 0.874 -> 0.908.
+  vehicle_classes_compatible: true
   # Partial views: a detection that knows its sensor (the fusion server's do)
   # and is shorter / narrower than the track is the faces towards its sensor
   # on a box of the track's size: its centre moves away from the sensor, its
@@ -62,6 +66,7 @@ tracker:
   min_detection_score: 0.0
   min_birth_score: 0.0
   birth_exclusion_m: 3.0   # no track is born within this distance of a track updated in the same batch (duplicate boxes of one object) [m]; 0 = off
+  birth_exclusion_box_m: 1.0  # ... nor within this of such a track's box (a box of a truck's far end) [m]; 0 = off (seed 1: FP 178 -> 25)
   max_dimension_m: 40.0
   max_abs_coordinate_m: 1000000.0
   # Track management: tentative until min_hits_to_confirm hits, then

@@ -251,6 +251,62 @@ TEST(Tracker, InvalidDetectionsAreRejectedAndCounted) {
   for (const Track& t : tracker.tracks()) EXPECT_TRUE(std::isfinite(t.x) && std::isfinite(t.length));
 }
 
+Detection truck(int frame) {
+  Detection d = car(20.0 * 0.1 * frame, 0.0);
+  d.length = 10.0;
+  d.width = 2.5;
+  d.height = 3.5;
+  d.object_class = ObjectClass::kTruck;
+  return d;
+}
+
+// A second box of a tracked truck, on its front half: 4 m from its centre
+// (beyond birth_exclusion_m) but inside its box.
+TEST(Tracker, NoTrackIsBornFromASecondBoxInsideATrackedTrucksBox) {
+  for (const double box_margin : {1.0, 0.0}) {
+    TrackerConfig c = test_config();
+    c.birth_exclusion_box_m = box_margin;
+    Tracker tracker(c);
+    int frame = 0;
+    for (; frame < 10; ++frame) ASSERT_TRUE(tracker.update(batch_at(frame, {truck(frame)})).is_ok());
+    for (; frame < 15; ++frame) {
+      Detection front = car(truck(frame).x + 4.0, 0.0);
+      front.object_class = ObjectClass::kTruck;
+      ASSERT_TRUE(tracker.update(batch_at(frame, {truck(frame), front})).is_ok());
+    }
+    if (box_margin > 0) {
+      EXPECT_EQ(tracker.tracks().size(), 1U);
+      EXPECT_EQ(tracker.stats().births_suppressed, 5U);
+    } else {
+      EXPECT_GT(tracker.tracks().size(), 1U) << "4 m from the centre is beyond birth_exclusion_m";
+    }
+  }
+}
+
+// Far away the detector's class of one truck flips between car and truck.
+TEST(Tracker, CarAndTruckBoxesOfOneVehicleKeepOneTrackOfTheMajorityClass) {
+  for (const bool compatible : {true, false}) {
+    TrackerConfig c = test_config();
+    c.vehicle_classes_compatible = compatible;
+    c.birth_exclusion_m = 0.0;
+    c.birth_exclusion_box_m = 0.0;
+    Tracker tracker(c);
+    std::set<std::uint64_t> ids;
+    for (int frame = 0; frame < 30; ++frame) {
+      Detection d = truck(frame);
+      if (frame % 3 == 1) d.object_class = ObjectClass::kCar;
+      ASSERT_TRUE(tracker.update(batch_at(frame, {d})).is_ok());
+      for (const Track& t : tracker.tracks()) ids.insert(t.id);
+    }
+    if (compatible) {
+      EXPECT_EQ(ids.size(), 1U);
+      EXPECT_EQ(tracker.tracks()[0].object_class, ObjectClass::kTruck);
+    } else {
+      EXPECT_GT(ids.size(), 1U);
+    }
+  }
+}
+
 TEST(Tracker, OutOfOrderAndDuplicateStampsAreRejectedAndCounted) {
   Tracker tracker(test_config());
   ASSERT_TRUE(tracker.update(batch_at(5, {car(0, 0)})).is_ok());

@@ -489,11 +489,19 @@ Status Tracker::update(const DetectionBatch& batch) {
     // boxes the late fusion could not merge) must not start a duplicate.
     // Tracks born earlier in this batch count too: two agents' boxes of one
     // new object must not start two tracks.
+    // Near means within birth_exclusion_m of its centre, or within
+    // birth_exclusion_box_m of its box (the far end of a truck).
     bool duplicate = false;
     for (std::size_t t = 0; t < tracks_.size() && exclusion_sq > 0; ++t) {
-      const double dx = tracks_[t].x - d.x;
-      const double dy = tracks_[t].y - d.y;
-      if (tracks_[t].detection_index >= 0 && dx * dx + dy * dy < exclusion_sq) {
+      if (tracks_[t].detection_index < 0) continue;
+      const StateVector& x = filters_[t].x;
+      const double dx = d.x - x(kX);
+      const double dy = d.y - x(kY);
+      const double c = std::cos(x(kYaw));
+      const double s = std::sin(x(kYaw));
+      const double out_u = std::max(0.0, std::abs(dx * c + dy * s) - 0.5 * x(kLength));
+      const double out_v = std::max(0.0, std::abs(-dx * s + dy * c) - 0.5 * x(kWidth));
+      if (dx * dx + dy * dy < exclusion_sq || std::hypot(out_u, out_v) < config_.birth_exclusion_box_m) {
         duplicate = true;
         break;
       }

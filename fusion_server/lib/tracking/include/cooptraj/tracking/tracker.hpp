@@ -123,6 +123,9 @@ struct TrackerConfig {
   /// No track is born from a detection closer than this to a track updated in
   /// the same batch (a duplicate box of that object) [m]; 0 = off.
   double birth_exclusion_m = 3.0;
+  /// ... nor from one whose centre lies within this of such a track's box
+  /// (a box of a long vehicle's far end) [m]; 0 = off.
+  double birth_exclusion_box_m = 1.0;
   double max_dimension_m = 40.0;        ///< a box side above this is rejected (counted) [m]
   double max_abs_coordinate_m = 1.0e6;  ///< |x|, |y|, |z| above this is rejected (counted) [m]
 
