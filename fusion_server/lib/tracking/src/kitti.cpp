@@ -40,6 +40,7 @@ bool parse_double(std::string_view s, double& out) {
 TrackerConfig tuned_tracker_config() {
   TrackerConfig t;
   t.birth_exclusion_m = 0.0;  // one detector, no duplicate boxes from several agents
+  t.birth_exclusion_box_m = 0.0;
   t.motion_model = MotionModel::kConstantVelocity;
   t.association_cost = AssociationCost::kEuclidean;
   t.association_solver = AssociationSolver::kHungarian;

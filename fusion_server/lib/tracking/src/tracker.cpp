@@ -492,7 +492,8 @@ Status Tracker::update(const DetectionBatch& batch) {
     // Near means within birth_exclusion_m of its centre, or within
     // birth_exclusion_box_m of its box (the far end of a truck).
     bool duplicate = false;
-    for (std::size_t t = 0; t < tracks_.size() && exclusion_sq > 0; ++t) {
+    const bool exclude = exclusion_sq > 0 || config_.birth_exclusion_box_m > 0;
+    for (std::size_t t = 0; t < tracks_.size() && exclude; ++t) {
       if (tracks_[t].detection_index < 0) continue;
       const StateVector& x = filters_[t].x;
       const double dx = d.x - x(kX);
