@@ -44,9 +44,10 @@ can:
   mapping_section: vehicle_state
   publish_period: 20ms
 detection:
-  # Points to 100 m (default 80 m): the VLP-32C sees freeway vehicles that far with >= 20 returns.
-  # Batch of the default drive, seeds 1 / 2: fused MOTA 0.821 -> 0.880 / 0.795 -> 0.869.
-  roi: {max_range_m: 100.0}
+  # Points to 120 m (default 80 m): the VLP-32C sees freeway trucks that far with >= 20 returns.
+  # Batch of the default drive, seeds 1 / 2: fused MOTA 0.821 -> 0.880 / 0.795 -> 0.869 at 100 m;
+  # 100 -> 120 m with the tracker's duplicate merging, seeds 1-5 post-processed: mean 0.921 -> 0.939.
+  roi: {max_range_m: 120.0}
   ground: {sensor_height_m: 1.9}
 topics:
   detections: cooptraj/detections

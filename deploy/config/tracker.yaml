@@ -67,6 +67,14 @@ tracker:
   min_birth_score: 0.0
   birth_exclusion_m: 3.0   # no track is born within this distance of a track updated in the same batch (duplicate boxes of one object) [m]; 0 = off
   birth_exclusion_box_m: 1.0  # ... nor within this of such a track's box (a box of a truck's far end) [m]; 0 = off (seed 1: FP 178 -> 25)
+  # Two confirmed tracks within duplicate_distance_m of each other, moving alike
+  # (velocity difference <= duplicate_speed_mps), for duplicate_batches batches
+  # in a row are one object (two agents' boxes the late fusion could not merge):
+  # the younger id goes, the older keeps the state that saw the latest box.
+  # 0 = off. Default drive, ROI 120 m, seeds 1-5: mean MOTA 0.930 -> 0.939.
+  duplicate_distance_m: 2.0
+  duplicate_speed_mps: 2.0
+  duplicate_batches: 3
   max_dimension_m: 40.0
   max_abs_coordinate_m: 1000000.0
   # Track management: tentative until min_hits_to_confirm hits, then

@@ -23,6 +23,7 @@ tracker:
   max_tentative_coast: 200ms
   birth_exclusion_m: 0.0          # off: one detector, no duplicate boxes from several agents
   birth_exclusion_box_m: 0.0
+  duplicate_distance_m: 0.0       # off: one detector
   resolve_heading_with_velocity: false  # velocities are relative to the moving ego vehicle
   score_smoothing: 1.0            # track score = latest detection probability (the evaluator averages per track)
 

@@ -94,6 +94,18 @@ TEST(LinkGates, ImpliedSpeedRejectsAnImpossibleLink) {
   EXPECT_TRUE(decide_links(ends, starts, cfg).empty());
 }
 
+// Over a short gap the ends' position error (partial views) dominates the
+// displacement: 1.2 m off after 0.2 s is 6 m/s as a speed, but no evidence.
+TEST(LinkGates, ShortGapsAllowTheEndsPositionError) {
+  const LinkConfig cfg;
+  const auto a = end_at(1, 10.0, 0, 0, 25);
+  EXPECT_EQ(score_link(a, end_at(2, 10.2, 5.0 + 1.2, 0, 25), cfg).gate, LinkGate::kPassed);
+  EXPECT_EQ(score_link(a, end_at(2, 10.2, 5.0 + 3.0, 0, 25), cfg).gate, LinkGate::kImpliedSpeed);
+  LinkConfig no_tolerance = cfg;
+  no_tolerance.displacement_tolerance_m = 0;
+  EXPECT_EQ(score_link(a, end_at(2, 10.2, 5.0 + 1.2, 0, 25), no_tolerance).gate, LinkGate::kImpliedSpeed);
+}
+
 TEST(LinkGates, LaneAndCrosstrackMustBeConsistent) {
   const LinkConfig cfg;
   auto a = end_at(1, 10.0, 0, 0, 25);
@@ -110,7 +122,14 @@ TEST(LinkGates, LaneAndCrosstrackMustBeConsistent) {
 TEST(LinkGates, OrderAndHorizon) {
   const LinkConfig cfg;
   const auto a = end_at(1, 10.0, 0, 0, 25);
-  EXPECT_EQ(score_link(a, end_at(2, 10.0, 0, 0, 25), cfg).gate, LinkGate::kNotAfter);
+  // The new piece may begin up to max_overlap_s before the old one ends (it
+  // was coasting), no earlier.
+  EXPECT_EQ(score_link(a, end_at(2, 10.0, 0, 0, 25), cfg).gate, LinkGate::kPassed);
+  EXPECT_EQ(score_link(a, end_at(2, 9.8, -5.0, 0, 25), cfg).gate, LinkGate::kPassed);
+  EXPECT_EQ(score_link(a, end_at(2, 10.0 - cfg.max_overlap_s - 0.1, 0, 0, 25), cfg).gate, LinkGate::kNotAfter);
+  LinkConfig strict = cfg;
+  strict.max_overlap_s = 0;
+  EXPECT_EQ(score_link(a, end_at(2, 10.0, 0, 0, 25), strict).gate, LinkGate::kNotAfter);
   EXPECT_EQ(score_link(a, end_at(2, 10.0 + cfg.horizon_s + 0.1, 25 * (cfg.horizon_s + 0.1), 0, 25), cfg).gate,
             LinkGate::kBeyondHorizon);
 }

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -279,6 +280,30 @@ TEST(Tracker, NoTrackIsBornFromASecondBoxInsideATrackedTrucksBox) {
       EXPECT_EQ(tracker.stats().births_suppressed, 5U);
     } else {
       EXPECT_GT(tracker.tracks().size(), 1U) << "4 m from the centre is beyond birth_exclusion_m";
+    }
+  }
+}
+
+// Two agents' boxes of one car, born 8 m apart (beyond the birth exclusion),
+// drifting to 1.2 m apart, each keep a track of their own (the late fusion could not
+// merge them): the younger track goes.
+TEST(Tracker, TwoTracksOfOneObjectAreMergedIntoTheOlder) {
+  for (const double merge_distance : {2.0, 0.0}) {
+    TrackerConfig c = test_config();
+    c.duplicate_distance_m = merge_distance;
+    Tracker tracker(c);
+    for (int frame = 0; frame < 40; ++frame) {
+      Detection a = car(2.5 * frame, 0.0);
+      Detection b = car(2.5 * frame, 0.0);
+      b.x += std::max(1.2, 8.0 - 0.5 * std::max(0, frame - 5));
+      ASSERT_TRUE(tracker.update(batch_at(frame, {a, b})).is_ok());
+    }
+    if (merge_distance > 0) {
+      ASSERT_EQ(tracker.tracks().size(), 1U);
+      EXPECT_EQ(tracker.stats().duplicates_merged, 1U);
+      EXPECT_EQ(tracker.tracks()[0].id, 1U) << "the older id stays";
+    } else {
+      EXPECT_EQ(tracker.tracks().size(), 2U);
     }
   }
 }

@@ -47,6 +47,8 @@ void bind(config::Node& n, LinkConfig& c) {
   n.optional("max_lane_change", c.max_lane_change, config::Range{0, 100});
   n.optional("max_speed_mps", c.max_speed_mps, config::greater_than(0.0));
   n.optional("implied_speed_tolerance_mps", c.implied_speed_tolerance_mps, config::at_least(0.0));
+  n.optional("displacement_tolerance_m", c.displacement_tolerance_m, config::at_least(0.0));
+  n.optional("max_overlap_s", c.max_overlap_s, config::at_least(0.0));
   n.optional("max_accel_mps2", c.max_accel_mps2, config::at_least(0.0));
   n.optional("end_window", c.end_window, config::Range<std::size_t>{1, 1000});
   const double sum = c.k_downtrack + c.k_speed + c.k_box;

@@ -17,16 +17,21 @@ double membership(double alpha, double alpha_thresh, double sigma) {
 
 LinkScore score_link(const PieceEnd& old_end, const PieceEnd& new_start, const LinkConfig& config) {
   LinkScore score;
-  if (new_start.time_ns <= old_end.time_ns) {
+  // The new piece may start a little before the old one ends: the tracker
+  // coasted the old track a few ticks while it already had the new one.
+  const DurationNs max_overlap_ns = static_cast<DurationNs>(config.max_overlap_s * 1e9);
+  if (new_start.time_ns <= old_end.time_ns - max_overlap_ns ||
+      (max_overlap_ns == 0 && new_start.time_ns <= old_end.time_ns)) {
     score.gate = LinkGate::kNotAfter;
     return score;
   }
-  const double dt = to_seconds(new_start.time_ns - old_end.time_ns);
+  const double dt = to_seconds(new_start.time_ns - old_end.time_ns);  // < 0 when they overlap
   score.gap_s = dt;
   if (dt > config.horizon_s) {
     score.gate = LinkGate::kBeyondHorizon;
     return score;
   }
+  const double adt = std::abs(dt);
   // Downtrack and crosstrack of the new start relative to the old end.
   double ds = 0, dd = 0;
   if (old_end.s_m && new_start.s_m) {
@@ -41,16 +46,18 @@ LinkScore score_link(const PieceEnd& old_end, const PieceEnd& new_start, const L
   // Lane consistency.
   const bool lane_jump = old_end.lane_id && new_start.lane_id &&
                          std::abs(*new_start.lane_id - *old_end.lane_id) > config.max_lane_change;
-  if (lane_jump || std::abs(dd) > config.lateral_tolerance_m + config.max_lateral_speed_mps * dt) {
+  if (lane_jump || std::abs(dd) > config.lateral_tolerance_m + config.max_lateral_speed_mps * adt) {
     score.gate = LinkGate::kLane;
     return score;
   }
-  // Speed implied by the displacement across the gap.
-  score.implied_speed_mps = ds / dt;
+  // Displacement across the gap against the mean end speed: within the ends'
+  // position error plus a speed band that widens with the gap.
   const double v_mean = 0.5 * (old_end.speed_mps + new_start.speed_mps);
-  const double band = config.implied_speed_tolerance_mps + 0.5 * config.max_accel_mps2 * dt;
-  if (std::abs(score.implied_speed_mps) > config.max_speed_mps ||
-      std::abs(score.implied_speed_mps - v_mean) > band) {
+  score.implied_speed_mps = adt > 0 ? ds / dt : v_mean;
+  const double band = config.implied_speed_tolerance_mps + 0.5 * config.max_accel_mps2 * adt;
+  if ((adt > 0 && std::abs(score.implied_speed_mps) > config.max_speed_mps &&
+       std::abs(ds) > config.displacement_tolerance_m) ||
+      std::abs(ds - v_mean * dt) > config.displacement_tolerance_m + band * adt) {
     score.gate = LinkGate::kImpliedSpeed;
     return score;
   }
@@ -58,7 +65,7 @@ LinkScore score_link(const PieceEnd& old_end, const PieceEnd& new_start, const L
   const double delta_f = ds - old_end.speed_mps * dt;    // first point of the new piece - forward prediction
   const double delta_b = (ds - new_start.speed_mps * dt);  // backward prediction - last point of the old piece
   const double delta = 0.5 * (delta_f + delta_b);
-  const double norm = std::max(v_mean * dt * config.eta, config.downtrack_norm_floor_m);
+  const double norm = std::max(v_mean * adt * config.eta, config.downtrack_norm_floor_m);
   score.alpha_downtrack = std::abs(delta / norm);  // eq. normalized downtrack
   score.alpha_speed = std::abs(new_start.speed_mps - old_end.speed_mps) /
                       std::max(old_end.speed_mps, config.min_speed_mps);

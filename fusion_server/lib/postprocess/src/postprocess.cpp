@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -20,6 +21,8 @@ namespace {
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+/// A piece end's speed comes from its displacement over at least this [s].
+constexpr double kMinSpeedSpanS = 0.3;
 
 void require(bool ok, const std::string& what) {
   if (!ok) throw ConfigError("postprocess config: " + what);
@@ -282,6 +285,21 @@ PieceEnd piece_end(const Track& tr, bool at_start, std::size_t window) {
   }
   e.length_m = median_of(l);
   e.width_m = median_of(w);
+  // Speed from the displacement over the end window: a new track's first
+  // velocities are still converging, its positions are not.
+  if (m >= 2) {
+    const auto& far = at_start ? tr.rows[m - 1] : tr.rows[n - m];
+    const double span_s = std::abs(to_seconds(far.time_ns - r.time_ns));
+    if (span_s >= kMinSpeedSpanS) {
+      double moved = 0;
+      if (r.pos_x_sv_f && far.pos_x_sv_f) {
+        moved = std::abs(*r.pos_x_sv_f - *far.pos_x_sv_f);
+      } else {
+        moved = std::hypot(r.pos_x_sv_m - far.pos_x_sv_m, r.pos_y_sv_m - far.pos_y_sv_m);
+      }
+      e.speed_mps = moved / span_s;
+    }
+  }
   return e;
 }
 
@@ -456,6 +474,12 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
       }
     }
     links = decide_links(ends, starts, config.link);
+    // An overlapping pair must still run forward: the new piece starts and
+    // ends after the old one does (no cycles).
+    std::erase_if(links, [&](const Link& l) {
+      return starts[l.new_index].time_ns <= starts[l.old_index].time_ns ||
+             ends[l.new_index].time_ns <= ends[l.old_index].time_ns;
+    });
   }
   const std::size_t np = piece_track.size();
   std::vector<std::ptrdiff_t> next(np, -1), prev(np, -1);
@@ -485,16 +509,27 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
     for (std::ptrdiff_t q = static_cast<std::ptrdiff_t>(p); q >= 0; q = next[static_cast<std::size_t>(q)]) {
       Track& tr = tracks[piece_track[static_cast<std::size_t>(q)]];
       emitted[piece_track[static_cast<std::size_t>(q)]] = true;
+      const std::ptrdiff_t nq = next[static_cast<std::size_t>(q)];
+      // Where the pieces overlap, the new one's rows stand (the old one was coasting).
+      const TimestampNs until = nq < 0 ? std::numeric_limits<TimestampNs>::max()
+                                       : tracks[piece_track[static_cast<std::size_t>(nq)]].rows.front().time_ns;
+      std::size_t kept = 0;
       for (auto& r : tr.rows) {
+        if (r.time_ns >= until) {
+          ++report.overlap_rows_dropped;
+          continue;
+        }
         if (merged) r.extra[kMergedFromColumn] = std::to_string(r.id);
         r.id = chain_id;
         out.push_back(r);
+        ++kept;
       }
-      const std::ptrdiff_t nq = next[static_cast<std::size_t>(q)];
       if (nq < 0) break;
       const Track& nt = tracks[piece_track[static_cast<std::size_t>(nq)]];
       std::vector<output::OutputRow> filled;
-      if (config.reconstruction.enabled) filled = fill_gap(tr.rows.back(), nt.rows.front(), chain_id, config, road_frame);
+      if (config.reconstruction.enabled && kept == tr.rows.size()) {
+        filled = fill_gap(tr.rows.back(), nt.rows.front(), chain_id, config, road_frame);
+      }
       const LinkScore& sc = next_score[static_cast<std::size_t>(q)];
       report.links.push_back({tr.id, nt.id, sc.gap_s, sc.theta, sc.theta_downtrack, sc.theta_speed, sc.theta_box,
                               sc.implied_speed_mps, filled.size()});
@@ -572,6 +607,7 @@ std::string report_to_json(const PostprocessReport& r) {
                   {"rejected_score", r.rejected_score},
                   {"links", links}};
   j["reconstructed_rows"] = r.reconstructed_rows;
+  j["overlap_rows_dropped"] = r.overlap_rows_dropped;
   return j.dump(2);
 }
 

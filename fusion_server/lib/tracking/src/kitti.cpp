@@ -41,6 +41,7 @@ TrackerConfig tuned_tracker_config() {
   TrackerConfig t;
   t.birth_exclusion_m = 0.0;  // one detector, no duplicate boxes from several agents
   t.birth_exclusion_box_m = 0.0;
+  t.duplicate_distance_m = 0.0;  // one detector: no duplicate tracks from several agents
   t.motion_model = MotionModel::kConstantVelocity;
   t.association_cost = AssociationCost::kEuclidean;
   t.association_solver = AssociationSolver::kHungarian;

@@ -170,6 +170,43 @@ void Tracker::predict_all(double dt_s) {
   }
 }
 
+std::vector<char> Tracker::find_duplicates(std::size_t n) {
+  std::vector<char> out(n, 0);
+  if (config_.duplicate_distance_m <= 0 || config_.duplicate_batches <= 0) return out;
+  std::vector<char> seen_twice(n, 0);
+  const double d2 = config_.duplicate_distance_m * config_.duplicate_distance_m;
+  for (std::size_t a = 0; a < n; ++a) {
+    if (!tracks_[a].ever_confirmed) continue;
+    for (std::size_t b = a + 1; b < n; ++b) {
+      if (!tracks_[b].ever_confirmed) continue;
+      const StateVector& xa = filters_[a].x;
+      const StateVector& xb = filters_[b].x;
+      const double dx = xa(kX) - xb(kX);
+      const double dy = xa(kY) - xb(kY);
+      if (dx * dx + dy * dy > d2) continue;
+      if (std::hypot(xa(kVx) - xb(kVx), xa(kVy) - xb(kVy)) > config_.duplicate_speed_mps) continue;
+      // The younger track (the larger id) is the duplicate.
+      const std::size_t young = tracks_[a].id < tracks_[b].id ? b : a;
+      const std::size_t old = young == a ? b : a;
+      seen_twice[young] = 1;
+      if (filters_[young].duplicate_streak + 1 < config_.duplicate_batches || out[old] != 0) continue;
+      out[young] = 1;
+      // The surviving id takes the state that saw this batch's box.
+      if (tracks_[old].detection_index < 0 && tracks_[young].detection_index >= 0) {
+        const int streak = filters_[old].duplicate_streak;
+        filters_[old] = filters_[young];
+        filters_[old].duplicate_streak = streak;
+        tracks_[old].detection_index = tracks_[young].detection_index;
+        tracks_[old].time_since_update_ns = 0;
+        tracks_[old].observed_by = tracks_[young].observed_by;
+        if (tracks_[old].status == TrackStatus::kCoasting) tracks_[old].status = TrackStatus::kConfirmed;
+      }
+    }
+  }
+  for (std::size_t t = 0; t < n; ++t) filters_[t].duplicate_streak = seen_twice[t] != 0 ? filters_[t].duplicate_streak + 1 : 0;
+  return out;
+}
+
 void Tracker::vote_class(std::size_t ti, ObjectClass c) {
   if (c == ObjectClass::kUnknown) return;
   auto& votes = filters_[ti].class_votes;
@@ -454,12 +491,15 @@ Status Tracker::update(const DetectionBatch& batch) {
     correct(t, batch.detections[static_cast<std::size_t>(det_index)], det_index);
   }
 
-  // (3) Management: coast or delete the unmatched, start tracks for unmatched detections.
+  // (3) Management: merge duplicates, coast or delete the unmatched, start
+  // tracks for unmatched detections.
+  const std::vector<char> duplicate = find_duplicates(existing);
   std::size_t keep = 0;
   for (std::size_t t = 0; t < existing; ++t) {
     Track& tr = tracks_[t];
     const bool diverged = !filters_[t].x.allFinite() || !filters_[t].P.allFinite();
-    bool drop = diverged;
+    bool drop = diverged || duplicate[t] != 0;
+    if (duplicate[t] != 0) ++stats_.duplicates_merged;
     if (tr.detection_index < 0) {
       if (tr.status == TrackStatus::kConfirmed) tr.status = TrackStatus::kCoasting;
       const DurationNs limit = tr.status == TrackStatus::kTentative ? config_.max_tentative_coast_ns

@@ -63,6 +63,9 @@ void bind(config::Node& n, TrackerConfig& c) {
   n.optional("min_birth_score", c.min_birth_score);
   n.optional("birth_exclusion_m", c.birth_exclusion_m, config::at_least(0.0));
   n.optional("birth_exclusion_box_m", c.birth_exclusion_box_m, config::at_least(0.0));
+  n.optional("duplicate_distance_m", c.duplicate_distance_m, config::at_least(0.0));
+  n.optional("duplicate_speed_mps", c.duplicate_speed_mps, config::at_least(0.0));
+  n.optional("duplicate_batches", c.duplicate_batches, config::at_least(0));
   n.optional("max_dimension_m", c.max_dimension_m, positive);
   n.optional("max_abs_coordinate_m", c.max_abs_coordinate_m, positive);
   n.optional("min_hits_to_confirm", c.min_hits_to_confirm, config::Range<std::uint32_t>{1, 1000});

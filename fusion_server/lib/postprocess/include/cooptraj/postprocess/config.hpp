@@ -64,7 +64,9 @@ struct LinkConfig {
   double max_lateral_speed_mps = 1.5;      ///< [m/s] crosstrack change rate allowed across the gap
   int max_lane_change = 1;                 ///< [lanes] lane id change allowed across the gap
   double max_speed_mps = 70.0;             ///< [m/s] implied speed across the gap above this: rejected
-  double implied_speed_tolerance_mps = 2.0;  ///< [m/s] |implied - mean end speed| allowed at zero gap
+  double implied_speed_tolerance_mps = 2.0;  ///< [m/s] |implied - mean end speed| allowed ...
+  double displacement_tolerance_m = 1.5;     ///< [m] ... beyond this displacement error of the ends
+  double max_overlap_s = 0.3;              ///< [s] the new piece may start this much before the old one ends
   double max_accel_mps2 = 4.0;             ///< [m/s^2] widens the implied-speed band with the gap
   std::size_t end_window = 10;             ///< [samples] median of box size over the piece ends
 };

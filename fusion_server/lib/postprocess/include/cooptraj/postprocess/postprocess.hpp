@@ -76,6 +76,7 @@ struct PostprocessReport {
   std::size_t rejected_score = 0;
   std::vector<LinkRecord> links;
   std::size_t reconstructed_rows = 0;
+  std::size_t overlap_rows_dropped = 0;  ///< rows of an old piece where the linked new piece had begun
 };
 
 /// The refined table.

@@ -123,6 +123,14 @@ struct TrackerConfig {
   /// No track is born from a detection closer than this to a track updated in
   /// the same batch (a duplicate box of that object) [m]; 0 = off.
   double birth_exclusion_m = 3.0;
+  /// Two confirmed tracks whose centres stay within duplicate_distance_m,
+  /// moving alike (velocity difference <= duplicate_speed_mps), for
+  /// duplicate_batches batches in a row are one object (two agents' boxes the
+  /// late fusion could not merge, each keeping its own track): the younger id
+  /// goes, the older keeps the state that saw the latest box [m]; 0 = off.
+  double duplicate_distance_m = 2.0;
+  double duplicate_speed_mps = 2.0;  ///< [m/s]
+  int duplicate_batches = 3;
   /// ... nor from one whose centre lies within this of such a track's box
   /// (a box of a long vehicle's far end) [m]; 0 = off.
   double birth_exclusion_box_m = 1.0;
@@ -167,6 +175,7 @@ struct TrackerStats {
   std::uint64_t tracks_deleted = 0;
   std::uint64_t tracks_diverged = 0;        ///< deleted because the filter produced a non-finite state
   std::uint64_t births_suppressed = 0;      ///< unmatched detections next to an updated track (duplicates)
+  std::uint64_t duplicates_merged = 0;      ///< tracks dropped as duplicates of an older track
 };
 
 /// The multi-object tracker. Not thread-safe; one instance per stream.
@@ -195,6 +204,7 @@ class Tracker {
     StateVector x;
     StateMatrix P;
     std::array<int, 5> class_votes{};  ///< boxes associated per ObjectClass
+    int duplicate_streak = 0;          ///< consecutive batches next to an older track
   };
   /// A detection's footprint as measured against one track, in the track's
   /// axes (a box whose length runs across the track, e.g. a vehicle's rear
@@ -207,6 +217,9 @@ class Tracker {
   [[nodiscard]] Footprint footprint(const StateVector& x, const Detection& d) const;
   void predict_all(double dt_s);
   void align_with_travel(Filter& f) const;
+  /// Per track of the first `n`: whether it is a duplicate to drop (see
+  /// TrackerConfig::duplicate_distance_m); updates the streaks.
+  [[nodiscard]] std::vector<char> find_duplicates(std::size_t n);
   /// Counts a box's class for the track; its class becomes the most counted.
   void vote_class(std::size_t ti, ObjectClass c);
   /// Whether the state moves like a road vehicle (vehicle_min_speed_mps).
