@@ -48,8 +48,14 @@ postprocess:
     max_lateral_speed_mps: 1.5    # [m/s] crosstrack change rate across the gap
     max_lane_change: 1            # [lanes] lane id change across the gap
     max_speed_mps: 70.0           # [m/s] implied speed above this: rejected
-    implied_speed_tolerance_mps: 2.0  # [m/s] |implied - mean end speed| at zero gap
-    max_accel_mps2: 4.0           # [m/s^2] widens the implied-speed band by a * gap / 2
+    # Displacement across the gap: |ds - mean end speed * gap| <= displacement_tolerance_m
+    # (the ends' position error, partial views) + (implied_speed_tolerance_mps
+    # + max_accel_mps2 * gap / 2) * gap. End speeds come from the displacement over
+    # the end window (a new track's first velocities are still converging).
+    implied_speed_tolerance_mps: 2.0  # [m/s]
+    max_accel_mps2: 4.0           # [m/s^2]
+    displacement_tolerance_m: 1.5 # [m]
+    max_overlap_s: 0.3            # [s] the new piece may begin this much before the old one ends (it coasted); the old piece's rows from there are dropped
     end_window: 10                # [samples] box size = median over the piece's end
   reconstruction:
     enabled: true

@@ -98,6 +98,26 @@ TEST(Postprocess, MergedTrajectoryKeepsTheOldIdAndFlagsReconstructedRows) {
   EXPECT_EQ(result.extra_columns, flags);
 }
 
+// The tracker coasted the old track for 0.2 s while the new one had begun:
+// one trajectory, the new piece's rows where they overlap, no repeated times.
+TEST(Postprocess, OverlappingPiecesOfOneObjectAreMergedWithoutRepeatedTimes) {
+  auto rows = make_track(5, 0.0, 50, 0, -5.55, 25, 0, 0.05, 1);          // 0 .. 4.9 s
+  const auto later = make_track(9, 4.7, 50, 25 * 4.7, -5.55, 25, 0, 0.05, 2);  // 4.7 .. 9.6 s
+  rows.insert(rows.end(), later.begin(), later.end());
+  const auto result = postprocess(rows, {}, PostprocessConfig{}, nullptr);
+  ASSERT_EQ(result.report.links.size(), 1U);
+  EXPECT_EQ(result.report.overlap_rows_dropped, 3U);  // 4.7, 4.8, 4.9 s of the old piece
+  EXPECT_EQ(result.report.reconstructed_rows, 0U);
+  const auto merged = rows_of(result, 5);
+  ASSERT_EQ(merged.size(), 47U + 50U);
+  for (std::size_t k = 1; k < merged.size(); ++k) EXPECT_GT(merged[k].time_ns, merged[k - 1].time_ns);
+  EXPECT_EQ(flag(merged[47], kMergedFromColumn), "9");
+
+  PostprocessConfig strict;
+  strict.link.max_overlap_s = 0;
+  EXPECT_TRUE(postprocess(rows, {}, strict, nullptr).report.links.empty());
+}
+
 TEST(Postprocess, DoesNotLinkTrajectoriesOfDifferentObjects) {
   auto rows = make_track(5, 0.0, 50, 0, -5.55, 25, 0, 0.2, 1);
   const auto truck_elsewhere = make_track(9, 6.0, 50, 25 * 6.0 + 80, -5.55, 25, 0, 0.2, 2);
@@ -276,6 +296,8 @@ TEST(PostprocessConfig, DeployFileMatchesTheDefaults) {
   EXPECT_EQ(l.max_speed_mps, d.link.max_speed_mps);
   EXPECT_EQ(l.implied_speed_tolerance_mps, d.link.implied_speed_tolerance_mps);
   EXPECT_EQ(l.max_accel_mps2, d.link.max_accel_mps2);
+  EXPECT_EQ(l.displacement_tolerance_m, d.link.displacement_tolerance_m);
+  EXPECT_EQ(l.max_overlap_s, d.link.max_overlap_s);
   EXPECT_EQ(l.end_window, d.link.end_window);
   EXPECT_EQ(loaded.reconstruction.enabled, d.reconstruction.enabled);
   EXPECT_EQ(loaded.reconstruction.sample_period_ns, d.reconstruction.sample_period_ns);
