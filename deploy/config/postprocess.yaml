@@ -24,6 +24,7 @@ postprocess:
     max_consecutive_rejections: 5 # then restart the filter at the first rejected sample
     init_window: 5                # [samples] robust (median) initial state
     derivative_half_window: 2     # [samples] central differences for speed, acceleration, yaw rate
+    birth_speed_samples: 10       # [samples] a track's first samples: their speed (the tracker's prior, still converging) is replaced by their displacement; 0 = off
   link:
     enabled: true
     horizon_s: 3.5                # tau: largest gap between an old piece's end and a new piece's start [s]

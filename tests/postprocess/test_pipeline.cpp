@@ -118,6 +118,34 @@ TEST(Postprocess, OverlappingPiecesOfOneObjectAreMergedWithoutRepeatedTimes) {
   EXPECT_TRUE(postprocess(rows, {}, strict, nullptr).report.links.empty());
 }
 
+// A new track's first velocities are still converging: here its first rows
+// say 12 m/s for a car doing 25. Taken as measurements they bend the new
+// piece's first positions and the gap is filled metres off; the speed its
+// positions show stands in for them.
+TEST(Postprocess, ATracksFirstSpeedsAreNotMeasurements) {
+  auto rows = make_track(5, 0.0, 50, 0, -5.55, 25, 0, 0.0, 1);          // 0 .. 4.9 s
+  auto later = make_track(9, 7.0, 50, 25 * 7.0, -5.55, 25, 0, 0.0, 2);  // 7.0 .. 11.9 s
+  for (std::size_t k = 0; k < 8; ++k) later[k].speed_sv = 12.0;
+  rows.insert(rows.end(), later.begin(), later.end());
+  for (const std::size_t birth : {10U, 0U}) {
+    PostprocessConfig config;
+    config.filter.birth_speed_samples = birth;
+    const auto result = postprocess(rows, {}, config, nullptr);
+    ASSERT_EQ(result.report.links.size(), 1U);
+    double worst = 0;
+    for (const auto& r : rows_of(result, 5)) {
+      if (flag(r, kReconstructedColumn) != "1") continue;
+      worst = std::max(worst, std::abs(r.pos_x_sv_m - 25.0 * to_seconds(r.time_ns - kT0)));
+    }
+    if (birth > 0) {
+      EXPECT_LT(worst, 1.0);
+      EXPECT_EQ(result.report.birth_speeds_replaced, 20U);
+    } else {
+      EXPECT_GT(worst, 2.0) << "the 12 m/s rows pulled the new piece's start";
+    }
+  }
+}
+
 TEST(Postprocess, DoesNotLinkTrajectoriesOfDifferentObjects) {
   auto rows = make_track(5, 0.0, 50, 0, -5.55, 25, 0, 0.2, 1);
   const auto truck_elsewhere = make_track(9, 6.0, 50, 25 * 6.0 + 80, -5.55, 25, 0, 0.2, 2);
@@ -274,6 +302,7 @@ TEST(PostprocessConfig, DeployFileMatchesTheDefaults) {
   EXPECT_EQ(f.max_consecutive_rejections, d.filter.max_consecutive_rejections);
   EXPECT_EQ(f.init_window, d.filter.init_window);
   EXPECT_EQ(f.derivative_half_window, d.filter.derivative_half_window);
+  EXPECT_EQ(f.birth_speed_samples, d.filter.birth_speed_samples);
   const auto& l = loaded.link;
   EXPECT_EQ(l.enabled, d.link.enabled);
   EXPECT_EQ(l.horizon_s, d.link.horizon_s);

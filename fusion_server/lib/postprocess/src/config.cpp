@@ -24,6 +24,7 @@ void bind(config::Node& n, FilterConfig& c) {
   n.optional("max_consecutive_rejections", c.max_consecutive_rejections, config::Range<std::size_t>{1, 1000000});
   n.optional("init_window", c.init_window, config::Range<std::size_t>{1, 1000});
   n.optional("derivative_half_window", c.derivative_half_window, config::Range<std::size_t>{1, 100});
+  n.optional("birth_speed_samples", c.birth_speed_samples);
 }
 
 void bind(config::Node& n, LinkConfig& c) {

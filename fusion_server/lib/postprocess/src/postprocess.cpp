@@ -143,6 +143,17 @@ void refine_track(Track& tr, const PostprocessConfig& config, const RoadFrame* r
     t[k] = r.time_ns;
     mm[k] = {r.time_ns, r.pos_x_sv_m, r.pos_y_sv_m, r.heading_sv_m_deg * kRadPerDeg, r.speed_sv};
   }
+  // A new track's first velocities are the tracker's prior still converging,
+  // not measurements: the speed its first positions show stands in for them.
+  const std::size_t birth = std::min(n, f.birth_speed_samples);
+  if (birth >= 3) {
+    const double span_s = to_seconds(t[birth - 1] - t[0]);
+    if (span_s >= kMinSpeedSpanS) {
+      const double v0 = std::hypot(mm[birth - 1].x_m - mm[0].x_m, mm[birth - 1].y_m - mm[0].y_m) / span_s;
+      for (std::size_t k = 0; k < birth; ++k) mm[k].speed_mps = v0;
+      report.birth_speeds_replaced += birth;
+    }
+  }
   const auto map = smooth_map_track(mm, report.map_noise, f);
   tr.outlier = map.outlier;
   report.filter_restarts += map.restarts;
@@ -166,7 +177,7 @@ void refine_track(Track& tr, const PostprocessConfig& config, const RoadFrame* r
   } else if (has_all_frenet(tr.rows)) {
     frenet_ok = true;
     for (std::size_t k = 0; k < n; ++k) {
-      fm.push_back({t[k], *tr.rows[k].pos_x_sv_f, tr.rows[k].speed_sv, tr.rows[k].pos_y_sv_f});
+      fm.push_back({t[k], *tr.rows[k].pos_x_sv_f, mm[k].speed_mps, tr.rows[k].pos_y_sv_f});
     }
   }
   std::optional<TrackFilterResult<FrenetState>> fre;
@@ -303,8 +314,8 @@ PieceEnd piece_end(const Track& tr, bool at_start, std::size_t window) {
   return e;
 }
 
-GapEnd gap_end(const output::OutputRow& r) {
-  return {r.time_ns, r.pos_x_sv_m, r.pos_y_sv_m, r.heading_sv_m_deg * kRadPerDeg, r.speed_sv, r.pos_x_sv_f,
+GapEnd gap_end(const output::OutputRow& r, double speed_mps) {
+  return {r.time_ns, r.pos_x_sv_m, r.pos_y_sv_m, r.heading_sv_m_deg * kRadPerDeg, speed_mps, r.pos_x_sv_f,
           r.pos_y_sv_f};
 }
 
@@ -313,12 +324,15 @@ std::optional<double> lerp(const std::optional<double>& a, const std::optional<d
   return (1 - w) * *a + w * *b;
 }
 
-/// Rows filling the gap between `a` (old) and `b` (new), flagged reconstructed.
-std::vector<output::OutputRow> fill_gap(const output::OutputRow& a, const output::OutputRow& b, std::uint64_t id,
-                                        const PostprocessConfig& config, const RoadFrame* road) {
+/// Rows filling the gap between `a` (old) and `b` (new), flagged reconstructed;
+/// the predictions use the pieces' end speeds (see piece_end), not the rows'.
+std::vector<output::OutputRow> fill_gap(const output::OutputRow& a, double a_speed_mps, const output::OutputRow& b,
+                                        double b_speed_mps, std::uint64_t id, const PostprocessConfig& config,
+                                        const RoadFrame* road) {
   std::vector<output::OutputRow> out;
   const double T = to_seconds(b.time_ns - a.time_ns);
-  for (const GapSample& g : reconstruct_gap(gap_end(a), gap_end(b), config.reconstruction.sample_period_ns)) {
+  for (const GapSample& g : reconstruct_gap(gap_end(a, a_speed_mps), gap_end(b, b_speed_mps),
+                                            config.reconstruction.sample_period_ns)) {
     output::OutputRow r = a;
     const double wb = 1.0 - g.weight_forward;
     r.id = id;
@@ -331,7 +345,7 @@ std::vector<output::OutputRow> fill_gap(const output::OutputRow& a, const output
     r.vel_x_sv_m = g.speed_mps * std::cos(g.heading_rad);
     r.vel_y_sv_m = g.speed_mps * std::sin(g.heading_rad);
     r.yaw_rate_sv_deg = wrap_to_pi((b.heading_sv_m_deg - a.heading_sv_m_deg) * kRadPerDeg) * kDegPerRad / T;
-    r.acc_sv = (b.speed_sv - a.speed_sv) / T;
+    r.acc_sv = (b_speed_mps - a_speed_mps) / T;
     r.dim_x_sv = (1 - wb) * a.dim_x_sv + wb * b.dim_x_sv;
     r.dim_y_sv = (1 - wb) * a.dim_y_sv + wb * b.dim_y_sv;
     r.dim_z_sv = (1 - wb) * a.dim_z_sv + wb * b.dim_z_sv;
@@ -528,7 +542,8 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
       const Track& nt = tracks[piece_track[static_cast<std::size_t>(nq)]];
       std::vector<output::OutputRow> filled;
       if (config.reconstruction.enabled && kept == tr.rows.size()) {
-        filled = fill_gap(tr.rows.back(), nt.rows.front(), chain_id, config, road_frame);
+        filled = fill_gap(tr.rows.back(), ends[static_cast<std::size_t>(q)].speed_mps, nt.rows.front(),
+                          starts[static_cast<std::size_t>(nq)].speed_mps, chain_id, config, road_frame);
       }
       const LinkScore& sc = next_score[static_cast<std::size_t>(q)];
       report.links.push_back({tr.id, nt.id, sc.gap_s, sc.theta, sc.theta_downtrack, sc.theta_speed, sc.theta_box,
@@ -608,6 +623,7 @@ std::string report_to_json(const PostprocessReport& r) {
                   {"links", links}};
   j["reconstructed_rows"] = r.reconstructed_rows;
   j["overlap_rows_dropped"] = r.overlap_rows_dropped;
+  j["birth_speeds_replaced"] = r.birth_speeds_replaced;
   return j.dump(2);
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "cooptraj/postprocess/kalman.hpp"
 
@@ -15,22 +16,40 @@ FusionWeights fusion_weights(double dt_s, double gap_s) {
   return {1.0 - r, r};
 }
 
+namespace {
+
+/// Displacement per unit speed after `dt_s` [s] (negative: before) on a path
+/// starting with `heading_rad` and turning at `turn_rate` [rad/s].
+std::pair<double, double> arc_displacement(double heading_rad, double turn_rate, double dt_s) {
+  if (std::abs(turn_rate * dt_s) < 1e-6) return {std::cos(heading_rad) * dt_s, std::sin(heading_rad) * dt_s};
+  const double h1 = heading_rad + turn_rate * dt_s;
+  return {(std::sin(h1) - std::sin(heading_rad)) / turn_rate, (std::cos(heading_rad) - std::cos(h1)) / turn_rate};
+}
+
+}  // namespace
+
 std::vector<GapSample> reconstruct_gap(const GapEnd& old_end, const GapEnd& new_start, DurationNs sample_period_ns) {
   std::vector<GapSample> out;
   if (sample_period_ns <= 0 || new_start.time_ns <= old_end.time_ns) return out;
   const double T = to_seconds(new_start.time_ns - old_end.time_ns);
   const double dheading = wrap_to_pi(new_start.heading_rad - old_end.heading_rad);
+  const double turn_rate = dheading / T;  // [rad/s]
   const bool frenet = old_end.s_m && new_start.s_m;
   for (TimestampNs t = old_end.time_ns + sample_period_ns; t < new_start.time_ns - sample_period_ns / 2;
        t += sample_period_ns) {
     const double dt = to_seconds(t - old_end.time_ns);   // since the old end
     const double dt_b = T - dt;                          // until the new start
     const FusionWeights w = fusion_weights(dt, T);
-    // Forward prediction from the old end, backward from the new start (eqs. position_x, position_y).
-    const double xf = old_end.x_m + old_end.speed_mps * std::cos(old_end.heading_rad) * dt;
-    const double yf = old_end.y_m + old_end.speed_mps * std::sin(old_end.heading_rad) * dt;
-    const double xb = new_start.x_m - new_start.speed_mps * std::cos(new_start.heading_rad) * dt_b;
-    const double yb = new_start.y_m - new_start.speed_mps * std::sin(new_start.heading_rad) * dt_b;
+    // Forward prediction from the old end, backward from the new start (eqs.
+    // position_x, position_y), each along the arc that turns the old heading
+    // into the new one over the gap (a straight line when they agree): on a
+    // curved road a straight prediction leaves the lane.
+    const auto [fx, fy] = arc_displacement(old_end.heading_rad, turn_rate, dt);
+    const auto [bx, by] = arc_displacement(new_start.heading_rad, turn_rate, -dt_b);
+    const double xf = old_end.x_m + old_end.speed_mps * fx;
+    const double yf = old_end.y_m + old_end.speed_mps * fy;
+    const double xb = new_start.x_m + new_start.speed_mps * bx;
+    const double yb = new_start.y_m + new_start.speed_mps * by;
     GapSample g;
     g.time_ns = t;
     g.x_m = w.forward * xf + w.backward * xb;  // eq. p_fused

@@ -40,6 +40,10 @@ struct FilterConfig {
   std::size_t max_consecutive_rejections = 5;  ///< then the filter restarts at the measurement
   std::size_t init_window = 5;             ///< samples used for the robust (median) initial state
   std::size_t derivative_half_window = 2;  ///< [samples] central differences for speed / acceleration
+  /// [samples] a track's first samples, whose speed is the tracker's prior
+  /// still converging: their speed measurement is the displacement over them
+  /// (at least 0.3 s of them); 0 = off.
+  std::size_t birth_speed_samples = 10;
 };
 
 /// Discontinuity (ID switch) detection (paper eqs. membership_function,

@@ -77,6 +77,7 @@ struct PostprocessReport {
   std::vector<LinkRecord> links;
   std::size_t reconstructed_rows = 0;
   std::size_t overlap_rows_dropped = 0;  ///< rows of an old piece where the linked new piece had begun
+  std::size_t birth_speeds_replaced = 0; ///< first rows of tracks whose speed came from their positions
 };
 
 /// The refined table.
