@@ -1629,14 +1629,32 @@ def section_repair(data):
         parts.append(note(f"pieces {esc(old)} and {esc(new)} overlap in time: no gap to show."))
         return "".join(parts)
 
-    def predict(p, dt):
-        h = math.radians(p["heading"] or 0.0)
-        v = p["speed"] or 0.0
-        return p["x"] + v * math.cos(h) * dt, p["y"] + v * math.sin(h) * dt
+    # As post-processing does it: each piece's end speed is its displacement over
+    # its last / first ten samples (at least 0.3 s; along s where both have it),
+    # and both predictions follow the arc that turns the old heading into the new.
+    def end_speed(rows, at_start):
+        m = min(10, len(rows))
+        r, far = (rows[0], rows[m - 1]) if at_start else (rows[-1], rows[-m])
+        span = abs(far["t"] - r["t"])
+        if m < 2 or span < 0.3:
+            return r["speed"] or 0.0
+        if r["s"] is not None and far["s"] is not None:
+            return abs(r["s"] - far["s"]) / span
+        return math.hypot(r["x"] - far["x"], r["y"] - far["y"]) / span
+
+    h_end, h_start = math.radians(end["heading"] or 0.0), math.radians(start["heading"] or 0.0)
+    turn = math.remainder(h_start - h_end, 2 * math.pi) / T
+    v_end, v_start = end_speed(old_ref, False), end_speed(new_ref, True)
+
+    def predict(p, h, v, dt):
+        if abs(turn * dt) < 1e-6:
+            return p["x"] + v * math.cos(h) * dt, p["y"] + v * math.sin(h) * dt
+        h1 = h + turn * dt
+        return p["x"] + v * (math.sin(h1) - math.sin(h)) / turn, p["y"] + v * (math.cos(h) - math.cos(h1)) / turn
 
     times = [r["t"] for r in fill] or [end["t"] + T * k / 10 for k in range(1, 10)]
-    fwd = [predict(end, t - end["t"]) for t in times]
-    bwd = [predict(start, t - start["t"]) for t in times]
+    fwd = [predict(end, h_end, v_end, t - end["t"]) for t in times]
+    bwd = [predict(start, h_start, v_start, t - start["t"]) for t in times]
     fused = [((1 - (t - end["t"]) / T) * f[0] + (t - end["t"]) / T * b[0],
               (1 - (t - end["t"]) / T) * f[1] + (t - end["t"]) / T * b[1]) for t, f, b in zip(times, fwd, bwd)]
     consistency = max((math.hypot(f[0] - r["x"], f[1] - r["y"]) for f, r in zip(fused, fill)), default=None)
@@ -1696,8 +1714,10 @@ def section_repair(data):
             p1.line(ps, c, width=w, dash=d)
     parts.append(figure(p1.render(), f"ID switch: track {esc(old)} ends at {end['t'] - data.t0:.1f} s and track "
                                      f"{esc(new)} starts {T:.1f} s later. Forward (from {esc(old)}'s last sample) and "
-                                     f"backward (from {esc(new)}'s first sample) constant speed and heading "
-                                     "predictions are fused with &omega;<sub>forward</sub> = 1 &minus; &Delta;t/T, "
+                                     f"backward (from {esc(new)}'s first sample) constant speed predictions, along "
+                                     "the arc that turns one end's heading into the other's, at the speed each "
+                                     "piece's last / first second of positions shows, "
+                                     "are fused with &omega;<sub>forward</sub> = 1 &minus; &Delta;t/T, "
                                      "&omega;<sub>backward</sub> = &Delta;t/T (the paper's eq. p_fused)."))
     legend2 = [("truth", "#9e9e9e", "line", None, 5.0, 0.6),
                (f"before: ID {old}", "#1f77b4", "circle"), (f"before: ID {new}", "#d62728", "circle"),
