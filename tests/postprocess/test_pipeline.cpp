@@ -59,15 +59,21 @@ std::vector<output::OutputRow> rows_of(const PostprocessResult& r, std::uint64_t
   return out;
 }
 
+/// Two pieces of one car at 25 m/s, 50 rows each: id 5 from 0 s, id 9 from `new_start_s`.
+std::vector<output::OutputRow> two_pieces(double new_start_s, double noise_m) {
+  auto rows = make_track(5, 0.0, 50, 0, -5.55, 25, 0, noise_m, 1);
+  const auto later = make_track(9, new_start_s, 50, 25 * new_start_s, -5.55, 25, 0, noise_m, 2);
+  rows.insert(rows.end(), later.begin(), later.end());
+  return rows;
+}
+
 std::string flag(const output::OutputRow& r, const char* c) {
   const auto it = r.extra.find(c);
   return it == r.extra.end() ? "<absent>" : it->second;
 }
 
 TEST(Postprocess, MergedTrajectoryKeepsTheOldIdAndFlagsReconstructedRows) {
-  auto rows = make_track(5, 0.0, 50, 0, -5.55, 25, 0, 0.2, 1);           // 0 .. 4.9 s
-  const auto later = make_track(9, 6.0, 50, 25 * 6.0, -5.55, 25, 0, 0.2, 2);  // 6.0 .. 10.9 s
-  rows.insert(rows.end(), later.begin(), later.end());
+  const auto rows = two_pieces(6.0, 0.2);  // 0 .. 4.9 s, 6.0 .. 10.9 s
   const auto result = postprocess(rows, {}, PostprocessConfig{}, nullptr);
   ASSERT_EQ(result.report.links.size(), 1U);
   EXPECT_EQ(result.report.links[0].old_id, 5U);
@@ -101,9 +107,7 @@ TEST(Postprocess, MergedTrajectoryKeepsTheOldIdAndFlagsReconstructedRows) {
 // The tracker coasted the old track for 0.2 s while the new one had begun:
 // one trajectory, the new piece's rows where they overlap, no repeated times.
 TEST(Postprocess, OverlappingPiecesOfOneObjectAreMergedWithoutRepeatedTimes) {
-  auto rows = make_track(5, 0.0, 50, 0, -5.55, 25, 0, 0.05, 1);          // 0 .. 4.9 s
-  const auto later = make_track(9, 4.7, 50, 25 * 4.7, -5.55, 25, 0, 0.05, 2);  // 4.7 .. 9.6 s
-  rows.insert(rows.end(), later.begin(), later.end());
+  const auto rows = two_pieces(4.7, 0.05);  // 0 .. 4.9 s, 4.7 .. 9.6 s
   const auto result = postprocess(rows, {}, PostprocessConfig{}, nullptr);
   ASSERT_EQ(result.report.links.size(), 1U);
   EXPECT_EQ(result.report.overlap_rows_dropped, 3U);  // 4.7, 4.8, 4.9 s of the old piece
@@ -123,10 +127,8 @@ TEST(Postprocess, OverlappingPiecesOfOneObjectAreMergedWithoutRepeatedTimes) {
 // piece's first positions and the gap is filled metres off; the speed its
 // positions show stands in for them.
 TEST(Postprocess, ATracksFirstSpeedsAreNotMeasurements) {
-  auto rows = make_track(5, 0.0, 50, 0, -5.55, 25, 0, 0.0, 1);          // 0 .. 4.9 s
-  auto later = make_track(9, 7.0, 50, 25 * 7.0, -5.55, 25, 0, 0.0, 2);  // 7.0 .. 11.9 s
-  for (std::size_t k = 0; k < 8; ++k) later[k].speed_sv = 12.0;
-  rows.insert(rows.end(), later.begin(), later.end());
+  auto rows = two_pieces(7.0, 0.0);  // 0 .. 4.9 s, 7.0 .. 11.9 s
+  for (std::size_t k = 50; k < 58; ++k) rows[k].speed_sv = 12.0;  // the new piece's first 8 rows
   for (const std::size_t birth : {10U, 0U}) {
     PostprocessConfig config;
     config.filter.birth_speed_samples = birth;
