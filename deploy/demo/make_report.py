@@ -1629,17 +1629,15 @@ def section_repair(data):
         parts.append(note(f"pieces {esc(old)} and {esc(new)} overlap in time: no gap to show."))
         return "".join(parts)
 
-    # As post-processing does it: each piece's end speed is its displacement over
-    # its last / first ten samples (at least 0.3 s; along s where both have it),
-    # and both predictions follow the arc that turns the old heading into the new.
+    # As post-processing does it: each piece's end speed is its map-frame
+    # displacement over its last / first ten samples (at least 0.3 s), and both
+    # predictions follow the arc that turns the old heading into the new.
     def end_speed(rows, at_start):
         m = min(10, len(rows))
         r, far = (rows[0], rows[m - 1]) if at_start else (rows[-1], rows[-m])
         span = abs(far["t"] - r["t"])
         if m < 2 or span < 0.3:
             return r["speed"] or 0.0
-        if r["s"] is not None and far["s"] is not None:
-            return abs(r["s"] - far["s"]) / span
         return math.hypot(r["x"] - far["x"], r["y"] - far["y"]) / span
 
     h_end, h_start = math.radians(end["heading"] or 0.0), math.radians(start["heading"] or 0.0)

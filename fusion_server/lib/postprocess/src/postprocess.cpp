@@ -301,14 +301,9 @@ PieceEnd piece_end(const Track& tr, bool at_start, std::size_t window) {
   if (m >= 2) {
     const auto& far = at_start ? tr.rows[m - 1] : tr.rows[n - m];
     const double span_s = std::abs(to_seconds(far.time_ns - r.time_ns));
+    // In the map frame (over a second the chord is the arc; Frenet s may jump where the reference line does).
     if (span_s >= kMinSpeedSpanS) {
-      double moved = 0;
-      if (r.pos_x_sv_f && far.pos_x_sv_f) {
-        moved = std::abs(*r.pos_x_sv_f - *far.pos_x_sv_f);
-      } else {
-        moved = std::hypot(r.pos_x_sv_m - far.pos_x_sv_m, r.pos_y_sv_m - far.pos_y_sv_m);
-      }
-      e.speed_mps = moved / span_s;
+      e.speed_mps = std::hypot(r.pos_x_sv_m - far.pos_x_sv_m, r.pos_y_sv_m - far.pos_y_sv_m) / span_s;
     }
   }
   return e;

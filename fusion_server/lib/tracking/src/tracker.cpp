@@ -193,9 +193,9 @@ std::vector<char> Tracker::find_duplicates(std::size_t n) {
       out[young] = 1;
       // The surviving id takes the state that saw this batch's box.
       if (tracks_[old].detection_index < 0 && tracks_[young].detection_index >= 0) {
-        const int streak = filters_[old].duplicate_streak;
+        const Filter kept = filters_[old];
         filters_[old] = filters_[young];
-        filters_[old].duplicate_streak = streak;
+        filters_[old].duplicate_streak = kept.duplicate_streak;
         tracks_[old].detection_index = tracks_[young].detection_index;
         tracks_[old].time_since_update_ns = 0;
         tracks_[old].observed_by = tracks_[young].observed_by;
@@ -493,13 +493,13 @@ Status Tracker::update(const DetectionBatch& batch) {
 
   // (3) Management: merge duplicates, coast or delete the unmatched, start
   // tracks for unmatched detections.
-  const std::vector<char> duplicate = find_duplicates(existing);
+  const std::vector<char> merged_away = find_duplicates(existing);
   std::size_t keep = 0;
   for (std::size_t t = 0; t < existing; ++t) {
     Track& tr = tracks_[t];
     const bool diverged = !filters_[t].x.allFinite() || !filters_[t].P.allFinite();
-    bool drop = diverged || duplicate[t] != 0;
-    if (duplicate[t] != 0) ++stats_.duplicates_merged;
+    bool drop = diverged || merged_away[t] != 0;
+    if (merged_away[t] != 0) ++stats_.duplicates_merged;
     if (tr.detection_index < 0) {
       if (tr.status == TrackStatus::kConfirmed) tr.status = TrackStatus::kCoasting;
       const DurationNs limit = tr.status == TrackStatus::kTentative ? config_.max_tentative_coast_ns
