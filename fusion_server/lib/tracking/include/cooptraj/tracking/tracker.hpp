@@ -113,8 +113,9 @@ struct TrackerConfig {
   double vehicle_max_width_m = 3.0;
   double car_max_width_m = 2.2;  ///< [m]
   /// A box whose length runs across the track is a face (a rear or front)
-  /// up to this length; a longer one has a wrong heading, and only its
-  /// centre is used [m].
+  /// up to this length; a longer one is a partial view the detector grew
+  /// along the wrong axis: its faces towards the sensor are used, its size
+  /// is not [m].
   double max_face_width_m = 3.0;
 
   // Detection filtering.
@@ -123,6 +124,9 @@ struct TrackerConfig {
   /// No track is born from a detection closer than this to a track updated in
   /// the same batch (a duplicate box of that object) [m]; 0 = off.
   double birth_exclusion_m = 3.0;
+  /// ... nor from one whose centre lies within this of such a track's box
+  /// (a box of a long vehicle's far end) [m]; 0 = off.
+  double birth_exclusion_box_m = 1.0;
   /// Two confirmed tracks whose centres stay within duplicate_distance_m,
   /// moving alike (velocity difference <= duplicate_speed_mps), for
   /// duplicate_batches batches in a row are one object (two agents' boxes the
@@ -131,9 +135,6 @@ struct TrackerConfig {
   double duplicate_distance_m = 2.0;
   double duplicate_speed_mps = 2.0;  ///< [m/s]
   int duplicate_batches = 3;
-  /// ... nor from one whose centre lies within this of such a track's box
-  /// (a box of a long vehicle's far end) [m]; 0 = off.
-  double birth_exclusion_box_m = 1.0;
   double max_dimension_m = 40.0;        ///< a box side above this is rejected (counted) [m]
   double max_abs_coordinate_m = 1.0e6;  ///< |x|, |y|, |z| above this is rejected (counted) [m]
 
