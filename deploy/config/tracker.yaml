@@ -37,6 +37,11 @@ tracker:
   # that hit it); a track's class is the one most of its boxes had. Default
   # drive, batch, seed 5: MOTA 0.874 -> 0.908.
   vehicle_classes_compatible: true
+  # ... and a track moving like a vehicle (vehicle_min_speed_mps) takes boxes of
+  # any class: a person or bicycle does not move like that, a fragment of an
+  # occluded vehicle (classed pedestrian by its size) does. Seeds 1-5, post-
+  # processed: ID switches 8/3/7/1/12 -> 6/2/7/0/10, mean MOTA 0.943 -> 0.947.
+  fragments_of_fast_tracks: true
   # Partial views: a detection that knows its sensor (the fusion server's do)
   # and is shorter / narrower than the track is the faces towards its sensor
   # on a box of the track's size: its centre moves away from the sensor, its

@@ -308,6 +308,34 @@ TEST(Tracker, TwoTracksOfOneObjectAreMergedIntoTheOlder) {
   }
 }
 
+// A car at 25 m/s partly hidden: for a few frames only a small fragment of it
+// shows, which the detector classes by its size as a pedestrian.
+TEST(Tracker, AFastTrackTakesAFragmentOfAnyClass) {
+  for (const bool take : {true, false}) {
+    TrackerConfig c = test_config();
+    c.fragments_of_fast_tracks = take;
+    Tracker tracker(c);
+    std::set<std::uint64_t> ids;
+    for (int frame = 0; frame < 30; ++frame) {
+      Detection d = car(2.5 * frame, 0.0);
+      if (frame >= 10 && frame < 16) {
+        d.length = d.width = 0.5;
+        d.object_class = ObjectClass::kPedestrian;
+      }
+      ASSERT_TRUE(tracker.update(batch_at(frame, {d})).is_ok());
+      for (const Track& t : tracker.tracks()) {
+        if (t.status == TrackStatus::kConfirmed) ids.insert(t.id);
+      }
+    }
+    if (take) {
+      EXPECT_EQ(ids.size(), 1U);
+      EXPECT_EQ(tracker.tracks()[0].object_class, ObjectClass::kCar);
+    } else {
+      EXPECT_GT(ids.size(), 1U) << "the car track coasted out; the fragments started one of their own";
+    }
+  }
+}
+
 // Far away the detector's class of one truck flips between car and truck.
 TEST(Tracker, CarAndTruckBoxesOfOneVehicleKeepOneTrackOfTheMajorityClass) {
   for (const bool compatible : {true, false}) {

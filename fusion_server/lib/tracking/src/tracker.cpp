@@ -252,6 +252,7 @@ void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<i
   cost_.cost.assign(nt * nd, kForbidden);
   for (std::size_t t = 0; t < nt; ++t) {
     const Filter& f = filters_[t];
+    const bool fast = moves_like_vehicle(f.x);
     Eigen::Matrix3d S_inv;
     if (config_.association_cost == AssociationCost::kMahalanobis) {
       Eigen::Matrix3d S = f.P.topLeftCorner<3, 3>();
@@ -262,7 +263,9 @@ void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<i
     }
     for (std::size_t j = 0; j < nd; ++j) {
       const Detection& d = dets[static_cast<std::size_t>(usable[j])];
-      if (config_.gate_by_class &&
+      // A vehicle-speed track takes small boxes of any class: a person or a
+      // bicycle does not move like that, a fragment of an occluded vehicle does.
+      if (config_.gate_by_class && !(fast && config_.fragments_of_fast_tracks) &&
           !classes_compatible(tracks_[t].object_class, d.object_class, config_.vehicle_classes_compatible)) {
         continue;
       }

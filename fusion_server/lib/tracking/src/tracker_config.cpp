@@ -52,6 +52,7 @@ void bind(config::Node& n, TrackerConfig& c) {
   n.optional("min_iou", c.min_iou, config::Range{0.0, 1.0, false, true});
   n.optional("gate_by_class", c.gate_by_class);
   n.optional("vehicle_classes_compatible", c.vehicle_classes_compatible);
+  n.optional("fragments_of_fast_tracks", c.fragments_of_fast_tracks);
   n.optional("anchor_partial_views", c.anchor_partial_views);
   n.optional("vehicle_min_speed_mps", c.vehicle_min_speed_mps, config::at_least(0.0));
   n.optional("vehicle_min_length_m", c.vehicle_min_length_m, config::at_least(0.0));

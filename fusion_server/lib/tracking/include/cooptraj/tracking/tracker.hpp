@@ -92,6 +92,10 @@ struct TrackerConfig {
   /// detector's class of one vehicle flips with the few rings that hit it.
   /// The track's class is the one most of its boxes had.
   bool vehicle_classes_compatible = true;
+  /// ... and a track moving like a vehicle (vehicle_min_speed_mps) takes
+  /// boxes of any class: a person or bicycle does not move like that, a
+  /// fragment of an occluded vehicle (classed by its small size) does.
+  bool fragments_of_fast_tracks = true;
   /// A detection that knows its sensor and is shorter (narrower) than the
   /// track is a partial view: only its faces towards the sensor were
   /// measured. It is then taken as those faces on a box of the track's size
