@@ -334,6 +334,16 @@ TEST(Tracker, AFastTrackTakesAFragmentOfAnyClass) {
       EXPECT_GT(ids.size(), 1U) << "the car track coasted out; the fragments started one of their own";
     }
   }
+  // Nothing but fragments, at 25 m/s: no pedestrian moves like that.
+  Tracker tracker(test_config());
+  for (int frame = 0; frame < 20; ++frame) {
+    Detection d = car(2.5 * frame, 0.0);
+    d.length = d.width = 0.5;
+    d.object_class = ObjectClass::kPedestrian;
+    ASSERT_TRUE(tracker.update(batch_at(frame, {d})).is_ok());
+  }
+  ASSERT_EQ(tracker.tracks().size(), 1U);
+  EXPECT_EQ(tracker.tracks()[0].object_class, ObjectClass::kUnknown);
 }
 
 // Far away the detector's class of one truck flips between car and truck.

@@ -208,14 +208,17 @@ std::vector<char> Tracker::find_duplicates(std::size_t n) {
 }
 
 void Tracker::vote_class(std::size_t ti, ObjectClass c) {
-  if (c == ObjectClass::kUnknown) return;
   auto& votes = filters_[ti].class_votes;
-  ++votes[static_cast<std::size_t>(c)];
+  // A track moving like a vehicle is no person or bicycle: its fragments'
+  // small classes do not count.
+  const bool fast = moves_like_vehicle(filters_[ti].x);
+  if (c != ObjectClass::kUnknown && (!fast || is_road_vehicle(c))) ++votes[static_cast<std::size_t>(c)];
   // The class most of its boxes had (ties: the one it has).
   Track& t = tracks_[ti];
-  const std::size_t held = static_cast<std::size_t>(t.object_class);
-  std::size_t best = held;
+  std::size_t best = static_cast<std::size_t>(t.object_class);
+  if (fast && !is_road_vehicle(t.object_class)) best = 0;
   for (std::size_t k = 1; k < votes.size(); ++k) {
+    if (fast && !is_road_vehicle(static_cast<ObjectClass>(k))) continue;
     if (votes[k] > votes[best] || (best == 0 && votes[k] > 0)) best = k;
   }
   t.object_class = static_cast<ObjectClass>(best);

@@ -225,7 +225,8 @@ class Tracker {
   /// Per track of the first `n`: whether it is a duplicate to drop (see
   /// TrackerConfig::duplicate_distance_m); updates the streaks.
   [[nodiscard]] std::vector<char> find_duplicates(std::size_t n);
-  /// Counts a box's class for the track; its class becomes the most counted.
+  /// Counts a box's class for the track (one moving like a vehicle counts car
+  /// and truck only); its class becomes the most counted.
   void vote_class(std::size_t ti, ObjectClass c);
   /// Whether the state moves like a road vehicle (vehicle_min_speed_mps).
   [[nodiscard]] bool moves_like_vehicle(const StateVector& x) const;
