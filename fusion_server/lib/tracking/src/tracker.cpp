@@ -409,8 +409,8 @@ void Tracker::start_track(const Detection& d, int detection_index) {
     ++stats_.tracks_confirmed;
   }
   tracks_.push_back(std::move(t));
-  if (d.object_class != ObjectClass::kUnknown) ++f.class_votes[static_cast<std::size_t>(d.object_class)];
   filters_.push_back(f);
+  vote_class(tracks_.size() - 1, d.object_class);
   ++stats_.tracks_born;
 }
 
@@ -527,6 +527,7 @@ Status Tracker::update(const DetectionBatch& batch) {
   tracks_.resize(keep);
   filters_.resize(keep);
   const double exclusion_sq = config_.birth_exclusion_m * config_.birth_exclusion_m;
+  const bool exclude = exclusion_sq > 0 || config_.birth_exclusion_box_m > 0;
   for (std::size_t j = 0; j < usable_.size(); ++j) {
     if (assignment.row_of_col[j] >= 0) continue;
     const Detection& d = batch.detections[static_cast<std::size_t>(usable_[j])];
@@ -538,7 +539,6 @@ Status Tracker::update(const DetectionBatch& batch) {
     // Near means within birth_exclusion_m of its centre, or within
     // birth_exclusion_box_m of its box (the far end of a truck).
     bool duplicate = false;
-    const bool exclude = exclusion_sq > 0 || config_.birth_exclusion_box_m > 0;
     for (std::size_t t = 0; t < tracks_.size() && exclude; ++t) {
       if (tracks_[t].detection_index < 0) continue;
       const StateVector& x = filters_[t].x;
