@@ -94,6 +94,7 @@ int run_postprocess_eval(const PostprocessEvalOptions& options) {
                    fmt(m.relink_rate) + " (" + std::to_string(m.cuts_relinked) + "/" + std::to_string(m.cuts) + ")",
                    ">= 0.90", m.relink_rate >= 0.9});
   lines.push_back({"false links", "-", std::to_string(m.false_links), "0", m.false_links == 0});
+  lines.push_back({"re-entries linked", "-", std::to_string(m.reentries_linked), "-", true});
   lines.push_back({"gap rows filled", std::to_string(m.gap_rows_truth), std::to_string(m.gap_rows_filled), "-", true});
   lines.push_back({"gap error RMSE / max [m]", "-", fmt(m.gap_rmse_m) + " / " + fmt(m.gap_max_error_m), "-", true});
   if (m.lead_max_distance_error_after_m) {

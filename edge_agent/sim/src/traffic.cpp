@@ -11,6 +11,7 @@ namespace cooptraj::sim {
 namespace {
 
 constexpr double kMaxDecel = 9.0;           // physical braking limit [m/s^2]
+constexpr double kInitialDecel = 0.5;       // strongest IDM braking of the initial traffic [m/s^2]
 constexpr double kFollowTimeHeadway = 1.0;  // a following CAV's IDM headway: its controller sets the gap [s]
 constexpr double kSpawnInterval = 0.5;      // at most one new vehicle this often [s]
 constexpr double kRemoveBehind = 150;       // beyond the window behind the lead CAV [m]
@@ -146,10 +147,11 @@ double TrafficModel::idm_accel(const Vehicle& v, const Vehicle* leader, double g
   const DriverSpec& d = spec_.traffic.driver;
   const double v0 = std::max(0.5, time_s_ < v.slowdown_until_s ? v.slowdown_speed_mps : v.desired_speed_mps);
   const double a = v.max_accel_mps2, b = v.comfortable_decel_mps2;
-  double acc = a * (1 - std::pow(std::max(0.0, v.speed_mps) / v0, d.accel_exponent));
+  // A CAV following another CAV has its own gap controller (accel_in_lane):
+  // IDM only keeps it safe (no free-road term holding it at its desired speed).
+  const bool following = leader != nullptr && !leader->agent_id.empty() && followed_agent(v) == leader->agent_id;
+  double acc = following ? a : a * (1 - std::pow(std::max(0.0, v.speed_mps) / v0, d.accel_exponent));
   if (leader != nullptr) {
-    // A CAV following another CAV has its own gap controller (accel_in_lane): IDM only keeps it safe.
-    const bool following = !leader->agent_id.empty() && followed_agent(v) == leader->agent_id;
     const double headway = following ? kFollowTimeHeadway : d.time_headway_s;
     const double dv = v.speed_mps - leader->speed_mps;
     const double s_star = d.min_gap_m + std::max(0.0, v.speed_mps * headway + v.speed_mps * dv / (2 * std::sqrt(a * b)));
@@ -364,15 +366,24 @@ void TrafficModel::place_initial_traffic() {
     ++placed;
   }
   stats_.spawned += static_cast<std::uint64_t>(placed);
-  // Start everyone at a speed its gap allows (IDM equilibrium), so nobody brakes hard at t = 0.
-  for (Vehicle& v : vehicles_) {
+  // Start everyone at a speed its gap and its leader's speed allow: front to
+  // back, the fastest speed (up to the desired one) at which IDM brakes no
+  // harder than kInitialDecel, so nobody brakes hard at t = 0.
+  std::vector<std::size_t> order(vehicles_.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return vehicles_[a].u_m > vehicles_[b].u_m; });
+  for (std::size_t i : order) {
+    Vehicle& v = vehicles_[i];
     const Neighbours n = neighbours(v.lane, v.u_m, v.id);
-    double speed = v.desired_speed_mps;
-    if (n.leader != nullptr) {
-      const double gap = gap_m(v, *n.leader);
-      speed = std::min(speed, std::max(3.0, (gap - spec_.traffic.driver.min_gap_m) / spec_.traffic.driver.time_headway_s));
+    v.speed_mps = v.desired_speed_mps;
+    if (n.leader == nullptr) continue;
+    const double gap = gap_m(v, *n.leader);
+    double slow = 0.0, fast = v.desired_speed_mps;
+    for (int it = 0; it < 40; ++it) {  // IDM acceleration falls with the own speed
+      v.speed_mps = 0.5 * (slow + fast);
+      (idm_accel(v, n.leader, gap) >= -kInitialDecel ? slow : fast) = v.speed_mps;
     }
-    v.speed_mps = speed;
+    v.speed_mps = slow;
   }
 }
 

@@ -27,6 +27,21 @@ void bind(config::Node& n, FilterConfig& c) {
   n.optional("birth_speed_samples", c.birth_speed_samples);
 }
 
+void bind(config::Node& n, ReentryConfig& c) {
+  n.optional("enabled", c.enabled);
+  n.optional("horizon_s", c.horizon_s, config::at_least(0.0));
+  n.optional("accel_sigma_mps2", c.accel_sigma_mps2, config::greater_than(0.0));
+  n.optional("max_accel_mps2", c.max_accel_mps2, config::at_least(0.0));
+  n.optional("displacement_sigma_m", c.displacement_sigma_m, config::greater_than(0.0));
+  n.optional("displacement_sigma_per_s", c.displacement_sigma_per_s, config::at_least(0.0));
+  n.optional("max_displacement_z", c.max_displacement_z, config::at_least(0.0));
+  n.optional("max_lane_change", c.max_lane_change, config::Range{0, 100});
+  n.optional("lane_change_cost", c.lane_change_cost, config::at_least(0.0));
+  n.optional("length_sigma_m", c.length_sigma_m, config::greater_than(0.0));
+  n.optional("max_cost", c.max_cost, config::at_least(0.0));
+  n.optional("min_margin", c.min_margin, config::at_least(0.0));
+}
+
 void bind(config::Node& n, LinkConfig& c) {
   n.optional("enabled", c.enabled);
   n.optional("horizon_s", c.horizon_s, config::greater_than(0.0));
@@ -52,6 +67,7 @@ void bind(config::Node& n, LinkConfig& c) {
   n.optional("max_overlap_s", c.max_overlap_s, config::at_least(0.0));
   n.optional("max_accel_mps2", c.max_accel_mps2, config::at_least(0.0));
   n.optional("end_window", c.end_window, config::Range<std::size_t>{1, 1000});
+  n.optional("reentry", c.reentry);
   const double sum = c.k_downtrack + c.k_speed + c.k_box;
   if (std::abs(sum - 1.0) > 1e-6) n.fail("k_downtrack + k_speed + k_box must be 1, got " + std::to_string(sum));
 }
@@ -60,6 +76,7 @@ void bind(config::Node& n, ReconstructionConfig& c) {
   n.optional("enabled", c.enabled);
   n.optional_duration("sample_period", c.sample_period_ns);
   if (c.sample_period_ns <= 0) n.fail("sample_period", "must be positive");
+  n.optional("max_gap_s", c.max_gap_s, config::at_least(0.0));
 }
 
 void bind(config::Node& n, PostprocessConfig& c) {

@@ -122,8 +122,11 @@ EvaluationMetrics evaluate(std::span<const output::OutputRow> truth_rows, const 
     std::sort(seq.begin(), seq.end());
     for (std::size_t k = 1; k < seq.size(); ++k) {
       if (seq[k].second == seq[k - 1].second) continue;
+      const auto a = truth_id(seq[k - 1].second), b = truth_id(seq[k].second);
       if (cuts.count({seq[k - 1].second, seq[k].second}) != 0) {
         ++m.cuts_relinked;
+      } else if (a && b && *a != *b && vehicle_of_visit(*a) == vehicle_of_visit(*b)) {
+        ++m.reentries_linked;
       } else {
         ++m.false_links;
       }
@@ -189,7 +192,8 @@ std::string metrics_to_json(const EvaluationMetrics& m) {
   j["id_switches"] = {{"cuts", m.cuts},
                       {"relinked", m.cuts_relinked},
                       {"relink_rate", m.relink_rate},
-                      {"false_links", m.false_links}};
+                      {"false_links", m.false_links},
+                      {"reentries_linked", m.reentries_linked}};
   j["gaps"] = {{"truth_rows", m.gap_rows_truth},
                {"filled_rows", m.gap_rows_filled},
                {"rmse_m", m.gap_rmse_m},

@@ -15,6 +15,27 @@ double membership(double alpha, double alpha_thresh, double sigma) {
   return std::exp(-0.5 * z * z);
 }
 
+namespace {
+
+struct Offset {
+  double downtrack_m = 0, crosstrack_m = 0;
+};
+
+/// Downtrack and crosstrack of the new start relative to the old end: Frenet
+/// when both have it, else along and across the old end's heading.
+Offset offset_of(const PieceEnd& old_end, const PieceEnd& new_start) {
+  if (old_end.s_m && new_start.s_m) {
+    return {*new_start.s_m - *old_end.s_m, (old_end.d_m && new_start.d_m) ? *new_start.d_m - *old_end.d_m : 0.0};
+  }
+  const double ex = new_start.x_m - old_end.x_m, ey = new_start.y_m - old_end.y_m;
+  const double c = std::cos(old_end.heading_rad), s = std::sin(old_end.heading_rad);
+  return {ex * c + ey * s, ex * s - ey * c};  // crosstrack positive right
+}
+
+double squared(double x) { return x * x; }
+
+}  // namespace
+
 LinkScore score_link(const PieceEnd& old_end, const PieceEnd& new_start, const LinkConfig& config) {
   LinkScore score;
   // The new piece may start a little before the old one ends: the tracker
@@ -32,17 +53,7 @@ LinkScore score_link(const PieceEnd& old_end, const PieceEnd& new_start, const L
     return score;
   }
   const double adt = std::abs(dt);
-  // Downtrack and crosstrack of the new start relative to the old end.
-  double ds = 0, dd = 0;
-  if (old_end.s_m && new_start.s_m) {
-    ds = *new_start.s_m - *old_end.s_m;
-    dd = (old_end.d_m && new_start.d_m) ? *new_start.d_m - *old_end.d_m : 0.0;
-  } else {
-    const double ex = new_start.x_m - old_end.x_m, ey = new_start.y_m - old_end.y_m;
-    const double c = std::cos(old_end.heading_rad), s = std::sin(old_end.heading_rad);
-    ds = ex * c + ey * s;
-    dd = ex * s - ey * c;  // positive right
-  }
+  const auto [ds, dd] = offset_of(old_end, new_start);
   // Lane consistency.
   const bool lane_jump = old_end.lane_id && new_start.lane_id &&
                          std::abs(*new_start.lane_id - *old_end.lane_id) > config.max_lane_change;
@@ -112,6 +123,87 @@ std::vector<Link> decide_links(std::span<const PieceEnd> ends, std::span<const P
     const LinkScore& s = scores[i * starts.size() + j];
     if (s.gate != LinkGate::kPassed) continue;
     links.push_back({i, j, s});
+  }
+  return links;
+}
+
+ReentryScore score_reentry(const PieceEnd& old_end, const PieceEnd& new_start, const ReentryConfig& config) {
+  ReentryScore score;
+  if (new_start.time_ns <= old_end.time_ns) {
+    score.gate = ReentryGate::kNotAfter;
+    return score;
+  }
+  const double dt = to_seconds(new_start.time_ns - old_end.time_ns);
+  score.gap_s = dt;
+  if (dt > config.horizon_s) {
+    score.gate = ReentryGate::kBeyondHorizon;
+    return score;
+  }
+  score.lane_change = old_end.lane_id && new_start.lane_id ? std::abs(*new_start.lane_id - *old_end.lane_id) : 0;
+  if (score.lane_change > config.max_lane_change) {
+    score.gate = ReentryGate::kLane;
+    return score;
+  }
+  score.accel_mps2 = (new_start.speed_mps - old_end.speed_mps) / dt;
+  if (std::abs(score.accel_mps2) > config.max_accel_mps2) {
+    score.gate = ReentryGate::kAcceleration;
+    return score;
+  }
+  const double ds = offset_of(old_end, new_start).downtrack_m;
+  score.displacement_residual_m = ds - 0.5 * (old_end.speed_mps + new_start.speed_mps) * dt;
+  const double z = score.displacement_residual_m / (config.displacement_sigma_m + config.displacement_sigma_per_s * dt);
+  if (std::abs(z) > config.max_displacement_z) {
+    score.gate = ReentryGate::kDisplacement;
+    return score;
+  }
+  score.cost = squared(score.accel_mps2 / config.accel_sigma_mps2) + squared(z) +
+               config.lane_change_cost * score.lane_change +
+               squared((new_start.piece_length_m - old_end.piece_length_m) / config.length_sigma_m);
+  return score;
+}
+
+std::vector<ReentryLink> decide_reentry_links(std::span<const PieceEnd> ends, std::span<const PieceEnd> starts,
+                                              const std::vector<bool>& end_free, const std::vector<bool>& start_free,
+                                              const ReentryConfig& config) {
+  std::vector<ReentryLink> links;
+  if (!config.enabled) return links;
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  const std::size_t n = ends.size(), m = starts.size();
+  std::vector<ReentryScore> scores(n * m);
+  // Per end and per start: cheapest and second-cheapest candidate cost.
+  struct Best {
+    double cost = kNone, next = kNone;
+    std::size_t index = 0;
+    void offer(double c, std::size_t i) {
+      if (c < cost) {
+        next = cost;
+        cost = c;
+        index = i;
+      } else {
+        next = std::min(next, c);
+      }
+    }
+  };
+  std::vector<Best> by_end(n), by_start(m);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!end_free[i]) continue;
+    for (std::size_t j = 0; j < m; ++j) {
+      if (!start_free[j] || ends[i].id == starts[j].id) continue;
+      ReentryScore& s = scores[i * m + j];
+      s = score_reentry(ends[i], starts[j], config);
+      if (s.gate != ReentryGate::kPassed) continue;
+      by_end[i].offer(s.cost, j);
+      by_start[j].offer(s.cost, i);
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Best& e = by_end[i];
+    if (e.cost > config.max_cost) continue;  // also: no candidate
+    const Best& s = by_start[e.index];
+    if (s.index != i) continue;
+    const double margin = std::min(e.next, s.next) - e.cost;
+    if (margin < config.min_margin) continue;
+    links.push_back({i, e.index, scores[i * m + e.index], margin});
   }
   return links;
 }

@@ -8,6 +8,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <string>
 
 #include "cooptraj/common/error.hpp"
@@ -296,6 +297,10 @@ PieceEnd piece_end(const Track& tr, bool at_start, std::size_t window) {
   }
   e.length_m = median_of(l);
   e.width_m = median_of(w);
+  std::vector<double> all_l;
+  all_l.reserve(n);
+  for (const auto& ri : tr.rows) all_l.push_back(ri.dim_x_sv);
+  e.piece_length_m = median_of(all_l);
   // Speed from the displacement over the end window: a new track's first
   // velocities are still converging, its positions are not.
   if (m >= 2) {
@@ -395,7 +400,15 @@ void validate(const PostprocessConfig& c) {
           "link weights k must be non-negative and sum to 1");
   require(l.score_threshold >= 0 && l.score_threshold <= 1, "link.score_threshold must be in [0, 1]");
   require(l.end_window >= 1, "link.end_window must be >= 1");
+  const ReentryConfig& re = l.reentry;
+  require(re.accel_sigma_mps2 > 0 && re.displacement_sigma_m > 0 && re.length_sigma_m > 0,
+          "link.reentry sigmas must be positive");
+  require(re.horizon_s >= 0 && re.max_accel_mps2 >= 0 && re.displacement_sigma_per_s >= 0 &&
+              re.max_displacement_z >= 0 && re.max_lane_change >= 0 && re.lane_change_cost >= 0 &&
+              re.max_cost >= 0 && re.min_margin >= 0,
+          "link.reentry limits must be non-negative");
   require(c.reconstruction.sample_period_ns > 0, "reconstruction.sample_period must be positive");
+  require(c.reconstruction.max_gap_s >= 0, "reconstruction.max_gap_s must be non-negative");
 }
 
 PostprocessResult postprocess(std::span<const output::OutputRow> rows,
@@ -498,6 +511,22 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
     prev[l.new_index] = static_cast<std::ptrdiff_t>(l.old_index);
     next_score[l.old_index] = l.score;
   }
+  // Second stage: re-entries after longer gaps, among the chain ends left
+  // (a start after an end: no cycle).
+  std::vector<std::optional<ReentryLink>> next_reentry(np);
+  if (config.link.enabled) {
+    std::vector<bool> end_free(np), start_free(np);
+    for (std::size_t p = 0; p < np; ++p) {
+      end_free[p] = next[p] < 0;
+      start_free[p] = prev[p] < 0;
+    }
+    for (const ReentryLink& l : decide_reentry_links(ends, starts, end_free, start_free, config.link.reentry)) {
+      next[l.old_index] = static_cast<std::ptrdiff_t>(l.new_index);
+      prev[l.new_index] = static_cast<std::ptrdiff_t>(l.old_index);
+      next_reentry[l.old_index] = l;
+      ++report.reentry_links;
+    }
+  }
 
   // 4. Flags, merging (the chain keeps its oldest id) and reconstruction.
   for (Track& tr : tracks) {
@@ -536,13 +565,28 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
       if (nq < 0) break;
       const Track& nt = tracks[piece_track[static_cast<std::size_t>(nq)]];
       std::vector<output::OutputRow> filled;
-      if (config.reconstruction.enabled && kept == tr.rows.size()) {
+      const bool long_gap = to_seconds(nt.rows.front().time_ns - tr.rows.back().time_ns) > config.reconstruction.max_gap_s;
+      report.unfilled_gaps += long_gap ? 1 : 0;
+      if (config.reconstruction.enabled && kept == tr.rows.size() && !long_gap) {
         filled = fill_gap(tr.rows.back(), ends[static_cast<std::size_t>(q)].speed_mps, nt.rows.front(),
                           starts[static_cast<std::size_t>(nq)].speed_mps, chain_id, config, road_frame);
       }
-      const LinkScore& sc = next_score[static_cast<std::size_t>(q)];
-      report.links.push_back({tr.id, nt.id, sc.gap_s, sc.theta, sc.theta_downtrack, sc.theta_speed, sc.theta_box,
-                              sc.implied_speed_mps, filled.size()});
+      LinkRecord record{.old_id = tr.id, .new_id = nt.id, .filled_rows = filled.size()};
+      if (const auto& re = next_reentry[static_cast<std::size_t>(q)]) {
+        record.reentry = true;
+        record.gap_s = re->score.gap_s;
+        record.reentry_cost = re->score.cost;
+        record.reentry_margin = re->margin;
+      } else {
+        const LinkScore& sc = next_score[static_cast<std::size_t>(q)];
+        record.gap_s = sc.gap_s;
+        record.theta = sc.theta;
+        record.theta_downtrack = sc.theta_downtrack;
+        record.theta_speed = sc.theta_speed;
+        record.theta_box = sc.theta_box;
+        record.implied_speed_mps = sc.implied_speed_mps;
+      }
+      report.links.push_back(record);
       report.reconstructed_rows += filled.size();
       for (auto& r : filled) out.push_back(std::move(r));
     }
@@ -601,20 +645,29 @@ std::string report_to_json(const PostprocessReport& r) {
   j["road_frame_misses"] = r.road_frame_misses;
   nlohmann::json links = nlohmann::json::array();
   for (const auto& l : r.links) {
-    links.push_back({{"old_id", l.old_id},
-                     {"new_id", l.new_id},
-                     {"gap_s", l.gap_s},
-                     {"theta", l.theta},
-                     {"theta_downtrack", l.theta_downtrack},
-                     {"theta_speed", l.theta_speed},
-                     {"theta_box", l.theta_box},
-                     {"implied_speed_mps", l.implied_speed_mps},
-                     {"filled_rows", l.filled_rows}});
+    nlohmann::json link = {{"old_id", l.old_id},
+                           {"new_id", l.new_id},
+                           {"kind", l.reentry ? "reentry" : "fuzzy"},
+                           {"gap_s", l.gap_s},
+                           {"filled_rows", l.filled_rows}};
+    if (l.reentry) {
+      link["cost"] = l.reentry_cost;
+      link["margin"] = std::isfinite(l.reentry_margin) ? nlohmann::json(l.reentry_margin) : nlohmann::json(nullptr);
+    } else {
+      link["theta"] = l.theta;
+      link["theta_downtrack"] = l.theta_downtrack;
+      link["theta_speed"] = l.theta_speed;
+      link["theta_box"] = l.theta_box;
+      link["implied_speed_mps"] = l.implied_speed_mps;
+    }
+    links.push_back(std::move(link));
   }
   j["linking"] = {{"candidates", r.link_candidates},
                   {"rejected_lane", r.rejected_lane},
                   {"rejected_implied_speed", r.rejected_implied_speed},
                   {"rejected_score", r.rejected_score},
+                  {"reentry_links", r.reentry_links},
+                  {"unfilled_gaps", r.unfilled_gaps},
                   {"links", links}};
   j["reconstructed_rows"] = r.reconstructed_rows;
   j["overlap_rows_dropped"] = r.overlap_rows_dropped;

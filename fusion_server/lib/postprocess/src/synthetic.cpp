@@ -59,6 +59,11 @@ GroundTruth generate_ground_truth(const GroundTruthConfig& cfg) {
   if (cfg.lanes < 2 || !(cfg.duration_s > 0) || !(cfg.sample_period_s > 0) || !(cfg.lane_width_m > 0)) {
     throw ConfigError("ground truth: need >= 2 lanes and positive duration, period and lane width");
   }
+  if (10 + static_cast<std::uint64_t>(cfg.lanes) * static_cast<std::uint64_t>(std::max(cfg.vehicles_per_lane, 0)) >=
+      kVisitIdStride) {
+    throw ConfigError("ground truth: too many vehicles for the visit id scheme (ids must stay below " +
+                      std::to_string(kVisitIdStride) + ")");
+  }
   std::mt19937_64 rng(cfg.seed);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   std::normal_distribution<double> gauss(0.0, 1.0);
@@ -209,7 +214,7 @@ GroundTruth generate_ground_truth(const GroundTruthConfig& cfg) {
       heading[k] = pose.heading_rad + std::atan2(-h.d_rate, h.v * (1 + kappa * h.d));
     }
     const auto heading_u = unwrap_angles(heading);
-    // A vehicle that re-enters the range is a new object to any tracker: new id.
+    // A vehicle that re-enters the range is a new object to any tracker: new id (kVisitIdStride).
     std::uint64_t row_id = v.id;
     bool was_visible = false;
     int visits = 0;
@@ -217,7 +222,7 @@ GroundTruth generate_ground_truth(const GroundTruthConfig& cfg) {
       const auto& h = hist[k];
       const auto& r2 = ref_hist[k];
       const bool visible = v.is_reference || std::abs(h.s - r2.s) <= cfg.visibility_range_m;
-      if (visible && !was_visible && visits++ > 0) row_id = v.id + 1000ULL * static_cast<std::uint64_t>(visits - 1);
+      if (visible && !was_visible && visits++ > 0) row_id = v.id + kVisitIdStride * static_cast<std::uint64_t>(visits - 1);
       was_visible = visible;
       if (!visible) continue;
       const MapPose pose = road->to_map(h.s, h.d);

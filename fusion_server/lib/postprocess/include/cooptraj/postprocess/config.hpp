@@ -46,6 +46,34 @@ struct FilterConfig {
   std::size_t birth_speed_samples = 10;
 };
 
+/// Re-entry linking (beyond the paper). A vehicle hidden behind others, or out
+/// of every agent's view, for longer than tau comes back as a new track. After
+/// the fuzzy links, a piece that still ends unlinked and one that still starts
+/// unlinked, up to `horizon_s` apart, are the same vehicle when the kinematic
+/// bridge between them is likely and unambiguous. The bridge's cost is a sum of
+/// squared normalised differences (a negative log-likelihood up to a constant):
+///   ((v1 - v0) / gap / accel_sigma)^2            mean acceleration across the gap
+/// + (residual / (displacement_sigma + displacement_sigma_per_s * gap))^2
+///                                                residual = downtrack displacement - mean end speed * gap
+/// + lane_change_cost * |lane change|
+/// + ((l1 - l0) / length_sigma)^2                 median box length of each whole piece
+/// A pair is linked when it is each side's cheapest candidate, costs at most
+/// `max_cost`, and each side's next candidate costs at least `min_margin` more.
+struct ReentryConfig {
+  bool enabled = true;
+  double horizon_s = 25.0;                 ///< [s] largest gap
+  double accel_sigma_mps2 = 0.5;           ///< [m/s^2]
+  double max_accel_mps2 = 2.0;             ///< [m/s^2] larger mean acceleration: no candidate
+  double displacement_sigma_m = 2.0;       ///< [m] the ends' position error
+  double displacement_sigma_per_s = 0.5;   ///< [m/s] growth of the displacement sigma with the gap
+  double max_displacement_z = 3.0;         ///< |residual| / sigma above this: no candidate
+  int max_lane_change = 1;                 ///< [lanes] larger lane id change: no candidate
+  double lane_change_cost = 4.0;           ///< per lane changed
+  double length_sigma_m = 1.0;             ///< [m]
+  double max_cost = 3.0;
+  double min_margin = 4.0;
+};
+
 /// Discontinuity (ID switch) detection (paper eqs. membership_function,
 /// predicted downtrack, normalized downtrack, total_weights).
 struct LinkConfig {
@@ -73,12 +101,16 @@ struct LinkConfig {
   double max_overlap_s = 0.3;              ///< [s] the new piece may start this much before the old one ends
   double max_accel_mps2 = 4.0;             ///< [m/s^2] widens the implied-speed band with the gap
   std::size_t end_window = 10;             ///< [samples] median of box size over the piece ends
+  ReentryConfig reentry;                   ///< the second stage, for longer gaps
 };
 
 /// Gap filling between linked pieces (paper eqs. position_x, position_y, p_fused).
 struct ReconstructionConfig {
   bool enabled = true;
   DurationNs sample_period_ns = 100 * kNsPerMs;  ///< [ns] spacing of the filled rows
+  /// [s] longer gaps (re-entry links) keep one ID but are not filled: a
+  /// vehicle hidden that long did not move along the reconstruction's arc.
+  double max_gap_s = 3.5;
 };
 
 /// All post-processing parameters.
@@ -90,6 +122,7 @@ struct PostprocessConfig {
 
 /// YAML bindings (see cooptraj/config/config.hpp).
 void bind(config::Node& n, FilterConfig& c);
+void bind(config::Node& n, ReentryConfig& c);
 void bind(config::Node& n, LinkConfig& c);
 void bind(config::Node& n, ReconstructionConfig& c);
 void bind(config::Node& n, PostprocessConfig& c);

@@ -27,7 +27,7 @@ namespace cooptraj::postprocess {
 /// at ~40 m in the same lane. Rows are written for vehicles within
 /// `visibility_range_m` (downtrack) of CAV2, which is the reference vehicle; a
 /// vehicle that leaves and re-enters the range comes back under a new id
-/// (id + 1000 * k), as it would from a tracker.
+/// (id + kVisitIdStride * k), as it would from a tracker.
 struct GroundTruthConfig {
   std::uint64_t seed = 1;
   double duration_s = 120.0;        ///< [s]
@@ -42,6 +42,13 @@ struct GroundTruthConfig {
   double visibility_range_m = 150.0;  ///< [m] |s - s_CAV2| for a row to be written
   TimestampNs start_time_ns = 1'700'000'000LL * kNsPerSecond;
 };
+
+/// A vehicle that leaves the visibility range and comes back is a new object
+/// to any tracker: its k-th return is written with id + k * kVisitIdStride.
+inline constexpr std::uint64_t kVisitIdStride = 1000;
+
+/// The vehicle a ground-truth row id belongs to (its first visit's id).
+[[nodiscard]] constexpr std::uint64_t vehicle_of_visit(std::uint64_t row_id) { return row_id % kVisitIdStride; }
 
 /// The generated ground truth.
 struct GroundTruth {
@@ -104,6 +111,7 @@ struct EvaluationMetrics {
   double outlier_recall = 0;              ///< detected / injected
   double false_alarm_rate = 0;            ///< flagged clean rows / clean rows
   std::size_t cuts = 0, cuts_relinked = 0, false_links = 0;
+  std::size_t reentries_linked = 0;       ///< visits of one vehicle joined (see kVisitIdStride); not false links
   double relink_rate = 0;                 ///< cuts_relinked / cuts (1 when no cuts)
   std::size_t gap_rows_truth = 0, gap_rows_filled = 0;
   double gap_rmse_m = 0, gap_max_error_m = 0;  ///< reconstructed rows of correct links vs truth

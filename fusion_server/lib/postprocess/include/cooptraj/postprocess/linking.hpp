@@ -48,6 +48,7 @@ struct PieceEnd {
   double heading_rad = 0;
   double speed_mps = 0;
   double length_m = 0, width_m = 0;  ///< box size (median over the end window)
+  double piece_length_m = 0;      ///< median box length over the whole piece (re-entry links)
   std::optional<double> s_m;      ///< Frenet downtrack [m]
   std::optional<double> d_m;      ///< Frenet crosstrack [m]
   std::optional<std::int32_t> lane_id;
@@ -90,6 +91,50 @@ struct Link {
 /// largest total Theta (Hungarian algorithm). Result sorted by old_index.
 [[nodiscard]] std::vector<Link> decide_links(std::span<const PieceEnd> ends, std::span<const PieceEnd> starts,
                                              const LinkConfig& config);
+
+/// Why a pair is not a re-entry candidate.
+enum class ReentryGate : std::uint8_t {
+  kPassed = 0,
+  kNotAfter,        ///< the new piece does not start after the old one ends
+  kBeyondHorizon,   ///< gap > reentry.horizon_s
+  kLane,            ///< lane id change too large
+  kAcceleration,    ///< mean acceleration across the gap too large
+  kDisplacement,    ///< displacement across the gap too far from the end speeds'
+};
+
+/// Cost of one (old end, new start) re-entry pair (see ReentryConfig).
+struct ReentryScore {
+  ReentryGate gate = ReentryGate::kPassed;
+  double gap_s = 0;
+  double accel_mps2 = 0;                ///< (v_new - v_old) / gap
+  double displacement_residual_m = 0;   ///< downtrack displacement - mean end speed * gap
+  int lane_change = 0;
+  double cost = 0;
+};
+
+/// Scores "old piece ending at `old_end` comes back as the piece starting at
+/// `new_start`" after a long gap (downtrack as in score_link).
+[[nodiscard]] ReentryScore score_reentry(const PieceEnd& old_end, const PieceEnd& new_start,
+                                         const ReentryConfig& config);
+
+/// One decided re-entry link.
+struct ReentryLink {
+  std::size_t old_index = 0;  ///< index into `ends`
+  std::size_t new_index = 0;  ///< index into `starts`
+  ReentryScore score;
+  double margin = 0;          ///< the smaller of both sides' next-candidate cost - cost (infinite: none)
+};
+
+/// Decides re-entry links among the ends with `end_free` and the starts with
+/// `start_free` set (the pieces the fuzzy stage left unlinked): a pair is
+/// linked when each is the other's cheapest candidate, it costs at most
+/// max_cost and each side's next candidate costs at least min_margin more.
+/// Result sorted by old_index.
+[[nodiscard]] std::vector<ReentryLink> decide_reentry_links(std::span<const PieceEnd> ends,
+                                                            std::span<const PieceEnd> starts,
+                                                            const std::vector<bool>& end_free,
+                                                            const std::vector<bool>& start_free,
+                                                            const ReentryConfig& config);
 
 /// Minimum-cost assignment of a rows x cols cost matrix (the shared O(n^3)
 /// Hungarian solver of common/core); per row the assigned column or -1.

@@ -32,14 +32,17 @@ inline constexpr const char* kMergedFromColumn = "merged_from";
 /// sigmas, horizons or periods, ...).
 void validate(const PostprocessConfig& config);
 
-/// One decided link, for the report.
+/// One decided link, for the report: a fuzzy (paper) link carries the Thetas,
+/// a re-entry link its cost and margin.
 struct LinkRecord {
   std::uint64_t old_id = 0;
   std::uint64_t new_id = 0;
+  bool reentry = false;
   double gap_s = 0;
   double theta = 0;
   double theta_downtrack = 0, theta_speed = 0, theta_box = 0;
   double implied_speed_mps = 0;
+  double reentry_cost = 0, reentry_margin = 0;
   std::size_t filled_rows = 0;
 };
 
@@ -74,6 +77,8 @@ struct PostprocessReport {
   std::size_t rejected_lane = 0;
   std::size_t rejected_implied_speed = 0;
   std::size_t rejected_score = 0;
+  std::size_t reentry_links = 0;            ///< links of the second (re-entry) stage
+  std::size_t unfilled_gaps = 0;            ///< links longer than reconstruction.max_gap_s
   std::vector<LinkRecord> links;
   std::size_t reconstructed_rows = 0;
   std::size_t overlap_rows_dropped = 0;  ///< rows of an old piece where the linked new piece had begun
