@@ -331,8 +331,9 @@ std::vector<output::OutputRow> fill_gap(const output::OutputRow& a, double a_spe
                                         const RoadFrame* road) {
   std::vector<output::OutputRow> out;
   const double T = to_seconds(b.time_ns - a.time_ns);
-  for (const GapSample& g : reconstruct_gap(gap_end(a, a_speed_mps), gap_end(b, b_speed_mps),
-                                            config.reconstruction.sample_period_ns)) {
+  GapEnd from = gap_end(a, a_speed_mps), to = gap_end(b, b_speed_mps);
+  if (config.reconstruction.speed == GapSpeed::kGapMean) from.speed_mps = to.speed_mps = gap_mean_speed(from, to);
+  for (const GapSample& g : reconstruct_gap(from, to, config.reconstruction.sample_period_ns)) {
     output::OutputRow r = a;
     const double wb = 1.0 - g.weight_forward;
     r.id = id;

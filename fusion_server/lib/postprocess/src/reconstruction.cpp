@@ -28,6 +28,16 @@ std::pair<double, double> arc_displacement(double heading_rad, double turn_rate,
 
 }  // namespace
 
+double gap_mean_speed(const GapEnd& old_end, const GapEnd& new_start) {
+  if (new_start.time_ns <= old_end.time_ns) return 0.0;
+  const double T = to_seconds(new_start.time_ns - old_end.time_ns);
+  if (old_end.s_m && new_start.s_m) return std::abs(*new_start.s_m - *old_end.s_m) / T;
+  const double chord = std::hypot(new_start.x_m - old_end.x_m, new_start.y_m - old_end.y_m);
+  const double half_turn = 0.5 * std::abs(wrap_to_pi(new_start.heading_rad - old_end.heading_rad));
+  const double arc = half_turn < 1e-6 ? chord : chord * half_turn / std::sin(half_turn);
+  return arc / T;
+}
+
 std::vector<GapSample> reconstruct_gap(const GapEnd& old_end, const GapEnd& new_start, DurationNs sample_period_ns) {
   std::vector<GapSample> out;
   if (sample_period_ns <= 0 || new_start.time_ns <= old_end.time_ns) return out;

@@ -104,9 +104,16 @@ struct LinkConfig {
   ReentryConfig reentry;                   ///< the second stage, for longer gaps
 };
 
+/// Speed of the gap predictions.
+enum class GapSpeed : std::uint8_t {
+  kGapMean = 0,  ///< both at the mean speed the gap implies (gap_mean_speed): they meet the other end
+  kEnds = 1,     ///< each at its piece's end speed (the paper; end-window noise grows across the gap)
+};
+
 /// Gap filling between linked pieces (paper eqs. position_x, position_y, p_fused).
 struct ReconstructionConfig {
   bool enabled = true;
+  GapSpeed speed = GapSpeed::kGapMean;
   DurationNs sample_period_ns = 100 * kNsPerMs;  ///< [ns] spacing of the filled rows
   /// [s] longer gaps (re-entry links) keep one ID but are not filled: a
   /// vehicle hidden that long did not move along the reconstruction's arc.

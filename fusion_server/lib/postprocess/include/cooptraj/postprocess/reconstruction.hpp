@@ -41,6 +41,13 @@ struct GapSample {
   double weight_forward = 1;
 };
 
+/// The mean speed the gap implies: the length of the arc from the old end to
+/// the new start that turns the old heading into the new one, over the gap
+/// [m/s]; 0 when the gap is not positive. Predictions at this speed from both
+/// ends meet the other end (up to the chord's direction), whereas the pieces'
+/// own end speeds carry their end-window noise into the whole gap.
+[[nodiscard]] double gap_mean_speed(const GapEnd& old_end, const GapEnd& new_start);
+
 /// Samples at old.time + k * period (k >= 1) strictly before new.time minus
 /// half a period. Empty when the gap is not positive or the period is not.
 [[nodiscard]] std::vector<GapSample> reconstruct_gap(const GapEnd& old_end, const GapEnd& new_start,
