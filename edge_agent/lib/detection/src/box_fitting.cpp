@@ -58,7 +58,77 @@ void grow_away(double& lo, double& hi, double target, double s) {
   }
 }
 
+/// Whether the continuation of a box side, grown from [lo, hi] to `target`
+/// along axis `along` away from the sensor (at `s` on that axis, `s_other`
+/// on the other, where the box spans [other_lo, other_hi]), could have been
+/// seen by the LiDAR: no when the sensor faces the box head-on, or when
+/// something nearer lies in front of the continuation's edge towards the sensor.
+bool continuation_hidden(double lo, double hi, double target, double s, double other_lo, double other_hi,
+                         double s_other, Point2 along, Point2 across, const OcclusionMap& occlusion,
+                         std::int32_t self, double margin_m) {
+  const double extra = target - (hi - lo);
+  if (extra <= 0 || (s > lo && s < hi)) return false;  // nothing to grow (grow_away would not either)
+  if (s_other >= other_lo && s_other <= other_hi) return true;  // head-on: behind the face itself
+  const double edge = s_other < other_lo ? other_lo : other_hi;
+  const double end = s <= lo ? hi : lo;
+  const double dir = s <= lo ? 1.0 : -1.0;
+  for (const double f : {0.25, 0.5, 1.0}) {
+    const double a = end + dir * std::max(f * extra, 0.3);
+    const Point2 p{a * along.x + edge * across.x, a * along.y + edge * across.y};
+    if (occlusion.hidden(p, self, margin_m)) return true;
+  }
+  return false;
+}
+
 }  // namespace
+
+OcclusionMap::OcclusionMap(double bin_deg, double max_range_m)
+    : bin_rad_(bin_deg * std::numbers::pi / 180.0),
+      max_range_m_(max_range_m),
+      sectors_(static_cast<std::size_t>(std::ceil(2 * std::numbers::pi / bin_rad_))) {}
+
+std::size_t OcclusionMap::sector_of(double x, double y) const {
+  const auto k = static_cast<std::size_t>((std::atan2(y, x) + std::numbers::pi) / bin_rad_);
+  return std::min(k, sectors_.size() - 1);
+}
+
+void OcclusionMap::build(const lidar::PointCloud& cloud, std::span<const std::uint32_t> obstacles,
+                         std::span<const std::int32_t> label) {
+  constexpr float kNone = std::numeric_limits<float>::infinity();
+  for (Sector& b : sectors_) b = {{kNone, kNone}, {-2, -2}};
+  for (const std::uint32_t i : obstacles) {
+    const auto& p = cloud.points[i];
+    const auto r = static_cast<float>(std::hypot(p.x_m, p.y_m));
+    const std::int32_t l = i < label.size() ? label[i] : -1;
+    Sector& b = sectors_[sector_of(p.x_m, p.y_m)];
+    if (l == b.label[0]) {
+      b.range[0] = std::min(b.range[0], r);
+    } else if (r < b.range[0]) {
+      b.range[1] = b.range[0];
+      b.label[1] = b.label[0];
+      b.range[0] = r;
+      b.label[0] = l;
+    } else if (l == b.label[1]) {
+      b.range[1] = std::min(b.range[1], r);
+    } else if (r < b.range[1]) {
+      b.range[1] = r;
+      b.label[1] = l;
+    }
+  }
+}
+
+bool OcclusionMap::hidden(Point2 p, std::int32_t self, double margin_m) const {
+  const double r = std::hypot(p.x, p.y);
+  if (r > max_range_m_) return true;
+  const std::size_t n = sectors_.size();
+  const std::size_t k = sector_of(p.x, p.y);
+  for (const std::size_t j : {(k + n - 1) % n, k, (k + 1) % n}) {
+    const Sector& b = sectors_[j];
+    const float nearest = b.label[0] != self || self < 0 ? b.range[0] : b.range[1];
+    if (nearest < r - margin_m) return true;
+  }
+  return false;
+}
 
 std::vector<Point2> drop_interior_points(std::span<const Point2> points) {
   std::vector<Point2> out;
@@ -343,7 +413,7 @@ ObjectClass BoxFitter::classify(double length, double width, double height, doub
 }
 
 std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::span<const std::uint32_t> cluster,
-                                        double ground_z_m) {
+                                        double ground_z_m, const OcclusionMap* occlusion, std::int32_t self) {
   if (cluster.empty()) return std::nullopt;
   // 1. Project onto the ground plane; z range for the height.
   points_.clear();
@@ -429,8 +499,15 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
     const double target_v = length_along_u ? size.typical_width_m : size.typical_length_m;
     const double su = sensor.x * ch + sensor.y * sh;
     const double sv = -sensor.x * sh + sensor.y * ch;
-    grow_away(u_lo, u_hi, target_u, su);
-    grow_away(v_lo, v_hi, target_v, sv);
+    const Point2 axis_u{ch, sh}, axis_v{-sh, ch};
+    const bool check = config_.expand_only_if_hidden && occlusion != nullptr;
+    const double margin = config_.occlusion_margin_m;
+    const bool grow_u = !check || continuation_hidden(u_lo, u_hi, target_u, su, v_lo, v_hi, sv, axis_u, axis_v,
+                                                      *occlusion, self, margin);
+    const bool grow_v = !check || continuation_hidden(v_lo, v_hi, target_v, sv, u_lo, u_hi, su, axis_v, axis_u,
+                                                      *occlusion, self, margin);
+    if (grow_u) grow_away(u_lo, u_hi, target_u, su);
+    if (grow_v) grow_away(v_lo, v_hi, target_v, sv);
     out.expanded = (u_hi - u_lo) > vis_u + 1e-9 || (v_hi - v_lo) > vis_v + 1e-9;
   }
   const double cu = (u_lo + u_hi) / 2;

@@ -160,6 +160,9 @@ void bind(config::Node& n, BoxFitConfig& c) {
   n.optional("lshape_angle_step_rad", c.lshape_angle_step_rad, config::Range{1e-4, 0.2});
   n.optional("lshape_min_distance_m", c.lshape_min_distance_m, config::greater_than(0.0));
   n.optional("expand_partial_views", c.expand_partial_views);
+  n.optional("expand_only_if_hidden", c.expand_only_if_hidden);
+  n.optional("occlusion_margin_m", c.occlusion_margin_m, config::at_least(0.0));
+  n.optional("occlusion_sector_deg", c.occlusion_sector_deg, config::Range{0.01, 10.0});
   n.optional("max_ground_gap_m", c.max_ground_gap_m, config::at_least(0.0));
   n.optional("max_footprint_m", c.max_footprint_m, config::greater_than(0.0));
   n.optional("edge_tolerance_m", c.edge_tolerance_m, config::greater_than(0.0));

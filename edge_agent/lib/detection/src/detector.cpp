@@ -24,7 +24,8 @@ Detector::Detector(const DetectorConfig& config)
     : config_(validated(config)),
       ground_segmenter_(config_.ground, config_.roi.max_range_m),
       grid_(config_.cluster, config_.roi.max_range_m),
-      fitter_(config_.box) {
+      fitter_(config_.box),
+      occlusion_(config_.box.occlusion_sector_deg, config_.roi.max_range_m) {
   if (config_.cluster.backend == ClusterBackend::kPclEuclidean) {
     pcl_ = std::make_unique<PclEuclideanClusterer>(config_.cluster);
   }
@@ -144,7 +145,16 @@ DurationNs rotation_span_ns(const lidar::PointCloud& cloud) {
 void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> clusters, DetectionResult& result) {
   auto& n = result.counters;
   kept_clusters_.clear();
-  for (const auto& whole : clusters) {
+  const bool occlusion = config_.box.expand_partial_views && config_.box.expand_only_if_hidden;
+  if (occlusion) {
+    labels_.assign(cloud.points.size(), -1);
+    for (std::size_t c = 0; c < clusters.size(); ++c) {
+      for (const auto i : clusters[c]) labels_[i] = static_cast<std::int32_t>(c);
+    }
+    occlusion_.build(cloud, obstacles_, labels_);
+  }
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    const Cluster& whole = clusters[c];
     ++n.clusters;
     const std::optional<Cluster> one_side = seam_side(cloud, whole, config_.seam_gap_ns);
     if (one_side) ++n.clusters_split_at_seam;
@@ -163,7 +173,7 @@ void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> 
       if (cloud.points[i].z_m < cloud.points[lowest].z_m) lowest = i;
     }
     const double ground_z = ground_segmenter_.ground_z_at(cloud.points[lowest].x_m, cloud.points[lowest].y_m);
-    auto fit = fitter_.fit(cloud, cluster, ground_z);
+    auto fit = fitter_.fit(cloud, cluster, ground_z, occlusion ? &occlusion_ : nullptr, static_cast<std::int32_t>(c));
     if (!fit) {
       ++n.clusters_oversized;
       continue;

@@ -61,6 +61,7 @@ void bind(config::Node& n, LinkConfig& c) {
   n.optional("lateral_tolerance_m", c.lateral_tolerance_m, config::at_least(0.0));
   n.optional("max_lateral_speed_mps", c.max_lateral_speed_mps, config::at_least(0.0));
   n.optional("max_lane_change", c.max_lane_change, config::Range{0, 100});
+  n.optional("lane_change_penalty", c.lane_change_penalty, config::at_least(0.0));
   n.optional("max_speed_mps", c.max_speed_mps, config::greater_than(0.0));
   n.optional("implied_speed_tolerance_mps", c.implied_speed_tolerance_mps, config::at_least(0.0));
   n.optional("displacement_tolerance_m", c.displacement_tolerance_m, config::at_least(0.0));

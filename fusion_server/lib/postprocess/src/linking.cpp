@@ -21,13 +21,24 @@ struct Offset {
   double downtrack_m = 0, crosstrack_m = 0;
 };
 
+// |downtrack change| may differ from the map-frame distance by a lane change
+// and the lanes' curvature, not by more.
+constexpr double kFrenetChordToleranceM = 4.0;
+constexpr double kFrenetChordToleranceRatio = 0.05;
+
 /// Downtrack and crosstrack of the new start relative to the old end: Frenet
-/// when both have it, else along and across the old end's heading.
+/// when both have it on one reference line, else along and across the old
+/// end's heading. Two reference lines (a ramp's and the freeway's) show as a
+/// downtrack change the map-frame distance does not have.
 Offset offset_of(const PieceEnd& old_end, const PieceEnd& new_start) {
-  if (old_end.s_m && new_start.s_m) {
-    return {*new_start.s_m - *old_end.s_m, (old_end.d_m && new_start.d_m) ? *new_start.d_m - *old_end.d_m : 0.0};
-  }
   const double ex = new_start.x_m - old_end.x_m, ey = new_start.y_m - old_end.y_m;
+  if (old_end.s_m && new_start.s_m) {
+    const double ds = *new_start.s_m - *old_end.s_m;
+    const double chord = std::hypot(ex, ey);
+    if (std::abs(std::abs(ds) - chord) <= kFrenetChordToleranceM + kFrenetChordToleranceRatio * chord) {
+      return {ds, (old_end.d_m && new_start.d_m) ? *new_start.d_m - *old_end.d_m : 0.0};
+    }
+  }
   const double c = std::cos(old_end.heading_rad), s = std::sin(old_end.heading_rad);
   return {ex * c + ey * s, ex * s - ey * c};  // crosstrack positive right
 }
@@ -55,8 +66,8 @@ LinkScore score_link(const PieceEnd& old_end, const PieceEnd& new_start, const L
   const double adt = std::abs(dt);
   const auto [ds, dd] = offset_of(old_end, new_start);
   // Lane consistency.
-  const bool lane_jump = old_end.lane_id && new_start.lane_id &&
-                         std::abs(*new_start.lane_id - *old_end.lane_id) > config.max_lane_change;
+  score.lane_change = old_end.lane_id && new_start.lane_id ? std::abs(*new_start.lane_id - *old_end.lane_id) : 0;
+  const bool lane_jump = score.lane_change > config.max_lane_change;
   if (lane_jump || std::abs(dd) > config.lateral_tolerance_m + config.max_lateral_speed_mps * adt) {
     score.gate = LinkGate::kLane;
     return score;
@@ -98,8 +109,9 @@ std::vector<Link> decide_links(std::span<const PieceEnd> ends, std::span<const P
   std::vector<Link> links;
   if (ends.empty() || starts.empty()) return links;
   std::vector<LinkScore> scores(ends.size() * starts.size());
-  // Maximum total Theta over admissible pairs = minimum of -Theta, where an
-  // inadmissible pair costs 0 (the same as leaving both unassigned).
+  // Maximum total Theta (less the lane-change penalty) over admissible pairs =
+  // minimum of -Theta + penalty, where an inadmissible pair costs 0 (the same
+  // as leaving both unassigned).
   std::vector<double> cost(ends.size() * starts.size(), 0.0);
   bool any = false;
   for (std::size_t i = 0; i < ends.size(); ++i) {
@@ -110,7 +122,8 @@ std::vector<Link> decide_links(std::span<const PieceEnd> ends, std::span<const P
       }
       scores[i * starts.size() + j] = score_link(ends[i], starts[j], config);
       if (scores[i * starts.size() + j].gate == LinkGate::kPassed) {
-        cost[i * starts.size() + j] = -scores[i * starts.size() + j].theta;
+        const LinkScore& sc = scores[i * starts.size() + j];
+        cost[i * starts.size() + j] = -sc.theta + config.lane_change_penalty * sc.lane_change;
         any = true;
       }
     }

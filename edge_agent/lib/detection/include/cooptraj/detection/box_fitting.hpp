@@ -63,6 +63,37 @@ double lshape_heading(std::span<const Point2> points, double angle_step_rad, dou
 /// The rectangle with sides along `heading` / across it that encloses `points`.
 Rectangle enclosing_rectangle(std::span<const Point2> points, double heading);
 
+/// The nearest obstacle returns per azimuth sector, seen from the LiDAR
+/// origin: what the hidden part of a partial view could lie behind. Each
+/// sector keeps its two nearest returns of different objects, so that an
+/// object can be asked about everything but itself.
+class OcclusionMap {
+ public:
+  /// `bin_deg`: sector width [deg] (about the LiDAR's azimuth resolution);
+  /// `max_range_m`: beyond it nothing is known (the ROI's range).
+  OcclusionMap(double bin_deg, double max_range_m);
+
+  /// Rebuilds from the obstacle points `obstacles` (indices into `cloud`);
+  /// `label[i]` is point i's object (cluster index), -1 for none.
+  void build(const lidar::PointCloud& cloud, std::span<const std::uint32_t> obstacles,
+             std::span<const std::int32_t> label);
+
+  /// Whether the LiDAR could not have seen ground point `p` (LiDAR frame):
+  /// beyond the range, or a return of anything but object `self` lies more
+  /// than `margin_m` nearer in its sector or the two beside it.
+  [[nodiscard]] bool hidden(Point2 p, std::int32_t self, double margin_m) const;
+
+ private:
+  struct Sector {
+    float range[2];
+    std::int32_t label[2];
+  };
+  [[nodiscard]] std::size_t sector_of(double x, double y) const;
+  double bin_rad_;
+  double max_range_m_;
+  std::vector<Sector> sectors_;
+};
+
 /// What box fitting says about one cluster (the box plus how it was made).
 struct FitResult {
   DetectedBox box;           ///< in the LiDAR frame
@@ -80,9 +111,11 @@ class BoxFitter {
   /// Fits one cluster (indices into `cloud`; the caller checked that they are
   /// valid and finite). `ground_z_m`: the local ground height under the
   /// cluster [m]. Sensor at the LiDAR origin. nullopt for an empty cluster or
-  /// one whose footprint exceeds max_footprint_m.
+  /// one whose footprint exceeds max_footprint_m. With `occlusion` (built
+  /// for this cloud; `self`: the cluster's label in it) and
+  /// expand_only_if_hidden, a partial view grows only along hidden sides.
   std::optional<FitResult> fit(const lidar::PointCloud& cloud, std::span<const std::uint32_t> cluster,
-                               double ground_z_m);
+                               double ground_z_m, const OcclusionMap* occlusion = nullptr, std::int32_t self = -1);
 
   /// Class of a box by size and shape: footprint `length` >= `width` and
   /// `height` [m]; `top_extent_ratio`: the extent along the length of the

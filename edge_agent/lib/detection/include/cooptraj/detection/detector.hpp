@@ -65,6 +65,8 @@ class Detector {
   GridClusterer grid_;
   std::unique_ptr<PclEuclideanClusterer> pcl_;
   BoxFitter fitter_;
+  OcclusionMap occlusion_;
+  std::vector<std::int32_t> labels_;  ///< per point: its cluster, -1 none (occlusion map)
   std::vector<std::uint32_t> roi_;
   std::vector<std::uint32_t> obstacles_;
   std::vector<std::uint32_t> ground_;

@@ -99,6 +99,13 @@ struct BoxFitConfig {
   double lshape_angle_step_rad = 0.0175;   ///< L-shape: heading search step (~1 deg) [rad]
   double lshape_min_distance_m = 0.01;     ///< L-shape: closeness floor d0 [m]
   bool expand_partial_views = true;        ///< grow vehicle boxes to typical size away from the sensor
+  /// Grow a side only where the LiDAR could not have seen its continuation:
+  /// the sensor faces the box head-on (the face hides what is behind it), or a
+  /// return of another object lies in front of the continuation. A side whose
+  /// continuation lay in free view ends where its points end (measured).
+  bool expand_only_if_hidden = true;
+  double occlusion_margin_m = 0.5;         ///< a return this much nearer than the continuation hides it [m]
+  double occlusion_sector_deg = 0.2;       ///< azimuth sectors of the occlusion map (~ the LiDAR's resolution) [deg]
   double max_ground_gap_m = 0.6;           ///< extend the box bottom to the local ground when this close [m]
   double max_footprint_m = 25.0;           ///< longer clusters (walls, buildings) are dropped (counted) [m]
   double edge_tolerance_m = 0.2;           ///< fit quality: points within this of the box edge [m]

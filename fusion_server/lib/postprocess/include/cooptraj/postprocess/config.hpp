@@ -95,6 +95,7 @@ struct LinkConfig {
   double lateral_tolerance_m = 1.0;        ///< [m] crosstrack change allowed at zero gap
   double max_lateral_speed_mps = 1.5;      ///< [m/s] crosstrack change rate allowed across the gap
   int max_lane_change = 1;                 ///< [lanes] lane id change allowed across the gap
+  double lane_change_penalty = 0.1;        ///< subtracted from Theta per lane changed, in the assignment only
   double max_speed_mps = 70.0;             ///< [m/s] implied speed across the gap above this: rejected
   double implied_speed_tolerance_mps = 2.0;  ///< [m/s] |implied - mean end speed| allowed ...
   double displacement_tolerance_m = 1.5;     ///< [m] ... beyond this displacement error of the ends

@@ -72,6 +72,7 @@ struct LinkScore {
   double theta_downtrack = 0, theta_speed = 0, theta_box = 0;
   double theta = 0;               ///< convex combination (eq. total_weights)
   double implied_speed_mps = 0;   ///< signed downtrack displacement / gap
+  int lane_change = 0;            ///< |lane id change| across the gap (0 when either is unknown)
 };
 
 /// Scores "old piece ending at `old_end` continues as the piece starting at
@@ -88,7 +89,9 @@ struct Link {
 
 /// Decides all links at once: scores every (end, start) pair, keeps those that
 /// pass the gates and Theta >= rho, then picks the one-to-one set with the
-/// largest total Theta (Hungarian algorithm). Result sorted by old_index.
+/// largest total Theta less lane_change_penalty per lane changed (Hungarian
+/// algorithm): of two candidates scoring alike, the one in the lane wins.
+/// Result sorted by old_index.
 [[nodiscard]] std::vector<Link> decide_links(std::span<const PieceEnd> ends, std::span<const PieceEnd> starts,
                                              const LinkConfig& config);
 
