@@ -213,5 +213,106 @@ TEST(BoxFitting, TinyAndOversizedClustersAreHandled) {
   EXPECT_FALSE(fitter.fit(wc, all, -kSensorHeight).has_value());
 }
 
+/// A truck 8 m long (shorter than the class's typical 10 m) ahead and to the
+/// left, heading along x: its rear face and its right side are in view.
+SceneBox truck_at(double x, double y) {
+  SceneBox b;
+  b.center_x_m = x;
+  b.center_y_m = y;
+  b.yaw_rad = 0;
+  b.length_m = 8.0;
+  b.width_m = 2.5;
+  b.height_m = 3.5;
+  b.bottom_z_m = -kSensorHeight;
+  return b;
+}
+
+struct Scene {
+  lidar::PointCloud cloud;
+  Cluster truck;
+  std::vector<std::uint32_t> obstacles;
+  std::vector<std::int32_t> labels;
+};
+
+Scene scene_of(const std::vector<SceneBox>& boxes) {
+  Scene s;
+  testing::ScanTruth truth;
+  s.cloud = testing::scan(boxes, nullptr, testing::vlp32c_pattern(), 5, &truth, -30.0, 60.0);
+  for (std::uint32_t i = 0; i < s.cloud.points.size(); ++i) {
+    s.obstacles.push_back(i);
+    s.labels.push_back(truth.object[i]);
+    if (truth.object[i] == 0) s.truck.push_back(i);
+  }
+  return s;
+}
+
+TEST(OcclusionMap, APointIsHiddenBehindANearerReturnOfAnotherObject) {
+  lidar::PointCloud cloud;
+  auto add = [&](float x, float y) {
+    lidar::LidarPoint p;
+    p.x_m = x;
+    p.y_m = y;
+    cloud.points.push_back(p);
+  };
+  add(10, 0);   // object 0
+  add(20, 10);  // object 1
+  OcclusionMap map(0.2, 100.0);
+  map.build(cloud, std::vector<std::uint32_t>{0, 1}, std::vector<std::int32_t>{0, 1});
+  EXPECT_TRUE(map.hidden({30, 0}, 1, 0.5)) << "behind object 0";
+  EXPECT_FALSE(map.hidden({30, 0}, 0, 0.5)) << "an object does not hide itself";
+  EXPECT_FALSE(map.hidden({10.3, 0}, 1, 0.5)) << "within the margin";
+  EXPECT_FALSE(map.hidden({0, 30}, 1, 0.5)) << "free sector";
+  EXPECT_TRUE(map.hidden({0, 120}, 1, 0.5)) << "beyond the range nothing is known";
+}
+
+TEST(BoxFitting, ASideInFreeViewIsMeasuredNotGrown) {
+  const Scene s = scene_of({truck_at(20.0, 5.0)});
+  ASSERT_GT(s.truck.size(), 50U);
+  BoxFitter fitter(BoxFitConfig{});
+  OcclusionMap map(0.2, 120.0);
+  map.build(s.cloud, s.obstacles, s.labels);
+  const auto fit = fitter.fit(s.cloud, s.truck, -kSensorHeight, &map, 0);
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_EQ(fit->box.class_label, ObjectClass::kTruck);
+  EXPECT_NEAR(fit->box.length, 8.0, 0.3) << "its front end was in free view";
+  EXPECT_NEAR(fit->box.center_x, 20.0, 0.3);
+  // Without the map the side is grown to the class's typical length.
+  const auto blind = fitter.fit(s.cloud, s.truck, -kSensorHeight);
+  ASSERT_TRUE(blind.has_value());
+  EXPECT_NEAR(blind->box.length, 10.0, 0.1);
+  BoxFitConfig always;
+  always.expand_only_if_hidden = false;
+  EXPECT_NEAR(BoxFitter(always).fit(s.cloud, s.truck, -kSensorHeight, &map, 0)->box.length, 10.0, 0.1);
+}
+
+TEST(BoxFitting, ASideWhoseContinuationIsHiddenIsGrown) {
+  // A post between the sensor and the truck's front half hides where the side goes on.
+  SceneBox post;
+  post.center_x_m = 15.0;
+  post.center_y_m = 2.2;
+  post.length_m = post.width_m = 0.6;
+  post.height_m = 4.0;
+  post.bottom_z_m = -kSensorHeight;
+  const Scene s = scene_of({truck_at(20.0, 5.0), post});
+  OcclusionMap map(0.2, 120.0);
+  map.build(s.cloud, s.obstacles, s.labels);
+  const auto fit = BoxFitter(BoxFitConfig{}).fit(s.cloud, s.truck, -kSensorHeight, &map, 0);
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_TRUE(fit->expanded);
+  EXPECT_NEAR(fit->box.length, 10.0, 0.1);
+}
+
+TEST(BoxFitting, AFaceSeenHeadOnIsGrownEvenInFreeView) {
+  // Straight ahead only the rear face shows: what lies behind it is hidden by the face itself.
+  const SceneBox truth = tall_car_at(15.0, 0.0, 0.0);
+  const Scene s = scene_of({truth});
+  OcclusionMap map(0.2, 120.0);
+  map.build(s.cloud, s.obstacles, s.labels);
+  const auto fit = BoxFitter(BoxFitConfig{}).fit(s.cloud, s.truck, -kSensorHeight, &map, 0);
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_TRUE(fit->expanded);
+  EXPECT_NEAR(fit->box.length, 4.5, 0.3);
+}
+
 }  // namespace
 }  // namespace cooptraj::detection

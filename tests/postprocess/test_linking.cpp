@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <random>
 
@@ -197,6 +198,123 @@ TEST(Assignment, MatchesBruteForceOnRandomMatrices) {
       EXPECT_NEAR(got, best, 1e-9);
     }
   }
+}
+
+TEST(LinkGates, FrenetOnlyOnOneReferenceLine) {
+  // The old end's downtrack is on a ramp's reference line (s restarts there):
+  // its s says 300 m back, the map says 25 m ahead. The map frame decides.
+  const LinkConfig cfg;
+  auto a = end_at(1, 10.0, 0, 0, 25);
+  auto b = end_at(2, 11.0, 25, 0, 25);
+  a.s_m = 100.0;
+  a.d_m = -2.0;
+  b.s_m = 400.0;
+  b.d_m = 0.0;
+  const LinkScore s = score_link(a, b, cfg);
+  EXPECT_EQ(s.gate, LinkGate::kPassed);
+  EXPECT_NEAR(s.implied_speed_mps, 25.0, 1e-9);
+  // On one reference line the Frenet offsets are used (crosstrack 5 m in 1 s: a jump).
+  b.s_m = 125.0;
+  b.d_m = 3.0;
+  EXPECT_EQ(score_link(a, b, cfg).gate, LinkGate::kLane);
+}
+
+TEST(DecideLinks, OfTwoAlikeCandidatesTheOneInTheLaneWins) {
+  // Two cars side by side in lanes 1 and 2 end together; one piece starts in
+  // lane 2. Theta cannot tell them apart (same speed, size, downtrack).
+  auto a1 = end_at(1, 10.0, 0, 0.0, 25);
+  auto a2 = end_at(2, 10.0, 0, -0.8, 25);
+  auto b = end_at(11, 11.0, 25, -0.4, 25);
+  a1.lane_id = 1;
+  a2.lane_id = 2;
+  b.lane_id = 2;
+  const LinkConfig cfg;
+  ASSERT_EQ(score_link(a1, b, cfg).gate, LinkGate::kPassed);
+  ASSERT_NEAR(score_link(a1, b, cfg).theta, score_link(a2, b, cfg).theta, 1e-9);
+  const std::vector<PieceEnd> ends{a1, a2}, starts{b};
+  const auto links = decide_links(ends, starts, cfg);
+  ASSERT_EQ(links.size(), 1U);
+  EXPECT_EQ(links[0].old_index, 1U);
+  EXPECT_EQ(links[0].score.lane_change, 0);
+  // Swap the lanes: the other one wins.
+  std::vector<PieceEnd> swapped{a1, a2};
+  swapped[0].lane_id = 2;
+  swapped[1].lane_id = 1;
+  EXPECT_EQ(decide_links(swapped, starts, cfg).at(0).old_index, 0U);
+}
+
+PieceEnd reentry_end(std::uint64_t id, double t_s, double s, double v, double length = 4.5, int lane = 2) {
+  PieceEnd e = end_at(id, t_s, s, 0, v, length);
+  e.s_m = s;
+  e.d_m = 0.0;
+  e.lane_id = lane;
+  e.piece_length_m = length;
+  return e;
+}
+
+TEST(ReentryScore, AConsistentReturnCostsLittleAndEachGateHolds) {
+  const ReentryConfig cfg;
+  const auto a = reentry_end(1, 10.0, 0, 25);
+  // Back after 12 s, accelerated evenly from 25 to 27 m/s: 312 m further.
+  const ReentryScore ok = score_reentry(a, reentry_end(2, 22.0, 312, 27), cfg);
+  ASSERT_EQ(ok.gate, ReentryGate::kPassed);
+  EXPECT_NEAR(ok.gap_s, 12.0, 1e-9);
+  EXPECT_NEAR(ok.accel_mps2, 2.0 / 12.0, 1e-9);
+  EXPECT_NEAR(ok.displacement_residual_m, 0.0, 1e-9);
+  EXPECT_NEAR(ok.cost, (ok.accel_mps2 / cfg.accel_sigma_mps2) * (ok.accel_mps2 / cfg.accel_sigma_mps2), 1e-9);
+  EXPECT_LT(ok.cost, cfg.max_cost);
+  // Each difference costs: 10 m further, one lane over, 1 m longer.
+  EXPECT_GT(score_reentry(a, reentry_end(2, 22.0, 322, 27), cfg).cost, ok.cost);
+  EXPECT_NEAR(score_reentry(a, reentry_end(2, 22.0, 312, 27, 4.5, 3), cfg).cost, ok.cost + cfg.lane_change_cost, 1e-9);
+  EXPECT_NEAR(score_reentry(a, reentry_end(2, 22.0, 312, 27, 5.5), cfg).cost, ok.cost + 1.0, 1e-9);
+  // Gates.
+  EXPECT_EQ(score_reentry(a, reentry_end(2, 9.0, -25, 25), cfg).gate, ReentryGate::kNotAfter);
+  EXPECT_EQ(score_reentry(a, reentry_end(2, 10.0 + cfg.horizon_s + 1, 25 * (cfg.horizon_s + 1), 25), cfg).gate,
+            ReentryGate::kBeyondHorizon);
+  EXPECT_EQ(score_reentry(a, reentry_end(2, 22.0, 300, 25, 4.5, 4), cfg).gate, ReentryGate::kLane);
+  EXPECT_EQ(score_reentry(a, reentry_end(2, 15.0, 175, 40), cfg).gate, ReentryGate::kAcceleration);
+  EXPECT_EQ(score_reentry(a, reentry_end(2, 22.0, 400, 25), cfg).gate, ReentryGate::kDisplacement);
+}
+
+TEST(DecideReentry, LinksOnlyMutualUnambiguousPairs) {
+  const ReentryConfig cfg;
+  const auto a = reentry_end(1, 10.0, 0, 25);
+  const auto good = reentry_end(11, 20.0, 250, 25);
+  const auto also_good = reentry_end(12, 20.2, 255, 25);  // as likely: ambiguous
+  const auto worse = reentry_end(13, 20.0, 270, 25);      // 20 m off: clearly worse
+  const std::vector<PieceEnd> ends{a};
+  const std::vector<bool> one{true}, two{true, true};
+  {
+    const std::vector<PieceEnd> starts{good, worse};
+    const auto links = decide_reentry_links(ends, starts, one, two, cfg);
+    ASSERT_EQ(links.size(), 1U);
+    EXPECT_EQ(links[0].new_index, 0U);
+    EXPECT_GE(links[0].margin, cfg.min_margin);
+  }
+  {
+    const std::vector<PieceEnd> starts{good, also_good};
+    EXPECT_TRUE(decide_reentry_links(ends, starts, one, two, cfg).empty()) << "two alike candidates: no link";
+  }
+  {
+    // A start taken by the first stage is no candidate.
+    const std::vector<PieceEnd> starts{good, also_good};
+    const auto links = decide_reentry_links(ends, starts, one, {true, false}, cfg);
+    ASSERT_EQ(links.size(), 1U);
+    EXPECT_EQ(links[0].new_index, 0U);
+    EXPECT_TRUE(std::isinf(links[0].margin));
+  }
+  {
+    // Two ends want one start: it is the cheaper one's, if the other is clearly worse.
+    const auto b = reentry_end(2, 10.0, -20, 25);
+    const std::vector<PieceEnd> two_ends{a, b}, starts{good};
+    const auto links = decide_reentry_links(two_ends, starts, two, one, cfg);
+    ASSERT_EQ(links.size(), 1U);
+    EXPECT_EQ(links[0].old_index, 0U);
+  }
+  ReentryConfig off = cfg;
+  off.enabled = false;
+  const std::vector<PieceEnd> starts{good};
+  EXPECT_TRUE(decide_reentry_links(ends, starts, one, one, off).empty());
 }
 
 }  // namespace

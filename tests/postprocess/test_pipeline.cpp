@@ -349,5 +349,55 @@ TEST(PostprocessConfig, RejectsBadValuesWithTheKey) {
   EXPECT_THROW((void)postprocess({}, {}, bad, nullptr), ConfigError);
 }
 
+TEST(Postprocess, AVehicleBackAfterALongGapKeepsItsIdWithoutFilledRows) {
+  // Hidden 12 s (beyond the fuzzy stage's 3.5 s): the re-entry stage links it; the gap stays empty.
+  auto rows = make_track(5, 0.0, 50, 0, -5.55, 25, 0, 0.05, 1);
+  const double back_s = 4.9 + 12.0;
+  const auto later = make_track(9, back_s, 50, 25 * back_s, -5.55, 25, 0, 0.05, 2);
+  rows.insert(rows.end(), later.begin(), later.end());
+  const auto result = postprocess(rows, {}, PostprocessConfig{}, nullptr);
+  ASSERT_EQ(result.report.links.size(), 1U);
+  const LinkRecord& l = result.report.links[0];
+  EXPECT_TRUE(l.reentry);
+  EXPECT_EQ(l.old_id, 5U);
+  EXPECT_EQ(l.new_id, 9U);
+  EXPECT_NEAR(l.gap_s, 12.0, 1e-6);
+  EXPECT_LT(l.reentry_cost, 1.0);
+  EXPECT_EQ(l.filled_rows, 0U);
+  EXPECT_EQ(result.report.reentry_links, 1U);
+  EXPECT_EQ(result.report.unfilled_gaps, 1U);
+  EXPECT_EQ(rows_of(result, 5).size(), 100U);
+  EXPECT_TRUE(rows_of(result, 9).empty());
+  EXPECT_NE(report_to_json(result.report).find("\"kind\": \"reentry\""), std::string::npos);
+
+  PostprocessConfig off;
+  off.link.reentry.enabled = false;
+  EXPECT_TRUE(postprocess(rows, {}, off, nullptr).report.links.empty());
+}
+
+TEST(Postprocess, GapRowsFollowTheMeanSpeedOfTheGap) {
+  // The new piece drives 28 m/s, the gap (1 s) was crossed at 25 m/s: the
+  // filled rows lie on the straight line between the ends (gap_mean), not
+  // bent towards 28 m/s (ends).
+  auto rows = make_track(5, 0.0, 50, 0, -5.55, 25, 0, 0.0, 1);
+  const double start_s = 5.9;
+  const auto later = make_track(9, start_s, 50, 25 * start_s, -5.55, 25.6, 0, 0.0, 2);
+  rows.insert(rows.end(), later.begin(), later.end());
+  auto worst = [&](GapSpeed speed) {
+    PostprocessConfig cfg;
+    cfg.reconstruction.speed = speed;
+    const auto result = postprocess(rows, {}, cfg, nullptr);
+    EXPECT_EQ(result.report.links.size(), 1U);
+    double w = 0;
+    for (const auto& r : rows_of(result, 5)) {
+      if (flag(r, kReconstructedColumn) != "1") continue;
+      w = std::max(w, std::abs(r.pos_x_sv_m - 25 * to_seconds(r.time_ns - kT0)));
+    }
+    return w;
+  };
+  EXPECT_LT(worst(GapSpeed::kGapMean), 0.05);
+  EXPECT_GT(worst(GapSpeed::kEnds), 0.1);
+}
+
 }  // namespace
 }  // namespace cooptraj::postprocess

@@ -69,5 +69,40 @@ TEST(ReconstructGap, FusesDowntrackWhenBothEndsHaveIt) {
   EXPECT_FALSE(reconstruct_gap(a, b, 100 * kNsPerMs)[4].s_m);
 }
 
+TEST(GapMeanSpeed, IsTheArcBetweenTheEndsOverTheGap) {
+  // Straight: the chord.
+  const GapEnd a{kT0, 0, 0, 0, 30, {}, {}};
+  const GapEnd b{kT0 + 2 * kNsPerSecond, 40, 0, 0, 18, {}, {}};
+  EXPECT_NEAR(gap_mean_speed(a, b), 20.0, 1e-12);
+  EXPECT_EQ(gap_mean_speed(b, a), 0.0);
+  // A quarter circle of radius 50 m from heading 0 to heading pi/2: arc 25 pi.
+  const double r = 50;
+  const GapEnd c{kT0, 0, 0, 0, 0, {}, {}};
+  const GapEnd d{kT0 + 5 * kNsPerSecond, r, r, std::numbers::pi / 2, 0, {}, {}};
+  EXPECT_NEAR(gap_mean_speed(c, d), r * std::numbers::pi / 2 / 5.0, 1e-9);
+  // With downtrack at both ends: its change.
+  GapEnd e = a, f = b;
+  e.s_m = 100.0;
+  f.s_m = 142.0;
+  EXPECT_NEAR(gap_mean_speed(e, f), 21.0, 1e-12);
+}
+
+TEST(ReconstructGap, AtTheGapMeanSpeedThePredictionsMeetTheEnds) {
+  // End speeds 30 and 18 m/s although the car covered 40 m in 2 s: at those
+  // speeds the predictions miss each other's end by up to 10 m; at the mean
+  // speed both run along the chord.
+  GapEnd a{kT0, 0, 0, 0, 30, {}, {}};
+  GapEnd b{kT0 + 2 * kNsPerSecond, 40, 0, 0, 18, {}, {}};
+  double worst_ends = 0;
+  for (const auto& s : reconstruct_gap(a, b, 100 * kNsPerMs)) {
+    worst_ends = std::max(worst_ends, std::abs(s.x_m - 20.0 * to_seconds(s.time_ns - kT0)));
+  }
+  EXPECT_GT(worst_ends, 1.0);
+  a.speed_mps = b.speed_mps = gap_mean_speed(a, b);
+  for (const auto& s : reconstruct_gap(a, b, 100 * kNsPerMs)) {
+    EXPECT_NEAR(s.x_m, 20.0 * to_seconds(s.time_ns - kT0), 1e-9);
+  }
+}
+
 }  // namespace
 }  // namespace cooptraj::postprocess

@@ -110,5 +110,19 @@ TEST(Traffic, VehiclesStayOnTheRoadAndHeadingFollowsIt) {
   }
 }
 
+TEST(Traffic, StartsAtSpeedsTheGapsAllowWithoutHardBraking) {
+  for (const char* yaml : {"", "seed: 2", "seed: 3"}) {
+    TrafficRun r = make_run(yaml);
+    r.traffic->step(r.spec.step_s);
+    std::size_t moving = 0;
+    for (const Vehicle& v : r.traffic->vehicles()) {
+      if (v.on_ramp_entry) continue;
+      EXPECT_GE(v.accel_mps2, -1.0) << "vehicle " << v.id << " at " << v.speed_mps << " m/s (" << yaml << ")";
+      moving += v.speed_mps > 10.0 ? 1 : 0;
+    }
+    EXPECT_GT(moving, r.traffic->vehicles().size() / 2) << yaml;
+  }
+}
+
 }  // namespace
 }  // namespace cooptraj::sim

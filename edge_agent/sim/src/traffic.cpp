@@ -376,14 +376,21 @@ void TrafficModel::place_initial_traffic() {
     Vehicle& v = vehicles_[i];
     const Neighbours n = neighbours(v.lane, v.u_m, v.id);
     v.speed_mps = v.desired_speed_mps;
-    if (n.leader == nullptr) continue;
-    const double gap = gap_m(v, *n.leader);
-    double slow = 0.0, fast = v.desired_speed_mps;
-    for (int it = 0; it < 40; ++it) {  // IDM acceleration falls with the own speed
-      v.speed_mps = 0.5 * (slow + fast);
-      (idm_accel(v, n.leader, gap) >= -kInitialDecel ? slow : fast) = v.speed_mps;
+    if (n.leader != nullptr) {
+      const double gap = gap_m(v, *n.leader);
+      double slow = 0.0, fast = v.desired_speed_mps;
+      for (int it = 0; it < 40; ++it) {  // IDM acceleration falls with the own speed
+        v.speed_mps = 0.5 * (slow + fast);
+        (idm_accel(v, n.leader, gap) >= -kInitialDecel ? slow : fast) = v.speed_mps;
+      }
+      v.speed_mps = slow;
     }
-    v.speed_mps = slow;
+    // A CAV following another starts no faster than it (its gap controller would brake).
+    if (const AgentSpec* f = follow_spec(v); f != nullptr) {
+      if (const Vehicle* target = agent(f->follow); target != nullptr) {
+        v.speed_mps = std::min(v.speed_mps, target->speed_mps);
+      }
+    }
   }
 }
 
