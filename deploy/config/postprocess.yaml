@@ -48,6 +48,9 @@ postprocess:
     lateral_tolerance_m: 1.0      # [m] crosstrack change allowed at zero gap
     max_lateral_speed_mps: 1.5    # [m/s] crosstrack change rate across the gap
     max_lane_change: 1            # [lanes] lane id change across the gap
+    lane_change_penalty: 0.1      # subtracted from Theta per lane changed, in the assignment only: of two
+                                  # candidates scoring alike, the one in the lane wins (seed 1: one swap of
+                                  # two cars side by side fewer, HOTA 0.865 -> 0.875)
     max_speed_mps: 70.0           # [m/s] implied speed above this: rejected
     # Displacement across the gap: |ds - mean end speed * gap| <= displacement_tolerance_m
     # (the ends' position error, partial views) + (implied_speed_tolerance_mps
@@ -58,6 +61,36 @@ postprocess:
     displacement_tolerance_m: 1.5 # [m]
     max_overlap_s: 0.3            # [s] the new piece may begin this much before the old one ends (it coasted); the old piece's rows from there are dropped
     end_window: 10                # [samples] box size = median over the piece's end
+    # Beyond the paper: re-entries. A vehicle hidden behind others (or out of
+    # every agent's view) longer than tau comes back as a new track. After the
+    # fuzzy links, a piece still ending unlinked and one still starting
+    # unlinked, up to horizon_s apart, are linked when the kinematic bridge
+    # costs at most max_cost and each side's next candidate costs min_margin
+    # more (unambiguous). Cost = (mean acceleration / accel_sigma)^2
+    # + (displacement residual / (displacement_sigma_m + displacement_sigma_per_s
+    # * gap))^2 + lane_change_cost * lanes changed + (length difference /
+    # length_sigma)^2. Measured on ten simulated drives (seeds 1-5 of two
+    # traffic models): 23 links, 1 of them wrong; relaxing max_cost to 4 or
+    # lane_change_cost to 2 made 3-5 wrong links.
+    reentry:
+      enabled: true
+      horizon_s: 25.0             # [s]
+      accel_sigma_mps2: 0.5       # [m/s^2]
+      max_accel_mps2: 2.0         # [m/s^2] larger mean acceleration: no candidate
+      displacement_sigma_m: 2.0   # [m] the ends' position error
+      displacement_sigma_per_s: 0.5  # [m/s] growth with the gap
+      max_displacement_z: 3.0     # |residual| / sigma above this: no candidate
+      max_lane_change: 1          # [lanes]
+      lane_change_cost: 4.0
+      length_sigma_m: 1.0         # [m] median box length of each whole piece
+      max_cost: 3.0
+      min_margin: 4.0
   reconstruction:
     enabled: true
     sample_period: 100ms          # spacing of the filled rows
+    # gap_mean: both predictions at the mean speed the gap implies (the arc
+    # between the ends over the gap), so they meet the other end; ends: each at
+    # its piece's end speed (the paper), whose end-window noise grows across the
+    # gap. Five simulated drives: filled rows RMSE 0.79 -> 0.61 m.
+    speed: gap_mean
+    max_gap_s: 3.5                # [s] longer gaps (re-entries) keep one ID but are not filled

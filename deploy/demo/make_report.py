@@ -1137,10 +1137,12 @@ def section_summary(data):
                 ("tracks in / out", f"{fmt(p.get('input_tracks'))} / {fmt(p.get('output_tracks'))}"),
                 ("outliers replaced (chi-square)", f"{fmt(get(p, 'outliers', 'rows_flagged'))} rows "
                  f"(map {fmt(get(p, 'outliers', 'map'))}, Frenet {fmt(get(p, 'outliers', 'frenet'))})"),
-                ("ID-switch links", f"{len(links)} (candidates {fmt(get(p, 'linking', 'candidates'))}, rejected: "
-                 f"lane {fmt(get(p, 'linking', 'rejected_lane'))}, implied speed "
+                ("ID-switch links", f"{len(links)} (fuzzy stage: candidates {fmt(get(p, 'linking', 'candidates'))}, "
+                 f"rejected: lane {fmt(get(p, 'linking', 'rejected_lane'))}, implied speed "
                  f"{fmt(get(p, 'linking', 'rejected_implied_speed'))}, "
-                 f"score {fmt(get(p, 'linking', 'rejected_score'))})"),
+                 f"score {fmt(get(p, 'linking', 'rejected_score'))}; re-entry stage: "
+                 f"{fmt(get(p, 'linking', 'reentry_links'))} links, "
+                 f"{fmt(get(p, 'linking', 'unfilled_gaps'))} gaps left unfilled)"),
                 ("reconstructed rows", fmt(p.get("reconstructed_rows"))),
                 ("noise (estimated)", f"position {fmt(as_float(get(p, 'noise', 'map_position_sigma_m')))} m, "
                  f"speed {fmt(as_float(get(p, 'noise', 'map_speed_sigma_mps')))} m/s, heading "
@@ -1596,17 +1598,25 @@ def section_repair(data):
     rows = []
     for old, new, info in links:
         tid, rs = merged_track(old, new)
-        rows.append([esc(old), esc(new), esc(tid) if tid else "&mdash;", fmt(as_float(info.get("gap_s")), 2, " s"),
-                     fmt(info.get("filled_rows")), fmt(as_float(info.get("theta")), 3),
-                     fmt(as_float(info.get("theta_downtrack")), 2), fmt(as_float(info.get("theta_speed")), 2),
-                     fmt(as_float(info.get("theta_box")), 2), fmt(as_float(info.get("implied_speed_mps")), 1, " m/s")])
-    parts.append(table(["old ID", "new ID", "ID after", "gap", "filled rows", "&Theta;", "&Theta; downtrack",
-                        "&Theta; speed", "&Theta; box", "implied speed"], rows))
+        reentry = info.get("kind") == "reentry"
+        rows.append([esc(old), esc(new), esc(tid) if tid else "&mdash;", "re-entry" if reentry else "fuzzy",
+                     fmt(as_float(info.get("gap_s")), 2, " s"), fmt(info.get("filled_rows")),
+                     fmt(as_float(info.get("theta")), 3), fmt(as_float(info.get("theta_downtrack")), 2),
+                     fmt(as_float(info.get("theta_speed")), 2), fmt(as_float(info.get("theta_box")), 2),
+                     fmt(as_float(info.get("implied_speed_mps")), 1, " m/s"), fmt(as_float(info.get("cost")), 2),
+                     fmt(as_float(info.get("margin")), 1) if reentry and info.get("margin") is not None
+                     else ("&infin;" if reentry else "&mdash;")])
+    parts.append(table(["old ID", "new ID", "ID after", "stage", "gap", "filled rows", "&Theta;", "&Theta; downtrack",
+                        "&Theta; speed", "&Theta; box", "implied speed", "re-entry cost", "margin"], rows))
+    parts.append(note("fuzzy: the paper's score, gaps up to tau; re-entry: a vehicle back after a longer gap, linked "
+                      "when its kinematic bridge is likely (cost) and no other candidate comes close (margin); "
+                      "gaps longer than reconstruction.max_gap_s keep the ID but are not filled."))
 
     # The example: the longest filled gap with both raw pieces present.
     def gap_len(link):
         return as_float(link[2].get("gap_s")) or 0.0
-    candidates = sorted(links, key=gap_len, reverse=True)
+    candidates = sorted((l for l in links if (l[2].get("filled_rows") or 0) > 0 or not l[2]), key=gap_len,
+                        reverse=True)
     chosen = None
     for old, new, info in candidates:
         tid, rs = merged_track(old, new)
@@ -1643,6 +1653,16 @@ def section_repair(data):
     h_end, h_start = math.radians(end["heading"] or 0.0), math.radians(start["heading"] or 0.0)
     turn = math.remainder(h_start - h_end, 2 * math.pi) / T
     v_end, v_start = end_speed(old_ref, False), end_speed(new_ref, True)
+    # reconstruction.speed gap_mean (the default): both at the mean speed the gap
+    # implies, the downtrack change (else the arc between the ends) over the gap.
+    gap_speed = get(data.postprocess or {}, "reconstruction", "speed") or "gap_mean"
+    if gap_speed == "gap_mean":
+        if end.get("s") is not None and start.get("s") is not None:
+            v_end = v_start = abs(start["s"] - end["s"]) / T
+        else:
+            half = abs(math.remainder(h_start - h_end, 2 * math.pi)) / 2
+            chord = math.hypot(start["x"] - end["x"], start["y"] - end["y"])
+            v_end = v_start = (chord if half < 1e-6 else chord * half / math.sin(half)) / T
 
     def predict(p, h, v, dt):
         if abs(turn * dt) < 1e-6:
@@ -1713,8 +1733,9 @@ def section_repair(data):
     parts.append(figure(p1.render(), f"ID switch: track {esc(old)} ends at {end['t'] - data.t0:.1f} s and track "
                                      f"{esc(new)} starts {T:.1f} s later. Forward (from {esc(old)}'s last sample) and "
                                      f"backward (from {esc(new)}'s first sample) constant speed predictions, along "
-                                     "the arc that turns one end's heading into the other's, at the speed each "
-                                     "piece's last / first second of positions shows, "
+                                     "the arc that turns one end's heading into the other's, at the mean speed "
+                                     "the gap implies (reconstruction.speed gap_mean; the paper: each piece's end "
+                                     "speed), "
                                      "are fused with &omega;<sub>forward</sub> = 1 &minus; &Delta;t/T, "
                                      "&omega;<sub>backward</sub> = &Delta;t/T (the paper's eq. p_fused)."))
     legend2 = [("truth", "#9e9e9e", "line", None, 5.0, 0.6),

@@ -51,9 +51,10 @@ mkdir -p "$LOGS" "$EVAL"
 t_start=$(date +%s)
 elapsed() { echo "$(($(date +%s) - t_start)) s"; }
 
-# 1. The simulated drive (kept when the same scenario, seed and duration were simulated before).
+# 1. The simulated drive (kept when the same scenario, seed and duration were
+# simulated before by the simulator built now: a rebuilt one simulates anew).
 if [[ -f "$SIM/manifest.yaml" ]] && grep -q "^seed: $SEED\$" "$SIM/manifest.yaml" &&
-  grep -q "^duration_s: $DURATION\$" "$SIM/manifest.yaml"; then
+  grep -q "^duration_s: $DURATION\$" "$SIM/manifest.yaml" && [[ "$SIM/manifest.yaml" -nt "$BIN/cooptraj-sim" ]]; then
   echo "demo: reusing the simulated drive in $SIM (seed $SEED, $DURATION s)"
 else
   echo "demo: simulating $DURATION s of the default scenario (seed $SEED) ..."

@@ -459,6 +459,7 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
     tracks.push_back(std::move(tr));
   }
   report.input_tracks = tracks.size();
+  report.gap_speed = config.reconstruction.speed == GapSpeed::kGapMean ? "gap_mean" : "ends";
 
   // 2. Noise, then de-noising and outlier rejection per track.
   choose_noise(tracks, config, road_frame, report);
@@ -671,6 +672,7 @@ std::string report_to_json(const PostprocessReport& r) {
                   {"unfilled_gaps", r.unfilled_gaps},
                   {"links", links}};
   j["reconstructed_rows"] = r.reconstructed_rows;
+  j["reconstruction"] = {{"speed", r.gap_speed}};
   j["overlap_rows_dropped"] = r.overlap_rows_dropped;
   j["birth_speeds_replaced"] = r.birth_speeds_replaced;
   return j.dump(2);
