@@ -195,6 +195,42 @@ TEST(NoiseEstimate, SkipsUnequallySpacedTriples) {
   EXPECT_EQ(d.size(), 1U);  // only (300, 400, 500)
 }
 
+TEST(NoiseEstimate, MotionResidualsSeeASlowlyDriftingSpeedAndHeading) {
+  // Smooth positions at 25 m/s along x; the speed column reads 0.5 m/s high
+  // or low and the heading 1 deg left or right, each for 3 s at a time:
+  // invisible to second differences, not to the positions' motion.
+  std::vector<TimestampNs> t;
+  std::vector<double> x, y, h, v;
+  for (int k = 0; k < 600; ++k) {
+    const double sign = (k / 30) % 2 == 0 ? 1.0 : -1.0;
+    t.push_back(kT0 + k * 100 * kNsPerMs);
+    x.push_back(2.5 * k);
+    y.push_back(0.0);
+    h.push_back(sign * std::numbers::pi / 180.0);
+    v.push_back(25.0 + 0.5 * sign);
+  }
+  std::vector<double> d;
+  append_second_differences(t, v, d);
+  EXPECT_LT(*robust_sigma_from_second_differences(d), 0.05);
+  MotionResiduals m;
+  append_motion_residuals(t, x, y, h, v, 5, 0.6, 5.0, m);
+  ASSERT_EQ(m.speed_mps.size(), 590U);
+  ASSERT_EQ(m.heading_rad.size(), 590U);
+  EXPECT_NEAR(m.span_s.front(), 1.0, 1e-9);
+  EXPECT_NEAR(m.chord_m.front(), 25.0, 1e-9);
+  EXPECT_NEAR(*robust_sigma(m.speed_mps), 0.5, 0.01);
+  EXPECT_NEAR(*robust_sigma(m.heading_rad), std::numbers::pi / 180.0, 5e-4);
+  // Standing still: no heading residuals (no chord), spans too short: nothing.
+  MotionResiduals still;
+  append_motion_residuals(t, std::vector<double>(600, 0.0), std::vector<double>(600, 0.0), h, v, 5, 0.6, 5.0, still);
+  EXPECT_EQ(still.speed_mps.size(), 590U);
+  EXPECT_TRUE(still.heading_rad.empty());
+  MotionResiduals short_span;
+  append_motion_residuals(t, x, y, h, v, 2, 0.6, 5.0, short_span);
+  EXPECT_TRUE(short_span.speed_mps.empty());
+  EXPECT_FALSE(robust_sigma({1.0, 2.0}));
+}
+
 TEST(KalmanFrenet, DetectsSpikesInDowntrackAndCrosstrack) {
   std::mt19937_64 rng(9);
   std::normal_distribution<double> g(0, 1);

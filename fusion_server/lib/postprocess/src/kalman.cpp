@@ -39,16 +39,15 @@ double median_of(std::vector<double> v) {
 
 }  // namespace
 
-std::optional<double> robust_sigma_from_second_differences(std::vector<double> second_differences) {
-  if (second_differences.size() < 8) return std::nullopt;
-  const double med = median_of(second_differences);
-  std::vector<double> dev(second_differences.size());
-  for (std::size_t i = 0; i < dev.size(); ++i) dev[i] = std::abs(second_differences[i] - med);
-  const double sigma_mad = 1.4826 * median_of(dev);  // of the differences
+std::optional<double> robust_sigma(std::vector<double> values) {
+  if (values.size() < 8) return std::nullopt;
+  const double med = median_of(values);
+  std::vector<double> dev(values.size());
+  for (std::size_t i = 0; i < dev.size(); ++i) dev[i] = std::abs(values[i] - med);
+  const double sigma_mad = 1.4826 * median_of(dev);
   if (!(sigma_mad > 0)) return 0.0;
-  // One reweighting step: the RMS of the differences within 3 sigma, corrected
-  // for the truncation (variance of a normal truncated at +-3 sigma: 0.9733).
-  // Isolated outliers inflate the MAD (each hits three differences); this does not.
+  // One reweighting step: the RMS within 3 sigma, corrected for the
+  // truncation (variance of a normal truncated at +-3 sigma: 0.9733).
   double sum = 0;
   std::size_t n = 0;
   for (std::size_t i = 0; i < dev.size(); ++i) {
@@ -57,8 +56,34 @@ std::optional<double> robust_sigma_from_second_differences(std::vector<double> s
       ++n;
     }
   }
-  const double sigma_diff = std::sqrt(sum / static_cast<double>(n) / 0.9733);
-  return sigma_diff / std::sqrt(6.0);
+  return std::sqrt(sum / static_cast<double>(n) / 0.9733);
+}
+
+std::optional<double> robust_sigma_from_second_differences(std::vector<double> second_differences) {
+  // Isolated outliers inflate the MAD (each hits three differences); the reweighting does not.
+  const auto sigma_diff = robust_sigma(std::move(second_differences));
+  if (!sigma_diff) return std::nullopt;
+  return *sigma_diff / std::sqrt(6.0);
+}
+
+void append_motion_residuals(std::span<const TimestampNs> times_ns, std::span<const double> x,
+                             std::span<const double> y, std::span<const double> heading_rad,
+                             std::span<const double> speed, std::size_t h, double min_span_s, double min_chord_m,
+                             MotionResiduals& out) {
+  const std::size_t n = std::min({times_ns.size(), x.size(), y.size(), heading_rad.size(), speed.size()});
+  if (h == 0) return;
+  for (std::size_t k = h; k + h < n; ++k) {
+    const double span_s = to_seconds(times_ns[k + h] - times_ns[k - h]);
+    if (span_s < min_span_s) continue;
+    const double dx = x[k + h] - x[k - h], dy = y[k + h] - y[k - h];
+    const double chord = std::hypot(dx, dy);
+    out.speed_mps.push_back(speed[k] - chord / span_s);
+    out.span_s.push_back(span_s);
+    if (chord >= min_chord_m) {
+      out.heading_rad.push_back(wrap_to_pi(heading_rad[k] - std::atan2(dy, dx)));
+      out.chord_m.push_back(chord);
+    }
+  }
 }
 
 void append_second_differences(std::span<const TimestampNs> times_ns, std::span<const double> values,

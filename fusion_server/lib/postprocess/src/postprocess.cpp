@@ -79,6 +79,13 @@ bool has_all_frenet(const std::vector<output::OutputRow>& rows) {
 }
 
 /// Estimated (or fixed) noise of every channel.
+// Consistency part of the noise estimate: speed and heading columns against
+// the positions' displacement over +-5 samples (a second at 10 Hz), spans of
+// at least 0.6 s, headings only over chords of at least 5 m (moving).
+constexpr std::size_t kConsistencyHalfWindow = 5;
+constexpr double kConsistencyMinSpanS = 0.6;
+constexpr double kConsistencyMinChordM = 5.0;
+
 void choose_noise(const std::vector<Track>& tracks, const PostprocessConfig& config, const RoadFrame* road,
                   PostprocessReport& report) {
   const FilterConfig& f = config.filter;
@@ -86,6 +93,7 @@ void choose_noise(const std::vector<Track>& tracks, const PostprocessConfig& con
   FrenetNoise fre{f.position_sigma_m, f.position_sigma_m, f.speed_sigma_mps};
   if (f.noise_source == NoiseSource::kEstimate) {
     std::vector<double> pos, head, speed, s, d;
+    MotionResiduals motion;
     for (const Track& tr : tracks) {
       if (tr.rows.size() < f.min_track_samples) continue;
       std::vector<TimestampNs> t;
@@ -101,6 +109,8 @@ void choose_noise(const std::vector<Track>& tracks, const PostprocessConfig& con
       append_second_differences(t, y, pos);
       append_second_differences(t, unwrap_angles(h), head);
       append_second_differences(t, v, speed);
+      append_motion_residuals(t, x, y, h, v, kConsistencyHalfWindow, kConsistencyMinSpanS, kConsistencyMinChordM,
+                              motion);
       if (road == nullptr && has_all_frenet(tr.rows)) {
         for (const auto& r : tr.rows) sv.push_back(*r.pos_x_sv_f);
         append_second_differences(t, sv, s);
@@ -118,6 +128,19 @@ void choose_noise(const std::vector<Track>& tracks, const PostprocessConfig& con
     map.position_sigma_m = pick(pos, f.position_sigma_m);
     map.heading_sigma_rad = pick(head, f.heading_sigma_deg * kRadPerDeg);
     map.speed_sigma_mps = pick(speed, f.speed_sigma_mps);
+    // The speed and heading columns against the motion the positions show
+    // over a second: less the positions' share (two positions over the span),
+    // what remains is their own error, correlated over many samples.
+    if (const auto resid = robust_sigma(motion.speed_mps)) {
+      const double from_positions = std::sqrt(2.0) * map.position_sigma_m / median_of(motion.span_s);
+      map.speed_sigma_mps = std::max(map.speed_sigma_mps, std::sqrt(std::max(0.0, *resid * *resid -
+                                                                                 from_positions * from_positions)));
+    }
+    if (const auto resid = robust_sigma(motion.heading_rad)) {
+      const double from_positions = std::sqrt(2.0) * map.position_sigma_m / median_of(motion.chord_m);
+      map.heading_sigma_rad = std::max(map.heading_sigma_rad, std::sqrt(std::max(0.0, *resid * *resid -
+                                                                                   from_positions * from_positions)));
+    }
     if (road != nullptr) {
       // The world model maps positions: Frenet noise is the map noise.
       fre = {map.position_sigma_m, map.position_sigma_m, map.speed_sigma_mps};

@@ -30,6 +30,27 @@ namespace cooptraj::postprocess {
 /// do not inflate it. std::nullopt with fewer than 8 differences.
 [[nodiscard]] std::optional<double> robust_sigma_from_second_differences(std::vector<double> second_differences);
 
+/// Robust standard deviation of zero-mean-ish `values`: 1.4826 * MAD, then
+/// the RMS within 3 of it corrected for the truncation (the scale step of
+/// robust_sigma_from_second_differences). std::nullopt with fewer than 8.
+[[nodiscard]] std::optional<double> robust_sigma(std::vector<double> values);
+
+/// How the speed and heading columns of a track agree with its positions:
+/// per sample k whose neighbours k - h and k + h are at least `min_span_s`
+/// apart, the speed minus |p[k+h] - p[k-h]| / dt (with the span), and, where
+/// that chord is at least `min_chord_m`, the heading minus the chord's
+/// direction [rad] (with the chord). A tracker's speed and heading are
+/// filtered from its positions and box: their error is correlated over many
+/// samples, which second differences do not see, this does.
+struct MotionResiduals {
+  std::vector<double> speed_mps, span_s;
+  std::vector<double> heading_rad, chord_m;
+};
+void append_motion_residuals(std::span<const TimestampNs> times_ns, std::span<const double> x,
+                             std::span<const double> y, std::span<const double> heading_rad,
+                             std::span<const double> speed, std::size_t h, double min_span_s, double min_chord_m,
+                             MotionResiduals& out);
+
 /// Appends the second differences of `values` sampled at `times_ns` to `out`,
 /// using only triples with equal spacing (within 1 %).
 void append_second_differences(std::span<const TimestampNs> times_ns, std::span<const double> values,
