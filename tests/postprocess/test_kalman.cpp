@@ -231,6 +231,23 @@ TEST(NoiseEstimate, MotionResidualsSeeASlowlyDriftingSpeedAndHeading) {
   EXPECT_FALSE(robust_sigma({1.0, 2.0}));
 }
 
+TEST(NoiseEstimate, The95thPercentileScaleSeesAHeavyTail) {
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> narrow(0, 0.1), wide(0, 0.6);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<double> normal, tailed;
+  for (int k = 0; k < 20000; ++k) {
+    normal.push_back(narrow(rng));
+    tailed.push_back(u(rng) < 0.15 ? wide(rng) : narrow(rng));  // 15 % drawn six times wider
+  }
+  EXPECT_NEAR(*sigma_from_95th_percentile(normal), 0.1, 0.005);
+  EXPECT_NEAR(*robust_sigma(normal), 0.1, 0.005);
+  // The MAD-based scale stays near the core; the 95th percentile sees the tail.
+  EXPECT_LT(*robust_sigma(tailed), 0.13);
+  EXPECT_GT(*sigma_from_95th_percentile(tailed), 0.2);
+  EXPECT_FALSE(sigma_from_95th_percentile({1.0, 2.0}));
+}
+
 TEST(KalmanFrenet, DetectsSpikesInDowntrackAndCrosstrack) {
   std::mt19937_64 rng(9);
   std::normal_distribution<double> g(0, 1);

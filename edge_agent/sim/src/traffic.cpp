@@ -371,7 +371,8 @@ void TrafficModel::place_initial_traffic() {
   // harder than kInitialDecel, so nobody brakes hard at t = 0.
   std::vector<std::size_t> order(vehicles_.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return vehicles_[a].u_m > vehicles_[b].u_m; });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return vehicles_[a].u_m > vehicles_[b].u_m; });
   for (std::size_t i : order) {
     Vehicle& v = vehicles_[i];
     const Neighbours n = neighbours(v.lane, v.u_m, v.id);

@@ -64,10 +64,10 @@ void grow_away(double& lo, double& hi, double target, double s) {
 /// seen by the LiDAR: no when the sensor faces the box head-on, or when
 /// something nearer lies in front of the continuation's edge towards the sensor.
 bool continuation_hidden(double lo, double hi, double target, double s, double other_lo, double other_hi,
-                         double s_other, Point2 along, Point2 across, const OcclusionMap& occlusion,
-                         std::int32_t self, double margin_m) {
+                         double s_other, Point2 along, Point2 across, const OcclusionMap& occlusion, std::int32_t self,
+                         double margin_m) {
   const double extra = target - (hi - lo);
-  if (extra <= 0 || (s > lo && s < hi)) return false;  // nothing to grow (grow_away would not either)
+  if (extra <= 0 || (s > lo && s < hi)) return false;           // nothing to grow (grow_away would not either)
   if (s_other >= other_lo && s_other <= other_hi) return true;  // head-on: behind the face itself
   const double edge = s_other < other_lo ? other_lo : other_hi;
   const double end = s <= lo ? hi : lo;

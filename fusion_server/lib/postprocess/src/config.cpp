@@ -75,7 +75,8 @@ void bind(config::Node& n, LinkConfig& c) {
 
 void bind(config::Node& n, ReconstructionConfig& c) {
   n.optional("enabled", c.enabled);
-  n.optional("speed", c.speed, config::EnumNames<GapSpeed>{{"gap_mean", GapSpeed::kGapMean}, {"ends", GapSpeed::kEnds}});
+  n.optional("speed", c.speed,
+             config::EnumNames<GapSpeed>{{"gap_mean", GapSpeed::kGapMean}, {"ends", GapSpeed::kEnds}});
   n.optional_duration("sample_period", c.sample_period_ns);
   if (c.sample_period_ns <= 0) n.fail("sample_period", "must be positive");
   n.optional("max_gap_s", c.max_gap_s, config::at_least(0.0));

@@ -59,6 +59,15 @@ std::optional<double> robust_sigma(std::vector<double> values) {
   return std::sqrt(sum / static_cast<double>(n) / 0.9733);
 }
 
+std::optional<double> sigma_from_95th_percentile(std::vector<double> values) {
+  if (values.size() < 8) return std::nullopt;
+  const double med = median_of(values);
+  for (double& v : values) v = std::abs(v - med);
+  const auto k = static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(values.size()))) - 1;
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k] / 1.959964;
+}
+
 std::optional<double> robust_sigma_from_second_differences(std::vector<double> second_differences) {
   // Isolated outliers inflate the MAD (each hits three differences); the reweighting does not.
   const auto sigma_diff = robust_sigma(std::move(second_differences));

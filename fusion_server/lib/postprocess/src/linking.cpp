@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "cooptraj/common/error.hpp"
+
 namespace cooptraj::postprocess {
 
 double membership(double alpha, double alpha_thresh, double sigma) {
@@ -182,6 +184,9 @@ std::vector<ReentryLink> decide_reentry_links(std::span<const PieceEnd> ends, st
   if (!config.enabled) return links;
   constexpr double kNone = std::numeric_limits<double>::infinity();
   const std::size_t n = ends.size(), m = starts.size();
+  if (end_free.size() != n || start_free.size() != m) {
+    throw Error("decide_reentry_links: one free flag per end and per start is needed");
+  }
   std::vector<ReentryScore> scores(n * m);
   // Per end and per start: cheapest and second-cheapest candidate cost.
   struct Best {

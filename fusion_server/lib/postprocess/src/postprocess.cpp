@@ -78,13 +78,14 @@ bool has_all_frenet(const std::vector<output::OutputRow>& rows) {
   return std::all_of(rows.begin(), rows.end(), [](const auto& r) { return r.pos_x_sv_f.has_value(); });
 }
 
-/// Estimated (or fixed) noise of every channel.
 // Consistency part of the noise estimate: speed and heading columns against
 // the positions' displacement over +-5 samples (a second at 10 Hz), spans of
 // at least 0.6 s, headings only over chords of at least 5 m (moving).
 constexpr std::size_t kConsistencyHalfWindow = 5;
 constexpr double kConsistencyMinSpanS = 0.6;
 constexpr double kConsistencyMinChordM = 5.0;
+
+/// Estimated (or fixed) noise of every channel.
 
 void choose_noise(const std::vector<Track>& tracks, const PostprocessConfig& config, const RoadFrame* road,
                   PostprocessReport& report) {
@@ -125,21 +126,26 @@ void choose_noise(const std::vector<Track>& tracks, const PostprocessConfig& con
       return est ? std::max(*est, floor) : floor;
     };
     const bool any = pos.size() >= 8;
-    map.position_sigma_m = pick(pos, f.position_sigma_m);
+    const std::optional<double> position_est = robust_sigma_from_second_differences(pos);
+    map.position_sigma_m = position_est ? std::max(*position_est, f.position_sigma_m) : f.position_sigma_m;
     map.heading_sigma_rad = pick(head, f.heading_sigma_deg * kRadPerDeg);
     map.speed_sigma_mps = pick(speed, f.speed_sigma_mps);
     // The speed and heading columns against the motion the positions show
-    // over a second: less the positions' share (two positions over the span),
-    // what remains is their own error, correlated over many samples.
-    if (const auto resid = robust_sigma(motion.speed_mps)) {
-      const double from_positions = std::sqrt(2.0) * map.position_sigma_m / median_of(motion.span_s);
-      map.speed_sigma_mps = std::max(map.speed_sigma_mps, std::sqrt(std::max(0.0, *resid * *resid -
-                                                                                 from_positions * from_positions)));
+    // over a second: less the positions' share (two positions over the
+    // span), what remains is their own error. It is correlated over seconds
+    // and heavy-tailed (a tracker's speed lags a manoeuvre, its box heading
+    // swings with the view): a robust scale would cut the tail off and the
+    // filter would reject good positions for disagreeing with them.
+    const double position_noise = position_est.value_or(0.0);  // unfloored: the positions' real share
+    if (const auto resid = sigma_from_95th_percentile(motion.speed_mps)) {
+      const double from_positions = std::sqrt(2.0) * position_noise / median_of(motion.span_s);
+      map.speed_sigma_mps =
+          std::max(map.speed_sigma_mps, std::sqrt(std::max(0.0, *resid * *resid - from_positions * from_positions)));
     }
-    if (const auto resid = robust_sigma(motion.heading_rad)) {
-      const double from_positions = std::sqrt(2.0) * map.position_sigma_m / median_of(motion.chord_m);
-      map.heading_sigma_rad = std::max(map.heading_sigma_rad, std::sqrt(std::max(0.0, *resid * *resid -
-                                                                                   from_positions * from_positions)));
+    if (const auto resid = sigma_from_95th_percentile(motion.heading_rad)) {
+      const double from_positions = std::sqrt(2.0) * position_noise / median_of(motion.chord_m);
+      map.heading_sigma_rad = std::max(map.heading_sigma_rad,
+                                       std::sqrt(std::max(0.0, *resid * *resid - from_positions * from_positions)));
     }
     if (road != nullptr) {
       // The world model maps positions: Frenet noise is the map noise.
@@ -428,8 +434,8 @@ void validate(const PostprocessConfig& c) {
   require(re.accel_sigma_mps2 > 0 && re.displacement_sigma_m > 0 && re.length_sigma_m > 0,
           "link.reentry sigmas must be positive");
   require(re.horizon_s >= 0 && re.max_accel_mps2 >= 0 && re.displacement_sigma_per_s >= 0 &&
-              re.max_displacement_z >= 0 && re.max_lane_change >= 0 && re.lane_change_cost >= 0 &&
-              re.max_cost >= 0 && re.min_margin >= 0,
+              re.max_displacement_z >= 0 && re.max_lane_change >= 0 && re.lane_change_cost >= 0 && re.max_cost >= 0 &&
+              re.min_margin >= 0,
           "link.reentry limits must be non-negative");
   require(c.reconstruction.sample_period_ns > 0, "reconstruction.sample_period must be positive");
   require(c.reconstruction.max_gap_s >= 0, "reconstruction.max_gap_s must be non-negative");
@@ -590,7 +596,8 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
       if (nq < 0) break;
       const Track& nt = tracks[piece_track[static_cast<std::size_t>(nq)]];
       std::vector<output::OutputRow> filled;
-      const bool long_gap = to_seconds(nt.rows.front().time_ns - tr.rows.back().time_ns) > config.reconstruction.max_gap_s;
+      const bool long_gap =
+          to_seconds(nt.rows.front().time_ns - tr.rows.back().time_ns) > config.reconstruction.max_gap_s;
       report.unfilled_gaps += long_gap ? 1 : 0;
       if (config.reconstruction.enabled && kept == tr.rows.size() && !long_gap) {
         filled = fill_gap(tr.rows.back(), ends[static_cast<std::size_t>(q)].speed_mps, nt.rows.front(),

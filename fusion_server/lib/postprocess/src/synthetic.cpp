@@ -222,7 +222,8 @@ GroundTruth generate_ground_truth(const GroundTruthConfig& cfg) {
       const auto& h = hist[k];
       const auto& r2 = ref_hist[k];
       const bool visible = v.is_reference || std::abs(h.s - r2.s) <= cfg.visibility_range_m;
-      if (visible && !was_visible && visits++ > 0) row_id = v.id + kVisitIdStride * static_cast<std::uint64_t>(visits - 1);
+      if (visible && !was_visible && visits++ > 0)
+        row_id = v.id + kVisitIdStride * static_cast<std::uint64_t>(visits - 1);
       was_visible = visible;
       if (!visible) continue;
       const MapPose pose = road->to_map(h.s, h.d);

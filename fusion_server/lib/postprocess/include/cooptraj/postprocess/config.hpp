@@ -61,15 +61,15 @@ struct FilterConfig {
 /// `max_cost`, and each side's next candidate costs at least `min_margin` more.
 struct ReentryConfig {
   bool enabled = true;
-  double horizon_s = 25.0;                 ///< [s] largest gap
-  double accel_sigma_mps2 = 0.5;           ///< [m/s^2]
-  double max_accel_mps2 = 2.0;             ///< [m/s^2] larger mean acceleration: no candidate
-  double displacement_sigma_m = 2.0;       ///< [m] the ends' position error
-  double displacement_sigma_per_s = 0.5;   ///< [m/s] growth of the displacement sigma with the gap
-  double max_displacement_z = 3.0;         ///< |residual| / sigma above this: no candidate
-  int max_lane_change = 1;                 ///< [lanes] larger lane id change: no candidate
-  double lane_change_cost = 4.0;           ///< per lane changed
-  double length_sigma_m = 1.0;             ///< [m]
+  double horizon_s = 25.0;                ///< [s] largest gap
+  double accel_sigma_mps2 = 0.5;          ///< [m/s^2]
+  double max_accel_mps2 = 2.0;            ///< [m/s^2] larger mean acceleration: no candidate
+  double displacement_sigma_m = 2.0;      ///< [m] the ends' position error
+  double displacement_sigma_per_s = 0.5;  ///< [m/s] growth of the displacement sigma with the gap
+  double max_displacement_z = 3.0;        ///< |residual| / sigma above this: no candidate
+  int max_lane_change = 1;                ///< [lanes] larger lane id change: no candidate
+  double lane_change_cost = 4.0;          ///< per lane changed
+  double length_sigma_m = 1.0;            ///< [m]
   double max_cost = 3.0;
   double min_margin = 4.0;
 };

@@ -35,6 +35,12 @@ namespace cooptraj::postprocess {
 /// robust_sigma_from_second_differences). std::nullopt with fewer than 8.
 [[nodiscard]] std::optional<double> robust_sigma(std::vector<double> values);
 
+/// Scale of heavy-tailed values: the 95th percentile of |value - median|
+/// over 1.96, the sigma of a normal that holds as much within 1.96 sigma.
+/// Sees a long tail a MAD-based scale cuts off (errors correlated over
+/// seconds), not the last 5 % (outliers). std::nullopt with fewer than 8.
+[[nodiscard]] std::optional<double> sigma_from_95th_percentile(std::vector<double> values);
+
 /// How the speed and heading columns of a track agree with its positions:
 /// per sample k whose neighbours k - h and k + h are at least `min_span_s`
 /// apart, the speed minus |p[k+h] - p[k-h]| / dt (with the span), and, where

@@ -48,7 +48,7 @@ struct PieceEnd {
   double heading_rad = 0;
   double speed_mps = 0;
   double length_m = 0, width_m = 0;  ///< box size (median over the end window)
-  double piece_length_m = 0;      ///< median box length over the whole piece (re-entry links)
+  double piece_length_m = 0;         ///< median box length over the whole piece (re-entry links)
   std::optional<double> s_m;      ///< Frenet downtrack [m]
   std::optional<double> d_m;      ///< Frenet crosstrack [m]
   std::optional<std::int32_t> lane_id;
@@ -98,19 +98,19 @@ struct Link {
 /// Why a pair is not a re-entry candidate.
 enum class ReentryGate : std::uint8_t {
   kPassed = 0,
-  kNotAfter,        ///< the new piece does not start after the old one ends
-  kBeyondHorizon,   ///< gap > reentry.horizon_s
-  kLane,            ///< lane id change too large
-  kAcceleration,    ///< mean acceleration across the gap too large
-  kDisplacement,    ///< displacement across the gap too far from the end speeds'
+  kNotAfter,       ///< the new piece does not start after the old one ends
+  kBeyondHorizon,  ///< gap > reentry.horizon_s
+  kLane,           ///< lane id change too large
+  kAcceleration,   ///< mean acceleration across the gap too large
+  kDisplacement,   ///< displacement across the gap too far from the end speeds'
 };
 
 /// Cost of one (old end, new start) re-entry pair (see ReentryConfig).
 struct ReentryScore {
   ReentryGate gate = ReentryGate::kPassed;
   double gap_s = 0;
-  double accel_mps2 = 0;                ///< (v_new - v_old) / gap
-  double displacement_residual_m = 0;   ///< downtrack displacement - mean end speed * gap
+  double accel_mps2 = 0;               ///< (v_new - v_old) / gap
+  double displacement_residual_m = 0;  ///< downtrack displacement - mean end speed * gap
   int lane_change = 0;
   double cost = 0;
 };
@@ -125,7 +125,7 @@ struct ReentryLink {
   std::size_t old_index = 0;  ///< index into `ends`
   std::size_t new_index = 0;  ///< index into `starts`
   ReentryScore score;
-  double margin = 0;          ///< the smaller of both sides' next-candidate cost - cost (infinite: none)
+  double margin = 0;  ///< the smaller of both sides' next-candidate cost - cost (infinite: none)
 };
 
 /// Decides re-entry links among the ends with `end_free` and the starts with

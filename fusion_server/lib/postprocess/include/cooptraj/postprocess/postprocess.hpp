@@ -77,8 +77,8 @@ struct PostprocessReport {
   std::size_t rejected_lane = 0;
   std::size_t rejected_implied_speed = 0;
   std::size_t rejected_score = 0;
-  std::size_t reentry_links = 0;            ///< links of the second (re-entry) stage
-  std::size_t unfilled_gaps = 0;            ///< links longer than reconstruction.max_gap_s
+  std::size_t reentry_links = 0;  ///< links of the second (re-entry) stage
+  std::size_t unfilled_gaps = 0;  ///< links longer than reconstruction.max_gap_s
   std::vector<LinkRecord> links;
   std::size_t reconstructed_rows = 0;
   std::string gap_speed;                 ///< reconstruction.speed: "gap_mean" or "ends"
