@@ -260,7 +260,8 @@ TEST(OcclusionMap, APointIsHiddenBehindANearerReturnOfAnotherObject) {
   map.build(cloud, std::vector<std::uint32_t>{0, 1}, std::vector<std::int32_t>{0, 1});
   EXPECT_TRUE(map.hidden({30, 0}, 1, 0.5)) << "behind object 0";
   EXPECT_FALSE(map.hidden({30, 0}, 0, 0.5)) << "an object does not hide itself";
-  EXPECT_FALSE(map.hidden({10.3, 0}, 1, 0.5)) << "within the margin";
+  EXPECT_TRUE(map.hidden({9.7, 0}, 1, 0.5)) << "something right there (within the margin)";
+  EXPECT_FALSE(map.hidden({9.0, 0}, 1, 0.5)) << "in front of object 0";
   EXPECT_FALSE(map.hidden({0, 30}, 1, 0.5)) << "free sector";
   EXPECT_TRUE(map.hidden({0, 120}, 1, 0.5)) << "beyond the range nothing is known";
 }

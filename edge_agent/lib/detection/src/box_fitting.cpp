@@ -88,7 +88,8 @@ OcclusionMap::OcclusionMap(double bin_deg, double max_range_m)
       sectors_(static_cast<std::size_t>(std::ceil(2 * std::numbers::pi / bin_rad_))) {}
 
 std::size_t OcclusionMap::sector_of(double x, double y) const {
-  const auto k = static_cast<std::size_t>((std::atan2(y, x) + std::numbers::pi) / bin_rad_);
+  const auto az = static_cast<double>(detail::fast_atan2(static_cast<float>(y), static_cast<float>(x)));
+  const auto k = static_cast<std::size_t>(std::max(0.0, az + std::numbers::pi) / bin_rad_);
   return std::min(k, sectors_.size() - 1);
 }
 
@@ -98,7 +99,7 @@ void OcclusionMap::build(const lidar::PointCloud& cloud, std::span<const std::ui
   for (Sector& b : sectors_) b = {{kNone, kNone}, {-2, -2}};
   for (const std::uint32_t i : obstacles) {
     const auto& p = cloud.points[i];
-    const auto r = static_cast<float>(std::hypot(p.x_m, p.y_m));
+    const float r = std::sqrt(p.x_m * p.x_m + p.y_m * p.y_m);
     const std::int32_t l = i < label.size() ? label[i] : -1;
     Sector& b = sectors_[sector_of(p.x_m, p.y_m)];
     if (l == b.label[0]) {
@@ -125,7 +126,7 @@ bool OcclusionMap::hidden(Point2 p, std::int32_t self, double margin_m) const {
   for (const std::size_t j : {(k + n - 1) % n, k, (k + 1) % n}) {
     const Sector& b = sectors_[j];
     const float nearest = b.label[0] != self || self < 0 ? b.range[0] : b.range[1];
-    if (nearest < r - margin_m) return true;
+    if (nearest < r + margin_m) return true;  // something at or in front of it
   }
   return false;
 }

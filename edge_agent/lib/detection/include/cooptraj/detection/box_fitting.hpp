@@ -78,9 +78,11 @@ class OcclusionMap {
   void build(const lidar::PointCloud& cloud, std::span<const std::uint32_t> obstacles,
              std::span<const std::int32_t> label);
 
-  /// Whether the LiDAR could not have seen ground point `p` (LiDAR frame):
-  /// beyond the range, or a return of anything but object `self` lies more
-  /// than `margin_m` nearer in its sector or the two beside it.
+  /// Whether the LiDAR could not have seen ground point `p` (LiDAR frame) as
+  /// free: beyond the range, or a return of anything but object `self` lies
+  /// in front of it or at it (up to `margin_m` behind) in its sector or the
+  /// two beside it (another fragment of the same vehicle counts: the side
+  /// may go on into it).
   [[nodiscard]] bool hidden(Point2 p, std::int32_t self, double margin_m) const;
 
  private:

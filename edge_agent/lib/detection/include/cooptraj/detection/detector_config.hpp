@@ -104,7 +104,7 @@ struct BoxFitConfig {
   /// return of another object lies in front of the continuation. A side whose
   /// continuation lay in free view ends where its points end (measured).
   bool expand_only_if_hidden = true;
-  double occlusion_margin_m = 0.5;         ///< a return this much nearer than the continuation hides it [m]
+  double occlusion_margin_m = 0.5;         ///< a return up to this much behind the continuation hides it too [m]
   double occlusion_sector_deg = 0.2;       ///< azimuth sectors of the occlusion map (~ the LiDAR's resolution) [deg]
   double max_ground_gap_m = 0.6;           ///< extend the box bottom to the local ground when this close [m]
   double max_footprint_m = 25.0;           ///< longer clusters (walls, buildings) are dropped (counted) [m]
