@@ -229,7 +229,7 @@ SceneBox truck_at(double x, double y) {
 
 struct Scene {
   lidar::PointCloud cloud;
-  Cluster truck;
+  Cluster first;  ///< the points of the first box
   std::vector<std::uint32_t> obstacles;
   std::vector<std::int32_t> labels;
 };
@@ -241,9 +241,16 @@ Scene scene_of(const std::vector<SceneBox>& boxes) {
   for (std::uint32_t i = 0; i < s.cloud.points.size(); ++i) {
     s.obstacles.push_back(i);
     s.labels.push_back(truth.object[i]);
-    if (truth.object[i] == 0) s.truck.push_back(i);
+    if (truth.object[i] == 0) s.first.push_back(i);
   }
   return s;
+}
+
+/// Fits the scene's first box with an occlusion map of the whole scene.
+std::optional<FitResult> fit_first(const Scene& s, const BoxFitConfig& config = {}) {
+  OcclusionMap map(0.2, 120.0);
+  map.build(s.cloud, s.obstacles, s.labels);
+  return BoxFitter(config).fit(s.cloud, s.first, -kSensorHeight, &map, 0);
 }
 
 TEST(OcclusionMap, APointIsHiddenBehindANearerReturnOfAnotherObject) {
@@ -268,22 +275,19 @@ TEST(OcclusionMap, APointIsHiddenBehindANearerReturnOfAnotherObject) {
 
 TEST(BoxFitting, ASideInFreeViewIsMeasuredNotGrown) {
   const Scene s = scene_of({truck_at(20.0, 5.0)});
-  ASSERT_GT(s.truck.size(), 50U);
-  BoxFitter fitter(BoxFitConfig{});
-  OcclusionMap map(0.2, 120.0);
-  map.build(s.cloud, s.obstacles, s.labels);
-  const auto fit = fitter.fit(s.cloud, s.truck, -kSensorHeight, &map, 0);
+  ASSERT_GT(s.first.size(), 50U);
+  const auto fit = fit_first(s);
   ASSERT_TRUE(fit.has_value());
   EXPECT_EQ(fit->box.class_label, ObjectClass::kTruck);
   EXPECT_NEAR(fit->box.length, 8.0, 0.3) << "its front end was in free view";
   EXPECT_NEAR(fit->box.center_x, 20.0, 0.3);
   // Without the map the side is grown to the class's typical length.
-  const auto blind = fitter.fit(s.cloud, s.truck, -kSensorHeight);
+  const auto blind = BoxFitter(BoxFitConfig{}).fit(s.cloud, s.first, -kSensorHeight);
   ASSERT_TRUE(blind.has_value());
   EXPECT_NEAR(blind->box.length, 10.0, 0.1);
   BoxFitConfig always;
   always.expand_only_if_hidden = false;
-  EXPECT_NEAR(BoxFitter(always).fit(s.cloud, s.truck, -kSensorHeight, &map, 0)->box.length, 10.0, 0.1);
+  EXPECT_NEAR(fit_first(s, always)->box.length, 10.0, 0.1);
 }
 
 TEST(BoxFitting, ASideWhoseContinuationIsHiddenIsGrown) {
@@ -294,10 +298,7 @@ TEST(BoxFitting, ASideWhoseContinuationIsHiddenIsGrown) {
   post.length_m = post.width_m = 0.6;
   post.height_m = 4.0;
   post.bottom_z_m = -kSensorHeight;
-  const Scene s = scene_of({truck_at(20.0, 5.0), post});
-  OcclusionMap map(0.2, 120.0);
-  map.build(s.cloud, s.obstacles, s.labels);
-  const auto fit = BoxFitter(BoxFitConfig{}).fit(s.cloud, s.truck, -kSensorHeight, &map, 0);
+  const auto fit = fit_first(scene_of({truck_at(20.0, 5.0), post}));
   ASSERT_TRUE(fit.has_value());
   EXPECT_TRUE(fit->expanded);
   EXPECT_NEAR(fit->box.length, 10.0, 0.1);
@@ -305,11 +306,7 @@ TEST(BoxFitting, ASideWhoseContinuationIsHiddenIsGrown) {
 
 TEST(BoxFitting, AFaceSeenHeadOnIsGrownEvenInFreeView) {
   // Straight ahead only the rear face shows: what lies behind it is hidden by the face itself.
-  const SceneBox truth = tall_car_at(15.0, 0.0, 0.0);
-  const Scene s = scene_of({truth});
-  OcclusionMap map(0.2, 120.0);
-  map.build(s.cloud, s.obstacles, s.labels);
-  const auto fit = BoxFitter(BoxFitConfig{}).fit(s.cloud, s.truck, -kSensorHeight, &map, 0);
+  const auto fit = fit_first(scene_of({tall_car_at(15.0, 0.0, 0.0)}));
   ASSERT_TRUE(fit.has_value());
   EXPECT_TRUE(fit->expanded);
   EXPECT_NEAR(fit->box.length, 4.5, 0.3);

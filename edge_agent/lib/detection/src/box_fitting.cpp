@@ -62,7 +62,7 @@ void grow_away(double& lo, double& hi, double target, double s) {
 /// along axis `along` away from the sensor (at `s` on that axis, `s_other`
 /// on the other, where the box spans [other_lo, other_hi]), could have been
 /// seen by the LiDAR: no when the sensor faces the box head-on, or when
-/// something nearer lies in front of the continuation's edge towards the sensor.
+/// something lies at or in front of the continuation's edge towards the sensor.
 bool continuation_hidden(double lo, double hi, double target, double s, double other_lo, double other_hi,
                          double s_other, Point2 along, Point2 across, const OcclusionMap& occlusion, std::int32_t self,
                          double margin_m) {

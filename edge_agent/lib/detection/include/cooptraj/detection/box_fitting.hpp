@@ -5,7 +5,8 @@
 /// points, Graham-scan convex hull, rotating calipers for the minimum-area
 /// rectangle, then the three-point heuristic for the heading; height from the
 /// z range. An L-shape heading search is the alternative. Partial views of
-/// vehicles are expanded to a typical size away from the sensor. Each box gets
+/// vehicles are expanded to a typical size away from the sensor, along the
+/// sides the LiDAR could not see (an OcclusionMap of the cloud says which). Each box gets
 /// a class by size and shape, a score and a position covariance.
 /// Callable on any cluster (e.g. from a CNN segmentation).
 

@@ -101,8 +101,8 @@ struct BoxFitConfig {
   bool expand_partial_views = true;        ///< grow vehicle boxes to typical size away from the sensor
   /// Grow a side only where the LiDAR could not have seen its continuation:
   /// the sensor faces the box head-on (the face hides what is behind it), or a
-  /// return of another object lies in front of the continuation. A side whose
-  /// continuation lay in free view ends where its points end (measured).
+  /// return of another object lies in front of the continuation or at it. A
+  /// side whose continuation lay in free view ends where its points end (measured).
   bool expand_only_if_hidden = true;
   double occlusion_margin_m = 0.5;         ///< a return up to this much behind the continuation hides it too [m]
   double occlusion_sector_deg = 0.2;       ///< azimuth sectors of the occlusion map (~ the LiDAR's resolution) [deg]
