@@ -123,9 +123,9 @@ TEST(Postprocess, OverlappingPiecesOfOneObjectAreMergedWithoutRepeatedTimes) {
 }
 
 // A new track's first velocities are still converging: here its first rows
-// say 12 m/s for a car doing 25. Taken as measurements they bend the new
-// piece's first positions and the gap is filled metres off; the speed its
-// positions show stands in for them.
+// say 12 m/s for a car doing 25. The speed its positions show stands in for
+// them; taken as measurements instead, the filter rejects those rows, and at
+// a linked start they go and the gap is filled up to the first accepted row.
 TEST(Postprocess, ATracksFirstSpeedsAreNotMeasurements) {
   auto rows = two_pieces(7.0, 0.0);  // 0 .. 4.9 s, 7.0 .. 11.9 s
   for (std::size_t k = 50; k < 58; ++k) rows[k].speed_sv = 12.0;  // the new piece's first 8 rows
@@ -139,11 +139,12 @@ TEST(Postprocess, ATracksFirstSpeedsAreNotMeasurements) {
       if (flag(r, kReconstructedColumn) != "1") continue;
       worst = std::max(worst, std::abs(r.pos_x_sv_m - 25.0 * to_seconds(r.time_ns - kT0)));
     }
+    EXPECT_LT(worst, 1.0);
     if (birth > 0) {
-      EXPECT_LT(worst, 1.0);
       EXPECT_EQ(result.report.birth_speeds_replaced, 20U);
+      EXPECT_EQ(result.report.linked_end_outliers_dropped, 0U);
     } else {
-      EXPECT_GT(worst, 2.0) << "the 12 m/s rows pulled the new piece's start";
+      EXPECT_GT(result.report.linked_end_outliers_dropped, 0U) << "the 12 m/s rows are rejected";
     }
   }
 }
@@ -373,6 +374,26 @@ TEST(Postprocess, AVehicleBackAfterALongGapKeepsItsIdWithoutFilledRows) {
   PostprocessConfig off;
   off.link.reentry.enabled = false;
   EXPECT_TRUE(postprocess(rows, {}, off, nullptr).report.links.empty());
+}
+
+TEST(Postprocess, ALinkedPieceEndsAtItsLastAcceptedRow) {
+  // The old piece's last three boxes were another object's: 4 m to the side.
+  // The filter rejects them; the link is made from the last accepted row, and
+  // the rejected rows go (the gap is filled from there instead).
+  auto rows = make_track(5, 0.0, 50, 0, -5.55, 25, 0, 0.05, 1);
+  for (std::size_t k = 47; k < 50; ++k) rows[k].pos_y_sv_m += 4.0 + 0.5 * static_cast<double>(k - 47);
+  const auto later = make_track(9, 5.6, 50, 25 * 5.6, -5.55, 25, 0, 0.05, 2);
+  rows.insert(rows.end(), later.begin(), later.end());
+  const auto result = postprocess(rows, {}, PostprocessConfig{}, nullptr);
+  ASSERT_EQ(result.report.links.size(), 1U);
+  EXPECT_EQ(result.report.linked_end_outliers_dropped, 3U);
+  const auto merged = rows_of(result, 5);
+  for (const auto& r : merged) {
+    const double t = to_seconds(r.time_ns - kT0);
+    EXPECT_NEAR(r.pos_y_sv_m, -5.55, 0.5) << "at " << t << " s";
+    if (t > 4.65 && t < 5.55) EXPECT_EQ(flag(r, kReconstructedColumn), "1") << "at " << t << " s";
+  }
+  for (std::size_t k = 1; k < merged.size(); ++k) EXPECT_GT(merged[k].time_ns, merged[k - 1].time_ns);
 }
 
 TEST(Postprocess, GapRowsFollowTheMeanSpeedOfTheGap) {

@@ -305,8 +305,25 @@ void refine_track(Track& tr, const PostprocessConfig& config, const RoadFrame* r
   tr.filtered = true;
 }
 
+/// The first and last rows of a piece the filter accepted (not outliers):
+/// its ends for linking. Rows beyond them are the filter's predictions in
+/// place of rejected ones (a track's last boxes may be another object's).
+struct AcceptedSpan {
+  std::size_t first = 0, last = 0;
+};
+
+AcceptedSpan accepted_span(const Track& tr) {
+  AcceptedSpan a{0, tr.rows.size() - 1};
+  while (a.first < a.last && a.first < tr.outlier.size() && tr.outlier[a.first]) ++a.first;
+  while (a.last > a.first && a.last < tr.outlier.size() && tr.outlier[a.last]) --a.last;
+  if (a.first < tr.outlier.size() && tr.outlier[a.first]) a = {0, tr.rows.size() - 1};  // nothing accepted
+  return a;
+}
+
 PieceEnd piece_end(const Track& tr, bool at_start, std::size_t window) {
-  const auto& r = at_start ? tr.rows.front() : tr.rows.back();
+  const AcceptedSpan span = accepted_span(tr);
+  const std::size_t lo = span.first, hi = span.last;
+  const auto& r = at_start ? tr.rows[lo] : tr.rows[hi];
   PieceEnd e;
   e.id = tr.id;
   e.time_ns = r.time_ns;
@@ -318,22 +335,22 @@ PieceEnd piece_end(const Track& tr, bool at_start, std::size_t window) {
   e.d_m = r.pos_y_sv_f;
   e.lane_id = r.lane_id_sv;
   std::vector<double> l, w;
-  const std::size_t n = tr.rows.size(), m = std::min(window, n);
+  const std::size_t n = hi - lo + 1, m = std::min(window, n);
   for (std::size_t i = 0; i < m; ++i) {
-    const auto& ri = at_start ? tr.rows[i] : tr.rows[n - 1 - i];
+    const auto& ri = at_start ? tr.rows[lo + i] : tr.rows[hi - i];
     l.push_back(ri.dim_x_sv);
     w.push_back(ri.dim_y_sv);
   }
   e.length_m = median_of(l);
   e.width_m = median_of(w);
   std::vector<double> all_l;
-  all_l.reserve(n);
+  all_l.reserve(tr.rows.size());
   for (const auto& ri : tr.rows) all_l.push_back(ri.dim_x_sv);
   e.piece_length_m = median_of(all_l);
   // Speed from the displacement over the end window: a new track's first
   // velocities are still converging, its positions are not.
   if (m >= 2) {
-    const auto& far = at_start ? tr.rows[m - 1] : tr.rows[n - m];
+    const auto& far = at_start ? tr.rows[lo + m - 1] : tr.rows[hi + 1 - m];
     const double span_s = std::abs(to_seconds(far.time_ns - r.time_ns));
     // In the map frame (over a second the chord is the arc; Frenet s may jump where the reference line does).
     if (span_s >= kMinSpeedSpanS) {
@@ -579,31 +596,37 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
       Track& tr = tracks[piece_track[static_cast<std::size_t>(q)]];
       emitted[piece_track[static_cast<std::size_t>(q)]] = true;
       const std::ptrdiff_t nq = next[static_cast<std::size_t>(q)];
+      // A linked end is the last (first) accepted row: the predictions past it go.
+      const AcceptedSpan span = accepted_span(tr);
+      const std::size_t first = prev[static_cast<std::size_t>(q)] >= 0 ? span.first : 0;
+      const std::size_t last = nq >= 0 ? span.last : tr.rows.size() - 1;
+      report.linked_end_outliers_dropped += first + (tr.rows.size() - 1 - last);
       // Where the pieces overlap, the new one's rows stand (the old one was coasting).
-      const TimestampNs until = nq < 0 ? std::numeric_limits<TimestampNs>::max()
-                                       : tracks[piece_track[static_cast<std::size_t>(nq)]].rows.front().time_ns;
-      std::size_t kept = 0;
-      for (auto& r : tr.rows) {
+      const Track* nt = nq < 0 ? nullptr : &tracks[piece_track[static_cast<std::size_t>(nq)]];
+      const output::OutputRow* next_first = nt == nullptr ? nullptr : &nt->rows[accepted_span(*nt).first];
+      const TimestampNs until = nt == nullptr ? std::numeric_limits<TimestampNs>::max() : next_first->time_ns;
+      std::size_t overlapped = 0;
+      for (std::size_t k = first; k <= last; ++k) {
+        auto& r = tr.rows[k];
         if (r.time_ns >= until) {
-          ++report.overlap_rows_dropped;
+          ++overlapped;
           continue;
         }
         if (merged) r.extra[kMergedFromColumn] = std::to_string(r.id);
         r.id = chain_id;
         out.push_back(r);
-        ++kept;
       }
-      if (nq < 0) break;
-      const Track& nt = tracks[piece_track[static_cast<std::size_t>(nq)]];
+      report.overlap_rows_dropped += overlapped;
+      if (nt == nullptr) break;
       std::vector<output::OutputRow> filled;
-      const bool long_gap =
-          to_seconds(nt.rows.front().time_ns - tr.rows.back().time_ns) > config.reconstruction.max_gap_s;
+      const output::OutputRow& end_row = tr.rows[last];
+      const bool long_gap = to_seconds(next_first->time_ns - end_row.time_ns) > config.reconstruction.max_gap_s;
       report.unfilled_gaps += long_gap ? 1 : 0;
-      if (config.reconstruction.enabled && kept == tr.rows.size() && !long_gap) {
-        filled = fill_gap(tr.rows.back(), ends[static_cast<std::size_t>(q)].speed_mps, nt.rows.front(),
+      if (config.reconstruction.enabled && overlapped == 0 && !long_gap) {
+        filled = fill_gap(end_row, ends[static_cast<std::size_t>(q)].speed_mps, *next_first,
                           starts[static_cast<std::size_t>(nq)].speed_mps, chain_id, config, road_frame);
       }
-      LinkRecord record{.old_id = tr.id, .new_id = nt.id, .filled_rows = filled.size()};
+      LinkRecord record{.old_id = tr.id, .new_id = nt->id, .filled_rows = filled.size()};
       if (const auto& re = next_reentry[static_cast<std::size_t>(q)]) {
         record.reentry = true;
         record.gap_s = re->score.gap_s;
@@ -704,6 +727,7 @@ std::string report_to_json(const PostprocessReport& r) {
   j["reconstructed_rows"] = r.reconstructed_rows;
   j["reconstruction"] = {{"speed", r.gap_speed}};
   j["overlap_rows_dropped"] = r.overlap_rows_dropped;
+  j["linked_end_outliers_dropped"] = r.linked_end_outliers_dropped;
   j["birth_speeds_replaced"] = r.birth_speeds_replaced;
   return j.dump(2);
 }

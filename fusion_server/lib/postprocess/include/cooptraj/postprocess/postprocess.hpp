@@ -83,6 +83,7 @@ struct PostprocessReport {
   std::size_t reconstructed_rows = 0;
   std::string gap_speed;                 ///< reconstruction.speed: "gap_mean" or "ends"
   std::size_t overlap_rows_dropped = 0;  ///< rows of an old piece where the linked new piece had begun
+  std::size_t linked_end_outliers_dropped = 0;  ///< outlier rows past a linked piece's last (first) accepted row
   std::size_t birth_speeds_replaced = 0; ///< first rows of tracks whose speed came from their positions
 };
 
