@@ -47,6 +47,11 @@ Offset offset_of(const PieceEnd& old_end, const PieceEnd& new_start) {
 
 double squared(double x) { return x * x; }
 
+/// |lane id change| from the old end to the new start; 0 when either is unknown.
+int lanes_changed(const PieceEnd& old_end, const PieceEnd& new_start) {
+  return old_end.lane_id && new_start.lane_id ? std::abs(*new_start.lane_id - *old_end.lane_id) : 0;
+}
+
 }  // namespace
 
 LinkScore score_link(const PieceEnd& old_end, const PieceEnd& new_start, const LinkConfig& config) {
@@ -68,7 +73,7 @@ LinkScore score_link(const PieceEnd& old_end, const PieceEnd& new_start, const L
   const double adt = std::abs(dt);
   const auto [ds, dd] = offset_of(old_end, new_start);
   // Lane consistency.
-  score.lane_change = old_end.lane_id && new_start.lane_id ? std::abs(*new_start.lane_id - *old_end.lane_id) : 0;
+  score.lane_change = lanes_changed(old_end, new_start);
   const bool lane_jump = score.lane_change > config.max_lane_change;
   if (lane_jump || std::abs(dd) > config.lateral_tolerance_m + config.max_lateral_speed_mps * adt) {
     score.gate = LinkGate::kLane;
@@ -154,7 +159,7 @@ ReentryScore score_reentry(const PieceEnd& old_end, const PieceEnd& new_start, c
     score.gate = ReentryGate::kBeyondHorizon;
     return score;
   }
-  score.lane_change = old_end.lane_id && new_start.lane_id ? std::abs(*new_start.lane_id - *old_end.lane_id) : 0;
+  score.lane_change = lanes_changed(old_end, new_start);
   if (score.lane_change > config.max_lane_change) {
     score.gate = ReentryGate::kLane;
     return score;

@@ -320,8 +320,7 @@ AcceptedSpan accepted_span(const Track& tr) {
   return a;
 }
 
-PieceEnd piece_end(const Track& tr, bool at_start, std::size_t window) {
-  const AcceptedSpan span = accepted_span(tr);
+PieceEnd piece_end(const Track& tr, const AcceptedSpan& span, bool at_start, std::size_t window) {
   const std::size_t lo = span.first, hi = span.last;
   const auto& r = at_start ? tr.rows[lo] : tr.rows[hi];
   PieceEnd e;
@@ -524,11 +523,13 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
   // 3. Discontinuity detection over all filtered pieces at once.
   std::vector<std::size_t> piece_track;
   std::vector<PieceEnd> ends, starts;
+  std::vector<AcceptedSpan> spans;  ///< per piece: its first and last accepted rows
   for (std::size_t i = 0; i < tracks.size(); ++i) {
     if (!tracks[i].filtered) continue;
     piece_track.push_back(i);
-    ends.push_back(piece_end(tracks[i], false, config.link.end_window));
-    starts.push_back(piece_end(tracks[i], true, config.link.end_window));
+    spans.push_back(accepted_span(tracks[i]));
+    ends.push_back(piece_end(tracks[i], spans.back(), false, config.link.end_window));
+    starts.push_back(piece_end(tracks[i], spans.back(), true, config.link.end_window));
   }
   std::vector<Link> links;
   if (config.link.enabled) {
@@ -597,13 +598,13 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
       emitted[piece_track[static_cast<std::size_t>(q)]] = true;
       const std::ptrdiff_t nq = next[static_cast<std::size_t>(q)];
       // A linked end is the last (first) accepted row: the predictions past it go.
-      const AcceptedSpan span = accepted_span(tr);
+      const AcceptedSpan& span = spans[static_cast<std::size_t>(q)];
       const std::size_t first = prev[static_cast<std::size_t>(q)] >= 0 ? span.first : 0;
       const std::size_t last = nq >= 0 ? span.last : tr.rows.size() - 1;
       report.linked_end_outliers_dropped += first + (tr.rows.size() - 1 - last);
       // Where the pieces overlap, the new one's rows stand (the old one was coasting).
       const Track* nt = nq < 0 ? nullptr : &tracks[piece_track[static_cast<std::size_t>(nq)]];
-      const output::OutputRow* next_first = nt == nullptr ? nullptr : &nt->rows[accepted_span(*nt).first];
+      const output::OutputRow* next_first = nt == nullptr ? nullptr : &nt->rows[spans[static_cast<std::size_t>(nq)].first];
       const TimestampNs until = nt == nullptr ? std::numeric_limits<TimestampNs>::max() : next_first->time_ns;
       std::size_t overlapped = 0;
       for (std::size_t k = first; k <= last; ++k) {

@@ -18,6 +18,7 @@ namespace {
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+constexpr std::uint64_t kFirstVehicleId = 10;  // ids of the surrounding vehicles from here (CAV1 = 1, CAV2 = 2)
 
 struct SimVehicle {
   std::uint64_t id = 0;
@@ -59,7 +60,7 @@ GroundTruth generate_ground_truth(const GroundTruthConfig& cfg) {
   if (cfg.lanes < 2 || !(cfg.duration_s > 0) || !(cfg.sample_period_s > 0) || !(cfg.lane_width_m > 0)) {
     throw ConfigError("ground truth: need >= 2 lanes and positive duration, period and lane width");
   }
-  if (10 + static_cast<std::uint64_t>(cfg.lanes) * static_cast<std::uint64_t>(std::max(cfg.vehicles_per_lane, 0)) >=
+  if (kFirstVehicleId + static_cast<std::uint64_t>(cfg.lanes) * static_cast<std::uint64_t>(std::max(cfg.vehicles_per_lane, 0)) >=
       kVisitIdStride) {
     throw ConfigError("ground truth: too many vehicles for the visit id scheme (ids must stay below " +
                       std::to_string(kVisitIdStride) + ")");
@@ -95,7 +96,7 @@ GroundTruth generate_ground_truth(const GroundTruthConfig& cfg) {
   }
   veh.push_back(cav1);
   veh.push_back(cav2);
-  std::uint64_t next_id = 10;
+  std::uint64_t next_id = kFirstVehicleId;
   for (int lane = 1; lane <= cfg.lanes; ++lane) {
     double s = 20.0 + 30.0 * uni(rng);
     for (int i = 0; i < cfg.vehicles_per_lane && s < spread_m; ++i) {
