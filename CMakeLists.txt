@@ -21,6 +21,12 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 option(COOPTRAJ_BUILD_TESTS "Build the test suite" ON)
 option(COOPTRAJ_BUILD_BENCHMARKS "Build the benchmarks" ON)
 
+# Ask for CMake's file API codemodel: tools/layout/check_layout.py reads every
+# target's dependencies from it (the layout_dependency_rules test). CMake answers
+# the queries that exist when it starts: `./run` writes this one before the first
+# configure; a build tree configured by hand has it from its second cmake run.
+file(WRITE ${CMAKE_BINARY_DIR}/.cmake/api/v1/query/client-cooptraj/codemodel-v2 "")
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake /usr/share/cmake/geographiclib)
 include(CoopTrajWarnings)
 include(CoopTrajIdl)
@@ -41,10 +47,12 @@ add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(edge_agent)
 add_subdirectory(fusion_server)
+add_subdirectory(sim)
+add_subdirectory(tools)
 
 # `cmake --install build --prefix /opt/cooptraj`: the programs, and the
 # configs, DDS profiles, scenarios and service units (deploy/systemd) beside them.
-install(TARGETS edge_agent fusion_server cooptraj-sim cooptraj-bag RUNTIME DESTINATION bin)
+install(TARGETS edge_agent fusion_server cooptraj-tools cooptraj-sim cooptraj-bag RUNTIME DESTINATION bin)
 install(DIRECTORY deploy/config deploy/dds deploy/sim deploy/systemd DESTINATION share/cooptraj)
 
 if(COOPTRAJ_BUILD_TESTS)

@@ -25,7 +25,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cooptraj/tracking/hungarian.hpp"
+#include "cooptraj/common/assignment.hpp"
 #include "cooptraj/tracking/kitti.hpp"
 #include "cooptraj/tracking/tracker.hpp"
 

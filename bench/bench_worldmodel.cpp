@@ -24,13 +24,14 @@
 #include <string>
 #include <vector>
 
-#include "cooptraj/worldmodel/freeway.hpp"
+#include "cooptraj/sim/freeway.hpp"
 #include "cooptraj/worldmodel/osm.hpp"
 #include "cooptraj/worldmodel/world_model.hpp"
 
 namespace {
 
 namespace wm = cooptraj::worldmodel;
+namespace sim = cooptraj::sim;
 
 struct QueryPoint {
   double x, y, heading;
@@ -65,7 +66,7 @@ std::vector<QueryPoint> draw_points(const wm::WorldModel& model, std::size_t n) 
 }
 
 const wm::WorldModel& freeway_model() {
-  static const wm::WorldModel model(wm::make_freeway_map(wm::FreewaySpec{}).map);
+  static const wm::WorldModel model(sim::make_freeway_map(sim::FreewaySpec{}).map);
   return model;
 }
 

@@ -2,7 +2,7 @@
 if(TARGET cooptraj::worldmodel)
   cooptraj_add_benchmark(bench_worldmodel
     SOURCES bench_worldmodel.cpp
-    LIBS cooptraj::worldmodel)
+    LIBS cooptraj::worldmodel cooptraj::sim)
   if(DEFINED COOPTRAJ_SHARED_DATA_DIR)
     set(_wm_shared ${COOPTRAJ_SHARED_DATA_DIR})
   else()

@@ -5,8 +5,12 @@
 #   log     - spdlog set-up and rate-limited warnings
 #   dds     - adapter: typed and raw pub/sub over Fast DDS or Cyclone DDS
 #   app     - app layer of the programs: stop signal, shared config sections, main wrapper
+#   bag     - rosbag2 (sqlite3) recording and replay of raw CDR samples (cooptraj-bag)
+#   worldmodel - the map library: Lanelet2 OSM I/O and the world model (topology,
+#             spatial index, lane queries, Frenet); linked by the fusion server and the simulator
 add_subdirectory(core)
 add_subdirectory(geodesy)
+add_subdirectory(worldmodel)
 add_subdirectory(config)
 add_subdirectory(log)
 add_subdirectory(dds)

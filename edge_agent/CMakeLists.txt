@@ -9,7 +9,6 @@
 #   camera    - adapter over OpenCV (V4L2 / video files), JPEG, recording
 #   detection - pure: ROI, ground segmentation, clustering, box fitting (point cloud -> boxes)
 #   cnn_seg   - pure: Apollo-style CNN segmentation (feature map, OpenCV DNN, cell clustering)
-#   sim       - the scenario simulator cooptraj-sim (see sim/CMakeLists.txt)
 add_subdirectory(lib/capture)
 add_subdirectory(lib/lidar)
 add_subdirectory(lib/lidar_io)
@@ -21,7 +20,6 @@ add_subdirectory(lib/camera)
 add_subdirectory(lib/detection)
 add_subdirectory(lib/cnn_seg)
 add_subdirectory(lib/sensor_bag)
-add_subdirectory(sim)
 
 add_library(cooptraj_edge lib/src/scripted_drive.cpp lib/src/frame_builder.cpp lib/src/pose_buffer.cpp
   lib/src/sensor_config.cpp lib/src/detection_stage.cpp)
@@ -32,7 +30,7 @@ target_link_libraries(cooptraj_edge PUBLIC cooptraj::common cooptraj::geodesy co
 cooptraj_set_warnings(cooptraj_edge)
 
 # The agent itself (configuration, scripted and sensor agents) as a library: the
-# edge_agent program runs it over DDS, fusion_server's batch mode runs it offline.
+# edge_agent program runs it over DDS, cooptraj-tools' batch mode runs it offline.
 add_library(cooptraj_edge_agent_runtime STATIC app/edge_agent_app.cpp app/sensor_agent.cpp)
 add_library(cooptraj::edge_agent_runtime ALIAS cooptraj_edge_agent_runtime)
 target_include_directories(cooptraj_edge_agent_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
@@ -40,9 +38,9 @@ target_link_libraries(cooptraj_edge_agent_runtime PUBLIC cooptraj::edge cooptraj
   cooptraj::gnss_io cooptraj_can_io cooptraj::can cooptraj::detection cooptraj::sensor_bag)
 cooptraj_set_warnings(cooptraj_edge_agent_runtime)
 
+# detect-eval is handed over to cooptraj-tools (tools/): the agent links no simulator.
 add_executable(edge_agent app/main.cpp app/cmd_run.cpp
-  app/cmd_decode_lidar.cpp app/cmd_decode_gnss.cpp app/cmd_decode_can.cpp app/cmd_detect.cpp
-  app/cmd_detect_eval.cpp)
+  app/cmd_decode_lidar.cpp app/cmd_decode_gnss.cpp app/cmd_decode_can.cpp app/cmd_detect.cpp)
 target_link_libraries(edge_agent PRIVATE cooptraj::edge_agent_runtime cooptraj::edge cooptraj::app cooptraj::lidar_io
-  cooptraj::gnss_io cooptraj_can_io cooptraj::can cooptraj::detection cooptraj::sim CLI11::CLI11)
+  cooptraj::gnss_io cooptraj_can_io cooptraj::can cooptraj::detection CLI11::CLI11)
 cooptraj_set_warnings(edge_agent)

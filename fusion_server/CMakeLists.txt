@@ -2,9 +2,7 @@
 # One module per folder under lib/ (each with its own CMakeLists.txt).
 add_subdirectory(lib/output)
 add_subdirectory(lib/tracking)
-add_subdirectory(lib/metrics)
 add_subdirectory(lib/pipeline)
-add_subdirectory(lib/worldmodel)
 add_subdirectory(lib/postprocess)
 add_subdirectory(lib/engine)
 add_library(cooptraj_fusion lib/src/agent_registry.cpp lib/src/detection_table.cpp)
@@ -13,10 +11,17 @@ target_include_directories(cooptraj_fusion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/li
 target_link_libraries(cooptraj_fusion PUBLIC cooptraj::common)
 cooptraj_set_warnings(cooptraj_fusion)
 
-add_executable(fusion_server app/main.cpp app/cmd_run.cpp app/fusion_server_app.cpp app/rotating_file.cpp
-  app/cmd_track_kitti.cpp app/cmd_eval.cpp app/cmd_frenet.cpp app/cmd_postprocess.cpp app/cmd_postprocess_eval.cpp
-  app/road_frame_loader.cpp app/tick_writer.cpp app/batch.cpp app/cmd_batch.cpp app/cmd_compare.cpp)
-target_link_libraries(fusion_server PRIVATE cooptraj::fusion cooptraj::engine cooptraj::tracking cooptraj::metrics
-  cooptraj::worldmodel cooptraj::postprocess cooptraj::app cooptraj::bag cooptraj::edge_agent_runtime
-  nlohmann_json::nlohmann_json CLI11::CLI11)
+# The daemon itself (configuration, DDS in, engine, tables out) as a library: the
+# fusion_server program runs it live, cooptraj-tools' batch mode runs it offline.
+add_library(cooptraj_server_runtime STATIC app/fusion_server_app.cpp app/rotating_file.cpp app/tick_writer.cpp)
+add_library(cooptraj::server_runtime ALIAS cooptraj_server_runtime)
+target_include_directories(cooptraj_server_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
+target_link_libraries(cooptraj_server_runtime PUBLIC cooptraj::fusion cooptraj::engine cooptraj::tracking
+  cooptraj::worldmodel cooptraj::app PRIVATE nlohmann_json::nlohmann_json)
+cooptraj_set_warnings(cooptraj_server_runtime)
+
+# The deployed daemon: `run` only; the offline subcommands are handed over to
+# cooptraj-tools (tools/), so this links no PCL, OpenCV, ROS 1 or simulator.
+add_executable(fusion_server app/main.cpp app/cmd_run.cpp)
+target_link_libraries(fusion_server PRIVATE cooptraj::server_runtime cooptraj::app CLI11::CLI11)
 cooptraj_set_warnings(fusion_server)

@@ -5,6 +5,7 @@ add_library(cooptraj_common
   src/oriented_box.cpp
   src/messages.cpp
   src/assignment.cpp
+  src/csv.cpp
   src/stamp_source.cpp)
 add_library(cooptraj::common ALIAS cooptraj_common)
 target_include_directories(cooptraj_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -169,7 +169,7 @@ int run_decode_can(const DecodeCanOptions& o) {
 
 }  // namespace
 
-SubcommandAction add_decode_can_command(CLI::App& parent) {
+app::SubcommandAction add_decode_can_command(CLI::App& parent) {
   CLI::App* cmd =
       parent.add_subcommand("decode-can", "decode a candump -l log with a DBC into CSV (one row per signal)");
   auto o = std::make_shared<DecodeCanOptions>();

@@ -268,7 +268,7 @@ int run_decode_gnss(const Options& o) {
 
 }  // namespace
 
-SubcommandAction add_decode_gnss_command(CLI::App& parent) {
+app::SubcommandAction add_decode_gnss_command(CLI::App& parent) {
   auto o = std::make_shared<Options>();
   CLI::App* cmd = parent.add_subcommand(
       "decode-gnss", "decode NovAtel / NMEA logs and captures, INS CSV or ROS 1 NavSatFix bags to one CSV row per solution");

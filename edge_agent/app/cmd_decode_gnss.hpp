@@ -1,9 +1,9 @@
 #pragma once
-#include "subcommand.hpp"
+#include "cooptraj/app/subcommands.hpp"
 
 namespace cooptraj::edge {
 /// The `decode-gnss` subcommand: NovAtel / NMEA logs and captures (raw file,
 /// pcap / pcapng), INS CSV exports and ROS 1 NavSatFix bags to one CSV row
 /// per solution.
-SubcommandAction add_decode_gnss_command(CLI::App& parent);
+app::SubcommandAction add_decode_gnss_command(CLI::App& parent);
 }  // namespace cooptraj::edge

@@ -143,7 +143,7 @@ int decode_packets(const DecodeLidarOptions& o, lidar::VelodyneModel model, lida
 
 }  // namespace
 
-SubcommandAction add_decode_lidar_command(CLI::App& parent) {
+app::SubcommandAction add_decode_lidar_command(CLI::App& parent) {
   CLI::App* cmd = parent.add_subcommand(
       "decode-lidar", "decode Velodyne packets (pcap/pcapng, rosbag2 VelodyneScan) or a ROS 1 PointCloud2 bag "
                       "into one PCD per rotation");

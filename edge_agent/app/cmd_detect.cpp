@@ -242,7 +242,7 @@ int run_detect(const DetectOptions& o) {
 
 }  // namespace
 
-SubcommandAction add_detect_command(CLI::App& parent) {
+app::SubcommandAction add_detect_command(CLI::App& parent) {
   CLI::App* cmd = parent.add_subcommand(
       "detect", "detect objects (3D boxes) in a LiDAR recording: pcap/pcapng, rosbag2 VelodyneScan, ROS 1 "
                 "PointCloud2 bag, PCD or KITTI .bin (one frame) or a folder of PCD/.bin; one CSV row per box");

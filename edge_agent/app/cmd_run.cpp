@@ -8,7 +8,7 @@
 
 namespace cooptraj::edge {
 
-SubcommandAction add_run_options(CLI::App& app) {
+app::SubcommandAction add_run_options(CLI::App& app) {
   struct Options {
     std::string config_path;
     std::vector<std::string> overrides;
@@ -27,7 +27,7 @@ SubcommandAction add_run_options(CLI::App& app) {
   };
 }
 
-SubcommandAction add_run_command(CLI::App& parent) {
+app::SubcommandAction add_run_command(CLI::App& parent) {
   CLI::App* run = parent.add_subcommand("run", "run the agent: publish over DDS (the default without a subcommand)");
   return add_run_options(*run);
 }

@@ -1,21 +1,22 @@
-// edge_agent: an agent's detections, ego state and status over DDS, and its offline tools.
+// edge_agent: an agent's detections, ego state and status over DDS, and its sensor diagnostics.
 //   edge_agent [run] -c FILE [--set k=v]...   the agent
-//   edge_agent decode-lidar | decode-gnss | decode-can ...   offline decoding tools
+//   edge_agent decode-lidar | decode-gnss | decode-can ...   offline decoding through the agent's drivers
 //   edge_agent detect --input FILE --out FILE.csv          offline LiDAR object detection
-//   edge_agent detect-eval --sim DIR --agent ID --detections FILE.csv   its accuracy on a simulated drive
+// `edge_agent detect-eval ...` (accuracy against a simulated drive's truth) is served
+// by cooptraj-tools, so the agent links neither the simulator nor the evaluation.
 
 #include "cmd_decode_can.hpp"
 #include "cmd_decode_gnss.hpp"
 #include "cmd_decode_lidar.hpp"
 #include "cmd_detect.hpp"
-#include "cmd_detect_eval.hpp"
 #include "cmd_run.hpp"
 #include "cooptraj/app/app.hpp"
 #include "cooptraj/app/subcommands.hpp"
 
 namespace {
 
-using cooptraj::edge::SubcommandFactory;
+using cooptraj::app::HandedOverCommand;
+using cooptraj::app::SubcommandFactory;
 
 constexpr SubcommandFactory kSubcommands[] = {
     cooptraj::edge::add_run_command,
@@ -23,8 +24,9 @@ constexpr SubcommandFactory kSubcommands[] = {
     cooptraj::edge::add_decode_gnss_command,
     cooptraj::edge::add_decode_can_command,
     cooptraj::edge::add_detect_command,
-    cooptraj::edge::add_detect_eval_command,
 };
+
+constexpr HandedOverCommand kTools[] = {{"detect-eval", "cooptraj-tools"}};
 
 }  // namespace
 
@@ -32,6 +34,6 @@ int main(int argc, char** argv) {
   return cooptraj::app::run_main("edge_agent", [&] {
     return cooptraj::app::run_subcommands(argc, argv,
                                           "CoopTraj edge agent: detections, ego state and status of one CAV or RSU over DDS",
-                                          cooptraj::edge::add_run_options, kSubcommands);
+                                          cooptraj::edge::add_run_options, kSubcommands, kTools);
   });
 }

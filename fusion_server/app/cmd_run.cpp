@@ -7,7 +7,7 @@
 
 namespace cooptraj::fusion {
 
-SubcommandAction add_run_options(CLI::App& app) {
+app::SubcommandAction add_run_options(CLI::App& app) {
   struct Options {
     std::string config_path;
     std::vector<std::string> overrides;
@@ -25,7 +25,7 @@ SubcommandAction add_run_options(CLI::App& app) {
   };
 }
 
-SubcommandAction add_run_command(CLI::App& parent) {
+app::SubcommandAction add_run_command(CLI::App& parent) {
   CLI::App* run = parent.add_subcommand("run", "run the fusion daemon (the default without a subcommand)");
   return add_run_options(*run);
 }

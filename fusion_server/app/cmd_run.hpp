@@ -1,9 +1,9 @@
 #pragma once
-#include "subcommand.hpp"
+#include "cooptraj/app/subcommands.hpp"
 
 namespace cooptraj::fusion {
 /// Adds -c/--config and -s/--set to `app` for the daemon; the action runs it.
-SubcommandAction add_run_options(CLI::App& app);
+app::SubcommandAction add_run_options(CLI::App& app);
 /// The `run` subcommand.
-SubcommandAction add_run_command(CLI::App& parent);
+app::SubcommandAction add_run_command(CLI::App& parent);
 }  // namespace cooptraj::fusion

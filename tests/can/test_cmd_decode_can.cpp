@@ -39,7 +39,7 @@ class DecodeCanCommand : public ::testing::Test {
 
   int run(std::vector<std::string> args) {
     CLI::App app{"test"};
-    SubcommandAction action = add_decode_can_command(app);
+    app::SubcommandAction action = add_decode_can_command(app);
     std::vector<std::string> argv_text = {"edge_agent"};
     argv_text.insert(argv_text.end(), args.begin(), args.end());
     std::vector<char*> argv;

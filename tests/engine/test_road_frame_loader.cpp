@@ -7,7 +7,7 @@
 #include <fstream>
 
 #include "cooptraj/common/error.hpp"
-#include "cooptraj/worldmodel/freeway.hpp"
+#include "cooptraj/sim/freeway.hpp"
 #include "cooptraj/worldmodel/osm.hpp"
 #include "road_frame_loader.hpp"
 
@@ -15,9 +15,9 @@ namespace cooptraj::fusion {
 namespace {
 
 TEST(RoadFrameLoader, GeneratedFreewayFileGivesLanesAndFrenetInTheTablesFrame) {
-  worldmodel::FreewaySpec spec;
+  sim::FreewaySpec spec;
   spec.on_ramp = false;
-  const worldmodel::FreewayMap freeway = worldmodel::make_freeway_map(spec);
+  const sim::FreewayMap freeway = sim::make_freeway_map(spec);
   geodesy::MapFrameConfig frame_config;
   frame_config.origin = {34.0689, -118.4452, 0.0};
   const geodesy::MapFrame frame(frame_config);
@@ -27,7 +27,7 @@ TEST(RoadFrameLoader, GeneratedFreewayFileGivesLanesAndFrenetInTheTablesFrame) {
     worldmodel::write_osm(freeway.map, out, frame);
   }
   const auto road = load_road_frame(path, frame_config);
-  const worldmodel::FreewayGeometry geometry(spec);
+  const sim::FreewayGeometry geometry(spec);
   const auto p = geometry.at(250.0, geometry.lane_centre_offset_m(2));
   const auto f = road->to_frenet(p.x_m, p.y_m, p.heading_rad);
   ASSERT_TRUE(f.has_value());

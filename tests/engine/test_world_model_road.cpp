@@ -8,7 +8,7 @@
 
 #include "cooptraj/engine/row_builder.hpp"
 #include "cooptraj/engine/world_model_road.hpp"
-#include "cooptraj/worldmodel/freeway.hpp"
+#include "cooptraj/sim/freeway.hpp"
 
 namespace cooptraj::engine {
 namespace {
@@ -16,15 +16,15 @@ namespace {
 class WorldModelRoadTest : public ::testing::Test {
  protected:
   WorldModelRoadTest()
-      : geometry_(spec()), model_(worldmodel::make_freeway_map(spec()).map), road_(model_) {}
+      : geometry_(spec()), model_(sim::make_freeway_map(spec()).map), road_(model_) {}
 
-  static worldmodel::FreewaySpec spec() {
-    worldmodel::FreewaySpec s;
+  static sim::FreewaySpec spec() {
+    sim::FreewaySpec s;
     s.on_ramp = false;
     return s;
   }
 
-  worldmodel::FreewayGeometry geometry_;
+  sim::FreewayGeometry geometry_;
   worldmodel::WorldModel model_;
   WorldModelRoad road_;
 };

@@ -4,9 +4,9 @@ cooptraj_add_unit_test(test_postprocess
   SOURCES test_kalman.cpp test_linking.cpp test_reconstruction.cpp test_pipeline.cpp
   LIBS cooptraj::postprocess cooptraj::config Eigen3::Eigen)
 cooptraj_add_unit_test(test_postprocess_cli
-  SOURCES test_cli.cpp ${PROJECT_SOURCE_DIR}/fusion_server/app/cmd_postprocess.cpp
+  SOURCES test_cli.cpp ${PROJECT_SOURCE_DIR}/tools/app/cmd_postprocess.cpp
   LIBS cooptraj::postprocess cooptraj::config cooptraj::geodesy cooptraj::app nlohmann_json::nlohmann_json CLI11::CLI11)
-target_include_directories(test_postprocess_cli PRIVATE ${PROJECT_SOURCE_DIR}/fusion_server/app)
+target_include_directories(test_postprocess_cli PRIVATE ${PROJECT_SOURCE_DIR}/tools/app)
 cooptraj_add_integration_test(test_postprocess_eval
   SOURCES test_evaluation.cpp
   LIBS cooptraj::postprocess

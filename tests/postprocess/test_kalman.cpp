@@ -6,6 +6,7 @@
 #include <numbers>
 #include <random>
 
+#include "cooptraj/common/angles.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/postprocess/kalman.hpp"
 
@@ -20,7 +21,7 @@ std::vector<MapMeasurement> constant_turn(std::size_t n, double v, double omega)
   double x = 10, y = -5, h = 0.3;
   const double dt = 0.1;
   for (std::size_t k = 0; k < n; ++k) {
-    out.push_back({kT0 + static_cast<TimestampNs>(k) * 100 * kNsPerMs, x, y, wrap_to_pi(h), v});
+    out.push_back({kT0 + static_cast<TimestampNs>(k) * 100 * kNsPerMs, x, y, wrap_angle(h), v});
     const double h1 = h + omega * dt;
     x += v / omega * (std::sin(h1) - std::sin(h));
     y += v / omega * (-std::cos(h1) + std::cos(h));
@@ -36,7 +37,7 @@ std::vector<MapMeasurement> add_noise(std::vector<MapMeasurement> m, double pos,
   for (auto& s : m) {
     s.x_m += pos * g(rng);
     s.y_m += pos * g(rng);
-    s.heading_rad = wrap_to_pi(s.heading_rad + head * g(rng));
+    s.heading_rad = wrap_angle(s.heading_rad + head * g(rng));
     s.speed_mps += speed * g(rng);
   }
   return m;
@@ -148,7 +149,7 @@ TEST(KalmanMap, HeadingStaysContinuousAcrossPlusMinusPi) {
   std::vector<MapMeasurement> m;
   for (int k = 0; k < 100; ++k) {
     const double h = std::numbers::pi + (k % 2 == 0 ? -0.01 : 0.01);
-    m.push_back({kT0 + k * 100 * kNsPerMs, -2.0 * k, 0.0, wrap_to_pi(h), 20.0});
+    m.push_back({kT0 + k * 100 * kNsPerMs, -2.0 * k, 0.0, wrap_angle(h), 20.0});
   }
   const auto r = smooth_map_track(m, MapNoise{0.05, 0.02, 0.05}, FilterConfig{});
   EXPECT_EQ(std::count(r.outlier.begin(), r.outlier.end(), true), 0);
@@ -162,8 +163,8 @@ TEST(Angles, UnwrapMakesSequencesContinuous) {
   const auto u = unwrap_angles(a);
   for (std::size_t k = 1; k < u.size(); ++k) EXPECT_LE(std::abs(u[k] - u[k - 1]), std::numbers::pi);
   EXPECT_NEAR(u[1], -3.1 + 2 * std::numbers::pi, 1e-12);
-  EXPECT_NEAR(wrap_to_pi(3 * std::numbers::pi), std::numbers::pi, 1e-12);
-  EXPECT_NEAR(wrap_to_pi(-std::numbers::pi), std::numbers::pi, 1e-12);
+  EXPECT_NEAR(wrap_angle(3 * std::numbers::pi), std::numbers::pi, 1e-12);
+  EXPECT_NEAR(wrap_angle(-std::numbers::pi), std::numbers::pi, 1e-12);
 }
 
 TEST(NoiseEstimate, RecoversSigmaDespiteOutliersAndCurvature) {

@@ -1,10 +1,15 @@
 # Scenario files, traffic model, world and truth of the simulator.
 cooptraj_add_unit_test(test_sim_core
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_scenario.cpp ${CMAKE_CURRENT_LIST_DIR}/test_traffic.cpp
-          ${CMAKE_CURRENT_LIST_DIR}/test_detection_eval.cpp
   LIBS cooptraj::sim)
+
+# The generated freeway against its analytic geometry, through the world model.
+cooptraj_add_unit_test(test_sim_freeway
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_freeway.cpp
+  LIBS cooptraj::sim cooptraj::worldmodel)
+target_include_directories(test_sim_freeway PRIVATE ${PROJECT_SOURCE_DIR}/tests/worldmodel)
 cooptraj_add_integration_test(test_sim_program
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_sim_program.cpp
   LIBS cooptraj::metrics cooptraj::capture cooptraj::lidar_io yaml-cpp nlohmann_json::nlohmann_json
   TIMEOUT 300)
-add_dependencies(test_sim_program cooptraj-sim edge_agent)
+add_dependencies(test_sim_program cooptraj-sim edge_agent cooptraj-tools)

@@ -48,7 +48,7 @@ TEST(SimDecodeCan, EdgeAgentDecodesASimulatedFordDriveWithTheShippedDbc) {
     }
   }
   CLI::App app{"test"};
-  edge::SubcommandAction action = edge::add_decode_can_command(app);
+  app::SubcommandAction action = edge::add_decode_can_command(app);
   std::vector<std::string> args = {"edge_agent", "decode-can", "--input", (dir / "cav2.candump").string(), "--dbc",
                                    dbc_path, "--out", (dir / "cav2.csv").string()};
   std::vector<char*> argv;

@@ -11,14 +11,14 @@ namespace {
 
 struct TrafficRun {
   ScenarioSpec spec;
-  std::unique_ptr<worldmodel::FreewayGeometry> road;
+  std::unique_ptr<sim::FreewayGeometry> road;
   std::unique_ptr<TrafficModel> traffic;
 };
 
 TrafficRun make_run(const std::string& yaml = "") {
   TrafficRun r;
   r.spec = parse_scenario(yaml, "test.yaml");
-  r.road = std::make_unique<worldmodel::FreewayGeometry>(r.spec.road.freeway);
+  r.road = std::make_unique<sim::FreewayGeometry>(r.spec.road.freeway);
   r.traffic = std::make_unique<TrafficModel>(r.spec, *r.road);
   return r;
 }
@@ -101,7 +101,7 @@ TEST(Traffic, VehiclesStayOnTheRoadAndHeadingFollowsIt) {
   advance(r, 30);
   for (const Vehicle& v : r.traffic->vehicles()) {
     if (v.on_ramp_entry) continue;
-    const worldmodel::FreewayPose road = r.road->at(v.u_m, v.offset_m);
+    const sim::FreewayPose road = r.road->at(v.u_m, v.offset_m);
     EXPECT_NEAR(road.x_m, v.x_m, 1e-6);
     double dh = std::remainder(v.yaw_rad - road.heading_rad, 2 * M_PI);
     EXPECT_LT(std::abs(dh), 0.15) << v.id;

@@ -31,4 +31,4 @@ cooptraj_add_test(test_batch LABEL system
   LIBS cooptraj::dds nlohmann_json::nlohmann_json
   TIMEOUT 240)
 target_include_directories(test_batch PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
-add_dependencies(test_batch edge_agent fusion_server cooptraj-sim cooptraj-bag)
+add_dependencies(test_batch edge_agent fusion_server cooptraj-tools cooptraj-sim cooptraj-bag)

@@ -1,4 +1,4 @@
 # Tests of the tracker module (fusion_server/lib/tracking).
 cooptraj_add_unit_test(test_tracking
-  SOURCES test_hungarian.cpp test_motion_model.cpp test_tracker.cpp test_kitti.cpp
+  SOURCES test_motion_model.cpp test_tracker.cpp test_kitti.cpp
   LIBS cooptraj::tracking cooptraj::config)

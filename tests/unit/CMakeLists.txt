@@ -1,4 +1,5 @@
-cooptraj_add_unit_test(test_geometry SOURCES test_geometry.cpp LIBS cooptraj::common)
+cooptraj_add_unit_test(test_geometry SOURCES test_geometry.cpp test_angles.cpp test_csv.cpp LIBS cooptraj::common)
+cooptraj_add_unit_test(test_assignment SOURCES test_assignment.cpp test_min_cost_assignment.cpp LIBS cooptraj::common)
 cooptraj_add_unit_test(test_oriented_box SOURCES test_oriented_box.cpp LIBS cooptraj::common)
 cooptraj_add_unit_test(test_geodesy SOURCES test_geodesy.cpp LIBS cooptraj::geodesy)
 cooptraj_add_unit_test(test_config SOURCES test_config.cpp LIBS cooptraj::config)

@@ -1,12 +1,12 @@
 # World model tests: ASCII-art maps, real Lanelet2 maps from ../shared/data
 # (skipped visibly when absent), malformed maps, topology, Frenet, the
-# generated freeway against its analytic geometry, and the frenet subcommand.
+# and the frenet subcommand (on the simulator's generated freeway).
 cooptraj_add_unit_test(test_worldmodel
-  SOURCES test_osm_loading.cpp test_topology.cpp test_frenet.cpp test_freeway.cpp test_real_maps.cpp
+  SOURCES test_osm_loading.cpp test_topology.cpp test_frenet.cpp test_real_maps.cpp
   LIBS cooptraj::worldmodel)
 
 # The `fusion_server frenet` subcommand, run in-process on files in a temp directory.
 cooptraj_add_unit_test(test_cmd_frenet
-  SOURCES test_cmd_frenet.cpp ${PROJECT_SOURCE_DIR}/fusion_server/app/cmd_frenet.cpp
-  LIBS cooptraj::worldmodel cooptraj::app CLI11::CLI11)
-target_include_directories(test_cmd_frenet PRIVATE ${PROJECT_SOURCE_DIR}/fusion_server/app)
+  SOURCES test_cmd_frenet.cpp ${PROJECT_SOURCE_DIR}/tools/app/cmd_frenet.cpp
+  LIBS cooptraj::worldmodel cooptraj::sim cooptraj::app CLI11::CLI11)
+target_include_directories(test_cmd_frenet PRIVATE ${PROJECT_SOURCE_DIR}/tools/app)

@@ -12,7 +12,7 @@
 
 #include "cmd_frenet.hpp"
 #include "cooptraj/common/error.hpp"
-#include "cooptraj/worldmodel/freeway.hpp"
+#include "cooptraj/sim/freeway.hpp"
 #include "cooptraj/worldmodel/osm.hpp"
 
 namespace cooptraj::fusion {
@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 
 int run_cli(std::vector<std::string> args) {
   CLI::App app{"test"};
-  const SubcommandAction action = add_frenet_command(app);
+  const app::SubcommandAction action = add_frenet_command(app);
   std::vector<const char*> argv{"fusion_server"};
   for (const std::string& a : args) argv.push_back(a.c_str());
   app.parse(static_cast<int>(argv.size()), argv.data());
@@ -54,26 +54,26 @@ class FrenetCommand : public ::testing::Test {
     frame_.origin = {34.0689, -118.4452, 0.0};
     spec_.start_heading_rad = 0.2;
     std::ofstream map(dir_ / "freeway.osm");
-    wm::write_osm(wm::make_freeway_map(spec_).map, map, geodesy::MapFrame(frame_));
+    wm::write_osm(sim::make_freeway_map(spec_).map, map, geodesy::MapFrame(frame_));
   }
   void TearDown() override { fs::remove_all(dir_); }
 
   fs::path dir_;
   geodesy::MapFrameConfig frame_;
-  wm::FreewaySpec spec_;
+  sim::FreewaySpec spec_;
 };
 
 TEST_F(FrenetCommand, MapFramePointsGetLaneletLaneAndFrenetColumns) {
-  const wm::FreewayGeometry geo(spec_);
+  const sim::FreewayGeometry geo(spec_);
   {
     std::ofstream in(dir_ / "in.csv");
     in << "id,x,y,heading\n";
-    const wm::FreewayPose a = geo.at(50, geo.lane_centre_offset_m(2) + 0.4);
+    const sim::FreewayPose a = geo.at(50, geo.lane_centre_offset_m(2) + 0.4);
     in << "a," << std::setprecision(12) << a.x_m << ',' << a.y_m << ',' << a.heading_rad << '\n';
-    const wm::FreewayPose b = geo.at(900, geo.lane_centre_offset_m(1));
+    const sim::FreewayPose b = geo.at(900, geo.lane_centre_offset_m(1));
     in << "b," << b.x_m << ',' << b.y_m << ",\n";
     in << "bad,abc,1,0\n";
-    const wm::FreewayPose c = geo.at(300, -30);  // 30 m left of the road: off road
+    const sim::FreewayPose c = geo.at(300, -30);  // 30 m left of the road: off road
     in << "c," << c.x_m << ',' << c.y_m << ",0\n";
   }
   ASSERT_EQ(run_cli({"frenet", "--map", (dir_ / "freeway.osm").string(), "--points", (dir_ / "in.csv").string(),
@@ -98,9 +98,9 @@ TEST_F(FrenetCommand, MapFramePointsGetLaneletLaneAndFrenetColumns) {
 }
 
 TEST_F(FrenetCommand, LatLonInputUsesTheMapFrame) {
-  const wm::FreewayGeometry geo(spec_);
+  const sim::FreewayGeometry geo(spec_);
   const geodesy::MapFrame frame(frame_);
-  const wm::FreewayPose p = geo.at(120, geo.lane_centre_offset_m(3) - 0.5);
+  const sim::FreewayPose p = geo.at(120, geo.lane_centre_offset_m(3) - 0.5);
   const geodesy::GeoPoint g = frame.to_geo(Eigen::Vector3d(p.x_m, p.y_m, 0));
   {
     std::ofstream in(dir_ / "in.csv");

@@ -76,16 +76,6 @@ Eigen::Vector3d transform_point(const Pose& T_dst_src, const Eigen::Vector3d& p_
   return T_dst_src * p_src;
 }
 
-double wrap_angle(double angle_rad) {
-  if (!std::isfinite(angle_rad)) return std::numeric_limits<double>::quiet_NaN();
-  constexpr double kPi = std::numbers::pi;
-  constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  if (angle_rad > -kPi && angle_rad <= kPi) return angle_rad;  // common case, exact
-  double wrapped = std::fmod(angle_rad + kPi, kTwoPi);  // in (-2pi, 2pi)
-  if (wrapped <= 0.0) wrapped += kTwoPi;                 // in (0, 2pi]
-  return wrapped - kPi;                                  // in (-pi, pi]
-}
-
 double yaw_in_frame(const Pose& T_dst_src, double yaw_src) {
   const Eigen::Matrix3d R = T_dst_src.linear();
   const Eigen::Vector3d axis_dst = R * Eigen::Vector3d(std::cos(yaw_src), std::sin(yaw_src), 0.0);

@@ -5,13 +5,10 @@
 #include <numbers>
 #include <string>
 
+#include "cooptraj/common/angles.hpp"
+
 namespace cooptraj::edge {
 namespace {
-
-double wrap_pi(double a) noexcept {
-  a = std::remainder(a, 2.0 * std::numbers::pi);
-  return a <= -std::numbers::pi ? a + 2.0 * std::numbers::pi : a;
-}
 
 bool finite(const Pose3D& p) noexcept {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(p.roll) &&
@@ -27,7 +24,7 @@ Pose3D interpolate_pose(const Pose3D& a, const Pose3D& b, double f) noexcept {
   p.z = a.z + f * (b.z - a.z);
   p.roll = a.roll + f * (b.roll - a.roll);
   p.pitch = a.pitch + f * (b.pitch - a.pitch);
-  p.yaw = wrap_pi(a.yaw + f * wrap_pi(b.yaw - a.yaw));
+  p.yaw = wrap_angle(a.yaw + f * wrap_angle(b.yaw - a.yaw));
   return p;
 }
 

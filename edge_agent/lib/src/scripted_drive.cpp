@@ -5,6 +5,8 @@
 #include <optional>
 #include <string>
 
+#include "cooptraj/common/csv.hpp"
+
 namespace cooptraj::edge {
 namespace {
 
@@ -19,24 +21,9 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> fields;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return fields;
-}
-
 std::optional<double> finite_number(std::string_view text) {
   double value = 0;
-  const auto* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  if (ec != std::errc() || ptr != end || !std::isfinite(value)) return std::nullopt;
-  return value;
+  return parse_csv_number(text, value) ? std::optional<double>(value) : std::nullopt;
 }
 
 class Parser {
@@ -50,7 +37,7 @@ class Parser {
     if (text.empty()) return;
     ++report_.records;
     line_ = line_number;
-    const auto fields = split(text);
+    const std::vector<std::string> fields = split_csv(text);
     if (fields[0] == "ego") {
       ego(fields);
     } else if (fields[0] == "box") {
@@ -63,7 +50,7 @@ class Parser {
   std::vector<ScriptedFrame> take() { return std::move(frames_); }
 
  private:
-  bool numbers(const std::vector<std::string_view>& fields, std::size_t expected, std::size_t numeric_end,
+  bool numbers(const std::vector<std::string>& fields, std::size_t expected, std::size_t numeric_end,
                std::vector<double>& out) {
     if (fields.size() != expected) {
       skip(std::string(fields[0]) + " record has " + std::to_string(fields.size()) + " fields, expected " +
@@ -82,7 +69,7 @@ class Parser {
     return true;
   }
 
-  void ego(const std::vector<std::string_view>& fields) {
+  void ego(const std::vector<std::string>& fields) {
     // Any ego record closes the open frame: boxes after a bad one must not
     // join the previous frame.
     current_open_ = false;
@@ -108,7 +95,7 @@ class Parser {
     current_open_ = true;
   }
 
-  void box(const std::vector<std::string_view>& fields) {
+  void box(const std::vector<std::string>& fields) {
     std::vector<double> v;
     if (!numbers(fields, kBoxFields, 10, v)) return;
     if (!current_open_ || frames_.empty() || from_seconds(v[0]) != frames_.back().t_ns) {

@@ -10,7 +10,6 @@ add_library(cooptraj_pipeline
   src/config_bind.cpp)
 add_library(cooptraj::pipeline ALIAS cooptraj_pipeline)
 target_include_directories(cooptraj_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# Header-only contract types (Detection / DetectionBatch); cooptraj_tracking itself is not linked.
-target_include_directories(cooptraj_pipeline PUBLIC ${PROJECT_SOURCE_DIR}/fusion_server/lib/tracking/include)
-target_link_libraries(cooptraj_pipeline PUBLIC cooptraj::common cooptraj::config)
+# tracking: the contract types it hands the tracker (cooptraj/tracking/types.hpp: Detection, DetectionBatch).
+target_link_libraries(cooptraj_pipeline PUBLIC cooptraj::common cooptraj::config cooptraj::tracking)
 cooptraj_set_warnings(cooptraj_pipeline)

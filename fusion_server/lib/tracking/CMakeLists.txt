@@ -1,7 +1,6 @@
 # cooptraj_tracking: the pure multi-object tracker (Kalman filter, Hungarian
 # association, track management) and the KITTI tracking formats.
 add_library(cooptraj_tracking
-  src/hungarian.cpp
   src/motion_model.cpp
   src/tracker.cpp
   src/tracker_config.cpp

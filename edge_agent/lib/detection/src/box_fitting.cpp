@@ -10,13 +10,12 @@
 #include <limits>
 #include <numbers>
 
+#include "cooptraj/common/angles.hpp"
 #include "cooptraj/common/error.hpp"
 #include "fast_math.hpp"
 
 namespace cooptraj::detection {
 namespace {
-
-using detail::wrap_half_pi;
 
 double cross(Point2 o, Point2 a, Point2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
 double dot(Point2 a, Point2 b) { return a.x * b.x + a.y * b.y; }
@@ -213,7 +212,7 @@ std::optional<Rectangle> min_area_rectangle(std::span<const Point2> hull) {
   if (n == 2) {
     const Point2 d = sub(hull[1], hull[0]);
     return Rectangle{{(hull[0].x + hull[1].x) / 2, (hull[0].y + hull[1].y) / 2},
-                     wrap_half_pi(std::atan2(d.y, d.x)), std::sqrt(dot(d, d)), 0.0};
+                     wrap_axis_angle(std::atan2(d.y, d.x)), std::sqrt(dot(d, d)), 0.0};
   }
   // Rotating calipers: for each edge i the far point k (across the edge) and
   // the extreme points j (max along the edge) and m (min) move forward only.
@@ -255,7 +254,7 @@ std::optional<Rectangle> min_area_rectangle(std::span<const Point2> hull) {
     std::swap(best.width, best.length);
     best.heading += std::numbers::pi / 2;
   }
-  best.heading = wrap_half_pi(best.heading);
+  best.heading = wrap_axis_angle(best.heading);
   return best;
 }
 
@@ -317,7 +316,7 @@ double three_point_heading(std::span<const Point2> hull, std::span<const Point2>
   // The direction of the leg refined by the principal axis of its supporting
   // points (the hull points alone carry the range noise of single returns);
   // only for a leg long against the support band.
-  if (std::sqrt(dist2(a, b)) <= 4 * support_distance_m) return wrap_half_pi(heading);
+  if (std::sqrt(dist2(a, b)) <= 4 * support_distance_m) return wrap_axis_angle(heading);
   double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
   for (const auto& p : points) {
     if (segment_distance2(p, a, b) > tol2) continue;
@@ -337,7 +336,7 @@ double three_point_heading(std::span<const Point2> hull, std::span<const Point2>
     const double cyy = syy - sy * sy / n;
     heading = 0.5 * std::atan2(2 * cxy, cxx - cyy);
   }
-  return wrap_half_pi(heading);
+  return wrap_axis_angle(heading);
 }
 
 double lshape_heading(std::span<const Point2> points, double angle_step_rad, double min_distance_m) {
@@ -374,7 +373,7 @@ double lshape_heading(std::span<const Point2> points, double angle_step_rad, dou
       best_theta = theta;
     }
   }
-  return wrap_half_pi(best_theta);
+  return wrap_axis_angle(best_theta);
 }
 
 Rectangle enclosing_rectangle(std::span<const Point2> points, double heading) {
@@ -521,11 +520,11 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
   if (length_along_u) {
     box.length = u_hi - u_lo;
     box.width = v_hi - v_lo;
-    box.yaw = wrap_half_pi(heading);
+    box.yaw = wrap_axis_angle(heading);
   } else {
     box.length = v_hi - v_lo;
     box.width = u_hi - u_lo;
-    box.yaw = wrap_half_pi(heading + std::numbers::pi / 2);
+    box.yaw = wrap_axis_angle(heading + std::numbers::pi / 2);
   }
   box.class_label = cls;
   box.point_count = static_cast<std::uint32_t>(cluster.size());

@@ -22,13 +22,4 @@ inline float fast_atan2(float y, float x) noexcept {
   return r;
 }
 
-/// Wraps an angle to (-pi/2, pi/2] (a box heading is defined modulo pi).
-inline double wrap_half_pi(double a) noexcept {
-  const double pi = std::numbers::pi;
-  a = std::fmod(a, pi);
-  if (a <= -pi / 2) a += pi;
-  if (a > pi / 2) a -= pi;
-  return a;
-}
-
 }  // namespace cooptraj::detection::detail

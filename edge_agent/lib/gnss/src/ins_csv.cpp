@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "cooptraj/common/csv.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/gnss/gps_time.hpp"
 
@@ -20,25 +21,6 @@ std::string_view trim(std::string_view s) {
   while (!s.empty() && (std::isspace(static_cast<unsigned char>(s.front())) || s.front() == '"')) s.remove_prefix(1);
   while (!s.empty() && (std::isspace(static_cast<unsigned char>(s.back())) || s.back() == '"')) s.remove_suffix(1);
   return s;
-}
-
-std::vector<std::string_view> split(std::string_view line, char delimiter) {
-  std::vector<std::string_view> out;
-  std::size_t begin = 0;
-  for (std::size_t i = 0; i <= line.size(); ++i) {
-    if (i == line.size() || line[i] == delimiter) {
-      out.push_back(trim(line.substr(begin, i - begin)));
-      begin = i + 1;
-    }
-  }
-  return out;
-}
-
-bool to_double(std::string_view s, double& out) {
-  if (s.empty()) return false;
-  if (s.front() == '+') s.remove_prefix(1);
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(out);
 }
 
 bool to_int64(std::string_view s, std::int64_t& out) {
@@ -98,14 +80,13 @@ std::string normalize_csv_header(std::string_view cell) {
 InsCsvReader::InsCsvReader(std::istream& in, InsCsvConfig config, std::string source_name)
     : in_(in), config_(std::move(config)), source_name_(std::move(source_name)), index_(kFieldCount, -1) {
   std::string line;
-  while (std::getline(in_, line)) {
-    ++line_number_;
+  while (read_csv_record(in_, line, &line_number_)) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (!trim(line).empty()) break;
   }
   if (trim(line).empty()) throw IoError(source_name_ + ": no CSV header line");
   if (line.size() >= 3 && static_cast<unsigned char>(line[0]) == 0xEF) line.erase(0, 3);  // UTF-8 BOM
-  for (const auto cell : split(line, config_.delimiter)) header_.emplace_back(cell);
+  header_ = split_csv(line, config_.delimiter);
 
   const std::pair<Field, const std::string*> names[] = {
       {kTime, &config_.time},       {kWeek, &config_.week},          {kLat, &config_.latitude},
@@ -139,12 +120,11 @@ InsCsvReader::InsCsvReader(std::istream& in, InsCsvConfig config, std::string so
 
 std::optional<Result<GnssSample>> InsCsvReader::next() {
   std::string line;
-  while (std::getline(in_, line)) {
-    ++line_number_;
+  while (read_csv_record(in_, line, &line_number_)) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (trim(line).empty()) continue;
     ++stats_.rows;
-    const auto cells = split(line, config_.delimiter);
+    const std::vector<std::string> cells = split_csv(line, config_.delimiter);
     auto fail = [&](const std::string& why) -> std::optional<Result<GnssSample>> {
       ++stats_.malformed;
       return Result<GnssSample>(Status(StatusCode::kInvalidArgument,
@@ -154,7 +134,7 @@ std::optional<Result<GnssSample>> InsCsvReader::next() {
       const int i = index_[f];
       return i >= 0 && static_cast<std::size_t>(i) < cells.size() ? cells[static_cast<std::size_t>(i)] : std::string_view{};
     };
-    auto number = [&](Field f, double& out) { return to_double(cell(f), out); };
+    auto number = [&](Field f, double& out) { return parse_csv_number(cell(f), out); };
     const double angle_scale = config_.angle_unit == InsCsvConfig::AngleUnit::kDegrees ? deg_to_rad(1.0) : 1.0;
 
     GnssSample s;

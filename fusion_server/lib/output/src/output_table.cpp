@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cooptraj/common/csv.hpp"
+
 namespace cooptraj::output {
 namespace {
 
@@ -59,17 +61,6 @@ std::string join(const std::vector<std::string>& parts, char sep) {
   return out;
 }
 
-std::vector<std::string_view> split(std::string_view line, char sep) {
-  std::vector<std::string_view> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t pos = line.find(sep, start);
-    out.push_back(line.substr(start, pos == std::string_view::npos ? std::string_view::npos : pos - start));
-    if (pos == std::string_view::npos) return out;
-    start = pos + 1;
-  }
-}
-
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.back() == '\r' || s.back() == ' ')) s.remove_suffix(1);
   while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
@@ -118,10 +109,10 @@ class RowParser {
 
   /// Maps header names to column indices; error names a missing column.
   Status header(std::string_view line) {
-    const auto names = split(trim(line), ',');
+    const std::vector<std::string> names = split_csv(line);
     index_.assign(kColumnCount, SIZE_MAX);
     for (std::size_t i = 0; i < names.size(); ++i) {
-      const std::string_view name = trim(names[i]);
+      const std::string& name = names[i];
       bool known = false;
       for (std::size_t c = 0; c < kColumns.size(); ++c) {
         if (name == kColumns[c]) {
@@ -146,7 +137,7 @@ class RowParser {
 
   std::optional<OutputRow> row(std::string_view line, std::size_t line_number) {
     line_ = line_number;
-    const auto cells = split(trim(line), ',');
+    const std::vector<std::string> cells = split_csv(line);
     if (cells.size() != width_) {
       return skip("has " + std::to_string(cells.size()) + " cells, expected " + std::to_string(width_));
     }
@@ -169,9 +160,9 @@ class RowParser {
       return skip("unknown status '" + std::string(cell(kStatus)) + "'");
     }
     if (!cell(kObservedBy).empty()) {
-      for (const auto part : split(cell(kObservedBy), '|')) r.observed_by.emplace_back(part);
+      for (std::string& part : split_csv(cell(kObservedBy), '|')) r.observed_by.push_back(std::move(part));
     }
-    for (const auto& [i, name] : extra_) r.extra[name] = std::string(trim(cells[i]));
+    for (const auto& [i, name] : extra_) r.extra[name] = cells[i];
     ++report_.rows;
     return r;
   }
@@ -179,7 +170,7 @@ class RowParser {
  private:
   std::string_view cell(std::size_t column) {
     failed_ = column;
-    return trim((*cells_)[index_[column]]);
+    return (*cells_)[index_[column]];
   }
   bool number(std::size_t column, double& out) { return parse_double(cell(column), out); }
   bool optional(std::size_t column, std::optional<double>& out) {
@@ -214,7 +205,7 @@ class RowParser {
   std::size_t width_ = 0;
   std::size_t line_ = 0;
   std::size_t failed_ = 0;
-  const std::vector<std::string_view>* cells_ = nullptr;
+  const std::vector<std::string>* cells_ = nullptr;
 };
 
 }  // namespace
@@ -242,7 +233,7 @@ bool parse_track_status(std::string_view name, TrackStatus& out) noexcept {
 
 std::string csv_header(const std::vector<std::string>& extra_columns) {
   std::string out = join(kColumns, ',');
-  for (const auto& c : extra_columns) out += "," + c;
+  for (const auto& c : extra_columns) out += "," + csv_field(c);
   return out;
 }
 
@@ -278,7 +269,7 @@ std::string csv_row(const OutputRow& r, const std::vector<std::string>& extra_co
   for (const auto& c : extra_columns) {
     const auto it = r.extra.find(c);
     out += ',';
-    if (it != r.extra.end()) out += it->second;
+    if (it != r.extra.end()) out += csv_field(it->second);
   }
   return out;
 }
@@ -321,16 +312,15 @@ std::string json_row(const OutputRow& r) {
 Result<std::vector<OutputRow>> read_csv(std::istream& in, std::string_view source_name, ReadReport& report) {
   RowParser parser(source_name, report);
   std::string line;
-  if (!std::getline(in, line)) {
+  std::size_t number = 0;
+  if (!read_csv_record(in, line, &number)) {
     return Status{StatusCode::kInvalidArgument, std::string(source_name) + ": empty file, no header"};
   }
   if (Status s = parser.header(line); !s) return s;
   std::vector<OutputRow> rows;
-  std::size_t number = 1;
-  while (std::getline(in, line)) {
-    ++number;
+  for (std::size_t first = number + 1; read_csv_record(in, line, &number); first = number + 1) {
     if (trim(line).empty()) continue;
-    if (auto row = parser.row(line, number)) rows.push_back(std::move(*row));
+    if (auto row = parser.row(line, first)) rows.push_back(std::move(*row));
   }
   return rows;
 }

@@ -8,6 +8,7 @@
 #include <set>
 #include <string>
 
+#include "cooptraj/common/angles.hpp"
 #include "cooptraj/postprocess/evaluation.hpp"
 #include "cooptraj/postprocess/kalman.hpp"
 
@@ -41,7 +42,7 @@ std::uint64_t input_id(const output::OutputRow& r) {
   return m.empty() ? r.id : std::stoull(m);
 }
 
-double heading_error_deg(double a_deg, double b_deg) { return wrap_to_pi((a_deg - b_deg) * kRadPerDeg) * 180.0 / std::numbers::pi; }
+double heading_error_deg(double a_deg, double b_deg) { return wrap_angle((a_deg - b_deg) * kRadPerDeg) * 180.0 / std::numbers::pi; }
 
 }  // namespace
 

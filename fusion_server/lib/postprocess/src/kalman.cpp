@@ -10,6 +10,7 @@
 #include <numbers>
 #include <string>
 
+#include "cooptraj/common/angles.hpp"
 #include "cooptraj/common/error.hpp"
 
 namespace cooptraj::postprocess {
@@ -89,7 +90,7 @@ void append_motion_residuals(std::span<const TimestampNs> times_ns, std::span<co
     out.speed_mps.push_back(speed[k] - chord / span_s);
     out.span_s.push_back(span_s);
     if (chord >= min_chord_m) {
-      out.heading_rad.push_back(wrap_to_pi(heading_rad[k] - std::atan2(dy, dx)));
+      out.heading_rad.push_back(wrap_angle(heading_rad[k] - std::atan2(dy, dx)));
       out.chord_m.push_back(chord);
     }
   }
@@ -106,16 +107,9 @@ void append_second_differences(std::span<const TimestampNs> times_ns, std::span<
   }
 }
 
-double wrap_to_pi(double angle_rad) {
-  constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  double a = std::fmod(angle_rad + std::numbers::pi, kTwoPi);
-  if (a <= 0) a += kTwoPi;
-  return a - std::numbers::pi;
-}
-
 std::vector<double> unwrap_angles(std::span<const double> angles_rad) {
   std::vector<double> out(angles_rad.begin(), angles_rad.end());
-  for (std::size_t k = 1; k < out.size(); ++k) out[k] = out[k - 1] + wrap_to_pi(out[k] - out[k - 1]);
+  for (std::size_t k = 1; k < out.size(); ++k) out[k] = out[k - 1] + wrap_angle(out[k] - out[k - 1]);
   return out;
 }
 
@@ -316,12 +310,12 @@ struct CtraModel {
   }
   static MVec residual(const MVec& z, const MVec& hx) {
     MVec r = z - hx;
-    r(2) = wrap_to_pi(r(2));
+    r(2) = wrap_angle(r(2));
     return r;
   }
   static Vec state_difference(const Vec& a, const Vec& b) {
     Vec d = a - b;
-    d(2) = wrap_to_pi(d(2));
+    d(2) = wrap_angle(d(2));
     return d;
   }
 
@@ -338,7 +332,7 @@ struct CtraModel {
     x0(1) = median_back_propagated(k, end, [&](std::size_t j) { return back(j, 1); });
     // Heading: median of the window's unwrapped headings, moved to the branch of sample k.
     const double h_med = median_back_propagated(k, end, [&](std::size_t j) { return heading_unwrapped[j]; });
-    x0(2) = meas[k].heading_rad + wrap_to_pi(h_med - meas[k].heading_rad);
+    x0(2) = meas[k].heading_rad + wrap_angle(h_med - meas[k].heading_rad);
     x0(3) = median_back_propagated(k, end, [&](std::size_t j) { return meas[j].speed_mps; });
     Mat P0 = Mat::Zero();
     const double sp = 2 * noise.position_sigma_m, sh = 2 * noise.heading_sigma_rad, sv = 2 * noise.speed_sigma_mps;
@@ -445,7 +439,7 @@ TrackFilterResult<MapState> smooth_map_track(std::span<const MapMeasurement> mea
   // One continuous heading branch along the track (the restarts may pick another).
   for (std::size_t k = 1; k < result.states.size(); ++k) {
     auto& h = result.states[k].heading_rad;
-    h = result.states[k - 1].heading_rad + wrap_to_pi(h - result.states[k - 1].heading_rad);
+    h = result.states[k - 1].heading_rad + wrap_angle(h - result.states[k - 1].heading_rad);
   }
   result.outlier = std::move(run.outlier);
   result.lambda = std::move(run.lambda);

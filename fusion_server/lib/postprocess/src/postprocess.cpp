@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "cooptraj/common/angles.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/postprocess/kalman.hpp"
 #include "cooptraj/postprocess/linking.hpp"
@@ -264,7 +265,7 @@ void refine_track(Track& tr, const PostprocessConfig& config, const RoadFrame* r
     const std::optional<double> old_s = r.pos_x_sv_f, old_d = r.pos_y_sv_f;
     r.pos_x_sv_m = xs[k];
     r.pos_y_sv_m = ys[k];
-    r.heading_sv_m_deg = wrap_to_pi(hs[k]) * kDegPerRad;
+    r.heading_sv_m_deg = wrap_angle(hs[k]) * kDegPerRad;
     if (r.heading_sv_m_deg <= -180.0) r.heading_sv_m_deg = 180.0;
     r.speed_sv = speed[k];
     r.vel_x_sv_m = vx[k];
@@ -390,7 +391,7 @@ std::vector<output::OutputRow> fill_gap(const output::OutputRow& a, double a_spe
     r.speed_sv = g.speed_mps;
     r.vel_x_sv_m = g.speed_mps * std::cos(g.heading_rad);
     r.vel_y_sv_m = g.speed_mps * std::sin(g.heading_rad);
-    r.yaw_rate_sv_deg = wrap_to_pi((b.heading_sv_m_deg - a.heading_sv_m_deg) * kRadPerDeg) * kDegPerRad / T;
+    r.yaw_rate_sv_deg = wrap_angle((b.heading_sv_m_deg - a.heading_sv_m_deg) * kRadPerDeg) * kDegPerRad / T;
     r.acc_sv = (b_speed_mps - a_speed_mps) / T;
     r.dim_x_sv = (1 - wb) * a.dim_x_sv + wb * b.dim_x_sv;
     r.dim_y_sv = (1 - wb) * a.dim_y_sv + wb * b.dim_y_sv;

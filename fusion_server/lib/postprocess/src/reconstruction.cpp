@@ -6,6 +6,7 @@
 #include <cmath>
 #include <utility>
 
+#include "cooptraj/common/angles.hpp"
 #include "cooptraj/postprocess/kalman.hpp"
 
 namespace cooptraj::postprocess {
@@ -33,7 +34,7 @@ double gap_mean_speed(const GapEnd& old_end, const GapEnd& new_start) {
   const double T = to_seconds(new_start.time_ns - old_end.time_ns);
   if (old_end.s_m && new_start.s_m) return std::abs(*new_start.s_m - *old_end.s_m) / T;
   const double chord = std::hypot(new_start.x_m - old_end.x_m, new_start.y_m - old_end.y_m);
-  const double half_turn = 0.5 * std::abs(wrap_to_pi(new_start.heading_rad - old_end.heading_rad));
+  const double half_turn = 0.5 * std::abs(wrap_angle(new_start.heading_rad - old_end.heading_rad));
   const double arc = half_turn < 1e-6 ? chord : chord * half_turn / std::sin(half_turn);
   return arc / T;
 }
@@ -42,7 +43,7 @@ std::vector<GapSample> reconstruct_gap(const GapEnd& old_end, const GapEnd& new_
   std::vector<GapSample> out;
   if (sample_period_ns <= 0 || new_start.time_ns <= old_end.time_ns) return out;
   const double T = to_seconds(new_start.time_ns - old_end.time_ns);
-  const double dheading = wrap_to_pi(new_start.heading_rad - old_end.heading_rad);
+  const double dheading = wrap_angle(new_start.heading_rad - old_end.heading_rad);
   const double turn_rate = dheading / T;  // [rad/s]
   const bool frenet = old_end.s_m && new_start.s_m;
   for (TimestampNs t = old_end.time_ns + sample_period_ns; t < new_start.time_ns - sample_period_ns / 2;
@@ -64,7 +65,7 @@ std::vector<GapSample> reconstruct_gap(const GapEnd& old_end, const GapEnd& new_
     g.time_ns = t;
     g.x_m = w.forward * xf + w.backward * xb;  // eq. p_fused
     g.y_m = w.forward * yf + w.backward * yb;
-    g.heading_rad = wrap_to_pi(old_end.heading_rad + w.backward * dheading);
+    g.heading_rad = wrap_angle(old_end.heading_rad + w.backward * dheading);
     g.speed_mps = w.forward * old_end.speed_mps + w.backward * new_start.speed_mps;
     g.weight_forward = w.forward;
     if (frenet) {

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <string>
 
+#include "cooptraj/common/angles.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/postprocess/kalman.hpp"
 
@@ -40,7 +41,7 @@ MapPose ConstantCurvatureRoad::to_map(double s_m, double d_m) const {
     ry = cy - R * std::cos(theta);
   }
   // Right normal of a heading theta is (sin theta, -cos theta).
-  return {rx + d_m * std::sin(theta), ry - d_m * std::cos(theta), wrap_to_pi(theta)};
+  return {rx + d_m * std::sin(theta), ry - d_m * std::cos(theta), wrap_angle(theta)};
 }
 
 std::optional<FrenetSample> ConstantCurvatureRoad::to_frenet(double x_m, double y_m, double /*heading_rad*/) const {
@@ -65,13 +66,13 @@ std::optional<FrenetSample> ConstantCurvatureRoad::to_frenet(double x_m, double 
       theta = std::atan2(-rx, ry);
       d = -rho - R;
     }
-    s = wrap_to_pi(theta - origin_.heading_rad) / curvature_;
+    s = wrap_angle(theta - origin_.heading_rad) / curvature_;
   }
   if (s < 0 || s > length_m_ || d < 0 || d >= lanes_ * lane_width_m_) return std::nullopt;
   FrenetSample out;
   out.s_m = s;
   out.d_m = d;
-  out.road_heading_rad = wrap_to_pi(origin_.heading_rad + curvature_ * s);
+  out.road_heading_rad = wrap_angle(origin_.heading_rad + curvature_ * s);
   out.lane_id = static_cast<std::int32_t>(std::floor(d / lane_width_m_)) + 1;
   out.total_lanes = lanes_;
   out.lanelet_id = 1000 * static_cast<std::int64_t>(out.lane_id) + static_cast<std::int64_t>(std::floor(s / 100.0));

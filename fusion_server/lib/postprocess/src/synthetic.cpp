@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "cooptraj/common/angles.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/postprocess/evaluation.hpp"
 #include "cooptraj/postprocess/kalman.hpp"
@@ -238,7 +239,7 @@ GroundTruth generate_ground_truth(const GroundTruthConfig& cfg) {
       row.pos_z_sv_m = 0.5 * v.height;
       const double along = h.v * (1 + kappa * h.d);
       row.speed_sv = std::hypot(along, h.d_rate);
-      row.heading_sv_m_deg = wrap_to_pi(heading[k]) * kDegPerRad;
+      row.heading_sv_m_deg = wrap_angle(heading[k]) * kDegPerRad;
       row.vel_x_sv_m = row.speed_sv * std::cos(heading[k]);
       row.vel_y_sv_m = row.speed_sv * std::sin(heading[k]);
       const std::size_t lo = k > 0 ? k - 1 : 0, hi = std::min(hist.size() - 1, k + 1);
@@ -340,7 +341,7 @@ CorruptedTable corrupt(std::span<const output::OutputRow> truth_rows, const Corr
       }
       if (r.closest_distance_longitudinal) *r.closest_distance_longitudinal += ds;
       if (r.closest_distance_lateral) *r.closest_distance_lateral += dd;
-      r.heading_sv_m_deg = wrap_to_pi((truth.heading_sv_m_deg + cfg.heading_sigma_deg * gauss(rng)) * kRadPerDeg) *
+      r.heading_sv_m_deg = wrap_angle((truth.heading_sv_m_deg + cfg.heading_sigma_deg * gauss(rng)) * kRadPerDeg) *
                            kDegPerRad;
       r.speed_sv = std::max(0.0, truth.speed_sv + cfg.speed_sigma_mps * gauss(rng));
       r.vel_x_sv_m = r.speed_sv * std::cos(r.heading_sv_m_deg * kRadPerDeg);

@@ -9,17 +9,12 @@
 #include <numbers>
 #include <sstream>
 
+#include "cooptraj/common/angles.hpp"
+
 namespace cooptraj::tracking::kitti {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-double wrap(double a) {
-  if (a > -kPi && a <= kPi) return a;
-  a = std::fmod(a + kPi, 2.0 * kPi);
-  if (a <= 0.0) a += 2.0 * kPi;
-  return a - kPi;
-}
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
@@ -247,11 +242,11 @@ CameraBox to_camera(double x, double y, double z, double length, double width, d
   b.l = length;
   b.w = width;
   b.h = height;
-  b.rotation_y = wrap(std::atan2(-axis.z(), axis.x()));
+  b.rotation_y = wrap_angle(std::atan2(-axis.z(), axis.x()));
   return b;
 }
 
-double observation_angle(const CameraBox& box) { return wrap(box.rotation_y - std::atan2(box.x, box.z)); }
+double observation_angle(const CameraBox& box) { return wrap_angle(box.rotation_y - std::atan2(box.x, box.z)); }
 
 bool project_to_image(const CameraBox& box, const Calibration& calib, Eigen::Vector4d& bbox) {
   if (!calib.has_p2) return false;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "cooptraj/common/angles.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/common/oriented_box.hpp"
 
@@ -17,14 +18,6 @@ using MeasVector = Eigen::Matrix<double, kMeasurementSize, 1>;
 using MeasMatrix = Eigen::Matrix<double, kMeasurementSize, kMeasurementSize>;
 
 constexpr double kPi = std::numbers::pi;
-
-/// Angle in (-pi, pi].
-double wrap_angle(double a) {
-  if (a > -kPi && a <= kPi) return a;
-  a = std::fmod(a + kPi, 2.0 * kPi);
-  if (a <= 0.0) a += 2.0 * kPi;
-  return a - kPi;
-}
 
 bool is_road_vehicle(ObjectClass c) { return c == ObjectClass::kCar || c == ObjectClass::kTruck; }
 
@@ -252,7 +245,7 @@ void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<i
   const std::size_t nt = tracks_.size(), nd = usable.size();
   cost_.rows = nt;
   cost_.cols = nd;
-  cost_.cost.assign(nt * nd, kForbidden);
+  cost_.cost.assign(nt * nd, kAssignmentForbidden);
   for (std::size_t t = 0; t < nt; ++t) {
     const Filter& f = filters_[t];
     const bool fast = moves_like_vehicle(f.x);
@@ -277,7 +270,7 @@ void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<i
       const double dx = fp.x - (f.x(kX) + f.x(kVx) * offset_s);
       const double dy = fp.y - (f.x(kY) + f.x(kVy) * offset_s);
       const double dz = d.z - (f.x(kZ) + f.x(kVz) * offset_s);
-      double c = kForbidden;
+      double c = kAssignmentForbidden;
       switch (config_.association_cost) {
         case AssociationCost::kEuclidean: {
           const double dist = std::sqrt(dx * dx + dy * dy + (config_.euclidean_bev ? 0.0 : dz * dz));

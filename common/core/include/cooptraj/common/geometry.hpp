@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 
+#include "cooptraj/common/angles.hpp"
 #include "cooptraj/common/messages.hpp"
 
 namespace cooptraj {
@@ -69,9 +70,6 @@ struct Rpy {
 
 /// p_dst = T_dst_src * p_src [m].
 [[nodiscard]] Eigen::Vector3d transform_point(const Pose& T_dst_src, const Eigen::Vector3d& p_src);
-
-/// Angle wrapped to (-pi, pi] [rad]. NaN and infinities give NaN.
-[[nodiscard]] double wrap_angle(double angle_rad);
 
 /// Heading of a ground-plane object after a change of frame [rad].
 /// The object's length axis (cos yaw, sin yaw, 0) is rotated by the frame

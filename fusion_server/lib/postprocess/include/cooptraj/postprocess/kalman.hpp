@@ -140,7 +140,4 @@ struct FrenetState {
 /// within pi of its predecessor [rad].
 [[nodiscard]] std::vector<double> unwrap_angles(std::span<const double> angles_rad);
 
-/// Angle in (-pi, pi] [rad].
-[[nodiscard]] double wrap_to_pi(double angle_rad);
-
 }  // namespace cooptraj::postprocess

@@ -25,7 +25,7 @@
 
 #include "cooptraj/common/status.hpp"
 #include "cooptraj/common/time.hpp"
-#include "cooptraj/tracking/hungarian.hpp"
+#include "cooptraj/common/assignment.hpp"
 #include "cooptraj/tracking/motion_model.hpp"
 #include "cooptraj/tracking/types.hpp"
 

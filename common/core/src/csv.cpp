@@ -1,0 +1,97 @@
+#include "cooptraj/common/csv.hpp"
+
+#include <charconv>
+#include <cmath>
+
+namespace cooptraj {
+
+namespace {
+
+bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+/// True while `text` leaves a quoted field open (an odd number of quotes).
+bool open_quote(std::string_view text) {
+  std::size_t quotes = 0;
+  for (const char c : text) quotes += c == '"' ? 1 : 0;
+  return quotes % 2 == 1;
+}
+
+}  // namespace
+
+bool read_csv_record(std::istream& in, std::string& record, std::size_t* lines) {
+  record.clear();
+  std::string line;
+  if (!std::getline(in, line)) return false;
+  record = std::move(line);
+  std::size_t read = 1;
+  while (open_quote(record) && std::getline(in, line)) {
+    record += '\n';
+    record += line;
+    ++read;
+  }
+  if (lines != nullptr) *lines += read;
+  return true;
+}
+
+std::vector<std::string> split_csv(std::string_view record, char delimiter) {
+  std::vector<std::string> fields;
+  std::size_t i = 0;
+  const std::size_t n = record.size();
+  for (;;) {
+    // Leading blanks, then a quoted or a plain field.
+    std::size_t start = i;
+    while (start < n && (record[start] == ' ' || record[start] == '\t')) ++start;
+    std::string field;
+    if (start < n && record[start] == '"') {
+      std::size_t k = start + 1;
+      for (; k < n; ++k) {
+        if (record[k] != '"') {
+          field += record[k];
+        } else if (k + 1 < n && record[k + 1] == '"') {
+          field += '"';
+          ++k;
+        } else {
+          break;  // the closing quote
+        }
+      }
+      const std::size_t end = record.find(delimiter, k < n ? k + 1 : n);
+      if (k + 1 < n) field += trim(record.substr(k + 1, end == std::string_view::npos ? std::string_view::npos : end - k - 1));
+      fields.push_back(std::move(field));
+      if (end == std::string_view::npos) return fields;
+      i = end + 1;
+    } else {
+      const std::size_t end = record.find(delimiter, i);
+      fields.emplace_back(trim(record.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i)));
+      if (end == std::string_view::npos) return fields;
+      i = end + 1;
+    }
+  }
+}
+
+std::string csv_field(std::string_view field, char delimiter) {
+  const bool quote = field.find_first_of(std::string{delimiter, '"', '\n', '\r'}) != std::string_view::npos ||
+                     (!field.empty() && (is_blank(field.front()) || is_blank(field.back())));
+  if (!quote) return std::string(field);
+  std::string out = "\"";
+  for (const char c : field) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
+  return out;
+}
+
+bool parse_csv_number(std::string_view field, double& value) {
+  if (!field.empty() && field.front() == '+') field.remove_prefix(1);
+  if (field.empty()) return false;
+  const auto [ptr, ec] = std::from_chars(field.data(), field.data() + field.size(), value);
+  return ec == std::errc() && ptr == field.data() + field.size() && std::isfinite(value);
+}
+
+}  // namespace cooptraj

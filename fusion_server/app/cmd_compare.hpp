@@ -1,7 +1,0 @@
-#pragma once
-#include "subcommand.hpp"
-
-namespace cooptraj::fusion {
-/// `fusion_server compare A.csv B.csv`: how far two output tables agree (metrics/table_compare.hpp).
-SubcommandAction add_compare_command(CLI::App& parent);
-}  // namespace cooptraj::fusion

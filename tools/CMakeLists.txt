@@ -1,0 +1,15 @@
+# tools/: the offline programs, which may link anything; nothing deployed links tools/.
+#   metrics - evaluation against ground truth: CLEAR MOT, HOTA, RMSE, the KITTI protocol,
+#             the simulator's truth tables, detection accuracy (pure: parses from streams)
+#   app     - cooptraj-tools: batch, compare, postprocess, postprocess-eval, eval, track-kitti,
+#             frenet, detect-eval (fusion_server and edge_agent hand these subcommands over)
+add_subdirectory(metrics)
+
+add_executable(cooptraj-tools app/main.cpp app/batch.cpp app/cmd_batch.cpp app/cmd_compare.cpp app/cmd_eval.cpp
+  app/cmd_frenet.cpp app/cmd_postprocess.cpp app/cmd_postprocess_eval.cpp app/cmd_track_kitti.cpp
+  app/road_frame_loader.cpp app/cmd_detect_eval.cpp)
+target_include_directories(cooptraj-tools PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app)
+target_link_libraries(cooptraj-tools PRIVATE cooptraj::server_runtime cooptraj::edge_agent_runtime cooptraj::metrics
+  cooptraj::postprocess cooptraj::worldmodel cooptraj::tracking cooptraj::bag
+  nlohmann_json::nlohmann_json CLI11::CLI11)
+cooptraj_set_warnings(cooptraj-tools)
