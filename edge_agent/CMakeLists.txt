@@ -31,7 +31,8 @@ cooptraj_set_warnings(cooptraj_edge)
 
 # The agent itself (configuration, scripted and sensor agents) as a library: the
 # edge_agent program runs it over DDS, cooptraj-tools' batch mode runs it offline.
-add_library(cooptraj_edge_agent_runtime STATIC app/edge_agent_app.cpp app/sensor_agent.cpp)
+add_library(cooptraj_edge_agent_runtime STATIC app/edge_agent_app.cpp app/sensor_agent.cpp app/agent_sources.cpp
+  app/agent_outputs.cpp app/replay_timeline.cpp)
 add_library(cooptraj::edge_agent_runtime ALIAS cooptraj_edge_agent_runtime)
 target_include_directories(cooptraj_edge_agent_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
 target_link_libraries(cooptraj_edge_agent_runtime PUBLIC cooptraj::edge cooptraj::app cooptraj::lidar_io

@@ -13,4 +13,5 @@ cooptraj_add_unit_test(test_agent_registry SOURCES test_agent_registry.cpp LIBS 
 cooptraj_add_unit_test(test_detection_table SOURCES test_detection_table.cpp LIBS cooptraj::fusion)
 cooptraj_add_unit_test(test_app_config SOURCES test_app_config.cpp LIBS cooptraj::edge_agent_runtime CLI11::CLI11)
 target_include_directories(test_app_config PRIVATE ${PROJECT_SOURCE_DIR}/edge_agent/app)
+cooptraj_add_unit_test(test_replay_timeline SOURCES test_replay_timeline.cpp LIBS cooptraj::edge_agent_runtime)
 cooptraj_add_unit_test(test_output_table SOURCES test_output_table.cpp LIBS cooptraj::output)

@@ -43,7 +43,11 @@ bool StopSignal::requested() noexcept { return g_stop.load(); }
 
 void StopSignal::request() noexcept { g_stop.store(true); }
 
-bool StopSignal::sleep_for(std::chrono::nanoseconds duration) {
+namespace {
+
+/// Sleeps up to `duration` in slices of at most 50 ms while `requested()` is false; true if it became true.
+template <typename Requested>
+bool sleep_unless(std::chrono::nanoseconds duration, Requested&& requested) {
   const auto deadline = std::chrono::steady_clock::now() + duration;
   while (!requested()) {
     const auto now = std::chrono::steady_clock::now();
@@ -51,6 +55,16 @@ bool StopSignal::sleep_for(std::chrono::nanoseconds duration) {
     std::this_thread::sleep_for(std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::milliseconds(50)));
   }
   return true;
+}
+
+}  // namespace
+
+bool StopSignal::sleep_for(std::chrono::nanoseconds duration) {
+  return sleep_unless(duration, [] { return requested(); });
+}
+
+bool StopToken::sleep_for(std::chrono::nanoseconds duration) const {
+  return sleep_unless(duration, [this] { return requested(); });
 }
 
 void bind(config::Node& node, DdsSection& section) {

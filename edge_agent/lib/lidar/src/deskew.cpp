@@ -7,6 +7,15 @@
 
 namespace cooptraj::lidar {
 
+EgoMotion ego_motion_between(const Pose& T_lidar0_lidar1, double dt_s) {
+  EgoMotion m;
+  m.vx_mps = T_lidar0_lidar1.translation().x() / dt_s;
+  m.vy_mps = T_lidar0_lidar1.translation().y() / dt_s;
+  m.vz_mps = T_lidar0_lidar1.translation().z() / dt_s;
+  m.yaw_rate_radps = rpy_from_rotation(T_lidar0_lidar1.rotation()).yaw / dt_s;
+  return m;
+}
+
 void deskew(PointCloud& cloud, const EgoMotion& motion, TimestampNs reference_ns) {
   const double w = motion.yaw_rate_radps;
   for (LidarPoint& p : cloud.points) {

@@ -4,6 +4,7 @@
 /// configuration sections common to all programs (DDS, map frame, logging)
 /// and the one place exceptions are caught.
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -37,6 +38,23 @@ class StopSignal {
   static void request() noexcept;
   /// Sleeps up to `duration`, waking early when a stop is requested; true if requested.
   static bool sleep_for(std::chrono::nanoseconds duration);
+};
+
+/// One component's stop request (an agent, say): raised by its owner, and
+/// raised too when the process's stop signal arrives (SIGINT / SIGTERM or
+/// StopSignal::request). A component stops itself through its own token, so
+/// several in one process stop separately. Thread-safe.
+class StopToken {
+ public:
+  /// Asks this component to stop (the process signal is left alone).
+  void request() noexcept { own_.store(true); }
+  /// True once this token or the process's stop signal was raised.
+  [[nodiscard]] bool requested() const noexcept { return own_.load() || StopSignal::requested(); }
+  /// Sleeps up to `duration`, waking early (within 50 ms) when a stop is requested; true if requested.
+  bool sleep_for(std::chrono::nanoseconds duration) const;
+
+ private:
+  std::atomic<bool> own_{false};
 };
 
 /// The `dds` section of every program's configuration.

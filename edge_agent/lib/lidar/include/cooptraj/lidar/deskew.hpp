@@ -13,6 +13,7 @@
 ///   z(dt)   = vz dt,
 /// and a point q measured at t maps to R(yaw(dt)) q + p(dt).
 
+#include "cooptraj/common/geometry.hpp"
 #include "cooptraj/common/time.hpp"
 #include "cooptraj/lidar/point_cloud.hpp"
 
@@ -25,6 +26,10 @@ struct EgoMotion {
   double vz_mps = 0.0;           ///< upward velocity [m/s]
   double yaw_rate_radps = 0.0;   ///< rotation about +z, counter-clockwise positive [rad/s]
 };
+
+/// The mean motion that moves the sensor by `T_lidar0_lidar1` (its pose at the
+/// later instant in its frame at the earlier one) over `dt_s` > 0 [s].
+[[nodiscard]] EgoMotion ego_motion_between(const Pose& T_lidar0_lidar1, double dt_s);
 
 /// Rewrites the points of `cloud` in the sensor frame at `reference_ns`
 /// (e.g. the rotation's first or last firing time). Point times are kept.
