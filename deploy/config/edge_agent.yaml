@@ -58,10 +58,14 @@ source:
 #   baud: 115200            # serial
 #   stamp: sensor           # sensor | receive: which time stamps ego states and poses
 #   imu_rate_hz: 100        # NovAtel CORRIMUDATA rate [Hz]
-#   ins_time: gps           # INS CSV time column: gps | unix | unix_ns
+#   ins_time: gps           # INS CSV time column: gps | gps_week (with a week column) | unix | unix_ns
 #   ins_heading: azimuth    # INS CSV heading: azimuth (0 north, clockwise) | enu (0 east, CCW)
 #   ins_angles: deg         # INS CSV angles: deg | rad
 #   ins_pitch: nose_up      # INS CSV pitch sign: nose_up | nose_down positive
+#   ins_columns: {}         # INS CSV header names by field, e.g. {time: GPSTime, week: GPSWeek, latitude: 'Lat (deg)'};
+#                           # fields: time week latitude longitude altitude roll pitch heading velocity_east
+#                           # velocity_north velocity_up velocity_down fix_quality std_east std_north std_up
+#                           # (defaults: OXTS-style Time, Lat, Long, Alt, Roll, Pitch, Heading, VelEast, ...)
 #   buffer_samples: 6000    # pose buffer capacity [samples]
 #   max_extrapolation: 100ms  # a pose lookup may go this far past the first / last sample
 #   max_gap: 1s             # no interpolation across a larger gap between samples

@@ -248,17 +248,6 @@ class StreamSource final : public GnssSampleSource {
   TimestampNs bag_stamp_ns_ = 0;  ///< recording: bag time of chunks without an arrival time
 };
 
-gnss::InsCsvConfig ins_csv_config(const GnssSection& s) {
-  gnss::InsCsvConfig c;
-  using F = gnss::InsCsvConfig::TimeFormat;
-  c.time_format = s.ins_time == "unix" ? F::kUnixSeconds : s.ins_time == "unix_ns" ? F::kUnixNanoseconds : F::kGpsSeconds;
-  c.angle_unit = s.ins_angles == "rad" ? gnss::InsCsvConfig::AngleUnit::kRadians : gnss::InsCsvConfig::AngleUnit::kDegrees;
-  c.heading_convention = s.ins_heading == "enu" ? gnss::InsCsvConfig::HeadingConvention::kEnuYaw
-                                                : gnss::InsCsvConfig::HeadingConvention::kAzimuth;
-  c.pitch_convention = s.ins_pitch == "nose_down" ? gnss::InsCsvConfig::PitchConvention::kNoseDownPositive
-                                                  : gnss::InsCsvConfig::PitchConvention::kNoseUpPositive;
-  return c;
-}
 
 }  // namespace
 
@@ -267,9 +256,9 @@ std::unique_ptr<GnssSampleSource> open_gnss(const GnssSection& s, const fs::path
     const fs::path path = app::resolve_path(data_dir, s.path);
     if (s.input == "rosbag2") {
       sensor_bag::BagByteSource bag(existing_bag(path, "gnss.path"), s.topic);
-      return std::make_unique<InsCsvSource>(path, ins_csv_text(bag), ins_csv_config(s));
+      return std::make_unique<InsCsvSource>(path, ins_csv_text(bag), s.ins);
     }
-    return std::make_unique<InsCsvSource>(existing(path, "gnss.path"), ins_csv_config(s));
+    return std::make_unique<InsCsvSource>(existing(path, "gnss.path"), s.ins);
   }
   gnss::StreamDecoderConfig dc;
   dc.format = s.format == "novatel" ? gnss::StreamFormat::kNovatel

@@ -2,6 +2,8 @@
 
 #include "cmd_decode_gnss.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/edge/sensor_config.hpp"
 #include "cooptraj/gnss/ego_state.hpp"
 #include "cooptraj/gnss/ins_csv.hpp"
 #include "cooptraj/gnss/stream_decoder.hpp"
@@ -96,37 +99,48 @@ std::string fmt_time(TimestampNs ns) {
   return buf;
 }
 
+/// `text` in one of `names`, '-' read as '_' (unix-ns = unix_ns); the CLI checked it is one.
+template <typename E, std::size_t N>
+E ins_option(const std::array<config::EnumName<E>, N>& names, std::string text) {
+  std::replace(text.begin(), text.end(), '-', '_');
+  for (const auto& n : names) {
+    if (n.name == text) return n.value;
+  }
+  throw ConfigError("'" + text + "' is not one of the allowed values");
+}
+
+/// A CLI check that accepts the names of `names`, with '-' or '_'.
+template <typename E, std::size_t N>
+CLI::Validator ins_names(const std::array<config::EnumName<E>, N>& names) {
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : "|") + std::string(n.name);
+  return CLI::Validator(
+      [&names, list](std::string& value) -> std::string {
+        std::string key = value;
+        std::replace(key.begin(), key.end(), '-', '_');
+        for (const auto& n : names) {
+          if (n.name == key) return {};
+        }
+        return "'" + value + "' is not one of " + list;
+      },
+      list);
+}
+
 gnss::InsCsvConfig ins_config(const Options& o) {
   gnss::InsCsvConfig c;
-  const std::map<std::string, std::string*> fields = {
-      {"time", &c.time},           {"week", &c.week},
-      {"latitude", &c.latitude},   {"longitude", &c.longitude},
-      {"altitude", &c.altitude},   {"roll", &c.roll},
-      {"pitch", &c.pitch},         {"heading", &c.heading},
-      {"velocity_east", &c.velocity_east}, {"velocity_north", &c.velocity_north},
-      {"velocity_up", &c.velocity_up},     {"velocity_down", &c.velocity_down},
-      {"fix_quality", &c.fix_quality},     {"std_east", &c.std_east},
-      {"std_north", &c.std_north},         {"std_up", &c.std_up}};
   for (const std::string& kv : o.ins_columns) {
     const auto eq = kv.find('=');
-    const auto it = eq == std::string::npos ? fields.end() : fields.find(kv.substr(0, eq));
-    if (it == fields.end()) {
-      throw ConfigError("--ins-column '" + kv + "': expected FIELD=HEADER with FIELD one of time week latitude "
-                        "longitude altitude roll pitch heading velocity_east velocity_north velocity_up "
-                        "velocity_down fix_quality std_east std_north std_up");
+    std::string* column = eq == std::string::npos ? nullptr : gnss::ins_csv_column(c, std::string_view(kv).substr(0, eq));
+    if (column == nullptr) {
+      throw ConfigError("--ins-column '" + kv + "': expected FIELD=HEADER with FIELD one of " +
+                        std::string(gnss::ins_csv_fields()));
     }
-    *it->second = kv.substr(eq + 1);
+    *column = kv.substr(eq + 1);
   }
-  using F = gnss::InsCsvConfig::TimeFormat;
-  if (o.ins_time_format == "unix") c.time_format = F::kUnixSeconds;
-  else if (o.ins_time_format == "unix-ns") c.time_format = F::kUnixNanoseconds;
-  else if (o.ins_time_format == "gps") c.time_format = F::kGpsSeconds;
-  else if (o.ins_time_format == "gps-week") c.time_format = F::kGpsWeekSeconds;
-  c.angle_unit = o.ins_angles == "rad" ? gnss::InsCsvConfig::AngleUnit::kRadians : gnss::InsCsvConfig::AngleUnit::kDegrees;
-  c.heading_convention = o.ins_heading == "enu" ? gnss::InsCsvConfig::HeadingConvention::kEnuYaw
-                                                : gnss::InsCsvConfig::HeadingConvention::kAzimuth;
-  c.pitch_convention = o.ins_pitch == "nose-down" ? gnss::InsCsvConfig::PitchConvention::kNoseDownPositive
-                                                  : gnss::InsCsvConfig::PitchConvention::kNoseUpPositive;
+  c.time_format = ins_option(kInsTimeNames, o.ins_time_format);
+  c.angle_unit = ins_option(kInsAngleNames, o.ins_angles);
+  c.heading_convention = ins_option(kInsHeadingNames, o.ins_heading);
+  c.pitch_convention = ins_option(kInsPitchNames, o.ins_pitch);
   return c;
 }
 
@@ -282,13 +296,14 @@ app::SubcommandAction add_decode_gnss_command(CLI::App& parent) {
   cmd->add_flag("--include-no-fix", o->include_no_fix, "also write positions flagged as no fix (fix_quality 0)");
   cmd->add_option("--imu-rate", o->imu_rate_hz, "NovAtel CORRIMUDATA IMU rate [Hz] (default 100)")->check(CLI::PositiveNumber);
   cmd->add_option("--ins-column", o->ins_columns, "INS CSV column map FIELD=HEADER, e.g. --ins-column latitude='Lat (deg)' (repeatable)");
+  // The spellings of the agent config's gnss.ins_* keys (sensor_config.hpp), '-' or '_'.
   cmd->add_option("--ins-time", o->ins_time_format, "INS CSV time column: unix|unix-ns|gps|gps-week (default gps)")
-      ->check(CLI::IsMember({"unix", "unix-ns", "gps", "gps-week"}));
-  cmd->add_option("--ins-angles", o->ins_angles, "INS CSV angle unit: deg|rad (default deg)")->check(CLI::IsMember({"deg", "rad"}));
+      ->check(ins_names(kInsTimeNames));
+  cmd->add_option("--ins-angles", o->ins_angles, "INS CSV angle unit: deg|rad (default deg)")->check(ins_names(kInsAngleNames));
   cmd->add_option("--ins-heading", o->ins_heading, "INS CSV heading: azimuth (0 north, clockwise)|enu (0 east, CCW)")
-      ->check(CLI::IsMember({"azimuth", "enu"}));
+      ->check(ins_names(kInsHeadingNames));
   cmd->add_option("--ins-pitch", o->ins_pitch, "INS CSV pitch sign: nose-up|nose-down positive (default nose-up)")
-      ->check(CLI::IsMember({"nose-up", "nose-down"}));
+      ->check(ins_names(kInsPitchNames));
   return [o]() -> int { return run_decode_gnss(*o); };
 }
 

@@ -11,7 +11,7 @@ cooptraj_add_integration_test(test_gnss_io
 # The decode-gnss subcommand built into a harness of its own (see decode_gnss_main.cpp).
 add_executable(decode_gnss_harness decode_gnss_main.cpp ${PROJECT_SOURCE_DIR}/edge_agent/app/cmd_decode_gnss.cpp)
 target_include_directories(decode_gnss_harness PRIVATE ${PROJECT_SOURCE_DIR}/edge_agent/app)
-target_link_libraries(decode_gnss_harness PRIVATE cooptraj::gnss_io cooptraj::gnss cooptraj::log cooptraj::app CLI11::CLI11)
+target_link_libraries(decode_gnss_harness PRIVATE cooptraj::gnss_io cooptraj::gnss cooptraj::edge cooptraj::log cooptraj::app CLI11::CLI11)
 cooptraj_set_warnings(decode_gnss_harness)
 cooptraj_add_integration_test(test_decode_gnss_cli SOURCES test_decode_gnss_cli.cpp LIBS cooptraj::gnss)
 target_compile_definitions(test_decode_gnss_cli PRIVATE DECODE_GNSS_BIN="$<TARGET_FILE:decode_gnss_harness>")

@@ -84,6 +84,29 @@ TEST(DecodeGnssCli, InsCsvWithAColumnMap) {
   std::filesystem::remove(out);
 }
 
+TEST(DecodeGnssCli, InsOptionsTakeTheConfigSpellingsWithDashOrUnderscore) {
+  const auto in = kTmp / "cooptraj_decode_gnss_week.csv";
+  {
+    std::ofstream f(in);
+    f << "Time,Week,Lat,Long,Alt\n345600.0,2300,34.0,-118.0,10\n";
+  }
+  const auto out = kTmp / "cooptraj_decode_gnss_week_out.csv";
+  for (const char* spelling : {"gps_week", "gps-week"}) {
+    const CliRun r = run("--input " + in.string() + " --format ins-csv --ins-time " + spelling +
+                         " --ins-column week=Week --ins-pitch nose_down --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << spelling << ": " << r.output;
+    const auto rows = lines_of(out);
+    ASSERT_EQ(rows.size(), 2U) << spelling;
+    // GPS week 2300 + 345600 s = 2024-02-08T00:00:00 GPS = 1707350382 s UTC (18 leap seconds).
+    EXPECT_EQ(rows[1].substr(0, 11), "1707350382.") << rows[1];
+  }
+  const CliRun bad = run("--input " + in.string() + " --format ins-csv --ins-time weekly --out " + out.string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("weekly"), std::string::npos) << bad.output;
+  std::filesystem::remove(in);
+  std::filesystem::remove(out);
+}
+
 TEST(DecodeGnssCli, UnreadableInputFailsWithOneLineNamingIt) {
   const CliRun r = run("--input /nonexistent/drive.gnss --out " + (kTmp / "cooptraj_never.csv").string());
   EXPECT_NE(r.exit_code, 0);

@@ -112,5 +112,30 @@ TEST(SensorConfig, MissingPathsAndBadValuesNameTheirKeys) {
   EXPECT_NE(error_of(std::string(kMinimal) + "clock_offset: 3\n").find("clock_offset"), std::string::npos);
 }
 
+TEST(SensorConfig, InsCsvConventionsAndColumnsAreOneSetOfSpellings) {
+  const SensorConfig c = load(
+      "lidar: {path: a.pcap}\n"
+      "gnss: {path: a.csv, format: ins_csv, ins_time: gps_week, ins_angles: rad, ins_heading: enu,\n"
+      "       ins_pitch: nose_down, ins_columns: {time: GPSTime, week: GPSWeek, latitude: 'Lat (deg)'}}\n");
+  using C = gnss::InsCsvConfig;
+  EXPECT_EQ(c.gnss.ins.time_format, C::TimeFormat::kGpsWeekSeconds);
+  EXPECT_EQ(c.gnss.ins.angle_unit, C::AngleUnit::kRadians);
+  EXPECT_EQ(c.gnss.ins.heading_convention, C::HeadingConvention::kEnuYaw);
+  EXPECT_EQ(c.gnss.ins.pitch_convention, C::PitchConvention::kNoseDownPositive);
+  EXPECT_EQ(c.gnss.ins.time, "GPSTime");
+  EXPECT_EQ(c.gnss.ins.week, "GPSWeek");
+  EXPECT_EQ(c.gnss.ins.latitude, "Lat (deg)");
+  EXPECT_EQ(c.gnss.ins.longitude, C{}.longitude);  // unmapped fields keep their defaults
+
+  // A value outside the spellings is an error that names file, line and key (no silent default).
+  const std::string bad_time = error_of("lidar: {path: a.pcap}\ngnss: {path: a.csv, format: ins_csv, ins_time: gps-week}\n");
+  EXPECT_NE(bad_time.find("agent.yaml:2"), std::string::npos) << bad_time;
+  EXPECT_NE(bad_time.find("gnss.ins_time"), std::string::npos) << bad_time;
+  EXPECT_NE(error_of("lidar: {path: a.pcap}\ngnss: {path: a.csv, ins_columns: {lat: x}}\n").find("unknown field 'lat'"),
+            std::string::npos);
+  EXPECT_NE(error_of("lidar: {path: a.pcap}\ngnss: {path: a.csv, ins_time: gps_week}\n").find("needs the week column"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace cooptraj::edge

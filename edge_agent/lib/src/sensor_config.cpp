@@ -1,5 +1,8 @@
 #include "cooptraj/edge/sensor_config.hpp"
 
+#include <map>
+#include <string>
+
 #include "cooptraj/detection/config_yaml.hpp"
 
 namespace cooptraj::edge {
@@ -51,10 +54,23 @@ void bind(config::Node& n, GnssSection& s) {
   n.optional("baud", s.baud, config::Range{50, 4000000});
   n.optional("stamp", s.stamp, {"sensor", "receive"});
   n.optional("imu_rate_hz", s.imu_rate_hz, config::greater_than(0.0));
-  n.optional("ins_time", s.ins_time, {"unix", "unix_ns", "gps"});
-  n.optional("ins_heading", s.ins_heading, {"azimuth", "enu"});
-  n.optional("ins_angles", s.ins_angles, {"deg", "rad"});
-  n.optional("ins_pitch", s.ins_pitch, {"nose_up", "nose_down"});
+  n.optional("ins_time", s.ins.time_format, kInsTimeNames);
+  n.optional("ins_heading", s.ins.heading_convention, kInsHeadingNames);
+  n.optional("ins_angles", s.ins.angle_unit, kInsAngleNames);
+  n.optional("ins_pitch", s.ins.pitch_convention, kInsPitchNames);
+  std::map<std::string, std::string> columns;
+  n.optional("ins_columns", columns);
+  for (const auto& [field, header] : columns) {
+    std::string* column = gnss::ins_csv_column(s.ins, field);
+    if (column == nullptr) {
+      n.fail("ins_columns", "unknown field '" + field + "' (fields: " + std::string(gnss::ins_csv_fields()) + ")");
+    } else {
+      *column = header;
+    }
+  }
+  if (s.ins.time_format == gnss::InsCsvConfig::TimeFormat::kGpsWeekSeconds && s.ins.week.empty()) {
+    n.fail("ins_columns", "ins_time gps_week needs the week column (ins_columns: {week: HEADER})");
+  }
   n.optional("buffer_samples", s.buffer_samples, config::Range<std::size_t>{2, 10'000'000});
   n.optional_duration("max_extrapolation", s.max_extrapolation_ns);
   n.optional_duration("max_gap", s.max_gap_ns);

@@ -228,4 +228,23 @@ std::optional<Result<GnssSample>> InsCsvReader::next() {
   return std::nullopt;
 }
 
+std::string* ins_csv_column(InsCsvConfig& c, std::string_view field) {
+  const std::pair<std::string_view, std::string*> fields[] = {
+      {"time", &c.time},         {"week", &c.week},           {"latitude", &c.latitude},
+      {"longitude", &c.longitude}, {"altitude", &c.altitude}, {"roll", &c.roll},
+      {"pitch", &c.pitch},       {"heading", &c.heading},     {"velocity_east", &c.velocity_east},
+      {"velocity_north", &c.velocity_north}, {"velocity_up", &c.velocity_up}, {"velocity_down", &c.velocity_down},
+      {"fix_quality", &c.fix_quality}, {"std_east", &c.std_east}, {"std_north", &c.std_north},
+      {"std_up", &c.std_up}};
+  for (const auto& [name, member] : fields) {
+    if (name == field) return member;
+  }
+  return nullptr;
+}
+
+std::string_view ins_csv_fields() {
+  return "time week latitude longitude altitude roll pitch heading velocity_east velocity_north velocity_up "
+         "velocity_down fix_quality std_east std_north std_up";
+}
+
 }  // namespace cooptraj::gnss

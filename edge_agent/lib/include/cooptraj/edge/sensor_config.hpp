@@ -6,6 +6,7 @@
 /// key). Paths stay as written; the app resolves them (recordings against
 /// `source.data_dir`, DBC / mapping files against the config file).
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -15,6 +16,7 @@
 #include "cooptraj/config/config.hpp"
 #include "cooptraj/edge/detection_stage.hpp"
 #include "cooptraj/geodesy/geodesy.hpp"
+#include "cooptraj/gnss/ins_csv.hpp"
 
 namespace cooptraj::edge {
 
@@ -52,16 +54,36 @@ struct GnssSection {
   int baud = 115200;                 ///< serial
   std::string stamp = "sensor";      ///< sensor | receive: which time stamps an ego state
   double imu_rate_hz = 100.0;        ///< NovAtel CORRIMUDATA rate [Hz]
-  std::string ins_time = "gps";      ///< INS CSV time column: unix | unix_ns | gps
-  std::string ins_heading = "azimuth";  ///< INS CSV heading: azimuth (0 north, CW) | enu (0 east, CCW)
-  std::string ins_angles = "deg";    ///< INS CSV angles: deg | rad
-  std::string ins_pitch = "nose_up"; ///< INS CSV pitch sign: nose_up | nose_down positive
+  /// format ins_csv: the table's conventions (keys ins_time, ins_angles, ins_heading, ins_pitch,
+  /// spelled as kInsTimeNames ... kInsPitchNames) and column names (ins_columns: FIELD: HEADER).
+  gnss::InsCsvConfig ins;
   std::size_t buffer_samples = 6000; ///< pose buffer capacity [samples] (60 s at 100 Hz)
   DurationNs max_extrapolation_ns = 100 * kNsPerMs;  ///< pose lookups this far past the data [ns]
   DurationNs max_gap_ns = kNsPerSecond;  ///< no interpolation across a larger gap [ns]
   DurationNs wait_for_pose_ns = 300 * kNsPerMs;  ///< a rotation waits this long for GNSS to cover it [ns]
 };
 void bind(config::Node& node, GnssSection& section);
+
+/// The spellings of the INS CSV conventions: the `gnss.ins_*` keys, and decode-gnss's
+/// --ins-* options (which also take '-' for '_', e.g. unix-ns).
+inline constexpr std::array<config::EnumName<gnss::InsCsvConfig::TimeFormat>, 4> kInsTimeNames{{
+    {"gps", gnss::InsCsvConfig::TimeFormat::kGpsSeconds},
+    {"gps_week", gnss::InsCsvConfig::TimeFormat::kGpsWeekSeconds},
+    {"unix", gnss::InsCsvConfig::TimeFormat::kUnixSeconds},
+    {"unix_ns", gnss::InsCsvConfig::TimeFormat::kUnixNanoseconds},
+}};
+inline constexpr std::array<config::EnumName<gnss::InsCsvConfig::AngleUnit>, 2> kInsAngleNames{{
+    {"deg", gnss::InsCsvConfig::AngleUnit::kDegrees},
+    {"rad", gnss::InsCsvConfig::AngleUnit::kRadians},
+}};
+inline constexpr std::array<config::EnumName<gnss::InsCsvConfig::HeadingConvention>, 2> kInsHeadingNames{{
+    {"azimuth", gnss::InsCsvConfig::HeadingConvention::kAzimuth},
+    {"enu", gnss::InsCsvConfig::HeadingConvention::kEnuYaw},
+}};
+inline constexpr std::array<config::EnumName<gnss::InsCsvConfig::PitchConvention>, 2> kInsPitchNames{{
+    {"nose_up", gnss::InsCsvConfig::PitchConvention::kNoseUpPositive},
+    {"nose_down", gnss::InsCsvConfig::PitchConvention::kNoseDownPositive},
+}};
 
 /// A surveyed pose of the body origin (`fixed_pose:`, RSUs).
 struct FixedPoseSection {

@@ -10,6 +10,7 @@
 #include <istream>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "cooptraj/common/status.hpp"
@@ -63,6 +64,15 @@ struct InsCsvConfig {
   /// solution is usually RTK-grade; set what your export is).
   FixQuality default_fix_quality = FixQuality::kRtkFixed;
 };
+
+/// The column-name member of `config` for `field` (time, week, latitude, longitude, altitude,
+/// roll, pitch, heading, velocity_east, velocity_north, velocity_up, velocity_down,
+/// fix_quality, std_east, std_north, std_up), or null for another name. The one map of the
+/// `gnss.ins_columns` config key and decode-gnss's --ins-column option.
+[[nodiscard]] std::string* ins_csv_column(InsCsvConfig& config, std::string_view field);
+
+/// The field names ins_csv_column knows, space-separated (for error messages).
+[[nodiscard]] std::string_view ins_csv_fields();
 
 /// Counters of an INS CSV read.
 struct InsCsvStats {
