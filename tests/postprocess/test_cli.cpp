@@ -77,6 +77,40 @@ TEST_F(PostprocessCli, WritesTheRefinedTableAndReportAndLeavesTheInputAlone) {
   EXPECT_FALSE(std::filesystem::exists(dir_ / "refined.csv.tmp"));
 }
 
+TEST_F(PostprocessCli, ATableInThePapersOwnFormatAndItsJsonLinesArePostProcessedAlike) {
+  output::ReadReport full_report;
+  const auto full = read_table_file(dir_ / "tracks.csv", full_report);
+  {
+    std::ofstream paper(dir_ / "paper.csv");
+    paper << output::paper_csv_header() << '\n';
+    for (const auto& r : full) paper << output::paper_csv_row(r) << '\n';
+    std::ofstream jsonl(dir_ / "paper.jsonl");
+    for (const auto& r : full) jsonl << output::json_row(r) << '\n';
+  }
+  PostprocessOptions o;
+  o.in = dir_ / "paper.csv";
+  o.out = dir_ / "refined_paper.csv";
+  o.report = dir_ / "report_paper.json";
+  EXPECT_EQ(run_postprocess(o), 0);
+  const auto report = nlohmann::json::parse(slurp(dir_ / "report_paper.json"));
+  EXPECT_EQ(report["read"]["rows"].get<std::size_t>(), full.size());
+  EXPECT_EQ(report["read"]["defaulted_columns"].size(), 8U);
+  o.in = dir_ / "paper.jsonl";
+  o.out = dir_ / "refined_jsonl.csv";
+  o.report.clear();
+  EXPECT_EQ(run_postprocess(o), 0);
+  output::ReadReport rp, rj;
+  const auto from_paper = read_table_file(dir_ / "refined_paper.csv", rp);
+  const auto from_jsonl = read_table_file(dir_ / "refined_jsonl.csv", rj);
+  ASSERT_GT(from_paper.size(), 100U);
+  ASSERT_EQ(from_paper.size(), from_jsonl.size());
+  for (std::size_t i = 0; i < from_paper.size(); ++i) {  // same tracks and positions, whatever the input format
+    EXPECT_EQ(from_paper[i].id, from_jsonl[i].id);
+    EXPECT_NEAR(from_paper[i].pos_x_sv_m, from_jsonl[i].pos_x_sv_m, 0.05);
+    EXPECT_NEAR(from_paper[i].pos_y_sv_m, from_jsonl[i].pos_y_sv_m, 0.05);
+  }
+}
+
 TEST_F(PostprocessCli, RefusesToWriteOverTheInput) {
   const std::string before = slurp(dir_ / "tracks.csv");
   PostprocessOptions o;

@@ -98,6 +98,79 @@ TEST(OutputTable, MissingColumnIsAnErrorNamingIt) {
   EXPECT_NE(rows.status().message().find("speed_sv"), std::string::npos);
 }
 
+TEST(OutputTable, ATableWithExactlyThePapersColumnsReadsWithDocumentedDefaults) {
+  // The paper's 18 columns, in another order, one quoted cell, CoopTraj's extras absent.
+  const std::string text =
+      "Time,ID,pos_x_sv_m,pos_y_sv_m,heading_sv_m,dim_x_sv,dim_y_sv,dim_z_sv,speed_sv,acc_sv,distance_sv,"
+      "pos_x_sv_f,pos_y_sv_f,closest_distance_longitudinal,closest_distance_lateral,lanelet_id_sv,lane_id_sv,"
+      "total_lanes\n"
+      "1700000000.5,3,100.0,-20.0,90.0,4.5,1.8,1.5,10.0,,\"12.5\",800.0,-1.75,12.0,3.5,1001,2,3\n";
+  ReadReport report;
+  const auto rows = read(text, report);
+  ASSERT_EQ(rows.size(), 1U);
+  const OutputRow& r = rows[0];
+  EXPECT_EQ(r.id, 3);
+  EXPECT_EQ(r.time_ns, 1'700'000'000'500'000'000LL);
+  EXPECT_EQ(r.distance_sv, 12.5);
+  EXPECT_FALSE(r.acc_sv.has_value());
+  EXPECT_EQ(r.lanelet_id_sv, 1001);
+  EXPECT_EQ(r.pos_z_sv_m, 0.0);
+  EXPECT_NEAR(r.vel_x_sv_m, 0.0, 1e-12);  // speed along the heading: 10 m/s north
+  EXPECT_NEAR(r.vel_y_sv_m, 10.0, 1e-12);
+  EXPECT_EQ(r.yaw_rate_sv_deg, 0.0);
+  EXPECT_EQ(r.object_class, ObjectClass::kUnknown);
+  EXPECT_EQ(r.score, 1.0);
+  EXPECT_EQ(r.status, TrackStatus::kConfirmed);
+  EXPECT_TRUE(r.observed_by.empty());
+  EXPECT_TRUE(r.extra.empty());
+  const std::vector<std::string> defaulted = {"pos_z_sv_m", "vel_x_sv_m", "vel_y_sv_m", "yaw_rate_sv",
+                                              "class",      "score",      "status",     "observed_by"};
+  EXPECT_EQ(report.defaulted_columns, defaulted);
+}
+
+TEST(OutputTable, AMissingRequiredPaperColumnIsOneErrorListingTheRequiredOnes) {
+  std::istringstream in("ID,Time,pos_x_sv_m,pos_y_sv_m,dim_x_sv,dim_y_sv,dim_z_sv,speed_sv\n1,2.0,3,4,5,6,7,8\n");
+  ReadReport report;
+  const auto rows = read_csv(in, "paper.csv", report);
+  ASSERT_FALSE(rows.is_ok());
+  EXPECT_NE(rows.status().message().find("paper.csv:1: missing column 'heading_sv_m'"), std::string::npos)
+      << rows.status().message();
+  EXPECT_NE(rows.status().message().find("required: ID, Time"), std::string::npos);
+}
+
+TEST(OutputTable, JsonLinesReadBackEveryFieldWithTheExactTime) {
+  OutputRow second = full_row();
+  second.id = 18;
+  second.acc_sv.reset();
+  second.observed_by.clear();
+  std::istringstream in(json_row(full_row()) + "\n\n" + json_row(second) + "\nnot json\n");
+  ReadReport report;
+  const auto rows = read_table(in, "t.jsonl", report);
+  ASSERT_TRUE(rows.is_ok()) << rows.status().to_string();
+  ASSERT_EQ(rows->size(), 2U);
+  EXPECT_EQ((*rows)[0], full_row());
+  EXPECT_EQ((*rows)[1], second);
+  EXPECT_EQ(report.skipped, 1U);
+  ASSERT_EQ(report.problems.size(), 1U);
+  EXPECT_NE(report.problems[0].find("t.jsonl:4"), std::string::npos) << report.problems[0];
+  // A CSV through the same entry point.
+  std::istringstream csv("\n" + csv_header() + "\n" + csv_row(second) + "\n");
+  ReadReport csv_report;
+  const auto csv_rows = read_table(csv, "t.csv", csv_report);
+  ASSERT_TRUE(csv_rows.is_ok());
+  ASSERT_EQ(csv_rows->size(), 1U);
+  EXPECT_EQ((*csv_rows)[0], second);
+}
+
+TEST(OutputTable, ExtraTextWithCommasAndQuotesRoundTrips) {
+  OutputRow row = full_row();
+  row.extra["note"] = "cut in, \"hard\" brake";
+  ReadReport report;
+  const auto rows = read(csv_header({"note"}) + "\n" + csv_row(row, {"note"}) + "\n", report);
+  ASSERT_EQ(rows.size(), 1U);
+  EXPECT_EQ(rows[0].extra.at("note"), "cut in, \"hard\" brake");
+}
+
 TEST(OutputTable, MalformedRowsAreSkippedAndReported) {
   const std::string good = csv_row(full_row());
   std::string nan_row = good;

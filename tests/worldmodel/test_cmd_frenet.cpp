@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include <unistd.h>
 
 #include <filesystem>
@@ -95,6 +97,26 @@ TEST_F(FrenetCommand, MapFramePointsGetLaneletLaneAndFrenetColumns) {
   EXPECT_EQ(rows[3][4], "0");
   EXPECT_EQ(rows[3][7], "");
   EXPECT_EQ(rows[3][9], "0");
+}
+
+TEST_F(FrenetCommand, ATableInThePapersFormatIsReadByItsPositionColumns) {
+  const sim::FreewayGeometry geo(spec_);
+  {
+    std::ofstream in(dir_ / "tracks.csv");
+    in << "ID,Time,pos_x_sv_m,pos_y_sv_m,heading_sv_m,speed_sv\n";
+    const sim::FreewayPose a = geo.at(120, geo.lane_centre_offset_m(3) - 0.5);
+    in << "7,1700000000.1," << std::setprecision(12) << a.x_m << ',' << a.y_m << ','
+       << a.heading_rad * 180.0 / std::numbers::pi << ",20\n";
+  }
+  ASSERT_EQ(run_cli({"frenet", "--map", (dir_ / "freeway.osm").string(), "--points", (dir_ / "tracks.csv").string(),
+                     "--out", (dir_ / "out.csv").string(), "--origin-lat", "34.0689", "--origin-lon", "-118.4452"}),
+            0);
+  const auto rows = read_csv(dir_ / "out.csv");
+  ASSERT_EQ(rows.size(), 2U);
+  EXPECT_EQ(rows[1][0], "7");
+  EXPECT_EQ(rows[1][7], "3");  // lane_id
+  EXPECT_NEAR(std::stod(rows[1][9]), 120.0, 1e-2);   // s
+  EXPECT_NEAR(std::stod(rows[1][10]), -0.5, 1e-2);  // d
 }
 
 TEST_F(FrenetCommand, LatLonInputUsesTheMapFrame) {

@@ -289,7 +289,7 @@ int run_table(const EvalOptions& o) {
   std::ifstream tracks_in(o.tracks_path);
   if (!tracks_in) throw IoError("cannot open " + o.tracks_path);
   output::ReadReport tracks_report;
-  auto tracks = output::read_csv(tracks_in, o.tracks_path, tracks_report);
+  auto tracks = output::read_table(tracks_in, o.tracks_path, tracks_report);
   if (!tracks) throw IoError(tracks.status().message());
 
   const metrics::TrackEvalResult r = metrics::evaluate_tracks(*truth, *tracks, config);

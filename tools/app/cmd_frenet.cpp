@@ -117,14 +117,16 @@ int run_frenet(const FrenetOptions& o) {
   const std::vector<std::string> header = split_csv(line);
   const std::string first_name = o.latlon ? "lat" : "x";
   const std::string second_name = o.latlon ? "lon" : "y";
-  const std::optional<std::size_t> c0 = column(header, first_name);
-  const std::optional<std::size_t> c1 = column(header, second_name);
+  // A table in the paper's format (pos_x_sv_m, pos_y_sv_m, heading_sv_m [deg]) serves as well.
+  const bool paper_table = !o.latlon && !column(header, "x") && column(header, "pos_x_sv_m");
+  const std::optional<std::size_t> c0 = column(header, paper_table ? "pos_x_sv_m" : first_name);
+  const std::optional<std::size_t> c1 = column(header, paper_table ? "pos_y_sv_m" : second_name);
   if (!c0 || !c1) {
     throw ConfigError(o.points_path + ":1: header needs columns '" + first_name + "' and '" + second_name + "'" +
                       (o.latlon ? "" : " (use --latlon for lat,lon)"));
   }
   const std::optional<std::size_t> c_heading = column(header, "heading");
-  const std::optional<std::size_t> c_heading_deg = column(header, "heading_deg");
+  const std::optional<std::size_t> c_heading_deg = column(header, paper_table ? "heading_sv_m" : "heading_deg");
   out << line << ",lanelet_id,lane_id,total_lanes,s,d,on_road\n";
 
   std::size_t rows = 0, written = 0, skipped = 0, on_road = 0;
@@ -193,7 +195,8 @@ app::SubcommandAction add_frenet_command(CLI::App& parent) {
       "frenet", "lanelet, lane, Frenet s/d and on-road flag for a CSV of points on a Lanelet2 map");
   auto o = std::make_shared<FrenetOptions>();
   cmd->add_option("--map", o->map_path, "Lanelet2 OSM map")->required();
-  cmd->add_option("--points", o->points_path, "input CSV with a header: x,y[,heading] or lat,lon[,heading]")
+  cmd->add_option("--points", o->points_path, "input CSV with a header: x,y[,heading] or lat,lon[,heading], or a table in the paper's format "
+                  "(pos_x_sv_m, pos_y_sv_m, heading_sv_m)")
       ->required();
   cmd->add_option("--out", o->out_path, "output CSV: the input columns + lanelet_id,lane_id,total_lanes,s,d,on_road")
       ->required();

@@ -31,7 +31,7 @@ postprocess::PostprocessConfig load_postprocess_config(const std::filesystem::pa
 std::vector<output::OutputRow> read_table_file(const std::filesystem::path& path, output::ReadReport& report) {
   std::ifstream in(path);
   if (!in) throw IoError("cannot open input table '" + path.string() + "'");
-  auto rows = output::read_csv(in, path.string(), report);
+  auto rows = output::read_table(in, path.string(), report);
   if (!rows) throw Error("bad input table '" + path.string() + "': " + rows.status().message());
   return std::move(rows).value();
 }
@@ -89,6 +89,11 @@ int run_postprocess(const PostprocessOptions& options) {
 
   output::ReadReport read;
   const auto rows = read_table_file(options.in, read);
+  if (!read.defaulted_columns.empty()) {
+    std::string names;
+    for (const auto& c : read.defaulted_columns) names += (names.empty() ? "" : ", ") + c;
+    std::cerr << "postprocess: " << options.in.string() << " has no " << names << ": their defaults are used\n";
+  }
   const auto result = postprocess::postprocess(rows, read.extra_columns, config, road.get());
   write_table_file(options.out, result.rows, result.extra_columns);
 
@@ -97,7 +102,10 @@ int run_postprocess(const PostprocessOptions& options) {
     nlohmann::json j = nlohmann::json::parse(postprocess::report_to_json(r));
     j["input_file"] = options.in.string();
     j["output_file"] = options.out.string();
-    j["read"] = {{"rows", read.rows}, {"skipped_malformed", read.skipped}, {"problems", read.problems}};
+    j["read"] = {{"rows", read.rows},
+                 {"skipped_malformed", read.skipped},
+                 {"problems", read.problems},
+                 {"defaulted_columns", read.defaulted_columns}};
     std::filesystem::path tmp = options.report;
     tmp += ".tmp";
     {

@@ -57,7 +57,14 @@ int run_postprocess_eval(const PostprocessEvalOptions& options) {
   postprocess::CorruptionConfig ccfg;
   ccfg.seed = options.seed + 1000;
   const auto corrupted = postprocess::corrupt(truth, ccfg, reference);
-  write_table_file(options.out_dir / "corrupted.csv", corrupted.rows, {});
+  if (options.paper_columns) {
+    std::ofstream out(options.out_dir / "corrupted.csv", std::ios::trunc);
+    out << output::paper_csv_header() << '\n';
+    for (const auto& r : corrupted.rows) out << output::paper_csv_row(r) << '\n';
+    if (!out) throw IoError("write to '" + (options.out_dir / "corrupted.csv").string() + "' failed");
+  } else {
+    write_table_file(options.out_dir / "corrupted.csv", corrupted.rows, {});
+  }
 
   // The same path as `fusion_server postprocess`: CSV in, CSV out.
   output::ReadReport read;
@@ -128,6 +135,8 @@ app::SubcommandAction add_postprocess_eval_command(CLI::App& parent) {
                   "with --truth: id of the following vehicle (CAV2, kept exact, left out of the input)");
   cmd->add_flag("--road-frame", options->use_road_frame,
                 "synthetic only: use the scenario's analytic road as the map (as postprocess --map would)");
+  cmd->add_flag("--paper-columns", options->paper_columns,
+                "post-process the corrupted table in the paper's 18 columns only (CoopTraj's extras dropped)");
   cmd->add_option("-c,--config", options->config, "YAML file with a 'postprocess' section");
   cmd->add_option("-s,--set", options->overrides, "override a config key (repeatable)");
   return [options]() -> int { return run_postprocess_eval(*options); };

@@ -26,6 +26,7 @@ struct PostprocessEvalOptions {
   std::filesystem::path config;
   std::vector<std::string> overrides;
   bool use_road_frame = false;  ///< synthetic only: post-process with the scenario's road as the map
+  bool paper_columns = false;   ///< the corrupted table in the paper's 18 columns only (CoopTraj's extras dropped)
 };
 
 /// Runs the evaluation; returns 0 when every goal is met, 1 otherwise.

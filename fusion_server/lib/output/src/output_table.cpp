@@ -1,8 +1,10 @@
 #include "cooptraj/output/output_table.hpp"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -10,6 +12,8 @@
 
 namespace cooptraj::output {
 namespace {
+
+constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
 const std::vector<std::string> kColumns = {
     "ID", "Time", "distance_sv", "pos_x_sv_f", "pos_y_sv_f", "pos_x_sv_m", "pos_y_sv_m", "heading_sv_m",
@@ -23,6 +27,26 @@ enum Column : std::size_t {
   kClosestLon, kClosestLat, kLanelet, kLane, kTotalLanes, kMapZ, kVelX, kVelY, kYawRate, kClass, kScore,
   kStatus, kObservedBy, kColumnCount
 };
+
+/// The paper's table is the first columns, ID .. total_lanes.
+constexpr std::size_t kPaperColumnCount = kTotalLanes + 1;
+
+/// The columns a table must have: the paper's identity, time, map-frame pose, size and speed.
+/// Every other column may be absent (see read_csv for the defaults).
+constexpr Column kRequired[] = {kId, kTime, kMapX, kMapY, kHeading, kDimX, kDimY, kDimZ, kSpeed};
+
+bool required(std::size_t column) {
+  for (const Column c : kRequired) {
+    if (c == column) return true;
+  }
+  return false;
+}
+
+std::string required_list() {
+  std::string out;
+  for (const Column c : kRequired) out += (out.empty() ? "" : ", ") + kColumns[c];
+  return out;
+}
 
 std::string fixed(double v, int decimals = 3) {
   if (!std::isfinite(v)) return {};
@@ -126,9 +150,12 @@ class RowParser {
       if (!known) extra_.emplace_back(i, std::string(name));
     }
     for (std::size_t c = 0; c < kColumnCount; ++c) {
-      if (index_[c] == SIZE_MAX) {
-        return {StatusCode::kInvalidArgument, std::string(source_) + ":1: missing column '" + kColumns[c] + "'"};
+      if (index_[c] != SIZE_MAX) continue;
+      if (required(c)) {
+        return {StatusCode::kInvalidArgument, std::string(source_) + ":1: missing column '" + kColumns[c] +
+                                                  "' (required: " + required_list() + ")"};
       }
+      report_.defaulted_columns.push_back(kColumns[c]);
     }
     width_ = names.size();
     for (const auto& [i, name] : extra_) report_.extra_columns.push_back(name);
@@ -150,13 +177,19 @@ class RowParser {
               optional(kAcc, r.acc_sv) && optional(kClosestLon, r.closest_distance_longitudinal) &&
               optional(kClosestLat, r.closest_distance_lateral) && optional_integer(kLanelet, r.lanelet_id_sv) &&
               optional_integer(kLane, r.lane_id_sv) && optional_integer(kTotalLanes, r.total_lanes) &&
-              number(kMapZ, r.pos_z_sv_m) && number(kVelX, r.vel_x_sv_m) && number(kVelY, r.vel_y_sv_m) &&
-              number(kYawRate, r.yaw_rate_sv_deg) && number(kScore, r.score);
+              number_or(kMapZ, r.pos_z_sv_m, 0.0) &&
+              number_or(kVelX, r.vel_x_sv_m, r.speed_sv * std::cos(r.heading_sv_m_deg * kRadPerDeg)) &&
+              number_or(kVelY, r.vel_y_sv_m, r.speed_sv * std::sin(r.heading_sv_m_deg * kRadPerDeg)) &&
+              number_or(kYawRate, r.yaw_rate_sv_deg, 0.0) && number_or(kScore, r.score, 1.0);
     if (!ok) return skip("column '" + kColumns[failed_] + "' has '" + std::string(cell(failed_)) + "'");
-    if (!parse_object_class(cell(kClass), r.object_class)) {
+    if (!present(kClass)) {
+      r.object_class = ObjectClass::kUnknown;
+    } else if (!parse_object_class(cell(kClass), r.object_class)) {
       return skip("unknown class '" + std::string(cell(kClass)) + "'");
     }
-    if (!parse_track_status(cell(kStatus), r.status)) {
+    if (!present(kStatus)) {
+      r.status = TrackStatus::kConfirmed;
+    } else if (!parse_track_status(cell(kStatus), r.status)) {
       return skip("unknown status '" + std::string(cell(kStatus)) + "'");
     }
     if (!cell(kObservedBy).empty()) {
@@ -168,11 +201,19 @@ class RowParser {
   }
 
  private:
+  /// The column's cell; empty for a column the table does not have.
   std::string_view cell(std::size_t column) {
     failed_ = column;
-    return (*cells_)[index_[column]];
+    return present(column) ? std::string_view((*cells_)[index_[column]]) : std::string_view();
   }
+  [[nodiscard]] bool present(std::size_t column) const { return index_[column] != SIZE_MAX; }
   bool number(std::size_t column, double& out) { return parse_double(cell(column), out); }
+  /// A number column that may be absent from the table: `fallback` then.
+  bool number_or(std::size_t column, double& out, double fallback) {
+    if (present(column)) return number(column, out);
+    out = fallback;
+    return true;
+  }
   bool optional(std::size_t column, std::optional<double>& out) {
     const auto text = cell(column);
     if (text.empty()) return true;
@@ -237,7 +278,10 @@ std::string csv_header(const std::vector<std::string>& extra_columns) {
   return out;
 }
 
-std::string csv_row(const OutputRow& r, const std::vector<std::string>& extra_columns) {
+namespace {
+
+/// The known columns' cells of `r`, in column order.
+std::vector<std::string> known_cells(const OutputRow& r) {
   std::vector<std::string> cells(kColumnCount);
   cells[kId] = std::to_string(r.id);
   cells[kTime] = time_text(r.time_ns);
@@ -264,8 +308,24 @@ std::string csv_row(const OutputRow& r, const std::vector<std::string>& extra_co
   cells[kClass] = cooptraj::to_string(r.object_class);
   cells[kScore] = fixed(r.score);
   cells[kStatus] = to_string(r.status);
-  cells[kObservedBy] = join(r.observed_by, '|');
-  std::string out = join(cells, ',');
+  cells[kObservedBy] = csv_field(join(r.observed_by, '|'));
+  return cells;
+}
+
+}  // namespace
+
+std::string paper_csv_header() {
+  return join(std::vector<std::string>(kColumns.begin(), kColumns.begin() + kPaperColumnCount), ',');
+}
+
+std::string paper_csv_row(const OutputRow& r) {
+  std::vector<std::string> cells = known_cells(r);
+  cells.resize(kPaperColumnCount);
+  return join(cells, ',');
+}
+
+std::string csv_row(const OutputRow& r, const std::vector<std::string>& extra_columns) {
+  std::string out = join(known_cells(r), ',');
   for (const auto& c : extra_columns) {
     const auto it = r.extra.find(c);
     out += ',';
@@ -307,6 +367,90 @@ std::string json_row(const OutputRow& r) {
   j["observed_by"] = r.observed_by;
   for (const auto& [k, v] : r.extra) j[k] = v;
   return j.dump();
+}
+
+namespace {
+
+/// A JSON value as the CSV cell it would be: null -> empty, arrays joined with '|'.
+std::string cell_text(const nlohmann::json& v) {
+  if (v.is_null()) return {};
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_boolean()) return v.get<bool>() ? "1" : "0";
+  if (v.is_number_integer()) return std::to_string(v.get<std::int64_t>());
+  if (v.is_number_unsigned()) return std::to_string(v.get<std::uint64_t>());
+  if (v.is_number_float()) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, "%.17g", v.get<double>());
+    return buffer;
+  }
+  if (v.is_array()) {
+    std::string out;
+    for (const auto& e : v) out += (out.empty() ? "" : "|") + cell_text(e);
+    return out;
+  }
+  return v.dump();
+}
+
+/// The Time cell of a JSON row: exact from "time_ns" when present, else "Time" [s] to the nanosecond.
+std::string time_cell(const nlohmann::json& row) {
+  if (const auto ns = row.find("time_ns"); ns != row.end() && ns->is_number_integer()) {
+    return time_text(ns->get<TimestampNs>());
+  }
+  const auto t = row.find("Time");
+  if (t == row.end() || !t->is_number()) return t == row.end() ? std::string() : cell_text(*t);
+  return time_text(static_cast<TimestampNs>(std::llround(t->get<double>() * 1e9)));
+}
+
+}  // namespace
+
+Result<std::vector<OutputRow>> read_jsonl(std::istream& in, std::string_view source_name, ReadReport& report) {
+  RowParser parser(source_name, report);
+  std::vector<std::string> header;  // from the first object's keys ("time_ns" read as Time)
+  std::vector<OutputRow> rows;
+  std::string line;
+  std::size_t number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (trim(line).empty()) continue;
+    nlohmann::json object = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (!object.is_object()) {
+      if (header.empty()) {
+        return Status{StatusCode::kInvalidArgument,
+                      std::string(source_name) + ":" + std::to_string(number) + ": not a JSON object"};
+      }
+      ++report.skipped;
+      if (report.problems.size() < ReadReport::kMaxProblems) {
+        report.problems.push_back(std::string(source_name) + ":" + std::to_string(number) + ": row is not a JSON object");
+      }
+      continue;
+    }
+    if (header.empty()) {
+      for (const auto& [key, value] : object.items()) {
+        if (key != "time_ns") header.push_back(key);
+      }
+      if (object.contains("time_ns") && !object.contains("Time")) header.push_back("Time");
+      std::string header_line;
+      for (const std::string& h : header) header_line += (header_line.empty() ? "" : ",") + csv_field(h);
+      if (Status s = parser.header(header_line); !s) return s;
+    }
+    std::string record;
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      const auto it = object.find(header[i]);
+      const std::string text =
+          header[i] == "Time" ? time_cell(object) : it == object.end() ? std::string() : cell_text(*it);
+      if (i > 0) record += ',';
+      record += csv_field(text);
+    }
+    if (auto row = parser.row(record, number)) rows.push_back(std::move(*row));
+  }
+  if (header.empty()) return Status{StatusCode::kInvalidArgument, std::string(source_name) + ": empty file, no rows"};
+  return rows;
+}
+
+Result<std::vector<OutputRow>> read_table(std::istream& in, std::string_view source_name, ReadReport& report) {
+  while (in && std::isspace(in.peek()) != 0) in.get();
+  if (in.peek() == '{') return read_jsonl(in, source_name, report);
+  return read_csv(in, source_name, report);
 }
 
 Result<std::vector<OutputRow>> read_csv(std::istream& in, std::string_view source_name, ReadReport& report) {

@@ -91,6 +91,10 @@ std::string csv_header(const std::vector<std::string>& extra_columns = {});
 /// One CSV line (no newline); `extra_columns` are taken from row.extra (empty if absent).
 std::string csv_row(const OutputRow& row, const std::vector<std::string>& extra_columns = {});
 
+/// The header and a row of the paper's own table: its 18 columns only (ID .. total_lanes).
+std::string paper_csv_header();
+std::string paper_csv_row(const OutputRow& row);
+
 /// One JSON object (one line, no newline) with the same field names; unknown values are null.
 std::string json_row(const OutputRow& row);
 
@@ -104,12 +108,30 @@ struct ReadReport {
   std::size_t skipped = 0;     ///< rows skipped as malformed
   std::vector<std::string> problems;  ///< "name:line: reason", the first kMaxProblems
   std::vector<std::string> extra_columns;  ///< unknown columns after the known ones, in file order
+  std::vector<std::string> defaulted_columns;  ///< known columns the table lacks, filled with their defaults
   static constexpr std::size_t kMaxProblems = 20;
 };
 
-/// Reads a whole table. A missing known column or an unreadable header is an
-/// error (kInvalidArgument naming the column); malformed rows (wrong cell
-/// count, non-numeric or non-finite numbers) are skipped and reported.
+/// Reads a whole CSV table (RFC 4180): any table with the paper's columns, in any
+/// order, CoopTraj's own output included. Required: ID, Time [s since the epoch,
+/// up to 9 decimals], pos_x_sv_m, pos_y_sv_m, heading_sv_m [deg], dim_x_sv,
+/// dim_y_sv, dim_z_sv, speed_sv; a missing one is an error (kInvalidArgument
+/// naming it). The paper's other columns (distance_sv, pos_x_sv_f, pos_y_sv_f,
+/// acc_sv, closest_distance_*, lanelet_id_sv, lane_id_sv, total_lanes) may be
+/// absent or empty: no value. CoopTraj's extras may be absent, with defaults:
+/// pos_z_sv_m 0, vel_x_sv_m / vel_y_sv_m = speed_sv along heading_sv_m,
+/// yaw_rate_sv 0, class unknown, score 1, status confirmed, observed_by empty;
+/// `report.defaulted_columns` names them. Other columns are kept as text
+/// (OutputRow::extra). Malformed rows (wrong cell count, non-numeric or
+/// non-finite numbers) are skipped and reported.
 Result<std::vector<OutputRow>> read_csv(std::istream& in, std::string_view source_name, ReadReport& report);
+
+/// The same from JSON lines (one object per line, json_row's field names; null
+/// = empty; an exact `time_ns` is used over `Time`). The first object's keys are
+/// the columns.
+Result<std::vector<OutputRow>> read_jsonl(std::istream& in, std::string_view source_name, ReadReport& report);
+
+/// read_jsonl when the first non-blank character is '{', else read_csv.
+Result<std::vector<OutputRow>> read_table(std::istream& in, std::string_view source_name, ReadReport& report);
 
 }  // namespace cooptraj::output
