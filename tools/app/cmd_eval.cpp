@@ -20,6 +20,7 @@
 #include "cooptraj/metrics/kitti.hpp"
 #include "cooptraj/metrics/track_eval.hpp"
 #include "cooptraj/output/output_table.hpp"
+#include "cooptraj/postprocess/plausibility.hpp"
 
 namespace cooptraj::fusion {
 
@@ -331,6 +332,32 @@ int run_table(const EvalOptions& o) {
     row("all", r.gt_objects, r.tp, r.fn, r.fp, r.recall, r.errors);
     std::printf("  RMSE units: position m, speed m/s, heading deg\n");
   }
+  // Physical plausibility of the tracks, next to the truth's own (a real hard brake is in both).
+  std::vector<output::OutputRow> truth_rows;
+  truth_rows.reserve(truth->size());
+  for (const metrics::GroundTruthRow& g : *truth) {
+    output::OutputRow t;
+    t.id = g.id;
+    t.time_ns = g.time_ns;
+    t.pos_x_sv_m = g.x_m;
+    t.pos_y_sv_m = g.y_m;
+    t.heading_sv_m_deg = g.heading_deg;
+    t.dim_x_sv = g.length_m;
+    t.dim_y_sv = g.width_m;
+    t.dim_z_sv = g.height_m;
+    t.speed_sv = g.speed_mps;
+    truth_rows.push_back(std::move(t));
+  }
+  const postprocess::Plausibility tracks_plausibility = postprocess::measure_plausibility(*tracks);
+  const postprocess::Plausibility truth_plausibility = postprocess::measure_plausibility(truth_rows);
+  if (!o.quiet) {
+    for (const auto& [name, p] : {std::pair{"tracks", &tracks_plausibility}, std::pair{"truth", &truth_plausibility}}) {
+      std::printf("  plausibility %-6s jerk > 15 m/s^3 %.2f %%, accel outside [-6, 5] m/s^2 %.2f %%, %.2f jerk sign "
+                  "inversions/s, speed vs positions RMS %.2f m/s, %zu overlapping pairs\n",
+                  name, 100 * p->jerk_beyond_share(), 100 * p->accel_out_of_range_share(),
+                  p->jerk_sign_inversions_per_s(), p->speed_consistency_rms_mps, p->overlapping_pairs);
+    }
+  }
 
   json doc;
   doc["mode"] = "table";
@@ -378,6 +405,8 @@ int run_table(const EvalOptions& o) {
                     {"recall", b.recall}, {"precision", b.precision}, {"errors", to_json(b.errors)}});
   }
   doc["range_bins"] = bins;
+  doc["plausibility"] = {{"tracks", json::parse(postprocess::plausibility_to_json(tracks_plausibility))},
+                         {"truth", json::parse(postprocess::plausibility_to_json(truth_plausibility))}};
   doc["input"] = {{"truth_rows", truth_report.rows}, {"truth_rows_skipped", truth_report.skipped},
                   {"track_rows", tracks_report.rows}, {"track_rows_skipped", tracks_report.skipped},
                   {"track_rows_outside_frames", r.track_rows_outside_frames}, {"duplicate_rows", r.duplicate_rows},

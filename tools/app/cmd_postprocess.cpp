@@ -6,12 +6,14 @@
 
 #include <fstream>
 #include <iostream>
+#include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <system_error>
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/config/config.hpp"
+#include "cooptraj/postprocess/plausibility.hpp"
 #include "road_frame_loader.hpp"
 
 namespace cooptraj::fusion {
@@ -98,6 +100,8 @@ int run_postprocess(const PostprocessOptions& options) {
   write_table_file(options.out, result.rows, result.extra_columns);
 
   const auto& r = result.report;
+  const postprocess::Plausibility before = postprocess::measure_plausibility(rows);
+  const postprocess::Plausibility after = postprocess::measure_plausibility(result.rows);
   if (!options.report.empty()) {
     nlohmann::json j = nlohmann::json::parse(postprocess::report_to_json(r));
     j["input_file"] = options.in.string();
@@ -106,6 +110,8 @@ int run_postprocess(const PostprocessOptions& options) {
                  {"skipped_malformed", read.skipped},
                  {"problems", read.problems},
                  {"defaulted_columns", read.defaulted_columns}};
+    j["plausibility"] = {{"input", nlohmann::json::parse(postprocess::plausibility_to_json(before))},
+                         {"output", nlohmann::json::parse(postprocess::plausibility_to_json(after))}};
     std::filesystem::path tmp = options.report;
     tmp += ".tmp";
     {
@@ -129,8 +135,17 @@ int run_postprocess(const PostprocessOptions& options) {
             << " deg, speed " << r.map_noise.speed_sigma_mps << " m/s; Frenet from " << r.frenet_source
             << "\n  outliers replaced: " << r.outlier_rows << " rows (chi2 T = " << r.chi2_threshold_map
             << " for 4 dof); links: " << r.links.size() << "; reconstructed rows: " << r.reconstructed_rows
-            << "\n  wrote " << r.output_rows << " rows, " << r.output_tracks << " tracks to " << options.out.string()
-            << '\n';
+            << "\n  wrote " << r.output_rows << " rows, " << r.output_tracks << " tracks to " << options.out.string();
+  const auto plausible = [](const postprocess::Plausibility& p) {
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "jerk beyond 15 m/s^3 %.2f %%, acceleration outside [-6, 5] m/s^2 %.2f %%, %.2f jerk sign "
+                  "inversions/s, speed vs positions RMS %.2f m/s, %zu overlapping pairs",
+                  100 * p.jerk_beyond_share(), 100 * p.accel_out_of_range_share(), p.jerk_sign_inversions_per_s(),
+                  p.speed_consistency_rms_mps, p.overlapping_pairs);
+    return std::string(line);
+  };
+  std::cout << "\n  plausibility in:  " << plausible(before) << "\n  plausibility out: " << plausible(after) << '\n';
   return exit_code::kOk;
 }
 

@@ -8,6 +8,7 @@ add_library(cooptraj_postprocess
   src/evaluation.cpp
   src/kalman.cpp
   src/linking.cpp
+  src/plausibility.cpp
   src/postprocess.cpp
   src/reconstruction.cpp
   src/road_frame.cpp
