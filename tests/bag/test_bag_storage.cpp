@@ -112,6 +112,61 @@ TEST(BagStorage, ReadsTimeWindowAndTopicSubset) {
   EXPECT_EQ(stamps[2], kStart + 180 * kNsPerMs);
 }
 
+// Two topics of one type and one of another, written out of time order into
+// two files (split by duration): a type filter, alone or with a topic filter,
+// reads file by file and in each file by receive time, then insertion order.
+TEST(BagStorage, ReadsTopicsOfTheNamedTypesFileByFile) {
+  TempDir tmp;
+  const fs::path dir = tmp.path() / "typed";
+  const std::string scan_type = "velodyne_msgs/msg/VelodyneScan";
+  BagWriterOptions options;
+  options.split.max_bag_duration_ns = 100 * kNsPerMs;
+  {
+    BagWriter writer(dir, options);
+    const std::size_t a = writer.add_topic({"/a/scan", scan_type, "cdr", ""}).value();
+    const std::size_t gnss = writer.add_topic({"/gnss", "cooptraj_msgs/msg/RawBytes", "cdr", ""}).value();
+    const std::size_t b = writer.add_topic({"/b/scan", scan_type, "cdr", ""}).value();
+    // Message k (1..8) has 16 + k payload bytes.
+    const std::vector<std::pair<std::size_t, DurationNs>> messages = {
+        {gnss, 0}, {a, 50}, {b, 20}, {gnss, 20}, {a, 20},  // file 0
+        {b, 150}, {a, 10}, {gnss, 105}};                    // file 1: +150 ms starts it
+    for (std::size_t k = 0; k < messages.size(); ++k) {
+      ASSERT_TRUE(writer.write(messages[k].first, kStart + messages[k].second * kNsPerMs, 0, "",
+                               payload(static_cast<std::uint32_t>(k), 17 + k)));
+    }
+    ASSERT_TRUE(writer.close());
+  }
+  const BagReader reader(dir);
+  ASSERT_EQ(reader.files().size(), 2U);
+  auto read = [&](std::vector<std::string> topics, std::vector<std::string> types) {
+    ReadOptions only;
+    only.topics = std::move(topics);
+    only.types = std::move(types);
+    auto cursor = reader.messages(only);
+    StoredMessage m;
+    std::vector<std::size_t> got;
+    while (cursor.next(m).value()) got.push_back(m.cdr.size() - 16);
+    return got;
+  };
+  EXPECT_EQ(read({}, {scan_type}), (std::vector<std::size_t>{3, 5, 2, 7, 6}));
+  EXPECT_EQ(read({"/a/scan"}, {scan_type}), (std::vector<std::size_t>{5, 2, 7}));
+  EXPECT_EQ(read({"/gnss"}, {scan_type}), std::vector<std::size_t>{}) << "both filters apply";
+  EXPECT_EQ(read({"/gnss"}, {}), (std::vector<std::size_t>{1, 4, 8}));
+  EXPECT_EQ(read({}, {"std_msgs/msg/String"}), std::vector<std::size_t>{});
+
+  // Each file's topics table, in id order, with the file's counts.
+  auto names_and_counts = [&](std::size_t file) {
+    std::vector<std::pair<std::string, std::uint64_t>> out;
+    for (const TopicCount& t : reader.file_topics(file)) out.emplace_back(t.topic.name, t.message_count);
+    return out;
+  };
+  using Counts = std::vector<std::pair<std::string, std::uint64_t>>;
+  EXPECT_EQ(names_and_counts(0), (Counts{{"/a/scan", 2}, {"/gnss", 2}, {"/b/scan", 1}}));
+  EXPECT_EQ(names_and_counts(1), (Counts{{"/a/scan", 1}, {"/gnss", 1}, {"/b/scan", 1}}));
+  EXPECT_EQ(reader.file_topics(0).front().topic.type, scan_type);
+  EXPECT_THROW((void)reader.file_topics(2), std::out_of_range);
+}
+
 // Independent check: Python's sqlite3 reads the schema rosbag2 Humble expects.
 TEST(BagStorage, PythonSqliteSeesRosbag2Schema) {
   TempDir tmp;

@@ -359,6 +359,7 @@ struct BagReader::File {
   fs::path path;
   sqlite3* db = nullptr;
   std::map<std::int64_t, TopicInfo> topics;  ///< by topics.id
+  std::vector<TopicCount> topic_counts;      ///< `topics` in id order, with their message counts
   bool has_info_tables = false;
   bool damaged = false;  ///< a full scan failed: read in rowid order up to the damage
   ~File() { sqlite3_close(db); }
@@ -550,6 +551,10 @@ void BagReader::open_file(const fs::path& path) {
     }
     info.message_count += s.message_count;
   }
+  for (const auto& [id, t] : file->topics) {
+    const auto counted = per_topic.find(id);
+    file->topic_counts.push_back(TopicCount{t, counted == per_topic.end() ? 0 : counted->second.message_count});
+  }
   // Topics declared but without messages still appear (count 0).
   for (const auto& [id, t] : file->topics) {
     if (std::none_of(stats_.begin(), stats_.end(), [&](const TopicStats& x) { return x.topic.name == t.name; })) {
@@ -560,6 +565,8 @@ void BagReader::open_file(const fs::path& path) {
   actual_.files.push_back(info);
   open_.push_back(std::move(file));
 }
+
+const std::vector<TopicCount>& BagReader::file_topics(std::size_t index) const { return open_.at(index)->topic_counts; }
 
 BagSummary BagReader::summary() const {
   BagSummary s;
@@ -616,15 +623,29 @@ void BagReader::Cursor::close_statement() {
 }
 
 Status BagReader::Cursor::open_next_file() {
+  const bool filtered = !options_.topics.empty() || !options_.types.empty();
+  auto selects = [&](const TopicInfo& topic) {
+    auto listed = [](const std::vector<std::string>& list, const std::string& value) {
+      return list.empty() || std::find(list.begin(), list.end(), value) != list.end();
+    };
+    return listed(options_.topics, topic.name) && listed(options_.types, topic.type);
+  };
   while (file_index_ < reader_->open_.size()) {
     const File& file = *reader_->open_[file_index_];
     statement_file_ = file_index_++;
     if (file.db == nullptr) continue;
+    // The topic filters become the file's topic ids, so that sqlite reads the selected rows only.
+    std::string topic_ids;
+    for (const auto& [id, topic] : file.topics) {
+      if (filtered && selects(topic)) topic_ids += (topic_ids.empty() ? "" : ",") + std::to_string(id);
+    }
+    if (filtered && topic_ids.empty()) continue;  // nothing of this file is selected
+    const std::string topic_filter = filtered ? " AND m.topic_id IN (" + topic_ids + ")" : "";
     std::string sql;
     if (file.damaged) {
       // Table scan in rowid order, no index, no join: read up to the damage.
       sql = "SELECT m.topic_id,m.timestamp,m.data,NULL,NULL,m.id FROM messages m NOT INDEXED "
-            "WHERE m.timestamp>=?1 AND m.timestamp<=?2 ORDER BY m.id";
+            "WHERE m.timestamp>=?1 AND m.timestamp<=?2" + topic_filter + " ORDER BY m.id";
       if (file.has_info_tables) {
         sqlite3_prepare_v2(file.db,
                            "SELECT i.source_timestamp,w.guid FROM cooptraj_message_info i "
@@ -637,7 +658,7 @@ Status BagReader::Cursor::open_next_file() {
                   "LEFT JOIN cooptraj_message_info i ON i.message_id=m.id "
                   "LEFT JOIN cooptraj_writers w ON w.id=i.writer_id "
                 : "SELECT m.topic_id,m.timestamp,m.data,NULL,NULL,m.id FROM messages m ";
-      sql += "WHERE m.timestamp>=?1 AND m.timestamp<=?2 ORDER BY m.timestamp,m.id";
+      sql += "WHERE m.timestamp>=?1 AND m.timestamp<=?2" + topic_filter + " ORDER BY m.timestamp,m.id";
     }
     const int rc = sqlite3_prepare_v2(file.db, sql.c_str(), -1, &statement_, nullptr);
     if (rc != SQLITE_OK) {
@@ -672,10 +693,6 @@ Result<bool> BagReader::Cursor::next(StoredMessage& out) {
     }
     const auto topic = file.topics.find(sqlite3_column_int64(statement_, 0));
     if (topic == file.topics.end()) continue;  // counted as a problem when the file was opened
-    if (!options_.topics.empty() &&
-        std::find(options_.topics.begin(), options_.topics.end(), topic->second.name) == options_.topics.end()) {
-      continue;
-    }
     out.topic = topic->second.name;
     out.receive_stamp_ns = sqlite3_column_int64(statement_, 1);
     const auto* data = static_cast<const std::uint8_t*>(sqlite3_column_blob(statement_, 2));

@@ -119,11 +119,14 @@ struct TopicStats {
   TimestampNs last_ns = 0;   ///< [ns since epoch]
 };
 
-/// What to read.
+/// What to read. A message is read when it passes every filter that is set.
 struct ReadOptions {
   std::optional<TimestampNs> begin_ns;  ///< inclusive [ns since epoch]
   std::optional<TimestampNs> end_ns;    ///< inclusive [ns since epoch]
-  std::vector<std::string> topics;      ///< empty = all
+  std::vector<std::string> topics;      ///< topic names; empty = all
+  /// Topic types, ROS style (e.g. "velodyne_msgs/msg/VelodyneScan"), as each
+  /// file's topics table gives them; empty = all.
+  std::vector<std::string> types;
 };
 
 /// Reads a bag: a directory (with or without metadata.yaml) or one .db3 file.
@@ -145,12 +148,18 @@ class BagReader {
   [[nodiscard]] const std::vector<TopicStats>& topic_stats() const noexcept { return stats_; }
   /// Unreadable or corrupt files, a missing or stale metadata.yaml, ...: one line each, naming the file.
   [[nodiscard]] const std::vector<std::string>& problems() const noexcept { return problems_; }
-  /// The storage files, in order.
+  /// The storage files, in order: by the split index N of NAME_N.db3, files without one last.
   [[nodiscard]] const std::vector<std::filesystem::path>& files() const noexcept { return files_; }
+  /// The topics table of storage file `files()[index]` in id order, each topic
+  /// with its message count in that file; empty for a file that could not be
+  /// read. Throws std::out_of_range for an index past `files()`.
+  [[nodiscard]] const std::vector<TopicCount>& file_topics(std::size_t index) const;
   /// The summary `info` prints.
   [[nodiscard]] BagSummary summary() const;
 
-  /// Iterates messages in receive-time order, file by file.
+  /// Iterates messages file by file (in `files()` order), in each file by
+  /// receive time, then by insertion order (messages.id); a damaged file (see
+  /// `problems()`) in insertion order up to the damage.
   class Cursor {
    public:
     ~Cursor();
