@@ -1,9 +1,7 @@
 # cooptraj::lidar_io — adapters around cooptraj::lidar: packet sources (UDP,
-# pcap / pcapng replay, rosbag2 VelodyneScan, memory), the ROS 1 PointCloud2
-# bag reader, PCD / KITTI / calibration file helpers and a UDP sink (live
-# streaming of simulated packets).
-find_package(SQLite3 REQUIRED)
-
+# pcap / pcapng replay, rosbag2 VelodyneScan over cooptraj::bag, memory), the
+# ROS 1 PointCloud2 bag reader, PCD / KITTI / calibration file helpers and a UDP
+# sink (live streaming of simulated packets).
 add_library(cooptraj_lidar_io
   src/packet_source.cpp
   src/udp_packet_source.cpp
@@ -15,7 +13,7 @@ add_library(cooptraj_lidar_io
 add_library(cooptraj::lidar_io ALIAS cooptraj_lidar_io)
 target_include_directories(cooptraj_lidar_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cooptraj_lidar_io PUBLIC cooptraj::lidar cooptraj::common
-  PRIVATE cooptraj::capture SQLite::SQLite3)
+  PRIVATE cooptraj::capture cooptraj::bag)
 
 # ROS 1 bag storage (Debian packages librosbag-storage-dev, libsensor-msgs-dev):
 # its headers need these extra include directories under the system include dir.

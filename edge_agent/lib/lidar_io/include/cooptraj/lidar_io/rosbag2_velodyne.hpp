@@ -1,9 +1,10 @@
 #pragma once
 /// @file rosbag2_velodyne.hpp
 /// Reads velodyne_msgs/msg/VelodyneScan messages from a ROS 2 rosbag2 sqlite3
-/// bag (a bag directory with *.db3 files, or one .db3), through the sqlite3 C
-/// API; messages are parsed with the hand-written CDR reader of cooptraj::lidar.
-/// Also a PacketSource that hands out the packets of those scans in order.
+/// bag (a bag directory with *.db3 files, or one .db3), through
+/// cooptraj::bag's BagReader; messages are parsed with the hand-written CDR
+/// reader of cooptraj::lidar. Also a PacketSource that hands out the packets
+/// of those scans in order.
 
 #include <cstdint>
 #include <deque>
@@ -30,16 +31,19 @@ class Rosbag2VelodyneReader {
  public:
   /// Opens `path` (a bag directory or a .db3). `topic` empty = every topic of
   /// type velodyne_msgs/msg/VelodyneScan. Throws cooptraj::IoError naming the
-  /// file when it is not a readable rosbag2 sqlite3 bag or holds no such topic.
+  /// file when it is not a readable rosbag2 sqlite3 bag or holds no such topic;
+  /// unreadable files of a bag whose other files can be read are skipped.
   explicit Rosbag2VelodyneReader(const std::filesystem::path& path, const std::string& topic = {});
   ~Rosbag2VelodyneReader();
   Rosbag2VelodyneReader(const Rosbag2VelodyneReader&) = delete;
   Rosbag2VelodyneReader& operator=(const Rosbag2VelodyneReader&) = delete;
 
-  /// The next scan (bag record time order); nullopt at the end. Messages that
-  /// do not parse are counted and skipped.
+  /// The next scan; nullopt at the end. File by file (split index order), in
+  /// each file by record time, then insertion order. Messages that do not
+  /// parse, and damaged file parts, are counted (bad_messages) and skipped.
   std::optional<lidar::VelodyneScanMessage> next();
 
+  /// Counts so far; other_messages is complete from the start.
   [[nodiscard]] const Rosbag2Stats& stats() const noexcept { return stats_; }
   /// The topics read.
   [[nodiscard]] const std::vector<std::string>& topics() const noexcept { return topics_; }
@@ -47,13 +51,9 @@ class Rosbag2VelodyneReader {
   [[nodiscard]] const std::string& last_error() const noexcept { return last_error_; }
 
  private:
-  struct Db;
-  bool open_next_file();
-  std::vector<std::filesystem::path> files_;
-  std::size_t file_index_ = 0;
-  std::string topic_filter_;
+  struct Bag;  ///< the cooptraj::bag reader and its cursor
+  std::unique_ptr<Bag> bag_;
   std::vector<std::string> topics_;
-  std::unique_ptr<Db> db_;
   Rosbag2Stats stats_;
   std::string last_error_;
 };
