@@ -1,6 +1,7 @@
 # edge_agent: pure libraries and adapters (lib/<module>/) and the program (app/).
 #   capture   - adapter: pcap / pcapng reader (UDP datagrams, TCP segments)
 #   lidar     - pure: Velodyne decoding, calibration, rotations, deskew, PCD / KITTI
+#   ros1      - adapter: ROS 1 bags (rosbag_storage) -> PointCloud2 / NavSatFix / Imu structs
 #   lidar_io  - adapters: UDP, pcap, rosbag2 and ROS 1 bag sources, cloud files
 #   gnss      - pure: NovAtel, NMEA, INS CSV parsing, GPS time, ego state
 #   gnss_io   - adapters: serial, UDP, TCP, pcap, file, ROS 1 bag sources
@@ -11,6 +12,7 @@
 #   cnn_seg   - pure: Apollo-style CNN segmentation (feature map, OpenCV DNN, cell clustering)
 add_subdirectory(lib/capture)
 add_subdirectory(lib/lidar)
+add_subdirectory(lib/ros1)
 add_subdirectory(lib/lidar_io)
 add_subdirectory(lib/gnss)
 add_subdirectory(lib/gnss_io)

@@ -1,17 +1,15 @@
-// ROS 1 bag reader for sensor_msgs/PointCloud2 (Debian's rosbag_storage).
+// ROS 1 bag reader for sensor_msgs/PointCloud2, over the cooptraj::ros1 adapter.
 
 #include "cooptraj/lidar_io/rosbag1_pointcloud.hpp"
-
-#include <rosbag/bag.h>
-#include <rosbag/view.h>
-#include <sensor_msgs/PointCloud2.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <utility>
+#include <variant>
 
-#include "cooptraj/common/error.hpp"
+#include "cooptraj/ros1/bag.hpp"
 
 namespace cooptraj::lidar_io {
 namespace {
@@ -23,14 +21,14 @@ struct FieldRef {
 
 std::size_t datatype_size(std::uint8_t t) {
   switch (t) {
-    case sensor_msgs::PointField::INT8:
-    case sensor_msgs::PointField::UINT8: return 1;
-    case sensor_msgs::PointField::INT16:
-    case sensor_msgs::PointField::UINT16: return 2;
-    case sensor_msgs::PointField::INT32:
-    case sensor_msgs::PointField::UINT32:
-    case sensor_msgs::PointField::FLOAT32: return 4;
-    case sensor_msgs::PointField::FLOAT64: return 8;
+    case ros1::point_field::kInt8:
+    case ros1::point_field::kUint8: return 1;
+    case ros1::point_field::kInt16:
+    case ros1::point_field::kUint16: return 2;
+    case ros1::point_field::kInt32:
+    case ros1::point_field::kUint32:
+    case ros1::point_field::kFloat32: return 4;
+    case ros1::point_field::kFloat64: return 8;
     default: return 0;
   }
 }
@@ -41,19 +39,19 @@ double read_field(const std::uint8_t* p, std::uint8_t type, bool big_endian) {
   std::memcpy(b, p, n);
   if (big_endian) std::reverse(b, b + n);
   switch (type) {
-    case sensor_msgs::PointField::INT8: return static_cast<std::int8_t>(b[0]);
-    case sensor_msgs::PointField::UINT8: return b[0];
-    case sensor_msgs::PointField::INT16: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
-    case sensor_msgs::PointField::UINT16: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
-    case sensor_msgs::PointField::INT32: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
-    case sensor_msgs::PointField::UINT32: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
-    case sensor_msgs::PointField::FLOAT32: { float v; std::memcpy(&v, b, 4); return v; }
-    case sensor_msgs::PointField::FLOAT64: { double v; std::memcpy(&v, b, 8); return v; }
+    case ros1::point_field::kInt8: return static_cast<std::int8_t>(b[0]);
+    case ros1::point_field::kUint8: return b[0];
+    case ros1::point_field::kInt16: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
+    case ros1::point_field::kUint16: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
+    case ros1::point_field::kInt32: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
+    case ros1::point_field::kUint32: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
+    case ros1::point_field::kFloat32: { float v; std::memcpy(&v, b, 4); return v; }
+    case ros1::point_field::kFloat64: { double v; std::memcpy(&v, b, 8); return v; }
     default: return std::nan("");
   }
 }
 
-Result<lidar::PointCloud> convert(const sensor_msgs::PointCloud2& msg) {
+Result<lidar::PointCloud> convert(const ros1::PointCloud2& msg) {
   FieldRef x, y, z, intensity, ring, time;
   for (const auto& f : msg.fields) {
     FieldRef ref{static_cast<int>(f.offset), f.datatype};
@@ -74,9 +72,9 @@ Result<lidar::PointCloud> convert(const sensor_msgs::PointCloud2& msg) {
     return Status(StatusCode::kTruncated, "PointCloud2 data is shorter than width x height");
   }
   lidar::PointCloud cloud;
-  cloud.stamp_ns = static_cast<TimestampNs>(msg.header.stamp.sec) * 1'000'000'000 + msg.header.stamp.nsec;
+  cloud.stamp_ns = msg.stamp_ns;
   cloud.points.reserve(n);
-  const bool be = msg.is_bigendian != 0;
+  const bool be = msg.is_bigendian;
   for (std::size_t row = 0; row < msg.height; ++row) {
     for (std::size_t col = 0; col < msg.width; ++col) {
       const std::uint8_t* p = msg.data.data() + row * msg.row_step + col * msg.point_step;
@@ -93,7 +91,7 @@ Result<lidar::PointCloud> convert(const sensor_msgs::PointCloud2& msg) {
       if (time.offset >= 0) {
         const double t = read_field(p + time.offset, time.datatype, be);
         if (std::isfinite(t)) {
-          const bool integer = time.datatype != sensor_msgs::PointField::FLOAT32 && time.datatype != sensor_msgs::PointField::FLOAT64;
+          const bool integer = time.datatype != ros1::point_field::kFloat32 && time.datatype != ros1::point_field::kFloat64;
           // Integer times are ns (Ouster "t"); float times are seconds, relative
           // unless they look like absolute epoch seconds.
           if (integer) q.stamp_ns += static_cast<TimestampNs>(t);
@@ -111,12 +109,19 @@ Result<lidar::PointCloud> convert(const sensor_msgs::PointCloud2& msg) {
   return cloud;
 }
 
+/// The PointCloud2 messages of `topic`, or of every PointCloud2 topic when it is empty.
+ros1::BagQuery query_for(const std::string& topic) {
+  ros1::BagQuery query;
+  if (!topic.empty()) query.topics = {topic};
+  query.types = {ros1::MessageType::kPointCloud2};
+  return query;
+}
+
 }  // namespace
 
 struct Rosbag1PointCloudReader::Impl {
-  rosbag::Bag bag;
-  std::unique_ptr<rosbag::View> view;
-  rosbag::View::iterator it;
+  Impl(const std::filesystem::path& path, const ros1::BagQuery& query) : bag(path, query) {}
+  ros1::BagReader bag;
 };
 
 bool is_rosbag1(const std::filesystem::path& path) {
@@ -127,59 +132,36 @@ bool is_rosbag1(const std::filesystem::path& path) {
 }
 
 Rosbag1PointCloudReader::Rosbag1PointCloudReader(const std::filesystem::path& path, const std::string& topic)
-    : impl_(std::make_unique<Impl>()) {
-  try {
-    impl_->bag.open(path.string(), rosbag::bagmode::Read);
-    if (topic.empty()) {
-      impl_->view = std::make_unique<rosbag::View>(impl_->bag, rosbag::TypeQuery("sensor_msgs/PointCloud2"));
-    } else {
-      impl_->view = std::make_unique<rosbag::View>(impl_->bag, rosbag::TopicQuery(topic));
-    }
-    impl_->it = impl_->view->begin();
-  } catch (const std::exception& e) {
-    throw IoError(path.string() + ": not a readable ROS 1 bag: " + e.what());
-  }
-}
+    : impl_(std::make_unique<Impl>(path, query_for(topic))) {}  // throws IoError naming the file
 
 Rosbag1PointCloudReader::~Rosbag1PointCloudReader() = default;
 
-std::size_t Rosbag1PointCloudReader::size() const noexcept { return impl_->view ? impl_->view->size() : 0; }
+std::size_t Rosbag1PointCloudReader::size() const noexcept { return impl_->bag.size(); }
 
 std::optional<StampedCloud> Rosbag1PointCloudReader::next() {
-  while (impl_->it != impl_->view->end()) {
-    const rosbag::MessageInstance& m = *impl_->it;
-    StampedCloud out;
-    out.topic = m.getTopic();
-    out.record_ns = static_cast<TimestampNs>(m.getTime().toNSec());
-    bool ok = false;
-    try {
-      if (m.getDataType() == "sensor_msgs/PointCloud2") {
-        auto msg = m.instantiate<sensor_msgs::PointCloud2>();
-        if (msg) {
-          auto cloud = convert(*msg);
-          if (cloud) {
-            out.cloud = std::move(cloud).value();
-            ok = true;
-          }
-        }
-      }
-    } catch (const std::exception&) {
-      ok = false;
-    }
-    try {
-      ++impl_->it;
-    } catch (const std::exception&) {
-      impl_->it = impl_->view->end();
-    }
-    if (!ok) {
+  ros1::BagMessage m;
+  for (;;) {
+    const Result<bool> more = impl_->bag.next(m);
+    if (more && !*more) return std::nullopt;
+    // Bad: did not deserialise, or of another type (a topic selected by name).
+    const auto* msg = more ? std::get_if<ros1::PointCloud2>(&m.message) : nullptr;
+    if (msg == nullptr) {
       ++stats_.bad_messages;
       continue;
     }
+    auto cloud = convert(*msg);
+    if (!cloud) {
+      ++stats_.bad_messages;
+      continue;
+    }
+    StampedCloud out;
+    out.topic = std::move(m.topic);
+    out.record_ns = m.record_ns;
+    out.cloud = std::move(cloud).value();
     ++stats_.messages;
     stats_.points += out.cloud.points.size();
     return out;
   }
-  return std::nullopt;
 }
 
 }  // namespace cooptraj::lidar_io

@@ -1,7 +1,7 @@
 #pragma once
 /// @file rosbag1_pointcloud.hpp
 /// Reads sensor_msgs/PointCloud2 messages from a ROS 1 bag (any chunk
-/// compression) through Debian's rosbag_storage, converted to lidar::PointCloud:
+/// compression) through cooptraj::ros1, converted to lidar::PointCloud:
 /// fields x y z (required), intensity, ring, time / t (float seconds or uint32
 /// ns, relative to the header stamp) in any numeric PointField type.
 

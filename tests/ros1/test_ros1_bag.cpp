@@ -1,0 +1,238 @@
+// cooptraj::ros1::BagReader: selection by type and by topic, the plain structs
+// it hands out, and bad input (a message that does not deserialise, a file that
+// is not a bag). This file is C++20 and includes no ROS header.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+
+#include "cooptraj/common/error.hpp"
+#include "cooptraj/ros1/bag.hpp"
+
+namespace cooptraj::ros1 {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path shared_data(const fs::path& relative) { return fs::path(COOPTRAJ_SHARED_DATA_DIR) / relative; }
+
+fs::path scratch_dir(const std::string& name) {
+  const fs::path dir = fs::path(COOPTRAJ_BINARY_DIR) / "test_scratch" / "ros1" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+/// Every message of `reader`; fails the test on a message that does not deserialise.
+std::vector<BagMessage> read_all(BagReader& reader) {
+  std::vector<BagMessage> out;
+  BagMessage m;
+  for (;;) {
+    const Result<bool> more = reader.next(m);
+    EXPECT_TRUE(more.is_ok()) << more.status().to_string();
+    if (!more.is_ok() || !*more) return out;
+    out.push_back(std::move(m));
+  }
+}
+
+TEST(Ros1Bag, ReadsNavSatFixAndImuOfTheRobotLocalizationBagByType) {
+  const fs::path bag = shared_data("rosbag1/robot_localization_test1.bag");
+  if (!fs::exists(bag)) GTEST_SKIP() << "shared data missing: " << bag;
+  BagReader reader(bag, BagQuery{{}, {MessageType::kNavSatFix, MessageType::kImu}});
+  EXPECT_EQ(reader.size(), 989U + 11865U);
+  const std::vector<BagMessage> messages = read_all(reader);
+  std::size_t fixes = 0, imus = 0;
+  TimestampNs last_record_ns = 0;
+  for (const BagMessage& m : messages) {
+    EXPECT_GE(m.record_ns, last_record_ns) << "record time order";
+    last_record_ns = m.record_ns;
+    if (const auto* fix = std::get_if<NavSatFix>(&m.message)) {
+      ++fixes;
+      EXPECT_EQ(m.topic, "/fix");
+      EXPECT_EQ(m.datatype, "sensor_msgs/NavSatFix");
+      EXPECT_NEAR(fix->latitude_deg, 42.37, 0.1);  // Cambridge, MA
+      EXPECT_NEAR(fix->longitude_deg, -71.15, 0.1);
+      EXPECT_GT(fix->stamp_ns, 1'000'000'000'000'000'000LL);
+      EXPECT_NEAR(static_cast<double>(fix->stamp_ns - m.record_ns) * 1e-9, 0.0, 1.0) << "stamp near record time";
+    } else if (const auto* imu = std::get_if<Imu>(&m.message)) {
+      ++imus;
+      EXPECT_EQ(m.topic, "/imu/data");
+      const Quaternion& q = imu->orientation;
+      EXPECT_NEAR(std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w), 1.0, 1e-3);
+    } else {
+      ADD_FAILURE() << "unexpected " << m.datatype << " on " << m.topic;
+    }
+  }
+  EXPECT_EQ(fixes, 989U);
+  EXPECT_EQ(imus, 11865U);
+
+  // The first of each, field by field, as python3-rosbag deserialises them.
+  const auto first = [&](auto type_tag) {
+    using T = decltype(type_tag);
+    for (const BagMessage& m : messages) {
+      if (std::holds_alternative<T>(m.message)) return std::pair(m.record_ns, std::get<T>(m.message));
+    }
+    return std::pair(TimestampNs{0}, T{});
+  };
+  const auto [fix_record_ns, fix] = first(NavSatFix{});
+  EXPECT_EQ(fix_record_ns, 1'432'235'498'039'331'631LL);
+  EXPECT_EQ(fix.stamp_ns, 1'432'235'498'039'089'918LL);
+  EXPECT_EQ(fix.frame_id, "/gps");
+  EXPECT_EQ(fix.status, 1);
+  EXPECT_EQ(fix.service, 1U);
+  EXPECT_EQ(fix.latitude_deg, 42.375812);
+  EXPECT_EQ(fix.longitude_deg, -71.14739466666667);
+  EXPECT_EQ(fix.altitude_m, 7.299999999999997);
+  EXPECT_EQ(fix.position_covariance_m2, (std::array<double, 9>{0.81, 0, 0, 0, 0.81, 0, 0, 0, 3.24}));
+  EXPECT_EQ(fix.position_covariance_type, 1U);
+  const auto [imu_record_ns, imu] = first(Imu{});
+  EXPECT_EQ(imu_record_ns, 1'432'235'498'025'043'042LL);
+  EXPECT_EQ(imu.stamp_ns, 1'432'235'497'988'949'113LL);
+  EXPECT_EQ(imu.frame_id, "imu_link");
+  EXPECT_EQ(imu.orientation.x, 0.4441650138815254);
+  EXPECT_EQ(imu.orientation.w, 0.45001884929497193);
+  EXPECT_EQ(imu.orientation_covariance[0], 0.0012250000000000002);
+  EXPECT_EQ(imu.angular_velocity_rps.z, -0.015053699724376202);
+  EXPECT_EQ(imu.angular_velocity_covariance[0], 0.0004);
+  EXPECT_EQ(imu.linear_acceleration_mps2.x, 0.5427615635281429);
+  EXPECT_EQ(imu.linear_acceleration_mps2.y, 9.608219431498647);  // gravity along y in this bag
+  EXPECT_EQ(imu.linear_acceleration_mps2.z, 0.20593104379195717);
+  EXPECT_EQ(imu.linear_acceleration_covariance[0], 0.009604000000000001);
+}
+
+TEST(Ros1Bag, TopicSelectionReadsEveryTypeAndConvertsOnlyTheQueriedOnes) {
+  const fs::path bag = shared_data("rosbag1/robot_localization_test1.bag");
+  if (!fs::exists(bag)) GTEST_SKIP() << "shared data missing: " << bag;
+  BagReader reader(bag, BagQuery{{"/husky_velocity_controller/odom", "/fix"}, {MessageType::kImu}});
+  EXPECT_EQ(reader.size(), 3952U + 989U);
+  std::size_t odometry = 0, fixes = 0;
+  for (const BagMessage& m : read_all(reader)) {
+    EXPECT_TRUE(std::holds_alternative<std::monostate>(m.message)) << "only Imu is converted: " << m.datatype;
+    if (m.datatype == "nav_msgs/Odometry") ++odometry;
+    if (m.datatype == "sensor_msgs/NavSatFix") ++fixes;
+  }
+  EXPECT_EQ(odometry, 3952U);
+  EXPECT_EQ(fixes, 989U);
+
+  BagReader clouds(bag, BagQuery{{}, {MessageType::kPointCloud2}});
+  EXPECT_EQ(clouds.size(), 0U);
+  BagMessage m;
+  EXPECT_FALSE(clouds.next(m).value());
+}
+
+TEST(Ros1Bag, NotABagIsAnIoErrorNamingTheFile) {
+  const fs::path dir = scratch_dir("not_a_bag");
+  std::ofstream(dir / "x.bag") << "#ROSBAG V2.0\nthis is not a bag";
+  for (const fs::path& path : {dir / "x.bag", dir / "missing.bag"}) {
+    try {
+      BagReader reader(path, BagQuery{{}, {MessageType::kNavSatFix}});
+      ADD_FAILURE() << "no error for " << path;
+    } catch (const IoError& e) {
+      EXPECT_NE(std::string(e.what()).find(path.string() + ": not a readable ROS 1 bag: "), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+// python3-rosbag without sensor_msgs: hand-serialised messages with the real type md5s.
+TEST(Ros1Bag, HandsOutPointCloud2BytesAndSkipsAMessageThatDoesNotDeserialise) {
+  const fs::path dir = scratch_dir("written");
+  const fs::path bag = dir / "mixed.bag";
+  const fs::path script = dir / "write_bag.py";
+  std::ofstream(script) << R"(import sys, struct, rosbag, genpy
+class RawBase:
+    _full_text = ''
+    _has_header = False
+    __slots__ = ['_body']
+    def serialize(self, buff):
+        buff.write(self._body)
+def Raw(t, md5, body):
+    cls = type(t.replace('/', '_'), (RawBase,), {'_type': t, '_md5sum': md5, '__slots__': []})
+    m = cls(); m._body = body
+    return m
+def s(text):
+    b = text.encode(); return struct.pack('<I', len(b)) + b
+def fix(k):
+    body = struct.pack('<III', k, 1700000000 + k, 250) + s('gps') + struct.pack('<bH', 2, 1)
+    body += struct.pack('<ddd', 42.5, -71.25, 12.0) + struct.pack('<9d', *range(9)) + struct.pack('<B', 2)
+    return Raw('sensor_msgs/NavSatFix', '2d3a8cd499b9b4a0249fb98fd05cfa48', body)
+fields = [('x', 0, 7), ('y', 4, 7), ('z', 8, 7), ('ring', 12, 4)]
+data = b''.join(struct.pack('>fffH', 1.0 + i, 2.0, 3.0, i) for i in range(4))
+cloud = struct.pack('<III', 7, 1700000001, 500) + s('lidar') + struct.pack('<II', 2, 2)
+cloud += struct.pack('<I', len(fields)) + b''.join(s(n) + struct.pack('<IBI', o, t, 1) for n, o, t in fields)
+cloud += struct.pack('<BII', 1, 14, 28) + struct.pack('<I', len(data)) + data + struct.pack('<B', 1)
+bag = rosbag.Bag(sys.argv[1], 'w', compression='lz4')
+bag.write('/fix', fix(0), genpy.Time(1700000000, 0))
+bad = fix(1); bad._body = bad._body[:30]
+bag.write('/fix', bad, genpy.Time(1700000000, 100))
+bag.write('/points', Raw('sensor_msgs/PointCloud2', '1158d486dd51d683ce2f1be655c3c181', cloud), genpy.Time(1700000001, 0))
+bag.write('/fix', fix(2), genpy.Time(1700000002, 0))
+bag.close()
+)";
+  const std::string cmd = "/usr/bin/python3 " + script.string() + " " + bag.string() + " > " +
+                          (dir / "log.txt").string() + " 2>&1";
+  if (std::system(cmd.c_str()) != 0 || !fs::exists(bag)) {
+    GTEST_SKIP() << "python3-rosbag could not write a test bag (see " << (dir / "log.txt") << ")";
+  }
+  BagReader reader(bag, BagQuery{{}, {MessageType::kNavSatFix, MessageType::kPointCloud2}});
+  EXPECT_EQ(reader.size(), 4U);
+  BagMessage m;
+
+  ASSERT_TRUE(reader.next(m).value());
+  const auto* fix = std::get_if<NavSatFix>(&m.message);
+  ASSERT_NE(fix, nullptr);
+  EXPECT_EQ(m.record_ns, 1'700'000'000'000'000'000LL);
+  EXPECT_EQ(fix->stamp_ns, 1'700'000'000'000'000'250LL);
+  EXPECT_EQ(fix->frame_id, "gps");
+  EXPECT_EQ(fix->status, 2);
+  EXPECT_EQ(fix->service, 1U);
+  EXPECT_EQ(fix->latitude_deg, 42.5);
+  EXPECT_EQ(fix->longitude_deg, -71.25);
+  EXPECT_EQ(fix->altitude_m, 12.0);
+  EXPECT_EQ(fix->position_covariance_m2[8], 8.0);
+  EXPECT_EQ(fix->position_covariance_type, 2U);
+
+  const Result<bool> bad = reader.next(m);
+  ASSERT_FALSE(bad.is_ok()) << "a truncated NavSatFix";
+  EXPECT_EQ(m.topic, "/fix");
+  EXPECT_EQ(m.record_ns, 1'700'000'000'000'000'100LL);
+  EXPECT_NE(bad.status().message().find("/fix"), std::string::npos) << bad.status().to_string();
+
+  ASSERT_TRUE(reader.next(m).value()) << "goes on after the bad message";
+  const auto* cloud = std::get_if<PointCloud2>(&m.message);
+  ASSERT_NE(cloud, nullptr);
+  EXPECT_EQ(m.topic, "/points");
+  EXPECT_EQ(cloud->stamp_ns, 1'700'000'001'000'000'500LL);
+  EXPECT_EQ(cloud->frame_id, "lidar");
+  EXPECT_EQ(cloud->height, 2U);
+  EXPECT_EQ(cloud->width, 2U);
+  ASSERT_EQ(cloud->fields.size(), 4U);
+  EXPECT_EQ(cloud->fields[3].name, "ring");
+  EXPECT_EQ(cloud->fields[3].offset, 12U);
+  EXPECT_EQ(cloud->fields[3].datatype, point_field::kUint16);
+  EXPECT_EQ(cloud->fields[3].count, 1U);
+  EXPECT_TRUE(cloud->is_bigendian);
+  EXPECT_EQ(cloud->point_step, 14U);
+  EXPECT_EQ(cloud->row_step, 28U);
+  EXPECT_TRUE(cloud->is_dense);
+  ASSERT_EQ(cloud->data.size(), 56U);
+  const std::vector<std::uint8_t> first_x = {0x3F, 0x80, 0x00, 0x00};  // 1.0f big-endian
+  EXPECT_EQ(std::vector<std::uint8_t>(cloud->data.begin(), cloud->data.begin() + 4), first_x);
+  EXPECT_EQ(cloud->data[55], 3U) << "the last point's ring, low byte";
+
+  ASSERT_TRUE(reader.next(m).value());
+  EXPECT_TRUE(std::holds_alternative<NavSatFix>(m.message));
+  EXPECT_FALSE(reader.next(m).value());
+  EXPECT_FALSE(reader.next(m).value()) << "stays at the end";
+}
+
+TEST(Ros1Bag, TypeNamesAreTheRosNames) {
+  EXPECT_EQ(type_name(MessageType::kPointCloud2), "sensor_msgs/PointCloud2");
+  EXPECT_EQ(type_name(MessageType::kNavSatFix), "sensor_msgs/NavSatFix");
+  EXPECT_EQ(type_name(MessageType::kImu), "sensor_msgs/Imu");
+}
+
+}  // namespace
+}  // namespace cooptraj::ros1
