@@ -1,7 +1,7 @@
 #pragma once
 /// @file rosbag_reader.hpp
 /// Reads sensor_msgs/NavSatFix and sensor_msgs/Imu from a ROS 1 bag (through
-/// Debian's rosbag_storage) into `GnssSample`s: sensor time = header.stamp,
+/// cooptraj::ros1) into `GnssSample`s: sensor time = header.stamp,
 /// receive time = the bag's record time.
 ///
 /// NavSatFix: latitude/longitude/altitude (ellipsoidal per REP-145), position
