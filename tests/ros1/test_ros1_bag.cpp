@@ -171,8 +171,8 @@ bag.write('/points', Raw('sensor_msgs/PointCloud2', '1158d486dd51d683ce2f1be655c
 bag.write('/fix', fix(2), genpy.Time(1700000002, 0))
 bag.close()
 )";
-  const std::string cmd = "/usr/bin/python3 " + script.string() + " " + bag.string() + " > " +
-                          (dir / "log.txt").string() + " 2>&1";
+  const std::string cmd =
+      "/usr/bin/python3 " + script.string() + " " + bag.string() + " > " + (dir / "log.txt").string() + " 2>&1";
   if (std::system(cmd.c_str()) != 0 || !fs::exists(bag)) {
     GTEST_SKIP() << "python3-rosbag could not write a test bag (see " << (dir / "log.txt") << ")";
   }

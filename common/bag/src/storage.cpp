@@ -644,8 +644,10 @@ Status BagReader::Cursor::open_next_file() {
     std::string sql;
     if (file.damaged) {
       // Table scan in rowid order, no index, no join: read up to the damage.
-      sql = "SELECT m.topic_id,m.timestamp,m.data,NULL,NULL,m.id FROM messages m NOT INDEXED "
-            "WHERE m.timestamp>=?1 AND m.timestamp<=?2" + topic_filter + " ORDER BY m.id";
+      sql =
+          "SELECT m.topic_id,m.timestamp,m.data,NULL,NULL,m.id FROM messages m NOT INDEXED "
+          "WHERE m.timestamp>=?1 AND m.timestamp<=?2" +
+          topic_filter + " ORDER BY m.id";
       if (file.has_info_tables) {
         sqlite3_prepare_v2(file.db,
                            "SELECT i.source_timestamp,w.guid FROM cooptraj_message_info i "

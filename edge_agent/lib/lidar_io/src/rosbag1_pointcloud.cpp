@@ -91,7 +91,8 @@ Result<lidar::PointCloud> convert(const ros1::PointCloud2& msg) {
       if (time.offset >= 0) {
         const double t = read_field(p + time.offset, time.datatype, be);
         if (std::isfinite(t)) {
-          const bool integer = time.datatype != ros1::point_field::kFloat32 && time.datatype != ros1::point_field::kFloat64;
+          const bool integer =
+              time.datatype != ros1::point_field::kFloat32 && time.datatype != ros1::point_field::kFloat64;
           // Integer times are ns (Ouster "t"); float times are seconds, relative
           // unless they look like absolute epoch seconds.
           if (integer) q.stamp_ns += static_cast<TimestampNs>(t);

@@ -65,7 +65,7 @@ struct NavSatFix {
   std::uint16_t service = 0;  ///< status.service (GPS 1, GLONASS 2, COMPASS 4, GALILEO 8)
   double latitude_deg = 0.0;
   double longitude_deg = 0.0;
-  double altitude_m = 0.0;  ///< above the WGS-84 ellipsoid (REP-145) [m]
+  double altitude_m = 0.0;                         ///< above the WGS-84 ellipsoid (REP-145) [m]
   std::array<double, 9> position_covariance_m2{};  ///< ENU, row-major [m^2]
   /// position_covariance_type: 0 UNKNOWN, 1 APPROXIMATED, 2 DIAGONAL_KNOWN, 3 KNOWN.
   std::uint8_t position_covariance_type = 0;
@@ -91,10 +91,10 @@ struct Imu {
   TimestampNs stamp_ns = 0;  ///< header.stamp [ns since epoch]
   std::string frame_id;      ///< header.frame_id
   Quaternion orientation;
-  std::array<double, 9> orientation_covariance{};  ///< [rad^2]; element 0 = -1: no orientation
-  Vector3 angular_velocity_rps;                     ///< [rad/s]
-  std::array<double, 9> angular_velocity_covariance{};  ///< element 0 = -1: no angular velocity
-  Vector3 linear_acceleration_mps2;                 ///< [m/s^2]
+  std::array<double, 9> orientation_covariance{};          ///< [rad^2]; element 0 = -1: no orientation
+  Vector3 angular_velocity_rps;                            ///< [rad/s]
+  std::array<double, 9> angular_velocity_covariance{};     ///< element 0 = -1: no angular velocity
+  Vector3 linear_acceleration_mps2;                        ///< [m/s^2]
   std::array<double, 9> linear_acceleration_covariance{};  ///< element 0 = -1: no acceleration
 };
 
