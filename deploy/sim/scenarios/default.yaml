@@ -2,7 +2,7 @@
 # 3 km of three-lane freeway with an 800 m curve, an on-ramp, a 1 % grade;
 # 60 surrounding vehicles (IDM + MOBIL); CAV1 and CAV2 (40 m behind it in the
 # same lane for the first 40 s) and a roadside unit on a 5 m pole at the merge.
-# Every key is optional (the defaults are in edge_agent/sim/include/cooptraj/sim/scenario.hpp);
+# Every key is optional (the defaults are in sim/include/cooptraj/sim/scenario.hpp);
 # run `cooptraj-sim --scenario FILE ...` with a copy to change it.
 name: default
 seed: 1

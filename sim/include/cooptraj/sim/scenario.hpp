@@ -92,7 +92,7 @@ struct TrafficSpec {
 
 /// Where a LiDAR sits and how it behaves.
 struct LidarSpec {
-  Pose3D mount{1.2, 0, 1.9, 0, 0, 0};  ///< T_base_lidar: in the body frame [m, rad] (an RSU: z = pole height)
+  Pose3D mount{.x = 1.2, .z = 1.9};  ///< T_base_lidar: in the body frame [m, rad] (an RSU: z = pole height)
   double rpm = 600;                    ///< [rev/min]
   double phase_ms = 0;                 ///< rotation start after each 100 ms of the agent clock [ms]
   double max_range_m = 200;            ///< [m]

@@ -1,9 +1,10 @@
 #pragma once
 /// @file scripted_drive.hpp
 /// The built-in "scripted drive" source of the vertical slice: a CSV of ego
-/// poses and already-detected boxes per LiDAR frame. It stands in for the
-/// sensor drivers and the detector until those land, and it is a convenient
-/// way to push hand-made detections through the whole platform.
+/// poses and already-detected boxes per LiDAR frame, published without the
+/// sensor drivers and the detector (`source.kind: scripted`): the way to push
+/// hand-made detections through the whole platform (tests, demos, replays of
+/// another detector's output).
 ///
 /// Format (one record per line, '#' starts a comment, blank lines ignored):
 ///

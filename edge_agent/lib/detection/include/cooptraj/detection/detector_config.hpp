@@ -110,10 +110,14 @@ struct BoxFitConfig {
   double max_footprint_m = 25.0;           ///< longer clusters (walls, buildings) are dropped (counted) [m]
   double edge_tolerance_m = 0.2;           ///< fit quality: points within this of the box edge [m]
   // Class sizes (footprint as seen; length >= width).
-  ClassSize pedestrian{0.0, 1.2, 1.0, 0.9, 2.2, 0.6, 0.6};
-  ClassSize cyclist{1.2, 2.2, 0.9, 1.3, 2.2, 1.8, 0.7};
-  ClassSize car{1.2, 6.2, 2.4, 0.9, 2.8, 4.5, 1.8};  // vans included (up to 2.8 m tall)
-  ClassSize truck{2.0, 20.0, 3.2, 2.8, 4.6, 10.0, 2.5};
+  ClassSize pedestrian{.min_length_m = 0.0, .max_length_m = 1.2, .max_width_m = 1.0, .min_height_m = 0.9,
+                       .max_height_m = 2.2, .typical_length_m = 0.6, .typical_width_m = 0.6};
+  ClassSize cyclist{.min_length_m = 1.2, .max_length_m = 2.2, .max_width_m = 0.9, .min_height_m = 1.3,
+                    .max_height_m = 2.2, .typical_length_m = 1.8, .typical_width_m = 0.7};
+  ClassSize car{.min_length_m = 1.2, .max_length_m = 6.2, .max_width_m = 2.4, .min_height_m = 0.9,
+                .max_height_m = 2.8, .typical_length_m = 4.5, .typical_width_m = 1.8};  // vans included (up to 2.8 m tall)
+  ClassSize truck{.min_length_m = 2.0, .max_length_m = 20.0, .max_width_m = 3.2, .min_height_m = 2.8,
+                  .max_height_m = 4.6, .typical_length_m = 10.0, .typical_width_m = 2.5};
   // Score.
   double score_points_scale = 25.0;        ///< points factor 1 - exp(-n / scale) [points]
   double score_half_range_m = 80.0;        ///< range factor 1 / (1 + (r / half)^2) [m]
