@@ -47,6 +47,20 @@ TEST(Csv, ReadsARecordWhoseQuotedFieldSpansLines) {
   EXPECT_EQ(lines, 4u);
 }
 
+TEST(Csv, AStrayQuoteInAPlainFieldDoesNotSwallowTheNextLines) {
+  std::istringstream in("id,note\n1,12\" pipe\n2,ok\n3;\"a;b\"\n");
+  std::string record;
+  std::size_t lines = 0;
+  ASSERT_TRUE(read_csv_record(in, record, &lines));
+  ASSERT_TRUE(read_csv_record(in, record, &lines));
+  EXPECT_EQ(split_csv(record), (Fields{"1", "12\" pipe"}));
+  ASSERT_TRUE(read_csv_record(in, record, &lines));
+  EXPECT_EQ(split_csv(record), (Fields{"2", "ok"}));
+  ASSERT_TRUE(read_csv_record(in, record, &lines, ';'));
+  EXPECT_EQ(split_csv(record, ';'), (Fields{"3", "a;b"}));
+  EXPECT_EQ(lines, 4u);
+}
+
 TEST(Csv, WrittenFieldsReadBackUnchanged) {
   std::mt19937 rng(3);
   const std::string alphabet = "ab ,\"\n;x1";

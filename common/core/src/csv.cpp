@@ -15,22 +15,41 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-/// True while `text` leaves a quoted field open (an odd number of quotes).
-bool open_quote(std::string_view text) {
-  std::size_t quotes = 0;
-  for (const char c : text) quotes += c == '"' ? 1 : 0;
-  return quotes % 2 == 1;
+/// True while `text` ends inside a quoted field. Only a quote that starts a field
+/// (after blanks) opens one; a stray quote inside a plain field is text.
+bool open_quote(std::string_view text, char delimiter) {
+  bool in_quotes = false;
+  bool field_start = true;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_quotes) {
+      if (c != '"') continue;
+      if (i + 1 < text.size() && text[i + 1] == '"') {
+        ++i;  // an escaped quote
+      } else {
+        in_quotes = false;
+      }
+    } else if (c == delimiter) {
+      field_start = true;
+    } else if (field_start && c == '"') {
+      in_quotes = true;
+      field_start = false;
+    } else if (c != ' ' && c != '\t') {
+      field_start = false;
+    }
+  }
+  return in_quotes;
 }
 
 }  // namespace
 
-bool read_csv_record(std::istream& in, std::string& record, std::size_t* lines) {
+bool read_csv_record(std::istream& in, std::string& record, std::size_t* lines, char delimiter) {
   record.clear();
   std::string line;
   if (!std::getline(in, line)) return false;
   record = std::move(line);
   std::size_t read = 1;
-  while (open_quote(record) && std::getline(in, line)) {
+  while (open_quote(record, delimiter) && std::getline(in, line)) {
     record += '\n';
     record += line;
     ++read;

@@ -80,7 +80,7 @@ std::string normalize_csv_header(std::string_view cell) {
 InsCsvReader::InsCsvReader(std::istream& in, InsCsvConfig config, std::string source_name)
     : in_(in), config_(std::move(config)), source_name_(std::move(source_name)), index_(kFieldCount, -1) {
   std::string line;
-  while (read_csv_record(in_, line, &line_number_)) {
+  while (read_csv_record(in_, line, &line_number_, config_.delimiter)) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (!trim(line).empty()) break;
   }
@@ -120,7 +120,7 @@ InsCsvReader::InsCsvReader(std::istream& in, InsCsvConfig config, std::string so
 
 std::optional<Result<GnssSample>> InsCsvReader::next() {
   std::string line;
-  while (read_csv_record(in_, line, &line_number_)) {
+  while (read_csv_record(in_, line, &line_number_, config_.delimiter)) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (trim(line).empty()) continue;
     ++stats_.rows;
