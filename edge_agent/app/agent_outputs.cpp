@@ -53,7 +53,6 @@ class DdsAgentOutput final : public AgentOutput {
   std::unique_ptr<dds::Publisher<CompressedImage>> image_;  ///< with a camera section
 };
 
-
 }  // namespace
 
 std::unique_ptr<AgentOutput> make_dds_output(const EdgeAgentConfig& config, const std::filesystem::path& config_dir) {

@@ -40,7 +40,6 @@ class Recording {
   std::atomic<bool> failed_{false};
 };
 
-
 /// Counters every thread updates; read by the heartbeat.
 struct AgentCounters {
   std::atomic<std::uint64_t> lidar_packets{0};
@@ -62,7 +61,7 @@ struct AgentCounters {
   std::atomic<std::uint64_t> pose_duplicates{0};
   std::atomic<std::uint64_t> can_frames{0};
   std::atomic<std::uint64_t> can_bad{0};
-  std::atomic<std::uint64_t> can_rejected{0};      ///< bad log lines / short socket reads (the bus counts them)
+  std::atomic<std::uint64_t> can_rejected{0};         ///< bad log lines / short socket reads (the bus counts them)
   std::atomic<std::uint64_t> lidar_source_errors{0};  ///< truncated records, read errors (the source counts them)
   std::atomic<std::uint64_t> vehicle_published{0};
 };
@@ -92,8 +91,7 @@ class SharedPoses {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::nanoseconds(timeout_ns);
     cv_.wait_until(lock, deadline, [&] {
       const PoseCoverage c = buffer_.coverage(stamp_ns);
-      return producer_done_ || stop_.requested() ||
-             (c != PoseCoverage::kAfterNewest && c != PoseCoverage::kEmpty);
+      return producer_done_ || stop_.requested() || (c != PoseCoverage::kAfterNewest && c != PoseCoverage::kEmpty);
     });
     return buffer_.at(stamp_ns);
   }

@@ -16,8 +16,9 @@ using cooptraj::app::SubcommandFactory;
 constexpr SubcommandFactory kSubcommands[] = {cooptraj::fusion::add_run_command};
 
 constexpr HandedOverCommand kTools[] = {
-    {"batch", "cooptraj-tools"},       {"compare", "cooptraj-tools"},     {"postprocess", "cooptraj-tools"},
-    {"postprocess-eval", "cooptraj-tools"}, {"eval", "cooptraj-tools"}, {"track-kitti", "cooptraj-tools"},
+    {"batch", "cooptraj-tools"},       {"compare", "cooptraj-tools"},
+    {"postprocess", "cooptraj-tools"}, {"postprocess-eval", "cooptraj-tools"},
+    {"eval", "cooptraj-tools"},        {"track-kitti", "cooptraj-tools"},
     {"frenet", "cooptraj-tools"},
 };
 

@@ -61,8 +61,8 @@ TEST(Plausibility, SpeedThatDisagreesWithThePositionsIsMeasured) {
 
 TEST(Plausibility, OverlappingVehiclesAtOneInstantAreCountedAndNeighboursAreNot) {
   auto rows = track(1, std::vector<double>(5, 10.0));
-  const auto beside = track(2, std::vector<double>(5, 10.0), 3.7);    // the next lane: no overlap
-  const auto inside = track(3, std::vector<double>(5, 10.0), 0.4);    // 0.4 m off the first: overlaps
+  const auto beside = track(2, std::vector<double>(5, 10.0), 3.7);  // the next lane: no overlap
+  const auto inside = track(3, std::vector<double>(5, 10.0), 0.4);  // 0.4 m off the first: overlaps
   rows.insert(rows.end(), beside.begin(), beside.end());
   rows.insert(rows.end(), inside.begin(), inside.end());
   const Plausibility p = measure_plausibility(rows);

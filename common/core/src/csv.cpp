@@ -80,7 +80,8 @@ std::vector<std::string> split_csv(std::string_view record, char delimiter) {
         }
       }
       const std::size_t end = record.find(delimiter, k < n ? k + 1 : n);
-      if (k + 1 < n) field += trim(record.substr(k + 1, end == std::string_view::npos ? std::string_view::npos : end - k - 1));
+      if (k + 1 < n)
+        field += trim(record.substr(k + 1, end == std::string_view::npos ? std::string_view::npos : end - k - 1));
       fields.push_back(std::move(field));
       if (end == std::string_view::npos) return fields;
       i = end + 1;

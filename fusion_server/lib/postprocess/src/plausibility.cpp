@@ -32,7 +32,8 @@ void measure_span(std::span<const output::OutputRow* const> span, const Plausibi
   p.duration_s += seconds_between(span.front()->time_ns, span.back()->time_ns);
   std::vector<double> accel(n, 0.0);
   for (std::size_t k = 1; k + 1 < n; ++k) {
-    accel[k] = (span[k + 1]->speed_sv - span[k - 1]->speed_sv) / seconds_between(span[k - 1]->time_ns, span[k + 1]->time_ns);
+    accel[k] =
+        (span[k + 1]->speed_sv - span[k - 1]->speed_sv) / seconds_between(span[k - 1]->time_ns, span[k + 1]->time_ns);
     ++p.accel_samples;
     if (accel[k] < c.min_accel_mps2 || accel[k] > c.max_accel_mps2) ++p.accel_out_of_range;
   }
@@ -69,7 +70,8 @@ Plausibility measure_plausibility(std::span<const output::OutputRow> rows, const
     std::sort(track.begin(), track.end(), [](const auto* a, const auto* b) { return a->time_ns < b->time_ns; });
     std::size_t begin = 0;
     for (std::size_t k = 1; k <= track.size(); ++k) {
-      const bool split = k == track.size() || seconds_between(track[k - 1]->time_ns, track[k]->time_ns) > c.max_step_s ||
+      const bool split = k == track.size() ||
+                         seconds_between(track[k - 1]->time_ns, track[k]->time_ns) > c.max_step_s ||
                          track[k]->time_ns <= track[k - 1]->time_ns;
       if (!split) continue;
       measure_span(std::span(track).subspan(begin, k - begin), c, p, speed_errors);
@@ -81,7 +83,8 @@ Plausibility measure_plausibility(std::span<const output::OutputRow> rows, const
     for (const double e : speed_errors) sum += e * e;
     p.speed_consistency_rms_mps = std::sqrt(sum / static_cast<double>(speed_errors.size()));
     for (double& e : speed_errors) e = std::abs(e);
-    const auto at = speed_errors.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(speed_errors.size() - 1));
+    const auto at =
+        speed_errors.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(speed_errors.size() - 1));
     std::nth_element(speed_errors.begin(), at, speed_errors.end());
     p.speed_consistency_p95_mps = *at;
   }
@@ -91,7 +94,8 @@ Plausibility measure_plausibility(std::span<const output::OutputRow> rows, const
     std::vector<bool> in_overlap(at.size(), false);
     for (std::size_t i = 0; i < at.size(); ++i) {
       for (std::size_t j = i + 1; j < at.size(); ++j) {
-        const double reach = 0.5 * (std::hypot(at[i]->dim_x_sv, at[i]->dim_y_sv) + std::hypot(at[j]->dim_x_sv, at[j]->dim_y_sv));
+        const double reach =
+            0.5 * (std::hypot(at[i]->dim_x_sv, at[i]->dim_y_sv) + std::hypot(at[j]->dim_x_sv, at[j]->dim_y_sv));
         if (std::hypot(at[i]->pos_x_sv_m - at[j]->pos_x_sv_m, at[i]->pos_y_sv_m - at[j]->pos_y_sv_m) > reach) continue;
         if (iou_bev(footprint(*at[i]), footprint(*at[j])) <= c.overlap_iou) continue;
         ++p.overlapping_pairs;

@@ -13,7 +13,7 @@ namespace detail {
 /// `a` wrapped to (-half_turn, half_turn]; exact for inputs already in range. NaN and infinities give NaN.
 [[nodiscard]] inline double wrap_symmetric(double a, double half_turn) noexcept {
   if (!std::isfinite(a)) return std::numeric_limits<double>::quiet_NaN();
-  if (a > -half_turn && a <= half_turn) return a;  // common case, exact
+  if (a > -half_turn && a <= half_turn) return a;              // common case, exact
   double wrapped = std::fmod(a + half_turn, 2.0 * half_turn);  // in (-2 half_turn, 2 half_turn)
   if (wrapped <= 0.0) wrapped += 2.0 * half_turn;              // in (0, 2 half_turn]
   return wrapped - half_turn;

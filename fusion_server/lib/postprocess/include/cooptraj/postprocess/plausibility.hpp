@@ -20,12 +20,12 @@ namespace cooptraj::postprocess {
 
 /// Bounds of the plausibility figures (defaults from the literature above).
 struct PlausibilityConfig {
-  double max_jerk_mps3 = 15.0;     ///< |jerk| beyond this is implausible [m/s^3]
-  double min_accel_mps2 = -6.0;    ///< harder braking is implausible for normal traffic [m/s^2]
-  double max_accel_mps2 = 5.0;     ///< [m/s^2]
+  double max_jerk_mps3 = 15.0;           ///< |jerk| beyond this is implausible [m/s^3]
+  double min_accel_mps2 = -6.0;          ///< harder braking is implausible for normal traffic [m/s^2]
+  double max_accel_mps2 = 5.0;           ///< [m/s^2]
   double jerk_sign_deadband_mps3 = 1.0;  ///< jerk sign changes count only between |jerk| above this [m/s^3]
-  double max_step_s = 0.5;         ///< a larger time step splits a track (no derivative across it) [s]
-  double overlap_iou = 0.1;        ///< two boxes at one instant with BEV IoU above this overlap
+  double max_step_s = 0.5;               ///< a larger time step splits a track (no derivative across it) [s]
+  double overlap_iou = 0.1;              ///< two boxes at one instant with BEV IoU above this overlap
 };
 
 /// The figures for one table.
@@ -34,13 +34,13 @@ struct Plausibility {
   std::size_t accel_samples = 0;       ///< rows with an acceleration (a neighbour on each side)
   std::size_t accel_out_of_range = 0;  ///< outside [min_accel, max_accel]
   std::size_t jerk_samples = 0;
-  std::size_t jerk_beyond = 0;         ///< |jerk| > max_jerk
+  std::size_t jerk_beyond = 0;  ///< |jerk| > max_jerk
   std::size_t jerk_sign_inversions = 0;
-  double duration_s = 0;               ///< summed over the tracks' differentiable spans [s]
+  double duration_s = 0;                 ///< summed over the tracks' differentiable spans [s]
   double speed_consistency_rms_mps = 0;  ///< RMS of speed_sv - |displacement| / dt between consecutive rows [m/s]
   double speed_consistency_p95_mps = 0;  ///< its 95th percentile of the absolute value [m/s]
-  std::size_t instants = 0;            ///< distinct times with two or more rows
-  std::size_t overlapping_pairs = 0;   ///< pairs of rows at one time whose boxes overlap (BEV IoU > overlap_iou)
+  std::size_t instants = 0;              ///< distinct times with two or more rows
+  std::size_t overlapping_pairs = 0;     ///< pairs of rows at one time whose boxes overlap (BEV IoU > overlap_iou)
   std::size_t rows_in_overlaps = 0;
 
   [[nodiscard]] double accel_out_of_range_share() const {
