@@ -7,22 +7,6 @@
 using namespace cooptraj;
 using namespace cooptraj::metrics;
 
-TEST(GroundTruthTime, ParsesSecondsExactlyToTheNanosecond) {
-  TimestampNs t = 0;
-  ASSERT_TRUE(parse_time_s("1700000000.123456789", t));
-  EXPECT_EQ(t, 1700000000123456789LL);
-  ASSERT_TRUE(parse_time_s("12.5", t));
-  EXPECT_EQ(t, 12500000000LL);
-  ASSERT_TRUE(parse_time_s("-0.000000001", t));
-  EXPECT_EQ(t, -1);
-  EXPECT_FALSE(parse_time_s("1.0000000001", t));
-  EXPECT_FALSE(parse_time_s("1e9", t));
-  EXPECT_FALSE(parse_time_s("", t));
-  EXPECT_FALSE(parse_time_s(".", t));
-  EXPECT_EQ(format_time_s(1700000000123456789LL), "1700000000.123456789");
-  EXPECT_EQ(format_time_s(-1), "-0.000000001");
-}
-
 TEST(GroundTruthCsv, WriterOutputReadsBackUnchanged) {
   GroundTruthRow a;
   a.time_ns = 1700000000100000000LL;

@@ -84,6 +84,25 @@ TEST(Csv, WrittenFieldsReadBackUnchanged) {
   EXPECT_EQ(csv_field("a,b"), "\"a,b\"");
 }
 
+TEST(Csv, TimeCellsAreExactToTheNanosecond) {
+  TimestampNs t = 0;
+  ASSERT_TRUE(parse_csv_time("1700000000.123456789", t));
+  EXPECT_EQ(t, 1700000000123456789LL);
+  ASSERT_TRUE(parse_csv_time("12.5", t));
+  EXPECT_EQ(t, 12500000000LL);
+  ASSERT_TRUE(parse_csv_time("-0.000000001", t));
+  EXPECT_EQ(t, -1);
+  EXPECT_FALSE(parse_csv_time("1.0000000001", t));
+  EXPECT_FALSE(parse_csv_time("1e9", t));
+  EXPECT_FALSE(parse_csv_time("", t));
+  EXPECT_FALSE(parse_csv_time(".", t));
+  ASSERT_TRUE(parse_csv_time(" +7 ", t));
+  EXPECT_EQ(t, 7 * kNsPerSecond);
+  EXPECT_FALSE(parse_csv_time("99999999999999999999", t));
+  EXPECT_EQ(csv_time(1700000000123456789LL), "1700000000.123456789");
+  EXPECT_EQ(csv_time(-1), "-0.000000001");
+}
+
 TEST(Csv, NumbersAreWholeFiniteFields) {
   double v = 0;
   EXPECT_TRUE(parse_csv_number("1.25", v));

@@ -2,6 +2,9 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
 
 namespace cooptraj {
 
@@ -105,6 +108,44 @@ std::string csv_field(std::string_view field, char delimiter) {
   }
   out += '"';
   return out;
+}
+
+bool parse_csv_time(std::string_view field, TimestampNs& time_ns) {
+  std::string_view text = trim(field);
+  if (text.empty()) return false;
+  bool negative = false;
+  if (text.front() == '-' || text.front() == '+') {
+    negative = text.front() == '-';
+    text.remove_prefix(1);
+  }
+  const std::size_t dot = text.find('.');
+  const std::string_view whole = text.substr(0, dot);
+  const std::string_view fraction = dot == std::string_view::npos ? std::string_view{} : text.substr(dot + 1);
+  if ((whole.empty() && fraction.empty()) || fraction.size() > 9) return false;
+  std::int64_t seconds = 0;
+  for (const char c : whole) {
+    if (c < '0' || c > '9') return false;
+    if (seconds > (std::numeric_limits<std::int64_t>::max() / kNsPerSecond) / 10) return false;
+    seconds = seconds * 10 + (c - '0');
+  }
+  std::int64_t nanos = 0;
+  for (std::size_t i = 0; i < 9; ++i) {
+    const char c = i < fraction.size() ? fraction[i] : '0';
+    if (c < '0' || c > '9') return false;
+    nanos = nanos * 10 + (c - '0');
+  }
+  const std::int64_t total = seconds * kNsPerSecond + nanos;
+  time_ns = negative ? -total : total;
+  return true;
+}
+
+std::string csv_time(TimestampNs time_ns) {
+  const bool negative = time_ns < 0;
+  const auto magnitude = negative ? -static_cast<unsigned long long>(time_ns) : static_cast<unsigned long long>(time_ns);
+  const auto ns_per_s = static_cast<unsigned long long>(kNsPerSecond);
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%s%llu.%09llu", negative ? "-" : "", magnitude / ns_per_s, magnitude % ns_per_s);
+  return buffer;
 }
 
 bool parse_csv_number(std::string_view field, double& value) {

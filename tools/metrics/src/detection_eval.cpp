@@ -137,7 +137,7 @@ Result<std::vector<TruthVehicleSample>> read_truth_vehicles(std::istream& in, st
   return read_csv<TruthVehicleSample>(
       in, name, {"id", "time", "x_m", "y_m", "z_m", "heading_deg", "length", "width", "height", "visible_by", "agent"},
       skipped, [](const std::vector<std::string_view>& c, TruthVehicleSample& v) {
-        if (!integer(c[0], v.id) || !metrics::parse_time_s(c[1], v.time_ns) || !number(c[2], v.x_m) ||
+        if (!integer(c[0], v.id) || !parse_csv_time(c[1], v.time_ns) || !number(c[2], v.x_m) ||
             !number(c[3], v.y_m) || !number(c[4], v.z_m) || !number(c[5], v.heading_deg) || !number(c[6], v.length_m) ||
             !number(c[7], v.width_m) || !number(c[8], v.height_m)) {
           return false;
@@ -162,7 +162,7 @@ Result<std::vector<TruthAgentSample>> read_truth_agents(std::istream& in, std::s
       in, name, {"agent", "time", "x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "heading_deg", "clock_offset_s"}, skipped,
       [](const std::vector<std::string_view>& c, TruthAgentSample& a) {
         a.agent = std::string(c[0]);
-        return !a.agent.empty() && metrics::parse_time_s(c[1], a.time_ns) && number(c[2], a.x_m) && number(c[3], a.y_m) &&
+        return !a.agent.empty() && parse_csv_time(c[1], a.time_ns) && number(c[2], a.x_m) && number(c[3], a.y_m) &&
                number(c[4], a.z_m) && number(c[5], a.roll_deg) && number(c[6], a.pitch_deg) &&
                number(c[7], a.heading_deg) && number(c[8], a.clock_offset_s);
       });
@@ -181,7 +181,7 @@ Result<std::vector<DetectionSample>> read_detections(std::istream& in, std::stri
       in, name, {"frame", "time", "x", "y", "z", "length", "width", "height", "yaw", "score", "label", "points"}, skipped,
       [](const std::vector<std::string_view>& c, DetectionSample& d) {
         d.label = std::string(c[10]);
-        return integer(c[0], d.frame) && metrics::parse_time_s(c[1], d.time_ns) && number(c[2], d.x_m) &&
+        return integer(c[0], d.frame) && parse_csv_time(c[1], d.time_ns) && number(c[2], d.x_m) &&
                number(c[3], d.y_m) && number(c[4], d.z_m) && number(c[5], d.length_m) && number(c[6], d.width_m) &&
                number(c[7], d.height_m) && number(c[8], d.yaw_rad) && number(c[9], d.score) && integer(c[11], d.points);
       });

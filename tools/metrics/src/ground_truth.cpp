@@ -34,44 +34,6 @@ constexpr bool kRequired[kCount] = {true,  true,  true,  true,  false, true,  tr
 
 }  // namespace
 
-bool parse_time_s(std::string_view text, TimestampNs& out) {
-  text = trim(text);
-  if (text.empty()) return false;
-  bool negative = false;
-  if (text.front() == '-' || text.front() == '+') {
-    negative = text.front() == '-';
-    text.remove_prefix(1);
-  }
-  const std::size_t dot = text.find('.');
-  const std::string_view whole = text.substr(0, dot);
-  const std::string_view frac = dot == std::string_view::npos ? std::string_view{} : text.substr(dot + 1);
-  if (whole.empty() && frac.empty()) return false;
-  if (frac.size() > 9) return false;
-  std::int64_t seconds = 0;
-  for (const char c : whole) {
-    if (c < '0' || c > '9') return false;
-    if (seconds > (std::numeric_limits<std::int64_t>::max() / kNsPerSecond) / 10) return false;
-    seconds = seconds * 10 + (c - '0');
-  }
-  std::int64_t ns = 0;
-  for (std::size_t i = 0; i < 9; ++i) {
-    char c = i < frac.size() ? frac[i] : '0';
-    if (c < '0' || c > '9') return false;
-    ns = ns * 10 + (c - '0');
-  }
-  const std::int64_t total = seconds * kNsPerSecond + ns;
-  out = negative ? -total : total;
-  return true;
-}
-
-std::string format_time_s(TimestampNs time_ns) {
-  const bool negative = time_ns < 0;
-  const auto magnitude = negative ? -static_cast<unsigned long long>(time_ns) : static_cast<unsigned long long>(time_ns);
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%s%llu.%09llu", negative ? "-" : "", magnitude / 1000000000ULL, magnitude % 1000000000ULL);
-  return buf;
-}
-
 Result<std::vector<GroundTruthRow>> read_ground_truth_csv(std::istream& in, std::string_view source_name,
                                                           GroundTruthReadReport& report) {
   const auto problem = [&](std::size_t line_no, const std::string& why) {
@@ -117,7 +79,7 @@ Result<std::vector<GroundTruthRow>> read_ground_truth_csv(std::istream& in, std:
     }
     const auto cell = [&](int c) { return index[c] < 0 ? std::string_view{} : cells[static_cast<std::size_t>(index[c])]; };
     GroundTruthRow r;
-    if (!parse_time_s(cell(kTime), r.time_ns)) {
+    if (!parse_csv_time(cell(kTime), r.time_ns)) {
       problem(line_no, "bad time '" + std::string(cell(kTime)) + "'");
       continue;
     }
@@ -223,7 +185,7 @@ std::string ground_truth_csv_row(const GroundTruthRow& r) {
   std::snprintf(buf, sizeof buf, ",%llu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%d,", static_cast<unsigned long long>(r.id),
                 r.x_m, r.y_m, r.z_m, r.length_m, r.width_m, r.height_m, r.heading_deg, r.speed_mps,
                 to_string(r.object_class), r.visible ? 1 : 0);
-  std::string s = format_time_s(r.time_ns) + buf + r.ref_id + ",";
+  std::string s = csv_time(r.time_ns) + buf + r.ref_id + ",";
   if (r.ref_x_m && r.ref_y_m) {
     std::snprintf(buf, sizeof buf, "%.4f,%.4f", *r.ref_x_m, *r.ref_y_m);
     s += buf;

@@ -66,16 +66,6 @@ std::string optional_int(const std::optional<I>& v) {
   return v ? std::to_string(*v) : std::string();
 }
 
-std::string time_text(TimestampNs t_ns) {
-  const bool negative = t_ns < 0;
-  const auto magnitude = negative ? -static_cast<unsigned long long>(t_ns) : static_cast<unsigned long long>(t_ns);
-  const auto ns_per_s = static_cast<unsigned long long>(kNsPerSecond);
-  char buffer[48];
-  std::snprintf(buffer, sizeof buffer, "%s%llu.%09llu", negative ? "-" : "", magnitude / ns_per_s,
-                magnitude % ns_per_s);
-  return buffer;
-}
-
 std::string join(const std::vector<std::string>& parts, char sep) {
   std::string out;
   for (std::size_t i = 0; i < parts.size(); ++i) {
@@ -102,29 +92,6 @@ bool parse_int(std::string_view text, I& out) {
   const auto* end = text.data() + text.size();
   auto [ptr, ec] = std::from_chars(text.data(), end, out);
   return ec == std::errc() && ptr == end;
-}
-
-/// "1700000000.123456789" -> ns, exactly; up to 9 fraction digits.
-bool parse_time(std::string_view text, TimestampNs& out) {
-  bool negative = false;
-  if (!text.empty() && text.front() == '-') {
-    negative = true;
-    text.remove_prefix(1);
-  }
-  const std::size_t dot = text.find('.');
-  const std::string_view whole = text.substr(0, dot);
-  std::string_view fraction = dot == std::string_view::npos ? std::string_view() : text.substr(dot + 1);
-  if (whole.empty() || fraction.size() > 9) return false;
-  std::int64_t seconds = 0;
-  if (!parse_int(whole, seconds) || seconds < 0 || seconds > 9'000'000'000LL) return false;
-  std::int64_t nanos = 0;
-  if (!fraction.empty()) {
-    if (!parse_int(fraction, nanos) || nanos < 0) return false;
-    for (std::size_t i = fraction.size(); i < 9; ++i) nanos *= 10;
-  }
-  out = seconds * kNsPerSecond + nanos;
-  if (negative) out = -out;
-  return true;
 }
 
 class RowParser {
@@ -170,7 +137,7 @@ class RowParser {
     }
     cells_ = &cells;
     OutputRow r;
-    bool ok = parse_int(cell(kId), r.id) && parse_time(cell(kTime), r.time_ns) && optional(kDistance, r.distance_sv) &&
+    bool ok = parse_int(cell(kId), r.id) && parse_csv_time(cell(kTime), r.time_ns) && optional(kDistance, r.distance_sv) &&
               optional(kFrenetS, r.pos_x_sv_f) && optional(kFrenetD, r.pos_y_sv_f) && number(kMapX, r.pos_x_sv_m) &&
               number(kMapY, r.pos_y_sv_m) && number(kHeading, r.heading_sv_m_deg) && number(kDimX, r.dim_x_sv) &&
               number(kDimY, r.dim_y_sv) && number(kDimZ, r.dim_z_sv) && number(kSpeed, r.speed_sv) &&
@@ -284,7 +251,7 @@ namespace {
 std::vector<std::string> known_cells(const OutputRow& r) {
   std::vector<std::string> cells(kColumnCount);
   cells[kId] = std::to_string(r.id);
-  cells[kTime] = time_text(r.time_ns);
+  cells[kTime] = csv_time(r.time_ns);
   cells[kDistance] = optional_fixed(r.distance_sv);
   cells[kFrenetS] = optional_fixed(r.pos_x_sv_f);
   cells[kFrenetD] = optional_fixed(r.pos_y_sv_f);
@@ -394,11 +361,11 @@ std::string cell_text(const nlohmann::json& v) {
 /// The Time cell of a JSON row: exact from "time_ns" when present, else "Time" [s] to the nanosecond.
 std::string time_cell(const nlohmann::json& row) {
   if (const auto ns = row.find("time_ns"); ns != row.end() && ns->is_number_integer()) {
-    return time_text(ns->get<TimestampNs>());
+    return csv_time(ns->get<TimestampNs>());
   }
   const auto t = row.find("Time");
   if (t == row.end() || !t->is_number()) return t == row.end() ? std::string() : cell_text(*t);
-  return time_text(static_cast<TimestampNs>(std::llround(t->get<double>() * 1e9)));
+  return csv_time(static_cast<TimestampNs>(std::llround(t->get<double>() * 1e9)));
 }
 
 }  // namespace

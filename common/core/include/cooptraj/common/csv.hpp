@@ -16,6 +16,8 @@
 #include <string_view>
 #include <vector>
 
+#include "cooptraj/common/time.hpp"
+
 namespace cooptraj {
 
 /// Reads one CSV record into `record`: one line, or several while a quoted field
@@ -29,6 +31,14 @@ bool read_csv_record(std::istream& in, std::string& record, std::size_t* lines =
 
 /// `field` as written into a record: quoted (quotes doubled) when it must be.
 [[nodiscard]] std::string csv_field(std::string_view field, char delimiter = ',');
+
+/// A time cell: seconds with up to 9 decimals, to the nanosecond exactly
+/// ("12.5" -> 12'500'000'000; optional sign; leading/trailing blanks ignored).
+/// False on anything else: more decimals, exponents, empty, overflow.
+[[nodiscard]] bool parse_csv_time(std::string_view field, TimestampNs& time_ns);
+
+/// The time cell of `time_ns`: seconds with 9 decimals ("1700000000.123456789", "-0.000000001").
+[[nodiscard]] std::string csv_time(TimestampNs time_ns);
 
 /// A finite number in a CSV field: decimal or exponent form, optional leading '+',
 /// the whole field (no trailing text). False for anything else, NaN and inf included.

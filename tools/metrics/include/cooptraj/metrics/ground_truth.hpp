@@ -78,11 +78,7 @@ struct GroundTruthReadReport {
 /// One CSV line (no newline), every column of the header, time with 9 decimals.
 [[nodiscard]] std::string ground_truth_csv_row(const GroundTruthRow& row);
 
-/// "1700000000.123456789" from nanoseconds (negative times get a leading '-').
-[[nodiscard]] std::string format_time_s(TimestampNs time_ns);
 
-/// Exact seconds-with-decimals to nanoseconds ("12.5" -> 12500000000); false
-/// on anything else (more than 9 decimals, exponents, empty, overflow).
-[[nodiscard]] bool parse_time_s(std::string_view text, TimestampNs& out);
+
 
 }  // namespace cooptraj::metrics
