@@ -261,9 +261,9 @@ std::unique_ptr<GnssSampleSource> open_gnss(const GnssSection& s, const fs::path
     return std::make_unique<InsCsvSource>(existing(path, "gnss.path"), s.ins);
   }
   gnss::StreamDecoderConfig dc;
-  dc.format = s.format == "novatel" ? gnss::StreamFormat::kNovatel
-              : s.format == "nmea"  ? gnss::StreamFormat::kNmea
-                                    : gnss::StreamFormat::kAuto;
+  const std::optional<gnss::StreamFormat> format = gnss::parse_stream_format(s.format);
+  if (!format) throw ConfigError("gnss.format: '" + s.format + "' is not auto, novatel, nmea or ins_csv");
+  dc.format = *format;
   dc.novatel.imu_rate_hz = s.imu_rate_hz;
   std::unique_ptr<gnss_io::ByteSource> bytes;
   bool live = true;

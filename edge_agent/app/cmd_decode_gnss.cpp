@@ -212,9 +212,9 @@ int run_decode_gnss(const Options& o) {
            << " malformed messages\n";
   } else {
     gnss::StreamDecoderConfig dc;
-    dc.format = o.format == "novatel" ? gnss::StreamFormat::kNovatel
-                : o.format == "nmea"  ? gnss::StreamFormat::kNmea
-                                      : gnss::StreamFormat::kAuto;
+    const std::optional<gnss::StreamFormat> format = gnss::parse_stream_format(o.format);
+    if (!format) throw ConfigError("--format: '" + o.format + "' is not auto, novatel, nmea or ins-csv");
+    dc.format = *format;
     dc.novatel.imu_rate_hz = o.imu_rate_hz;
     std::unique_ptr<gnss_io::ByteSource> source;
     gnss_io::PcapByteSource* pcap = nullptr;

@@ -3,6 +3,13 @@
 #include <cmath>
 
 namespace cooptraj::gnss {
+
+std::optional<StreamFormat> parse_stream_format(std::string_view name) {
+  if (name == "auto") return StreamFormat::kAuto;
+  if (name == "novatel") return StreamFormat::kNovatel;
+  if (name == "nmea") return StreamFormat::kNmea;
+  return std::nullopt;
+}
 namespace {
 
 FramerConfig framer_config(const StreamDecoderConfig& c) {

@@ -6,8 +6,10 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "cooptraj/common/status.hpp"
@@ -21,6 +23,10 @@ namespace cooptraj::gnss {
 
 /// Which protocols to look for.
 enum class StreamFormat : std::uint8_t { kAuto, kNovatel, kNmea };
+
+/// The format named "auto", "novatel" or "nmea" (the agent config's gnss.format and
+/// decode-gnss's --format); nullopt for another name.
+[[nodiscard]] std::optional<StreamFormat> parse_stream_format(std::string_view name);
 
 /// Options of a stream decoder.
 struct StreamDecoderConfig {
