@@ -4,7 +4,8 @@
 Every source file and every CMake target belongs to a room, named by where it
 lives; a room may use only the rooms its rule allows:
 
-  common          common (and the generated IDL types, idl/)
+  common          common (and the generated IDL types, idl/, which every room that
+                  may use common reaches through common/dds)
   map             common/worldmodel: the map library (Lanelet2 I/O, world model)
   edge lib        edge_agent/lib: common
   edge app        edge_agent/app: edge lib, common
