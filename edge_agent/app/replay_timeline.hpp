@@ -89,9 +89,9 @@ void run_paced(const PacedSource<Item>& source, ReplayTimeline* timeline, const 
       item = source.next();
       if (!item) continue;
     }
-    if (timeline != nullptr) {
-      if (const auto t = source.stamp(*item); t && timeline->before_start(*t + source.lead_ns)) continue;
-      if (const auto t = source.stamp(*item); t && !timeline->wait_until_due(*t)) break;
+    if (const auto t = timeline != nullptr ? source.stamp(*item) : std::nullopt) {
+      if (timeline->before_start(*t + source.lead_ns)) continue;
+      if (!timeline->wait_until_due(*t)) break;
     }
     process(*item);
   }

@@ -55,8 +55,6 @@ class SensorAgent {
   /// Runs the threads until the replay ended (live: until a stop signal), then
   /// lingers; everything goes to `output`, which must outlive the call.
   int run(AgentOutput& output);
-  /// Asks the agent's threads to stop (run() returns soon after); other agents are not affected.
-  void request_stop() noexcept { stop_.request(); }
   /// LiDAR rotations assembled and dropped so far.
   [[nodiscard]] std::uint64_t rotations() const { return counters_.rotations.load(); }
   [[nodiscard]] std::uint64_t rotations_dropped() const {
@@ -73,6 +71,8 @@ class SensorAgent {
   /// A surveyed agent's EgoState at `sensor_ns` / `receive_ns` (data time: once per status period).
   void publish_fixed_ego(TimestampNs sensor_ns, TimestampNs receive_ns);
   void log_summary();
+  /// The timeline a source paces on: null for a live source.
+  [[nodiscard]] ReplayTimeline* timeline_for(bool live) { return live ? nullptr : &timeline_; }
   [[nodiscard]] int replay_sources() const {
     return (lidar_live_ ? 0 : 1) + (gnss_source_ && !gnss_live_ ? 1 : 0) + (can_bus_ && !can_live_ ? 1 : 0);
   }
@@ -114,8 +114,6 @@ class SensorAgent {
   std::atomic<bool> can_done_{false};
   std::atomic<bool> detection_done_{false};
   ReplayTimeline timeline_;
-  /// The timeline a source paces on: null for a live source.
-  [[nodiscard]] ReplayTimeline* timeline_for(bool live) { return live ? nullptr : &timeline_; }
   TimestampNs next_fixed_ego_ns_ = 0;  ///< data time of the next fixed-pose EgoState
   std::mt19937_64 fault_rng_;          ///< fault.pose_noise (detection thread only)
   std::normal_distribution<double> pose_noise_{0.0, 1.0};

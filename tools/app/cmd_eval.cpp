@@ -351,12 +351,8 @@ int run_table(const EvalOptions& o) {
   const postprocess::Plausibility tracks_plausibility = postprocess::measure_plausibility(*tracks);
   const postprocess::Plausibility truth_plausibility = postprocess::measure_plausibility(truth_rows);
   if (!o.quiet) {
-    for (const auto& [name, p] : {std::pair{"tracks", &tracks_plausibility}, std::pair{"truth", &truth_plausibility}}) {
-      std::printf("  plausibility %-6s jerk > 15 m/s^3 %.2f %%, accel outside [-6, 5] m/s^2 %.2f %%, %.2f jerk sign "
-                  "inversions/s, speed vs positions RMS %.2f m/s, %zu overlapping pairs\n",
-                  name, 100 * p->jerk_beyond_share(), 100 * p->accel_out_of_range_share(),
-                  p->jerk_sign_inversions_per_s(), p->speed_consistency_rms_mps, p->overlapping_pairs);
-    }
+    std::printf("  plausibility tracks %s\n", postprocess::plausibility_summary(tracks_plausibility).c_str());
+    std::printf("  plausibility truth  %s\n", postprocess::plausibility_summary(truth_plausibility).c_str());
   }
 
   json doc;

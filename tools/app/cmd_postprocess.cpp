@@ -6,7 +6,6 @@
 
 #include <fstream>
 #include <iostream>
-#include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <system_error>
@@ -136,16 +135,8 @@ int run_postprocess(const PostprocessOptions& options) {
             << "\n  outliers replaced: " << r.outlier_rows << " rows (chi2 T = " << r.chi2_threshold_map
             << " for 4 dof); links: " << r.links.size() << "; reconstructed rows: " << r.reconstructed_rows
             << "\n  wrote " << r.output_rows << " rows, " << r.output_tracks << " tracks to " << options.out.string();
-  const auto plausible = [](const postprocess::Plausibility& p) {
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "jerk beyond 15 m/s^3 %.2f %%, acceleration outside [-6, 5] m/s^2 %.2f %%, %.2f jerk sign "
-                  "inversions/s, speed vs positions RMS %.2f m/s, %zu overlapping pairs",
-                  100 * p.jerk_beyond_share(), 100 * p.accel_out_of_range_share(), p.jerk_sign_inversions_per_s(),
-                  p.speed_consistency_rms_mps, p.overlapping_pairs);
-    return std::string(line);
-  };
-  std::cout << "\n  plausibility in:  " << plausible(before) << "\n  plausibility out: " << plausible(after) << '\n';
+  std::cout << "\n  plausibility in:  " << postprocess::plausibility_summary(before)
+            << "\n  plausibility out: " << postprocess::plausibility_summary(after) << '\n';
   return exit_code::kOk;
 }
 

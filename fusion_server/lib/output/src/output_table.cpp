@@ -98,9 +98,8 @@ class RowParser {
  public:
   RowParser(std::string_view source, ReadReport& report) : source_(source), report_(report) {}
 
-  /// Maps header names to column indices; error names a missing column.
-  Status header(std::string_view line) {
-    const std::vector<std::string> names = split_csv(line);
+  /// Maps header names to column indices; error names a missing required column.
+  Status header(const std::vector<std::string>& names) {
     index_.assign(kColumnCount, SIZE_MAX);
     for (std::size_t i = 0; i < names.size(); ++i) {
       const std::string& name = names[i];
@@ -129,9 +128,9 @@ class RowParser {
     return Status::ok();
   }
 
-  std::optional<OutputRow> row(std::string_view line, std::size_t line_number) {
+  /// One row from its cells in header order (CSV: split; JSON lines: one per key).
+  std::optional<OutputRow> row(const std::vector<std::string>& cells, std::size_t line_number) {
     line_ = line_number;
-    const std::vector<std::string> cells = split_csv(line);
     if (cells.size() != width_) {
       return skip("has " + std::to_string(cells.size()) + " cells, expected " + std::to_string(width_));
     }
@@ -364,8 +363,9 @@ std::string time_cell(const nlohmann::json& row) {
     return csv_time(ns->get<TimestampNs>());
   }
   const auto t = row.find("Time");
-  if (t == row.end() || !t->is_number()) return t == row.end() ? std::string() : cell_text(*t);
-  return csv_time(static_cast<TimestampNs>(std::llround(t->get<double>() * 1e9)));
+  if (t == row.end()) return {};
+  if (t->is_number()) return csv_time(static_cast<TimestampNs>(std::llround(t->get<double>() * 1e9)));
+  return cell_text(*t);
 }
 
 }  // namespace
@@ -396,19 +396,15 @@ Result<std::vector<OutputRow>> read_jsonl(std::istream& in, std::string_view sou
         if (key != "time_ns") header.push_back(key);
       }
       if (object.contains("time_ns") && !object.contains("Time")) header.push_back("Time");
-      std::string header_line;
-      for (const std::string& h : header) header_line += (header_line.empty() ? "" : ",") + csv_field(h);
-      if (Status s = parser.header(header_line); !s) return s;
+      if (Status s = parser.header(header); !s) return s;
     }
-    std::string record;
-    for (std::size_t i = 0; i < header.size(); ++i) {
-      const auto it = object.find(header[i]);
-      const std::string text =
-          header[i] == "Time" ? time_cell(object) : it == object.end() ? std::string() : cell_text(*it);
-      if (i > 0) record += ',';
-      record += csv_field(text);
+    std::vector<std::string> cells;
+    cells.reserve(header.size());
+    for (const std::string& key : header) {
+      const auto it = object.find(key);
+      cells.push_back(key == "Time" ? time_cell(object) : it == object.end() ? std::string() : cell_text(*it));
     }
-    if (auto row = parser.row(record, number)) rows.push_back(std::move(*row));
+    if (auto row = parser.row(cells, number)) rows.push_back(std::move(*row));
   }
   if (header.empty()) return Status{StatusCode::kInvalidArgument, std::string(source_name) + ": empty file, no rows"};
   return rows;
@@ -427,11 +423,11 @@ Result<std::vector<OutputRow>> read_csv(std::istream& in, std::string_view sourc
   if (!read_csv_record(in, line, &number)) {
     return Status{StatusCode::kInvalidArgument, std::string(source_name) + ": empty file, no header"};
   }
-  if (Status s = parser.header(line); !s) return s;
+  if (Status s = parser.header(split_csv(line)); !s) return s;
   std::vector<OutputRow> rows;
   for (std::size_t first = number + 1; read_csv_record(in, line, &number); first = number + 1) {
     if (trim(line).empty()) continue;
-    if (auto row = parser.row(line, first)) rows.push_back(std::move(*row));
+    if (auto row = parser.row(split_csv(line), first)) rows.push_back(std::move(*row));
   }
   return rows;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -105,6 +106,17 @@ Plausibility measure_plausibility(std::span<const output::OutputRow> rows, const
     p.rows_in_overlaps += static_cast<std::size_t>(std::count(in_overlap.begin(), in_overlap.end(), true));
   }
   return p;
+}
+
+std::string plausibility_summary(const Plausibility& p, const PlausibilityConfig& c) {
+  char line[320];
+  std::snprintf(line, sizeof line,
+                "jerk beyond %g m/s^3 %.2f %%, acceleration outside [%g, %g] m/s^2 %.2f %%, %.2f jerk sign "
+                "inversions/s, speed vs positions RMS %.2f m/s, %zu overlapping pairs",
+                c.max_jerk_mps3, 100 * p.jerk_beyond_share(), c.min_accel_mps2, c.max_accel_mps2,
+                100 * p.accel_out_of_range_share(), p.jerk_sign_inversions_per_s(), p.speed_consistency_rms_mps,
+                p.overlapping_pairs);
+  return line;
 }
 
 std::string plausibility_to_json(const Plausibility& p, const PlausibilityConfig& c) {

@@ -58,6 +58,9 @@ struct Plausibility {
 [[nodiscard]] Plausibility measure_plausibility(std::span<const output::OutputRow> rows,
                                                 const PlausibilityConfig& config = {});
 
+/// One line for a terminal: "jerk beyond 15 m/s^3 2.18 %, acceleration outside [-6, 5] m/s^2 0.84 %, ...".
+[[nodiscard]] std::string plausibility_summary(const Plausibility& p, const PlausibilityConfig& config = {});
+
 /// As a JSON object (counts, shares, the bounds used).
 [[nodiscard]] std::string plausibility_to_json(const Plausibility& p, const PlausibilityConfig& config = {});
 
