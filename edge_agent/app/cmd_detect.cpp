@@ -1,4 +1,5 @@
-// `edge_agent detect --input FILE --out FILE.csv [--config FILE]`: the LiDAR
+// `edge_agent detect --input FILE --out FILE.csv [--config FILE]` (or --out DIR/
+// with cloud files: one CSV per file): the LiDAR
 // detection pipeline (cooptraj::detection) offline, one CSV row per box:
 //   frame,time,x,y,z,length,width,height,yaw,score,label,points
 // in the LiDAR frame (time [s since the Unix epoch], lengths [m], yaw [rad],
@@ -172,6 +173,17 @@ bool is_cloud_file(const std::filesystem::path& p) {
   return ext == ".pcd" || ext == ".bin";
 }
 
+/// The .pcd / .bin files of a folder, sorted by name; IoError when there is none.
+std::vector<std::filesystem::path> cloud_files_in(const std::filesystem::path& folder) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(folder)) {
+    if (e.is_regular_file() && is_cloud_file(e.path())) files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw IoError(folder.string() + ": folder holds no .pcd or .bin file and is not a rosbag2 bag");
+  return files;
+}
+
 lidar::PointCloud read_cloud_file(const std::filesystem::path& p) {
   return p.extension() == ".pcd" ? lidar_io::read_pcd_file(p) : lidar_io::read_kitti_bin_file(p);
 }
@@ -206,19 +218,39 @@ int run_detect(const DetectOptions& o) {
   const std::filesystem::path input(o.input);
   std::error_code ec;
   if (!std::filesystem::exists(input, ec)) throw IoError(o.input + ": no such file or directory");
+  // --out DIR (an existing folder, or a path ending in '/'): one CSV per cloud
+  // file, named after it (the layout of KITTI's label_2 and `detect-eval --kitti`).
+  const bool out_is_folder = std::filesystem::is_directory(o.out, ec) || o.out.ends_with('/');
+  const bool input_is_folder = std::filesystem::is_directory(input, ec) && !lidar_io::is_rosbag2(input);
+  if (out_is_folder) {
+    if (!input_is_folder && !is_cloud_file(input)) {
+      throw ConfigError("--out " + o.out + " is a folder: that needs --input as a .pcd / .bin file or a folder of them");
+    }
+    std::filesystem::create_directories(o.out, ec);
+    if (ec) throw IoError(std::filesystem::absolute(o.out).string() + ": cannot create the folder: " + ec.message());
+    const auto files = input_is_folder ? cloud_files_in(input) : std::vector<std::filesystem::path>{input};
+    std::size_t frames = 0, boxes = 0;
+    for (const auto& f : files) {
+      if (o.max_frames > 0 && frames >= o.max_frames) break;
+      BoxWriter writer((std::filesystem::path(o.out) / (f.stem().string() + ".csv")).string());
+      const auto cloud = read_cloud_file(f);
+      writer.write(0, cloud.stamp_ns, detector.detect(cloud));
+      writer.close();
+      ++frames;
+      boxes += writer.boxes();
+    }
+    print_counters(detector.totals());
+    std::cout << "wrote: " << boxes << " boxes of " << frames << " frames to " << o.out << " (one CSV per frame)\n";
+    return exit_code::kOk;
+  }
+
   BoxWriter writer(o.out);
   FrameSink sink(o, detector, writer);
 
   if (lidar_io::is_rosbag2(input)) {
     detect_packets(o, [&] { return std::make_unique<lidar_io::Rosbag2PacketSource>(input, o.topic); }, sink);
-  } else if (std::filesystem::is_directory(input, ec)) {
-    std::vector<std::filesystem::path> files;
-    for (const auto& e : std::filesystem::directory_iterator(input)) {
-      if (e.is_regular_file() && is_cloud_file(e.path())) files.push_back(e.path());
-    }
-    std::sort(files.begin(), files.end());
-    if (files.empty()) throw IoError(o.input + ": folder holds no .pcd or .bin file and is not a rosbag2 bag");
-    for (const auto& f : files) {
+  } else if (input_is_folder) {
+    for (const auto& f : cloud_files_in(input)) {
       if (!sink(read_cloud_file(f))) break;
     }
   } else if (is_cloud_file(input)) {
@@ -249,7 +281,9 @@ app::SubcommandAction add_detect_command(CLI::App& parent) {
   auto o = std::make_shared<DetectOptions>();
   cmd->add_option("--input", o->input, "recording: pcap / pcapng, rosbag2 folder or .db3, ROS 1 .bag, .pcd, .bin, or a folder")
       ->required();
-  cmd->add_option("--out", o->out, "CSV to write: frame,time,x,y,z,length,width,height,yaw,score,label,points")
+  cmd->add_option("--out", o->out,
+                  "CSV to write: frame,time,x,y,z,length,width,height,yaw,score,label,points; a folder (existing, or "
+                  "ending in /) with cloud files as input: one NAME.csv per NAME.pcd / NAME.bin")
       ->required();
   cmd->add_option("--config", o->config_file,
                   "detector settings YAML (keys: backend, cnn_seg, roi, ground, cluster, box, ...)");

@@ -81,6 +81,33 @@ TEST(DetectCli, WritesOneRowPerBoxOfAPcdFrame) {
   std::filesystem::remove(out);
 }
 
+TEST(DetectCli, WritesOneCsvPerCloudFileIntoAnOutputFolder) {
+  const auto in = kTmp / "cooptraj_detect_cli_frames";
+  const auto out = kTmp / "cooptraj_detect_cli_frames_out";
+  std::filesystem::remove_all(in);
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(in);
+  const auto car = detection::testing::scan({{12.0, -3.0, 4.5, 1.8, 1.5, 0.3, -1.9}}, detection::testing::flat_ground(1.9),
+                                            detection::testing::vlp32c_pattern(), 1, nullptr, -90, 90);
+  const auto empty = detection::testing::scan({}, detection::testing::flat_ground(1.9),
+                                              detection::testing::vlp32c_pattern(), 1, nullptr, -90, 90);
+  lidar_io::write_pcd_file(in / "000001.pcd", car, lidar::PcdEncoding::kBinary);
+  lidar_io::write_pcd_file(in / "000002.pcd", empty, lidar::PcdEncoding::kBinary);
+  const CliRun r = run("--input " + in.string() + " --out " + out.string() + "/");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("wrote: 1 boxes of 2 frames"), std::string::npos) << r.output;
+  ASSERT_EQ(rows_of(out / "000001.csv").size(), 2U);  // header + the car
+  ASSERT_EQ(rows_of(out / "000002.csv").size(), 1U);  // header only: a frame without boxes still has its file
+  EXPECT_EQ(rows_of(out / "000001.csv")[1][0], "0");
+  // A recording cannot be split per file.
+  std::ofstream(in / "drive.pcap") << "not read";
+  const CliRun bad = run("--input " + (in / "drive.pcap").string() + " --out " + out.string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("is a folder"), std::string::npos) << bad.output;
+  std::filesystem::remove_all(in);
+  std::filesystem::remove_all(out);
+}
+
 TEST(DetectCli, FindsTheKittiPedestrianWithAConfigFile) {
   const auto bin = kData / "pointclouds/kitti_object/velodyne/000000.bin";
   if (!std::filesystem::exists(bin)) GTEST_SKIP() << "shared data missing: " << bin;

@@ -1,4 +1,4 @@
 cooptraj_add_unit_test(test_metrics
   SOURCES test_kitti.cpp test_ground_truth.cpp test_track_eval.cpp test_table_compare.cpp
-          test_detection_eval.cpp
+          test_detection_eval.cpp test_kitti_detection.cpp
   LIBS cooptraj::metrics)

@@ -367,36 +367,44 @@ KittiClearMot Evaluator::pass(double score_threshold, double recall_threshold, s
 
 }  // namespace
 
-std::vector<KittiObject> parse_kitti_tracking(std::istream& in, std::string_view source_name, KittiReadReport& report) {
+namespace {
+
+// The two KITTI text formats differ only by the leading "frame track_id" of
+// tracking lines: `lead` is 2 for them and 0 for object labels.
+std::vector<KittiObject> parse_kitti_lines(std::istream& in, std::string_view source_name, KittiReadReport& report,
+                                           std::size_t lead) {
   std::vector<KittiObject> out;
   std::string line;
   std::size_t line_no = 0;
   std::vector<std::string> fields;
+  const std::size_t plain = lead + 15;
   while (std::getline(in, line)) {
     ++line_no;
     fields.clear();
     std::istringstream ss(line);
     for (std::string f; ss >> f;) fields.push_back(f);
     if (fields.empty()) continue;
-    if (fields.size() != 17 && fields.size() != 18) {
-      add_problem(report, source_name, line_no, "expected 17 or 18 fields, found " + std::to_string(fields.size()));
+    if (fields.size() != plain && fields.size() != plain + 1) {
+      add_problem(report, source_name, line_no,
+                  "expected " + std::to_string(plain) + " or " + std::to_string(plain + 1) + " fields, found " +
+                      std::to_string(fields.size()));
       continue;
     }
     KittiObject o;
-    o.type = fields[2];
-    bool ok = parse_int(fields[0], o.frame) && parse_int(fields[1], o.track_id) &&
-              parse_double(fields[3], o.truncated) && parse_int(fields[4], o.occluded);
+    o.type = fields[lead];
+    bool ok = (lead == 0 || (parse_int(fields[0], o.frame) && parse_int(fields[1], o.track_id))) &&
+              parse_double(fields[lead + 1], o.truncated) && parse_int(fields[lead + 2], o.occluded);
     double* numbers[] = {&o.alpha, &o.x1, &o.y1, &o.x2, &o.y2, &o.h, &o.w, &o.l, &o.x, &o.y, &o.z, &o.rotation_y};
-    for (std::size_t k = 0; ok && k < 12; ++k) ok = parse_double(fields[5 + k], *numbers[k]);
-    if (ok && fields.size() == 18) {
-      ok = parse_double(fields[17], o.score);
+    for (std::size_t k = 0; ok && k < 12; ++k) ok = parse_double(fields[lead + 3 + k], *numbers[k]);
+    if (ok && fields.size() == plain + 1) {
+      ok = parse_double(fields[plain], o.score);
       o.has_score = true;
     }
     if (!ok) {
       add_problem(report, source_name, line_no, "a field is not a finite number");
       continue;
     }
-    if (o.frame < 0 || o.frame >= kMaxKittiFrame) {
+    if (lead > 0 && (o.frame < 0 || o.frame >= kMaxKittiFrame)) {
       add_problem(report, source_name, line_no, "frame " + std::to_string(o.frame) + " outside [0, 1000000)");
       continue;
     }
@@ -404,6 +412,19 @@ std::vector<KittiObject> parse_kitti_tracking(std::istream& in, std::string_view
     out.push_back(std::move(o));
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<KittiObject> parse_kitti_tracking(std::istream& in, std::string_view source_name, KittiReadReport& report) {
+  return parse_kitti_lines(in, source_name, report, 2);
+}
+
+std::vector<KittiObject> parse_kitti_object_labels(std::istream& in, std::string_view source_name,
+                                                   KittiReadReport& report) {
+  auto objects = parse_kitti_lines(in, source_name, report, 0);
+  for (auto& o : objects) o.frame = -1;
+  return objects;
 }
 
 std::string kitti_tracking_line(const KittiObject& o) {

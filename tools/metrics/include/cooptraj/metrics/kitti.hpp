@@ -70,6 +70,12 @@ struct KittiReadReport {
 [[nodiscard]] std::vector<KittiObject> parse_kitti_tracking(std::istream& in, std::string_view source_name,
                                                             KittiReadReport& report);
 
+/// Parses a KITTI object label (or result) file: the same lines without the
+/// leading "frame track_id" (15 fields, 16 with a score); frame and track_id
+/// are -1. The same error policy.
+[[nodiscard]] std::vector<KittiObject> parse_kitti_object_labels(std::istream& in, std::string_view source_name,
+                                                                 KittiReadReport& report);
+
 /// One KITTI line (no newline) in the same field order; score written when has_score.
 [[nodiscard]] std::string kitti_tracking_line(const KittiObject& object);
 
