@@ -16,6 +16,7 @@
 #include "cooptraj/lidar_io/cloud_files.hpp"
 #include "cooptraj/metrics/detection_eval.hpp"
 #include "cooptraj/metrics/kitti_detection.hpp"
+#include "kitti_bev.hpp"
 
 namespace cooptraj::edge {
 
@@ -35,6 +36,7 @@ struct DetectEvalOptions {
   double max_range_m = 40.0;
   int image_width_px = 1242, image_height_px = 375;
   bool per_frame = false;
+  std::filesystem::path draw_dir;
 };
 
 template <typename T, typename Reader>
@@ -228,6 +230,15 @@ int run_kitti_detect_eval(const DetectEvalOptions& o) {
       fmt::print("\n");
     }
   }
+  if (!o.draw_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.draw_dir, ec);
+    if (ec) throw IoError(std::filesystem::absolute(o.draw_dir).string() + ": cannot create the folder: " + ec.message());
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      tools::write_kitti_bev(o.draw_dir / (frames[i].name + ".png"), frames[i], result->frame_reports[i], config);
+    }
+    fmt::print("drew {} frames into {}\n", frames.size(), o.draw_dir.string());
+  }
   if (!o.json_out.empty()) {
     nlohmann::json j;
     j["frames"] = result->frames;
@@ -281,8 +292,9 @@ app::SubcommandAction add_detect_eval_command(CLI::App& parent) {
   cmd->add_option("--image-width", o->image_width_px, "--kitti: image 2 width [px]")->capture_default_str();
   cmd->add_option("--image-height", o->image_height_px, "--kitti: image 2 height [px]")->capture_default_str();
   cmd->add_flag("--per-frame", o->per_frame, "--kitti: also print each frame's found / false counts");
+  auto* draw = cmd->add_option("--draw", o->draw_dir, "--kitti: write a bird's-eye PNG of each frame into this folder");
   sim->excludes(kitti);
-  for (auto* k : {labels, calib, velodyne}) k->needs(kitti);
+  for (auto* k : {labels, calib, velodyne, draw}) k->needs(kitti);
   return [o, cmd]() -> int {
     if (o->kitti) {
       if (o->labels.empty() || o->calib.empty() || o->velodyne.empty()) {

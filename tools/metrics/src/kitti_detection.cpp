@@ -74,6 +74,7 @@ double image_overlap_of_a(const Eigen::Vector4d& a, const KittiObject& b) {
 
 /// One label of a frame as the evaluation sees it.
 struct Label {
+  std::size_t index = 0;  ///< in the frame's labels
   VeloBox box;
   std::string type;
   bool view = false;
@@ -84,6 +85,7 @@ struct Label {
 
 /// One detection of a frame, with what does not depend on the group.
 struct Detection {
+  std::size_t index = 0;  ///< in the frame's detections
   const DetectionSample* sample = nullptr;
   OrientedBox2D bev;
   bool countable = false;  ///< centre in the view and within range
@@ -97,9 +99,17 @@ struct GroupFrame {
 };
 
 /// Strict matching of one group in one frame at one IoU threshold; appends
-/// (score, true positive) of every non-ignored detection to `ranked`.
+/// (score, true positive) of every non-ignored detection to `ranked` and,
+/// when `report` is set, writes the outcomes of the group's labels and detections.
 void match_strict(const GroupFrame& g, double iou, const KittiDetectionEvalConfig& config,
-                  std::vector<std::pair<double, bool>>& ranked, std::uint64_t& tp, std::uint64_t& fp) {
+                  std::vector<std::pair<double, bool>>& ranked, std::uint64_t& tp, std::uint64_t& fp,
+                  KittiFrameReport* report) {
+  auto mark_label = [&](const Label& l, KittiOutcome o) {
+    if (report) report->labels[l.index] = o;
+  };
+  auto mark = [&](std::size_t k, KittiOutcome o) {
+    if (report) report->detections[g.detections[k]->index] = o;
+  };
   std::vector<char> taken(g.detections.size(), 0);
   auto take_best = [&](const Label& label) -> std::ptrdiff_t {
     for (std::size_t k = 0; k < g.detections.size(); ++k) {  // highest score first
@@ -112,14 +122,21 @@ void match_strict(const GroupFrame& g, double iou, const KittiDetectionEvalConfi
   };
   for (const Label* label : g.care) {
     const auto k = take_best(*label);
+    mark_label(*label, k < 0 ? KittiOutcome::kMissed : KittiOutcome::kFound);
     if (k < 0) continue;
     ++tp;
+    mark(static_cast<std::size_t>(k), KittiOutcome::kFound);
     ranked.emplace_back(g.detections[static_cast<std::size_t>(k)]->sample->score, true);
   }
-  for (const Label* label : g.ignore) (void)take_best(*label);
+  for (const Label* label : g.ignore) {
+    mark_label(*label, KittiOutcome::kIgnored);
+    const auto k = take_best(*label);
+    if (k >= 0) mark(static_cast<std::size_t>(k), KittiOutcome::kIgnored);
+  }
   for (std::size_t k = 0; k < g.detections.size(); ++k) {
     if (taken[k]) continue;
     const Detection& d = *g.detections[k];
+    mark(k, KittiOutcome::kIgnored);
     if (!d.countable || d.in_dontcare) continue;
     const double own = area(d.bev);
     bool ignored = false;
@@ -127,6 +144,7 @@ void match_strict(const GroupFrame& g, double iou, const KittiDetectionEvalConfi
       if (own > 0 && intersection_area(d.bev, label->box.bev) > config.ignore_overlap * own) ignored = true;
     }
     if (ignored) continue;
+    mark(k, KittiOutcome::kFalse);
     ++fp;
     ranked.emplace_back(d.sample->score, false);
   }
@@ -217,13 +235,15 @@ Result<KittiDetectionEvalResult> evaluate_kitti_detections(std::span<const Kitti
     std::vector<Label> labels;
     std::vector<const KittiObject*> dontcare;
     labels.reserve(frame.labels.size());
-    for (const auto& o : frame.labels) {
+    for (std::size_t li = 0; li < frame.labels.size(); ++li) {
+      const auto& o = frame.labels[li];
       if (o.type == "DontCare") {
         dontcare.push_back(&o);
         continue;
       }
       const auto v = tracking::kitti::to_vehicle(CameraBox{o.x, o.y, o.z, o.h, o.w, o.l, o.rotation_y}, frame.calib);
       Label l;
+      l.index = li;
       l.box = {{v.x, v.y, v.length, v.width, v.yaw}, v.z - 0.5 * v.height, v.z + 0.5 * v.height};
       l.type = o.type;
       l.view = in_view(Eigen::Vector3d(o.x, o.y - 0.5 * o.h, o.z), frame.calib, config);
@@ -234,8 +254,10 @@ Result<KittiDetectionEvalResult> evaluate_kitti_detections(std::span<const Kitti
     }
     std::vector<Detection> detections;
     detections.reserve(frame.detections.size());
-    for (const auto& s : frame.detections) {
+    for (std::size_t di = 0; di < frame.detections.size(); ++di) {
+      const auto& s = frame.detections[di];
       Detection d;
+      d.index = di;
       d.sample = &s;
       d.bev = {s.x_m, s.y_m, s.length_m, s.width_m, s.yaw_rad};
       const Eigen::Vector3d rect = T_rect_velo * Eigen::Vector3d(s.x_m, s.y_m, s.z_m);
@@ -260,6 +282,8 @@ Result<KittiDetectionEvalResult> evaluate_kitti_detections(std::span<const Kitti
     KittiFrameReport report;
     report.name = frame.name;
     report.groups.resize(n_groups);
+    report.labels.assign(frame.labels.size(), KittiOutcome::kNotScored);
+    report.detections.assign(frame.detections.size(), KittiOutcome::kNotScored);
     for (std::size_t gi = 0; gi < n_groups; ++gi) {
       const KittiClassGroup& group = config.groups[gi];
       KittiGroupMetrics& m = result.groups[gi];
@@ -281,7 +305,7 @@ Result<KittiDetectionEvalResult> evaluate_kitti_detections(std::span<const Kitti
       m.detections += g.detections.size();
       for (std::size_t t = 0; t < n_iou; ++t) {
         std::uint64_t tp = 0, fp = 0;
-        match_strict(g, config.iou_thresholds[t], config, ranked[gi][t], tp, fp);
+        match_strict(g, config.iou_thresholds[t], config, ranked[gi][t], tp, fp, t == 0 ? &report : nullptr);
         m.by_iou[t].true_positives += tp;
         m.by_iou[t].false_positives += fp;
         if (t == 0) {

@@ -400,16 +400,22 @@ BoxFitter::BoxFitter(const BoxFitConfig& config) : config_(config) {
 }
 
 ObjectClass BoxFitter::classify(double length, double width, double height, double top_extent_ratio) const {
+  return class_size(length, width, height, top_extent_ratio).first;
+}
+
+std::pair<ObjectClass, const ClassSize*> BoxFitter::class_size(double length, double width, double height,
+                                                               double top_extent_ratio) const {
   auto fits = [&](const ClassSize& c) {
     return length >= c.min_length_m && length <= c.max_length_m && width <= c.max_width_m &&
            height >= c.min_height_m && height <= c.max_height_m;
   };
-  if (fits(config_.pedestrian)) return ObjectClass::kPedestrian;
+  if (fits(config_.pedestrian)) return {ObjectClass::kPedestrian, &config_.pedestrian};
   // A bicycle and its rider: narrow, and the top third (the rider) much shorter than the bicycle.
-  if (fits(config_.cyclist) && top_extent_ratio < 0.6) return ObjectClass::kCyclist;
-  if (fits(config_.car)) return ObjectClass::kCar;
-  if (fits(config_.truck)) return ObjectClass::kTruck;
-  return ObjectClass::kUnknown;
+  if (fits(config_.cyclist) && top_extent_ratio < 0.6) return {ObjectClass::kCyclist, &config_.cyclist};
+  if (fits(config_.car)) return {ObjectClass::kCar, &config_.car};
+  if (fits(config_.van)) return {ObjectClass::kCar, &config_.van};
+  if (fits(config_.truck)) return {ObjectClass::kTruck, &config_.truck};
+  return {ObjectClass::kUnknown, nullptr};
 }
 
 std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::span<const std::uint32_t> cluster,
@@ -488,10 +494,10 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
     top_hi = std::max(top_hi, c);
   }
   const double top_ratio = vis_long > 1e-6 && top_hi >= top_lo ? (top_hi - top_lo) / vis_long : 1.0;
-  const ObjectClass cls = classify(vis_long, vis_short, height, top_ratio);
+  const auto [cls, class_size_of] = class_size(vis_long, vis_short, height, top_ratio);
   bool length_along_u = long_is_u;
   if ((cls == ObjectClass::kCar || cls == ObjectClass::kTruck) && config_.expand_partial_views) {
-    const ClassSize& size = cls == ObjectClass::kCar ? config_.car : config_.truck;
+    const ClassSize& size = *class_size_of;
     // One face no longer than a vehicle is wide: the rear or the front; the
     // length runs away from the sensor.
     if (vis_long <= size.max_width_m && vis_short < 0.5 * size.typical_width_m) length_along_u = !length_along_u;

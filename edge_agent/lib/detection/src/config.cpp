@@ -35,6 +35,8 @@ DetectionCounters& DetectionCounters::operator+=(const DetectionCounters& o) {
   clusters += o.clusters;
   clusters_too_few_points += o.clusters_too_few_points;
   clusters_split_at_seam += o.clusters_split_at_seam;
+  clusters_split += o.clusters_split;
+  boxes_split_fragments += o.boxes_split_fragments;
   boxes_seam_twins += o.boxes_seam_twins;
   clusters_too_many_points += o.clusters_too_many_points;
   clusters_oversized += o.clusters_oversized;
@@ -75,6 +77,8 @@ void validate(const DetectorConfig& c) {
           "cluster", "need 0 < radial_base_distance_m <= radial_max_distance_m <= 50 cells, radial_distance_per_range >= 0");
   require(k.radial_height_tolerance_m >= 0, "cluster.radial_height_tolerance_m", "must be >= 0");
   require(k.pcl_tolerance_m > 0, "cluster.pcl_tolerance_m", "must be > 0");
+  require(k.split_levels <= 4, "cluster.split_levels", "must be <= 4");
+  require(k.split_scale > 0 && k.split_scale < 1, "cluster.split_scale", "must be in (0, 1)");
   require(k.min_points >= 1 && k.max_points >= k.min_points, "cluster", "need 1 <= min_points <= max_points");
   const auto& b = c.box;
   require(b.leg_support_distance_m > 0, "box.leg_support_distance_m", "must be > 0");
@@ -87,6 +91,7 @@ void validate(const DetectorConfig& c) {
   check_class(b.pedestrian, "box.pedestrian");
   check_class(b.cyclist, "box.cyclist");
   check_class(b.car, "box.car");
+  check_class(b.van, "box.van");
   check_class(b.truck, "box.truck");
   require(b.score_points_scale > 0 && b.score_half_range_m > 0, "box.score_*", "scales must be > 0");
   require(b.unknown_class_score_factor >= 0 && b.unknown_class_score_factor <= 1, "box.unknown_class_score_factor",
@@ -137,6 +142,9 @@ void bind(config::Node& n, ClusterConfig& c) {
   n.optional("radial_max_distance_m", c.radial_max_distance_m, config::greater_than(0.0));
   n.optional("radial_height_tolerance_m", c.radial_height_tolerance_m, config::at_least(0.0));
   n.optional("pcl_tolerance_m", c.pcl_tolerance_m, config::greater_than(0.0));
+  n.optional("split_levels", c.split_levels);
+  n.optional("split_scale", c.split_scale, config::greater_than(0.0));
+  n.optional("split_min_vehicle_length_m", c.split_min_vehicle_length_m, config::at_least(0.0));
   n.optional("min_points", c.min_points, config::at_least<std::size_t>(1));
   n.optional("max_points", c.max_points, config::at_least<std::size_t>(1));
 }
@@ -169,6 +177,7 @@ void bind(config::Node& n, BoxFitConfig& c) {
   n.optional("pedestrian", c.pedestrian);
   n.optional("cyclist", c.cyclist);
   n.optional("car", c.car);
+  n.optional("van", c.van);
   n.optional("truck", c.truck);
   n.optional("score_points_scale", c.score_points_scale, config::greater_than(0.0));
   n.optional("score_half_range_m", c.score_half_range_m, config::greater_than(0.0));

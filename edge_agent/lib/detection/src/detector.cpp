@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "cooptraj/common/oriented_box.hpp"
+#include "cooptraj/detection/box_fitting.hpp"
 #include "cooptraj/detection/preprocess.hpp"
 
 namespace cooptraj::detection {
@@ -16,6 +17,22 @@ namespace {
 const DetectorConfig& validated(const DetectorConfig& config) {
   validate(config);
   return config;
+}
+
+/// The clustering settings of split level `level` (1, 2, ...): half the cell
+/// (not below 10 cm: the grids span the whole range), every link distance
+/// scaled by split_scale^level.
+ClusterConfig split_config(const ClusterConfig& base, std::size_t level) {
+  ClusterConfig c = base;
+  const double f = std::pow(base.split_scale, static_cast<double>(level));
+  c.cell_size_m = std::max(0.1, 0.5 * base.cell_size_m);
+  c.base_distance_m *= f;
+  c.distance_per_range *= f;
+  c.max_distance_m *= f;
+  c.radial_base_distance_m *= f;
+  c.radial_distance_per_range *= f;
+  c.radial_max_distance_m *= f;
+  return c;
 }
 
 }  // namespace
@@ -29,18 +46,24 @@ Detector::Detector(const DetectorConfig& config)
   if (config_.cluster.backend == ClusterBackend::kPclEuclidean) {
     pcl_ = std::make_unique<PclEuclideanClusterer>(config_.cluster);
   }
+  split_grids_.reserve(config_.cluster.split_levels);
+  for (std::size_t level = 1; level <= config_.cluster.split_levels; ++level) {
+    split_grids_.emplace_back(split_config(config_.cluster, level), config_.roi.max_range_m);
+  }
 }
 
 Detector::~Detector() = default;
 
 DetectionResult Detector::detect(const lidar::PointCloud& cloud) {
   DetectionResult result;
+  first_split_piece_ = std::numeric_limits<std::size_t>::max();
   filter_roi(cloud, config_.roi, roi_, result.counters);
   ground_segmenter_.segment(cloud, roi_, obstacles_, &ground_, result.counters);
   if (pcl_) {
     pcl_->cluster(cloud, obstacles_, clusters_);
   } else {
     grid_.cluster(cloud, obstacles_, clusters_);
+    split_large(cloud, clusters_, result.counters);
   }
   fit_all(cloud, clusters_, result);
   totals_ += result.counters;
@@ -49,6 +72,7 @@ DetectionResult Detector::detect(const lidar::PointCloud& cloud) {
 
 DetectionResult Detector::detect_clusters(const lidar::PointCloud& cloud, std::span<const Cluster> clusters) {
   DetectionResult result;
+  first_split_piece_ = std::numeric_limits<std::size_t>::max();
   filter_roi(cloud, config_.roi, roi_, result.counters);
   ground_segmenter_.segment(cloud, roi_, obstacles_, &ground_, result.counters);
   // Keep only valid indices of finite points; a cluster that loses any is counted.
@@ -142,6 +166,64 @@ DurationNs rotation_span_ns(const lidar::PointCloud& cloud) {
 
 }  // namespace
 
+bool Detector::too_large(const lidar::PointCloud& cloud, const Cluster& cluster) {
+  split_points_.clear();
+  std::uint32_t lowest = cluster.front();
+  float z_hi = -std::numeric_limits<float>::infinity();
+  for (const auto i : cluster) {
+    const auto& p = cloud.points[i];
+    split_points_.push_back({p.x_m, p.y_m});
+    if (p.z_m < cloud.points[lowest].z_m) lowest = i;
+    z_hi = std::max(z_hi, p.z_m);
+  }
+  const auto& low = cloud.points[lowest];
+  const double height = z_hi - std::min<double>(low.z_m, ground_segmenter_.ground_z_at(low.x_m, low.y_m));
+  const auto rect = min_area_rectangle(convex_hull(drop_interior_points(split_points_)));
+  if (!rect) return false;
+  const double length = std::max(rect->length, rect->width), width = std::min(rect->length, rect->width);
+  const BoxFitConfig& b = config_.box;
+  const bool truck_tall = height >= b.truck.min_height_m;
+  const double max_length = truck_tall ? b.truck.max_length_m : b.car.max_length_m;
+  const double max_width = truck_tall ? b.truck.max_width_m : b.car.max_width_m;
+  return length > max_length || width > max_width;
+}
+
+void Detector::split_large(const lidar::PointCloud& cloud, std::vector<Cluster>& clusters, DetectionCounters& counters) {
+  first_split_piece_ = clusters.size();
+  if (split_grids_.empty()) return;
+  split_pending_.clear();
+  // Clusters that fit stay where they are; the others move to the pending list.
+  std::size_t out = 0;
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    if (clusters[c].size() >= config_.cluster.min_points && too_large(cloud, clusters[c])) {
+      split_pending_.push_back(std::move(clusters[c]));
+    } else {
+      if (out != c) clusters[out] = std::move(clusters[c]);
+      ++out;
+    }
+  }
+  clusters.resize(out);
+  first_split_piece_ = out;
+  for (std::size_t level = 0; level < split_grids_.size() && !split_pending_.empty(); ++level) {
+    split_next_.clear();
+    for (auto& c : split_pending_) {
+      split_grids_[level].cluster(cloud, c, split_pieces_);
+      if (split_pieces_.size() < 2) {
+        clusters.push_back(std::move(c));  // one piece: nothing to split
+        continue;
+      }
+      ++counters.clusters_split;
+      for (auto& piece : split_pieces_) {
+        const bool again = level + 1 < split_grids_.size() && piece.size() >= config_.cluster.min_points &&
+                           too_large(cloud, piece);
+        (again ? split_next_ : clusters).push_back(std::move(piece));
+      }
+    }
+    std::swap(split_pending_, split_next_);
+  }
+  for (auto& c : split_pending_) clusters.push_back(std::move(c));
+}
+
 void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> clusters, DetectionResult& result) {
   auto& n = result.counters;
   kept_clusters_.clear();
@@ -176,6 +258,14 @@ void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> 
     auto fit = fitter_.fit(cloud, cluster, ground_z, occlusion ? &occlusion_ : nullptr, static_cast<std::int32_t>(c));
     if (!fit) {
       ++n.clusters_oversized;
+      continue;
+    }
+    // A piece of a split cluster that is no pedestrian or cyclist must show a
+    // vehicle's face: the rest of a split wall, hedge or tree is dropped.
+    const bool person = fit->box.class_label == ObjectClass::kPedestrian || fit->box.class_label == ObjectClass::kCyclist;
+    if (!person && c >= first_split_piece_ &&
+        std::max(fit->visible.length, fit->visible.width) < config_.cluster.split_min_vehicle_length_m) {
+      ++n.boxes_split_fragments;
       continue;
     }
     if (fit->box.class_label == ObjectClass::kUnknown && !config_.keep_unknown) {

@@ -109,9 +109,21 @@ struct KittiGroupMetrics {
   double median_yaw_error_deg = 0;                            ///< loose matches, modulo 180
 };
 
+/// What became of one label or detection at the first IoU threshold.
+enum class KittiOutcome : std::uint8_t {
+  kNotScored = 0,  ///< a detection of no group (unknown), a label of no group
+  kFound,          ///< a label found / a detection that found one
+  kMissed,         ///< a label to be found that was not
+  kIgnored,        ///< an ignore region / an ignored detection
+  kFalse,          ///< a false positive
+};
+
 /// Per frame, per group: what was missed and what was false (for reading one frame).
 struct KittiFrameReport {
   std::string name;
+  /// Per label (DontCare included, kNotScored) and per detection, in the
+  /// frame's order: the outcome in the group that scored it.
+  std::vector<KittiOutcome> labels, detections;
   struct Group {
     std::uint64_t labels = 0, found = 0, false_positives = 0;  ///< at the first IoU threshold
     std::uint64_t loose_found = 0;

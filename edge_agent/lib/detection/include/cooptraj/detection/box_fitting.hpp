@@ -128,6 +128,10 @@ class BoxFitter {
   [[nodiscard]] ObjectClass classify(double length, double width, double height, double top_extent_ratio = 1.0) const;
 
  private:
+  /// The class and the size entry (car or van for kCar) that the footprint and height fit; nullptr for kUnknown.
+  [[nodiscard]] std::pair<ObjectClass, const ClassSize*> class_size(double length, double width, double height,
+                                                                    double top_extent_ratio) const;
+
   BoxFitConfig config_;
   std::vector<Point2> points_;
 };

@@ -55,6 +55,10 @@ class Detector {
 
  private:
   void fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> clusters, DetectionResult& result);
+  /// Clusters again the clusters too large for one road user (ClusterConfig::split_levels).
+  void split_large(const lidar::PointCloud& cloud, std::vector<Cluster>& clusters, DetectionCounters& counters);
+  /// True when no road user of the cluster's height has a footprint that large.
+  [[nodiscard]] bool too_large(const lidar::PointCloud& cloud, const Cluster& cluster);
   /// Drops boxes mostly inside a box of more points (DetectorConfig::max_overlap_of_smaller)
   /// and the smaller of two seam twins (DetectorConfig::seam_twin_speed_mps) of a
   /// rotation spanning `rotation_ns`.
@@ -63,6 +67,10 @@ class Detector {
   DetectorConfig config_;
   GroundSegmenter ground_segmenter_;
   GridClusterer grid_;
+  std::vector<GridClusterer> split_grids_;  ///< one per split level, finer each
+  std::vector<Cluster> split_pending_, split_next_, split_pieces_;
+  std::vector<Point2> split_points_;
+  std::size_t first_split_piece_ = 0;  ///< clusters_ from here on came out of split_large
   std::unique_ptr<PclEuclideanClusterer> pcl_;
   BoxFitter fitter_;
   OcclusionMap occlusion_;

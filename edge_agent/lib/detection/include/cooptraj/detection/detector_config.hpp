@@ -69,6 +69,20 @@ struct ClusterConfig {
   /// wall does not [m].
   double radial_height_tolerance_m = 0.3;
   double pcl_tolerance_m = 0.5;        ///< PCL backend: fixed Euclidean (3D) tolerance [m]
+  /// A cluster too large for any road user of its height (its footprint
+  /// longer than a car and too low for a truck, or wider than any vehicle:
+  /// a car merged with the wall, hedge or parked car beside it) is clustered
+  /// again, on a grid of half the cell (>= 0.1 m) with every link distance scaled by
+  /// `split_scale`, and its pieces are boxed instead; a piece still too large
+  /// is split again, up to `split_levels` times [-]; 0 = off.
+  std::size_t split_levels = 2;
+  double split_scale = 0.6;            ///< link distances of each split level / those of the level before [-]
+  /// A piece of a split cluster (other than a pedestrian or cyclist) is kept
+  /// only when its visible footprint is at least this long: a car cut from
+  /// the hedge it was parked beside shows a face of its own, while the small
+  /// pieces of a split bush, tree or fence would each grow to a car-sized
+  /// false box. Shorter pieces are dropped (counted) [m].
+  double split_min_vehicle_length_m = 2.5;
   std::size_t min_points = 4;          ///< smaller clusters are dropped (counted) [points]
   std::size_t max_points = 40000;      ///< larger clusters are dropped (counted) [points]
 };
@@ -115,7 +129,13 @@ struct BoxFitConfig {
   ClassSize cyclist{.min_length_m = 1.2, .max_length_m = 2.2, .max_width_m = 0.9, .min_height_m = 1.3,
                     .max_height_m = 2.2, .typical_length_m = 1.8, .typical_width_m = 0.7};
   ClassSize car{.min_length_m = 1.2, .max_length_m = 6.2, .max_width_m = 2.4, .min_height_m = 0.9,
-                .max_height_m = 2.8, .typical_length_m = 4.5, .typical_width_m = 1.8};  // vans included (up to 2.8 m tall)
+                .max_height_m = 2.2, .typical_length_m = 4.5, .typical_width_m = 1.8};  // cars and SUVs
+  /// Vans: cars taller than `car` allows, labelled car. A van is taken only
+  /// when its long side is in view (min_length_m is the visible length): a
+  /// tall blob seen from one end only is as often a hedge, bush or tree as the
+  /// rear of a van, and growing it to a van's length makes a false vehicle.
+  ClassSize van{.min_length_m = 3.5, .max_length_m = 6.5, .max_width_m = 2.4, .min_height_m = 0.9,
+                .max_height_m = 2.8, .typical_length_m = 5.2, .typical_width_m = 2.0};
   ClassSize truck{.min_length_m = 2.0, .max_length_m = 20.0, .max_width_m = 3.2, .min_height_m = 2.8,
                   .max_height_m = 4.6, .typical_length_m = 10.0, .typical_width_m = 2.5};
   // Score.

@@ -34,10 +34,12 @@ struct DetectionCounters {
   std::uint64_t clusters_oversized = 0;        ///< footprint above max_footprint_m (walls)
   std::uint64_t clusters_bad_indices = 0;      ///< given clusters with out-of-range / non-finite indices
   std::uint64_t clusters_split_at_seam = 0;    ///< on the rotation seam: one side kept (seam_gap)
+  std::uint64_t clusters_split = 0;            ///< too large for one road user: clustered again into pieces
   std::uint64_t boxes_seam_twins = 0;          ///< the other side of an object on the seam (seam_twin_speed_mps)
   std::uint64_t boxes_low_score = 0;      ///< fitted, below min_score
   std::uint64_t boxes_unknown_dropped = 0;  ///< unknown class with keep_unknown = false
   std::uint64_t boxes_overlap_suppressed = 0;  ///< mostly inside a box of more points (a fragment of it)
+  std::uint64_t boxes_split_fragments = 0;     ///< pieces of a split cluster too short for a vehicle: dropped
   std::uint64_t boxes = 0;                ///< boxes returned
 
   /// Adds `other` field by field (totals over frames).
