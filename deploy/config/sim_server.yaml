@@ -41,7 +41,7 @@ engine:
     # speeds (25-30 m/s) in after two hits. Seeds 1 / 2: MOTA 0.876 -> 0.880 / 0.867 -> 0.869.
     initial_velocity_std_mps: 20.0
 output:
-  directory: out/demo
+  directory: ../../out/demo  # relative to this file, like every path here (override with --set output.directory=...)
 run:
   clock: data               # ticks follow the agents' stamps (recorded drive replayed at any speed)
   exit_when_idle: 3s        # stop when every agent is gone

@@ -18,9 +18,9 @@ dds::QosProfile qos(const std::string& name) { return dds::parse_qos_profile(nam
 /// The agent's DDS writers (created after every source opened).
 class DdsAgentOutput final : public AgentOutput {
  public:
-  DdsAgentOutput(const EdgeAgentConfig& config, const std::filesystem::path& config_dir)
+  explicit DdsAgentOutput(const EdgeAgentConfig& config)
       : participant_(
-            dds::Participant::create(app::participant_config(config.dds, config_dir, "edge_agent/" + config.agent.id))),
+            dds::Participant::create(app::participant_config(config.dds, "edge_agent/" + config.agent.id))),
         detections_(*participant_, config.sensors.topics.detections, qos(config.sensors.qos.detections)),
         ego_(*participant_, config.sensors.topics.ego_state, qos(config.sensors.qos.ego_state)),
         vehicle_(*participant_, config.sensors.topics.vehicle_state, qos(config.sensors.qos.vehicle_state)),
@@ -55,8 +55,8 @@ class DdsAgentOutput final : public AgentOutput {
 
 }  // namespace
 
-std::unique_ptr<AgentOutput> make_dds_output(const EdgeAgentConfig& config, const std::filesystem::path& config_dir) {
-  return std::make_unique<DdsAgentOutput>(config, config_dir);
+std::unique_ptr<AgentOutput> make_dds_output(const EdgeAgentConfig& config) {
+  return std::make_unique<DdsAgentOutput>(config);
 }
 
 }  // namespace cooptraj::edge

@@ -16,7 +16,7 @@ namespace cooptraj::edge {
 /// The agent's DDS writers (detections, ego state, vehicle state, status, camera
 /// images with a camera section) on the participant of `config.dds`. Create it
 /// after every source opened: errors before anything is published.
-std::unique_ptr<AgentOutput> make_dds_output(const EdgeAgentConfig& config, const std::filesystem::path& config_dir);
+std::unique_ptr<AgentOutput> make_dds_output(const EdgeAgentConfig& config);
 
 /// Collects what an offline run publishes.
 class MemoryAgentOutput final : public AgentOutput {

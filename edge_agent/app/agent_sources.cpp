@@ -60,13 +60,13 @@ lidar::DecoderConfig decoder_config(const LidarSection& s, lidar::VelodyneModel 
 std::unique_ptr<lidar_io::PacketSource> open_lidar(const LidarSection& s, const fs::path& data_dir) {
   if (s.input == "rosbag2") {
     return std::make_unique<lidar_io::Rosbag2PacketSource>(
-        existing_bag(app::resolve_path(data_dir, s.path), "lidar.path"), s.topic);
+        existing_bag(config::resolve_path(data_dir, s.path), "lidar.path"), s.topic);
   }
   if (s.input == "pcap") {
     lidar_io::PcapSourceConfig pc;
     pc.port = static_cast<std::uint16_t>(s.port);
     pc.real_time = false;  // paced on the shared timeline instead
-    return std::make_unique<lidar_io::PcapPacketSource>(existing(app::resolve_path(data_dir, s.path), "lidar.path"),
+    return std::make_unique<lidar_io::PcapPacketSource>(existing(config::resolve_path(data_dir, s.path), "lidar.path"),
                                                         pc);
   }
   lidar_io::UdpSourceConfig uc;
@@ -253,7 +253,7 @@ class StreamSource final : public GnssSampleSource {
 
 std::unique_ptr<GnssSampleSource> open_gnss(const GnssSection& s, const fs::path& data_dir) {
   if (s.format == "ins_csv") {
-    const fs::path path = app::resolve_path(data_dir, s.path);
+    const fs::path path = config::resolve_path(data_dir, s.path);
     if (s.input == "rosbag2") {
       sensor_bag::BagByteSource bag(existing_bag(path, "gnss.path"), s.topic);
       return std::make_unique<InsCsvSource>(path, ins_csv_text(bag), s.ins);
@@ -268,14 +268,14 @@ std::unique_ptr<GnssSampleSource> open_gnss(const GnssSection& s, const fs::path
   std::unique_ptr<gnss_io::ByteSource> bytes;
   bool live = true;
   if (s.input == "file") {
-    bytes = std::make_unique<gnss_io::FileByteSource>(existing(app::resolve_path(data_dir, s.path), "gnss.path"));
+    bytes = std::make_unique<gnss_io::FileByteSource>(existing(config::resolve_path(data_dir, s.path), "gnss.path"));
     live = false;
   } else if (s.input == "rosbag2") {
-    bytes = std::make_unique<sensor_bag::BagByteSource>(existing_bag(app::resolve_path(data_dir, s.path), "gnss.path"),
+    bytes = std::make_unique<sensor_bag::BagByteSource>(existing_bag(config::resolve_path(data_dir, s.path), "gnss.path"),
                                                         s.topic);
     live = false;
   } else if (s.input == "pcap") {
-    bytes = std::make_unique<gnss_io::PcapByteSource>(existing(app::resolve_path(data_dir, s.path), "gnss.path"),
+    bytes = std::make_unique<gnss_io::PcapByteSource>(existing(config::resolve_path(data_dir, s.path), "gnss.path"),
                                                       gnss_io::PcapSourceConfig{static_cast<std::uint16_t>(s.port)});
     live = false;
   } else if (s.input == "udp") {
@@ -303,13 +303,13 @@ can::DbcDatabase load_dbc(const fs::path& path) {
   return db;
 }
 
-lidar::VelodyneDecoder make_decoder(const LidarSection& s, const fs::path& config_dir) {
+lidar::VelodyneDecoder make_decoder(const LidarSection& s) {
   const auto model = lidar::parse_model(s.model);
   if (!model) throw ConfigError("lidar.model: unknown model '" + s.model + "'");
   lidar::Calibration calibration =
       s.calibration.empty()
           ? lidar::default_calibration(*model)
-          : lidar_io::load_calibration_file(existing(app::resolve_path(config_dir, s.calibration), "lidar.calibration"),
+          : lidar_io::load_calibration_file(existing(s.calibration, "lidar.calibration"),
                                             *model);
   return lidar::VelodyneDecoder(decoder_config(s, *model), std::move(calibration));
 }

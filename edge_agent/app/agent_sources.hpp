@@ -30,8 +30,8 @@ std::filesystem::path existing_bag(const std::filesystem::path& path, const char
 
 /// The LiDAR packet source of `s.input` (rosbag2, pcap: paced by the caller; udp: live).
 std::unique_ptr<lidar_io::PacketSource> open_lidar(const LidarSection& s, const std::filesystem::path& data_dir);
-/// The Velodyne decoder of `s` (model, calibration file relative to `config_dir`, returns, ranges).
-lidar::VelodyneDecoder make_decoder(const LidarSection& s, const std::filesystem::path& config_dir);
+/// The Velodyne decoder of `s` (model, calibration file, returns, ranges).
+lidar::VelodyneDecoder make_decoder(const LidarSection& s);
 /// Rotation cuts as decode-lidar and detect make them.
 lidar::AssemblerConfig assembler_config(const LidarSection& s);
 

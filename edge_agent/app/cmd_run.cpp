@@ -21,9 +21,8 @@ app::SubcommandAction add_run_options(CLI::App& app) {
     const auto config = config::load_file<EdgeAgentConfig>(options->config_path, {}, options->overrides);
     log::init(config.log);
     app::StopSignal::install();
-    const auto config_dir = std::filesystem::path(options->config_path).parent_path();
-    if (config.source.kind == "sensors") return run_sensor_agent(config, config_dir);
-    return run_edge_agent(config, config_dir);
+    if (config.source.kind == "sensors") return run_sensor_agent(config);
+    return run_edge_agent(config);
   };
 }
 

@@ -29,6 +29,7 @@ void bind(config::Node& node, SourceSection& s) {
   if (s.kind == "scripted_csv") {
     node.required("path", s.path);
   } else {
+    s.data_dir = node.base_dir();  // default: the config file's folder
     node.optional("data_dir", s.data_dir);
   }
   node.optional("speed", s.speed, config::Range{0.0, 1000.0});
@@ -77,10 +78,9 @@ void bind(config::Node& node, EdgeAgentConfig& c) {
   node.optional("log", c.log);
 }
 
-int run_edge_agent(const EdgeAgentConfig& config, const std::filesystem::path& config_dir) {
+int run_edge_agent(const EdgeAgentConfig& config) {
   auto logger = log::get("edge_agent");
-  const auto drive_path = app::resolve_path(config_dir, config.source.path);
-  const std::vector<ScriptedFrame> frames = load_drive(drive_path, *logger);
+  const std::vector<ScriptedFrame> frames = load_drive(config.source.path, *logger);
 
   FrameBuilderConfig builder_config;
   builder_config.agent_id = config.agent.id;
@@ -89,7 +89,7 @@ int run_edge_agent(const EdgeAgentConfig& config, const std::filesystem::path& c
   FrameBuilder builder(builder_config, geodesy::MapFrame(app::map_frame_config(config.map_frame)));
 
   auto participant =
-      dds::Participant::create(app::participant_config(config.dds, config_dir, "edge_agent/" + config.agent.id));
+      dds::Participant::create(app::participant_config(config.dds, "edge_agent/" + config.agent.id));
   dds::Publisher<DetectionArray> detections(*participant, topics::kDetections, dds::QosProfile::kReliable);
   dds::Publisher<EgoState> ego(*participant, topics::kEgoState, dds::QosProfile::kReliable);
   dds::Publisher<AgentStatus> status(*participant, topics::kAgentStatus, dds::QosProfile::kReliable);

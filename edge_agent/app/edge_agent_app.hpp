@@ -28,7 +28,7 @@ struct SourceSection {
   std::string kind = "scripted_csv";     ///< scripted_csv | sensors
   std::filesystem::path path;            ///< scripted_csv: the drive, relative to the config file
   /// sensors: folder the recordings (lidar.path, gnss.path, can.path) are
-  /// relative to; itself relative to the config file. Empty = the config's folder.
+  /// relative to; itself relative to the config file. Default: the config file's folder.
   std::filesystem::path data_dir;
   double speed = 1.0;                    ///< playback speed factor; 0 = as fast as possible (sensors: lossless)
   bool loop = false;                     ///< scripted_csv: start over at the end
@@ -62,6 +62,6 @@ void bind(config::Node& node, EdgeAgentConfig& config);
 /// ends (and linger passed) or a stop signal; the sensor agent is
 /// run_sensor_agent (sensor_agent.hpp). Throws cooptraj::Error subclasses for
 /// start-up failures.
-int run_edge_agent(const EdgeAgentConfig& config, const std::filesystem::path& config_dir);
+int run_edge_agent(const EdgeAgentConfig& config);
 
 }  // namespace cooptraj::edge

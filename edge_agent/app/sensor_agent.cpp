@@ -51,7 +51,7 @@ class SensorAgent {
  public:
   /// `offline`: lossless and as fast as possible, refusing live inputs (process_agent_offline).
   /// Wall time (pacing, stamps of live inputs, the heartbeat) comes from `clock`, which must outlive the agent.
-  SensorAgent(const EdgeAgentConfig& config, const fs::path& config_dir, bool offline, const Clock& clock);
+  SensorAgent(const EdgeAgentConfig& config, bool offline, const Clock& clock);
   /// Runs the threads until the replay ended (live: until a stop signal), then
   /// lingers; everything goes to `output`, which must outlive the call.
   int run(AgentOutput& output);
@@ -121,16 +121,16 @@ class SensorAgent {
   Snapshot previous_;
 };
 
-SensorAgent::SensorAgent(const EdgeAgentConfig& config, const fs::path& config_dir, bool offline, const Clock& clock)
+SensorAgent::SensorAgent(const EdgeAgentConfig& config, bool offline, const Clock& clock)
     : config_(config),
       sc_(config.sensors),
       clock_(clock),
-      data_dir_(app::resolve_path(config_dir, config.source.data_dir)),
+      data_dir_(config.source.data_dir),
       offline_(offline),
       lossless_(offline || config.source.speed <= 0),
       map_frame_(app::map_frame_config(config.map_frame)),
       T_base_lidar_(make_pose(config.agent.lidar_mount)),
-      decoder_(make_decoder(sc_.lidar, config_dir)),
+      decoder_(make_decoder(sc_.lidar)),
       assembler_(assembler_config(sc_.lidar)),
       lidar_source_(open_lidar(sc_.lidar, data_dir_)),
       lidar_live_(sc_.lidar.input == "udp"),
@@ -144,18 +144,18 @@ SensorAgent::SensorAgent(const EdgeAgentConfig& config, const fs::path& config_d
       timeline_(offline ? 0.0 : config.source.speed, replay_sources(), offline ? 0 : config.source.start_at_ns, clock_,
                 stop_) {
   if (sc_.can.input != "none") {
-    dbc_ = std::make_unique<can::DbcDatabase>(load_dbc(app::resolve_path(config_dir, sc_.can.dbc)));
+    dbc_ = std::make_unique<can::DbcDatabase>(load_dbc(sc_.can.dbc));
     const auto mapping = config::load_file<can::VehicleStateConfig>(
-        existing(app::resolve_path(config_dir, sc_.can.mapping), "can.mapping"), sc_.can.mapping_section);
+        existing(sc_.can.mapping, "can.mapping"), sc_.can.mapping_section);
     mapper_ = std::make_unique<can::VehicleStateMapper>(mapping, *dbc_);
     (void)can::parse_stamp_source(sc_.can.stamp, can_stamp_);
     if (sc_.can.input == "rosbag2") {
-      can_bus_ = std::make_unique<sensor_bag::BagCanBus>(existing_bag(app::resolve_path(data_dir_, sc_.can.path), "can.path"),
+      can_bus_ = std::make_unique<sensor_bag::BagCanBus>(existing_bag(config::resolve_path(data_dir_, sc_.can.path), "can.path"),
                                                          sc_.can.topic);
     } else if (sc_.can.input == "log") {
       can_io::LogBusConfig lc;
       lc.speed = 0.0;  // paced on the shared timeline instead
-      can_bus_ = std::make_unique<can_io::LogBus>(existing(app::resolve_path(data_dir_, sc_.can.path), "can.path"), lc,
+      can_bus_ = std::make_unique<can_io::LogBus>(existing(config::resolve_path(data_dir_, sc_.can.path), "can.path"), lc,
                                                   clock_);
     } else {
       can_io::SocketCanConfig cc;
@@ -182,7 +182,7 @@ SensorAgent::SensorAgent(const EdgeAgentConfig& config, const fs::path& config_d
     camera::CameraConfig cc = sc_.camera;
     const bool device = cc.source.rfind("/dev/", 0) == 0 ||
                         (!cc.source.empty() && std::all_of(cc.source.begin(), cc.source.end(), ::isdigit));
-    if (!device) cc.source = existing(app::resolve_path(data_dir_, cc.source), "camera.source").string();
+    if (!device) cc.source = existing(config::resolve_path(data_dir_, cc.source), "camera.source").string();
     camera_ = std::make_unique<camera::Camera>(cc, clock_);
   }
   fault_rng_.seed(sc_.fault.seed);
@@ -638,16 +638,16 @@ void SensorAgent::log_summary() {
 
 }  // namespace
 
-int run_sensor_agent(const EdgeAgentConfig& config, const fs::path& config_dir) {
+int run_sensor_agent(const EdgeAgentConfig& config) {
   const SystemClock clock;
-  SensorAgent agent(config, config_dir, /*offline=*/false, clock);  // opens every source first: errors before DDS
-  const std::unique_ptr<AgentOutput> output = make_dds_output(config, config_dir);
+  SensorAgent agent(config, /*offline=*/false, clock);  // opens every source first: errors before DDS
+  const std::unique_ptr<AgentOutput> output = make_dds_output(config);
   return agent.run(*output);
 }
 
-AgentRecording process_agent_offline(const EdgeAgentConfig& config, const fs::path& config_dir) {
+AgentRecording process_agent_offline(const EdgeAgentConfig& config) {
   const SystemClock clock;
-  SensorAgent agent(config, config_dir, /*offline=*/true, clock);
+  SensorAgent agent(config, /*offline=*/true, clock);
   MemoryAgentOutput output(config.agent.id);
   agent.run(output);
   AgentRecording recording = output.take();

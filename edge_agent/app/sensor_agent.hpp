@@ -51,7 +51,7 @@ struct AgentRecording {
 /// Runs the sensor agent until the replay ends (and linger passed) or a stop
 /// signal. Throws cooptraj::Error subclasses naming the file or key for
 /// start-up failures (missing recording, bad DBC, unknown signal, ...).
-int run_sensor_agent(const EdgeAgentConfig& config, const std::filesystem::path& config_dir);
+int run_sensor_agent(const EdgeAgentConfig& config);
 
 /// Runs the sensor agent over its recorded inputs as fast as the CPU allows,
 /// losslessly and without DDS (source.speed and the DDS section are ignored),
@@ -59,6 +59,6 @@ int run_sensor_agent(const EdgeAgentConfig& config, const std::filesystem::path&
 /// recording gives the same messages. Several may run at once on different
 /// threads. Throws cooptraj::ConfigError when an input is live (UDP, TCP,
 /// serial, SocketCAN), and the start-up errors of run_sensor_agent.
-AgentRecording process_agent_offline(const EdgeAgentConfig& config, const std::filesystem::path& config_dir);
+AgentRecording process_agent_offline(const EdgeAgentConfig& config);
 
 }  // namespace cooptraj::edge

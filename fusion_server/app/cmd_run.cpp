@@ -21,7 +21,7 @@ app::SubcommandAction add_run_options(CLI::App& app) {
     const auto config = config::load_file<FusionServerConfig>(options->config_path, {}, options->overrides);
     log::init(config.log);
     app::StopSignal::install();
-    return run_fusion_server(config, std::filesystem::path(options->config_path).parent_path());
+    return run_fusion_server(config);
   };
 }
 

@@ -68,11 +68,10 @@ struct OutputItem {
 
 }  // namespace
 
-World load_world(const WorldSection& section, const std::filesystem::path& config_dir,
-                 const geodesy::MapFrameConfig& frame, spdlog::logger& logger) {
+World load_world(const WorldSection& section, const geodesy::MapFrameConfig& frame, spdlog::logger& logger) {
   World world;
   if (section.map.empty()) return world;
-  const auto path = app::resolve_path(config_dir, section.map);
+  const std::filesystem::path& path = section.map;
   std::ifstream in(path);
   if (!in) throw IoError("cannot open map '" + path.string() + "'");
   worldmodel::OsmLoadOptions options;
@@ -203,26 +202,25 @@ void bind(config::Node& node, FusionServerConfig& c) {
   node.optional("log", c.log);
 }
 
-ServerEngine::ServerEngine(const FusionServerConfig& config, const std::filesystem::path& config_dir,
-                           spdlog::logger& logger)
+ServerEngine::ServerEngine(const FusionServerConfig& config, spdlog::logger& logger)
     : map_frame(app::map_frame_config(config.map_frame)),
-      world(load_world(config.world, config_dir, app::map_frame_config(config.map_frame), logger)),
+      world(load_world(config.world, app::map_frame_config(config.map_frame), logger)),
       engine(config.engine, map_frame, world.road.get()) {
   // Per-agent conversion (projection, motion to the fusion instant) on several cores.
   if (config.run.conversion_threads > 1) engine.set_parallel_for(app::ParallelFor(config.run.conversion_threads));
 }
 
-int run_fusion_server(const FusionServerConfig& config, const std::filesystem::path& config_dir) {
+int run_fusion_server(const FusionServerConfig& config) {
   auto logger = log::get("fusion_server");
   const bool data_clock = config.run.clock == "data";
-  ServerEngine core(config, config_dir, *logger);
+  ServerEngine core(config, *logger);
   engine::FusionEngine& engine = core.engine;
   const World& world = core.world;
 
   TickWriter writer(config.output);
 
   auto participant =
-      dds::Participant::create(app::participant_config(config.dds, config_dir, "fusion_server/" + config.id));
+      dds::Participant::create(app::participant_config(config.dds, "fusion_server/" + config.id));
   const dds::SubscriberOptions options{config.run.queue_capacity};
   dds::Subscriber<DetectionArray> detections(*participant, topics::kDetections, dds::QosProfile::kReliable, options);
   dds::Subscriber<EgoState> ego(*participant, topics::kEgoState, dds::QosProfile::kReliable, options);

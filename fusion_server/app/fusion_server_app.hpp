@@ -29,7 +29,7 @@
 namespace cooptraj::fusion {
 
 struct OutputSection {
-  std::filesystem::path directory = "out";  ///< relative to the working directory
+  std::filesystem::path directory = "out";  ///< the default relative to the working directory
   bool tracks_csv = true;                   ///< tracks.csv: the paper's output table
   bool tracks_jsonl = true;                 ///< tracks.jsonl: the same rows as JSON lines
   bool detections_csv = true;               ///< detections.csv: every received box in the map frame
@@ -73,7 +73,7 @@ struct FusionServerConfig {
 void bind(config::Node& node, FusionServerConfig& config);
 
 /// Runs until a stop signal, the configured duration, or idleness.
-int run_fusion_server(const FusionServerConfig& config, const std::filesystem::path& config_dir);
+int run_fusion_server(const FusionServerConfig& config);
 
 // ---- parts the daemon and the batch mode (batch.hpp) share ----------------
 
@@ -105,16 +105,15 @@ struct World {
   std::unique_ptr<engine::WorldModelRoad> road;
 };
 
-/// Loads world.map (relative to `config_dir`); an empty World without a map.
+/// Loads world.map; an empty World without a map.
 /// Throws cooptraj::IoError naming the file when it cannot be read.
-World load_world(const WorldSection& section, const std::filesystem::path& config_dir,
-                 const geodesy::MapFrameConfig& frame, spdlog::logger& logger);
+World load_world(const WorldSection& section, const geodesy::MapFrameConfig& frame, spdlog::logger& logger);
 
 /// The map frame, the world model and the fusion engine of a run, built from
 /// the configuration (per-agent conversion on run.conversion_threads).
 struct ServerEngine {
   /// Throws cooptraj::IoError naming world.map when it cannot be read.
-  ServerEngine(const FusionServerConfig& config, const std::filesystem::path& config_dir, spdlog::logger& logger);
+  ServerEngine(const FusionServerConfig& config, spdlog::logger& logger);
   geodesy::MapFrame map_frame;
   World world;
   engine::FusionEngine engine;  ///< refers to map_frame and world: declared after them

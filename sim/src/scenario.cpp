@@ -227,7 +227,7 @@ std::vector<VehicleTypeSpec> default_vehicle_types() {
   return t;
 }
 
-std::vector<AgentSpec> default_agents() {
+std::vector<AgentSpec> default_agents(const std::filesystem::path& base_dir) {
   AgentSpec cav1;
   cav1.id = "cav1";
   cav1.lane = 2;
@@ -241,8 +241,8 @@ std::vector<AgentSpec> default_agents() {
   cav1.clock_offset_ms = 3.0;
   cav1.gnss.format = GnssSpec::Format::kInsCsv;
   cav1.gnss.rate_hz = 100;
-  cav1.can.dbc = "../dbc/cooptraj_sim_tesla.dbc";
-  cav1.can.mapping = "../can/cav1_tesla.yaml";
+  cav1.can.dbc = config::resolve_path(base_dir, "../dbc/cooptraj_sim_tesla.dbc");
+  cav1.can.mapping = config::resolve_path(base_dir, "../can/cav1_tesla.yaml");
 
   AgentSpec cav2 = cav1;
   cav2.id = "cav2";
@@ -260,8 +260,8 @@ std::vector<AgentSpec> default_agents() {
   cav2.gnss.rate_hz = 20;
   cav2.gnss.udp_port = 3002;
   cav2.lidar.udp_port = 2369;
-  cav2.can.dbc = "../dbc/cooptraj_sim_ford.dbc";
-  cav2.can.mapping = "../can/cav2_ford.yaml";
+  cav2.can.dbc = config::resolve_path(base_dir, "../dbc/cooptraj_sim_ford.dbc");
+  cav2.can.mapping = config::resolve_path(base_dir, "../can/cav2_ford.yaml");
 
   AgentSpec rsu;
   rsu.id = "rsu";
@@ -282,13 +282,9 @@ namespace {
 
 ScenarioSpec finish(ScenarioSpec s, const std::filesystem::path& base_dir) {
   if (s.traffic.types.empty()) s.traffic.types = default_vehicle_types();
-  if (s.agents.empty()) s.agents = default_agents();
+  if (s.agents.empty()) s.agents = default_agents(base_dir);
   for (AgentSpec& a : s.agents) {
     if (a.kind != AgentKind::kCav) a.can.enabled = false;
-    if (!a.can.dbc.empty() && a.can.dbc.is_relative()) a.can.dbc = (base_dir / a.can.dbc).lexically_normal();
-    if (!a.can.mapping.empty() && a.can.mapping.is_relative()) {
-      a.can.mapping = (base_dir / a.can.mapping).lexically_normal();
-    }
     if (a.can.dbc.empty() || a.can.mapping.empty()) a.can.enabled = false;
   }
   return s;
@@ -297,12 +293,12 @@ ScenarioSpec finish(ScenarioSpec s, const std::filesystem::path& base_dir) {
 }  // namespace
 
 ScenarioSpec load_scenario(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
-  return finish(config::load_file<ScenarioSpec>(path, {}, overrides), path.parent_path());
+  return finish(config::load_file<ScenarioSpec>(path, {}, overrides), config::folder_of(path));
 }
 
 ScenarioSpec parse_scenario(std::string_view yaml, std::string_view source_name,
                             const std::filesystem::path& base_dir) {
-  return finish(config::load_string<ScenarioSpec>(yaml, source_name), base_dir);
+  return finish(config::load_string<ScenarioSpec>(yaml, source_name, {}, {}, base_dir), base_dir);
 }
 
 }  // namespace cooptraj::sim

@@ -22,6 +22,14 @@ TEST(Scenario, EmptyFileGivesTheDefaultExperiment) {
   EXPECT_EQ(s.road.freeway.lanes, 3);
 }
 
+TEST(Scenario, AnAgentsDbcFilesAreRelativeToTheScenarioFolder) {
+  const ScenarioSpec s = parse_scenario("agents:\n  - {id: cav1, lane: 2, can: {dbc: ../dbc/a.dbc, mapping: /abs/m.yaml}}\n",
+                                        "s.yaml", "/deploy/sim/scenarios");
+  ASSERT_EQ(s.agents.size(), 1U);
+  EXPECT_EQ(s.agents[0].can.dbc, std::filesystem::path("/deploy/sim/dbc/a.dbc"));
+  EXPECT_EQ(s.agents[0].can.mapping, std::filesystem::path("/abs/m.yaml"));
+}
+
 TEST(Scenario, ReadsNestedKeys) {
   const ScenarioSpec s = parse_scenario(R"(
 name: test

@@ -6,15 +6,19 @@
 #include "cooptraj/app/app.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/config/config.hpp"
 #include "edge_agent_app.hpp"
+#include "sensor_agent.hpp"
 
 namespace {
 
@@ -165,55 +169,130 @@ TEST(LogSection, ReadsLevelsAndRejectsUnknownOnes) {
 
 // ----------------------------------------------------- participant_config --
 
-TEST(ParticipantConfig, ResolvesARelativeConfigFileAgainstTheBaseDir) {
+TEST(ParticipantConfig, TakesTheSectionAsLoaded) {
   app::DdsSection s;
   s.vendor = "cyclonedds";
   s.domain_id = 7;
-  s.config_file = "dds/cyclone.xml";
+  s.config_file = "/etc/cooptraj/dds/cyclone.xml";  // the loader resolved it against the config file
   s.fastdds_participant_profile = "lab";
-  const dds::ParticipantConfig c = app::participant_config(s, "/etc/cooptraj", "edge_agent/cav1");
+  const dds::ParticipantConfig c = app::participant_config(s, "edge_agent/cav1");
   EXPECT_EQ(c.vendor, dds::Vendor::kCycloneDds);
   EXPECT_EQ(c.domain_id, 7);
   EXPECT_EQ(c.config_file, "/etc/cooptraj/dds/cyclone.xml");
   EXPECT_EQ(c.fastdds_participant_profile, "lab");
   EXPECT_EQ(c.participant_name, "edge_agent/cav1");
-}
-
-TEST(ParticipantConfig, NormalisesDotDotInARelativeConfigFile) {
-  app::DdsSection s;
-  s.config_file = "../shared/profiles.xml";
-  EXPECT_EQ(app::participant_config(s, "/etc/cooptraj/agents", "p").config_file, "/etc/cooptraj/shared/profiles.xml");
-}
-
-TEST(ParticipantConfig, KeepsAnAbsoluteConfigFileAndAnEmptyOne) {
-  app::DdsSection s;
-  s.config_file = "/opt/dds/profiles.xml";
-  EXPECT_EQ(app::participant_config(s, "/etc/cooptraj", "p").config_file, "/opt/dds/profiles.xml");
   s.config_file.clear();
-  EXPECT_EQ(app::participant_config(s, "/etc/cooptraj", "p").config_file, "");
-  EXPECT_EQ(app::participant_config(s, "/etc/cooptraj", "p").vendor, dds::Vendor::kFastDds);
+  EXPECT_EQ(app::participant_config(s, "p").config_file, "");
+}
+
+TEST(ParticipantConfig, ConfigFileIsRelativeToTheConfigFileThatNamesIt) {
+  const fs::path dir = fs::temp_directory_path() / ("cooptraj_dds_cfg_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "agents");
+  {
+    std::ofstream f(dir / "agents" / "dds.yaml");
+    f << "dds:\n  config_file: ../shared/profiles.xml\n";
+  }
+  const auto s = config::load_file<app::DdsSection>(dir / "agents" / "dds.yaml", "dds");
+  EXPECT_EQ(app::participant_config(s, "p").config_file, (dir / "shared" / "profiles.xml").string());
+  fs::remove_all(dir);
 }
 
 TEST(ParticipantConfig, UnknownVendorThrowsConfigError) {
   app::DdsSection s;
   s.vendor = "rti";  // bypassing the binding's check
-  EXPECT_THROW((void)app::participant_config(s, "/etc", "p"), ConfigError);
+  EXPECT_THROW((void)app::participant_config(s, "p"), ConfigError);
 }
 
 // --------------------------------------------------------- resolve_path --
 
 TEST(ResolvePath, JoinsRelativePathsToTheBaseDir) {
-  EXPECT_EQ(app::resolve_path("/etc/cooptraj", "drives/a.csv"), fs::path("/etc/cooptraj/drives/a.csv"));
-  EXPECT_EQ(app::resolve_path("/etc/cooptraj", "./a.csv"), fs::path("/etc/cooptraj/a.csv"));
-  EXPECT_EQ(app::resolve_path("/etc/cooptraj", "../a.csv"), fs::path("/etc/a.csv"));
-  EXPECT_EQ(app::resolve_path("config", "a.csv"), fs::path("config/a.csv"));
+  EXPECT_EQ(config::resolve_path("/etc/cooptraj", "drives/a.csv"), fs::path("/etc/cooptraj/drives/a.csv"));
+  EXPECT_EQ(config::resolve_path("/etc/cooptraj", "./a.csv"), fs::path("/etc/cooptraj/a.csv"));
+  EXPECT_EQ(config::resolve_path("/etc/cooptraj", "../a.csv"), fs::path("/etc/a.csv"));
+  EXPECT_EQ(config::resolve_path("config", "a.csv"), fs::path("config/a.csv"));
   // A config file given as a bare name has an empty parent directory.
-  EXPECT_EQ(app::resolve_path("", "a.csv"), fs::path("a.csv"));
+  EXPECT_EQ(config::resolve_path("", "a.csv"), fs::path("a.csv"));
 }
 
 TEST(ResolvePath, LeavesAbsoluteAndEmptyPathsAlone) {
-  EXPECT_EQ(app::resolve_path("/etc/cooptraj", "/data/a.csv"), fs::path("/data/a.csv"));
-  EXPECT_EQ(app::resolve_path("/etc/cooptraj", ""), fs::path());
+  EXPECT_EQ(config::resolve_path("/etc/cooptraj", "/data/a.csv"), fs::path("/data/a.csv"));
+  EXPECT_EQ(config::resolve_path("/etc/cooptraj", ""), fs::path());
+}
+
+// ------------------------------------------- paths relative to the config --
+
+/// A copy of deploy/ (config/sim_cav1.yaml and the files it names) in a fresh temp folder.
+struct CopiedDeploy {
+  fs::path root = fs::temp_directory_path() / ("cooptraj_copied_deploy_" + std::to_string(::getpid()));
+  CopiedDeploy() {
+    const fs::path source = COOPTRAJ_SOURCE_DIR;
+    fs::remove_all(root);
+    for (const char* file : {"config/sim_cav1.yaml", "dds/fastdds_profiles.xml", "sim/dbc/cooptraj_sim_tesla.dbc",
+                             "sim/can/cav1_tesla.yaml"}) {
+      fs::create_directories((root / file).parent_path());
+      fs::copy_file(source / "deploy" / file, root / file);
+    }
+  }
+  ~CopiedDeploy() { fs::remove_all(root); }
+  /// sim_cav1.yaml with `from` replaced by `to`, written as config/`name`.
+  [[nodiscard]] fs::path variant(const std::string& name, const std::string& from, const std::string& to) const {
+    std::ifstream in(root / "config/sim_cav1.yaml");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string yaml = text.str();
+    const auto at = yaml.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) yaml.replace(at, from.size(), to);
+    std::ofstream(root / "config" / name) << yaml;
+    return root / "config" / name;
+  }
+};
+
+TEST(ConfigPaths, ACopiedAgentConfigFindsTheFilesBesideItsCopy) {
+  const CopiedDeploy copy;
+  const auto c = config::load_file<cooptraj::edge::EdgeAgentConfig>(copy.root / "config/sim_cav1.yaml");
+  EXPECT_EQ(c.dds.config_file, copy.root / "dds/fastdds_profiles.xml");
+  EXPECT_EQ(c.sensors.can.dbc, copy.root / "sim/dbc/cooptraj_sim_tesla.dbc");
+  EXPECT_EQ(c.sensors.can.mapping, copy.root / "sim/can/cav1_tesla.yaml");
+  for (const fs::path& p : {c.dds.config_file, c.sensors.can.dbc, c.sensors.can.mapping}) {
+    EXPECT_TRUE(fs::is_regular_file(p)) << p;
+  }
+  EXPECT_EQ(c.source.data_dir, (copy.root / "config/../../out/sim").lexically_normal());
+  // Recordings are relative to source.data_dir, which the agent resolves.
+  EXPECT_EQ(c.sensors.lidar.path, fs::path("cav1/lidar.pcap"));
+  // Without data_dir the recordings are beside the config file.
+  const auto beside = config::load_file<cooptraj::edge::EdgeAgentConfig>(
+      copy.variant("no_data_dir.yaml", "  data_dir: ../../out/sim", ""));
+  EXPECT_EQ(beside.source.data_dir, copy.root / "config");
+}
+
+TEST(ConfigPaths, AMissingFileIsReportedWithItsResolvedPath) {
+  const CopiedDeploy copy;
+  const auto missing_recording = [&] {
+    const auto c = config::load_file<cooptraj::edge::EdgeAgentConfig>(
+        copy.variant("data.yaml", "data_dir: ../../out/sim", "data_dir: recordings"));
+    try {
+      (void)cooptraj::edge::process_agent_offline(c);
+    } catch (const cooptraj::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  }();
+  EXPECT_TRUE(contains(missing_recording, "lidar.path: no such file '" +
+                                              (copy.root / "config/recordings/cav1/lidar.pcap").string() + "'"))
+      << missing_recording;
+  const auto missing_calibration = [&] {
+    const auto c = config::load_file<cooptraj::edge::EdgeAgentConfig>(
+        copy.variant("calibration.yaml", "  model: vlp32c\n", "  model: vlp32c\n  calibration: ../calib/VLP32.yaml\n"));
+    try {
+      (void)cooptraj::edge::process_agent_offline(c);
+    } catch (const cooptraj::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  }();
+  EXPECT_TRUE(contains(missing_calibration, "'" + (copy.root / "calib/VLP32.yaml").string() + "'"))
+      << missing_calibration;
 }
 
 // ------------------------------------------------------------- run_main --

@@ -488,4 +488,87 @@ TEST(Config, ConfigErrorIsTheProjectError) {
   EXPECT_EQ(cooptraj::exit_code::kConfigError, 2);
 }
 
+// ------------------------------------------------------------------ paths --
+
+struct FilesConfig {
+  std::filesystem::path map;
+  std::filesystem::path absolute;
+  std::filesystem::path parent;
+  std::vector<std::filesystem::path> list;
+  std::optional<std::filesystem::path> maybe;
+  std::filesystem::path recording;                   // relative to a data folder: kept as written
+  std::filesystem::path overridden;
+  std::filesystem::path untouched = "default.txt";  // a default: relative to the working directory
+};
+void bind(config::Node& n, FilesConfig& c) {
+  n.optional("map", c.map);
+  n.optional("absolute", c.absolute);
+  n.optional("parent", c.parent);
+  n.optional("list", c.list);
+  n.optional("maybe", c.maybe);
+  n.optional("recording", c.recording, config::kAsWritten);
+  n.optional("overridden", c.overridden);
+  n.optional("untouched", c.untouched);
+}
+
+constexpr const char* kFilesYaml =
+    "map: maps/road.osm\n"
+    "absolute: /opt/road.osm\n"
+    "parent: ../shared/./profiles.xml\n"
+    "list: [a.csv, /b.csv]\n"
+    "maybe: m.yaml\n"
+    "recording: cav1/lidar.pcap\n"
+    "overridden: from_file.txt\n";
+
+TEST(ConfigPaths, PathsWrittenInAFileResolveAgainstItsFolder) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("cooptraj_config_paths_" + std::to_string(::getpid())) / "etc";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir / "files.yaml");
+    f << kFilesYaml;
+  }
+  const auto c = config::load_file<FilesConfig>(dir / "files.yaml", {}, {"overridden=typed/here.txt"});
+  EXPECT_EQ(c.map, dir / "maps/road.osm");
+  EXPECT_EQ(c.absolute, std::filesystem::path("/opt/road.osm"));
+  EXPECT_EQ(c.parent, dir.parent_path() / "shared/profiles.xml");
+  EXPECT_EQ(c.list, (std::vector<std::filesystem::path>{dir / "a.csv", "/b.csv"}));
+  EXPECT_EQ(c.maybe, std::optional<std::filesystem::path>(dir / "m.yaml"));
+  EXPECT_EQ(c.recording, std::filesystem::path("cav1/lidar.pcap"));
+  // A value typed on the command line is relative to the working directory; a default stays as it is.
+  EXPECT_EQ(c.overridden, std::filesystem::path("typed/here.txt"));
+  EXPECT_EQ(c.untouched, std::filesystem::path("default.txt"));
+  std::filesystem::remove_all(dir.parent_path());
+}
+
+TEST(ConfigPaths, AConfigNamedByARelativePathResolvesToAnAbsoluteFolder) {
+  const std::filesystem::path base = std::filesystem::temp_directory_path() /
+                                     ("cooptraj_config_rel_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(base / "cfg");
+  {
+    std::ofstream f(base / "cfg" / "files.yaml");
+    f << kFilesYaml;
+  }
+  const std::filesystem::path cwd = std::filesystem::current_path();
+  std::filesystem::current_path(base);
+  const auto c = config::load_file<FilesConfig>("cfg/files.yaml");
+  std::filesystem::current_path(cwd);
+  EXPECT_EQ(c.map, base / "cfg/maps/road.osm");
+  EXPECT_TRUE(c.map.is_absolute());
+  std::filesystem::remove_all(base);
+}
+
+TEST(ConfigPaths, TextWithoutABaseFolderKeepsPathsAsWritten) {
+  const auto c = config::load_string<FilesConfig>(kFilesYaml, "files.yaml");
+  EXPECT_EQ(c.map, std::filesystem::path("maps/road.osm"));
+  const auto based = config::load_string<FilesConfig>(kFilesYaml, "files.yaml", {}, {}, "/etc/cooptraj");
+  EXPECT_EQ(based.map, std::filesystem::path("/etc/cooptraj/maps/road.osm"));
+  EXPECT_EQ(based.recording, std::filesystem::path("cav1/lidar.pcap"));
+}
+
+TEST(ConfigPaths, AMissingConfigFileIsNamed) {
+  const std::string message = config_error([] { (void)config::load_file<FilesConfig>("/nonexistent/dir/files.yaml"); });
+  EXPECT_EQ(message, "config file '/nonexistent/dir/files.yaml' does not exist");
+}
+
 }  // namespace

@@ -89,7 +89,7 @@ std::vector<AgentMessages> process_agents(const BatchInputs& inputs, spdlog::log
       }
       try {
         const auto t0 = Steady::now();
-        edge::AgentRecording r = edge::process_agent_offline(configs[i], inputs.agent_configs[i].parent_path());
+        edge::AgentRecording r = edge::process_agent_offline(configs[i]);
         logger.info("agent {}: {} rotations -> {} detection frames, {} ego states in {:.2f} s", r.agent_id, r.rotations,
                     r.detections.size(), r.ego_states.size(), seconds_since(t0));
         out[i] = AgentMessages{r.agent_id, std::move(r.detections), std::move(r.ego_states)};
@@ -189,13 +189,13 @@ std::vector<AgentMessages> read_dds_recording(const fs::path& bag_path, std::uin
   return out;
 }
 
-int run_batch(const FusionServerConfig& config, const fs::path& config_dir, const BatchInputs& inputs) {
+int run_batch(const FusionServerConfig& config, const BatchInputs& inputs) {
   auto logger = log::get("fusion_server");
   if (inputs.dds_bags.empty() && inputs.agent_configs.empty()) {
     throw ConfigError("batch: nothing to process (give --bag and/or --agent)");
   }
   const auto t_start = Steady::now();
-  ServerEngine core(config, config_dir, *logger);
+  ServerEngine core(config, *logger);
   engine::FusionEngine& engine = core.engine;
   TickWriter writer(config.output);
 

@@ -45,6 +45,6 @@ std::vector<AgentMessages> read_dds_recording(const std::filesystem::path& bag, 
 /// Runs the whole batch and writes the tables and summary.json like the
 /// daemon (output.directory). Throws cooptraj::Error subclasses naming the
 /// input for unreadable recordings or bad agent configurations.
-int run_batch(const FusionServerConfig& config, const std::filesystem::path& config_dir, const BatchInputs& inputs);
+int run_batch(const FusionServerConfig& config, const BatchInputs& inputs);
 
 }  // namespace cooptraj::fusion

@@ -36,7 +36,7 @@ app::SubcommandAction add_batch_command(CLI::App& parent) {
     for (const auto& a : options->agents) inputs.agent_configs.emplace_back(a);
     inputs.agent_overrides = options->agent_overrides;
     inputs.agent_threads = options->agent_threads;
-    return run_batch(config, std::filesystem::path(options->config_path).parent_path(), inputs);
+    return run_batch(config, inputs);
   };
 }
 

@@ -74,12 +74,11 @@ void bind(config::Node& node, DdsSection& section) {
   node.optional("fastdds_participant_profile", section.fastdds_participant_profile);
 }
 
-dds::ParticipantConfig participant_config(const DdsSection& section, const std::filesystem::path& base_dir,
-                                          const std::string& participant_name) {
+dds::ParticipantConfig participant_config(const DdsSection& section, const std::string& participant_name) {
   dds::ParticipantConfig config;
   config.vendor = dds::parse_vendor(section.vendor);
   config.domain_id = section.domain_id;
-  config.config_file = section.config_file.empty() ? std::string() : resolve_path(base_dir, section.config_file).string();
+  config.config_file = section.config_file.string();
   config.fastdds_participant_profile = section.fastdds_participant_profile;
   config.participant_name = participant_name;
   return config;
@@ -101,10 +100,6 @@ geodesy::MapFrameConfig map_frame_config(const MapFrameSection& section) {
 }
 
 
-std::filesystem::path resolve_path(const std::filesystem::path& base_dir, const std::filesystem::path& path) {
-  if (path.empty() || path.is_absolute()) return path;
-  return (base_dir / path).lexically_normal();
-}
 
 int run_main(const char* program, const std::function<int()>& body) {
   try {

@@ -230,14 +230,16 @@ std::string number_text(double value) {
 // -------------------------------------------------------------------- Node --
 
 Node::Node(const YAML::Node& yaml, std::string source, std::string path)
-    : Node(yaml, std::move(source), std::move(path), YAML::Mark::null_mark()) {}
+    : Node(yaml, std::move(source), std::move(path), YAML::Mark::null_mark(), {}) {}
 
-Node::Node(const YAML::Node& yaml, std::string source, std::string path, YAML::Mark anchor)
+Node::Node(const YAML::Node& yaml, std::string source, std::string path, YAML::Mark anchor,
+           std::filesystem::path base_dir)
     : yaml_(yaml),
       source_(std::move(source)),
       path_(std::move(path)),
       mark_(value_mark(yaml_, anchor)),
-      anchor_(anchor.is_null() ? mark_ : anchor) {
+      anchor_(anchor.is_null() ? mark_ : anchor),
+      base_dir_(std::move(base_dir)) {
   if (!yaml_.IsMap()) return;
   for (const auto& item : yaml_) {
     const YAML::Node& key = item.first;
@@ -271,15 +273,17 @@ Node::Member* Node::find(std::string_view key) {
 }
 
 Node Node::child(const Member& member) const {
-  return Node(member.value, source_, key_path(member.key), member.key_mark);
+  return Node(member.value, source_, key_path(member.key), member.key_mark, base_dir_);
 }
 
-Node Node::absent_child(std::string_view key) const { return Node(YAML::Node(), source_, key_path(key), anchor_); }
+Node Node::absent_child(std::string_view key) const {
+  return Node(YAML::Node(), source_, key_path(key), anchor_, base_dir_);
+}
 
 Node Node::element(std::size_t index) const {
   const YAML::Node item = yaml_[index];
   // An element has no key: anchor "missing key" errors at the element itself.
-  return Node(item, source_, path_ + '[' + std::to_string(index) + ']', value_mark(item, mark_));
+  return Node(item, source_, path_ + '[' + std::to_string(index) + ']', value_mark(item, mark_), base_dir_);
 }
 
 std::string Node::key_path(std::string_view key) const {
@@ -494,6 +498,18 @@ void Node::optional_duration(std::string_view key, DurationNs& value_ns) {
   if (const Member* member = find(key)) value_ns = child(*member).parse_duration_ns();
 }
 
+std::filesystem::path Node::path_value(bool as_written) const {
+  std::filesystem::path p(scalar_text());
+  // An override (--set) has no mark: it is relative to the working directory, where it was typed.
+  const bool from_file = !yaml_.Mark().is_null();
+  return as_written || !from_file ? p : resolve_path(base_dir_, p);
+}
+
+std::filesystem::path resolve_path(const std::filesystem::path& base_dir, const std::filesystem::path& path) {
+  if (path.empty() || path.is_absolute() || base_dir.empty()) return path;
+  return (base_dir / path).lexically_normal();
+}
+
 // ----------------------------------------------------------------- loading --
 
 YAML::Node parse_string(std::string_view yaml, std::string_view source_name) {
@@ -535,9 +551,16 @@ void apply_overrides(YAML::Node& root, const std::vector<std::string>& overrides
   for (const std::string& text : overrides) apply_override(root, text);
 }
 
-Node section(const YAML::Node& root, std::string_view source_name, std::string_view root_key) {
+std::filesystem::path folder_of(const std::filesystem::path& path) {
+  std::error_code ec;
+  const std::filesystem::path absolute = std::filesystem::absolute(path, ec);
+  return (ec ? path : absolute).parent_path().lexically_normal();
+}
+
+Node section(const YAML::Node& root, std::string_view source_name, std::string_view root_key,
+             const std::filesystem::path& base_dir) {
   std::string source(source_name);
-  if (root_key.empty()) return Node(root, source);
+  if (root_key.empty()) return Node(root, source, {}, YAML::Mark::null_mark(), base_dir);
   const auto steps = parse_path(root_key);
   if (!steps || std::any_of(steps->begin(), steps->end(), [](const PathStep& s) { return s.index.has_value(); })) {
     throw ConfigError(source + ": '" + std::string(root_key) + "' is not a section name such as a or a.b");
@@ -556,7 +579,7 @@ Node section(const YAML::Node& root, std::string_view source_name, std::string_v
     current.reset(found->first);
     mark = found->second;
   }
-  return Node(current, source, std::string(root_key), mark);
+  return Node(current, source, std::string(root_key), mark, base_dir);
 }
 
 }  // namespace cooptraj::config

@@ -87,9 +87,9 @@ void init(const LogConfig& config) {
   if (config.console) sinks.push_back(std::make_shared<spdlog::sinks::stderr_color_sink_mt>());
   if (!config.file.empty()) {
     try {
-      sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(config.file, false));
+      sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(config.file.string(), false));
     } catch (const spdlog::spdlog_ex& e) {
-      throw IoError("cannot open log file '" + config.file + "': " + e.what());
+      throw IoError("cannot open log file '" + config.file.string() + "': " + e.what());
     }
   }
   for (const auto& sink : sinks) sink->set_pattern(config.pattern);

@@ -10,9 +10,9 @@ namespace cooptraj::edge {
 void bind(config::Node& n, LidarSection& s) {
   n.optional("input", s.input, {"pcap", "udp", "rosbag2"});
   if (s.input == "pcap" || s.input == "rosbag2") {
-    n.required("path", s.path);
+    n.required("path", s.path, config::kAsWritten);  // relative to source.data_dir
   } else {
-    n.optional("path", s.path);
+    n.optional("path", s.path, config::kAsWritten);
   }
   n.optional("topic", s.topic);
   n.optional("port", s.port, config::Range{0, 65535});
@@ -36,9 +36,9 @@ void bind(config::Node& n, GnssSection& s) {
   n.optional("input", s.input, {"file", "pcap", "rosbag2", "udp", "tcp", "serial", "none"});
   n.optional("format", s.format, {"auto", "novatel", "nmea", "ins_csv"});
   if (s.input == "file" || s.input == "pcap" || s.input == "rosbag2") {
-    n.required("path", s.path);
+    n.required("path", s.path, config::kAsWritten);  // relative to source.data_dir
   } else {
-    n.optional("path", s.path);
+    n.optional("path", s.path, config::kAsWritten);
   }
   n.optional("topic", s.topic);
   if (s.format == "ins_csv" && s.input != "file" && s.input != "rosbag2" && s.input != "none") {
@@ -93,9 +93,9 @@ void bind(config::Node& n, FixedPoseSection& s) {
 void bind(config::Node& n, CanSection& s) {
   n.optional("input", s.input, {"none", "log", "rosbag2", "socketcan"});
   if (s.input == "log" || s.input == "rosbag2") {
-    n.required("path", s.path);
+    n.required("path", s.path, config::kAsWritten);  // relative to source.data_dir
   } else {
-    n.optional("path", s.path);
+    n.optional("path", s.path, config::kAsWritten);
   }
   n.optional("topic", s.topic);
   n.optional("interface", s.interface);

@@ -175,8 +175,9 @@ struct ScenarioSpec {
 /// The built-in vehicle types (car, SUV, van, truck).
 [[nodiscard]] std::vector<VehicleTypeSpec> default_vehicle_types();
 /// The default agents: CAV1 (INS CSV, Tesla DBC), CAV2 (NovAtel, Ford DBC)
-/// following it 40 m behind, an RSU on a 5 m pole at the merge.
-[[nodiscard]] std::vector<AgentSpec> default_agents();
+/// following it 40 m behind, an RSU on a 5 m pole at the merge; their DBC and
+/// mapping files (in deploy/sim) resolved against the scenario folder `base_dir`.
+[[nodiscard]] std::vector<AgentSpec> default_agents(const std::filesystem::path& base_dir);
 
 /// Reads a scenario file; relative DBC paths are resolved against its folder.
 /// Throws ConfigError naming the file, line and key on any problem, including

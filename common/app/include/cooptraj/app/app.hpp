@@ -61,15 +61,14 @@ class StopToken {
 struct DdsSection {
   std::string vendor = "fastdds";  ///< fastdds | cyclonedds
   int domain_id = 0;               ///< 0..232
-  /// Fast DDS XML profiles or Cyclone DDS XML; relative to the config file. Empty = vendor defaults.
+  /// Fast DDS XML profiles or Cyclone DDS XML (the loader resolves it against the config file). Empty = vendor defaults.
   std::filesystem::path config_file;
   std::string fastdds_participant_profile = "cooptraj_participant";
 };
 void bind(config::Node& node, DdsSection& section);
 
-/// The participant a DdsSection describes; `base_dir` resolves a relative config_file.
-dds::ParticipantConfig participant_config(const DdsSection& section, const std::filesystem::path& base_dir,
-                                          const std::string& participant_name);
+/// The participant a DdsSection describes.
+dds::ParticipantConfig participant_config(const DdsSection& section, const std::string& participant_name);
 
 /// The `map_frame` section: which map frame and where its origin is.
 struct MapFrameSection {
@@ -81,8 +80,6 @@ void bind(config::Node& node, MapFrameSection& section);
 geodesy::MapFrameConfig map_frame_config(const MapFrameSection& section);
 
 
-/// `path` if absolute or empty, else `base_dir / path`.
-std::filesystem::path resolve_path(const std::filesystem::path& base_dir, const std::filesystem::path& path);
 
 /// Runs `body`, catching exceptions once: ConfigError -> exit 2, any other
 /// error -> exit 1, each with one line on stderr naming `program`.

@@ -32,6 +32,14 @@
 /// Constraints (`Range`, `Choices`, `EnumNames`) on a container apply to its
 /// elements.
 ///
+/// Paths. A `std::filesystem::path` written in a file is relative to that
+/// file's folder: the loader resolves it once (`load_file`, or `from_yaml` /
+/// `section` with a `base_dir`), so every program and every error sees the
+/// resolved path. Absolute paths, values given as overrides (`--set`, relative
+/// to the working directory) and defaults stay as they are. A key whose path is
+/// relative to something else the program knows (e.g. `source.data_dir`) is
+/// bound with `config::kAsWritten`.
+///
 /// Quoted scalars ("3") are strings: they are rejected for bool and numbers.
 /// A key with no value (`key:` or `~`) is an error for scalars; it reads as
 /// empty for a struct, a sequence or a map, and as "unset" for std::optional.
@@ -154,6 +162,11 @@ class EnumNames {
 
 class Node;
 
+/// Binding option of a path that the loader keeps as written (relative to
+/// something other than the config file): `n.optional("path", p, config::kAsWritten)`.
+struct PathAsWritten {};
+inline constexpr PathAsWritten kAsWritten{};
+
 namespace detail {
 
 struct NoConstraint {};
@@ -203,6 +216,8 @@ template <typename T>
 concept StringLike = std::is_same_v<ElementT<T>, std::string>;
 template <typename T>
 concept EnumLike = std::is_enum_v<ElementT<T>>;
+template <typename T>
+concept PathLike = std::is_same_v<ElementT<T>, std::filesystem::path>;
 
 /// A struct the loader can fill: `void bind(config::Node&, T&)` is found by ADL.
 /// (The return type rules out std::bind, which ADL finds for std types.)
@@ -286,6 +301,8 @@ class Node {
   /// Dotted path of this node, e.g. "dds" or "lidars[1]"; "" at the root.
   [[nodiscard]] const std::string& path() const noexcept { return path_; }
   [[nodiscard]] const YAML::Node& yaml() const noexcept { return yaml_; }
+  /// Folder that relative paths written in this source resolve against; empty = none (kept as written).
+  [[nodiscard]] const std::filesystem::path& base_dir() const noexcept { return base_dir_; }
 
   /// Whether this mapping has `key`; marks `key` as known.
   [[nodiscard]] bool has(std::string_view key);
@@ -333,6 +350,17 @@ class Node {
     read_member(key, false, value, names);
   }
 
+  /// Reads a path (or a container of paths) kept as written: not resolved
+  /// against the config file's folder (see the file comment).
+  template <detail::PathLike T>
+  void required(std::string_view key, T& value, PathAsWritten as_written) {
+    read_member(key, true, value, as_written);
+  }
+  template <detail::PathLike T>
+  void optional(std::string_view key, T& value, PathAsWritten as_written) {
+    read_member(key, false, value, as_written);
+  }
+
   /// Reads a duration written with a unit ("250ms", "1.5s", "100us", "20ns",
   /// "2min", "1h"; a bare "0" is allowed) into `value_ns` [ns]. Use this for
   /// `DurationNs` fields, which are plain integers to the type system.
@@ -364,8 +392,10 @@ class Node {
     bool used = false;
   };
 
-  Node(const YAML::Node& yaml, std::string source, std::string path, YAML::Mark anchor);
-  friend Node section(const YAML::Node& root, std::string_view source_name, std::string_view root_key);
+  Node(const YAML::Node& yaml, std::string source, std::string path, YAML::Mark anchor,
+       std::filesystem::path base_dir);
+  friend Node section(const YAML::Node& root, std::string_view source_name, std::string_view root_key,
+                      const std::filesystem::path& base_dir);
 
   template <typename T, typename C>
   void read_member(std::string_view key, bool required, T& value, const C& constraint);
@@ -397,6 +427,9 @@ class Node {
   [[nodiscard]] double parse_double() const;  ///< finite only
   [[nodiscard]] const std::string& scalar_text() const;
   [[nodiscard]] DurationNs parse_duration_ns() const;
+  /// This scalar as a path: resolved against base_dir_ when it is relative and
+  /// was written in the file (not an override), unless `as_written`.
+  [[nodiscard]] std::filesystem::path path_value(bool as_written) const;
   /// Index of this scalar's text in `names`; throws listing `names` if absent.
   [[nodiscard]] std::size_t choice_index(const std::vector<std::string_view>& names) const;
 
@@ -405,6 +438,7 @@ class Node {
   std::string path_;
   YAML::Mark mark_;                 ///< where this value is (for value errors)
   YAML::Mark anchor_;               ///< where its key is (for "missing key" errors)
+  std::filesystem::path base_dir_;  ///< relative paths of the source resolve against it
   std::vector<Member> members_;     ///< of a mapping, in file order
   std::vector<std::string> known_;  ///< keys named by the binding, in call order
 };
@@ -428,37 +462,51 @@ class Node {
 /// Overridden values have no line: their errors name the source and key only.
 void apply_overrides(YAML::Node& root, const std::vector<std::string>& overrides);
 
-/// The node at dotted `root_key` of `root` ("" = `root` itself), as a `Node`.
-/// Throws ConfigError when a section on the way is missing or not a mapping.
-[[nodiscard]] Node section(const YAML::Node& root, std::string_view source_name, std::string_view root_key);
+/// The node at dotted `root_key` of `root` ("" = `root` itself), as a `Node`;
+/// relative paths written in it resolve against `base_dir` (empty: kept as
+/// written). Throws ConfigError when a section on the way is missing or not a mapping.
+[[nodiscard]] Node section(const YAML::Node& root, std::string_view source_name, std::string_view root_key,
+                           const std::filesystem::path& base_dir = {});
+
+/// `path` if absolute or empty (or `base_dir` empty), else `base_dir / path`, normalised.
+[[nodiscard]] std::filesystem::path resolve_path(const std::filesystem::path& base_dir,
+                                                 const std::filesystem::path& path);
+
+/// The folder relative paths in config file `path` resolve against: its
+/// absolute parent folder.
+[[nodiscard]] std::filesystem::path folder_of(const std::filesystem::path& path);
 
 /// Builds a `T` (default-constructed, then bound) from parsed YAML. With a
 /// `root_key`, only that section is read and other top-level keys are not
-/// checked (several programs can share one file).
+/// checked (several programs can share one file). Relative paths resolve
+/// against `base_dir` (see the file comment).
 template <typename T>
-[[nodiscard]] T from_yaml(const YAML::Node& root, std::string_view source_name, std::string_view root_key = {}) {
-  Node node = section(root, source_name, root_key);
+[[nodiscard]] T from_yaml(const YAML::Node& root, std::string_view source_name, std::string_view root_key = {},
+                          const std::filesystem::path& base_dir = {}) {
+  Node node = section(root, source_name, root_key, base_dir);
   T value{};
   node.read(value);
   return value;
 }
 
-/// Loads a `T` from YAML text; `source_name` names it in messages.
+/// Loads a `T` from YAML text; `source_name` names it in messages; relative
+/// paths resolve against `base_dir` (empty: kept as written).
 template <typename T>
 [[nodiscard]] T load_string(std::string_view yaml, std::string_view source_name, std::string_view root_key = {},
-                            const std::vector<std::string>& overrides = {}) {
+                            const std::vector<std::string>& overrides = {}, const std::filesystem::path& base_dir = {}) {
   YAML::Node root = parse_string(yaml, source_name);
   apply_overrides(root, overrides);
-  return from_yaml<T>(root, source_name, root_key);
+  return from_yaml<T>(root, source_name, root_key, base_dir);
 }
 
-/// Loads a `T` from a YAML file, after applying `overrides` (see apply_overrides).
+/// Loads a `T` from a YAML file, after applying `overrides` (see
+/// apply_overrides); relative paths written in the file resolve against its folder.
 template <typename T>
 [[nodiscard]] T load_file(const std::filesystem::path& path, std::string_view root_key = {},
                           const std::vector<std::string>& overrides = {}) {
   YAML::Node root = parse_file(path);
   apply_overrides(root, overrides);
-  return from_yaml<T>(root, path.string(), root_key);
+  return from_yaml<T>(root, path.string(), root_key, folder_of(path));
 }
 
 // ------------------------------------------------- template implementation --
@@ -530,8 +578,8 @@ void Node::read_value(T& value, const C& constraint) {
       value = scalar_text();
     }
   } else if constexpr (std::is_same_v<T, std::filesystem::path>) {
-    static_assert(kUnconstrained, "a path takes no constraint");
-    value = std::filesystem::path(scalar_text());
+    static_assert(kUnconstrained || std::is_same_v<C, PathAsWritten>, "a path takes kAsWritten only");
+    value = path_value(std::is_same_v<C, PathAsWritten>);
   } else if constexpr (std::is_enum_v<T>) {
     static_assert(std::is_same_v<C, EnumNames<T>>,
                   "an enum needs its spellings: n.optional(key, value, config::EnumNames<E>{...})");

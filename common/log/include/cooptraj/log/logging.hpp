@@ -21,6 +21,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -44,7 +45,7 @@ inline constexpr const char* kDefaultPattern = "%Y-%m-%d %H:%M:%S.%e [%^%l%$] [%
 struct LogConfig {
   std::string level = "info";             ///< one of kLevelNames
   bool console = true;                    ///< colored lines on stderr (stdout stays free for data)
-  std::string file;                       ///< log file to append to; empty = none
+  std::filesystem::path file;             ///< log file to append to (relative to the config file); empty = none
   std::string pattern = kDefaultPattern;  ///< spdlog pattern, see spdlog's docs
   std::string flush_level = "warn";       ///< flush sinks at once from this level up (one of kLevelNames)
 };
