@@ -1,10 +1,11 @@
 # cooptraj_sim: scenario files, the road (freeway.hpp: analytic geometry and its Lanelet2 map) and its traffic (IDM + MOBIL), the
-# static clutter, the scene each sensor sees and the ground-truth rows.
+# static clutter, the scene each sensor sees, the ground-truth rows and the live schedule (live_pacer.hpp).
 add_library(cooptraj_sim
   ${CMAKE_CURRENT_LIST_DIR}/src/scenario.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/traffic.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/world.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/src/freeway.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/src/freeway.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/live_pacer.cpp)
 add_library(cooptraj::sim ALIAS cooptraj_sim)
 target_link_libraries(cooptraj_sim PUBLIC cooptraj::sim_scene cooptraj::config cooptraj::worldmodel cooptraj::geodesy
   PRIVATE fmt::fmt)

@@ -5,10 +5,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
 #include <fstream>
 #include <future>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <numbers>
 #include <optional>
 #include <random>
@@ -20,6 +23,7 @@
 
 #include "cooptraj/can/dbc.hpp"
 #include "cooptraj/capture/pcap_writer.hpp"
+#include "cooptraj/common/clock.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/common/geometry.hpp"
 #include "cooptraj/config/config.hpp"
@@ -29,6 +33,7 @@
 #include "cooptraj/sim/can_encoder.hpp"
 #include "cooptraj/sim/gnss_encoders.hpp"
 #include "cooptraj/sim/lidar_sim.hpp"
+#include "cooptraj/sim/live_pacer.hpp"
 #include "cooptraj/sim/scenario.hpp"
 #include "cooptraj/sim/traffic.hpp"
 #include "cooptraj/sim/world.hpp"
@@ -40,6 +45,10 @@ namespace cooptraj::sim {
 namespace {
 
 constexpr DurationNs kTickNs = 100'000'000;  // truth rows and LiDAR rotations: 10 Hz
+/// --live: the drive starts this long after launch, and the simulation runs at most this far ahead of
+/// the clock, so that each stretch is simulated before it is due [ns].
+constexpr DurationNs kLiveLeadNs = 300'000'000;
+constexpr DurationNs kLiveLateNs = 5'000'000;  // a datagram sent later than this behind its stamp is late [ns]
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 /// First-order Gauss-Markov noise: correlated like an RTK/INS solution's error.
@@ -73,11 +82,66 @@ struct LidarJob {
   TimestampNs begin_ns = 0, end_ns = 0;
 };
 
-/// A datagram to send at a wall-clock offset (live mode).
+/// A datagram to send when the clock reads its stamp (live mode).
 struct LiveItem {
   TimestampNs true_ns = 0;
   lidar_io::UdpPacketSink* sink = nullptr;
   std::vector<std::uint8_t> bytes;
+};
+
+/// Sends the live datagrams on the pacer's schedule from its own thread, so
+/// that simulating the next stretch overlaps sending this one.
+class LiveSender {
+ public:
+  explicit LiveSender(const LivePacer& pacer) : pacer_(pacer), thread_([this] { run(); }) {}
+  LiveSender(const LiveSender&) = delete;
+  LiveSender& operator=(const LiveSender&) = delete;
+  ~LiveSender() { finish(); }
+
+  /// Queues one stretch of datagrams (sorted by stamp, after every stretch queued before).
+  void push(std::vector<LiveItem> items) {
+    {
+      std::lock_guard lock(mutex_);
+      queue_.push_back(std::move(items));
+    }
+    cv_.notify_one();
+  }
+  /// Sends what is queued, then stops; returns how many datagrams were sent more than kLiveLateNs late.
+  std::uint64_t finish() {
+    {
+      std::lock_guard lock(mutex_);
+      done_ = true;
+    }
+    cv_.notify_one();
+    if (thread_.joinable()) thread_.join();
+    return late_;
+  }
+
+ private:
+  void run() {
+    for (;;) {
+      std::vector<LiveItem> items;
+      {
+        std::unique_lock lock(mutex_);
+        cv_.wait(lock, [this] { return done_ || !queue_.empty(); });
+        if (queue_.empty()) return;
+        items = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      for (const LiveItem& item : items) {
+        if (pacer_.wait_until(item.true_ns) > kLiveLateNs) ++late_;
+        (void)item.sink->send(item.bytes);
+      }
+    }
+  }
+
+  const LivePacer& pacer_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<std::vector<LiveItem>> queue_;
+  bool done_ = false;
+  std::uint64_t late_ = 0;  // written by the sender thread only; read after it joined
+  std::thread thread_;      // last: starts after the members it uses
 };
 
 /// Everything an agent owns during a run.
@@ -249,13 +313,6 @@ SimSummary run_simulation(const SimOptions& options) {
   ScenarioSpec spec = load_scenario(options.scenario, options.overrides);
   if (options.seed) spec.seed = *options.seed;
   const double duration_s = options.duration_s > 0 ? options.duration_s : spec.duration_s;
-  if (options.live) {
-    // Live streams are stamped on this machine's clock: start on the next whole second.
-    const auto now = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                         std::chrono::system_clock::now().time_since_epoch())
-                         .count();
-    spec.start_time_ns = (now / 1'000'000'000 + 1) * 1'000'000'000;
-  }
   const std::filesystem::path out = options.out_dir;
   std::filesystem::create_directories(out);
 
@@ -317,7 +374,6 @@ SimSummary run_simulation(const SimOptions& options) {
       if (a.gnss.format == GnssSpec::Format::kInsCsv) write_text(rt->gnss_file, ins_csv_header(), rt->gnss_path);
     }
     rt->gnss_period_ns = static_cast<DurationNs>(std::llround(1e9 / a.gnss.rate_hz));
-    rt->next_gnss_ns = spec.start_time_ns;
     if (a.kind == AgentKind::kCav && a.can.enabled) {
       std::ifstream dbc_in(a.can.dbc);
       if (!dbc_in) throw IoError("cannot read DBC file " + a.can.dbc.string());
@@ -352,7 +408,6 @@ SimSummary run_simulation(const SimOptions& options) {
   std::uint64_t encode_failures = 0;
   const DurationNs step_ns = static_cast<DurationNs>(std::llround(spec.step_s * 1e9));
   const auto ticks = static_cast<std::int64_t>(std::llround(duration_s * 1e9 / static_cast<double>(kTickNs)));
-  const TimestampNs t0 = spec.start_time_ns;
   const auto wall_start = std::chrono::steady_clock::now();
   const int threads = std::max(1, options.threads);
 
@@ -366,8 +421,105 @@ SimSummary run_simulation(const SimOptions& options) {
     return rt.spec->kind == AgentKind::kRsu ? rt.spec->rsu_u_m : traffic.agent(rt.spec->id)->u_m;
   };
 
+  // The manifest: what was simulated and where each agent's files are (live: the ports, before streaming;
+  // the counts once the drive is done).
+  const auto write_manifest = [&] {
+    YAML::Node m;
+    m["scenario"] = spec.name;
+    m["scenario_file"] = std::filesystem::absolute(options.scenario).lexically_normal().string();
+    m["seed"] = spec.seed;
+    m["duration_s"] = num(static_cast<double>(ticks) * 0.1);
+    m["start_time_ns"] = spec.start_time_ns;
+    m["start_time_s"] = seconds_text(spec.start_time_ns);
+    m["live"] = options.live;
+    m["map_frame"]["kind"] = "local_enu";
+    m["map_frame"]["origin"]["latitude_deg"] = num(spec.origin.latitude_deg);
+    m["map_frame"]["origin"]["longitude_deg"] = num(spec.origin.longitude_deg);
+    m["map_frame"]["origin"]["altitude_m"] = num(spec.origin.altitude_m);
+    m["map"] = "map.osm";
+    m["lane_numbering"] = fmt::format("lane_id 1 = leftmost lane in the driving direction; lane {} is the on-ramp's "
+                                      "acceleration lane; lanelet_id 0 = off the map",
+                                      spec.road.freeway.lanes + 1);
+    m["truth"]["vehicles"] = "truth_vehicles.csv";
+    m["truth"]["agents"] = "truth_agents.csv";
+    m["truth"]["clutter"] = "clutter.csv";
+    m["truth"]["tick_s"] = num(0.1);
+    m["truth"]["vehicle_position"] = "box centre, map frame";
+    m["truth"]["agent_position"] = "rear axle centre on the ground (RSU: pole foot), map frame";
+    for (const auto& rt : agents) {
+      const AgentSpec& a = *rt->spec;
+      YAML::Node n;
+      n["id"] = a.id;
+      n["kind"] = agent_kind_name(a.kind);
+      if (rt->vehicle_id != 0) n["vehicle_id"] = rt->vehicle_id;
+      n["clock_offset_s"] = num(a.clock_offset_ms * 1e-3);
+      n["body"]["length_m"] = num(a.length_m);
+      n["body"]["width_m"] = num(a.width_m);
+      n["body"]["height_m"] = num(a.height_m);
+      n["lidar"]["model"] = "vlp32c";
+      if (!options.live) n["lidar"]["pcap"] = a.id + "/lidar.pcap";
+      n["lidar"]["udp_port"] = a.lidar.udp_port;
+      n["lidar"]["rpm"] = num(a.lidar.rpm);
+      n["lidar"]["latency_ms"] = num(a.lidar.latency_ms);
+      n["lidar"]["mount"] = pose_node(a.lidar.mount);
+      n["lidar"]["packets"] = rt->lidar_packets;
+      n["gnss"]["format"] = gnss_format_name(a.gnss.format);
+      if (!options.live) n["gnss"]["file"] = std::filesystem::relative(rt->gnss_path, out).string();
+      n["gnss"]["udp_port"] = a.gnss.udp_port;
+      n["gnss"]["rate_hz"] = num(a.gnss.rate_hz);
+      n["gnss"]["reference_point"] = "rear axle centre on the ground (the body origin)";
+      n["gnss"]["samples"] = rt->ins_samples;
+      if (rt->can) {
+        n["can"]["log"] = a.id + "/can.log";
+        n["can"]["dbc"] = a.can.dbc.string();
+        n["can"]["mapping"] = a.can.mapping.string();
+        n["can"]["frames"] = rt->can_frames;
+      }
+      if (a.kind == AgentKind::kRsu) {
+        const AgentPose p = pose_of(*rt);
+        const geodesy::GeoPoint g = frame.to_geo(p.T_map_base.T_map_body.translation());
+        n["surveyed_pose"]["latitude_deg"] = num(g.latitude_deg);
+        n["surveyed_pose"]["longitude_deg"] = num(g.longitude_deg);
+        n["surveyed_pose"]["altitude_m"] = num(g.altitude_m);
+        n["surveyed_pose"]["heading_deg"] = num(p.yaw_rad * kRadToDeg);
+      }
+      m["agents"].push_back(n);
+    }
+    m["stats"]["truth_rows"] = summary.truth_rows;
+    m["stats"]["vehicles"] = summary.vehicles_seen;
+    m["stats"]["lane_changes"] = summary.lane_changes;
+    m["stats"]["merges"] = summary.merges;
+    m["stats"]["lidar_packets"] = summary.lidar_packets;
+    YAML::Emitter emitter;
+    emitter << m;
+    // Written aside and renamed: a reader polling for the manifest never sees half of it.
+    const std::filesystem::path path = out / "manifest.yaml", partial = out / "manifest.yaml.partial";
+    {
+      std::ofstream manifest = open_output(partial);
+      write_text(manifest, std::string("# cooptraj-sim scenario manifest\n") + emitter.c_str() + "\n", partial);
+    }
+    std::filesystem::rename(partial, path);
+  };
+
+  // Live: the drive's time is this machine's clock (CLOCK_REALTIME, as the agents and the server stamp);
+  // an item stamped t is sent when the clock reads t.
+  const SystemClock wall_clock;
+  std::optional<LivePacer> pacer;
+  std::optional<LiveSender> sender;
+  if (options.live) {
+    pacer.emplace(wall_clock, kLiveLeadNs, [](DurationNs ns) { std::this_thread::sleep_for(std::chrono::nanoseconds(ns)); });
+    spec.start_time_ns = pacer->start_ns();
+  }
+  const TimestampNs t0 = spec.start_time_ns;
+  for (const auto& rt : agents) rt->next_gnss_ns = t0;
+  if (options.live) {
+    write_manifest();  // the agents and the server read the ports and the map frame before the data comes
+    sender.emplace(*pacer);
+  }
+
   for (std::int64_t k = 0; k < ticks; ++k) {
     const TimestampNs tick_ns = t0 + k * kTickNs;
+    if (pacer) (void)pacer->wait_until(tick_ns - kLiveLeadNs);  // at most the lead ahead of the clock
     // Truth at the tick (the state before stepping through it); ranges are measured from the reference CAV.
     std::vector<TruthVehicleRow> rows;
     const AgentRuntime* reference = nullptr;
@@ -532,15 +684,9 @@ SimSummary run_simulation(const SimOptions& options) {
       if (rt->can_file.is_open()) rt->can_file.flush();
     }
 
-    if (options.live) {
-      std::sort(live.begin(), live.end(), [](const LiveItem& a, const LiveItem& b) { return a.true_ns < b.true_ns; });
-      for (const LiveItem& item : live) {
-        const auto due = wall_start + std::chrono::nanoseconds(item.true_ns - t0);
-        const auto now = std::chrono::steady_clock::now();
-        if (now > due + std::chrono::milliseconds(5)) ++summary.late_live_packets;
-        std::this_thread::sleep_until(due);
-        (void)item.sink->send(item.bytes);
-      }
+    if (sender) {
+      std::stable_sort(live.begin(), live.end(), [](const LiveItem& a, const LiveItem& b) { return a.true_ns < b.true_ns; });
+      sender->push(std::move(live));
     }
     if (!options.quiet && (k + 1) % 100 == 0) {
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -548,6 +694,7 @@ SimSummary run_simulation(const SimOptions& options) {
     }
   }
 
+  if (sender) summary.late_live_packets = sender->finish();
   summary.simulated_s = static_cast<double>(ticks) * 0.1;
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   summary.vehicles_seen = seen.size();
@@ -560,77 +707,7 @@ SimSummary run_simulation(const SimOptions& options) {
   }
   if (encode_failures > 0) spdlog::warn("{} GNSS messages could not be encoded", encode_failures);
 
-  // The manifest: what was simulated and where each agent's files are.
-  YAML::Node m;
-  m["scenario"] = spec.name;
-  m["scenario_file"] = std::filesystem::absolute(options.scenario).lexically_normal().string();
-  m["seed"] = spec.seed;
-  m["duration_s"] = num(summary.simulated_s);
-  m["start_time_ns"] = spec.start_time_ns;
-  m["start_time_s"] = seconds_text(spec.start_time_ns);
-  m["live"] = options.live;
-  m["map_frame"]["kind"] = "local_enu";
-  m["map_frame"]["origin"]["latitude_deg"] = num(spec.origin.latitude_deg);
-  m["map_frame"]["origin"]["longitude_deg"] = num(spec.origin.longitude_deg);
-  m["map_frame"]["origin"]["altitude_m"] = num(spec.origin.altitude_m);
-  m["map"] = "map.osm";
-  m["lane_numbering"] = fmt::format("lane_id 1 = leftmost lane in the driving direction; lane {} is the on-ramp's "
-                                    "acceleration lane; lanelet_id 0 = off the map",
-                                    spec.road.freeway.lanes + 1);
-  m["truth"]["vehicles"] = "truth_vehicles.csv";
-  m["truth"]["agents"] = "truth_agents.csv";
-  m["truth"]["clutter"] = "clutter.csv";
-  m["truth"]["tick_s"] = num(0.1);
-  m["truth"]["vehicle_position"] = "box centre, map frame";
-  m["truth"]["agent_position"] = "rear axle centre on the ground (RSU: pole foot), map frame";
-  for (const auto& rt : agents) {
-    const AgentSpec& a = *rt->spec;
-    YAML::Node n;
-    n["id"] = a.id;
-    n["kind"] = agent_kind_name(a.kind);
-    if (rt->vehicle_id != 0) n["vehicle_id"] = rt->vehicle_id;
-    n["clock_offset_s"] = num(a.clock_offset_ms * 1e-3);
-    n["body"]["length_m"] = num(a.length_m);
-    n["body"]["width_m"] = num(a.width_m);
-    n["body"]["height_m"] = num(a.height_m);
-    n["lidar"]["model"] = "vlp32c";
-    if (!options.live) n["lidar"]["pcap"] = a.id + "/lidar.pcap";
-    n["lidar"]["udp_port"] = a.lidar.udp_port;
-    n["lidar"]["rpm"] = num(a.lidar.rpm);
-    n["lidar"]["latency_ms"] = num(a.lidar.latency_ms);
-    n["lidar"]["mount"] = pose_node(a.lidar.mount);
-    n["lidar"]["packets"] = rt->lidar_packets;
-    n["gnss"]["format"] = gnss_format_name(a.gnss.format);
-    if (!options.live) n["gnss"]["file"] = std::filesystem::relative(rt->gnss_path, out).string();
-    n["gnss"]["udp_port"] = a.gnss.udp_port;
-    n["gnss"]["rate_hz"] = num(a.gnss.rate_hz);
-    n["gnss"]["reference_point"] = "rear axle centre on the ground (the body origin)";
-    n["gnss"]["samples"] = rt->ins_samples;
-    if (rt->can) {
-      n["can"]["log"] = a.id + "/can.log";
-      n["can"]["dbc"] = a.can.dbc.string();
-      n["can"]["mapping"] = a.can.mapping.string();
-      n["can"]["frames"] = rt->can_frames;
-    }
-    if (a.kind == AgentKind::kRsu) {
-      const AgentPose p = pose_of(*rt);
-      const geodesy::GeoPoint g = frame.to_geo(p.T_map_base.T_map_body.translation());
-      n["surveyed_pose"]["latitude_deg"] = num(g.latitude_deg);
-      n["surveyed_pose"]["longitude_deg"] = num(g.longitude_deg);
-      n["surveyed_pose"]["altitude_m"] = num(g.altitude_m);
-      n["surveyed_pose"]["heading_deg"] = num(p.yaw_rad * kRadToDeg);
-    }
-    m["agents"].push_back(n);
-  }
-  m["stats"]["truth_rows"] = summary.truth_rows;
-  m["stats"]["vehicles"] = summary.vehicles_seen;
-  m["stats"]["lane_changes"] = summary.lane_changes;
-  m["stats"]["merges"] = summary.merges;
-  m["stats"]["lidar_packets"] = summary.lidar_packets;
-  YAML::Emitter emitter;
-  emitter << m;
-  std::ofstream manifest = open_output(out / "manifest.yaml");
-  write_text(manifest, std::string("# cooptraj-sim scenario manifest\n") + emitter.c_str() + "\n", out / "manifest.yaml");
+  write_manifest();
   return summary;
 }
 

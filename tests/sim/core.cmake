@@ -1,6 +1,7 @@
-# Scenario files, traffic model, world and truth of the simulator.
+# Scenario files, traffic model, world, truth and the live schedule of the simulator.
 cooptraj_add_unit_test(test_sim_core
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_scenario.cpp ${CMAKE_CURRENT_LIST_DIR}/test_traffic.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/test_live_pacer.cpp
   LIBS cooptraj::sim)
 
 # The generated freeway against its analytic geometry, through the world model.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -224,7 +225,19 @@ TEST(SimProgram, BadScenarioFileGetsOneClearError) {
   EXPECT_NE(missing.output().find("no_such_scenario.yaml"), std::string::npos) << missing.output();
 }
 
-TEST(SimProgram, LiveModeStreamsLidarPacketsAtRealTime) {
+/// The Velodyne packet's own stamp minus its arrival, from the microseconds past the hour it carries [ns].
+DurationNs stamp_minus_arrival_ns(const std::vector<std::uint8_t>& packet, TimestampNs arrival_ns) {
+  constexpr std::int64_t kHourNs = 3'600'000'000'000;
+  const std::uint32_t us = static_cast<std::uint32_t>(packet[1200]) | (static_cast<std::uint32_t>(packet[1201]) << 8U) |
+                           (static_cast<std::uint32_t>(packet[1202]) << 16U) |
+                           (static_cast<std::uint32_t>(packet[1203]) << 24U);
+  std::int64_t d = static_cast<std::int64_t>(us) * 1000 - arrival_ns % kHourNs;
+  if (d > kHourNs / 2) d -= kHourNs;
+  if (d < -kHourNs / 2) d += kHourNs;
+  return d;
+}
+
+TEST(SimProgram, LiveModeStreamsLidarPacketsAtRealTimeStampedWhenTheyAreSent) {
   const fs::path dir = fresh_dir("live");
   // Ports of this test process only, so parallel runs do not collide.
   const int port = 21000 + static_cast<int>(::getpid() % 4000) * 2;
@@ -238,20 +251,26 @@ TEST(SimProgram, LiveModeStreamsLidarPacketsAtRealTime) {
   config.bind_address = "127.0.0.1";
   config.port = static_cast<std::uint16_t>(port);
   lidar_io::UdpPacketSource source(config);
+  const fs::path out = dir / "out";
   testing::Process p(kBin + "cooptraj-sim",
-                     {"--scenario", (dir / "live.yaml").string(), "--duration", "1", "--live", "--out",
-                      (dir / "out").string()},
+                     {"--scenario", (dir / "live.yaml").string(), "--duration", "1", "--live", "--out", out.string()},
                      (dir / "log.txt").string());
   std::atomic<bool> stop{false};
   std::size_t packets = 0;
+  bool manifest_before_data = false, map_before_data = false;
   TimestampNs first = 0, last = 0;
+  std::vector<DurationNs> leads_ns;  // packet stamp - arrival
   std::thread receiver([&] {
     while (!stop) {
       if (auto packet = source.next()) {
         if (packet->bytes.size() != 1206) continue;
-        ++packets;
+        if (packets++ == 0) {
+          manifest_before_data = fs::exists(out / "manifest.yaml");
+          map_before_data = fs::exists(out / "map.osm");
+        }
         if (first == 0) first = packet->stamp_ns;
         last = packet->stamp_ns;
+        leads_ns.push_back(stamp_minus_arrival_ns(packet->bytes, packet->stamp_ns));
       }
     }
   });
@@ -263,6 +282,20 @@ TEST(SimProgram, LiveModeStreamsLidarPacketsAtRealTime) {
   EXPECT_GT(packets, 1400U);  // 1 s: ~1507 packets
   // Paced at real time: the packets of 1 s arrive over about 1 s.
   EXPECT_GT(static_cast<double>(last - first) * 1e-9, 0.8);
+  // The agents and the server need the ports and the map before the first datagram.
+  EXPECT_TRUE(manifest_before_data);
+  EXPECT_TRUE(map_before_data);
+  const YAML::Node m = YAML::LoadFile((out / "manifest.yaml").string());
+  EXPECT_TRUE(m["live"].as<bool>());
+  EXPECT_EQ(m["agents"][0]["lidar"]["udp_port"].as<int>(), port);
+  EXPECT_GT(m["agents"][0]["lidar"]["packets"].as<int>(), 1400);  // rewritten with the counts after the drive
+  // Stamps never lead their arrival (a packet is stamped at its first firing and sent after its last,
+  // 1.3 ms later): a server with sync.max_future 50 ms accepts every frame, at any launch instant.
+  // A loaded machine can only make packets late, so only a lead fails this test.
+  ASSERT_FALSE(leads_ns.empty());
+  std::sort(leads_ns.begin(), leads_ns.end());
+  EXPECT_LE(leads_ns.back(), 1'000'000) << "the most a stamp led its arrival [ns]";
+  EXPECT_GT(leads_ns[leads_ns.size() / 2], -100'000'000) << "median packet more than 100 ms late";
 }
 
 }  // namespace
