@@ -133,6 +133,16 @@ TrackArray track_array(const engine::EngineTick& tick, const std::string& server
   return out;
 }
 
+/// "error" for an agent whose every frame was rejected (nothing of it reaches the table), else "ok".
+const char* agent_state(const pipeline::AgentReport& report) { return report.every_frame_rejected() ? "error" : "ok"; }
+
+/// "future_stamp 1797, duplicate 3": frames rejected by reason.
+std::string reasons_text(const std::map<std::string, std::uint64_t>& by_reason) {
+  std::string out;
+  for (const auto& [reason, n] : by_reason) out += (out.empty() ? "" : ", ") + reason + " " + std::to_string(n);
+  return out;
+}
+
 }  // namespace
 
 nlohmann::json summary_json(const AgentRegistry& registry, const ServerCounters& counters,
@@ -153,6 +163,7 @@ nlohmann::json summary_json(const AgentRegistry& registry, const ServerCounters&
                   {"streams", streams}};
   }
   const auto& totals = engine.pipeline().totals();
+  std::map<std::string, std::uint64_t> rejected_by_reason;
   for (const auto& status : engine.pipeline().agents()) {
     if (!agents.contains(status.clock.agent_id)) continue;
     auto& a = agents[status.clock.agent_id];
@@ -161,6 +172,11 @@ nlohmann::json summary_json(const AgentRegistry& registry, const ServerCounters&
                                      : nlohmann::json(nullptr);
     a["clock_flagged"] = status.flagged;
     a["frame_convention_flagged"] = status.frame_convention_flagged;
+    a["frames_received"] = status.clock.frames_received;
+    a["frames_used"] = status.frames_used;
+    a["frames_rejected"] = status.frames_rejected_by_reason();
+    a["state"] = agent_state(status);
+    for (const auto& [reason, n] : status.frames_rejected_by_reason()) rejected_by_reason[reason] += n;
   }
   std::uint64_t queue_drops = counters.engine_queue_drops + counters.output_queue_drops;
   std::uint64_t conversion_errors = 0;
@@ -173,6 +189,7 @@ nlohmann::json summary_json(const AgentRegistry& registry, const ServerCounters&
           {"ticks", counters.ticks.load()},
           {"rows", counters.rows.load()},
           {"frames_rejected", counters.frames_rejected.load()},
+          {"frames_rejected_by_reason", rejected_by_reason},
           {"ticks_skipped", counters.ticks_skipped.load()},
           {"ego_rejected", counters.ego_rejected.load()},
           {"boxes_rejected", totals.rejected.total_boxes()},
@@ -243,11 +260,14 @@ int run_fusion_server(const FusionServerConfig& config) {
   std::atomic<bool> engine_done{false};
   std::atomic<TimestampNs> data_now_ns{0};  // data clock: newest agent receive stamp seen
   std::mutex detections_mutex;
+  std::mutex agents_mutex;
+  std::vector<pipeline::AgentReport> latest_agents;  // every agent after the newest tick written (output thread)
   std::vector<MapDetection> pending_detections;  // raw map-frame boxes since the last tick
 
   // ---- engine thread: the fixed-cadence fusion ----------------------------
   std::thread engine_thread([&] {
     engine::TickSchedule schedule(config.engine.pipeline.sync.period_ns, kMaxCatchUpTicks);
+    log::RateLimitedLogger rejections(logger);  // this thread's own: the limiter is not shared
     auto now = [&] { return data_clock ? data_now_ns.load() : clock.now_ns(); };
     auto run_tick = [&](TimestampNs tick_ns) {
       const TimestampNs started = clock.now_ns();
@@ -270,8 +290,12 @@ int run_fusion_server(const FusionServerConfig& config) {
       for (auto& item : engine_queue.pop_all(SIZE_MAX)) {
         Status s = std::visit([&](auto& sample) { return engine.add(std::move(sample), item.receive_ns); }, item.sample);
         if (!s) {
-          if (std::holds_alternative<DetectionArray>(item.sample)) ++counters.frames_rejected;
-          else ++counters.ego_rejected;
+          if (std::holds_alternative<DetectionArray>(item.sample)) {
+            ++counters.frames_rejected;
+            rejections.warn("frame rejected: {}", s.message());
+          } else {
+            ++counters.ego_rejected;
+          }
         }
       }
       // A clock that jumps far ahead (data clock: an agent stamping with the wall clock, a recording
@@ -309,6 +333,10 @@ int run_fusion_server(const FusionServerConfig& config) {
           app::StopSignal::request();
         }
         counters.rows += tick.rows.size();
+        {
+          std::lock_guard lock(agents_mutex);
+          latest_agents = tick.pipeline.agents;
+        }
         if (tracks_out) (void)tracks_out->publish(track_array(tick, config.id, sequence++), tick.fusion_ns);
       }
       if (engine_done.load() && output_queue.size() == 0) break;
@@ -326,6 +354,38 @@ int run_fusion_server(const FusionServerConfig& config) {
   server_status.header.frame_id = "status";
   server_status.agent_kind = AgentKind::kServer;
   std::uint64_t ticks_at_last_status = 0;
+  std::map<std::string, pipeline::AgentReport> agents_at_last_status;
+  // Frames rejected per agent over the status period just ended: logged (rate-limited, with the reasons) and
+  // reported in the server's AgentStatus; an agent whose every frame was rejected is in error.
+  auto agent_health = [&](double period_s) {
+    std::vector<pipeline::AgentReport> agents;
+    {
+      std::lock_guard lock(agents_mutex);
+      agents = latest_agents;
+    }
+    std::string text;
+    bool any_error = false;
+    for (const pipeline::AgentReport& now : agents) {
+      pipeline::AgentReport& before = agents_at_last_status[now.clock.agent_id];
+      const pipeline::AgentReport period = pipeline::frames_since(now, before);
+      before = now;
+      const std::uint64_t rejected = period.frames_rejected_total();
+      if (rejected == 0) continue;
+      const std::string reasons = reasons_text(period.frames_rejected_by_reason());
+      const std::string& id = now.clock.agent_id;
+      if (period.every_frame_rejected()) {
+        any_error = true;
+        limited.error("agent {}: error: every one of its {} frames in the last {:.1f} s was rejected ({})", id,
+                      period.clock.frames_received, period_s, reasons);
+        text += " " + id + "=error(" + reasons + ")";
+      } else {
+        limited.warn("agent {}: {} of {} frames in the last {:.1f} s rejected ({})", id, rejected,
+                     period.clock.frames_received, period_s, reasons);
+        text += " " + id + "=rejected(" + reasons + ")";
+      }
+    }
+    return std::make_pair(any_error, text);
+  };
 
   // Data clock: the watermark is the slowest live agent's newest receive
   // stamp, so a replay runs as fast as its slowest agent and no frame of a
@@ -414,9 +474,11 @@ int run_fusion_server(const FusionServerConfig& config) {
       server_status.detection_rate_hz = static_cast<float>(static_cast<double>(ticks - ticks_at_last_status) / period_s);
       server_status.frames_dropped = counters.frames_rejected.load();
       server_status.packets_dropped = counters.engine_queue_drops.load() + counters.output_queue_drops.load();
-      server_status.health = output_failed.load() ? Health::kError : Health::kOk;
+      const auto [agent_in_error, agents_text] = agent_health(period_s);
+      server_status.health = output_failed.load() ? Health::kError : agent_in_error ? Health::kDegraded : Health::kOk;
       server_status.message = "live_agents=" + std::to_string(registry.live_count()) +
-                              " tick_ms=" + std::to_string(static_cast<double>(counters.last_tick_latency_ns) * 1e-6);
+                              " tick_ms=" + std::to_string(static_cast<double>(counters.last_tick_latency_ns) * 1e-6) +
+                              agents_text;
       (void)status_out.publish(server_status, now_ns);
       ticks_at_last_status = ticks;
       next_status_ns = now_ns + config.run.status_period_ns;
@@ -444,6 +506,15 @@ int run_fusion_server(const FusionServerConfig& config) {
       summary_json(registry, counters, {detections.stats(), ego.stats(), status.stats()}, engine);
   std::ofstream(config.output.directory / "summary.json") << summary.dump(2) << '\n';
   logger->info("{} ticks, {} rows, {} agents", counters.ticks.load(), counters.rows.load(), registry.agents().size());
+  for (const pipeline::AgentReport& a : engine.pipeline().agents()) {
+    if (a.every_frame_rejected()) {
+      logger->error("agent {}: error: every one of its {} frames was rejected ({})", a.clock.agent_id,
+                    a.clock.frames_received, reasons_text(a.frames_rejected_by_reason()));
+    } else if (a.frames_rejected_total() > 0) {
+      logger->warn("agent {}: {} of {} frames rejected ({})", a.clock.agent_id, a.frames_rejected_total(),
+                   a.clock.frames_received, reasons_text(a.frames_rejected_by_reason()));
+    }
+  }
   for (const auto& [id, a] : registry.agents()) {
     logger->info("  {}: {} detection frames, {} ego states, {} status, {} out of order, {} duplicates", id,
                  a.streams[0].accepted, a.streams[1].accepted, a.streams[3].accepted,

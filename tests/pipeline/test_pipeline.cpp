@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <random>
 #include <string>
@@ -200,6 +201,56 @@ TEST(FusionPipeline, BadAgentsAreRejectedAndCountedWithoutTouchingTheOthers) {
     }
   }
   EXPECT_TRUE(utm_flagged);
+}
+
+TEST(FusionPipeline, RejectedFramesAreCountedPerAgentByReason) {
+  FusionPipeline p(PipelineConfig{});
+  for (int k = 0; k < 10; ++k) {
+    const TimestampNs c = kT0 + k * 100 * kMs;
+    // cav1: fine. ahead: its clock leads the server's by 0.5 s (sync.max_future is 50 ms), every frame.
+    ASSERT_TRUE(p.add(frame("cav1", c, kCav1, {car(20, 2)}), c + 60 * kMs).is_ok());
+    const cooptraj::Status ahead = p.add(frame("ahead", c + 500 * kMs, kCav1, {car(20, 2)}), c + 60 * kMs);
+    EXPECT_FALSE(ahead.is_ok());
+    EXPECT_NE(ahead.message().find("lies 440 ms after its arrival"), std::string::npos) << ahead.message();
+    EXPECT_NE(ahead.message().find("sync.max_future 50 ms"), std::string::npos) << ahead.message();
+    // utm: raw UTM poses (wrong frame convention), every frame; half of them sent twice.
+    (void)p.add(frame("utm", c, Pose3D{369'000, 3'770'000, 1.8, 0, 0, 0}, {car(30, 3)}), c + 50 * kMs);
+    if (k % 2 == 0) (void)p.add(frame("utm", c, Pose3D{369'000, 3'770'000, 1.8, 0, 0, 0}, {car(30, 3)}), c + 51 * kMs);
+    (void)p.tick(c + 200 * kMs);
+  }
+  std::map<std::string, cooptraj::pipeline::AgentReport> by_id;
+  for (const auto& a : p.agents()) by_id[a.clock.agent_id] = a;
+  ASSERT_EQ(by_id.size(), 3U);
+  const auto& cav1 = by_id["cav1"];
+  EXPECT_TRUE(cav1.frames_rejected_by_reason().empty());
+  EXPECT_EQ(cav1.clock.frames_received, 10U);
+  EXPECT_FALSE(cav1.every_frame_rejected());
+  const auto& ahead = by_id["ahead"];
+  EXPECT_EQ(ahead.frames_rejected_by_reason(), (std::map<std::string, std::uint64_t>{{"future_stamp", 10}}));
+  EXPECT_TRUE(ahead.every_frame_rejected());
+  const auto& utm = by_id["utm"];
+  EXPECT_EQ(utm.frames_rejected_by_reason(),
+            (std::map<std::string, std::uint64_t>{{"duplicate", 5}, {"pose_outside_map", 10}}));
+  EXPECT_EQ(utm.clock.frames_received, 15U);
+  EXPECT_EQ(utm.frames_rejected_total(), 15U);
+  EXPECT_TRUE(utm.every_frame_rejected());
+
+  // Over a later period in which ahead's clock is right again, it is not in error any more.
+  const auto before = by_id["ahead"];
+  for (int k = 10; k < 15; ++k) {
+    const TimestampNs c = kT0 + k * 100 * kMs + 600 * kMs;
+    ASSERT_TRUE(p.add(frame("ahead", c, kCav1, {car(20, 2)}), c + 60 * kMs).is_ok());
+    (void)p.tick(c + 200 * kMs);
+  }
+  cooptraj::pipeline::AgentReport now;
+  for (const auto& a : p.agents()) {
+    if (a.clock.agent_id == "ahead") now = a;
+  }
+  const auto period = cooptraj::pipeline::frames_since(now, before);
+  EXPECT_EQ(period.clock.frames_received, 5U);
+  EXPECT_TRUE(period.frames_rejected_by_reason().empty());
+  EXPECT_FALSE(period.every_frame_rejected());
+  EXPECT_TRUE(now.frames_rejected_total() == 10U && !now.every_frame_rejected());
 }
 
 TEST(FusionPipeline, SensorPoseJumpRejectsOneFrame) {

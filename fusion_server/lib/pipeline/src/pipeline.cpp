@@ -248,6 +248,7 @@ TickResult FusionPipeline::tick(TimestampNs tick_ns, std::span<const TrackHint> 
       ++stats.rejected[*reason];
       stats.rejected.boxes_in_rejected_frames += frame.boxes.size();
       ++agent.frames_rejected;
+      ++agent.frames_rejected_by[static_cast<std::size_t>(*reason)];
       agent.last_frame_rejection = reason;
       agent.frame_convention_flagged = true;
       continue;
@@ -312,6 +313,7 @@ std::vector<AgentReport> FusionPipeline::agents() const {
       const AgentRuntime& a = runtime_[it->second];
       r.frames_used = a.frames_used;
       r.frames_rejected = a.frames_rejected;
+      r.frames_rejected_by = a.frames_rejected_by;
       r.last_frame_rejection = a.last_frame_rejection;
       r.frame_convention_flagged = a.frame_convention_flagged;
       r.boxes_rejected = a.boxes_rejected;
@@ -322,6 +324,37 @@ std::vector<AgentReport> FusionPipeline::agents() const {
     out.push_back(std::move(r));
   }
   return out;
+}
+
+std::map<std::string, std::uint64_t> AgentReport::frames_rejected_by_reason() const {
+  std::map<std::string, std::uint64_t> out;
+  for (std::size_t i = 0; i < kArrivalRejectionCount; ++i) {
+    if (clock.frames_rejected[i] > 0) out[to_string(static_cast<ArrivalRejection>(i))] += clock.frames_rejected[i];
+  }
+  for (std::size_t i = 0; i < kFrameRejectionCount; ++i) {
+    if (frames_rejected_by[i] > 0) out[to_string(static_cast<FrameRejection>(i))] += frames_rejected_by[i];
+  }
+  return out;
+}
+
+std::uint64_t AgentReport::frames_rejected_total() const {
+  std::uint64_t n = frames_rejected;
+  for (const std::uint64_t c : clock.frames_rejected) n += c;
+  return n;
+}
+
+AgentReport frames_since(const AgentReport& now, const AgentReport& before) {
+  AgentReport d = now;
+  d.clock.frames_received = now.clock.frames_received - before.clock.frames_received;
+  for (std::size_t i = 0; i < kArrivalRejectionCount; ++i) {
+    d.clock.frames_rejected[i] = now.clock.frames_rejected[i] - before.clock.frames_rejected[i];
+  }
+  for (std::size_t i = 0; i < kFrameRejectionCount; ++i) {
+    d.frames_rejected_by[i] = now.frames_rejected_by[i] - before.frames_rejected_by[i];
+  }
+  d.frames_rejected = now.frames_rejected - before.frames_rejected;
+  d.frames_used = now.frames_used - before.frames_used;
+  return d;
 }
 
 }  // namespace cooptraj::pipeline

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <string>
 #include <utility>
 
 #include "cooptraj/common/error.hpp"
@@ -17,6 +18,23 @@ TimestampNs saturating_sub(TimestampNs a, DurationNs b) {
 }
 
 }  // namespace
+
+const char* to_string(ArrivalRejection reason) noexcept {
+  switch (reason) {
+    case ArrivalRejection::kInvalidStamp: return "invalid_stamp";
+    case ArrivalRejection::kClockJump: return "clock_jump";
+    case ArrivalRejection::kFutureStamp: return "future_stamp";
+    case ArrivalRejection::kDuplicate: return "duplicate";
+    case ArrivalRejection::kOutOfOrder: return "out_of_order";
+    case ArrivalRejection::kTooLate: return "too_late";
+  }
+  return "unknown";
+}
+
+Status FrameSynchronizer::reject(AgentState& agent, ArrivalRejection reason, StatusCode code, std::string message) {
+  ++agent.rejected[static_cast<std::size_t>(reason)];
+  return {code, std::move(message)};
+}
 
 SyncCounters SyncCounters::since(const SyncCounters& b) const {
   SyncCounters d;
@@ -65,12 +83,14 @@ Status FrameSynchronizer::add_frame(DetectionArray frame, TimestampNs receive_ns
     it = agents_.emplace(frame.header.agent_id, AgentState(config_.clock)).first;
   }
   AgentState& agent = it->second;
+  ++agent.frames_received;
   const TimestampNs capture_ns = frame.header.sensor_stamp_ns;
   agent.last_receive_ns = receive_ns;
   DurationNs sample_ns = 0;  // receive - capture
   if (__builtin_sub_overflow(receive_ns, capture_ns, &sample_ns)) {
     ++counters_.rejected_invalid;
-    return {StatusCode::kInvalidArgument, "capture stamp of '" + frame.header.agent_id + "' is absurd"};
+    return reject(agent, ArrivalRejection::kInvalidStamp, StatusCode::kInvalidArgument,
+                  "capture stamp of '" + frame.header.agent_id + "' is absurd");
   }
 
   // The clock estimate sees every frame first, so that a jump can be confirmed
@@ -79,32 +99,40 @@ Status FrameSynchronizer::add_frame(DetectionArray frame, TimestampNs receive_ns
   if (verdict == OffsetVerdict::kJumpConfirmed) agent.newest_capture_ns.reset();
   if (verdict == OffsetVerdict::kEarly) {
     ++counters_.clock_inconsistent;
-    return {StatusCode::kOutOfOrder, "capture stamp of '" + frame.header.agent_id + "' jumped ahead of its clock offset"};
+    return reject(agent, ArrivalRejection::kClockJump, StatusCode::kOutOfOrder,
+                  "capture stamp of '" + frame.header.agent_id + "' jumped ahead of its clock offset");
   }
   if (sample_ns < -config_.max_future_ns) {  // capture later than arrival + max_future
     ++counters_.future_stamps;
-    return {StatusCode::kOutOfRange, "capture stamp of '" + frame.header.agent_id + "' lies after its arrival"};
+    return reject(agent, ArrivalRejection::kFutureStamp, StatusCode::kOutOfRange,
+                  "capture stamp of '" + frame.header.agent_id + "' lies " + std::to_string(-sample_ns / kNsPerMs) +
+                      " ms after its arrival (sync.max_future " + std::to_string(config_.max_future_ns / kNsPerMs) +
+                      " ms)");
   }
   if (agent.newest_capture_ns) {
     if (capture_ns == *agent.newest_capture_ns) {
       ++counters_.duplicates;
-      return {StatusCode::kOutOfOrder, "duplicate frame of '" + frame.header.agent_id + "'"};
+      return reject(agent, ArrivalRejection::kDuplicate, StatusCode::kOutOfOrder,
+                    "duplicate frame of '" + frame.header.agent_id + "'");
     }
     if (capture_ns < *agent.newest_capture_ns) {
       ++counters_.out_of_order;
-      return {StatusCode::kOutOfOrder, "out-of-order frame of '" + frame.header.agent_id + "'"};
+      return reject(agent, ArrivalRejection::kOutOfOrder, StatusCode::kOutOfOrder,
+                    "out-of-order frame of '" + frame.header.agent_id + "'");
     }
   }
   if (last_fusion_ns_ && capture_ns <= saturating_sub(*last_fusion_ns_, config_.max_frame_age_ns)) {
     ++counters_.frames_too_late;
-    return {StatusCode::kOutOfRange, "frame of '" + frame.header.agent_id + "' is beyond the fusion horizon"};
+    return reject(agent, ArrivalRejection::kTooLate, StatusCode::kOutOfRange,
+                  "frame of '" + frame.header.agent_id + "' is beyond the fusion horizon");
   }
   // Sorted insert: after a confirmed jump back the buffer may hold newer stamps.
   auto pos = std::lower_bound(agent.frames.begin(), agent.frames.end(), capture_ns,
                               [](const Buffered& b, TimestampNs t) { return b.frame.header.sensor_stamp_ns < t; });
   if (pos != agent.frames.end() && pos->frame.header.sensor_stamp_ns == capture_ns) {
     ++counters_.duplicates;
-    return {StatusCode::kOutOfOrder, "duplicate frame of '" + frame.header.agent_id + "'"};
+    return reject(agent, ArrivalRejection::kDuplicate, StatusCode::kOutOfOrder,
+                  "duplicate frame of '" + frame.header.agent_id + "'");
   }
   agent.frames.insert(pos, Buffered{std::move(frame), receive_ns});
   if (!agent.newest_capture_ns || capture_ns > *agent.newest_capture_ns) agent.newest_capture_ns = capture_ns;
@@ -168,6 +196,8 @@ std::vector<AgentClockStatus> FrameSynchronizer::agent_status() const {
     s.newest_capture_ns = agent.newest_capture_ns;
     s.last_receive_ns = agent.last_receive_ns;
     s.buffered_frames = agent.frames.size();
+    s.frames_received = agent.frames_received;
+    s.frames_rejected = agent.rejected;
     out.push_back(std::move(s));
   }
   return out;

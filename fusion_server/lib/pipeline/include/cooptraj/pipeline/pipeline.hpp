@@ -105,12 +105,27 @@ struct AgentReport {
   AgentClockStatus clock;               ///< offset estimate and clock flags
   std::uint64_t frames_used = 0;        ///< frames that reached projection
   std::uint64_t frames_rejected = 0;    ///< frames rejected by projection checks
+  std::array<std::uint64_t, kFrameRejectionCount> frames_rejected_by{};  ///< the same, indexed by FrameRejection
   std::optional<FrameRejection> last_frame_rejection;  ///< reason of the latest rejected frame
   bool frame_convention_flagged = false;  ///< the agent's latest frame was rejected for its pose
   std::uint64_t boxes_rejected = 0;     ///< single boxes rejected
   std::uint64_t ego_states = 0;         ///< EgoStates accepted
   bool flagged = false;                 ///< clock.flagged || frame_convention_flagged
+
+  /// Frames rejected, at arrival (clock.frames_rejected) or by projection checks, by reason name
+  /// (to_string of ArrivalRejection / FrameRejection); reasons with no frame are left out.
+  [[nodiscard]] std::map<std::string, std::uint64_t> frames_rejected_by_reason() const;
+  /// Every frame rejected, at arrival or by projection.
+  [[nodiscard]] std::uint64_t frames_rejected_total() const;
+  /// The agent sent frames and every one was rejected (none reached the fusion).
+  [[nodiscard]] bool every_frame_rejected() const {
+    return clock.frames_received > 0 && frames_rejected_total() >= clock.frames_received;
+  }
 };
+
+/// The frames of `now` minus those of `before` (the same agent earlier), for a
+/// status period: received, rejected by reason, used. Other fields are `now`'s.
+[[nodiscard]] AgentReport frames_since(const AgentReport& now, const AgentReport& before);
 
 /// Cumulative counters of a pipeline.
 struct PipelineTotals {
@@ -183,6 +198,7 @@ class FusionPipeline {
   struct AgentRuntime {
     std::uint64_t frames_used = 0;
     std::uint64_t frames_rejected = 0;
+    std::array<std::uint64_t, kFrameRejectionCount> frames_rejected_by{};
     std::uint64_t boxes_rejected = 0;
     std::optional<FrameRejection> last_frame_rejection;
     bool frame_convention_flagged = false;

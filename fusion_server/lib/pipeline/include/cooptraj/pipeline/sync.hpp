@@ -39,6 +39,7 @@
 /// return. No agent's problem affects another agent's frames.
 /// Pure: time is always a parameter; no threads.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -70,6 +71,19 @@ void bind(config::Node& node, SyncConfig& config);
 
 /// Throws cooptraj::ConfigError naming the first invalid field.
 void validate(const SyncConfig& config);
+
+/// Why a frame of a known agent was rejected at arrival (see the file comment).
+enum class ArrivalRejection : std::uint8_t {
+  kInvalidStamp = 0,  ///< receive - capture overflows
+  kClockJump,         ///< capture stamp jumped forward against the agent's clock offset
+  kFutureStamp,       ///< capture more than max_future after arrival
+  kDuplicate,         ///< capture time equal to an accepted frame's
+  kOutOfOrder,        ///< capture time before the agent's newest
+  kTooLate,           ///< beyond the horizon of the latest tick
+};
+inline constexpr std::size_t kArrivalRejectionCount = 6;
+/// "invalid_stamp", "clock_jump", "future_stamp", "duplicate", "out_of_order", "too_late".
+const char* to_string(ArrivalRejection reason) noexcept;
 
 /// Frame counters of the synchroniser (cumulative, or per tick as a difference).
 struct SyncCounters {
@@ -104,6 +118,8 @@ struct AgentClockStatus {
   std::optional<TimestampNs> newest_capture_ns;  ///< newest accepted capture time [ns]
   std::optional<TimestampNs> last_receive_ns;    ///< server time of the newest frame [ns]
   std::size_t buffered_frames = 0;
+  std::uint64_t frames_received = 0;  ///< every frame of the agent offered
+  std::array<std::uint64_t, kArrivalRejectionCount> frames_rejected{};  ///< at arrival, indexed by ArrivalRejection
 };
 
 /// One frame chosen for a tick.
@@ -166,7 +182,11 @@ class FrameSynchronizer {
     std::vector<Buffered> frames;  ///< ascending capture time
     std::optional<TimestampNs> newest_capture_ns;
     std::optional<TimestampNs> last_receive_ns;
+    std::uint64_t frames_received = 0;
+    std::array<std::uint64_t, kArrivalRejectionCount> rejected{};
   };
+  /// Counts `reason` for `agent` and returns the rejection.
+  static Status reject(AgentState& agent, ArrivalRejection reason, StatusCode code, std::string message);
 
   SyncConfig config_;
   std::map<std::string, AgentState, std::less<>> agents_;
