@@ -198,7 +198,7 @@ void print_counters(const detection::DetectionCounters& c) {
             << " too large for one object and split\n"
             << "boxes: " << c.boxes << " written, " << c.boxes_low_score << " low score, " << c.boxes_unknown_dropped
             << " unknown dropped, " << c.boxes_overlap_suppressed << " inside a larger box, " << c.boxes_seam_twins
-            << " seam twins, " << c.boxes_split_fragments << " pieces of split clusters too short for a vehicle\n";
+            << " seam twins, " << c.boxes_split_fragments << " pieces of split clusters dropped (too short for a car, or truck-sized)\n";
 }
 
 int run_detect(const DetectOptions& o) {

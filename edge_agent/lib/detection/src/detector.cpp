@@ -19,9 +19,14 @@ const DetectorConfig& validated(const DetectorConfig& config) {
   return config;
 }
 
+/// The grids of the split levels (half the cell) span this range [m]: beyond
+/// it the returns of one object are too sparse for a finer grid to separate
+/// anything. The pieces of a split cluster lose its points beyond (the far
+/// end of a wall, say); a cluster with no two pieces within stays whole.
+constexpr double kSplitRangeM = 60.0;
+
 /// The clustering settings of split level `level` (1, 2, ...): half the cell
-/// (not below 10 cm: the grids span the whole range), every link distance
-/// scaled by split_scale^level.
+/// (not below 0.1 m), every link distance scaled by split_scale^level.
 ClusterConfig split_config(const ClusterConfig& base, std::size_t level) {
   ClusterConfig c = base;
   const double f = std::pow(base.split_scale, static_cast<double>(level));
@@ -48,7 +53,7 @@ Detector::Detector(const DetectorConfig& config)
   }
   split_grids_.reserve(config_.cluster.split_levels);
   for (std::size_t level = 1; level <= config_.cluster.split_levels; ++level) {
-    split_grids_.emplace_back(split_config(config_.cluster, level), config_.roi.max_range_m);
+    split_grids_.emplace_back(split_config(config_.cluster, level), std::min(config_.roi.max_range_m, kSplitRangeM));
   }
 }
 
@@ -261,10 +266,13 @@ void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> 
       continue;
     }
     // A piece of a split cluster that is no pedestrian or cyclist must show a
-    // vehicle's face: the rest of a split wall, hedge or tree is dropped.
+    // car's face: the rest of a split wall, hedge or tree is dropped, and so
+    // is a truck-sized piece (a truck is cut from its neighbours at the
+    // coarse grid already; a tall, long piece is a building's face).
     const bool person = fit->box.class_label == ObjectClass::kPedestrian || fit->box.class_label == ObjectClass::kCyclist;
-    if (!person && c >= first_split_piece_ &&
-        std::max(fit->visible.length, fit->visible.width) < config_.cluster.split_min_vehicle_length_m) {
+    if (c >= first_split_piece_ && !person &&
+        (fit->box.class_label == ObjectClass::kTruck ||
+         std::max(fit->visible.length, fit->visible.width) < config_.cluster.split_min_vehicle_length_m)) {
       ++n.boxes_split_fragments;
       continue;
     }

@@ -72,16 +72,18 @@ struct ClusterConfig {
   /// A cluster too large for any road user of its height (its footprint
   /// longer than a car and too low for a truck, or wider than any vehicle:
   /// a car merged with the wall, hedge or parked car beside it) is clustered
-  /// again, on a grid of half the cell (>= 0.1 m) with every link distance scaled by
-  /// `split_scale`, and its pieces are boxed instead; a piece still too large
-  /// is split again, up to `split_levels` times [-]; 0 = off.
+  /// again, on a grid of half the cell (>= 0.1 m) with every link distance
+  /// scaled by `split_scale`, and its pieces are boxed instead; a piece still
+  /// too large is split again, up to `split_levels` times; the finer grids
+  /// reach 60 m (beyond, returns are too sparse to separate) [-]; 0 = off.
   std::size_t split_levels = 2;
   double split_scale = 0.6;            ///< link distances of each split level / those of the level before [-]
   /// A piece of a split cluster (other than a pedestrian or cyclist) is kept
   /// only when its visible footprint is at least this long: a car cut from
   /// the hedge it was parked beside shows a face of its own, while the small
   /// pieces of a split bush, tree or fence would each grow to a car-sized
-  /// false box. Shorter pieces are dropped (counted) [m].
+  /// false box. Shorter pieces, and pieces of truck size (a building's
+  /// face), are dropped (counted) [m].
   double split_min_vehicle_length_m = 2.5;
   std::size_t min_points = 4;          ///< smaller clusters are dropped (counted) [points]
   std::size_t max_points = 40000;      ///< larger clusters are dropped (counted) [points]

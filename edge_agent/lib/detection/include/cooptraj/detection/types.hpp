@@ -39,7 +39,7 @@ struct DetectionCounters {
   std::uint64_t boxes_low_score = 0;      ///< fitted, below min_score
   std::uint64_t boxes_unknown_dropped = 0;  ///< unknown class with keep_unknown = false
   std::uint64_t boxes_overlap_suppressed = 0;  ///< mostly inside a box of more points (a fragment of it)
-  std::uint64_t boxes_split_fragments = 0;     ///< pieces of a split cluster too short for a vehicle: dropped
+  std::uint64_t boxes_split_fragments = 0;     ///< pieces of a split cluster too short for a car, or truck-sized: dropped
   std::uint64_t boxes = 0;                ///< boxes returned
 
   /// Adds `other` field by field (totals over frames).
