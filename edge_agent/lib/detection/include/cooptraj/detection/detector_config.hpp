@@ -34,7 +34,12 @@ struct GroundConfig {
   double sensor_height_m = 1.9;     ///< sensor above the ground under it [m] (car roof ~1.9, pole RSU ~5)
   std::size_t sector_count = 360;   ///< azimuth sectors of the polar grid (360 = 1 deg each)
   double bin_length_m = 1.0;        ///< radial length of a polar cell [m]
-  double ground_threshold_m = 0.25; ///< a point up to this far above the local ground is ground [m]
+  /// A point up to this far above the local ground is ground [m]. Above the
+  /// road's roughness and range noise within a cell (a few cm), below the
+  /// lowest body parts of vehicles (sills, bumpers 0.2-0.3 m): on the KITTI
+  /// dev frames 0.25 put 2.0 % of the points 0.2 m or more above a labelled
+  /// box's bottom into the ground, 0.2 puts 1.0 %.
+  double ground_threshold_m = 0.2;
   double max_slope_rad = 0.15;      ///< steepest road slope the ground may follow along a ray [rad]
   double max_step_m = 0.2;          ///< largest height step between ground cells (curbs) [m]
   double obstacle_spread_m = 0.4;   ///< a rising cell with this much z spread holds an object, not ground [m]
