@@ -6,6 +6,8 @@
 //   detect_rotation_vlp32c__baseline_pcl_euclidean       the same rotation, pcl::EuclideanClusterExtraction
 //   detect_rotation_synthetic_dense                      a ray-cast full VLP-32C rotation of a street
 //   detect_rotation_synthetic_dense__baseline_pcl_euclidean
+//   detect_frame_kitti_hdl64e                            the real KITTI HDL-64E dev frames (~120k points), in turn
+//   detect_frame_kitti_hdl64e__baseline_pcl_euclidean
 //
 // Input: the largest rotation decoded by the project's decoder from
 // ../shared/data/lidar/vlp32c_nebula/nebula_vlp32c_converted.pcap (the sensor's
@@ -17,10 +19,12 @@
 // (objects with >= 20 visible points whose centre a box of a vehicle /
 // pedestrian class matches within 1.5 m); on the real rotation `match_other`
 // (the share of the other backend's classified boxes this one also finds,
-// within 1.5 m) since there are no labels.
+// within 1.5 m) since there are no labels; on the KITTI frames only points and
+// boxes (their accuracy is `edge_agent detect-eval --kitti`'s, see README).
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <optional>
@@ -30,6 +34,7 @@
 #include "cooptraj/detection/detector.hpp"
 #include "cooptraj/lidar/rotation_assembler.hpp"
 #include "cooptraj/lidar/velodyne_decoder.hpp"
+#include "cooptraj/lidar_io/cloud_files.hpp"
 #include "cooptraj/lidar_io/pcap_packet_source.hpp"
 #include "synthetic_lidar.hpp"
 
@@ -68,6 +73,23 @@ const std::optional<lidar::PointCloud>& real_rotation() {
     return best->cloud;
   }();
   return cloud;
+}
+
+/// The KITTI object frames of ../shared/data (empty without them).
+const std::vector<lidar::PointCloud>& kitti_frames() {
+  static const std::vector<lidar::PointCloud> frames = [] {
+    std::vector<lidar::PointCloud> out;
+    const auto dir = std::filesystem::path(COOPTRAJ_SHARED_DATA_DIR) / "pointclouds/kitti_object/velodyne";
+    if (!std::filesystem::is_directory(dir)) return out;
+    std::vector<std::filesystem::path> files;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+      if (e.path().extension() == ".bin") files.push_back(e.path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) out.push_back(lidar_io::read_kitti_bin_file(f));
+    return out;
+  }();
+  return frames;
 }
 
 /// A synthetic street: building rows, parked and moving vehicles, pedestrians.
@@ -219,8 +241,40 @@ void detect_rotation_synthetic_dense__baseline_pcl_euclidean(benchmark::State& s
   run(state, synthetic_scene().cloud, ClusterBackend::kPclEuclidean, true);
 }
 
+/// One KITTI frame per iteration, the frames in turn, with the default settings.
+void run_kitti(benchmark::State& state, ClusterBackend backend) {
+  const auto& frames = kitti_frames();
+  if (frames.empty()) {
+    state.SkipWithError("KITTI frames not found under ../shared/data/pointclouds/kitti_object/velodyne");
+    return;
+  }
+  DetectorConfig config;
+  config.cluster.backend = backend;
+  Detector detector(config);
+  std::size_t k = 0, points = 0, boxes = 0;
+  for (auto _ : state) {
+    const auto& cloud = frames[k++ % frames.size()];
+    const DetectionResult result = detector.detect(cloud);
+    benchmark::DoNotOptimize(result.boxes.data());
+    points += cloud.points.size();
+    boxes += result.boxes.size();
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+  const auto n = static_cast<double>(std::max<std::size_t>(1, k));
+  state.counters["points"] = static_cast<double>(points) / n;
+  state.counters["boxes"] = static_cast<double>(boxes) / n;
+}
+
+void detect_frame_kitti_hdl64e(benchmark::State& state) { run_kitti(state, ClusterBackend::kGrid); }
+
+void detect_frame_kitti_hdl64e__baseline_pcl_euclidean(benchmark::State& state) {
+  run_kitti(state, ClusterBackend::kPclEuclidean);
+}
+
 }  // namespace
 
+BENCHMARK(detect_frame_kitti_hdl64e)->Unit(benchmark::kMillisecond);
+BENCHMARK(detect_frame_kitti_hdl64e__baseline_pcl_euclidean)->Unit(benchmark::kMillisecond);
 BENCHMARK(detect_rotation_vlp32c)->Unit(benchmark::kMillisecond);
 BENCHMARK(detect_rotation_vlp32c__baseline_pcl_euclidean)->Unit(benchmark::kMillisecond);
 BENCHMARK(detect_rotation_synthetic_dense)->Unit(benchmark::kMillisecond);

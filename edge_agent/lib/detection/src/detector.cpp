@@ -26,7 +26,9 @@ const DetectorConfig& validated(const DetectorConfig& config) {
 constexpr double kSplitRangeM = 60.0;
 
 /// The clustering settings of split level `level` (1, 2, ...): half the cell
-/// (not below 0.1 m), every link distance scaled by split_scale^level.
+/// (not below 0.1 m), the link distances across the line of sight scaled by
+/// f = split_scale^level and those along it by f^2 (the long radial links
+/// join a vehicle's roof scan lines, and walls and hedges beside a car too).
 ClusterConfig split_config(const ClusterConfig& base, std::size_t level) {
   ClusterConfig c = base;
   const double f = std::pow(base.split_scale, static_cast<double>(level));
@@ -34,9 +36,9 @@ ClusterConfig split_config(const ClusterConfig& base, std::size_t level) {
   c.base_distance_m *= f;
   c.distance_per_range *= f;
   c.max_distance_m *= f;
-  c.radial_base_distance_m *= f;
-  c.radial_distance_per_range *= f;
-  c.radial_max_distance_m *= f;
+  c.radial_base_distance_m *= f * f;
+  c.radial_distance_per_range *= f * f;
+  c.radial_max_distance_m *= f * f;
   return c;
 }
 
@@ -181,12 +183,22 @@ bool Detector::too_large(const lidar::PointCloud& cloud, const Cluster& cluster)
     if (p.z_m < cloud.points[lowest].z_m) lowest = i;
     z_hi = std::max(z_hi, p.z_m);
   }
+  // Most clusters are small: no side of any enclosing rectangle exceeds the
+  // diagonal of the axis-aligned one, so those need no hull.
+  double x_lo = split_points_[0].x, x_hi = x_lo, y_lo = split_points_[0].y, y_hi = y_lo;
+  for (const auto& p : split_points_) {
+    x_lo = std::min(x_lo, p.x);
+    x_hi = std::max(x_hi, p.x);
+    y_lo = std::min(y_lo, p.y);
+    y_hi = std::max(y_hi, p.y);
+  }
+  const BoxFitConfig& b = config_.box;
+  if (std::hypot(x_hi - x_lo, y_hi - y_lo) <= std::min(b.car.max_width_m, b.truck.max_width_m)) return false;
   const auto& low = cloud.points[lowest];
   const double height = z_hi - std::min<double>(low.z_m, ground_segmenter_.ground_z_at(low.x_m, low.y_m));
   const auto rect = min_area_rectangle(convex_hull(drop_interior_points(split_points_)));
   if (!rect) return false;
   const double length = std::max(rect->length, rect->width), width = std::min(rect->length, rect->width);
-  const BoxFitConfig& b = config_.box;
   const bool truck_tall = height >= b.truck.min_height_m;
   const double max_length = truck_tall ? b.truck.max_length_m : b.car.max_length_m;
   const double max_width = truck_tall ? b.truck.max_width_m : b.car.max_width_m;

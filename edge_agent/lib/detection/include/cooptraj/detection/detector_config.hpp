@@ -77,12 +77,16 @@ struct ClusterConfig {
   /// A cluster too large for any road user of its height (its footprint
   /// longer than a car and too low for a truck, or wider than any vehicle:
   /// a car merged with the wall, hedge or parked car beside it) is clustered
-  /// again, on a grid of half the cell (>= 0.1 m) with every link distance
-  /// scaled by `split_scale`, and its pieces are boxed instead; a piece still
-  /// too large is split again, up to `split_levels` times; the finer grids
-  /// reach 60 m (beyond, returns are too sparse to separate) [-]; 0 = off.
-  std::size_t split_levels = 2;
-  double split_scale = 0.6;            ///< link distances of each split level / those of the level before [-]
+  /// again, on a grid of half the cell (>= 0.1 m) with the link distances
+  /// across the line of sight scaled by `split_scale` and those along it by
+  /// its square, and its pieces are boxed instead; a piece still too large is
+  /// split again, up to `split_levels` times; the finer grids reach 60 m
+  /// (beyond, returns are too sparse to separate) [-]; 0 = off. KITTI dev
+  /// frames, vehicles: BEV recall 0.57 without, 0.67 with one level (13.5 ms
+  /// a frame), 0.71 with two (17.6 ms, over the 15 ms budget of a 10 Hz
+  /// HDL-64E on one core, and half the pedestrian precision).
+  std::size_t split_levels = 1;
+  double split_scale = 0.6;            ///< link distances across the line of sight, split level / level before [-]
   /// A piece of a split cluster (other than a pedestrian or cyclist) is kept
   /// only when its visible footprint is at least this long: a car cut from
   /// the hedge it was parked beside shows a face of its own, while the small
