@@ -8,7 +8,7 @@ cooptraj_add_unit_test(test_detection
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 cooptraj_add_integration_test(test_detection_real_data
   SOURCES test_real_data.cpp
-  LIBS cooptraj::detection cooptraj::lidar_io ${OpenCV_LIBS} Eigen3::Eigen)
+  LIBS cooptraj::detection cooptraj::lidar_io cooptraj::metrics cooptraj::tracking ${OpenCV_LIBS} Eigen3::Eigen)
 target_include_directories(test_detection_real_data SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # The `detect` subcommand built into a harness of its own (see detect_main.cpp).

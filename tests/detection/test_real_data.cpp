@@ -17,12 +17,15 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "cooptraj/detection/detector.hpp"
 #include "cooptraj/lidar_io/cloud_files.hpp"
+#include "cooptraj/metrics/kitti_detection.hpp"
+#include "cooptraj/tracking/kitti.hpp"
 
 namespace cooptraj::detection {
 namespace {
@@ -66,48 +69,50 @@ void write_bev(const std::filesystem::path& path, const lidar::PointCloud& cloud
   cv::imwrite(path.string(), img);
 }
 
-/// The KITTI label's box centre in the velodyne frame: location (bottom centre,
-/// rectified camera) -> camera -> velodyne with calib's R0_rect and Tr_velo_to_cam.
-Eigen::Vector3d kitti_label_center_velo(const std::filesystem::path& calib, const std::vector<double>& label) {
-  std::ifstream in(calib);
-  std::string line;
-  Eigen::Matrix3d r0 = Eigen::Matrix3d::Identity();
-  Eigen::Matrix4d tr = Eigen::Matrix4d::Identity();
-  while (std::getline(in, line)) {
-    std::istringstream ss(line);
-    std::string key;
-    ss >> key;
-    if (key == "R0_rect:") {
-      for (int i = 0; i < 9; ++i) ss >> r0(i / 3, i % 3);
-    } else if (key == "Tr_velo_to_cam:") {
-      for (int i = 0; i < 12; ++i) ss >> tr(i / 4, i % 4);
-    }
+/// A KITTI frame of ../shared/data: labels, calibration, scan (nullopt without the files).
+struct KittiFrame {
+  std::string name;
+  std::vector<metrics::KittiObject> labels;
+  tracking::kitti::Calibration calib;
+  lidar::PointCloud cloud;
+};
+
+std::optional<KittiFrame> load_kitti_frame(const std::string& name) {
+  const auto dir = shared("pointclouds/kitti_object");
+  const auto label_file = dir / "label_2" / (name + ".txt");
+  const auto calib_file = dir / "calib" / (name + ".txt");
+  const auto bin = dir / "velodyne" / (name + ".bin");
+  if (!std::filesystem::exists(label_file) || !std::filesystem::exists(calib_file) || !std::filesystem::exists(bin)) {
+    return std::nullopt;
   }
-  const double h = label[0];
-  const Eigen::Vector3d loc(label[3], label[4] - h / 2, label[5]);  // centre (camera y points down)
-  const Eigen::Vector3d cam = r0.inverse() * loc;
-  const Eigen::Vector4d velo = tr.inverse() * Eigen::Vector4d(cam.x(), cam.y(), cam.z(), 1.0);
-  return velo.head<3>();
+  KittiFrame f;
+  f.name = name;
+  std::ifstream lf(label_file);
+  metrics::KittiReadReport report;
+  f.labels = metrics::parse_kitti_object_labels(lf, label_file.string(), report);
+  std::ifstream cf(calib_file);
+  auto calib = tracking::kitti::parse_calibration(cf);
+  if (!calib) return std::nullopt;
+  f.calib = *calib;
+  f.cloud = lidar_io::read_kitti_bin_file(bin);
+  return f;
+}
+
+/// The label's box in the Velodyne frame (centre, sizes, yaw).
+tracking::Detection velo_box(const metrics::KittiObject& o, const tracking::kitti::Calibration& calib) {
+  return tracking::kitti::to_vehicle({o.x, o.y, o.z, o.h, o.w, o.l, o.rotation_y}, calib);
 }
 
 TEST(RealData, FindsTheKittiPedestrianAsAPedestrianSizedBox) {
-  const auto bin = shared("pointclouds/kitti_object/velodyne/000000.bin");
-  const auto label_file = shared("pointclouds/kitti_object/label_2/000000.txt");
-  const auto calib = shared("pointclouds/kitti_object/calib/000000.txt");
-  if (!std::filesystem::exists(bin) || !std::filesystem::exists(label_file) || !std::filesystem::exists(calib)) {
-    GTEST_SKIP() << "KITTI frame not found under " << shared("pointclouds/kitti_object");
-  }
-  // Label: type trunc occ alpha x1 y1 x2 y2 h w l x y z rot_y.
-  std::ifstream lf(label_file);
-  std::string type;
-  std::vector<double> v(14);
-  lf >> type;
-  for (auto& x : v) lf >> x;
-  ASSERT_EQ(type, "Pedestrian");
-  const Eigen::Vector3d truth = kitti_label_center_velo(calib, {v[7], v[8], v[9], v[10], v[11], v[12]});
+  const auto frame = load_kitti_frame("000000");
+  if (!frame) GTEST_SKIP() << "KITTI frame 000000 not found under " << shared("pointclouds/kitti_object");
+  ASSERT_EQ(frame->labels.size(), 1U);
+  ASSERT_EQ(frame->labels[0].type, "Pedestrian");
+  const auto label = velo_box(frame->labels[0], frame->calib);
+  const Eigen::Vector3d truth(label.x, label.y, label.z);
   ASSERT_NEAR(truth.x(), 8.7, 0.5) << "label conversion";
 
-  const auto cloud = lidar_io::read_kitti_bin_file(bin);
+  const auto& cloud = frame->cloud;
   DetectorConfig config;
   config.ground.sensor_height_m = 1.73;  // KITTI's HDL-64E on the roof
   Detector d(config);
@@ -131,7 +136,7 @@ TEST(RealData, FindsTheKittiPedestrianAsAPedestrianSizedBox) {
   EXPECT_EQ(best->class_label, ObjectClass::kPedestrian);
   EXPECT_LE(best->length, 1.2);
   EXPECT_LE(best->width, 1.0);
-  EXPECT_NEAR(best->height, v[7], 0.35);  // label height 1.89 m
+  EXPECT_NEAR(best->height, label.height, 0.35);  // label height 1.89 m
 }
 
 TEST(RealData, KeepsTheRoadSurfaceOfTheAutowareCloudOutOfClusters) {
@@ -195,6 +200,90 @@ TEST(RealData, KeepsTheRoadSurfaceOfTheAutowareCloudOutOfClusters) {
   EXPECT_LT(fraction, 0.02);
   EXPECT_GT(r.counters.points_ground, r.counters.points_obstacle);
   EXPECT_FALSE(r.boxes.empty());
+}
+
+const char* const kKittiDevFrames[] = {"000000", "000003", "000004", "000005", "000006", "000007", "000008", "000009",
+                                       "000010", "000011", "000012", "000013", "000014", "000015", "000016"};
+
+// The detector with its defaults on every KITTI dev frame, scored by the
+// evaluator of `detect-eval --kitti`. The floors sit below what the detector
+// reaches (README); they catch a regression, they are not the goals.
+TEST(RealData, DetectsTheVehiclesOfTheKittiDevFrames) {
+  std::vector<metrics::KittiDetectionFrame> frames;
+  Detector d(DetectorConfig{});
+  for (const char* name : kKittiDevFrames) {
+    auto f = load_kitti_frame(name);
+    if (!f) GTEST_SKIP() << "KITTI frame " << name << " not found under " << shared("pointclouds/kitti_object");
+    metrics::KittiDetectionFrame k;
+    k.name = name;
+    k.labels = f->labels;
+    k.calib = f->calib;
+    for (const auto& p : f->cloud.points) k.points.emplace_back(p.x_m, p.y_m, p.z_m);
+    for (const auto& b : d.detect(f->cloud).boxes) {
+      metrics::DetectionSample s;
+      s.x_m = b.center_x;
+      s.y_m = b.center_y;
+      s.z_m = b.center_z;
+      s.length_m = b.length;
+      s.width_m = b.width;
+      s.height_m = b.height;
+      s.yaw_rad = b.yaw;
+      s.score = b.score;
+      s.label = to_string(b.class_label);
+      k.detections.push_back(s);
+    }
+    frames.push_back(std::move(k));
+  }
+  const auto r = metrics::evaluate_kitti_detections(frames, metrics::KittiDetectionEvalConfig{});
+  ASSERT_TRUE(r) << r.status().message();
+  for (const auto& g : r->groups) {
+    std::cout << "[ kitti    ] " << g.name << ": " << g.labels << " labels, recall " << g.by_iou[0].recall
+              << " precision " << g.by_iou[0].precision << " AP40 " << g.by_iou[0].ap40 << " at BEV IoU 0.5; loose recall "
+              << g.loose_recall << ", median centre error " << g.median_centre_error_m << " m\n";
+  }
+  const auto& v = r->groups[0];
+  ASSERT_EQ(v.name, "vehicles");
+  EXPECT_EQ(v.labels, 21U);
+  EXPECT_GE(v.by_iou[0].recall, 0.6);
+  EXPECT_GE(v.by_iou[0].precision, 0.2);
+  EXPECT_GE(v.loose_recall, 0.85);
+  EXPECT_LE(v.median_centre_error_m, 0.3);
+  const auto& p = r->groups[1];
+  EXPECT_EQ(p.labels, 12U);
+  EXPECT_GE(p.by_iou[0].recall, 0.4);
+}
+
+// Ground segmentation keeps the objects: of the points more than 0.2 m above
+// the bottom of a labelled box (the road at the box's foot is ground), at
+// least 98.5 % stay out of the ground.
+TEST(RealData, GroundSegmentationKeepsThePointsOfTheKittiObjects) {
+  std::size_t inside = 0, ground = 0;
+  Detector d(DetectorConfig{});
+  for (const char* name : kKittiDevFrames) {
+    auto f = load_kitti_frame(name);
+    if (!f) GTEST_SKIP() << "KITTI frame " << name << " not found under " << shared("pointclouds/kitti_object");
+    (void)d.detect(f->cloud);
+    std::vector<char> is_ground(f->cloud.points.size(), 0);
+    for (const auto i : d.last_ground()) is_ground[i] = 1;
+    for (const auto& o : f->labels) {
+      if (o.type == "DontCare") continue;
+      const auto b = velo_box(o, f->calib);
+      const double c = std::cos(b.yaw), s = std::sin(b.yaw);
+      for (std::size_t i = 0; i < f->cloud.points.size(); ++i) {
+        const auto& q = f->cloud.points[i];
+        const double dx = q.x_m - b.x, dy = q.y_m - b.y;
+        if (std::abs(c * dx + s * dy) > 0.5 * b.length || std::abs(-s * dx + c * dy) > 0.5 * b.width) continue;
+        if (q.z_m < b.z - 0.5 * b.height + 0.2 || q.z_m > b.z + 0.5 * b.height) continue;
+        ++inside;
+        ground += is_ground[i];
+      }
+    }
+  }
+  ASSERT_GT(inside, 20000U);
+  const double kept = 1.0 - static_cast<double>(ground) / static_cast<double>(inside);
+  std::cout << "[ kitti    ] " << inside << " points inside labelled boxes (0.2 m above their bottom), " << 100 * kept
+            << " % kept out of the ground\n";
+  EXPECT_GE(kept, 0.985);
 }
 
 }  // namespace
