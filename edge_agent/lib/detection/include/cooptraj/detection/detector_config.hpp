@@ -135,7 +135,10 @@ struct BoxFitConfig {
   double max_footprint_m = 25.0;           ///< longer clusters (walls, buildings) are dropped (counted) [m]
   double edge_tolerance_m = 0.2;           ///< fit quality: points within this of the box edge [m]
   // Class sizes (footprint as seen; length >= width).
-  ClassSize pedestrian{.min_length_m = 0.0, .max_length_m = 1.2, .max_width_m = 1.0, .min_height_m = 0.9,
+  // Pedestrians from 1.2 m (a child of seven; a bush, bollard or the lower
+  // fragment of a hedge is lower: on the KITTI dev frames 0.9 -> 1.2 m took
+  // the pedestrian precision from 0.09 to 0.15 at the same recall).
+  ClassSize pedestrian{.min_length_m = 0.0, .max_length_m = 1.2, .max_width_m = 1.0, .min_height_m = 1.2,
                        .max_height_m = 2.2, .typical_length_m = 0.6, .typical_width_m = 0.6};
   ClassSize cyclist{.min_length_m = 1.2, .max_length_m = 2.2, .max_width_m = 0.9, .min_height_m = 1.3,
                     .max_height_m = 2.2, .typical_length_m = 1.8, .typical_width_m = 0.7};
