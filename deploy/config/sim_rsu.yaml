@@ -47,6 +47,10 @@ detection:
   # 100 -> 120 m with the tracker's duplicate merging, seeds 1-5 post-processed: mean 0.921 -> 0.939.
   roi: {remove_self_vehicle: false, max_range_m: 120.0}
   ground: {sensor_height_m: 5.0}
+  # The simulator's vehicles are boxes: a box seen end-on is one plane, which on real data is
+  # a wall or fence (box.min_vehicle_spread_m, default 0.12 m); off until the simulator's
+  # vehicles have real silhouettes (seed 1: CAV1 detection recall 0.955 with it off, 0.756 on).
+  box: {min_vehicle_spread_m: 0.0}
 topics:
   detections: cooptraj/detections
   ego_state: cooptraj/ego_state

@@ -18,6 +18,15 @@ using testing::heading_error_mod_pi;
 using testing::SceneBox;
 
 constexpr double kSensorHeight = 1.9;
+
+/// The box fitting of these ray-cast scenes: their vehicles are boxes, and a
+/// box seen end-on is one plane, which BoxFitConfig::min_vehicle_spread_m
+/// takes for a wall (tested on its own below): off here.
+BoxFitConfig boxes_config() {
+  BoxFitConfig c;
+  c.min_vehicle_spread_m = 0;
+  return c;
+}
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 /// The points of `box` seen by a VLP-32C (no ground), as one cluster.
@@ -70,7 +79,7 @@ TEST_P(CarFit, RecoversCentreHeadingAndSizeOfAPartiallySeenCar) {
   const SceneBox truth = car_at(c.range, c.bearing_deg, c.yaw_deg);
   const SeenObject seen = see(truth, 42);
   ASSERT_GT(seen.cluster.size(), 10U);
-  BoxFitConfig config;
+  BoxFitConfig config = boxes_config();
   config.heading = c.method;
   BoxFitter fitter(config);
   const auto fit = fitter.fit(seen.cloud, seen.cluster, -kSensorHeight);
@@ -109,7 +118,7 @@ TEST(BoxFitting, ExpandsACarSeenOnlyFromBehindAwayFromTheSensor) {
     max_x = std::max(max_x, static_cast<double>(p.x_m));
   }
   ASSERT_LT(max_x - min_x, 0.3) << "only the rear face should be seen";
-  BoxFitter fitter(BoxFitConfig{});
+  BoxFitter fitter(boxes_config());
   const auto fit = fitter.fit(seen.cloud, seen.cluster, -kSensorHeight);
   ASSERT_TRUE(fit.has_value());
   EXPECT_TRUE(fit->expanded);
@@ -124,7 +133,7 @@ TEST(BoxFitting, ExpandsACarSeenOnlyFromBehindAwayFromTheSensor) {
 TEST(BoxFitting, WithoutExpansionTheBoxHugsTheVisiblePoints) {
   const SceneBox truth = tall_car_at(15.0, 0.0, 0.0);
   const SeenObject seen = see(truth, 7);
-  BoxFitConfig config;
+  BoxFitConfig config = boxes_config();
   config.expand_partial_views = false;
   BoxFitter fitter(config);
   const auto fit = fitter.fit(seen.cloud, seen.cluster, -kSensorHeight);
@@ -134,7 +143,7 @@ TEST(BoxFitting, WithoutExpansionTheBoxHugsTheVisiblePoints) {
 }
 
 TEST(BoxFitting, CovarianceGrowsWithRangeAndWithPartialViews) {
-  BoxFitter fitter(BoxFitConfig{});
+  BoxFitter fitter(boxes_config());
   auto trace = [](const DetectedBox& b) { return b.position_covariance[0] + b.position_covariance[4]; };
   const auto near = fitter.fit(see(car_at(10, 20, 30), 1).cloud, see(car_at(10, 20, 30), 1).cluster, -kSensorHeight);
   const SeenObject far_seen = see(car_at(40, 20, 30), 1);
@@ -151,7 +160,7 @@ TEST(BoxFitting, CovarianceGrowsWithRangeAndWithPartialViews) {
   const SeenObject side = see(tall_car_at(15, 0, 90), 2);
   const auto fr = fitter.fit(rear.cloud, rear.cluster, -kSensorHeight);
   const auto fs = fitter.fit(side.cloud, side.cluster, -kSensorHeight);
-  BoxFitConfig hug;
+  BoxFitConfig hug = boxes_config();
   hug.expand_partial_views = false;
   const auto fh = BoxFitter(hug).fit(side.cloud, side.cluster, -kSensorHeight);
   ASSERT_TRUE(fr && fs && fh);
@@ -163,7 +172,7 @@ TEST(BoxFitting, CovarianceGrowsWithRangeAndWithPartialViews) {
 }
 
 TEST(BoxFitting, ClassifiesPedestrianCyclistTruckAndPoleBySize) {
-  BoxFitter fitter(BoxFitConfig{});
+  BoxFitter fitter(boxes_config());
   SceneBox ped{8.0, 1.0, 0.5, 0.45, 1.75, 0.3, -kSensorHeight};
   SceneBox truck{18.0, -6.0, 10.0, 2.5, 3.4, 0.2, -kSensorHeight};
   SceneBox pole{6.0, 3.0, 0.3, 0.3, 4.0, 0.0, -kSensorHeight};
@@ -190,8 +199,32 @@ TEST(BoxFitting, ClassifiesPedestrianCyclistTruckAndPoleBySize) {
   }
 }
 
+TEST(BoxFitting, AFlatFaceIsAWallNotAVehicle) {
+  // A wall 3 m long and 1.5 m high seen obliquely: car-sized, but one plane.
+  // A car's rear with its bumper and sloping window (three boxes at different
+  // depths) is no plane.
+  SceneBox wall{14.0, -4.0, 3.0, 0.05, 1.5, 0.4, -kSensorHeight};
+  SceneBox bumper{15.0, 0.0, 0.3, 1.8, 0.6, 0.0, -kSensorHeight + 0.2};
+  SceneBox trunk{15.5, 0.0, 0.6, 1.7, 0.5, 0.0, -kSensorHeight + 0.6};
+  SceneBox window{16.3, 0.0, 0.8, 1.4, 0.4, 0.0, -kSensorHeight + 1.0};
+  BoxFitter rule(BoxFitConfig{});
+  BoxFitter off(boxes_config());
+  const SeenObject w = see({wall}, 5);
+  const auto wall_fit = rule.fit(w.cloud, w.cluster, -kSensorHeight);
+  ASSERT_TRUE(wall_fit.has_value());
+  EXPECT_EQ(wall_fit->box.class_label, ObjectClass::kUnknown);
+  EXPECT_FALSE(wall_fit->expanded);
+  const auto wall_off = off.fit(w.cloud, w.cluster, -kSensorHeight);
+  ASSERT_TRUE(wall_off.has_value());
+  EXPECT_EQ(wall_off->box.class_label, ObjectClass::kCar);  // what the rule prevents
+  const SeenObject r = see({bumper, trunk, window}, 5);
+  const auto rear = rule.fit(r.cloud, r.cluster, -kSensorHeight);
+  ASSERT_TRUE(rear.has_value());
+  EXPECT_EQ(rear->box.class_label, ObjectClass::kCar);
+}
+
 TEST(BoxFitting, TinyAndOversizedClustersAreHandled) {
-  BoxFitter fitter(BoxFitConfig{});
+  BoxFitter fitter(boxes_config());
   lidar::PointCloud cloud;
   cloud.points.resize(2);
   cloud.points[0].x_m = 5.0F;
@@ -247,7 +280,7 @@ Scene scene_of(const std::vector<SceneBox>& boxes) {
 }
 
 /// Fits the scene's first box with an occlusion map of the whole scene.
-std::optional<FitResult> fit_first(const Scene& s, const BoxFitConfig& config = {}) {
+std::optional<FitResult> fit_first(const Scene& s, const BoxFitConfig& config = boxes_config()) {
   OcclusionMap map(0.2, 120.0);
   map.build(s.cloud, s.obstacles, s.labels);
   return BoxFitter(config).fit(s.cloud, s.first, -kSensorHeight, &map, 0);
@@ -282,10 +315,10 @@ TEST(BoxFitting, ASideInFreeViewIsMeasuredNotGrown) {
   EXPECT_NEAR(fit->box.length, 8.0, 0.3) << "its front end was in free view";
   EXPECT_NEAR(fit->box.center_x, 20.0, 0.3);
   // Without the map the side is grown to the class's typical length.
-  const auto blind = BoxFitter(BoxFitConfig{}).fit(s.cloud, s.first, -kSensorHeight);
+  const auto blind = BoxFitter(boxes_config()).fit(s.cloud, s.first, -kSensorHeight);
   ASSERT_TRUE(blind.has_value());
   EXPECT_NEAR(blind->box.length, 10.0, 0.1);
-  BoxFitConfig always;
+  BoxFitConfig always = boxes_config();
   always.expand_only_if_hidden = false;
   EXPECT_NEAR(fit_first(s, always)->box.length, 10.0, 0.1);
 }

@@ -47,6 +47,33 @@ std::pair<double, double> extent(std::span<const Point2> points, double cos_h, d
 /// Grows the interval [lo, hi] on an axis to at least `target` long, away
 /// from the sensor's projection `s`. A sensor between the two ends saw both
 /// (the side of a car beside it): that extent is measured and stays.
+/// Standard deviation of the points across their principal axis [m].
+double minor_spread(std::span<const Point2> points) {
+  if (points.size() < 2) return 0;
+  double mx = 0, my = 0;
+  for (const auto& p : points) {
+    mx += p.x;
+    my += p.y;
+  }
+  mx /= static_cast<double>(points.size());
+  my /= static_cast<double>(points.size());
+  double sxx = 0, sxy = 0, syy = 0;
+  for (const auto& p : points) {
+    sxx += (p.x - mx) * (p.x - mx);
+    sxy += (p.x - mx) * (p.y - my);
+    syy += (p.y - my) * (p.y - my);
+  }
+  const double n = static_cast<double>(points.size());
+  sxx /= n;
+  sxy /= n;
+  syy /= n;
+  // The smaller eigenvalue of [[sxx, sxy], [sxy, syy]].
+  const double half_trace = 0.5 * (sxx + syy);
+  const double det = sxx * syy - sxy * sxy;
+  const double minor = half_trace - std::sqrt(std::max(0.0, half_trace * half_trace - det));
+  return std::sqrt(std::max(0.0, minor));
+}
+
 void grow_away(double& lo, double& hi, double target, double s) {
   const double extra = target - (hi - lo);
   if (extra <= 0) return;
@@ -494,7 +521,12 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
     top_hi = std::max(top_hi, c);
   }
   const double top_ratio = vis_long > 1e-6 && top_hi >= top_lo ? (top_hi - top_lo) / vis_long : 1.0;
-  const auto [cls, class_size_of] = class_size(vis_long, vis_short, height, top_ratio);
+  auto [cls, class_size_of] = class_size(vis_long, vis_short, height, top_ratio);
+  if ((cls == ObjectClass::kCar || cls == ObjectClass::kTruck) && config_.min_vehicle_spread_m > 0 &&
+      minor_spread(points_) < config_.min_vehicle_spread_m) {
+    cls = ObjectClass::kUnknown;  // one plane: a wall or fence, not a vehicle
+    class_size_of = nullptr;
+  }
   bool length_along_u = long_is_u;
   if ((cls == ObjectClass::kCar || cls == ObjectClass::kTruck) && config_.expand_partial_views) {
     const ClassSize& size = *class_size_of;

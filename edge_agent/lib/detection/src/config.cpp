@@ -176,6 +176,7 @@ void bind(config::Node& n, BoxFitConfig& c) {
   n.optional("edge_tolerance_m", c.edge_tolerance_m, config::greater_than(0.0));
   n.optional("pedestrian", c.pedestrian);
   n.optional("cyclist", c.cyclist);
+  n.optional("min_vehicle_spread_m", c.min_vehicle_spread_m, config::at_least(0.0));
   n.optional("car", c.car);
   n.optional("van", c.van);
   n.optional("truck", c.truck);

@@ -133,6 +133,12 @@ struct BoxFitConfig {
   double occlusion_sector_deg = 0.2;       ///< azimuth sectors of the occlusion map (~ the LiDAR's resolution) [deg]
   double max_ground_gap_m = 0.6;           ///< extend the box bottom to the local ground when this close [m]
   double max_footprint_m = 25.0;           ///< longer clusters (walls, buildings) are dropped (counted) [m]
+  /// A vehicle seen from anywhere shows surfaces at different depths (bumper,
+  /// sloping glass, roof, or two faces): a cluster whose bird's-eye points lie
+  /// closer than this to a line (their standard deviation across the main
+  /// axis) is a wall, fence or building face, and is no car or truck (class
+  /// unknown, not grown). KITTI dev frames: every matched vehicle >= 0.18 m [m]; 0 = off.
+  double min_vehicle_spread_m = 0.12;
   double edge_tolerance_m = 0.2;           ///< fit quality: points within this of the box edge [m]
   // Class sizes (footprint as seen; length >= width).
   // Pedestrians from 1.2 m (a child of seven; a bush, bollard or the lower
