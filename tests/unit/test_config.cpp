@@ -106,6 +106,11 @@ std::string app_error(const std::string& yaml) {
   return config_error([&] { (void)config::load_string<AppConfig>(yaml, "app.yaml"); });
 }
 
+std::string app_error_audit(const std::string& yaml) {
+  return config_error(
+      [&] { (void)config::audit_yaml<AppConfig>(config::parse_string(yaml, "app.yaml"), "app.yaml"); });
+}
+
 /// A file in the temp directory, removed at the end of the test.
 class TempFile {
  public:
@@ -569,6 +574,121 @@ TEST(ConfigPaths, TextWithoutABaseFolderKeepsPathsAsWritten) {
 TEST(ConfigPaths, AMissingConfigFileIsNamed) {
   const std::string message = config_error([] { (void)config::load_file<FilesConfig>("/nonexistent/dir/files.yaml"); });
   EXPECT_EQ(message, "config file '/nonexistent/dir/files.yaml' does not exist");
+}
+
+// ------------------------------------------------------------------ audit --
+
+/// The audit problems of `yaml` as AppConfig, relative paths against /etc/cooptraj.
+std::vector<std::string> app_problems(const std::string& yaml) {
+  return config::audit_yaml<AppConfig>(config::parse_string(yaml, "app.yaml"), "app.yaml").problems();
+}
+
+/// Every AppConfig key at its default (agent_id is required: any value).
+constexpr const char* kAppDefaults =
+    "agent_id: cav1\n"
+    "mode: live\n"
+    "verbose: false\n"
+    "rate_hz: 10.0\n"
+    "dds: {vendor: fastdds, domain_id: 0, profile_file: \"\"}\n"
+    "lidars: []\n"
+    "ports: []\n"
+    "max_range_m: ~\n"
+    "timeout: 100ms\n"
+    "period: 50ms\n"
+    "gains: {}\n"
+    "offset: 0\n";
+
+TEST(ConfigAudit, AFileWithEveryKeyAtItsDefaultHasNoProblem) {
+  EXPECT_EQ(app_problems(kAppDefaults), std::vector<std::string>{});
+  // The same durations in other units are the same values.
+  std::string yaml = kAppDefaults;
+  yaml.replace(yaml.find("100ms"), 5, "0.1s");
+  EXPECT_EQ(app_problems(yaml), std::vector<std::string>{});
+}
+
+TEST(ConfigAudit, ListsEveryKeyTheFileLacksWithItsDefault) {
+  const auto problems = app_problems("agent_id: cav1\ndds: {vendor: fastdds}\n");
+  EXPECT_EQ(problems, (std::vector<std::string>{
+                          "app.yaml:1:1: missing key 'mode' (default: live)",
+                          "app.yaml:1:1: missing key 'verbose' (default: false)",
+                          "app.yaml:1:1: missing key 'rate_hz' (default: 10)",
+                          "app.yaml:2:1: missing key 'dds.domain_id' (default: 0)",
+                          "app.yaml:2:1: missing key 'dds.profile_file' (default: \"\")",
+                          "app.yaml:1:1: missing key 'lidars' (default: [])",
+                          "app.yaml:1:1: missing key 'ports' (default: [])",
+                          "app.yaml:1:1: missing key 'max_range_m' (default: ~)",
+                          "app.yaml:1:1: missing key 'timeout' (default: 100ms)",
+                          "app.yaml:1:1: missing key 'period' (default: 50ms)",
+                          "app.yaml:1:1: missing key 'gains' (default: {})",
+                          "app.yaml:1:1: missing key 'offset' (default: 0)",
+                      }));
+}
+
+TEST(ConfigAudit, NamesEveryValueThatIsNotTheDefault) {
+  std::string yaml = kAppDefaults;
+  yaml.replace(yaml.find("mode: live"), 10, "mode: replay");
+  yaml.replace(yaml.find("timeout: 100ms"), 14, "timeout: 2s");
+  yaml.replace(yaml.find("domain_id: 0"), 12, "domain_id: 7");
+  yaml.replace(yaml.find("ports: []"), 9, "ports: [1, 2]");
+  EXPECT_EQ(app_problems(yaml), (std::vector<std::string>{
+                                    "app.yaml:2:1: mode: replay is not the default live",
+                                    "app.yaml:5:24: dds.domain_id: 7 is not the default 0",
+                                    "app.yaml:7:1: ports: [1, 2] is not the default []",
+                                    "app.yaml:9:1: timeout: 2s is not the default 100ms",
+                                }));
+}
+
+TEST(ConfigAudit, RequiredKeysHaveNoDefaultAndAUnknownKeyStaysAnError) {
+  // agent_id is set to something: no problem; a key no binding asks for throws as in loading.
+  const auto audit = config::audit_yaml<AppConfig>(config::parse_string(kAppDefaults, "app.yaml"), "app.yaml");
+  const auto& keys = audit.keys();
+  ASSERT_FALSE(keys.empty());
+  EXPECT_EQ(keys.front().key, "agent_id");
+  EXPECT_TRUE(keys.front().required);
+  EXPECT_TRUE(keys.front().present);
+  EXPECT_TRUE(contains(app_error_audit(std::string(kAppDefaults) + "rate: 3\n"), "unknown key 'rate'"));
+}
+
+TEST(ConfigAudit, ElementsOfSequencesAndMapsAreTheContainersValue) {
+  // lidars[0].port and gains.a are not keys of their own: the sequence is not its default [].
+  std::string yaml = kAppDefaults;
+  yaml.replace(yaml.find("lidars: []"), 10, "lidars: [{name: front}]");
+  yaml.replace(yaml.find("gains: {}"), 9, "gains: {a: 0.5}");
+  EXPECT_EQ(app_problems(yaml), (std::vector<std::string>{
+                                    "app.yaml:6:1: lidars: [{...}] is not the default []",
+                                    "app.yaml:11:1: gains: {a: 0.5} is not the default {}",
+                                }));
+}
+
+TEST(ConfigAudit, APathIsTheDefaultWhenWrittenAsItOrResolvingToIt) {
+  // `untouched` defaults to "default.txt" (relative to the working directory): written so, it is the default
+  // although the loader resolves it against the file's folder.
+  const std::string yaml = std::string(kFilesYaml) + "untouched: default.txt\n";
+  const auto audit =
+      config::audit_yaml<FilesConfig>(config::parse_string(yaml, "files.yaml"), "files.yaml", {}, "/etc/cooptraj");
+  EXPECT_EQ(audit.problems(), (std::vector<std::string>{
+                                  "files.yaml:1:1: map: maps/road.osm is not the default \"\"",
+                                  "files.yaml:2:1: absolute: /opt/road.osm is not the default \"\"",
+                                  "files.yaml:3:1: parent: ../shared/./profiles.xml is not the default \"\"",
+                                  "files.yaml:4:1: list: [/etc/cooptraj/a.csv, /b.csv] is not the default []",
+                                  "files.yaml:5:1: maybe: m.yaml is not the default ~",
+                                  "files.yaml:6:1: recording: cav1/lidar.pcap is not the default \"\"",
+                                  "files.yaml:7:1: overridden: from_file.txt is not the default \"\"",
+                              }));
+}
+
+TEST(ConfigAudit, DefaultTextsReadBackAsTheSameValue) {
+  EXPECT_EQ(config::detail::duration_text(0), "0s");
+  EXPECT_EQ(config::detail::duration_text(1'500'000), "1500us");
+  EXPECT_EQ(config::detail::duration_text(90 * cooptraj::kNsPerSecond), "90s");
+  EXPECT_EQ(config::detail::duration_text(120 * cooptraj::kNsPerSecond), "2min");
+  EXPECT_EQ(config::detail::duration_text(7), "7ns");
+  EXPECT_EQ(config::detail::float_text(0.1F), "0.1");
+  EXPECT_EQ(config::detail::string_text("fastdds"), "fastdds");
+  EXPECT_EQ(config::detail::string_text(""), "\"\"");
+  EXPECT_EQ(config::detail::string_text("0.0.0.0"), "\"0.0.0.0\"");
+  EXPECT_EQ(config::detail::string_text("true"), "\"true\"");
+  EXPECT_EQ(config::detail::string_text("a: b"), "\"a: b\"");
 }
 
 }  // namespace

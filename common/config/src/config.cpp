@@ -225,7 +225,80 @@ std::string number_text(double value) {
   return std::string(buffer.data(), ptr);
 }
 
+std::string duration_text(DurationNs ns) {
+  struct Unit {
+    std::string_view name;
+    DurationNs ns;
+  };
+  static constexpr std::array<Unit, 5> kUnits = {
+      {{"h", 3'600'000'000'000}, {"min", 60'000'000'000}, {"s", 1'000'000'000}, {"ms", 1'000'000}, {"us", 1'000}}};
+  if (ns == 0) return "0s";
+  for (const Unit& unit : kUnits) {
+    if (ns % unit.ns == 0) return std::to_string(ns / unit.ns) + std::string(unit.name);
+  }
+  return std::to_string(ns) + "ns";
+}
+
+std::string string_text(std::string_view text) {
+  // Plain when YAML reads it back as the same string; else double-quoted.
+  const bool plain =
+      !text.empty() && std::isspace(static_cast<unsigned char>(text.front())) == 0 &&
+      std::isspace(static_cast<unsigned char>(text.back())) == 0 &&
+      std::string_view("-?:,[]{}#&*!|>'\"%@`~").find(text.front()) == std::string_view::npos &&
+      text.find(": ") == std::string_view::npos && text.find(" #") == std::string_view::npos &&
+      text != "true" && text != "false" && text != "null" &&
+      std::isdigit(static_cast<unsigned char>(text.front())) == 0 && text.front() != '.';
+  if (plain) return std::string(text);
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + '"';
+}
+
+std::string float_text(float value) {
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  std::array<char, 64> buffer{};
+  const auto [ptr, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  if (ec != std::errc()) return "?";
+  return std::string(buffer.data(), ptr);
+}
+
 }  // namespace detail
+
+// ---------------------------------------------------------------- KeyAudit --
+
+void KeyAudit::record(KeyUse use) {
+  const auto same = [&](const KeyUse& k) { return k.key == use.key; };
+  if (std::none_of(keys_.begin(), keys_.end(), same)) keys_.push_back(std::move(use));
+}
+
+std::vector<std::string> KeyAudit::problems(const std::map<std::string, std::string>& chosen) const {
+  std::vector<std::string> out;
+  for (const KeyUse& k : keys_) {
+    const auto choice = chosen.find(k.key);
+    if (choice != chosen.end()) {
+      if (!k.present) {
+        out.push_back(k.where + ": missing key '" + k.key + "' (chosen: " + choice->second + ")");
+      } else if (k.value_text != choice->second) {
+        out.push_back(k.where + ": " + k.key + ": " + k.value_text + " is not the chosen " + choice->second);
+      } else if (k.is_default) {
+        out.push_back(k.where + ": " + k.key + ": " + k.value_text + " is the default now: no longer a choice");
+      }
+    } else if (!k.present && !k.required) {
+      out.push_back(k.where + ": missing key '" + k.key + "' (default: " + k.default_text + ")");
+    } else if (k.present && !k.required && !k.is_default) {
+      out.push_back(k.where + ": " + k.key + ": " + k.value_text + " is not the default " + k.default_text);
+    }
+  }
+  for (const auto& [key, value] : chosen) {
+    if (std::none_of(keys_.begin(), keys_.end(), [&](const KeyUse& k) { return k.key == key; })) {
+      out.push_back(source_ + ": " + key + ": chosen as " + value + ", but no binding asks for it");
+    }
+  }
+  return out;
+}
 
 // -------------------------------------------------------------------- Node --
 
@@ -273,11 +346,35 @@ Node::Member* Node::find(std::string_view key) {
 }
 
 Node Node::child(const Member& member) const {
-  return Node(member.value, source_, key_path(member.key), member.key_mark, base_dir_);
+  Node node(member.value, source_, key_path(member.key), member.key_mark, base_dir_);
+  node.audit_ = audit_;
+  return node;
 }
 
 Node Node::absent_child(std::string_view key) const {
-  return Node(YAML::Node(), source_, key_path(key), anchor_, base_dir_);
+  Node node(YAML::Node(), source_, key_path(key), anchor_, base_dir_);
+  node.audit_ = audit_;
+  return node;
+}
+
+void Node::record_present(const Member& member, bool required, bool is_default, std::string default_text,
+                          std::string value_text) const {
+  if (audit_ == nullptr) return;
+  audit_->record({key_path(member.key), location(member.key_mark), required, true, is_default,
+                  std::move(default_text), std::move(value_text)});
+}
+
+void Node::record_missing(std::string_view key, std::string default_text) const {
+  if (audit_ == nullptr) return;
+  audit_->record({key_path(key), location(anchor_), false, false, true, std::move(default_text), {}});
+}
+
+bool Node::is_default_path(const std::filesystem::path& default_value, const std::filesystem::path& read) const {
+  if (read == default_value || (yaml_.IsScalar() && std::filesystem::path(yaml_.Scalar()) == default_value)) {
+    return true;
+  }
+  // A default that is itself resolved (e.g. "the config file's folder", written ".").
+  return !default_value.empty() && read.is_absolute() && read.lexically_relative(default_value) == ".";
 }
 
 Node Node::element(std::size_t index) const {
@@ -492,10 +589,18 @@ void Node::required_duration(std::string_view key, DurationNs& value_ns) {
   const Member* member = find(key);
   if (member == nullptr) fail_missing(key);
   value_ns = child(*member).parse_duration_ns();
+  record_present(*member, true, true, {}, member->value.Scalar());
 }
 
 void Node::optional_duration(std::string_view key, DurationNs& value_ns) {
-  if (const Member* member = find(key)) value_ns = child(*member).parse_duration_ns();
+  const DurationNs default_ns = value_ns;
+  if (const Member* member = find(key)) {
+    value_ns = child(*member).parse_duration_ns();
+    record_present(*member, false, value_ns == default_ns, detail::duration_text(default_ns),
+                   member->value.Scalar());
+  } else {
+    record_missing(key, detail::duration_text(default_ns));
+  }
 }
 
 std::filesystem::path Node::path_value(bool as_written) const {

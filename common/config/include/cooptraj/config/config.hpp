@@ -40,6 +40,15 @@
 /// relative to something else the program knows (e.g. `source.data_dir`) is
 /// bound with `config::kAsWritten`.
 ///
+/// Auditing a documented file. `audit_file<T>` / `audit_yaml<T>` load like
+/// `load_file` / `from_yaml` and also record every key the bindings ask for:
+/// whether the source sets it and whether its value there equals the default
+/// (the value the field held when the binding asked). `KeyAudit::problems()`
+/// lists the keys a file lacks and those it sets to something else, so a test
+/// keeps a shipped "every key with its default" file in step with the code
+/// (an unknown key is already a load error). Keys inside sequence elements and
+/// string-map values are not recorded (their defaults are the container's).
+///
 /// Quoted scalars ("3") are strings: they are rejected for bool and numbers.
 /// A key with no value (`key:` or `~`) is an error for scalars; it reads as
 /// empty for a struct, a sequence or a map, and as "unset" for std::optional.
@@ -160,6 +169,39 @@ class EnumNames {
   std::vector<EnumName<E>> names_;
 };
 
+/// One key a binding asked for while a source was audited (see `audit_yaml`).
+struct KeyUse {
+  std::string key;           ///< full dotted key, e.g. "engine.pipeline.sync.period"
+  std::string where;         ///< "file:line:col" of the key, or of the nearest enclosing section the source has
+  bool required = false;     ///< asked with `required`: it has no default, it only has to be present
+  bool present = false;      ///< the source sets it
+  bool is_default = true;    ///< present: the value read equals the default (a path also counts when written so)
+  std::string default_text;  ///< the default as YAML text ("100ms", "[0, 1]", "utm")
+  std::string value_text;    ///< present: the source's value as YAML text
+};
+
+/// Every key the bindings asked for while one source was loaded, in call
+/// order, each once (the first time it was asked).
+class KeyAudit {
+ public:
+  /// `source` names the audited file in messages that have no key position.
+  explicit KeyAudit(std::string source = {}) : source_(std::move(source)) {}
+  void record(KeyUse use);
+  [[nodiscard]] const std::vector<KeyUse>& keys() const noexcept { return keys_; }
+  /// One line per optional key the source lacks ("<where>: missing key 'k' (default: D)")
+  /// or sets to something else than its default ("<where>: k: V is not the default D");
+  /// a required key the source lacks is a load error. Empty: the source lists every key at its default.
+  [[nodiscard]] std::vector<std::string> problems() const { return problems({}); }
+  /// As above, except for the keys of `chosen` (key -> value as written), which the source sets on
+  /// purpose to something else than the default: each must be asked for, present, written as its
+  /// value in `chosen` and not at its default, else that is a problem too.
+  [[nodiscard]] std::vector<std::string> problems(const std::map<std::string, std::string>& chosen) const;
+
+ private:
+  std::string source_;
+  std::vector<KeyUse> keys_;
+};
+
 class Node;
 
 /// Binding option of a path that the loader keeps as written (relative to
@@ -209,6 +251,18 @@ struct Element<std::map<std::string, T, C, A>> {
 };
 template <typename T>
 using ElementT = typename Element<T>::type;
+
+/// Whether `a == b` compiles for T, looking into containers (whose operator== is unconstrained).
+template <typename T>
+constexpr bool comparable() {
+  if constexpr (IsVector<T>::value || IsOptional<T>::value || IsArray<T>::value) {
+    return comparable<typename T::value_type>();
+  } else if constexpr (IsStringMap<T>::value) {
+    return comparable<typename T::mapped_type>();
+  } else {
+    return std::equality_comparable<T>;
+  }
+}
 
 template <typename T>
 concept Number = std::is_arithmetic_v<ElementT<T>> && !std::is_same_v<ElementT<T>, bool>;
@@ -282,6 +336,52 @@ std::string range_text(const Range<R>& r) {
     open_max = open_max || std::isinf(r.max);
   }
   return (open_min ? "(" : "[") + number_text(r.min) + ", " + number_text(r.max) + (open_max ? ")" : "]");
+}
+
+/// YAML text of a duration in the largest unit that divides it ("100ms", "2s", "0s").
+std::string duration_text(DurationNs ns);
+/// YAML text of a string: as written, or in double quotes when plain YAML would read it otherwise ("").
+std::string string_text(std::string_view text);
+/// Shortest text that reads back as exactly `value`.
+std::string float_text(float value);
+
+/// YAML text of a config value, for audit messages; enums are spelled by `constraint`.
+template <typename T, typename C>
+std::string value_text(const T& value, const C& constraint) {
+  if constexpr (IsOptional<T>::value) {
+    return value ? value_text(*value, constraint) : std::string("~");
+  } else if constexpr (IsVector<T>::value || IsArray<T>::value) {
+    std::string out = "[";
+    for (const auto& item : value) out += (out.size() > 1 ? ", " : "") + value_text(item, constraint);
+    return out + "]";
+  } else if constexpr (IsStringMap<T>::value) {
+    std::string out = "{";
+    for (const auto& [key, item] : value) {
+      out += (out.size() > 1 ? ", " : "") + string_text(key) + ": " + value_text(item, constraint);
+    }
+    return out + "}";
+  } else if constexpr (std::is_same_v<T, bool>) {
+    return value ? "true" : "false";
+  } else if constexpr (std::is_same_v<T, float>) {
+    return float_text(value);
+  } else if constexpr (std::is_arithmetic_v<T>) {
+    return number_text(value);
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    return string_text(value);
+  } else if constexpr (std::is_same_v<T, std::filesystem::path>) {
+    return string_text(value.string());
+  } else if constexpr (std::is_enum_v<T>) {
+    if constexpr (std::is_same_v<C, EnumNames<T>>) {
+      for (const auto& entry : constraint.names()) {
+        if (entry.value == value) return std::string(entry.name);
+      }
+    }
+    return "(unnamed value " + std::to_string(static_cast<long long>(value)) + ")";
+  } else if constexpr (IsDuration<T>::value) {
+    return duration_text(std::chrono::duration_cast<std::chrono::nanoseconds>(value).count());
+  } else {
+    return "{...}";  // a struct inside a container
+  }
 }
 
 }  // namespace detail
@@ -384,6 +484,10 @@ class Node {
   /// `required` / `optional` / `has` call named.
   void check_no_unknown_keys() const;
 
+  /// Records every key the bindings ask of this node and the nodes below it
+  /// into `audit` (nullptr: stop); `audit` must outlive the loading. See `audit_yaml`.
+  void audit_into(KeyAudit* audit) noexcept { audit_ = audit; }
+
  private:
   struct Member {
     std::string key;
@@ -416,6 +520,20 @@ class Node {
   [[nodiscard]] std::string key_path(std::string_view key) const;
   [[nodiscard]] std::string location(const YAML::Mark& mark) const;
 
+  /// Audit records of member `member` (read) and of absent `key`.
+  void record_present(const Member& member, bool required, bool is_default, std::string default_text,
+                      std::string value_text) const;
+  void record_missing(std::string_view key, std::string default_text) const;
+  /// Whether a path read from this scalar counts as `default_value`: written as it, or resolving to it.
+  [[nodiscard]] bool is_default_path(const std::filesystem::path& default_value,
+                                     const std::filesystem::path& read) const;
+  /// YAML text of this node's value as the source wrote it (a scalar), else of `value`.
+  template <typename T, typename C>
+  [[nodiscard]] std::string written_text(const T& value, const C& constraint) const {
+    if (!yaml_.IsScalar()) return detail::value_text(value, constraint);
+    return yaml_.Scalar().empty() ? std::string("\"\"") : yaml_.Scalar();
+  }
+
   [[noreturn]] void fail_missing(std::string_view key) const;
   [[noreturn]] void fail_expected(std::string_view what) const;
   [[noreturn]] void fail_out_of_range(const std::string& range) const;
@@ -441,6 +559,7 @@ class Node {
   std::filesystem::path base_dir_;  ///< relative paths of the source resolve against it
   std::vector<Member> members_;     ///< of a mapping, in file order
   std::vector<std::string> known_;  ///< keys named by the binding, in call order
+  KeyAudit* audit_ = nullptr;       ///< records the keys asked for, when auditing
 };
 
 // ---------------------------------------------------------------- loading --
@@ -509,13 +628,51 @@ template <typename T>
   return from_yaml<T>(root, path.string(), root_key, folder_of(path));
 }
 
+/// Loads a `T` as `from_yaml` does and returns what its bindings asked of the
+/// source (see the file comment). Throws ConfigError as loading does.
+template <typename T>
+[[nodiscard]] KeyAudit audit_yaml(const YAML::Node& root, std::string_view source_name, std::string_view root_key = {},
+                                  const std::filesystem::path& base_dir = {}) {
+  KeyAudit audit{std::string(source_name)};
+  Node node = section(root, source_name, root_key, base_dir);
+  node.audit_into(&audit);
+  T value{};
+  node.read(value);
+  return audit;
+}
+
+/// `audit_yaml` of a file, its relative paths resolving against its folder.
+template <typename T>
+[[nodiscard]] KeyAudit audit_file(const std::filesystem::path& path, std::string_view root_key = {}) {
+  return audit_yaml<T>(parse_file(path), path.string(), root_key, folder_of(path));
+}
+
 // ------------------------------------------------- template implementation --
 
 template <typename T, typename C>
 void Node::read_member(std::string_view key, bool required, T& value, const C& constraint) {
   if (const Member* member = find(key)) {
     Node node = child(*member);
-    node.read_value(value, constraint);
+    if constexpr (detail::Bindable<T>) {
+      node.read_value(value, constraint);  // its own keys are audited one by one
+    } else {
+      if (audit_ == nullptr) {
+        node.read_value(value, constraint);
+        return;
+      }
+      const T default_value = value;
+      node.read_value(value, constraint);
+      bool is_default = false;
+      if constexpr (std::is_same_v<T, std::filesystem::path>) {
+        is_default = node.is_default_path(default_value, value);
+      } else if constexpr (detail::comparable<T>()) {
+        is_default = default_value == value;
+      } else {
+        is_default = detail::value_text(default_value, constraint) == detail::value_text(value, constraint);
+      }
+      record_present(*member, required, is_default, detail::value_text(default_value, constraint),
+                     node.written_text(value, constraint));
+    }
     return;
   }
   if (required) fail_missing(key);
@@ -523,6 +680,8 @@ void Node::read_member(std::string_view key, bool required, T& value, const C& c
     // Bind an absent section to an empty mapping so its required keys still count.
     Node node = absent_child(key);
     node.read_value(value, constraint);
+  } else if (audit_ != nullptr) {
+    record_missing(key, detail::value_text(value, constraint));
   }
 }
 
@@ -559,7 +718,9 @@ void Node::read_value(T& value, const C& constraint) {
     for (Member& member : members_) {
       member.used = true;
       typename T::mapped_type item{};
-      child(member).read_value(item, constraint);
+      Node node = child(member);
+      node.audit_ = nullptr;  // a map value's default is the map's
+      node.read_value(item, constraint);
       result.emplace(member.key, std::move(item));
     }
     value = std::move(result);
