@@ -15,3 +15,5 @@ cooptraj_add_unit_test(test_app_config SOURCES test_app_config.cpp LIBS cooptraj
 target_include_directories(test_app_config PRIVATE ${PROJECT_SOURCE_DIR}/edge_agent/app)
 cooptraj_add_unit_test(test_replay_timeline SOURCES test_replay_timeline.cpp LIBS cooptraj::edge_agent_runtime)
 cooptraj_add_unit_test(test_output_table SOURCES test_output_table.cpp LIBS cooptraj::output)
+cooptraj_add_unit_test(test_deploy_configs SOURCES test_deploy_configs.cpp
+  LIBS cooptraj::server_runtime cooptraj::edge_agent_runtime)

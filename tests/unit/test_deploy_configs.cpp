@@ -1,0 +1,90 @@
+// The documented configurations deploy/config/fusion_server.yaml and
+// deploy/config/edge_agent.yaml list every key the programs' bindings read,
+// each at its built-in default (config::audit_file): a key added to a binding,
+// a changed default or a key the binding dropped fails here, naming the file
+// and key.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cooptraj/common/error.hpp"
+#include "cooptraj/config/config.hpp"
+#include "edge_agent_app.hpp"
+#include "fusion_server_app.hpp"
+
+namespace {
+
+namespace config = cooptraj::config;
+namespace fs = std::filesystem;
+
+const fs::path kConfigDir = fs::path(COOPTRAJ_SOURCE_DIR) / "deploy/config";
+
+/// Values the files set on purpose to other than the default (each file says so beside the key): the
+/// shipped DDS profiles, and a roof-mounted LiDAR in the agent's example.
+const std::map<std::string, std::string> kServerChoices = {{"dds.config_file", "../dds/fastdds_profiles.xml"}};
+const std::map<std::string, std::string> kAgentChoices = {{"dds.config_file", "../dds/fastdds_profiles.xml"},
+                                                          {"agent.lidar_mount.x", "1.0"},
+                                                          {"agent.lidar_mount.z", "1.8"}};
+
+/// The audit problems of `T` loaded from `root` (the file `file`); a load error is one problem.
+template <typename T>
+std::vector<std::string> problems(const YAML::Node& root, const fs::path& file,
+                                  const std::map<std::string, std::string>& chosen) {
+  try {
+    return config::audit_yaml<T>(root, file.string(), {}, config::folder_of(file)).problems(chosen);
+  } catch (const cooptraj::ConfigError& e) {
+    return {e.what()};
+  }
+}
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/// `text` with the prefix `marker` taken off every line that starts with it.
+std::string uncomment(const std::string& text, const std::string& marker) {
+  std::istringstream in(text);
+  std::string out;
+  for (std::string line; std::getline(in, line);) {
+    out += (line.starts_with(marker) ? line.substr(marker.size()) : line) + '\n';
+  }
+  return out;
+}
+
+TEST(DeployConfig, FusionServerYamlListsEveryKeyAtItsDefault) {
+  const fs::path file = kConfigDir / "fusion_server.yaml";
+  EXPECT_EQ(problems<cooptraj::fusion::FusionServerConfig>(config::parse_file(file), file, kServerChoices),
+            std::vector<std::string>{});
+}
+
+TEST(DeployConfig, EdgeAgentYamlListsEveryKeyOfTheScriptedDriveAtItsDefault) {
+  const fs::path file = kConfigDir / "edge_agent.yaml";
+  EXPECT_EQ(problems<cooptraj::edge::EdgeAgentConfig>(config::parse_file(file), file, kAgentChoices), std::vector<std::string>{});
+}
+
+TEST(DeployConfig, EdgeAgentYamlListsEveryKeyOfTheSensorAgentAtItsDefault) {
+  // The file runs the scripted drive; its `#| ` lines hold what source.kind: sensors adds and `#+ ` lines
+  // the sections that are on when present (fixed_pose, camera, detection.cnn_seg). Both uncommented, with
+  // source.kind: sensors and without the scripted drive's source.path, it is the sensor agent's every key.
+  const fs::path file = kConfigDir / "edge_agent.yaml";
+  const std::string text = read_text(file);
+  ASSERT_NE(text.find("\n#| lidar:"), std::string::npos) << file << " has no '#| ' sensor lines";
+  ASSERT_NE(text.find("\n#+ fixed_pose:"), std::string::npos) << file << " has no '#+ ' optional sections";
+  YAML::Node root = config::parse_string(uncomment(uncomment(text, "#| "), "#+ "), file.string());
+  root["source"]["kind"] = "sensors";
+  ASSERT_TRUE(root["source"].remove("path"));
+  auto chosen = kAgentChoices;
+  chosen.emplace("source.kind", "sensors");
+  EXPECT_EQ(problems<cooptraj::edge::EdgeAgentConfig>(root, file, chosen), std::vector<std::string>{});
+}
+
+}  // namespace
