@@ -167,6 +167,7 @@ source:
 #|     occlusion_sector_deg: 0.2     # azimuth sectors of the occlusion map (~ the LiDAR's resolution) [deg]
 #|     max_ground_gap_m: 0.6         # extend the box bottom to the local ground when this close [m]
 #|     max_footprint_m: 25.0         # longer clusters (walls, buildings) are dropped (counted) [m]
+#|     min_vehicle_spread_m: 0.12    # a car / truck must not be one plane: bird's-eye spread across its main axis below this = a wall [m]; 0 = off
 #|     edge_tolerance_m: 0.2         # fit quality: points within this of the box edge [m]
 #|     # class sizes (footprint as seen, length >= width) [m]; typical_*: a partial view grows to at least this
 #|     pedestrian: {min_length_m: 0.0, max_length_m: 1.2, max_width_m: 1.0, min_height_m: 1.2, max_height_m: 2.2, typical_length_m: 0.6, typical_width_m: 0.6}
