@@ -232,6 +232,18 @@ std::vector<Point2> convex_hull(std::span<const Point2> points) {
   return hull;
 }
 
+Point2 axis_aligned_extent(std::span<const Point2> points) {
+  if (points.empty()) return {0, 0};
+  double x_lo = points[0].x, x_hi = x_lo, y_lo = points[0].y, y_hi = y_lo;
+  for (const auto& p : points) {
+    x_lo = std::min(x_lo, p.x);
+    x_hi = std::max(x_hi, p.x);
+    y_lo = std::min(y_lo, p.y);
+    y_hi = std::max(y_hi, p.y);
+  }
+  return {x_hi - x_lo, y_hi - y_lo};
+}
+
 std::optional<Rectangle> min_area_rectangle(std::span<const Point2> hull) {
   const std::size_t n = hull.size();
   if (n == 0) return std::nullopt;
@@ -462,15 +474,8 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
   // A cluster whose bounding box already has a side over sqrt(2) x the
   // footprint limit cannot fit (every enclosing rectangle is at least that
   // long): drop it before the hull (walls are the largest clusters).
-  {
-    double x_lo = points_[0].x, x_hi = x_lo, y_lo = points_[0].y, y_hi = y_lo;
-    for (const auto& p : points_) {
-      x_lo = std::min(x_lo, p.x);
-      x_hi = std::max(x_hi, p.x);
-      y_lo = std::min(y_lo, p.y);
-      y_hi = std::max(y_hi, p.y);
-    }
-    if (std::max(x_hi - x_lo, y_hi - y_lo) > std::numbers::sqrt2 * config_.max_footprint_m) return std::nullopt;
+  if (const Point2 e = axis_aligned_extent(points_); std::max(e.x, e.y) > std::numbers::sqrt2 * config_.max_footprint_m) {
+    return std::nullopt;
   }
   // 2.-4. Interior points out, Graham scan, rotating calipers.
   const std::vector<Point2> candidates = drop_interior_points(points_);

@@ -185,15 +185,9 @@ bool Detector::too_large(const lidar::PointCloud& cloud, const Cluster& cluster)
   }
   // Most clusters are small: no side of any enclosing rectangle exceeds the
   // diagonal of the axis-aligned one, so those need no hull.
-  double x_lo = split_points_[0].x, x_hi = x_lo, y_lo = split_points_[0].y, y_hi = y_lo;
-  for (const auto& p : split_points_) {
-    x_lo = std::min(x_lo, p.x);
-    x_hi = std::max(x_hi, p.x);
-    y_lo = std::min(y_lo, p.y);
-    y_hi = std::max(y_hi, p.y);
-  }
   const BoxFitConfig& b = config_.box;
-  if (std::hypot(x_hi - x_lo, y_hi - y_lo) <= std::min(b.car.max_width_m, b.truck.max_width_m)) return false;
+  const Point2 extent = axis_aligned_extent(split_points_);
+  if (std::hypot(extent.x, extent.y) <= std::min(b.car.max_width_m, b.truck.max_width_m)) return false;
   const auto& low = cloud.points[lowest];
   const double height = z_hi - std::min<double>(low.z_m, ground_segmenter_.ground_z_at(low.x_m, low.y_m));
   const auto rect = min_area_rectangle(convex_hull(drop_interior_points(split_points_)));

@@ -46,6 +46,9 @@ std::vector<Point2> convex_hull(std::span<const Point2> points);
 /// For a 2-point hull: the segment (width 0); for 1 point: a point; nullopt for none.
 std::optional<Rectangle> min_area_rectangle(std::span<const Point2> hull);
 
+/// Side lengths of the axis-aligned rectangle around `points` [m] (0, 0 for none).
+Point2 axis_aligned_extent(std::span<const Point2> points);
+
 /// The three-point heuristic: seen from `sensor`, the hull points of smallest
 /// and largest azimuth and the hull point nearest the sensor span the visible
 /// L; the leg supported by more of `points` (within `support_distance_m`)
