@@ -198,7 +198,8 @@ void print_counters(const detection::DetectionCounters& c) {
             << " too large for one object and split\n"
             << "boxes: " << c.boxes << " written, " << c.boxes_low_score << " low score, " << c.boxes_unknown_dropped
             << " unknown dropped, " << c.boxes_overlap_suppressed << " inside a larger box, " << c.boxes_seam_twins
-            << " seam twins, " << c.boxes_split_fragments << " pieces of split clusters dropped (too short for a car, or truck-sized)\n";
+            << " seam twins, " << c.boxes_split_fragments
+            << " pieces of split clusters dropped (too short for a car, or truck-sized)\n";
 }
 
 int run_detect(const DetectOptions& o) {
@@ -230,18 +231,27 @@ int run_detect(const DetectOptions& o) {
     std::filesystem::create_directories(o.out, ec);
     if (ec) throw IoError(std::filesystem::absolute(o.out).string() + ": cannot create the folder: " + ec.message());
     const auto files = input_is_folder ? cloud_files_in(input) : std::vector<std::filesystem::path>{input};
-    std::size_t frames = 0, boxes = 0;
+    std::size_t frames = 0, boxes = 0, skipped = 0;
     for (const auto& f : files) {
       if (o.max_frames > 0 && frames >= o.max_frames) break;
+      lidar::PointCloud cloud;
+      try {
+        cloud = read_cloud_file(f);
+      } catch (const IoError& e) {  // a bad frame is skipped (no CSV: an evaluation names it missing)
+        std::cerr << "skipped: " << e.what() << "\n";
+        ++skipped;
+        continue;
+      }
       BoxWriter writer((std::filesystem::path(o.out) / (f.stem().string() + ".csv")).string());
-      const auto cloud = read_cloud_file(f);
       writer.write(0, cloud.stamp_ns, detector.detect(cloud));
       writer.close();
       ++frames;
       boxes += writer.boxes();
     }
     print_counters(detector.totals());
-    std::cout << "wrote: " << boxes << " boxes of " << frames << " frames to " << o.out << " (one CSV per frame)\n";
+    std::cout << "wrote: " << boxes << " boxes of " << frames << " frames to " << o.out << " (one CSV per frame)";
+    if (skipped > 0) std::cout << "; " << skipped << " unreadable files skipped";
+    std::cout << "\n";
     return exit_code::kOk;
   }
 

@@ -93,9 +93,13 @@ TEST(DetectCli, WritesOneCsvPerCloudFileIntoAnOutputFolder) {
                                               detection::testing::vlp32c_pattern(), 1, nullptr, -90, 90);
   lidar_io::write_pcd_file(in / "000001.pcd", car, lidar::PcdEncoding::kBinary);
   lidar_io::write_pcd_file(in / "000002.pcd", empty, lidar::PcdEncoding::kBinary);
+  std::ofstream(in / "000003.bin") << "not 16-byte records";  // truncated: skipped, the others kept
   const CliRun r = run("--input " + in.string() + " --out " + out.string() + "/");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("wrote: 1 boxes of 2 frames"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1 unreadable files skipped"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("000003.bin"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out / "000003.csv"));
   ASSERT_EQ(rows_of(out / "000001.csv").size(), 2U);  // header + the car
   ASSERT_EQ(rows_of(out / "000002.csv").size(), 1U);  // header only: a frame without boxes still has its file
   EXPECT_EQ(rows_of(out / "000001.csv")[1][0], "0");
