@@ -6,6 +6,7 @@ cooptraj_add_unit_test(test_lidar_decode
 cooptraj_add_integration_test(test_lidar_io
   SOURCES test_lidar_sources.cpp test_lidar_golden.cpp
   LIBS cooptraj::lidar cooptraj::lidar_io)
+target_include_directories(test_lidar_io PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 set(_lidar ${PROJECT_SOURCE_DIR}/edge_agent/lib/lidar)
 cooptraj_add_fuzzer(fuzz_velodyne

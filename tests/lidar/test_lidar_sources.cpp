@@ -19,6 +19,7 @@
 #include "cooptraj/lidar_io/rosbag2_velodyne.hpp"
 #include "cooptraj/lidar_io/udp_packet_source.hpp"
 #include "lidar_test_support.hpp"
+#include "ros1_bag_writer.hpp"
 
 namespace cooptraj::lidar_io {
 namespace {
@@ -166,22 +167,8 @@ TEST(Rosbag2VelodyneReader, ThrowsNamingACorruptDatabase) {
 TEST(Rosbag1PointCloudReader, ReadsPointCloud2WrittenByPythonRosbag) {
   const auto dir = scratch_dir("rosbag1");
   const auto bag = dir / "clouds.bag";
-  const auto script = dir / "write_bag.py";
   // python3-rosbag without sensor_msgs: a hand-serialised PointCloud2 with the real type md5.
-  std::ofstream(script) << R"(import sys, struct, rosbag, genpy
-class RawBase:
-    _full_text = ''
-    _has_header = False
-    __slots__ = ['_body']
-    def serialize(self, buff):
-        buff.write(self._body)
-def Raw(t, md5, body):
-    cls = type(t.replace('/', '_'), (RawBase,), {'_type': t, '_md5sum': md5, '__slots__': []})
-    m = cls(); m._body = body
-    return m
-def s(text):
-    b = text.encode(); return struct.pack('<I', len(b)) + b
-def cloud(k):
+  const bool written = cooptraj::testing::write_ros1_bag_with_python(dir, bag, R"(def cloud(k):
     fields = [('x', 0, 7), ('y', 4, 7), ('z', 8, 7), ('intensity', 12, 7), ('ring', 16, 4), ('time', 18, 7)]
     data = b''.join(struct.pack('<ffffHf', i + k, -i, 0.5 * i, 10.0 * i, i, 0.001 * i) for i in range(4))
     body = struct.pack('<III', k, 1700000000 + k, 500000000) + s('lidar') + struct.pack('<II', 1, 4)
@@ -193,9 +180,8 @@ for k in range(3):
     bag.write('/points', cloud(k), genpy.Time(1700000000 + k, 500000000))
 bag.write('/other', Raw('std_msgs/String', '992ce8a1687cec8c8bd883ec73ca41d1', s('hello')), genpy.Time(1700000000))
 bag.close()
-)";
-  const std::string cmd = "/usr/bin/python3 " + script.string() + " " + bag.string() + " > " + (dir / "log.txt").string() + " 2>&1";
-  if (std::system(cmd.c_str()) != 0 || !std::filesystem::exists(bag)) {
+)");
+  if (!written) {
     GTEST_SKIP() << "python3-rosbag could not write a test bag (see " << (dir / "log.txt") << ")";
   }
   ASSERT_TRUE(is_rosbag1(bag));

@@ -3,3 +3,4 @@
 cooptraj_add_integration_test(test_ros1_bag
   SOURCES test_ros1_bag.cpp
   LIBS cooptraj::ros1)
+target_include_directories(test_ros1_bag PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

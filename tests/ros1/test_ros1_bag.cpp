@@ -10,6 +10,7 @@
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/ros1/bag.hpp"
+#include "ros1_bag_writer.hpp"
 
 namespace cooptraj::ros1 {
 namespace {
@@ -140,21 +141,7 @@ TEST(Ros1Bag, NotABagIsAnIoErrorNamingTheFile) {
 TEST(Ros1Bag, HandsOutPointCloud2BytesAndSkipsAMessageThatDoesNotDeserialise) {
   const fs::path dir = scratch_dir("written");
   const fs::path bag = dir / "mixed.bag";
-  const fs::path script = dir / "write_bag.py";
-  std::ofstream(script) << R"(import sys, struct, rosbag, genpy
-class RawBase:
-    _full_text = ''
-    _has_header = False
-    __slots__ = ['_body']
-    def serialize(self, buff):
-        buff.write(self._body)
-def Raw(t, md5, body):
-    cls = type(t.replace('/', '_'), (RawBase,), {'_type': t, '_md5sum': md5, '__slots__': []})
-    m = cls(); m._body = body
-    return m
-def s(text):
-    b = text.encode(); return struct.pack('<I', len(b)) + b
-def fix(k):
+  const bool written = cooptraj::testing::write_ros1_bag_with_python(dir, bag, R"(def fix(k):
     body = struct.pack('<III', k, 1700000000 + k, 250) + s('gps') + struct.pack('<bH', 2, 1)
     body += struct.pack('<ddd', 42.5, -71.25, 12.0) + struct.pack('<9d', *range(9)) + struct.pack('<B', 2)
     return Raw('sensor_msgs/NavSatFix', '2d3a8cd499b9b4a0249fb98fd05cfa48', body)
@@ -170,10 +157,8 @@ bag.write('/fix', bad, genpy.Time(1700000000, 100))
 bag.write('/points', Raw('sensor_msgs/PointCloud2', '1158d486dd51d683ce2f1be655c3c181', cloud), genpy.Time(1700000001, 0))
 bag.write('/fix', fix(2), genpy.Time(1700000002, 0))
 bag.close()
-)";
-  const std::string cmd =
-      "/usr/bin/python3 " + script.string() + " " + bag.string() + " > " + (dir / "log.txt").string() + " 2>&1";
-  if (std::system(cmd.c_str()) != 0 || !fs::exists(bag)) {
+)");
+  if (!written) {
     GTEST_SKIP() << "python3-rosbag could not write a test bag (see " << (dir / "log.txt") << ")";
   }
   BagReader reader(bag, BagQuery{{}, {MessageType::kNavSatFix, MessageType::kPointCloud2}});
