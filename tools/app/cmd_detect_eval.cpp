@@ -50,8 +50,10 @@ std::vector<T> read_file(const std::filesystem::path& path, Reader reader) {
   return std::move(rows).value();
 }
 
+/// A metric as JSON: null where it is undefined (a median of nothing).
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
 nlohmann::json to_json(const metrics::RangeBinMetrics& m) {
-  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   return {{"from_m", m.from_m},
           {"to_m", m.to_m},
           {"truth", m.truth},
@@ -172,7 +174,6 @@ std::vector<metrics::KittiDetectionFrame> load_kitti_frames(const DetectEvalOpti
 }
 
 nlohmann::json to_json(const metrics::KittiGroupMetrics& m) {
-  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   nlohmann::json j{{"name", m.name},
                    {"labels", m.labels},
                    {"ignored_labels", m.ignored_labels},
