@@ -15,6 +15,8 @@ PACKAGES=(
   # configuration, logging, CLI, formats
   libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libcli11-dev
   libpcap-dev libsqlite3-dev libpugixml-dev
+  # OpenDRIVE geoReference projections
+  libproj-dev
   # ROS 1 bag reading (rosbag_storage + sensor_msgs), and python3-rosbag for tests that write bags
   librosbag-storage-dev libsensor-msgs-dev python3-rosbag
   # fuzzing: clang with libFuzzer

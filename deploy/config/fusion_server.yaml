@@ -156,8 +156,10 @@ engine:
     # Track score = EMA of detection scores; weight of the newest, (0, 1].
     score_smoothing: 0.5
 world:
-  map: ""                   # Lanelet2 OSM map; "" = none (no lanelet / lane / Frenet columns, no off-road filter)
-  lenient: false            # load what is valid of a damaged map, listing the problems
+  map: ""                   # Lanelet2 OSM (.osm) or OpenDRIVE (.xodr) map; "" = none (no lanelet / lane / Frenet columns, no off-road filter)
+  lenient: false            # OSM: load what is valid of a damaged map, listing the problems
+  map_placement: auto       # OpenDRIVE: georeference (file's geoReference -> lat/lon -> map_frame) | origin (the file's x/y are map x/y) | auto (georeference when the file has one)
+  chord_tolerance: 0.02     # OpenDRIVE: largest distance of a lane border from its lanelet bound [m]
 output:
   directory: out            # folder of the tables; as the default it is relative to the working directory, written here to this file's folder
   tracks_csv: true          # tracks.csv: the paper's output table

@@ -17,7 +17,7 @@
 #include "cooptraj/engine/tick_schedule.hpp"
 #include "cooptraj/engine/world_model_road.hpp"
 #include "cooptraj/fusion/detection_table.hpp"
-#include "cooptraj/worldmodel/osm.hpp"
+#include "cooptraj/worldmodel/map_file.hpp"
 #include "tick_writer.hpp"
 
 namespace cooptraj::fusion {
@@ -42,8 +42,14 @@ void bind(config::Node& node, RunSection& s) {
 }
 
 void bind(config::Node& node, WorldSection& s) {
+  using worldmodel::opendrive::Placement;
   node.optional("map", s.map);
   node.optional("lenient", s.lenient);
+  node.optional("map_placement", s.placement,
+                config::EnumNames<Placement>{{"auto", Placement::kAuto},
+                                             {"georeference", Placement::kGeoReference},
+                                             {"origin", Placement::kOrigin}});
+  node.optional("chord_tolerance", s.chord_tolerance_m, config::Range<double>{0.001, 1.0});
 }
 
 namespace {
@@ -71,16 +77,14 @@ struct OutputItem {
 World load_world(const WorldSection& section, const geodesy::MapFrameConfig& frame, spdlog::logger& logger) {
   World world;
   if (section.map.empty()) return world;
-  const std::filesystem::path& path = section.map;
-  std::ifstream in(path);
-  if (!in) throw IoError("cannot open map '" + path.string() + "'");
-  worldmodel::OsmLoadOptions options;
+  worldmodel::MapFileOptions options;
   options.lenient = section.lenient;
   options.frame = frame;
-  options.source_name = path.string();
-  worldmodel::OsmLoadResult loaded = worldmodel::load_osm(in, options);
-  for (const auto& problem : loaded.problems) logger.warn("map: {}", problem.to_string(path.string()));
-  logger.info("map {}: {} lanelets", path.string(), loaded.map.lanelets.size());
+  options.placement = section.placement;
+  options.lanelets.chord_tolerance_m = section.chord_tolerance_m;
+  worldmodel::MapFile loaded = worldmodel::load_map_file(section.map, options);
+  for (const std::string& warning : loaded.warnings) logger.warn("map: {}", warning);
+  logger.info("{}", loaded.summary);
   world.model = std::make_unique<worldmodel::WorldModel>(std::move(loaded.map));
   world.road = std::make_unique<engine::WorldModelRoad>(*world.model);
   return world;

@@ -22,6 +22,7 @@
 #include "cooptraj/dds/dds.hpp"
 #include "cooptraj/engine/fusion_engine.hpp"
 #include "cooptraj/engine/world_model_road.hpp"
+#include "cooptraj/worldmodel/opendrive.hpp"
 #include "cooptraj/worldmodel/world_model.hpp"
 #include "cooptraj/fusion/agent_registry.hpp"
 #include "rotating_file.hpp"
@@ -53,8 +54,11 @@ struct RunSection {
 void bind(config::Node& node, RunSection& section);
 
 struct WorldSection {
-  std::filesystem::path map;  ///< Lanelet2 OSM map, relative to the config file; empty = none
-  bool lenient = false;       ///< load what is valid of a damaged map, listing the problems
+  std::filesystem::path map;  ///< Lanelet2 OSM (.osm) or OpenDRIVE (.xodr) map, relative to the config file; empty = none
+  bool lenient = false;       ///< load what is valid of a damaged OSM map, listing the problems
+  /// OpenDRIVE: how the file's plane is placed in the map frame (map_placement).
+  worldmodel::opendrive::Placement placement = worldmodel::opendrive::Placement::kAuto;
+  double chord_tolerance_m = 0.02;  ///< OpenDRIVE: max lane border deviation of the lanelet bounds [m]
 };
 void bind(config::Node& node, WorldSection& section);
 

@@ -19,7 +19,7 @@ constexpr HandedOverCommand kTools[] = {
     {"batch", "cooptraj-tools"},       {"compare", "cooptraj-tools"},
     {"postprocess", "cooptraj-tools"}, {"postprocess-eval", "cooptraj-tools"},
     {"eval", "cooptraj-tools"},        {"track-kitti", "cooptraj-tools"},
-    {"frenet", "cooptraj-tools"},
+    {"frenet", "cooptraj-tools"},      {"map", "cooptraj-tools"},
 };
 
 }  // namespace

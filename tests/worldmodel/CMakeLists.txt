@@ -8,5 +8,5 @@ cooptraj_add_unit_test(test_worldmodel
 # The `fusion_server frenet` subcommand, run in-process on files in a temp directory.
 cooptraj_add_unit_test(test_cmd_frenet
   SOURCES test_cmd_frenet.cpp ${PROJECT_SOURCE_DIR}/tools/app/cmd_frenet.cpp
-  LIBS cooptraj::worldmodel cooptraj::sim cooptraj::app CLI11::CLI11)
+  LIBS cooptraj::worldmodel cooptraj::map_file cooptraj::sim cooptraj::app CLI11::CLI11)
 target_include_directories(test_cmd_frenet PRIVATE ${PROJECT_SOURCE_DIR}/tools/app)

@@ -18,7 +18,7 @@
 
 #include "cooptraj/common/csv.hpp"
 #include "cooptraj/common/error.hpp"
-#include "cooptraj/worldmodel/osm.hpp"
+#include "cooptraj/worldmodel/map_file.hpp"
 #include "cooptraj/worldmodel/world_model.hpp"
 
 namespace cooptraj::fusion {
@@ -61,9 +61,8 @@ std::string fixed(double value) {
   return buffer;
 }
 
-wm::OsmLoadOptions load_options(const FrenetOptions& o) {
-  wm::OsmLoadOptions options;
-  options.source_name = o.map_path;
+wm::MapFileOptions load_options(const FrenetOptions& o) {
+  wm::MapFileOptions options;
   options.lenient = o.lenient;
   if (o.coordinates == "latlon") {
     options.coordinates = wm::OsmCoordinates::kLatLon;
@@ -93,17 +92,15 @@ wm::OsmLoadOptions load_options(const FrenetOptions& o) {
 
 int run_frenet(const FrenetOptions& o) {
   const auto started = std::chrono::steady_clock::now();
-  std::ifstream map_file(o.map_path, std::ios::binary);
-  if (!map_file) throw IoError("cannot open map '" + o.map_path + "'");
-  const wm::OsmLoadResult loaded = wm::load_osm(map_file, load_options(o));
-  for (const wm::MapProblem& p : loaded.problems) std::cerr << "warning: " << p.to_string(o.map_path) << '\n';
+  const wm::MapFile loaded = wm::load_map_file(o.map_path, load_options(o));
+  for (const std::string& w : loaded.warnings) std::cerr << "warning: " << w << '\n';
   wm::WorldModelConfig config;
   config.on_road_margin_m = o.margin_m;
   const wm::WorldModel model(loaded.map, config);
   const auto loaded_at = std::chrono::steady_clock::now();
   if (o.latlon && !model.map().frame) {
     throw ConfigError("--latlon: map '" + o.map_path +
-                      "' has local coordinates without a grid square; give --origin-lat/--origin-lon");
+                      "' has local coordinates without a grid square or geoReference; give --origin-lat/--origin-lon");
   }
 
   std::ifstream in(o.points_path);
@@ -181,8 +178,8 @@ int run_frenet(const FrenetOptions& o) {
   if (!out) throw IoError("writing '" + o.out_path + "' failed");
   const auto done = std::chrono::steady_clock::now();
   const auto ms = [](auto d) { return std::chrono::duration<double, std::milli>(d).count(); };
-  std::cerr << "frenet: map " << o.map_path << ": " << model.map().lanelets.size() << " lanelets ("
-            << loaded.problems.size() << " problems) in " << ms(loaded_at - started) << " ms; " << rows << " rows, "
+  std::cerr << "frenet: " << loaded.summary << " (" << loaded.warnings.size() << " warnings) in "
+            << ms(loaded_at - started) << " ms; " << rows << " rows, "
             << written << " written, " << skipped << " skipped, " << on_road << " on road, " << ms(done - loaded_at)
             << " ms\n";
   return exit_code::kOk;
@@ -192,9 +189,9 @@ int run_frenet(const FrenetOptions& o) {
 
 app::SubcommandAction add_frenet_command(CLI::App& parent) {
   CLI::App* cmd = parent.add_subcommand(
-      "frenet", "lanelet, lane, Frenet s/d and on-road flag for a CSV of points on a Lanelet2 map");
+      "frenet", "lanelet, lane, Frenet s/d and on-road flag for a CSV of points on a Lanelet2 or OpenDRIVE map");
   auto o = std::make_shared<FrenetOptions>();
-  cmd->add_option("--map", o->map_path, "Lanelet2 OSM map")->required();
+  cmd->add_option("--map", o->map_path, "Lanelet2 OSM map (.osm) or OpenDRIVE map (.xodr)")->required();
   cmd->add_option("--points", o->points_path, "input CSV with a header: x,y[,heading] or lat,lon[,heading], or a table in the paper's format "
                   "(pos_x_sv_m, pos_y_sv_m, heading_sv_m)")
       ->required();
@@ -206,7 +203,7 @@ app::SubcommandAction add_frenet_command(CLI::App& parent) {
   cmd->add_option("--origin-alt", o->origin_alt_m, "map frame origin altitude [m] (default 0)");
   cmd->add_option("--frame", o->frame_kind, "map frame kind with --origin-*: utm (default) or local_enu");
   cmd->add_option("--utm-zone", o->utm_zone, "force a UTM zone (0 = the origin's standard zone)");
-  cmd->add_option("--coordinates", o->coordinates, "node coordinates: auto (default), latlon or local");
+  cmd->add_option("--coordinates", o->coordinates, "OSM node coordinates: auto (default), latlon or local");
   cmd->add_option("--margin", o->margin_m, "on-road margin outside the lanelets [m] (default 0.5)");
   cmd->add_flag("--lenient", o->lenient, "load a malformed map: report its problems and use the rest");
   return [o]() { return run_frenet(*o); };

@@ -6,7 +6,8 @@
 //   postprocess-eval   post-processing against a synthetic ground truth
 //   eval               tracks against ground truth (CLEAR MOT, HOTA, RMSE; KITTI)
 //   track-kitti        the tracker on KITTI tracking detections
-//   frenet             lanelet, lane and Frenet coordinates of points on a Lanelet2 map
+//   frenet             lanelet, lane and Frenet coordinates of points on a Lanelet2 or OpenDRIVE map
+//   map convert        OpenDRIVE (.xodr) -> Lanelet2 OSM
 //   detect-eval        `edge_agent detect` output against a cooptraj-sim drive's truth
 
 #include "cmd_batch.hpp"
@@ -14,6 +15,7 @@
 #include "cmd_detect_eval.hpp"
 #include "cmd_eval.hpp"
 #include "cmd_frenet.hpp"
+#include "cmd_map.hpp"
 #include "cmd_postprocess.hpp"
 #include "cmd_postprocess_eval.hpp"
 #include "cmd_track_kitti.hpp"
@@ -32,6 +34,7 @@ constexpr SubcommandFactory kSubcommands[] = {
     cooptraj::fusion::add_eval_command,
     cooptraj::fusion::add_track_kitti_command,
     cooptraj::fusion::add_frenet_command,
+    cooptraj::fusion::add_map_command,
     cooptraj::edge::add_detect_eval_command,
 };
 

@@ -1,10 +1,9 @@
 #include "road_frame_loader.hpp"
 
 #include <cmath>
-#include <fstream>
 
 #include "cooptraj/common/error.hpp"
-#include "cooptraj/worldmodel/osm.hpp"
+#include "cooptraj/worldmodel/map_file.hpp"
 #include "cooptraj/worldmodel/world_model.hpp"
 
 namespace cooptraj::fusion {
@@ -35,14 +34,11 @@ class WorldModelRoadFrame final : public postprocess::RoadFrame {
 
 }  // namespace
 
-std::unique_ptr<postprocess::RoadFrame> load_road_frame(const std::filesystem::path& osm,
+std::unique_ptr<postprocess::RoadFrame> load_road_frame(const std::filesystem::path& map,
                                                         const std::optional<geodesy::MapFrameConfig>& frame) {
-  std::ifstream in(osm);
-  if (!in) throw IoError("cannot open map '" + osm.string() + "'");
-  worldmodel::OsmLoadOptions options;
-  options.source_name = osm.string();
+  worldmodel::MapFileOptions options;
   options.frame = frame;
-  worldmodel::OsmLoadResult loaded = worldmodel::load_osm(in, options);
+  worldmodel::MapFile loaded = worldmodel::load_map_file(map, options);
   return std::make_unique<WorldModelRoadFrame>(worldmodel::WorldModel(std::move(loaded.map)));
 }
 

@@ -12,11 +12,11 @@
 
 namespace cooptraj::fusion {
 
-/// Loads the Lanelet2 map `osm` into `frame` (the map frame the table was
+/// Loads the map (Lanelet2 .osm or OpenDRIVE .xodr) into `frame` (the map frame the table was
 /// written in; nullopt = the map's own frame) and returns its road frame (map
 /// frame -> Frenet, lanelet, lane). Throws cooptraj::Error subclasses naming
 /// the file when it cannot be read, parsed or projected.
-std::unique_ptr<postprocess::RoadFrame> load_road_frame(const std::filesystem::path& osm,
+std::unique_ptr<postprocess::RoadFrame> load_road_frame(const std::filesystem::path& map,
                                                         const std::optional<geodesy::MapFrameConfig>& frame = {});
 
 }  // namespace cooptraj::fusion

@@ -14,6 +14,7 @@
 #include <unordered_set>
 
 #include "cooptraj/worldmodel/osm.hpp"
+#include "xml_numbers.hpp"
 
 namespace cooptraj::worldmodel {
 
@@ -27,35 +28,10 @@ std::string MapProblem::to_string(std::string_view source_name) const {
 
 namespace {
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\n' || s.front() == '\r')) {
-    s.remove_prefix(1);
-  }
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\n' || s.back() == '\r')) {
-    s.remove_suffix(1);
-  }
-  return s;
-}
+using detail::parse_number;
+using detail::trim;
 
-std::optional<Id> parse_id(std::string_view text) {
-  text = trim(text);
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-  Id value = 0;
-  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || ptr != text.data() + text.size() || text.empty()) return std::nullopt;
-  return value;
-}
-
-std::optional<double> parse_number(std::string_view text) {
-  text = trim(text);
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
-  double value = 0;
-  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || ptr != text.data() + text.size() || text.empty() || !std::isfinite(value)) {
-    return std::nullopt;
-  }
-  return value;
-}
+std::optional<Id> parse_id(std::string_view text) { return detail::parse_integer<Id>(text); }
 
 /// SW corner of an MGRS 100 km grid square, in UTM.
 struct GridSquare {
@@ -67,11 +43,7 @@ struct GridSquare {
 
 class Reader {
  public:
-  Reader(std::string_view text, const OsmLoadOptions& options) : text_(text), options_(options) {
-    for (std::size_t i = 0; i < text.size(); ++i) {
-      if (text[i] == '\n') newlines_.push_back(i);
-    }
-  }
+  Reader(std::string_view text, const OsmLoadOptions& options) : text_(text), options_(options), lines_(text) {}
 
   OsmLoadResult run() {
     pugi::xml_document doc;
@@ -92,13 +64,7 @@ class Reader {
   }
 
  private:
-  std::size_t line_of(std::ptrdiff_t offset) const {
-    if (offset < 0) return 0;
-    return static_cast<std::size_t>(std::upper_bound(newlines_.begin(), newlines_.end(),
-                                                     static_cast<std::size_t>(offset)) -
-                                    newlines_.begin()) +
-           1;
-  }
+  std::size_t line_of(std::ptrdiff_t offset) const { return lines_.line_of(offset); }
 
   /// Records a problem; throws in strict mode.
   void problem(const pugi::xml_node& node, const char* element, Id id, const std::string& message) {
@@ -523,7 +489,7 @@ class Reader {
 
   std::string_view text_;
   const OsmLoadOptions& options_;
-  std::vector<std::size_t> newlines_;
+  detail::LineTable lines_;
   OsmLoadResult result_;
   std::unordered_map<Id, std::size_t> point_by_id_;
   std::unordered_map<Id, std::size_t> way_by_id_;

@@ -1,0 +1,157 @@
+// Analytic OpenDRIVE geometry: reference lines, lane borders, surface points,
+// and the lane type -> Lanelet2 subtype table.
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "cooptraj/worldmodel/opendrive.hpp"
+
+namespace cooptraj::worldmodel::opendrive {
+
+namespace {
+
+// 5-point Gauss-Legendre nodes and weights on [-1, 1]: exact for degree 9.
+constexpr std::array<double, 5> kGaussNodes = {-0.9061798459386640, -0.5384693101056831, 0.0,
+                                               0.5384693101056831, 0.9061798459386640};
+constexpr std::array<double, 5> kGaussWeights = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
+                                                 0.4786286704993665, 0.2369268850561891};
+
+/// Integral of f over [a, b], composite 5-point Gauss-Legendre on pieces of at most `piece` length.
+template <typename F>
+double integrate(F&& f, double a, double b, double piece) {
+  if (!(b > a)) return 0.0;
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a) / piece)));
+  const double h = (b - a) / n;
+  double sum = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double mid = a + (i + 0.5) * h;
+    for (std::size_t k = 0; k < kGaussNodes.size(); ++k) sum += kGaussWeights[k] * f(mid + 0.5 * h * kGaussNodes[k]);
+  }
+  return 0.5 * h * sum;
+}
+
+/// Local (u, v) and local heading of a geometry at ds, before the rotation by hdg.
+struct Local {
+  double u = 0, v = 0, heading = 0;
+};
+
+Local spiral(const Geometry& g, double ds) {
+  const double k0 = g.curv_start;
+  const double rate = g.length > 0 ? (g.curv_end - g.curv_start) / g.length : 0.0;
+  const auto theta = [&](double u) { return u * (k0 + 0.5 * rate * u); };
+  // Pieces of 1 m and 5 nodes each: the heading changes by at most |k| per metre,
+  // so the integrand is smooth on each piece and the error stays far below 1 um.
+  return Local{integrate([&](double u) { return std::cos(theta(u)); }, 0.0, ds, 1.0),
+               integrate([&](double u) { return std::sin(theta(u)); }, 0.0, ds, 1.0), theta(ds)};
+}
+
+Local poly3(const Geometry& g, double ds) {
+  const auto slope = [&](double u) { return g.b + u * (2 * g.c + 3 * g.d * u); };
+  const auto speed = [&](double u) { return std::sqrt(1.0 + slope(u) * slope(u)); };
+  // s is arc length along the curve: solve arc(u) = ds by Newton from u = ds.
+  double u = ds;
+  for (int iteration = 0; iteration < 30; ++iteration) {
+    const double error = integrate(speed, 0.0, u, 1.0) - ds;
+    u -= error / speed(u);
+    if (std::abs(error) < 1e-9) break;
+  }
+  const double v = g.a + u * (g.b + u * (g.c + u * g.d));
+  return Local{u, v, std::atan(slope(u))};
+}
+
+Local param_poly3(const Geometry& g, double ds) {
+  const double p = g.normalized ? (g.length > 0 ? ds / g.length : 0.0) : ds;
+  const double u = g.au + p * (g.bu + p * (g.cu + p * g.du));
+  const double v = g.av + p * (g.bv + p * (g.cv + p * g.dv));
+  const double du = g.bu + p * (2 * g.cu + 3 * g.du * p);
+  const double dv = g.bv + p * (2 * g.cv + 3 * g.dv * p);
+  return Local{u, v, (du == 0 && dv == 0) ? 0.0 : std::atan2(dv, du)};
+}
+
+ReferencePoint evaluate(const Geometry& g, double ds) {
+  switch (g.kind) {
+    case Geometry::Kind::kLine:
+      return {g.x + ds * std::cos(g.hdg), g.y + ds * std::sin(g.hdg), g.hdg};
+    case Geometry::Kind::kArc: {
+      const double k = g.curvature;
+      const double heading = g.hdg + k * ds;
+      if (std::abs(k * ds) < 1e-12) return {g.x + ds * std::cos(g.hdg), g.y + ds * std::sin(g.hdg), heading};
+      return {g.x + (std::sin(heading) - std::sin(g.hdg)) / k, g.y - (std::cos(heading) - std::cos(g.hdg)) / k,
+              heading};
+    }
+    case Geometry::Kind::kSpiral:
+    case Geometry::Kind::kPoly3:
+    case Geometry::Kind::kParamPoly3: {
+      const Local l = g.kind == Geometry::Kind::kSpiral ? spiral(g, ds)
+                      : g.kind == Geometry::Kind::kPoly3 ? poly3(g, ds)
+                                                         : param_poly3(g, ds);
+      const double c = std::cos(g.hdg);
+      const double s = std::sin(g.hdg);
+      return {g.x + c * l.u - s * l.v, g.y + s * l.u + c * l.v, g.hdg + l.heading};
+    }
+  }
+  return {g.x, g.y, g.hdg};
+}
+
+}  // namespace
+
+ReferencePoint reference_point(const Road& road, double s) {
+  s = std::clamp(s, 0.0, std::max(road.length, 0.0));
+  const std::vector<Geometry>& records = road.plan_view;
+  if (records.empty()) return {};
+  auto it = std::upper_bound(records.begin(), records.end(), s,
+                             [](double value, const Geometry& g) { return value < g.s; });
+  if (it != records.begin()) --it;
+  return evaluate(*it, std::max(0.0, s - it->s));
+}
+
+double border_t(const Road& road, std::size_t section, int lane_id, double s) {
+  const LaneSection& ls = road.sections.at(section);
+  double t = piecewise_value(road.lane_offset, s);
+  if (lane_id == 0) return t;
+  const std::vector<Lane>& side = lane_id > 0 ? ls.left : ls.right;
+  const double sign = lane_id > 0 ? 1.0 : -1.0;
+  const std::size_t count = static_cast<std::size_t>(std::abs(lane_id));
+  if (count > side.size()) {
+    throw std::out_of_range("road " + road.id + " section " + std::to_string(section) + " has no lane " +
+                            std::to_string(lane_id));
+  }
+  for (std::size_t k = 0; k < count; ++k) {
+    const Lane& lane = side[k];
+    if (!lane.width.empty()) {
+      t += sign * piecewise_value(lane.width, s);
+    } else if (!lane.border.empty()) {
+      t = piecewise_value(lane.border, s);
+    }
+  }
+  return t;
+}
+
+Eigen::Vector3d surface_point(const Road& road, double s, double t) {
+  const ReferencePoint ref = reference_point(road, s);
+  const double roll = piecewise_value(road.superelevation, s);
+  const double lateral = t * std::cos(roll);
+  return {ref.x - lateral * std::sin(ref.heading), ref.y + lateral * std::cos(ref.heading),
+          piecewise_value(road.elevation, s) + t * std::sin(roll)};
+}
+
+std::string lanelet_subtype(std::string_view lane_type, std::string_view road_type) {
+  std::string type(lane_type);
+  std::transform(type.begin(), type.end(), type.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (type == "driving" || type == "entry" || type == "onramp" || type == "connectingramp" || type == "sliplane" ||
+      type == "bidirectional" || type == "mwyentry") {
+    return road_type == "motorway" ? "highway" : "road";
+  }
+  if (type == "exit" || type == "offramp" || type == "mwyexit") return "exit";
+  if (type == "bus") return "bus_lane";
+  if (type == "biking") return "bicycle_lane";
+  if (type == "sidewalk" || type == "walking") return "walkway";
+  if (type == "crosswalk") return "crosswalk";
+  return type.empty() ? std::string("none") : type;
+}
+
+}  // namespace cooptraj::worldmodel::opendrive

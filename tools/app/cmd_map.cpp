@@ -1,0 +1,105 @@
+// `fusion_server map convert`: OpenDRIVE (or Lanelet2) -> Lanelet2 OSM (see cmd_map.hpp).
+
+#include "cmd_map.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "cooptraj/common/error.hpp"
+#include "cooptraj/worldmodel/map_file.hpp"
+#include "cooptraj/worldmodel/osm.hpp"
+
+namespace cooptraj::fusion {
+
+namespace {
+
+namespace wm = cooptraj::worldmodel;
+
+struct ConvertOptions {
+  std::string in_path;
+  std::string out_path;
+  std::optional<double> origin_lat_deg;
+  std::optional<double> origin_lon_deg;
+  double origin_alt_m = 0;
+  std::string frame_kind = "local_enu";
+  double chord_tolerance_m = wm::opendrive::LaneletBuildOptions{}.chord_tolerance_m;
+  double link_tolerance_m = wm::opendrive::LaneletBuildOptions{}.link_tolerance_m;
+  bool local_xy = false;
+};
+
+int run_convert(const ConvertOptions& o) {
+  if (o.origin_lat_deg.has_value() != o.origin_lon_deg.has_value()) {
+    throw ConfigError("--origin-lat and --origin-lon go together");
+  }
+  if (!(o.chord_tolerance_m > 0) || !(o.link_tolerance_m >= 0)) {
+    throw ConfigError("--chord-tolerance must be > 0 and --link-tolerance >= 0");
+  }
+  wm::MapFileOptions options;
+  options.lanelets.chord_tolerance_m = o.chord_tolerance_m;
+  options.lanelets.link_tolerance_m = o.link_tolerance_m;
+  if (o.origin_lat_deg) {
+    geodesy::MapFrameConfig frame;
+    if (o.frame_kind == "local_enu") {
+      frame.kind = geodesy::MapFrameConfig::Kind::kLocalEnu;
+    } else if (o.frame_kind == "utm") {
+      frame.kind = geodesy::MapFrameConfig::Kind::kUtm;
+    } else {
+      throw ConfigError("--frame must be local_enu or utm, not '" + o.frame_kind + "'");
+    }
+    frame.origin = {*o.origin_lat_deg, *o.origin_lon_deg, o.origin_alt_m};
+    options.frame = frame;
+    options.placement = wm::opendrive::Placement::kOrigin;
+  } else {
+    options.enu_at_geo_reference = true;
+  }
+  const wm::MapFile loaded = wm::load_map_file(o.in_path, options);
+  for (const std::string& w : loaded.warnings) std::cerr << "warning: " << w << '\n';
+  if (!loaded.map.frame) {
+    throw ConfigError("map '" + o.in_path + "' has no geographic frame; give --origin-lat/--origin-lon");
+  }
+
+  const std::filesystem::path out_path(o.out_path);
+  const std::filesystem::path temporary = out_path.string() + ".partial";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) throw IoError("cannot write '" + temporary.string() + "'");
+    wm::OsmWriteOptions write;
+    write.write_local_xy = o.local_xy;
+    wm::write_osm(loaded.map, out, *loaded.map.frame, write);
+    out.flush();
+    if (!out) throw IoError("writing '" + temporary.string() + "' failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(temporary, out_path, ec);
+  if (ec) throw IoError("cannot rename '" + temporary.string() + "' to '" + out_path.string() + "': " + ec.message());
+  std::cerr << "map convert: " << loaded.summary << " -> " << out_path.string() << '\n';
+  return exit_code::kOk;
+}
+
+}  // namespace
+
+app::SubcommandAction add_map_command(CLI::App& parent) {
+  CLI::App* map = parent.add_subcommand("map", "map tools: convert OpenDRIVE to Lanelet2 OSM");
+  map->require_subcommand(1);
+  CLI::App* cmd = map->add_subcommand("convert", "write a map (OpenDRIVE .xodr or Lanelet2 .osm) as Lanelet2 OSM");
+  auto o = std::make_shared<ConvertOptions>();
+  cmd->add_option("--in", o->in_path, "input map: OpenDRIVE (.xodr) or Lanelet2 OSM")->required();
+  cmd->add_option("--out", o->out_path, "output Lanelet2 OSM")->required();
+  cmd->add_option("--origin-lat", o->origin_lat_deg,
+                  "latitude of the map's x/y origin [deg] (default: place by the file's geoReference)");
+  cmd->add_option("--origin-lon", o->origin_lon_deg, "longitude of the map's x/y origin [deg]");
+  cmd->add_option("--origin-alt", o->origin_alt_m, "altitude of the origin [m] (default 0)");
+  cmd->add_option("--frame", o->frame_kind, "plane at the origin: local_enu (default) or utm");
+  cmd->add_option("--chord-tolerance", o->chord_tolerance_m,
+                  "largest distance of a lane border from its lanelet bound [m] (default 0.02)");
+  cmd->add_option("--link-tolerance", o->link_tolerance_m,
+                  "linked lane ends further apart stay unconnected [m] (default 0.1)");
+  cmd->add_flag("--local-xy", o->local_xy, "also write local_x/local_y tags (the map coordinates)");
+  return [o]() { return run_convert(*o); };
+}
+
+}  // namespace cooptraj::fusion
