@@ -28,7 +28,7 @@ namespace {
 
 constexpr std::size_t kMaxListedWarnings = 50;
 /// Longest first split of a border before the chord test [m]: the test looks
-/// at three interior points, so a long interval could hide a wiggle.
+/// at five interior points, so a long interval could hide a wiggle.
 constexpr double kMaxInitialPieceM = 25.0;
 /// Shortest interval the chord test still splits [m].
 constexpr double kMinPieceM = 1e-3;
@@ -153,7 +153,9 @@ class Builder {
       const double m = 0.5 * (a + b);
       const Eigen::Vector3d pm = at(m);
       double worst = distance_to_segment(pm, pa, pb);
-      for (const double f : {0.25, 0.75}) worst = std::max(worst, distance_to_segment(at(a + f * (b - a)), pa, pb));
+      for (const double f : {1.0 / 6, 2.0 / 6, 4.0 / 6, 5.0 / 6}) {
+        worst = std::max(worst, distance_to_segment(at(a + f * (b - a)), pa, pb));
+      }
       if (worst > options_.chord_tolerance_m) {
         refine(road, k, lane, a, pa, m, pm, out, depth + 1);
         refine(road, k, lane, m, pm, b, pb, out, depth + 1);
@@ -478,6 +480,25 @@ class Builder {
       }
       return point_of_slot[root];
     };
+    // Lanelet2 OSM has no flag for a bound run backwards: a lanelet whose two
+    // ways point the same way runs along them. So a border only lanelets against
+    // s use is written against s; one shared by both directions stays along s.
+    std::vector<bool> along_s(planned_.size());
+    std::vector<int> along_users(borders_.size(), 0), against_users(borders_.size(), 0);
+    for (std::size_t i = 0; i < planned_.size(); ++i) {
+      const PlannedLanelet& p = planned_[i];
+      const Road& road = doc_.roads[p.road];
+      // Right lanes drive along s in right-hand traffic, left lanes against it.
+      bool along = (p.lane < 0) != road.left_hand_traffic;
+      if (road.sections[p.section].lane(p.lane)->reversed) along = !along;
+      along_s[i] = along;
+      for (const int border : {p.lane, inner_of(p.lane)}) {
+        ++(along ? along_users : against_users)[border_index_.at(std::tuple(p.road, p.section, border))];
+      }
+    }
+    std::vector<bool> reversed(borders_.size());
+    for (std::size_t i = 0; i < borders_.size(); ++i) reversed[i] = along_users[i] == 0 && against_users[i] > 0;
+
     std::vector<std::size_t> line_of_border(borders_.size());
     for (std::size_t i = 0; i < borders_.size(); ++i) {
       Border& b = borders_[i];
@@ -491,6 +512,7 @@ class Builder {
         map_.points.push_back(MapPoint{kInvalidId, b.points[p].x(), b.points[p].y(), b.points[p].z(), {}});
       }
       line.points.push_back(point_for_slot(b.last_slot));
+      if (reversed[i]) std::reverse(line.points.begin(), line.points.end());
       line.attributes = mark_attributes(dominant_mark(*section.lane(b.lane), section), b.lane);
       line.attributes.push_back({"opendrive:road", road.id});
       line.attributes.push_back({"opendrive:section", std::to_string(b.section)});
@@ -501,22 +523,24 @@ class Builder {
     for (MapPoint& p : map_.points) p.id = next_id++;
 
     Id lanelet_id = 1;
-    for (const PlannedLanelet& p : planned_) {
+    for (std::size_t i = 0; i < planned_.size(); ++i) {
+      const PlannedLanelet& p = planned_[i];
       const Road& road = doc_.roads[p.road];
       const LaneSection& section = road.sections[p.section];
       const Lane& lane = *section.lane(p.lane);
-      const std::size_t inner = line_of_border[border_index_.at(std::tuple(p.road, p.section, inner_of(p.lane)))];
-      const std::size_t outer = line_of_border[border_index_.at(std::tuple(p.road, p.section, p.lane))];
-      // Right lanes drive along s in right-hand traffic, left lanes against it.
-      bool along_s = (p.lane < 0) != road.left_hand_traffic;
-      if (lane.reversed) along_s = !along_s;
+      const std::size_t inner = border_index_.at(std::tuple(p.road, p.section, inner_of(p.lane)));
+      const std::size_t outer = border_index_.at(std::tuple(p.road, p.section, p.lane));
       const std::size_t larger_t = p.lane < 0 ? inner : outer;  // the border further left looking along s
       const std::size_t smaller_t = p.lane < 0 ? outer : inner;
+      const std::size_t left = along_s[i] ? larger_t : smaller_t;
+      const std::size_t right = along_s[i] ? smaller_t : larger_t;
       Lanelet l;
       l.id = lanelet_id++;
-      l.left = along_s ? larger_t : smaller_t;
-      l.right = along_s ? smaller_t : larger_t;
-      l.left_inverted = l.right_inverted = !along_s;
+      l.left = line_of_border[left];
+      l.right = line_of_border[right];
+      // A bound is inverted when its way runs against the lanelet.
+      l.left_inverted = along_s[i] == reversed[left];
+      l.right_inverted = along_s[i] == reversed[right];
       const std::string road_type = road_type_at(road, section.s);
       l.attributes.push_back({"type", "lanelet"});
       l.attributes.push_back({"subtype", lanelet_subtype(lane.type, road_type)});

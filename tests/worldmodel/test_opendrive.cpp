@@ -1,0 +1,511 @@
+// OpenDRIVE maps against an independent evaluation of the .xodr formulas
+// (xodr_reference.hpp, written apart from the reader): lane borders within the
+// chord tolerance, every declared lane link a lanelet successor, lane counts,
+// lane queries on sampled points, the OSM conversion, and malformed files.
+// The real maps are ../shared/data/maps/opendrive/*.xodr (skipped visibly when absent).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cooptraj/common/error.hpp"
+#include "cooptraj/worldmodel/map_file.hpp"
+#include "cooptraj/worldmodel/opendrive.hpp"
+#include "cooptraj/worldmodel/osm.hpp"
+#include "cooptraj/worldmodel/world_model.hpp"
+#include "test_fixtures.hpp"
+#include "xodr_reference.hpp"
+
+namespace cooptraj::worldmodel {
+namespace {
+
+namespace odr = opendrive;
+namespace ref = cooptraj::test::xodr;
+
+const std::vector<std::string> kMaps = {
+    "carla_Town01", "e6mini",     "fabriksgatan",       "highway_example_with_merge_and_split",
+    "jolengatan",   "soderleden", "straight_500m_signs"};
+
+std::string map_path(const std::string& name) {
+  return std::string(COOPTRAJ_SHARED_DATA_DIR) + "/maps/opendrive/" + name + ".xodr";
+}
+
+/// Where a lanelet or line string came from (its opendrive:* tags).
+struct Origin {
+  std::string road;
+  std::size_t section = 0;
+  int lane = 0;
+};
+
+Origin origin_of(const AttributeList& attributes, const char* lane_key) {
+  Origin o;
+  o.road = attribute_or(attributes, "opendrive:road", "");
+  o.section = static_cast<std::size_t>(std::stoul(attribute_or(attributes, "opendrive:section", "0")));
+  o.lane = std::stoi(attribute_or(attributes, lane_key, "0"));
+  return o;
+}
+
+double distance_to_polyline(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& line) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    const Eigen::Vector2d ab = line[i + 1] - line[i];
+    const double len2 = ab.squaredNorm();
+    const double u = len2 > 0 ? std::clamp((p - line[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (line[i] + u * ab - p).norm());
+  }
+  if (line.size() == 1) best = (line[0] - p).norm();
+  return best;
+}
+
+std::vector<Eigen::Vector2d> polyline(const LaneletMap& map, const LineString& line) {
+  std::vector<Eigen::Vector2d> out;
+  for (const std::size_t i : line.points) out.emplace_back(map.points[i].x_m, map.points[i].y_m);
+  return out;
+}
+
+/// The analytic border sampled every `step` metres (and at both ends).
+std::vector<Eigen::Vector2d> analytic_border(const ref::RefMap& m, const Origin& o, double step) {
+  const ref::RefSection& section = m.road(o.road).sections.at(o.section);
+  std::vector<Eigen::Vector2d> out;
+  const int n = std::max(1, static_cast<int>(std::ceil((section.s1 - section.s0) / step)));
+  for (int i = 0; i <= n; ++i) {
+    const double s = section.s0 + (section.s1 - section.s0) * i / n;
+    out.push_back(m.surface(o.road, s, m.border_t(o.road, o.section, o.lane, s)).head<2>());
+  }
+  return out;
+}
+
+/// Lanelets a and b share the two points of one end each (in any order): their
+/// ends are joined. (Driving directions need not agree: CARLA's junction
+/// sidewalks run against the sidewalks they continue.)
+bool ends_joined(const LaneletMap& map, std::size_t a, std::size_t b) {
+  const auto ends = [&](std::size_t i) {
+    const Lanelet& l = map.lanelets[i];
+    const auto point = [&](std::size_t line, bool inverted, bool end) {
+      const auto& p = map.line_strings[line].points;
+      return (end != inverted) ? p.back() : p.front();
+    };
+    return std::array<std::set<std::size_t>, 2>{
+        std::set<std::size_t>{point(l.left, l.left_inverted, false), point(l.right, l.right_inverted, false)},
+        std::set<std::size_t>{point(l.left, l.left_inverted, true), point(l.right, l.right_inverted, true)}};
+  };
+  const auto x = ends(a);
+  const auto y = ends(b);
+  return x[0] == y[0] || x[0] == y[1] || x[1] == y[0] || x[1] == y[1];
+}
+
+bool vehicle_lane(const std::string& type) {
+  return odr::lanelet_subtype(type, "") == "road" || odr::lanelet_subtype(type, "") == "exit";
+}
+
+class RealOpenDrive : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    text_ = testing::read_shared("maps/opendrive/" + GetParam() + ".xodr");
+    if (text_.empty()) GTEST_SKIP() << "shared data absent: " << map_path(GetParam());
+    reference_ = ref::RefMap::load(map_path(GetParam()));
+    odr::LoadOptions options;
+    options.source_name = GetParam();
+    loaded_ = odr::load_opendrive(text_, options);
+    for (std::size_t i = 0; i < loaded_.map.lanelets.size(); ++i) {
+      const Origin o = origin_of(loaded_.map.lanelets[i].attributes, "opendrive:lane");
+      lanelet_of_[{o.road, o.section, o.lane}] = i;
+    }
+  }
+
+  std::string text_;
+  ref::RefMap reference_;
+  odr::LoadResult loaded_;
+  std::map<std::tuple<std::string, std::size_t, int>, std::size_t> lanelet_of_;
+};
+
+TEST_P(RealOpenDrive, LaneBordersLieWithinTheChordToleranceOfTheAnalyticGeometry) {
+  const double tolerance = odr::LaneletBuildOptions{}.chord_tolerance_m + 1e-3;  // + joined ends (< 1 mm here)
+  double worst_sample = 0, worst_vertex = 0;
+  std::size_t borders = 0, vertices = 0;
+  for (const LineString& line : loaded_.map.line_strings) {
+    const Origin o = origin_of(line.attributes, "opendrive:border");
+    const std::vector<Eigen::Vector2d> bound = polyline(loaded_.map, line);
+    const std::vector<Eigen::Vector2d> fine = analytic_border(reference_, o, 0.01);
+    // Every analytic sample close to the bound, and every bound vertex on the curve.
+    for (const Eigen::Vector2d& p : analytic_border(reference_, o, 0.25)) {
+      worst_sample = std::max(worst_sample, distance_to_polyline(p, bound));
+    }
+    for (const Eigen::Vector2d& v : bound) worst_vertex = std::max(worst_vertex, distance_to_polyline(v, fine));
+    ++borders;
+    vertices += bound.size();
+  }
+  std::cout << GetParam() << ": " << borders << " borders, " << vertices << " vertices; worst analytic sample "
+            << worst_sample * 1000 << " mm from its bound, worst vertex " << worst_vertex * 1000
+            << " mm from the curve\n";
+  EXPECT_GT(borders, 0u);
+  EXPECT_LE(worst_sample, tolerance);
+  EXPECT_LE(worst_vertex, tolerance);
+}
+
+TEST_P(RealOpenDrive, EveryDeclaredLaneLinkIsALaneletSuccessorUnlessALaneOpensThere) {
+  const WorldModel model(loaded_.map);
+  std::size_t linked = 0, successors = 0, openings = 0, road_links = 0;
+  for (const ref::RefLink& link : reference_.links()) {
+    const auto a = lanelet_of_.find({link.road_a, link.section_a, link.lane_a});
+    const auto b = lanelet_of_.find({link.road_b, link.section_b, link.lane_b});
+    if (a == lanelet_of_.end() || b == lanelet_of_.end()) continue;  // a zero-width lane has no lanelet
+    ++linked;
+    // The world model's topology covers road lanelets; every lanelet shares its end points.
+    bool joined = ends_joined(loaded_.map, a->second, b->second);
+    if (model.is_road(a->second) && model.is_road(b->second)) {
+      const auto& succ_a = model.successors(a->second);
+      const auto& succ_b = model.successors(b->second);
+      joined = std::count(succ_a.begin(), succ_a.end(), b->second) > 0 ||
+               std::count(succ_b.begin(), succ_b.end(), a->second) > 0;
+      road_links += joined ? 1 : 0;
+    }
+    if (joined) {
+      ++successors;
+      continue;
+    }
+    // A lane that opens from or closes to zero width meets its link at one border only.
+    const auto width_at = [&](const std::string& road, std::size_t section, int lane, bool at_end) {
+      const ref::RefSection& s = reference_.road(road).sections.at(section);
+      const double at = at_end ? s.s1 : s.s0;
+      const int inner = lane > 0 ? lane - 1 : lane + 1;
+      return std::abs(reference_.border_t(road, section, lane, at) - reference_.border_t(road, section, inner, at));
+    };
+    const double wa = width_at(link.road_a, link.section_a, link.lane_a, link.at_end_a);
+    const double wb = width_at(link.road_b, link.section_b, link.lane_b, link.at_end_b);
+    if (std::abs(wa - wb) > 0.5) {
+      ++openings;
+      continue;
+    }
+    ADD_FAILURE() << GetParam() << ": road " << link.road_a << " section " << link.section_a << " lane " << link.lane_a
+                  << " -> road " << link.road_b << " section " << link.section_b << " lane " << link.lane_b
+                  << " is not a successor";
+  }
+  std::cout << GetParam() << ": " << reference_.links().size() << " declared lane links, " << linked
+            << " between lanelets, " << successors << " successors (" << road_links << " of road lanelets in the world model), "
+            << openings << " lane openings\n";
+  EXPECT_EQ(loaded_.build.links_missing_target, 0u);
+}
+
+TEST_P(RealOpenDrive, LaneIdsAndCountsFollowTheFilesVehicleLanes) {
+  const WorldModel model(loaded_.map);
+  std::size_t checked = 0;
+  for (const ref::RefRoad& road : reference_.roads()) {
+    for (std::size_t k = 0; k < road.sections.size(); ++k) {
+      for (const int sign : {-1, +1}) {
+        // Vehicle lanes on one side, inner to outer, while they are contiguous from the centre.
+        std::vector<int> ids;
+        for (int id = sign;; id += sign) {
+          const auto it = std::find_if(road.sections[k].lanes.begin(), road.sections[k].lanes.end(),
+                                       [&](const ref::RefLane& l) { return l.id == id; });
+          if (it == road.sections[k].lanes.end()) break;
+          if (vehicle_lane(it->type) && lanelet_of_.count({road.id, k, id}) > 0) ids.push_back(id);
+        }
+        for (std::size_t i = 0; i < ids.size(); ++i) {
+          if (std::abs(ids[i]) != static_cast<int>(i) + 1) break;  // a non-vehicle lane nearer the centre
+          const std::size_t index = lanelet_of_.at({road.id, k, ids[i]});
+          std::size_t contiguous = 0;
+          while (contiguous < ids.size() && std::abs(ids[contiguous]) == static_cast<int>(contiguous) + 1) ++contiguous;
+          EXPECT_EQ(model.total_lanes(index), static_cast<int>(contiguous))
+              << GetParam() << " road " << road.id << " section " << k << " lane " << ids[i];
+          EXPECT_EQ(model.lane_id(index), static_cast<int>(i) + 1)
+              << GetParam() << " road " << road.id << " section " << k << " lane " << ids[i];
+          ++checked;
+        }
+      }
+    }
+  }
+  std::cout << GetParam() << ": lane id and count checked on " << checked << " vehicle lanelets\n";
+}
+
+TEST_P(RealOpenDrive, PointsInsideALaneComeBackWithItsLaneletAndOffRoadOutsideVehicleLanes) {
+  const WorldModel model(loaded_.map);
+  const double margin = model.config().on_road_margin_m;
+  std::size_t vehicle_points = 0, other_points = 0;
+  for (const auto& [key, index] : lanelet_of_) {
+    const auto& [road_id, k, lane] = key;
+    const ref::RefRoad& road = reference_.road(road_id);
+    const ref::RefSection& section = road.sections[k];
+    const std::string type = std::find_if(section.lanes.begin(), section.lanes.end(), [&](const ref::RefLane& l) {
+                               return l.id == lane;
+                             })->type;
+    const int inner = lane > 0 ? lane - 1 : lane + 1;
+    for (const double f : {0.2, 0.5, 0.8}) {
+      const double s = section.s0 + f * (section.s1 - section.s0);
+      const double t_outer = reference_.border_t(road_id, k, lane, s);
+      const double t_inner = reference_.border_t(road_id, k, inner, s);
+      const double half_width = 0.5 * std::abs(t_outer - t_inner);
+      if (half_width < 0.3) continue;  // too narrow to tell lanes apart by a point
+      const Eigen::Vector3d p = reference_.surface(road_id, s, 0.5 * (t_outer + t_inner));
+      // Driving direction: along s on the right in right-hand traffic.
+      const double heading = reference_.reference(road_id, s).z() + ((lane < 0) != road.lht ? 0.0 : std::numbers::pi);
+      const LaneQuery q = model.query(p.x(), p.y(), heading);
+      if (vehicle_lane(type)) {
+        ++vehicle_points;
+        ASSERT_TRUE(q.inside) << GetParam() << " road " << road_id << " lane " << lane << " s " << s;
+        if (road.junction == "-1") {
+          EXPECT_EQ(q.lanelet_index, index) << GetParam() << " road " << road_id << " lane " << lane << " s " << s;
+          EXPECT_EQ(q.lane_id, model.lane_id(index));
+        } else {  // junction lanes overlap: any lanelet of the same junction
+          EXPECT_EQ(attribute_or(loaded_.map.lanelets[q.lanelet_index].attributes, "opendrive:junction", ""),
+                    road.junction);
+        }
+      } else {
+        ++other_points;
+        EXPECT_FALSE(q.inside) << GetParam() << " " << type << " road " << road_id << " lane " << lane << " s " << s;
+        // Beyond the on-road margin of every vehicle lane, a sidewalk point is off the road.
+        if (half_width > margin + 0.05 && road.junction == "-1") {
+          EXPECT_FALSE(q.on_road) << GetParam() << " " << type << " road " << road_id << " lane " << lane;
+        }
+      }
+    }
+  }
+  std::cout << GetParam() << ": " << vehicle_points << " points in vehicle lanes, " << other_points
+            << " in other lanes\n";
+}
+
+TEST_P(RealOpenDrive, ConvertedOsmReadsBackWithTheSameLaneletsAndPositions) {
+  odr::LoadOptions options;
+  options.frame = geodesy::MapFrameConfig{geodesy::MapFrameConfig::Kind::kLocalEnu, {48.0, 11.0, 0.0}, 0, true};
+  options.placement = odr::Placement::kOrigin;
+  const odr::LoadResult placed = odr::load_opendrive(text_, options);
+  std::ostringstream osm;
+  write_osm(placed.map, osm, *placed.map.frame);
+  OsmLoadOptions read;
+  read.frame = options.frame;
+  const OsmLoadResult back = load_osm(osm.str(), read);
+  ASSERT_EQ(back.map.lanelets.size(), placed.map.lanelets.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < placed.map.points.size(); ++i) {
+    const MapPoint& a = placed.map.points[i];
+    const MapPoint& b = back.map.points[*back.map.point_index(a.id)];
+    worst = std::max(worst, std::hypot(a.x_m - loaded_.map.points[i].x_m, a.y_m - loaded_.map.points[i].y_m));
+    worst = std::max(worst, std::hypot(a.x_m - b.x_m, a.y_m - b.y_m));
+  }
+  EXPECT_LT(worst, 1e-6) << "placement by origin keeps the inertial x/y; OSM keeps them to a micrometre";
+  const WorldModel direct(loaded_.map);
+  const WorldModel reread(back.map);
+  for (std::size_t i = 0; i < placed.map.lanelets.size(); ++i) {
+    const Lanelet& l = back.map.lanelets[*back.map.lanelet_index(placed.map.lanelets[i].id)];
+    EXPECT_EQ(attribute_or(l.attributes, "type", ""), "lanelet");
+    EXPECT_FALSE(attribute_or(l.attributes, "subtype", "").empty());
+    EXPECT_EQ(direct.successors(i).size(),
+              reread.successors(*back.map.lanelet_index(placed.map.lanelets[i].id)).size());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(SharedMaps, RealOpenDrive, ::testing::ValuesIn(kMaps),
+                         [](const auto& p) { return p.param; });
+
+TEST(OpenDrive, CarlaTownLoadsWithEveryJunctionConnection) {
+  const std::string text = testing::read_shared("maps/opendrive/carla_Town01.xodr");
+  if (text.empty()) GTEST_SKIP() << "shared data absent: " << map_path("carla_Town01");
+  const odr::LoadResult r = odr::load_opendrive(text);
+  EXPECT_EQ(r.document.roads.size(), 122u);
+  EXPECT_EQ(r.document.junctions.size(), 12u);
+  EXPECT_EQ(r.build.links, r.build.links_joined) << r.build.summary();
+  EXPECT_EQ(r.build.links_apart, 0u);
+  EXPECT_LT(r.build.max_join_gap_m, 1e-3);
+  EXPECT_GT(r.parse.ignored.at("signals"), 0u);  // counted, not fatal
+  // Town01's driving lanes are road, its sidewalks walkways, its shoulders not road.
+  std::map<std::string, std::set<std::string>> subtypes;
+  for (const Lanelet& l : r.map.lanelets) {
+    subtypes[attribute_or(l.attributes, "opendrive:lane_type", "")].insert(attribute_or(l.attributes, "subtype", ""));
+  }
+  EXPECT_EQ(subtypes["driving"], std::set<std::string>{"road"});
+  EXPECT_EQ(subtypes["sidewalk"], std::set<std::string>{"walkway"});
+  EXPECT_EQ(subtypes["shoulder"], std::set<std::string>{"shoulder"});
+}
+
+TEST(OpenDrive, GeoReferencePlacesTheMapThroughProj) {
+  const std::string text = testing::read_shared("maps/opendrive/carla_Town01.xodr");
+  if (text.empty()) GTEST_SKIP() << "shared data absent: " << map_path("carla_Town01");
+  // Town01's geoReference is a transverse Mercator at 0 N 0 E with scale 1: near
+  // its origin a local ENU frame there agrees with the inertial plane to ~1e-6 m.
+  odr::LoadOptions options;
+  options.frame = geodesy::MapFrameConfig{geodesy::MapFrameConfig::Kind::kLocalEnu, {0.0, 0.0, 0.0}, 0, true};
+  options.placement = odr::Placement::kGeoReference;
+  const odr::LoadResult placed = odr::load_opendrive(text, options);
+  const odr::LoadResult inertial = odr::load_opendrive(text);
+  EXPECT_EQ(placed.placement_used, odr::Placement::kGeoReference);
+  ASSERT_EQ(placed.map.points.size(), inertial.map.points.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < placed.map.points.size(); ++i) {
+    worst = std::max(worst, std::hypot(placed.map.points[i].x_m - inertial.map.points[i].x_m,
+                                       placed.map.points[i].y_m - inertial.map.points[i].y_m));
+  }
+  EXPECT_LT(worst, 1e-3);
+  // The same file placed in a UTM frame 33 degrees of longitude away cannot be placed: one clear error.
+  options.frame = geodesy::MapFrameConfig{geodesy::MapFrameConfig::Kind::kUtm, {48.0, 33.0, 0.0}, 0, true};
+  EXPECT_THROW((void)odr::load_opendrive(text, options), ConfigError);
+}
+
+// ---- hand-written documents: rules and malformed input -------------------------------------------
+
+std::string document(const std::string& roads, const std::string& header = "<header revMajor='1' revMinor='6'/>") {
+  return "<?xml version='1.0'?>\n<OpenDRIVE>\n" + header + "\n" + roads + "\n</OpenDRIVE>\n";
+}
+
+/// A straight two-way road with a driving lane and a sidewalk on each side.
+std::string straight_road(const std::string& id, double x0, const std::string& link = "",
+                          const std::string& extra = "") {
+  std::ostringstream r;
+  r << "<road id='" << id << "' length='100' junction='-1'>" << link
+    << "<type s='0' type='town'><speed max='50' unit='km/h'/></type>"
+    << "<planView><geometry s='0' x='" << x0 << "' y='0' hdg='0' length='100'><line/></geometry></planView>"
+    << "<lanes><laneSection s='0'>"
+    << "<left><lane id='1' type='driving'><link><predecessor id='1'/><successor id='1'/></link>"
+       "<width sOffset='0' a='3.5' b='0' c='0' d='0'/><roadMark sOffset='0' type='solid'/></lane>"
+       "<lane id='2' type='sidewalk'><width sOffset='0' a='2' b='0' c='0' d='0'/></lane></left>"
+    << "<center><lane id='0' type='none'><roadMark sOffset='0' type='broken'/></lane></center>"
+    << "<right><lane id='-1' type='driving'><link><predecessor id='-1'/><successor id='-1'/></link>"
+       "<width sOffset='0' a='3.5' b='0' c='0' d='0'/><roadMark sOffset='0' type='solid'/></lane>"
+       "<lane id='-2' type='sidewalk'><width sOffset='0' a='2' b='0' c='0' d='0'/></lane></right>"
+    << "</laneSection></lanes>" << extra << "</road>";
+  return r.str();
+}
+
+TEST(OpenDrive, TwoLinkedRoadsShareLaneEndsAndDriveOnTheRight) {
+  const std::string xml = document(
+      straight_road("1", 0, "<link><successor elementType='road' elementId='2' contactPoint='start'/></link>") +
+      straight_road("2", 100, "<link><predecessor elementType='road' elementId='1' contactPoint='end'/></link>"));
+  const odr::LoadResult r = odr::load_opendrive(xml);
+  ASSERT_EQ(r.map.lanelets.size(), 8u);
+  EXPECT_EQ(r.build.links, 2u);
+  EXPECT_EQ(r.build.links_joined, 2u);
+  const WorldModel model(r.map);
+  // Right lane of road 1 (id 3 in file order: left lanes first) drives +x into road 2's right lane.
+  const LaneQuery east = model.query(50, -1.75, 0.0);
+  const LaneQuery west = model.query(50, 1.75, std::numbers::pi);
+  ASSERT_TRUE(east.inside);
+  ASSERT_TRUE(west.inside);
+  EXPECT_EQ(attribute_or(r.map.lanelets[east.lanelet_index].attributes, "opendrive:lane", ""), "-1");
+  EXPECT_EQ(attribute_or(r.map.lanelets[west.lanelet_index].attributes, "opendrive:lane", ""), "1");
+  ASSERT_EQ(model.successors(east.lanelet_index).size(), 1u);
+  const Lanelet& next = r.map.lanelets[model.successors(east.lanelet_index)[0]];
+  EXPECT_EQ(attribute_or(next.attributes, "opendrive:road", ""), "2");
+  EXPECT_EQ(attribute_or(next.attributes, "opendrive:lane", ""), "-1");
+  // Road 1's left lane drives -x: its successor is nothing (road 1 has no predecessor), road 2's left lane leads into
+  // it.
+  EXPECT_TRUE(model.successors(west.lanelet_index).empty());
+  EXPECT_NEAR(east.s_m, 50.0, 1e-6);
+  EXPECT_NEAR(east.d_m, 0.0, 1e-6);
+  // Sidewalks are walkways and off the road; tags say where each lanelet came from.
+  const LaneQuery walk = model.query(50, -4.5, 0.0);
+  EXPECT_FALSE(walk.on_road);
+  const Lanelet& l = r.map.lanelets[east.lanelet_index];
+  EXPECT_EQ(attribute_or(l.attributes, "subtype", ""), "road");
+  EXPECT_EQ(attribute_or(l.attributes, "location", ""), "urban");
+  EXPECT_EQ(attribute_or(l.attributes, "speed_limit", ""), "50");
+  EXPECT_EQ(attribute_or(l.attributes, "one_way", ""), "yes");
+  // The centre line is broken (lane change allowed), the outer borders solid.
+  const LineString& centre = r.map.line_strings[l.left];
+  EXPECT_EQ(attribute_or(centre.attributes, "opendrive:border", ""), "0");
+  EXPECT_EQ(attribute_or(centre.attributes, "subtype", ""), "dashed");
+  EXPECT_EQ(attribute_or(r.map.line_strings[l.right].attributes, "subtype", ""), "solid");
+}
+
+TEST(OpenDrive, LeftHandTrafficSwapsTheDrivingDirections) {
+  std::string road = straight_road("1", 0);
+  road.replace(road.find("junction='-1'"), 13, "junction='-1' rule='LHT'");
+  const odr::LoadResult r = odr::load_opendrive(document(road));
+  const WorldModel model(r.map);
+  const LaneQuery q = model.query(50, 1.75, 0.0);  // left of the reference line, driving +x
+  ASSERT_TRUE(q.inside);
+  EXPECT_EQ(attribute_or(r.map.lanelets[q.lanelet_index].attributes, "opendrive:lane", ""), "1");
+  EXPECT_NEAR(std::remainder(q.lanelet_heading_rad, 2 * std::numbers::pi), 0.0, 1e-9);
+}
+
+TEST(OpenDrive, ArcRoadBoundsFollowTheCircleWithinTheTolerance) {
+  // A quarter circle of radius 50 m; lane -1 from r = 50 to 53.5 m about (0, 50).
+  const std::string xml = document(
+      "<road id='7' length='78.53981633974483' junction='-1'><planView><geometry s='0' x='0' y='0' hdg='0' "
+      "length='78.53981633974483'><arc curvature='0.02'/></geometry></planView><lanes><laneSection s='0'>"
+      "<center><lane id='0' type='none'/></center><right><lane id='-1' type='driving'>"
+      "<width sOffset='0' a='3.5' b='0' c='0' d='0'/></lane></right></laneSection></lanes></road>");
+  for (const double tolerance : {0.02, 0.002}) {
+    odr::LoadOptions options;
+    options.lanelets.chord_tolerance_m = tolerance;
+    const odr::LoadResult r = odr::load_opendrive(xml, options);
+    ASSERT_EQ(r.map.lanelets.size(), 1u);
+    const LaneletMap& m = r.map;
+    for (const std::size_t line : {m.lanelets[0].left, m.lanelets[0].right}) {
+      const double radius = attribute_or(m.line_strings[line].attributes, "opendrive:border", "") == "0" ? 50.0 : 53.5;
+      const std::vector<Eigen::Vector2d> bound = polyline(m, m.line_strings[line]);
+      double worst = 0;
+      for (int i = 0; i <= 900; ++i) {
+        const double a = std::numbers::pi / 2 * i / 900;
+        worst = std::max(worst, distance_to_polyline({radius * std::sin(a), 50 - radius * std::cos(a)}, bound));
+      }
+      EXPECT_LE(worst, tolerance + 1e-9);
+      EXPECT_GT(worst, tolerance / 10) << "no more points than the tolerance needs";
+    }
+  }
+}
+
+TEST(OpenDrive, MalformedDocumentsGiveOneClearError) {
+  const auto error_of = [](const std::string& xml) {
+    try {
+      (void)odr::load_opendrive(xml, {std::nullopt, false, odr::Placement::kAuto, {}, "bad.xodr"});
+    } catch (const MapError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of("<OpenDRIVE><road").find("bad.xodr:1: not a readable XML document"), std::string::npos);
+  EXPECT_NE(error_of("<osm/>").find("no <OpenDRIVE> root"), std::string::npos);
+  EXPECT_NE(error_of(document("<road id='5' length='10'><lanes/></road>")).find("road 5: no <planView> geometry"),
+            std::string::npos);
+  EXPECT_NE(error_of(document("<road id='6' length='10'><planView><geometry s='0' x='nan' y='0' hdg='0' "
+                              "length='10'><line/></geometry></planView></road>"))
+                .find("road 6: <geometry> x='nan' is not a finite number"),
+            std::string::npos);
+  EXPECT_NE(error_of(document("<road id='8' length='10'><planView><geometry s='0' x='0' y='0' hdg='0' "
+                              "length='10'><clothoid/></geometry></planView></road>"))
+                .find("found <clothoid>"),
+            std::string::npos);
+}
+
+TEST(OpenDrive, UnusableElementsAreCountedAndTheRestLoads) {
+  const std::string xml = document(
+      straight_road("1", 0, "<link><successor elementType='road' elementId='99' contactPoint='start'/></link>",
+                    "<objects><object id='1'/></objects><signals/><surface/>") +
+      "<controller id='1'/><road id='2' length='10'><planView><geometry s='0' x='0' y='50' hdg='0' length='10'>"
+      "<line/></geometry></planView><lanes><laneSection s='0'><right><lane id='-1' type='driving'>"
+      "<width sOffset='0' a='abc' b='0' c='0' d='0'/></lane><lane id='-3' type='driving'/></right>"
+      "</laneSection></lanes></road>");
+  const odr::LoadResult r = odr::load_opendrive(xml);
+  EXPECT_EQ(r.document.roads.size(), 2u);
+  EXPECT_EQ(r.parse.ignored.at("objects"), 1u);
+  EXPECT_EQ(r.parse.ignored.at("controller"), 1u);
+  EXPECT_EQ(r.build.links_missing_target, 2u) << r.build.summary();  // both lanes of road 1 name road 99
+  EXPECT_GE(r.parse.warning_count, 2u);                              // width 'abc', lane -3 without -2
+  EXPECT_NE(r.summary().find("ignored: "), std::string::npos);
+  EXPECT_EQ(r.map.lanelets.size(), 4u) << "road 2's only lane has width 0 ('abc' read as 0): no lanelet";
+}
+
+TEST(OpenDrive, MapFilePicksTheFormatByExtension) {
+  EXPECT_EQ(map_format_of("a/b/Town10HD.XODR"), MapFormat::kOpenDrive);
+  EXPECT_EQ(map_format_of("a/b/map.osm"), MapFormat::kLanelet2Osm);
+  EXPECT_THROW((void)load_map_file("/nonexistent/dir/map.xodr"), IoError);
+  if (testing::read_shared("maps/opendrive/soderleden.xodr").empty()) {
+    GTEST_SKIP() << "shared data absent: " << map_path("soderleden");
+  }
+  const MapFile f = load_map_file(map_path("soderleden"));
+  EXPECT_EQ(f.format, MapFormat::kOpenDrive);
+  EXPECT_TRUE(f.opendrive.has_value());
+  EXPECT_NE(f.summary.find("OpenDRIVE"), std::string::npos);
+  EXPECT_FALSE(f.warnings.empty()) << "soderleden's merging lane -3 is reported";
+}
+
+}  // namespace
+}  // namespace cooptraj::worldmodel
