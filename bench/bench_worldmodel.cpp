@@ -7,8 +7,15 @@
 //   worldmodel_point_query_mapping_example__baseline_linear_scan
 //   worldmodel_load_mapping_example                          load_osm + WorldModel construction of mapping_example.osm
 //                                                            (one iteration = one load; ms)
-// The mapping_example cases are registered only when ../shared/data has the map
-// (a note on stderr says so otherwise).
+//   worldmodel_load_xodr_town01                              load_opendrive + WorldModel of CARLA Town01 (ms)
+//   worldmodel_point_query_xodr_town01                       WorldModel::query on it
+//   worldmodel_point_query_xodr_town01__baseline_linear_scan
+//   worldmodel_load_xodr_grid_6x6                            the same on a synthetic 6 x 6 city grid
+//   worldmodel_point_query_xodr_grid_6x6                     (Town10HD-sized: 36 junctions, 392 connecting
+//   worldmodel_point_query_xodr_grid_6x6__baseline_linear_scan   roads; tests/support/xodr_grid.hpp)
+//   worldmodel_load_xodr_grid_20x20                          a 400-junction network (10 MB of .xodr) (ms)
+// The mapping_example and Town01 cases are registered only when ../shared/data
+// has the map (a note on stderr says so otherwise).
 //
 // Query points are drawn once, before timing, from a fixed seed: 85 % on the
 // road (a centerline point moved up to 1.5 m sideways), 15 % anywhere in the
@@ -19,14 +26,17 @@
 
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "cooptraj/sim/freeway.hpp"
+#include "cooptraj/worldmodel/opendrive.hpp"
 #include "cooptraj/worldmodel/osm.hpp"
 #include "cooptraj/worldmodel/world_model.hpp"
+#include "xodr_grid.hpp"
 
 namespace {
 
@@ -127,6 +137,46 @@ const bool kMappingExampleRegistered = [] {
     }
     state.counters["lanelets"] = 371;
   })->Unit(benchmark::kMillisecond);
+  return true;
+}();
+
+/// Load (parse, lanelets, world model) and query cases of one OpenDRIVE text.
+void register_xodr(const std::string& name, const std::string& text, bool queries) {
+  const auto load = [text] { return wm::WorldModel(wm::opendrive::load_opendrive(text).map); };
+  benchmark::RegisterBenchmark(("worldmodel_load_xodr_" + name).c_str(), [load](benchmark::State& state) {
+    std::size_t lanelets = 0;
+    for (auto _ : state) {
+      const wm::WorldModel loaded = load();
+      lanelets = loaded.map().lanelets.size();
+      benchmark::DoNotOptimize(lanelets);
+    }
+    state.counters["lanelets"] = static_cast<double>(lanelets);
+  })->Unit(benchmark::kMillisecond);
+  if (!queries) return;
+  static std::vector<std::unique_ptr<wm::WorldModel>> models;
+  models.push_back(std::make_unique<wm::WorldModel>(load()));
+  const wm::WorldModel* model = models.back().get();
+  benchmark::RegisterBenchmark(("worldmodel_point_query_xodr_" + name).c_str(),
+                               [model](benchmark::State& state) { run_queries<true>(state, *model); });
+  benchmark::RegisterBenchmark(("worldmodel_point_query_xodr_" + name + "__baseline_linear_scan").c_str(),
+                               [model](benchmark::State& state) { run_queries<false>(state, *model); });
+}
+
+const bool kOpenDriveRegistered = [] {
+  const std::string town01 = read_file(std::string(COOPTRAJ_SHARED_DATA_DIR) + "/maps/opendrive/carla_Town01.xodr");
+  if (town01.empty()) {
+    std::cerr << "bench_worldmodel: " << COOPTRAJ_SHARED_DATA_DIR
+              << "/maps/opendrive/carla_Town01.xodr absent: Town01 cases skipped\n";
+  } else {
+    register_xodr("town01", town01, true);
+  }
+  cooptraj::testing::XodrGridOptions grid;
+  grid.rows = grid.cols = 6;
+  grid.block_m = 90;
+  register_xodr("grid_6x6", cooptraj::testing::make_xodr_grid(grid), true);
+  grid.rows = grid.cols = 20;
+  grid.block_m = 120;
+  register_xodr("grid_20x20", cooptraj::testing::make_xodr_grid(grid), false);
   return true;
 }();
 

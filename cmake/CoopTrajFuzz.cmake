@@ -1,4 +1,4 @@
-# cooptraj_add_fuzzer(<name> SOURCES <.cpp files> [INCLUDES <dirs>] [SEEDS <dirs or files>] [SECONDS n])
+# cooptraj_add_fuzzer(<name> SOURCES <.cpp files> [INCLUDES <dirs>] [LIBS <-l flags>] [SEEDS <dirs or files>] [SECONDS n])
 # Builds a libFuzzer harness with clang (-fsanitize=fuzzer,address,undefined),
 # independently of the main GCC build, by compiling the listed sources
 # directly (so the code under test is instrumented), into build/bin/<name>.
@@ -8,7 +8,7 @@
 find_program(COOPTRAJ_CLANGXX NAMES clang++ clang++-14)
 
 function(cooptraj_add_fuzzer name)
-  cmake_parse_arguments(ARG "" "SECONDS" "SOURCES;INCLUDES;SEEDS" ${ARGN})
+  cmake_parse_arguments(ARG "" "SECONDS" "SOURCES;INCLUDES;LIBS;SEEDS" ${ARGN})
   if(NOT COOPTRAJ_CLANGXX)
     message(STATUS "clang++ not found: fuzzer ${name} is not built")
     return()
@@ -29,7 +29,7 @@ function(cooptraj_add_fuzzer name)
   endforeach()
   add_custom_command(
     OUTPUT ${out}
-    COMMAND ${COOPTRAJ_CLANGXX} ${flags} ${sources} -o ${out}
+    COMMAND ${COOPTRAJ_CLANGXX} ${flags} ${sources} ${ARG_LIBS} -o ${out}
     DEPENDS ${sources}
     COMMENT "clang++ libFuzzer ${name}"
     VERBATIM)

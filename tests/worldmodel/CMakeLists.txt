@@ -14,6 +14,29 @@ target_include_directories(test_cmd_frenet PRIVATE ${PROJECT_SOURCE_DIR}/tools/a
 # OpenDRIVE maps against an independent evaluation of the .xodr formulas
 # (xodr_reference.*, with its own self-checks), on ../shared/data/maps/opendrive.
 find_package(pugixml REQUIRED)
+# Synthetic city grids (tests/support/xodr_grid.hpp) stand in for large junction networks.
 cooptraj_add_unit_test(test_opendrive
-  SOURCES test_opendrive.cpp test_xodr_reference.cpp xodr_reference.cpp
+  SOURCES test_opendrive.cpp test_xodr_reference.cpp test_xodr_grid.cpp xodr_reference.cpp
   LIBS cooptraj::worldmodel cooptraj::map_file pugixml::pugixml)
+target_include_directories(test_opendrive PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+# Fuzzer: bytes -> OpenDRIVE parser -> lanelets -> world model, seeded with
+# the small shared .xodr maps (Town01's megabyte would slow every run).
+set(opendrive_seeds ${CMAKE_CURRENT_BINARY_DIR}/fuzz_seeds/opendrive)
+file(MAKE_DIRECTORY ${opendrive_seeds})
+foreach(f e6mini jolengatan straight_500m_signs soderleden highway_example_with_merge_and_split fabriksgatan)
+  if(EXISTS ${COOPTRAJ_SHARED_DATA_DIR}/maps/opendrive/${f}.xodr)
+    file(COPY ${COOPTRAJ_SHARED_DATA_DIR}/maps/opendrive/${f}.xodr DESTINATION ${opendrive_seeds})
+  endif()
+endforeach()
+set(wm_src ${PROJECT_SOURCE_DIR}/common/worldmodel/src)
+cooptraj_add_fuzzer(fuzz_opendrive
+  SOURCES fuzz_opendrive.cpp ${wm_src}/opendrive_parser.cpp ${wm_src}/opendrive_geometry.cpp
+          ${wm_src}/opendrive_lanelets.cpp ${wm_src}/lanelet_map.cpp ${wm_src}/world_model.cpp
+          ${PROJECT_SOURCE_DIR}/common/geodesy/src/geodesy.cpp ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp
+          ${PROJECT_SOURCE_DIR}/common/core/src/geometry.cpp ${PROJECT_SOURCE_DIR}/common/core/src/oriented_box.cpp
+  INCLUDES ${PROJECT_SOURCE_DIR}/common/worldmodel/include ${PROJECT_SOURCE_DIR}/common/geodesy/include
+           /usr/include/eigen3
+  LIBS -lpugixml -lGeographicLib
+  SEEDS ${opendrive_seeds}
+  SECONDS 10)

@@ -23,6 +23,7 @@
 #include "cooptraj/worldmodel/osm.hpp"
 #include "cooptraj/worldmodel/world_model.hpp"
 #include "test_fixtures.hpp"
+#include "xodr_grid.hpp"
 #include "xodr_reference.hpp"
 
 namespace cooptraj::worldmodel {
@@ -32,8 +33,31 @@ namespace odr = opendrive;
 namespace ref = cooptraj::test::xodr;
 
 const std::vector<std::string> kMaps = {
-    "carla_Town01", "e6mini",     "fabriksgatan",       "highway_example_with_merge_and_split",
-    "jolengatan",   "soderleden", "straight_500m_signs"};
+    "carla_Town01", "e6mini", "fabriksgatan", "highway_example_with_merge_and_split", "jolengatan", "soderleden",
+    "straight_500m_signs",
+    // synthetic city grids (tests/support/xodr_grid.hpp), no file needed
+    "grid_4x4_curved", "grid_3x5_lht", "grid_2x6_three_lanes"};
+
+/// The text of a shared map, or of a generated grid ("grid_*"); empty when a shared map is absent.
+std::string map_text(const std::string& name) {
+  if (name.rfind("grid_", 0) != 0) return testing::read_shared("maps/opendrive/" + name + ".xodr");
+  cooptraj::testing::XodrGridOptions o;
+  if (name == "grid_4x4_curved") {
+    o.rows = o.cols = 4;
+  } else if (name == "grid_3x5_lht") {
+    o.rows = 3;
+    o.cols = 5;
+    o.lht = true;
+    o.curved = false;
+  } else {
+    o.rows = 2;
+    o.cols = 6;
+    o.lanes_per_direction = 3;
+    o.lane_width_m = 3.25;
+    o.block_m = 90;
+  }
+  return cooptraj::testing::make_xodr_grid(o);
+}
 
 std::string map_path(const std::string& name) {
   return std::string(COOPTRAJ_SHARED_DATA_DIR) + "/maps/opendrive/" + name + ".xodr";
@@ -110,9 +134,9 @@ bool vehicle_lane(const std::string& type) {
 class RealOpenDrive : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
-    text_ = testing::read_shared("maps/opendrive/" + GetParam() + ".xodr");
+    text_ = map_text(GetParam());
     if (text_.empty()) GTEST_SKIP() << "shared data absent: " << map_path(GetParam());
-    reference_ = ref::RefMap::load(map_path(GetParam()));
+    reference_ = ref::RefMap::load_text(text_);
     odr::LoadOptions options;
     options.source_name = GetParam();
     loaded_ = odr::load_opendrive(text_, options);
@@ -217,7 +241,10 @@ TEST_P(RealOpenDrive, LaneIdsAndCountsFollowTheFilesVehicleLanes) {
           while (contiguous < ids.size() && std::abs(ids[contiguous]) == static_cast<int>(contiguous) + 1) ++contiguous;
           EXPECT_EQ(model.total_lanes(index), static_cast<int>(contiguous))
               << GetParam() << " road " << road.id << " section " << k << " lane " << ids[i];
-          EXPECT_EQ(model.lane_id(index), static_cast<int>(i) + 1)
+          // Lane 1 is the leftmost in the driving direction: next to the centre
+          // line in right-hand traffic, at the kerb in left-hand traffic.
+          const int expected = road.lht ? static_cast<int>(contiguous - i) : static_cast<int>(i) + 1;
+          EXPECT_EQ(model.lane_id(index), expected)
               << GetParam() << " road " << road.id << " section " << k << " lane " << ids[i];
           ++checked;
         }

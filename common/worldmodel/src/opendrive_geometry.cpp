@@ -43,10 +43,12 @@ Local spiral(const Geometry& g, double ds) {
   const double k0 = g.curv_start;
   const double rate = g.length > 0 ? (g.curv_end - g.curv_start) / g.length : 0.0;
   const auto theta = [&](double u) { return u * (k0 + 0.5 * rate * u); };
-  // Pieces of 1 m and 5 nodes each: the heading changes by at most |k| per metre,
-  // so the integrand is smooth on each piece and the error stays far below 1 um.
-  return Local{integrate([&](double u) { return std::cos(theta(u)); }, 0.0, ds, 1.0),
-               integrate([&](double u) { return std::sin(theta(u)); }, 0.0, ds, 1.0), theta(ds)};
+  // Pieces over which the heading turns by at most 0.25 rad (and <= 50 m): five
+  // Gauss nodes integrate cos/sin of it with an error far below a micrometre.
+  const double k_max = std::max({std::abs(g.curv_start), std::abs(g.curv_end), 1e-9});
+  const double piece = std::min(50.0, 0.25 / k_max);
+  return Local{integrate([&](double u) { return std::cos(theta(u)); }, 0.0, ds, piece),
+               integrate([&](double u) { return std::sin(theta(u)); }, 0.0, ds, piece), theta(ds)};
 }
 
 Local poly3(const Geometry& g, double ds) {

@@ -20,6 +20,7 @@ std::string BuildReport::summary() const {
   if (links_apart > 0) out << ", " << links_apart << " with ends apart";
   if (links_missing_target > 0) out << ", " << links_missing_target << " to missing roads or lanes";
   if (lanes_too_narrow > 0) out << "; " << lanes_too_narrow << " zero-width lanes skipped";
+  if (lanes_unusable > 0) out << "; " << lanes_unusable << " lanes with unusable geometry skipped";
   if (mixed_road_marks > 0) out << "; " << mixed_road_marks << " borders with mixed road marks";
   return out.str();
 }
@@ -32,6 +33,11 @@ constexpr std::size_t kMaxListedWarnings = 50;
 constexpr double kMaxInitialPieceM = 25.0;
 /// Shortest interval the chord test still splits [m].
 constexpr double kMinPieceM = 1e-3;
+/// Most points of one border line string: a border that needs more (a broken
+/// polynomial) is kept at this resolution and reported.
+constexpr std::size_t kMaxBorderPoints = 20'000;
+/// Largest inertial coordinate a map point may have [m].
+constexpr double kMaxCoordinateM = 1e8;
 
 /// Distance of p from segment a-b (3D).
 double distance_to_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -149,7 +155,7 @@ class Builder {
   void refine(const Road& road, std::size_t k, int lane, double a, const Eigen::Vector3d& pa, double b,
               const Eigen::Vector3d& pb, std::vector<Eigen::Vector3d>& out, int depth) const {
     const auto at = [&](double s) { return surface_point(road, s, border_t(road, k, lane, s)); };
-    if (b - a > kMinPieceM && depth < 40) {
+    if (b - a > kMinPieceM && depth < 40 && out.size() < kMaxBorderPoints) {
       const double m = 0.5 * (a + b);
       const Eigen::Vector3d pm = at(m);
       double worst = distance_to_segment(pm, pa, pb);
@@ -185,6 +191,12 @@ class Builder {
     return out;
   }
 
+  static bool usable(const std::vector<Eigen::Vector3d>& points) {
+    return std::all_of(points.begin(), points.end(), [](const Eigen::Vector3d& p) {
+      return p.allFinite() && p.cwiseAbs().maxCoeff() < kMaxCoordinateM;
+    });
+  }
+
   /// Borders 0..n of each side of each section that a lanelet uses.
   void sample_borders() {
     std::set<std::tuple<std::size_t, std::size_t, int>> needed;
@@ -198,11 +210,27 @@ class Builder {
       b.section = k;
       b.lane = lane;
       b.points = sample(doc_.roads[r], k, lane);
+      if (!usable(b.points) || b.points.size() >= kMaxBorderPoints) {
+        warn("road " + doc_.roads[r].id + " section " + std::to_string(k) + " border of lane " + std::to_string(lane) +
+             (usable(b.points) ? ": more than " + std::to_string(kMaxBorderPoints) + " points needed"
+                               : ": non-finite or far-off coordinates"));
+        if (!usable(b.points)) continue;
+      }
       b.first_slot = new_slot(b.points.front());
       b.last_slot = new_slot(b.points.back());
       border_index_.emplace(std::tuple(r, k, lane), borders_.size());
       borders_.push_back(std::move(b));
     }
+    // A lanelet needs both its borders.
+    std::erase_if(planned_, [&](const PlannedLanelet& p) {
+      const bool lost = !border_index_.count({p.road, p.section, p.lane}) ||
+                        !border_index_.count({p.road, p.section, inner_of(p.lane)});
+      if (lost) {
+        built_.erase({p.road, p.section, p.lane});
+        ++report_.lanes_unusable;
+      }
+      return lost;
+    });
   }
 
   std::size_t new_slot(const Eigen::Vector3d& p) {

@@ -66,6 +66,10 @@ namespace {
 
 using detail::parse_number;
 
+/// Longest road or geometry record accepted [m]: longer is a broken file (and
+/// would make sampling and spiral integration unbounded).
+constexpr double kMaxRoadLengthM = 1e6;
+
 /// Children a road may have that this reader does not model (counted).
 constexpr std::string_view kIgnoredRoadChildren[] = {"objects", "signals", "surface", "railroad", "userData",
                                                     "include", "dataQuality"};
@@ -212,7 +216,10 @@ class Parser {
     g.y = required(node, "y", road.id);
     g.hdg = required(node, "hdg", road.id);
     g.length = required(node, "length", road.id);
-    if (g.length < 0) throw MapError(where(node.offset_debug()) + "road " + road.id + ": <geometry> has negative length");
+    if (g.length < 0 || g.length > kMaxRoadLengthM) {
+      throw MapError(where(node.offset_debug()) + "road " + road.id + ": <geometry> length " + std::to_string(g.length) +
+                     " m is outside [0, " + std::to_string(static_cast<int>(kMaxRoadLengthM)) + "]");
+    }
     pugi::xml_node element;
     for (const pugi::xml_node child : node.children()) {
       if (child.type() == pugi::node_element) {
@@ -380,6 +387,10 @@ class Parser {
       return;
     }
     road.length = required(node, "length", road.id);
+    if (road.length < 0 || road.length > kMaxRoadLengthM) {
+      throw MapError(where(node.offset_debug()) + "road " + road.id + ": length " + std::to_string(road.length) +
+                     " m is outside [0, " + std::to_string(static_cast<int>(kMaxRoadLengthM)) + "]");
+    }
     for (const pugi::xml_node child : node.children()) {
       if (child.type() != pugi::node_element) continue;
       const std::string_view name = child.name();
@@ -429,7 +440,14 @@ class Parser {
     std::stable_sort(road.sections.begin(), road.sections.end(), by_s);
     std::stable_sort(road.types.begin(), road.types.end(), by_s);
     if (road.sections.empty()) warn(node, "road " + road.id + " has no <laneSection>; it gets no lanelets");
+    // Sections start inside the road; one past its end would have no length.
+    while (!road.sections.empty() && road.sections.back().s >= road.length && road.sections.size() > 1) {
+      warn(node, "road " + road.id + ": laneSection at s=" + std::to_string(road.sections.back().s) +
+                     " starts at or past the road's end; ignored");
+      road.sections.pop_back();
+    }
     for (std::size_t i = 0; i < road.sections.size(); ++i) {
+      road.sections[i].s = std::clamp(road.sections[i].s, 0.0, road.length);
       road.sections[i].s_end = i + 1 < road.sections.size() ? road.sections[i + 1].s : road.length;
     }
     document_.roads.push_back(std::move(road));

@@ -36,7 +36,8 @@
 /// then points.
 ///
 /// Errors. Unreadable XML, no <OpenDRIVE> root, a road without planView
-/// geometry, or a non-finite number in geometry throw MapError naming the
+/// geometry, a non-finite number in geometry, or a road or geometry record
+/// longer than 1,000 km throw MapError naming the
 /// source, line, road and element. Everything else that cannot be used (an
 /// unknown lane type, a link to a missing road or lane, an element this reader
 /// does not model) is counted in the report and skipped.
@@ -251,6 +252,7 @@ struct LaneletBuildOptions {
 struct BuildReport {
   std::size_t lanelets = 0;
   std::size_t lanes_too_narrow = 0;  ///< lanes never wider than min_lane_width_m
+  std::size_t lanes_unusable = 0;    ///< lanes whose borders are not finite or far off (broken polynomials)
   std::size_t links = 0;             ///< lane links declared (sections, roads, junction laneLinks)
   std::size_t links_joined = 0;      ///< of those, lane ends now sharing their points
   std::size_t links_missing_target = 0;  ///< to a road, junction or lane the file lacks
