@@ -164,5 +164,73 @@ TEST_F(FrenetCommand, MissingColumnsAndMissingFilesAreClearErrors) {
   }
 }
 
+TEST_F(FrenetCommand, OpenDriveMapGivesLaneColumnsAndRoadSAndT) {
+  // A 100 m quarter circle of radius 100 m (about (0, 100)), one driving lane and a sidewalk each side.
+  {
+    std::ofstream xodr(dir_ / "arc.xodr");
+    xodr << "<OpenDRIVE><header revMajor='1' revMinor='6'><geoReference><![CDATA[+proj=tmerc +lat_0=48 "
+            "+lon_0=11 +k=1 +x_0=0 +y_0=0 +ellps=WGS84]]></geoReference></header>"
+            "<road id='12' length='157.07963267948966' junction='-1'><planView><geometry s='0' x='0' y='0' "
+            "hdg='0' length='157.07963267948966'><arc curvature='0.01'/></geometry></planView><lanes>"
+            "<laneSection s='0'><left><lane id='1' type='driving'><width sOffset='0' a='3.5' b='0' c='0' "
+            "d='0'/></lane><lane id='2' type='sidewalk'><width sOffset='0' a='2' b='0' c='0' d='0'/></lane>"
+            "</left><center><lane id='0' type='none'/></center><right><lane id='-1' type='driving'><width "
+            "sOffset='0' a='3.5' b='0' c='0' d='0'/></lane><lane id='-2' type='sidewalk'><width sOffset='0' "
+            "a='2' b='0' c='0' d='0'/></lane></right></laneSection></lanes></road></OpenDRIVE>";
+  }
+  // Points at s = 50 m (angle 0.5 rad), t = -1.75 (right lane), +1.75 (left lane), -4.5 (sidewalk).
+  const auto at = [](double s, double t) {
+    const double a = s / 100.0;
+    const double r = 100.0 - t;
+    return std::pair(r * std::sin(a), 100.0 - r * std::cos(a));
+  };
+  {
+    std::ofstream in(dir_ / "in.csv");
+    in << std::setprecision(12) << "id,x,y\n";
+    for (const auto& [id, t] : {std::pair("right", -1.75), std::pair("left", 1.75), std::pair("walk", -4.5)}) {
+      const auto [x, y] = at(50, t);
+      in << id << ',' << x << ',' << y << '\n';
+    }
+  }
+  ASSERT_EQ(run_cli({"frenet", "--map", (dir_ / "arc.xodr").string(), "--points", (dir_ / "in.csv").string(),
+                     "--out", (dir_ / "out.csv").string(), "--road-st"}),
+            0);
+  const auto rows = read_csv(dir_ / "out.csv");
+  ASSERT_EQ(rows.size(), 4U);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"id", "x", "y", "lanelet_id", "lane_id", "total_lanes", "s", "d",
+                                               "on_road", "road_id", "road_s", "road_t"}));
+  // Right lane: drives along s, lane 1 of 1; lane s is along its centre line (radius 101.75 m).
+  EXPECT_EQ(rows[1][4], "1");
+  EXPECT_EQ(rows[1][5], "1");
+  EXPECT_NEAR(std::stod(rows[1][6]), 0.5 * 101.75, 0.02);
+  EXPECT_NEAR(std::stod(rows[1][7]), 0.0, 0.02);
+  EXPECT_EQ(rows[1][9], "12");
+  EXPECT_NEAR(std::stod(rows[1][10]), 50.0, 1e-3);
+  EXPECT_NEAR(std::stod(rows[1][11]), -1.75, 1e-3);
+  // Left lane: drives against s, so its lane s runs from the road's end.
+  EXPECT_EQ(rows[2][4], "1");
+  EXPECT_NEAR(std::stod(rows[2][6]), (157.07963267948966 - 50.0) / 100.0 * 98.25, 0.02);
+  EXPECT_NEAR(std::stod(rows[2][10]), 50.0, 1e-3);
+  EXPECT_NEAR(std::stod(rows[2][11]), 1.75, 1e-3);
+  // Sidewalk: a walkway lanelet, off the road.
+  EXPECT_EQ(rows[3][4], "0");
+  EXPECT_EQ(rows[3][8], "0");
+  // lat/lon without an origin: the geoReference places the map (a local ENU frame at its 0, 0).
+  {
+    std::ofstream in(dir_ / "ll.csv");
+    in << "lat,lon\n48.0000001,11.0000001\n";
+  }
+  ASSERT_EQ(run_cli({"frenet", "--map", (dir_ / "arc.xodr").string(), "--points", (dir_ / "ll.csv").string(),
+                     "--out", (dir_ / "ll_out.csv").string(), "--latlon"}),
+            0);
+  const auto ll = read_csv(dir_ / "ll_out.csv");
+  ASSERT_EQ(ll.size(), 2U);
+  EXPECT_EQ(ll[1][7], "1") << "a point 1 cm from the start of the reference line is on the road";
+  // --road-st needs an OpenDRIVE map.
+  EXPECT_THROW(run_cli({"frenet", "--map", (dir_ / "freeway.osm").string(), "--points", (dir_ / "in.csv").string(),
+                        "--out", (dir_ / "out.csv").string(), "--road-st"}),
+               ConfigError);
+}
+
 }  // namespace
 }  // namespace cooptraj::fusion

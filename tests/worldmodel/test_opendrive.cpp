@@ -330,6 +330,38 @@ TEST_P(RealOpenDrive, ConvertedOsmReadsBackWithTheSameLaneletsAndPositions) {
   }
 }
 
+TEST_P(RealOpenDrive, RoadSAndTComeBackAsTheFileDefinesThem) {
+  odr::LoadOptions options;
+  options.reference_lines = true;
+  const odr::LoadResult r = odr::load_opendrive(text_, options);
+  ASSERT_TRUE(r.reference_lines.has_value());
+  double worst_s = 0, worst_t = 0;
+  std::size_t points = 0;
+  for (std::size_t i = 0; i < r.document.roads.size(); ++i) {
+    const ref::RefRoad& road = reference_.road(r.document.roads[i].id);
+    for (const double f : {0.1, 0.37, 0.5, 0.81}) {
+      for (const double t : {-5.0, -1.5, 0.0, 2.5}) {
+        const double s = f * road.length;
+        // Only where the point is unambiguous: no closer approach of the line elsewhere.
+        if (std::abs(t) > 2.0 && road.length < 20) continue;
+        const Eigen::Vector3d ref_line = reference_.reference(road.id, s);
+        const Eigen::Vector2d p = ref_line.head<2>() + t * Eigen::Vector2d(-std::sin(ref_line.z()), std::cos(ref_line.z()));
+        const std::optional<odr::RoadCoordinates> st = r.reference_lines->locate(i, p.x(), p.y());
+        ASSERT_TRUE(st.has_value());
+        if (std::abs(st->t_m - t) > 0.5) continue;  // a sharp curve folds the offset line: another foot is closer
+        worst_s = std::max(worst_s, std::abs(st->s_m - s));
+        worst_t = std::max(worst_t, std::abs(st->t_m - t));
+        ++points;
+      }
+    }
+  }
+  std::cout << GetParam() << ": road s/t of " << points << " points: worst s error " << worst_s * 1000
+            << " mm, worst t error " << worst_t * 1000 << " mm\n";
+  EXPECT_GT(points, 0u);
+  EXPECT_LT(worst_s, 1e-3);
+  EXPECT_LT(worst_t, 1e-3);
+}
+
 INSTANTIATE_TEST_SUITE_P(SharedMaps, RealOpenDrive, ::testing::ValuesIn(kMaps),
                          [](const auto& p) { return p.param; });
 
@@ -482,7 +514,9 @@ TEST(OpenDrive, ArcRoadBoundsFollowTheCircleWithinTheTolerance) {
 TEST(OpenDrive, MalformedDocumentsGiveOneClearError) {
   const auto error_of = [](const std::string& xml) {
     try {
-      (void)odr::load_opendrive(xml, {std::nullopt, false, odr::Placement::kAuto, {}, "bad.xodr"});
+      odr::LoadOptions options;
+      options.source_name = "bad.xodr";
+      (void)odr::load_opendrive(xml, options);
     } catch (const MapError& e) {
       return std::string(e.what());
     }

@@ -40,6 +40,7 @@ struct FrenetOptions {
   std::string coordinates = "auto";
   double margin_m = wm::WorldModelConfig{}.on_road_margin_m;
   bool lenient = false;
+  bool road_st = false;
 };
 
 std::optional<double> number(const std::string& text) {
@@ -64,6 +65,9 @@ std::string fixed(double value) {
 wm::MapFileOptions load_options(const FrenetOptions& o) {
   wm::MapFileOptions options;
   options.lenient = o.lenient;
+  options.reference_lines = o.road_st;
+  // lat/lon on an OpenDRIVE map without an origin: its geoReference places it.
+  options.enu_at_geo_reference = o.latlon && !o.origin_lat_deg;
   if (o.coordinates == "latlon") {
     options.coordinates = wm::OsmCoordinates::kLatLon;
   } else if (o.coordinates == "local") {
@@ -88,6 +92,17 @@ wm::MapFileOptions load_options(const FrenetOptions& o) {
     options.frame = frame;
   }
   return options;
+}
+
+/// ",road_id,road_s,road_t" of the road whose lanelet holds the point (empty off the road).
+std::string road_st_columns(const wm::MapFile& map, const wm::LaneQuery& q, double x, double y) {
+  if (q.lanelet_id == wm::kInvalidId) return ",,,";
+  const std::string road = wm::attribute_or(map.map.lanelets[q.lanelet_index].attributes, "opendrive:road", "");
+  const std::optional<std::size_t> index = map.opendrive->road_index(road);
+  const std::optional<wm::opendrive::RoadCoordinates> st =
+      index ? map.reference_lines->locate(*index, x, y) : std::nullopt;
+  if (!st) return ",,,";
+  return "," + road + "," + fixed(st->s_m) + "," + fixed(st->t_m);
 }
 
 int run_frenet(const FrenetOptions& o) {
@@ -124,7 +139,10 @@ int run_frenet(const FrenetOptions& o) {
   }
   const std::optional<std::size_t> c_heading = column(header, "heading");
   const std::optional<std::size_t> c_heading_deg = column(header, paper_table ? "heading_sv_m" : "heading_deg");
-  out << line << ",lanelet_id,lane_id,total_lanes,s,d,on_road\n";
+  if (o.road_st && !loaded.reference_lines) {
+    throw ConfigError("--road-st: map '" + o.map_path + "' is not OpenDRIVE (road s/t need its reference lines)");
+  }
+  out << line << ",lanelet_id,lane_id,total_lanes,s,d,on_road" << (o.road_st ? ",road_id,road_s,road_t" : "") << '\n';
 
   std::size_t rows = 0, written = 0, skipped = 0, on_road = 0;
   auto skip = [&](const std::string& why) {
@@ -170,7 +188,9 @@ int run_frenet(const FrenetOptions& o) {
     }
     const wm::LaneQuery q = model.query(x, y, heading);
     out << line << ',' << q.lanelet_id << ',' << q.lane_id << ',' << q.total_lanes << ',' << fixed(q.s_m) << ','
-        << fixed(q.d_m) << ',' << (q.on_road ? 1 : 0) << '\n';
+        << fixed(q.d_m) << ',' << (q.on_road ? 1 : 0);
+    if (o.road_st) out << road_st_columns(loaded, q, x, y);
+    out << '\n';
     ++written;
     on_road += q.on_road ? 1 : 0;
   }
@@ -206,6 +226,9 @@ app::SubcommandAction add_frenet_command(CLI::App& parent) {
   cmd->add_option("--coordinates", o->coordinates, "OSM node coordinates: auto (default), latlon or local");
   cmd->add_option("--margin", o->margin_m, "on-road margin outside the lanelets [m] (default 0.5)");
   cmd->add_flag("--lenient", o->lenient, "load a malformed map: report its problems and use the rest");
+  cmd->add_flag("--road-st", o->road_st,
+                "OpenDRIVE: also road_id,road_s,road_t (s along the road's reference line as the file defines it, "
+                "t left of it [m])");
   return [o]() { return run_frenet(*o); };
 }
 

@@ -34,6 +34,7 @@ MapFile load_map_file(const std::filesystem::path& path, const MapFileOptions& o
     o.placement = options.placement;
     o.enu_at_geo_reference = options.enu_at_geo_reference;
     o.lanelets = options.lanelets;
+    o.reference_lines = options.reference_lines;
     o.source_name = name;
     opendrive::LoadResult loaded = opendrive::load_opendrive(text, o);
     for (const std::string& w : loaded.parse.warnings) out.warnings.push_back(w);
@@ -41,6 +42,7 @@ MapFile load_map_file(const std::filesystem::path& path, const MapFileOptions& o
     out.summary = "map " + name + ": OpenDRIVE, " + loaded.summary();
     out.map = std::move(loaded.map);
     out.opendrive = std::move(loaded.document);
+    out.reference_lines = std::move(loaded.reference_lines);
     return out;
   }
   OsmLoadOptions o;

@@ -5,6 +5,8 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -139,6 +141,106 @@ Eigen::Vector3d surface_point(const Road& road, double s, double t) {
   const double lateral = t * std::cos(roll);
   return {ref.x - lateral * std::sin(ref.heading), ref.y + lateral * std::cos(ref.heading),
           piecewise_value(road.elevation, s) + t * std::sin(roll)};
+}
+
+std::vector<ReferenceLines::Line> ReferenceLines::sample(const Document& document) {
+  constexpr double kStepM = 0.25;
+  std::vector<Line> lines;
+  lines.reserve(document.roads.size());
+  for (const Road& road : document.roads) {
+    std::vector<double> s_values;
+    for (const Geometry& g : road.plan_view) {
+      const double end = std::min(g.s + g.length, road.length);
+      const int n = std::max(1, static_cast<int>(std::ceil((end - g.s) / kStepM)));
+      for (int i = 0; i < n; ++i) s_values.push_back(g.s + (end - g.s) * i / n);
+    }
+    s_values.push_back(road.length);
+    std::sort(s_values.begin(), s_values.end());
+    Line line;
+    for (const double s : s_values) {
+      const ReferencePoint p = reference_point(road, s);
+      line.points.emplace_back(p.x, p.y);
+      line.s.push_back(s);
+      line.heading.push_back(p.heading);
+    }
+    lines.push_back(std::move(line));
+  }
+  return lines;
+}
+
+namespace {
+
+/// Unit tangent of a sampled line at vertex i.
+Eigen::Vector2d tangent(const ReferenceLines::Line& line, std::size_t i) {
+  return {std::cos(line.heading[i]), std::sin(line.heading[i])};
+}
+
+/// The curve between vertices i and i + 1 at fraction u: the chord bent by
+/// the turn between the two directions (a parabola through both ends with
+/// the arc's sagitta, L * turn / 8 at the middle).
+Eigen::Vector2d curve_point(const ReferenceLines::Line& line, std::size_t i, double u) {
+  const Eigen::Vector2d a = line.points[i];
+  const Eigen::Vector2d ab = line.points[i + 1] - a;
+  const double turn = std::remainder(line.heading[i + 1] - line.heading[i], 2 * std::numbers::pi);
+  const Eigen::Vector2d left(-ab.y(), ab.x());  // |left| = chord length
+  return a + u * ab - left * (0.5 * turn * u * (1 - u));
+}
+
+}  // namespace
+
+std::optional<RoadCoordinates> ReferenceLines::locate(std::size_t road_index, double x_m, double y_m) const {
+  if (road_index >= lines_.size() || lines_[road_index].points.size() < 2) return std::nullopt;
+  const Line& line = lines_[road_index];
+  const Eigen::Vector2d p(x_m, y_m);
+  const std::size_t last = line.points.size() - 2;
+  // The closest chord first.
+  std::size_t i = 0;
+  double u = 0, best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k <= last; ++k) {
+    const Eigen::Vector2d a = line.points[k];
+    const Eigen::Vector2d ab = line.points[k + 1] - a;
+    const double len2 = ab.squaredNorm();
+    if (len2 <= 0) continue;
+    const double v = std::clamp((p - a).dot(ab) / len2, k == 0 ? -std::numeric_limits<double>::infinity() : 0.0,
+                                k == last ? std::numeric_limits<double>::infinity() : 1.0);
+    const double d = (a + v * ab - p).squaredNorm();
+    if (d < best) {
+      best = d;
+      i = k;
+      u = v;
+    }
+  }
+  // The chord's direction is not the curve's: move the foot until p lies on
+  // the normal of the direction blended between the vertices' directions,
+  // stepping into the neighbouring chord when it leaves this one.
+  for (int iteration = 0; iteration < 12; ++iteration) {
+    const Eigen::Vector2d a = line.points[i];
+    const Eigen::Vector2d ab = line.points[i + 1] - a;
+    const Eigen::Vector2d t = ((1 - u) * tangent(line, i) + u * tangent(line, i + 1)).normalized();
+    const Eigen::Vector2d offset = p - curve_point(line, i, u);
+    // Newton on g(u) = offset . t: g' = -(ab . t) + turn * (offset . left normal);
+    // the second term matters far off a tight curve.
+    const double turn = std::remainder(line.heading[i + 1] - line.heading[i], 2 * std::numbers::pi);
+    const double denominator = ab.dot(t) - turn * (offset.y() * t.x() - offset.x() * t.y());
+    if (!(std::abs(denominator) > 0)) break;
+    const double step = offset.dot(t) / denominator;
+    u += step;
+    if (u > 1 && i < last) {
+      const double length = ab.norm();
+      ++i;
+      u = (u - 1) * length / std::max((line.points[i + 1] - line.points[i]).norm(), 1e-12);
+    } else if (u < 0 && i > 0) {
+      const double length = ab.norm();
+      --i;
+      u = 1 + u * length / std::max((line.points[i + 1] - line.points[i]).norm(), 1e-12);
+    }
+    if (std::abs(step) < 1e-9) break;
+  }
+  const Eigen::Vector2d foot = curve_point(line, i, u);
+  const Eigen::Vector2d t = ((1 - u) * tangent(line, i) + u * tangent(line, i + 1)).normalized();
+  const double d = (p - foot).norm();
+  const double cross = t.x() * (p - foot).y() - t.y() * (p - foot).x();
+  return RoadCoordinates{line.s[i] + u * (line.s[i + 1] - line.s[i]), cross >= 0 ? d : -d};
 }
 
 std::string lanelet_subtype(std::string_view lane_type, std::string_view road_type) {

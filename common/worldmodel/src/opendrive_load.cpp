@@ -120,12 +120,18 @@ LoadResult load_opendrive(std::string_view xml_text, const LoadOptions& options)
     if (!origin) throw ConfigError(options.source_name + ": " + origin.status().message());
     frame_config = geodesy::MapFrameConfig{geodesy::MapFrameConfig::Kind::kLocalEnu, *origin, 0, true};
   }
+  std::vector<ReferenceLines::Line> lines;
+  if (options.reference_lines) lines = ReferenceLines::sample(result.document);
+  const auto keep_lines = [&] {
+    if (options.reference_lines) result.reference_lines.emplace(std::move(lines));
+  };
   if (!frame_config) {
     if (options.placement == Placement::kGeoReference) {
       throw ConfigError(options.source_name + ": placement by geoReference needs a map frame");
     }
     result.placement_used = Placement::kOrigin;
     result.placement_note = "inertial coordinates (no map frame)";
+    keep_lines();
     return result;
   }
   const geodesy::MapFrame frame(*frame_config);
@@ -146,23 +152,40 @@ LoadResult load_opendrive(std::string_view xml_text, const LoadOptions& options)
     }
     result.placement_used = Placement::kOrigin;
     result.placement_note += "inertial plane = map plane (map origin at inertial 0, 0)";
+    keep_lines();
     return result;
   }
   result.placement_used = Placement::kGeoReference;
   result.placement_note = "geoReference '" + geo->definition() + "'";
-  for (MapPoint& p : result.map.points) {
-    const Result<geodesy::GeoPoint> g = geo->to_geo({p.x_m, p.y_m, p.z_m});
+  const auto place = [&](const Eigen::Vector3d& p) {
+    const Result<geodesy::GeoPoint> g = geo->to_geo(p);
     const Result<Eigen::Vector3d> m = g ? frame.try_to_map(*g) : Result<Eigen::Vector3d>(g.status());
     if (!m) {
       std::ostringstream msg;
-      msg << options.source_name << ": point (" << p.x_m << ", " << p.y_m << ") cannot be placed in the map frame: "
-          << m.status().message();
+      msg << options.source_name << ": point (" << p.x() << ", " << p.y() << ") cannot be placed in the map frame by "
+          << "the geoReference: " << m.status().message() << " (placement by origin puts the file's x/y plane at "
+          << "the map origin instead)";
       throw ConfigError(msg.str());
     }
-    p.x_m = m->x();
-    p.y_m = m->y();
-    p.z_m = m->z();
+    return *m;
+  };
+  for (MapPoint& p : result.map.points) {
+    const Eigen::Vector3d m = place({p.x_m, p.y_m, p.z_m});
+    p.x_m = m.x();
+    p.y_m = m.y();
+    p.z_m = m.z();
   }
+  for (ReferenceLines::Line& line : lines) {
+    for (std::size_t i = 0; i < line.points.size(); ++i) {
+      // The direction through a point 1 m ahead (the projection turns and scales it).
+      const Eigen::Vector2d p = line.points[i];
+      const Eigen::Vector2d ahead = p + Eigen::Vector2d(std::cos(line.heading[i]), std::sin(line.heading[i]));
+      line.points[i] = place({p.x(), p.y(), 0.0}).head<2>();
+      const Eigen::Vector2d d = place({ahead.x(), ahead.y(), 0.0}).head<2>() - line.points[i];
+      line.heading[i] = std::atan2(d.y(), d.x());
+    }
+  }
+  keep_lines();
   return result;
 }
 

@@ -31,6 +31,7 @@ struct MapFileOptions {
   opendrive::Placement placement = opendrive::Placement::kAuto;  ///< OpenDRIVE: see opendrive::LoadOptions
   bool enu_at_geo_reference = false;  ///< OpenDRIVE without `frame`: see opendrive::LoadOptions
   opendrive::LaneletBuildOptions lanelets;                ///< OpenDRIVE: sampling and link tolerances
+  bool reference_lines = false;  ///< OpenDRIVE: also keep the roads' reference lines (road s/t)
 };
 
 /// A loaded map file.
@@ -43,6 +44,8 @@ struct MapFile {
   std::string summary;
   /// The OpenDRIVE document (reference lines, for road s/t), when the file is one.
   std::optional<opendrive::Document> opendrive;
+  /// Its reference lines in map coordinates, with MapFileOptions::reference_lines.
+  std::optional<opendrive::ReferenceLines> reference_lines;
 };
 
 /// Reads and parses a map file.

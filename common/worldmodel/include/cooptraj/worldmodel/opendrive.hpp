@@ -313,7 +313,39 @@ struct LoadOptions {
   bool enu_at_geo_reference = false;
   Placement placement = Placement::kAuto;
   LaneletBuildOptions lanelets;
+  bool reference_lines = false;  ///< also sample the roads' reference lines (LoadResult::reference_lines)
   std::string source_name = "<xodr>";
+};
+
+/// Road coordinates of a point: s along the road's reference line as the file
+/// defines it, t the horizontal distance from it, positive left [m].
+struct RoadCoordinates {
+  double s_m = 0;
+  double t_m = 0;
+};
+
+/// The roads' reference lines in map coordinates, sampled every 0.25 m and at
+/// every geometry record with their directions; a point's foot is found by
+/// Newton on the curve between two vertices (the chord bent by their turn),
+/// so s and t stay within 0.1 mm of the file's (test_opendrive measures it).
+class ReferenceLines {
+ public:
+  /// One road's line: map x/y, the road's s and the line's direction (map yaw [rad]) at each vertex.
+  struct Line {
+    std::vector<Eigen::Vector2d> points;
+    std::vector<double> s;
+    std::vector<double> heading;
+  };
+  ReferenceLines() = default;
+  explicit ReferenceLines(std::vector<Line> lines) : lines_(std::move(lines)) {}
+  /// Inertial samples of every road of a document, in document order (map = inertial).
+  [[nodiscard]] static std::vector<Line> sample(const Document& document);
+  /// s/t of a map point relative to road `road_index` (document order): the
+  /// closest segment (the ends extended); nullopt for an index out of range.
+  [[nodiscard]] std::optional<RoadCoordinates> locate(std::size_t road_index, double x_m, double y_m) const;
+
+ private:
+  std::vector<Line> lines_;
 };
 
 /// What load_opendrive made.
@@ -325,6 +357,8 @@ struct LoadResult {
   Placement placement_used = Placement::kOrigin;
   /// "geoReference '+proj=...'" / "inertial = map frame" / "inertial (no frame)".
   std::string placement_note;
+  /// The reference lines in map coordinates, when LoadOptions::reference_lines.
+  std::optional<ReferenceLines> reference_lines;
   /// The parse and build summaries and the placement, one line.
   [[nodiscard]] std::string summary() const;
 };
