@@ -17,3 +17,4 @@ cooptraj_add_unit_test(test_replay_timeline SOURCES test_replay_timeline.cpp LIB
 cooptraj_add_unit_test(test_output_table SOURCES test_output_table.cpp LIBS cooptraj::output)
 cooptraj_add_unit_test(test_deploy_configs SOURCES test_deploy_configs.cpp
   LIBS cooptraj::server_runtime cooptraj::edge_agent_runtime)
+cooptraj_add_unit_test(test_world_map SOURCES test_world_map.cpp LIBS cooptraj::server_runtime)

@@ -17,7 +17,7 @@ find_package(pugixml REQUIRED)
 # Synthetic city grids (tests/support/xodr_grid.hpp) stand in for large junction networks.
 cooptraj_add_unit_test(test_opendrive
   SOURCES test_opendrive.cpp test_xodr_reference.cpp test_xodr_grid.cpp xodr_reference.cpp
-  LIBS cooptraj::worldmodel cooptraj::map_file pugixml::pugixml)
+  LIBS cooptraj::worldmodel cooptraj::map_file cooptraj::sim pugixml::pugixml)
 target_include_directories(test_opendrive PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 # Fuzzer: bytes -> OpenDRIVE parser -> lanelets -> world model, seeded with

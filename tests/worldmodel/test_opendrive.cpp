@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/sim/freeway.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
 #include "cooptraj/worldmodel/opendrive.hpp"
 #include "cooptraj/worldmodel/osm.hpp"
@@ -509,6 +510,71 @@ TEST(OpenDrive, ArcRoadBoundsFollowTheCircleWithinTheTolerance) {
       EXPECT_GT(worst, tolerance / 10) << "no more points than the tolerance needs";
     }
   }
+}
+
+TEST(OpenDrive, TheSimulatorsFreewayWrittenAsOpenDriveGivesTheSameLanesAndFrenet) {
+  // The simulator's analytic freeway (no ramp) as OpenDRIVE: its reference line
+  // is the road's left edge, lanes -1..-n to the right; the Lanelet2 map the
+  // simulator writes is the reference.
+  sim::FreewaySpec spec;
+  spec.on_ramp = false;
+  spec.start_heading_rad = 0.3;
+  spec.start_x_m = 12;
+  spec.start_y_m = -40;
+  const double arc_length = spec.curve_radius_m * spec.curve_angle_rad;
+  const double length = spec.straight_in_m + arc_length + spec.straight_out_m;
+  std::ostringstream x;
+  x.precision(17);
+  const sim::FreewayGeometry geo(spec);
+  const sim::FreewayPose arc_start = geo.at(spec.straight_in_m, 0);
+  const sim::FreewayPose out_start = geo.at(spec.straight_in_m + arc_length, 0);
+  x << "<road id='1' length='" << length << "' junction='-1'><planView>"
+    << "<geometry s='0' x='" << spec.start_x_m << "' y='" << spec.start_y_m << "' hdg='" << spec.start_heading_rad
+    << "' length='" << spec.straight_in_m << "'><line/></geometry>"
+    << "<geometry s='" << spec.straight_in_m << "' x='" << arc_start.x_m << "' y='" << arc_start.y_m << "' hdg='"
+    << arc_start.heading_rad << "' length='" << arc_length << "'><arc curvature='" << 1.0 / spec.curve_radius_m
+    << "'/></geometry>"
+    << "<geometry s='" << spec.straight_in_m + arc_length << "' x='" << out_start.x_m << "' y='" << out_start.y_m
+    << "' hdg='" << out_start.heading_rad << "' length='" << spec.straight_out_m << "'><line/></geometry>"
+    << "</planView><lanes><laneSection s='0'><center><lane id='0' type='none'/></center><right>";
+  for (int k = 1; k <= spec.lanes; ++k) {
+    x << "<lane id='" << -k << "' type='driving'><width sOffset='0' a='" << spec.lane_width_m
+      << "' b='0' c='0' d='0'/><roadMark sOffset='0' type='" << (k == spec.lanes ? "solid" : "broken") << "'/></lane>";
+  }
+  x << "</right></laneSection></lanes></road>";
+  const odr::LoadResult xodr = odr::load_opendrive(document(x.str()));
+  const WorldModel from_xodr(xodr.map);
+  const WorldModel from_sim(sim::make_freeway_map(spec).map);
+
+  double worst_s = 0, worst_d = 0;
+  std::size_t points = 0;
+  for (int lane = 1; lane <= spec.lanes; ++lane) {
+    for (double u = 5; u < length - 5; u += 37.3) {
+      for (const double side : {-1.2, 0.0, 0.9}) {
+        const sim::FreewayPose p = geo.at(u, geo.lane_centre_offset_m(lane) + side);
+        const LaneQuery a = from_xodr.query(p.x_m, p.y_m, p.heading_rad);
+        const LaneQuery b = from_sim.query(p.x_m, p.y_m, p.heading_rad);
+        ASSERT_TRUE(a.inside && b.inside) << "lane " << lane << " u " << u;
+        EXPECT_EQ(a.lane_id, b.lane_id);
+        EXPECT_EQ(a.total_lanes, b.total_lanes);
+        worst_s = std::max(worst_s, std::abs(a.s_m - b.s_m));
+        worst_d = std::max(worst_d, std::abs(a.d_m - b.d_m));
+        ++points;
+      }
+    }
+  }
+  std::cout << "freeway as OpenDRIVE: " << points << " points, worst lane-chain s difference " << worst_s * 1000
+            << " mm, worst d difference " << worst_d * 1000 << " mm\n";
+  EXPECT_LT(worst_s, 0.02);
+  EXPECT_LT(worst_d, 0.02);
+  // The broken lines between lanes let vehicles change lanes; the solid edge does not.
+  const LaneQuery middle = from_xodr.query(geo.at(100, geo.lane_centre_offset_m(2)).x_m,
+                                           geo.at(100, geo.lane_centre_offset_m(2)).y_m);
+  std::size_t lane_changes = 0;
+  for (const RoutingEdge& e : from_xodr.routing_edges(middle.lanelet_index)) {
+    lane_changes += e.kind != RoutingEdge::Kind::kSuccessor ? 1 : 0;
+  }
+  EXPECT_EQ(lane_changes, 2u);
 }
 
 TEST(OpenDrive, MalformedDocumentsGiveOneClearError) {
