@@ -33,14 +33,97 @@ namespace {
 namespace odr = opendrive;
 namespace ref = cooptraj::test::xodr;
 
+/// An OpenDRIVE document around `roads`.
+std::string document(const std::string& roads, const std::string& header = "<header revMajor='1' revMinor='6'/>") {
+  return "<?xml version='1.0'?>\n<OpenDRIVE>\n" + header + "\n" + roads + "\n</OpenDRIVE>\n";
+}
+
 const std::vector<std::string> kMaps = {
     "carla_Town01", "e6mini", "fabriksgatan", "highway_example_with_merge_and_split", "jolengatan", "soderleden",
     "straight_500m_signs",
     // synthetic city grids (tests/support/xodr_grid.hpp), no file needed
-    "grid_4x4_curved", "grid_3x5_lht", "grid_2x6_three_lanes"};
+    "grid_4x4_curved", "grid_3x5_lht", "grid_2x6_three_lanes", "every_feature"};
 
-/// The text of a shared map, or of a generated grid ("grid_*"); empty when a shared map is absent.
+/// One road with every geometry kind (line, spirals, arc, poly3, paramPoly3 in both pRange modes), laneOffset,
+/// elevation, superelevation, a width polynomial, a border-only lane and a lane opening in a second section.
+/// Record starts are chained with the reference evaluator so the line is continuous.
+std::string every_feature_road() {
+  using G = ref::detail::Geometry;
+  std::vector<std::pair<G, std::string>> records;
+  const auto add = [&](G g, const std::string& element) { records.emplace_back(g, element); };
+  G g;
+  g.x = 10;
+  g.y = -5;
+  g.hdg = 0.4;
+  const auto next = [&](G::Kind kind, double length) {
+    if (!records.empty()) {
+      const G& last = records.back().first;
+      const Eigen::Vector3d end = ref::detail::eval_geometry(last, last.length);
+      g = G{};
+      g.s = last.s + last.length;
+      g.x = end.x();
+      g.y = end.y();
+      g.hdg = end.z();
+    }
+    g.kind = kind;
+    g.length = length;
+    return g;
+  };
+  add(next(G::Kind::Line, 20), "<line/>");
+  G sp = next(G::Kind::Spiral, 30);
+  sp.k0 = 0;
+  sp.k1 = 0.02;
+  add(sp, "<spiral curvStart='0' curvEnd='0.02'/>");
+  G arc = next(G::Kind::Arc, 25);
+  arc.k0 = 0.02;
+  add(arc, "<arc curvature='0.02'/>");
+  G sp2 = next(G::Kind::Spiral, 30);
+  sp2.k0 = 0.02;
+  sp2.k1 = -0.01;
+  add(sp2, "<spiral curvStart='0.02' curvEnd='-0.01'/>");
+  G p3 = next(G::Kind::Poly3, 40);
+  p3.c = 0.002;
+  p3.d = -0.00003;
+  add(p3, "<poly3 a='0' b='0' c='0.002' d='-0.00003'/>");
+  G pn = next(G::Kind::ParamPoly3, 35);
+  pn.bu = 35;
+  pn.cv = 4;
+  pn.dv = -1.5;
+  pn.normalized = true;
+  add(pn, "<paramPoly3 aU='0' bU='35' cU='0' dU='0' aV='0' bV='0' cV='4' dV='-1.5' pRange='normalized'/>");
+  G pa = next(G::Kind::ParamPoly3, 30);
+  pa.bu = 1;
+  pa.cv = -0.004;
+  pa.dv = 0.0001;
+  pa.normalized = false;
+  add(pa, "<paramPoly3 aU='0' bU='1' cU='0' dU='0' aV='0' bV='0' cV='-0.004' dV='0.0001' pRange='arcLength'/>");
+  std::ostringstream x;
+  x.precision(17);
+  const double length = records.back().first.s + records.back().first.length;
+  x << "<road id='3' length='" << length << "' junction='-1'><planView>";
+  for (const auto& [r, element] : records) {
+    x << "<geometry s='" << r.s << "' x='" << r.x << "' y='" << r.y << "' hdg='" << r.hdg << "' length='" << r.length
+      << "'>" << element << "</geometry>";
+  }
+  x << "</planView><elevationProfile><elevation s='0' a='2' b='0.01' c='0' d='0'/></elevationProfile>"
+       "<lateralProfile><superelevation s='0' a='0' b='0' c='0' d='0'/><superelevation s='50' a='0.02' b='0' "
+       "c='0' d='0'/></lateralProfile><lanes><laneOffset s='0' a='0.2' b='0.001' c='0' d='0'/>"
+       "<laneSection s='0'><left><lane id='1' type='driving'><width sOffset='0' a='3.0' b='0' c='0.0001' d='0'/>"
+       "</lane></left><center><lane id='0' type='none'/></center><right><lane id='-1' type='driving'><link>"
+       "<successor id='-1'/></link><width sOffset='0' a='3.5' b='0' c='-0.00005' d='0'/></lane>"
+       "<lane id='-2' type='shoulder'><link><successor id='-2'/></link><border sOffset='0' a='-6.0' b='-0.01' c='0' "
+       "d='0'/></lane></right></laneSection>"
+       "<laneSection s='120'><left><lane id='1' type='driving'><width sOffset='0' a='4.44' b='0.024' c='0.0001' "
+       "d='0'/></lane></left><center><lane id='0' type='none'/></center><right><lane id='-1' type='driving'><link>"
+       "<predecessor id='-1'/></link><width sOffset='0' a='2.78' b='-0.012' c='-0.00005' d='0'/></lane>"
+       "<lane id='-2' type='driving'><width sOffset='0' a='0' b='0.05' c='0' d='0'/></lane></right></laneSection>"
+       "</lanes></road>";
+  return document(x.str());
+}
+
+/// The text of a shared map, or of a generated one ("grid_*", "every_feature"); empty when a shared map is absent.
 std::string map_text(const std::string& name) {
+  if (name == "every_feature") return every_feature_road();
   if (name.rfind("grid_", 0) != 0) return testing::read_shared("maps/opendrive/" + name + ".xodr");
   cooptraj::testing::XodrGridOptions o;
   if (name == "grid_4x4_curved") {
@@ -410,10 +493,6 @@ TEST(OpenDrive, GeoReferencePlacesTheMapThroughProj) {
 }
 
 // ---- hand-written documents: rules and malformed input -------------------------------------------
-
-std::string document(const std::string& roads, const std::string& header = "<header revMajor='1' revMinor='6'/>") {
-  return "<?xml version='1.0'?>\n<OpenDRIVE>\n" + header + "\n" + roads + "\n</OpenDRIVE>\n";
-}
 
 /// A straight two-way road with a driving lane and a sidewalk on each side.
 std::string straight_road(const std::string& id, double x0, const std::string& link = "",
