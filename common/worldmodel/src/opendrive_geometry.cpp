@@ -247,7 +247,7 @@ std::string lanelet_subtype(std::string_view lane_type, std::string_view road_ty
   std::string type(lane_type);
   std::transform(type.begin(), type.end(), type.begin(), [](unsigned char c) { return std::tolower(c); });
   if (type == "driving" || type == "entry" || type == "onramp" || type == "connectingramp" || type == "sliplane" ||
-      type == "bidirectional" || type == "mwyentry") {
+      type == "bidirectional" || type == "mwyentry" || type == "hov" || type == "taxi") {
     return road_type == "motorway" ? "highway" : "road";
   }
   if (type == "exit" || type == "offramp" || type == "mwyexit") return "exit";

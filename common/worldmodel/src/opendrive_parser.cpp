@@ -331,6 +331,7 @@ class Parser {
         side.push_back(std::move(lane));
       }
     }
+    if (sign == 0) return;
     std::sort(side.begin(), side.end(), [](const Lane& a, const Lane& b) { return std::abs(a.id) < std::abs(b.id); });
     // Ids must run 1, 2, 3 (or -1, -2, -3) without gaps or repeats: the borders are summed inward-out.
     for (std::size_t i = 0; i < side.size(); ++i) {

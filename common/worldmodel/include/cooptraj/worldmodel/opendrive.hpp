@@ -234,7 +234,7 @@ struct ParseOptions {
 [[nodiscard]] Eigen::Vector3d surface_point(const Road& road, double s, double t);
 
 /// Lanelet2 subtype of an OpenDRIVE lane type: road (driving, entry, onRamp,
-/// connectingRamp, slipLane, bidirectional; highway on motorways), exit (exit,
+/// connectingRamp, slipLane, bidirectional, mwyEntry, HOV, taxi; highway on motorways), exit (exit, mwyExit,
 /// offRamp), bus_lane, bicycle_lane (biking), walkway (sidewalk, walking),
 /// crosswalk; any other type (shoulder, border, parking, median, stop,
 /// restricted, curb, none, rail, tram, ...) is kept lower-cased, which the
