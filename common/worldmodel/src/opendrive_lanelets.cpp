@@ -97,24 +97,30 @@ class Builder {
            (e.at_end ? " end" : " start");
   }
 
-  /// Lanes with a lanelet: any lane wider than min_lane_width_m somewhere.
-  void plan_lanes() {
+  /// Calls fn(road index, section index, lane) for every lane but the centre
+  /// ones, in file order: road, section, left lanes outward, right lanes outward.
+  template <typename F>
+  void for_each_lane(F&& fn) const {
     for (std::size_t r = 0; r < doc_.roads.size(); ++r) {
-      const Road& road = doc_.roads[r];
-      for (std::size_t k = 0; k < road.sections.size(); ++k) {
-        const LaneSection& section = road.sections[k];
+      for (std::size_t k = 0; k < doc_.roads[r].sections.size(); ++k) {
+        const LaneSection& section = doc_.roads[r].sections[k];
         for (const std::vector<Lane>* side : {&section.left, &section.right}) {
-          for (const Lane& lane : *side) {
-            if (max_width(road, k, lane.id) > options_.min_lane_width_m) {
-              built_.insert({r, k, lane.id});
-              planned_.push_back({r, k, lane.id});
-            } else {
-              ++report_.lanes_too_narrow;
-            }
-          }
+          for (const Lane& lane : *side) fn(r, k, lane);
         }
       }
     }
+  }
+
+  /// Lanes with a lanelet: any lane wider than min_lane_width_m somewhere.
+  void plan_lanes() {
+    for_each_lane([&](std::size_t r, std::size_t k, const Lane& lane) {
+      if (max_width(doc_.roads[r], k, lane.id) > options_.min_lane_width_m) {
+        built_.insert({r, k, lane.id});
+        planned_.push_back({r, k, lane.id});
+      } else {
+        ++report_.lanes_too_narrow;
+      }
+    });
   }
 
   double max_width(const Road& road, std::size_t k, int lane) const {
@@ -295,18 +301,10 @@ class Builder {
 
   /// Lane links of the file, as pairs of lane ends.
   void collect_links() {
-    for (std::size_t r = 0; r < doc_.roads.size(); ++r) {
-      const Road& road = doc_.roads[r];
-      for (std::size_t k = 0; k < road.sections.size(); ++k) {
-        const LaneSection& section = road.sections[k];
-        for (const std::vector<Lane>* side : {&section.left, &section.right}) {
-          for (const Lane& lane : *side) {
-            collect_lane_link(r, k, lane, lane.successor, true);
-            collect_lane_link(r, k, lane, lane.predecessor, false);
-          }
-        }
-      }
-    }
+    for_each_lane([&](std::size_t r, std::size_t k, const Lane& lane) {
+      collect_lane_link(r, k, lane, lane.successor, true);
+      collect_lane_link(r, k, lane, lane.predecessor, false);
+    });
     for (const Junction& junction : doc_.junctions) {
       for (const Connection& c : junction.connections) collect_connection(junction, c);
     }
