@@ -20,6 +20,7 @@ constexpr HandedOverCommand kTools[] = {
     {"postprocess", "cooptraj-tools"}, {"postprocess-eval", "cooptraj-tools"},
     {"eval", "cooptraj-tools"},        {"track-kitti", "cooptraj-tools"},
     {"frenet", "cooptraj-tools"},      {"map", "cooptraj-tools"},
+    {"export", "cooptraj-tools"},
 };
 
 }  // namespace

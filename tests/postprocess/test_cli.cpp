@@ -74,7 +74,7 @@ TEST_F(PostprocessCli, WritesTheRefinedTableAndReportAndLeavesTheInputAlone) {
   const auto report = nlohmann::json::parse(slurp(dir_ / "report.json"));
   EXPECT_EQ(report["input_file"], o.in.string());
   EXPECT_GT(report["outliers"]["rows_flagged"].get<int>(), 0);
-  EXPECT_FALSE(std::filesystem::exists(dir_ / "refined.csv.tmp"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "refined.csv.partial"));
 }
 
 TEST_F(PostprocessCli, ATableInThePapersOwnFormatAndItsJsonLinesArePostProcessedAlike) {

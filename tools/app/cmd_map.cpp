@@ -3,12 +3,12 @@
 #include "cmd_map.hpp"
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "atomic_file.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
 #include "cooptraj/worldmodel/osm.hpp"
@@ -63,19 +63,11 @@ int run_convert(const ConvertOptions& o) {
   }
 
   const std::filesystem::path out_path(o.out_path);
-  const std::filesystem::path temporary = out_path.string() + ".partial";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError("cannot write '" + temporary.string() + "'");
+  write_file_atomically(out_path, [&](std::ostream& out) {
     wm::OsmWriteOptions write;
     write.write_local_xy = o.local_xy;
     wm::write_osm(loaded.map, out, *loaded.map.frame, write);
-    out.flush();
-    if (!out) throw IoError("writing '" + temporary.string() + "' failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, out_path, ec);
-  if (ec) throw IoError("cannot rename '" + temporary.string() + "' to '" + out_path.string() + "': " + ec.message());
+  });
   std::cerr << "map convert: " << loaded.summary << " -> " << out_path.string() << '\n';
   return exit_code::kOk;
 }

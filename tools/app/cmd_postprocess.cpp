@@ -13,6 +13,7 @@
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/config/config.hpp"
 #include "cooptraj/postprocess/plausibility.hpp"
+#include "atomic_file.hpp"
 #include "road_frame_loader.hpp"
 
 namespace cooptraj::fusion {
@@ -39,19 +40,10 @@ std::vector<output::OutputRow> read_table_file(const std::filesystem::path& path
 
 void write_table_file(const std::filesystem::path& path, const std::vector<output::OutputRow>& rows,
                       const std::vector<std::string>& extra_columns) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) throw IoError("cannot write '" + tmp.string() + "'");
+  write_file_atomically(path, [&](std::ostream& out) {
     out << output::csv_header(extra_columns) << '\n';
     for (const auto& r : rows) out << output::csv_row(r, extra_columns) << '\n';
-    out.flush();
-    if (!out) throw IoError("write to '" + tmp.string() + "' failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw IoError("cannot rename '" + tmp.string() + "' to '" + path.string() + "': " + ec.message());
+  });
 }
 
 namespace {

@@ -8,12 +8,14 @@
 //   track-kitti        the tracker on KITTI tracking detections
 //   frenet             lanelet, lane and Frenet coordinates of points on a Lanelet2 or OpenDRIVE map
 //   map convert        OpenDRIVE (.xodr) -> Lanelet2 OSM
+//   export             the output table as NGSIM or highD files with car-following pairs
 //   detect-eval        `edge_agent detect` output against a cooptraj-sim drive's truth
 
 #include "cmd_batch.hpp"
 #include "cmd_compare.hpp"
 #include "cmd_detect_eval.hpp"
 #include "cmd_eval.hpp"
+#include "cmd_export.hpp"
 #include "cmd_frenet.hpp"
 #include "cmd_map.hpp"
 #include "cmd_postprocess.hpp"
@@ -35,6 +37,7 @@ constexpr SubcommandFactory kSubcommands[] = {
     cooptraj::fusion::add_track_kitti_command,
     cooptraj::fusion::add_frenet_command,
     cooptraj::fusion::add_map_command,
+    cooptraj::fusion::add_export_command,
     cooptraj::edge::add_detect_eval_command,
 };
 
