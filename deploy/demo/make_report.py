@@ -1553,6 +1553,58 @@ def section_distance(data):
     return "".join(parts)
 
 
+def section_car_following(data):
+    """The exports, and the car-following pair that stays together longest (highD tracks: precedingId)."""
+    highd_dir = os.path.join(data.out, "highd")
+    ngsim_path = os.path.join(data.out, "ngsim", "trajectories.csv")
+    tracks = read_csv(os.path.join(highd_dir, "01_tracks.csv"), ["frame", "id", "xVelocity", "dhw", "precedingId"])
+    links = []
+    for rel in ("ngsim/trajectories.csv", "highd/01_recordingMeta.csv", "highd/01_tracksMeta.csv",
+                "highd/01_tracks.csv"):
+        if os.path.isfile(os.path.join(data.out, rel)):
+            links.append(f'<a href="{esc(rel)}">{esc(rel)}</a>')
+    parts = [note("Exports of the refined table (<code>fusion_server export</code>): " +
+                  (", ".join(links) if links else '<span class="miss">none written</span>') +
+                  ". NGSIM in feet, highD in metres; lanes, neighbours and gaps from the map.")]
+    if not tracks:
+        parts.append(note("highd/01_tracks.csv missing: no car-following pair."))
+        return "".join(parts)
+    by_key = collections.defaultdict(list)
+    speed = {}
+    for r in tracks:
+        f, vid, lead = int(r["frame"]), int(r["id"]), int(r["precedingId"])
+        speed[(f, vid)] = float(r["xVelocity"])
+        if lead:
+            by_key[(vid, lead)].append((f, float(r["dhw"])))
+    if not by_key:
+        parts.append(note("no vehicle had a preceding vehicle in highd/01_tracks.csv."))
+        return "".join(parts)
+    (follower, leader), series = max(by_key.items(), key=lambda kv: len(kv[1]))
+    series.sort()
+    dt = data.tick_s
+    t = [f * dt for f, _ in series]
+    legend = [(f"gap (dhw), follower {follower} → leader {leader}", "#1f77b4", "line", None, 1.8)]
+    p1 = make_plot(1000, 260, (math.floor(min(t)), math.ceil(max(t))),
+                   pad(0.0, max(d for _, d in series), 0.08), "time since start [s]", "gap [m]", legend,
+                   title=f"(a) Spacing of the longest car-following pair ({len(series)} frames)")
+    p1.line(break_gaps([(f * dt, d) for f, d in series], 2.5 * dt), "#1f77b4", width=1.4)
+    vs = [speed[(f, v)] for f, _ in series for v in (follower, leader) if (f, v) in speed]
+    legend2 = [(f"follower {follower}", "#2ca02c", "line", None, 1.8), (f"leader {leader}", "#d62728", "line", None, 1.8)]
+    p2 = make_plot(1000, 260, (math.floor(min(t)), math.ceil(max(t))), pad(min(vs), max(vs), 0.1),
+                   "time since start [s]", "speed along the lane [m/s]", legend2, title="(b) Speeds of the pair")
+    for vid, colour in ((follower, "#2ca02c"), (leader, "#d62728")):
+        p2.line(break_gaps([(f * dt, speed[(f, vid)]) for f, _ in series if (f, vid) in speed], 2.5 * dt), colour,
+                width=1.4)
+    parts.append(figure(p1.render(), "The figure car-following studies start from: the net gap (front of the "
+                                     "follower to the rear of the leader, highD's dhw) while the pair stays together."))
+    parts.append(figure(p2.render(), "(b): speeds of follower and leader over the same frames."))
+    if os.path.isfile(ngsim_path):
+        with open(ngsim_path, encoding="utf-8") as f:
+            head = [next(f, "") for _ in range(3)]
+        parts.append(f'<pre class="small">{esc("".join(head))}</pre>')
+    return "".join(parts)
+
+
 def _links(data):
     """ID-switch links (old_id, new_id, info dict) from postprocess.json, else from merged_from."""
     links = []
@@ -1933,7 +1985,7 @@ table{border-collapse:collapse;margin:6px 0 10px;font-size:13px;background:#fff}
 th,td{border:1px solid #d0d0d0;padding:3px 7px;text-align:right;vertical-align:top}
 th{background:#eef1f5;text-align:center}td:first-child{text-align:left}
 table.counters td:nth-child(odd){text-align:left}table.kv td:first-child{font-weight:bold;background:#f3f5f8}table.kv td{text-align:left}table.kv thead{display:none}
-figure{margin:10px 0 18px;background:#fff;border:1px solid #ddd;padding:4px}figure svg{display:block;max-width:100%;
+pre.small{font-size:11px;overflow-x:auto;background:#f6f6f6;padding:6px;border:1px solid #ddd}figure{margin:10px 0 18px;background:#fff;border:1px solid #ddd;padding:4px}figure svg{display:block;max-width:100%;
 height:auto}figcaption{font-size:12.5px;color:#444;padding:4px 6px}
 .note{font-size:12.5px;color:#555;margin:4px 0 10px}.miss{color:#b71c1c}.toc{font-size:14px}
 .sub{color:#555;font-size:13px}.warn{background:#fff3cd;border:1px solid #e0b400;padding:6px 10px;font-size:13px}code{font-size:12px;background:#eef;padding:0 3px}
@@ -1942,6 +1994,7 @@ height:auto}figcaption{font-size:12.5px;color:#444;padding:4px 6px}
 SECTIONS = [("summary", "Summary", section_summary), ("map", "Map view", section_map),
             ("timespace", "Time-space diagram per lane", section_time_space),
             ("distance", "Inter-vehicle distance of the followed CAV", section_distance),
+            ("carfollowing", "Car following (NGSIM and highD exports)", section_car_following),
             ("repair", "ID-switch repair", section_repair), ("coverage", "Coverage by agent", section_coverage),
             ("offline", "Offline batch of the recording vs live", section_offline),
             ("inputs", "Inputs", section_inputs)]

@@ -6,7 +6,8 @@
 #     publish over DDS on loopback (cav1 and rsu on Fast DDS, cav2 on Cyclone DDS);
 #     a fusion_server fuses, tracks, applies the world model and writes the table;
 #     cooptraj-bag records the DDS traffic;
-#  3. fusion_server postprocess refines the trajectories;
+#  3. fusion_server postprocess refines the trajectories; fusion_server export writes them as NGSIM and
+#     highD files (ngsim/, highd/) with car-following pairs;
 #  4. the stages are evaluated against the ground truth: detection per agent
 #     (edge_agent detect-eval), fused tracks and refined tracks (fusion_server eval);
 #  5. fusion_server batch processes the DDS recording offline (compared with the
@@ -142,6 +143,13 @@ echo "demo: post-processing the trajectories [$(elapsed)]"
   >"$LOGS/postprocess.log" 2>&1 ||
   { cat "$LOGS/postprocess.log" >&2; exit 1; }
 
+# Car-following datasets of the refined table: NGSIM (feet) and highD, lanes from the map.
+for format in ngsim highd; do
+  "$BIN/fusion_server" export --format "$format" --in "$OUT/tracks_refined.csv" --out "$OUT/$format" --map "$SIM/map.osm" \
+    --frame local_enu --origin-lat 34.0689 --origin-lon -118.4452 --origin-alt 100 >>"$LOGS/export.log" 2>&1 ||
+    { cat "$LOGS/export.log" >&2; exit 1; }
+done
+
 # 4. Evaluation against the ground truth.
 echo "demo: evaluating against the ground truth [$(elapsed)]"
 for agent in cav1 cav2 rsu; do
@@ -212,4 +220,5 @@ PY
 python3 "$ROOT/deploy/demo/make_report.py" "$OUT" >"$LOGS/report.log" 2>&1 || { cat "$LOGS/report.log" >&2; exit 1; }
 echo
 echo "demo: done in $(elapsed): report $OUT/report.html; output in $OUT (tracks.csv / tracks.jsonl = the paper's table, tracks_refined.csv,"
-echo "      summary.json, bag/ = the DDS recording, sim/ = simulated drive + ground truth, eval/ = metrics, logs/)"
+echo "      ngsim/, highd/ = the refined table as NGSIM and highD files, summary.json, bag/ = the DDS recording,"
+echo "      sim/ = simulated drive + ground truth, eval/ = metrics, logs/)"

@@ -349,7 +349,8 @@ class MakeReportTest(unittest.TestCase):
         self.assertEqual(check.errors, [])
         self.assertEqual(check.stack, [])
         self.assertEqual(check.external, [], "the report must not load anything")
-        for anchor in ("summary", "map", "timespace", "distance", "repair", "coverage", "offline", "inputs"):
+        for anchor in ("summary", "map", "timespace", "distance", "carfollowing", "repair", "coverage", "offline",
+                       "inputs"):
             self.assertIn(anchor, check.ids)
             body = section(text, anchor)
             self.assertIsNotNone(body, anchor)
@@ -421,6 +422,29 @@ class MakeReportTest(unittest.TestCase):
         self.assertIn("0.975", body)
         self.assertIn("0.862", body)  # offline MOTA
         self.assertIn("median position difference 0.004 m", body)
+
+    def test_car_following_section_links_the_exports_and_draws_the_longest_pair(self):
+        highd = os.path.join(self.out, "highd")
+        os.makedirs(highd)
+        with open(os.path.join(highd, "01_tracks.csv"), "w", encoding="utf-8") as f:
+            f.write("frame,id,x,y,width,height,xVelocity,yVelocity,xAcceleration,yAcceleration,frontSightDistance,"
+                    "backSightDistance,dhw,thw,ttc,precedingXVelocity,precedingId,followingId,leftPrecedingId,"
+                    "leftAlongsideId,leftFollowingId,rightPrecedingId,rightAlongsideId,rightFollowingId,laneId\n")
+            for frame in range(1, 41):
+                # 7 follows 9 for 40 frames; 5 follows 7 for 10 frames only.
+                f.write(f"{frame},7,{100 + frame},1.0,4.5,1.9,20.0,0,0,0,0,0,{30 - frame * 0.25:.2f},1.5,0,21.0,9,5,"
+                        "0,0,0,0,0,0,1\n")
+                f.write(f"{frame},9,{135 + frame},1.0,4.5,1.9,21.0,0,0,0,0,0,0,0,0,0,0,7,0,0,0,0,0,0,1\n")
+                if frame <= 10:
+                    f.write(f"{frame},5,{80 + frame},1.0,4.5,1.9,19.0,0,0,0,0,0,15.00,0.8,0,20.0,7,0,0,0,0,0,0,0,1\n")
+        text, stderr = self.report()
+        self.assertNotIn("Traceback", stderr)
+        body = section(text, "carfollowing")
+        self.assertIn('href="highd/01_tracks.csv"', body)
+        self.assertNotIn("ngsim/trajectories.csv", body)  # not written here: not linked
+        self.assertIn("follower 7 \u2192 leader 9", body)
+        self.assertIn("(40 frames)", body)
+        self.assertGreaterEqual(body.count("<svg"), 2)
 
     def test_missing_inputs_leave_one_line_notes(self):
         for name in ("tracks_refined.csv", "detections.csv", "summary.json"):
