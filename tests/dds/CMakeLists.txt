@@ -23,3 +23,11 @@ cooptraj_add_unit_test(test_bounded_queue
   SOURCES test_bounded_queue.cpp
   LIBS cooptraj::dds
   TIMEOUT 30)
+
+# The ROS 2 message package (idl/ros2/cooptraj_msgs) against the IDL: fields, and the CDR read back by the .msg files.
+cooptraj_add_unit_test(test_ros2_msgs
+  SOURCES test_ros2_msgs.cpp
+  LIBS cooptraj::dds
+  TIMEOUT 30)
+target_include_directories(test_ros2_msgs PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(test_ros2_msgs PRIVATE COOPTRAJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
