@@ -29,6 +29,7 @@ dds:
   domain_id: 0              # DDS domain, 0..232
   config_file: ../dds/fastdds_profiles.xml   # vendor XML (Cyclone: ../dds/cyclonedds.xml) (not the default: "" = vendor defaults)
   fastdds_participant_profile: cooptraj_participant   # Fast DDS participant profile in config_file
+  ros2_naming: false        # true: ROS 2 names on the wire (topics rt/cooptraj/..., types cooptraj_msgs::msg::dds_::X_); every participant of a run alike
 source:
   kind: scripted_csv        # scripted_csv (README "Scripted drive") | sensors (the "#| " lines)
   path: ../demo/slice/cav1.csv   # scripted_csv: the drive (required there; not a key of sensors)

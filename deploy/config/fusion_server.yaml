@@ -8,6 +8,7 @@ dds:
   domain_id: 0              # DDS domain, 0..232
   config_file: ../dds/fastdds_profiles.xml   # vendor XML profiles (not the default: "" = the vendor's defaults)
   fastdds_participant_profile: cooptraj_participant   # Fast DDS participant profile in config_file
+  ros2_naming: false        # true: ROS 2 names on the wire (topics rt/cooptraj/..., types cooptraj_msgs::msg::dds_::X_); every participant of a run alike
 map_frame:
   kind: utm                 # utm (the paper's map frame, origin's UTM coordinates subtracted) | local_enu
   origin: {latitude_deg: 34.0689, longitude_deg: -118.4452, altitude_m: 0}   # map origin [deg, deg, m]

@@ -31,3 +31,10 @@ cooptraj_add_unit_test(test_ros2_msgs
   TIMEOUT 30)
 target_include_directories(test_ros2_msgs PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_ros2_msgs PRIVATE COOPTRAJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# ROS 2 naming on the wire, both vendors.
+cooptraj_add_integration_test(test_ros2_naming
+  SOURCES test_ros2_naming.cpp
+  LIBS cooptraj::dds
+  TIMEOUT 60)
+target_include_directories(test_ros2_naming PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

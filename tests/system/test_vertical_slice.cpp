@@ -9,9 +9,12 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "dds_test_support.hpp"
 #include "process.hpp"
@@ -171,6 +174,47 @@ TEST_F(VerticalSlice, DataClockTracksAFastReplay) {
   EXPECT_EQ(tracks.size(), 8U) << server.output();
   for (const auto& [id, rows] : tracks) EXPECT_GE(rows, 80U) << "track " << id << " is fragmented";
   EXPECT_EQ(summary()["frames_too_late"], 0);
+}
+
+// ROS 2 naming on the wire for every participant: agents on both vendors, the
+// server and a recorder on Cyclone DDS still find each other, and the bag holds
+// the agents' detections under the ROS 2 message type.
+TEST_F(VerticalSlice, Ros2NamingConnectsAgentsServerAndRecorderOnBothVendors) {
+  const int domain = testing::test_domain_id(76);
+  const std::vector<std::string> ros2 = {"--set", "dds.ros2_naming=true"};
+  std::vector<std::string> server_args = {"-c", server_config(domain, "{exit_when_idle: 1500ms, duration: 60s, clock: data}")};
+  server_args.insert(server_args.end(), ros2.begin(), ros2.end());
+  Process server(kBin + "fusion_server", server_args, (dir_ / "server.log").string());
+  Process recorder(kBin + "cooptraj-bag",
+                   {"record", "-o", (dir_ / "bag").string(), "--vendor", "cyclonedds", "--domain",
+                    std::to_string(domain), "--profile-file", kSource + "/tests/dds/profiles/cyclonedds_loopback.xml",
+                    "--ros2-naming", "--topics", "cooptraj/detections"},
+                   (dir_ / "record.log").string());
+  const auto start_at = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::system_clock::now().time_since_epoch() + std::chrono::seconds(3))
+                            .count();
+  std::vector<std::unique_ptr<Process>> agents;
+  for (const auto& [id, vendor] : {std::pair("cav1", "fastdds"), std::pair("cav2", "cyclonedds")}) {
+    std::vector<std::string> args = {"-c", agent_config(id, vendor, domain, 10.0), "--set",
+                                     "source.start_at_ns=" + std::to_string(start_at)};
+    args.insert(args.end(), ros2.begin(), ros2.end());
+    agents.push_back(std::make_unique<Process>(kBin + "edge_agent", args, (dir_ / (std::string(id) + ".log")).string()));
+  }
+  for (auto& a : agents) EXPECT_EQ(a->wait(milliseconds(30000)), 0) << a->output();
+  ASSERT_EQ(server.wait(milliseconds(30000)), 0) << server.output();
+  recorder.signal(SIGINT);
+  ASSERT_EQ(recorder.wait(milliseconds(20000)), 0) << recorder.output();
+
+  EXPECT_EQ(csv_rows(), 2 * kBoxesPerDrive) << server.output();
+  EXPECT_EQ(track_rows().size(), 8U) << server.output();
+  Process info(kBin + "cooptraj-bag", {"info", (dir_ / "bag").string()}, (dir_ / "info.log").string());
+  ASSERT_EQ(info.wait(milliseconds(20000)), 0) << info.output();
+  const std::string text = info.output();
+  // "/cooptraj/detections  cooptraj_msgs/msg/DetectionArray  count 200 ...": every frame of both agents.
+  const std::regex line(R"(/cooptraj/detections\s+cooptraj_msgs/msg/DetectionArray\s+count\s+(\d+))");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(text, m, line)) << text;
+  EXPECT_EQ(std::stoul(m[1].str()), 2 * kFramesPerDrive) << text;
 }
 
 // An agent killed mid-run is detected as lost; what arrived before stays in

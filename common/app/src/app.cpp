@@ -72,6 +72,7 @@ void bind(config::Node& node, DdsSection& section) {
   node.optional("domain_id", section.domain_id, config::Range{0, 232});
   node.optional("config_file", section.config_file);
   node.optional("fastdds_participant_profile", section.fastdds_participant_profile);
+  node.optional("ros2_naming", section.ros2_naming);
 }
 
 dds::ParticipantConfig participant_config(const DdsSection& section, const std::string& participant_name) {
@@ -80,6 +81,7 @@ dds::ParticipantConfig participant_config(const DdsSection& section, const std::
   config.domain_id = section.domain_id;
   config.config_file = section.config_file.string();
   config.fastdds_participant_profile = section.fastdds_participant_profile;
+  config.ros2_naming = section.ros2_naming;
   config.participant_name = participant_name;
   return config;
 }

@@ -13,6 +13,8 @@ void add_dds_options(CLI::App& command, DdsOptions& options) {
   command.add_option("--fastdds-profile", options.fastdds_profile, "Fast DDS participant profile in --profile-file")
       ->capture_default_str();
   command.add_option("--qos", options.qos, "QoS profile: reliable | reliable_keep_all (lossless: writers block) | sensor_stream")->capture_default_str();
+  command.add_flag("--ros2-naming", options.ros2_naming,
+                   "ROS 2 names on the wire: topics rt/<topic>, types cooptraj_msgs::msg::dds_::<Type>_");
 }
 
 dds::ParticipantConfig participant_config(const DdsOptions& options, const std::string& participant_name) {
@@ -21,6 +23,7 @@ dds::ParticipantConfig participant_config(const DdsOptions& options, const std::
   config.domain_id = options.domain_id;
   config.config_file = options.profile_file;
   config.fastdds_participant_profile = options.fastdds_profile;
+  config.ros2_naming = options.ros2_naming;
   config.participant_name = participant_name;
   return config;
 }

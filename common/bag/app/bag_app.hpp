@@ -18,9 +18,10 @@ struct DdsOptions {
   std::string profile_file;                            ///< Fast DDS XML profiles / Cyclone XML; empty = defaults
   std::string fastdds_profile = "cooptraj_participant";  ///< participant profile in profile_file (Fast DDS)
   std::string qos = "reliable";                        ///< reliable | sensor_stream
+  bool ros2_naming = false;                            ///< ROS 2 topic and type names on the wire
 };
 
-/// Adds --vendor, --domain, --profile-file, --fastdds-profile, --qos to `command`.
+/// Adds --vendor, --domain, --profile-file, --fastdds-profile, --qos, --ros2-naming to `command`.
 void add_dds_options(CLI::App& command, DdsOptions& options);
 
 /// The participant `options` describe; throws ConfigError / DdsError.

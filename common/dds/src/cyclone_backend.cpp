@@ -443,7 +443,7 @@ class CycloneParticipant final : public Participant {
                                                 QosProfile profile) override {
     return dispatch(type, [&](auto types) -> std::unique_ptr<WriterEndpoint> {
       using T = decltype(types);
-      return std::make_unique<CycloneWriter<T>>(participant_, find_or_create_topic(topic, T::desc()),
+      return std::make_unique<CycloneWriter<T>>(participant_, find_or_create_topic(topic, descriptor<T>()),
                                                 qos_settings(profile), topic);
     });
   }
@@ -452,13 +452,29 @@ class CycloneParticipant final : public Participant {
                                                 ReaderSink& sink, bool raw) override {
     return dispatch(type, [&](auto types) -> std::unique_ptr<ReaderEndpoint> {
       using T = decltype(types);
-      return std::make_unique<CycloneReader<T>>(participant_, find_or_create_topic(topic, T::desc()),
+      return std::make_unique<CycloneReader<T>>(participant_, find_or_create_topic(topic, descriptor<T>()),
                                                 qos_settings(profile), sink, raw, topic);
     });
   }
 
  private:
-  dds_entity_t find_or_create_topic(const std::string& topic, const dds_topic_descriptor_t& desc) {
+  /// The generated descriptor, or with ROS 2 naming a copy carrying ROS 2's type name.
+  template <typename T>
+  const dds_topic_descriptor_t& descriptor() {
+    if (!config_.ros2_naming) return T::desc();
+    std::lock_guard lock(mutex_);
+    const MessageType type = MessageTraits<typename T::Domain>::kType;
+    auto it = renamed_.find(type);
+    if (it == renamed_.end()) {
+      auto named = std::make_unique<RenamedDescriptor>(ros2_dds_type_name(type), T::desc());
+      named->desc.m_typename = named->name.c_str();
+      it = renamed_.emplace(type, std::move(named)).first;
+    }
+    return it->second->desc;
+  }
+
+  dds_entity_t find_or_create_topic(const std::string& name, const dds_topic_descriptor_t& desc) {
+    const std::string topic = wire_topic_name(name, config_.ros2_naming);
     std::lock_guard lock(mutex_);
     auto it = topics_.find(topic);
     if (it != topics_.end()) {
@@ -473,10 +489,19 @@ class CycloneParticipant final : public Participant {
     return t;
   }
 
+  /// A generated descriptor copied under another type name (the copy keeps the
+  /// generated marshalling ops and type information; only m_typename differs).
+  struct RenamedDescriptor {
+    RenamedDescriptor(std::string n, const dds_topic_descriptor_t& d) : name(std::move(n)), desc(d) {}
+    std::string name;
+    dds_topic_descriptor_t desc;
+  };
+
   ParticipantConfig config_;
   std::mutex mutex_;
   dds_entity_t participant_ = 0;
   std::map<std::string, std::pair<dds_entity_t, std::string>> topics_;
+  std::map<MessageType, std::unique_ptr<RenamedDescriptor>> renamed_;
 };
 
 }  // namespace

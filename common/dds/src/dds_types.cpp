@@ -95,6 +95,18 @@ const char* ros_type_name(MessageType type) noexcept {
   return "";
 }
 
+std::string ros2_dds_type_name(MessageType type) {
+  const std::string ros = ros_type_name(type);  // "cooptraj_msgs/msg/DetectionArray"
+  const std::size_t slash = ros.rfind('/');
+  return "cooptraj_msgs::msg::dds_::" + ros.substr(slash + 1) + "_";
+}
+
+std::string wire_topic_name(std::string_view topic, bool ros2_naming) {
+  if (!ros2_naming) return std::string(topic);
+  if (!topic.empty() && topic.front() == '/') topic.remove_prefix(1);
+  return "rt/" + std::string(topic);
+}
+
 std::optional<MessageType> message_type_from_name(std::string_view name) noexcept {
   for (const auto& t : kTypeNames) {
     if (name == t.dds || name == t.ros) return t.type;

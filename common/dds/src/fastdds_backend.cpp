@@ -88,8 +88,8 @@ class HybridType final : public fdds::TopicDataType {
  public:
   using Data = Envelope<Gen>;
 
-  HybridType() {
-    setName(inner_.getName());
+  explicit HybridType(const std::string& name) {
+    setName(name.c_str());
     m_typeSize = inner_.m_typeSize;
     m_isGetKeyDefined = false;
   }
@@ -464,8 +464,8 @@ class FastParticipant final : public Participant {
                                                 QosProfile profile) override {
     return dispatch(type, [&](auto types) -> std::unique_ptr<WriterEndpoint> {
       using T = decltype(types);
-      auto* hybrid = register_type<typename T::Gen, typename T::PubSub>();
-      fdds::Topic* t = find_or_create_topic(topic, hybrid->getName());
+      auto* hybrid = register_type<typename T::Gen, typename T::PubSub>(T::kType);
+      fdds::Topic* t = find_or_create_topic(wire_topic_name(topic, config_.ros2_naming), hybrid->getName());
       return std::make_unique<FastWriter<typename T::Domain, typename T::Gen, typename T::PubSub>>(
           publisher_, t, hybrid, resolve_writer_qos(profile));
     });
@@ -475,8 +475,8 @@ class FastParticipant final : public Participant {
                                                 ReaderSink& sink, bool raw) override {
     return dispatch(type, [&](auto types) -> std::unique_ptr<ReaderEndpoint> {
       using T = decltype(types);
-      auto* hybrid = register_type<typename T::Gen, typename T::PubSub>();
-      fdds::Topic* t = find_or_create_topic(topic, hybrid->getName());
+      auto* hybrid = register_type<typename T::Gen, typename T::PubSub>(T::kType);
+      fdds::Topic* t = find_or_create_topic(wire_topic_name(topic, config_.ros2_naming), hybrid->getName());
       return std::make_unique<FastReader<typename T::Domain, typename T::Gen, typename T::PubSub>>(
           subscriber_, t, resolve_reader_qos(profile), sink, raw);
     });
@@ -484,13 +484,13 @@ class FastParticipant final : public Participant {
 
  private:
   template <typename Gen, typename PubSub>
-  HybridType<Gen, PubSub>* register_type() {
+  HybridType<Gen, PubSub>* register_type(MessageType type) {
     std::lock_guard lock(mutex_);
     PubSub probe;
-    const std::string name = probe.getName();
+    const std::string name = config_.ros2_naming ? ros2_dds_type_name(type) : std::string(probe.getName());
     auto it = types_.find(name);
     if (it != types_.end()) return static_cast<HybridType<Gen, PubSub>*>(it->second.get());
-    auto* hybrid = new HybridType<Gen, PubSub>();
+    auto* hybrid = new HybridType<Gen, PubSub>(name);
     fdds::TypeSupport support(hybrid);  // owns `hybrid`
     if (support.register_type(participant_) != ReturnCode::RETCODE_OK) {
       throw DdsError("Fast DDS refused to register type " + name);

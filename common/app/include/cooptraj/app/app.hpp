@@ -64,6 +64,7 @@ struct DdsSection {
   /// Fast DDS XML profiles or Cyclone DDS XML (the loader resolves it against the config file). Empty = vendor defaults.
   std::filesystem::path config_file;
   std::string fastdds_participant_profile = "cooptraj_participant";
+  bool ros2_naming = false;        ///< ROS 2 topic and type names on the wire (dds::ParticipantConfig::ros2_naming)
 };
 void bind(config::Node& node, DdsSection& section);
 

@@ -83,6 +83,11 @@ enum class MessageType { kDetectionArray, kEgoState, kVehicleState, kTrackArray,
 const char* dds_type_name(MessageType type) noexcept;
 /// ROS-style type name, e.g. "cooptraj_msgs/msg/DetectionArray" (rosbag2).
 const char* ros_type_name(MessageType type) noexcept;
+/// The DDS type name ROS 2 gives the type, e.g. "cooptraj_msgs::msg::dds_::DetectionArray_".
+std::string ros2_dds_type_name(MessageType type);
+/// The topic name on the wire: `topic` itself, or with ROS 2 naming ROS 2's
+/// "rt/" prefix ("cooptraj/tracks" -> "rt/cooptraj/tracks"; a leading '/' is dropped).
+std::string wire_topic_name(std::string_view topic, bool ros2_naming);
 /// Finds a type by its DDS or ROS-style name.
 std::optional<MessageType> message_type_from_name(std::string_view name) noexcept;
 
@@ -126,6 +131,10 @@ struct ParticipantConfig {
   /// Vendor configuration file: a Fast DDS XML profiles file or a Cyclone DDS
   /// XML configuration. Empty = the vendor's built-in defaults (all interfaces).
   std::string config_file;
+  /// ROS 2 naming on the wire: topics "rt/<topic>", types
+  /// "cooptraj_msgs::msg::dds_::<Type>_", as ROS 2 nodes with the cooptraj_msgs
+  /// package name them. Participants match only others of the same naming.
+  bool ros2_naming = false;
   /// Fast DDS only: the participant profile to use from `config_file`.
   std::string fastdds_participant_profile = "cooptraj_participant";
   std::string participant_name = "cooptraj";
