@@ -19,7 +19,10 @@
 /// separates; it is sampled so the chord error against the analytic curve is
 /// at most LaneletBuildOptions::chord_tolerance_m. Lanes drive along s on the
 /// right (id < 0) and against s on the left in right-hand traffic (the road's
-/// `rule`), which sets the bound order and the `*_inverted` flags. Where two
+/// `rule`, a lane's `direction`), which sets the bound order and the
+/// `*_inverted` flags; a border only lanes against s use is written against s,
+/// so that in Lanelet2 OSM (a lanelet runs along its left way) every
+/// direction reads back. Where two
 /// lanes are linked (lane links between sections and roads, junction
 /// connections and their laneLinks) and their ends meet within
 /// link_tolerance_m, the ends share one point, so the world model sees them as
@@ -37,10 +40,11 @@
 ///
 /// Errors. Unreadable XML, no <OpenDRIVE> root, a road without planView
 /// geometry, a non-finite number in geometry, or a road or geometry record
-/// longer than 1,000 km throw MapError naming the
-/// source, line, road and element. Everything else that cannot be used (an
-/// unknown lane type, a link to a missing road or lane, an element this reader
-/// does not model) is counted in the report and skipped.
+/// longer than 1,000 km throw MapError naming the source, line, road and
+/// element. Everything else that cannot be used (an unreadable width, lane ids
+/// with gaps, a link to a missing road or lane, lane ends too far apart to
+/// join, an element this reader does not model) is counted in the reports and
+/// skipped; an unknown lane type keeps its name as the subtype (not road).
 
 #include <cstddef>
 #include <map>

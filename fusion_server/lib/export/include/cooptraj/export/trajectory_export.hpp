@@ -25,8 +25,9 @@
 ///  - NGSIM Space_Headway = front to front = s_p - s_e + (L_p - L_e) / 2,
 ///    Time_Headway = Space_Headway / v_e (9999.99 at standstill, as NGSIM);
 ///    0 without a preceding vehicle.
-/// v is the speed along the lane (speed_sv times the cosine of the angle to
-/// the lane). Frames: 1 + the tick index at the table's median tick period.
+/// v is the velocity (vel_x_sv_m, vel_y_sv_m) along the lane's direction
+/// (without a map: along the vehicle's heading). Frames: 1 + the tick index at
+/// the table's median tick period.
 
 #include <cstddef>
 #include <cstdint>
@@ -121,8 +122,8 @@ ExportSummary write_highd(std::ostream& recording_meta, std::ostream& tracks_met
                           const std::vector<double>& lane_markings_m, const ExportConfig& config);
 
 /// Lane marking positions from the left edge at a map point: the borders of
-/// the same-direction lanes there (world model), or k * lane_width_m for k =
-/// 0..lanes without a map.
+/// the same-direction road lanes there, left to right; empty off the road.
+/// (Without a map, `fusion_server export` writes k * lane width, k = 0..lanes.)
 [[nodiscard]] std::vector<double> lane_markings_at(const worldmodel::WorldModel& model, double x_m, double y_m,
                                                    double heading_rad);
 
