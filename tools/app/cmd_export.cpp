@@ -15,6 +15,7 @@
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/export/trajectory_export.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
+#include "frame_options.hpp"
 
 namespace cooptraj::fusion {
 
@@ -38,9 +39,6 @@ int run_export(const ExportOptions& o) {
     throw ConfigError("--format must be ngsim or highd, not '" + o.format + "'");
   }
   if (o.units != "ft" && o.units != "m") throw ConfigError("--units must be ft or m, not '" + o.units + "'");
-  if (o.origin_lat_deg.has_value() != o.origin_lon_deg.has_value()) {
-    throw ConfigError("--origin-lat and --origin-lon go together");
-  }
   if (!(o.config.max_gap_m > 0) || !(o.config.lane_width_m > 0)) {
     throw ConfigError("--max-gap and --lane-width must be > 0");
   }
@@ -54,18 +52,7 @@ int run_export(const ExportOptions& o) {
   std::optional<worldmodel::WorldModel> model;
   if (!o.map.empty()) {
     worldmodel::MapFileOptions map_options;
-    if (o.origin_lat_deg) {
-      geodesy::MapFrameConfig frame;
-      if (o.frame_kind == "utm") {
-        frame.kind = geodesy::MapFrameConfig::Kind::kUtm;
-      } else if (o.frame_kind == "local_enu") {
-        frame.kind = geodesy::MapFrameConfig::Kind::kLocalEnu;
-      } else {
-        throw ConfigError("--frame must be utm or local_enu, not '" + o.frame_kind + "'");
-      }
-      frame.origin = {*o.origin_lat_deg, *o.origin_lon_deg, o.origin_alt_m};
-      map_options.frame = frame;
-    }
+    map_options.frame = origin_frame(o.origin_lat_deg, o.origin_lon_deg, o.origin_alt_m, o.frame_kind);
     worldmodel::MapFile loaded = worldmodel::load_map_file(o.map, map_options);
     for (const std::string& w : loaded.warnings) std::cerr << "warning: " << w << '\n';
     model.emplace(std::move(loaded.map));

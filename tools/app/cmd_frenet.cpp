@@ -20,6 +20,7 @@
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
 #include "cooptraj/worldmodel/world_model.hpp"
+#include "frame_options.hpp"
 
 namespace cooptraj::fusion {
 
@@ -75,22 +76,7 @@ wm::MapFileOptions load_options(const FrenetOptions& o) {
   } else if (o.coordinates != "auto") {
     throw ConfigError("--coordinates must be auto, latlon or local, not '" + o.coordinates + "'");
   }
-  if (o.origin_lat_deg.has_value() != o.origin_lon_deg.has_value()) {
-    throw ConfigError("--origin-lat and --origin-lon go together");
-  }
-  if (o.origin_lat_deg) {
-    geodesy::MapFrameConfig frame;
-    if (o.frame_kind == "utm") {
-      frame.kind = geodesy::MapFrameConfig::Kind::kUtm;
-    } else if (o.frame_kind == "local_enu") {
-      frame.kind = geodesy::MapFrameConfig::Kind::kLocalEnu;
-    } else {
-      throw ConfigError("--frame must be utm or local_enu, not '" + o.frame_kind + "'");
-    }
-    frame.origin = {*o.origin_lat_deg, *o.origin_lon_deg, o.origin_alt_m};
-    frame.utm_zone = o.utm_zone;
-    options.frame = frame;
-  }
+  options.frame = origin_frame(o.origin_lat_deg, o.origin_lon_deg, o.origin_alt_m, o.frame_kind, o.utm_zone);
   return options;
 }
 

@@ -12,6 +12,7 @@
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
 #include "cooptraj/worldmodel/osm.hpp"
+#include "frame_options.hpp"
 
 namespace cooptraj::fusion {
 
@@ -32,26 +33,14 @@ struct ConvertOptions {
 };
 
 int run_convert(const ConvertOptions& o) {
-  if (o.origin_lat_deg.has_value() != o.origin_lon_deg.has_value()) {
-    throw ConfigError("--origin-lat and --origin-lon go together");
-  }
   if (!(o.chord_tolerance_m > 0) || !(o.link_tolerance_m >= 0)) {
     throw ConfigError("--chord-tolerance must be > 0 and --link-tolerance >= 0");
   }
   wm::MapFileOptions options;
   options.lanelets.chord_tolerance_m = o.chord_tolerance_m;
   options.lanelets.link_tolerance_m = o.link_tolerance_m;
-  if (o.origin_lat_deg) {
-    geodesy::MapFrameConfig frame;
-    if (o.frame_kind == "local_enu") {
-      frame.kind = geodesy::MapFrameConfig::Kind::kLocalEnu;
-    } else if (o.frame_kind == "utm") {
-      frame.kind = geodesy::MapFrameConfig::Kind::kUtm;
-    } else {
-      throw ConfigError("--frame must be local_enu or utm, not '" + o.frame_kind + "'");
-    }
-    frame.origin = {*o.origin_lat_deg, *o.origin_lon_deg, o.origin_alt_m};
-    options.frame = frame;
+  options.frame = origin_frame(o.origin_lat_deg, o.origin_lon_deg, o.origin_alt_m, o.frame_kind);
+  if (options.frame) {
     options.placement = wm::opendrive::Placement::kOrigin;
   } else {
     options.enu_at_geo_reference = true;

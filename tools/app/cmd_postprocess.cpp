@@ -14,6 +14,7 @@
 #include "cooptraj/config/config.hpp"
 #include "cooptraj/postprocess/plausibility.hpp"
 #include "atomic_file.hpp"
+#include "frame_options.hpp"
 #include "road_frame_loader.hpp"
 
 namespace cooptraj::fusion {
@@ -67,17 +68,9 @@ int run_postprocess(const PostprocessOptions& options) {
   const auto config = load_postprocess_config(options.config, options.overrides);
   std::unique_ptr<postprocess::RoadFrame> road;
   if (!options.map.empty()) {
-    std::optional<geodesy::MapFrameConfig> frame;
-    if (std::isfinite(options.origin_lat_deg) && std::isfinite(options.origin_lon_deg)) {
-      frame = geodesy::MapFrameConfig{};
-      if (options.frame_kind == "local_enu") {
-        frame->kind = geodesy::MapFrameConfig::Kind::kLocalEnu;
-      } else if (options.frame_kind != "utm") {
-        throw ConfigError("postprocess: --frame must be utm or local_enu, not '" + options.frame_kind + "'");
-      }
-      frame->origin = {options.origin_lat_deg, options.origin_lon_deg, options.origin_alt_m};
-    }
-    road = load_road_frame(options.map, frame);
+    const auto given = [](double v) { return std::isfinite(v) ? std::optional<double>(v) : std::nullopt; };
+    road = load_road_frame(options.map, origin_frame(given(options.origin_lat_deg), given(options.origin_lon_deg),
+                                                     options.origin_alt_m, options.frame_kind));
   }
 
   output::ReadReport read;
