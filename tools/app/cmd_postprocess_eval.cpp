@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 
+#include "atomic_file.hpp"
 #include "cmd_postprocess.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/postprocess/evaluation.hpp"
@@ -16,10 +17,7 @@ namespace cooptraj::fusion {
 namespace {
 
 void write_text(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::trunc);
-  if (!out) throw IoError("cannot write '" + path.string() + "'");
-  out << text << '\n';
-  if (!out) throw IoError("write to '" + path.string() + "' failed");
+  write_file_atomically(path, [&](std::ostream& out) { out << text << '\n'; });
 }
 
 std::string fmt(double v, const char* f = "%.3f") {
@@ -58,10 +56,10 @@ int run_postprocess_eval(const PostprocessEvalOptions& options) {
   ccfg.seed = options.seed + 1000;
   const auto corrupted = postprocess::corrupt(truth, ccfg, reference);
   if (options.paper_columns) {
-    std::ofstream out(options.out_dir / "corrupted.csv", std::ios::trunc);
-    out << output::paper_csv_header() << '\n';
-    for (const auto& r : corrupted.rows) out << output::paper_csv_row(r) << '\n';
-    if (!out) throw IoError("write to '" + (options.out_dir / "corrupted.csv").string() + "' failed");
+    write_file_atomically(options.out_dir / "corrupted.csv", [&](std::ostream& out) {
+      out << output::paper_csv_header() << '\n';
+      for (const auto& r : corrupted.rows) out << output::paper_csv_row(r) << '\n';
+    });
   } else {
     write_table_file(options.out_dir / "corrupted.csv", corrupted.rows, {});
   }
