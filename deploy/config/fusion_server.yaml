@@ -169,6 +169,9 @@ output:
   publish_tracks: true      # TrackArray on cooptraj/tracks
   rotate_bytes: 0           # start a new part of each file at this size [bytes]; 0 = never
   rotate_age: 0s            # start a new part after this much data time; 0 = never
+viz:
+  port: 0                   # live view: Foxglove WebSocket (ws://address:port) and a browser page (http://address:port/); 0 = off
+  address: 127.0.0.1        # interface to listen on; 0.0.0.0 = every interface
 run:
   clock: live               # live: ticks on this machine's clock | data: on the agents' receive stamps (replays)
   duration: 0s              # stop after this long; 0 = until SIGINT/SIGTERM

@@ -19,6 +19,8 @@
 #include "cooptraj/fusion/detection_table.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
 #include "tick_writer.hpp"
+#include "viz_scene.hpp"
+#include "viz_server.hpp"
 
 namespace cooptraj::fusion {
 
@@ -39,6 +41,11 @@ void bind(config::Node& node, RunSection& s) {
   node.optional("clock", s.clock, {"live", "data"});
   node.optional_duration("status_period", s.status_period_ns);
   node.optional("conversion_threads", s.conversion_threads, config::Range<std::size_t>{1, 64});
+}
+
+void bind(config::Node& node, VizSection& s) {
+  node.optional("port", s.port, config::Range<int>{0, 65535});
+  node.optional("address", s.address);
 }
 
 void bind(config::Node& node, WorldSection& s) {
@@ -219,6 +226,7 @@ void bind(config::Node& node, FusionServerConfig& c) {
   node.optional("engine", c.engine);
   node.optional("world", c.world);
   node.optional("output", c.output);
+  node.optional("viz", c.viz);
   node.optional("run", c.run);
   node.optional("log", c.log);
 }
@@ -251,6 +259,21 @@ int run_fusion_server(const FusionServerConfig& config) {
     tracks_out = std::make_unique<dds::Publisher<TrackArray>>(*participant, topics::kTracks, dds::QosProfile::kReliable);
   }
   dds::Publisher<AgentStatus> status_out(*participant, topics::kAgentStatus, dds::QosProfile::kReliable);
+  std::unique_ptr<VizServer> viz;
+  if (config.viz.port != 0) {
+    try {
+      viz = std::make_unique<VizServer>(config.viz.address, static_cast<std::uint16_t>(config.viz.port),
+                                        viz::channels(), viz::page_html());
+    } catch (const std::runtime_error& e) {
+      throw IoError(std::string(e.what()) + " (viz.port)");
+    }
+    if (world.model) {
+      const TimestampNs now = SystemClock().now_ns();
+      viz->publish(viz::kMapChannel, now, viz::map_scene(world.model->map(), now));
+    }
+    logger->info("live view on http://{}:{}/ (Foxglove: ws://{}:{})", config.viz.address, viz->port(),
+                 config.viz.address, viz->port());
+  }
   logger->info("listening on {} domain {} ({} clock{}), writing {}", dds::to_string(participant->vendor()),
                participant->domain_id(), config.run.clock, world.model ? ", with map" : "",
                config.output.directory.string());
@@ -342,6 +365,10 @@ int run_fusion_server(const FusionServerConfig& config) {
           latest_agents = tick.pipeline.agents;
         }
         if (tracks_out) (void)tracks_out->publish(track_array(tick, config.id, sequence++), tick.fusion_ns);
+        if (viz) {
+          viz->publish(viz::kTracksChannel, tick.fusion_ns, viz::tracks_scene(tick.rows, tick.fusion_ns));
+          viz->publish(viz::kDetectionsChannel, tick.fusion_ns, viz::detections_scene(item.detections, tick.fusion_ns));
+        }
       }
       if (engine_done.load() && output_queue.size() == 0) break;
       output_queue.wait(std::chrono::milliseconds(20));

@@ -62,6 +62,13 @@ struct WorldSection {
 };
 void bind(config::Node& node, WorldSection& section);
 
+/// The live view (viz_server.hpp): a Foxglove WebSocket server and its browser page.
+struct VizSection {
+  int port = 0;                       ///< TCP port; 0 = no live view
+  std::string address = "127.0.0.1";  ///< interface to listen on ("0.0.0.0" = every one)
+};
+void bind(config::Node& node, VizSection& section);
+
 /// Whole configuration of fusion_server (see deploy/config/fusion_server.yaml).
 struct FusionServerConfig {
   std::string id = "server";
@@ -71,6 +78,7 @@ struct FusionServerConfig {
   engine::EngineConfig engine;
   WorldSection world;
   OutputSection output;
+  VizSection viz;
   RunSection run;
   log::LogConfig log;
 };

@@ -4,8 +4,12 @@ cooptraj_add_test(test_vertical_slice LABEL system
   LIBS cooptraj::dds nlohmann_json::nlohmann_json
   TIMEOUT 120)
 target_include_directories(test_vertical_slice PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+# The live-view test decodes Chromium's screenshot.
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+target_include_directories(test_vertical_slice SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(test_vertical_slice PRIVATE ${OpenCV_LIBS})
 # The programs under test must be built first.
-add_dependencies(test_vertical_slice edge_agent fusion_server)
+add_dependencies(test_vertical_slice edge_agent fusion_server cooptraj-bag)
 
 # edge_agent on simulated sensor recordings (cooptraj-sim -> edge_agent -> DDS reader).
 cooptraj_add_test(test_edge_agent_sensors LABEL system

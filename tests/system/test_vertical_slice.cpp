@@ -16,6 +16,9 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/imgcodecs.hpp>
+#include <thread>
+
 #include "dds_test_support.hpp"
 #include "process.hpp"
 
@@ -215,6 +218,47 @@ TEST_F(VerticalSlice, Ros2NamingConnectsAgentsServerAndRecorderOnBothVendors) {
   std::smatch m;
   ASSERT_TRUE(std::regex_search(text, m, line)) << text;
   EXPECT_EQ(std::stoul(m[1].str()), 2 * kFramesPerDrive) << text;
+}
+
+// The live view: while an agent drives, headless Chromium opens the server's
+// page, which connects back over the Foxglove protocol and draws the tracks
+// (red boxes; this server has no map) on its canvas.
+TEST_F(VerticalSlice, LiveViewPageShowsTheTracksInHeadlessChromium) {
+  if (!fs::exists("/usr/bin/chromium")) GTEST_SKIP() << "chromium is not installed (deploy/install-deps.sh installs it)";
+  const int domain = testing::test_domain_id(78);
+  const int port = 18000 + domain;
+  Process server(kBin + "fusion_server",
+                 {"-c", server_config(domain, "{exit_when_idle: 1500ms, duration: 60s}"), "--set",
+                  "viz.port=" + std::to_string(port)},
+                 (dir_ / "server.log").string());
+  const auto start_at = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::system_clock::now().time_since_epoch() + std::chrono::seconds(2))
+                            .count();
+  Process cav1(kBin + "edge_agent", {"-c", agent_config("cav1", "fastdds", domain, 1.0), "--set",
+                                     "source.start_at_ns=" + std::to_string(start_at)},
+               (dir_ / "cav1.log").string());
+  std::this_thread::sleep_for(std::chrono::seconds(5));  // the drive is under way
+  const fs::path png = dir_ / "live.png";
+  Process chromium("/usr/bin/chromium",
+                   {"--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=800,600",
+                    "--virtual-time-budget=3000", "--screenshot=" + png.string(),
+                    "http://127.0.0.1:" + std::to_string(port) + "/"},
+                   (dir_ / "chromium.log").string());
+  EXPECT_EQ(chromium.wait(milliseconds(60000)), 0) << chromium.output();
+  EXPECT_EQ(cav1.wait(milliseconds(30000)), 0) << cav1.output();
+  ASSERT_EQ(server.wait(milliseconds(30000)), 0) << server.output();
+  const cv::Mat image = cv::imread(png.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(image.empty()) << "no screenshot: " << chromium.output();
+  // The page draws tracks in rgb(230, 40, 40) on #111.
+  std::size_t red = 0;
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      const cv::Vec3b p = image.at<cv::Vec3b>(y, x);  // BGR
+      red += (p[2] > 200 && p[1] < 80 && p[0] < 80) ? 1 : 0;
+    }
+  }
+  EXPECT_GT(red, 50u) << "no track drawn; screenshot " << png << "; server: " << server.output();
+  EXPECT_NE(server.output().find("live view on http://127.0.0.1:" + std::to_string(port)), std::string::npos);
 }
 
 // An agent killed mid-run is detected as lost; what arrived before stays in
