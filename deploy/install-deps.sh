@@ -20,7 +20,7 @@ PACKAGES=(
   # the live view: Foxglove WebSocket server (header-only)
   libwebsocketpp-dev
   # browser tests of the live view page (headless)
-  chromium
+  chromium chromium-driver
   # ROS 1 bag reading (rosbag_storage + sensor_msgs), and python3-rosbag for tests that write bags
   librosbag-storage-dev libsensor-msgs-dev python3-rosbag
   # fuzzing: clang with libFuzzer

@@ -18,7 +18,7 @@
 #                         CAV2 killed for 10 s a third into the drive (default --out out/demo_robustness)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-BUILD_DIR="${1:?usage: run-demo.sh <build_dir> [--speed X] [--duration S] [--seed N] [--out DIR] [--domain N]}"
+BUILD_DIR="${1:?usage: run-demo.sh <build_dir> [--speed X] [--duration S] [--seed N] [--out DIR] [--domain N] [--viz-port P]}"
 shift
 SPEED=1.0
 DURATION=60
@@ -26,6 +26,7 @@ SEED=1
 OUT="$ROOT/out/demo"
 DOMAIN="${COOPTRAJ_DEMO_DOMAIN:-42}"
 SERVER_SET=()
+VIZ_PORT="${COOPTRAJ_DEMO_VIZ_PORT:-8765}"
 ROBUSTNESS=0
 OUT_GIVEN=0
 while [[ $# -gt 0 ]]; do
@@ -37,6 +38,7 @@ while [[ $# -gt 0 ]]; do
     --robustness) ROBUSTNESS=1; shift ;;
     --domain) DOMAIN="$2"; shift 2 ;;
     --server-set) SERVER_SET+=(--set "$2"); shift 2 ;;
+    --viz-port) VIZ_PORT="$2"; shift 2 ;;
     *) echo "run-demo: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -78,9 +80,12 @@ rm -rf "$OUT/bag"
   --fastdds-profile cooptraj_participant_loopback >"$LOGS/bag.log" 2>&1 &
 recorder=$!
 "$BIN/fusion_server" run -c "$CONFIG/sim_server.yaml" --set "dds.domain_id=$DOMAIN" --set "output.directory=$OUT" \
-  --set "world.map=$SIM/map.osm" "${SERVER_SET[@]}" >"$LOGS/fusion_server.log" 2>&1 &
+  --set "world.map=$SIM/map.osm" --set "viz.port=$VIZ_PORT" "${SERVER_SET[@]}" >"$LOGS/fusion_server.log" 2>&1 &
 server=$!
 pids+=("$server")
+if [[ $VIZ_PORT != 0 ]]; then
+  echo "demo: live view on http://127.0.0.1:$VIZ_PORT/ (Foxglove Studio: Open connection, Foxglove WebSocket, ws://127.0.0.1:$VIZ_PORT)"
+fi
 # Loopback-only DDS profiles (nothing leaves this machine); CAV2 speaks Cyclone DDS to show interop.
 FASTDDS_LOOPBACK=(--set "dds.vendor=fastdds" --set "dds.config_file=$ROOT/deploy/dds/fastdds_profiles.xml"
   --set "dds.fastdds_participant_profile=cooptraj_participant_loopback")
@@ -108,6 +113,14 @@ for agent in cav1 cav2 rsu; do
   if [[ $agent == cav2 ]]; then cav2_pid=$!; fi
 done
 status=0
+# A screenshot of the live view half-way through the drive (headless Chromium over WebDriver, when installed).
+rm -f "$OUT/live_view.png"
+if [[ $VIZ_PORT != 0 ]] && command -v chromium >/dev/null && command -v chromedriver >/dev/null; then
+  ( sleep "$(awk -v d="$DURATION" -v s="$SPEED" 'BEGIN { printf "%.3f", 5 + d / 2 / s }')"
+    python3 "$ROOT/deploy/demo/live_view_screenshot.py" "http://127.0.0.1:$VIZ_PORT/" "$OUT/live_view.png" \
+      --min-tracks 3 >"$LOGS/live_view.log" 2>&1 ||
+      echo "demo: the live-view screenshot failed (see $LOGS/live_view.log)" >&2 ) &
+fi
 if [[ $ROBUSTNESS -eq 1 ]]; then
   # CAV2 dies a third into the drive and comes back 10 s (of drive time) later, in step.
   kill_after=$(awk -v d="$DURATION" -v s="$SPEED" 'BEGIN { printf "%.3f", 5 + d / 3 / s }')

@@ -224,7 +224,9 @@ TEST_F(VerticalSlice, Ros2NamingConnectsAgentsServerAndRecorderOnBothVendors) {
 // page, which connects back over the Foxglove protocol and draws the tracks
 // (red boxes; this server has no map) on its canvas.
 TEST_F(VerticalSlice, LiveViewPageShowsTheTracksInHeadlessChromium) {
-  if (!fs::exists("/usr/bin/chromium")) GTEST_SKIP() << "chromium is not installed (deploy/install-deps.sh installs it)";
+  if (!fs::exists("/usr/bin/chromium") || !fs::exists("/usr/bin/chromedriver")) {
+    GTEST_SKIP() << "chromium or chromedriver is not installed (deploy/install-deps.sh installs both)";
+  }
   const int domain = testing::test_domain_id(78);
   const int port = 18000 + domain;
   Process server(kBin + "fusion_server",
@@ -237,12 +239,12 @@ TEST_F(VerticalSlice, LiveViewPageShowsTheTracksInHeadlessChromium) {
   Process cav1(kBin + "edge_agent", {"-c", agent_config("cav1", "fastdds", domain, 1.0), "--set",
                                      "source.start_at_ns=" + std::to_string(start_at)},
                (dir_ / "cav1.log").string());
-  std::this_thread::sleep_for(std::chrono::seconds(5));  // the drive is under way
+  std::this_thread::sleep_for(std::chrono::seconds(3));  // the drive is under way
+  // WebDriver: real-time waiting until the page counts tracks, then the screenshot.
   const fs::path png = dir_ / "live.png";
-  Process chromium("/usr/bin/chromium",
-                   {"--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=800,600",
-                    "--virtual-time-budget=3000", "--screenshot=" + png.string(),
-                    "http://127.0.0.1:" + std::to_string(port) + "/"},
+  Process chromium("/usr/bin/python3",
+                   {kSource + "/deploy/demo/live_view_screenshot.py", "http://127.0.0.1:" + std::to_string(port) + "/",
+                    png.string(), "--timeout", "20", "--size", "800,600"},
                    (dir_ / "chromium.log").string());
   EXPECT_EQ(chromium.wait(milliseconds(60000)), 0) << chromium.output();
   EXPECT_EQ(cav1.wait(milliseconds(30000)), 0) << cav1.output();
