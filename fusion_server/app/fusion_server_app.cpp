@@ -290,6 +290,8 @@ int run_fusion_server(const FusionServerConfig& config) {
   std::mutex agents_mutex;
   std::vector<pipeline::AgentReport> latest_agents;  // every agent after the newest tick written (output thread)
   std::vector<MapDetection> pending_detections;  // raw map-frame boxes since the last tick
+  std::mutex poses_mutex;
+  std::map<std::string, viz::AgentPose> agent_poses;  // live view: latest map pose per agent (ingest -> output)
 
   // ---- engine thread: the fixed-cadence fusion ----------------------------
   std::thread engine_thread([&] {
@@ -368,6 +370,8 @@ int run_fusion_server(const FusionServerConfig& config) {
         if (viz) {
           viz->publish(viz::kTracksChannel, tick.fusion_ns, viz::tracks_scene(tick.rows, tick.fusion_ns));
           viz->publish(viz::kDetectionsChannel, tick.fusion_ns, viz::detections_scene(item.detections, tick.fusion_ns));
+          std::lock_guard lock(poses_mutex);
+          viz->publish(viz::kAgentsChannel, tick.fusion_ns, viz::agents_scene(agent_poses, tick.fusion_ns));
         }
       }
       if (engine_done.load() && output_queue.size() == 0) break;
@@ -465,6 +469,15 @@ int run_fusion_server(const FusionServerConfig& config) {
         limited.warn("ego state dropped: {}", st.to_string());
         continue;
       }
+      if (viz) {
+        const geodesy::GeoPoint geo{s.message.latitude_deg, s.message.longitude_deg, s.message.altitude_m};
+        const Result<Eigen::Vector3d> p = core.map_frame.try_to_map(geo);
+        const double yaw = core.map_frame.map_yaw_from_enu_yaw(s.message.yaw, geo);
+        if (p && std::isfinite(yaw)) {
+          std::lock_guard lock(poses_mutex);
+          agent_poses[s.message.header.agent_id] = {p->x(), p->y(), p->z(), yaw};
+        }
+      }
       const TimestampNs receive_ns = receive_time(s.message.header, now_ns);
       to_engine(std::move(s.message), receive_ns);
     }
@@ -511,6 +524,18 @@ int run_fusion_server(const FusionServerConfig& config) {
                               " tick_ms=" + std::to_string(static_cast<double>(counters.last_tick_latency_ns) * 1e-6) +
                               agents_text;
       (void)status_out.publish(server_status, now_ns);
+      if (viz) {
+        nlohmann::json agents = nlohmann::json::object();
+        for (const auto& [id, a] : registry.agents()) {
+          agents[id] = {{"stale", a.stale}, {"detections", a.streams[static_cast<std::size_t>(Stream::kDetections)].accepted},
+                        {"ego_states", a.streams[static_cast<std::size_t>(Stream::kEgoState)].accepted}};
+        }
+        viz->publish(viz::kStatusChannel, now_ns,
+                     nlohmann::json{{"live_agents", registry.live_count()}, {"ticks", ticks},
+                                    {"rows", counters.rows.load()}, {"health", to_string(server_status.health)},
+                                    {"agents", agents}}
+                         .dump());
+      }
       ticks_at_last_status = ticks;
       next_status_ns = now_ns + config.run.status_period_ns;
     }

@@ -46,7 +46,12 @@ const char* kSceneUpdateSchema = R"({"title":"foxglove.SceneUpdate","type":"obje
 std::vector<VizChannel> channels() {
   return {{kTracksChannel, "/tracks", "foxglove.SceneUpdate", kSceneUpdateSchema, false},
           {kDetectionsChannel, "/detections", "foxglove.SceneUpdate", kSceneUpdateSchema, false},
-          {kMapChannel, "/map", "foxglove.SceneUpdate", kSceneUpdateSchema, true}};
+          {kMapChannel, "/map", "foxglove.SceneUpdate", kSceneUpdateSchema, true},
+          {kAgentsChannel, "/agents", "foxglove.SceneUpdate", kSceneUpdateSchema, false},
+          {kStatusChannel, "/status", "cooptraj.ServerStatus",
+           R"({"title":"cooptraj.ServerStatus","type":"object","properties":{"live_agents":{"type":"integer"},)"
+           R"("ticks":{"type":"integer"},"rows":{"type":"integer"},"agents":{"type":"object"}}})",
+           true}};
 }
 
 std::string tracks_scene(const std::vector<output::OutputRow>& rows, TimestampNs stamp_ns) {
@@ -75,6 +80,20 @@ std::string detections_scene(const std::vector<MapDetection>& boxes, TimestampNs
                           {"size", {{"x", d.box.length}, {"y", d.box.width}, {"z", d.box.height}}},
                           {"color", colour(0.2, 0.6, 1.0, 0.35)}});
     e["metadata"].push_back({{"key", "agent"}, {"value", d.agent_id}});
+    scene["entities"].push_back(std::move(e));
+  }
+  return scene.dump();
+}
+
+std::string agents_scene(const std::map<std::string, AgentPose>& agents, TimestampNs stamp_ns) {
+  json scene = scene_replacing(stamp_ns);
+  for (const auto& [id, p] : agents) {
+    json e = entity("agent/" + id, stamp_ns);
+    e["arrows"].push_back({{"pose", pose(p.x_m, p.y_m, p.z_m, p.yaw_rad)}, {"shaft_length", 3.0},
+                           {"shaft_diameter", 0.4}, {"head_length", 1.5}, {"head_diameter", 1.2},
+                           {"color", colour(0.25, 0.75, 1.0, 1.0)}});
+    e["texts"].push_back({{"pose", pose(p.x_m, p.y_m, p.z_m + 3.0, 0.0)}, {"billboard", true}, {"font_size", 14.0},
+                          {"scale_invariant", true}, {"color", colour(0.25, 0.75, 1.0, 1.0)}, {"text", id}});
     scene["entities"].push_back(std::move(e));
   }
   return scene.dump();
@@ -110,11 +129,11 @@ background:rgba(0,0,0,.6)}canvas{display:block}</style></head><body>
 <script>
 // Foxglove WebSocket protocol v1 (JSON encoding): subscribe to /map and /tracks, draw them top-down.
 const canvas = document.getElementById('c'), ctx = canvas.getContext('2d');
-let lines = [], cubes = [], labels = [], bounds = null, channelOf = {};
+let lines = [], cubes = [], labels = [], agents = [], bounds = null, channelOf = {};
 function resize() { canvas.width = innerWidth; canvas.height = innerHeight; draw(); }
 addEventListener('resize', resize);
 function scene(msg) {
-  const out = {lines: [], cubes: [], labels: []};
+  const out = {lines: [], cubes: [], labels: [], arrows: []};
   for (const e of msg.entities || []) {
     for (const l of e.lines || []) out.lines.push(l.points.map(p => [p.x, p.y]));
     for (const c of e.cubes || []) {
@@ -122,6 +141,10 @@ function scene(msg) {
       out.cubes.push({x: c.pose.position.x, y: c.pose.position.y, l: c.size.x, w: c.size.y, yaw: yaw});
     }
     for (const t of e.texts || []) out.labels.push({x: t.pose.position.x, y: t.pose.position.y, text: t.text});
+    for (const a of e.arrows || []) {
+      const q = a.pose.orientation;
+      out.arrows.push({x: a.pose.position.x, y: a.pose.position.y, yaw: 2 * Math.atan2(q.z, q.w), id: e.id.replace('agent/', '')});
+    }
   }
   return out;
 }
@@ -145,6 +168,12 @@ function draw() {
     ctx.save(); ctx.translate(X(c.x), Y(c.y)); ctx.rotate(-c.yaw);
     const L = Math.max(6, c.l * s), W = Math.max(4, c.w * s); ctx.fillRect(-L / 2, -W / 2, L, W); ctx.restore();
   }
+  ctx.fillStyle = 'rgb(64,190,255)';
+  for (const a of agents) {
+    ctx.save(); ctx.translate(X(a.x), Y(a.y)); ctx.rotate(-a.yaw);
+    ctx.beginPath(); ctx.moveTo(9, 0); ctx.lineTo(-6, 5); ctx.lineTo(-6, -5); ctx.closePath(); ctx.fill(); ctx.restore();
+    ctx.fillText(a.id, X(a.x) + 8, Y(a.y) + 14);
+  }
   ctx.fillStyle = '#fff'; ctx.font = '11px sans-serif';
   for (const t of labels) ctx.fillText(t.text, X(t.x) + 6, Y(t.y) - 6);
 }
@@ -157,7 +186,7 @@ ws.onmessage = ev => {
     const m = JSON.parse(ev.data);
     if (m.op === 'advertise') {
       const subs = [];
-      for (const c of m.channels) if (c.topic === '/map' || c.topic === '/tracks') { channelOf[c.id] = c.topic; subs.push({id: c.id, channelId: c.id}); }
+      for (const c of m.channels) if (c.topic === '/map' || c.topic === '/tracks' || c.topic === '/agents') { channelOf[c.id] = c.topic; subs.push({id: c.id, channelId: c.id}); }
       ws.send(JSON.stringify({op: 'subscribe', subscriptions: subs}));
     }
     return;
@@ -168,6 +197,7 @@ ws.onmessage = ev => {
   const msg = JSON.parse(new TextDecoder().decode(new Uint8Array(ev.data, 13)));
   const s = scene(msg);
   if (topic === '/map') { lines = s.lines; fit(); }
+  if (topic === '/agents') agents = s.arrows;
   if (topic === '/tracks') { cubes = s.cubes; labels = s.labels; document.getElementById('tracks').textContent = cubes.length; if (!bounds) fit(); }
   draw();
 };
