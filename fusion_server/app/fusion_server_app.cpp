@@ -367,11 +367,19 @@ int run_fusion_server(const FusionServerConfig& config) {
           latest_agents = tick.pipeline.agents;
         }
         if (tracks_out) (void)tracks_out->publish(track_array(tick, config.id, sequence++), tick.fusion_ns);
-        if (viz) {
+        if (viz && viz->subscribed(viz::kTracksChannel)) {
           viz->publish(viz::kTracksChannel, tick.fusion_ns, viz::tracks_scene(tick.rows, tick.fusion_ns));
+        }
+        if (viz && viz->subscribed(viz::kDetectionsChannel)) {
           viz->publish(viz::kDetectionsChannel, tick.fusion_ns, viz::detections_scene(item.detections, tick.fusion_ns));
-          std::lock_guard lock(poses_mutex);
-          viz->publish(viz::kAgentsChannel, tick.fusion_ns, viz::agents_scene(agent_poses, tick.fusion_ns));
+        }
+        if (viz && viz->subscribed(viz::kAgentsChannel)) {
+          std::map<std::string, viz::AgentPose> poses;
+          {
+            std::lock_guard lock(poses_mutex);
+            poses = agent_poses;
+          }
+          viz->publish(viz::kAgentsChannel, tick.fusion_ns, viz::agents_scene(poses, tick.fusion_ns));
         }
       }
       if (engine_done.load() && output_queue.size() == 0) break;

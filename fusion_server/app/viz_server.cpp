@@ -204,6 +204,16 @@ void VizServer::publish(std::uint32_t channel, std::int64_t stamp_ns, std::strin
   if (c != nullptr && c->latched) s.latched[channel] = {stamp_ns, std::move(json)};
 }
 
+bool VizServer::subscribed(std::uint32_t channel) const {
+  std::lock_guard lock(impl_->mutex);
+  for (const auto& [h, subs] : impl_->clients) {
+    for (const auto& [sub, ch] : subs) {
+      if (ch == channel) return true;
+    }
+  }
+  return false;
+}
+
 VizCounters VizServer::counters() const {
   std::lock_guard lock(impl_->mutex);
   return impl_->counters;

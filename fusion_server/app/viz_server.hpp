@@ -47,6 +47,9 @@ class VizServer {
   [[nodiscard]] std::uint16_t port() const noexcept;
   /// Sends `json` on channel `channel` to its subscribers (kept for new ones when latched).
   void publish(std::uint32_t channel, std::int64_t stamp_ns, std::string json);
+  /// Whether a client subscribed to `channel`: callers skip building messages nobody reads
+  /// (a latched channel is published regardless, for later subscribers).
+  [[nodiscard]] bool subscribed(std::uint32_t channel) const;
   [[nodiscard]] VizCounters counters() const;
 
  private:

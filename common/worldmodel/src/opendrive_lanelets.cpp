@@ -158,9 +158,14 @@ class Builder {
     return s;
   }
 
+  /// The outer border of lane `lane` of section k at s, on the road surface.
+  static Eigen::Vector3d border_point(const Road& road, std::size_t k, int lane, double s) {
+    return surface_point(road, s, border_t(road, k, lane, s));
+  }
+
   void refine(const Road& road, std::size_t k, int lane, double a, const Eigen::Vector3d& pa, double b,
               const Eigen::Vector3d& pb, std::vector<Eigen::Vector3d>& out, int depth) const {
-    const auto at = [&](double s) { return surface_point(road, s, border_t(road, k, lane, s)); };
+    const auto at = [&](double s) { return border_point(road, k, lane, s); };
     if (b - a > kMinPieceM && depth < 40 && out.size() < kMaxBorderPoints) {
       const double m = 0.5 * (a + b);
       const Eigen::Vector3d pm = at(m);
@@ -178,7 +183,7 @@ class Builder {
   }
 
   std::vector<Eigen::Vector3d> sample(const Road& road, std::size_t k, int lane) const {
-    const auto at = [&](double s) { return surface_point(road, s, border_t(road, k, lane, s)); };
+    const auto at = [&](double s) { return border_point(road, k, lane, s); };
     const std::vector<double> s = breakpoints(road, k, lane);
     std::vector<Eigen::Vector3d> out = {at(s.front())};
     for (std::size_t i = 0; i + 1 < s.size(); ++i) {

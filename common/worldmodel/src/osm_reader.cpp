@@ -29,7 +29,6 @@ std::string MapProblem::to_string(std::string_view source_name) const {
 namespace {
 
 using detail::parse_number;
-using detail::trim;
 
 std::optional<Id> parse_id(std::string_view text) { return detail::parse_integer<Id>(text); }
 

@@ -71,6 +71,26 @@ std::size_t leftmost(const worldmodel::WorldModel& model, std::size_t index) {
   return index;
 }
 
+/// Lateral distance of points from the left edge of the leftmost same-direction
+/// road lanelet (positive right), with each edge's polyline built once.
+class LeftEdges {
+ public:
+  explicit LeftEdges(const worldmodel::WorldModel& model) : model_(model) {}
+  double lateral(std::size_t lanelet_index, const Eigen::Vector2d& p) {
+    const std::size_t edge = leftmost(model_, lanelet_index);
+    auto it = lines_.find(edge);
+    if (it == lines_.end()) {
+      const worldmodel::Lanelet& l = model_.map().lanelets[edge];
+      it = lines_.emplace(edge, bound(model_.map(), l.left, l.left_inverted)).first;
+    }
+    return signed_distance_right(it->second, p);
+  }
+
+ private:
+  const worldmodel::WorldModel& model_;
+  std::unordered_map<std::size_t, std::vector<Eigen::Vector2d>> lines_;
+};
+
 /// Lane chain of every lanelet and the chain s where the lanelet starts.
 struct ChainTable {
   std::vector<std::int64_t> chain_of;
@@ -155,6 +175,7 @@ std::vector<LanePosition> lane_positions_from_table(const std::vector<output::Ou
 std::vector<LanePosition> lane_positions_from_map(const std::vector<output::OutputRow>& rows,
                                                   const worldmodel::WorldModel& model) {
   const ChainTable chains = chain_table(model);
+  LeftEdges edges(model);
   std::vector<LanePosition> out(rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const output::OutputRow& r = rows[i];
@@ -177,8 +198,7 @@ std::vector<LanePosition> lane_positions_from_map(const std::vector<output::Outp
     };
     neighbour(model.left_neighbour(index), p.left_chain, p.s_left_m);
     neighbour(model.right_neighbour(index), p.right_chain, p.s_right_m);
-    const worldmodel::Lanelet& edge = model.map().lanelets[leftmost(model, index)];
-    p.lateral_m = signed_distance_right(bound(model.map(), edge.left, edge.left_inverted), {r.pos_x_sv_m, r.pos_y_sv_m});
+    p.lateral_m = edges.lateral(index, {r.pos_x_sv_m, r.pos_y_sv_m});
   }
   return out;
 }
@@ -187,9 +207,8 @@ std::vector<double> lane_markings_at(const worldmodel::WorldModel& model, double
   const worldmodel::LaneQuery q = model.query(x_m, y_m, heading_rad);
   if (!q.inside || q.lanelet_id == worldmodel::kInvalidId) return {};
   std::size_t index = leftmost(model, q.lanelet_index);
-  const worldmodel::Lanelet& edge = model.map().lanelets[index];
   const Eigen::Vector2d p(x_m, y_m);
-  const double lateral = signed_distance_right(bound(model.map(), edge.left, edge.left_inverted), p);
+  const double lateral = LeftEdges(model).lateral(index, p);
   std::vector<double> markings = {0.0};
   for (int guard = 0; guard < 64; ++guard) {
     const worldmodel::Lanelet& l = model.map().lanelets[index];
