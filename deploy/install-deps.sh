@@ -29,8 +29,9 @@ PACKAGES=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   # cnn_seg tests: write small ONNX models with the ONNX protobuf classes (onnx_proto)
   libonnx-dev libprotobuf-dev
-  # the demo's HTML report and the bag tests' independent sqlite3 check (standard library only)
-  python3
+  # the bag tests' independent sqlite3 check (standard library only); the demo's HTML report
+  # (tools/report: matplotlib draws, PyYAML reads the simulator's manifest)
+  python3 python3-matplotlib python3-yaml
 )
 
 # One dpkg-query for all packages; a package it does not know prints nothing.

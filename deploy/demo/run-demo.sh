@@ -230,7 +230,11 @@ if robustness:
     verdict = "holds" if fused >= best else "FAILS"
     print(f"robustness: fused MOTA {fused:.3f} vs best single agent {best:.3f}: the bar (fused >= best single) {verdict}")
 PY
-python3 "$ROOT/deploy/demo/make_report.py" "$OUT" >"$LOGS/report.log" 2>&1 || { cat "$LOGS/report.log" >&2; exit 1; }
+# The report: report-data computes what it shows (eval's matching, the map's layers, the repair
+# example with post-processing's predictions); make_report.py only draws (Debian's matplotlib, hence
+# /usr/bin/python3 in its first line).
+{ "$BIN/fusion_server" report-data "$OUT" && "$ROOT/tools/report/make_report.py" "$OUT"; } >"$LOGS/report.log" 2>&1 ||
+  { cat "$LOGS/report.log" >&2; exit 1; }
 echo
 echo "demo: done in $(elapsed): report $OUT/report.html; output in $OUT (tracks.csv / tracks.jsonl = the paper's table, tracks_refined.csv,"
 echo "      ngsim/, highd/ = the refined table as NGSIM and highD files, summary.json, bag/ = the DDS recording,"

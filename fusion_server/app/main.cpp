@@ -1,7 +1,7 @@
 // fusion_server: the fusion daemon (DDS in, map-frame trajectory tables out).
 //   fusion_server [run] -c FILE [--set k=v]...
 // Its offline tools (batch, compare, postprocess, postprocess-eval, eval,
-// track-kitti, frenet) are served by cooptraj-tools: `fusion_server batch ...`
+// track-kitti, frenet, map, export, report-data) are served by cooptraj-tools: `fusion_server batch ...`
 // runs `cooptraj-tools batch ...`, so the daemon links only what it runs.
 
 #include "cmd_run.hpp"
@@ -20,7 +20,7 @@ constexpr HandedOverCommand kTools[] = {
     {"postprocess", "cooptraj-tools"}, {"postprocess-eval", "cooptraj-tools"},
     {"eval", "cooptraj-tools"},        {"track-kitti", "cooptraj-tools"},
     {"frenet", "cooptraj-tools"},      {"map", "cooptraj-tools"},
-    {"export", "cooptraj-tools"},
+    {"export", "cooptraj-tools"},      {"report-data", "cooptraj-tools"},
 };
 
 }  // namespace

@@ -215,6 +215,33 @@ TEST(EvaluateTracks, MatchesRowsByTimeWithinTolerance) {
   EXPECT_EQ(r.range_bins[1].tp, 4);
 }
 
+TEST(EvaluateTracks, ReportsEachFramesMatchesWithTheirRows) {
+  const TimestampNs t0 = 1700000000000000000LL;
+  std::vector<GroundTruthRow> gt;
+  std::vector<output::OutputRow> tr;
+  for (int f = 0; f < 3; ++f) {
+    const TimestampNs t = t0 + f * 100 * kNsPerMs;
+    gt.push_back(truth(t, 1, 10.0 * f));
+    gt.push_back(truth(t, 2, 100.0 + 10.0 * f));
+    tr.push_back(track(t, 7, 10.0 * f + 0.5));
+    tr.push_back(track(t, 9, 50.0));  // near nobody: a false positive, no match
+  }
+  gt[5].visible = false;  // don't care, matched all the same
+  tr.push_back(track(t0 + 200 * kNsPerMs, 8, 120.3));
+  std::vector<TrackMatch> matches;
+  const TrackEvalResult r = evaluate_tracks(gt, tr, {}, &matches);
+  ASSERT_EQ(matches.size(), 4U);  // truth 1 in every frame, truth 2 in the last
+  EXPECT_EQ(r.tp, 3);
+  for (const TrackMatch& m : matches) {
+    EXPECT_EQ(tr[m.track_row].id, m.track_id);
+    EXPECT_EQ(m.track_id, m.truth_id == 1 ? 7U : 8U);
+    EXPECT_EQ(m.counted, m.truth_id == 1);
+    EXPECT_NEAR(m.distance_m, m.truth_id == 1 ? 0.5 : 0.3, 1e-9);
+  }
+  EXPECT_EQ(matches.front().time_ns, t0);
+  EXPECT_EQ(matches.back().time_ns, t0 + 200 * kNsPerMs);
+}
+
 TEST(EvaluateTracks, TrackTicksModeSkipsFramesWithoutOutput) {
   std::vector<GroundTruthRow> gt{truth(0, 1, 0), truth(kNsPerSecond, 1, 1)};
   std::vector<output::OutputRow> tr{track(0, 5, 0)};

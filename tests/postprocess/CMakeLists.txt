@@ -2,7 +2,7 @@
 # temporary files, and the end-to-end evaluation against synthetic ground truth.
 cooptraj_add_unit_test(test_postprocess
   SOURCES test_kalman.cpp test_linking.cpp test_reconstruction.cpp test_pipeline.cpp test_plausibility.cpp
-  LIBS cooptraj::postprocess cooptraj::config Eigen3::Eigen)
+  LIBS cooptraj::postprocess cooptraj::config Eigen3::Eigen nlohmann_json::nlohmann_json)
 cooptraj_add_unit_test(test_postprocess_cli
   SOURCES test_cli.cpp ${PROJECT_SOURCE_DIR}/tools/app/cmd_postprocess.cpp
   LIBS cooptraj::postprocess cooptraj::config cooptraj::geodesy cooptraj::app nlohmann_json::nlohmann_json CLI11::CLI11)

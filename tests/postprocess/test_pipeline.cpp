@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -394,6 +396,35 @@ TEST(Postprocess, ALinkedPieceEndsAtItsLastAcceptedRow) {
     if (t > 4.65 && t < 5.55) EXPECT_EQ(flag(r, kReconstructedColumn), "1") << "at " << t << " s";
   }
   for (std::size_t k = 1; k < merged.size(); ++k) EXPECT_GT(merged[k].time_ns, merged[k - 1].time_ns);
+}
+
+TEST(Postprocess, ReportsEachFilledGapsPredictionsAndOutputId) {
+  auto rows = make_track(5, 0.0, 50, 0, -5.55, 25, 0, 0.0, 1);
+  const auto later = make_track(9, 5.9, 50, 25 * 5.9, -5.55, 25, 0, 0.0, 2);
+  rows.insert(rows.end(), later.begin(), later.end());
+  const auto result = postprocess(rows, {}, PostprocessConfig{}, nullptr);
+  ASSERT_EQ(result.report.links.size(), 1U);
+  const LinkRecord& link = result.report.links.front();
+  EXPECT_EQ(link.id_after, 5U);
+  ASSERT_EQ(link.predictions.size(), link.filled_rows);
+  ASSERT_GT(link.filled_rows, 0U);
+  // The reconstructed rows are the predictions' fusion, sample by sample.
+  std::vector<output::OutputRow> filled;
+  for (const auto& r : rows_of(result, 5)) {
+    if (flag(r, kReconstructedColumn) == "1") filled.push_back(r);
+  }
+  ASSERT_EQ(filled.size(), link.predictions.size());
+  for (std::size_t k = 0; k < filled.size(); ++k) {
+    const GapSample& g = link.predictions[k];
+    EXPECT_EQ(filled[k].time_ns, g.time_ns);
+    EXPECT_NEAR(filled[k].pos_x_sv_m, g.weight_forward * g.forward_x_m + (1 - g.weight_forward) * g.backward_x_m, 1e-9);
+  }
+  const auto j = nlohmann::json::parse(report_to_json(result.report));
+  const auto& l = j["linking"]["links"][0];
+  EXPECT_EQ(l["id_after"], 5);
+  ASSERT_EQ(l["forward"].size(), link.filled_rows);
+  EXPECT_NEAR(l["forward"][0][0].get<double>(), to_seconds(link.predictions[0].time_ns), 1e-6);
+  EXPECT_NEAR(l["backward"][0][1].get<double>(), link.predictions[0].backward_x_m, 1e-9);
 }
 
 TEST(Postprocess, GapRowsFollowTheMeanSpeedOfTheGap) {

@@ -45,6 +45,12 @@ TEST(ReconstructGap, FusesForwardAndBackwardPredictions) {
     const double dt = to_seconds(s.time_ns - kT0);
     EXPECT_NEAR(s.y_m, dt / 2.0 * 1.0, 1e-9);
     EXPECT_NEAR(s.x_m, 10 * dt, 1e-9);
+    // The two predictions it fused: straight on from each end.
+    EXPECT_NEAR(s.forward_x_m, 10 * dt, 1e-9);
+    EXPECT_NEAR(s.forward_y_m, 0.0, 1e-9);
+    EXPECT_NEAR(s.backward_x_m, 10 * dt, 1e-9);
+    EXPECT_NEAR(s.backward_y_m, 1.0, 1e-9);
+    EXPECT_NEAR(s.y_m, s.weight_forward * s.forward_y_m + (1 - s.weight_forward) * s.backward_y_m, 1e-12);
   }
 }
 

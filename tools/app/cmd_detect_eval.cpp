@@ -53,7 +53,7 @@ std::vector<T> read_file(const std::filesystem::path& path, Reader reader) {
 /// A metric as JSON: null where it is undefined (a median of nothing).
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
-nlohmann::json to_json(const metrics::RangeBinMetrics& m) {
+nlohmann::json to_json(const metrics::DetectionRangeBin& m) {
   return {{"from_m", m.from_m},
           {"to_m", m.to_m},
           {"truth", m.truth},
@@ -105,7 +105,7 @@ int run_detect_eval(const DetectEvalOptions& o) {
              o.agent, result->frames, result->frames_without_pose, config.min_points, o.match_distance_m);
   fmt::print("{:>9} {:>6} {:>6} {:>7} {:>9} {:>5} {:>8} {:>10} {:>11}\n", "range_m", "truth", "recall", "prec.",
              "FP(clut)", "", "centre_m", "heading_deg", "len/wid_m");
-  const auto row = [](const metrics::RangeBinMetrics& m) {
+  const auto row = [](const metrics::DetectionRangeBin& m) {
     fmt::print("{:>4.0f}-{:<4.0f} {:>6} {:>6.3f} {:>7.3f} {:>5}({:>3}) {:>8.3f} {:>10.2f} {:>5.2f}/{:<5.2f}\n", m.from_m,
                m.to_m, m.truth, m.recall, m.precision, m.false_positives, m.clutter_detections, m.median_centre_error_m,
                m.median_heading_error_deg, m.median_length_error_m, m.median_width_error_m);

@@ -282,11 +282,7 @@ int run_table(const EvalOptions& o) {
   metrics::GroundTruthReadReport truth_report;
   auto truth = metrics::read_ground_truth_csv(truth_in, o.truth_path, truth_report);
   if (!truth) throw IoError(truth.status().message());
-  if (o.min_points > 0) {
-    for (metrics::GroundTruthRow& row : truth.value()) {
-      if (row.max_points < o.min_points) row.visible = false;
-    }
-  }
+  metrics::mark_sparse_truth_dont_care(truth.value(), o.min_points);
   std::ifstream tracks_in(o.tracks_path);
   if (!tracks_in) throw IoError("cannot open " + o.tracks_path);
   output::ReadReport tracks_report;

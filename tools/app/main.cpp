@@ -10,6 +10,7 @@
 //   map convert        OpenDRIVE (.xodr) -> Lanelet2 OSM
 //   export             the output table as NGSIM or highD files with car-following pairs
 //   detect-eval        `edge_agent detect` output against a cooptraj-sim drive's truth
+//   report-data        what the demo's HTML report shows, computed, as JSON
 
 #include "cmd_batch.hpp"
 #include "cmd_compare.hpp"
@@ -20,6 +21,7 @@
 #include "cmd_map.hpp"
 #include "cmd_postprocess.hpp"
 #include "cmd_postprocess_eval.hpp"
+#include "cmd_report_data.hpp"
 #include "cmd_track_kitti.hpp"
 #include "cooptraj/app/app.hpp"
 #include "cooptraj/app/subcommands.hpp"
@@ -39,6 +41,7 @@ constexpr SubcommandFactory kSubcommands[] = {
     cooptraj::fusion::add_map_command,
     cooptraj::fusion::add_export_command,
     cooptraj::edge::add_detect_eval_command,
+    cooptraj::fusion::add_report_data_command,
 };
 
 }  // namespace

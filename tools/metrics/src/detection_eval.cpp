@@ -104,16 +104,6 @@ std::optional<VehicleAt> vehicle_at(const std::vector<TruthVehicleSample>& serie
   return v;
 }
 
-std::optional<Pose> agent_at(const std::vector<TruthAgentSample>& series, TimestampNs t) {
-  double w = 0;
-  const auto ab = bracket(series, t, w);
-  if (!ab) return std::nullopt;
-  const auto& [a, b] = *ab;
-  const auto lerp = [w](double p, double q) { return p + w * (q - p); };
-  return make_pose(lerp(a->x_m, b->x_m), lerp(a->y_m, b->y_m), lerp(a->z_m, b->z_m), lerp(a->roll_deg, b->roll_deg) * kDegToRad,
-                   lerp(a->pitch_deg, b->pitch_deg) * kDegToRad,
-                   (a->heading_deg + w * wrap_degrees(b->heading_deg - a->heading_deg)) * kDegToRad);
-}
 
 struct Candidate {
   std::uint64_t id = 0;
@@ -132,6 +122,17 @@ int bin_of(const std::vector<double>& edges, double range_m) {
 }
 
 }  // namespace
+
+std::optional<Pose> truth_agent_pose_at(const std::vector<TruthAgentSample>& series, TimestampNs t) {
+  double w = 0;
+  const auto ab = bracket(series, t, w);
+  if (!ab) return std::nullopt;
+  const auto& [a, b] = *ab;
+  const auto lerp = [w](double p, double q) { return p + w * (q - p); };
+  return make_pose(lerp(a->x_m, b->x_m), lerp(a->y_m, b->y_m), lerp(a->z_m, b->z_m), lerp(a->roll_deg, b->roll_deg) * kDegToRad,
+                   lerp(a->pitch_deg, b->pitch_deg) * kDegToRad,
+                   (a->heading_deg + w * wrap_degrees(b->heading_deg - a->heading_deg)) * kDegToRad);
+}
 
 Result<std::vector<TruthVehicleSample>> read_truth_vehicles(std::istream& in, std::string_view name, std::size_t& skipped) {
   return read_csv<TruthVehicleSample>(
@@ -209,7 +210,7 @@ Result<DetectionEvalResult> evaluate_detections(const std::vector<TruthVehicleSa
   const Pose T_base_lidar = make_pose(config.lidar_mount);
   const std::size_t nbins = config.range_bins_m.size() > 1 ? config.range_bins_m.size() - 1 : 0;
   struct Acc {
-    RangeBinMetrics m;
+    DetectionRangeBin m;
     std::vector<double> centre, heading, length, width;
   };
   std::vector<Acc> acc(nbins);
@@ -222,7 +223,7 @@ Result<DetectionEvalResult> evaluate_detections(const std::vector<TruthVehicleSa
   DetectionEvalResult result;
   for (const auto& [key, boxes] : frames) {
     const TimestampNs t = key.first - offset_ns;
-    const std::optional<Pose> base = agent_at(me, t);
+    const std::optional<Pose> base = truth_agent_pose_at(me, t);
     if (!base) {
       ++result.frames_without_pose;
       continue;
@@ -238,7 +239,7 @@ Result<DetectionEvalResult> evaluate_detections(const std::vector<TruthVehicleSa
       azimuth = std::fmod(azimuth - config.scan_phase_deg + 720.0, 360.0);
       const TimestampNs swept = t + static_cast<DurationNs>(azimuth / 360.0 * config.rotation_period_s * 1e9);
       const auto v = vehicle_at(series, swept);
-      const auto b = agent_at(me, swept);
+      const auto b = truth_agent_pose_at(me, swept);
       if (!v || !b) continue;
       const Pose T_map_lidar = *b * T_base_lidar;
       Candidate c;
@@ -316,7 +317,7 @@ Result<DetectionEvalResult> evaluate_detections(const std::vector<TruthVehicleSa
     }
   }
   const auto finish = [](Acc& a) {
-    RangeBinMetrics m = a.m;
+    DetectionRangeBin m = a.m;
     m.recall = m.truth > 0 ? static_cast<double>(m.found) / static_cast<double>(m.truth) : 0.0;
     m.precision = m.detections > 0 ? static_cast<double>(m.detections - m.false_positives) / static_cast<double>(m.detections)
                                    : 0.0;

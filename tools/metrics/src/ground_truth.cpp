@@ -195,4 +195,11 @@ std::string ground_truth_csv_row(const GroundTruthRow& r) {
   return s;
 }
 
+void mark_sparse_truth_dont_care(std::vector<GroundTruthRow>& rows, std::uint32_t min_points) {
+  if (min_points == 0) return;
+  for (GroundTruthRow& row : rows) {
+    if (row.max_points < min_points) row.visible = false;
+  }
+}
+
 }  // namespace cooptraj::metrics

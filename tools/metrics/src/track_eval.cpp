@@ -57,7 +57,8 @@ std::size_t MotAccumulator::bin_of(double range_m) const {
 }
 
 void MotAccumulator::add_frame(std::span<const FrameObject> gt, std::span<const FrameObject> hyp,
-                               std::span<const double> gt_range_m, std::span<const double> hyp_range_m) {
+                               std::span<const double> gt_range_m, std::span<const double> hyp_range_m,
+                               std::vector<std::pair<std::size_t, std::size_t>>* matched) {
   const std::size_t ng = gt.size(), nh = hyp.size();
   const auto g_range = [&](std::size_t i) { return i < gt_range_m.size() ? gt_range_m[i] : 0.0; };
   const auto h_range = [&](std::size_t j) { return j < hyp_range_m.size() ? hyp_range_m[j] : 0.0; };
@@ -114,6 +115,13 @@ void MotAccumulator::add_frame(std::span<const FrameObject> gt, std::span<const 
       const std::size_t j = cols[static_cast<std::size_t>(a[r])];
       gt_match[rows[r]] = static_cast<int>(j);
       hyp_taken[j] = 1;
+    }
+  }
+
+  if (matched != nullptr) {
+    matched->clear();
+    for (std::size_t i = 0; i < ng; ++i) {
+      if (gt_match[i] >= 0) matched->emplace_back(i, static_cast<std::size_t>(gt_match[i]));
     }
   }
 
@@ -395,7 +403,7 @@ TrackEvalResult MotAccumulator::result() const {
 }
 
 TrackEvalResult evaluate_tracks(std::span<const GroundTruthRow> truth, std::span<const output::OutputRow> tracks,
-                                const TrackEvalConfig& config) {
+                                const TrackEvalConfig& config, std::vector<TrackMatch>* matches) {
   // Truth frames by time stamp.
   std::vector<std::size_t> order(truth.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
@@ -434,6 +442,8 @@ TrackEvalResult evaluate_tracks(std::span<const GroundTruthRow> truth, std::span
   MotAccumulator acc(config);
   std::vector<FrameObject> g, hy;
   std::vector<double> gr, hr;
+  std::vector<std::size_t> hyp_rows;  // per hypothesis of the frame: its row in `tracks`
+  std::vector<std::pair<std::size_t, std::size_t>> matched;
   for (std::size_t f = 0; f < times.size(); ++f) {
     if (config.frames == FrameSelection::kTrackTicks && hyp_frames[f].empty()) continue;
     double ref_x = 0.0, ref_y = 0.0;
@@ -448,6 +458,7 @@ TrackEvalResult evaluate_tracks(std::span<const GroundTruthRow> truth, std::span
     hy.clear();
     gr.clear();
     hr.clear();
+    hyp_rows.clear();
     for (const GroundTruthRow* row : gt_frames[f]) {
       if (std::any_of(g.begin(), g.end(), [&](const FrameObject& o) { return o.id == row->id; })) {
         ++duplicates;
@@ -464,9 +475,20 @@ TrackEvalResult evaluate_tracks(std::span<const GroundTruthRow> truth, std::span
       }
       hy.push_back(FrameObject{row->id, row->pos_x_sv_m, row->pos_y_sv_m, row->dim_x_sv, row->dim_y_sv,
                                row->heading_sv_m_deg, row->speed_sv, false});
+      hyp_rows.push_back(static_cast<std::size_t>(row - tracks.data()));
       hr.push_back(std::hypot(row->pos_x_sv_m - ref_x, row->pos_y_sv_m - ref_y));
     }
-    acc.add_frame(g, hy, gr, hr);
+    acc.add_frame(g, hy, gr, hr, matches != nullptr ? &matched : nullptr);
+    if (matches != nullptr) {
+      for (const auto& [i, j] : matched) {
+        matches->push_back(TrackMatch{.time_ns = times[f],
+                                      .truth_id = g[i].id,
+                                      .track_id = hy[j].id,
+                                      .track_row = hyp_rows[j],
+                                      .distance_m = std::hypot(g[i].x_m - hy[j].x_m, g[i].y_m - hy[j].y_m),
+                                      .counted = !g[i].dont_care});
+      }
+    }
   }
   TrackEvalResult r = acc.result();
   r.track_rows_outside_frames = outside;

@@ -372,14 +372,16 @@ std::optional<double> lerp(const std::optional<double>& a, const std::optional<d
 
 /// Rows filling the gap between `a` (old) and `b` (new), flagged reconstructed;
 /// the predictions use the pieces' end speeds (see piece_end), not the rows'.
+/// `samples` receives the gap samples the rows were made from.
 std::vector<output::OutputRow> fill_gap(const output::OutputRow& a, double a_speed_mps, const output::OutputRow& b,
                                         double b_speed_mps, std::uint64_t id, const PostprocessConfig& config,
-                                        const RoadFrame* road) {
+                                        const RoadFrame* road, std::vector<GapSample>& samples) {
   std::vector<output::OutputRow> out;
   const double T = to_seconds(b.time_ns - a.time_ns);
   GapEnd from = gap_end(a, a_speed_mps), to = gap_end(b, b_speed_mps);
   if (config.reconstruction.speed == GapSpeed::kGapMean) from.speed_mps = to.speed_mps = gap_mean_speed(from, to);
-  for (const GapSample& g : reconstruct_gap(from, to, config.reconstruction.sample_period_ns)) {
+  samples = reconstruct_gap(from, to, config.reconstruction.sample_period_ns);
+  for (const GapSample& g : samples) {
     output::OutputRow r = a;
     const double wb = 1.0 - g.weight_forward;
     r.id = id;
@@ -621,14 +623,19 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
       report.overlap_rows_dropped += overlapped;
       if (nt == nullptr) break;
       std::vector<output::OutputRow> filled;
+      std::vector<GapSample> predictions;
       const output::OutputRow& end_row = tr.rows[last];
       const bool long_gap = to_seconds(next_first->time_ns - end_row.time_ns) > config.reconstruction.max_gap_s;
       report.unfilled_gaps += long_gap ? 1 : 0;
       if (config.reconstruction.enabled && overlapped == 0 && !long_gap) {
         filled = fill_gap(end_row, ends[static_cast<std::size_t>(q)].speed_mps, *next_first,
-                          starts[static_cast<std::size_t>(nq)].speed_mps, chain_id, config, road_frame);
+                          starts[static_cast<std::size_t>(nq)].speed_mps, chain_id, config, road_frame, predictions);
       }
-      LinkRecord record{.old_id = tr.id, .new_id = nt->id, .filled_rows = filled.size()};
+      LinkRecord record{.old_id = tr.id,
+                        .new_id = nt->id,
+                        .filled_rows = filled.size(),
+                        .id_after = chain_id,
+                        .predictions = std::move(predictions)};
       if (const auto& re = next_reentry[static_cast<std::size_t>(q)]) {
         record.reentry = true;
         record.gap_s = re->score.gap_s;
@@ -706,7 +713,19 @@ std::string report_to_json(const PostprocessReport& r) {
                            {"new_id", l.new_id},
                            {"kind", l.reentry ? "reentry" : "fuzzy"},
                            {"gap_s", l.gap_s},
-                           {"filled_rows", l.filled_rows}};
+                           {"filled_rows", l.filled_rows},
+                           {"id_after", l.id_after}};
+    // The predictions of a filled gap, [[time_s, x_m, y_m], ...] in the map frame.
+    if (!l.predictions.empty()) {
+      nlohmann::json forward = nlohmann::json::array(), backward = nlohmann::json::array();
+      for (const GapSample& g : l.predictions) {
+        const double t = to_seconds(g.time_ns);
+        forward.push_back({t, g.forward_x_m, g.forward_y_m});
+        backward.push_back({t, g.backward_x_m, g.backward_y_m});
+      }
+      link["forward"] = std::move(forward);
+      link["backward"] = std::move(backward);
+    }
     if (l.reentry) {
       link["cost"] = l.reentry_cost;
       link["margin"] = std::isfinite(l.reentry_margin) ? nlohmann::json(l.reentry_margin) : nlohmann::json(nullptr);

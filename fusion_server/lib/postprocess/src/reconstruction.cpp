@@ -68,6 +68,10 @@ std::vector<GapSample> reconstruct_gap(const GapEnd& old_end, const GapEnd& new_
     g.heading_rad = wrap_angle(old_end.heading_rad + w.backward * dheading);
     g.speed_mps = w.forward * old_end.speed_mps + w.backward * new_start.speed_mps;
     g.weight_forward = w.forward;
+    g.forward_x_m = xf;
+    g.forward_y_m = yf;
+    g.backward_x_m = xb;
+    g.backward_y_m = yb;
     if (frenet) {
       const double sf = *old_end.s_m + old_end.speed_mps * dt;
       const double sb = *new_start.s_m - new_start.speed_mps * dt_b;

@@ -24,10 +24,12 @@
 #include <cstdint>
 #include <istream>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "cooptraj/common/geometry.hpp"
 #include "cooptraj/common/messages.hpp"
 #include "cooptraj/common/status.hpp"
 #include "cooptraj/common/time.hpp"
@@ -80,6 +82,10 @@ struct DetectionSample {
 [[nodiscard]] Result<std::vector<DetectionSample>> read_detections(std::istream& in, std::string_view name,
                                                                    std::size_t& skipped);
 
+/// An agent's true body pose (T_map_base) at `t`, interpolated between the
+/// samples of `series` (one agent's, sorted by time); nullopt outside them.
+[[nodiscard]] std::optional<Pose> truth_agent_pose_at(const std::vector<TruthAgentSample>& series, TimestampNs t);
+
 /// Settings of the evaluation.
 struct DetectionEvalConfig {
   std::string agent = "cav1";
@@ -92,7 +98,7 @@ struct DetectionEvalConfig {
 };
 
 /// Metrics of one range bin.
-struct RangeBinMetrics {
+struct DetectionRangeBin {
   double from_m = 0, to_m = 0;
   std::uint64_t truth = 0;           ///< vehicles that had to be found
   std::uint64_t found = 0;           ///< of them, matched
@@ -109,8 +115,8 @@ struct RangeBinMetrics {
 struct DetectionEvalResult {
   std::uint64_t frames = 0;
   std::uint64_t frames_without_pose = 0;  ///< outside the truth's time span (skipped)
-  std::vector<RangeBinMetrics> bins;
-  RangeBinMetrics overall;  ///< over all bins (from the first edge to the last)
+  std::vector<DetectionRangeBin> bins;
+  DetectionRangeBin overall;  ///< over all bins (from the first edge to the last)
 };
 
 /// Evaluates `detections` against the truth. kInvalidArgument when the agent

@@ -72,6 +72,10 @@ struct GroundTruthReadReport {
 [[nodiscard]] Result<std::vector<GroundTruthRow>> read_ground_truth_csv(std::istream& in, std::string_view source_name,
                                                                         GroundTruthReadReport& report);
 
+/// Marks rows whose best-placed agent had fewer than `min_points` LiDAR
+/// returns (visible_by) as don't care; 0 leaves every row as it is.
+void mark_sparse_truth_dont_care(std::vector<GroundTruthRow>& rows, std::uint32_t min_points);
+
 /// The header line written by ground_truth_csv_row (no newline).
 [[nodiscard]] std::string ground_truth_csv_header();
 

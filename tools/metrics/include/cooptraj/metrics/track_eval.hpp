@@ -28,6 +28,7 @@
 #include <span>
 #include <unordered_map>
 #include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include "cooptraj/common/time.hpp"
@@ -121,14 +122,27 @@ struct TrackEvalResult {
   std::int64_t duplicate_rows = 0;             ///< second row of the same id in the same frame (skipped)
 };
 
+/// A ground-truth object and the hypothesis it was matched to in one frame
+/// (steps 1 and 2 above), don't-care objects included.
+struct TrackMatch {
+  TimestampNs time_ns = 0;      ///< the truth tick
+  std::uint64_t truth_id = 0;
+  std::uint64_t track_id = 0;
+  std::size_t track_row = 0;    ///< index of the hypothesis' row in the evaluated table
+  double distance_m = 0;        ///< BEV centre distance [m]
+  bool counted = true;          ///< false for don't-care truth
+};
+
 /// Frame-by-frame CLEAR MOT / HOTA accumulator.
 class MotAccumulator {
  public:
   explicit MotAccumulator(const TrackEvalConfig& config);
   /// Adds one frame. `gt_range_m` / `hyp_range_m` are the objects' distances
   /// from the reference [m] (same order as the objects; empty = 0 for all).
+  /// `matched`, when given, receives the frame's matched (gt index, hyp index) pairs.
   void add_frame(std::span<const FrameObject> gt, std::span<const FrameObject> hyp,
-                 std::span<const double> gt_range_m = {}, std::span<const double> hyp_range_m = {});
+                 std::span<const double> gt_range_m = {}, std::span<const double> hyp_range_m = {},
+                 std::vector<std::pair<std::size_t, std::size_t>>* matched = nullptr);
   /// The metrics of all frames added so far.
   [[nodiscard]] TrackEvalResult result() const;
 
@@ -165,10 +179,12 @@ class MotAccumulator {
 /// stamp into frames, attaches each output row to the nearest frame within
 /// the time tolerance, measures ranges from the frame's reference position
 /// (ref_x_m / ref_y_m of the truth rows, else the map origin) and runs the
-/// accumulator over the frames in time order.
+/// accumulator over the frames in time order. `matches`, when given,
+/// receives every frame's matches in time order.
 [[nodiscard]] TrackEvalResult evaluate_tracks(std::span<const GroundTruthRow> truth,
                                               std::span<const output::OutputRow> tracks,
-                                              const TrackEvalConfig& config);
+                                              const TrackEvalConfig& config,
+                                              std::vector<TrackMatch>* matches = nullptr);
 
 /// Heading difference a - b wrapped to (-180, 180] [deg].
 [[nodiscard]] double heading_difference_deg(double a_deg, double b_deg);

@@ -16,6 +16,7 @@
 #include "cooptraj/output/output_table.hpp"
 #include "cooptraj/postprocess/config.hpp"
 #include "cooptraj/postprocess/kalman.hpp"
+#include "cooptraj/postprocess/reconstruction.hpp"
 #include "cooptraj/postprocess/road_frame.hpp"
 
 namespace cooptraj::postprocess {
@@ -44,6 +45,11 @@ struct LinkRecord {
   double implied_speed_mps = 0;
   double reentry_cost = 0, reentry_margin = 0;
   std::size_t filled_rows = 0;
+  std::uint64_t id_after = 0;       ///< the ID both pieces carry in the output
+  /// The filled gap's predictions (empty when it was not filled): forward from
+  /// the old piece's last row, backward from the new piece's first row, and
+  /// their fusion (the reconstructed rows' positions).
+  std::vector<GapSample> predictions;
 };
 
 /// What post-processing did, counted.

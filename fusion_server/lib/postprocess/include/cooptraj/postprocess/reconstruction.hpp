@@ -39,6 +39,8 @@ struct GapSample {
   std::optional<double> s_m;  ///< fused like the position (constant-speed downtrack predictions)
   std::optional<double> d_m;  ///< interpolated
   double weight_forward = 1;
+  double forward_x_m = 0, forward_y_m = 0;    ///< the forward prediction from the old end [m]
+  double backward_x_m = 0, backward_y_m = 0;  ///< the backward prediction from the new start [m]
 };
 
 /// The mean speed the gap implies: the length of the arc from the old end to
