@@ -428,49 +428,9 @@ std::vector<output::OutputRow> fill_gap(const output::OutputRow& a, double a_spe
   return out;
 }
 
-}  // namespace
-
-void validate(const PostprocessConfig& c) {
-  const FilterConfig& f = c.filter;
-  require(f.false_alarm_rate > 0 && f.false_alarm_rate < 1, "filter.false_alarm_rate must be in (0, 1)");
-  require(f.position_sigma_m > 0 && f.heading_sigma_deg > 0 && f.speed_sigma_mps > 0,
-          "filter noise sigmas must be positive");
-  require(f.jerk_sigma_mps3 > 0 && f.yaw_accel_sigma_radps2 > 0 && f.lateral_accel_sigma_mps2 > 0,
-          "filter process noise sigmas must be positive");
-  require(f.min_track_samples >= 2, "filter.min_track_samples must be >= 2");
-  require(f.max_consecutive_rejections >= 1 && f.init_window >= 1 && f.derivative_half_window >= 1,
-          "filter windows must be >= 1");
-  const LinkConfig& l = c.link;
-  require(l.horizon_s > 0 && l.eta > 0 && l.downtrack_norm_floor_m > 0 && l.min_speed_mps > 0,
-          "link horizon, eta, floors must be positive");
-  require(l.downtrack_sigma > 0 && l.speed_sigma > 0 && l.box_sigma > 0, "link sigmas must be positive");
-  require(l.k_downtrack >= 0 && l.k_speed >= 0 && l.k_box >= 0 &&
-              std::abs(l.k_downtrack + l.k_speed + l.k_box - 1.0) <= 1e-6,
-          "link weights k must be non-negative and sum to 1");
-  require(l.score_threshold >= 0 && l.score_threshold <= 1, "link.score_threshold must be in [0, 1]");
-  require(l.end_window >= 1, "link.end_window must be >= 1");
-  const ReentryConfig& re = l.reentry;
-  require(re.accel_sigma_mps2 > 0 && re.displacement_sigma_m > 0 && re.length_sigma_m > 0,
-          "link.reentry sigmas must be positive");
-  require(re.horizon_s >= 0 && re.max_accel_mps2 >= 0 && re.displacement_sigma_per_s >= 0 &&
-              re.max_displacement_z >= 0 && re.max_lane_change >= 0 && re.lane_change_cost >= 0 && re.max_cost >= 0 &&
-              re.min_margin >= 0,
-          "link.reentry limits must be non-negative");
-  require(c.reconstruction.sample_period_ns > 0, "reconstruction.sample_period must be positive");
-  require(c.reconstruction.max_gap_s >= 0, "reconstruction.max_gap_s must be non-negative");
-}
-
-PostprocessResult postprocess(std::span<const output::OutputRow> rows,
-                              std::span<const std::string> input_extra_columns, const PostprocessConfig& config,
-                              const RoadFrame* road_frame) {
-  validate(config);
-  PostprocessResult result;
-  PostprocessReport& report = result.report;
-  report.input_rows = rows.size();
-  report.chi2_threshold_map = chi_square_threshold(4, config.filter.false_alarm_rate);
-  report.chi2_threshold_frenet = chi_square_threshold(2, config.filter.false_alarm_rate);
-
-  // 1. Group into tracks; skip rows with non-finite required values; sort; drop duplicate times.
+/// Step 1: the rows grouped into tracks, each sorted by time; rows with a
+/// non-finite required value and repeated times of a track are skipped.
+std::vector<Track> group_tracks(std::span<const output::OutputRow> rows, PostprocessReport& report) {
   std::map<std::uint64_t, Track> by_id;
   for (const auto& in : rows) {
     output::OutputRow r = in;
@@ -506,10 +466,13 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
     tr.outlier.assign(tr.rows.size(), false);
     tracks.push_back(std::move(tr));
   }
-  report.input_tracks = tracks.size();
-  report.gap_speed = config.reconstruction.speed == GapSpeed::kGapMean ? "gap_mean" : "ends";
+  return tracks;
+}
 
-  // 2. Noise, then de-noising and outlier rejection per track.
+/// Step 2: the measurement noise, then de-noising and outlier rejection of
+/// every track with enough samples.
+void refine_tracks(std::vector<Track>& tracks, const PostprocessConfig& config, const RoadFrame* road_frame,
+                   PostprocessReport& report) {
   choose_noise(tracks, config, road_frame, report);
   std::size_t frenet_tracks = 0;
   NisAccumulator nis;
@@ -522,8 +485,23 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
     refine_track(tr, config, road_frame, report, frenet_tracks, nis);
   }
   report.frenet_source = road_frame != nullptr ? "map" : (frenet_tracks > 0 ? "input" : "none");
+  report.nis_mean_map = nis.map_n > 0 ? nis.map_sum / static_cast<double>(nis.map_n) : 0.0;
+  report.nis_mean_frenet = nis.fre_n > 0 ? nis.fre_sum / static_cast<double>(nis.fre_n) : 0.0;
+}
 
-  // 3. Discontinuity detection over all filtered pieces at once.
+/// The pieces (the filtered tracks) and the links that chain them.
+struct Chains {
+  std::vector<std::size_t> piece_track;  ///< piece -> index into the tracks
+  std::vector<PieceEnd> ends, starts;
+  std::vector<AcceptedSpan> spans;       ///< per piece: its first and last accepted rows
+  std::vector<std::ptrdiff_t> next, prev;  ///< the linked piece after / before, -1 = none
+  std::vector<LinkScore> next_score;     ///< the fuzzy link to the next piece
+  std::vector<std::optional<ReentryLink>> next_reentry;  ///< or the re-entry link
+};
+
+/// Step 3: discontinuity detection over all filtered pieces at once, fuzzy
+/// links first, then re-entries after longer gaps.
+Chains link_pieces(const std::vector<Track>& tracks, const PostprocessConfig& config, PostprocessReport& report) {
   std::vector<std::size_t> piece_track;
   std::vector<PieceEnd> ends, starts;
   std::vector<AcceptedSpan> spans;  ///< per piece: its first and last accepted rows
@@ -579,8 +557,17 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
       ++report.reentry_links;
     }
   }
+  return Chains{std::move(piece_track), std::move(ends),      std::move(starts),     std::move(spans),
+                std::move(next),        std::move(prev),      std::move(next_score), std::move(next_reentry)};
+}
 
-  // 4. Flags, merging (the chain keeps its oldest id) and reconstruction.
+/// Step 4: the output rows: flags, merging (a chain keeps its oldest id) and
+/// reconstruction of the gaps; unfiltered tracks pass through.
+std::vector<output::OutputRow> merge_chains(std::vector<Track>& tracks, const Chains& chains,
+                                            const PostprocessConfig& config, const RoadFrame* road_frame,
+                                            PostprocessReport& report) {
+  const auto& [piece_track, ends, starts, spans, next, prev, next_score, next_reentry] = chains;
+  const std::size_t np = piece_track.size();
   for (Track& tr : tracks) {
     for (std::size_t k = 0; k < tr.rows.size(); ++k) {
       auto& r = tr.rows[k];
@@ -659,6 +646,56 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
     if (emitted[i]) continue;
     for (auto& r : tracks[i].rows) out.push_back(std::move(r));
   }
+  return out;
+}
+
+}  // namespace
+
+void validate(const PostprocessConfig& c) {
+  const FilterConfig& f = c.filter;
+  require(f.false_alarm_rate > 0 && f.false_alarm_rate < 1, "filter.false_alarm_rate must be in (0, 1)");
+  require(f.position_sigma_m > 0 && f.heading_sigma_deg > 0 && f.speed_sigma_mps > 0,
+          "filter noise sigmas must be positive");
+  require(f.jerk_sigma_mps3 > 0 && f.yaw_accel_sigma_radps2 > 0 && f.lateral_accel_sigma_mps2 > 0,
+          "filter process noise sigmas must be positive");
+  require(f.min_track_samples >= 2, "filter.min_track_samples must be >= 2");
+  require(f.max_consecutive_rejections >= 1 && f.init_window >= 1 && f.derivative_half_window >= 1,
+          "filter windows must be >= 1");
+  const LinkConfig& l = c.link;
+  require(l.horizon_s > 0 && l.eta > 0 && l.downtrack_norm_floor_m > 0 && l.min_speed_mps > 0,
+          "link horizon, eta, floors must be positive");
+  require(l.downtrack_sigma > 0 && l.speed_sigma > 0 && l.box_sigma > 0, "link sigmas must be positive");
+  require(l.k_downtrack >= 0 && l.k_speed >= 0 && l.k_box >= 0 &&
+              std::abs(l.k_downtrack + l.k_speed + l.k_box - 1.0) <= 1e-6,
+          "link weights k must be non-negative and sum to 1");
+  require(l.score_threshold >= 0 && l.score_threshold <= 1, "link.score_threshold must be in [0, 1]");
+  require(l.end_window >= 1, "link.end_window must be >= 1");
+  const ReentryConfig& re = l.reentry;
+  require(re.accel_sigma_mps2 > 0 && re.displacement_sigma_m > 0 && re.length_sigma_m > 0,
+          "link.reentry sigmas must be positive");
+  require(re.horizon_s >= 0 && re.max_accel_mps2 >= 0 && re.displacement_sigma_per_s >= 0 &&
+              re.max_displacement_z >= 0 && re.max_lane_change >= 0 && re.lane_change_cost >= 0 && re.max_cost >= 0 &&
+              re.min_margin >= 0,
+          "link.reentry limits must be non-negative");
+  require(c.reconstruction.sample_period_ns > 0, "reconstruction.sample_period must be positive");
+  require(c.reconstruction.max_gap_s >= 0, "reconstruction.max_gap_s must be non-negative");
+}
+
+PostprocessResult postprocess(std::span<const output::OutputRow> rows,
+                              std::span<const std::string> input_extra_columns, const PostprocessConfig& config,
+                              const RoadFrame* road_frame) {
+  validate(config);
+  PostprocessResult result;
+  PostprocessReport& report = result.report;
+  report.input_rows = rows.size();
+  report.chi2_threshold_map = chi_square_threshold(4, config.filter.false_alarm_rate);
+  report.chi2_threshold_frenet = chi_square_threshold(2, config.filter.false_alarm_rate);
+  std::vector<Track> tracks = group_tracks(rows, report);
+  report.input_tracks = tracks.size();
+  report.gap_speed = config.reconstruction.speed == GapSpeed::kGapMean ? "gap_mean" : "ends";
+  refine_tracks(tracks, config, road_frame, report);
+  const Chains chains = link_pieces(tracks, config, report);
+  std::vector<output::OutputRow> out = merge_chains(tracks, chains, config, road_frame, report);
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
     return a.time_ns != b.time_ns ? a.time_ns < b.time_ns : a.id < b.id;
   });
@@ -666,8 +703,6 @@ PostprocessResult postprocess(std::span<const output::OutputRow> rows,
   for (const auto& r : out) out_ids[r.id] = true;
   report.output_rows = out.size();
   report.output_tracks = out_ids.size();
-  report.nis_mean_map = nis.map_n > 0 ? nis.map_sum / static_cast<double>(nis.map_n) : 0.0;
-  report.nis_mean_frenet = nis.fre_n > 0 ? nis.fre_sum / static_cast<double>(nis.fre_n) : 0.0;
   result.rows = std::move(out);
 
   result.extra_columns.assign(input_extra_columns.begin(), input_extra_columns.end());
