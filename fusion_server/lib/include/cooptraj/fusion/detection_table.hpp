@@ -1,9 +1,10 @@
 #pragma once
 /// @file detection_table.hpp
-/// The vertical slice's output: every received box projected into the map
-/// frame, one CSV row per box. Each agent's boxes go from its LiDAR frame to
+/// The server's `detections.csv` (output.detections_csv): every received box
+/// projected into the map frame, one CSV row per box, as it arrived, before
+/// synchronisation and fusion. Each agent's boxes go from its LiDAR frame to
 /// the map frame through the LiDAR pose it sent with the frame (T_map_lidar at
-/// capture time); fusion and tracking (a later stage) start from these rows.
+/// capture time). The live view's /detections channel shows the same boxes.
 
 #include <string>
 #include <vector>
