@@ -157,6 +157,42 @@ TEST(VelodyneDecoder, DualReturnSelectsEchoes) {
   EXPECT_EQ(dual[0].stamp_ns, dual[2].stamp_ns);
 }
 
+TEST(VelodyneDecoder, Vlp16AzimuthsFollowTheManualInEveryBlockAndReturnMode) {
+  // VLP-16 manual, precision azimuth: a point fired t after its block's first
+  // firing lies at azimuth(block) + gap * t / 110.592 us, where gap is the step
+  // to the next block with a new azimuth: one block ahead in single return
+  // modes, two in dual return mode (a block pair shares its azimuth); the
+  // packet's last block (pair) takes the gap before it. Every channel of
+  // every block is checked, so an error in either firing sequence shows.
+  constexpr double kBlockUs = 110.592, kSequenceUs = 55.296, kSlotUs = 2.304;
+  for (const bool dual : {false, true}) {
+    const std::uint16_t gap = 40;  // 600 rpm
+    auto pkt = make_packet(0, 0, 0, 0, 0, dual ? 0x39 : 0x37, 0x22);
+    for (std::size_t b = 0; b < 12; ++b) {
+      set_azimuth(pkt, b, static_cast<std::uint16_t>(35900 + (dual ? b / 2 : b) * gap) % 36000);  // crosses 0
+      for (std::size_t j = 0; j < 32; ++j) set_channel(pkt, b, j, static_cast<std::uint16_t>(2500 + 40 * b + j), 10);
+    }
+    VelodyneDecoder d = make_decoder(VelodyneModel::kVlp16, dual ? ReturnSelection::kDual : ReturnSelection::kStrongest);
+    std::vector<LidarPoint> pts;
+    ASSERT_TRUE(d.decode(pkt, kTopOfHour, pts).is_ok());
+    ASSERT_EQ(pts.size(), 12U * 32U) << "dual " << dual;
+    const Calibration cal = default_calibration(VelodyneModel::kVlp16);
+    for (const LidarPoint& p : pts) {
+      // The block and channel from the distance written above.
+      const long code = std::lround(p.distance_m / 0.002) - 2500;
+      const std::size_t block = static_cast<std::size_t>(code / 40), channel = static_cast<std::size_t>(code % 40);
+      ASSERT_LT(block, 12U);
+      ASSERT_LT(channel, 32U);
+      const double t_us = static_cast<double>(channel / 16) * kSequenceUs + static_cast<double>(channel % 16) * kSlotUs;
+      const double expected_cdeg = 35900.0 + static_cast<double>(dual ? block / 2 : block) * gap + gap * t_us / kBlockUs -
+                                   cal.lasers[channel % 16].rot_correction_rad / kDeg * 100.0;
+      const double expected = std::fmod(expected_cdeg / 100.0 + 360.0, 360.0);
+      double diff = std::fmod(p.azimuth_deg - expected + 540.0, 360.0) - 180.0;
+      EXPECT_NEAR(diff, 0.0, 0.006) << (dual ? "dual" : "strongest") << " block " << block << " channel " << channel;
+    }
+  }
+}
+
 TEST(VelodyneDecoder, AppliesRangeLimitsAndCloudSector) {
   DecoderConfig c;
   c.model = VelodyneModel::kVlp16;
