@@ -50,10 +50,8 @@ add_subdirectory(fusion_server)
 add_subdirectory(sim)
 add_subdirectory(tools)
 
-# `cmake --install build --prefix /opt/cooptraj`: the programs, and the
-# configs, DDS profiles, scenarios and service units (deploy/systemd) beside them.
-install(TARGETS edge_agent fusion_server cooptraj-tools cooptraj-sim cooptraj-bag RUNTIME DESTINATION bin)
-install(DIRECTORY deploy/config deploy/dds deploy/sim deploy/systemd DESTINATION share/cooptraj)
+# Install rules and the Debian packages (cpack -G DEB): deploy/packaging.cmake.
+include(deploy/packaging.cmake)
 
 if(COOPTRAJ_BUILD_TESTS)
   enable_testing()

@@ -5,6 +5,7 @@
 #   log     - spdlog set-up and rate-limited warnings
 #   dds     - adapter: typed and raw pub/sub over Fast DDS or Cyclone DDS
 #   app     - app layer of the programs: stop signal, shared config sections, main wrapper
+#   service - systemd's service notifications (Type=notify: ready, watchdog, status, stopping)
 #   bag     - rosbag2 (sqlite3) recording and replay of raw CDR samples (cooptraj-bag)
 #   worldmodel - the map library: Lanelet2 OSM I/O and the world model (topology,
 #             spatial index, lane queries, Frenet); linked by the fusion server and the simulator
@@ -15,4 +16,5 @@ add_subdirectory(config)
 add_subdirectory(log)
 add_subdirectory(dds)
 add_subdirectory(app)
+add_subdirectory(service)
 add_subdirectory(bag)

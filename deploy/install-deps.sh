@@ -17,6 +17,8 @@ PACKAGES=(
   libpcap-dev libsqlite3-dev libpugixml-dev
   # OpenDRIVE geoReference projections
   libproj-dev
+  # systemd service notifications (Type=notify, watchdog) of the daemons
+  libsystemd-dev
   # the live view: Foxglove WebSocket server (header-only)
   libwebsocketpp-dev
   # browser tests of the live view page (headless)

@@ -38,7 +38,7 @@ add_library(cooptraj_edge_agent_runtime STATIC app/edge_agent_app.cpp app/sensor
 add_library(cooptraj::edge_agent_runtime ALIAS cooptraj_edge_agent_runtime)
 target_include_directories(cooptraj_edge_agent_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
 target_link_libraries(cooptraj_edge_agent_runtime PUBLIC cooptraj::edge cooptraj::app cooptraj::lidar_io
-  cooptraj::gnss_io cooptraj_can_io cooptraj::can cooptraj::detection cooptraj::sensor_bag)
+  cooptraj::gnss_io cooptraj_can_io cooptraj::can cooptraj::detection cooptraj::sensor_bag PRIVATE cooptraj::service)
 cooptraj_set_warnings(cooptraj_edge_agent_runtime)
 
 # detect-eval is handed over to cooptraj-tools (tools/): the agent links no simulator.

@@ -31,6 +31,7 @@
 #include "cooptraj/gnss/ego_state.hpp"
 #include "cooptraj/lidar/deskew.hpp"
 #include "cooptraj/sensor_bag/bag_sources.hpp"
+#include "cooptraj/service/service_notify.hpp"
 #include "replay_timeline.hpp"
 
 namespace cooptraj::edge {
@@ -244,7 +245,10 @@ int SensorAgent::run(AgentOutput& output) {
     return exit_code::kOk;
   }
   TimestampNs next_commit_ns = clock_.now_ns() + sc_.record.commit_interval_ns;
+  service::ServiceNotifier notifier;  // systemd Type=notify: up once every source runs
+  notifier.ready("agent " + config_.agent.id + ": publishing on " + output.describe());
   while (!stop_.requested()) {
+    notifier.alive();
     if (!live && detection_done_ && gnss_done_ && can_done_) break;
     if (clock_.now_ns() >= next_status_ns) {
       send_status();
@@ -257,6 +261,7 @@ int SensorAgent::run(AgentOutput& output) {
     stop_.sleep_for(std::chrono::milliseconds(20));
   }
   // The replay is over: stop the threads still reading.
+  notifier.stopping();
   camera_stop_ = true;
   if (camera_thread.joinable()) camera_thread.join();
   const bool stop_requested = stop_.requested();

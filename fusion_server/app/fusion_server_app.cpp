@@ -17,6 +17,7 @@
 #include "cooptraj/engine/tick_schedule.hpp"
 #include "cooptraj/engine/world_model_road.hpp"
 #include "cooptraj/fusion/detection_table.hpp"
+#include "cooptraj/service/service_notify.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
 #include "tick_writer.hpp"
 #include "viz_scene.hpp"
@@ -466,7 +467,10 @@ int run_fusion_server(const FusionServerConfig& config) {
     if (!engine_queue.push(EngineItem{std::move(sample), receive_ns})) ++counters.engine_queue_drops;
   };
 
+  service::ServiceNotifier notifier;  // systemd Type=notify: up once the DDS readers exist
+  notifier.ready("listening on DDS domain " + std::to_string(participant->domain_id()));
   while (!app::StopSignal::requested()) {
+    notifier.alive();
     detections.wait(std::chrono::milliseconds(50));
     const TimestampNs now_ns = clock.now_ns();
     bool got_data = false;
@@ -557,6 +561,7 @@ int run_fusion_server(const FusionServerConfig& config) {
     }
   }
 
+  notifier.stopping();
   if (data_clock) {  // the end of the data: let the slowest agents' last frames count
     TimestampNs fastest = 0;
     for (const auto& [id, c] : agent_clocks) fastest = std::max(fastest, c.newest_receive_ns);

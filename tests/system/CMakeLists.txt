@@ -36,3 +36,12 @@ cooptraj_add_test(test_batch LABEL system
   TIMEOUT 240)
 target_include_directories(test_batch PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_dependencies(test_batch edge_agent fusion_server cooptraj-tools cooptraj-sim cooptraj-bag)
+
+# The Debian packages (cpack) and the services: contents, dependencies, maintainer scripts, dpkg's
+# dry run, systemd-analyze verify / security of the units, and the Type=notify protocol of the daemon.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME system_packages
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_packages.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(system_packages PROPERTIES LABELS system TIMEOUT 300 RUN_SERIAL TRUE)
+endif()
