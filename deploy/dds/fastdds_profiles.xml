@@ -2,6 +2,9 @@
 <!-- CoopTraj Fast DDS profiles for deployments (trunk PCs, RSUs, server).
      Participant profiles:
        cooptraj_participant           - every interface, UDPv4 multicast discovery + shared memory (same host)
+       cooptraj_participant_udp       - every interface, UDPv4 multicast discovery, no shared memory
+                                        (everything over the network, e.g. programs in containers)
+       (no multicast on the network: fastdds_unicast_peers.xml, unicast initial peers)
        cooptraj_participant_loopback  - one host only: UDPv4 on 127.0.0.1, unicast discovery
      Endpoint profiles cooptraj_<qos profile>_{writer,reader} override the built-in
      QoS table (common/dds: sensor_stream = best effort keep-last 10,
@@ -50,6 +53,20 @@
           <transport_id>cooptraj_udp</transport_id>
           <transport_id>cooptraj_shm</transport_id>
         </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>3</sec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <participant profile_name="cooptraj_participant_udp">
+      <rtps>
+        <name>cooptraj</name>
+        <userTransports><transport_id>cooptraj_udp</transport_id></userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>

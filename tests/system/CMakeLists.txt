@@ -44,4 +44,9 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME system_packages
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_packages.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(system_packages PROPERTIES LABELS system TIMEOUT 300 RUN_SERIAL TRUE)
+  # An agent and the server in two network namespaces joined by a veth pair: multicast discovery and
+  # unicast initial peers, both vendors, with the shipped network profiles (needs root; skips otherwise).
+  add_test(NAME system_two_hosts
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_network.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(system_two_hosts PROPERTIES LABELS system TIMEOUT 300)
 endif()
