@@ -81,10 +81,11 @@ TEST_F(FastDdsProfiles, ReliableKeepAllProfileMatchesQosTable) {
   expect_matches_table(dds::QosProfile::kReliableKeepAll);
 }
 
-TEST_F(FastDdsProfiles, BothParticipantProfilesExist) {
+TEST_F(FastDdsProfiles, EveryParticipantProfileExists) {
   fdds::DomainParticipantQos qos;
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   EXPECT_EQ(factory->get_participant_qos_from_profile("cooptraj_participant", qos), ReturnCode::RETCODE_OK);
+  EXPECT_EQ(factory->get_participant_qos_from_profile("cooptraj_participant_udp", qos), ReturnCode::RETCODE_OK);
   EXPECT_EQ(factory->get_participant_qos_from_profile("cooptraj_participant_loopback", qos), ReturnCode::RETCODE_OK);
 }
 
