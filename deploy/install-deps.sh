@@ -19,6 +19,8 @@ PACKAGES=(
   libproj-dev
   # systemd service notifications (Type=notify, watchdog) of the daemons
   libsystemd-dev
+  # the daemons' /healthz and /metrics endpoint (HTTP server)
+  libcpp-httplib-dev
   # the live view: Foxglove WebSocket server (header-only)
   libwebsocketpp-dev
   # browser tests of the live view page (headless)

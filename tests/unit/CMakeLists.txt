@@ -18,3 +18,9 @@ cooptraj_add_unit_test(test_output_table SOURCES test_output_table.cpp LIBS coop
 cooptraj_add_unit_test(test_deploy_configs SOURCES test_deploy_configs.cpp
   LIBS cooptraj::server_runtime cooptraj::edge_agent_runtime)
 cooptraj_add_unit_test(test_world_map SOURCES test_world_map.cpp LIBS cooptraj::server_runtime)
+
+# The daemons' service integration (common/service): Prometheus text, the /healthz + /metrics
+# endpoint on loopback, the systemd notifier outside systemd.
+cooptraj_add_unit_test(test_service
+  SOURCES test_service.cpp
+  LIBS cooptraj::service)
