@@ -15,7 +15,11 @@ add_library(cooptraj_worldmodel
   src/opendrive_geometry.cpp
   src/opendrive_lanelets.cpp
   src/opendrive_load.cpp
-  src/world_model.cpp)
+  src/world_model.cpp
+  src/world_model_geometry.cpp
+  src/spatial_index.cpp
+  src/routing.cpp
+  src/frenet.cpp)
 add_library(cooptraj::worldmodel ALIAS cooptraj_worldmodel)
 target_include_directories(cooptraj_worldmodel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cooptraj_worldmodel

@@ -33,6 +33,8 @@ set(wm_src ${PROJECT_SOURCE_DIR}/common/worldmodel/src)
 cooptraj_add_fuzzer(fuzz_opendrive
   SOURCES fuzz_opendrive.cpp ${wm_src}/opendrive_parser.cpp ${wm_src}/opendrive_geometry.cpp
           ${wm_src}/opendrive_lanelets.cpp ${wm_src}/lanelet_map.cpp ${wm_src}/world_model.cpp
+          ${wm_src}/world_model_geometry.cpp ${wm_src}/spatial_index.cpp ${wm_src}/routing.cpp
+          ${wm_src}/frenet.cpp
           ${PROJECT_SOURCE_DIR}/common/geodesy/src/geodesy.cpp ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp
           ${PROJECT_SOURCE_DIR}/common/core/src/geometry.cpp ${PROJECT_SOURCE_DIR}/common/core/src/oriented_box.cpp
   INCLUDES ${PROJECT_SOURCE_DIR}/common/worldmodel/include ${PROJECT_SOURCE_DIR}/common/geodesy/include

@@ -122,19 +122,11 @@ struct LaneletGeometry {
   Eigen::Vector2d min{0, 0};               ///< bounding box of the polygon
   Eigen::Vector2d max{0, 0};
   bool road = false;                       ///< subtype in WorldModelConfig::road_subtypes
-  /// Acceleration tables. Polygon edges (expanded by the on-road margin) are
-  /// listed per band of y (the point-in-polygon ray runs along +x, so only the
-  /// edges of the point's y band can cross it); centre segments (expanded by
-  /// `reach_m`) per band across the longer axis of the box (`axis` 0 = x, 1 = y).
-  double edge_band_origin = 0;
-  double edge_band_width = 1;
-  std::vector<std::uint32_t> edge_begin, edges;  ///< CSR per y band
-  int axis = 0;
-  double band_origin = 0;
-  double band_width = 1;
-  std::vector<std::uint32_t> segment_begin, segments;  ///< CSR per axis band
-  double reach_m = 0;  ///< max distance of a polygon vertex to the centerline + margin [m]
 };
+
+namespace detail {
+class SpatialIndex;  // spatial_index.hpp, private to the library
+}  // namespace detail
 
 /// The world model over one map.
 class WorldModel {
@@ -209,12 +201,10 @@ class WorldModel {
                                                                         std::size_t to_index) const;
 
  private:
-  struct Grid;
   struct Candidate;
   void build_geometry();
   void build_topology();
   void build_lanes();
-  void build_grid();
   bool consider(std::uint32_t index, double x, double y, double heading, bool reference, Candidate& best) const;
   LaneQuery finish(const Candidate& best, double x, double y) const;
 
@@ -233,7 +223,7 @@ class WorldModel {
   std::vector<double> chain_start_s_;
   std::vector<std::vector<RoutingEdge>> edges_;
   std::vector<std::uint32_t> road_;  ///< indices of road lanelets
-  std::shared_ptr<const Grid> grid_;
+  std::shared_ptr<const detail::SpatialIndex> index_;  ///< grid and per-lanelet band tables
 };
 
 /// distance_sv of the paper's table: from the reference point of the
