@@ -4,6 +4,7 @@
 // tables answer point-in-polygon, boundary distance and centerline projection
 // without scanning every edge / segment. Built once, immutable, map frame [m].
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -78,5 +79,80 @@ class SpatialIndex {
   std::vector<Bands> bands_;  ///< per lanelet
   Grid grid_;
 };
+
+// The lookups, inline: the queries call them for every candidate lanelet.
+
+inline std::span<const std::uint32_t> SpatialIndex::candidates(double x, double y) const {
+  const Grid& grid = grid_;
+  const double fx = std::floor((x - grid.x0) / grid.cell);
+  const double fy = std::floor((y - grid.y0) / grid.cell);
+  if (fx < 0 || fy < 0 || fx >= static_cast<double>(grid.nx) || fy >= static_cast<double>(grid.ny)) return {};
+  const auto c = static_cast<std::size_t>(static_cast<std::int64_t>(fy) * grid.nx + static_cast<std::int64_t>(fx));
+  return std::span<const std::uint32_t>(grid.items).subspan(grid.begin[c], grid.begin[c + 1] - grid.begin[c]);
+}
+
+/// Centre-segment band of a point along the lanelet's axis, or -1 outside.
+inline std::int64_t SpatialIndex::band_of(const Bands& tables, double x, double y) {
+  const double v = tables.axis == 0 ? x : y;
+  const double f = std::floor((v - tables.band_origin) / tables.band_width);
+  if (f < 0 || f >= static_cast<double>(tables.segment_begin.size() - 1)) return -1;
+  return static_cast<std::int64_t>(f);
+}
+
+/// Edge band of a y coordinate, or -1 outside.
+inline std::int64_t SpatialIndex::edge_band_of(const Bands& tables, double y) {
+  const double f = std::floor((y - tables.edge_band_origin) / tables.edge_band_width);
+  if (f < 0 || f >= static_cast<double>(tables.edge_begin.size() - 1)) return -1;
+  return static_cast<std::int64_t>(f);
+}
+
+inline bool SpatialIndex::inside(const LaneletGeometry& g, std::size_t index, double x, double y) const {
+  const Bands& tables = bands_[index];
+  const std::int64_t b = edge_band_of(tables, y);
+  if (b < 0) return false;
+  const auto& poly = g.polygon;
+  const std::size_t n = poly.size();
+  bool inside = false;
+  for (std::uint32_t k = tables.edge_begin[b]; k < tables.edge_begin[b + 1]; ++k) {
+    const std::size_t i = tables.edges[k];
+    const std::size_t j = i == 0 ? n - 1 : i - 1;
+    const double yi = poly[i].y(), yj = poly[j].y();
+    if ((yi > y) != (yj > y)) {
+      const double x_cross = poly[j].x() + (y - yj) * (poly[i].x() - poly[j].x()) / (yi - yj);
+      if (x < x_cross) inside = !inside;
+    }
+  }
+  return inside;
+}
+
+inline double SpatialIndex::boundary_distance(const LaneletGeometry& g, std::size_t index, double x, double y) const {
+  const Bands& tables = bands_[index];
+  const std::int64_t b = edge_band_of(tables, y);
+  if (b < 0) return std::numeric_limits<double>::infinity();
+  double best = std::numeric_limits<double>::infinity();
+  const auto& poly = g.polygon;
+  const std::size_t n = poly.size();
+  for (std::uint32_t k = tables.edge_begin[b]; k < tables.edge_begin[b + 1]; ++k) {
+    const std::size_t i = tables.edges[k];
+    const std::size_t j = i == 0 ? n - 1 : i - 1;
+    best = std::min(best, segment_distance_sq(poly[j], poly[i], x, y));
+  }
+  return std::sqrt(best);
+}
+
+inline Projection SpatialIndex::project(const LaneletGeometry& g, std::size_t index, double x, double y,
+                                        bool extend_start, bool extend_end) const {
+  const Bands& tables = bands_[index];
+  const std::int64_t b = tables.segment_begin.empty() ? -1 : band_of(tables, x, y);
+  if (b >= 0) {
+    const std::uint32_t k0 = tables.segment_begin[b], k1 = tables.segment_begin[b + 1];
+    Projection p = project_range(g, x, y, extend_start, extend_end, tables.segments.data() + k0, k1 - k0);
+    const std::uint32_t ends[2] = {0, static_cast<std::uint32_t>(g.centre.size() - 2)};
+    const Projection e = project_range(g, x, y, extend_start, extend_end, ends, 2);
+    if (e.distance < p.distance) p = e;
+    if (p.distance <= tables.reach_m) return p;
+  }
+  return project_range(g, x, y, extend_start, extend_end, nullptr, 0);
+}
 
 }  // namespace cooptraj::worldmodel::detail

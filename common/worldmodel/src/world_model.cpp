@@ -1,6 +1,7 @@
 // World model: construction and the point queries. The parts live beside it:
-// world_model_geometry.cpp (centerlines, polygons), spatial_index.cpp (grid and
-// band tables), routing.cpp (topology, lanes, routing graph), frenet.cpp.
+// world_model_geometry.hpp/.cpp (centerlines, polygons, their arithmetic),
+// spatial_index.hpp/.cpp (grid and band tables), routing.cpp (topology, lanes,
+// routing graph), frenet.cpp.
 
 #include "cooptraj/worldmodel/world_model.hpp"
 
@@ -75,7 +76,8 @@ bool WorldModel::consider(std::uint32_t index, double x, double y, double headin
     c.polygon_distance = reference ? polygon_distance(g.polygon, x, y) : index_->boundary_distance(g, index, x, y);
     if (c.polygon_distance > margin) return false;
   }
-  c.projection = reference ? project_range(g, x, y, true, true, nullptr, 0) : index_->project(g, index, x, y, true, true);
+  c.projection =
+      reference ? project_range(g, x, y, true, true, nullptr, 0) : index_->project(g, index, x, y, true, true);
   if (!std::isfinite(c.projection.s)) return false;
   c.heading_ok = !std::isfinite(heading) ||
                  std::abs(wrap_angle(heading - c.projection.heading)) <= config_.heading_tolerance_rad;

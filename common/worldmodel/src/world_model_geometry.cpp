@@ -1,5 +1,4 @@
-// World model: lanelet geometry (bounds, centerlines, polygons) and the
-// point / segment / polygon arithmetic shared by the index, queries and Frenet.
+// World model: lanelet geometry (bounds, centerlines, polygons).
 
 #include "world_model_geometry.hpp"
 
@@ -85,81 +84,6 @@ LaneletGeometry lanelet_geometry(const LaneletMap& map, const Lanelet& l) {
     g.max = g.max.cwiseMax(p);
   }
   return g;
-}
-
-bool point_in_polygon(const std::vector<Vec2>& poly, double x, double y) {
-  bool inside = false;
-  const std::size_t n = poly.size();
-  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-    const double yi = poly[i].y(), yj = poly[j].y();
-    if ((yi > y) != (yj > y)) {
-      const double x_cross = poly[j].x() + (y - yj) * (poly[i].x() - poly[j].x()) / (yi - yj);
-      if (x < x_cross) inside = !inside;
-    }
-  }
-  return inside;
-}
-
-double segment_distance_sq(const Vec2& a, const Vec2& b, double x, double y) {
-  const double abx = b.x() - a.x(), aby = b.y() - a.y();
-  const double apx = x - a.x(), apy = y - a.y();
-  const double len2 = abx * abx + aby * aby;
-  double t = len2 > 0 ? (apx * abx + apy * aby) / len2 : 0.0;
-  t = std::clamp(t, 0.0, 1.0);
-  const double dx = apx - t * abx, dy = apy - t * aby;
-  return dx * dx + dy * dy;
-}
-
-double polygon_distance(const std::vector<Vec2>& poly, double x, double y) {
-  double best = std::numeric_limits<double>::infinity();
-  const std::size_t n = poly.size();
-  for (std::size_t i = 0, j = n - 1; i < n; j = i++) best = std::min(best, segment_distance_sq(poly[j], poly[i], x, y));
-  return std::sqrt(best);
-}
-
-double box_distance(const LaneletGeometry& g, double x, double y) {
-  const double dx = std::max({g.min.x() - x, 0.0, x - g.max.x()});
-  const double dy = std::max({g.min.y() - y, 0.0, y - g.max.y()});
-  return std::hypot(dx, dy);
-}
-
-Projection project_range(const LaneletGeometry& g, double x, double y, bool extend_start, bool extend_end,
-                         const std::uint32_t* subset, std::size_t count) {
-  Projection best;
-  double best_d2 = std::numeric_limits<double>::infinity();
-  std::size_t best_i = 0;
-  double best_t = 0;
-  const std::size_t segments = g.centre.size() - 1;
-  const std::size_t total = subset != nullptr ? count : segments;
-  for (std::size_t k = 0; k < total; ++k) {
-    const std::size_t i = subset != nullptr ? subset[k] : k;
-    const Vec2& a = g.centre[i];
-    const Vec2& b = g.centre[i + 1];
-    const double abx = b.x() - a.x(), aby = b.y() - a.y();
-    const double len2 = abx * abx + aby * aby;
-    if (len2 <= 0) continue;
-    const double apx = x - a.x(), apy = y - a.y();
-    double t = (apx * abx + apy * aby) / len2;
-    if (t < 0 && !(i == 0 && extend_start)) t = 0;
-    if (t > 1 && !(i + 1 == segments && extend_end)) t = 1;
-    const double dx = apx - t * abx, dy = apy - t * aby;
-    const double d2 = dx * dx + dy * dy;
-    if (d2 < best_d2) {
-      best_d2 = d2;
-      best_i = i;
-      best_t = t;
-    }
-  }
-  if (!std::isfinite(best_d2)) return best;  // degenerate centerline
-  const Vec2& a = g.centre[best_i];
-  const Vec2 ab = g.centre[best_i + 1] - a;
-  const double len = ab.norm();
-  const double cross = ab.x() * (y - a.y()) - ab.y() * (x - a.x());
-  best.distance = std::sqrt(best_d2);
-  best.s = g.centre_s[best_i] + best_t * len;
-  best.d = cross > 0 ? -best.distance : best.distance;  // positive to the right
-  best.heading = std::atan2(ab.y(), ab.x());
-  return best;
 }
 
 }  // namespace cooptraj::worldmodel::detail
