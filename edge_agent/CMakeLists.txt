@@ -28,7 +28,7 @@ add_library(cooptraj_edge lib/src/scripted_drive.cpp lib/src/frame_builder.cpp l
 add_library(cooptraj::edge ALIAS cooptraj_edge)
 target_include_directories(cooptraj_edge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib/include)
 target_link_libraries(cooptraj_edge PUBLIC cooptraj::common cooptraj::geodesy cooptraj::config cooptraj::detection
-  cooptraj::cnn_seg cooptraj::camera cooptraj::gnss)
+  cooptraj::cnn_seg cooptraj::camera cooptraj::gnss cooptraj::lidar)
 cooptraj_set_warnings(cooptraj_edge)
 
 # The agent itself (configuration, scripted and sensor agents) as a library: the

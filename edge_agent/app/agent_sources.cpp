@@ -43,13 +43,10 @@ namespace {
 lidar::DecoderConfig decoder_config(const LidarSection& s, lidar::VelodyneModel model) {
   lidar::DecoderConfig dc;
   dc.model = model;
-  dc.return_selection = s.return_mode == "last"   ? lidar::ReturnSelection::kLast
-                        : s.return_mode == "dual" ? lidar::ReturnSelection::kDual
-                                                  : lidar::ReturnSelection::kStrongest;
+  dc.return_selection = s.return_mode;
   // The reference driver's conventions, as decode-lidar and detect use by default.
   dc.azimuth_interpolation = lidar::AzimuthInterpolation::kNebulaCompatible;
-  dc.time_source = s.time_source == "sensor" ? lidar::PacketTimeSource::kSensorTopOfHour
-                                             : lidar::PacketTimeSource::kReceipt;
+  dc.time_source = s.time_source;
   dc.min_range_m = s.min_range_m;
   dc.max_range_m = s.max_range_m;
   return dc;
@@ -58,11 +55,11 @@ lidar::DecoderConfig decoder_config(const LidarSection& s, lidar::VelodyneModel 
 }  // namespace
 
 std::unique_ptr<lidar_io::PacketSource> open_lidar(const LidarSection& s, const fs::path& data_dir) {
-  if (s.input == "rosbag2") {
+  if (s.input == LidarSection::Input::kRosbag2) {
     return std::make_unique<lidar_io::Rosbag2PacketSource>(
         existing_bag(config::resolve_path(data_dir, s.path), "lidar.path"), s.topic);
   }
-  if (s.input == "pcap") {
+  if (s.input == LidarSection::Input::kPcap) {
     lidar_io::PcapSourceConfig pc;
     pc.port = static_cast<std::uint16_t>(s.port);
     pc.real_time = false;  // paced on the shared timeline instead
@@ -252,37 +249,36 @@ class StreamSource final : public GnssSampleSource {
 }  // namespace
 
 std::unique_ptr<GnssSampleSource> open_gnss(const GnssSection& s, const fs::path& data_dir) {
-  if (s.format == "ins_csv") {
+  using Input = GnssSection::Input;
+  if (s.format == GnssSection::Format::kInsCsv) {
     const fs::path path = config::resolve_path(data_dir, s.path);
-    if (s.input == "rosbag2") {
+    if (s.input == Input::kRosbag2) {
       sensor_bag::BagByteSource bag(existing_bag(path, "gnss.path"), s.topic);
       return std::make_unique<InsCsvSource>(path, ins_csv_text(bag), s.ins);
     }
     return std::make_unique<InsCsvSource>(existing(path, "gnss.path"), s.ins);
   }
   gnss::StreamDecoderConfig dc;
-  const std::optional<gnss::StreamFormat> format = gnss::parse_stream_format(s.format);
-  if (!format) throw ConfigError("gnss.format: '" + s.format + "' is not auto, novatel, nmea or ins_csv");
-  dc.format = *format;
+  dc.format = stream_format(s.format);
   dc.novatel.imu_rate_hz = s.imu_rate_hz;
   std::unique_ptr<gnss_io::ByteSource> bytes;
   bool live = true;
-  if (s.input == "file") {
+  if (s.input == Input::kFile) {
     bytes = std::make_unique<gnss_io::FileByteSource>(existing(config::resolve_path(data_dir, s.path), "gnss.path"));
     live = false;
-  } else if (s.input == "rosbag2") {
+  } else if (s.input == Input::kRosbag2) {
     bytes = std::make_unique<sensor_bag::BagByteSource>(existing_bag(config::resolve_path(data_dir, s.path), "gnss.path"),
                                                         s.topic);
     live = false;
-  } else if (s.input == "pcap") {
+  } else if (s.input == Input::kPcap) {
     bytes = std::make_unique<gnss_io::PcapByteSource>(existing(config::resolve_path(data_dir, s.path), "gnss.path"),
                                                       gnss_io::PcapSourceConfig{static_cast<std::uint16_t>(s.port)});
     live = false;
-  } else if (s.input == "udp") {
+  } else if (s.input == Input::kUdp) {
     gnss_io::UdpConfig uc;
     uc.port = static_cast<std::uint16_t>(s.port == 0 ? 3001 : s.port);
     bytes = std::make_unique<gnss_io::UdpByteSource>(uc);
-  } else if (s.input == "tcp") {
+  } else if (s.input == Input::kTcp) {
     gnss_io::TcpClientConfig tc;
     tc.host = s.host;
     tc.port = static_cast<std::uint16_t>(s.port == 0 ? 3001 : s.port);

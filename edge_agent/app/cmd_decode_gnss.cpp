@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "cooptraj/app/enum_option.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/edge/sensor_config.hpp"
 #include "cooptraj/gnss/ego_state.hpp"
@@ -30,17 +31,14 @@ namespace {
 
 struct Options {
   std::string input;
-  std::string format = "auto";
+  GnssSection::Format format = GnssSection::Format::kAuto;  ///< auto also reads a file that looks like CSV as INS CSV
   std::string out;
-  std::string stamp = "sensor";
+  gnss::StampSource stamp = gnss::StampSource::kSensor;
   int port = 0;
   bool include_no_fix = false;
   double imu_rate_hz = 100.0;
   std::vector<std::string> ins_columns;
-  std::string ins_time_format = "gps";
-  std::string ins_angles = "deg";
-  std::string ins_heading = "azimuth";
-  std::string ins_pitch = "nose-up";
+  gnss::InsCsvConfig ins;  ///< the conventions (--ins-*); columns come from ins_columns
 };
 
 enum class InputKind { kCapture, kRosbag, kInsCsv, kStream };
@@ -99,33 +97,6 @@ std::string fmt_time(TimestampNs ns) {
   return buf;
 }
 
-/// `text` in one of `names`, '-' read as '_' (unix-ns = unix_ns); the CLI checked it is one.
-template <typename E, std::size_t N>
-E ins_option(const std::array<config::EnumName<E>, N>& names, std::string text) {
-  std::replace(text.begin(), text.end(), '-', '_');
-  for (const auto& n : names) {
-    if (n.name == text) return n.value;
-  }
-  throw ConfigError("'" + text + "' is not one of the allowed values");
-}
-
-/// A CLI check that accepts the names of `names`, with '-' or '_'.
-template <typename E, std::size_t N>
-CLI::Validator ins_names(const std::array<config::EnumName<E>, N>& names) {
-  std::string list;
-  for (const auto& n : names) list += (list.empty() ? "" : "|") + std::string(n.name);
-  return CLI::Validator(
-      [&names, list](std::string& value) -> std::string {
-        std::string key = value;
-        std::replace(key.begin(), key.end(), '-', '_');
-        for (const auto& n : names) {
-          if (n.name == key) return {};
-        }
-        return "'" + value + "' is not one of " + list;
-      },
-      list);
-}
-
 gnss::InsCsvConfig ins_config(const Options& o) {
   gnss::InsCsvConfig c;
   for (const std::string& kv : o.ins_columns) {
@@ -137,10 +108,10 @@ gnss::InsCsvConfig ins_config(const Options& o) {
     }
     *column = kv.substr(eq + 1);
   }
-  c.time_format = ins_option(kInsTimeNames, o.ins_time_format);
-  c.angle_unit = ins_option(kInsAngleNames, o.ins_angles);
-  c.heading_convention = ins_option(kInsHeadingNames, o.ins_heading);
-  c.pitch_convention = ins_option(kInsPitchNames, o.ins_pitch);
+  c.time_format = o.ins.time_format;
+  c.angle_unit = o.ins.angle_unit;
+  c.heading_convention = o.ins.heading_convention;
+  c.pitch_convention = o.ins.pitch_convention;
   return c;
 }
 
@@ -151,10 +122,11 @@ int run_decode_gnss(const Options& o) {
     kind = InputKind::kCapture;
   } else if (head.size() >= 13 && std::string_view(reinterpret_cast<const char*>(head.data()), 13) == "#ROSBAG V2.0\n") {
     kind = InputKind::kRosbag;
-  } else if (o.format == "ins-csv" || (o.format == "auto" && looks_like_csv(head))) {
+  } else if (o.format == GnssSection::Format::kInsCsv ||
+             (o.format == GnssSection::Format::kAuto && looks_like_csv(head))) {
     kind = InputKind::kInsCsv;
   }
-  if (o.format == "ins-csv" && kind != InputKind::kInsCsv) {
+  if (o.format == GnssSection::Format::kInsCsv && kind != InputKind::kInsCsv) {
     throw IoError(o.input + ": --format ins-csv but the file is a " + name_of(kind));
   }
 
@@ -163,7 +135,7 @@ int run_decode_gnss(const Options& o) {
   out << "unix_time,lat,lon,alt,roll,pitch,yaw,vel_e,vel_n,vel_u,fix_quality,source\n";
 
   gnss::EgoStateConfig ego_config;
-  ego_config.stamp = o.stamp == "receive" ? gnss::StampSource::kReceive : gnss::StampSource::kSensor;
+  ego_config.stamp = o.stamp;
   ego_config.include_no_fix = o.include_no_fix;
   gnss::EgoStateBuilder builder(ego_config);
   std::uint64_t rows = 0;
@@ -212,9 +184,7 @@ int run_decode_gnss(const Options& o) {
            << " malformed messages\n";
   } else {
     gnss::StreamDecoderConfig dc;
-    const std::optional<gnss::StreamFormat> format = gnss::parse_stream_format(o.format);
-    if (!format) throw ConfigError("--format: '" + o.format + "' is not auto, novatel, nmea or ins-csv");
-    dc.format = *format;
+    dc.format = stream_format(o.format);
     dc.novatel.imu_rate_hz = o.imu_rate_hz;
     std::unique_ptr<gnss_io::ByteSource> source;
     gnss_io::PcapByteSource* pcap = nullptr;
@@ -287,23 +257,22 @@ app::SubcommandAction add_decode_gnss_command(CLI::App& parent) {
   CLI::App* cmd = parent.add_subcommand(
       "decode-gnss", "decode NovAtel / NMEA logs and captures, INS CSV or ROS 1 NavSatFix bags to one CSV row per solution");
   cmd->add_option("--input", o->input, "log file, pcap/pcapng capture, INS CSV or ROS 1 bag")->required();
-  cmd->add_option("--format", o->format, "auto|novatel|nmea|ins-csv (default auto)")
-      ->check(CLI::IsMember({"auto", "novatel", "nmea", "ins-csv"}));
+  // The spellings of the agent config's gnss.* keys (sensor_config.hpp), '-' or '_'.
+  app::add_enum_option(*cmd, "--format", o->format, kGnssFormatNames, "auto|novatel|nmea|ins-csv (default auto)");
   cmd->add_option("--out", o->out, "CSV to write")->required();
-  cmd->add_option("--stamp", o->stamp, "sensor|receive: which time stamps a row (default sensor, falls back to the other)")
-      ->check(CLI::IsMember({"sensor", "receive"}));
+  app::add_enum_option(*cmd, "--stamp", o->stamp, kGnssStampNames,
+                       "sensor|receive: which time stamps a row (default sensor, falls back to the other)");
   cmd->add_option("--port", o->port, "pcap: only packets from/to this UDP/TCP port (default all)")->check(CLI::Range(0, 65535));
   cmd->add_flag("--include-no-fix", o->include_no_fix, "also write positions flagged as no fix (fix_quality 0)");
   cmd->add_option("--imu-rate", o->imu_rate_hz, "NovAtel CORRIMUDATA IMU rate [Hz] (default 100)")->check(CLI::PositiveNumber);
   cmd->add_option("--ins-column", o->ins_columns, "INS CSV column map FIELD=HEADER, e.g. --ins-column latitude='Lat (deg)' (repeatable)");
-  // The spellings of the agent config's gnss.ins_* keys (sensor_config.hpp), '-' or '_'.
-  cmd->add_option("--ins-time", o->ins_time_format, "INS CSV time column: unix|unix-ns|gps|gps-week (default gps)")
-      ->check(ins_names(kInsTimeNames));
-  cmd->add_option("--ins-angles", o->ins_angles, "INS CSV angle unit: deg|rad (default deg)")->check(ins_names(kInsAngleNames));
-  cmd->add_option("--ins-heading", o->ins_heading, "INS CSV heading: azimuth (0 north, clockwise)|enu (0 east, CCW)")
-      ->check(ins_names(kInsHeadingNames));
-  cmd->add_option("--ins-pitch", o->ins_pitch, "INS CSV pitch sign: nose-up|nose-down positive (default nose-up)")
-      ->check(ins_names(kInsPitchNames));
+  app::add_enum_option(*cmd, "--ins-time", o->ins.time_format, kInsTimeNames,
+                       "INS CSV time column: unix|unix-ns|gps|gps-week (default gps)");
+  app::add_enum_option(*cmd, "--ins-angles", o->ins.angle_unit, kInsAngleNames, "INS CSV angle unit: deg|rad (default deg)");
+  app::add_enum_option(*cmd, "--ins-heading", o->ins.heading_convention, kInsHeadingNames,
+                       "INS CSV heading: azimuth (0 north, clockwise)|enu (0 east, CCW)");
+  app::add_enum_option(*cmd, "--ins-pitch", o->ins.pitch_convention, kInsPitchNames,
+                       "INS CSV pitch sign: nose-up|nose-down positive (default nose-up)");
   return [o]() -> int { return run_decode_gnss(*o); };
 }
 

@@ -9,7 +9,9 @@
 #include <memory>
 #include <string>
 
+#include "cooptraj/app/enum_option.hpp"
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/edge/sensor_config.hpp"
 #include "cooptraj/lidar/rotation_assembler.hpp"
 #include "cooptraj/lidar/velodyne_decoder.hpp"
 #include "cooptraj/lidar_io/cloud_files.hpp"
@@ -25,7 +27,7 @@ struct DecodeLidarOptions {
   std::string input;
   std::string model;
   std::string calibration;
-  std::string return_mode = "strongest";
+  lidar::ReturnSelection return_mode = lidar::ReturnSelection::kStrongest;
   double min_range_m = 0.4;
   double max_range_m = 200.0;
   double cloud_min_angle_deg = 0.0;
@@ -34,7 +36,7 @@ struct DecodeLidarOptions {
   std::string out_dir;
   std::string pcd_format = "binary";
   bool nebula_compatible = true;  // the reference driver's conventions (see --manual-timing)
-  std::string time_source = "receipt";
+  lidar::PacketTimeSource time_source = lidar::PacketTimeSource::kReceipt;
   int port = 0;
   std::string topic;
   bool complete_only = false;
@@ -75,12 +77,10 @@ int decode_packets(const DecodeLidarOptions& o, lidar::VelodyneModel model, lida
                    CloudWriter& writer) {
   lidar::DecoderConfig dc;
   dc.model = model;
-  dc.return_selection = o.return_mode == "last"   ? lidar::ReturnSelection::kLast
-                        : o.return_mode == "dual" ? lidar::ReturnSelection::kDual
-                                                  : lidar::ReturnSelection::kStrongest;
+  dc.return_selection = o.return_mode;
   dc.azimuth_interpolation = o.nebula_compatible ? lidar::AzimuthInterpolation::kNebulaCompatible
                                                  : lidar::AzimuthInterpolation::kFiringTime;
-  dc.time_source = o.time_source == "receipt" ? lidar::PacketTimeSource::kReceipt : lidar::PacketTimeSource::kSensorTopOfHour;
+  dc.time_source = o.time_source;
   dc.min_range_m = o.min_range_m;
   dc.max_range_m = o.max_range_m;
   dc.cloud_min_angle_deg = o.cloud_min_angle_deg;
@@ -151,7 +151,8 @@ app::SubcommandAction add_decode_lidar_command(CLI::App& parent) {
   cmd->add_option("--input", o->input, "pcap / pcapng file, rosbag2 directory or .db3, or ROS 1 .bag")->required();
   cmd->add_option("--model", o->model, "sensor model")->required()->check(CLI::IsMember({"vlp32c", "vlp16", "hdl32e"}));
   cmd->add_option("--calibration", o->calibration, "calibration YAML (default: built-in published tables)");
-  cmd->add_option("--return", o->return_mode, "echo to keep")->check(CLI::IsMember({"strongest", "last", "dual"}))->capture_default_str();
+  // The spellings of the agent config's lidar.return_mode and lidar.time_source (sensor_config.hpp).
+  app::add_enum_option(*cmd, "--return", o->return_mode, kReturnModeNames, "echo to keep");
   cmd->add_option("--min-range", o->min_range_m, "drop points at or below this range [m]")->capture_default_str();
   cmd->add_option("--max-range", o->max_range_m, "drop points at or beyond this range [m]")->capture_default_str();
   cmd->add_option("--cloud-min-angle", o->cloud_min_angle_deg, "start of the kept sector of firing azimuths [deg]")
@@ -165,8 +166,8 @@ app::SubcommandAction add_decode_lidar_command(CLI::App& parent) {
   cmd->add_flag("--nebula-compatible,!--manual-timing", o->nebula_compatible,
                 "default: reproduce tier4/nebula (its VLP-32C azimuth interpolation, rotation cuts between packets); "
                 "--manual-timing: the user manuals' paired firing timing and exact cuts between firings");
-  cmd->add_option("--time-source", o->time_source, "packet time base: receipt (capture / bag stamp) or sensor (us past the hour; GNSS-synchronised sensors)")
-      ->check(CLI::IsMember({"sensor", "receipt"}))->capture_default_str();
+  app::add_enum_option(*cmd, "--time-source", o->time_source, kPacketTimeSourceNames,
+                       "packet time base: receipt (capture / bag stamp) or sensor (us past the hour; GNSS-synchronised sensors)");
   cmd->add_option("--port", o->port, "pcap: keep UDP datagrams of this port only (0 = any)")->check(CLI::Range(0, 65535));
   cmd->add_option("--topic", o->topic, "bag topic (default: every VelodyneScan / PointCloud2 topic)");
   cmd->add_flag("--complete-only", o->complete_only, "write only rotations that start and end at the scan phase");

@@ -18,11 +18,13 @@
 #include <string>
 #include <vector>
 
+#include "cooptraj/app/enum_option.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/config/config.hpp"
 #include "cooptraj/detection/config_yaml.hpp"
 #include "cooptraj/detection/detector.hpp"
 #include "cooptraj/edge/detection_stage.hpp"
+#include "cooptraj/edge/sensor_config.hpp"
 #include "cooptraj/lidar/rotation_assembler.hpp"
 #include "cooptraj/lidar/velodyne_decoder.hpp"
 #include "cooptraj/lidar_io/cloud_files.hpp"
@@ -41,10 +43,10 @@ struct DetectOptions {
   std::string out;
   std::string config_file;
   std::string config_section;
-  std::string backend;        ///< empty: the config's
+  std::optional<DetectionStageConfig::Backend> backend;  ///< unset: the config's
   std::string cnn_model;      ///< cnn_seg model file (.onnx / .caffemodel / .prototxt)
   std::string cnn_prototxt;   ///< Caffe .prototxt for a .caffemodel
-  std::string time_source = "receipt";
+  lidar::PacketTimeSource time_source = lidar::PacketTimeSource::kReceipt;
   std::string model = "auto";
   std::string calibration;
   std::string topic;
@@ -136,7 +138,7 @@ void detect_packets(const DetectOptions& o, const std::function<std::unique_ptr<
   lidar::DecoderConfig dc;
   dc.model = model;
   dc.azimuth_interpolation = lidar::AzimuthInterpolation::kNebulaCompatible;
-  dc.time_source = o.time_source == "sensor" ? lidar::PacketTimeSource::kSensorTopOfHour : lidar::PacketTimeSource::kReceipt;
+  dc.time_source = o.time_source;
   lidar::Calibration calibration = o.calibration.empty() ? lidar::default_calibration(model)
                                                          : lidar_io::load_calibration_file(o.calibration, model);
   lidar::VelodyneDecoder decoder(dc, std::move(calibration));
@@ -207,10 +209,7 @@ int run_detect(const DetectOptions& o) {
   if (!o.config_file.empty()) {
     config = config::load_file<DetectionStageConfig>(o.config_file, o.config_section);
   }
-  if (!o.backend.empty()) {
-    config.backend = o.backend == "cnn_seg" ? DetectionStageConfig::Backend::kCnnSeg
-                                            : DetectionStageConfig::Backend::kGeometric;
-  }
+  if (o.backend) config.backend = *o.backend;
   if (!o.cnn_model.empty()) config.cnn.model.model_path = o.cnn_model;
   if (!o.cnn_prototxt.empty()) config.cnn.model.config_path = o.cnn_prototxt;
   if (config.backend == DetectionStageConfig::Backend::kCnnSeg && config.cnn.model.model_path.empty()) {
@@ -307,13 +306,13 @@ app::SubcommandAction add_detect_command(CLI::App& parent) {
   cmd->add_option("--scan-phase", o->scan_phase_deg, "packets: azimuth where a rotation is cut [deg]")
       ->check(CLI::Range(0.0, 360.0))->capture_default_str();
   cmd->add_option("--max-frames", o->max_frames, "stop after this many frames (0 = all)")->capture_default_str();
-  cmd->add_option("--backend", o->backend, "segmentation: geometric (default) or cnn_seg (needs --cnn-model)")
-      ->check(CLI::IsMember({"geometric", "cnn_seg"}));
+  // The spellings of the agent config's detection.backend and lidar.time_source.
+  app::add_enum_option(*cmd, "--backend", o->backend, kDetectionBackendNames,
+                       "segmentation: geometric (default) or cnn_seg (needs --cnn-model)");
   cmd->add_option("--cnn-model", o->cnn_model, "cnn_seg: your model (.onnx, or Caffe .caffemodel with --cnn-prototxt)");
   cmd->add_option("--cnn-prototxt", o->cnn_prototxt, "cnn_seg: the Caffe deploy .prototxt of --cnn-model");
-  cmd->add_option("--time-source", o->time_source,
-                  "packets: frame time from receipt (capture stamps) or sensor (us past the hour)")
-      ->check(CLI::IsMember({"receipt", "sensor"}))->capture_default_str();
+  app::add_enum_option(*cmd, "--time-source", o->time_source, kPacketTimeSourceNames,
+                       "packets: frame time from receipt (capture stamps) or sensor (us past the hour)");
   return [o]() -> int { return run_detect(*o); };
 }
 

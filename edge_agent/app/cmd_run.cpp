@@ -21,7 +21,7 @@ app::SubcommandAction add_run_options(CLI::App& app) {
     const auto config = config::load_file<EdgeAgentConfig>(options->config_path, {}, options->overrides);
     log::init(config.log);
     app::StopSignal::install();
-    if (config.source.kind == "sensors") return run_sensor_agent(config);
+    if (config.source.kind == SourceSection::Kind::kSensors) return run_sensor_agent(config);
     return run_edge_agent(config);
   };
 }

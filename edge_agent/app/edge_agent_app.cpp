@@ -19,14 +19,14 @@ void bind(config::Node& node, AgentSection& s) {
     return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' || c == '.';
   });
   if (!safe) node.fail("id", "must be non-empty and use only letters, digits, '_', '-' and '.'");
-  node.optional("kind", s.kind, {"cav", "rsu"});
+  node.optional("kind", s.kind, kAgentKindNames);
   node.optional("lidar_frame_id", s.lidar_frame_id);
   node.optional("lidar_mount", s.lidar_mount);
 }
 
 void bind(config::Node& node, SourceSection& s) {
-  node.optional("kind", s.kind, {"scripted_csv", "sensors"});
-  if (s.kind == "scripted_csv") {
+  node.optional("kind", s.kind, kSourceKindNames);
+  if (s.kind == SourceSection::Kind::kScriptedCsv) {
     node.required("path", s.path);
   } else {
     s.data_dir = node.base_dir();  // default: the config file's folder
@@ -71,7 +71,7 @@ void bind(config::Node& node, EdgeAgentConfig& c) {
   node.optional("map_frame", c.map_frame);
   node.required("dds", c.dds);
   node.required("source", c.source);
-  if (c.source.kind == "sensors") bind_sensor_sections(node, c.sensors);
+  if (c.source.kind == SourceSection::Kind::kSensors) bind_sensor_sections(node, c.sensors);
   node.optional_duration("status_period", c.status_period_ns);
   node.optional_duration("wait_for_subscribers", c.wait_for_subscribers_ns);
   node.optional_duration("linger", c.linger_ns);
@@ -108,7 +108,7 @@ int run_edge_agent(const EdgeAgentConfig& config) {
   AgentStatus heartbeat;
   heartbeat.header.agent_id = config.agent.id;
   heartbeat.header.frame_id = "status";
-  heartbeat.agent_kind = config.agent.kind == "rsu" ? AgentKind::kRsu : AgentKind::kCav;
+  heartbeat.agent_kind = config.agent.kind;
 
   std::uint64_t published = 0;
   std::uint64_t failed = 0;

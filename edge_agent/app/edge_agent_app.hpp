@@ -3,6 +3,8 @@
 /// The edge agent program: reads its source, builds the frame messages and
 /// publishes them over DDS with a periodic AgentStatus heartbeat.
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -15,17 +17,27 @@ namespace cooptraj::edge {
 /// The agent's identity and sensor mounting.
 struct AgentSection {
   std::string id = "cav1";
-  std::string kind = "cav";              ///< cav | rsu
+  AgentKind kind = AgentKind::kCav;      ///< cav | rsu (kAgentKindNames)
   std::string lidar_frame_id = "lidar";
   Pose3D lidar_mount;                    ///< T_base_lidar [m, rad]
 };
 
 void bind(config::Node& node, AgentSection& section);
 
+/// The spellings of `agent.kind`.
+inline constexpr std::array<config::EnumName<AgentKind>, 2> kAgentKindNames{{
+    {"cav", AgentKind::kCav},
+    {"rsu", AgentKind::kRsu},
+}};
+
 /// Where frames come from: a scripted CSV drive, or the sensor drivers
 /// (LiDAR, GNSS/INS, CAN; sections `lidar`, `gnss`, `can`, see SensorConfig).
 struct SourceSection {
-  std::string kind = "scripted_csv";     ///< scripted_csv | sensors
+  enum class Kind : std::uint8_t {
+    kScriptedCsv,  ///< a scripted CSV drive (boxes and poses per frame)
+    kSensors,      ///< the sensor drivers (SensorConfig)
+  };
+  Kind kind = Kind::kScriptedCsv;        ///< scripted_csv | sensors (kSourceKindNames)
   std::filesystem::path path;            ///< scripted_csv: the drive, relative to the config file
   /// sensors: folder the recordings (lidar.path, gnss.path, can.path) are
   /// relative to; itself relative to the config file. Default: the config file's folder.
@@ -43,6 +55,12 @@ struct SourceSection {
 };
 
 void bind(config::Node& node, SourceSection& section);
+
+/// The spellings of `source.kind`.
+inline constexpr std::array<config::EnumName<SourceSection::Kind>, 2> kSourceKindNames{{
+    {"scripted_csv", SourceSection::Kind::kScriptedCsv},
+    {"sensors", SourceSection::Kind::kSensors},
+}};
 
 /// Whole configuration of edge_agent (see deploy/config/edge_agent.yaml).
 struct EdgeAgentConfig {

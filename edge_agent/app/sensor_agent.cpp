@@ -133,26 +133,26 @@ SensorAgent::SensorAgent(const EdgeAgentConfig& config, bool offline, const Cloc
       decoder_(make_decoder(sc_.lidar)),
       assembler_(assembler_config(sc_.lidar)),
       lidar_source_(open_lidar(sc_.lidar, data_dir_)),
-      lidar_live_(sc_.lidar.input == "udp"),
+      lidar_live_(sc_.lidar.input == LidarSection::Input::kUdp),
       detector_(sc_.detection),
-      gnss_source_(sc_.gnss.input == "none" ? nullptr : open_gnss(sc_.gnss, data_dir_)),
+      gnss_source_(sc_.gnss.input == GnssSection::Input::kNone ? nullptr : open_gnss(sc_.gnss, data_dir_)),
       gnss_live_(gnss_source_ && gnss_source_->live()),
       fixed_T_map_body_(fixed_pose_in_map(sc_.fixed_pose, map_frame_)),
-      can_live_(sc_.can.input == "socketcan"),
+      can_live_(sc_.can.input == CanSection::Input::kSocketCan),
       poses_(pose_buffer_config(sc_.gnss), stop_),
       rotations_(sc_.lidar.queue_rotations),
       timeline_(offline ? 0.0 : config.source.speed, replay_sources(), offline ? 0 : config.source.start_at_ns, clock_,
                 stop_) {
-  if (sc_.can.input != "none") {
+  if (sc_.can.input != CanSection::Input::kNone) {
     dbc_ = std::make_unique<can::DbcDatabase>(load_dbc(sc_.can.dbc));
     const auto mapping = config::load_file<can::VehicleStateConfig>(
         existing(sc_.can.mapping, "can.mapping"), sc_.can.mapping_section);
     mapper_ = std::make_unique<can::VehicleStateMapper>(mapping, *dbc_);
     (void)can::parse_stamp_source(sc_.can.stamp, can_stamp_);
-    if (sc_.can.input == "rosbag2") {
+    if (sc_.can.input == CanSection::Input::kRosbag2) {
       can_bus_ = std::make_unique<sensor_bag::BagCanBus>(existing_bag(config::resolve_path(data_dir_, sc_.can.path), "can.path"),
                                                          sc_.can.topic);
-    } else if (sc_.can.input == "log") {
+    } else if (sc_.can.input == CanSection::Input::kLog) {
       can_io::LogBusConfig lc;
       lc.speed = 0.0;  // paced on the shared timeline instead
       can_bus_ = std::make_unique<can_io::LogBus>(existing(config::resolve_path(data_dir_, sc_.can.path), "can.path"), lc,
@@ -175,7 +175,7 @@ SensorAgent::SensorAgent(const EdgeAgentConfig& config, bool offline, const Cloc
   }
   heartbeat_.header.agent_id = config.agent.id;
   heartbeat_.header.frame_id = "status";
-  heartbeat_.agent_kind = config.agent.kind == "rsu" ? AgentKind::kRsu : AgentKind::kCav;
+  heartbeat_.agent_kind = config.agent.kind;
   heartbeat_.clock_offset_ns = sc_.clock_offset_ns;
   timeline_.set_skip(offline_ ? 0 : config.source.skip_ns);
   if (sc_.camera_enabled && !offline_) {
@@ -207,7 +207,8 @@ SensorAgent::SensorAgent(const EdgeAgentConfig& config, bool offline, const Cloc
 
 int SensorAgent::run(AgentOutput& output) {
   output_ = &output;
-  logger_->info("agent {} ({}) on {}: lidar {}, gnss {}, can {}", config_.agent.id, config_.agent.kind,
+  logger_->info("agent {} ({}) on {}: lidar {}, gnss {}, can {}", config_.agent.id,
+                config::enum_name(kAgentKindNames, config_.agent.kind),
                 output.describe(), lidar_source_->describe(),
                 gnss_source_ ? gnss_source_->describe() : std::string("fixed pose"),
                 can_bus_ ? can_bus_->name() : std::string("none"));
@@ -344,7 +345,7 @@ void SensorAgent::lidar_loop() {
 void SensorAgent::gnss_loop() {
   log::RateLimitedLogger warn(logger_);
   gnss::EgoStateConfig ec;
-  ec.stamp = sc_.gnss.stamp == "receive" ? gnss::StampSource::kReceive : gnss::StampSource::kSensor;
+  ec.stamp = sc_.gnss.stamp;
   ec.agent_id = config_.agent.id;
   gnss::EgoStateBuilder builder(ec, map_frame_);
   std::optional<TimestampNs> last_ego_ns;

@@ -38,7 +38,7 @@ void bind(config::Node& node, RunSection& s) {
   node.optional_duration("duration", s.duration_ns);
   node.optional_duration("exit_when_idle", s.exit_when_idle_ns);
   node.optional("queue_capacity", s.queue_capacity, config::Range<std::size_t>{1, 1'000'000});
-  node.optional("clock", s.clock, {"live", "data"});
+  node.optional("clock", s.clock, kRunClockNames);
   node.optional_duration("status_period", s.status_period_ns);
   node.optional("conversion_threads", s.conversion_threads, config::Range<std::size_t>{1, 64});
 }
@@ -241,7 +241,7 @@ ServerEngine::ServerEngine(const FusionServerConfig& config, spdlog::logger& log
 
 int run_fusion_server(const FusionServerConfig& config) {
   auto logger = log::get("fusion_server");
-  const bool data_clock = config.run.clock == "data";
+  const bool data_clock = config.run.clock == RunSection::Clock::kData;
   ServerEngine core(config, *logger);
   engine::FusionEngine& engine = core.engine;
   const World& world = core.world;
@@ -275,7 +275,7 @@ int run_fusion_server(const FusionServerConfig& config) {
                  config.viz.address, viz->port());
   }
   logger->info("listening on {} domain {} ({} clock{}), writing {}", dds::to_string(participant->vendor()),
-               participant->domain_id(), config.run.clock, world.model ? ", with map" : "",
+               participant->domain_id(), config::enum_name(kRunClockNames, config.run.clock), world.model ? ", with map" : "",
                config.output.directory.string());
 
   AgentRegistry registry({config.stale_after_ns});

@@ -10,7 +10,9 @@
 ///    per tick) and publishes TrackArray and the server's AgentStatus.
 /// Stages are joined by bounded queues whose drops are counted.
 
+#include <array>
 #include <atomic>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -47,11 +49,18 @@ struct RunSection {
   std::size_t queue_capacity = 1000;  ///< samples buffered per stage before the oldest is dropped
   /// live: ticks follow this machine's clock, receive time = arrival.
   /// data: ticks follow the agents' own receive stamps (replays faster than real time).
-  std::string clock = "live";
+  enum class Clock : std::uint8_t { kLive, kData };
+  Clock clock = Clock::kLive;         ///< live | data (kRunClockNames)
   DurationNs status_period_ns = kNsPerSecond;  ///< server AgentStatus period
   std::size_t conversion_threads = 2;  ///< threads for the per-agent conversion of each tick (1 = on the engine thread)
 };
 void bind(config::Node& node, RunSection& section);
+
+/// The spellings of `run.clock`.
+inline constexpr std::array<config::EnumName<RunSection::Clock>, 2> kRunClockNames{{
+    {"live", RunSection::Clock::kLive},
+    {"data", RunSection::Clock::kData},
+}};
 
 struct WorldSection {
   std::filesystem::path map;  ///< Lanelet2 OSM (.osm) or OpenDRIVE (.xodr) map, relative to the config file; empty = none

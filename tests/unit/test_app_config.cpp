@@ -122,7 +122,7 @@ TEST(DdsSection, LoadsAsARootKeySection) {
 
 TEST(MapFrameSection, DefaultsGiveAUtmFrameThatConstructs) {
   const MapFrameFile f = config::load_string<MapFrameFile>("", "test.yaml");
-  EXPECT_EQ(f.map_frame.kind, "utm");
+  EXPECT_EQ(f.map_frame.kind, cooptraj::geodesy::MapFrameConfig::Kind::kUtm);
   EXPECT_EQ(f.map_frame.utm_zone, 0);
   const cooptraj::geodesy::MapFrameConfig c = app::map_frame_config(f.map_frame);
   EXPECT_EQ(c.kind, cooptraj::geodesy::MapFrameConfig::Kind::kUtm);
@@ -343,15 +343,15 @@ constexpr const char* kMinimalEdgeYaml =
 TEST(EdgeAgentConfig, MinimalFileTakesTheDefaults) {
   const auto c = config::load_string<cooptraj::edge::EdgeAgentConfig>(kMinimalEdgeYaml, "edge_agent.yaml");
   EXPECT_EQ(c.agent.id, "cav7");
-  EXPECT_EQ(c.agent.kind, "cav");
+  EXPECT_EQ(c.agent.kind, cooptraj::AgentKind::kCav);
   EXPECT_EQ(c.agent.lidar_frame_id, "lidar");
   EXPECT_EQ(c.agent.lidar_mount, cooptraj::Pose3D{});
-  EXPECT_EQ(c.source.kind, "scripted_csv");
+  EXPECT_EQ(c.source.kind, cooptraj::edge::SourceSection::Kind::kScriptedCsv);
   EXPECT_EQ(c.source.path, fs::path("drives/cav7.csv"));
   EXPECT_DOUBLE_EQ(c.source.speed, 1.0);
   EXPECT_FALSE(c.source.loop);
   EXPECT_EQ(c.dds.vendor, "fastdds");
-  EXPECT_EQ(c.map_frame.kind, "utm");
+  EXPECT_EQ(c.map_frame.kind, cooptraj::geodesy::MapFrameConfig::Kind::kUtm);
   EXPECT_EQ(c.status_period_ns, cooptraj::kNsPerSecond);
   EXPECT_EQ(c.wait_for_subscribers_ns, 5 * cooptraj::kNsPerSecond);
   EXPECT_EQ(c.linger_ns, cooptraj::kNsPerSecond);
@@ -381,10 +381,10 @@ TEST(EdgeAgentConfig, ReadsAFullFile) {
       "  level: warn\n",
       "edge_agent.yaml");
   EXPECT_EQ(c.agent.id, "rsu1");
-  EXPECT_EQ(c.agent.kind, "rsu");
+  EXPECT_EQ(c.agent.kind, cooptraj::AgentKind::kRsu);
   EXPECT_EQ(c.agent.lidar_frame_id, "lidar_pole");
   EXPECT_EQ(c.agent.lidar_mount, (cooptraj::Pose3D{0.5, 0.0, 6.0, 0.0, 0.0, -1.2}));
-  EXPECT_EQ(c.map_frame.kind, "local_enu");
+  EXPECT_EQ(c.map_frame.kind, cooptraj::geodesy::MapFrameConfig::Kind::kLocalEnu);
   EXPECT_EQ(c.dds.vendor, "cyclonedds");
   EXPECT_EQ(c.dds.domain_id, 42);
   EXPECT_EQ(c.source.path, fs::path("/data/rsu1.csv"));

@@ -33,16 +33,18 @@ constexpr const char* kMinimal = "lidar: {path: cav1/lidar.pcap}\ngnss: {path: c
 
 TEST(SensorConfig, MinimalFileTakesTheDefaults) {
   const SensorConfig c = load(kMinimal);
-  EXPECT_EQ(c.lidar.input, "pcap");
+  EXPECT_EQ(c.lidar.input, LidarSection::Input::kPcap);
   EXPECT_EQ(c.lidar.model, "vlp32c");
-  EXPECT_EQ(c.lidar.time_source, "sensor");
+  EXPECT_EQ(c.lidar.time_source, lidar::PacketTimeSource::kSensorTopOfHour);
+  EXPECT_EQ(c.lidar.return_mode, lidar::ReturnSelection::kStrongest);
   EXPECT_EQ(c.lidar.queue_rotations, 2U);
   EXPECT_FALSE(c.lidar.deskew);
-  EXPECT_EQ(c.gnss.input, "file");
+  EXPECT_EQ(c.gnss.input, GnssSection::Input::kFile);
+  EXPECT_EQ(c.gnss.stamp, gnss::StampSource::kSensor);
   EXPECT_EQ(c.gnss.max_extrapolation_ns, 100 * kNsPerMs);
   EXPECT_EQ(c.gnss.wait_for_pose_ns, 300 * kNsPerMs);
   EXPECT_FALSE(c.fixed_pose.enabled);
-  EXPECT_EQ(c.can.input, "none");
+  EXPECT_EQ(c.can.input, CanSection::Input::kNone);
   EXPECT_EQ(c.topics.detections, "cooptraj/detections");
   EXPECT_EQ(c.qos.vehicle_state, "reliable");
   EXPECT_EQ(c.clock_offset_ns, 0);
@@ -60,17 +62,20 @@ TEST(SensorConfig, ReadsEverySection) {
       "topics: {detections: x/detections}\n"
       "qos: {ego_state: sensor_stream}\n");
   EXPECT_EQ(c.clock_offset_ns, -4 * kNsPerMs);
-  EXPECT_EQ(c.lidar.input, "udp");
+  EXPECT_EQ(c.lidar.input, LidarSection::Input::kUdp);
+  EXPECT_EQ(c.lidar.time_source, lidar::PacketTimeSource::kReceipt);
+  EXPECT_EQ(c.lidar.return_mode, lidar::ReturnSelection::kDual);
   EXPECT_EQ(c.lidar.port, 2369);
   EXPECT_EQ(c.lidar.multicast_group, "239.0.0.1");
   EXPECT_EQ(c.lidar.model, "vlp16");
   EXPECT_TRUE(c.lidar.deskew);
   EXPECT_EQ(c.lidar.queue_rotations, 4U);
-  EXPECT_EQ(c.gnss.format, "novatel");
+  EXPECT_EQ(c.gnss.input, GnssSection::Input::kUdp);
+  EXPECT_EQ(c.gnss.format, GnssSection::Format::kNovatel);
   EXPECT_EQ(c.gnss.max_extrapolation_ns, 50 * kNsPerMs);
   EXPECT_EQ(c.gnss.wait_for_pose_ns, kNsPerSecond);
   EXPECT_EQ(c.gnss.buffer_samples, 100U);
-  EXPECT_EQ(c.can.input, "socketcan");
+  EXPECT_EQ(c.can.input, CanSection::Input::kSocketCan);
   EXPECT_EQ(c.can.interface, "vcan0");
   EXPECT_EQ(c.can.publish_period_ns, 100 * kNsPerMs);
   EXPECT_DOUBLE_EQ(c.detection.detector.ground.sensor_height_m, 5.0);

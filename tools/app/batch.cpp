@@ -71,9 +71,9 @@ std::vector<AgentMessages> process_agents(const BatchInputs& inputs, spdlog::log
       agent = config::load_file<edge::EdgeAgentConfig>(path, {}, own);
     }
     configs.push_back(std::move(agent));
-    if (configs.back().source.kind != "sensors") {
+    if (configs.back().source.kind != edge::SourceSection::Kind::kSensors) {
       throw ConfigError(path.string() + ": source.kind: batch processing needs 'sensors' (recorded sensor inputs), got '" +
-                        configs.back().source.kind + "'");
+                        std::string(config::enum_name(edge::kSourceKindNames, configs.back().source.kind)) + "'");
     }
   }
   const std::size_t threads = inputs.agent_threads == 0 ? n : std::min(n, inputs.agent_threads);

@@ -12,6 +12,8 @@
 
 #include "atomic_file.hpp"
 #include "cmd_postprocess.hpp"
+#include "cooptraj/app/app.hpp"
+#include "cooptraj/app/enum_option.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/export/trajectory_export.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
@@ -29,7 +31,7 @@ struct ExportOptions {
   std::optional<double> origin_lat_deg;
   std::optional<double> origin_lon_deg;
   double origin_alt_m = 0;
-  std::string frame_kind = "utm";
+  geodesy::MapFrameConfig::Kind frame_kind = geodesy::MapFrameConfig::Kind::kUtm;
   std::string units = "ft";
   trajexport::ExportConfig config;
 };
@@ -114,7 +116,7 @@ app::SubcommandAction add_export_command(CLI::App& parent) {
   cmd->add_option("--origin-lat", o->origin_lat_deg, "with --map: map frame origin latitude [deg] (the server's)");
   cmd->add_option("--origin-lon", o->origin_lon_deg, "with --map: map frame origin longitude [deg]");
   cmd->add_option("--origin-alt", o->origin_alt_m, "with --map: map frame origin altitude [m]");
-  cmd->add_option("--frame", o->frame_kind, "with --map: utm (default) or local_enu");
+  app::add_enum_option(*cmd, "--frame", o->frame_kind, app::kMapFrameKindNames, "with --map: utm (default) or local_enu");
   cmd->add_option("--units", o->units, "NGSIM units: ft (default, as NGSIM) or m");
   cmd->add_option("--lane-width", o->config.lane_width_m, "without --map: lane width for the lateral position [m] (3.7)");
   cmd->add_option("--max-gap", o->config.max_gap_m, "no preceding / following vehicle further than this [m] (250)");

@@ -17,6 +17,8 @@
 #include <vector>
 
 #include "cooptraj/common/csv.hpp"
+#include "cooptraj/app/app.hpp"
+#include "cooptraj/app/enum_option.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
 #include "cooptraj/worldmodel/world_model.hpp"
@@ -36,7 +38,7 @@ struct FrenetOptions {
   std::optional<double> origin_lat_deg;
   std::optional<double> origin_lon_deg;
   double origin_alt_m = 0;
-  std::string frame_kind = "utm";
+  geodesy::MapFrameConfig::Kind frame_kind = geodesy::MapFrameConfig::Kind::kUtm;
   int utm_zone = 0;
   std::string coordinates = "auto";
   double margin_m = wm::WorldModelConfig{}.on_road_margin_m;
@@ -207,7 +209,8 @@ app::SubcommandAction add_frenet_command(CLI::App& parent) {
   cmd->add_option("--origin-lat", o->origin_lat_deg, "map frame origin latitude [deg] (default: the map's own frame)");
   cmd->add_option("--origin-lon", o->origin_lon_deg, "map frame origin longitude [deg]");
   cmd->add_option("--origin-alt", o->origin_alt_m, "map frame origin altitude [m] (default 0)");
-  cmd->add_option("--frame", o->frame_kind, "map frame kind with --origin-*: utm (default) or local_enu");
+  app::add_enum_option(*cmd, "--frame", o->frame_kind, app::kMapFrameKindNames,
+                       "map frame kind with --origin-*: utm (default) or local_enu");
   cmd->add_option("--utm-zone", o->utm_zone, "force a UTM zone (0 = the origin's standard zone)");
   cmd->add_option("--coordinates", o->coordinates, "OSM node coordinates: auto (default), latlon or local");
   cmd->add_option("--margin", o->margin_m, "on-road margin outside the lanelets [m] (default 0.5)");

@@ -9,6 +9,8 @@
 #include <string>
 
 #include "atomic_file.hpp"
+#include "cooptraj/app/app.hpp"
+#include "cooptraj/app/enum_option.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
 #include "cooptraj/worldmodel/osm.hpp"
@@ -26,7 +28,7 @@ struct ConvertOptions {
   std::optional<double> origin_lat_deg;
   std::optional<double> origin_lon_deg;
   double origin_alt_m = 0;
-  std::string frame_kind = "local_enu";
+  geodesy::MapFrameConfig::Kind frame_kind = geodesy::MapFrameConfig::Kind::kLocalEnu;
   double chord_tolerance_m = wm::opendrive::LaneletBuildOptions{}.chord_tolerance_m;
   double link_tolerance_m = wm::opendrive::LaneletBuildOptions{}.link_tolerance_m;
   bool local_xy = false;
@@ -74,7 +76,8 @@ app::SubcommandAction add_map_command(CLI::App& parent) {
                   "latitude of the map's x/y origin [deg] (default: place by the file's geoReference)");
   cmd->add_option("--origin-lon", o->origin_lon_deg, "longitude of the map's x/y origin [deg]");
   cmd->add_option("--origin-alt", o->origin_alt_m, "altitude of the origin [m] (default 0)");
-  cmd->add_option("--frame", o->frame_kind, "plane at the origin: local_enu (default) or utm");
+  app::add_enum_option(*cmd, "--frame", o->frame_kind, app::kMapFrameKindNames,
+                       "plane at the origin: local_enu (default) or utm");
   cmd->add_option("--chord-tolerance", o->chord_tolerance_m,
                   "largest distance of a lane border from its lanelet bound [m] (default 0.02)");
   cmd->add_option("--link-tolerance", o->link_tolerance_m,

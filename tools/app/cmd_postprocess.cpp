@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <system_error>
 
+#include "cooptraj/app/app.hpp"
+#include "cooptraj/app/enum_option.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/config/config.hpp"
 #include "cooptraj/postprocess/plausibility.hpp"
@@ -137,9 +139,8 @@ app::SubcommandAction add_postprocess_command(CLI::App& parent) {
                   "with --map: map frame origin latitude [deg] (the server's map_frame.origin; default: the map's own frame)");
   cmd->add_option("--origin-lon", options->origin_lon_deg, "with --map: map frame origin longitude [deg]");
   cmd->add_option("--origin-alt", options->origin_alt_m, "with --map: map frame origin altitude [m] (default 0)");
-  cmd->add_option("--frame", options->frame_kind, "with --map: the server's map_frame.kind, utm or local_enu")
-      ->check(CLI::IsMember({"utm", "local_enu"}))
-      ->capture_default_str();
+  app::add_enum_option(*cmd, "--frame", options->frame_kind, app::kMapFrameKindNames,
+                       "with --map: the server's map_frame.kind, utm or local_enu");
   cmd->add_option("-c,--config", options->config, "YAML file with a 'postprocess' section (default: built-in)");
   cmd->add_option("-s,--set", options->overrides,
                   "override a key, e.g. --set postprocess.filter.false_alarm_rate=0.01 (repeatable)");

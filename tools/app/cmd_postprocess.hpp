@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "cooptraj/geodesy/geodesy.hpp"
 #include "cooptraj/postprocess/postprocess.hpp"
 #include "cooptraj/app/subcommands.hpp"
 
@@ -27,7 +28,7 @@ struct PostprocessOptions {
   double origin_lat_deg = std::numeric_limits<double>::quiet_NaN();
   double origin_lon_deg = std::numeric_limits<double>::quiet_NaN();
   double origin_alt_m = 0.0;           ///< with --map: map frame origin altitude [m]
-  std::string frame_kind = "utm";      ///< with --map: utm | local_enu (the server's map_frame.kind)
+  geodesy::MapFrameConfig::Kind frame_kind = geodesy::MapFrameConfig::Kind::kUtm;  ///< with --map: utm | local_enu (the server's map_frame.kind)
 };
 
 /// Loads the config (defaults, or `path` section `postprocess`, then overrides).

@@ -7,21 +7,21 @@
 #include <optional>
 #include <string>
 
+#include "cooptraj/app/app.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/geodesy/geodesy.hpp"
 
 namespace cooptraj::fusion {
 
 /// The frame at the given origin, or nullopt when no origin is given.
-/// @throws ConfigError for half an origin or a kind other than utm / local_enu.
+/// @throws ConfigError for half an origin.
 inline std::optional<geodesy::MapFrameConfig> origin_frame(const std::optional<double>& lat_deg,
                                                            const std::optional<double>& lon_deg, double alt_m,
-                                                           const std::string& kind, int utm_zone = 0) {
+                                                           geodesy::MapFrameConfig::Kind kind, int utm_zone = 0) {
   if (lat_deg.has_value() != lon_deg.has_value()) throw ConfigError("--origin-lat and --origin-lon go together");
-  if (kind != "utm" && kind != "local_enu") throw ConfigError("--frame must be utm or local_enu, not '" + kind + "'");
   if (!lat_deg) return std::nullopt;
   geodesy::MapFrameConfig frame;
-  frame.kind = kind == "utm" ? geodesy::MapFrameConfig::Kind::kUtm : geodesy::MapFrameConfig::Kind::kLocalEnu;
+  frame.kind = kind;
   frame.origin = {*lat_deg, *lon_deg, alt_m};
   frame.utm_zone = utm_zone;
   return frame;

@@ -87,15 +87,14 @@ dds::ParticipantConfig participant_config(const DdsSection& section, const std::
 }
 
 void bind(config::Node& node, MapFrameSection& section) {
-  node.optional("kind", section.kind, {"utm", "local_enu"});
+  node.optional("kind", section.kind, kMapFrameKindNames);
   node.optional("origin", section.origin);
   node.optional("utm_zone", section.utm_zone, config::Range{0, 60});
 }
 
 geodesy::MapFrameConfig map_frame_config(const MapFrameSection& section) {
   geodesy::MapFrameConfig config;
-  config.kind = section.kind == "local_enu" ? geodesy::MapFrameConfig::Kind::kLocalEnu
-                                            : geodesy::MapFrameConfig::Kind::kUtm;
+  config.kind = section.kind;
   config.origin = section.origin;
   config.utm_zone = section.utm_zone;
   return config;

@@ -35,9 +35,7 @@ void bind(config::Node& n, CnnSegConfig& c) {
 namespace cooptraj::edge {
 
 void bind(config::Node& node, DetectionStageConfig& c) {
-  node.optional("backend", c.backend,
-                {{"geometric", DetectionStageConfig::Backend::kGeometric},
-                 {"cnn_seg", DetectionStageConfig::Backend::kCnnSeg}});
+  node.optional("backend", c.backend, kDetectionBackendNames);
   if (node.has("cnn_seg")) node.required("cnn_seg", c.cnn);
   detection::bind(node, c.detector);
   if (c.backend == DetectionStageConfig::Backend::kCnnSeg && c.cnn.model.model_path.empty()) {

@@ -8,8 +8,8 @@
 namespace cooptraj::edge {
 
 void bind(config::Node& n, LidarSection& s) {
-  n.optional("input", s.input, {"pcap", "udp", "rosbag2"});
-  if (s.input == "pcap" || s.input == "rosbag2") {
+  n.optional("input", s.input, kLidarInputNames);
+  if (s.input == LidarSection::Input::kPcap || s.input == LidarSection::Input::kRosbag2) {
     n.required("path", s.path, config::kAsWritten);  // relative to source.data_dir
   } else {
     n.optional("path", s.path, config::kAsWritten);
@@ -21,8 +21,8 @@ void bind(config::Node& n, LidarSection& s) {
   n.optional("receive_buffer_bytes", s.receive_buffer_bytes, config::Range{0, 1 << 30});
   n.optional("model", s.model, {"vlp32c", "vlp16", "hdl32e"});
   n.optional("calibration", s.calibration);
-  n.optional("time_source", s.time_source, {"sensor", "receipt"});
-  n.optional("return_mode", s.return_mode, {"strongest", "last", "dual"});
+  n.optional("time_source", s.time_source, kPacketTimeSourceNames);
+  n.optional("return_mode", s.return_mode, kReturnModeNames);
   n.optional("min_range_m", s.min_range_m, config::at_least(0.0));
   n.optional("max_range_m", s.max_range_m, config::greater_than(0.0));
   if (s.max_range_m <= s.min_range_m) n.fail("max_range_m", "must be above min_range_m");
@@ -33,26 +33,28 @@ void bind(config::Node& n, LidarSection& s) {
 }
 
 void bind(config::Node& n, GnssSection& s) {
-  n.optional("input", s.input, {"file", "pcap", "rosbag2", "udp", "tcp", "serial", "none"});
-  n.optional("format", s.format, {"auto", "novatel", "nmea", "ins_csv"});
-  if (s.input == "file" || s.input == "pcap" || s.input == "rosbag2") {
+  using Input = GnssSection::Input;
+  n.optional("input", s.input, kGnssInputNames);
+  n.optional("format", s.format, kGnssFormatNames);
+  if (s.input == Input::kFile || s.input == Input::kPcap || s.input == Input::kRosbag2) {
     n.required("path", s.path, config::kAsWritten);  // relative to source.data_dir
   } else {
     n.optional("path", s.path, config::kAsWritten);
   }
   n.optional("topic", s.topic);
-  if (s.format == "ins_csv" && s.input != "file" && s.input != "rosbag2" && s.input != "none") {
+  if (s.format == GnssSection::Format::kInsCsv && s.input != Input::kFile && s.input != Input::kRosbag2 &&
+      s.input != Input::kNone) {
     n.fail("format", "ins_csv needs input: file or rosbag2");
   }
   n.optional("host", s.host);
   n.optional("port", s.port, config::Range{0, 65535});
-  if (s.input == "serial") {
+  if (s.input == Input::kSerial) {
     n.required("device", s.device);
   } else {
     n.optional("device", s.device);
   }
   n.optional("baud", s.baud, config::Range{50, 4000000});
-  n.optional("stamp", s.stamp, {"sensor", "receive"});
+  n.optional("stamp", s.stamp, kGnssStampNames);
   n.optional("imu_rate_hz", s.imu_rate_hz, config::greater_than(0.0));
   n.optional("ins_time", s.ins.time_format, kInsTimeNames);
   n.optional("ins_heading", s.ins.heading_convention, kInsHeadingNames);
@@ -80,6 +82,16 @@ void bind(config::Node& n, GnssSection& s) {
   if (s.wait_for_pose_ns < 0) n.fail("wait_for_pose", "must not be negative");
 }
 
+gnss::StreamFormat stream_format(GnssSection::Format format) noexcept {
+  switch (format) {
+    case GnssSection::Format::kNovatel: return gnss::StreamFormat::kNovatel;
+    case GnssSection::Format::kNmea: return gnss::StreamFormat::kNmea;
+    case GnssSection::Format::kAuto:
+    case GnssSection::Format::kInsCsv: break;
+  }
+  return gnss::StreamFormat::kAuto;
+}
+
 void bind(config::Node& n, FixedPoseSection& s) {
   s.enabled = true;
   n.required("latitude_deg", s.position.latitude_deg, config::Range{-90.0, 90.0});
@@ -91,15 +103,15 @@ void bind(config::Node& n, FixedPoseSection& s) {
 }
 
 void bind(config::Node& n, CanSection& s) {
-  n.optional("input", s.input, {"none", "log", "rosbag2", "socketcan"});
-  if (s.input == "log" || s.input == "rosbag2") {
+  n.optional("input", s.input, kCanInputNames);
+  if (s.input == CanSection::Input::kLog || s.input == CanSection::Input::kRosbag2) {
     n.required("path", s.path, config::kAsWritten);  // relative to source.data_dir
   } else {
     n.optional("path", s.path, config::kAsWritten);
   }
   n.optional("topic", s.topic);
   n.optional("interface", s.interface);
-  if (s.input != "none") {
+  if (s.input != CanSection::Input::kNone) {
     n.required("dbc", s.dbc);
     n.required("mapping", s.mapping);
   } else {
@@ -163,7 +175,7 @@ void bind_sensor_sections(config::Node& n, SensorConfig& c) {
   c.camera_enabled = n.has("camera");
   if (c.camera_enabled) n.optional("camera", c.camera);
   n.optional_duration("clock_offset", c.clock_offset_ns);
-  if (c.gnss.input == "none" && !c.fixed_pose.enabled) {
+  if (c.gnss.input == GnssSection::Input::kNone && !c.fixed_pose.enabled) {
     n.fail("fixed_pose", "gnss.input is none: a fixed_pose (surveyed pose of the agent) is required");
   }
 }

@@ -4,6 +4,7 @@
 /// configuration sections common to all programs (DDS, map frame, logging)
 /// and the one place exceptions are caught.
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -73,11 +74,17 @@ dds::ParticipantConfig participant_config(const DdsSection& section, const std::
 
 /// The `map_frame` section: which map frame and where its origin is.
 struct MapFrameSection {
-  std::string kind = "utm";        ///< utm | local_enu
+  geodesy::MapFrameConfig::Kind kind = geodesy::MapFrameConfig::Kind::kUtm;  ///< utm | local_enu (kMapFrameKindNames)
   geodesy::GeoPoint origin{34.0689, -118.4452, 0.0};  ///< [deg, deg, m]
   int utm_zone = 0;                ///< 0 = the origin's standard zone
 };
 void bind(config::Node& node, MapFrameSection& section);
+
+/// The spellings of `map_frame.kind` and of the offline tools' --frame.
+inline constexpr std::array<config::EnumName<geodesy::MapFrameConfig::Kind>, 2> kMapFrameKindNames{{
+    {"utm", geodesy::MapFrameConfig::Kind::kUtm},
+    {"local_enu", geodesy::MapFrameConfig::Kind::kLocalEnu},
+}};
 geodesy::MapFrameConfig map_frame_config(const MapFrameSection& section);
 
 

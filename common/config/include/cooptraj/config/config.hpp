@@ -169,6 +169,38 @@ class EnumNames {
   std::vector<EnumName<E>> names_;
 };
 
+/// The spelling of `value` in `names` (a range of `EnumName<E>`, e.g. a names
+/// table kept next to the enum); empty when `names` has none for it.
+template <typename R, typename E>
+  requires detail::EnumNameRange<R, E>
+[[nodiscard]] std::string_view enum_name(const R& names, E value) {
+  for (const EnumName<E>& entry : names) {
+    if (entry.value == value) return entry.name;
+  }
+  return {};
+}
+
+/// The value spelled `name` in `names`, or nullopt when no entry is spelled so.
+template <typename R, typename E = std::remove_cvref_t<decltype(std::ranges::begin(std::declval<const R&>())->value)>>
+  requires detail::EnumNameRange<R, E>
+[[nodiscard]] std::optional<E> enum_value(const R& names, std::string_view name) {
+  for (const EnumName<E>& entry : names) {
+    if (entry.name == name) return entry.value;
+  }
+  return std::nullopt;
+}
+
+/// The spellings of `names` joined by `separator` ("pcap|udp|rosbag2").
+template <typename R>
+[[nodiscard]] std::string enum_spellings(const R& names, std::string_view separator = "|") {
+  std::string out;
+  for (const auto& entry : names) {
+    if (!out.empty()) out += separator;
+    out += entry.name;
+  }
+  return out;
+}
+
 /// One key a binding asked for while a source was audited (see `audit_yaml`).
 struct KeyUse {
   std::string key;           ///< full dotted key, e.g. "engine.pipeline.sync.period"

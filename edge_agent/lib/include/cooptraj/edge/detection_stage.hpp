@@ -11,6 +11,7 @@
 /// Pure apart from the CNN model files, which the segmenter reads once at
 /// construction (IoError / ConfigError naming the file).
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -36,6 +37,12 @@ struct DetectionStageConfig {
 /// objectness/confidence thresholds, min_points) and every DetectorConfig key
 /// at the same level, so an existing `detection:` section stays valid.
 void bind(config::Node& node, DetectionStageConfig& config);
+
+/// The spellings of `detection.backend` and of detect's --backend.
+inline constexpr std::array<config::EnumName<DetectionStageConfig::Backend>, 2> kDetectionBackendNames{{
+    {"geometric", DetectionStageConfig::Backend::kGeometric},
+    {"cnn_seg", DetectionStageConfig::Backend::kCnnSeg},
+}};
 
 /// Finds the objects' points of a cloud (the CNN seam; tests inject their own).
 using ClusterSource = std::function<std::vector<cnn_seg::CnnCluster>(const lidar::PointCloud&)>;

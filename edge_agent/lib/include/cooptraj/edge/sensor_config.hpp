@@ -16,13 +16,22 @@
 #include "cooptraj/config/config.hpp"
 #include "cooptraj/edge/detection_stage.hpp"
 #include "cooptraj/geodesy/geodesy.hpp"
+#include "cooptraj/gnss/ego_state.hpp"
 #include "cooptraj/gnss/ins_csv.hpp"
+#include "cooptraj/gnss/stream_decoder.hpp"
+#include "cooptraj/lidar/velodyne_decoder.hpp"
 
 namespace cooptraj::edge {
 
 /// The LiDAR input (`lidar:`).
 struct LidarSection {
-  std::string input = "pcap";        ///< pcap | udp | rosbag2 (velodyne_msgs/VelodyneScan, e.g. an agent's raw recording)
+  /// Where packets come from (spellings: kLidarInputNames).
+  enum class Input : std::uint8_t {
+    kPcap,     ///< pcap / pcapng recording
+    kUdp,      ///< live sensor
+    kRosbag2,  ///< velodyne_msgs/VelodyneScan, e.g. an agent's raw recording
+  };
+  Input input = Input::kPcap;        ///< pcap | udp | rosbag2
   std::filesystem::path path;        ///< pcap / rosbag2: recording, relative to source.data_dir
   std::string topic;                 ///< rosbag2: topic; empty = every VelodyneScan topic
   int port = 0;                      ///< pcap: keep this UDP port only (0 = any); udp: port to bind (0 = 2368)
@@ -31,8 +40,9 @@ struct LidarSection {
   int receive_buffer_bytes = 8 * 1024 * 1024;  ///< udp SO_RCVBUF request [bytes]
   std::string model = "vlp32c";      ///< vlp32c | vlp16 | hdl32e
   std::filesystem::path calibration; ///< calibration YAML (relative to the config file); empty = built-in
-  std::string time_source = "sensor";  ///< sensor (us past the hour, GNSS-synchronised) | receipt
-  std::string return_mode = "strongest";  ///< strongest | last | dual
+  /// sensor (us past the hour, GNSS-synchronised) | receipt (kPacketTimeSourceNames)
+  lidar::PacketTimeSource time_source = lidar::PacketTimeSource::kSensorTopOfHour;
+  lidar::ReturnSelection return_mode = lidar::ReturnSelection::kStrongest;  ///< strongest | last | dual (kReturnModeNames)
   double min_range_m = 0.4;          ///< [m]
   double max_range_m = 200.0;        ///< [m]
   double scan_phase_deg = 0.0;       ///< azimuth where a rotation is cut [deg]
@@ -42,17 +52,44 @@ struct LidarSection {
 };
 void bind(config::Node& node, LidarSection& section);
 
+/// The spellings of `lidar.input`.
+inline constexpr std::array<config::EnumName<LidarSection::Input>, 3> kLidarInputNames{{
+    {"pcap", LidarSection::Input::kPcap},
+    {"udp", LidarSection::Input::kUdp},
+    {"rosbag2", LidarSection::Input::kRosbag2},
+}};
+/// The spellings of `lidar.time_source` and of decode-lidar's / detect's --time-source.
+inline constexpr std::array<config::EnumName<lidar::PacketTimeSource>, 2> kPacketTimeSourceNames{{
+    {"sensor", lidar::PacketTimeSource::kSensorTopOfHour},
+    {"receipt", lidar::PacketTimeSource::kReceipt},
+}};
+/// The spellings of `lidar.return_mode` and of decode-lidar's --return.
+inline constexpr std::array<config::EnumName<lidar::ReturnSelection>, 3> kReturnModeNames{{
+    {"strongest", lidar::ReturnSelection::kStrongest},
+    {"last", lidar::ReturnSelection::kLast},
+    {"dual", lidar::ReturnSelection::kDual},
+}};
+
 /// The GNSS/INS input (`gnss:`).
 struct GnssSection {
-  std::string input = "file";        ///< file | pcap | rosbag2 | udp | tcp | serial | none (fixed pose)
-  std::string format = "auto";       ///< auto | novatel | nmea | ins_csv (auto: NovAtel + NMEA byte streams)
+  /// Where the bytes come from (spellings: kGnssInputNames).
+  enum class Input : std::uint8_t { kFile, kPcap, kRosbag2, kUdp, kTcp, kSerial, kNone };
+  /// What they are (spellings: kGnssFormatNames).
+  enum class Format : std::uint8_t {
+    kAuto,     ///< NovAtel and NMEA byte streams, told apart per message
+    kNovatel,
+    kNmea,
+    kInsCsv,   ///< an INS CSV table (input file or rosbag2)
+  };
+  Input input = Input::kFile;        ///< file | pcap | rosbag2 | udp | tcp | serial | none (fixed pose)
+  Format format = Format::kAuto;     ///< auto | novatel | nmea | ins_csv
   std::filesystem::path path;        ///< file / pcap / rosbag2: relative to source.data_dir
   std::string topic;                 ///< rosbag2: cooptraj_msgs/RawBytes topic; empty = the only one
   std::string host = "127.0.0.1";    ///< tcp
   int port = 0;                      ///< pcap: filter (0 = any); udp: bind port; tcp: server port
   std::string device;                ///< serial: e.g. /dev/ttyUSB0
   int baud = 115200;                 ///< serial
-  std::string stamp = "sensor";      ///< sensor | receive: which time stamps an ego state
+  gnss::StampSource stamp = gnss::StampSource::kSensor;  ///< sensor | receive: which time stamps an ego state
   double imu_rate_hz = 100.0;        ///< NovAtel CORRIMUDATA rate [Hz]
   /// format ins_csv: the table's conventions (keys ins_time, ins_angles, ins_heading, ins_pitch,
   /// spelled as kInsTimeNames ... kInsPitchNames) and column names (ins_columns: FIELD: HEADER).
@@ -63,6 +100,32 @@ struct GnssSection {
   DurationNs wait_for_pose_ns = 300 * kNsPerMs;  ///< a rotation waits this long for GNSS to cover it [ns]
 };
 void bind(config::Node& node, GnssSection& section);
+
+/// The spellings of `gnss.input`.
+inline constexpr std::array<config::EnumName<GnssSection::Input>, 7> kGnssInputNames{{
+    {"file", GnssSection::Input::kFile},
+    {"pcap", GnssSection::Input::kPcap},
+    {"rosbag2", GnssSection::Input::kRosbag2},
+    {"udp", GnssSection::Input::kUdp},
+    {"tcp", GnssSection::Input::kTcp},
+    {"serial", GnssSection::Input::kSerial},
+    {"none", GnssSection::Input::kNone},
+}};
+/// The spellings of `gnss.format` and of decode-gnss's --format (which also takes ins-csv).
+inline constexpr std::array<config::EnumName<GnssSection::Format>, 4> kGnssFormatNames{{
+    {"auto", GnssSection::Format::kAuto},
+    {"novatel", GnssSection::Format::kNovatel},
+    {"nmea", GnssSection::Format::kNmea},
+    {"ins_csv", GnssSection::Format::kInsCsv},
+}};
+/// The byte-stream decoder's format for `format` (kInsCsv, a table and no byte stream, gives kAuto).
+[[nodiscard]] gnss::StreamFormat stream_format(GnssSection::Format format) noexcept;
+
+/// The spellings of `gnss.stamp` and of decode-gnss's --stamp.
+inline constexpr std::array<config::EnumName<gnss::StampSource>, 2> kGnssStampNames{{
+    {"sensor", gnss::StampSource::kSensor},
+    {"receive", gnss::StampSource::kReceive},
+}};
 
 /// The spellings of the INS CSV conventions: the `gnss.ins_*` keys, and decode-gnss's
 /// --ins-* options (which also take '-' for '_', e.g. unix-ns).
@@ -97,7 +160,9 @@ void bind(config::Node& node, FixedPoseSection& section);
 
 /// The CAN input (`can:`).
 struct CanSection {
-  std::string input = "none";        ///< none | log | rosbag2 | socketcan
+  /// Where frames come from (spellings: kCanInputNames).
+  enum class Input : std::uint8_t { kNone, kLog, kRosbag2, kSocketCan };
+  Input input = Input::kNone;        ///< none | log | rosbag2 | socketcan
   std::filesystem::path path;        ///< log: candump -l file; rosbag2: bag; relative to source.data_dir
   std::string topic;                 ///< rosbag2: can_msgs/Frame topic; empty = the only one
   std::string interface = "can0";    ///< socketcan
@@ -108,6 +173,14 @@ struct CanSection {
   DurationNs publish_period_ns = 20 * kNsPerMs;  ///< at most one VehicleState per period [ns]
 };
 void bind(config::Node& node, CanSection& section);
+
+/// The spellings of `can.input`.
+inline constexpr std::array<config::EnumName<CanSection::Input>, 4> kCanInputNames{{
+    {"none", CanSection::Input::kNone},
+    {"log", CanSection::Input::kLog},
+    {"rosbag2", CanSection::Input::kRosbag2},
+    {"socketcan", CanSection::Input::kSocketCan},
+}};
 
 /// Topic names (`topics:`).
 struct TopicsSection {
