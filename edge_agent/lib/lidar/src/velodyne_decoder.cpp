@@ -37,11 +37,12 @@ struct Timing {
 
 Timing timing_of(VelodyneModel model) {
   switch (model) {
-    case VelodyneModel::kVlp16: return {110.592, 2.304, 55.296};  // two sequences per block
-    case VelodyneModel::kVlp32c: return {55.296, 2.304, 55.296};
-    case VelodyneModel::kHdl32e: return {46.080, 1.152, 46.080};
+    case VelodyneModel::kVlp16:  // two sequences per block
+      return {.block_us = 110.592, .slot_us = 2.304, .sequence_us = 55.296};
+    case VelodyneModel::kVlp32c: return {.block_us = 55.296, .slot_us = 2.304, .sequence_us = 55.296};
+    case VelodyneModel::kHdl32e: return {.block_us = 46.080, .slot_us = 1.152, .sequence_us = 46.080};
   }
-  return {55.296, 2.304, 55.296};
+  return {.block_us = 55.296, .slot_us = 2.304, .sequence_us = 55.296};
 }
 
 }  // namespace
