@@ -464,6 +464,37 @@ TEST(TrackerConfig, ShippedConfigFilesLoad) {
   EXPECT_EQ(kitti, kitti::tuned_tracker_config()) << "tracker_kitti.yaml must match the built-in KITTI config";
 }
 
+TEST(TrackerConfig, FileAndCodeAreHeldToTheSameChecks) {
+  // From a file: the file, line and column of the value and the full key.
+  try {
+    (void)config::load_string<TrackerConfig>("tracker:\n  max_coast: -1s\n", "t.yaml", "tracker");
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "t.yaml:2:14: tracker.max_coast: must be >= 0s (got -1s)");
+  }
+  try {
+    (void)config::load_string<TrackerConfig>("tracker:\n  process_noise: {jerk: -2}\n", "t.yaml", "tracker");
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.yaml:2:25: tracker.process_noise.jerk: -2 is out of range"), std::string::npos)
+        << e.what();
+  }
+  // Built in code: the same rule, named by the struct and the key.
+  TrackerConfig c;
+  c.max_distance_m = -1.0;
+  try {
+    Tracker t(c);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "tracker: max_distance_m: must be > 0 (got -1)");
+  }
+  c = TrackerConfig{};
+  c.process_noise.jerk = std::numeric_limits<double>::infinity();
+  ASSERT_FALSE(problems(c).empty());
+  EXPECT_EQ(problems(c).front().key, "process_noise.jerk");
+  EXPECT_TRUE(problems(TrackerConfig{}).empty());
+}
+
 TEST(TrackerConfig, InvalidConfigThrowsAtConstruction) {
   TrackerConfig c;
   c.score_smoothing = 0.0;

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/config/config.hpp"
@@ -440,6 +441,50 @@ TEST(EdgeAgentConfig, BadValuesNameTheirKeys) {
       "unknown key 'agent.lidar_mount.yaww'"));
   EXPECT_TRUE(contains(load_error<Config>("agent:\n  id: a\ndds:\n  domain_id: 300\nsource:\n  path: a.csv\n"),
                        "dds.domain_id"));
+}
+
+/// The error of loading `yaml` as a file `name` in a fresh folder, and that file's absolute path.
+std::pair<std::string, std::string> file_error(const std::string& name, const std::string& yaml) {
+  const fs::path dir = fs::temp_directory_path() / ("cooptraj_app_config_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / name;
+  std::ofstream(file) << yaml;
+  std::string what = "no error";
+  try {
+    (void)config::load_file<cooptraj::edge::EdgeAgentConfig>(file);
+  } catch (const cooptraj::ConfigError& e) {
+    what = e.what();
+  }
+  fs::remove_all(dir);
+  return {what, file.string()};
+}
+
+constexpr const char* kSensorAgentYaml =
+    "agent: {id: cav1}\n"
+    "dds: {}\n"
+    "source: {kind: sensors}\n"
+    "lidar: {path: lidar.pcap}\n";
+
+TEST(EdgeAgentConfig, AnUnknownModeSpellingNamesTheFileTheKeyAndTheChoices) {
+  const auto [what, file] = file_error("agent.yaml", std::string(kSensorAgentYaml) + "gnss:\n  path: ins.csv\n  input: files\n");
+  EXPECT_EQ(what, file + ":7:10: gnss.input: 'files' is not one of: file, pcap, rosbag2, udp, tcp, serial, none "
+                         "(did you mean 'file'?)");
+  const auto [kind, kind_file] = file_error("agent.yaml", "agent: {id: a}\ndds: {}\nsource: {kind: sensor}\n");
+  EXPECT_TRUE(contains(kind, kind_file + ":3:16: source.kind: 'sensor' is not one of: scripted_csv, sensors")) << kind;
+  const auto [mode, mode_file] = file_error(
+      "agent.yaml", "agent: {id: a}\ndds: {}\nsource: {kind: sensors}\nlidar: {path: l.pcap, return_mode: first}\n");
+  EXPECT_EQ(mode, mode_file + ":4:36: lidar.return_mode: 'first' is not one of: strongest, last, dual");
+}
+
+TEST(EdgeAgentConfig, AnOutOfRangeValueNamesTheFileAndTheFullKey) {
+  // A per-key range, checked as the key is read.
+  const auto [range, file] = file_error("agent.yaml", std::string(kSensorAgentYaml) +
+                                                          "gnss: {path: a}\ndetection:\n  ground:\n    sector_count: 2\n");
+  EXPECT_EQ(range, file + ":8:19: detection.ground.sector_count: 2 is out of range [4, 7200]");
+  // A rule across keys, checked by the detector's own check (the one its constructor runs).
+  const auto [cross, cross_file] = file_error(
+      "agent.yaml", std::string(kSensorAgentYaml) + "gnss: {path: a}\ndetection:\n  cluster:\n    min_points: 50\n    max_points: 10\n");
+  EXPECT_EQ(cross, cross_file + ":9:17: detection.cluster.max_points: need 1 <= min_points <= max_points");
 }
 
 }  // namespace

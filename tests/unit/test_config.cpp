@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -689,6 +691,138 @@ TEST(ConfigAudit, DefaultTextsReadBackAsTheSameValue) {
   EXPECT_EQ(config::detail::string_text("0.0.0.0"), "\"0.0.0.0\"");
   EXPECT_EQ(config::detail::string_text("true"), "\"true\"");
   EXPECT_EQ(config::detail::string_text("a: b"), "\"a: b\"");
+}
+
+// ------------------------------------------------- a struct's own checks --
+
+struct RetryConfig {
+  int retries = 0;
+};
+void bind(config::Node& n, RetryConfig& c) { n.optional("retries", c.retries); }
+
+/// A struct with a cross-key rule, checked by one function for files and code alike.
+struct BandConfig {
+  double low_hz = 1.0;
+  double high_hz = 10.0;
+  cooptraj::DurationNs hold_ns = 0;
+  RetryConfig window;
+};
+
+config::Problems problems(const BandConfig& c) {
+  config::Problems out;
+  config::require_in(out, "low_hz", c.low_hz, config::greater_than(0.0));
+  config::require(out, c.high_hz > c.low_hz, "high_hz", "must be above low_hz");
+  config::require_duration_in(out, "hold", c.hold_ns, config::at_least<cooptraj::DurationNs>(0));
+  config::Problems window;
+  config::require(window, c.window.retries < 10, "retries", "must be below 10");
+  config::add_problems(out, "window", std::move(window));
+  return out;
+}
+
+void bind(config::Node& n, BandConfig& c) {
+  n.optional("low_hz", c.low_hz);
+  n.optional("high_hz", c.high_hz);
+  n.optional_duration("hold", c.hold_ns);
+  n.optional("window", c.window);
+  n.check(problems(c));
+}
+
+struct BandFile {
+  BandConfig band;
+};
+void bind(config::Node& n, BandFile& f) { n.optional("band", f.band); }
+
+std::string band_error(const std::string& yaml) {
+  try {
+    (void)config::load_string<BandFile>(yaml, "band.yaml");
+  } catch (const cooptraj::ConfigError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(ConfigCheck, ProblemsAreReportedAtTheKeyWithTheFullKey) {
+  EXPECT_EQ(band_error("band:\n  low_hz: 5\n  high_hz: 2\n"), "band.yaml:3:12: band.high_hz: must be above low_hz");
+  EXPECT_EQ(band_error("band:\n  low_hz: -1\n"), "band.yaml:2:11: band.low_hz: must be > 0 (got -1)");
+  EXPECT_EQ(band_error("band:\n  hold: -5ms\n"), "band.yaml:2:9: band.hold: must be >= 0s (got -5ms)");
+  // A key below the struct (window.retries); a key the file lacks is reported at its section.
+  EXPECT_EQ(band_error("band:\n  window:\n    retries: 12\n"), "band.yaml:3:14: band.window.retries: must be below 10");
+  EXPECT_EQ(band_error("band:\n  low_hz: 20\n"), "band.yaml:2:3: band.high_hz: must be above low_hz");
+  EXPECT_EQ(band_error("band:\n  low_hz: 2\n"), "no error");
+}
+
+TEST(ConfigCheck, ALoadedFileNamesItsResolvedPath) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("cooptraj_config_check_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path file = dir / "band.yaml";
+  std::ofstream(file) << "band:\n  low_hz: 0\n";
+  try {
+    (void)config::load_file<BandFile>(file);
+    ADD_FAILURE() << "no error";
+  } catch (const cooptraj::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), file.string() + ":2:11: band.low_hz: must be > 0 (got 0)");
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ConfigCheck, CodeGetsTheSameProblemsWithTheStructName) {
+  BandConfig c;
+  c.high_hz = 0.5;
+  try {
+    config::throw_if_problems("band", problems(c));
+    ADD_FAILURE() << "no error";
+  } catch (const cooptraj::ConfigError& e) {
+    EXPECT_STREQ(e.what(), "band: high_hz: must be above low_hz");
+  }
+  c = BandConfig{};
+  c.window.retries = 11;
+  ASSERT_EQ(problems(c).size(), 1U);
+  EXPECT_EQ(problems(c)[0].key, "window.retries");
+  EXPECT_NO_THROW(config::throw_if_problems("band", problems(BandConfig{})));
+}
+
+TEST(ConfigCheck, RangeRequirementsReadAsInequalities) {
+  config::Problems out;
+  config::require_in(out, "a", 2.0, config::Range{0.0, 1.0, false, true});
+  config::require_in(out, "b", 0, config::at_least(1));
+  config::require_in(out, "c", std::numeric_limits<double>::quiet_NaN(), config::at_least(0.0));
+  config::require_in(out, "d", 7U, config::at_most(5U));
+  config::require_duration_in(out, "e", 0, config::greater_than<cooptraj::DurationNs>(0));
+  ASSERT_EQ(out.size(), 5U);
+  EXPECT_EQ(out[0].message, "must be in [0, 1) (got 2)");
+  EXPECT_EQ(out[1].message, "must be >= 1 (got 0)");
+  EXPECT_EQ(out[2].message, "must be >= 0 (got nan)");
+  EXPECT_EQ(out[3].message, "must be <= 5 (got 7)");
+  EXPECT_EQ(out[4].message, "must be > 0s (got 0s)");
+}
+
+// ------------------------------------------------------- enum names tables --
+
+enum class Input : std::uint8_t { kPcap, kUdp, kRosbag2 };
+constexpr std::array<config::EnumName<Input>, 3> kInputNames{{
+    {"pcap", Input::kPcap},
+    {"udp", Input::kUdp},
+    {"rosbag2", Input::kRosbag2},
+}};
+
+struct InputFile {
+  Input input = Input::kPcap;
+};
+void bind(config::Node& n, InputFile& f) { n.optional("input", f.input, kInputNames); }
+
+TEST(ConfigEnumNames, OneTableSpellsAndReadsTheMode) {
+  EXPECT_EQ(config::enum_name(kInputNames, Input::kUdp), "udp");
+  EXPECT_EQ(config::enum_value(kInputNames, "rosbag2"), Input::kRosbag2);
+  EXPECT_EQ(config::enum_value(kInputNames, "usb"), std::nullopt);
+  EXPECT_EQ(config::enum_spellings(kInputNames), "pcap|udp|rosbag2");
+  EXPECT_EQ(config::load_string<InputFile>("input: udp\n", "in.yaml").input, Input::kUdp);
+  try {
+    (void)config::load_string<InputFile>("input: upd\n", "in.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const cooptraj::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "in.yaml:1:8: input: 'upd' is not one of: pcap, udp, rosbag2 (did you mean 'udp'?)");
+  }
 }
 
 }  // namespace

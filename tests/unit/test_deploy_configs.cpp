@@ -5,12 +5,14 @@
 // and key.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cooptraj/common/error.hpp"
@@ -85,6 +87,45 @@ TEST(DeployConfig, EdgeAgentYamlListsEveryKeyOfTheSensorAgentAtItsDefault) {
   auto chosen = kAgentChoices;
   chosen.emplace("source.kind", "sensors");
   EXPECT_EQ(problems<cooptraj::edge::EdgeAgentConfig>(root, file, chosen), std::vector<std::string>{});
+}
+
+/// The error of loading `yaml` as the server's file `fusion_server.yaml` in a fresh folder, and its absolute path.
+std::pair<std::string, std::string> server_file_error(const std::string& yaml) {
+  const fs::path dir = fs::temp_directory_path() / ("cooptraj_server_config_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "fusion_server.yaml";
+  std::ofstream(file) << yaml;
+  std::string what = "no error";
+  try {
+    (void)config::load_file<cooptraj::fusion::FusionServerConfig>(file);
+  } catch (const cooptraj::ConfigError& e) {
+    what = e.what();
+  }
+  fs::remove_all(dir);
+  return {what, file.string()};
+}
+
+TEST(ServerConfigErrors, AnUnknownModeSpellingNamesTheFileTheKeyAndTheChoices) {
+  const auto [what, file] = server_file_error("dds: {}\nrun:\n  clock: dta\n");
+  EXPECT_EQ(what, file + ":3:10: run.clock: 'dta' is not one of: live, data (did you mean 'data'?)");
+  const auto [frame, frame_file] = server_file_error("dds: {}\nmap_frame: {kind: enu}\n");
+  EXPECT_NE(frame.find(frame_file + ":2:19: map_frame.kind: 'enu' is not one of: utm, local_enu"), std::string::npos)
+      << frame;
+}
+
+TEST(ServerConfigErrors, AnOutOfRangeValueNamesTheFileAndTheFullKey) {
+  // A per-key range of the binding.
+  const auto [range, file] = server_file_error("dds: {}\nengine:\n  tracker:\n    max_distance_m: -1\n");
+  EXPECT_EQ(range, file + ":4:21: engine.tracker.max_distance_m: -1 is out of range (0, inf)");
+  // The libraries' own checks (the ones their constructors run), at the key in the file.
+  const auto [sync, sync_file] = server_file_error("dds: {}\nengine:\n  pipeline:\n    sync:\n      period: 0ms\n");
+  EXPECT_EQ(sync, sync_file + ":5:15: engine.pipeline.sync.period: must be > 0s (got 0s)");
+  const auto [coast, coast_file] = server_file_error("dds: {}\nengine:\n  tracker:\n    max_tentative_coast: -2s\n");
+  EXPECT_EQ(coast, coast_file + ":4:26: engine.tracker.max_tentative_coast: must be >= 0s (got -2s)");
+  const auto [box, box_file] = server_file_error(
+      "dds: {}\nengine:\n  pipeline:\n    projection: {min_box_size: 3, max_box_height: 2}\n");
+  EXPECT_EQ(box, box_file + ":4:32: engine.pipeline.projection.min_box_size: must not exceed max_box_length, "
+                            "max_box_width or max_box_height");
 }
 
 }  // namespace

@@ -402,6 +402,58 @@ void Node::fail(std::string_view key, std::string_view message) const {
   throw ConfigError(location(mark) + ": " + key_path(key) + ": " + std::string(message));
 }
 
+void Node::check(const Problems& problems) const {
+  if (problems.empty()) return;
+  const Problem& first = problems.front();
+  if (first.key.empty()) fail(first.message);
+  // Walk the dotted key down the mappings the source has; report at the deepest one found.
+  YAML::Mark mark = mark_;
+  YAML::Node at = yaml_;
+  std::string_view rest = first.key;
+  while (!rest.empty()) {
+    const std::size_t dot = rest.find('.');
+    const std::string_view step = rest.substr(0, dot);
+    const auto found = lookup(at, step);
+    if (!found) break;
+    at = found->first;
+    mark = value_mark(at, found->second);
+    rest = dot == std::string_view::npos ? std::string_view{} : rest.substr(dot + 1);
+  }
+  throw ConfigError(location(mark) + ": " + key_path(first.key) + ": " + first.message);
+}
+
+void throw_if_problems(std::string_view what, const Problems& problems) {
+  if (problems.empty()) return;
+  const Problem& first = problems.front();
+  throw ConfigError(std::string(what) + ": " + (first.key.empty() ? std::string() : first.key + ": ") + first.message);
+}
+
+void require_duration_in(Problems& out, std::string_view key, DurationNs value_ns, const Range<DurationNs>& range) {
+  const bool ok = (range.min_exclusive ? value_ns > range.min : value_ns >= range.min) &&
+                  (range.max_exclusive ? value_ns < range.max : value_ns <= range.max);
+  if (ok) return;
+  const bool no_min = range.min == std::numeric_limits<DurationNs>::lowest();
+  const bool no_max = range.max == std::numeric_limits<DurationNs>::max();
+  const auto text = [](DurationNs ns) { return ns < 0 ? "-" + detail::duration_text(-ns) : detail::duration_text(ns); };
+  std::string requirement;
+  if (no_max && !no_min) {
+    requirement = (range.min_exclusive ? "> " : ">= ") + text(range.min);
+  } else if (no_min && !no_max) {
+    requirement = (range.max_exclusive ? "< " : "<= ") + text(range.max);
+  } else {
+    requirement = std::string("in ") + (range.min_exclusive ? "(" : "[") + text(range.min) + ", " + text(range.max) +
+                  (range.max_exclusive ? ")" : "]");
+  }
+  require(out, false, key, "must be " + requirement + " (got " + text(value_ns) + ")");
+}
+
+void add_problems(Problems& out, std::string_view prefix, Problems inner) {
+  for (Problem& p : inner) {
+    p.key = p.key.empty() ? std::string(prefix) : std::string(prefix) + '.' + p.key;
+    out.push_back(std::move(p));
+  }
+}
+
 void Node::fail_missing(std::string_view key) const {
   throw ConfigError(location(anchor_) + ": missing required key '" + key_path(key) + "'");
 }

@@ -166,8 +166,7 @@ void bind_sensor_sections(config::Node& n, SensorConfig& c) {
   n.optional("gnss", c.gnss);
   if (n.has("fixed_pose")) n.optional("fixed_pose", c.fixed_pose);
   n.optional("can", c.can);
-  n.optional("detection", c.detection);
-  detection::validate(c.detection.detector);
+  n.optional("detection", c.detection);  // its detector keys are checked where they are bound
   n.optional("topics", c.topics);
   n.optional("qos", c.qos);
   n.optional("record", c.record);

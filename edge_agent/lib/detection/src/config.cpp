@@ -11,15 +11,14 @@
 namespace cooptraj::detection {
 namespace {
 
-void require(bool ok, const char* field, const char* what) {
-  if (!ok) throw ConfigError(std::string("detector config: ") + field + ": " + what);
-}
-
-void check_class(const ClassSize& c, const char* name) {
-  require(c.min_length_m >= 0 && c.max_length_m > c.min_length_m, name, "need 0 <= min_length_m < max_length_m");
-  require(c.max_width_m > 0, name, "max_width_m must be > 0");
-  require(c.min_height_m >= 0 && c.max_height_m > c.min_height_m, name, "need 0 <= min_height_m < max_height_m");
-  require(c.typical_length_m >= 0 && c.typical_width_m >= 0, name, "typical sizes must be >= 0");
+void check_class(config::Problems& out, const ClassSize& c, const std::string& key) {
+  config::require(out, c.min_length_m >= 0 && c.max_length_m > c.min_length_m, key + ".max_length_m",
+                  "need 0 <= min_length_m < max_length_m");
+  config::require(out, c.max_width_m > 0, key + ".max_width_m", "must be > 0");
+  config::require(out, c.min_height_m >= 0 && c.max_height_m > c.min_height_m, key + ".max_height_m",
+                  "need 0 <= min_height_m < max_height_m");
+  config::require(out, c.typical_length_m >= 0 && c.typical_width_m >= 0, key + ".typical_length_m",
+                  "typical sizes must be >= 0");
 }
 
 }  // namespace
@@ -48,14 +47,16 @@ DetectionCounters& DetectionCounters::operator+=(const DetectionCounters& o) {
   return *this;
 }
 
-void validate(const DetectorConfig& c) {
+config::Problems problems(const DetectorConfig& c) {
+  config::Problems out;
+  const auto require = [&out](bool ok, const char* key, const char* what) { config::require(out, ok, key, what); };
   const auto& r = c.roi;
-  require(r.min_range_m >= 0 && r.max_range_m > r.min_range_m && r.max_range_m <= 500, "roi",
+  require(r.min_range_m >= 0 && r.max_range_m > r.min_range_m && r.max_range_m <= 500, "roi.max_range_m",
           "need 0 <= min_range_m < max_range_m <= 500");
-  require(r.max_z_m > r.min_z_m, "roi", "need min_z_m < max_z_m");
+  require(r.max_z_m > r.min_z_m, "roi.max_z_m", "need min_z_m < max_z_m");
   require(!r.remove_self_vehicle ||
               (r.self_max_x_m > r.self_min_x_m && r.self_max_y_m > r.self_min_y_m && r.self_max_z_m > r.self_min_z_m),
-          "roi.self_*", "the self-vehicle box needs min < max on every axis");
+          "roi", "the self-vehicle box (self_*) needs min < max on every axis");
   const auto& g = c.ground;
   require(g.sensor_height_m > -100 && g.sensor_height_m < 100, "ground.sensor_height_m", "must be within +-100 m");
   require(g.sector_count >= 4 && g.sector_count <= 7200, "ground.sector_count", "must be in [4, 7200]");
@@ -71,15 +72,15 @@ void validate(const DetectorConfig& c) {
           "must be >= 0.02 m and give at most 4096 cells across the ROI (roi.max_range_m / cell_size_m <= 2048)");
   require(k.base_distance_m > 0 && k.distance_per_range >= 0 && k.max_distance_m >= k.base_distance_m &&
               k.max_distance_m <= 50 * k.cell_size_m,
-          "cluster", "need 0 < base_distance_m <= max_distance_m <= 50 cells, distance_per_range >= 0");
+          "cluster.max_distance_m", "need 0 < base_distance_m <= max_distance_m <= 50 cells, distance_per_range >= 0");
   require(k.radial_base_distance_m > 0 && k.radial_distance_per_range >= 0 &&
               k.radial_max_distance_m >= k.radial_base_distance_m && k.radial_max_distance_m <= 50 * k.cell_size_m,
-          "cluster", "need 0 < radial_base_distance_m <= radial_max_distance_m <= 50 cells, radial_distance_per_range >= 0");
+          "cluster.radial_max_distance_m", "need 0 < radial_base_distance_m <= radial_max_distance_m <= 50 cells, radial_distance_per_range >= 0");
   require(k.radial_height_tolerance_m >= 0, "cluster.radial_height_tolerance_m", "must be >= 0");
   require(k.pcl_tolerance_m > 0, "cluster.pcl_tolerance_m", "must be > 0");
   require(k.split_levels <= 4, "cluster.split_levels", "must be <= 4");
   require(k.split_scale > 0 && k.split_scale < 1, "cluster.split_scale", "must be in (0, 1)");
-  require(k.min_points >= 1 && k.max_points >= k.min_points, "cluster", "need 1 <= min_points <= max_points");
+  require(k.min_points >= 1 && k.max_points >= k.min_points, "cluster.max_points", "need 1 <= min_points <= max_points");
   const auto& b = c.box;
   require(b.leg_support_distance_m > 0, "box.leg_support_distance_m", "must be > 0");
   require(b.lshape_angle_step_rad >= 1e-4 && b.lshape_angle_step_rad <= 0.2, "box.lshape_angle_step_rad",
@@ -88,19 +89,25 @@ void validate(const DetectorConfig& c) {
   require(b.max_ground_gap_m >= 0, "box.max_ground_gap_m", "must be >= 0");
   require(b.max_footprint_m > 0, "box.max_footprint_m", "must be > 0");
   require(b.edge_tolerance_m > 0, "box.edge_tolerance_m", "must be > 0");
-  check_class(b.pedestrian, "box.pedestrian");
-  check_class(b.cyclist, "box.cyclist");
-  check_class(b.car, "box.car");
-  check_class(b.van, "box.van");
-  check_class(b.truck, "box.truck");
-  require(b.score_points_scale > 0 && b.score_half_range_m > 0, "box.score_*", "scales must be > 0");
+  check_class(out, b.pedestrian, "box.pedestrian");
+  check_class(out, b.cyclist, "box.cyclist");
+  check_class(out, b.car, "box.car");
+  check_class(out, b.van, "box.van");
+  check_class(out, b.truck, "box.truck");
+  require(b.score_points_scale > 0, "box.score_points_scale", "must be > 0");
+  require(b.score_half_range_m > 0, "box.score_half_range_m", "must be > 0");
   require(b.unknown_class_score_factor >= 0 && b.unknown_class_score_factor <= 1, "box.unknown_class_score_factor",
           "must be in [0, 1]");
-  require(b.sigma_base_m >= 0 && b.sigma_radial_per_range >= 0 && b.sigma_tangential_per_range >= 0 &&
-              b.sigma_z_m >= 0,
-          "box.sigma_*", "must be >= 0");
+  require(b.sigma_base_m >= 0, "box.sigma_base_m", "must be >= 0");
+  require(b.sigma_radial_per_range >= 0, "box.sigma_radial_per_range", "must be >= 0");
+  require(b.sigma_tangential_per_range >= 0, "box.sigma_tangential_per_range", "must be >= 0");
+  require(b.sigma_z_m >= 0, "box.sigma_z_m", "must be >= 0");
+  config::require_duration_in(out, "seam_gap", c.seam_gap_ns, config::at_least<DurationNs>(0));
   require(c.min_score >= 0 && c.min_score <= 1, "min_score", "must be in [0, 1]");
+  return out;
 }
+
+void validate(const DetectorConfig& c) { config::throw_if_problems("detector config", problems(c)); }
 
 // ------------------------------------------------------------------ YAML --
 
@@ -198,8 +205,8 @@ void bind(config::Node& n, DetectorConfig& c) {
   n.optional("max_overlap_of_smaller", c.max_overlap_of_smaller, config::Range{0.0, 1.0});
   n.optional_duration("seam_gap", c.seam_gap_ns);
   n.optional("seam_twin_speed_mps", c.seam_twin_speed_mps, config::at_least(0.0));
-  if (c.seam_gap_ns < 0) n.fail("seam_gap", "must not be negative");
   n.optional("min_score", c.min_score, config::Range{0.0F, 1.0F});
+  n.check(problems(c));
 }
 
 }  // namespace cooptraj::detection

@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/config/config.hpp"
 
 namespace cooptraj::pipeline {
 namespace {
@@ -26,13 +27,18 @@ DurationNs median_of(std::vector<DurationNs> values) {
 
 }  // namespace
 
+config::Problems problems(const ClockOffsetConfig& c) {
+  config::Problems out;
+  config::require_in(out, "window", c.window, config::at_least<std::size_t>(1));
+  config::require_in(out, "min_samples", c.min_samples, config::at_least<std::size_t>(1));
+  config::require_duration_in(out, "max_abs_offset", c.max_abs_offset_ns, config::greater_than<DurationNs>(0));
+  config::require_duration_in(out, "jump_threshold", c.jump_threshold_ns, config::greater_than<DurationNs>(0));
+  config::require_in(out, "jump_confirm_samples", c.jump_confirm_samples, config::at_least<std::size_t>(1));
+  return out;
+}
+
 ClockOffsetEstimator::ClockOffsetEstimator(const ClockOffsetConfig& config) : config_(config) {
-  if (config_.window == 0 || config_.min_samples == 0 || config_.jump_confirm_samples == 0) {
-    throw ConfigError("clock offset: window, min_samples and jump_confirm_samples must be >= 1");
-  }
-  if (config_.max_abs_offset_ns <= 0 || config_.jump_threshold_ns <= 0) {
-    throw ConfigError("clock offset: max_abs_offset and jump_threshold must be > 0");
-  }
+  config::throw_if_problems("clock offset", problems(config_));
   window_.reserve(config_.window);
 }
 

@@ -16,8 +16,7 @@ void bind(config::Node& n, ClockOffsetConfig& c) {
   n.optional_duration("max_abs_offset", c.max_abs_offset_ns);
   n.optional_duration("jump_threshold", c.jump_threshold_ns);
   n.optional("jump_confirm_samples", c.jump_confirm_samples, config::at_least<std::size_t>(1));
-  if (c.max_abs_offset_ns <= 0) n.fail("max_abs_offset", "must be > 0");
-  if (c.jump_threshold_ns <= 0) n.fail("jump_threshold", "must be > 0");
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, SyncConfig& c) {
@@ -28,10 +27,7 @@ void bind(config::Node& n, SyncConfig& c) {
   n.optional("max_buffered_frames_per_agent", c.max_buffered_frames_per_agent, config::at_least<std::size_t>(1));
   n.optional("max_agents", c.max_agents, config::at_least<std::size_t>(1));
   n.optional("clock", c.clock);
-  if (c.period_ns <= 0) n.fail("period", "must be > 0");
-  if (c.latency_budget_ns < 0) n.fail("latency_budget", "must be >= 0");
-  if (c.max_frame_age_ns <= 0) n.fail("max_frame_age", "must be > 0");
-  if (c.max_future_ns < 0) n.fail("max_future", "must be >= 0");
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, ProjectionConfig& c) {
@@ -43,10 +39,7 @@ void bind(config::Node& n, ProjectionConfig& c) {
   n.optional("map_center", c.map_center_m);
   n.optional("max_map_radius", c.max_map_radius_m, config::greater_than(0.0));
   n.optional("max_agent_speed", c.max_agent_speed_mps, config::greater_than(0.0));
-  if (c.max_box_length_m < c.min_box_size_m || c.max_box_width_m < c.min_box_size_m ||
-      c.max_box_height_m < c.min_box_size_m) {
-    n.fail("min_box_size", "must not exceed max_box_length, max_box_width or max_box_height");
-  }
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, FusionConfig& c) {
@@ -60,19 +53,21 @@ void bind(config::Node& n, FusionConfig& c) {
   n.optional("default_position_sigma", c.default_position_sigma_m, config::greater_than(0.0));
   n.optional("candidate_search", c.candidate_search,
              config::EnumNames<CandidateSearch>{{"grid", CandidateSearch::kGrid}, {"all_pairs", CandidateSearch::kAllPairs}});
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, MotionConfig& c) {
   n.optional("compensate", c.compensate);
   n.optional("track_gate", c.track_gate_m, config::greater_than(0.0));
   n.optional("max_track_speed", c.max_track_speed_mps, config::greater_than(0.0));
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, EgoCheckConfig& c) {
   n.optional("map_utm_offset", c.map_utm_offset_m);
   n.optional("max_pose_disagreement", c.max_pose_disagreement_m, config::greater_than(0.0));
   n.optional_duration("max_ego_gap", c.max_ego_gap_ns);
-  if (c.max_ego_gap_ns <= 0) n.fail("max_ego_gap", "must be > 0");
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, PipelineConfig& c) {

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/config/config.hpp"
 
 namespace cooptraj::pipeline {
 namespace {
@@ -77,13 +79,16 @@ tracking::Detection to_detection(const DetectedBox& b) {
 
 }  // namespace
 
-void validate(const FusionConfig& c) {
-  if (!(c.iou_threshold >= 0.0 && c.iou_threshold < 1.0)) throw ConfigError("fusion.iou_threshold must be in [0, 1)");
-  if (!(c.grid_cell_m > 0.0) || !std::isfinite(c.grid_cell_m)) throw ConfigError("fusion.grid_cell must be > 0");
-  if (!(c.default_position_sigma_m > 0.0) || !std::isfinite(c.default_position_sigma_m)) {
-    throw ConfigError("fusion.default_position_sigma must be > 0");
-  }
+config::Problems problems(const FusionConfig& c) {
+  config::Problems out;
+  const config::Range<double> positive{0.0, std::numeric_limits<double>::infinity(), true, true};  // finite, > 0
+  config::require_in(out, "iou_threshold", c.iou_threshold, config::Range{0.0, 1.0, false, true});
+  config::require_in(out, "grid_cell", c.grid_cell_m, positive);
+  config::require_in(out, "default_position_sigma", c.default_position_sigma_m, positive);
+  return out;
 }
+
+void validate(const FusionConfig& c) { config::throw_if_problems("fusion", problems(c)); }
 
 LateFusion::LateFusion(const FusionConfig& config) : config_(config) { validate(config_); }
 

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/config/config.hpp"
 
 namespace cooptraj::pipeline {
 namespace {
@@ -37,24 +38,37 @@ DurationNs saturating_sub(TimestampNs a, TimestampNs b) {
 
 }  // namespace
 
-void validate(const PipelineConfig& c) {
-  validate(c.sync);
-  validate(c.projection);
-  validate(c.fusion);
-  if (!(c.motion.track_gate_m > 0) || !std::isfinite(c.motion.track_gate_m)) {
-    throw ConfigError("motion.track_gate must be > 0");
-  }
-  if (!(c.motion.max_track_speed_mps > 0) || !std::isfinite(c.motion.max_track_speed_mps)) {
-    throw ConfigError("motion.max_track_speed must be > 0");
-  }
-  if (!(c.ego_check.max_pose_disagreement_m > 0)) throw ConfigError("ego_check.max_pose_disagreement must be > 0");
-  if (c.ego_check.max_ego_gap_ns <= 0) throw ConfigError("ego_check.max_ego_gap must be > 0");
-  if (c.ego_check.map_utm_offset_m) {
-    for (const double v : *c.ego_check.map_utm_offset_m) {
-      if (!std::isfinite(v)) throw ConfigError("ego_check.map_utm_offset must be finite");
-    }
-  }
+config::Problems problems(const MotionConfig& c) {
+  config::Problems out;
+  const config::Range<double> positive{0.0, std::numeric_limits<double>::infinity(), true, true};  // finite, > 0
+  config::require_in(out, "track_gate", c.track_gate_m, positive);
+  config::require_in(out, "max_track_speed", c.max_track_speed_mps, positive);
+  return out;
 }
+
+config::Problems problems(const EgoCheckConfig& c) {
+  config::Problems out;
+  if (c.map_utm_offset_m) {
+    config::require(out, std::all_of(c.map_utm_offset_m->begin(), c.map_utm_offset_m->end(),
+                                     [](double v) { return std::isfinite(v); }),
+                    "map_utm_offset", "must be finite");
+  }
+  config::require_in(out, "max_pose_disagreement", c.max_pose_disagreement_m, config::greater_than(0.0));
+  config::require_duration_in(out, "max_ego_gap", c.max_ego_gap_ns, config::greater_than<DurationNs>(0));
+  return out;
+}
+
+config::Problems problems(const PipelineConfig& c) {
+  config::Problems out;
+  config::add_problems(out, "sync", problems(c.sync));
+  config::add_problems(out, "projection", problems(c.projection));
+  config::add_problems(out, "motion", problems(c.motion));
+  config::add_problems(out, "fusion", problems(c.fusion));
+  config::add_problems(out, "ego_check", problems(c.ego_check));
+  return out;
+}
+
+void validate(const PipelineConfig& c) { config::throw_if_problems("pipeline", problems(c)); }
 
 FusionPipeline::FusionPipeline(const PipelineConfig& config)
     : config_((validate(config), config)), sync_(config_.sync), fusion_(config_.fusion) {}

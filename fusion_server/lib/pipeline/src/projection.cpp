@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/config/config.hpp"
 
 namespace cooptraj::pipeline {
 namespace {
@@ -61,17 +62,26 @@ void RejectionCounts::add(const RejectionCounts& other) {
   boxes_in_rejected_frames += other.boxes_in_rejected_frames;
 }
 
-void validate(const ProjectionConfig& c) {
-  const bool sizes_ok = c.min_box_size_m > 0 && c.max_box_length_m >= c.min_box_size_m &&
-                        c.max_box_width_m >= c.min_box_size_m && c.max_box_height_m >= c.min_box_size_m;
-  if (!sizes_ok) throw ConfigError("projection: box size limits must satisfy 0 < min_box_size <= max_box_*");
-  if (!(c.max_range_m > 0)) throw ConfigError("projection.max_range must be > 0");
-  if (!(c.max_map_radius_m > 0)) throw ConfigError("projection.max_map_radius must be > 0");
-  if (!(c.max_agent_speed_mps > 0)) throw ConfigError("projection.max_agent_speed must be > 0");
-  if (!std::isfinite(c.map_center_m[0]) || !std::isfinite(c.map_center_m[1])) {
-    throw ConfigError("projection.map_center must be finite");
-  }
+config::Problems problems(const ProjectionConfig& c) {
+  config::Problems out;
+  const auto positive = config::greater_than(0.0);
+  config::require_in(out, "min_box_size", c.min_box_size_m, positive);
+  config::require_in(out, "max_box_length", c.max_box_length_m, positive);
+  config::require_in(out, "max_box_width", c.max_box_width_m, positive);
+  config::require_in(out, "max_box_height", c.max_box_height_m, positive);
+  config::require(out,
+                  c.max_box_length_m >= c.min_box_size_m && c.max_box_width_m >= c.min_box_size_m &&
+                      c.max_box_height_m >= c.min_box_size_m,
+                  "min_box_size", "must not exceed max_box_length, max_box_width or max_box_height");
+  config::require_in(out, "max_range", c.max_range_m, positive);
+  config::require_in(out, "max_map_radius", c.max_map_radius_m, positive);
+  config::require_in(out, "max_agent_speed", c.max_agent_speed_mps, positive);
+  config::require(out, std::isfinite(c.map_center_m[0]) && std::isfinite(c.map_center_m[1]), "map_center",
+                  "must be finite");
+  return out;
 }
+
+void validate(const ProjectionConfig& c) { config::throw_if_problems("projection", problems(c)); }
 
 std::optional<BoxRejection> check_box(const DetectedBox& b, const ProjectionConfig& c) {
   if (!finite(b)) return BoxRejection::kNonFinite;

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/config/config.hpp"
 
 namespace cooptraj::pipeline {
 namespace {
@@ -55,16 +56,22 @@ SyncCounters SyncCounters::since(const SyncCounters& b) const {
   return d;
 }
 
-void validate(const SyncConfig& c) {
-  if (c.period_ns <= 0) throw ConfigError("sync.period must be > 0");
-  if (c.latency_budget_ns < 0) throw ConfigError("sync.latency_budget must be >= 0");
-  if (c.max_frame_age_ns <= 0) throw ConfigError("sync.max_frame_age must be > 0");
-  if (c.max_future_ns < 0) throw ConfigError("sync.max_future must be >= 0");
-  if (c.max_buffered_frames_per_agent == 0) throw ConfigError("sync.max_buffered_frames_per_agent must be >= 1");
-  if (c.max_agents == 0) throw ConfigError("sync.max_agents must be >= 1");
-  const ClockOffsetEstimator check(c.clock);  // throws for a bad clock section
-  (void)check;
+config::Problems problems(const SyncConfig& c) {
+  config::Problems out;
+  const auto positive = config::greater_than<DurationNs>(0);
+  const auto non_negative = config::at_least<DurationNs>(0);
+  config::require_duration_in(out, "period", c.period_ns, positive);
+  config::require_duration_in(out, "latency_budget", c.latency_budget_ns, non_negative);
+  config::require_duration_in(out, "max_frame_age", c.max_frame_age_ns, positive);
+  config::require_duration_in(out, "max_future", c.max_future_ns, non_negative);
+  config::require_in(out, "max_buffered_frames_per_agent", c.max_buffered_frames_per_agent,
+                     config::at_least<std::size_t>(1));
+  config::require_in(out, "max_agents", c.max_agents, config::at_least<std::size_t>(1));
+  config::add_problems(out, "clock", problems(c.clock));
+  return out;
 }
+
+void validate(const SyncConfig& c) { config::throw_if_problems("sync", problems(c)); }
 
 FrameSynchronizer::FrameSynchronizer(const SyncConfig& config) : config_(config) { validate(config_); }
 

@@ -9,6 +9,79 @@
 
 namespace cooptraj::postprocess {
 
+config::Problems problems(const FilterConfig& c) {
+  config::Problems out;
+  const auto positive = config::greater_than(0.0);
+  config::require_in(out, "false_alarm_rate", c.false_alarm_rate, config::Range{0.0, 1.0, true, true});
+  config::require_in(out, "position_sigma_m", c.position_sigma_m, positive);
+  config::require_in(out, "heading_sigma_deg", c.heading_sigma_deg, positive);
+  config::require_in(out, "speed_sigma_mps", c.speed_sigma_mps, positive);
+  config::require_in(out, "jerk_sigma_mps3", c.jerk_sigma_mps3, positive);
+  config::require_in(out, "yaw_accel_sigma_radps2", c.yaw_accel_sigma_radps2, positive);
+  config::require_in(out, "lateral_accel_sigma_mps2", c.lateral_accel_sigma_mps2, positive);
+  config::require_in(out, "min_track_samples", c.min_track_samples, config::at_least<std::size_t>(2));
+  config::require_in(out, "max_consecutive_rejections", c.max_consecutive_rejections, config::at_least<std::size_t>(1));
+  config::require_in(out, "init_window", c.init_window, config::at_least<std::size_t>(1));
+  config::require_in(out, "derivative_half_window", c.derivative_half_window, config::at_least<std::size_t>(1));
+  return out;
+}
+
+config::Problems problems(const ReentryConfig& c) {
+  config::Problems out;
+  const auto positive = config::greater_than(0.0);
+  const auto non_negative = config::at_least(0.0);
+  config::require_in(out, "horizon_s", c.horizon_s, non_negative);
+  config::require_in(out, "accel_sigma_mps2", c.accel_sigma_mps2, positive);
+  config::require_in(out, "max_accel_mps2", c.max_accel_mps2, non_negative);
+  config::require_in(out, "displacement_sigma_m", c.displacement_sigma_m, positive);
+  config::require_in(out, "displacement_sigma_per_s", c.displacement_sigma_per_s, non_negative);
+  config::require_in(out, "max_displacement_z", c.max_displacement_z, non_negative);
+  config::require_in(out, "max_lane_change", c.max_lane_change, config::at_least(0));
+  config::require_in(out, "lane_change_cost", c.lane_change_cost, non_negative);
+  config::require_in(out, "length_sigma_m", c.length_sigma_m, positive);
+  config::require_in(out, "max_cost", c.max_cost, non_negative);
+  config::require_in(out, "min_margin", c.min_margin, non_negative);
+  return out;
+}
+
+config::Problems problems(const LinkConfig& c) {
+  config::Problems out;
+  const auto positive = config::greater_than(0.0);
+  const auto non_negative = config::at_least(0.0);
+  config::require_in(out, "horizon_s", c.horizon_s, positive);
+  config::require_in(out, "eta", c.eta, positive);
+  config::require_in(out, "downtrack_norm_floor_m", c.downtrack_norm_floor_m, positive);
+  config::require_in(out, "min_speed_mps", c.min_speed_mps, positive);
+  config::require_in(out, "downtrack_sigma", c.downtrack_sigma, positive);
+  config::require_in(out, "speed_sigma", c.speed_sigma, positive);
+  config::require_in(out, "box_sigma", c.box_sigma, positive);
+  config::require_in(out, "k_downtrack", c.k_downtrack, non_negative);
+  config::require_in(out, "k_speed", c.k_speed, non_negative);
+  config::require_in(out, "k_box", c.k_box, non_negative);
+  const double sum = c.k_downtrack + c.k_speed + c.k_box;
+  config::require(out, std::abs(sum - 1.0) <= 1e-6, "",
+                  "k_downtrack + k_speed + k_box must be 1, got " + std::to_string(sum));
+  config::require_in(out, "score_threshold", c.score_threshold, config::Range{0.0, 1.0});
+  config::require_in(out, "end_window", c.end_window, config::at_least<std::size_t>(1));
+  config::add_problems(out, "reentry", problems(c.reentry));
+  return out;
+}
+
+config::Problems problems(const ReconstructionConfig& c) {
+  config::Problems out;
+  config::require_duration_in(out, "sample_period", c.sample_period_ns, config::greater_than<DurationNs>(0));
+  config::require_in(out, "max_gap_s", c.max_gap_s, config::at_least(0.0));
+  return out;
+}
+
+config::Problems problems(const PostprocessConfig& c) {
+  config::Problems out;
+  config::add_problems(out, "filter", problems(c.filter));
+  config::add_problems(out, "link", problems(c.link));
+  config::add_problems(out, "reconstruction", problems(c.reconstruction));
+  return out;
+}
+
 void bind(config::Node& n, FilterConfig& c) {
   n.optional("false_alarm_rate", c.false_alarm_rate, config::Range{0.0, 1.0, true, true});
   n.optional("noise_source", c.noise_source,
@@ -25,6 +98,7 @@ void bind(config::Node& n, FilterConfig& c) {
   n.optional("init_window", c.init_window, config::Range<std::size_t>{1, 1000});
   n.optional("derivative_half_window", c.derivative_half_window, config::Range<std::size_t>{1, 100});
   n.optional("birth_speed_samples", c.birth_speed_samples);
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, ReentryConfig& c) {
@@ -40,6 +114,7 @@ void bind(config::Node& n, ReentryConfig& c) {
   n.optional("length_sigma_m", c.length_sigma_m, config::greater_than(0.0));
   n.optional("max_cost", c.max_cost, config::at_least(0.0));
   n.optional("min_margin", c.min_margin, config::at_least(0.0));
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, LinkConfig& c) {
@@ -69,8 +144,7 @@ void bind(config::Node& n, LinkConfig& c) {
   n.optional("max_accel_mps2", c.max_accel_mps2, config::at_least(0.0));
   n.optional("end_window", c.end_window, config::Range<std::size_t>{1, 1000});
   n.optional("reentry", c.reentry);
-  const double sum = c.k_downtrack + c.k_speed + c.k_box;
-  if (std::abs(sum - 1.0) > 1e-6) n.fail("k_downtrack + k_speed + k_box must be 1, got " + std::to_string(sum));
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, ReconstructionConfig& c) {
@@ -78,8 +152,8 @@ void bind(config::Node& n, ReconstructionConfig& c) {
   n.optional("speed", c.speed,
              config::EnumNames<GapSpeed>{{"gap_mean", GapSpeed::kGapMean}, {"ends", GapSpeed::kEnds}});
   n.optional_duration("sample_period", c.sample_period_ns);
-  if (c.sample_period_ns <= 0) n.fail("sample_period", "must be positive");
   n.optional("max_gap_s", c.max_gap_s, config::at_least(0.0));
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, PostprocessConfig& c) {

@@ -26,10 +26,6 @@ constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 /// A piece end's speed comes from its displacement over at least this [s].
 constexpr double kMinSpeedSpanS = 0.3;
 
-void require(bool ok, const std::string& what) {
-  if (!ok) throw ConfigError("postprocess config: " + what);
-}
-
 bool finite(double v) { return std::isfinite(v); }
 
 /// Clears a non-finite optional cell; returns whether it did.
@@ -428,35 +424,7 @@ std::vector<output::OutputRow> fill_gap(const output::OutputRow& a, double a_spe
 
 }  // namespace
 
-void validate(const PostprocessConfig& c) {
-  const FilterConfig& f = c.filter;
-  require(f.false_alarm_rate > 0 && f.false_alarm_rate < 1, "filter.false_alarm_rate must be in (0, 1)");
-  require(f.position_sigma_m > 0 && f.heading_sigma_deg > 0 && f.speed_sigma_mps > 0,
-          "filter noise sigmas must be positive");
-  require(f.jerk_sigma_mps3 > 0 && f.yaw_accel_sigma_radps2 > 0 && f.lateral_accel_sigma_mps2 > 0,
-          "filter process noise sigmas must be positive");
-  require(f.min_track_samples >= 2, "filter.min_track_samples must be >= 2");
-  require(f.max_consecutive_rejections >= 1 && f.init_window >= 1 && f.derivative_half_window >= 1,
-          "filter windows must be >= 1");
-  const LinkConfig& l = c.link;
-  require(l.horizon_s > 0 && l.eta > 0 && l.downtrack_norm_floor_m > 0 && l.min_speed_mps > 0,
-          "link horizon, eta, floors must be positive");
-  require(l.downtrack_sigma > 0 && l.speed_sigma > 0 && l.box_sigma > 0, "link sigmas must be positive");
-  require(l.k_downtrack >= 0 && l.k_speed >= 0 && l.k_box >= 0 &&
-              std::abs(l.k_downtrack + l.k_speed + l.k_box - 1.0) <= 1e-6,
-          "link weights k must be non-negative and sum to 1");
-  require(l.score_threshold >= 0 && l.score_threshold <= 1, "link.score_threshold must be in [0, 1]");
-  require(l.end_window >= 1, "link.end_window must be >= 1");
-  const ReentryConfig& re = l.reentry;
-  require(re.accel_sigma_mps2 > 0 && re.displacement_sigma_m > 0 && re.length_sigma_m > 0,
-          "link.reentry sigmas must be positive");
-  require(re.horizon_s >= 0 && re.max_accel_mps2 >= 0 && re.displacement_sigma_per_s >= 0 &&
-              re.max_displacement_z >= 0 && re.max_lane_change >= 0 && re.lane_change_cost >= 0 && re.max_cost >= 0 &&
-              re.min_margin >= 0,
-          "link.reentry limits must be non-negative");
-  require(c.reconstruction.sample_period_ns > 0, "reconstruction.sample_period must be positive");
-  require(c.reconstruction.max_gap_s >= 0, "reconstruction.max_gap_s must be non-negative");
-}
+void validate(const PostprocessConfig& c) { config::throw_if_problems("postprocess config", problems(c)); }
 
 PostprocessResult postprocess(std::span<const output::OutputRow> rows,
                               std::span<const std::string> input_extra_columns, const PostprocessConfig& config,

@@ -5,11 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "cooptraj/common/angles.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/common/oriented_box.hpp"
+#include "cooptraj/config/config.hpp"
 
 namespace cooptraj::tracking {
 namespace {
@@ -41,33 +43,39 @@ OrientedBox3D box_of(const StateVector& x) {
 
 }  // namespace
 
-void validate(const TrackerConfig& c) {
-  auto positive = [](double v, const char* name) {
-    if (!(v > 0.0) || !std::isfinite(v)) throw ConfigError(std::string("tracker: ") + name + " must be > 0");
-  };
-  positive(c.position_std_m, "position_std_m");
-  positive(c.vertical_std_m, "vertical_std_m");
-  positive(c.yaw_std_rad, "yaw_std_rad");
-  positive(c.dimension_std_m, "dimension_std_m");
-  positive(c.initial_velocity_std_mps, "initial_velocity_std_mps");
-  positive(c.initial_acceleration_std_mps2, "initial_acceleration_std_mps2");
-  positive(c.initial_yaw_rate_std_rps, "initial_yaw_rate_std_rps");
-  positive(c.max_distance_m, "max_distance_m");
-  positive(c.max_mahalanobis_sq, "max_mahalanobis_sq");
-  positive(c.max_dimension_m, "max_dimension_m");
-  positive(c.max_abs_coordinate_m, "max_abs_coordinate_m");
+config::Problems problems(const TrackerConfig& c) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const config::Range<double> positive{0.0, kInf, true, true};       // finite and > 0
+  const config::Range<double> non_negative{0.0, kInf, false, true};  // finite and >= 0
+  config::Problems out;
   const ProcessNoise& n = c.process_noise;
-  for (const double v : {n.acceleration, n.jerk, n.vertical_acceleration, n.yaw, n.yaw_acceleration, n.dimension}) {
-    if (!(v >= 0.0) || !std::isfinite(v)) throw ConfigError("tracker: process noise densities must be >= 0");
-  }
-  if (!(c.min_iou >= 0.0 && c.min_iou < 1.0)) throw ConfigError("tracker: min_iou must be in [0, 1)");
-  if (!(c.score_smoothing > 0.0 && c.score_smoothing <= 1.0)) {
-    throw ConfigError("tracker: score_smoothing must be in (0, 1]");
-  }
-  if (c.min_hits_to_confirm < 1) throw ConfigError("tracker: min_hits_to_confirm must be >= 1");
-  if (c.max_coast_ns < 0 || c.max_tentative_coast_ns < 0) throw ConfigError("tracker: coast times must be >= 0");
-  if (!(c.heading_flip_min_speed_mps >= 0.0)) throw ConfigError("tracker: heading_flip_min_speed_mps must be >= 0");
+  config::require_in(out, "process_noise.acceleration", n.acceleration, non_negative);
+  config::require_in(out, "process_noise.jerk", n.jerk, non_negative);
+  config::require_in(out, "process_noise.vertical_acceleration", n.vertical_acceleration, non_negative);
+  config::require_in(out, "process_noise.yaw", n.yaw, non_negative);
+  config::require_in(out, "process_noise.yaw_acceleration", n.yaw_acceleration, non_negative);
+  config::require_in(out, "process_noise.dimension", n.dimension, non_negative);
+  config::require_in(out, "position_std_m", c.position_std_m, positive);
+  config::require_in(out, "vertical_std_m", c.vertical_std_m, positive);
+  config::require_in(out, "yaw_std_rad", c.yaw_std_rad, positive);
+  config::require_in(out, "dimension_std_m", c.dimension_std_m, positive);
+  config::require_in(out, "initial_velocity_std_mps", c.initial_velocity_std_mps, positive);
+  config::require_in(out, "initial_acceleration_std_mps2", c.initial_acceleration_std_mps2, positive);
+  config::require_in(out, "initial_yaw_rate_std_rps", c.initial_yaw_rate_std_rps, positive);
+  config::require_in(out, "max_distance_m", c.max_distance_m, positive);
+  config::require_in(out, "max_mahalanobis_sq", c.max_mahalanobis_sq, positive);
+  config::require_in(out, "min_iou", c.min_iou, config::Range{0.0, 1.0, false, true});
+  config::require_in(out, "max_dimension_m", c.max_dimension_m, positive);
+  config::require_in(out, "max_abs_coordinate_m", c.max_abs_coordinate_m, positive);
+  config::require_in(out, "min_hits_to_confirm", c.min_hits_to_confirm, config::at_least<std::uint32_t>(1));
+  config::require_duration_in(out, "max_coast", c.max_coast_ns, config::at_least<DurationNs>(0));
+  config::require_duration_in(out, "max_tentative_coast", c.max_tentative_coast_ns, config::at_least<DurationNs>(0));
+  config::require_in(out, "heading_flip_min_speed_mps", c.heading_flip_min_speed_mps, config::at_least(0.0));
+  config::require_in(out, "score_smoothing", c.score_smoothing, config::Range{0.0, 1.0, true, false});
+  return out;
 }
+
+void validate(const TrackerConfig& c) { config::throw_if_problems("tracker", problems(c)); }
 
 Tracker::Tracker(const TrackerConfig& config) : config_(config) { validate(config_); }
 

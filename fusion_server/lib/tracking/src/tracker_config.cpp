@@ -76,8 +76,7 @@ void bind(config::Node& n, TrackerConfig& c) {
   n.optional("resolve_heading_with_velocity", c.resolve_heading_with_velocity);
   n.optional("heading_flip_min_speed_mps", c.heading_flip_min_speed_mps, config::at_least(0.0));
   n.optional("score_smoothing", c.score_smoothing, config::Range{0.0, 1.0, true, false});
-  if (c.max_coast_ns < 0) n.fail("max_coast", "must be >= 0");
-  if (c.max_tentative_coast_ns < 0) n.fail("max_tentative_coast", "must be >= 0");
+  n.check(problems(c));
 }
 
 }  // namespace cooptraj::tracking

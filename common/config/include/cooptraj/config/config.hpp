@@ -49,6 +49,19 @@
 /// (an unknown key is already a load error). Keys inside sequence elements and
 /// string-map values are not recorded (their defaults are the container's).
 ///
+/// A struct's own checks. A rule a `Range` cannot say (a < b across keys, a
+/// value a library must reject when built in code too) lives in one function per
+/// struct, `config::Problems problems(const X&)`, keyed by the struct's YAML keys
+/// (problems.hpp). The binding ends with `n.check(problems(x))`: the first
+/// problem is an error at that key's value, with the full dotted key
+///     /abs/fusion_server.yaml:5:15: engine.pipeline.sync.period: must be > 0s (got 0s)
+/// and the library's constructor throws the same problem with the struct's name,
+/// `config::throw_if_problems("sync", problems(x))`: "sync: period: must be > 0s (got 0s)".
+///
+/// Modes are enums bound with a names table kept next to the enum
+/// (`std::array<EnumName<E>, N>`); `enum_name` / `enum_value` read the same table
+/// (log lines, command-line options: cooptraj/app/enum_option.hpp).
+///
 /// Quoted scalars ("3") are strings: they are rejected for bool and numbers.
 /// A key with no value (`key:` or `~`) is an error for scalars; it reads as
 /// empty for a struct, a sequence or a map, and as "unset" for std::optional.
@@ -74,6 +87,7 @@
 #include <vector>
 
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/config/problems.hpp"
 #include "cooptraj/common/time.hpp"
 
 namespace cooptraj::config {
@@ -114,10 +128,15 @@ constexpr Range<T> at_most(T max) {
     return {std::numeric_limits<T>::lowest(), max};
   }
 }
-/// (min, +inf): e.g. `greater_than(0.0)` for a strictly positive size.
-template <std::floating_point T>
+/// (min, +inf): e.g. `greater_than(0.0)` for a strictly positive size (for
+/// integers, e.g. a duration [ns], up to the type's maximum).
+template <typename T>
 constexpr Range<T> greater_than(T min) {
-  return {min, std::numeric_limits<T>::infinity(), true, false};
+  if constexpr (std::numeric_limits<T>::has_infinity) {
+    return {min, std::numeric_limits<T>::infinity(), true, false};
+  } else {
+    return {min, std::numeric_limits<T>::max(), true, false};
+  }
 }
 
 /// One spelling of an enum value in YAML.
@@ -200,6 +219,23 @@ template <typename R>
   }
   return out;
 }
+
+// ------------------------------------------------------ a struct's checks --
+
+// Problem, Problems, throw_if_problems, add_problems, require: problems.hpp.
+
+namespace detail {
+/// "> 0", ">= 0", "<= 5", "in [0, 1)": what `range` asks of a value.
+template <typename R>
+std::string range_requirement(const Range<R>& r);
+}  // namespace detail
+
+/// Adds "must be > 0 (got -1)" (or >=, <=, "in [a, b)") at `key` unless `value`
+/// lies in `range`; NaN lies in no range. `range` is the one the binding uses.
+template <typename T, typename R>
+void require_in(Problems& out, std::string_view key, T value, const Range<R>& range);
+/// As `require_in` for a duration [ns], with durations in the message ("must be > 0s (got -5ms)").
+void require_duration_in(Problems& out, std::string_view key, DurationNs value_ns, const Range<DurationNs>& range);
 
 /// One key a binding asked for while a source was audited (see `audit_yaml`).
 struct KeyUse {
@@ -511,6 +547,10 @@ class Node {
   [[noreturn]] void fail(std::string_view message) const;
   /// Same, at member `key` of this mapping (or at the mapping when it is absent).
   [[noreturn]] void fail(std::string_view key, std::string_view message) const;
+  /// Throws ConfigError "<file:line:col>: <path>.<key>: <message>" for the first of `problems`
+  /// (keys relative to this mapping, see `Problem`), at the key's value when the source has it,
+  /// else at the nearest enclosing mapping it has; nothing when there is none.
+  void check(const Problems& problems) const;
 
   /// Throws ConfigError naming the first key of this mapping that no
   /// `required` / `optional` / `has` call named.
@@ -841,6 +881,42 @@ void Node::read_chrono(D& value) const {
            detail::number_text(static_cast<double>(D::period::num) / D::period::den) + " s units");
     }
     value = converted;
+  }
+}
+
+namespace detail {
+template <typename R>
+std::string range_requirement(const Range<R>& r) {
+  bool no_min = false;
+  bool no_max = false;
+  if constexpr (std::numeric_limits<R>::has_infinity) {
+    no_min = std::isinf(r.min) && r.min < 0;
+    no_max = std::isinf(r.max) && r.max > 0;
+  } else {
+    no_min = r.min == std::numeric_limits<R>::lowest();
+    no_max = r.max == std::numeric_limits<R>::max();
+  }
+  if (no_max && !no_min) return std::string(r.min_exclusive ? "> " : ">= ") + number_text(r.min);
+  if (no_min && !no_max) return std::string(r.max_exclusive ? "< " : "<= ") + number_text(r.max);
+  return "in " + range_text(r);
+}
+}  // namespace detail
+
+template <typename T, typename R>
+void require_in(Problems& out, std::string_view key, T value, const Range<R>& range) {
+  bool ok = false;
+  if constexpr (std::is_floating_point_v<T> || std::is_floating_point_v<R>) {
+    const auto v = static_cast<double>(value);
+    const auto lo = static_cast<double>(range.min);
+    const auto hi = static_cast<double>(range.max);
+    ok = (range.min_exclusive ? v > lo : v >= lo) && (range.max_exclusive ? v < hi : v <= hi);
+  } else {
+    ok = (range.min_exclusive ? std::cmp_greater(value, range.min) : std::cmp_greater_equal(value, range.min)) &&
+         (range.max_exclusive ? std::cmp_less(value, range.max) : std::cmp_less_equal(value, range.max));
+  }
+  if (!ok) {
+    require(out, false, key,
+            "must be " + detail::range_requirement(range) + " (got " + detail::number_text(value) + ")");
   }
 }
 

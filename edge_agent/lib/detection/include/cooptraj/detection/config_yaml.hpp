@@ -11,6 +11,11 @@
 
 namespace cooptraj::detection {
 
+/// The unusable values of `config` by YAML key ("ground.sector_count"; see
+/// config::Problem): the binding reports the first at its place in the file,
+/// `validate` throws it for a config built in code.
+[[nodiscard]] config::Problems problems(const DetectorConfig& config);
+
 /// Binds RoiConfig.
 void bind(config::Node& n, RoiConfig& c);
 /// Binds GroundConfig.

@@ -196,7 +196,8 @@ struct DetectorConfig {
   float min_score = 0.0F;    ///< boxes below this score are dropped [0..1]
 };
 
-/// Throws cooptraj::ConfigError naming the first field out of its valid range.
+/// Throws cooptraj::ConfigError "detector config: <key>: <problem>" for the first
+/// of `problems(config)` (config_yaml.hpp; the Detector constructor calls it).
 void validate(const DetectorConfig& config);
 
 }  // namespace cooptraj::detection

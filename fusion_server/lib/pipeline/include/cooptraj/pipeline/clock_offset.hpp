@@ -14,6 +14,7 @@
 #include <optional>
 #include <vector>
 
+#include "cooptraj/config/problems.hpp"
 #include "cooptraj/common/time.hpp"
 
 namespace cooptraj::config {
@@ -34,6 +35,9 @@ struct ClockOffsetConfig {
 /// Reads a `ClockOffsetConfig` (keys: window, min_samples, max_abs_offset,
 /// jump_threshold, jump_confirm_samples; durations with a unit, "150ms").
 void bind(config::Node& node, ClockOffsetConfig& config);
+/// The unusable values of `config` by YAML key (see config::Problem); the binding
+/// reports them at the file's key, the estimator's constructor throws the first.
+[[nodiscard]] config::Problems problems(const ClockOffsetConfig& config);
 
 /// How one sample compares with the current estimate.
 enum class OffsetVerdict : std::uint8_t {

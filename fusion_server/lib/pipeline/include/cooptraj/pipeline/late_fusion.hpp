@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "cooptraj/config/problems.hpp"
 #include "cooptraj/common/oriented_box.hpp"
 #include "cooptraj/common/time.hpp"
 #include "cooptraj/pipeline/projection.hpp"
@@ -79,7 +80,9 @@ struct FusionConfig {
 /// grid_cell, default_position_sigma, candidate_search: grid|all_pairs).
 void bind(config::Node& node, FusionConfig& config);
 
-/// Throws cooptraj::ConfigError naming the first invalid field.
+/// The unusable values of `config` by YAML key (see config::Problem).
+[[nodiscard]] config::Problems problems(const FusionConfig& config);
+/// Throws cooptraj::ConfigError "fusion: <key>: <problem>" for the first of `problems(config)`.
 void validate(const FusionConfig& config);
 
 /// What one fusion call did.

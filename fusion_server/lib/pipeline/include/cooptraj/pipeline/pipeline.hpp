@@ -41,6 +41,7 @@
 #include <string>
 #include <vector>
 
+#include "cooptraj/config/problems.hpp"
 #include "cooptraj/common/messages.hpp"
 #include "cooptraj/common/status.hpp"
 #include "cooptraj/common/time.hpp"
@@ -97,7 +98,12 @@ void bind(config::Node& node, MotionConfig& config);
 void bind(config::Node& node, EgoCheckConfig& config);
 /// Reads a `PipelineConfig` (keys: sync, projection, motion, fusion, ego_check, reference_agent).
 void bind(config::Node& node, PipelineConfig& config);
-/// Throws cooptraj::ConfigError naming the first invalid field of any section.
+/// The unusable values of each struct by YAML key (see config::Problem); a
+/// PipelineConfig's are its sections' with the section's key in front ("sync.period").
+[[nodiscard]] config::Problems problems(const MotionConfig& config);
+[[nodiscard]] config::Problems problems(const EgoCheckConfig& config);
+[[nodiscard]] config::Problems problems(const PipelineConfig& config);
+/// Throws cooptraj::ConfigError "pipeline: <key>: <problem>" for the first of `problems(config)`.
 void validate(const PipelineConfig& config);
 
 /// Per-agent state, for status.

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "cooptraj/config/problems.hpp"
 #include "cooptraj/common/geometry.hpp"
 #include "cooptraj/common/messages.hpp"
 #include "cooptraj/common/status.hpp"
@@ -56,7 +57,9 @@ struct ProjectionConfig {
 /// max_agent_speed; lengths in m, speed in m/s).
 void bind(config::Node& node, ProjectionConfig& config);
 
-/// Throws cooptraj::ConfigError naming the first invalid field.
+/// The unusable values of `config` by YAML key (see config::Problem).
+[[nodiscard]] config::Problems problems(const ProjectionConfig& config);
+/// Throws cooptraj::ConfigError "projection: <key>: <problem>" for the first of `problems(config)`.
 void validate(const ProjectionConfig& config);
 
 /// Why a single box was rejected (stable values, counter indices).

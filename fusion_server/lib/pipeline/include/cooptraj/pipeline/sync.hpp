@@ -47,6 +47,7 @@
 #include <string>
 #include <vector>
 
+#include "cooptraj/config/problems.hpp"
 #include "cooptraj/common/messages.hpp"
 #include "cooptraj/common/status.hpp"
 #include "cooptraj/common/time.hpp"
@@ -69,7 +70,9 @@ struct SyncConfig {
 /// max_future, max_buffered_frames_per_agent, max_agents, clock).
 void bind(config::Node& node, SyncConfig& config);
 
-/// Throws cooptraj::ConfigError naming the first invalid field.
+/// The unusable values of `config` by YAML key ("period", "clock.window"; see config::Problem).
+[[nodiscard]] config::Problems problems(const SyncConfig& config);
+/// Throws cooptraj::ConfigError "sync: <key>: <problem>" for the first of `problems(config)`.
 void validate(const SyncConfig& config);
 
 /// Why a frame of a known agent was rejected at arrival (see the file comment).

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cooptraj/common/time.hpp"
+#include "cooptraj/config/problems.hpp"
 
 namespace cooptraj::config {
 class Node;
@@ -127,6 +128,15 @@ struct PostprocessConfig {
   LinkConfig link;
   ReconstructionConfig reconstruction;
 };
+
+/// The values outside their domain, by YAML key (false-alarm rate outside (0, 1),
+/// weights not summing to 1, non-positive sigmas, horizons or periods, ...; see
+/// config::Problem): the bindings report them at the file's key, `validate` throws the first.
+[[nodiscard]] config::Problems problems(const FilterConfig& c);
+[[nodiscard]] config::Problems problems(const ReentryConfig& c);
+[[nodiscard]] config::Problems problems(const LinkConfig& c);
+[[nodiscard]] config::Problems problems(const ReconstructionConfig& c);
+[[nodiscard]] config::Problems problems(const PostprocessConfig& c);
 
 /// YAML bindings (see cooptraj/config/config.hpp).
 void bind(config::Node& n, FilterConfig& c);

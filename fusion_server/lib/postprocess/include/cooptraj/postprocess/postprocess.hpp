@@ -27,9 +27,8 @@ inline constexpr const char* kOutlierReplacedColumn = "outlier_replaced";
 inline constexpr const char* kReconstructedColumn = "reconstructed";
 inline constexpr const char* kMergedFromColumn = "merged_from";
 
-/// Throws cooptraj::ConfigError when a parameter is outside its domain
-/// (false-alarm rate outside (0, 1), weights not summing to 1, non-positive
-/// sigmas, horizons or periods, ...).
+/// Throws cooptraj::ConfigError "postprocess config: <key>: <problem>" for the
+/// first of `problems(config)` (config.hpp).
 void validate(const PostprocessConfig& config);
 
 /// One decided link, for the report: a fuzzy (paper) link carries the Thetas,

@@ -26,6 +26,7 @@
 #include "cooptraj/common/status.hpp"
 #include "cooptraj/common/time.hpp"
 #include "cooptraj/common/assignment.hpp"
+#include "cooptraj/config/problems.hpp"
 #include "cooptraj/tracking/motion_model.hpp"
 #include "cooptraj/tracking/types.hpp"
 
@@ -163,8 +164,11 @@ void bind(config::Node& node, TrackerConfig& config);
 /// Reads `ProcessNoise` from YAML.
 void bind(config::Node& node, ProcessNoise& noise);
 
-/// Throws ConfigError when a combination of values is unusable (e.g. a
-/// non-positive noise); `bind` calls it, direct users of the struct may too.
+/// The unusable values of `config` (e.g. a non-positive noise), keyed by their
+/// YAML keys; `bind` reports the first at its place in the file.
+[[nodiscard]] config::Problems problems(const TrackerConfig& config);
+/// Throws ConfigError "tracker: <key>: <problem>" for the first of `problems(config)`
+/// (the Tracker constructor calls it, for configs built in code).
 void validate(const TrackerConfig& config);
 
 /// Counters over the tracker's life.
