@@ -16,10 +16,12 @@
 #include <string>
 #include <vector>
 
+#include "cooptraj/app/enum_option.hpp"
 #include "cooptraj/can/candump.hpp"
 #include "cooptraj/can/dbc.hpp"
 #include "cooptraj/can/decoder.hpp"
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/config/message_binds.hpp"
 #include "cooptraj/log/logging.hpp"
 
 namespace cooptraj::edge {
@@ -29,7 +31,7 @@ struct DecodeCanOptions {
   std::string input;
   std::string dbc;
   std::string out;
-  std::string stamp = "sensor_else_receive";
+  StampSource stamp = StampSource::kSensorElseReceive;
   std::vector<std::string> interfaces;
 };
 
@@ -54,10 +56,7 @@ std::ifstream open_input(const std::filesystem::path& path, const char* what) {
 }
 
 int run_decode_can(const DecodeCanOptions& o) {
-  can::StampSource stamp_source = can::StampSource::kSensorElseReceive;
-  if (!can::parse_stamp_source(o.stamp, stamp_source)) {
-    throw ConfigError("--stamp: expected receive, sensor or sensor_else_receive, got '" + o.stamp + "'");
-  }
+  const can::StampSource stamp_source = o.stamp;
   std::ifstream dbc_file = open_input(o.dbc, "DBC file");
   const can::DbcDatabase db = can::parse_dbc(dbc_file, o.dbc);
   if (db.messages.empty()) throw IoError(o.dbc + ": the DBC defines no messages (BO_)");
@@ -176,7 +175,9 @@ app::SubcommandAction add_decode_can_command(CLI::App& parent) {
   cmd->add_option("--input", o->input, "candump -l log")->required();
   cmd->add_option("--dbc", o->dbc, "DBC database")->required();
   cmd->add_option("--out", o->out, "CSV to write: time,interface,can_id,message,signal,value,unit")->required();
-  cmd->add_option("--stamp", o->stamp, "time column: receive | sensor | sensor_else_receive (default)");
+  // The spellings of the agent config's can.stamp.
+  app::add_enum_option(*cmd, "--stamp", o->stamp, kStampSourceNames,
+                       "time column: receive | sensor | sensor_else_receive (default)");
   cmd->add_option("--interface", o->interfaces, "decode only this interface (repeatable); default all");
   return [o]() -> int { return run_decode_can(*o); };
 }

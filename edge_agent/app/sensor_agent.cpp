@@ -98,7 +98,7 @@ class SensorAgent {
   std::unique_ptr<can::DbcDatabase> dbc_;
   std::unique_ptr<can::VehicleStateMapper> mapper_;
   std::unique_ptr<can_io::CanBus> can_bus_;
-  can::StampSource can_stamp_ = can::StampSource::kSensorElseReceive;
+  can::StampSource can_stamp_ = can::StampSource::kSensorElseReceive;  ///< sc_.can.stamp
   bool can_live_;
   AgentOutput* output_ = nullptr;      ///< set by run()
   std::unique_ptr<Recording> recording_;  ///< record: the raw sensor streams (not offline)
@@ -148,7 +148,7 @@ SensorAgent::SensorAgent(const EdgeAgentConfig& config, bool offline, const Cloc
     const auto mapping = config::load_file<can::VehicleStateConfig>(
         existing(sc_.can.mapping, "can.mapping"), sc_.can.mapping_section);
     mapper_ = std::make_unique<can::VehicleStateMapper>(mapping, *dbc_);
-    (void)can::parse_stamp_source(sc_.can.stamp, can_stamp_);
+    can_stamp_ = sc_.can.stamp;
     if (sc_.can.input == CanSection::Input::kRosbag2) {
       can_bus_ = std::make_unique<sensor_bag::BagCanBus>(existing_bag(config::resolve_path(data_dir_, sc_.can.path), "can.path"),
                                                          sc_.can.topic);

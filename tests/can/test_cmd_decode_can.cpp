@@ -125,7 +125,7 @@ TEST_F(DecodeCanCommand, UnreadableInputsFailWithOneClearLine) {
       "/nonexistent/o.csv: cannot write CSV");
   EXPECT_THROW(
       run({"decode-can", "--input", path("drive.candump"), "--dbc", path("car.dbc"), "--out", out, "--stamp", "x"}),
-      ConfigError);
+      CLI::ValidationError);
   EXPECT_THROW(run({"decode-can", "--input", path("drive.candump"), "--out", out}), CLI::RequiredError);
 }
 

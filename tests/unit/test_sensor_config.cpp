@@ -45,6 +45,7 @@ TEST(SensorConfig, MinimalFileTakesTheDefaults) {
   EXPECT_EQ(c.gnss.wait_for_pose_ns, 300 * kNsPerMs);
   EXPECT_FALSE(c.fixed_pose.enabled);
   EXPECT_EQ(c.can.input, CanSection::Input::kNone);
+  EXPECT_EQ(c.can.stamp, StampSource::kSensorElseReceive);
   EXPECT_EQ(c.topics.detections, "cooptraj/detections");
   EXPECT_EQ(c.qos.vehicle_state, "reliable");
   EXPECT_EQ(c.clock_offset_ns, 0);
@@ -57,7 +58,7 @@ TEST(SensorConfig, ReadsEverySection) {
       "        return_mode: dual, scan_phase_deg: 180, deskew: true, queue_rotations: 4}\n"
       "gnss: {input: udp, format: novatel, port: 3002, max_extrapolation: 50ms, wait_for_pose: 1s,\n"
       "       buffer_samples: 100}\n"
-      "can: {input: socketcan, interface: vcan0, dbc: a.dbc, mapping: m.yaml, publish_period: 100ms}\n"
+      "can: {input: socketcan, interface: vcan0, dbc: a.dbc, mapping: m.yaml, publish_period: 100ms, stamp: receive}\n"
       "detection: {ground: {sensor_height_m: 5.0}, min_score: 0.3}\n"
       "topics: {detections: x/detections}\n"
       "qos: {ego_state: sensor_stream}\n");
@@ -76,6 +77,7 @@ TEST(SensorConfig, ReadsEverySection) {
   EXPECT_EQ(c.gnss.wait_for_pose_ns, kNsPerSecond);
   EXPECT_EQ(c.gnss.buffer_samples, 100U);
   EXPECT_EQ(c.can.input, CanSection::Input::kSocketCan);
+  EXPECT_EQ(c.can.stamp, StampSource::kReceive);
   EXPECT_EQ(c.can.interface, "vcan0");
   EXPECT_EQ(c.can.publish_period_ns, 100 * kNsPerMs);
   EXPECT_DOUBLE_EQ(c.detection.detector.ground.sensor_height_m, 5.0);

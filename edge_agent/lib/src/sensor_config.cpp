@@ -3,6 +3,7 @@
 #include <map>
 #include <string>
 
+#include "cooptraj/config/message_binds.hpp"
 #include "cooptraj/detection/config_yaml.hpp"
 
 namespace cooptraj::edge {
@@ -119,7 +120,7 @@ void bind(config::Node& n, CanSection& s) {
     n.optional("mapping", s.mapping);
   }
   n.optional("mapping_section", s.mapping_section);
-  n.optional("stamp", s.stamp, {"receive", "sensor", "sensor_else_receive"});
+  n.optional("stamp", s.stamp, kStampSourceNames);
   n.optional_duration("publish_period", s.publish_period_ns);
   if (s.publish_period_ns < 0) n.fail("publish_period", "must not be negative");
 }

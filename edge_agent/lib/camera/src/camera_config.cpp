@@ -1,19 +1,17 @@
 #include "cooptraj/camera/camera.hpp"
 #include "cooptraj/config/config.hpp"
+#include "cooptraj/config/message_binds.hpp"
 
 namespace cooptraj::camera {
 
 void bind(config::Node& node, CameraConfig& config) {
-  static const config::EnumNames<StampSource> kStampNames{{"receive", StampSource::kReceive},
-                                                          {"sensor", StampSource::kSensor},
-                                                          {"sensor_else_receive", StampSource::kSensorElseReceive}};
   node.optional("source", config.source);
   node.optional("frame_id", config.frame_id);
   node.optional("width", config.width, config::at_least(0));
   node.optional("height", config.height, config::at_least(0));
   node.optional("fps", config.fps, config::at_least(0.0));
   node.optional("fourcc", config.fourcc);
-  node.optional("stamp_source", config.stamp_source, kStampNames);
+  node.optional("stamp_source", config.stamp_source, kStampSourceNames);
   node.optional("file_start_ns", config.file_start_ns, config::at_least(TimestampNs{0}));
   node.optional("file_realtime", config.file_realtime);
   node.optional("jpeg", config.jpeg);

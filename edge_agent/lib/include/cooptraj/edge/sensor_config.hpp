@@ -12,6 +12,7 @@
 #include <string>
 
 #include "cooptraj/camera/camera.hpp"
+#include "cooptraj/common/stamp_source.hpp"
 #include "cooptraj/common/time.hpp"
 #include "cooptraj/config/config.hpp"
 #include "cooptraj/edge/detection_stage.hpp"
@@ -169,7 +170,7 @@ struct CanSection {
   std::filesystem::path dbc;         ///< DBC database, relative to the config file
   std::filesystem::path mapping;     ///< YAML holding the VehicleStateConfig, relative to the config file
   std::string mapping_section = "vehicle_state";  ///< dotted key of it in `mapping`
-  std::string stamp = "sensor_else_receive";  ///< receive | sensor | sensor_else_receive
+  StampSource stamp = StampSource::kSensorElseReceive;  ///< receive | sensor | sensor_else_receive (kStampSourceNames)
   DurationNs publish_period_ns = 20 * kNsPerMs;  ///< at most one VehicleState per period [ns]
 };
 void bind(config::Node& node, CanSection& section);
