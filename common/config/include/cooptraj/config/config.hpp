@@ -87,8 +87,8 @@
 #include <vector>
 
 #include "cooptraj/common/error.hpp"
-#include "cooptraj/config/problems.hpp"
 #include "cooptraj/common/time.hpp"
+#include "cooptraj/config/problems.hpp"
 
 namespace cooptraj::config {
 
