@@ -34,11 +34,11 @@ cooptraj_set_warnings(cooptraj_edge)
 # The agent itself (configuration, scripted and sensor agents) as a library: the
 # edge_agent program runs it over DDS, cooptraj-tools' batch mode runs it offline.
 add_library(cooptraj_edge_agent_runtime STATIC app/edge_agent_app.cpp app/sensor_agent.cpp app/agent_sources.cpp
-  app/agent_outputs.cpp app/replay_timeline.cpp)
+  app/agent_outputs.cpp app/replay_timeline.cpp app/agent_metrics.cpp)
 add_library(cooptraj::edge_agent_runtime ALIAS cooptraj_edge_agent_runtime)
 target_include_directories(cooptraj_edge_agent_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
 target_link_libraries(cooptraj_edge_agent_runtime PUBLIC cooptraj::edge cooptraj::app cooptraj::lidar_io
-  cooptraj::gnss_io cooptraj_can_io cooptraj::can cooptraj::detection cooptraj::sensor_bag PRIVATE cooptraj::service)
+  cooptraj::gnss_io cooptraj_can_io cooptraj::can cooptraj::detection cooptraj::sensor_bag cooptraj::service)
 cooptraj_set_warnings(cooptraj_edge_agent_runtime)
 
 # detect-eval is handed over to cooptraj-tools (tools/): the agent links no simulator.

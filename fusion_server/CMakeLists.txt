@@ -25,11 +25,11 @@ target_link_libraries(cooptraj_viz PRIVATE websocketpp::websocketpp Boost::heade
 cooptraj_set_warnings(cooptraj_viz)
 
 add_library(cooptraj_server_runtime STATIC app/fusion_server_app.cpp app/rotating_file.cpp app/tick_writer.cpp
-  app/viz_scene.cpp)
+  app/viz_scene.cpp app/server_metrics.cpp)
 add_library(cooptraj::server_runtime ALIAS cooptraj_server_runtime)
 target_include_directories(cooptraj_server_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/app)
 target_link_libraries(cooptraj_server_runtime PUBLIC cooptraj::fusion cooptraj::engine cooptraj::tracking
-  cooptraj::worldmodel cooptraj::app cooptraj_viz PRIVATE cooptraj::map_file cooptraj::service nlohmann_json::nlohmann_json)
+  cooptraj::worldmodel cooptraj::app cooptraj_viz cooptraj::service PRIVATE cooptraj::map_file nlohmann_json::nlohmann_json)
 cooptraj_set_warnings(cooptraj_server_runtime)
 
 # The deployed daemon: `run` only; the offline subcommands are handed over to

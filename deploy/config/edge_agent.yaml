@@ -226,6 +226,9 @@ source:
 #|   vehicle_state: reliable
 #|   agent_status: reliable
 #|   camera_image: sensor_stream
+#| metrics:
+#|   port: 0                  # GET /healthz and /metrics (Prometheus text) on http://address:port; 0 = off
+#|   address: 127.0.0.1       # interface to listen on; 0.0.0.0 = every interface
 # ---- both sources ----
 status_period: 1s           # AgentStatus heartbeat period
 wait_for_subscribers: 5s    # wait this long for a detections reader before starting

@@ -172,6 +172,9 @@ output:
 viz:
   port: 0                   # live view: Foxglove WebSocket (ws://address:port) and a browser page (http://address:port/); 0 = off
   address: 127.0.0.1        # interface to listen on; 0.0.0.0 = every interface
+metrics:
+  port: 0                   # GET /healthz and /metrics (Prometheus text) on http://address:port; 0 = off
+  address: 127.0.0.1        # interface to listen on; 0.0.0.0 = every interface
 run:
   clock: live               # live: ticks on this machine's clock | data: on the agents' receive stamps (replays)
   duration: 0s              # stop after this long; 0 = until SIGINT/SIGTERM

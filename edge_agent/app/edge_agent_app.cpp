@@ -71,7 +71,10 @@ void bind(config::Node& node, EdgeAgentConfig& c) {
   node.optional("map_frame", c.map_frame);
   node.required("dds", c.dds);
   node.required("source", c.source);
-  if (c.source.kind == SourceSection::Kind::kSensors) bind_sensor_sections(node, c.sensors);
+  if (c.source.kind == SourceSection::Kind::kSensors) {
+    bind_sensor_sections(node, c.sensors);
+    node.optional("metrics", c.metrics);
+  }
   node.optional_duration("status_period", c.status_period_ns);
   node.optional_duration("wait_for_subscribers", c.wait_for_subscribers_ns);
   node.optional_duration("linger", c.linger_ns);

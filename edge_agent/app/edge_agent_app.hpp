@@ -72,6 +72,7 @@ struct EdgeAgentConfig {
   DurationNs status_period_ns = kNsPerSecond;           ///< AgentStatus heartbeat period
   DurationNs wait_for_subscribers_ns = 5 * kNsPerSecond; ///< wait this long for a detections reader
   DurationNs linger_ns = kNsPerSecond;                   ///< keep the writers after the last frame
+  app::MetricsSection metrics;           ///< source.kind sensors: /healthz and /metrics (agent_metrics.hpp)
   log::LogConfig log;
 };
 void bind(config::Node& node, EdgeAgentConfig& config);

@@ -8,7 +8,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <random>
 #include <thread>
@@ -31,7 +33,9 @@
 #include "cooptraj/gnss/ego_state.hpp"
 #include "cooptraj/lidar/deskew.hpp"
 #include "cooptraj/sensor_bag/bag_sources.hpp"
+#include "cooptraj/service/http_endpoint.hpp"
 #include "cooptraj/service/service_notify.hpp"
+#include "agent_metrics.hpp"
 #include "replay_timeline.hpp"
 
 namespace cooptraj::edge {
@@ -246,10 +250,43 @@ int SensorAgent::run(AgentOutput& output) {
     return exit_code::kOk;
   }
   TimestampNs next_commit_ns = clock_.now_ns() + sc_.record.commit_interval_ns;
+  // /healthz and /metrics (metrics.port): a snapshot of the counters each second, health over 5 s.
+  std::mutex metrics_mutex;
+  AgentCountersSnapshot counters_now = snapshot(counters_, 0);
+  std::deque<AgentCountersSnapshot> recent{counters_now};  // one a second, the oldest 5 s ago
+  service::Health health;
+  std::unique_ptr<service::HttpEndpoint> metrics_endpoint;
+  if (config_.metrics.port != 0) {
+    metrics_endpoint = std::make_unique<service::HttpEndpoint>(
+        config_.metrics.address, static_cast<std::uint16_t>(config_.metrics.port),
+        service::HttpEndpoint::Handlers{.health =
+                                            [&] {
+                                              std::lock_guard lock(metrics_mutex);
+                                              return health;
+                                            },
+                                        .metrics =
+                                            [&] {
+                                              std::lock_guard lock(metrics_mutex);
+                                              return agent_metrics_text(config_.agent.id, counters_now);
+                                            }});
+    logger_->info("health and metrics on {}/healthz, {}/metrics", metrics_endpoint->url(), metrics_endpoint->url());
+  }
+  TimestampNs next_metrics_ns = clock_.now_ns() + kNsPerSecond;
   service::ServiceNotifier notifier;  // systemd Type=notify: up once every source runs
   notifier.ready("agent " + config_.agent.id + ": publishing on " + output.describe());
   while (!stop_.requested()) {
     notifier.alive();
+    if (metrics_endpoint && clock_.now_ns() >= next_metrics_ns) {
+      const AgentCountersSnapshot now = snapshot(counters_, rotations_.size());
+      recent.push_back(now);
+      if (recent.size() > 6) recent.pop_front();
+      const double window_s = static_cast<double>(recent.size() - 1);
+      service::Health h = recent.size() < 6 ? service::Health{} : agent_health(recent.front(), now, window_s, lidar_live_);
+      std::lock_guard lock(metrics_mutex);
+      counters_now = now;
+      health = std::move(h);
+      next_metrics_ns += kNsPerSecond;
+    }
     if (!live && detection_done_ && gnss_done_ && can_done_) break;
     if (clock_.now_ns() >= next_status_ns) {
       send_status();

@@ -17,8 +17,11 @@
 #include "cooptraj/engine/tick_schedule.hpp"
 #include "cooptraj/engine/world_model_road.hpp"
 #include "cooptraj/fusion/detection_table.hpp"
+#include "cooptraj/service/http_endpoint.hpp"
+#include "cooptraj/service/metrics_text.hpp"
 #include "cooptraj/service/service_notify.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
+#include "server_metrics.hpp"
 #include "tick_writer.hpp"
 #include "viz_scene.hpp"
 #include "viz_server.hpp"
@@ -228,6 +231,7 @@ void bind(config::Node& node, FusionServerConfig& c) {
   node.optional("world", c.world);
   node.optional("output", c.output);
   node.optional("viz", c.viz);
+  node.optional("metrics", c.metrics);
   node.optional("run", c.run);
   node.optional("log", c.log);
 }
@@ -282,6 +286,9 @@ int run_fusion_server(const FusionServerConfig& config) {
   AgentRegistry registry({config.stale_after_ns});
   SystemClock clock;
   ServerCounters counters;
+  service::DurationHistogram tick_durations;          // engine thread -> /metrics
+  std::atomic<std::uint64_t> latest_tick_rows{0};     // output thread -> /metrics
+  std::atomic<TimestampNs> last_tick_wall_ns{0};      // engine thread -> /healthz
   dds::BoundedQueue<EngineItem> engine_queue(config.run.queue_capacity);
   dds::BoundedQueue<OutputItem> output_queue(config.run.queue_capacity);
   std::atomic<bool> ingest_done{false};
@@ -303,7 +310,10 @@ int run_fusion_server(const FusionServerConfig& config) {
       const TimestampNs started = clock.now_ns();
       OutputItem item;
       item.tick = engine.tick(tick_ns);
-      counters.last_tick_latency_ns = clock.now_ns() - started;
+      const TimestampNs finished = clock.now_ns();
+      counters.last_tick_latency_ns = finished - started;
+      tick_durations.observe(to_seconds(finished - started));
+      last_tick_wall_ns = finished;
       ++counters.ticks;
       {
         std::lock_guard lock(detections_mutex);
@@ -363,6 +373,7 @@ int run_fusion_server(const FusionServerConfig& config) {
           app::StopSignal::request();
         }
         counters.rows += tick.rows.size();
+        latest_tick_rows = tick.rows.size();
         {
           std::lock_guard lock(agents_mutex);
           latest_agents = tick.pipeline.agents;
@@ -467,6 +478,53 @@ int run_fusion_server(const FusionServerConfig& config) {
     if (!engine_queue.push(EngineItem{std::move(sample), receive_ns})) ++counters.engine_queue_drops;
   };
 
+  // /healthz and /metrics: this thread renders a snapshot about once a second; the endpoint's thread serves it.
+  std::mutex metrics_mutex;
+  std::string metrics_text = "# no snapshot yet\n";
+  service::Health health;
+  std::unique_ptr<service::HttpEndpoint> metrics_endpoint;
+  if (config.metrics.port != 0) {
+    metrics_endpoint = std::make_unique<service::HttpEndpoint>(
+        config.metrics.address, static_cast<std::uint16_t>(config.metrics.port),
+        service::HttpEndpoint::Handlers{.health =
+                                            [&] {
+                                              std::lock_guard lock(metrics_mutex);
+                                              return health;
+                                            },
+                                        .metrics =
+                                            [&] {
+                                              std::lock_guard lock(metrics_mutex);
+                                              return metrics_text;
+                                            }});
+    logger->info("health and metrics on {}/healthz, {}/metrics", metrics_endpoint->url(), metrics_endpoint->url());
+  }
+  TimestampNs next_metrics_ns = start_ns;
+  auto update_metrics = [&](TimestampNs now_ns) {
+    ServerSnapshot snap;
+    snap.agents = registry.agents();
+    {
+      std::lock_guard lock(agents_mutex);
+      snap.pipeline_agents = latest_agents;
+    }
+    snap.ticks = counters.ticks;
+    snap.ticks_skipped = counters.ticks_skipped;
+    snap.rows = counters.rows;
+    snap.tracks = latest_tick_rows;
+    snap.engine_queue_depth = engine_queue.size();
+    snap.output_queue_depth = output_queue.size();
+    snap.engine_queue_drops = counters.engine_queue_drops;
+    snap.output_queue_drops = counters.output_queue_drops;
+    snap.tick_durations = tick_durations.snapshot();
+    snap.output_failed = output_failed;
+    const TimestampNs last_tick = last_tick_wall_ns.load();
+    snap.seconds_since_tick = to_seconds(clock.now_ns() - (last_tick > 0 ? last_tick : start_ns));
+    std::string text = server_metrics_text(snap);
+    service::Health h = server_health(snap);
+    std::lock_guard lock(metrics_mutex);
+    metrics_text = std::move(text);
+    health = std::move(h);
+    next_metrics_ns = now_ns + kNsPerSecond;
+  };
   service::ServiceNotifier notifier;  // systemd Type=notify: up once the DDS readers exist
   notifier.ready("listening on DDS domain " + std::to_string(participant->domain_id()));
   while (!app::StopSignal::requested()) {
@@ -552,6 +610,7 @@ int run_fusion_server(const FusionServerConfig& config) {
       next_status_ns = now_ns + config.run.status_period_ns;
     }
 
+    if (metrics_endpoint && now_ns >= next_metrics_ns) update_metrics(now_ns);
     if (got_data) last_data_ns = now_ns;
     if (config.run.duration_ns > 0 && now_ns - start_ns >= config.run.duration_ns) break;
     if (config.run.exit_when_idle_ns > 0 && !registry.agents().empty() && registry.live_count() == 0 &&

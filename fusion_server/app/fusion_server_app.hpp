@@ -88,6 +88,7 @@ struct FusionServerConfig {
   WorldSection world;
   OutputSection output;
   VizSection viz;
+  app::MetricsSection metrics;  ///< /healthz and /metrics (server_metrics.hpp)
   RunSection run;
   log::LogConfig log;
 };

@@ -6,8 +6,9 @@ gets from `apt install ./cooptraj-*.deb`: the files of each package, its depende
 plus cooptraj-common), the conffiles, the maintainer scripts (service user, state folder, units stopped
 on removal), that dpkg accepts the set (`dpkg --dry-run -i`, as root), that systemd accepts the units
 (`systemd-analyze verify`) and rates their hardening (`systemd-analyze security --offline`), and that
-the daemon speaks the Type=notify protocol the units ask for: READY=1, WATCHDOG=1 within the watchdog
-interval, STOPPING=1 and exit 0 on SIGTERM. lintian runs when it is installed.
+the daemon speaks the Type=notify protocol the units ask for (READY=1, WATCHDOG=1 within the watchdog
+interval, STOPPING=1 and exit 0 on SIGTERM) and serves /healthz and /metrics while it runs (metrics.port).
+lintian runs when it is installed.
 
 Usage: test_packages.py BUILD_DIR SOURCE_DIR
 """
@@ -21,6 +22,7 @@ import sys
 import tempfile
 import time
 import unittest
+import urllib.request
 
 BUILD = SOURCE = None
 PACKAGES = {
@@ -150,7 +152,7 @@ class Units(unittest.TestCase):
 
 
 class Notify(unittest.TestCase):
-    def test_server_speaks_type_notify_with_the_watchdog(self):
+    def test_server_speaks_type_notify_with_the_watchdog_and_serves_health_and_metrics(self):
         with tempfile.TemporaryDirectory() as tmp:
             path = os.path.join(tmp, "notify.sock")
             sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
@@ -159,9 +161,13 @@ class Notify(unittest.TestCase):
             sock.settimeout(0.1)
             env = dict(os.environ, NOTIFY_SOCKET=path, WATCHDOG_USEC="400000")
             domain = 100 + os.getpid() % 100
+            with socket.socket() as probe:  # a free port for /healthz and /metrics
+                probe.bind(("127.0.0.1", 0))
+                port = probe.getsockname()[1]
             proc = subprocess.Popen([os.path.join(BUILD, "bin", "fusion_server"), "run", "-c",
                                      os.path.join(SOURCE, "deploy", "config", "fusion_server.yaml"), "--set",
-                                     f"output.directory={tmp}/out", "--set", f"dds.domain_id={domain}"],
+                                     f"output.directory={tmp}/out", "--set", f"dds.domain_id={domain}",
+                                     "--set", f"metrics.port={port}"],
                                     env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
             messages = []
 
@@ -176,6 +182,10 @@ class Notify(unittest.TestCase):
 
             try:
                 collect(2.5)
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/healthz", timeout=5) as r:
+                    health = (r.status, r.read().decode())
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/metrics", timeout=5) as r:
+                    metrics = (r.headers.get("Content-Type"), r.read().decode())
                 proc.send_signal(signal.SIGTERM)
                 collect(5.0)
                 code = proc.wait(timeout=20)
@@ -192,6 +202,13 @@ class Notify(unittest.TestCase):
             gaps = [b - a for a, b in zip(pings, pings[1:])]
             self.assertLess(max(gaps), 0.4, gaps)  # within the watchdog interval
             self.assertEqual(texts[-1], "STOPPING=1")
+            # The health and metrics endpoint of the running daemon (metrics.port).
+            self.assertEqual(health, (200, "ok\n"))
+            self.assertIn("version=0.0.4", metrics[0])
+            self.assertIn("# TYPE cooptraj_server_ticks_total counter", metrics[1])
+            ticks = [l for l in metrics[1].splitlines() if l.startswith("cooptraj_server_ticks_total ")]
+            self.assertTrue(ticks and float(ticks[0].split()[1]) > 0, metrics[1][:2000])
+            self.assertIn("cooptraj_server_tick_duration_seconds_bucket{le=\"+Inf\"}", metrics[1])
 
 
 if __name__ == "__main__":

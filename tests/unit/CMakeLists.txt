@@ -24,3 +24,10 @@ cooptraj_add_unit_test(test_world_map SOURCES test_world_map.cpp LIBS cooptraj::
 cooptraj_add_unit_test(test_service
   SOURCES test_service.cpp
   LIBS cooptraj::service)
+cooptraj_add_unit_test(test_server_metrics
+  SOURCES test_server_metrics.cpp
+  LIBS cooptraj::server_runtime)
+target_include_directories(test_server_metrics PRIVATE ${PROJECT_SOURCE_DIR}/fusion_server/app)
+cooptraj_add_unit_test(test_agent_metrics
+  SOURCES test_agent_metrics.cpp
+  LIBS cooptraj::edge_agent_runtime)

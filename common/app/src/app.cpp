@@ -67,6 +67,11 @@ bool StopToken::sleep_for(std::chrono::nanoseconds duration) const {
   return sleep_unless(duration, [this] { return requested(); });
 }
 
+void bind(config::Node& node, MetricsSection& section) {
+  node.optional("port", section.port, config::Range{0, 65535});
+  node.optional("address", section.address);
+}
+
 void bind(config::Node& node, DdsSection& section) {
   node.optional("vendor", section.vendor, {"fastdds", "cyclonedds"});
   node.optional("domain_id", section.domain_id, config::Range{0, 232});

@@ -72,6 +72,14 @@ void bind(config::Node& node, DdsSection& section);
 /// The participant a DdsSection describes.
 dds::ParticipantConfig participant_config(const DdsSection& section, const std::string& participant_name);
 
+/// The `metrics` section of the daemons: GET /healthz and /metrics (Prometheus text)
+/// over HTTP (service::HttpEndpoint).
+struct MetricsSection {
+  int port = 0;                       ///< TCP port; 0 = no endpoint
+  std::string address = "127.0.0.1";  ///< interface to listen on ("0.0.0.0" = every one)
+};
+void bind(config::Node& node, MetricsSection& section);
+
 /// The `map_frame` section: which map frame and where its origin is.
 struct MapFrameSection {
   geodesy::MapFrameConfig::Kind kind = geodesy::MapFrameConfig::Kind::kUtm;  ///< utm | local_enu (kMapFrameKindNames)
