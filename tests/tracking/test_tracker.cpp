@@ -476,7 +476,7 @@ TEST(TrackerConfig, FileAndCodeAreHeldToTheSameChecks) {
     (void)config::load_string<TrackerConfig>("tracker:\n  process_noise: {jerk: -2}\n", "t.yaml", "tracker");
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("t.yaml:2:25: tracker.process_noise.jerk: -2 is out of range"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("t.yaml:2:25: tracker.process_noise.jerk: must be >= 0 (got -2)"), std::string::npos)
         << e.what();
   }
   // Built in code: the same rule, named by the struct and the key.
@@ -493,6 +493,20 @@ TEST(TrackerConfig, FileAndCodeAreHeldToTheSameChecks) {
   ASSERT_FALSE(problems(c).empty());
   EXPECT_EQ(problems(c).front().key, "process_noise.jerk");
   EXPECT_TRUE(problems(TrackerConfig{}).empty());
+}
+
+TEST(TrackerConfig, ARangeOnceOnlyInTheBindingIsCheckedForAConfigBuiltInCode) {
+  TrackerConfig c;
+  c.vehicle_min_speed_mps = -1.0;
+  try {
+    Tracker t(c);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "tracker: vehicle_min_speed_mps: must be >= 0 (got -1)");
+  }
+  c = TrackerConfig{};
+  c.min_hits_to_confirm = 1001;
+  EXPECT_THROW(Tracker{c}, ConfigError);
 }
 
 TEST(TrackerConfig, InvalidConfigThrowsAtConstruction) {

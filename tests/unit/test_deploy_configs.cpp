@@ -114,9 +114,9 @@ TEST(ServerConfigErrors, AnUnknownModeSpellingNamesTheFileTheKeyAndTheChoices) {
 }
 
 TEST(ServerConfigErrors, AnOutOfRangeValueNamesTheFileAndTheFullKey) {
-  // A per-key range of the binding.
+  // A per-key range, checked by the tracker's own check (the one its constructor runs).
   const auto [range, file] = server_file_error("dds: {}\nengine:\n  tracker:\n    max_distance_m: -1\n");
-  EXPECT_EQ(range, file + ":4:21: engine.tracker.max_distance_m: -1 is out of range (0, inf)");
+  EXPECT_EQ(range, file + ":4:21: engine.tracker.max_distance_m: must be > 0 (got -1)");
   // The libraries' own checks (the ones their constructors run), at the key in the file.
   const auto [sync, sync_file] = server_file_error("dds: {}\nengine:\n  pipeline:\n    sync:\n      period: 0ms\n");
   EXPECT_EQ(sync, sync_file + ":5:15: engine.pipeline.sync.period: must be > 0s (got 0s)");

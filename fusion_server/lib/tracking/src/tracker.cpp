@@ -67,7 +67,20 @@ config::Problems problems(const TrackerConfig& c) {
   config::require_in(out, "min_iou", c.min_iou, config::Range{0.0, 1.0, false, true});
   config::require_in(out, "max_dimension_m", c.max_dimension_m, positive);
   config::require_in(out, "max_abs_coordinate_m", c.max_abs_coordinate_m, positive);
-  config::require_in(out, "min_hits_to_confirm", c.min_hits_to_confirm, config::at_least<std::uint32_t>(1));
+  config::require_in(out, "vehicle_min_speed_mps", c.vehicle_min_speed_mps, config::at_least(0.0));
+  config::require_in(out, "vehicle_min_length_m", c.vehicle_min_length_m, config::at_least(0.0));
+  config::require_in(out, "vehicle_min_width_m", c.vehicle_min_width_m, config::at_least(0.0));
+  config::require_in(out, "vehicle_max_width_m", c.vehicle_max_width_m, config::at_least(0.0));
+  config::require_in(out, "car_max_width_m", c.car_max_width_m, config::at_least(0.0));
+  config::require_in(out, "max_face_width_m", c.max_face_width_m, config::at_least(0.0));
+  config::require_in(out, "birth_exclusion_m", c.birth_exclusion_m, config::at_least(0.0));
+  config::require_in(out, "birth_exclusion_box_m", c.birth_exclusion_box_m, config::at_least(0.0));
+  config::require_in(out, "duplicate_distance_m", c.duplicate_distance_m, config::at_least(0.0));
+  config::require_in(out, "duplicate_speed_mps", c.duplicate_speed_mps, config::at_least(0.0));
+  config::require_in(out, "duplicate_batches", c.duplicate_batches, config::at_least(0));
+  config::require_in(out, "min_hits_to_confirm", c.min_hits_to_confirm, config::Range<std::uint32_t>{1, 1000});
+  config::require_in(out, "startup_confirm_batches", c.startup_confirm_batches,
+                     config::Range<std::uint32_t>{0, 1000000});
   config::require_duration_in(out, "max_coast", c.max_coast_ns, config::at_least<DurationNs>(0));
   config::require_duration_in(out, "max_tentative_coast", c.max_tentative_coast_ns, config::at_least<DurationNs>(0));
   config::require_in(out, "heading_flip_min_speed_mps", c.heading_flip_min_speed_mps, config::at_least(0.0));
