@@ -352,6 +352,20 @@ TEST(PostprocessConfig, RejectsBadValuesWithTheKey) {
   EXPECT_THROW((void)postprocess({}, {}, bad, nullptr), ConfigError);
 }
 
+TEST(PostprocessConfig, ARangeOnceOnlyInTheBindingIsCheckedForAConfigBuiltInCode) {
+  PostprocessConfig bad;
+  bad.link.downtrack_thresh = -1.0;
+  try {
+    (void)postprocess({}, {}, bad, nullptr);
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "postprocess config: link.downtrack_thresh: must be >= 0 (got -1)");
+  }
+  bad = PostprocessConfig{};
+  bad.filter.init_window = 1001;
+  EXPECT_THROW(validate(bad), ConfigError);
+}
+
 TEST(Postprocess, AVehicleBackAfterALongGapKeepsItsIdWithoutFilledRows) {
   // Hidden 12 s (beyond the fuzzy stage's 3.5 s): the re-entry stage links it; the gap stays empty.
   auto rows = make_track(5, 0.0, 50, 0, -5.55, 25, 0, 0.05, 1);
