@@ -11,7 +11,10 @@
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/detection/config_yaml.hpp"
+#include "cooptraj/detection/box_fitting.hpp"
+#include "cooptraj/detection/clustering.hpp"
 #include "cooptraj/detection/detector.hpp"
+#include "cooptraj/detection/ground_segmentation.hpp"
 #include "synthetic_lidar.hpp"
 
 namespace cooptraj::detection {
@@ -274,6 +277,44 @@ TEST(DetectorConfig, RejectsOutOfRangeValuesWithTheFieldName) {
   DetectorConfig k;
   k.cluster.cell_size_m = 0.001;
   EXPECT_THROW(Detector{k}, ConfigError);
+}
+
+TEST(DetectorConfig, ARangeOnceOnlyInTheBindingIsCheckedForAConfigBuiltInCode) {
+  DetectorConfig c;
+  c.max_overlap_of_smaller = 1.5;
+  try {
+    Detector d(c);
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "detector config: max_overlap_of_smaller: must be in [0, 1] (got 1.5)");
+  }
+  // The stages' constructors run their section's check, the one the file's binding runs.
+  BoxFitConfig box;
+  box.occlusion_sector_deg = 20.0;
+  try {
+    BoxFitter fitter(box);
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "box fitting: occlusion_sector_deg: must be in [0.01, 10] (got 20)");
+  }
+  GroundConfig ground;
+  ground.bin_length_m = 0.01;
+  EXPECT_THROW((GroundSegmenter{ground, 50.0}), ConfigError);
+  ClusterConfig cluster;
+  cluster.split_min_vehicle_length_m = -1.0;
+  try {
+    GridClusterer clusterer(cluster, 50.0);
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "grid clustering: split_min_vehicle_length_m: must be >= 0 (got -1)");
+  }
+  // A file names the full key.
+  try {
+    (void)config::load_string<DetectorConfig>("box:\n  car: {min_length_m: -1}\n", "det.yaml");
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "det.yaml:2:23: box.car.min_length_m: must be >= 0 (got -1)");
+  }
 }
 
 TEST(DetectorConfig, LoadsFromYamlAndNamesFileAndKeyOfAnUnknownKey) {

@@ -477,10 +477,10 @@ TEST(EdgeAgentConfig, AnUnknownModeSpellingNamesTheFileTheKeyAndTheChoices) {
 }
 
 TEST(EdgeAgentConfig, AnOutOfRangeValueNamesTheFileAndTheFullKey) {
-  // A per-key range, checked as the key is read.
+  // A per-key range, checked by the ground segmentation's own check (the one its constructor runs).
   const auto [range, file] = file_error("agent.yaml", std::string(kSensorAgentYaml) +
                                                           "gnss: {path: a}\ndetection:\n  ground:\n    sector_count: 2\n");
-  EXPECT_EQ(range, file + ":8:19: detection.ground.sector_count: 2 is out of range [4, 7200]");
+  EXPECT_EQ(range, file + ":8:19: detection.ground.sector_count: must be in [4, 7200]");
   // A rule across keys, checked by the detector's own check (the one its constructor runs).
   const auto [cross, cross_file] = file_error(
       "agent.yaml", std::string(kSensorAgentYaml) + "gnss: {path: a}\ndetection:\n  cluster:\n    min_points: 50\n    max_points: 10\n");

@@ -12,6 +12,7 @@
 
 #include "cooptraj/common/angles.hpp"
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/detection/config_yaml.hpp"
 #include "fast_math.hpp"
 
 namespace cooptraj::detection {
@@ -432,10 +433,7 @@ Rectangle enclosing_rectangle(std::span<const Point2> points, double heading) {
 }
 
 BoxFitter::BoxFitter(const BoxFitConfig& config) : config_(config) {
-  if (!(config_.leg_support_distance_m > 0) || !(config_.lshape_angle_step_rad > 0) ||
-      !(config_.lshape_min_distance_m > 0) || !(config_.edge_tolerance_m > 0) || !(config_.max_footprint_m > 0)) {
-    throw ConfigError("box fitting: tolerances, steps and max_footprint_m must be > 0");
-  }
+  config::throw_if_problems("box fitting", problems(config_));
 }
 
 ObjectClass BoxFitter::classify(double length, double width, double height, double top_extent_ratio) const {

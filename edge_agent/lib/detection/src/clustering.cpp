@@ -8,18 +8,17 @@
 #include <numeric>
 
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/detection/config_yaml.hpp"
 
 namespace cooptraj::detection {
 
 GridClusterer::GridClusterer(const ClusterConfig& config, double max_range_m)
     : config_(config), max_range_m_(max_range_m) {
-  const double reach_m = std::max(config_.max_distance_m, config_.radial_max_distance_m);
-  if (!(config_.cell_size_m > 0) || !(max_range_m_ > 0) || max_range_m_ / config_.cell_size_m > 2048 ||
-      !(config_.max_distance_m > 0) || !(config_.radial_max_distance_m > 0) || reach_m > 50 * config_.cell_size_m) {
-    throw ConfigError(
-        "grid clustering: need cell_size_m > 0, range / cell <= 2048, 0 < max_distance_m, radial_max_distance_m <= "
-        "50 cells");
+  config::throw_if_problems("grid clustering", problems(config_));
+  if (!(max_range_m_ > 0) || max_range_m_ / config_.cell_size_m > 2048) {
+    throw ConfigError("grid clustering: need max_range_m > 0 and max_range_m / cell_size_m <= 2048");
   }
+  const double reach_m = std::max(config_.max_distance_m, config_.radial_max_distance_m);
   side_ = 2 * static_cast<std::int32_t>(std::ceil(max_range_m_ / config_.cell_size_m));
   grid_.assign(static_cast<std::size_t>(side_) * static_cast<std::size_t>(side_), -1);
   occupied_bits_.assign(grid_.size() / 64 + 1, 0);

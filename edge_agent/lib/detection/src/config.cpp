@@ -9,20 +9,6 @@
 #include "cooptraj/detection/types.hpp"
 
 namespace cooptraj::detection {
-namespace {
-
-void check_class(config::Problems& out, const ClassSize& c, const std::string& key) {
-  config::require(out, c.min_length_m >= 0 && c.max_length_m > c.min_length_m, key + ".max_length_m",
-                  "need 0 <= min_length_m < max_length_m");
-  config::require(out, c.max_width_m > 0, key + ".max_width_m", "must be > 0");
-  config::require(out, c.min_height_m >= 0 && c.max_height_m > c.min_height_m, key + ".max_height_m",
-                  "need 0 <= min_height_m < max_height_m");
-  config::require(out, c.typical_length_m >= 0 && c.typical_width_m >= 0, key + ".typical_length_m",
-                  "typical sizes must be >= 0");
-}
-
-}  // namespace
-
 DetectionCounters& DetectionCounters::operator+=(const DetectionCounters& o) {
   points_in += o.points_in;
   points_non_finite += o.points_non_finite;
@@ -47,63 +33,119 @@ DetectionCounters& DetectionCounters::operator+=(const DetectionCounters& o) {
   return *this;
 }
 
-config::Problems problems(const DetectorConfig& c) {
+config::Problems problems(const RoiConfig& r) {
+  config::Problems out;
+  config::require_in(out, "min_range_m", r.min_range_m, config::at_least(0.0));
+  config::require(out, r.min_range_m >= 0 && r.max_range_m > r.min_range_m && r.max_range_m <= 500, "max_range_m",
+                  "need 0 <= min_range_m < max_range_m <= 500");
+  config::require(out, r.max_z_m > r.min_z_m, "max_z_m", "need min_z_m < max_z_m");
+  config::require(out,
+                  !r.remove_self_vehicle || (r.self_max_x_m > r.self_min_x_m && r.self_max_y_m > r.self_min_y_m &&
+                                             r.self_max_z_m > r.self_min_z_m),
+                  "", "the self-vehicle box (self_*) needs min < max on every axis");
+  return out;
+}
+
+config::Problems problems(const GroundConfig& g) {
   config::Problems out;
   const auto require = [&out](bool ok, const char* key, const char* what) { config::require(out, ok, key, what); };
-  const auto& r = c.roi;
-  require(r.min_range_m >= 0 && r.max_range_m > r.min_range_m && r.max_range_m <= 500, "roi.max_range_m",
-          "need 0 <= min_range_m < max_range_m <= 500");
-  require(r.max_z_m > r.min_z_m, "roi.max_z_m", "need min_z_m < max_z_m");
-  require(!r.remove_self_vehicle ||
-              (r.self_max_x_m > r.self_min_x_m && r.self_max_y_m > r.self_min_y_m && r.self_max_z_m > r.self_min_z_m),
-          "roi", "the self-vehicle box (self_*) needs min < max on every axis");
-  const auto& g = c.ground;
-  require(g.sensor_height_m > -100 && g.sensor_height_m < 100, "ground.sensor_height_m", "must be within +-100 m");
-  require(g.sector_count >= 4 && g.sector_count <= 7200, "ground.sector_count", "must be in [4, 7200]");
-  require(g.bin_length_m >= 0.05, "ground.bin_length_m", "must be >= 0.05 m");
-  require(g.ground_threshold_m > 0, "ground.ground_threshold_m", "must be > 0");
-  require(g.max_slope_rad >= 0 && g.max_slope_rad < 1.4, "ground.max_slope_rad", "must be in [0, 1.4)");
-  require(g.max_step_m >= 0, "ground.max_step_m", "must be >= 0");
-  require(g.obstacle_spread_m > 0, "ground.obstacle_spread_m", "must be > 0");
-  require(g.max_obstacle_height_m > g.ground_threshold_m, "ground.max_obstacle_height_m",
-          "must be above ground_threshold_m");
-  const auto& k = c.cluster;
-  require(k.cell_size_m >= 0.02 && c.roi.max_range_m / k.cell_size_m <= 2048, "cluster.cell_size_m",
-          "must be >= 0.02 m and give at most 4096 cells across the ROI (roi.max_range_m / cell_size_m <= 2048)");
+  require(g.sensor_height_m > -100 && g.sensor_height_m < 100, "sensor_height_m", "must be within +-100 m");
+  require(g.sector_count >= 4 && g.sector_count <= 7200, "sector_count", "must be in [4, 7200]");
+  require(g.bin_length_m >= 0.05, "bin_length_m", "must be >= 0.05 m");
+  require(g.ground_threshold_m > 0, "ground_threshold_m", "must be > 0");
+  require(g.max_slope_rad >= 0 && g.max_slope_rad < 1.4, "max_slope_rad", "must be in [0, 1.4)");
+  require(g.max_step_m >= 0, "max_step_m", "must be >= 0");
+  require(g.obstacle_spread_m > 0, "obstacle_spread_m", "must be > 0");
+  config::require_in(out, "max_obstacle_height_m", g.max_obstacle_height_m, config::greater_than(0.0));
+  require(g.max_obstacle_height_m > g.ground_threshold_m, "max_obstacle_height_m", "must be above ground_threshold_m");
+  return out;
+}
+
+config::Problems problems(const ClusterConfig& k) {
+  config::Problems out;
+  const auto require = [&out](bool ok, const char* key, const char* what) { config::require(out, ok, key, what); };
+  const auto positive = config::greater_than(0.0);
+  const auto non_negative = config::at_least(0.0);
+  config::require_in(out, "cell_size_m", k.cell_size_m, config::at_least(0.02));
+  config::require_in(out, "base_distance_m", k.base_distance_m, positive);
+  config::require_in(out, "distance_per_range", k.distance_per_range, non_negative);
   require(k.base_distance_m > 0 && k.distance_per_range >= 0 && k.max_distance_m >= k.base_distance_m &&
               k.max_distance_m <= 50 * k.cell_size_m,
-          "cluster.max_distance_m", "need 0 < base_distance_m <= max_distance_m <= 50 cells, distance_per_range >= 0");
+          "max_distance_m", "need 0 < base_distance_m <= max_distance_m <= 50 cells, distance_per_range >= 0");
+  config::require_in(out, "radial_base_distance_m", k.radial_base_distance_m, positive);
+  config::require_in(out, "radial_distance_per_range", k.radial_distance_per_range, non_negative);
   require(k.radial_base_distance_m > 0 && k.radial_distance_per_range >= 0 &&
               k.radial_max_distance_m >= k.radial_base_distance_m && k.radial_max_distance_m <= 50 * k.cell_size_m,
-          "cluster.radial_max_distance_m", "need 0 < radial_base_distance_m <= radial_max_distance_m <= 50 cells, radial_distance_per_range >= 0");
-  require(k.radial_height_tolerance_m >= 0, "cluster.radial_height_tolerance_m", "must be >= 0");
-  require(k.pcl_tolerance_m > 0, "cluster.pcl_tolerance_m", "must be > 0");
-  require(k.split_levels <= 4, "cluster.split_levels", "must be <= 4");
-  require(k.split_scale > 0 && k.split_scale < 1, "cluster.split_scale", "must be in (0, 1)");
-  require(k.min_points >= 1 && k.max_points >= k.min_points, "cluster.max_points", "need 1 <= min_points <= max_points");
-  const auto& b = c.box;
-  require(b.leg_support_distance_m > 0, "box.leg_support_distance_m", "must be > 0");
-  require(b.lshape_angle_step_rad >= 1e-4 && b.lshape_angle_step_rad <= 0.2, "box.lshape_angle_step_rad",
+          "radial_max_distance_m",
+          "need 0 < radial_base_distance_m <= radial_max_distance_m <= 50 cells, radial_distance_per_range >= 0");
+  require(k.radial_height_tolerance_m >= 0, "radial_height_tolerance_m", "must be >= 0");
+  require(k.pcl_tolerance_m > 0, "pcl_tolerance_m", "must be > 0");
+  require(k.split_levels <= 4, "split_levels", "must be <= 4");
+  require(k.split_scale > 0 && k.split_scale < 1, "split_scale", "must be in (0, 1)");
+  config::require_in(out, "split_min_vehicle_length_m", k.split_min_vehicle_length_m, non_negative);
+  config::require_in(out, "min_points", k.min_points, config::at_least<std::size_t>(1));
+  require(k.min_points >= 1 && k.max_points >= k.min_points, "max_points", "need 1 <= min_points <= max_points");
+  return out;
+}
+
+config::Problems problems(const ClassSize& c) {
+  config::Problems out;
+  const auto non_negative = config::at_least(0.0);
+  config::require_in(out, "min_length_m", c.min_length_m, non_negative);
+  config::require_in(out, "min_height_m", c.min_height_m, non_negative);
+  config::require(out, c.min_length_m >= 0 && c.max_length_m > c.min_length_m, "max_length_m",
+                  "need 0 <= min_length_m < max_length_m");
+  config::require(out, c.max_width_m > 0, "max_width_m", "must be > 0");
+  config::require(out, c.min_height_m >= 0 && c.max_height_m > c.min_height_m, "max_height_m",
+                  "need 0 <= min_height_m < max_height_m");
+  config::require(out, c.typical_length_m >= 0 && c.typical_width_m >= 0, "typical_length_m",
+                  "typical sizes must be >= 0");
+  config::require_in(out, "typical_width_m", c.typical_width_m, non_negative);
+  return out;
+}
+
+config::Problems problems(const BoxFitConfig& b) {
+  config::Problems out;
+  const auto require = [&out](bool ok, const char* key, const char* what) { config::require(out, ok, key, what); };
+  require(b.leg_support_distance_m > 0, "leg_support_distance_m", "must be > 0");
+  require(b.lshape_angle_step_rad >= 1e-4 && b.lshape_angle_step_rad <= 0.2, "lshape_angle_step_rad",
           "must be in [1e-4, 0.2]");
-  require(b.lshape_min_distance_m > 0, "box.lshape_min_distance_m", "must be > 0");
-  require(b.max_ground_gap_m >= 0, "box.max_ground_gap_m", "must be >= 0");
-  require(b.max_footprint_m > 0, "box.max_footprint_m", "must be > 0");
-  require(b.edge_tolerance_m > 0, "box.edge_tolerance_m", "must be > 0");
-  check_class(out, b.pedestrian, "box.pedestrian");
-  check_class(out, b.cyclist, "box.cyclist");
-  check_class(out, b.car, "box.car");
-  check_class(out, b.van, "box.van");
-  check_class(out, b.truck, "box.truck");
-  require(b.score_points_scale > 0, "box.score_points_scale", "must be > 0");
-  require(b.score_half_range_m > 0, "box.score_half_range_m", "must be > 0");
-  require(b.unknown_class_score_factor >= 0 && b.unknown_class_score_factor <= 1, "box.unknown_class_score_factor",
+  require(b.lshape_min_distance_m > 0, "lshape_min_distance_m", "must be > 0");
+  config::require_in(out, "occlusion_margin_m", b.occlusion_margin_m, config::at_least(0.0));
+  config::require_in(out, "occlusion_sector_deg", b.occlusion_sector_deg, config::Range{0.01, 10.0});
+  require(b.max_ground_gap_m >= 0, "max_ground_gap_m", "must be >= 0");
+  require(b.max_footprint_m > 0, "max_footprint_m", "must be > 0");
+  require(b.edge_tolerance_m > 0, "edge_tolerance_m", "must be > 0");
+  config::add_problems(out, "pedestrian", problems(b.pedestrian));
+  config::add_problems(out, "cyclist", problems(b.cyclist));
+  config::require_in(out, "min_vehicle_spread_m", b.min_vehicle_spread_m, config::at_least(0.0));
+  config::add_problems(out, "car", problems(b.car));
+  config::add_problems(out, "van", problems(b.van));
+  config::add_problems(out, "truck", problems(b.truck));
+  require(b.score_points_scale > 0, "score_points_scale", "must be > 0");
+  require(b.score_half_range_m > 0, "score_half_range_m", "must be > 0");
+  require(b.unknown_class_score_factor >= 0 && b.unknown_class_score_factor <= 1, "unknown_class_score_factor",
           "must be in [0, 1]");
-  require(b.sigma_base_m >= 0, "box.sigma_base_m", "must be >= 0");
-  require(b.sigma_radial_per_range >= 0, "box.sigma_radial_per_range", "must be >= 0");
-  require(b.sigma_tangential_per_range >= 0, "box.sigma_tangential_per_range", "must be >= 0");
-  require(b.sigma_z_m >= 0, "box.sigma_z_m", "must be >= 0");
+  require(b.sigma_base_m >= 0, "sigma_base_m", "must be >= 0");
+  require(b.sigma_radial_per_range >= 0, "sigma_radial_per_range", "must be >= 0");
+  require(b.sigma_tangential_per_range >= 0, "sigma_tangential_per_range", "must be >= 0");
+  require(b.sigma_z_m >= 0, "sigma_z_m", "must be >= 0");
+  return out;
+}
+
+config::Problems problems(const DetectorConfig& c) {
+  config::Problems out;
+  config::add_problems(out, "roi", problems(c.roi));
+  config::add_problems(out, "ground", problems(c.ground));
+  config::add_problems(out, "cluster", problems(c.cluster));
+  // The grid spans the ROI: a rule across sections.
+  config::require(out, c.roi.max_range_m / c.cluster.cell_size_m <= 2048, "cluster.cell_size_m",
+                  "must give at most 4096 cells across the ROI (roi.max_range_m / cell_size_m <= 2048)");
+  config::add_problems(out, "box", problems(c.box));
+  config::require_in(out, "max_overlap_of_smaller", c.max_overlap_of_smaller, config::Range{0.0, 1.0});
   config::require_duration_in(out, "seam_gap", c.seam_gap_ns, config::at_least<DurationNs>(0));
-  require(c.min_score >= 0 && c.min_score <= 1, "min_score", "must be in [0, 1]");
+  config::require_in(out, "seam_twin_speed_mps", c.seam_twin_speed_mps, config::at_least(0.0));
+  config::require(out, c.min_score >= 0 && c.min_score <= 1, "min_score", "must be in [0, 1]");
   return out;
 }
 
@@ -112,8 +154,8 @@ void validate(const DetectorConfig& c) { config::throw_if_problems("detector con
 // ------------------------------------------------------------------ YAML --
 
 void bind(config::Node& n, RoiConfig& c) {
-  n.optional("min_range_m", c.min_range_m, config::at_least(0.0));
-  n.optional("max_range_m", c.max_range_m, config::greater_than(0.0));
+  n.optional("min_range_m", c.min_range_m);
+  n.optional("max_range_m", c.max_range_m);
   n.optional("min_z_m", c.min_z_m);
   n.optional("max_z_m", c.max_z_m);
   n.optional("remove_self_vehicle", c.remove_self_vehicle);
@@ -123,47 +165,51 @@ void bind(config::Node& n, RoiConfig& c) {
   n.optional("self_max_y_m", c.self_max_y_m);
   n.optional("self_min_z_m", c.self_min_z_m);
   n.optional("self_max_z_m", c.self_max_z_m);
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, GroundConfig& c) {
   n.optional("sensor_height_m", c.sensor_height_m);
-  n.optional("sector_count", c.sector_count, config::Range<std::size_t>{4, 7200});
-  n.optional("bin_length_m", c.bin_length_m, config::at_least(0.05));
-  n.optional("ground_threshold_m", c.ground_threshold_m, config::greater_than(0.0));
-  n.optional("max_slope_rad", c.max_slope_rad, config::Range{0.0, 1.4, false, true});
-  n.optional("max_step_m", c.max_step_m, config::at_least(0.0));
-  n.optional("obstacle_spread_m", c.obstacle_spread_m, config::greater_than(0.0));
-  n.optional("max_obstacle_height_m", c.max_obstacle_height_m, config::greater_than(0.0));
+  n.optional("sector_count", c.sector_count);
+  n.optional("bin_length_m", c.bin_length_m);
+  n.optional("ground_threshold_m", c.ground_threshold_m);
+  n.optional("max_slope_rad", c.max_slope_rad);
+  n.optional("max_step_m", c.max_step_m);
+  n.optional("obstacle_spread_m", c.obstacle_spread_m);
+  n.optional("max_obstacle_height_m", c.max_obstacle_height_m);
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, ClusterConfig& c) {
   n.optional("backend", c.backend,
              config::EnumNames<ClusterBackend>{{"grid", ClusterBackend::kGrid},
                                                {"pcl_euclidean", ClusterBackend::kPclEuclidean}});
-  n.optional("cell_size_m", c.cell_size_m, config::at_least(0.02));
-  n.optional("base_distance_m", c.base_distance_m, config::greater_than(0.0));
-  n.optional("distance_per_range", c.distance_per_range, config::at_least(0.0));
-  n.optional("max_distance_m", c.max_distance_m, config::greater_than(0.0));
-  n.optional("radial_base_distance_m", c.radial_base_distance_m, config::greater_than(0.0));
-  n.optional("radial_distance_per_range", c.radial_distance_per_range, config::at_least(0.0));
-  n.optional("radial_max_distance_m", c.radial_max_distance_m, config::greater_than(0.0));
-  n.optional("radial_height_tolerance_m", c.radial_height_tolerance_m, config::at_least(0.0));
-  n.optional("pcl_tolerance_m", c.pcl_tolerance_m, config::greater_than(0.0));
+  n.optional("cell_size_m", c.cell_size_m);
+  n.optional("base_distance_m", c.base_distance_m);
+  n.optional("distance_per_range", c.distance_per_range);
+  n.optional("max_distance_m", c.max_distance_m);
+  n.optional("radial_base_distance_m", c.radial_base_distance_m);
+  n.optional("radial_distance_per_range", c.radial_distance_per_range);
+  n.optional("radial_max_distance_m", c.radial_max_distance_m);
+  n.optional("radial_height_tolerance_m", c.radial_height_tolerance_m);
+  n.optional("pcl_tolerance_m", c.pcl_tolerance_m);
   n.optional("split_levels", c.split_levels);
-  n.optional("split_scale", c.split_scale, config::greater_than(0.0));
-  n.optional("split_min_vehicle_length_m", c.split_min_vehicle_length_m, config::at_least(0.0));
-  n.optional("min_points", c.min_points, config::at_least<std::size_t>(1));
-  n.optional("max_points", c.max_points, config::at_least<std::size_t>(1));
+  n.optional("split_scale", c.split_scale);
+  n.optional("split_min_vehicle_length_m", c.split_min_vehicle_length_m);
+  n.optional("min_points", c.min_points);
+  n.optional("max_points", c.max_points);
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, ClassSize& c) {
-  n.optional("min_length_m", c.min_length_m, config::at_least(0.0));
-  n.optional("max_length_m", c.max_length_m, config::greater_than(0.0));
-  n.optional("max_width_m", c.max_width_m, config::greater_than(0.0));
-  n.optional("min_height_m", c.min_height_m, config::at_least(0.0));
-  n.optional("max_height_m", c.max_height_m, config::greater_than(0.0));
-  n.optional("typical_length_m", c.typical_length_m, config::at_least(0.0));
-  n.optional("typical_width_m", c.typical_width_m, config::at_least(0.0));
+  n.optional("min_length_m", c.min_length_m);
+  n.optional("max_length_m", c.max_length_m);
+  n.optional("max_width_m", c.max_width_m);
+  n.optional("min_height_m", c.min_height_m);
+  n.optional("max_height_m", c.max_height_m);
+  n.optional("typical_length_m", c.typical_length_m);
+  n.optional("typical_width_m", c.typical_width_m);
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, BoxFitConfig& c) {
@@ -171,29 +217,30 @@ void bind(config::Node& n, BoxFitConfig& c) {
              config::EnumNames<HeadingMethod>{{"three_point", HeadingMethod::kThreePoint},
                                               {"l_shape", HeadingMethod::kLShape},
                                               {"min_area_rect", HeadingMethod::kMinAreaRect}});
-  n.optional("leg_support_distance_m", c.leg_support_distance_m, config::greater_than(0.0));
-  n.optional("lshape_angle_step_rad", c.lshape_angle_step_rad, config::Range{1e-4, 0.2});
-  n.optional("lshape_min_distance_m", c.lshape_min_distance_m, config::greater_than(0.0));
+  n.optional("leg_support_distance_m", c.leg_support_distance_m);
+  n.optional("lshape_angle_step_rad", c.lshape_angle_step_rad);
+  n.optional("lshape_min_distance_m", c.lshape_min_distance_m);
   n.optional("expand_partial_views", c.expand_partial_views);
   n.optional("expand_only_if_hidden", c.expand_only_if_hidden);
-  n.optional("occlusion_margin_m", c.occlusion_margin_m, config::at_least(0.0));
-  n.optional("occlusion_sector_deg", c.occlusion_sector_deg, config::Range{0.01, 10.0});
-  n.optional("max_ground_gap_m", c.max_ground_gap_m, config::at_least(0.0));
-  n.optional("max_footprint_m", c.max_footprint_m, config::greater_than(0.0));
-  n.optional("edge_tolerance_m", c.edge_tolerance_m, config::greater_than(0.0));
+  n.optional("occlusion_margin_m", c.occlusion_margin_m);
+  n.optional("occlusion_sector_deg", c.occlusion_sector_deg);
+  n.optional("max_ground_gap_m", c.max_ground_gap_m);
+  n.optional("max_footprint_m", c.max_footprint_m);
+  n.optional("edge_tolerance_m", c.edge_tolerance_m);
   n.optional("pedestrian", c.pedestrian);
   n.optional("cyclist", c.cyclist);
-  n.optional("min_vehicle_spread_m", c.min_vehicle_spread_m, config::at_least(0.0));
+  n.optional("min_vehicle_spread_m", c.min_vehicle_spread_m);
   n.optional("car", c.car);
   n.optional("van", c.van);
   n.optional("truck", c.truck);
-  n.optional("score_points_scale", c.score_points_scale, config::greater_than(0.0));
-  n.optional("score_half_range_m", c.score_half_range_m, config::greater_than(0.0));
-  n.optional("unknown_class_score_factor", c.unknown_class_score_factor, config::Range{0.0, 1.0});
-  n.optional("sigma_base_m", c.sigma_base_m, config::at_least(0.0));
-  n.optional("sigma_radial_per_range", c.sigma_radial_per_range, config::at_least(0.0));
-  n.optional("sigma_tangential_per_range", c.sigma_tangential_per_range, config::at_least(0.0));
-  n.optional("sigma_z_m", c.sigma_z_m, config::at_least(0.0));
+  n.optional("score_points_scale", c.score_points_scale);
+  n.optional("score_half_range_m", c.score_half_range_m);
+  n.optional("unknown_class_score_factor", c.unknown_class_score_factor);
+  n.optional("sigma_base_m", c.sigma_base_m);
+  n.optional("sigma_radial_per_range", c.sigma_radial_per_range);
+  n.optional("sigma_tangential_per_range", c.sigma_tangential_per_range);
+  n.optional("sigma_z_m", c.sigma_z_m);
+  n.check(problems(c));
 }
 
 void bind(config::Node& n, DetectorConfig& c) {
@@ -202,10 +249,10 @@ void bind(config::Node& n, DetectorConfig& c) {
   n.optional("cluster", c.cluster);
   n.optional("box", c.box);
   n.optional("keep_unknown", c.keep_unknown);
-  n.optional("max_overlap_of_smaller", c.max_overlap_of_smaller, config::Range{0.0, 1.0});
+  n.optional("max_overlap_of_smaller", c.max_overlap_of_smaller);
   n.optional_duration("seam_gap", c.seam_gap_ns);
-  n.optional("seam_twin_speed_mps", c.seam_twin_speed_mps, config::at_least(0.0));
-  n.optional("min_score", c.min_score, config::Range{0.0F, 1.0F});
+  n.optional("seam_twin_speed_mps", c.seam_twin_speed_mps);
+  n.optional("min_score", c.min_score);
   n.check(problems(c));
 }
 

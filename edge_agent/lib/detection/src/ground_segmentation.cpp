@@ -8,15 +8,15 @@
 #include <numbers>
 
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/detection/config_yaml.hpp"
 #include "fast_math.hpp"
 
 namespace cooptraj::detection {
 
 GroundSegmenter::GroundSegmenter(const GroundConfig& config, double max_range_m)
     : config_(config), max_range_m_(max_range_m) {
-  if (config_.sector_count < 4 || !(config_.bin_length_m > 0) || !(max_range_m_ > 0)) {
-    throw ConfigError("ground segmentation: need sector_count >= 4, bin_length_m > 0 and a positive range");
-  }
+  config::throw_if_problems("ground segmentation", problems(config_));
+  if (!(max_range_m_ > 0)) throw ConfigError("ground segmentation: max_range_m must be > 0");
   bins_ = static_cast<std::size_t>(std::ceil(max_range_m_ / config_.bin_length_m)) + 1;
   tan_slope_ = std::tan(config_.max_slope_rad);
   inv_bin_ = static_cast<float>(1.0 / config_.bin_length_m);

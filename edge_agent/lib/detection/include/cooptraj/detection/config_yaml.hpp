@@ -15,6 +15,15 @@ namespace cooptraj::detection {
 /// config::Problem): the binding reports the first at its place in the file,
 /// `validate` throws it for a config built in code.
 [[nodiscard]] config::Problems problems(const DetectorConfig& config);
+/// The unusable values of one section by its own keys ("sector_count"):
+/// `problems(const DetectorConfig&)` holds them under the section's key
+/// ("ground.sector_count") with the rules that span sections; the stages'
+/// constructors (GroundSegmenter, GridClusterer, BoxFitter) throw them.
+[[nodiscard]] config::Problems problems(const RoiConfig& config);
+[[nodiscard]] config::Problems problems(const GroundConfig& config);
+[[nodiscard]] config::Problems problems(const ClusterConfig& config);
+[[nodiscard]] config::Problems problems(const ClassSize& config);
+[[nodiscard]] config::Problems problems(const BoxFitConfig& config);
 
 /// Binds RoiConfig.
 void bind(config::Node& n, RoiConfig& c);
