@@ -407,7 +407,9 @@ TEST(Postprocess, ALinkedPieceEndsAtItsLastAcceptedRow) {
   for (const auto& r : merged) {
     const double t = to_seconds(r.time_ns - kT0);
     EXPECT_NEAR(r.pos_y_sv_m, -5.55, 0.5) << "at " << t << " s";
-    if (t > 4.65 && t < 5.55) EXPECT_EQ(flag(r, kReconstructedColumn), "1") << "at " << t << " s";
+    if (t > 4.65 && t < 5.55) {
+      EXPECT_EQ(flag(r, kReconstructedColumn), "1") << "at " << t << " s";
+    }
   }
   for (std::size_t k = 1; k < merged.size(); ++k) EXPECT_GT(merged[k].time_ns, merged[k - 1].time_ns);
 }

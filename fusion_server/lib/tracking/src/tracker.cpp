@@ -399,7 +399,7 @@ void Tracker::start_track(const Detection& d, int detection_index) {
   // position at the instant is the measured one minus the unknown velocity
   // times offset_s (x = z - offset_s v).
   const double offset_s = to_seconds(d.capture_offset_ns);
-  for (const auto [p, v] : {std::pair{kX, kVx}, std::pair{kY, kVy}, std::pair{kZ, kVz}}) {
+  for (const auto& [p, v] : {std::pair{kX, kVx}, std::pair{kY, kVy}, std::pair{kZ, kVz}}) {
     f.P(p, p) += offset_s * offset_s * f.P(v, v);
     f.P(p, v) = f.P(v, p) = -offset_s * f.P(v, v);
   }
