@@ -10,7 +10,6 @@
 #include <cmath>
 #include <deque>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <random>
 #include <thread>
@@ -251,24 +250,11 @@ int SensorAgent::run(AgentOutput& output) {
   }
   TimestampNs next_commit_ns = clock_.now_ns() + sc_.record.commit_interval_ns;
   // /healthz and /metrics (metrics.port): a snapshot of the counters each second, health over 5 s.
-  std::mutex metrics_mutex;
-  AgentCountersSnapshot counters_now = snapshot(counters_, 0);
-  std::deque<AgentCountersSnapshot> recent{counters_now};  // one a second, the oldest 5 s ago
-  service::Health health;
-  std::unique_ptr<service::HttpEndpoint> metrics_endpoint;
-  if (config_.metrics.port != 0) {
-    metrics_endpoint = std::make_unique<service::HttpEndpoint>(
-        config_.metrics.address, static_cast<std::uint16_t>(config_.metrics.port),
-        service::HttpEndpoint::Handlers{.health =
-                                            [&] {
-                                              std::lock_guard lock(metrics_mutex);
-                                              return health;
-                                            },
-                                        .metrics =
-                                            [&] {
-                                              std::lock_guard lock(metrics_mutex);
-                                              return agent_metrics_text(config_.agent.id, counters_now);
-                                            }});
+  service::StatusBoard status_board;
+  std::deque<AgentCountersSnapshot> recent{snapshot(counters_, 0)};  // one a second, the oldest 5 s ago
+  const std::unique_ptr<service::HttpEndpoint> metrics_endpoint =
+      service::serve_status(config_.metrics.address, config_.metrics.port, status_board);
+  if (metrics_endpoint) {
     logger_->info("health and metrics on {}/healthz, {}/metrics", metrics_endpoint->url(), metrics_endpoint->url());
   }
   TimestampNs next_metrics_ns = clock_.now_ns() + kNsPerSecond;
@@ -281,10 +267,8 @@ int SensorAgent::run(AgentOutput& output) {
       recent.push_back(now);
       if (recent.size() > 6) recent.pop_front();
       const double window_s = static_cast<double>(recent.size() - 1);
-      service::Health h = recent.size() < 6 ? service::Health{} : agent_health(recent.front(), now, window_s, lidar_live_);
-      std::lock_guard lock(metrics_mutex);
-      counters_now = now;
-      health = std::move(h);
+      status_board.set(recent.size() < 6 ? service::Health{} : agent_health(recent.front(), now, window_s, lidar_live_),
+                       agent_metrics_text(config_.agent.id, now));
       next_metrics_ns += kNsPerSecond;
     }
     if (!live && detection_done_ && gnss_done_ && can_done_) break;

@@ -479,23 +479,10 @@ int run_fusion_server(const FusionServerConfig& config) {
   };
 
   // /healthz and /metrics: this thread renders a snapshot about once a second; the endpoint's thread serves it.
-  std::mutex metrics_mutex;
-  std::string metrics_text = "# no snapshot yet\n";
-  service::Health health;
-  std::unique_ptr<service::HttpEndpoint> metrics_endpoint;
-  if (config.metrics.port != 0) {
-    metrics_endpoint = std::make_unique<service::HttpEndpoint>(
-        config.metrics.address, static_cast<std::uint16_t>(config.metrics.port),
-        service::HttpEndpoint::Handlers{.health =
-                                            [&] {
-                                              std::lock_guard lock(metrics_mutex);
-                                              return health;
-                                            },
-                                        .metrics =
-                                            [&] {
-                                              std::lock_guard lock(metrics_mutex);
-                                              return metrics_text;
-                                            }});
+  service::StatusBoard status_board;
+  const std::unique_ptr<service::HttpEndpoint> metrics_endpoint =
+      service::serve_status(config.metrics.address, config.metrics.port, status_board);
+  if (metrics_endpoint) {
     logger->info("health and metrics on {}/healthz, {}/metrics", metrics_endpoint->url(), metrics_endpoint->url());
   }
   TimestampNs next_metrics_ns = start_ns;
@@ -518,11 +505,7 @@ int run_fusion_server(const FusionServerConfig& config) {
     snap.output_failed = output_failed;
     const TimestampNs last_tick = last_tick_wall_ns.load();
     snap.seconds_since_tick = to_seconds(clock.now_ns() - (last_tick > 0 ? last_tick : start_ns));
-    std::string text = server_metrics_text(snap);
-    service::Health h = server_health(snap);
-    std::lock_guard lock(metrics_mutex);
-    metrics_text = std::move(text);
-    health = std::move(h);
+    status_board.set(server_health(snap), server_metrics_text(snap));
     next_metrics_ns = now_ns + kNsPerSecond;
   };
   service::ServiceNotifier notifier;  // systemd Type=notify: up once the DDS readers exist

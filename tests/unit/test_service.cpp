@@ -124,6 +124,35 @@ TEST(HttpEndpoint, ATakenPortIsOneErrorNamingIt) {
   }
 }
 
+/// A TCP port free at the moment of the call.
+std::uint16_t free_port() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  (void)::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  socklen_t len = sizeof addr;
+  (void)::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  ::close(fd);
+  return ntohs(addr.sin_port);
+}
+
+TEST(StatusBoard, IsServedAsItWasLastSetAndPortZeroServesNothing) {
+  StatusBoard board;
+  EXPECT_EQ(serve_status("127.0.0.1", 0, board), nullptr);
+  const std::uint16_t port = free_port();
+  const auto endpoint = serve_status("127.0.0.1", port, board);
+  ASSERT_NE(endpoint, nullptr);
+  EXPECT_EQ(endpoint->port(), port);
+  EXPECT_NE(http_get(port, "/metrics").find("# no snapshot yet"), std::string::npos);
+  board.set({false, "starting"}, "cooptraj_up 0\n");
+  EXPECT_NE(http_get(port, "/healthz").find("503"), std::string::npos);
+  EXPECT_NE(http_get(port, "/metrics").find("cooptraj_up 0\n"), std::string::npos);
+  board.set({}, "cooptraj_up 1\n");
+  EXPECT_EQ(http_get(port, "/healthz").rfind("HTTP/1.1 200", 0), 0U);
+  EXPECT_NE(http_get(port, "/metrics").find("cooptraj_up 1\n"), std::string::npos);
+}
+
 TEST(ServiceNotifier, DoesNothingOutsideSystemd) {
   ::unsetenv("NOTIFY_SOCKET");
   ServiceNotifier n;

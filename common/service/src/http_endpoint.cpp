@@ -66,4 +66,27 @@ HttpEndpoint::~HttpEndpoint() {
 
 std::string HttpEndpoint::url() const { return "http://" + address_ + ":" + std::to_string(port_); }
 
+void StatusBoard::set(Health health, std::string metrics) {
+  std::lock_guard lock(mutex_);
+  health_ = std::move(health);
+  metrics_ = std::move(metrics);
+}
+
+Health StatusBoard::health() const {
+  std::lock_guard lock(mutex_);
+  return health_;
+}
+
+std::string StatusBoard::metrics() const {
+  std::lock_guard lock(mutex_);
+  return metrics_;
+}
+
+std::unique_ptr<HttpEndpoint> serve_status(const std::string& address, int port, const StatusBoard& board) {
+  if (port == 0) return nullptr;
+  return std::make_unique<HttpEndpoint>(address, static_cast<std::uint16_t>(port),
+                                        HttpEndpoint::Handlers{.health = [&board] { return board.health(); },
+                                                               .metrics = [&board] { return board.metrics(); }});
+}
+
 }  // namespace cooptraj::service

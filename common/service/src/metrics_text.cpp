@@ -17,30 +17,17 @@ std::string number(double v) {
   return buf;
 }
 
-std::string escaped(std::string_view value) {
+/// A label value (quotes escaped too) or a HELP text: backslash and line feed escaped.
+std::string escaped(std::string_view text, bool label_value) {
   std::string out;
-  out.reserve(value.size());
-  for (const char c : value) {
+  out.reserve(text.size());
+  for (const char c : text) {
     if (c == '\\') {
       out += "\\\\";
-    } else if (c == '"') {
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '"' && label_value) {
       out += "\\\"";
-    } else if (c == '\n') {
-      out += "\\n";
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
-std::string help_text(std::string_view help) {
-  std::string out;
-  for (const char c : help) {
-    if (c == '\\') {
-      out += "\\\\";
-    } else if (c == '\n') {
-      out += "\\n";
     } else {
       out += c;
     }
@@ -67,7 +54,7 @@ void MetricsText::family(std::string_view name, std::string_view type, std::stri
     return;
   }
   family_ = std::string(name);
-  text_ += "# HELP " + family_ + " " + help_text(help) + "\n";
+  text_ += "# HELP " + family_ + " " + escaped(help, false) + "\n";
   text_ += "# TYPE " + family_ + " " + std::string(type) + "\n";
 }
 
@@ -80,7 +67,7 @@ void MetricsText::line(std::string_view name, const Labels& labels, double value
       if (!valid_name(k) || k.starts_with("__")) continue;
       if (!first) s += ',';
       first = false;
-      s += k + "=\"" + escaped(v) + "\"";
+      s += k + "=\"" + escaped(v, true) + "\"";
     }
     s += '}';
     if (first) s.resize(s.size() - 2);  // every label was invalid

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 
@@ -46,5 +47,23 @@ class HttpEndpoint {
   std::uint16_t port_ = 0;
   std::thread thread_;
 };
+
+/// The latest health and metrics text: the daemon's loop sets them (about once
+/// a second), the endpoint's thread reads them. Thread-safe.
+class StatusBoard {
+ public:
+  void set(Health health, std::string metrics);
+  [[nodiscard]] Health health() const;
+  [[nodiscard]] std::string metrics() const;
+
+ private:
+  mutable std::mutex mutex_;
+  Health health_;
+  std::string metrics_ = "# no snapshot yet\n";
+};
+
+/// An endpoint serving `board` on `address`:`port`; nullptr when port is 0 (off).
+/// @throws cooptraj::IoError as HttpEndpoint.
+[[nodiscard]] std::unique_ptr<HttpEndpoint> serve_status(const std::string& address, int port, const StatusBoard& board);
 
 }  // namespace cooptraj::service
