@@ -285,6 +285,15 @@ TEST(Cluster2d, MismatchedInputsAreRejectedWithStatus) {
   ClusterConfig bad = plain();
   bad.objectness_threshold = std::numeric_limits<float>::quiet_NaN();
   EXPECT_THROW(CellClusterer(bad, f.cfg), ConfigError);
+  // The same rules as the YAML binding: thresholds in [0, 1], at least one point.
+  ClusterConfig above = plain();
+  above.confidence_threshold = 1.5F;
+  EXPECT_THROW(CellClusterer(above, f.cfg), ConfigError);
+  ASSERT_EQ(problems(above).size(), 1U);
+  EXPECT_EQ(problems(above)[0].key, "confidence_threshold");
+  FeatureMapConfig no_cells = f.cfg;
+  no_cells.rows = 0;
+  EXPECT_THROW(BevGrid{no_cells}, ConfigError);
 }
 
 // With zero offsets and only occupied cells, clusters are exactly the

@@ -485,6 +485,11 @@ TEST(EdgeAgentConfig, AnOutOfRangeValueNamesTheFileAndTheFullKey) {
   const auto [cross, cross_file] = file_error(
       "agent.yaml", std::string(kSensorAgentYaml) + "gnss: {path: a}\ndetection:\n  cluster:\n    min_points: 50\n    max_points: 10\n");
   EXPECT_EQ(cross, cross_file + ":9:17: detection.cluster.max_points: need 1 <= min_points <= max_points");
+  // The CNN backend's grid: the rule BevGrid's constructor runs, at the key in the file.
+  const auto [grid, grid_file] = file_error(
+      "agent.yaml", std::string(kSensorAgentYaml) + "gnss: {path: a}\ndetection:\n  cnn_seg:\n    model_path: m.onnx\n"
+                                                    "    rows: 0\n");
+  EXPECT_EQ(grid, grid_file + ":9:11: detection.cnn_seg.rows: must be in [1, 4096] (got 0)");
 }
 
 }  // namespace

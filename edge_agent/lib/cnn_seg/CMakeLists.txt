@@ -12,5 +12,5 @@ add_library(cooptraj_cnn_seg
 add_library(cooptraj::cnn_seg ALIAS cooptraj_cnn_seg)
 target_include_directories(cooptraj_cnn_seg PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(cooptraj_cnn_seg SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(cooptraj_cnn_seg PUBLIC cooptraj::common cooptraj::lidar PRIVATE opencv_core opencv_dnn)
+target_link_libraries(cooptraj_cnn_seg PUBLIC cooptraj::common cooptraj::config cooptraj::lidar PRIVATE opencv_core opencv_dnn)
 cooptraj_set_warnings(cooptraj_cnn_seg)

@@ -18,16 +18,18 @@ void bind(config::Node& n, CnnSegConfig& c) {
   n.optional("height_output", c.model.height_output);
   n.optional("class_output", c.model.class_output);
   n.optional("num_classes", c.model.num_classes, config::Range{1, 64});
-  n.optional("rows", c.features.rows, config::Range{8, 4096});
-  n.optional("cols", c.features.cols, config::Range{8, 4096});
-  n.optional("range_m", c.features.range_m, config::Range{1.0F, 500.0F});
+  n.optional("rows", c.features.rows);
+  n.optional("cols", c.features.cols);
+  n.optional("range_m", c.features.range_m);
   n.optional("min_height_m", c.features.min_height_m);
   n.optional("max_height_m", c.features.max_height_m);
-  n.optional("objectness_threshold", c.cluster.objectness_threshold, config::Range{0.0F, 1.0F});
-  n.optional("confidence_threshold", c.cluster.confidence_threshold, config::Range{0.0F, 1.0F});
+  n.optional("objectness_threshold", c.cluster.objectness_threshold);
+  n.optional("confidence_threshold", c.cluster.confidence_threshold);
   n.optional("height_threshold_m", c.cluster.height_threshold_m);
-  n.optional("min_points", c.cluster.min_points, config::Range<std::uint32_t>{1, 1'000'000});
-  if (c.features.min_height_m >= c.features.max_height_m) n.fail("min_height_m", "must be below max_height_m");
+  n.optional("min_points", c.cluster.min_points);
+  // The grid's and the clustering's rules, as their constructors check them.
+  n.check(problems(c.features));
+  n.check(problems(c.cluster));
 }
 
 }  // namespace cooptraj::cnn_seg

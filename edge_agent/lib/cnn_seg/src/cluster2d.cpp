@@ -31,12 +31,23 @@ int target(int index, float offset_m, float inv_cell_m, int size) noexcept {
 
 }  // namespace
 
+config::Problems problems(const ClusterConfig& c) {
+  config::Problems out;
+  const auto unit = [&](float v, const char* key) {
+    config::require(out, std::isfinite(v) && v >= 0.0F && v <= 1.0F, key,
+                    "must be in [0, 1] (got " + std::to_string(v) + ")");
+  };
+  unit(c.objectness_threshold, "objectness_threshold");
+  unit(c.confidence_threshold, "confidence_threshold");
+  config::require(out, std::isfinite(c.height_threshold_m), "height_threshold_m", "must be finite");
+  config::require(out, c.min_points >= 1 && c.min_points <= 1'000'000, "min_points",
+                  "must be in [1, 1000000] (got " + std::to_string(c.min_points) + ")");
+  return out;
+}
+
 CellClusterer::CellClusterer(const ClusterConfig& config, const FeatureMapConfig& grid)
     : config_(config), grid_(grid) {
-  if (!std::isfinite(config.objectness_threshold) || !std::isfinite(config.confidence_threshold) ||
-      !std::isfinite(config.height_threshold_m)) {
-    throw ConfigError("cnn_seg: cluster thresholds must be finite");
-  }
+  config::throw_if_problems("cnn_seg", problems(config));
 }
 
 std::uint32_t CellClusterer::find(std::uint32_t cell) noexcept {

@@ -31,22 +31,24 @@ int channel_index(FeatureChannel channel, ChannelOrder order) noexcept {
   return order == ChannelOrder::kApollo ? kApolloPlane[c] : static_cast<int>(c);
 }
 
+config::Problems problems(const FeatureMapConfig& c) {
+  config::Problems out;
+  config::require(out, c.rows >= 1 && c.rows <= 4096, "rows", "must be in [1, 4096] (got " + std::to_string(c.rows) + ")");
+  config::require(out, c.cols >= 1 && c.cols <= 4096, "cols", "must be in [1, 4096] (got " + std::to_string(c.cols) + ")");
+  config::require(out, finite(c.range_m) && c.range_m > 0.0F && c.range_m <= 500.0F, "range_m",
+                  "must be in (0, 500] (got " + std::to_string(c.range_m) + ")");
+  config::require(out, finite(c.min_height_m) && finite(c.max_height_m) && c.min_height_m < c.max_height_m,
+                  "max_height_m",
+                  "need min_height_m < max_height_m (got " + std::to_string(c.min_height_m) + " / " +
+                      std::to_string(c.max_height_m) + ")");
+  config::require(out, finite(c.distance_norm_m) && c.distance_norm_m > 0.0F, "distance_norm_m",
+                  "must be > 0 (got " + std::to_string(c.distance_norm_m) + ")");
+  return out;
+}
+
 BevGrid::BevGrid(const FeatureMapConfig& config)
     : rows_(config.rows), cols_(config.cols), range_m_(config.range_m) {
-  if (config.rows < 1 || config.cols < 1) {
-    throw ConfigError("cnn_seg: grid needs rows >= 1 and cols >= 1, got " + std::to_string(config.rows) +
-                      " x " + std::to_string(config.cols));
-  }
-  if (!finite(config.range_m) || config.range_m <= 0.0F) {
-    throw ConfigError("cnn_seg: range_m must be > 0, got " + std::to_string(config.range_m));
-  }
-  if (!finite(config.min_height_m) || !finite(config.max_height_m) || config.min_height_m >= config.max_height_m) {
-    throw ConfigError("cnn_seg: need min_height_m < max_height_m, got " + std::to_string(config.min_height_m) +
-                      " / " + std::to_string(config.max_height_m));
-  }
-  if (!finite(config.distance_norm_m) || config.distance_norm_m <= 0.0F) {
-    throw ConfigError("cnn_seg: distance_norm_m must be > 0, got " + std::to_string(config.distance_norm_m));
-  }
+  config::throw_if_problems("cnn_seg", problems(config));
 }
 
 std::int32_t BevGrid::cell_of(float x_m, float y_m) const noexcept {

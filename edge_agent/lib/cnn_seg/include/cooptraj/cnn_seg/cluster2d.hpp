@@ -22,6 +22,7 @@
 #include <span>
 #include <vector>
 
+#include "cooptraj/config/problems.hpp"
 #include "cooptraj/cnn_seg/cnn_model.hpp"
 #include "cooptraj/cnn_seg/feature_map.hpp"
 #include "cooptraj/common/messages.hpp"
@@ -46,6 +47,11 @@ struct ClusterConfig {
   /// Label of class plane k; a plane beyond the list gives ObjectClass::kUnknown.
   std::vector<ObjectClass> class_labels = kApolloClassLabels;
 };
+
+/// The rules a ClusterConfig must meet (objectness_threshold and
+/// confidence_threshold in [0, 1], a finite height_threshold_m, min_points >= 1):
+/// checked by its YAML binding and by CellClusterer's constructor alike.
+[[nodiscard]] config::Problems problems(const ClusterConfig& config);
 
 /// One segmented object: the input points it owns, for box fitting.
 struct CnnCluster {

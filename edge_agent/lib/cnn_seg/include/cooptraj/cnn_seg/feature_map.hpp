@@ -30,6 +30,7 @@
 #include <span>
 #include <vector>
 
+#include "cooptraj/config/problems.hpp"
 #include "cooptraj/lidar/point_cloud.hpp"
 
 namespace cooptraj::cnn_seg {
@@ -74,6 +75,11 @@ struct FeatureMapConfig {
   float distance_norm_m = 60.0F;  ///< divisor of the distance channel; Apollo uses a fixed 60 [m]
   ChannelOrder channel_order = ChannelOrder::kApollo;  ///< plane order of the blob
 };
+
+/// The rules a FeatureMapConfig must meet, keyed as `detection.cnn_seg` writes
+/// them (rows, cols, range_m, min_height_m, max_height_m, distance_norm_m):
+/// checked by its YAML binding and by BevGrid's constructor alike.
+[[nodiscard]] config::Problems problems(const FeatureMapConfig& config);
 
 /// Why an input point did not go into a cell. Counted per frame.
 struct FeatureStats {
