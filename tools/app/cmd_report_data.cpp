@@ -52,7 +52,9 @@ Manifest read_manifest(const fs::path& path) {
   const YAML::Node doc = config::parse_file(path);
   try {
     if (const YAML::Node n = doc["start_time_ns"]) m.start_ns = n.as<TimestampNs>();
-    if (const YAML::Node n = doc["truth"]["tick_s"]) m.tick_s = n.as<double>();
+    if (const YAML::Node truth = doc["truth"]; truth && truth.IsMap() && truth["tick_s"]) {
+      m.tick_s = truth["tick_s"].as<double>();
+    }
     if (const YAML::Node n = doc["map"]) m.map = n.as<std::string>();
     for (const YAML::Node& a : doc["agents"]) {
       report::AgentInfo info{a["id"].as<std::string>(), a["kind"] ? a["kind"].as<std::string>() : "", std::nullopt};
