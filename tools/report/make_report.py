@@ -22,7 +22,6 @@ written or matplotlib is missing.
 
 import argparse
 import datetime
-import html
 import os
 import sys
 import traceback
@@ -49,14 +48,11 @@ code{font-size:12px;background:#eef;padding:0 3px}
 """
 
 
-def esc(text):
-    return html.escape(str(text), quote=True)
-
-
 def build_report(out_dir):
     """The report's HTML text for the demo folder out_dir."""
     import inputs
     import sections
+    esc = sections.esc
     data = inputs.Inputs(out_dir)
     body = []
     for anchor, title, fn in sections.SECTIONS:
