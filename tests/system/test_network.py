@@ -93,6 +93,8 @@ class TwoHosts(unittest.TestCase):
         """A packet counter on the namespace's end of the link (raw socket): stop() gives (IPv4, multicast)."""
         proc = subprocess.Popen(["ip", "netns", "exec", ns, sys.executable, "-c", SNIFFER, self.links[ns]],
                                 stdout=subprocess.PIPE, text=True)
+        # A failed check must not leave it running: ctest would wait for it.
+        self.addCleanup(lambda: proc.poll() is not None or (proc.kill(), proc.communicate()))
         assert proc.stdout.readline().strip() == "listening"
 
         def stop():
@@ -141,9 +143,11 @@ class TwoHosts(unittest.TestCase):
             with open(agent_cfg, "w") as f:
                 json.dump({"agent": {"id": "cav1", "lidar_mount": {"x": 1.0, "z": 1.8}},
                            "dds": self.dds(tmp, vendor, mode, AGENT_IP, SERVER_IP, domain),
+                           # Real time, from 3 s on: every reader matched before the first frame, and
+                           # stamps the server's live clock accepts.
                            "source": {"path": os.path.join(SOURCE, "deploy", "demo", "slice", "cav1.csv"),
-                                      "speed": 5.0},
-                           "wait_for_subscribers": "15s", "linger": "500ms"}, f)
+                                      "speed": 1.0, "start_at_ns": time.time_ns() + 3 * 10**9},
+                           "wait_for_subscribers": "15s", "linger": "1s"}, f)
             server = subprocess.Popen(["ip", "netns", "exec", self.server_ns, os.path.join(BUILD, "bin", "fusion_server"),
                                        "run", "-c", server_cfg], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                       text=True)
@@ -166,6 +170,8 @@ class TwoHosts(unittest.TestCase):
             streams = summary["agents"]["cav1"]["streams"]
             self.assertEqual(streams["detections"]["accepted"], FRAMES, context)
             self.assertEqual(streams["ego_state"]["accepted"], FRAMES, context)
+            # ... and reached the fusion: not rejected by the server's clock checks.
+            self.assertEqual(summary["agents"]["cav1"]["frames_used"], FRAMES, context)
         counts = {ns: stop() for ns, stop in stops.items()}
         for ns, (ipv4, multicast, groups) in counts.items():
             self.assertGreater(ipv4, 2 * FRAMES if ns == self.server_ns else 0, f"{vendor}/{mode}: {ns}: {counts}")
