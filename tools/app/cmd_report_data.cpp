@@ -15,6 +15,7 @@
 
 #include "atomic_file.hpp"
 #include "cmd_postprocess.hpp"
+#include "cooptraj/app/app.hpp"
 #include "cooptraj/common/csv.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/config/config.hpp"
@@ -63,8 +64,13 @@ Manifest read_manifest(const fs::path& path) {
     }
     if (const YAML::Node f = doc["map_frame"]; f && f["origin"]) {
       geodesy::MapFrameConfig frame;
-      frame.kind = f["kind"] && f["kind"].as<std::string>() == "utm" ? geodesy::MapFrameConfig::Kind::kUtm
-                                                                      : geodesy::MapFrameConfig::Kind::kLocalEnu;
+      frame.kind = geodesy::MapFrameConfig::Kind::kLocalEnu;  // the simulator's
+      if (f["kind"]) {
+        const auto kind = config::enum_value(app::kMapFrameKindNames, f["kind"].as<std::string>());
+        if (!kind) throw ConfigError(resolved(path) + ": map_frame.kind is not one of " +
+                                     config::enum_spellings(app::kMapFrameKindNames));
+        frame.kind = *kind;
+      }
       frame.origin = {f["origin"]["latitude_deg"].as<double>(), f["origin"]["longitude_deg"].as<double>(),
                       f["origin"]["altitude_m"] ? f["origin"]["altitude_m"].as<double>() : 0.0};
       m.frame = frame;
