@@ -17,6 +17,7 @@
 #include "cooptraj/metrics/detection_eval.hpp"
 #include "cooptraj/metrics/kitti_detection.hpp"
 #include "kitti_bev.hpp"
+#include "sample_files.hpp"
 
 namespace cooptraj::edge {
 
@@ -38,17 +39,6 @@ struct DetectEvalOptions {
   bool per_frame = false;
   std::filesystem::path draw_dir;
 };
-
-template <typename T, typename Reader>
-std::vector<T> read_file(const std::filesystem::path& path, Reader reader) {
-  std::ifstream in(path);
-  if (!in) throw IoError("cannot read " + std::filesystem::absolute(path).string());
-  std::size_t skipped = 0;
-  auto rows = reader(in, path.string(), skipped);
-  if (!rows) throw Error(rows.status().message());
-  if (skipped > 0) std::cerr << path.string() << ": " << skipped << " malformed rows skipped\n";
-  return std::move(rows).value();
-}
 
 /// A metric as JSON: null where it is undefined (a median of nothing).
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -94,10 +84,10 @@ int run_detect_eval(const DetectEvalOptions& o) {
   }
   if (!found) throw ConfigError(manifest_path.string() + ": no agent '" + o.agent + "'");
 
-  const auto vehicles = read_file<metrics::TruthVehicleSample>(o.sim_dir / "truth_vehicles.csv", metrics::read_truth_vehicles);
-  const auto agents = read_file<metrics::TruthAgentSample>(o.sim_dir / "truth_agents.csv", metrics::read_truth_agents);
-  const auto clutter = read_file<metrics::ClutterSample>(o.sim_dir / "clutter.csv", metrics::read_clutter);
-  const auto detections = read_file<metrics::DetectionSample>(o.detections, metrics::read_detections);
+  const auto vehicles = read_sample_file<metrics::TruthVehicleSample>(o.sim_dir / "truth_vehicles.csv", metrics::read_truth_vehicles);
+  const auto agents = read_sample_file<metrics::TruthAgentSample>(o.sim_dir / "truth_agents.csv", metrics::read_truth_agents);
+  const auto clutter = read_sample_file<metrics::ClutterSample>(o.sim_dir / "clutter.csv", metrics::read_clutter);
+  const auto detections = read_sample_file<metrics::DetectionSample>(o.detections, metrics::read_detections);
   const auto result = metrics::evaluate_detections(vehicles, agents, clutter, detections, config);
   if (!result) throw Error(result.status().message());
 
@@ -167,7 +157,7 @@ std::vector<metrics::KittiDetectionFrame> load_kitti_frames(const DetectEvalOpti
     const auto cloud = lidar_io::read_kitti_bin_file(o.velodyne / (stem + ".bin"));
     f.points.reserve(cloud.points.size());
     for (const auto& p : cloud.points) f.points.emplace_back(p.x_m, p.y_m, p.z_m);
-    f.detections = read_file<metrics::DetectionSample>(o.detections / (stem + ".csv"), metrics::read_detections);
+    f.detections = read_sample_file<metrics::DetectionSample>(o.detections / (stem + ".csv"), metrics::read_detections);
     frames.push_back(std::move(f));
   }
   return frames;

@@ -23,6 +23,7 @@
 #include "cooptraj/metrics/ground_truth.hpp"
 #include "cooptraj/report/report_data.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
+#include "sample_files.hpp"
 
 namespace cooptraj::fusion {
 
@@ -80,18 +81,6 @@ Manifest read_manifest(const fs::path& path) {
   }
   if (!(m.tick_s > 0)) throw ConfigError(resolved(path) + ": truth.tick_s must be > 0");
   return m;
-}
-
-template <typename T, typename Reader>
-std::optional<std::vector<T>> read_optional(const fs::path& path, Reader reader) {
-  if (!fs::exists(path)) return std::nullopt;
-  std::ifstream in(path);
-  if (!in) throw IoError("cannot read " + resolved(path));
-  std::size_t skipped = 0;
-  auto rows = reader(in, path.string(), skipped);
-  if (!rows) throw IoError(resolved(path) + ": " + rows.status().message());
-  if (skipped > 0) std::cerr << "warning: " << path.string() << ": " << skipped << " malformed rows skipped\n";
-  return std::move(rows).value();
 }
 
 std::optional<report::NamedTable> read_table_optional(const fs::path& path) {
@@ -176,8 +165,10 @@ int run_report_data(const ReportDataOptions& o) {
     in.map_name = "sim/" + manifest.map;
   }
   in.truth = read_truth(sim / "truth_vehicles.csv");
-  in.truth_vehicles = read_optional<metrics::TruthVehicleSample>(sim / "truth_vehicles.csv", metrics::read_truth_vehicles);
-  in.truth_agents = read_optional<metrics::TruthAgentSample>(sim / "truth_agents.csv", metrics::read_truth_agents);
+  in.truth_vehicles =
+      read_optional_sample_file<metrics::TruthVehicleSample>(sim / "truth_vehicles.csv", metrics::read_truth_vehicles);
+  in.truth_agents =
+      read_optional_sample_file<metrics::TruthAgentSample>(sim / "truth_agents.csv", metrics::read_truth_agents);
   in.fused = read_table_optional(o.out / "tracks.csv");
   in.refined = read_table_optional(o.out / "tracks_refined.csv");
   in.detections = read_detections(o.out / "detections.csv");
