@@ -12,10 +12,14 @@
 #     (edge_agent detect-eval), fused tracks and refined tracks (fusion_server eval);
 #  5. fusion_server batch processes the DDS recording offline (compared with the
 #     live table) and each agent's raw sensor recordings alone (coverage gain).
+# --live: the deployed path instead of the replay: cooptraj-sim --live streams the drive over UDP on
+# loopback at real time (and writes the same recordings), the agents read live UDP (LiDAR, GNSS/INS)
+# with the ports from the simulator's manifest, and the server runs on its own clock (run.clock: live).
 # Usage: deploy/demo/run-demo.sh <build_dir> [--speed X] [--duration S] [--seed N] [--out DIR] [--domain N]
 #        [--server-set key=value]...   (fusion_server overrides, e.g. engine.tracker.max_distance_m=4)
 #        [--robustness]   faults in the live run: CAV1 0.5 m / 1 deg pose noise, RSU +100 ms latency,
 #                         CAV2 killed for 10 s a third into the drive (default --out out/demo_robustness)
+#        [--live]         live sensors, live agents, live-clock server (default --out out/demo_live)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 BUILD_DIR="${1:?usage: run-demo.sh <build_dir> [--speed X] [--duration S] [--seed N] [--out DIR] [--domain N] [--viz-port P]}"
@@ -28,6 +32,7 @@ DOMAIN="${COOPTRAJ_DEMO_DOMAIN:-42}"
 SERVER_SET=()
 VIZ_PORT="${COOPTRAJ_DEMO_VIZ_PORT:-8765}"
 ROBUSTNESS=0
+LIVE=0
 OUT_GIVEN=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -36,6 +41,7 @@ while [[ $# -gt 0 ]]; do
     --seed) SEED="$2"; shift 2 ;;
     --out) OUT="$2"; OUT_GIVEN=1; shift 2 ;;
     --robustness) ROBUSTNESS=1; shift ;;
+    --live) LIVE=1; shift ;;
     --domain) DOMAIN="$2"; shift 2 ;;
     --server-set) SERVER_SET+=(--set "$2"); shift 2 ;;
     --viz-port) VIZ_PORT="$2"; shift 2 ;;
@@ -44,6 +50,11 @@ while [[ $# -gt 0 ]]; do
 done
 BIN="$BUILD_DIR/bin"
 if [[ $ROBUSTNESS -eq 1 && $OUT_GIVEN -eq 0 ]]; then OUT="$ROOT/out/demo_robustness"; fi
+if [[ $LIVE -eq 1 && $OUT_GIVEN -eq 0 ]]; then OUT="$ROOT/out/demo_live"; fi
+if [[ $LIVE -eq 1 && ($ROBUSTNESS -eq 1 || $SPEED != 1.0) ]]; then
+  echo "run-demo: --live runs at real time, without --robustness" >&2
+  exit 2
+fi
 CONFIG="$ROOT/deploy/config"
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
@@ -56,7 +67,9 @@ elapsed() { echo "$(($(date +%s) - t_start)) s"; }
 
 # 1. The simulated drive (kept when the same scenario, seed and duration were
 # simulated before by the simulator built now: a rebuilt one simulates anew).
-if [[ -f "$SIM/manifest.yaml" ]] && grep -q "^seed: $SEED\$" "$SIM/manifest.yaml" &&
+if [[ $LIVE -eq 1 ]]; then
+  : # simulated while it streams, below
+elif [[ -f "$SIM/manifest.yaml" ]] && grep -q "^seed: $SEED\$" "$SIM/manifest.yaml" &&
   grep -q "^duration_s: $DURATION\$" "$SIM/manifest.yaml" && [[ "$SIM/manifest.yaml" -nt "$BIN/cooptraj-sim" ]]; then
   echo "demo: reusing the simulated drive in $SIM (seed $SEED, $DURATION s)"
 else
@@ -72,15 +85,31 @@ pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; }
 trap cleanup EXIT INT TERM
 rm -f "$OUT"/tracks*.csv "$OUT"/tracks*.jsonl "$OUT"/detections*.csv "$OUT/summary.json"
-echo "demo: fusion_server + cav1, rsu (Fast DDS) + cav2 (Cyclone DDS) on loopback domain $DOMAIN, replay x$SPEED [$(elapsed)]"
+if [[ $LIVE -eq 1 ]]; then MODE="live UDP sensors, live clock"; else MODE="replay x$SPEED"; fi
+echo "demo: fusion_server + cav1, rsu (Fast DDS) + cav2 (Cyclone DDS) on loopback domain $DOMAIN, $MODE [$(elapsed)]"
 # The DDS traffic of the run, recorded as a rosbag2 sqlite3 bag (cooptraj-bag info "$OUT/bag"); started
 # first, so that it has matched every writer before the agents' first frame (the topics are volatile).
 rm -rf "$OUT/bag"
 "$BIN/cooptraj-bag" record -o "$OUT/bag" --domain "$DOMAIN" --profile-file "$ROOT/deploy/dds/fastdds_profiles.xml" \
   --fastdds-profile cooptraj_participant_loopback >"$LOGS/bag.log" 2>&1 &
 recorder=$!
+LIVE_SET=()
+if [[ $LIVE -eq 1 ]]; then
+  # The simulator writes its manifest (ports, INS columns) and map at once and starts the drive 6 s
+  # later, at whatever sub-second instant it was launched (DDS discovery of every participant).
+  echo "demo: cooptraj-sim --live: $DURATION s of the default scenario (seed $SEED) over UDP on loopback [$(elapsed)]"
+  rm -rf "$SIM"
+  "$BIN/cooptraj-sim" --scenario default --duration "$DURATION" --seed "$SEED" --out "$SIM" --quiet \
+    --live --live-delay 6 >"$LOGS/sim.log" 2>&1 &
+  sim_pid=$!
+  pids+=("$sim_pid")
+  for _ in $(seq 100); do [[ -f "$SIM/manifest.yaml" && -f "$SIM/map.osm" ]] && break; sleep 0.1; done
+  [[ -f "$SIM/manifest.yaml" ]] || { cat "$LOGS/sim.log" >&2; echo "demo: no manifest from cooptraj-sim" >&2; exit 1; }
+  LIVE_SET=(--set run.clock=live)
+fi
 "$BIN/fusion_server" run -c "$CONFIG/sim_server.yaml" --set "dds.domain_id=$DOMAIN" --set "output.directory=$OUT" \
-  --set "world.map=$SIM/map.osm" --set "viz.port=$VIZ_PORT" "${SERVER_SET[@]}" >"$LOGS/fusion_server.log" 2>&1 &
+  --set "world.map=$SIM/map.osm" --set "viz.port=$VIZ_PORT" "${LIVE_SET[@]}" "${SERVER_SET[@]}" \
+  >"$LOGS/fusion_server.log" 2>&1 &
 server=$!
 pids+=("$server")
 if [[ $VIZ_PORT != 0 ]]; then
@@ -97,14 +126,33 @@ if [[ $ROBUSTNESS -eq 1 ]]; then
   FAULTS[cav1]="--set fault.pose_noise_m=0.5 --set fault.pose_noise_deg=1.0"
   FAULTS[rsu]="--set fault.extra_latency=100ms"
 fi
+# --live: each agent's live inputs, on the ports of the simulator's manifest.
+live_inputs() {  # agent
+  /usr/bin/python3 - "$SIM/manifest.yaml" "$1" <<'PY'
+import sys, yaml
+manifest = yaml.safe_load(open(sys.argv[1]))
+agent = next(a for a in manifest["agents"] if a["id"] == sys.argv[2])
+sets = [f"lidar.input=udp", f"lidar.port={agent['lidar']['udp_port']}"]
+if agent["kind"] != "rsu":  # the RSU uses its surveyed pose
+    sets += ["gnss.input=udp", f"gnss.port={agent['gnss']['udp_port']}"]
+    if "header" in agent["gnss"]:  # INS CSV rows: the columns, should the header line go by unseen
+        sets.append(f"gnss.ins_header={agent['gnss']['header']}")
+sets.append("can.input=none")
+print("\n".join(f"--set\n{s}" for s in sets))
+PY
+}
 start_agent() {  # agent [extra args...]
   local agent="$1"; shift
-  local dds
+  local dds inputs=()
   if [[ $agent == cav2 ]]; then dds=("${CYCLONE_LOOPBACK[@]}"); else dds=("${FASTDDS_LOOPBACK[@]}"); fi
+  if [[ $LIVE -eq 1 ]]; then
+    mapfile -t inputs < <(live_inputs "$agent")
+  else
+    inputs=(--set "source.speed=$SPEED" --set "source.data_dir=$SIM" --set "source.start_at_ns=$START_AT")
+  fi
   # shellcheck disable=SC2086
   "$BIN/edge_agent" run -c "$CONFIG/sim_$agent.yaml" "${dds[@]}" --set "dds.domain_id=$DOMAIN" \
-    --set "source.speed=$SPEED" --set "source.data_dir=$SIM" --set "source.start_at_ns=$START_AT" \
-    ${FAULTS[$agent]:-} "$@" >>"$LOGS/$agent.log" 2>&1 &
+    "${inputs[@]}" ${FAULTS[$agent]:-} "$@" >>"$LOGS/$agent.log" 2>&1 &
 }
 rm -f "$LOGS"/cav1.log "$LOGS"/cav2.log "$LOGS"/rsu.log
 for agent in cav1 cav2 rsu; do
@@ -137,7 +185,15 @@ if [[ $ROBUSTNESS -eq 1 ]]; then
   for p in "${pids[@]}"; do [[ $p == "$cav2_pid" ]] || new_pids+=("$p"); done
   pids=("${new_pids[@]}" "$!")
 fi
-for p in "${pids[@]:1}"; do wait "$p" || status=$?; done
+if [[ $LIVE -eq 1 ]]; then
+  # Live agents run until stopped: once the simulator has sent the whole drive, stop them; the server
+  # stops when every agent is gone (run.exit_when_idle).
+  wait "$sim_pid" || status=$?
+  sed 's/^/  /' "$LOGS/sim.log"
+  sleep 1
+  for p in "${pids[@]}"; do [[ $p == "$server" || $p == "$sim_pid" ]] || kill -INT "$p" 2>/dev/null || true; done
+fi
+for p in "${pids[@]}"; do [[ $p == "$server" || ($LIVE -eq 1 && $p == "$sim_pid") ]] || wait "$p" || status=$?; done
 wait "$server" || status=$?
 pids=()
 kill -INT "$recorder" 2>/dev/null || true

@@ -250,7 +250,7 @@ class StreamSource final : public GnssSampleSource {
 
 std::unique_ptr<GnssSampleSource> open_gnss(const GnssSection& s, const fs::path& data_dir) {
   using Input = GnssSection::Input;
-  if (s.format == GnssSection::Format::kInsCsv) {
+  if (s.format == GnssSection::Format::kInsCsv && (s.input == Input::kFile || s.input == Input::kRosbag2)) {
     const fs::path path = config::resolve_path(data_dir, s.path);
     if (s.input == Input::kRosbag2) {
       sensor_bag::BagByteSource bag(existing_bag(path, "gnss.path"), s.topic);
@@ -261,6 +261,7 @@ std::unique_ptr<GnssSampleSource> open_gnss(const GnssSection& s, const fs::path
   gnss::StreamDecoderConfig dc;
   dc.format = stream_format(s.format);
   dc.novatel.imu_rate_hz = s.imu_rate_hz;
+  dc.ins_csv = s.ins;
   std::unique_ptr<gnss_io::ByteSource> bytes;
   bool live = true;
   if (s.input == Input::kFile) {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cooptraj/app/enum_option.hpp"
+#include "cooptraj/common/csv.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/edge/sensor_config.hpp"
 #include "cooptraj/gnss/ego_state.hpp"
@@ -38,6 +39,7 @@ struct Options {
   bool include_no_fix = false;
   double imu_rate_hz = 100.0;
   std::vector<std::string> ins_columns;
+  std::string ins_header;  ///< the columns of INS CSV data without a header line
   gnss::InsCsvConfig ins;  ///< the conventions (--ins-*); columns come from ins_columns
 };
 
@@ -112,6 +114,11 @@ gnss::InsCsvConfig ins_config(const Options& o) {
   c.angle_unit = o.ins.angle_unit;
   c.heading_convention = o.ins.heading_convention;
   c.pitch_convention = o.ins.pitch_convention;
+  if (!o.ins_header.empty()) {
+    c.header = split_csv(o.ins_header, c.delimiter);
+    const Result<gnss::InsCsvColumns> columns = gnss::InsCsvColumns::find(c.header, c);
+    if (!columns) throw ConfigError("--ins-header: " + columns.status().message());
+  }
   return c;
 }
 
@@ -126,7 +133,8 @@ int run_decode_gnss(const Options& o) {
              (o.format == GnssSection::Format::kAuto && looks_like_csv(head))) {
     kind = InputKind::kInsCsv;
   }
-  if (o.format == GnssSection::Format::kInsCsv && kind != InputKind::kInsCsv) {
+  // An INS CSV streamed over UDP or TCP comes as a capture; in a ROS 1 bag it cannot.
+  if (o.format == GnssSection::Format::kInsCsv && kind == InputKind::kRosbag) {
     throw IoError(o.input + ": --format ins-csv but the file is a " + name_of(kind));
   }
 
@@ -186,6 +194,7 @@ int run_decode_gnss(const Options& o) {
     gnss::StreamDecoderConfig dc;
     dc.format = stream_format(o.format);
     dc.novatel.imu_rate_hz = o.imu_rate_hz;
+    dc.ins_csv = ins_config(o);
     std::unique_ptr<gnss_io::ByteSource> source;
     gnss_io::PcapByteSource* pcap = nullptr;
     if (kind == InputKind::kCapture) {
@@ -228,7 +237,9 @@ int run_decode_gnss(const Options& o) {
     report << ", " << total.frames << " messages with a valid checksum\n  decoded:  " << total.decoded;
     for (const auto& [name, n] : total.by_message) report << ' ' << name << '=' << n;
     report << "\n  rejected: bad_checksum=" << total.bad_checksum << " truncated=" << total.truncated
-           << " malformed=" << total.malformed << " oversize=" << total.oversize
+           << " malformed=" << total.malformed << " oversize=" << total.oversize;
+    if (dc.format == gnss::StreamFormat::kInsCsv) report << " before_header=" << total.before_header;
+    report
            << " garbage_bytes=" << total.garbage_bytes << " clock_jumps=" << total.clock_jumps << '\n'
            << "  unsupported: " << total.unsupported;
     for (const auto& [name, n] : total.unsupported_by_message) report << ' ' << name << '=' << n;
@@ -266,6 +277,8 @@ app::SubcommandAction add_decode_gnss_command(CLI::App& parent) {
   cmd->add_flag("--include-no-fix", o->include_no_fix, "also write positions flagged as no fix (fix_quality 0)");
   cmd->add_option("--imu-rate", o->imu_rate_hz, "NovAtel CORRIMUDATA IMU rate [Hz] (default 100)")->check(CLI::PositiveNumber);
   cmd->add_option("--ins-column", o->ins_columns, "INS CSV column map FIELD=HEADER, e.g. --ins-column latitude='Lat (deg)' (repeatable)");
+  cmd->add_option("--ins-header", o->ins_header,
+                  "INS CSV data without a header line: its columns, e.g. 'Time,Lat,Long,Alt' (a header line read is used instead)");
   app::add_enum_option(*cmd, "--ins-time", o->ins.time_format, kInsTimeNames,
                        "INS CSV time column: unix|unix-ns|gps|gps-week (default gps)");
   app::add_enum_option(*cmd, "--ins-angles", o->ins.angle_unit, kInsAngleNames, "INS CSV angle unit: deg|rad (default deg)");

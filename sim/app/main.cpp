@@ -39,8 +39,14 @@ int main(int argc, char** argv) {
     auto* seed_option = cli.add_option("--seed", seed, "random seed (default: the scenario's)");
     cli.add_option("--out", options.out_dir, "output folder (created)")->required();
     cli.add_option("--set", options.overrides, "override a scenario key, e.g. --set traffic.vehicles=40");
-    cli.add_flag("--live", options.live, "stream LiDAR and GNSS over UDP at real time instead of writing them");
+    cli.add_flag("--live", options.live,
+                 "also stream LiDAR and GNSS over UDP at real time (the recordings are written as well)");
     cli.add_option("--live-host", options.live_host, "destination address of the live streams")->capture_default_str();
+    cli.add_option("--live-delay", options.live_delay_s,
+                   "--live: the drive starts this many seconds after launch (manifest and map are written at once; "
+                   "at least 0.3)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 3600.0));
     cli.add_option("--threads", options.threads, "LiDAR simulation threads")->capture_default_str();
     cli.add_flag("--quiet", options.quiet, "no progress lines");
     try {
@@ -51,11 +57,15 @@ int main(int argc, char** argv) {
     if (seed_option->count() > 0) options.seed = seed;
     options.scenario = resolve_scenario(scenario);
     const cooptraj::sim::SimSummary s = cooptraj::sim::run_simulation(options);
-    fmt::print("simulated {:.1f} s in {:.1f} s wall ({:.1f}x real time): {} LiDAR packets, {} truth rows, {} vehicles, "
-               "{} GNSS samples, {} CAN frames -> {}\n",
-               s.simulated_s, s.wall_s, s.wall_s > 0 ? s.simulated_s / s.wall_s : 0.0, s.lidar_packets, s.truth_rows,
-               s.vehicles_seen, s.ins_samples, s.can_frames, options.out_dir.string());
-    if (options.live && s.late_live_packets > 0) fmt::print("{} live datagrams were sent late\n", s.late_live_packets);
+    if (options.live) {
+      fmt::print("streamed {:.1f} s at real time ({:.1f} s wall from launch), {} datagrams more than 5 ms late: ",
+                 s.simulated_s, s.wall_s, s.late_live_packets);
+    } else {
+      fmt::print("simulated {:.1f} s in {:.1f} s wall ({:.1f}x real time): ", s.simulated_s, s.wall_s,
+                 s.wall_s > 0 ? s.simulated_s / s.wall_s : 0.0);
+    }
+    fmt::print("{} LiDAR packets, {} truth rows, {} vehicles, {} GNSS samples, {} CAN frames -> {}\n", s.lidar_packets,
+               s.truth_rows, s.vehicles_seen, s.ins_samples, s.can_frames, options.out_dir.string());
     return 0;
   });
 }

@@ -45,8 +45,8 @@ namespace cooptraj::sim {
 namespace {
 
 constexpr DurationNs kTickNs = 100'000'000;  // truth rows and LiDAR rotations: 10 Hz
-/// --live: the drive starts this long after launch, and the simulation runs at most this far ahead of
-/// the clock, so that each stretch is simulated before it is due [ns].
+/// --live: the simulation runs at most this far ahead of the clock, so that each stretch is simulated
+/// before it is due [ns] (the drive starts --live-delay after launch, at least this).
 constexpr DurationNs kLiveLeadNs = 300'000'000;
 constexpr DurationNs kLiveLateNs = 5'000'000;  // a datagram sent later than this behind its stamp is late [ns]
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
@@ -360,19 +360,19 @@ SimSummary run_simulation(const SimOptions& options) {
       rt->lidar_udp = std::make_unique<lidar_io::UdpPacketSink>(uc);
       uc.destination_port = a.gnss.udp_port;
       rt->gnss_udp = std::make_unique<lidar_io::UdpPacketSink>(uc);
-    } else {
-      capture::PcapWriterConfig pc;
-      pc.flush_every_record = false;
-      pc.flow.destination.port = a.lidar.udp_port;
-      rt->lidar_pcap = std::make_unique<capture::PcapWriter>(rt->dir / "lidar.pcap", pc);
-      switch (a.gnss.format) {
-        case GnssSpec::Format::kInsCsv: rt->gnss_path = rt->dir / "ins.csv"; break;
-        case GnssSpec::Format::kNovatel: rt->gnss_path = rt->dir / "novatel.log"; break;
-        case GnssSpec::Format::kNmea: rt->gnss_path = rt->dir / "nmea.log"; break;
-      }
-      rt->gnss_file = open_output(rt->gnss_path, std::ios::out | std::ios::binary);
-      if (a.gnss.format == GnssSpec::Format::kInsCsv) write_text(rt->gnss_file, ins_csv_header(), rt->gnss_path);
     }
+    // The recordings are written live too: the same bytes, for a replay of the live run and its evaluation.
+    capture::PcapWriterConfig pc;
+    pc.flush_every_record = false;
+    pc.flow.destination.port = a.lidar.udp_port;
+    rt->lidar_pcap = std::make_unique<capture::PcapWriter>(rt->dir / "lidar.pcap", pc);
+    switch (a.gnss.format) {
+      case GnssSpec::Format::kInsCsv: rt->gnss_path = rt->dir / "ins.csv"; break;
+      case GnssSpec::Format::kNovatel: rt->gnss_path = rt->dir / "novatel.log"; break;
+      case GnssSpec::Format::kNmea: rt->gnss_path = rt->dir / "nmea.log"; break;
+    }
+    rt->gnss_file = open_output(rt->gnss_path, std::ios::out | std::ios::binary);
+    if (a.gnss.format == GnssSpec::Format::kInsCsv) write_text(rt->gnss_file, ins_csv_header(), rt->gnss_path);
     rt->gnss_period_ns = static_cast<DurationNs>(std::llround(1e9 / a.gnss.rate_hz));
     if (a.kind == AgentKind::kCav && a.can.enabled) {
       std::ifstream dbc_in(a.can.dbc);
@@ -457,14 +457,20 @@ SimSummary run_simulation(const SimOptions& options) {
       n["body"]["width_m"] = num(a.width_m);
       n["body"]["height_m"] = num(a.height_m);
       n["lidar"]["model"] = "vlp32c";
-      if (!options.live) n["lidar"]["pcap"] = a.id + "/lidar.pcap";
+      n["lidar"]["pcap"] = a.id + "/lidar.pcap";
       n["lidar"]["udp_port"] = a.lidar.udp_port;
       n["lidar"]["rpm"] = num(a.lidar.rpm);
       n["lidar"]["latency_ms"] = num(a.lidar.latency_ms);
       n["lidar"]["mount"] = pose_node(a.lidar.mount);
       n["lidar"]["packets"] = rt->lidar_packets;
       n["gnss"]["format"] = gnss_format_name(a.gnss.format);
-      if (!options.live) n["gnss"]["file"] = std::filesystem::relative(rt->gnss_path, out).string();
+      n["gnss"]["file"] = std::filesystem::relative(rt->gnss_path, out).string();
+      if (a.gnss.format == GnssSpec::Format::kInsCsv) {
+        // The live stream's columns, for an agent that joins after the header line went by (gnss.ins_header).
+        std::string header = ins_csv_header();
+        while (!header.empty() && (header.back() == '\n' || header.back() == '\r')) header.pop_back();
+        n["gnss"]["header"] = header;
+      }
       n["gnss"]["udp_port"] = a.gnss.udp_port;
       n["gnss"]["rate_hz"] = num(a.gnss.rate_hz);
       n["gnss"]["reference_point"] = "rear axle centre on the ground (the body origin)";
@@ -507,7 +513,9 @@ SimSummary run_simulation(const SimOptions& options) {
   std::optional<LivePacer> pacer;
   std::optional<LiveSender> sender;
   if (options.live) {
-    pacer.emplace(wall_clock, kLiveLeadNs, [](DurationNs ns) { std::this_thread::sleep_for(std::chrono::nanoseconds(ns)); });
+    const auto delay_ns = std::max(kLiveLeadNs, static_cast<DurationNs>(std::llround(options.live_delay_s * 1e9)));
+    pacer.emplace(wall_clock, delay_ns, [](DurationNs ns) { std::this_thread::sleep_for(std::chrono::nanoseconds(ns)); },
+                  kTickNs);
     spec.start_time_ns = pacer->start_ns();
   }
   const TimestampNs t0 = spec.start_time_ns;
@@ -515,6 +523,13 @@ SimSummary run_simulation(const SimOptions& options) {
   if (options.live) {
     write_manifest();  // the agents and the server read the ports and the map frame before the data comes
     sender.emplace(*pacer);
+    std::vector<LiveItem> headers;  // an INS CSV stream opens with its header line
+    for (const auto& rt : agents) {
+      if (rt->spec->gnss.format != GnssSpec::Format::kInsCsv) continue;
+      const std::string header = ins_csv_header();
+      headers.push_back({t0 - 100 * kNsPerMs, rt->gnss_udp.get(), std::vector<std::uint8_t>(header.begin(), header.end())});
+    }
+    sender->push(std::move(headers));
   }
 
   for (std::int64_t k = 0; k < ticks; ++k) {
@@ -605,11 +620,8 @@ SimSummary run_simulation(const SimOptions& options) {
               break;
           }
           ++rt->ins_samples;
-          if (options.live) {
-            live.push_back({ts, rt->gnss_udp.get(), std::move(bytes)});
-          } else {
-            rt->gnss_file.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-          }
+          rt->gnss_file.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+          if (options.live) live.push_back({ts, rt->gnss_udp.get(), std::move(bytes)});
         }
         if (rt->can) {
           // The CAN logger stamps frames on the agent's clock.
@@ -652,11 +664,10 @@ SimSummary run_simulation(const SimOptions& options) {
       const DurationNs host_offset =
           static_cast<DurationNs>(std::llround((rt->spec->clock_offset_ms + rt->spec->lidar.latency_ms) * 1e6));
       for (const SimulatedPacket& p : rt->rotation.packets) {
+        const Status st = rt->lidar_pcap->write_udp(p.true_send_ns + host_offset, p.bytes);
+        if (!st) throw IoError(rt->dir.string() + "/lidar.pcap: " + st.message());
         if (options.live) {
           live.push_back({p.true_send_ns, rt->lidar_udp.get(), std::vector<std::uint8_t>(p.bytes.begin(), p.bytes.end())});
-        } else {
-          const Status st = rt->lidar_pcap->write_udp(p.true_send_ns + host_offset, p.bytes);
-          if (!st) throw IoError(rt->dir.string() + "/lidar.pcap: " + st.message());
         }
       }
       rt->lidar_packets += rt->rotation.packets.size();

@@ -20,8 +20,10 @@ struct SimOptions {
   std::optional<std::uint64_t> seed;      ///< unset: the scenario's
   std::filesystem::path out_dir;          ///< created if missing
   std::vector<std::string> overrides;     ///< "key.path=value" applied to the scenario
-  bool live = false;                      ///< stream LiDAR / GNSS over UDP at real time instead of files
+  bool live = false;                      ///< also stream LiDAR / GNSS over UDP at real time
   std::string live_host = "127.0.0.1";    ///< destination of the live streams
+  /// --live: the drive starts this long after launch (the manifest and the map are written at once) [s]
+  double live_delay_s = 0.3;
   int threads = 2;                        ///< LiDAR simulation threads (agents in parallel)
   bool quiet = false;                     ///< no progress lines
 };

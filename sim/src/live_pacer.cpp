@@ -4,8 +4,19 @@
 
 namespace cooptraj::sim {
 
-LivePacer::LivePacer(const Clock& clock, DurationNs lead_ns, Sleep sleep)
-    : clock_(clock), sleep_(std::move(sleep)), start_ns_(clock.now_ns() + (lead_ns > 0 ? lead_ns : 0)) {}
+namespace {
+
+TimestampNs round_up(TimestampNs t_ns, DurationNs step_ns) {
+  if (step_ns <= 1) return t_ns;
+  const TimestampNs r = t_ns % step_ns;
+  return r == 0 ? t_ns : t_ns + (r > 0 ? step_ns - r : -r);
+}
+
+}  // namespace
+
+LivePacer::LivePacer(const Clock& clock, DurationNs lead_ns, Sleep sleep, DurationNs align_ns)
+    : clock_(clock), sleep_(std::move(sleep)),
+      start_ns_(round_up(clock.now_ns() + (lead_ns > 0 ? lead_ns : 0), align_ns)) {}
 
 DurationNs LivePacer::wait_until(TimestampNs stamp_ns) const {
   // The clock is read again after every sleep: sleeps may end early or late, and the clock may step.

@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <random>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/gnss/gps_time.hpp"
@@ -103,6 +106,83 @@ TEST(InsCsv, BadRowsAreCountedWithLineNumbersAndSkipped) {
   EXPECT_EQ(bad, 3);
   EXPECT_EQ(reader.stats().malformed, 3U);
   EXPECT_NE(first_error.find(":3:"), std::string::npos) << first_error;
+}
+
+TEST(InsCsv, ConfiguredHeaderReadsATableWithoutOneAndAHeaderLineReplacesIt) {
+  InsCsvConfig c;
+  c.header = {"Time", "Lat", "Long", "Alt"};
+  std::istringstream in("100,1,2,3\nTime,Alt,Long,Lat\n101,30,20,10\n");
+  InsCsvReader reader(in, c, "ins.csv");
+  auto r = reader.next();
+  ASSERT_TRUE(r && *r) << (r ? r->status().to_string() : "end");
+  EXPECT_DOUBLE_EQ(r->value().latitude_deg, 1.0);
+  r = reader.next();  // behind the header line of other columns
+  ASSERT_TRUE(r && *r) << (r ? r->status().to_string() : "end");
+  EXPECT_DOUBLE_EQ(r->value().latitude_deg, 10.0);
+  EXPECT_DOUBLE_EQ(r->value().height_m, 30.0);
+  EXPECT_FALSE(reader.next().has_value());
+  EXPECT_EQ(reader.stats().rows, 2U);
+
+  c.header = {"Time", "Lat"};
+  std::istringstream again("100,1\n");
+  EXPECT_THROW(InsCsvReader(again, c, "ins.csv"), ConfigError);
+}
+
+std::vector<std::uint8_t> bytes(std::string_view s) { return {s.begin(), s.end()}; }
+
+TEST(InsCsvLineDecoder, RowsSplitAcrossChunksAndCrLfDecodeAsFromAFile) {
+  const std::string text =
+      "Time,Lat,Long,Alt,Heading\r\n1300000000.5,34.068,-118.445,100.0,90\r\n1300000000.6,34.069,-118.446,101.0,90\r\n";
+  InsCsvLineDecoder d(InsCsvConfig{});
+  std::vector<Result<GnssSample>> out;
+  for (char ch : text) d.push(bytes(std::string_view(&ch, 1)), out);  // one byte at a time
+  ASSERT_EQ(out.size(), 2U);
+  ASSERT_TRUE(out[0]) << out[0].status().to_string();
+  EXPECT_EQ(out[0].value().sensor_stamp_ns, unix_ns_from_gps_ns(1300000000LL * kNsPerSecond + 500 * kNsPerMs));
+  EXPECT_DOUBLE_EQ(out[1].value().height_m, 101.0);
+  EXPECT_NEAR(out[0].value().yaw_rad, 0.0, 1e-12);  // azimuth 90 = east
+  EXPECT_EQ(d.stats().headers, 1U);
+  EXPECT_EQ(d.stats().decoded, 2U);
+}
+
+TEST(InsCsvLineDecoder, RowsBeforeAnyHeaderAreCountedUntilOneArrives) {
+  InsCsvLineDecoder d(InsCsvConfig{});
+  std::vector<Result<GnssSample>> out;
+  d.push(bytes("1,2,3,4\n"), out);  // joined after the header went by
+  ASSERT_EQ(out.size(), 1U);
+  EXPECT_EQ(out[0].status().code(), StatusCode::kUnavailable);
+  EXPECT_NE(out[0].status().message().find("ins_header"), std::string::npos) << out[0].status().message();
+  d.push(bytes("Time,Lat,Long,Alt\n5,6,7,8\n"), out);
+  ASSERT_EQ(out.size(), 2U);
+  EXPECT_TRUE(out[1]);
+  EXPECT_EQ(d.stats().before_header, 1U);
+
+  InsCsvConfig configured;
+  configured.header = {"Time", "Lat", "Long", "Alt"};
+  InsCsvLineDecoder joined_late(configured);
+  out.clear();
+  joined_late.push(bytes("1,2,3,4\n"), out);
+  ASSERT_EQ(out.size(), 1U);
+  EXPECT_TRUE(out[0]) << out[0].status().to_string();
+}
+
+TEST(InsCsvLineDecoder, BadRowsHeadersAndLongLinesAreCountedNotFatal) {
+  InsCsvLineDecoder d(InsCsvConfig{}, 64);
+  std::vector<Result<GnssSample>> out;
+  d.push(bytes("Time,Lat,Long,Alt\n1,2,3,4\nx,2,3,4\nTime,Alt\n" + std::string(200, '7') + "\n2,95,3,4\n3,2,3,4"), out);
+  d.finish(out);  // the last line has no line end
+  int ok = 0;
+  for (const auto& r : out) ok += r.is_ok() ? 1 : 0;
+  EXPECT_EQ(ok, 2);  // 1,2,3,4 and the last row, which has no line end
+  EXPECT_EQ(d.stats().oversize, 1U);
+  EXPECT_EQ(d.stats().malformed, 3U);  // x..., the header without Lat/Long, latitude 95
+  EXPECT_EQ(d.stats().headers, 1U);
+
+  std::mt19937 rng(5);
+  std::vector<std::uint8_t> noise(20000);
+  for (auto& b : noise) b = static_cast<std::uint8_t>(rng());
+  d.push(noise, out);  // never throws
+  d.finish(out);
 }
 
 TEST(InsCsv, HeaderNormalisation) {

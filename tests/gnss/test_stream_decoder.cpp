@@ -106,6 +106,26 @@ TEST(StreamDecoder, FormatRestrictsTheProtocols) {
 namespace cooptraj::gnss {
 namespace {
 
+TEST(StreamDecoder, InsCsvRowsOverAStreamGetTheirArrivalTimesAndClockChecks) {
+  StreamDecoderConfig c;
+  c.format = StreamFormat::kInsCsv;
+  c.ins_csv.header = {"Time", "Lat", "Long", "Alt"};  // joined after the header line went by
+  StreamDecoder d(c);
+  std::vector<GnssSample> out;
+  std::vector<DecodeProblem> problems;
+  d.push(bytes_of("1300000000.0,1,2,3\n1300000000.1,1,2,"), true, 11, out, &problems);
+  d.push(bytes_of("3\n1200000000.0,1,2,3\n$GPHDT,90.0,T*00\n"), true, 12, out, &problems);
+  ASSERT_EQ(out.size(), 3U);
+  EXPECT_EQ(out[0].receive_stamp_ns, 11);
+  EXPECT_EQ(out[1].receive_stamp_ns, 12);  // completed by the second datagram
+  EXPECT_TRUE(out[1].has_receive_time);
+  EXPECT_EQ(d.stats().clock_jumps, 1U);  // back by 1e8 s
+  EXPECT_EQ(d.stats().malformed, 1U);    // an NMEA sentence is no row
+  EXPECT_EQ(d.stats().decoded, 3U);
+  EXPECT_EQ(problems.size(), 2U);
+  EXPECT_EQ(parse_stream_format("ins_csv"), StreamFormat::kInsCsv);
+}
+
 TEST(StreamDecoder, FinishDecodesMessagesHiddenBehindAFalseSync) {
   // A false binary sync announcing 2000 bytes swallows the sentence behind it until the stream ends.
   std::vector<std::uint8_t> s = {0xAA, 0x44, 0x12, 28, 42, 0, 0, 0, 0xD0, 0x07};

@@ -32,6 +32,18 @@ TEST(LivePacer, TheDriveStartsALeadAfterLaunchAtAnySubSecondInstant) {
   }
 }
 
+TEST(LivePacer, AnAlignedDriveStartsOnTheClocksTickGridAtMostOneTickLater) {
+  constexpr DurationNs kTick = 100'000'000;
+  for (const DurationNs phase : {0LL, 1LL, 60'000'000LL, 499'999'999LL, 940'000'000LL, 999'999'999LL}) {
+    ManualClock clock(1'780'333'200'000'000'000 + phase);
+    int sleeps = 0;
+    const LivePacer pacer(clock, kLead, advancing(clock, 0, sleeps), kTick);
+    EXPECT_EQ(pacer.start_ns() % kTick, 0) << "phase " << phase;
+    EXPECT_GE(pacer.start_ns() - clock.now_ns(), kLead) << "phase " << phase;
+    EXPECT_LT(pacer.start_ns() - clock.now_ns(), kLead + kTick) << "phase " << phase;
+  }
+}
+
 TEST(LivePacer, EveryItemIsSentWhenTheClockReadsItsStamp) {
   for (const DurationNs phase : {0LL, 123'456'789LL, 940'000'000LL}) {
     for (const DurationNs overshoot : {0LL, 2'000'000LL}) {

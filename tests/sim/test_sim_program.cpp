@@ -289,6 +289,10 @@ TEST(SimProgram, LiveModeStreamsLidarPacketsAtRealTimeStampedWhenTheyAreSent) {
   EXPECT_TRUE(m["live"].as<bool>());
   EXPECT_EQ(m["agents"][0]["lidar"]["udp_port"].as<int>(), port);
   EXPECT_GT(m["agents"][0]["lidar"]["packets"].as<int>(), 1400);  // rewritten with the counts after the drive
+  // The drive starts on the clock's 100 ms tick grid (a live-clock server's), and what was sent is recorded.
+  EXPECT_EQ(m["start_time_ns"].as<std::int64_t>() % 100'000'000, 0);
+  EXPECT_EQ(m["agents"][0]["lidar"]["pcap"].as<std::string>(), "cav1/lidar.pcap");
+  EXPECT_GT(fs::file_size(out / "cav1" / "lidar.pcap"), 1400U * 1206U);
   // Stamps never lead their arrival (a packet is stamped at its first firing and sent after its last,
   // 1.3 ms later): a server with sync.max_future 50 ms accepts every frame, at any launch instant.
   // A loaded machine can only make packets late, so only a lead fails this test.

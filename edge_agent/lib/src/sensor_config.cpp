@@ -3,6 +3,7 @@
 #include <map>
 #include <string>
 
+#include "cooptraj/common/csv.hpp"
 #include "cooptraj/config/message_binds.hpp"
 #include "cooptraj/detection/config_yaml.hpp"
 
@@ -43,10 +44,6 @@ void bind(config::Node& n, GnssSection& s) {
     n.optional("path", s.path, config::kAsWritten);
   }
   n.optional("topic", s.topic);
-  if (s.format == GnssSection::Format::kInsCsv && s.input != Input::kFile && s.input != Input::kRosbag2 &&
-      s.input != Input::kNone) {
-    n.fail("format", "ins_csv needs input: file or rosbag2");
-  }
   n.optional("host", s.host);
   n.optional("port", s.port, config::Range{0, 65535});
   if (s.input == Input::kSerial) {
@@ -74,6 +71,13 @@ void bind(config::Node& n, GnssSection& s) {
   if (s.ins.time_format == gnss::InsCsvConfig::TimeFormat::kGpsWeekSeconds && s.ins.week.empty()) {
     n.fail("ins_columns", "ins_time gps_week needs the week column (ins_columns: {week: HEADER})");
   }
+  std::string header;
+  n.optional("ins_header", header);
+  if (!header.empty()) {
+    s.ins.header = split_csv(header, s.ins.delimiter);
+    const Result<gnss::InsCsvColumns> columns = gnss::InsCsvColumns::find(s.ins.header, s.ins);
+    if (!columns) n.fail("ins_header", columns.status().message());
+  }
   n.optional("buffer_samples", s.buffer_samples, config::Range<std::size_t>{2, 10'000'000});
   n.optional_duration("max_extrapolation", s.max_extrapolation_ns);
   n.optional_duration("max_gap", s.max_gap_ns);
@@ -87,8 +91,8 @@ gnss::StreamFormat stream_format(GnssSection::Format format) noexcept {
   switch (format) {
     case GnssSection::Format::kNovatel: return gnss::StreamFormat::kNovatel;
     case GnssSection::Format::kNmea: return gnss::StreamFormat::kNmea;
-    case GnssSection::Format::kAuto:
-    case GnssSection::Format::kInsCsv: break;
+    case GnssSection::Format::kInsCsv: return gnss::StreamFormat::kInsCsv;
+    case GnssSection::Format::kAuto: break;
   }
   return gnss::StreamFormat::kAuto;
 }

@@ -8,6 +8,7 @@ std::optional<StreamFormat> parse_stream_format(std::string_view name) {
   if (name == "auto") return StreamFormat::kAuto;
   if (name == "novatel") return StreamFormat::kNovatel;
   if (name == "nmea") return StreamFormat::kNmea;
+  if (name == "ins_csv") return StreamFormat::kInsCsv;
   return std::nullopt;
 }
 namespace {
@@ -34,6 +35,7 @@ void DecodeStats::merge(const DecodeStats& o) {
   oversize += o.oversize;
   clock_jumps += o.clock_jumps;
   no_sensor_time += o.no_sensor_time;
+  before_header += o.before_header;
   for (const auto& [k, v] : o.by_message) by_message[k] += v;
   for (const auto& [k, v] : o.unsupported_by_message) unsupported_by_message[k] += v;
 }
@@ -42,10 +44,19 @@ bool is_clock_jump(TimestampNs previous_ns, TimestampNs stamp_ns, DurationNs max
   return stamp_ns < previous_ns || stamp_ns - previous_ns > max_forward_jump_ns;
 }
 
-StreamDecoder::StreamDecoder(StreamDecoderConfig config) : config_(std::move(config)), framer_(framer_config(config_)) {}
+StreamDecoder::StreamDecoder(StreamDecoderConfig config) : config_(std::move(config)), framer_(framer_config(config_)) {
+  if (config_.format == StreamFormat::kInsCsv) ins_csv_.emplace(config_.ins_csv);
+}
 
 void StreamDecoder::push(std::span<const std::uint8_t> bytes, bool has_receive_time, TimestampNs receive_stamp_ns,
                          std::vector<GnssSample>& samples, std::vector<DecodeProblem>* problems) {
+  if (ins_csv_) {
+    stats_.bytes += bytes.size();
+    std::vector<Result<GnssSample>> rows;
+    ins_csv_->push(bytes, rows);
+    decode_rows(rows, samples, problems, has_receive_time, receive_stamp_ns);
+    return;
+  }
   framer_.push(bytes);
   Status why;
   while (auto frame = framer_.next(&why)) {
@@ -56,8 +67,14 @@ void StreamDecoder::push(std::span<const std::uint8_t> bytes, bool has_receive_t
 }
 
 void StreamDecoder::finish(std::vector<GnssSample>* samples, std::vector<DecodeProblem>* problems) {
-  framer_.finish();
   std::vector<GnssSample> discarded;
+  if (ins_csv_) {
+    std::vector<Result<GnssSample>> rows;
+    ins_csv_->finish(rows);
+    decode_rows(rows, samples ? *samples : discarded, problems, false, 0);
+    return;
+  }
+  framer_.finish();
   Status why;
   while (auto frame = framer_.next(&why)) {
     if (!why.is_ok() && problems) problems->push_back({why, 0});
@@ -117,7 +134,23 @@ void StreamDecoder::decode_frame(const Frame& frame, std::vector<GnssSample>& sa
     count_failure(r.status(), name, problems, receive_stamp_ns);
     return;
   }
-  GnssSample& s = *r;
+  accept(std::move(*r), samples, problems, has_receive_time, receive_stamp_ns);
+}
+
+void StreamDecoder::decode_rows(std::vector<Result<GnssSample>>& rows, std::vector<GnssSample>& samples,
+                                std::vector<DecodeProblem>* problems, bool has_receive_time,
+                                TimestampNs receive_stamp_ns) {
+  for (Result<GnssSample>& r : rows) {
+    if (r) {
+      accept(std::move(*r), samples, problems, has_receive_time, receive_stamp_ns);
+    } else if (problems) {
+      problems->push_back({r.status(), receive_stamp_ns});
+    }
+  }
+}
+
+void StreamDecoder::accept(GnssSample s, std::vector<GnssSample>& samples, std::vector<DecodeProblem>* problems,
+                           bool has_receive_time, TimestampNs receive_stamp_ns) {
   s.has_receive_time = has_receive_time;
   s.receive_stamp_ns = has_receive_time ? receive_stamp_ns : 0;
   if (s.has(content::kUtcOffset) && config_.use_receiver_utc_offset && std::isfinite(s.gps_minus_utc_s)) {
@@ -147,6 +180,14 @@ void StreamDecoder::decode_frame(const Frame& frame, std::vector<GnssSample>& sa
 
 DecodeStats StreamDecoder::stats() const {
   DecodeStats s = stats_;
+  if (ins_csv_) {
+    const InsCsvStreamStats& c = ins_csv_->stats();
+    s.frames = c.lines - c.headers;
+    s.malformed = c.malformed;
+    s.before_header = c.before_header;
+    s.oversize = c.oversize;
+    return s;
+  }
   const FramerStats& f = framer_.stats();
   s.bytes = f.bytes;
   s.frames = f.frames;

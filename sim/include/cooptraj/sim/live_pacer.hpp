@@ -3,8 +3,9 @@
 /// The schedule of `cooptraj-sim --live`: every datagram carries stamps of the
 /// simulated drive, and the drive's time *is* the pacer's clock, so an item
 /// stamped t is sent when the clock reads t, whatever the launch instant.
-/// The drive starts `lead_ns` after the pacer is made, so that the first
-/// stretch of the drive can be simulated before it is due. Pure: the clock and
+/// The drive starts `lead_ns` after the pacer is made (or up to one tick
+/// later, on the clock's tick grid), so that the first stretch of the drive
+/// can be simulated before it is due. Pure: the clock and
 /// the way to wait are injected (a ManualClock in tests).
 
 #include <functional>
@@ -19,8 +20,10 @@ class LivePacer {
   /// Waits about `duration_ns` (> 0) of the clock's time.
   using Sleep = std::function<void(DurationNs duration_ns)>;
 
-  /// Reads `clock` once: the drive starts at that reading + `lead_ns` (>= 0).
-  LivePacer(const Clock& clock, DurationNs lead_ns, Sleep sleep);
+  /// Reads `clock` once: the drive starts at that reading + `lead_ns` (>= 0), rounded up to a
+  /// whole multiple of `align_ns` (> 0; 1 = no rounding): the drive's ticks fall on the clock's
+  /// tick grid, as a server ticking on that clock has them. Items are still sent at their stamps.
+  LivePacer(const Clock& clock, DurationNs lead_ns, Sleep sleep, DurationNs align_ns = 1);
 
   /// Stamp of the drive's first instant [ns since the Unix epoch, the clock's time].
   [[nodiscard]] TimestampNs start_ns() const noexcept { return start_ns_; }

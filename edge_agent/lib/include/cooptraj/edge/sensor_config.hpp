@@ -80,7 +80,7 @@ struct GnssSection {
     kAuto,     ///< NovAtel and NMEA byte streams, told apart per message
     kNovatel,
     kNmea,
-    kInsCsv,   ///< an INS CSV table (input file or rosbag2)
+    kInsCsv,   ///< an INS CSV: a table (file, rosbag2) or rows streamed line by line
   };
   Input input = Input::kFile;        ///< file | pcap | rosbag2 | udp | tcp | serial | none (fixed pose)
   Format format = Format::kAuto;     ///< auto | novatel | nmea | ins_csv
@@ -93,7 +93,8 @@ struct GnssSection {
   gnss::StampSource stamp = gnss::StampSource::kSensor;  ///< sensor | receive: which time stamps an ego state
   double imu_rate_hz = 100.0;        ///< NovAtel CORRIMUDATA rate [Hz]
   /// format ins_csv: the table's conventions (keys ins_time, ins_angles, ins_heading, ins_pitch,
-  /// spelled as kInsTimeNames ... kInsPitchNames) and column names (ins_columns: FIELD: HEADER).
+  /// spelled as kInsTimeNames ... kInsPitchNames), column names (ins_columns: FIELD: HEADER) and
+  /// the header line of data without one (ins_header: "Time,Lat,...", for a stream joined late).
   gnss::InsCsvConfig ins;
   std::size_t buffer_samples = 6000; ///< pose buffer capacity [samples] (60 s at 100 Hz)
   DurationNs max_extrapolation_ns = 100 * kNsPerMs;  ///< pose lookups this far past the data [ns]
@@ -119,7 +120,7 @@ inline constexpr std::array<config::EnumName<GnssSection::Format>, 4> kGnssForma
     {"nmea", GnssSection::Format::kNmea},
     {"ins_csv", GnssSection::Format::kInsCsv},
 }};
-/// The byte-stream decoder's format for `format` (kInsCsv, a table and no byte stream, gives kAuto).
+/// The byte-stream decoder's format for `format`.
 [[nodiscard]] gnss::StreamFormat stream_format(GnssSection::Format format) noexcept;
 
 /// The spellings of `gnss.stamp` and of decode-gnss's --stamp.

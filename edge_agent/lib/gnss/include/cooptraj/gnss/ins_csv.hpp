@@ -1,14 +1,19 @@
 #pragma once
 /// @file ins_csv.hpp
-/// Post-processed INS exports as CSV (an OXTS RT3000 export as on the paper's
-/// Tesla, or any GNSS/INS tool's table) with a configurable column map. The
-/// first non-empty line is the header. A header cell matches a configured name
-/// case-insensitively, ignoring surrounding spaces/quotes and a trailing unit
-/// in parentheses or brackets ("Lat (deg)" matches "lat").
+/// INS solutions as CSV (an OXTS RT3000 export as on the paper's Tesla, or any
+/// GNSS/INS tool's table), from a file or streamed line by line (UDP datagrams,
+/// a TCP connection, a serial port), with a configurable column map. The first
+/// non-empty line is the header unless the columns are configured
+/// (`InsCsvConfig::header`, for a stream joined after its header went by); a
+/// later line without any number is a header again (a repeated or changed
+/// one). A header cell matches a configured name case-insensitively, ignoring
+/// surrounding spaces/quotes and a trailing unit in parentheses or brackets
+/// ("Lat (deg)" matches "lat").
 
 #include <cstdint>
 #include <istream>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -63,7 +68,26 @@ struct InsCsvConfig {
   /// Fix quality of rows when `fix_quality` is empty (a post-processed INS
   /// solution is usually RTK-grade; set what your export is).
   FixQuality default_fix_quality = FixQuality::kRtkFixed;
+  /// The header cells of data that has no header line (empty: the first line is the header).
+  std::vector<std::string> header;
 };
+
+/// Where the configured fields are in one header line.
+class InsCsvColumns {
+ public:
+  /// Finds the columns of `config` in `header`: kInvalidArgument naming the first required
+  /// column (time, latitude, longitude, altitude; week for GPS week time) that is missing.
+  [[nodiscard]] static Result<InsCsvColumns> find(const std::vector<std::string>& header, const InsCsvConfig& config);
+  /// The sample of one data row split into `cells`, or kInvalidArgument saying what is wrong
+  /// (the caller adds where the row came from).
+  [[nodiscard]] Result<GnssSample> parse(const std::vector<std::string>& cells, const InsCsvConfig& config) const;
+
+ private:
+  std::vector<int> index_;  ///< column index per field, -1 = absent
+};
+
+/// True when no cell of a split line is a number: a header line (a data row has its time).
+[[nodiscard]] bool is_ins_csv_header(const std::vector<std::string>& cells);
 
 /// The column-name member of `config` for `field` (time, week, latitude, longitude, altitude,
 /// roll, pitch, heading, velocity_east, velocity_north, velocity_up, velocity_down,
@@ -81,12 +105,13 @@ struct InsCsvStats {
   std::uint64_t malformed = 0;  ///< too few cells, unparsable or non-finite numbers
 };
 
-/// Reads one INS CSV from a stream.
+/// Reads one INS CSV table from a file (an std::istream).
 class InsCsvReader {
  public:
-  /// Reads the header line. @throws cooptraj::ConfigError naming the column
-  /// when a required column is missing, or cooptraj::IoError when the stream
-  /// has no header line. `source_name` names the input in messages.
+  /// Reads the header line (unless `config.header` gives the columns). @throws
+  /// cooptraj::ConfigError naming the column when a required column is missing,
+  /// or cooptraj::IoError when the stream has no header line. `source_name`
+  /// names the input in messages.
   InsCsvReader(std::istream& in, InsCsvConfig config, std::string source_name = "ins csv");
 
   /// The next row: a sample, a per-row status (kInvalidArgument naming line
@@ -102,9 +127,47 @@ class InsCsvReader {
   InsCsvConfig config_;
   std::string source_name_;
   std::vector<std::string> header_;
-  std::vector<int> index_;  ///< column index per field, -1 = absent
+  InsCsvColumns columns_;
   std::uint64_t line_number_ = 0;
   InsCsvStats stats_;
+};
+
+/// Counters of an INS CSV stream.
+struct InsCsvStreamStats {
+  std::uint64_t lines = 0;          ///< non-empty lines, header lines included
+  std::uint64_t headers = 0;        ///< header lines taken
+  std::uint64_t decoded = 0;
+  std::uint64_t malformed = 0;      ///< bad rows, and header lines without a required column
+  std::uint64_t before_header = 0;  ///< data rows before any header (none seen, none configured)
+  std::uint64_t oversize = 0;       ///< lines longer than the limit, dropped
+};
+
+/// Decodes an INS CSV arriving as bytes in any chunking (lines end with LF or CR LF).
+/// Pure; not thread-safe; one per stream.
+class InsCsvLineDecoder {
+ public:
+  /// `max_line_bytes`: a longer line is dropped up to its end and counted as oversize.
+  explicit InsCsvLineDecoder(InsCsvConfig config, std::size_t max_line_bytes = 4096);
+
+  /// Feeds bytes: the result of each complete data row (a sample, or kInvalidArgument
+  /// naming the stream's line number; kUnavailable for a row before any header) is appended
+  /// to `out`; a header line gives no result unless it lacks a required column.
+  void push(std::span<const std::uint8_t> bytes, std::vector<Result<GnssSample>>& out);
+  /// Ends the stream: a last line without a line end is decoded.
+  void finish(std::vector<Result<GnssSample>>& out);
+
+  [[nodiscard]] const InsCsvStreamStats& stats() const noexcept { return stats_; }
+
+ private:
+  void line(std::string_view text, std::vector<Result<GnssSample>>& out);
+
+  InsCsvConfig config_;
+  std::size_t max_line_bytes_;
+  std::optional<InsCsvColumns> columns_;
+  std::string pending_;     ///< the line so far
+  bool dropping_ = false;   ///< inside an oversize line
+  std::uint64_t line_number_ = 0;
+  InsCsvStreamStats stats_;
 };
 
 /// Header cell normalised for matching (lower case, trimmed, unit suffix removed).

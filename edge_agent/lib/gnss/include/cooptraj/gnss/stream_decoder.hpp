@@ -2,7 +2,8 @@
 /// @file stream_decoder.hpp
 /// Bytes of one GNSS stream (serial port, UDP datagrams, TCP connection, log
 /// file) in, `GnssSample`s out: framer + NovAtel / NMEA parsers + per-source
-/// counters and clock-jump detection. Pure; time is a parameter.
+/// counters and clock-jump detection; or an INS CSV streamed line by line.
+/// Pure; time is a parameter.
 
 #include <cstdint>
 #include <map>
@@ -15,6 +16,7 @@
 #include "cooptraj/common/status.hpp"
 #include "cooptraj/common/time.hpp"
 #include "cooptraj/gnss/framer.hpp"
+#include "cooptraj/gnss/ins_csv.hpp"
 #include "cooptraj/gnss/nmea.hpp"
 #include "cooptraj/gnss/novatel.hpp"
 #include "cooptraj/gnss/sample.hpp"
@@ -22,9 +24,14 @@
 namespace cooptraj::gnss {
 
 /// Which protocols to look for.
-enum class StreamFormat : std::uint8_t { kAuto, kNovatel, kNmea };
+enum class StreamFormat : std::uint8_t {
+  kAuto,     ///< NovAtel and NMEA, told apart per message
+  kNovatel,
+  kNmea,
+  kInsCsv,   ///< INS CSV rows, one per line (`ins_csv` gives the columns and conventions)
+};
 
-/// The format named "auto", "novatel" or "nmea" (the agent config's gnss.format and
+/// The format named "auto", "novatel", "nmea" or "ins_csv" (the agent config's gnss.format and
 /// decode-gnss's --format); nullopt for another name.
 [[nodiscard]] std::optional<StreamFormat> parse_stream_format(std::string_view name);
 
@@ -34,6 +41,7 @@ struct StreamDecoderConfig {
   FramerConfig framer;
   NovatelConfig novatel;
   NmeaConfig nmea;
+  InsCsvConfig ins_csv;  ///< kInsCsv: columns (a header line in the stream, else `ins_csv.header`) and units
   /// Sensor time of a message stepping back, or forward by more than this,
   /// relative to the previous message of the same name counts as a clock
   /// jump [ns]. The sample is still delivered.
@@ -55,6 +63,7 @@ struct DecodeStats {
   std::uint64_t oversize = 0;
   std::uint64_t clock_jumps = 0;     ///< sensor time backwards or jumping forward
   std::uint64_t no_sensor_time = 0;  ///< decoded samples without a usable device time
+  std::uint64_t before_header = 0;   ///< INS CSV rows before any header line (none configured)
   std::map<std::string, std::uint64_t> by_message;  ///< decoded samples per message name
   std::map<std::string, std::uint64_t> unsupported_by_message;  ///< unsupported per name
   /// Adds another source's counters.
@@ -88,11 +97,18 @@ class StreamDecoder {
  private:
   void decode_frame(const Frame& frame, std::vector<GnssSample>& samples, std::vector<DecodeProblem>* problems,
                     bool has_receive_time, TimestampNs receive_stamp_ns);
+  /// INS CSV: the rows completed by the bytes pushed (or by the end).
+  void decode_rows(std::vector<Result<GnssSample>>& rows, std::vector<GnssSample>& samples,
+                   std::vector<DecodeProblem>* problems, bool has_receive_time, TimestampNs receive_stamp_ns);
+  /// A decoded sample: stamps, clock-jump check, counters; appended to `samples`.
+  void accept(GnssSample s, std::vector<GnssSample>& samples, std::vector<DecodeProblem>* problems,
+              bool has_receive_time, TimestampNs receive_stamp_ns);
   void count_failure(const Status& status, const std::string& name, std::vector<DecodeProblem>* problems,
                      TimestampNs receive_stamp_ns);
 
   StreamDecoderConfig config_;
   Framer framer_;
+  std::optional<InsCsvLineDecoder> ins_csv_;  ///< format kInsCsv
   NmeaContext nmea_context_;
   DecodeStats stats_;
   std::map<std::string, TimestampNs> last_sensor_stamp_ns_;
