@@ -24,6 +24,7 @@ add_subdirectory(lib/cnn_seg)
 add_subdirectory(lib/sensor_bag)
 
 add_library(cooptraj_edge lib/src/scripted_drive.cpp lib/src/frame_builder.cpp lib/src/pose_buffer.cpp
+  lib/src/gnss_clock_offset.cpp
   lib/src/sensor_config.cpp lib/src/detection_stage.cpp)
 add_library(cooptraj::edge ALIAS cooptraj_edge)
 target_include_directories(cooptraj_edge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib/include)

@@ -62,7 +62,7 @@ source:
 #|   queue_rotations: 2       # rotations waiting for detection; when full the oldest is dropped (counted), 1..100
 #| gnss:
 #|   input: file              # file | pcap | rosbag2 | udp | tcp | serial | none (then fixed_pose is required)
-#|   format: auto             # auto (NovAtel + NMEA) | novatel | nmea | ins_csv (input: file or rosbag2)
+#|   format: auto             # auto (NovAtel + NMEA) | novatel | nmea | ins_csv (a table, or rows streamed over udp / tcp / serial / pcap)
 #|   path: cav1/gnss.log      # file / pcap / rosbag2: relative to source.data_dir (required there)
 #|   topic: ""                # rosbag2: the cooptraj_msgs/RawBytes topic; "" = the only one
 #|   host: 127.0.0.1          # tcp: server host
@@ -76,6 +76,7 @@ source:
 #|   ins_angles: deg          # INS CSV angles: deg | rad
 #|   ins_pitch: nose_up       # INS CSV pitch sign: nose_up | nose_down positive
 #|   ins_columns: {}          # INS CSV header names by field, e.g. {time: GPSTime, week: GPSWeek, latitude: 'Lat (deg)'}
+#|   ins_header: ""           # INS CSV without a header line (a stream joined late): its columns, 'Time,Lat,Long,Alt'; a header line read replaces it
 #|                            # fields: time week latitude longitude altitude roll pitch heading velocity_east velocity_north
 #|                            # velocity_up velocity_down fix_quality std_east std_north std_up (defaults: OXTS-style Time, Lat, Long, ...)
 #|   buffer_samples: 6000     # pose buffer capacity [samples] (60 s at 100 Hz)

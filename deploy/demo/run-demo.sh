@@ -253,11 +253,27 @@ for agent in cav1 cav2 rsu; do
   "$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/single/$agent/tracks.csv" \
     --out "$EVAL/single_$agent.json" >"$EVAL/single_$agent.txt" 2>&1
 done
+if [[ $LIVE -eq 1 ]]; then
+  # The replay of the same drive, for comparison: the simulator's recordings of what it streamed, through
+  # the three agents and the server in the batch mode (equal to a replay demo's table), and post-processed.
+  rm -rf "$OUT/replay"
+  "$BIN/fusion_server" batch "${BATCH[@]}" --set "output.directory=$OUT/replay" \
+    --agent "$CONFIG/sim_cav1.yaml" --agent "$CONFIG/sim_cav2.yaml" --agent "$CONFIG/sim_rsu.yaml" \
+    --agent-set "source.data_dir=$SIM" >"$LOGS/replay.log" 2>&1 || { cat "$LOGS/replay.log" >&2; exit 1; }
+  "$BIN/fusion_server" postprocess --in "$OUT/replay/tracks.csv" --out "$OUT/replay/tracks_refined.csv" \
+    --map "$SIM/map.osm" --frame local_enu --origin-lat 34.0689 --origin-lon -118.4452 --origin-alt 100 \
+    >>"$LOGS/replay.log" 2>&1 || { cat "$LOGS/replay.log" >&2; exit 1; }
+  for stage in tracks tracks_refined; do
+    "$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/replay/$stage.csv" \
+      --out "$EVAL/replay_$stage.json" >"$EVAL/replay_$stage.txt" 2>&1
+  done
+fi
 
-python3 - "$EVAL" "$ROBUSTNESS" <<'PY'
+python3 - "$EVAL" "$ROBUSTNESS" "$LIVE" "$OUT/summary.json" <<'PY'
 import json, sys, os
 d = sys.argv[1]
 robustness = sys.argv[2] == "1"
+live = sys.argv[3] == "1"
 print("\nstage                      recall  precision  MOTA    IDsw  pos RMSE [m]")
 for agent in ("cav1", "cav2", "rsu"):
     m = json.load(open(os.path.join(d, f"detection_{agent}.json")))["overall"]
@@ -281,6 +297,31 @@ o = json.load(open(os.path.join(d, "offline.json")))
 print(f"\noffline batch of the DDS recording vs the live table: {100 * c['fraction_a_paired']:.1f} % of the live rows and "
       f"{100 * c['fraction_b_paired']:.1f} % of the offline rows paired within {c['max_distance_m']:.1f} m, median "
       f"difference {c['position_diff_p50_m']:.3f} m; offline MOTA {o['MOTA']:.3f}")
+if live:
+    summary = json.load(open(sys.argv[4]))
+    rows = {}
+    for stage, replay in (("fused", "replay_tracks"), ("refined", "replay_tracks_refined")):
+        a = json.load(open(os.path.join(d, f"{stage}.json")))
+        b = json.load(open(os.path.join(d, f"{replay}.json")))
+        rows[stage] = {"live_mota": a["MOTA"], "replay_mota": b["MOTA"], "live_rmse_m": a["errors"]["position_rmse_m"],
+                       "replay_rmse_m": b["errors"]["position_rmse_m"], "live_id_switches": a["id_switches"],
+                       "replay_id_switches": b["id_switches"]}
+    rows["frames_rejected"] = summary.get("frames_rejected_by_reason", {})
+    rows["agents"] = {k: {f: v.get(f) for f in ("frames_received", "frames_used", "state", "clock_offset_ms",
+                                                "clock_offset_source", "latency_ms", "receive_delay_ms")}
+                      for k, v in summary.get("agents", {}).items()}
+    json.dump(rows, open(os.path.join(d, "live_vs_replay.json"), "w"), indent=1)
+    print("\nthe same drive replayed (the simulator's recordings of what it streamed, through the batch mode):")
+    for stage, name in (("fused", "fused"), ("refined", "post-processed")):
+        r = rows[stage]
+        print(f"  {name:<15} live MOTA {r['live_mota']:.3f} / {r['live_id_switches']} IDsw / RMSE {r['live_rmse_m']:.3f} m,"
+              f" replay {r['replay_mota']:.3f} / {r['replay_id_switches']} / {r['replay_rmse_m']:.3f} m: difference "
+              f"{r['live_mota'] - r['replay_mota']:+.3f} MOTA, {r['live_rmse_m'] - r['replay_rmse_m']:+.3f} m")
+    rejected = ", ".join(f"{k} {v}" for k, v in rows["frames_rejected"].items()) or "none"
+    clocks = ", ".join(f"{k} {v['clock_offset_ms']:+.2f} ms ({v['clock_offset_source']}), latency {v['latency_ms']:.1f} ms"
+                       for k, v in rows["agents"].items()
+                       if v.get("clock_offset_ms") is not None and v.get("latency_ms") is not None)
+    print(f"  frames rejected by the live server: {rejected}; agent clocks vs GNSS: {clocks}")
 if robustness:
     fused = json.load(open(os.path.join(d, "fused.json")))["MOTA"]
     verdict = "holds" if fused >= best else "FAILS"

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <deque>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <random>
 #include <thread>
@@ -29,6 +30,7 @@
 #include "cooptraj/common/geometry.hpp"
 #include "cooptraj/dds/dds.hpp"
 #include "cooptraj/edge/detection_stage.hpp"
+#include "cooptraj/edge/gnss_clock_offset.hpp"
 #include "cooptraj/gnss/ego_state.hpp"
 #include "cooptraj/lidar/deskew.hpp"
 #include "cooptraj/sensor_bag/bag_sources.hpp"
@@ -68,6 +70,8 @@ class SensorAgent {
  private:
   void lidar_loop();      ///< packets -> rotations -> queue (drops whole rotations when detection is behind)
   void gnss_loop();       ///< samples -> ego states (published) + pose buffer
+  /// Status: the clock offset measured on a live GNSS stream, when there is one.
+  void report_clock_offset();
   void can_loop();        ///< frames -> vehicle states (at most one per publish_period)
   void detection_loop();  ///< rotation -> pose -> (deskew) -> boxes -> DetectionArray
   void camera_loop();     ///< frames -> JPEG -> published and recorded (until the other sources end)
@@ -123,7 +127,13 @@ class SensorAgent {
   std::normal_distribution<double> pose_noise_{0.0, 1.0};
   AgentStatus heartbeat_;
   Snapshot previous_;
+  std::mutex gnss_clock_mutex_;
+  GnssClockOffset gnss_clock_;  ///< this machine's clock against the live GNSS stream's time
+  bool clock_disagreement_logged_ = false;
 };
+
+/// A measured clock offset this far from the configured one is logged (once) [ns].
+constexpr DurationNs kClockDisagreementNs = 50 * kNsPerMs;
 
 SensorAgent::SensorAgent(const EdgeAgentConfig& config, bool offline, const Clock& clock)
     : config_(config),
@@ -383,6 +393,10 @@ void SensorAgent::gnss_loop() {
       .lead_ns = kNsPerSecond};
   run_paced(source, timeline_for(gnss_live_), stop_, [&](const gnss::GnssSample& sample) {
     counters_.gnss_samples.fetch_add(1);
+    if (sample.has_receive_time && sample.has_sensor_time) {
+      std::lock_guard lock(gnss_clock_mutex_);
+      gnss_clock_.add(sample.receive_stamp_ns, sample.sensor_stamp_ns);
+    }
     counters_.gnss_problems.store(gnss_source_->problems());
     auto out = builder.add(sample);
     if (!out) return;  // auxiliary message, merged into the next position
@@ -599,9 +613,35 @@ void SensorAgent::send_status() {
                                   static_cast<double>(counters_.detect_ns_max.load()) / 1e6, now.dropped,
                                   counters_.rotations_dropped_queue.load(), counters_.rotations_dropped_no_pose.load());
   if (gnss_silent) heartbeat_.message += "; no GNSS in this period";
+  report_clock_offset();
   if (recording_failed) heartbeat_.message += "; raw sensor recording stopped";
   if (const Status s = output_->status(heartbeat_, now_ns); !s) logger_->warn("status publish failed: {}", s.to_string());
   previous_ = now;
+}
+
+void SensorAgent::report_clock_offset() {
+  std::optional<DurationNs> offset_ns, latency_ns;
+  {
+    std::lock_guard lock(gnss_clock_mutex_);
+    offset_ns = gnss_clock_.offset_ns();
+    latency_ns = gnss_clock_.latency_ns();
+  }
+  if (!offset_ns) return;  // no live GNSS stream: the configured offset stands
+  heartbeat_.clock_offset_ns = *offset_ns;
+  heartbeat_.clock_offset_source = ClockOffsetSource::kGnss;
+  heartbeat_.gnss_latency_ns = latency_ns.value_or(-1);
+  heartbeat_.message += fmt::format("; clock {:+.1f} ms against GNSS time (measured; clock_offset {:+.1f} ms), GNSS "
+                                    "latency {:.1f} ms",
+                                    static_cast<double>(*offset_ns) * 1e-6,
+                                    static_cast<double>(sc_.clock_offset_ns) * 1e-6,
+                                    static_cast<double>(heartbeat_.gnss_latency_ns) * 1e-6);
+  if (!clock_disagreement_logged_ && std::abs(*offset_ns - sc_.clock_offset_ns) > kClockDisagreementNs) {
+    clock_disagreement_logged_ = true;
+    logger_->warn("this machine's clock is {:+.1f} ms off GNSS time ({}), but clock_offset is {:+.1f} ms: check the "
+                  "time synchronisation (PTP/NTP from the GNSS receiver) or the config",
+                  static_cast<double>(*offset_ns) * 1e-6, gnss_source_->describe(),
+                  static_cast<double>(sc_.clock_offset_ns) * 1e-6);
+  }
 }
 
 void SensorAgent::publish_fixed_ego(TimestampNs sensor_ns, TimestampNs receive_ns) {

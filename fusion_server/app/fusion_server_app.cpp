@@ -182,9 +182,26 @@ nlohmann::json summary_json(const AgentRegistry& registry, const ServerCounters&
   for (const auto& status : engine.pipeline().agents()) {
     if (!agents.contains(status.clock.agent_id)) continue;
     auto& a = agents[status.clock.agent_id];
-    a["clock_offset_ms"] =
-        status.clock.clock_offset_ns ? nlohmann::json(static_cast<double>(*status.clock.clock_offset_ns) * 1e-6)
-                                     : nlohmann::json(nullptr);
+    // receive - capture mixes the latency with the agent's clock offset; the agent measures its offset
+    // against GNSS time (or states its configured one), which leaves the latency (this server's clock
+    // taken as GNSS-synchronised).
+    const auto ms = [](std::optional<DurationNs> ns) {
+      return ns ? nlohmann::json(static_cast<double>(*ns) * 1e-6) : nlohmann::json(nullptr);
+    };
+    const auto& reported = registry.agents().at(status.clock.agent_id).last_status;
+    std::optional<DurationNs> offset_ns, gnss_latency_ns, latency_ns;
+    if (reported) {
+      offset_ns = reported->clock_offset_ns;
+      if (reported->gnss_latency_ns >= 0) gnss_latency_ns = reported->gnss_latency_ns;
+      if (status.clock.receive_delay_ns) latency_ns = *status.clock.receive_delay_ns - *offset_ns;
+    }
+    a["receive_delay_ms"] = ms(status.clock.receive_delay_ns);
+    a["clock_offset_ms"] = ms(offset_ns);
+    a["clock_offset_source"] = !reported ? nlohmann::json(nullptr)
+                               : reported->clock_offset_source == ClockOffsetSource::kGnss ? nlohmann::json("gnss")
+                                                                                           : nlohmann::json("configured");
+    a["gnss_latency_ms"] = ms(gnss_latency_ns);
+    a["latency_ms"] = ms(latency_ns);
     a["clock_flagged"] = status.flagged;
     a["frame_convention_flagged"] = status.frame_convention_flagged;
     a["frames_received"] = status.clock.frames_received;
@@ -537,7 +554,7 @@ int run_fusion_server(const FusionServerConfig& config) {
     for (auto& s : status.take_all()) {
       if (s.message.header.agent_id == config.id) continue;  // our own heartbeat
       got_data = true;
-      (void)registry.observe(Stream::kStatus, s.message.header, s.info.writer_id, now_ns);
+      (void)registry.observe_status(s.message, s.info.writer_id, now_ns);
     }
     for (auto& s : detections.take_all()) {
       got_data = true;

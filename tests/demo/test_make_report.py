@@ -207,7 +207,8 @@ def build_demo(root):
     write_json(os.path.join(root, "summary.json"), {
         "ticks": 120, "rows": len(fused), "tracks_born": 6,
         "agents": {"cav1": {"streams": {"detections": {"accepted": 120, "out_of_order": 0, "duplicates": 0}},
-                            "clock_offset_ms": 3.0}}})
+                            "clock_offset_ms": 3.0, "clock_offset_source": "gnss", "latency_ms": 40.0,
+                            "receive_delay_ms": 43.0}}})
     write_json(os.path.join(ev, "report_data.json"), report_data(off_track_rows, len(fused), dets, link))
 
 

@@ -99,7 +99,7 @@ TEST(FusionPipeline, TwoAgentsSeeingOneCarGiveOneDetectionObservedByBoth) {
   EXPECT_TRUE(r.stats.agents_flagged.empty());
   ASSERT_EQ(r.stats.agents.size(), 2U);
   EXPECT_EQ(r.stats.agents[0].clock.agent_id, "cav1");
-  EXPECT_EQ(r.stats.agents[0].clock.clock_offset_ns, 60 * kMs);  // receive - capture
+  EXPECT_EQ(r.stats.agents[0].clock.receive_delay_ns, 60 * kMs);  // receive - capture
   EXPECT_EQ(r.stats.agents[1].frames_used, 1U);
 }
 

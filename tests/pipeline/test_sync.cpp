@@ -289,7 +289,7 @@ TEST(FrameSynchronizer, SuspiciousClockOffsetIsFlaggedButFramesStillUsedInsideTh
   const auto st = sync.agent_status()[0];
   EXPECT_TRUE(st.offset_suspicious);
   EXPECT_TRUE(st.flagged);
-  EXPECT_EQ(*st.clock_offset_ns, 250 * kMs);
+  EXPECT_EQ(*st.receive_delay_ns, 250 * kMs);
   EXPECT_EQ(used, 20U);
   EXPECT_EQ(sync.counters().late_frames_used, 19U);  // each missed its own tick (the first tick had no previous)
 }

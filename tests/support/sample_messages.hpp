@@ -132,6 +132,8 @@ inline AgentStatus sample_agent_status(std::uint32_t seq) {
   m.decode_errors = 3;
   m.frames_dropped = 2;
   m.clock_offset_ns = -4'500'000;
+  m.clock_offset_source = ClockOffsetSource::kGnss;
+  m.gnss_latency_ns = 1'250'000;
   return m;
 }
 

@@ -49,4 +49,9 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME system_two_hosts
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_network.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(system_two_hosts PROPERTIES LABELS system TIMEOUT 300)
+  # ./run demo --live, 15 s: live UDP sensors -> live agents -> live-clock server, against the replay of
+  # the same drive. Real time: alone on the machine (and the simulator's fixed UDP ports).
+  add_test(NAME system_live_demo
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_live_demo.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(system_live_demo PROPERTIES LABELS system TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

@@ -254,7 +254,8 @@ TEST_F(EdgeAgentSensors, Cav1PublishesDetectionsAtItsTruePoseWithEgoAndVehicleSt
 
   ASSERT_FALSE(r.status.empty());
   EXPECT_EQ(r.status.back().agent_kind, AgentKind::kCav);
-  EXPECT_EQ(r.status.back().clock_offset_ns, 3'000'000);
+  EXPECT_EQ(r.status.back().clock_offset_ns, 3'000'000);  // an INS table has no arrival times: the configured offset
+  EXPECT_EQ(r.status.back().clock_offset_source, ClockOffsetSource::kConfigured);
   EXPECT_EQ(r.status.back().frames_dropped, 0U) << r.status.back().message;
 }
 

@@ -297,4 +297,21 @@ TEST(AgentRegistry, StreamNamesAreStable) {
   EXPECT_STREQ(cooptraj::fusion::to_string(Stream::kStatus), "status");
 }
 
+TEST(AgentRegistry, KeepsTheNewestStatusOfEachAgent) {
+  AgentRegistry registry = make_registry();
+  cooptraj::AgentStatus status;
+  status.header = header("cav1", 1'000 * kMs);
+  status.clock_offset_ns = 2 * kMs;
+  status.clock_offset_source = cooptraj::ClockOffsetSource::kGnss;
+  EXPECT_TRUE(registry.observe_status(status, "w1", 1'001 * kMs));
+  status.header.sensor_stamp_ns = 900 * kMs;  // older: dropped, the newest stays
+  status.clock_offset_ns = 99 * kMs;
+  EXPECT_EQ(registry.observe_status(status, "w1", 1'002 * kMs).code(), StatusCode::kOutOfOrder);
+  const auto& kept = registry.agents().at("cav1").last_status;
+  ASSERT_TRUE(kept.has_value());
+  EXPECT_EQ(kept->clock_offset_ns, 2 * kMs);
+  EXPECT_EQ(kept->clock_offset_source, cooptraj::ClockOffsetSource::kGnss);
+  EXPECT_EQ(counters(registry, "cav1", Stream::kStatus).accepted, 1u);
+}
+
 }  // namespace

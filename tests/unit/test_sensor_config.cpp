@@ -109,8 +109,6 @@ TEST(SensorConfig, MissingPathsAndBadValuesNameTheirKeys) {
             std::string::npos);
   EXPECT_NE(error_of("lidar: {path: a.pcap, queue_rotations: 0}\ngnss: {path: a.csv}\n").find("lidar.queue_rotations"),
             std::string::npos);
-  EXPECT_NE(error_of("lidar: {path: a.pcap}\ngnss: {input: udp, format: ins_csv}\n").find("gnss.format"),
-            std::string::npos);
   EXPECT_NE(error_of(std::string(kMinimal) + "qos: {detections: best}\n").find("qos.detections"), std::string::npos);
   EXPECT_NE(error_of(std::string(kMinimal) + "lidr: {}\n").find("unknown key 'lidr'"), std::string::npos);
   EXPECT_NE(error_of(std::string(kMinimal) + "detection: {ground: {sensor_hight_m: 2}}\n")
@@ -142,6 +140,18 @@ TEST(SensorConfig, InsCsvConventionsAndColumnsAreOneSetOfSpellings) {
             std::string::npos);
   EXPECT_NE(error_of("lidar: {path: a.pcap}\ngnss: {path: a.csv, ins_time: gps_week}\n").find("needs the week column"),
             std::string::npos);
+}
+
+TEST(SensorConfig, InsCsvStreamsOverUdpTcpOrSerialWithAConfiguredHeader) {
+  const SensorConfig c = load("lidar: {path: a.pcap}\n"
+                              "gnss: {input: udp, port: 3001, format: ins_csv, ins_header: 'Time (s),Lat (deg),Long,Alt'}\n");
+  EXPECT_EQ(c.gnss.input, GnssSection::Input::kUdp);
+  EXPECT_EQ(c.gnss.ins.header, (std::vector<std::string>{"Time (s)", "Lat (deg)", "Long", "Alt"}));
+  EXPECT_EQ(stream_format(c.gnss.format), gnss::StreamFormat::kInsCsv);
+  // A header without the required columns is refused at the key.
+  const std::string missing = error_of("lidar: {path: a.pcap}\ngnss: {input: tcp, format: ins_csv, ins_header: 'Time,Lat'}\n");
+  EXPECT_NE(missing.find("gnss.ins_header"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("'Long'"), std::string::npos) << missing;
 }
 
 }  // namespace

@@ -183,13 +183,15 @@ def _counters(data):
         arows.append([esc(name), fnumf(get(st, "detections", "accepted")), fnumf(get(st, "ego_state", "accepted")),
                       fmt(sum(int(fnum(v.get("out_of_order")) or 0) for v in streams)),
                       fmt(sum(int(fnum(v.get("duplicates")) or 0) for v in streams)),
-                      fmt(fnum(a.get("clock_offset_ms")), 2, " ms"),
-                      fmt(fnum(a.get("last_transport_delay_ms")), 2, " ms"),
+                      fmt(fnum(a.get("clock_offset_ms")), 2, " ms") +
+                      (f" ({esc(a['clock_offset_source'])})" if isinstance(a.get("clock_offset_source"), str) else ""),
+                      fmt(fnum(a.get("latency_ms")), 2, " ms"),
+                      fmt(fnum(a.get("receive_delay_ms")), 2, " ms"),
                       fnumf(a.get("stale_transitions")), fmt(a.get("clock_flagged")),
                       fmt(a.get("frame_convention_flagged"))])
     if arows:
         parts.append(table(["agent", "detection frames", "ego states", "out of order", "duplicates",
-                            "clock offset (est.)", "last transport delay", "stale transitions", "clock flagged",
+                            "clock offset vs GNSS", "latency", "receive − capture", "stale transitions", "clock flagged",
                             "frame convention flagged"], arows))
     return "".join(parts)
 

@@ -47,7 +47,8 @@
 #define COOPTRAJ_FIELDS_AgentStatus(SCALAR, STRING, ARRAY, STRUCT, SEQ, BYTES)                                     \
   STRUCT(header) SCALAR(agent_kind) SCALAR(health) STRING(message) SCALAR(lidar_rate_hz) SCALAR(gnss_rate_hz) \
   SCALAR(can_rate_hz) SCALAR(detection_rate_hz) SCALAR(packets_received) SCALAR(packets_dropped)             \
-  SCALAR(decode_errors) SCALAR(frames_dropped) SCALAR(clock_offset_ns)
+  SCALAR(decode_errors) SCALAR(frames_dropped) SCALAR(clock_offset_ns) SCALAR(clock_offset_source)               \
+  SCALAR(gnss_latency_ns)
 
 #define COOPTRAJ_FIELDS_CompressedImage(SCALAR, STRING, ARRAY, STRUCT, SEQ, BYTES) \
   STRUCT(header) STRING(format) SCALAR(width) SCALAR(height) BYTES(data)

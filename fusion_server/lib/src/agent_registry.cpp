@@ -50,6 +50,12 @@ Status AgentRegistry::observe(Stream stream, const MessageHeader& header, const 
   return Status::ok();
 }
 
+Status AgentRegistry::observe_status(const AgentStatus& status, const std::string& writer_id, TimestampNs receive_ns) {
+  Status s = observe(Stream::kStatus, status.header, writer_id, receive_ns);
+  if (s) agents_.at(status.header.agent_id).last_status = status;
+  return s;
+}
+
 void AgentRegistry::writer_liveliness(const std::string& writer_id, bool alive, TimestampNs /*now_ns*/) {
   auto w = agent_of_writer_.find(writer_id);
   if (w == agent_of_writer_.end()) return;  // a writer that never sent anything

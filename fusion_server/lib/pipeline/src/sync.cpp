@@ -195,7 +195,7 @@ std::vector<AgentClockStatus> FrameSynchronizer::agent_status() const {
   for (const auto& [id, agent] : agents_) {
     AgentClockStatus s;
     s.agent_id = id;
-    s.clock_offset_ns = agent.clock.offset_ns();
+    s.receive_delay_ns = agent.clock.offset_ns();
     s.offset_suspicious = agent.clock.offset_suspicious();
     s.clock_unsettled = agent.clock.unsettled();
     s.clock_jumps = agent.clock.jumps();

@@ -27,6 +27,11 @@ enum class TrackStatus : std::uint8_t { kTentative = 0, kConfirmed = 1, kCoastin
 enum class AgentKind : std::uint8_t { kUnknown = 0, kCav = 1, kRsu = 2, kServer = 3 };
 /// Coarse health of an agent.
 enum class Health : std::uint8_t { kOk = 0, kDegraded = 1, kError = 2, kStale = 3 };
+/// Where an agent's reported clock offset comes from.
+enum class ClockOffsetSource : std::uint8_t {
+  kConfigured = 0,  ///< its config's clock_offset (no live GNSS stream to measure on)
+  kGnss = 1,        ///< measured: receive stamps of its live GNSS/INS stream against their GNSS time
+};
 
 /// "car" for ObjectClass::kCar; the names are unknown, car, truck, pedestrian, cyclist.
 const char* to_string(ObjectClass c) noexcept;
@@ -152,7 +157,9 @@ struct AgentStatus {
   std::string message;
   float lidar_rate_hz = 0, gnss_rate_hz = 0, can_rate_hz = 0, detection_rate_hz = 0;
   std::uint64_t packets_received = 0, packets_dropped = 0, decode_errors = 0, frames_dropped = 0;
-  std::int64_t clock_offset_ns = 0;  ///< agent clock - reference clock estimate
+  std::int64_t clock_offset_ns = 0;  ///< agent clock - GNSS time [ns]
+  ClockOffsetSource clock_offset_source = ClockOffsetSource::kConfigured;
+  std::int64_t gnss_latency_ns = -1;  ///< measured GNSS stream delay above the offset [ns]; -1 unknown
   bool operator==(const AgentStatus&) const = default;
 };
 

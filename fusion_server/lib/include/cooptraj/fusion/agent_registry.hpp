@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -48,6 +49,8 @@ struct AgentRecord {
   StreamCounters streams[kStreamCount];
   /// Latest (receive - sensor) stamp difference [ns]: latency plus clock offset.
   DurationNs last_transport_delay_ns = 0;
+  /// The agent's newest AgentStatus (its clock offset against GNSS time, health, counters).
+  std::optional<AgentStatus> last_status;
 };
 
 class AgentRegistry {
@@ -59,6 +62,8 @@ class AgentRegistry {
   /// stamp at or before the last accepted one of that stream (the caller drops
   /// it), kInvalidArgument for an empty agent id.
   Status observe(Stream stream, const MessageHeader& header, const std::string& writer_id, TimestampNs receive_ns);
+  /// observe() for an AgentStatus, which is also kept as the agent's last_status when accepted.
+  Status observe_status(const AgentStatus& status, const std::string& writer_id, TimestampNs receive_ns);
 
   /// A DDS writer lost (alive = false) or regained liveliness.
   void writer_liveliness(const std::string& writer_id, bool alive, TimestampNs now_ns);

@@ -113,7 +113,8 @@ struct SyncCounters {
 /// Clock and stream state of one agent, for status.
 struct AgentClockStatus {
   std::string agent_id;
-  std::optional<DurationNs> clock_offset_ns;  ///< median(receive - capture) [ns]; empty before any frame
+  /// median(receive - capture) [ns]: latency plus the agent clock's offset from ours; empty before any frame
+  std::optional<DurationNs> receive_delay_ns;
   bool offset_suspicious = false;             ///< |offset| > clock.max_abs_offset_ns
   bool clock_unsettled = false;               ///< recent samples disagree with the median
   std::uint64_t clock_jumps = 0;              ///< confirmed clock jumps [-]
