@@ -143,10 +143,11 @@ class TwoHosts(unittest.TestCase):
             with open(agent_cfg, "w") as f:
                 json.dump({"agent": {"id": "cav1", "lidar_mount": {"x": 1.0, "z": 1.8}},
                            "dds": self.dds(tmp, vendor, mode, AGENT_IP, SERVER_IP, domain),
-                           # Real time, from 3 s on: every reader matched before the first frame, and
-                           # stamps the server's live clock accepts.
+                           # Real time, from 6 s on: every reader matched before the first frame, and
+                           # stamps the server's live clock accepts. (3 s was once too little for Fast DDS's
+                           # unicast discovery on a loaded machine: the first 11 frames came late in a burst.)
                            "source": {"path": os.path.join(SOURCE, "deploy", "demo", "slice", "cav1.csv"),
-                                      "speed": 1.0, "start_at_ns": time.time_ns() + 3 * 10**9},
+                                      "speed": 1.0, "start_at_ns": time.time_ns() + 6 * 10**9},
                            "wait_for_subscribers": "15s", "linger": "1s"}, f)
             server = subprocess.Popen(["ip", "netns", "exec", self.server_ns, os.path.join(BUILD, "bin", "fusion_server"),
                                        "run", "-c", server_cfg], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
