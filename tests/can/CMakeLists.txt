@@ -1,7 +1,7 @@
-# CAN: pure decoding (candump, DBC, decoder, vehicle state), the CanBus
-# adapters, the real DBCs / Ford Fusion logs, and libFuzzer harnesses.
+# CAN: pure decoding (candump, cannelloni, DBC, decoder, vehicle state), the
+# CanBus adapters, the real DBCs / Ford Fusion logs, and libFuzzer harnesses.
 cooptraj_add_unit_test(test_can
-  SOURCES test_candump.cpp test_dbc.cpp test_vehicle_state.cpp
+  SOURCES test_candump.cpp test_cannelloni.cpp test_dbc.cpp test_vehicle_state.cpp
   LIBS cooptraj::can)
 cooptraj_add_unit_test(test_can_bus SOURCES test_can_bus.cpp LIBS cooptraj::can_io)
 cooptraj_add_unit_test(test_can_encoder SOURCES test_can_encoder.cpp LIBS cooptraj::can)
@@ -14,6 +14,12 @@ cooptraj_add_fuzzer(fuzz_candump
           ${PROJECT_SOURCE_DIR}/common/core/src/stamp_source.cpp
   INCLUDES ${can_inc}
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/candump
+  SECONDS 10)
+cooptraj_add_fuzzer(fuzz_cannelloni
+  SOURCES fuzz_cannelloni.cpp ${can_src}/cannelloni.cpp ${can_src}/frame.cpp
+          ${PROJECT_SOURCE_DIR}/common/core/src/stamp_source.cpp ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp
+  INCLUDES ${can_inc}
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/cannelloni
   SECONDS 10)
 cooptraj_add_fuzzer(fuzz_dbc
   SOURCES fuzz_dbc.cpp ${can_src}/dbc.cpp ${can_src}/decoder.cpp ${can_src}/frame.cpp
