@@ -3,7 +3,7 @@
 cooptraj_add_unit_test(test_can
   SOURCES test_candump.cpp test_cannelloni.cpp test_dbc.cpp test_vehicle_state.cpp
   LIBS cooptraj::can)
-cooptraj_add_unit_test(test_can_bus SOURCES test_can_bus.cpp LIBS cooptraj::can_io)
+cooptraj_add_unit_test(test_can_bus SOURCES test_can_bus.cpp test_udp_can_bus.cpp LIBS cooptraj::can_io)
 cooptraj_add_unit_test(test_can_encoder SOURCES test_can_encoder.cpp LIBS cooptraj::can)
 cooptraj_add_integration_test(test_can_real_data SOURCES test_can_real_data.cpp LIBS cooptraj::can)
 

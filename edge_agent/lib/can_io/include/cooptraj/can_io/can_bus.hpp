@@ -1,10 +1,11 @@
 #pragma once
 /// @file can_bus.hpp
-/// The `CanBus` seam: where CAN frames come from. Three implementations:
+/// The `CanBus` seam: where CAN frames come from. Four implementations:
 /// `SocketCanBus` (Linux SocketCAN raw sockets: a Kvaser USB interface with the
-/// kvaser_usb driver, PEAK, vcan, ...), `LogBus` (replay of a `candump -l`
-/// log) and `MemoryBus` (tests). Receive-side problems return a Status and are
-/// counted; only construction throws.
+/// kvaser_usb driver, PEAK, vcan, ...), `UdpCanBus` (cannelloni datagrams over
+/// UDP: a car's CAN-to-Ethernet gateway, the simulator), `LogBus` (replay of a
+/// `candump -l` log) and `MemoryBus` (tests). Receive-side problems return a
+/// Status and are counted; only construction throws.
 
 #include <atomic>
 #include <condition_variable>
@@ -21,6 +22,7 @@
 #include <vector>
 
 #include "cooptraj/can/candump.hpp"
+#include "cooptraj/can/cannelloni.hpp"
 #include "cooptraj/can/frame.hpp"
 #include "cooptraj/common/clock.hpp"
 #include "cooptraj/common/status.hpp"
@@ -32,9 +34,10 @@ namespace cooptraj::can_io {
 struct CanBusCounters {
   std::uint64_t frames = 0;        ///< frames returned by receive()
   std::uint64_t error_frames = 0;  ///< of those, error frames
-  std::uint64_t rejected = 0;      ///< input that was not a frame (bad log line, short socket read)
+  std::uint64_t rejected = 0;      ///< input that was not a frame (bad log line, short socket read, bad datagram)
   std::map<StatusCode, std::uint64_t> rejected_by_reason;
-  std::uint64_t kernel_drops = 0;  ///< frames the kernel dropped (SO_RXQ_OVFL), SocketCAN only
+  std::uint64_t kernel_drops = 0;    ///< frames (UDP: datagrams) the kernel dropped (SO_RXQ_OVFL), SocketCAN and UDP
+  std::uint64_t lost_datagrams = 0;  ///< datagrams missing from the sender's sequence, UDP only
   std::uint64_t clock_jumps = 0;   ///< receive stamps that jumped forward or back (log replay)
   std::uint64_t sent = 0;          ///< frames sent
 };
@@ -104,6 +107,63 @@ class SocketCanBus final : public CanBus {
   const Clock& clock_;
   int fd_ = -1;
   std::uint32_t last_drop_count_ = 0;
+  CanBusCounters counters_;
+};
+
+/// UDP (cannelloni) options.
+struct UdpCanConfig {
+  std::string bind_address = "0.0.0.0";                ///< local IPv4 address to bind
+  std::uint16_t port = can::cannelloni::kDefaultPort;  ///< local port; 0 = any free port (see bound_port())
+  std::string multicast_group;                         ///< join this IPv4 group when non-empty
+  std::string multicast_interface = "0.0.0.0";         ///< local interface address for the group
+  int receive_buffer_bytes = 1 << 20;                  ///< SO_RCVBUF request [bytes]; 0 = the kernel default
+  bool kernel_timestamps = true;   ///< receive stamps from the kernel (SO_TIMESTAMPNS); false or refused: `clock`
+  std::string interface = "can0";  ///< the interface name frames carry (cannelloni sends none)
+  std::string remote_address;      ///< send(): destination IPv4 address; empty = this bus cannot send
+  std::uint16_t remote_port = can::cannelloni::kDefaultPort;  ///< send(): destination port
+};
+
+/// cannelloni (version 2) datagrams on a UDP socket: each datagram's frames
+/// are returned one by one, stamped with the datagram's receive time (the
+/// kernel's software stamp, else `clock`). Bad datagrams and sequence gaps are
+/// counted (rejected_by_reason, lost_datagrams); the good frames before a
+/// fault are kept. Expects one sender. Not thread-safe.
+class UdpCanBus final : public CanBus {
+ public:
+  /// Opens and binds the socket. Throws cooptraj::IoError with one line naming
+  /// the address and port: "can udp 0.0.0.0:20000: bind: Address already in use",
+  /// a bad address, a refused multicast join.
+  UdpCanBus(UdpCanConfig config, const Clock& clock);
+  ~UdpCanBus() override;
+
+  /// A frame of the current datagram, else waits up to `timeout_ns` for the
+  /// next datagram. A datagram with a fault returns its Status (the good frames
+  /// before the fault follow); an empty one returns kUnavailable.
+  [[nodiscard]] Result<can::CanFrame> receive(DurationNs timeout_ns) override;
+  /// Sends `frame` in one datagram to the remote (kUnavailable without one).
+  [[nodiscard]] Status send(const can::CanFrame& frame) override;
+  [[nodiscard]] bool at_end() const override { return false; }
+  [[nodiscard]] CanBusCounters counters() const override;
+  /// "udp:0.0.0.0:20000" (with " group <g>" when multicast).
+  [[nodiscard]] std::string name() const override;
+  /// The bound port (useful with port 0).
+  [[nodiscard]] std::uint16_t bound_port() const noexcept { return bound_port_; }
+  /// The decoder's counters (datagrams, faults, sequence gaps).
+  [[nodiscard]] const can::cannelloni::ReceiverCounters& datagram_counters() const noexcept {
+    return receiver_.counters();
+  }
+
+ private:
+  UdpCanConfig config_;
+  const Clock& clock_;
+  int fd_ = -1;
+  std::uint16_t bound_port_ = 0;
+  std::uint32_t remote_ip_ = 0;  ///< send() destination, network byte order (when remote_address is set)
+  std::uint8_t send_sequence_ = 0;
+  std::uint32_t last_drop_count_ = 0;
+  std::vector<std::uint8_t> buffer_;
+  can::cannelloni::Receiver receiver_;
+  std::deque<can::CanFrame> pending_;  ///< the rest of the current datagram
   CanBusCounters counters_;
 };
 
