@@ -90,10 +90,13 @@ source:
 #+   pitch_deg: 0.0           # nose down positive [deg]
 #+   yaw_deg: 0.0             # ENU yaw: 0 = east, counter-clockwise [deg]
 #| can:
-#|   input: none              # none | log (candump -l) | rosbag2 (can_msgs/Frame) | socketcan
+#|   input: none              # none | log (candump -l) | rosbag2 (can_msgs/Frame) | socketcan | udp (cannelloni)
 #|   path: ""                 # log / rosbag2: relative to source.data_dir (required there), e.g. cav1/can.log
 #|   topic: ""                # rosbag2: the can_msgs/Frame topic; "" = the only one
-#|   interface: can0          # socketcan (a kernel without AF_CAN fails with one clear error)
+#|   interface: can0          # socketcan (a kernel without AF_CAN fails with one clear error); udp: the frames' interface name
+#|   port: 20000              # udp: local port of the cannelloni (version 2) datagrams, 1..65535
+#|   bind_address: 0.0.0.0    # udp: local address to bind
+#|   multicast_group: ""      # udp: join this group when set
 #|   dbc: ""                  # DBC database, relative to this file (required unless none), e.g. ../sim/dbc/cooptraj_sim_tesla.dbc
 #|   mapping: ""              # YAML with a VehicleStateConfig (required unless none), e.g. ../sim/can/cav1_tesla.yaml
 #|   mapping_section: vehicle_state   # dotted key of it in `mapping`

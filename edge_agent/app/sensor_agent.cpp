@@ -142,7 +142,7 @@ SensorAgent::SensorAgent(const EdgeAgentConfig& config, bool offline, const Cloc
       gnss_source_(sc_.gnss.input == GnssSection::Input::kNone ? nullptr : open_gnss(sc_.gnss, data_dir_)),
       gnss_live_(gnss_source_ && gnss_source_->live()),
       fixed_T_map_body_(fixed_pose_in_map(sc_.fixed_pose, map_frame_)),
-      can_live_(sc_.can.input == CanSection::Input::kSocketCan),
+      can_live_(sc_.can.input == CanSection::Input::kSocketCan || sc_.can.input == CanSection::Input::kUdp),
       poses_(pose_buffer_config(sc_.gnss), stop_),
       rotations_(sc_.lidar.queue_rotations),
       timeline_(offline ? 0.0 : config.source.speed, replay_sources(), offline ? 0 : config.source.start_at_ns, clock_,
@@ -161,6 +161,13 @@ SensorAgent::SensorAgent(const EdgeAgentConfig& config, bool offline, const Cloc
       lc.speed = 0.0;  // paced on the shared timeline instead
       can_bus_ = std::make_unique<can_io::LogBus>(existing(config::resolve_path(data_dir_, sc_.can.path), "can.path"), lc,
                                                   clock_);
+    } else if (sc_.can.input == CanSection::Input::kUdp) {
+      can_io::UdpCanConfig uc;
+      uc.bind_address = sc_.can.bind_address;
+      uc.port = static_cast<std::uint16_t>(sc_.can.port);
+      uc.multicast_group = sc_.can.multicast_group;
+      uc.interface = sc_.can.interface;
+      can_bus_ = std::make_unique<can_io::UdpCanBus>(uc, clock_);
     } else {
       can_io::SocketCanConfig cc;
       cc.interface = sc_.can.interface;
@@ -174,7 +181,9 @@ SensorAgent::SensorAgent(const EdgeAgentConfig& config, bool offline, const Cloc
 
   if (offline_ && (lidar_live_ || gnss_live_ || can_live_)) {
     throw ConfigError("agent " + config.agent.id + ": offline processing needs recorded inputs, but " +
-                      (lidar_live_ ? "lidar.input is udp" : gnss_live_ ? "gnss.input is live" : "can.input is socketcan") +
+                      (lidar_live_  ? "lidar.input is udp"
+                       : gnss_live_ ? "gnss.input is live"
+                                    : "can.input is " + std::string(config::enum_name(kCanInputNames, sc_.can.input))) +
                       " (record the drive first, e.g. with the agent's record section)");
   }
   heartbeat_.header.agent_id = config.agent.id;
@@ -653,8 +662,9 @@ void SensorAgent::log_summary() {
                 ps.evicted, ps.interpolated, ps.extrapolated, ps.too_new, ps.too_old, ps.gaps);
   if (can_bus_) {
     const auto cc = can_bus_->counters();
-    logger_->info("can: {} frames, {} rejected, {} bad; {} vehicle states", counters_.can_frames.load(), cc.rejected,
-                  counters_.can_bad.load(), counters_.vehicle_published.load());
+    logger_->info("can: {} frames, {} rejected, {} bad, {} lost datagrams; {} vehicle states",
+                  counters_.can_frames.load(), cc.rejected, counters_.can_bad.load(), cc.lost_datagrams,
+                  counters_.vehicle_published.load());
   }
   if (camera_) {
     const auto& k = camera_->counters();

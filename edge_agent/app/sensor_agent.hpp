@@ -2,8 +2,8 @@
 /// @file sensor_agent.hpp
 /// The edge agent on real sensors (`source.kind: sensors`): LiDAR (pcap replay
 /// or UDP), GNSS/INS (INS CSV, NovAtel, NMEA from file / pcap / UDP / TCP /
-/// serial) or a fixed surveyed pose, and CAN (candump log or SocketCAN), run
-/// through the detector and published over DDS.
+/// serial) or a fixed surveyed pose, and CAN (candump log, rosbag2, SocketCAN or
+/// cannelloni over UDP), run through the detector and published over DDS.
 ///
 /// Threads: one receive thread per source, one detection thread, and the
 /// calling thread for the AgentStatus heartbeat. Rotations wait in a bounded
@@ -58,7 +58,7 @@ int run_sensor_agent(const EdgeAgentConfig& config);
 /// and returns everything it would have published. Deterministic: the same
 /// recording gives the same messages. Several may run at once on different
 /// threads. Throws cooptraj::ConfigError when an input is live (UDP, TCP,
-/// serial, SocketCAN), and the start-up errors of run_sensor_agent.
+/// serial, SocketCAN, CAN over UDP), and the start-up errors of run_sensor_agent.
 AgentRecording process_agent_offline(const EdgeAgentConfig& config);
 
 }  // namespace cooptraj::edge

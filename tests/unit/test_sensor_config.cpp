@@ -119,6 +119,29 @@ TEST(SensorConfig, MissingPathsAndBadValuesNameTheirKeys) {
   EXPECT_NE(error_of(std::string(kMinimal) + "clock_offset: 3\n").find("clock_offset"), std::string::npos);
 }
 
+TEST(SensorConfig, CanOverUdpTakesPortBindAddressAndGroup) {
+  const SensorConfig defaults = load(std::string(kMinimal) + "can: {input: udp, dbc: a.dbc, mapping: m.yaml}\n");
+  EXPECT_EQ(defaults.can.input, CanSection::Input::kUdp);
+  EXPECT_EQ(defaults.can.port, 20000);  // cannelloni's usual port
+  EXPECT_EQ(defaults.can.bind_address, "0.0.0.0");
+  EXPECT_TRUE(defaults.can.multicast_group.empty());
+  const SensorConfig c = load(std::string(kMinimal) +
+                              "can: {input: udp, port: 3101, bind_address: 127.0.0.1, multicast_group: 239.1.2.3,\n"
+                              "      interface: vcan1, dbc: a.dbc, mapping: m.yaml}\n");
+  EXPECT_EQ(c.can.port, 3101);
+  EXPECT_EQ(c.can.bind_address, "127.0.0.1");
+  EXPECT_EQ(c.can.multicast_group, "239.1.2.3");
+  EXPECT_EQ(c.can.interface, "vcan1");
+  for (const char* port : {"0", "65536", "-1", "twenty"}) {
+    const std::string e = error_of(std::string(kMinimal) + "can: {input: udp, dbc: a.dbc, mapping: m.yaml,\n" +
+                                   "      port: " + port + "}\n");
+    EXPECT_NE(e.find("agent.yaml:4:"), std::string::npos) << port << ": " << e;
+    EXPECT_NE(e.find("can.port"), std::string::npos) << port << ": " << e;
+  }
+  EXPECT_NE(error_of(std::string(kMinimal) + "can: {input: udp}\n").find("missing required key 'can.dbc'"),
+            std::string::npos);
+}
+
 TEST(SensorConfig, InsCsvConventionsAndColumnsAreOneSetOfSpellings) {
   const SensorConfig c = load(
       "lidar: {path: a.pcap}\n"

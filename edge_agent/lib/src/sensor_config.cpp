@@ -116,6 +116,9 @@ void bind(config::Node& n, CanSection& s) {
   }
   n.optional("topic", s.topic);
   n.optional("interface", s.interface);
+  n.optional("port", s.port, config::Range{1, 65535});
+  n.optional("bind_address", s.bind_address);
+  n.optional("multicast_group", s.multicast_group);
   if (s.input != CanSection::Input::kNone) {
     n.required("dbc", s.dbc);
     n.required("mapping", s.mapping);

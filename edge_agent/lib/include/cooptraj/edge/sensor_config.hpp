@@ -163,11 +163,14 @@ void bind(config::Node& node, FixedPoseSection& section);
 /// The CAN input (`can:`).
 struct CanSection {
   /// Where frames come from (spellings: kCanInputNames).
-  enum class Input : std::uint8_t { kNone, kLog, kRosbag2, kSocketCan };
-  Input input = Input::kNone;        ///< none | log | rosbag2 | socketcan
+  enum class Input : std::uint8_t { kNone, kLog, kRosbag2, kSocketCan, kUdp };
+  Input input = Input::kNone;        ///< none | log | rosbag2 | socketcan | udp
   std::filesystem::path path;        ///< log: candump -l file; rosbag2: bag; relative to source.data_dir
   std::string topic;                 ///< rosbag2: can_msgs/Frame topic; empty = the only one
-  std::string interface = "can0";    ///< socketcan
+  std::string interface = "can0";    ///< socketcan: the interface; udp: the name the frames carry
+  int port = 20000;                  ///< udp: local port of the cannelloni datagrams (1..65535)
+  std::string bind_address = "0.0.0.0";  ///< udp: local IPv4 address to bind
+  std::string multicast_group;           ///< udp: join this IPv4 group when non-empty
   std::filesystem::path dbc;         ///< DBC database, relative to the config file
   std::filesystem::path mapping;     ///< YAML holding the VehicleStateConfig, relative to the config file
   std::string mapping_section = "vehicle_state";  ///< dotted key of it in `mapping`
@@ -177,11 +180,12 @@ struct CanSection {
 void bind(config::Node& node, CanSection& section);
 
 /// The spellings of `can.input`.
-inline constexpr std::array<config::EnumName<CanSection::Input>, 4> kCanInputNames{{
+inline constexpr std::array<config::EnumName<CanSection::Input>, 5> kCanInputNames{{
     {"none", CanSection::Input::kNone},
     {"log", CanSection::Input::kLog},
     {"rosbag2", CanSection::Input::kRosbag2},
     {"socketcan", CanSection::Input::kSocketCan},
+    {"udp", CanSection::Input::kUdp},
 }};
 
 /// Topic names (`topics:`).
