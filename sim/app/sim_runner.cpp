@@ -21,6 +21,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "cooptraj/can/cannelloni.hpp"
 #include "cooptraj/can/dbc.hpp"
 #include "cooptraj/capture/pcap_writer.hpp"
 #include "cooptraj/common/clock.hpp"
@@ -159,6 +160,8 @@ struct AgentRuntime {
   std::unique_ptr<can::DbcDatabase> dbc;
   std::unique_ptr<CanEncoder> can;
   std::ofstream can_file;
+  std::unique_ptr<lidar_io::UdpPacketSink> can_udp;  // --live with can.udp_port: cannelloni datagrams
+  std::uint8_t can_sequence = 0;                     // of the next cannelloni datagram
   double steering_ratio = 15;
   GaussMarkov noise_e, noise_n, noise_u, noise_heading;
   DurationNs gnss_period_ns = 0;
@@ -385,6 +388,12 @@ SimSummary run_simulation(const SimOptions& options) {
       rt->steering_ratio = cc.mapping.steering_ratio;
       rt->can = std::make_unique<CanEncoder>(cc, *rt->dbc);
       rt->can_file = open_output(rt->dir / "can.log");
+      if (options.live && a.can.udp_port != 0) {
+        lidar_io::UdpSinkConfig uc;
+        uc.destination_address = options.live_host;
+        uc.destination_port = a.can.udp_port;
+        rt->can_udp = std::make_unique<lidar_io::UdpPacketSink>(uc);
+      }
     }
     agents.push_back(std::move(rt));
   }
@@ -406,6 +415,7 @@ SimSummary run_simulation(const SimOptions& options) {
   SimSummary summary;
   std::set<ObjectId> seen;
   std::uint64_t encode_failures = 0;
+  std::uint64_t can_encode_failures = 0;  // --live: polls with a frame a cannelloni datagram cannot carry
   const DurationNs step_ns = static_cast<DurationNs>(std::llround(spec.step_s * 1e9));
   const auto ticks = static_cast<std::int64_t>(std::llround(duration_s * 1e9 / static_cast<double>(kTickNs)));
   const auto wall_start = std::chrono::steady_clock::now();
@@ -480,6 +490,7 @@ SimSummary run_simulation(const SimOptions& options) {
         n["can"]["dbc"] = a.can.dbc.string();
         n["can"]["mapping"] = a.can.mapping.string();
         n["can"]["frames"] = rt->can_frames;
+        if (a.can.udp_port != 0) n["can"]["udp_port"] = a.can.udp_port;
       }
       if (a.kind == AgentKind::kRsu) {
         const AgentPose p = pose_of(*rt);
@@ -627,9 +638,23 @@ SimSummary run_simulation(const SimOptions& options) {
           // The CAN logger stamps frames on the agent's clock.
           const TimestampNs host_ns = t + static_cast<DurationNs>(std::llround(rt->spec->clock_offset_ms * 1e6));
           const Vehicle* v = traffic.agent(rt->spec->id);
-          for (const can::CanFrame& f : rt->can->poll(make_vehicle_signals(*v, rt->steering_ratio), host_ns)) {
+          const std::vector<can::CanFrame> frames =
+              rt->can->poll(make_vehicle_signals(*v, rt->steering_ratio), host_ns);
+          for (const can::CanFrame& f : frames) {
             rt->can_file << candump_line(f);
             ++rt->can_frames;
+          }
+          if (rt->can_udp) {
+            // The frames of one instant in one datagram (more only past 1472 bytes), sent when the clock reads
+            // their stamp: an agent stamping them at arrival sees its clock offset, as in can.log.
+            auto datagrams = can::cannelloni::encode_datagrams(frames, rt->can_sequence);
+            if (!datagrams) {
+              ++can_encode_failures;
+            } else {
+              for (std::vector<std::uint8_t>& d : *datagrams) {
+                live.push_back({host_ns, rt->can_udp.get(), std::move(d)});
+              }
+            }
           }
         }
       }
@@ -717,6 +742,9 @@ SimSummary run_simulation(const SimOptions& options) {
     summary.can_frames += rt->can_frames;
   }
   if (encode_failures > 0) spdlog::warn("{} GNSS messages could not be encoded", encode_failures);
+  if (can_encode_failures > 0) {
+    spdlog::warn("{} CAN polls could not be sent as cannelloni datagrams", can_encode_failures);
+  }
 
   write_manifest();
   return summary;

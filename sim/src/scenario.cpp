@@ -133,6 +133,7 @@ void bind(config::Node& n, CanSpec& s) {
   n.optional("mapping", s.mapping);
   n.optional("interface", s.interface);
   n.optional("rate_hz", s.rate_hz, config::Range{1.0, 1000.0});
+  n.optional("udp_port", s.udp_port, config::Range<std::uint16_t>{1, 65535});
 }
 
 void bind(config::Node& n, AgentSpec& s) {
@@ -243,6 +244,7 @@ std::vector<AgentSpec> default_agents(const std::filesystem::path& base_dir) {
   cav1.gnss.rate_hz = 100;
   cav1.can.dbc = config::resolve_path(base_dir, "../dbc/cooptraj_sim_tesla.dbc");
   cav1.can.mapping = config::resolve_path(base_dir, "../can/cav1_tesla.yaml");
+  cav1.can.udp_port = 3101;
 
   AgentSpec cav2 = cav1;
   cav2.id = "cav2";
@@ -262,6 +264,7 @@ std::vector<AgentSpec> default_agents(const std::filesystem::path& base_dir) {
   cav2.lidar.udp_port = 2369;
   cav2.can.dbc = config::resolve_path(base_dir, "../dbc/cooptraj_sim_ford.dbc");
   cav2.can.mapping = config::resolve_path(base_dir, "../can/cav2_ford.yaml");
+  cav2.can.udp_port = 3102;
 
   AgentSpec rsu;
   rsu.id = "rsu";

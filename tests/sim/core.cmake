@@ -11,6 +11,6 @@ cooptraj_add_unit_test(test_sim_freeway
 target_include_directories(test_sim_freeway PRIVATE ${PROJECT_SOURCE_DIR}/tests/worldmodel)
 cooptraj_add_integration_test(test_sim_program
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_sim_program.cpp
-  LIBS cooptraj::metrics cooptraj::capture cooptraj::lidar_io yaml-cpp nlohmann_json::nlohmann_json
+  LIBS cooptraj::metrics cooptraj::capture cooptraj::lidar_io cooptraj::can_io yaml-cpp nlohmann_json::nlohmann_json
   TIMEOUT 300)
 add_dependencies(test_sim_program cooptraj-sim edge_agent cooptraj-tools)

@@ -18,6 +18,8 @@ TEST(Scenario, EmptyFileGivesTheDefaultExperiment) {
   EXPECT_FALSE(s.agents[2].can.enabled);
   EXPECT_EQ(s.agents[0].can.dbc, std::filesystem::path("/dbc/cooptraj_sim_tesla.dbc"));
   EXPECT_EQ(s.agents[0].can.mapping, std::filesystem::path("/can/cav1_tesla.yaml"));
+  EXPECT_EQ(s.agents[0].can.udp_port, 3101);  // --live cannelloni ports
+  EXPECT_EQ(s.agents[1].can.udp_port, 3102);
   EXPECT_EQ(s.traffic.types.size(), 4U);
   EXPECT_EQ(s.road.freeway.lanes, 3);
 }
@@ -39,7 +41,7 @@ traffic:
   vehicles: 10
   slowdowns: [{at_s: 5, lane: 2}]
 agents:
-  - {id: a, lane: 3, lidar: {mount: {x: 1, z: 2}, rpm: 900}}
+  - {id: a, lane: 3, lidar: {mount: {x: 1, z: 2}, rpm: 900}, can: {udp_port: 4000}}
   - {id: b, follow: a, gnss: {format: novatel}}
 )", "t.yaml");
   EXPECT_EQ(s.seed, 7U);
@@ -53,6 +55,8 @@ agents:
   EXPECT_DOUBLE_EQ(s.agents[0].lidar.rpm, 900);
   EXPECT_EQ(s.agents[1].gnss.format, GnssSpec::Format::kNovatel);
   EXPECT_FALSE(s.agents[1].can.enabled);  // no DBC given
+  EXPECT_EQ(s.agents[0].can.udp_port, 4000);
+  EXPECT_EQ(s.agents[1].can.udp_port, 0);  // none: can.log only
 }
 
 void expect_error(const std::string& yaml, const std::string& fragment) {
@@ -75,6 +79,8 @@ TEST(Scenario, BadFilesNameFileAndKey) {
   expect_error("agents: [{id: 'a b'}]", "agents[0].id");
   expect_error("traffic: {desired_speed_min_mps: 30, desired_speed_max_mps: 20}", "desired_speed_min_mps");
   expect_error("seed: [1]", "seed");
+  expect_error("agents: [{id: a, can: {udp_port: 0}}]", "agents[0].can.udp_port");
+  expect_error("agents: [{id: a, can: {udp_port: 70000}}]", "agents[0].can.udp_port");
 }
 
 }  // namespace

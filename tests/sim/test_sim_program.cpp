@@ -12,6 +12,9 @@
 #include <thread>
 
 #include "../support/process.hpp"
+#include "cooptraj/can/dbc.hpp"
+#include "cooptraj/can/decoder.hpp"
+#include "cooptraj/can_io/can_bus.hpp"
 #include "cooptraj/capture/pcap_reader.hpp"
 #include "cooptraj/lidar_io/udp_packet_source.hpp"
 #include "cooptraj/metrics/ground_truth.hpp"
@@ -300,6 +303,64 @@ TEST(SimProgram, LiveModeStreamsLidarPacketsAtRealTimeStampedWhenTheyAreSent) {
   std::sort(leads_ns.begin(), leads_ns.end());
   EXPECT_LE(leads_ns.back(), 1'000'000) << "the most a stamp led its arrival [ns]";
   EXPECT_GT(leads_ns[leads_ns.size() / 2], -100'000'000) << "median packet more than 100 ms late";
+}
+
+TEST(SimProgram, LiveModeSendsEachCavsCanFramesAsCannelloniDatagramsOnItsPort) {
+  const fs::path dir = fresh_dir("live_can");
+  // Every port bound here first (any free one), so no other test's listener gets this run's datagrams.
+  const SystemClock clock;
+  can_io::UdpCanConfig config;
+  config.bind_address = "127.0.0.1";
+  config.port = 0;
+  can_io::UdpCanBus bus(config, clock);
+  lidar_io::UdpSourceConfig sink;  // LiDAR and GNSS datagrams end here, unread
+  sink.bind_address = "127.0.0.1";
+  sink.port = 0;
+  const lidar_io::UdpPacketSource lidar_sink(sink), gnss_sink(sink);
+  const fs::path dbc = kSource + "/deploy/sim/dbc/cooptraj_sim_tesla.dbc";
+  {
+    std::ofstream f(dir / "can.yaml");
+    f << "agents:\n"
+      << "  - {id: cav1, lane: 2, start_u_m: 240, lidar: {udp_port: " << lidar_sink.bound_port()
+      << "}, gnss: {udp_port: " << gnss_sink.bound_port() << "},\n"
+      << "     can: {dbc: " << dbc.string() << ", mapping: " << kSource
+      << "/deploy/sim/can/cav1_tesla.yaml, udp_port: " << bus.bound_port() << "}}\n";
+  }
+  const fs::path out = dir / "out";
+  testing::Process p(kBin + "cooptraj-sim",
+                     {"--scenario", (dir / "can.yaml").string(), "--duration", "1", "--live", "--out", out.string()},
+                     (dir / "log.txt").string());
+  std::atomic<bool> stop{false};
+  std::vector<can::CanFrame> frames;
+  std::thread receiver([&] {
+    while (!stop) {
+      if (auto f = bus.receive(50 * kNsPerMs)) frames.push_back(std::move(f.value()));
+    }
+  });
+  const int rc = p.wait(30s);
+  std::this_thread::sleep_for(300ms);
+  stop = true;
+  receiver.join();
+  ASSERT_EQ(rc, 0) << p.output();
+
+  const YAML::Node m = YAML::LoadFile((out / "manifest.yaml").string());
+  const YAML::Node can = m["agents"][0]["can"];
+  EXPECT_EQ(can["udp_port"].as<int>(), bus.bound_port());
+  // Every frame of the drive arrived, decodable, none lost or rejected, the frames of an instant together.
+  ASSERT_GT(can["frames"].as<std::size_t>(), 100U);
+  EXPECT_EQ(frames.size(), can["frames"].as<std::size_t>());
+  const can_io::CanBusCounters c = bus.counters();
+  EXPECT_EQ(c.rejected, 0U);
+  EXPECT_EQ(c.lost_datagrams, 0U);
+  EXPECT_EQ(bus.datagram_counters().out_of_order, 0U);
+  EXPECT_LT(bus.datagram_counters().datagrams, frames.size());
+  std::ifstream dbc_in(dbc);
+  const can::DbcDatabase database = can::parse_dbc(dbc_in, dbc.string());
+  const can::DbcDecoder decoder(database);
+  for (const can::CanFrame& f : frames) EXPECT_TRUE(decoder.decode(f)) << std::hex << f.id;
+  // Paced at real time: the frames of 1 s arrive over about 1 s.
+  ASSERT_FALSE(frames.empty());
+  EXPECT_GT(static_cast<double>(frames.back().receive_stamp_ns - frames.front().receive_stamp_ns) * 1e-9, 0.8);
 }
 
 }  // namespace

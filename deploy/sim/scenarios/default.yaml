@@ -50,7 +50,7 @@ agents:
     clock_offset_ms: 3.0
     lidar: {mount: {x: 1.3, y: 0, z: 1.85}, udp_port: 2368, latency_ms: 2.0}
     gnss: {format: ins_csv, rate_hz: 100, udp_port: 3001}
-    can: {dbc: ../dbc/cooptraj_sim_tesla.dbc, mapping: ../can/cav1_tesla.yaml}
+    can: {dbc: ../dbc/cooptraj_sim_tesla.dbc, mapping: ../can/cav1_tesla.yaml, udp_port: 3101}
   - id: cav2            # the paper's Ford Fusion: NovAtel SPAN, Ford DBC
     kind: cav
     lane: 2
@@ -65,7 +65,7 @@ agents:
     clock_offset_ms: -4.0
     lidar: {mount: {x: 1.1, y: 0, z: 1.9}, udp_port: 2369, latency_ms: 2.0}
     gnss: {format: novatel, rate_hz: 20, udp_port: 3002}
-    can: {dbc: ../dbc/cooptraj_sim_ford.dbc, mapping: ../can/cav2_ford.yaml}
+    can: {dbc: ../dbc/cooptraj_sim_ford.dbc, mapping: ../can/cav2_ford.yaml, udp_port: 3102}
   - id: rsu             # roadside unit on a 5 m pole beside the merge
     kind: rsu
     rsu_u_m: 560

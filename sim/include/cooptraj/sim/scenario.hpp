@@ -122,6 +122,7 @@ struct CanSpec {
   std::filesystem::path mapping;  ///< signal mapping (vehicle_state + sim_can sections), relative to the scenario file
   std::string interface = "can0";
   double rate_hz = 50;        ///< frames of each message per second
+  std::uint16_t udp_port = 0;  ///< --live: cannelloni datagrams to this port; 0 = none (can.log only)
 };
 
 /// One CAV or roadside unit.
