@@ -14,7 +14,8 @@
 #     live table) and each agent's raw sensor recordings alone (coverage gain).
 # --live: the deployed path instead of the replay: cooptraj-sim --live streams the drive over UDP on
 # loopback at real time (and writes the same recordings), the agents read live UDP (LiDAR, GNSS/INS)
-# with the ports from the simulator's manifest, and the server runs on its own clock (run.clock: live).
+# and CAN (cannelloni) with the ports from the simulator's manifest, and the server runs on its own clock
+# (run.clock: live).
 # Usage: deploy/demo/run-demo.sh <build_dir> [--speed X] [--duration S] [--seed N] [--out DIR] [--domain N]
 #        [--server-set key=value]...   (fusion_server overrides, e.g. engine.tracker.max_distance_m=4)
 #        [--robustness]   faults in the live run: CAV1 0.5 m / 1 deg pose noise, RSU +100 ms latency,
@@ -137,7 +138,8 @@ if agent["kind"] != "rsu":  # the RSU uses its surveyed pose
     sets += ["gnss.input=udp", f"gnss.port={agent['gnss']['udp_port']}"]
     if "header" in agent["gnss"]:  # INS CSV rows: the columns, should the header line go by unseen
         sets.append(f"gnss.ins_header={agent['gnss']['header']}")
-sets.append("can.input=none")
+if agent.get("can", {}).get("udp_port"):  # CAN frames as cannelloni datagrams
+    sets += ["can.input=udp", f"can.port={agent['can']['udp_port']}"]
 print("\n".join(f"--set\n{s}" for s in sets))
 PY
 }

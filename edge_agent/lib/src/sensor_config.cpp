@@ -75,8 +75,8 @@ void bind(config::Node& n, GnssSection& s) {
   n.optional("ins_header", header);
   if (!header.empty()) {
     s.ins.header = split_csv(header, s.ins.delimiter);
-    const Result<gnss::InsCsvColumns> columns = gnss::InsCsvColumns::find(s.ins.header, s.ins);
-    if (!columns) n.fail("ins_header", columns.status().message());
+    const Result<gnss::InsCsvColumns> found = gnss::InsCsvColumns::find(s.ins.header, s.ins);
+    if (!found) n.fail("ins_header", found.status().message());
   }
   n.optional("buffer_samples", s.buffer_samples, config::Range<std::size_t>{2, 10'000'000});
   n.optional_duration("max_extrapolation", s.max_extrapolation_ns);
@@ -116,6 +116,9 @@ void bind(config::Node& n, CanSection& s) {
   }
   n.optional("topic", s.topic);
   n.optional("interface", s.interface);
+  n.optional("port", s.port, config::Range{1, 65535});
+  n.optional("bind_address", s.bind_address);
+  n.optional("multicast_group", s.multicast_group);
   if (s.input != CanSection::Input::kNone) {
     n.required("dbc", s.dbc);
     n.required("mapping", s.mapping);
