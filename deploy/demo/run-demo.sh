@@ -312,6 +312,15 @@ if live:
     rows["agents"] = {k: {f: v.get(f) for f in ("frames_received", "frames_used", "state", "clock_offset_ms",
                                                 "clock_offset_source", "latency_ms", "receive_delay_ms")}
                       for k, v in summary.get("agents", {}).items()}
+    import re
+    for agent in rows["agents"]:  # what the agents took from their live CAN (their log's last "can:" line)
+        log = os.path.join(os.path.dirname(d), "logs", f"{agent}.log")
+        found = re.findall(r"can: (\d+) frames, (\d+) rejected, (\d+) bad, (\d+) lost datagrams; (\d+) vehicle states",
+                           open(log).read()) if os.path.exists(log) else []
+        if found:
+            frames, rejected, bad, lost, states = map(int, found[-1])
+            rows["agents"][agent]["can"] = {"frames": frames, "rejected": rejected, "bad": bad,
+                                            "lost_datagrams": lost, "vehicle_states": states}
     json.dump(rows, open(os.path.join(d, "live_vs_replay.json"), "w"), indent=1)
     print("\nthe same drive replayed (the simulator's recordings of what it streamed, through the batch mode):")
     for stage, name in (("fused", "fused"), ("refined", "post-processed")):
@@ -324,6 +333,9 @@ if live:
                        for k, v in rows["agents"].items()
                        if v.get("clock_offset_ms") is not None and v.get("latency_ms") is not None)
     print(f"  frames rejected by the live server: {rejected}; agent clocks vs GNSS: {clocks}")
+    can = ", ".join(f"{k} {v['can']['frames']} frames ({v['can']['lost_datagrams']} datagrams lost) -> "
+                    f"{v['can']['vehicle_states']} vehicle states" for k, v in rows["agents"].items() if "can" in v)
+    print(f"  live CAN: {can or 'none'}")
 if robustness:
     fused = json.load(open(os.path.join(d, "fused.json")))["MOTA"]
     verdict = "holds" if fused >= best else "FAILS"

@@ -2,8 +2,8 @@
 """The deployed path, short: `deploy/demo/run-demo.sh --live` (standard library only).
 
 cooptraj-sim --live streams 15 s of the default drive over UDP on loopback at real time; three edge agents
-read their LiDAR and GNSS/INS live (CAV1's INS CSV as streamed rows) with the ports of the simulator's
-manifest; a fusion_server runs on its own clock (run.clock: live). The run is launched at a random
+read their LiDAR, GNSS/INS (CAV1's INS CSV as streamed rows) and CAN (cannelloni datagrams) live with the
+ports of the simulator's manifest; a fusion_server runs on its own clock (run.clock: live). The run is launched at a random
 sub-second instant. Its fused and post-processed tables must match the replay of the same drive (the
 simulator's recordings of what it streamed, through the batch mode) within the tolerance below, no frame
 may be rejected for a future stamp, every agent must be in use, and the CAVs must report their clock
@@ -56,6 +56,9 @@ class LiveDemo(unittest.TestCase):
                 a = c["agents"][cav]
                 self.assertEqual(a["clock_offset_source"], "gnss", cav)
                 self.assertLess(abs(a["clock_offset_ms"]), 20.0, cav)
+                self.assertGreater(a["can"]["frames"], 1000, cav)  # CAN over UDP (cannelloni), ~70 frames/s
+                self.assertGreater(a["can"]["vehicle_states"], 100, cav)
+                self.assertEqual(a["can"]["bad"], 0, cav)
             self.assertEqual(c["agents"]["rsu"]["clock_offset_source"], "configured")  # a surveyed pose, no GNSS
         finally:
             if not os.environ.get("COOPTRAJ_KEEP_TEST_DIR"):
