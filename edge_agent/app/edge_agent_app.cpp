@@ -9,6 +9,7 @@
 #include "cooptraj/config/message_binds.hpp"
 #include "cooptraj/edge/frame_builder.hpp"
 #include "cooptraj/edge/scripted_drive.hpp"
+#include "cooptraj/service/service_notify.hpp"
 
 namespace cooptraj::edge {
 
@@ -98,12 +99,27 @@ int run_edge_agent(const EdgeAgentConfig& config) {
   dds::Publisher<AgentStatus> status(*participant, topics::kAgentStatus, dds::QosProfile::kReliable);
   logger->info("agent {} on {} domain {}", config.agent.id, dds::to_string(participant->vendor()),
                participant->domain_id());
+  // systemd Type=notify: up once the DDS writers exist; every wait below feeds the watchdog.
+  service::ServiceNotifier notifier;
+  notifier.ready("agent " + config.agent.id + ": replaying " + config.source.path.string() + " on " +
+                 dds::to_string(participant->vendor()) + " domain " + std::to_string(participant->domain_id()));
+  // Sleeps up to `duration`, in steps short enough for the watchdog; true if a stop was requested.
+  const auto sleep_alive = [&notifier](std::chrono::nanoseconds duration) {
+    constexpr std::chrono::nanoseconds kStep = std::chrono::milliseconds(100);
+    for (; duration > kStep; duration -= kStep) {
+      if (app::StopSignal::sleep_for(kStep)) return true;
+      notifier.alive();
+    }
+    const bool stop = app::StopSignal::sleep_for(duration);
+    notifier.alive();
+    return stop;
+  };
 
   // Start when someone listens (or after the wait), so a replay is not lost.
   const auto wait_step = std::chrono::milliseconds(20);
   for (DurationNs waited = 0; detections.matched_readers() == 0 && waited < config.wait_for_subscribers_ns;
        waited += std::chrono::nanoseconds(wait_step).count()) {
-    if (app::StopSignal::sleep_for(wait_step)) return exit_code::kOk;
+    if (sleep_alive(wait_step)) return exit_code::kOk;
   }
   if (detections.matched_readers() == 0) logger->warn("no subscriber to {} yet; publishing anyway", topics::kDetections);
 
@@ -136,7 +152,7 @@ int run_edge_agent(const EdgeAgentConfig& config) {
 
   if (config.source.start_at_ns > 0) {
     const TimestampNs wait_ns = config.source.start_at_ns - clock.now_ns();
-    if (wait_ns > 0 && app::StopSignal::sleep_for(std::chrono::nanoseconds(wait_ns))) return exit_code::kOk;
+    if (wait_ns > 0 && sleep_alive(std::chrono::nanoseconds(wait_ns))) return exit_code::kOk;
   }
   const TimestampNs start_ns = config.source.start_at_ns > 0 ? config.source.start_at_ns : clock.now_ns();
   rates.window_start_ns = start_ns;
@@ -148,12 +164,13 @@ int run_edge_agent(const EdgeAgentConfig& config) {
       TimestampNs due_ns = clock.now_ns();
       if (config.source.speed > 0) {
         due_ns = start_ns + static_cast<DurationNs>(static_cast<double>(drive_t_ns) / config.source.speed);
-        if (const TimestampNs now = clock.now_ns(); due_ns > now &&
-                                                    app::StopSignal::sleep_for(std::chrono::nanoseconds(due_ns - now))) {
+        if (const TimestampNs now = clock.now_ns();
+            due_ns > now && sleep_alive(std::chrono::nanoseconds(due_ns - now))) {
           break;
         }
       }
       if (app::StopSignal::requested()) break;
+      notifier.alive();  // speed 0: no sleep between frames
       const TimestampNs now_ns = clock.now_ns();
       // Stamps live on the drive's timeline: capture = start + drive time, and
       // receive = capture + the (speed-scaled) delay of this frame, so a replay
@@ -184,6 +201,7 @@ int run_edge_agent(const EdgeAgentConfig& config) {
     }
     loop_offset_ns += drive_span_ns + frame_gap_ns;
   } while (config.source.loop && !app::StopSignal::requested());
+  notifier.stopping();
 
   send_status(clock.now_ns());
   logger->info("published {} frames ({} failed)", published, failed);

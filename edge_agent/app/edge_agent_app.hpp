@@ -79,7 +79,9 @@ void bind(config::Node& node, EdgeAgentConfig& config);
 
 /// Runs the scripted-drive agent (source.kind scripted_csv) until the drive
 /// ends (and linger passed) or a stop signal; the sensor agent is
-/// run_sensor_agent (sensor_agent.hpp). Throws cooptraj::Error subclasses for
+/// run_sensor_agent (sensor_agent.hpp). Under systemd (Type=notify): READY=1
+/// once its DDS writers exist, WATCHDOG=1 while it waits and replays,
+/// STOPPING=1 after the last frame. Throws cooptraj::Error subclasses for
 /// start-up failures.
 int run_edge_agent(const EdgeAgentConfig& config);
 

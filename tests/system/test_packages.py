@@ -6,9 +6,9 @@ gets from `apt install ./cooptraj-*.deb`: the files of each package, its depende
 plus cooptraj-common), the conffiles, the maintainer scripts (service user, state folder, units stopped
 on removal), that dpkg accepts the set (`dpkg --dry-run -i`, as root), that systemd accepts the units
 (`systemd-analyze verify`) and rates their hardening (`systemd-analyze security --offline`), and that
-the daemon speaks the Type=notify protocol the units ask for (READY=1, WATCHDOG=1 within the watchdog
-interval, STOPPING=1 and exit 0 on SIGTERM) and serves /healthz and /metrics while it runs (metrics.port).
-lintian runs when it is installed.
+both daemons speak the Type=notify protocol the units ask for (READY=1, WATCHDOG=1 within the watchdog
+interval, STOPPING=1 and exit 0 on SIGTERM; the agent with its shipped config, a scripted drive), the
+server serving /healthz and /metrics while it runs (metrics.port). lintian runs when it is installed.
 
 Usage: test_packages.py BUILD_DIR SOURCE_DIR
 """
@@ -152,56 +152,65 @@ class Units(unittest.TestCase):
 
 
 class Notify(unittest.TestCase):
+    def start(self, tmp, cmd):
+        """`cmd` started with a notification socket and a 400 ms watchdog; collect(seconds) gathers its messages."""
+        path = os.path.join(tmp, "notify.sock")
+        sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+        self.addCleanup(sock.close)
+        sock.bind(path)
+        sock.settimeout(0.1)
+        env = dict(os.environ, NOTIFY_SOCKET=path, WATCHDOG_USEC="400000")
+        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        self.addCleanup(lambda: proc.poll() is not None or (proc.kill(), proc.communicate()))
+        messages = []
+
+        def collect(seconds):
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                try:
+                    messages.append((time.monotonic(), sock.recv(4096).decode()))
+                except socket.timeout:
+                    if proc.poll() is not None:
+                        return
+
+        return proc, messages, collect
+
+    def stop(self, proc, collect):
+        """SIGTERM, then the exit status and the output."""
+        proc.send_signal(signal.SIGTERM)
+        collect(5.0)
+        code = proc.wait(timeout=20)
+        log = proc.stdout.read()
+        proc.stdout.close()
+        return code, log
+
+    def check_protocol(self, messages, code, log):
+        """READY=1 first, WATCHDOG=1 within the watchdog interval, STOPPING=1 last, exit 0."""
+        self.assertEqual(code, 0, log)
+        texts = [m for _, m in messages]
+        self.assertTrue(texts and texts[0].startswith("READY=1"), texts[:3])
+        pings = [t for t, m in messages if m == "WATCHDOG=1"]
+        self.assertGreaterEqual(len(pings), 4, texts)
+        gaps = [b - a for a, b in zip(pings, pings[1:])]
+        self.assertLess(max(gaps), 0.4, gaps)  # within the watchdog interval
+        self.assertEqual(texts[-1], "STOPPING=1")
+
     def test_server_speaks_type_notify_with_the_watchdog_and_serves_health_and_metrics(self):
         with tempfile.TemporaryDirectory() as tmp:
-            path = os.path.join(tmp, "notify.sock")
-            sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
-            self.addCleanup(sock.close)
-            sock.bind(path)
-            sock.settimeout(0.1)
-            env = dict(os.environ, NOTIFY_SOCKET=path, WATCHDOG_USEC="400000")
             domain = 100 + os.getpid() % 100
             with socket.socket() as probe:  # a free port for /healthz and /metrics
                 probe.bind(("127.0.0.1", 0))
                 port = probe.getsockname()[1]
-            proc = subprocess.Popen([os.path.join(BUILD, "bin", "fusion_server"), "run", "-c",
-                                     os.path.join(SOURCE, "deploy", "config", "fusion_server.yaml"), "--set",
-                                     f"output.directory={tmp}/out", "--set", f"dds.domain_id={domain}",
-                                     "--set", f"metrics.port={port}"],
-                                    env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-            messages = []
-
-            def collect(seconds):
-                end = time.monotonic() + seconds
-                while time.monotonic() < end:
-                    try:
-                        messages.append((time.monotonic(), sock.recv(4096).decode()))
-                    except socket.timeout:
-                        if proc.poll() is not None:
-                            return
-
-            try:
-                collect(2.5)
-                with urllib.request.urlopen(f"http://127.0.0.1:{port}/healthz", timeout=5) as r:
-                    health = (r.status, r.read().decode())
-                with urllib.request.urlopen(f"http://127.0.0.1:{port}/metrics", timeout=5) as r:
-                    metrics = (r.headers.get("Content-Type"), r.read().decode())
-                proc.send_signal(signal.SIGTERM)
-                collect(5.0)
-                code = proc.wait(timeout=20)
-            finally:
-                if proc.poll() is None:
-                    proc.kill()
-            log = proc.stdout.read()
-            proc.stdout.close()
-            self.assertEqual(code, 0, log)
-            texts = [m for _, m in messages]
-            self.assertTrue(texts and texts[0].startswith("READY=1"), texts[:3])
-            pings = [t for t, m in messages if m == "WATCHDOG=1"]
-            self.assertGreaterEqual(len(pings), 4, texts)
-            gaps = [b - a for a, b in zip(pings, pings[1:])]
-            self.assertLess(max(gaps), 0.4, gaps)  # within the watchdog interval
-            self.assertEqual(texts[-1], "STOPPING=1")
+            proc, messages, collect = self.start(tmp, [
+                os.path.join(BUILD, "bin", "fusion_server"), "run", "-c",
+                os.path.join(SOURCE, "deploy", "config", "fusion_server.yaml"), "--set", f"output.directory={tmp}/out",
+                "--set", f"dds.domain_id={domain}", "--set", f"metrics.port={port}"])
+            collect(2.5)
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/healthz", timeout=5) as r:
+                health = (r.status, r.read().decode())
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/metrics", timeout=5) as r:
+                metrics = (r.headers.get("Content-Type"), r.read().decode())
+            self.check_protocol(messages, *self.stop(proc, collect))
             # The health and metrics endpoint of the running daemon (metrics.port).
             self.assertEqual(health, (200, "ok\n"))
             self.assertIn("version=0.0.4", metrics[0])
@@ -209,6 +218,21 @@ class Notify(unittest.TestCase):
             ticks = [l for l in metrics[1].splitlines() if l.startswith("cooptraj_server_ticks_total ")]
             self.assertTrue(ticks and float(ticks[0].split()[1]) > 0, metrics[1][:2000])
             self.assertIn("cooptraj_server_tick_duration_seconds_bucket{le=\"+Inf\"}", metrics[1])
+
+    def test_scripted_agent_speaks_type_notify_with_the_watchdog(self):
+        # The shipped agent config as written (scripted drive, looped): READY=1 once its writers exist, pings
+        # while it waits for a reader and while it replays.
+        with tempfile.TemporaryDirectory() as tmp:
+            domain = 100 + (os.getpid() + 1) % 100
+            proc, messages, collect = self.start(tmp, [
+                os.path.join(BUILD, "bin", "edge_agent"), "run", "-c",
+                os.path.join(SOURCE, "deploy", "config", "edge_agent.yaml"), "--set", f"dds.domain_id={domain}",
+                "--set", "source.loop=true", "--set", "wait_for_subscribers=1s"])
+            collect(3.0)
+            code, log = self.stop(proc, collect)
+            self.check_protocol(messages, code, log)
+            self.assertIn("STATUS=agent cav1: replaying ", messages[0][1])
+            self.assertIn("no subscriber", log)  # it pinged through the wait, then replayed
 
 
 if __name__ == "__main__":
