@@ -15,9 +15,21 @@ install(TARGETS fusion_server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPON
 install(TARGETS cooptraj-tools cooptraj-sim cooptraj-bag RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tools)
 
 # Configs: /etc/cooptraj (conffiles), the documented examples beside the programs' data.
-install(FILES deploy/config/edge_agent.yaml DESTINATION /etc/cooptraj COMPONENT edge-agent)
-# The server's table folder moves to its state folder (/etc is read-only for the service).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/deploy/config/edge_agent.yaml ${PROJECT_SOURCE_DIR}/deploy/config/fusion_server.yaml)
+file(READ ${PROJECT_SOURCE_DIR}/deploy/config/edge_agent.yaml agent_yaml)
 file(READ ${PROJECT_SOURCE_DIR}/deploy/config/fusion_server.yaml server_yaml)
+# A config's paths are relative to its file: from /etc/cooptraj the DDS profiles are in
+# /usr/share/cooptraj/dds (cooptraj-common), not in ../dds.
+foreach(yaml agent_yaml server_yaml)
+  if(NOT ${yaml} MATCHES "\n  config_file: \\.\\./dds/")
+    message(FATAL_ERROR "deploy/config: no 'dds.config_file: ../dds/...' line to set for the package (${yaml})")
+  endif()
+  string(REPLACE "../dds/" "/usr/share/cooptraj/dds/" ${yaml} "${${yaml}}")
+endforeach()
+file(WRITE ${CMAKE_BINARY_DIR}/package/edge_agent.yaml "${agent_yaml}")
+install(FILES ${CMAKE_BINARY_DIR}/package/edge_agent.yaml DESTINATION /etc/cooptraj COMPONENT edge-agent)
+# The server's table folder moves to its state folder (/etc is read-only for the service).
 string(REGEX REPLACE "\n  directory: out( *)#[^\n]*" "\n  directory: /var/lib/cooptraj/output  # folder of the tables (the service's state folder)"
   server_yaml "${server_yaml}")
 if(NOT server_yaml MATCHES "directory: /var/lib/cooptraj/output")

@@ -4,11 +4,13 @@
 Builds the packages with CPack from the build folder into a temporary folder and checks what a user
 gets from `apt install ./cooptraj-*.deb`: the files of each package, its dependencies (dpkg-shlibdeps
 plus cooptraj-common), the conffiles, the maintainer scripts (service user, state folder, units stopped
-on removal), that dpkg accepts the set (`dpkg --dry-run -i`, as root), that systemd accepts the units
-(`systemd-analyze verify`) and rates their hardening (`systemd-analyze security --offline`), and that
-both daemons speak the Type=notify protocol the units ask for (READY=1, WATCHDOG=1 within the watchdog
-interval, STOPPING=1 and exit 0 on SIGTERM; the agent with its shipped config, a scripted drive), the
-server serving /healthz and /metrics while it runs (metrics.port). lintian runs when it is installed.
+on removal), that the configs in /etc/cooptraj name the installed DDS profiles, that dpkg accepts the set
+(`dpkg --dry-run -i`, as root), that systemd accepts the units (`systemd-analyze verify`) and rates their
+hardening (`systemd-analyze security --offline`), and that both daemons speak the Type=notify protocol the
+units ask for (READY=1, WATCHDOG=1 within the watchdog interval, STOPPING=1 and exit 0 on SIGTERM; the
+agent with its shipped config, a scripted drive), the server serving /healthz and /metrics while it runs
+(metrics.port). lintian runs when it is installed. test_services.py installs them and runs the services
+under a systemd of its own.
 
 Usage: test_packages.py BUILD_DIR SOURCE_DIR
 """
@@ -102,6 +104,18 @@ class Packages(unittest.TestCase):
         run("dpkg-deb", "-x", self.debs["cooptraj-fusion-server"], root)
         with open(os.path.join(root, "etc/cooptraj/server.yaml")) as f:
             self.assertIn("directory: /var/lib/cooptraj/output", f.read())
+
+    def test_configs_in_etc_name_the_installed_dds_profiles(self):
+        # A config's paths are relative to its file: from /etc/cooptraj, ../dds is no folder of the packages.
+        root = os.path.join(self.tmp, "config-root")
+        for package in ("cooptraj-common", "cooptraj-edge-agent", "cooptraj-fusion-server"):
+            run("dpkg-deb", "-x", self.debs[package], root)
+        for conf in ("edge_agent.yaml", "server.yaml"):
+            with open(os.path.join(root, "etc/cooptraj", conf)) as f:
+                text = f.read()
+            self.assertEqual([l for l in text.splitlines() if "../dds/" in l], [], conf)
+            self.assertIn("\n  config_file: /usr/share/cooptraj/dds/fastdds_profiles.xml ", text, conf)
+        self.assertTrue(os.path.isfile(os.path.join(root, "usr/share/cooptraj/dds/fastdds_profiles.xml")))
 
     def test_dpkg_accepts_the_set(self):
         if os.geteuid() != 0:
