@@ -44,6 +44,12 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME system_packages
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_packages.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(system_packages PROPERTIES LABELS system TIMEOUT 300 RUN_SERIAL TRUE)
+  # The packages installed on a systemd booted as PID 1 of new namespaces in a throw-away overlay of `/`: the
+  # services start (Type=notify), outlive 2.5 watchdog periods, log to the journal, run hardened, stop cleanly
+  # and go with `dpkg --purge`; the host's mounts are unchanged (needs root; skips otherwise).
+  add_test(NAME system_services
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_services.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(system_services PROPERTIES LABELS system TIMEOUT 300 RUN_SERIAL TRUE)
   # An agent and the server in two network namespaces joined by a veth pair: multicast discovery and
   # unicast initial peers, both vendors, with the shipped network profiles (needs root; skips otherwise).
   add_test(NAME system_two_hosts
