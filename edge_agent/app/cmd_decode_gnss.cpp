@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cooptraj/app/enum_option.hpp"
+#include "cooptraj/app/number_check.hpp"
 #include "cooptraj/common/csv.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/edge/sensor_config.hpp"
@@ -275,7 +276,7 @@ app::SubcommandAction add_decode_gnss_command(CLI::App& parent) {
                        "sensor|receive: which time stamps a row (default sensor, falls back to the other)");
   cmd->add_option("--port", o->port, "pcap: only packets from/to this UDP/TCP port (default all)")->check(CLI::Range(0, 65535));
   cmd->add_flag("--include-no-fix", o->include_no_fix, "also write positions flagged as no fix (fix_quality 0)");
-  cmd->add_option("--imu-rate", o->imu_rate_hz, "NovAtel CORRIMUDATA IMU rate [Hz] (default 100)")->check(CLI::PositiveNumber);
+  cmd->add_option("--imu-rate", o->imu_rate_hz, "NovAtel CORRIMUDATA IMU rate [Hz] (default 100)")->check(app::finite_above(0.0, 10000.0));
   cmd->add_option("--ins-column", o->ins_columns, "INS CSV column map FIELD=HEADER, e.g. --ins-column latitude='Lat (deg)' (repeatable)");
   cmd->add_option("--ins-header", o->ins_header,
                   "INS CSV data without a header line: its columns, e.g. 'Time,Lat,Long,Alt' (a header line read is used instead)");

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "cooptraj/app/enum_option.hpp"
+#include "cooptraj/app/number_check.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/edge/sensor_config.hpp"
 #include "cooptraj/lidar/rotation_assembler.hpp"
@@ -153,14 +154,16 @@ app::SubcommandAction add_decode_lidar_command(CLI::App& parent) {
   cmd->add_option("--calibration", o->calibration, "calibration YAML (default: built-in published tables)");
   // The spellings of the agent config's lidar.return_mode and lidar.time_source (sensor_config.hpp).
   app::add_enum_option(*cmd, "--return", o->return_mode, kReturnModeNames, "echo to keep");
-  cmd->add_option("--min-range", o->min_range_m, "drop points at or below this range [m]")->capture_default_str();
-  cmd->add_option("--max-range", o->max_range_m, "drop points at or beyond this range [m]")->capture_default_str();
+  cmd->add_option("--min-range", o->min_range_m, "drop points at or below this range [m]")->capture_default_str()
+      ->check(app::finite_number(0.0, 1e4));
+  cmd->add_option("--max-range", o->max_range_m, "drop points at or beyond this range [m]")->capture_default_str()
+      ->check(app::finite_above(0.0, 1e4));
   cmd->add_option("--cloud-min-angle", o->cloud_min_angle_deg, "start of the kept sector of firing azimuths [deg]")
-      ->check(CLI::Range(0.0, 360.0))->capture_default_str();
+      ->check(app::finite_number(0.0, 360.0))->capture_default_str();
   cmd->add_option("--cloud-max-angle", o->cloud_max_angle_deg, "end of the kept sector (min > max wraps through 0) [deg]")
-      ->check(CLI::Range(0.0, 360.0))->capture_default_str();
+      ->check(app::finite_number(0.0, 360.0))->capture_default_str();
   cmd->add_option("--scan-phase", o->scan_phase_deg, "azimuth where a rotation is cut [deg]")
-      ->check(CLI::Range(0.0, 360.0))->capture_default_str();
+      ->check(app::finite_number(0.0, 360.0))->capture_default_str();
   cmd->add_option("--out", o->out_dir, "output directory (created)")->required();
   cmd->add_option("--pcd-format", o->pcd_format, "PCD encoding")->check(CLI::IsMember({"ascii", "binary"}))->capture_default_str();
   cmd->add_flag("--nebula-compatible,!--manual-timing", o->nebula_compatible,

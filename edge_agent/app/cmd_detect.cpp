@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "cooptraj/app/enum_option.hpp"
+#include "cooptraj/app/number_check.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/config/config.hpp"
 #include "cooptraj/detection/config_yaml.hpp"
@@ -304,8 +305,9 @@ app::SubcommandAction add_detect_command(CLI::App& parent) {
   cmd->add_option("--topic", o->topic, "bags: topic (default: every VelodyneScan / PointCloud2 topic)");
   cmd->add_option("--port", o->port, "pcap: keep UDP datagrams of this port only (0 = any)")->check(CLI::Range(0, 65535));
   cmd->add_option("--scan-phase", o->scan_phase_deg, "packets: azimuth where a rotation is cut [deg]")
-      ->check(CLI::Range(0.0, 360.0))->capture_default_str();
-  cmd->add_option("--max-frames", o->max_frames, "stop after this many frames (0 = all)")->capture_default_str();
+      ->check(app::finite_number(0.0, 360.0))->capture_default_str();
+  cmd->add_option("--max-frames", o->max_frames, "stop after this many frames (0 = all)")->capture_default_str()
+      ->check(app::integer_in(0, 1000000000));
   // The spellings of the agent config's detection.backend and lidar.time_source.
   app::add_enum_option(*cmd, "--backend", o->backend, kDetectionBackendNames,
                        "segmentation: geometric (default) or cnn_seg (needs --cnn-model)");

@@ -4,12 +4,14 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <string>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include "cooptraj/app/app.hpp"
+#include "cooptraj/app/number_check.hpp"
 #include "sim_runner.hpp"
 
 namespace {
@@ -35,8 +37,10 @@ int main(int argc, char** argv) {
     cli.add_option("--scenario", scenario,
                    "scenario name (a file in deploy/sim/scenarios, e.g. default, urban) or a scenario YAML path")
         ->capture_default_str();
-    cli.add_option("--duration", options.duration_s, "simulated seconds (default: the scenario's)");
-    auto* seed_option = cli.add_option("--seed", seed, "random seed (default: the scenario's)");
+    cli.add_option("--duration", options.duration_s, "simulated seconds, at most a day (default: the scenario's)")
+        ->check(cooptraj::app::finite_above(0.0, 86400.0));
+    auto* seed_option = cli.add_option("--seed", seed, "random seed (default: the scenario's)")
+                            ->check(cooptraj::app::integer_in(0, std::numeric_limits<long long>::max()));
     cli.add_option("--out", options.out_dir, "output folder (created)")->required();
     cli.add_option("--set", options.overrides, "override a scenario key, e.g. --set traffic.vehicles=40");
     cli.add_flag("--live", options.live,
@@ -46,13 +50,16 @@ int main(int argc, char** argv) {
                    "--live: the drive starts this many seconds after launch (manifest and map are written at once; "
                    "at least 0.3)")
         ->capture_default_str()
-        ->check(CLI::Range(0.0, 3600.0));
-    cli.add_option("--threads", options.threads, "LiDAR simulation threads")->capture_default_str();
+        ->check(cooptraj::app::finite_number(0.0, 3600.0));
+    cli.add_option("--threads", options.threads, "LiDAR simulation threads")
+        ->capture_default_str()
+        ->check(cooptraj::app::integer_in(1, 256));
     cli.add_flag("--quiet", options.quiet, "no progress lines");
     try {
       cli.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-      return cli.exit(e);
+      const int code = cli.exit(e);
+      return code == 0 ? 0 : 2;  // a bad command line: exit 2, as the other programs
     }
     if (seed_option->count() > 0) options.seed = seed;
     options.scenario = resolve_scenario(scenario);

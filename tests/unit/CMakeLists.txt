@@ -9,6 +9,7 @@ cooptraj_add_unit_test(test_scripted_drive SOURCES test_scripted_drive.cpp LIBS 
 cooptraj_add_unit_test(test_frame_builder SOURCES test_frame_builder.cpp LIBS cooptraj::edge)
 cooptraj_add_unit_test(test_pose_buffer SOURCES test_pose_buffer.cpp LIBS cooptraj::edge)
 cooptraj_add_unit_test(test_gnss_clock_offset SOURCES test_gnss_clock_offset.cpp LIBS cooptraj::edge)
+cooptraj_add_unit_test(test_number_check SOURCES test_number_check.cpp LIBS cooptraj::app CLI11::CLI11)
 cooptraj_add_unit_test(test_sensor_config SOURCES test_sensor_config.cpp LIBS cooptraj::edge)
 cooptraj_add_unit_test(test_agent_registry SOURCES test_agent_registry.cpp LIBS cooptraj::fusion)
 cooptraj_add_unit_test(test_detection_table SOURCES test_detection_table.cpp LIBS cooptraj::fusion)

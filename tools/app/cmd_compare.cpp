@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cmd_postprocess.hpp"
+#include "cooptraj/app/number_check.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/metrics/table_compare.hpp"
 
@@ -22,10 +23,12 @@ app::SubcommandAction add_compare_command(CLI::App& parent) {
   auto o = std::make_shared<Options>();
   cmd->add_option("a", o->a, "first table (tracks.csv)")->required();
   cmd->add_option("b", o->b, "second table (tracks.csv)")->required();
-  cmd->add_option("--max-distance", o->max_distance_m, "gate for pairing rows [m] (default 1.0)");
+  cmd->add_option("--max-distance", o->max_distance_m, "gate for pairing rows [m] (default 1.0)")
+      ->check(app::finite_above(0.0, 1e6));
   cmd->add_option("--json", o->json, "write the comparison as JSON");
   cmd->add_option("--min-paired", o->min_paired,
-                  "exit 1 unless at least this fraction of the rows of each table is paired (0..1)");
+                  "exit 1 unless at least this fraction of the rows of each table is paired (0..1)")
+      ->check(app::finite_number(0.0, 1.0));
   return [o]() -> int {
     output::ReadReport report_a, report_b;
     const auto a = read_table_file(o->a, report_a);

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "cooptraj/app/number_check.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/config/config.hpp"
 #include "cooptraj/lidar_io/cloud_files.hpp"
@@ -271,17 +272,23 @@ app::SubcommandAction add_detect_eval_command(CLI::App& parent) {
       ->required();
   cmd->add_option("--json", o->json_out, "also write the metrics as JSON");
   cmd->add_option("--min-points", o->min_points,
-                  "truth objects with fewer LiDAR returns are don't care (default 20; --kitti: 10 inside the box)");
+                  "truth objects with fewer LiDAR returns are don't care (default 20; --kitti: 10 inside the box)")
+      ->check(app::integer_in(0, 1000000));
   cmd->add_option("--match-distance", o->match_distance_m,
-                  "bird's-eye centre gate [m] (--kitti: the loose match, default 1.5)");
-  cmd->add_option("--bins", o->bins, "range bin edges [m]")->capture_default_str();
+                  "bird's-eye centre gate [m] (--kitti: the loose match, default 1.5)")
+      ->check(app::finite_above(0.0, 1e3));
+  cmd->add_option("--bins", o->bins, "range bin edges [m]")->capture_default_str()
+      ->check(app::finite_number(0.0, 1e4));
   auto* labels = cmd->add_option("--labels", o->labels, "--kitti: label_2 folder (NNNNNN.txt, camera frame)");
   auto* calib = cmd->add_option("--calib", o->calib, "--kitti: calib folder (NNNNNN.txt)");
   auto* velodyne = cmd->add_option("--velodyne", o->velodyne, "--kitti: velodyne folder (NNNNNN.bin)");
   cmd->add_option("--max-range", o->max_range_m, "--kitti: labels and detections beyond this BEV range do not count [m]")
-      ->capture_default_str();
-  cmd->add_option("--image-width", o->image_width_px, "--kitti: image 2 width [px]")->capture_default_str();
-  cmd->add_option("--image-height", o->image_height_px, "--kitti: image 2 height [px]")->capture_default_str();
+      ->capture_default_str()
+      ->check(app::finite_above(0.0, 1e4));
+  cmd->add_option("--image-width", o->image_width_px, "--kitti: image 2 width [px]")->capture_default_str()
+      ->check(app::integer_in(1, 100000));
+  cmd->add_option("--image-height", o->image_height_px, "--kitti: image 2 height [px]")->capture_default_str()
+      ->check(app::integer_in(1, 100000));
   cmd->add_flag("--per-frame", o->per_frame, "--kitti: also print each frame's found / false counts");
   auto* draw = cmd->add_option("--draw", o->draw_dir, "--kitti: write a bird's-eye PNG of each frame into this folder");
   sim->excludes(kitti);

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "cooptraj/app/number_check.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/metrics/ground_truth.hpp"
 #include "cooptraj/metrics/kitti.hpp"
@@ -421,17 +422,23 @@ app::SubcommandAction add_eval_command(CLI::App& parent) {
   auto o = std::make_shared<EvalOptions>();
   cmd->add_option("--truth", o->truth_path, "ground-truth CSV of a simulated drive");
   cmd->add_option("--tracks", o->tracks_path, "output table (CSV) to evaluate");
-  cmd->add_option("--max-range", o->max_range_m, "ignore objects farther than M from the reference [m]; 0 = all");
+  cmd->add_option("--max-range", o->max_range_m, "ignore objects farther than M from the reference [m]; 0 = all")
+      ->check(app::finite_number(0.0, 1e5));
   cmd->add_option("--match", o->match, "association: center (centre distance, default) or iou (BEV IoU)");
-  cmd->add_option("--gate-m", o->gate_m, "centre-distance gate and HOTA zero-similarity distance [m] (default 2)");
-  cmd->add_option("--min-bev-iou", o->min_bev_iou, "BEV IoU gate with --match iou (default 0.3)");
-  cmd->add_option("--time-tolerance-s", o->time_tolerance_s, "an output row belongs to the nearest truth tick within this [s] (default 0.005)");
+  cmd->add_option("--gate-m", o->gate_m, "centre-distance gate and HOTA zero-similarity distance [m] (default 2)")
+      ->check(app::finite_above(0.0, 1e3));
+  cmd->add_option("--min-bev-iou", o->min_bev_iou, "BEV IoU gate with --match iou (default 0.3)")
+      ->check(app::finite_above(0.0, 1.0));
+  cmd->add_option("--time-tolerance-s", o->time_tolerance_s, "an output row belongs to the nearest truth tick within this [s] (default 0.005)")
+      ->check(app::finite_above(0.0, 10.0));
   cmd->add_option("--frames", o->frames, "evaluated ticks: truth (every truth tick, default) or tracks (ticks with output rows)");
-  cmd->add_option("--range-bins", o->range_bins_m, "lower edges of the range bins [m], e.g. 0,20,40 (last bin open)")->delimiter(',');
+  cmd->add_option("--range-bins", o->range_bins_m, "lower edges of the range bins [m], e.g. 0,20,40 (last bin open)")->delimiter(',')
+      ->check(app::finite_number(0.0, 1e5));
   cmd->add_flag("--skip-tentative", o->skip_tentative, "drop output rows whose status is tentative");
   cmd->add_option("--min-points", o->min_points,
                   "simulator truth (visible_by): vehicles whose best agent had fewer LiDAR returns are don't care "
-                  "(default 0: any return counts)");
+                  "(default 0: any return counts)")
+      ->check(app::integer_in(0, 1000000));
   cmd->add_flag("--kitti", o->kitti, "KITTI tracking protocol (AB3DMOT evaluation) on --labels / --results");
   cmd->add_option("--labels", o->labels_dir, "KITTI label_02 directory (one SEQ.txt per sequence)");
   cmd->add_option("--results", o->results_dir, "KITTI results directory (SEQ.txt with scores)");
@@ -439,13 +446,14 @@ app::SubcommandAction add_eval_command(CLI::App& parent) {
   cmd->add_option("--sequences", o->sequences, "sequence names to evaluate (default: every label file)")->delimiter(',');
   cmd->add_option("--class", o->object_class, "KITTI class: car, pedestrian, cyclist");
   cmd->add_flag("--kitti-2d", o->kitti_2d, "use 2D image IoU instead of 3D IoU");
-  cmd->add_option("--min-iou", o->min_iou, "association IoU threshold (default 0.25 3D, 0.5 2D)");
+  cmd->add_option("--min-iou", o->min_iou, "association IoU threshold (default 0.25 3D, 0.5 2D)")
+      ->check(app::finite_above(0.0, 1.0));
   cmd->add_flag("--independent-passes", o->independent_passes,
                 "evaluate each sweep pass independently (no AB3DMOT side effects: sticky 'matched' flag, re-averaged scores)");
   cmd->add_option("--recall-points", o->recall_points,
                   "sAMOTA's recall levels k / (N - 1) (default 41, AB3DMOT's; a finer grid, e.g. 401, gives a "
                   "smoother sAMOTA for comparing trackers)")
-      ->check(CLI::Range(2, 100000));
+      ->check(app::integer_in(2, 100000));
   cmd->add_option("--out", o->out_path, "JSON output file (default: next to the tracks / results)");
   cmd->add_flag("-q,--quiet", o->quiet, "do not print the table");
   return [o]() -> int {

@@ -14,6 +14,7 @@
 #include "cmd_postprocess.hpp"
 #include "cooptraj/app/app.hpp"
 #include "cooptraj/app/enum_option.hpp"
+#include "cooptraj/app/number_check.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/export/trajectory_export.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
@@ -113,13 +114,18 @@ app::SubcommandAction add_export_command(CLI::App& parent) {
   cmd->add_option("--in", o->in, "output table (CSV or JSON lines, the paper's columns)")->required();
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_option("--map", o->map, "map the table was written on (.osm or .xodr): lanes from the world model");
-  cmd->add_option("--origin-lat", o->origin_lat_deg, "with --map: map frame origin latitude [deg] (the server's)");
-  cmd->add_option("--origin-lon", o->origin_lon_deg, "with --map: map frame origin longitude [deg]");
-  cmd->add_option("--origin-alt", o->origin_alt_m, "with --map: map frame origin altitude [m]");
+  cmd->add_option("--origin-lat", o->origin_lat_deg, "with --map: map frame origin latitude [deg] (the server's)")
+      ->check(app::finite_number(-90.0, 90.0));
+  cmd->add_option("--origin-lon", o->origin_lon_deg, "with --map: map frame origin longitude [deg]")
+      ->check(app::finite_number(-180.0, 180.0));
+  cmd->add_option("--origin-alt", o->origin_alt_m, "with --map: map frame origin altitude [m]")
+      ->check(app::finite_number(-1e4, 1e5));
   app::add_enum_option(*cmd, "--frame", o->frame_kind, app::kMapFrameKindNames, "with --map: utm (default) or local_enu");
   cmd->add_option("--units", o->units, "NGSIM units: ft (default, as NGSIM) or m");
-  cmd->add_option("--lane-width", o->config.lane_width_m, "without --map: lane width for the lateral position [m] (3.7)");
-  cmd->add_option("--max-gap", o->config.max_gap_m, "no preceding / following vehicle further than this [m] (250)");
+  cmd->add_option("--lane-width", o->config.lane_width_m, "without --map: lane width for the lateral position [m] (3.7)")
+      ->check(app::finite_above(0.0, 20.0));
+  cmd->add_option("--max-gap", o->config.max_gap_m, "no preceding / following vehicle further than this [m] (250)")
+      ->check(app::finite_above(0.0, 1e5));
   return [o]() { return run_export(*o); };
 }
 

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "cooptraj/app/number_check.hpp"
 #include "cooptraj/common/csv.hpp"
 #include "cooptraj/app/app.hpp"
 #include "cooptraj/app/enum_option.hpp"
@@ -206,14 +207,19 @@ app::SubcommandAction add_frenet_command(CLI::App& parent) {
   cmd->add_option("--out", o->out_path, "output CSV: the input columns + lanelet_id,lane_id,total_lanes,s,d,on_road")
       ->required();
   cmd->add_flag("--latlon", o->latlon, "input columns are lat,lon [deg] (heading: ENU yaw [rad])");
-  cmd->add_option("--origin-lat", o->origin_lat_deg, "map frame origin latitude [deg] (default: the map's own frame)");
-  cmd->add_option("--origin-lon", o->origin_lon_deg, "map frame origin longitude [deg]");
-  cmd->add_option("--origin-alt", o->origin_alt_m, "map frame origin altitude [m] (default 0)");
+  cmd->add_option("--origin-lat", o->origin_lat_deg, "map frame origin latitude [deg] (default: the map's own frame)")
+      ->check(app::finite_number(-90.0, 90.0));
+  cmd->add_option("--origin-lon", o->origin_lon_deg, "map frame origin longitude [deg]")
+      ->check(app::finite_number(-180.0, 180.0));
+  cmd->add_option("--origin-alt", o->origin_alt_m, "map frame origin altitude [m] (default 0)")
+      ->check(app::finite_number(-1e4, 1e5));
   app::add_enum_option(*cmd, "--frame", o->frame_kind, app::kMapFrameKindNames,
                        "map frame kind with --origin-*: utm (default) or local_enu");
-  cmd->add_option("--utm-zone", o->utm_zone, "force a UTM zone (0 = the origin's standard zone)");
+  cmd->add_option("--utm-zone", o->utm_zone, "force a UTM zone (0 = the origin's standard zone)")
+      ->check(app::integer_in(0, 60));
   cmd->add_option("--coordinates", o->coordinates, "OSM node coordinates: auto (default), latlon or local");
-  cmd->add_option("--margin", o->margin_m, "on-road margin outside the lanelets [m] (default 0.5)");
+  cmd->add_option("--margin", o->margin_m, "on-road margin outside the lanelets [m] (default 0.5)")
+      ->check(app::finite_number(0.0, 100.0));
   cmd->add_flag("--lenient", o->lenient, "load a malformed map: report its problems and use the rest");
   cmd->add_flag("--road-st", o->road_st,
                 "OpenDRIVE: also road_id,road_s,road_t (s along the road's reference line as the file defines it, "

@@ -11,6 +11,7 @@
 #include "atomic_file.hpp"
 #include "cooptraj/app/app.hpp"
 #include "cooptraj/app/enum_option.hpp"
+#include "cooptraj/app/number_check.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
 #include "cooptraj/worldmodel/osm.hpp"
@@ -73,15 +74,20 @@ app::SubcommandAction add_map_command(CLI::App& parent) {
   cmd->add_option("--in", o->in_path, "input map: OpenDRIVE (.xodr) or Lanelet2 OSM")->required();
   cmd->add_option("--out", o->out_path, "output Lanelet2 OSM")->required();
   cmd->add_option("--origin-lat", o->origin_lat_deg,
-                  "latitude of the map's x/y origin [deg] (default: place by the file's geoReference)");
-  cmd->add_option("--origin-lon", o->origin_lon_deg, "longitude of the map's x/y origin [deg]");
-  cmd->add_option("--origin-alt", o->origin_alt_m, "altitude of the origin [m] (default 0)");
+                  "latitude of the map's x/y origin [deg] (default: place by the file's geoReference)")
+      ->check(app::finite_number(-90.0, 90.0));
+  cmd->add_option("--origin-lon", o->origin_lon_deg, "longitude of the map's x/y origin [deg]")
+      ->check(app::finite_number(-180.0, 180.0));
+  cmd->add_option("--origin-alt", o->origin_alt_m, "altitude of the origin [m] (default 0)")
+      ->check(app::finite_number(-1e4, 1e5));
   app::add_enum_option(*cmd, "--frame", o->frame_kind, app::kMapFrameKindNames,
                        "plane at the origin: local_enu (default) or utm");
   cmd->add_option("--chord-tolerance", o->chord_tolerance_m,
-                  "largest distance of a lane border from its lanelet bound [m] (default 0.02)");
+                  "largest distance of a lane border from its lanelet bound [m] (default 0.02)")
+      ->check(app::finite_above(0.0, 100.0));
   cmd->add_option("--link-tolerance", o->link_tolerance_m,
-                  "linked lane ends further apart stay unconnected [m] (default 0.1)");
+                  "linked lane ends further apart stay unconnected [m] (default 0.1)")
+      ->check(app::finite_above(0.0, 100.0));
   cmd->add_flag("--local-xy", o->local_xy, "also write local_x/local_y tags (the map coordinates)");
   return [o]() { return run_convert(*o); };
 }

@@ -16,6 +16,7 @@
 #include "atomic_file.hpp"
 #include "cmd_postprocess.hpp"
 #include "cooptraj/app/app.hpp"
+#include "cooptraj/app/number_check.hpp"
 #include "cooptraj/common/csv.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/config/config.hpp"
@@ -192,9 +193,12 @@ app::SubcommandAction add_report_data_command(CLI::App& parent) {
       ->required();
   cmd->add_option("--json", o->json, "file to write (default OUT/eval/report_data.json)");
   cmd->add_option("--min-points", o->settings.min_points,
-                  "truth vehicles with fewer LiDAR returns from every agent are don't care (eval's --min-points; 20)");
-  cmd->add_option("--gate", o->settings.gate_m, "eval's centre gate [m] (2)");
-  cmd->add_option("--window", o->settings.window_s, "seconds of each piece shown beside the repaired gap (3)");
+                  "truth vehicles with fewer LiDAR returns from every agent are don't care (eval's --min-points; 20)")
+      ->check(app::integer_in(0, 1000000));
+  cmd->add_option("--gate", o->settings.gate_m, "eval's centre gate [m] (2)")
+      ->check(app::finite_above(0.0, 1e3));
+  cmd->add_option("--window", o->settings.window_s, "seconds of each piece shown beside the repaired gap (3)")
+      ->check(app::finite_above(0.0, 3600.0));
   return [o]() { return run_report_data(*o); };
 }
 

@@ -12,6 +12,7 @@
 
 #include "bag_app.hpp"
 #include "cooptraj/app/app.hpp"
+#include "cooptraj/app/number_check.hpp"
 #include "cooptraj/bag/player.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/log/logging.hpp"
@@ -187,11 +188,14 @@ Action add_play_command(CLI::App& parent) {
   CLI::App* cmd = parent.add_subcommand("play", "Replay a bag with RawPublisher on either DDS vendor");
   cmd->add_option("bag", o->bag, "Bag directory or .db3 file")->required();
   add_dds_options(*cmd, o->dds);
-  cmd->add_option("--rate", o->rate, "Time scale of the recorded schedule (2 = twice as fast)")->capture_default_str();
+  cmd->add_option("--rate", o->rate, "Time scale of the recorded schedule (2 = twice as fast)")
+      ->capture_default_str()
+      ->check(app::finite_above(0.0, 1e6));
   cmd->add_flag("--fast", o->fast, "As fast as possible, ignoring the recorded timing");
   cmd->add_flag("--loop", o->loop, "Start again at the end until stopped");
-  cmd->add_option("--start-offset", o->start_offset_s, "Start this many seconds after the bag's first message");
-  cmd->add_option("--duration", o->duration_s, "Play this many seconds of the bag");
+  cmd->add_option("--start-offset", o->start_offset_s, "Start this many seconds after the bag's first message")
+      ->check(app::finite_number(0.0, 1e9));
+  cmd->add_option("--duration", o->duration_s, "Play this many seconds of the bag")->check(app::finite_number(0.0, 1e9));
   cmd->add_option("--begin", o->begin_ns, "Absolute start [ns since epoch, receive time]");
   cmd->add_option("--end", o->end_ns, "Absolute end [ns since epoch, receive time], inclusive");
   cmd->add_option("--topics", o->topics, "Play only these topics")->delimiter(',');

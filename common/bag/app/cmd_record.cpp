@@ -7,6 +7,7 @@
 
 #include "bag_app.hpp"
 #include "cooptraj/app/app.hpp"
+#include "cooptraj/app/number_check.hpp"
 #include "cooptraj/bag/storage.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/log/logging.hpp"
@@ -153,14 +154,18 @@ Action add_record_command(CLI::App& parent) {
                   "Topics to record: NAME (a CoopTraj topic) or NAME=TYPE; default: every CoopTraj topic")
       ->delimiter(',');
   add_dds_options(*cmd, options->dds);
-  cmd->add_option("--max-bag-size", options->max_bag_size_mib, "Start a new .db3 file after this many MiB (0 = off)");
+  cmd->add_option("--max-bag-size", options->max_bag_size_mib, "Start a new .db3 file after this many MiB (0 = off)")
+      ->check(app::finite_number(0.0, 1e9));
   cmd->add_option("--max-bag-duration", options->max_bag_duration_s,
-                  "Start a new .db3 file after this many seconds (0 = off)");
-  cmd->add_option("--duration", options->duration_s, "Stop after this many seconds (0 = until SIGINT/SIGTERM)");
+                  "Start a new .db3 file after this many seconds (0 = off)")
+      ->check(app::finite_number(0.0, 1e9));
+  cmd->add_option("--duration", options->duration_s, "Stop after this many seconds (0 = until SIGINT/SIGTERM)")
+      ->check(app::finite_number(0.0, 1e9));
   cmd->add_option("--commit-interval-ms", options->commit_interval_ms,
                   "Commit period [ms]: the most a crash can lose")->capture_default_str();
   cmd->add_option("--metadata-interval", options->metadata_interval_s, "metadata.yaml rewrite period [s]")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(app::finite_above(0.0, 3600.0));
   cmd->add_option("--queue", options->queue_capacity, "Per-topic queue [samples]")->capture_default_str();
   return [options] { return run_record(*options); };
 }
