@@ -218,13 +218,20 @@ void apply_grade(worldmodel::LaneletMap& map, const sim::FreewayGeometry& road, 
 }
 
 InsSample make_ins_sample(const AgentPose& body, const AgentSpec& spec, AgentRuntime& rt,
-                          const geodesy::MapFrame& frame, TimestampNs t_ns, double run_s) {
+                          const geodesy::MapFrame& frame, TimestampNs t_ns, double run_s, double sample_s) {
   const GnssSpec& g = spec.gnss;
-  const bool degraded = g.float_from_s >= 0 && run_s >= g.float_from_s && (g.float_until_s < 0 || run_s < g.float_until_s);
-  const double sigma = degraded ? g.float_position_sigma_m : g.position_sigma_m;
+  const GnssDegradationSpec& d = g.degradation;
+  const bool old_float = g.float_from_s >= 0 && run_s >= g.float_from_s && (g.float_until_s < 0 || run_s < g.float_until_s);
+  const bool new_float = std::any_of(d.rtk_float.begin(), d.rtk_float.end(),
+                                     [&](const IntervalSpec& i) { return i.contains(sample_s); });
+  const bool degraded = old_float || new_float;
+  const double sigma = new_float ? d.rtk_float_sigma_m : old_float ? g.float_position_sigma_m : g.position_sigma_m;
   const double dt = 1.0 / g.rate_hz;
   Eigen::Vector3d p = body.T_map_base.T_map_body.translation();
   p += Eigen::Vector3d(rt.noise_e.next(dt, sigma), rt.noise_n.next(dt, sigma), rt.noise_u.next(dt, 2 * sigma));
+  for (const MultipathJumpSpec& j : d.multipath) {
+    if (sample_s >= j.at_s && sample_s < j.at_s + j.duration_s) p += Eigen::Vector3d(j.east_m, j.north_m, j.up_m);
+  }
   const geodesy::GeoPoint geo = frame.to_geo(p);
   InsSample s;
   s.time_ns = t_ns;
@@ -403,6 +410,21 @@ SimSummary run_simulation(const SimOptions& options) {
     }
   }
 
+  {
+    // The static world's ground, for map evaluation: the LiDAR's ground is level across the road and rises
+    // with the grade along it, z = ground_z(u) at arc length u of the nearest reference-line point (exact on
+    // the straights; on the curve each scan's ground is the plane tangent at the sensor, within
+    // grade * lateral offset * turned angle, about 1 cm 50 m ahead and 20 m aside); the static objects are
+    // clutter.csv's boxes.
+    std::ofstream ground_csv = open_output(out / "ground_profile.csv");
+    ground_csv << "u_m,x_m,y_m,z_m\n";
+    for (double u = 0; u <= road.length_m(); u += 1.0) {
+      const sim::FreewayPose p = road.at(u, 0);
+      ground_csv << fmt::format("{:.1f},{:.4f},{:.4f},{:.4f}\n", u, p.x_m, p.y_m, traffic.ground_z_m(u));
+    }
+    if (!ground_csv) throw IoError("cannot write " + (out / "ground_profile.csv").string());
+  }
+
   SimSummary summary;
   std::set<ObjectId> seen;
   std::uint64_t encode_failures = 0;
@@ -443,6 +465,7 @@ SimSummary run_simulation(const SimOptions& options) {
     m["truth"]["vehicles"] = "truth_vehicles.csv";
     m["truth"]["agents"] = "truth_agents.csv";
     m["truth"]["clutter"] = "clutter.csv";
+    m["truth"]["ground"] = "ground_profile.csv";
     m["truth"]["tick_s"] = num(0.1);
     m["truth"]["vehicle_position"] = "box centre, map frame";
     m["truth"]["agent_position"] = "rear axle centre on the ground (RSU: pole foot), map frame";
@@ -475,6 +498,16 @@ SimSummary run_simulation(const SimOptions& options) {
       n["gnss"]["rate_hz"] = num(a.gnss.rate_hz);
       n["gnss"]["reference_point"] = "rear axle centre on the ground (the body origin)";
       n["gnss"]["samples"] = rt->ins_samples;
+      const GnssDegradationSpec& d = a.gnss.degradation;
+      for (const IntervalSpec& i : d.outages) n["gnss"]["outages"].push_back(std::vector<YAML::Node>{num(i.start_s), num(i.end_s)});
+      for (const IntervalSpec& i : d.rtk_float) n["gnss"]["rtk_float"].push_back(std::vector<YAML::Node>{num(i.start_s), num(i.end_s)});
+      for (const MultipathJumpSpec& j : d.multipath) {
+        YAML::Node jump;
+        jump["at_s"] = num(j.at_s);
+        jump["duration_s"] = num(j.duration_s);
+        jump["offset_m"] = std::vector<YAML::Node>{num(j.east_m), num(j.north_m), num(j.up_m)};
+        n["gnss"]["multipath"].push_back(jump);
+      }
       if (rt->can) {
         n["can"]["log"] = a.id + "/can.log";
         n["can"]["dbc"] = a.can.dbc.string();
@@ -605,7 +638,9 @@ SimSummary run_simulation(const SimOptions& options) {
           at.T_map_base.T_map_body = RigidMotion{t, body.T_map_base.T_map_body, body.T_map_base.velocity_mps,
                                                  body.T_map_base.angular_velocity_radps}
                                          .pose_at(ts);
-          const InsSample s = make_ins_sample(at, *rt->spec, *rt, frame, ts, run_s);
+          const double sample_s = static_cast<double>(ts - t0) * 1e-9;
+          const InsSample s = make_ins_sample(at, *rt->spec, *rt, frame, ts, run_s, sample_s);
+          if (rt->spec->gnss.degradation.in_outage(sample_s)) continue;  // drawn all the same: the noise runs on
           std::vector<std::uint8_t> bytes;
           switch (rt->spec->gnss.format) {
             case GnssSpec::Format::kInsCsv: append_bytes(bytes, encode_ins_csv_row(s), encode_failures); break;

@@ -113,6 +113,31 @@ void bind(config::Node& n, LidarSpec& s) {
   n.optional("udp_port", s.udp_port, config::Range<std::uint16_t>{1, 65535});
 }
 
+bool GnssDegradationSpec::in_outage(double run_s) const noexcept {
+  return std::any_of(outages.begin(), outages.end(), [&](const IntervalSpec& i) { return i.contains(run_s); });
+}
+
+void bind(config::Node& n, IntervalSpec& s) {
+  n.required("start_s", s.start_s, config::at_least(0.0));
+  n.required("end_s", s.end_s, config::at_least(0.0));
+  if (s.end_s <= s.start_s) n.fail("end_s", "must be after start_s");
+}
+
+void bind(config::Node& n, MultipathJumpSpec& s) {
+  n.required("at_s", s.at_s, config::at_least(0.0));
+  n.optional("duration_s", s.duration_s, config::greater_than(0.0));
+  n.optional("east_m", s.east_m, config::Range{-100.0, 100.0});
+  n.optional("north_m", s.north_m, config::Range{-100.0, 100.0});
+  n.optional("up_m", s.up_m, config::Range{-100.0, 100.0});
+}
+
+void bind(config::Node& n, GnssDegradationSpec& s) {
+  n.optional("outages", s.outages);
+  n.optional("rtk_float", s.rtk_float);
+  n.optional("rtk_float_sigma_m", s.rtk_float_sigma_m, config::Range{0.0, 50.0});
+  n.optional("multipath", s.multipath);
+}
+
 void bind(config::Node& n, GnssSpec& s) {
   n.optional("format", s.format,
              {{"ins_csv", GnssSpec::Format::kInsCsv},
@@ -124,6 +149,7 @@ void bind(config::Node& n, GnssSpec& s) {
   n.optional("float_from_s", s.float_from_s);
   n.optional("float_until_s", s.float_until_s);
   n.optional("float_position_sigma_m", s.float_position_sigma_m, config::Range{0.0, 50.0});
+  n.optional("degradation", s.degradation);
   n.optional("udp_port", s.udp_port, config::Range<std::uint16_t>{1, 65535});
 }
 

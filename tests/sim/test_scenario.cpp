@@ -55,6 +55,39 @@ agents:
   EXPECT_FALSE(s.agents[1].can.enabled);  // no DBC given
 }
 
+TEST(Scenario, GnssDegradationIsOffByDefaultAndReadsOutagesFloatAndJumps) {
+  const ScenarioSpec d = parse_scenario("", "empty.yaml", "/base");
+  for (const AgentSpec& a : d.agents) {
+    EXPECT_TRUE(a.gnss.degradation.outages.empty());
+    EXPECT_TRUE(a.gnss.degradation.rtk_float.empty());
+    EXPECT_TRUE(a.gnss.degradation.multipath.empty());
+    EXPECT_FALSE(a.gnss.degradation.in_outage(10));
+  }
+  const ScenarioSpec s = parse_scenario(R"(
+agents:
+  - id: a
+    gnss:
+      degradation:
+        outages: [{start_s: 20, end_s: 40}]
+        rtk_float: [{start_s: 0, end_s: 20}, {start_s: 40, end_s: 60}]
+        rtk_float_sigma_m: 0.05
+        multipath: [{at_s: 50, duration_s: 2, east_m: 3, up_m: -1}]
+)", "t.yaml");
+  const GnssDegradationSpec& g = s.agents[0].gnss.degradation;
+  ASSERT_EQ(g.outages.size(), 1U);
+  EXPECT_FALSE(g.in_outage(19.99));
+  EXPECT_TRUE(g.in_outage(20));
+  EXPECT_TRUE(g.in_outage(39.99));
+  EXPECT_FALSE(g.in_outage(40));
+  ASSERT_EQ(g.rtk_float.size(), 2U);
+  EXPECT_DOUBLE_EQ(g.rtk_float[1].start_s, 40);
+  EXPECT_DOUBLE_EQ(g.rtk_float_sigma_m, 0.05);
+  ASSERT_EQ(g.multipath.size(), 1U);
+  EXPECT_DOUBLE_EQ(g.multipath[0].east_m, 3);
+  EXPECT_DOUBLE_EQ(g.multipath[0].north_m, 0);
+  EXPECT_DOUBLE_EQ(g.multipath[0].up_m, -1);
+}
+
 void expect_error(const std::string& yaml, const std::string& fragment) {
   try {
     (void)parse_scenario(yaml, "bad.yaml");
@@ -68,6 +101,8 @@ void expect_error(const std::string& yaml, const std::string& fragment) {
 
 TEST(Scenario, BadFilesNameFileAndKey) {
   expect_error("traffic: {vehicels: 3}", "traffic.vehicels");
+  expect_error("agents: [{id: a, gnss: {degradation: {outages: [{start_s: 5, end_s: 2}]}}}]", "end_s");
+  expect_error("agents: [{id: a, gnss: {degradation: {outage: []}}}]", "degradation.outage");
   expect_error("road: {freeway: {lanes: 0}}", "road.freeway.lanes");
   expect_error("agents: [{id: a}, {id: a}]", "duplicate agent id");
   expect_error("agents: [{id: a, follow: x}]", "unknown agent 'x'");

@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <numbers>
 #include <sstream>
 #include <thread>
 
@@ -204,6 +207,106 @@ TEST(SimProgram, SameSeedGivesByteIdenticalFilesAnotherSeedDoesNot) {
             0);
   EXPECT_NE(slurp(a / "truth_vehicles.csv"), slurp(c / "truth_vehicles.csv"));
   EXPECT_NE(slurp(a / "cav1/lidar.pcap"), slurp(c / "cav1/lidar.pcap"));
+}
+
+TEST(SimProgram, GnssDegradationDropsOutagesFlagsFloatAndShiftsJumps) {
+  const fs::path dir = fresh_dir("degraded");
+  std::string scenario = slurp(kSource + "/deploy/sim/scenarios/default.yaml");
+  const std::string cav1_gnss = "    gnss: {format: ins_csv, rate_hz: 100, udp_port: 3001}\n";
+  const auto at = scenario.find(cav1_gnss);
+  ASSERT_NE(at, std::string::npos);
+  scenario.replace(at, cav1_gnss.size(),
+                   "    gnss: {format: ins_csv, rate_hz: 100, udp_port: 3001, degradation: {outages: [{start_s: 0.5, "
+                   "end_s: 1.0}], rtk_float: [{start_s: 1.0, end_s: 1.5}], rtk_float_sigma_m: 0.2, "
+                   "multipath: [{at_s: 1.5, duration_s: 0.2, east_m: 5}]}}\n");
+  {
+    // Beside the shipped file: its DBC paths are relative to the scenario folder.
+    std::ofstream f(kSource + "/deploy/sim/scenarios/.test_degraded_" + std::to_string(::getpid()) + ".yaml");
+    f << scenario;
+  }
+  const fs::path scenario_file = kSource + "/deploy/sim/scenarios/.test_degraded_" + std::to_string(::getpid()) + ".yaml";
+  const fs::path out = dir / "out";
+  const int rc = run_sim({"--scenario", scenario_file.string(), "--duration", "2", "--seed", "7", "--out", out.string()},
+                         dir / "log.txt");
+  fs::remove(scenario_file);
+  ASSERT_EQ(rc, 0);
+  // 100 Hz for 2 s less the 0.5 s outage; the float rows say so, the jump is 5 m east of the undegraded run.
+  std::istringstream rows(slurp(out / "cav1/ins.csv"));
+  std::string line;
+  std::getline(rows, line);
+  int n = 0, float_rows = 0;
+  double t0 = -1;
+  while (std::getline(rows, line)) {
+    ++n;
+    std::vector<std::string> cells;
+    std::istringstream split(line);
+    for (std::string c; std::getline(split, c, ',');) cells.push_back(c);
+    ASSERT_EQ(cells.size(), 29U) << line;
+    if (t0 < 0) t0 = std::stod(cells[0]);  // the drive starts with a sample
+    const double t = std::stod(cells[0]) - t0;
+    EXPECT_FALSE(t >= 0.5 - 1e-6 && t < 1.0 - 1e-6) << line;
+    const bool is_float = cells[27] == "3";  // FixQuality: RTK float
+    if (is_float) {
+      EXPECT_EQ(cells[18], "0.2000") << line;  // PosEastStdev: the float sigma
+    }
+    float_rows += is_float ? 1 : 0;
+  }
+  EXPECT_EQ(n, 150);
+  EXPECT_EQ(float_rows, 50);
+  // Against the same drive undegraded: the same rows before the outage, 5 m east in the jump.
+  std::map<std::string, std::vector<double>> plain;
+  std::istringstream plain_rows(slurp(default_run() / "cav1/ins.csv"));
+  std::getline(plain_rows, line);
+  while (std::getline(plain_rows, line)) {
+    std::vector<double> cells;
+    std::istringstream split(line);
+    for (std::string c; std::getline(split, c, ',');) cells.push_back(std::stod(c));
+    plain[line.substr(0, line.find(','))] = cells;
+  }
+  std::istringstream again(slurp(out / "cav1/ins.csv"));
+  std::getline(again, line);
+  int same = 0, jumped = 0;
+  while (std::getline(again, line)) {
+    std::vector<double> cells;
+    std::istringstream split(line);
+    for (std::string c; std::getline(split, c, ',');) cells.push_back(std::stod(c));
+    const auto& p = plain.at(line.substr(0, line.find(',')));
+    const double t = cells[0] - t0;
+    const double east_m = (cells[4] - p[4]) * std::cos(p[3] * std::numbers::pi / 180) * 111'319.5;  // WGS84 equator degree
+    if (t < 0.5 - 1e-6) {
+      EXPECT_EQ(cells, p) << line;
+      ++same;
+    } else if (t >= 1.5 - 1e-6 && t < 1.7 - 1e-6) {
+      EXPECT_NEAR(east_m, 5.0, 0.5) << line;
+      ++jumped;
+    }
+  }
+  EXPECT_EQ(same, 50);
+  EXPECT_EQ(jumped, 20);
+  const YAML::Node m = YAML::LoadFile((out / "manifest.yaml").string());
+  const YAML::Node g = m["agents"][0]["gnss"];
+  EXPECT_EQ(g["samples"].as<int>(), 150);
+  ASSERT_EQ(g["outages"].size(), 1U);
+  EXPECT_DOUBLE_EQ(g["outages"][0][1].as<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(g["multipath"][0]["offset_m"][0].as<double>(), 5.0);
+  EXPECT_FALSE(m["agents"][1]["gnss"]["outages"]);  // the other agents are undegraded
+}
+
+TEST(SimProgram, GroundProfileIsTheGroundTheLidarSees) {
+  const fs::path& out = default_run();
+  const YAML::Node m = YAML::LoadFile((out / "manifest.yaml").string());
+  std::istringstream rows(slurp(out / m["truth"]["ground"].as<std::string>()));
+  std::string line;
+  std::getline(rows, line);
+  EXPECT_EQ(line, "u_m,x_m,y_m,z_m");
+  int n = 0;
+  while (std::getline(rows, line)) {
+    double u = 0, x = 0, y = 0, z = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &u, &x, &y, &z), 4) << line;
+    EXPECT_NEAR(z, 0.01 * u, 1e-4) << line;  // the default scenario's 1 % grade from elevation 0
+    ++n;
+  }
+  EXPECT_EQ(n, 3001);  // every metre of the 3 km road (2.6 km of straights and a 400 m curve)
 }
 
 TEST(SimProgram, BadScenarioFileGetsOneClearError) {

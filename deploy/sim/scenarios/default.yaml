@@ -50,6 +50,9 @@ agents:
     clock_offset_ms: 3.0
     lidar: {mount: {x: 1.3, y: 0, z: 1.85}, udp_port: 2368, latency_ms: 2.0}
     gnss: {format: ins_csv, rate_hz: 100, udp_port: 3001}
+    # GNSS degradation (mapping tests; none by default), seconds into the run:
+    #   gnss: {degradation: {outages: [{start_s: 20, end_s: 40}], rtk_float: [{start_s: 0, end_s: 20}],
+    #          rtk_float_sigma_m: 0.3, multipath: [{at_s: 50, duration_s: 2, east_m: 3, north_m: 0, up_m: 0}]}}
     can: {dbc: ../dbc/cooptraj_sim_tesla.dbc, mapping: ../can/cav1_tesla.yaml}
   - id: cav2            # the paper's Ford Fusion: NovAtel SPAN, Ford DBC
     kind: cav

@@ -102,6 +102,32 @@ struct LidarSpec {
   std::uint16_t udp_port = 2368;       ///< destination port (pcap and live)
 };
 
+/// A stretch of a drive [start_s, end_s), in seconds into the run.
+struct IntervalSpec {
+  double start_s = 0;  ///< [s]
+  double end_s = 0;    ///< [s]
+  [[nodiscard]] bool contains(double run_s) const noexcept { return run_s >= start_s && run_s < end_s; }
+};
+
+/// A multipath jump: the reported position is off by `offset` from `at_s` for
+/// `duration_s`, with the receiver still claiming its usual accuracy.
+struct MultipathJumpSpec {
+  double at_s = 0;                           ///< start, seconds into the run [s]
+  double duration_s = 1;                     ///< [s]
+  double east_m = 0, north_m = 0, up_m = 0;  ///< offset of the reported position, map frame [m]
+};
+
+/// How an agent's GNSS/INS degrades (for mapping and fusion tests). Every part
+/// is off by default, and then the output is that of an undegraded receiver.
+struct GnssDegradationSpec {
+  std::vector<IntervalSpec> outages;         ///< no GNSS/INS output at all in these intervals
+  std::vector<IntervalSpec> rtk_float;       ///< RTK float (noise `rtk_float_sigma_m`, fix quality float) in these
+  double rtk_float_sigma_m = 0.3;            ///< position noise while RTK float [m]
+  std::vector<MultipathJumpSpec> multipath;  ///< position jumps the receiver does not report
+  /// True when run second `run_s` lies in an outage.
+  [[nodiscard]] bool in_outage(double run_s) const noexcept;
+};
+
 /// GNSS/INS output of an agent.
 struct GnssSpec {
   enum class Format : std::uint8_t { kInsCsv, kNovatel, kNmea };
@@ -112,6 +138,7 @@ struct GnssSpec {
   double float_from_s = -1;             ///< degraded (RTK float) from this second of the run, < 0 = never [s]
   double float_until_s = -1;            ///< ... until this second [s]
   double float_position_sigma_m = 0.3;  ///< noise while degraded [m]
+  GnssDegradationSpec degradation;      ///< outages, RTK float intervals, multipath jumps (default: none)
   std::uint16_t udp_port = 3001;        ///< live streaming port
 };
 
