@@ -1,0 +1,4 @@
+# HD map building: the pose filter on synthetic drives, keyframes, voxel tiles and PCD files in memory.
+cooptraj_add_unit_test(test_hdmap
+  SOURCES test_pose_filter.cpp test_tile_map.cpp
+  LIBS cooptraj::hdmap)
