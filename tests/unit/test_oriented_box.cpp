@@ -232,5 +232,16 @@ TEST(OrientedBox, ToOrientedBoxCopiesCentreSizeAndYaw) {
   EXPECT_EQ(o.bev.yaw, -0.4);
 }
 
+TEST(OrientedBox, ContainsPointsInsideItsRotatedFootprintAndHeight) {
+  const OrientedBox3D box{OrientedBox2D{10, 5, 4, 2, std::numbers::pi / 2}, 1.0, 2.0};  // length along +y
+  EXPECT_TRUE(contains(box, {10, 5, 1}));
+  EXPECT_TRUE(contains(box, {10.9, 6.9, 1.9}));
+  EXPECT_TRUE(contains(box, {11, 7, 2}));    // on the boundary
+  EXPECT_FALSE(contains(box, {11.2, 5, 1}));  // beyond the half width across the heading
+  EXPECT_FALSE(contains(box, {10, 7.2, 1}));  // beyond the half length
+  EXPECT_FALSE(contains(box, {10, 5, -0.1}));
+  EXPECT_FALSE(contains(OrientedBox3D{OrientedBox2D{0, 0, 0, 1, 0}, 0, 1}, {0, 0, 0}));  // invalid
+}
+
 }  // namespace
 }  // namespace cooptraj

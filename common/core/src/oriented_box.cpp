@@ -155,6 +155,15 @@ std::vector<double> iou_bev_many(const OrientedBox2D& a, std::span<const Oriente
   return ious;
 }
 
+bool contains(const OrientedBox3D& box, const Eigen::Vector3d& p) {
+  if (!is_valid(box)) return false;
+  if (std::abs(p.z() - box.cz) > 0.5 * box.height) return false;
+  // The point in the box's own axes.
+  const double dx = p.x() - box.bev.cx, dy = p.y() - box.bev.cy;
+  const double c = std::cos(box.bev.yaw), s = std::sin(box.bev.yaw);
+  return std::abs(c * dx + s * dy) <= 0.5 * box.bev.length && std::abs(-s * dx + c * dy) <= 0.5 * box.bev.width;
+}
+
 OrientedBox3D to_oriented_box(const DetectedBox& box) {
   return OrientedBox3D{OrientedBox2D{box.center_x, box.center_y, box.length, box.width, box.yaw},
                        box.center_z, box.height};

@@ -68,6 +68,9 @@ struct OrientedBox3D {
 [[nodiscard]] std::vector<double> iou_bev_many(const OrientedBox2D& a,
                                                std::span<const OrientedBox2D> others);
 
+/// True when `p` (same frame) lies inside the box or on its boundary; false for an invalid box.
+[[nodiscard]] bool contains(const OrientedBox3D& box, const Eigen::Vector3d& p);
+
 /// The oriented box of a detection (same frame; centre, size and yaw copied).
 [[nodiscard]] OrientedBox3D to_oriented_box(const DetectedBox& box);
 
