@@ -80,6 +80,9 @@ void bind(config::Node& node, EdgeAgentConfig& c) {
   node.optional_duration("wait_for_subscribers", c.wait_for_subscribers_ns);
   node.optional_duration("linger", c.linger_ns);
   node.optional("log", c.log);
+  if (c.status_period_ns <= 0) node.fail("status_period", "must be positive");
+  if (c.wait_for_subscribers_ns < 0) node.fail("wait_for_subscribers", "must not be negative");
+  if (c.linger_ns < 0) node.fail("linger", "must not be negative");
 }
 
 int run_edge_agent(const EdgeAgentConfig& config) {

@@ -36,6 +36,7 @@ void bind(config::Node& node, OutputSection& s) {
   node.optional("publish_tracks", s.publish_tracks);
   node.optional("rotate_bytes", s.rotate_bytes);
   node.optional_duration("rotate_age", s.rotate_age_ns);
+  if (s.rotate_age_ns < 0) node.fail("rotate_age", "must not be negative (0 = never)");
 }
 
 void bind(config::Node& node, RunSection& s) {
@@ -45,6 +46,9 @@ void bind(config::Node& node, RunSection& s) {
   node.optional("clock", s.clock, kRunClockNames);
   node.optional_duration("status_period", s.status_period_ns);
   node.optional("conversion_threads", s.conversion_threads, config::Range<std::size_t>{1, 64});
+  if (s.duration_ns < 0) node.fail("duration", "must not be negative (0 = until SIGINT/SIGTERM)");
+  if (s.exit_when_idle_ns < 0) node.fail("exit_when_idle", "must not be negative (0 = never)");
+  if (s.status_period_ns <= 0) node.fail("status_period", "must be positive");
 }
 
 void bind(config::Node& node, VizSection& s) {
@@ -68,7 +72,10 @@ namespace {
 struct AgentsSection {
   DurationNs stale_after_ns = kNsPerSecond;
 };
-void bind(config::Node& node, AgentsSection& s) { node.optional_duration("stale_after", s.stale_after_ns); }
+void bind(config::Node& node, AgentsSection& s) {
+  node.optional_duration("stale_after", s.stale_after_ns);
+  if (s.stale_after_ns <= 0) node.fail("stale_after", "must be positive");
+}
 
 /// A sample handed from the ingest thread to the engine thread.
 using EngineInput = std::variant<DetectionArray, EgoState>;

@@ -409,6 +409,16 @@ TEST(EdgeAgentConfig, MissingSourcePathNamesTheKey) {
   EXPECT_TRUE(contains(error, "missing required key 'source.path'"));
 }
 
+TEST(EdgeAgentConfig, ZeroOrNegativeDurationsAreErrorsAtTheirKeys) {
+  const std::string base = "agent:\n  id: cav1\ndds: {}\nsource:\n  path: a.csv\n";
+  EXPECT_TRUE(contains(load_error<cooptraj::edge::EdgeAgentConfig>(base + "status_period: 0s\n"),
+                       "status_period: must be positive"));
+  EXPECT_TRUE(contains(load_error<cooptraj::edge::EdgeAgentConfig>(base + "linger: -1s\n"),
+                       "linger: must not be negative"));
+  EXPECT_TRUE(contains(load_error<cooptraj::edge::EdgeAgentConfig>(base + "wait_for_subscribers: -5s\n"),
+                       "wait_for_subscribers: must not be negative"));
+}
+
 TEST(EdgeAgentConfig, EmptyAgentIdIsAnError) {
   const std::string error = load_error<cooptraj::edge::EdgeAgentConfig>(
       "agent:\n  id: ''\ndds: {}\nsource:\n  path: a.csv\n");

@@ -476,7 +476,15 @@ TEST(Config, BadOverrideSyntaxIsAnError) {
 TEST(Config, OverriddenValueErrorNamesKeyWithoutLine) {
   const std::string message = config_error(
       [] { (void)config::load_string<AppConfig>("agent_id: a\n", "app.yaml", {}, {"dds.domain_id=abc"}); });
-  EXPECT_EQ(message, "app.yaml: dds.domain_id: expected an integer, got 'abc'");
+  EXPECT_EQ(message, "app.yaml: dds.domain_id (--set): expected an integer, got 'abc'");
+  // A key the file has too: not at the file's line, whose value the override replaced.
+  const std::string replaced = config_error([] {
+    (void)config::load_string<AppConfig>("agent_id: a\ndds:\n  domain_id: 3\n", "app.yaml", {}, {"dds.domain_id=abc"});
+  });
+  EXPECT_EQ(replaced, "app.yaml: dds.domain_id (--set): expected an integer, got 'abc'");
+  const std::string from_file = config_error(
+      [] { (void)config::load_string<AppConfig>("agent_id: a\ndds:\n  domain_id: abc\n", "app.yaml"); });
+  EXPECT_EQ(from_file, "app.yaml:3:14: dds.domain_id: expected an integer, got 'abc'");
 }
 
 TEST(Config, OverriddenUnknownKeyIsReported) {

@@ -113,6 +113,19 @@ TEST(ServerConfigErrors, AnUnknownModeSpellingNamesTheFileTheKeyAndTheChoices) {
       << frame;
 }
 
+TEST(ServerConfigErrors, ZeroOrNegativeDurationsAreErrorsAtTheirKeys) {
+  const auto [period, file] = server_file_error("dds: {}\nrun:\n  status_period: 0s\n");
+  EXPECT_EQ(period, file + ":3:18: run.status_period: must be positive");
+  EXPECT_NE(server_file_error("dds: {}\nrun:\n  duration: -1s\n").first.find("run.duration: must not be negative"),
+            std::string::npos);
+  EXPECT_NE(server_file_error("dds: {}\nrun:\n  exit_when_idle: -1s\n").first.find("run.exit_when_idle: must not"),
+            std::string::npos);
+  EXPECT_NE(server_file_error("dds: {}\nagents:\n  stale_after: 0s\n").first.find("agents.stale_after: must be positive"),
+            std::string::npos);
+  EXPECT_NE(server_file_error("dds: {}\noutput:\n  rotate_age: -1h\n").first.find("output.rotate_age: must not be"),
+            std::string::npos);
+}
+
 TEST(ServerConfigErrors, AnOutOfRangeValueNamesTheFileAndTheFullKey) {
   // A per-key range, checked by the tracker's own check (the one its constructor runs).
   const auto [range, file] = server_file_error("dds: {}\nengine:\n  tracker:\n    max_distance_m: -1\n");

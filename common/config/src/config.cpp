@@ -24,11 +24,19 @@ std::string where(std::string_view source, const YAML::Mark& mark) {
   return out;
 }
 
+/// True for a value a command-line override (--set) put there: it has no position in the file.
+bool from_override(const YAML::Node& yaml) { return yaml.IsDefined() && !yaml.IsNull() && yaml.Mark().is_null(); }
+
 YAML::Mark value_mark(const YAML::Node& yaml, const YAML::Mark& anchor) {
+  // An override's value is not on any line of the file: no position (not the key's line it replaced).
+  if (from_override(yaml)) return YAML::Mark::null_mark();
   // A missing value ("key:") is positioned at the next token; point at the key.
   if (yaml.IsNull() || yaml.Mark().is_null()) return anchor;
   return yaml.Mark();
 }
+
+/// " (--set)" after the key path of a value set on the command line.
+const char* override_note(const YAML::Node& yaml) { return from_override(yaml) ? " (--set)" : ""; }
 
 bool is_quoted(const YAML::Node& yaml) { return yaml.Tag() == "!"; }
 
@@ -390,16 +398,19 @@ std::string Node::key_path(std::string_view key) const {
 std::string Node::location(const YAML::Mark& mark) const { return where(source_, mark); }
 
 void Node::fail(std::string_view message) const {
-  throw ConfigError(location(mark_) + ": " + (path_.empty() ? std::string("top level") : path_) + ": " +
-                    std::string(message));
+  throw ConfigError(location(mark_) + ": " + (path_.empty() ? std::string("top level") : path_) +
+                    override_note(yaml_) + ": " + std::string(message));
 }
 
 void Node::fail(std::string_view key, std::string_view message) const {
   YAML::Mark mark = anchor_;
+  const char* note = "";
   for (const Member& member : members_) {
-    if (member.key == key) mark = value_mark(member.value, member.key_mark);
+    if (member.key != key) continue;
+    mark = value_mark(member.value, member.key_mark);
+    note = override_note(member.value);
   }
-  throw ConfigError(location(mark) + ": " + key_path(key) + ": " + std::string(message));
+  throw ConfigError(location(mark) + ": " + key_path(key) + note + ": " + std::string(message));
 }
 
 void Node::check(const Problems& problems) const {
