@@ -187,6 +187,11 @@ viz:
 metrics:
   port: 0                   # GET /healthz and /metrics (Prometheus text) on http://address:port; 0 = off
   address: 127.0.0.1        # interface to listen on; 0.0.0.0 = every interface
+qos:                        # DDS QoS profile per endpoint: sensor_stream | reliable | reliable_keep_all
+  detections: reliable      # reader of cooptraj/detections (a reliable reader does not match a sensor_stream writer)
+  ego_state: reliable       # reader of cooptraj/ego_state
+  agent_status: reliable    # reader of cooptraj/agent_status, and the server's own status writer
+  tracks: reliable          # writer of cooptraj/tracks
 run:
   clock: live               # live: ticks on this machine's clock | data: on the agents' receive stamps (replays)
   duration: 0s              # stop after this long; 0 = until SIGINT/SIGTERM

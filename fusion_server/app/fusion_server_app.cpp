@@ -39,6 +39,14 @@ void bind(config::Node& node, OutputSection& s) {
   if (s.rotate_age_ns < 0) node.fail("rotate_age", "must not be negative (0 = never)");
 }
 
+void bind(config::Node& node, QosSection& s) {
+  const config::Choices profiles{"sensor_stream", "reliable", "reliable_keep_all"};
+  node.optional("detections", s.detections, profiles);
+  node.optional("ego_state", s.ego_state, profiles);
+  node.optional("agent_status", s.agent_status, profiles);
+  node.optional("tracks", s.tracks, profiles);
+}
+
 void bind(config::Node& node, RunSection& s) {
   node.optional_duration("duration", s.duration_ns);
   node.optional_duration("exit_when_idle", s.exit_when_idle_ns);
@@ -256,6 +264,7 @@ void bind(config::Node& node, FusionServerConfig& c) {
   node.optional("output", c.output);
   node.optional("viz", c.viz);
   node.optional("metrics", c.metrics);
+  node.optional("qos", c.qos);
   node.optional("run", c.run);
   node.optional("log", c.log);
 }
@@ -280,14 +289,15 @@ int run_fusion_server(const FusionServerConfig& config) {
   auto participant =
       dds::Participant::create(app::participant_config(config.dds, "fusion_server/" + config.id));
   const dds::SubscriberOptions options{config.run.queue_capacity};
-  dds::Subscriber<DetectionArray> detections(*participant, topics::kDetections, dds::QosProfile::kReliable, options);
-  dds::Subscriber<EgoState> ego(*participant, topics::kEgoState, dds::QosProfile::kReliable, options);
-  dds::Subscriber<AgentStatus> status(*participant, topics::kAgentStatus, dds::QosProfile::kReliable, options);
+  const auto qos = [](const std::string& profile) { return dds::parse_qos_profile(profile); };
+  dds::Subscriber<DetectionArray> detections(*participant, topics::kDetections, qos(config.qos.detections), options);
+  dds::Subscriber<EgoState> ego(*participant, topics::kEgoState, qos(config.qos.ego_state), options);
+  dds::Subscriber<AgentStatus> status(*participant, topics::kAgentStatus, qos(config.qos.agent_status), options);
   std::unique_ptr<dds::Publisher<TrackArray>> tracks_out;
   if (config.output.publish_tracks) {
-    tracks_out = std::make_unique<dds::Publisher<TrackArray>>(*participant, topics::kTracks, dds::QosProfile::kReliable);
+    tracks_out = std::make_unique<dds::Publisher<TrackArray>>(*participant, topics::kTracks, qos(config.qos.tracks));
   }
-  dds::Publisher<AgentStatus> status_out(*participant, topics::kAgentStatus, dds::QosProfile::kReliable);
+  dds::Publisher<AgentStatus> status_out(*participant, topics::kAgentStatus, qos(config.qos.agent_status));
   std::unique_ptr<VizServer> viz;
   if (config.viz.port != 0) {
     try {

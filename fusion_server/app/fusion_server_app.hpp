@@ -42,6 +42,16 @@ struct OutputSection {
 };
 void bind(config::Node& node, OutputSection& section);
 
+/// DDS QoS profile per endpoint of the server (`qos:`): sensor_stream | reliable | reliable_keep_all.
+/// A reliable reader does not match a best-effort (sensor_stream) writer: readers as the agents write.
+struct QosSection {
+  std::string detections = "reliable";    ///< reader of cooptraj/detections
+  std::string ego_state = "reliable";     ///< reader of cooptraj/ego_state
+  std::string agent_status = "reliable";  ///< reader of cooptraj/agent_status and the server's own writer
+  std::string tracks = "reliable";        ///< writer of cooptraj/tracks
+};
+void bind(config::Node& node, QosSection& section);
+
 struct RunSection {
   DurationNs duration_ns = 0;         ///< stop after this long; 0 = until SIGINT/SIGTERM
   /// Stop once every agent seen went stale and this long passed with no data; 0 = never.
@@ -89,6 +99,7 @@ struct FusionServerConfig {
   OutputSection output;
   VizSection viz;
   app::MetricsSection metrics;  ///< /healthz and /metrics (server_metrics.hpp)
+  QosSection qos;
   RunSection run;
   log::LogConfig log;
 };

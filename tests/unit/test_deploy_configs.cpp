@@ -126,6 +126,19 @@ TEST(ServerConfigErrors, ZeroOrNegativeDurationsAreErrorsAtTheirKeys) {
             std::string::npos);
 }
 
+TEST(ServerConfigErrors, TheEndpointsQosIsAProfileName) {
+  const auto [what, file] = server_file_error("dds: {}\nqos:\n  detections: best_effort\n");
+  EXPECT_NE(what.find(file + ":3:15: qos.detections: 'best_effort' is not one of"), std::string::npos) << what;
+  const fs::path dir = fs::temp_directory_path() / ("cooptraj_server_qos_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "s.yaml") << "dds: {}\nqos: {detections: sensor_stream, tracks: reliable_keep_all}\n";
+  const auto c = config::load_file<cooptraj::fusion::FusionServerConfig>(dir / "s.yaml");
+  fs::remove_all(dir);
+  EXPECT_EQ(c.qos.detections, "sensor_stream");
+  EXPECT_EQ(c.qos.ego_state, "reliable");
+  EXPECT_EQ(c.qos.tracks, "reliable_keep_all");
+}
+
 TEST(ServerConfigErrors, AnOutOfRangeValueNamesTheFileAndTheFullKey) {
   // A per-key range, checked by the tracker's own check (the one its constructor runs).
   const auto [range, file] = server_file_error("dds: {}\nengine:\n  tracker:\n    max_distance_m: -1\n");
