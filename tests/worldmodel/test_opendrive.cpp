@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <numbers>
@@ -16,6 +18,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/sim/freeway.hpp"
@@ -697,6 +701,28 @@ TEST(OpenDrive, UnusableElementsAreCountedAndTheRestLoads) {
   EXPECT_GE(r.parse.warning_count, 2u);                              // width 'abc', lane -3 without -2
   EXPECT_NE(r.summary().find("ignored: "), std::string::npos);
   EXPECT_EQ(r.map.lanelets.size(), 4u) << "road 2's only lane has width 0 ('abc' read as 0): no lanelet";
+}
+
+TEST(OpenDrive, MapFileRefusesAFolderAndAMapWithoutLanelets) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("cooptraj_map_file_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  try {
+    (void)load_map_file(dir);
+    ADD_FAILURE() << "a folder loaded as a map";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("'" + dir.string() + "' is a folder"), std::string::npos) << e.what();
+  }
+  const std::filesystem::path empty = dir / "empty.osm";
+  std::ofstream(empty) << "<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n"
+                          "<node id='1' lat='49.0' lon='8.4'/>\n</osm>\n";
+  try {
+    (void)load_map_file(empty);
+    ADD_FAILURE() << "a map without lanelets loaded";
+  } catch (const MapError& e) {
+    EXPECT_NE(std::string(e.what()).find(empty.string() + " holds no lanelets"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(OpenDrive, MapFilePicksTheFormatByExtension) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -19,7 +20,19 @@ MapFormat map_format_of(const std::filesystem::path& path) {
   return extension == ".xodr" ? MapFormat::kOpenDrive : MapFormat::kLanelet2Osm;
 }
 
+namespace {
+
+/// A map without one lanelet matches no track to a road: refused, not loaded silently.
+void require_lanelets(const MapFile& file, const std::string& name) {
+  if (!file.map.lanelets.empty()) return;
+  throw MapError("map " + name + " holds no lanelets (" + file.summary + "): nothing to place tracks on");
+}
+
+}  // namespace
+
 MapFile load_map_file(const std::filesystem::path& path, const MapFileOptions& options) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw IoError("map '" + path.string() + "' is a folder, not a map file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError("cannot open map '" + path.string() + "'");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -43,6 +56,7 @@ MapFile load_map_file(const std::filesystem::path& path, const MapFileOptions& o
     out.map = std::move(loaded.map);
     out.opendrive = std::move(loaded.document);
     out.reference_lines = std::move(loaded.reference_lines);
+    require_lanelets(out, name);
     return out;
   }
   OsmLoadOptions o;
@@ -57,6 +71,7 @@ MapFile load_map_file(const std::filesystem::path& path, const MapFileOptions& o
   if (!loaded.problems.empty()) summary << ", " << loaded.problems.size() << " problems skipped";
   out.summary = summary.str();
   out.map = std::move(loaded.map);
+  require_lanelets(out, name);
   return out;
 }
 
