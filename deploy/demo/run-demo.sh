@@ -52,7 +52,7 @@ done
 BIN="$BUILD_DIR/bin"
 if [[ $ROBUSTNESS -eq 1 && $OUT_GIVEN -eq 0 ]]; then OUT="$ROOT/out/demo_robustness"; fi
 if [[ $LIVE -eq 1 && $OUT_GIVEN -eq 0 ]]; then OUT="$ROOT/out/demo_live"; fi
-if [[ $LIVE -eq 1 && ($ROBUSTNESS -eq 1 || $SPEED != 1.0) ]]; then
+if [[ $LIVE -eq 1 && ($ROBUSTNESS -eq 1 || $(awk -v s="$SPEED" 'BEGIN { print (s != 1) }') -eq 1) ]]; then
   echo "run-demo: --live runs at real time, without --robustness" >&2
   exit 2
 fi
@@ -272,7 +272,7 @@ if [[ $LIVE -eq 1 ]]; then
 fi
 
 python3 - "$EVAL" "$ROBUSTNESS" "$LIVE" "$OUT/summary.json" <<'PY'
-import json, sys, os
+import json, sys, os, re
 d = sys.argv[1]
 robustness = sys.argv[2] == "1"
 live = sys.argv[3] == "1"
@@ -312,7 +312,6 @@ if live:
     rows["agents"] = {k: {f: v.get(f) for f in ("frames_received", "frames_used", "state", "clock_offset_ms",
                                                 "clock_offset_source", "latency_ms", "receive_delay_ms")}
                       for k, v in summary.get("agents", {}).items()}
-    import re
     for agent in rows["agents"]:  # what the agents took from their live CAN (their log's last "can:" line)
         log = os.path.join(os.path.dirname(d), "logs", f"{agent}.log")
         found = re.findall(r"can: (\d+) frames, (\d+) rejected, (\d+) bad, (\d+) lost datagrams; (\d+) vehicle states",
