@@ -177,6 +177,16 @@ TEST_F(BatchTest, BadInputsFailWithOneClearErrorNamingThem) {
                               "source.data_dir=" + (dir_ / "nowhere").string()}),
             1);
   EXPECT_NE(read_text(dir_ / "missing.log").find("sim_cav1.yaml"), std::string::npos) << read_text(dir_ / "missing.log");
+  // One agent given twice, and an override for an agent that is not there: configuration errors.
+  const std::string sim = "source.data_dir=" + (dir_ / "sim").string();
+  EXPECT_EQ(batch("twice", {"--agent", kConfig + "sim_cav1.yaml", "--agent", kConfig + "sim_cav1.yaml", "--agent-set", sim}),
+            2);
+  EXPECT_NE(read_text(dir_ / "twice.log").find("agent.id 'cav1' is also the id of"), std::string::npos)
+      << read_text(dir_ / "twice.log");
+  EXPECT_EQ(batch("nosuch", {"--agent", kConfig + "sim_cav1.yaml", "--agent-set", sim, "--agent-set", "cav9:lidar.port=1"}),
+            2);
+  EXPECT_NE(read_text(dir_ / "nosuch.log").find("no --agent has agent.id 'cav9' (agents: cav1)"), std::string::npos)
+      << read_text(dir_ / "nosuch.log");
   // Nothing to do: a configuration error (exit 2).
   EXPECT_EQ(batch("nothing", {}), 2);
   EXPECT_NE(read_text(dir_ / "nothing.log").find("nothing to process"), std::string::npos) << read_text(dir_ / "nothing.log");

@@ -70,10 +70,24 @@ std::vector<AgentMessages> process_agents(const BatchInputs& inputs, spdlog::log
     if (own.size() > global_overrides(inputs.agent_overrides).size()) {  // it has overrides of its own
       agent = config::load_file<edge::EdgeAgentConfig>(path, {}, own);
     }
+    for (std::size_t i = 0; i < configs.size(); ++i) {  // two recordings of one agent would interleave on one id
+      if (configs[i].agent.id == agent.agent.id) {
+        throw ConfigError(path.string() + ": agent.id '" + agent.agent.id + "' is also the id of " +
+                          inputs.agent_configs[i].string() + " (each --agent needs its own agent.id)");
+      }
+    }
     configs.push_back(std::move(agent));
     if (configs.back().source.kind != edge::SourceSection::Kind::kSensors) {
       throw ConfigError(path.string() + ": source.kind: batch processing needs 'sensors' (recorded sensor inputs), got '" +
                         std::string(config::enum_name(edge::kSourceKindNames, configs.back().source.kind)) + "'");
+    }
+  }
+  for (const auto& o : inputs.agent_overrides) {  // "ID:key=value" for no agent would be silently unused
+    const auto id = override_agent(o);
+    if (id && std::none_of(configs.begin(), configs.end(), [&](const auto& c) { return c.agent.id == *id; })) {
+      std::string ids;
+      for (const auto& c : configs) ids += (ids.empty() ? "" : ", ") + c.agent.id;
+      throw ConfigError("--agent-set '" + o + "': no --agent has agent.id '" + *id + "' (agents: " + ids + ")");
     }
   }
   const std::size_t threads = inputs.agent_threads == 0 ? n : std::min(n, inputs.agent_threads);
