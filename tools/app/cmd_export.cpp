@@ -114,12 +114,10 @@ app::SubcommandAction add_export_command(CLI::App& parent) {
   cmd->add_option("--in", o->in, "output table (CSV or JSON lines, the paper's columns)")->required();
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_option("--map", o->map, "map the table was written on (.osm or .xodr): lanes from the world model");
-  cmd->add_option("--origin-lat", o->origin_lat_deg, "with --map: map frame origin latitude [deg] (the server's)")
-      ->check(app::finite_number(-90.0, 90.0));
-  cmd->add_option("--origin-lon", o->origin_lon_deg, "with --map: map frame origin longitude [deg]")
-      ->check(app::finite_number(-180.0, 180.0));
-  cmd->add_option("--origin-alt", o->origin_alt_m, "with --map: map frame origin altitude [m]")
-      ->check(app::finite_number(-1e4, 1e5));
+  add_origin_options(*cmd, o->origin_lat_deg, o->origin_lon_deg, o->origin_alt_m,
+                     {"with --map: map frame origin latitude [deg] (the server's)",
+                      "with --map: map frame origin longitude [deg]",
+                      "with --map: map frame origin altitude [m]"});
   app::add_enum_option(*cmd, "--frame", o->frame_kind, app::kMapFrameKindNames, "with --map: utm (default) or local_enu");
   cmd->add_option("--units", o->units, "NGSIM units: ft (default, as NGSIM) or m");
   cmd->add_option("--lane-width", o->config.lane_width_m, "without --map: lane width for the lateral position [m] (3.7)")

@@ -207,12 +207,10 @@ app::SubcommandAction add_frenet_command(CLI::App& parent) {
   cmd->add_option("--out", o->out_path, "output CSV: the input columns + lanelet_id,lane_id,total_lanes,s,d,on_road")
       ->required();
   cmd->add_flag("--latlon", o->latlon, "input columns are lat,lon [deg] (heading: ENU yaw [rad])");
-  cmd->add_option("--origin-lat", o->origin_lat_deg, "map frame origin latitude [deg] (default: the map's own frame)")
-      ->check(app::finite_number(-90.0, 90.0));
-  cmd->add_option("--origin-lon", o->origin_lon_deg, "map frame origin longitude [deg]")
-      ->check(app::finite_number(-180.0, 180.0));
-  cmd->add_option("--origin-alt", o->origin_alt_m, "map frame origin altitude [m] (default 0)")
-      ->check(app::finite_number(-1e4, 1e5));
+  add_origin_options(*cmd, o->origin_lat_deg, o->origin_lon_deg, o->origin_alt_m,
+                     {"map frame origin latitude [deg] (default: the map's own frame)",
+                      "map frame origin longitude [deg]",
+                      "map frame origin altitude [m] (default 0)"});
   app::add_enum_option(*cmd, "--frame", o->frame_kind, app::kMapFrameKindNames,
                        "map frame kind with --origin-*: utm (default) or local_enu");
   cmd->add_option("--utm-zone", o->utm_zone, "force a UTM zone (0 = the origin's standard zone)")

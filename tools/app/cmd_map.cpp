@@ -73,13 +73,10 @@ app::SubcommandAction add_map_command(CLI::App& parent) {
   auto o = std::make_shared<ConvertOptions>();
   cmd->add_option("--in", o->in_path, "input map: OpenDRIVE (.xodr) or Lanelet2 OSM")->required();
   cmd->add_option("--out", o->out_path, "output Lanelet2 OSM")->required();
-  cmd->add_option("--origin-lat", o->origin_lat_deg,
-                  "latitude of the map's x/y origin [deg] (default: place by the file's geoReference)")
-      ->check(app::finite_number(-90.0, 90.0));
-  cmd->add_option("--origin-lon", o->origin_lon_deg, "longitude of the map's x/y origin [deg]")
-      ->check(app::finite_number(-180.0, 180.0));
-  cmd->add_option("--origin-alt", o->origin_alt_m, "altitude of the origin [m] (default 0)")
-      ->check(app::finite_number(-1e4, 1e5));
+  add_origin_options(*cmd, o->origin_lat_deg, o->origin_lon_deg, o->origin_alt_m,
+                     {"latitude of the map's x/y origin [deg] (default: place by the file's geoReference)",
+                      "longitude of the map's x/y origin [deg]",
+                      "altitude of the origin [m] (default 0)"});
   app::add_enum_option(*cmd, "--frame", o->frame_kind, app::kMapFrameKindNames,
                        "plane at the origin: local_enu (default) or utm");
   cmd->add_option("--chord-tolerance", o->chord_tolerance_m,

@@ -12,7 +12,6 @@
 
 #include "cooptraj/app/app.hpp"
 #include "cooptraj/app/enum_option.hpp"
-#include "cooptraj/app/number_check.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/config/config.hpp"
 #include "cooptraj/postprocess/plausibility.hpp"
@@ -136,13 +135,10 @@ app::SubcommandAction add_postprocess_command(CLI::App& parent) {
   cmd->add_option("--out", options->out, "refined table (CSV): same columns plus flags")->required();
   cmd->add_option("--map", options->map, "Lanelet2 map (.osm): recompute Frenet and lane columns");
   cmd->add_option("--report", options->report, "JSON report of what was done");
-  cmd->add_option("--origin-lat", options->origin_lat_deg,
-                  "with --map: map frame origin latitude [deg] (the server's map_frame.origin; default: the map's own frame)")
-      ->check(app::finite_number(-90.0, 90.0));
-  cmd->add_option("--origin-lon", options->origin_lon_deg, "with --map: map frame origin longitude [deg]")
-      ->check(app::finite_number(-180.0, 180.0));
-  cmd->add_option("--origin-alt", options->origin_alt_m, "with --map: map frame origin altitude [m] (default 0)")
-      ->check(app::finite_number(-1e4, 1e5));
+  add_origin_options(*cmd, options->origin_lat_deg, options->origin_lon_deg, options->origin_alt_m,
+                     {"with --map: map frame origin latitude [deg] (the server's map_frame.origin; default: the map's own frame)",
+                      "with --map: map frame origin longitude [deg]",
+                      "with --map: map frame origin altitude [m] (default 0)"});
   app::add_enum_option(*cmd, "--frame", options->frame_kind, app::kMapFrameKindNames,
                        "with --map: the server's map_frame.kind, utm or local_enu");
   cmd->add_option("-c,--config", options->config, "YAML file with a 'postprocess' section (default: built-in)");
