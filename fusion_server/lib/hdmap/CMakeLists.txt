@@ -6,7 +6,8 @@ add_library(cooptraj_hdmap
   src/pose_filter.cpp
   src/tile_map.cpp
   src/pcd.cpp
-  src/dynamic_filter.cpp)
+  src/dynamic_filter.cpp
+  src/trajectory_file.cpp)
 add_library(cooptraj::hdmap ALIAS cooptraj_hdmap)
 target_include_directories(cooptraj_hdmap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cooptraj_hdmap
