@@ -58,6 +58,9 @@ class SensorAgent {
   /// `offline`: lossless and as fast as possible, refusing live inputs (process_agent_offline).
   /// Wall time (pacing, stamps of live inputs, the heartbeat) comes from `clock`, which must outlive the agent.
   SensorAgent(const EdgeAgentConfig& config, bool offline, const Clock& clock);
+  /// Offline only: every fix and rotation also goes to `tap` (which must outlive run()); a rotation without a
+  /// pose is not dropped but tapped. Set before run().
+  void set_tap(AgentTap* tap) { tap_ = tap; }
   /// Runs the threads until the replay ended (live: until a stop signal), then
   /// lingers; everything goes to `output`, which must outlive the call.
   int run(AgentOutput& output);
@@ -109,6 +112,7 @@ class SensorAgent {
   can::StampSource can_stamp_ = can::StampSource::kSensorElseReceive;  ///< sc_.can.stamp
   bool can_live_;
   AgentOutput* output_ = nullptr;      ///< set by run()
+  AgentTap* tap_ = nullptr;            ///< set_tap(): the map builder's view (offline)
   std::unique_ptr<Recording> recording_;  ///< record: the raw sensor streams (not offline)
   std::unique_ptr<camera::Camera> camera_;  ///< camera section (not offline)
   std::atomic<bool> camera_stop_{false};
@@ -247,6 +251,7 @@ int SensorAgent::run(AgentOutput& output) {
   std::thread lidar_thread([this] { lidar_loop(); });
   std::thread gnss_thread;
   if (gnss_source_) gnss_thread = std::thread([this] { gnss_loop(); });
+  if (!gnss_source_ && tap_) tap_->gnss_done();
   std::thread can_thread;
   if (can_bus_) can_thread = std::thread([this] { can_loop(); });
   std::thread detection_thread([this] { detection_loop(); });
@@ -436,6 +441,7 @@ void SensorAgent::gnss_loop() {
       warn.warn("ego state publish failed: {}", s.to_string());
     }
     if (!e.has_map_pose || !e.has_heading) return;
+    if (tap_) tap_->fix(e.stamp_ns, to_pose3d(e.T_map_body), e.state);
     if (const Status s = poses_.add(e.stamp_ns, to_pose3d(e.T_map_body), lossless_); !s) {
       counters_.poses_rejected.fetch_add(1);
       warn.warn("{}: pose not buffered: {}", gnss_source_->describe(), s.to_string());
@@ -443,6 +449,7 @@ void SensorAgent::gnss_loop() {
   });
   counters_.gnss_problems.store(gnss_source_->problems());
   poses_.producer_done();
+  if (tap_) tap_->gnss_done();
   gnss_done_ = true;
 }
 
@@ -509,13 +516,18 @@ void SensorAgent::detection_loop() {
       T_map_body = *fixed_T_map_body_;
     } else {
       Result<Pose3D> p = poses_.wait_and_lookup(gnss_ns, sc_.gnss.wait_for_pose_ns);
+      poses_.trim_before(gnss_ns - 2 * kNsPerSecond);  // also after an outage: the GNSS thread must not wait on a full buffer
+      if (!p && tap_) {  // the map builder bridges outages on odometry: it needs every rotation
+        const detection::DetectionResult result = detector_.detect(cloud);
+        tap_->rotation(cloud, result.boxes, gnss_ns);
+        continue;
+      }
       if (!p) {
         counters_.rotations_dropped_no_pose.fetch_add(1);
         warn.warn("rotation at {} ns dropped: {}", stamp_ns, p.status().message());
         continue;
       }
       T_map_body = *p;
-      poses_.trim_before(gnss_ns - 2 * kNsPerSecond);
     }
     if (sc_.fault.pose_noise_m > 0 || sc_.fault.pose_noise_deg > 0) {  // robustness runs: a poor localisation
       T_map_body.x += pose_noise_(fault_rng_) * sc_.fault.pose_noise_m;
@@ -536,6 +548,7 @@ void SensorAgent::detection_loop() {
     }
     const auto t0 = std::chrono::steady_clock::now();
     detection::DetectionResult result = detector_.detect(cloud);
+    if (tap_) tap_->rotation(cloud, result.boxes, gnss_ns);
     const auto took_ns = static_cast<std::uint64_t>(
         std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count());
     counters_.detect_ns_total.fetch_add(took_ns);
@@ -731,6 +744,28 @@ AgentRecording process_agent_offline(const EdgeAgentConfig& config) {
   recording.rotations = agent.rotations();
   recording.rotations_dropped = agent.rotations_dropped();
   return recording;
+}
+
+std::uint64_t tap_agent_offline(const EdgeAgentConfig& config, AgentTap& tap) {
+  /// Drops what the agent publishes: the tap has seen it.
+  class DiscardingOutput final : public AgentOutput {
+   public:
+    Status detections(const DetectionArray&, TimestampNs) override { return Status::ok(); }
+    Status ego_state(const EgoState&, TimestampNs) override { return Status::ok(); }
+    Status vehicle_state(const VehicleState&, TimestampNs) override { return Status::ok(); }
+    Status status(const AgentStatus&, TimestampNs) override { return Status::ok(); }
+    Status image(const CompressedImage&, TimestampNs) override { return Status::ok(); }
+    [[nodiscard]] std::size_t matched_readers() const override { return 1; }
+    [[nodiscard]] std::string describe() const override { return "map builder (offline)"; }
+  };
+  EdgeAgentConfig tapped = config;
+  tapped.sensors.lidar.deskew = false;  // the tap deskews, with the motion it estimates
+  const SystemClock clock;
+  SensorAgent agent(tapped, /*offline=*/true, clock);
+  agent.set_tap(&tap);
+  DiscardingOutput output;
+  agent.run(output);
+  return agent.rotations();
 }
 
 }  // namespace cooptraj::edge

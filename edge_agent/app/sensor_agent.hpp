@@ -13,9 +13,11 @@
 /// (0 = as fast as possible, lossless).
 
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "cooptraj/lidar/point_cloud.hpp"
 #include "edge_agent_app.hpp"
 
 namespace cooptraj::edge {
@@ -48,6 +50,24 @@ struct AgentRecording {
   std::uint64_t rotations_dropped = 0;  ///< rotations without a pose (never for the queue: offline is lossless)
 };
 
+/// What an offline run sees, before anything is published: the map builder's
+/// view of a drive (`cooptraj-tools map build`). Called from the agent's
+/// threads: fix() and gnss_done() from the GNSS thread, rotation() from the
+/// detection thread, each in its stream's order.
+class AgentTap {
+ public:
+  virtual ~AgentTap() = default;
+  /// A GNSS/INS fix with a map pose and heading (T_map_body), on the GNSS clock.
+  virtual void fix(TimestampNs stamp_ns, const Pose3D& T_map_body, const EgoState& ego) = 0;
+  /// The GNSS stream ended (or the agent has none): no fix() follows.
+  virtual void gnss_done() = 0;
+  /// One rotation with the detector's boxes (both in the LiDAR frame), as it
+  /// was detected: not deskewed (a tapped agent leaves deskew to the tap).
+  /// `gnss_ns` is its stamp on the GNSS clock (stamp - clock_offset). Rotations
+  /// without a pose come too.
+  virtual void rotation(const lidar::PointCloud& cloud, std::span<const DetectedBox> boxes, TimestampNs gnss_ns) = 0;
+};
+
 /// Runs the sensor agent until the replay ends (and linger passed) or a stop
 /// signal. Throws cooptraj::Error subclasses naming the file or key for
 /// start-up failures (missing recording, bad DBC, unknown signal, ...).
@@ -60,5 +80,10 @@ int run_sensor_agent(const EdgeAgentConfig& config);
 /// threads. Throws cooptraj::ConfigError when an input is live (UDP, TCP,
 /// serial, SocketCAN, CAN over UDP), and the start-up errors of run_sensor_agent.
 AgentRecording process_agent_offline(const EdgeAgentConfig& config);
+
+/// Runs the sensor agent over its recorded inputs like process_agent_offline,
+/// but hands every fix and rotation to `tap` (lidar.deskew is off: the tap
+/// deskews) and keeps nothing; returns the rotations assembled.
+std::uint64_t tap_agent_offline(const EdgeAgentConfig& config, AgentTap& tap);
 
 }  // namespace cooptraj::edge
