@@ -9,6 +9,7 @@
 #include "cooptraj/common/csv.hpp"
 #include "cooptraj/common/geometry.hpp"
 #include "cooptraj/metrics/ground_truth.hpp"
+#include "csv_table.hpp"
 
 namespace cooptraj::metrics {
 
@@ -22,43 +23,6 @@ template <typename T>
 bool integer(std::string_view text, T& out) {
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
   return !text.empty() && ec == std::errc() && ptr == text.data() + text.size();
-}
-
-/// Reads a CSV with a header; `row` fills one record from the named cells and returns false for a bad row.
-template <typename T, typename F>
-Result<std::vector<T>> read_csv(std::istream& in, std::string_view name, const std::vector<std::string>& columns,
-                                std::size_t& skipped, F&& row) {
-  std::string line;
-  if (!read_csv_record(in, line)) return Status(StatusCode::kInvalidArgument, std::string(name) + ": empty file");
-  const std::vector<std::string> header = split_csv(line);
-  std::vector<int> index(columns.size(), -1);
-  for (std::size_t c = 0; c < columns.size(); ++c) {
-    for (std::size_t i = 0; i < header.size(); ++i) {
-      if (header[i] == columns[c]) index[c] = static_cast<int>(i);
-    }
-    if (index[c] < 0) {
-      return Status(StatusCode::kInvalidArgument, std::string(name) + ": missing column '" + columns[c] + "'");
-    }
-  }
-  std::vector<T> out;
-  std::vector<std::string_view> cells;
-  while (read_csv_record(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    const std::vector<std::string> all = split_csv(line);
-    if (all.size() != header.size()) {
-      ++skipped;
-      continue;
-    }
-    cells.clear();
-    for (const int i : index) cells.push_back(all[static_cast<std::size_t>(i)]);
-    T value;
-    if (row(cells, value)) {
-      out.push_back(std::move(value));
-    } else {
-      ++skipped;
-    }
-  }
-  return out;
 }
 
 double median(std::vector<double> v) {
@@ -135,13 +99,15 @@ std::optional<Pose> truth_agent_pose_at(const std::vector<TruthAgentSample>& ser
 }
 
 Result<std::vector<TruthVehicleSample>> read_truth_vehicles(std::istream& in, std::string_view name, std::size_t& skipped) {
-  return read_csv<TruthVehicleSample>(
-      in, name, {"id", "time", "x_m", "y_m", "z_m", "heading_deg", "length", "width", "height", "visible_by", "agent"},
-      skipped, [](const std::vector<std::string_view>& c, TruthVehicleSample& v) {
+  return detail::read_csv_table<TruthVehicleSample>(
+      in, name,
+      {{"id"}, {"time"}, {"x_m"}, {"y_m"}, {"z_m"}, {"heading_deg"}, {"length"}, {"width"}, {"height"}, {"visible_by"},
+       {"agent"}},
+      detail::BadRow::kSkip, skipped, [](const std::vector<std::string_view>& c, TruthVehicleSample& v) -> std::string {
         if (!integer(c[0], v.id) || !parse_csv_time(c[1], v.time_ns) || !number(c[2], v.x_m) ||
             !number(c[3], v.y_m) || !number(c[4], v.z_m) || !number(c[5], v.heading_deg) || !number(c[6], v.length_m) ||
             !number(c[7], v.width_m) || !number(c[8], v.height_m)) {
-          return false;
+          return "bad number";
         }
         std::string_view visible = c[9];
         while (!visible.empty()) {
@@ -149,42 +115,91 @@ Result<std::vector<TruthVehicleSample>> read_truth_vehicles(std::istream& in, st
           const std::string_view item = visible.substr(0, semi);
           const std::size_t colon = item.find(':');
           std::uint32_t n = 0;
-          if (colon == std::string_view::npos || !integer(item.substr(colon + 1), n)) return false;
+          if (colon == std::string_view::npos || !integer(item.substr(colon + 1), n)) return detail::bad_cell("visible_by", c[9]);
           v.points_by_agent.emplace(std::string(item.substr(0, colon)), n);
           visible = semi == std::string_view::npos ? std::string_view{} : visible.substr(semi + 1);
         }
         v.agent = std::string(c[10]);
-        return true;
+        return {};
       });
 }
 
+namespace {
+
+const std::vector<detail::CsvColumn> kTruthAgentColumns{{"agent"},    {"time"},      {"x_m"},         {"y_m"},
+                                                        {"z_m"},      {"roll_deg"},  {"pitch_deg"},   {"heading_deg"},
+                                                        {"clock_offset_s"}};
+
+std::string truth_agent_row(const std::vector<std::string_view>& c, TruthAgentSample& a) {
+  a.agent = std::string(c[0]);
+  if (a.agent.empty()) return "empty agent";
+  if (!parse_csv_time(c[1], a.time_ns)) return detail::bad_cell("time", c[1]);
+  double* const fields[] = {&a.x_m, &a.y_m, &a.z_m, &a.roll_deg, &a.pitch_deg, &a.heading_deg, &a.clock_offset_s};
+  for (std::size_t i = 0; i < std::size(fields); ++i) {
+    if (!number(c[i + 2], *fields[i])) return detail::bad_cell(kTruthAgentColumns[i + 2].name, c[i + 2]);
+  }
+  return {};
+}
+
+// The box columns are optional for the lenient reader (detect-eval needs only the position) and required
+// by the strict one (map eval measures distances to the box surfaces).
+std::vector<detail::CsvColumn> clutter_columns(bool box_required) {
+  return {{"id"}, {"kind"}, {"x_m"}, {"y_m"}, {"z_m", box_required}, {"heading_deg", box_required},
+          {"length", box_required}, {"width", box_required}, {"height", box_required}};
+}
+
+std::string clutter_row(const std::vector<std::string_view>& c, ClutterSample& s, bool box_required) {
+  static const std::vector<detail::CsvColumn> names = clutter_columns(true);
+  s.kind = std::string(c[1]);
+  if (!integer(c[0], s.id)) return detail::bad_cell("id", c[0]);
+  double* const fields[] = {&s.x_m, &s.y_m, &s.z_m, &s.heading_deg, &s.length_m, &s.width_m, &s.height_m};
+  for (std::size_t i = 0; i < std::size(fields); ++i) {
+    const std::string_view text = c[i + 2];
+    if (i >= 2 && !box_required && text.empty()) continue;  // an optional box column that is absent
+    if (!number(text, *fields[i])) return detail::bad_cell(names[i + 2].name, text);
+  }
+  if (s.length_m < 0 || s.width_m < 0 || s.height_m < 0) return "negative box size";
+  return {};
+}
+
+}  // namespace
+
 Result<std::vector<TruthAgentSample>> read_truth_agents(std::istream& in, std::string_view name, std::size_t& skipped) {
-  return read_csv<TruthAgentSample>(
-      in, name, {"agent", "time", "x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "heading_deg", "clock_offset_s"}, skipped,
-      [](const std::vector<std::string_view>& c, TruthAgentSample& a) {
-        a.agent = std::string(c[0]);
-        return !a.agent.empty() && parse_csv_time(c[1], a.time_ns) && number(c[2], a.x_m) && number(c[3], a.y_m) &&
-               number(c[4], a.z_m) && number(c[5], a.roll_deg) && number(c[6], a.pitch_deg) &&
-               number(c[7], a.heading_deg) && number(c[8], a.clock_offset_s);
-      });
+  return detail::read_csv_table<TruthAgentSample>(in, name, kTruthAgentColumns, detail::BadRow::kSkip, skipped,
+                                                  truth_agent_row);
+}
+
+Result<std::vector<TruthAgentSample>> read_truth_agents_strict(std::istream& in, std::string_view name) {
+  std::size_t skipped = 0;
+  return detail::read_csv_table<TruthAgentSample>(in, name, kTruthAgentColumns, detail::BadRow::kFail, skipped,
+                                                  truth_agent_row);
 }
 
 Result<std::vector<ClutterSample>> read_clutter(std::istream& in, std::string_view name, std::size_t& skipped) {
-  return read_csv<ClutterSample>(in, name, {"id", "kind", "x_m", "y_m"}, skipped,
-                                 [](const std::vector<std::string_view>& c, ClutterSample& s) {
-                                   s.kind = std::string(c[1]);
-                                   return integer(c[0], s.id) && number(c[2], s.x_m) && number(c[3], s.y_m);
-                                 });
+  return detail::read_csv_table<ClutterSample>(
+      in, name, clutter_columns(false), detail::BadRow::kSkip, skipped,
+      [](const std::vector<std::string_view>& c, ClutterSample& s) { return clutter_row(c, s, false); });
+}
+
+Result<std::vector<ClutterSample>> read_clutter_strict(std::istream& in, std::string_view name) {
+  std::size_t skipped = 0;
+  return detail::read_csv_table<ClutterSample>(
+      in, name, clutter_columns(true), detail::BadRow::kFail, skipped,
+      [](const std::vector<std::string_view>& c, ClutterSample& s) { return clutter_row(c, s, true); });
 }
 
 Result<std::vector<DetectionSample>> read_detections(std::istream& in, std::string_view name, std::size_t& skipped) {
-  return read_csv<DetectionSample>(
-      in, name, {"frame", "time", "x", "y", "z", "length", "width", "height", "yaw", "score", "label", "points"}, skipped,
-      [](const std::vector<std::string_view>& c, DetectionSample& d) {
+  return detail::read_csv_table<DetectionSample>(
+      in, name,
+      {{"frame"}, {"time"}, {"x"}, {"y"}, {"z"}, {"length"}, {"width"}, {"height"}, {"yaw"}, {"score"}, {"label"},
+       {"points"}},
+      detail::BadRow::kSkip, skipped, [](const std::vector<std::string_view>& c, DetectionSample& d) -> std::string {
         d.label = std::string(c[10]);
-        return integer(c[0], d.frame) && parse_csv_time(c[1], d.time_ns) && number(c[2], d.x_m) &&
-               number(c[3], d.y_m) && number(c[4], d.z_m) && number(c[5], d.length_m) && number(c[6], d.width_m) &&
-               number(c[7], d.height_m) && number(c[8], d.yaw_rad) && number(c[9], d.score) && integer(c[11], d.points);
+        const bool ok = integer(c[0], d.frame) && parse_csv_time(c[1], d.time_ns) && number(c[2], d.x_m) &&
+                        number(c[3], d.y_m) && number(c[4], d.z_m) && number(c[5], d.length_m) &&
+                        number(c[6], d.width_m) && number(c[7], d.height_m) && number(c[8], d.yaw_rad) &&
+                        number(c[9], d.score) && integer(c[11], d.points);
+        return ok ? std::string{} : std::string("bad number");
       });
 }
 

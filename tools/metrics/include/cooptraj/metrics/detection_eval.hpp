@@ -54,11 +54,14 @@ struct TruthAgentSample {
   double clock_offset_s = 0;
 };
 
-/// A static clutter box (clutter.csv).
+/// A static clutter box (clutter.csv), map frame.
 struct ClutterSample {
   std::uint64_t id = 0;
   std::string kind;
-  double x_m = 0, y_m = 0;
+  double x_m = 0, y_m = 0;    ///< box centre [m]
+  double z_m = 0;             ///< box centre height (the simulator: ground + height / 2) [m]
+  double heading_deg = 0;     ///< yaw of the length axis, ENU [deg]
+  double length_m = 0, width_m = 0, height_m = 0;  ///< [m]; 0 when the lenient reader found no box columns
 };
 
 /// One detected box of a frame (the `edge_agent detect` CSV, LiDAR frame).
@@ -79,6 +82,12 @@ struct DetectionSample {
                                                                       std::size_t& skipped);
 [[nodiscard]] Result<std::vector<ClutterSample>> read_clutter(std::istream& in, std::string_view name,
                                                               std::size_t& skipped);
+/// As read_truth_agents and read_clutter, but a malformed row is an error
+/// (kInvalidArgument "name:line: reason"), and clutter needs its box columns
+/// (z_m, heading_deg, length, width, height): for evaluations that must not
+/// silently drop truth (map eval).
+[[nodiscard]] Result<std::vector<TruthAgentSample>> read_truth_agents_strict(std::istream& in, std::string_view name);
+[[nodiscard]] Result<std::vector<ClutterSample>> read_clutter_strict(std::istream& in, std::string_view name);
 [[nodiscard]] Result<std::vector<DetectionSample>> read_detections(std::istream& in, std::string_view name,
                                                                    std::size_t& skipped);
 
