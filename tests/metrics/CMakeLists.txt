@@ -7,3 +7,11 @@ cooptraj_add_unit_test(test_metrics
 cooptraj_add_unit_test(test_map_eval
   SOURCES test_map_eval.cpp
   LIBS cooptraj::metrics nlohmann_json::nlohmann_json)
+
+# `cooptraj-tools map eval` on a tiny map folder and simulator folder written by the test.
+cooptraj_add_test(test_map_eval_cli LABEL integration
+  SOURCES test_map_eval_cli.cpp
+  LIBS cooptraj::hdmap nlohmann_json::nlohmann_json
+  TIMEOUT 60)
+target_include_directories(test_map_eval_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+add_dependencies(test_map_eval_cli cooptraj-tools)

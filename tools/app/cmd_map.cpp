@@ -9,6 +9,7 @@
 #include <string>
 
 #include "atomic_file.hpp"
+#include "cmd_map_eval.hpp"
 #include "cooptraj/app/app.hpp"
 #include "cooptraj/app/enum_option.hpp"
 #include "cooptraj/app/number_check.hpp"
@@ -67,7 +68,8 @@ int run_convert(const ConvertOptions& o) {
 }  // namespace
 
 app::SubcommandAction add_map_command(CLI::App& parent) {
-  CLI::App* map = parent.add_subcommand("map", "map tools: convert OpenDRIVE to Lanelet2 OSM");
+  CLI::App* map =
+      parent.add_subcommand("map", "map tools: convert OpenDRIVE to Lanelet2 OSM, evaluate a point-cloud map build");
   map->require_subcommand(1);
   CLI::App* cmd = map->add_subcommand("convert", "write a map (OpenDRIVE .xodr or Lanelet2 .osm) as Lanelet2 OSM");
   auto o = std::make_shared<ConvertOptions>();
@@ -86,7 +88,8 @@ app::SubcommandAction add_map_command(CLI::App& parent) {
                   "linked lane ends further apart stay unconnected [m] (default 0.1)")
       ->check(app::finite_above(0.0, 100.0));
   cmd->add_flag("--local-xy", o->local_xy, "also write local_x/local_y tags (the map coordinates)");
-  return [o]() { return run_convert(*o); };
+  const app::SubcommandAction eval = add_map_eval_command(*map);
+  return [o, cmd, eval]() { return cmd->parsed() ? run_convert(*o) : eval(); };
 }
 
 }  // namespace cooptraj::fusion

@@ -13,5 +13,7 @@ namespace cooptraj::fusion {
 /// output is written to a temporary file and renamed, so a failed run leaves
 /// no half map. One summary line goes to stderr, with the lanelets, links
 /// joined and what was skipped.
+///   fusion_server map eval --map MAPDIR --sim SIMDIR [--agent ID] [--json OUT]
+/// scores a point-cloud map build against its simulated drive (cmd_map_eval.hpp).
 app::SubcommandAction add_map_command(CLI::App& parent);
 }  // namespace cooptraj::fusion

@@ -8,6 +8,7 @@
 //   track-kitti        the tracker on KITTI tracking detections
 //   frenet             lanelet, lane and Frenet coordinates of points on a Lanelet2 or OpenDRIVE map
 //   map convert        OpenDRIVE (.xodr) -> Lanelet2 OSM
+//   map eval           a point-cloud map build against its cooptraj-sim drive's truth
 //   export             the output table as NGSIM or highD files with car-following pairs
 //   detect-eval        `edge_agent detect` output against a cooptraj-sim drive's truth
 //   report-data        what the demo's HTML report shows, computed, as JSON
