@@ -131,13 +131,13 @@ StaticWorld::StaticWorld(std::vector<GroundStation> ground, std::vector<Oriented
     for (long ix = 0; ix < grid_.nx; ++ix) {
       const double cx = grid_.x0 + (static_cast<double>(ix) + 0.5) * grid_.cell_m;
       const double cy = grid_.y0 + (static_cast<double>(iy) + 0.5) * grid_.cell_m;
-      double d0 = std::numeric_limits<double>::infinity();
-      for (const GroundStation& s : ground_) d0 = std::min(d0, std::hypot(s.x_m - cx, s.y_m - cy));
+      const auto d2 = [&](const GroundStation& s) { return (s.x_m - cx) * (s.x_m - cx) + (s.y_m - cy) * (s.y_m - cy); };
+      double d0_2 = std::numeric_limits<double>::infinity();
+      for (const GroundStation& s : ground_) d0_2 = std::min(d0_2, d2(s));
+      const double reach = std::sqrt(d0_2) + diagonal, reach_2 = reach * reach;
       auto& list = station_candidates_[static_cast<std::size_t>(iy * grid_.nx + ix)];
       for (std::size_t i = 0; i < ground_.size(); ++i) {
-        if (std::hypot(ground_[i].x_m - cx, ground_[i].y_m - cy) <= d0 + diagonal) {
-          list.push_back(static_cast<std::uint32_t>(i));
-        }
+        if (d2(ground_[i]) <= reach_2) list.push_back(static_cast<std::uint32_t>(i));
       }
     }
   }
