@@ -141,4 +141,18 @@ TEST_F(MapEvalCli, AnUnknownAgentAndABadNumberAreConfigurationErrors) {
   EXPECT_NE(run({"map", "eval", "--map", map_.string(), "--sim", sim_.string(), "--tolerance", "nan"}, log), 0);
 }
 
+TEST_F(MapEvalCli, WithoutAnAgentInReportJsonAskForOneAndAJsonPathIsHonoured) {
+  write(map_ / "report.json", R"({"points": 4})");
+  std::string log;
+  EXPECT_NE(run({"map", "eval", "--map", map_.string(), "--sim", sim_.string()}, log), 0);
+  EXPECT_NE(log.find((map_ / "report.json").string() + ": agent: missing"), std::string::npos) << log;
+  const fs::path out = root_ / "elsewhere.json";
+  ASSERT_EQ(run({"map", "eval", "--map", map_.string(), "--sim", sim_.string(), "--agent", "cav1", "--json", out.string()},
+                log),
+            0)
+      << log;
+  EXPECT_TRUE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(map_ / "eval.json"));
+}
+
 }  // namespace

@@ -253,11 +253,11 @@ Result<TrajectoryErrors> evaluate_trajectory(std::span<const hdmap::TrajectoryRo
       if (est) ++e.outside_truth;
       continue;
     }
-    Sample s{true_ns, *T_true, est ? std::optional<Pose>(make_pose(*est)) : std::nullopt, 0.0};
-    if (!samples.empty()) {
-      s.path_m = samples.back().path_m + (s.truth.translation() - samples.back().truth.translation()).norm();
-    }
-    samples.push_back(std::move(s));
+    samples.push_back({true_ns, *T_true, est ? std::optional<Pose>(make_pose(*est)) : std::nullopt, 0.0});
+  }
+  std::stable_sort(samples.begin(), samples.end(), [](const Sample& a, const Sample& b) { return a.true_ns < b.true_ns; });
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    samples[i].path_m = samples[i - 1].path_m + (samples[i].truth.translation() - samples[i - 1].truth.translation()).norm();
   }
 
   double sum_h = 0, sum_3d = 0, sum_yaw = 0, sum_out_h = 0, sum_out_3d = 0, sum_clear_h = 0, sum_clear_3d = 0;
