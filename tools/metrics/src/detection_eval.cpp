@@ -10,6 +10,7 @@
 #include "cooptraj/common/geometry.hpp"
 #include "cooptraj/metrics/ground_truth.hpp"
 #include "csv_table.hpp"
+#include "sample_stats.hpp"
 
 namespace cooptraj::metrics {
 
@@ -25,14 +26,7 @@ bool integer(std::string_view text, T& out) {
   return !text.empty() && ec == std::errc() && ptr == text.data() + text.size();
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  if (v.size() % 2 == 1) return *mid;
-  const double upper = *mid;
-  return 0.5 * (upper + *std::max_element(v.begin(), mid));
-}
+using detail::median;
 
 /// Linear interpolation between two samples of a time series sorted by time.
 template <typename T>

@@ -8,6 +8,7 @@
 
 #include "cooptraj/common/angles.hpp"
 #include "cooptraj/common/oriented_box.hpp"
+#include "sample_stats.hpp"
 
 namespace cooptraj::metrics {
 namespace {
@@ -19,13 +20,7 @@ bool contains(const std::vector<std::string>& names, std::string_view name) {
   return std::find(names.begin(), names.end(), name) != names.end();
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  if (v.size() % 2 == 1) return *mid;
-  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
-}
+using detail::median;
 
 /// A box in the Velodyne frame: footprint and vertical extent.
 struct VeloBox {

@@ -11,6 +11,7 @@
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/common/geometry.hpp"
 #include "csv_table.hpp"
+#include "sample_stats.hpp"
 
 namespace cooptraj::metrics {
 
@@ -26,25 +27,6 @@ double yaw_of(const Pose& T) { return std::atan2(T.linear()(1, 0), T.linear()(0,
 
 /// Square root of the mean of `sum_sq` over `n` (NaN for none).
 double rms(double sum_sq, std::uint64_t n) { return n == 0 ? kNaN : std::sqrt(sum_sq / static_cast<double>(n)); }
-
-/// The q-quantile of `v` by nearest rank (reorders `v`; NaN when empty).
-double quantile(std::vector<double>& v, double q) {
-  if (v.empty()) return kNaN;
-  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-  const auto k = std::min(v.size() - 1, rank == 0 ? 0 : rank - 1);
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
-
-/// The median of `v` (reorders `v`; the mean of the middle two for an even count; NaN when empty).
-double median(std::vector<double>& v) {
-  if (v.empty()) return kNaN;
-  const std::size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  const double upper = v[mid];
-  if (v.size() % 2 == 1) return upper;
-  return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
-}
 
 std::optional<Pose3D> estimate_of(const hdmap::TrajectoryRow& row, TrajectoryEstimate e) {
   switch (e) {
@@ -326,8 +308,8 @@ MapAccuracy evaluate_map_accuracy(std::span<const hdmap::MapPoint> points, const
   }
   m.within_tolerance_share = static_cast<double>(m.within_tolerance) / static_cast<double>(m.points);
   m.mean_m = sum / static_cast<double>(m.points);
-  m.p95_m = quantile(d, 0.95);
-  m.median_m = median(d);
+  m.p95_m = detail::quantile_nearest_rank(d, 0.95);
+  m.median_m = detail::median(std::move(d));
   return m;
 }
 

@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "cooptraj/common/assignment.hpp"
+#include "sample_stats.hpp"
 
 namespace cooptraj::metrics {
 namespace {
@@ -24,12 +25,9 @@ Instants by_instant(const std::vector<output::OutputRow>& rows, DurationNs resol
   return out;
 }
 
+/// Nearest-rank quantile; 0 for no values (the comparison reports no difference).
 double quantile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(values.size()))) ;
-  const std::size_t index = std::min(values.size() - 1, k == 0 ? 0 : k - 1);
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(index), values.end());
-  return values[index];
+  return values.empty() ? 0.0 : detail::quantile_nearest_rank(std::move(values), q);
 }
 
 std::uint64_t distinct_ids(const std::vector<output::OutputRow>& rows) {
