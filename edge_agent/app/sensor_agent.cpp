@@ -252,6 +252,7 @@ int SensorAgent::run(AgentOutput& output) {
   std::thread gnss_thread;
   if (gnss_source_) gnss_thread = std::thread([this] { gnss_loop(); });
   if (!gnss_source_ && tap_) tap_->gnss_done();
+  if (!can_bus_ && tap_) tap_->can_done();
   std::thread can_thread;
   if (can_bus_) can_thread = std::thread([this] { can_loop(); });
   std::thread detection_thread([this] { detection_loop(); });
@@ -486,6 +487,7 @@ void SensorAgent::can_loop() {
     VehicleState state = mapper_->state();
     state.header.agent_id = config_.agent.id;
     state.header.sequence_number = sequence++;
+    if (tap_) tap_->vehicle_state(state);
     if (const Status s = output_->vehicle_state(state, state.header.sensor_stamp_ns); s) {
       counters_.vehicle_published.fetch_add(1);
       last_published_ns = *stamp;
@@ -495,6 +497,7 @@ void SensorAgent::can_loop() {
     }
   });
   counters_.can_rejected.store(can_bus_->counters().rejected);
+  if (tap_) tap_->can_done();
   can_done_ = true;
 }
 

@@ -52,8 +52,9 @@ struct AgentRecording {
 
 /// What an offline run sees, before anything is published: the map builder's
 /// view of a drive (`cooptraj-tools map build`). Called from the agent's
-/// threads: fix() and gnss_done() from the GNSS thread, rotation() from the
-/// detection thread, each in its stream's order.
+/// threads: fix() and gnss_done() from the GNSS thread, vehicle_state() and
+/// can_done() from the CAN thread, rotation() from the detection thread, each
+/// in its stream's order.
 class AgentTap {
  public:
   virtual ~AgentTap() = default;
@@ -66,6 +67,10 @@ class AgentTap {
   /// `gnss_ns` is its stamp on the GNSS clock (stamp - clock_offset). Rotations
   /// without a pose come too.
   virtual void rotation(const lidar::PointCloud& cloud, std::span<const DetectedBox> boxes, TimestampNs gnss_ns) = 0;
+  /// A vehicle state decoded from CAN, as published (CAN thread), in stamp order (agent clock).
+  virtual void vehicle_state(const VehicleState& state) = 0;
+  /// The CAN stream ended (or the agent has none): no vehicle_state() follows.
+  virtual void can_done() = 0;
 };
 
 /// Runs the sensor agent until the replay ends (and linger passed) or a stop

@@ -61,3 +61,11 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_live_demo.py ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(system_live_demo PROPERTIES LABELS system TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+
+# fusion_server map build + map eval: cooptraj-sim drive with a GNSS outage -> point-cloud map -> scored.
+cooptraj_add_test(test_map_build LABEL system
+  SOURCES test_map_build.cpp
+  LIBS cooptraj::hdmap nlohmann_json::nlohmann_json
+  TIMEOUT 240)
+target_include_directories(test_map_build PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+add_dependencies(test_map_build cooptraj-tools cooptraj-sim)

@@ -231,6 +231,18 @@ class MapBuildTap final : public edge::AgentTap {
     cv_.notify_all();
   }
 
+  void vehicle_state(const VehicleState& state) override {
+    std::lock_guard lock(mutex_);
+    pending_can_.push_back({state.header.sensor_stamp_ns, state.speed_mps, state.yaw_rate});
+    cv_.notify_all();
+  }
+
+  void can_done() override {
+    std::lock_guard lock(mutex_);
+    can_done_ = true;
+    cv_.notify_all();
+  }
+
   void rotation(const lidar::PointCloud& cloud, std::span<const DetectedBox> boxes, TimestampNs gnss_ns) override {
     if (error_) return;
     try {
@@ -253,6 +265,8 @@ class MapBuildTap final : public edge::AgentTap {
         }
       }
       hd::ScanInput scan;
+      scan.wheel = wheel_odometry(cloud.stamp_ns);
+      if (scan.wheel) ++wheel_scans_;
       if (previous_gnss_ns_ && fix) {
         if (Result<Pose3D> before = buffer_.at(*previous_gnss_ns_); before) {
           scan.motion_hint = make_pose(*before).inverse() * make_pose(fix->T_map_body);
@@ -292,13 +306,37 @@ class MapBuildTap final : public edge::AgentTap {
   [[nodiscard]] std::uint64_t deskewed_odometry() const noexcept { return deskewed_odometry_; }
   [[nodiscard]] std::size_t max_voxels() const noexcept { return max_voxels_; }
   [[nodiscard]] std::uint64_t fixes() const noexcept { return fixes_; }
+  [[nodiscard]] std::uint64_t wheel_scans() const noexcept { return wheel_scans_; }
 
  private:
+  struct CanSample {
+    TimestampNs stamp_ns = 0;
+    double speed_mps = 0, yaw_rate_radps = 0;
+  };
   struct Fix {
     TimestampNs stamp_ns = 0;
     Pose3D T_map_body;
     Covariance3 position_covariance{};
   };
+
+  /// The CAN speed and yaw rate between the previous rotation and `stamp_ns` (agent clock), once CAN passed it:
+  /// the mean of the states in the interval times its length. None without a state in it.
+  std::optional<hd::WheelOdometry> wheel_odometry(TimestampNs stamp_ns) {
+    std::unique_lock lock(mutex_);
+    cv_.wait(lock, [&] { return can_done_ || (!pending_can_.empty() && pending_can_.back().stamp_ns >= stamp_ns); });
+    const std::optional<TimestampNs> from = previous_stamp_ns_;
+    previous_stamp_ns_ = stamp_ns;
+    double speed = 0, yaw_rate = 0;
+    int n = 0;
+    while (!pending_can_.empty() && pending_can_.front().stamp_ns <= stamp_ns) {
+      const CanSample c = pending_can_.front();
+      pending_can_.pop_front();
+      if (from && c.stamp_ns > *from) speed += c.speed_mps, yaw_rate += c.yaw_rate_radps, ++n;
+    }
+    if (!from || n == 0) return std::nullopt;
+    const double dt_s = to_seconds(stamp_ns - *from);
+    return hd::WheelOdometry{speed / n * dt_s, yaw_rate / n * dt_s};
+  }
 
   void take_fixes_until(TimestampNs until_ns) {
     std::unique_lock lock(mutex_);
@@ -330,11 +368,14 @@ class MapBuildTap final : public edge::AgentTap {
   std::condition_variable cv_;
   std::deque<Fix> pending_;  ///< from the GNSS thread, not yet taken
   bool gnss_done_ = false;
+  std::deque<CanSample> pending_can_;  ///< from the CAN thread, not yet taken
+  bool can_done_ = false;
+  std::optional<TimestampNs> previous_stamp_ns_;  ///< the previous rotation's stamp (agent clock)
   edge::PoseBuffer buffer_;  ///< the fixes taken (detection thread only from here on)
   std::deque<Fix> recent_;   ///< their covariances
   std::exception_ptr error_;
   std::optional<TimestampNs> previous_gnss_ns_;  ///< the previous rotation's stamp on the GNSS clock
-  std::uint64_t rotations_ = 0, deskewed_gnss_ = 0, deskewed_odometry_ = 0, fixes_ = 0;
+  std::uint64_t rotations_ = 0, deskewed_gnss_ = 0, deskewed_odometry_ = 0, fixes_ = 0, wheel_scans_ = 0;
   std::size_t max_voxels_ = 0;
 };
 
@@ -451,6 +492,7 @@ int run_build(const BuildOptions& o) {
   report["keyframe_distance_m"] = map_config.keyframe_distance_m;
   report["travelled_m"] = c.travelled_m;
   report["scan_matching"] = {{"matched", c.matched}, {"failed", c.match_failed}};
+  report["wheel_odometry_scans"] = c.with_wheel_odometry;  // CAN speed and yaw rate fused into the odometry
   report["gnss"] = {{"available", has_gnss}, {"fixes", tap.fixes()}, {"accepted", c.gnss_accepted},
                     {"rejected", c.gnss_rejected}, {"resets", c.gnss_resets}, {"scans_without_fix", c.without_gnss}};
   nlohmann::json sources = nlohmann::json::object();

@@ -1,5 +1,6 @@
 #include "cooptraj/hdmap/map_builder.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -24,6 +25,11 @@ Matrix6d diagonal(double sigma_m, double sigma_rad) {
   d << sigma_m * sigma_m, sigma_m * sigma_m, sigma_m * sigma_m, sigma_rad * sigma_rad, sigma_rad * sigma_rad,
       sigma_rad * sigma_rad;
   return d.asDiagonal();
+}
+
+/// The planar arc of a wheel odometry interval, in the body frame at its start.
+Pose arc_of(const WheelOdometry& w) {
+  return make_pose(w.distance_m * std::cos(0.5 * w.yaw_rad), w.distance_m * std::sin(0.5 * w.yaw_rad), 0, 0, 0, w.yaw_rad);
 }
 
 /// The rotation angle of a pose [rad].
@@ -55,6 +61,10 @@ config::Problems problems(const MapBuildConfig& c) {
   positive(c.gnss_roll_pitch_sigma_deg, "gnss_roll_pitch_sigma_deg");
   positive(c.gnss_yaw_sigma_deg, "gnss_yaw_sigma_deg");
   positive(c.min_position_sigma_m, "min_position_sigma_m");
+  non_negative(c.gnss_correlation_time_s, "gnss_correlation_time_s");
+  non_negative(c.wheel_distance_sigma_fraction, "wheel_distance_sigma_fraction");
+  positive(c.wheel_lateral_sigma_m, "wheel_lateral_sigma_m");
+  positive(c.wheel_yaw_rate_sigma_deg_s, "wheel_yaw_rate_sigma_deg_s");
   const ScanMatcherConfig& m = c.matcher;
   positive(m.resolution_m, "matcher.resolution_m");
   positive(m.step_size_m, "matcher.step_size_m");
@@ -120,6 +130,10 @@ void bind(config::Node& n, MapBuildConfig& c) {
   n.optional("gnss_roll_pitch_sigma_deg", c.gnss_roll_pitch_sigma_deg);
   n.optional("gnss_yaw_sigma_deg", c.gnss_yaw_sigma_deg);
   n.optional("min_position_sigma_m", c.min_position_sigma_m);
+  n.optional("gnss_correlation_time_s", c.gnss_correlation_time_s);
+  n.optional("wheel_distance_sigma_fraction", c.wheel_distance_sigma_fraction);
+  n.optional("wheel_lateral_sigma_m", c.wheel_lateral_sigma_m);
+  n.optional("wheel_yaw_rate_sigma_deg_s", c.wheel_yaw_rate_sigma_deg_s);
   n.optional("matcher", c.matcher);
   n.optional("filter", c.filter);
   n.optional("tiles", c.tiles);
@@ -183,12 +197,15 @@ std::optional<ScanOutput> MapBuilder::add_scan(ScanInput scan) {
     }
     out.row.source = scan.gnss ? PoseSource::kFused : PoseSource::kOdometryOnly;
   } else {
-    // 2. NDT against the local map from the constant-velocity guess.
+    // 2. NDT against the local map from the measured motion (GNSS/INS, else CAN), else constant velocity.
     const double dt_s = to_seconds(scan.stamp_ns - *previous_stamp_ns_);
     const Pose constant_velocity = increment_dt_s_ > 0 ? scaled(increment_, dt_s / increment_dt_s_) : Pose::Identity();
-    const Pose motion = scan.motion_hint ? *scan.motion_hint : constant_velocity;
+    const std::optional<Pose> wheel = scan.wheel ? std::optional(arc_of(*scan.wheel)) : std::nullopt;
+    if (wheel) ++counts_.with_wheel_odometry;
+    const Pose motion = scan.motion_hint ? *scan.motion_hint : wheel ? *wheel : constant_velocity;
     const Pose guess_body = *previous_T_map_body_ * motion;
-    out.match = matcher_.align(scan.points, guess_body * T_base_sensor_, /*coarse_first=*/!scan.motion_hint);
+    out.match = matcher_.align(scan.points, guess_body * T_base_sensor_,
+                               /*coarse_first=*/!scan.motion_hint && !wheel);
     const Pose T_map_body_ndt = out.match.T_map_sensor * T_sensor_base;
     const Pose correction = guess_body.inverse() * T_map_body_ndt;
     out.matched = out.match.converged && correction.translation().norm() <= config_.max_match_correction_m &&
@@ -206,13 +223,29 @@ std::optional<ScanOutput> MapBuilder::add_scan(ScanInput scan) {
       increment = motion;
       q = diagonal(config_.matchless_sigma_m, config_.matchless_sigma_deg * kRadPerDeg);
     }
+    if (wheel) {  // x, y, yaw: the variance-weighted mean of the two measurements of one increment
+      const double yaw_sigma = config_.wheel_yaw_rate_sigma_deg_s * kRadPerDeg * dt_s;
+      const std::array<std::pair<int, double>, 3> axes{
+          {{0, std::max(config_.wheel_distance_sigma_fraction * std::abs(scan.wheel->distance_m), 1e-3)},
+           {1, config_.wheel_lateral_sigma_m},
+           {5, std::max(yaw_sigma, 1e-6)}}};
+      Vector6d a = state_of(increment);
+      const Vector6d b = state_of(*wheel);
+      for (const auto& [i, sigma] : axes) {
+        const double wa = 1.0 / q(i, i), wb = 1.0 / (sigma * sigma);
+        a[i] = (wa * a[i] + wb * b[i]) / (wa + wb);
+        q(i, i) = 1.0 / (wa + wb);
+      }
+      increment = pose_of(a);
+    }
     filter_.predict(increment, q);
     increment_ = increment;  // the motion model follows the odometry, never a GNSS correction or reset
     increment_dt_s_ = dt_s;
     odometry_T_map_body_ = odometry_T_map_body_ * increment;
     if (scan.gnss) {
       const std::uint64_t resets = filter_.resets();
-      out.gnss = filter_.update(make_pose(scan.gnss->T_map_body), scan.gnss->covariance, scan.stamp_ns);
+      const double inflation = std::max(1.0, config_.gnss_correlation_time_s / std::max(dt_s, 1e-3));
+      out.gnss = filter_.update(make_pose(scan.gnss->T_map_body), scan.gnss->covariance * inflation, scan.stamp_ns);
       counts_.gnss_resets += filter_.resets() - resets;
       ++(out.gnss.accepted ? counts_.gnss_accepted : counts_.gnss_rejected);
       out.row.source = !out.gnss.accepted ? PoseSource::kGnssRejected

@@ -6,12 +6,13 @@
 ///     max_range_m, then the points in the detector's boxes (dynamic_filter.hpp);
 ///  2. NDT aligns it to the local map (the last local_map_keyframes
 ///     keyframes), starting from the previous fused pose moved by the GNSS/INS
-///     motion since the previous scan (without fixes: the previous odometry
-///     motion, constant velocity); a match that fails to converge or moves the
+///     motion since the previous scan (without fixes: the wheel odometry, else
+///     the previous odometry motion, constant velocity); a match that fails to converge or moves the
 ///     guess by more than max_match_correction_m / _deg is a failure, and the
 ///     motion model alone predicts (with matchless_* noise);
 ///  3. the pose filter (pose_filter.hpp) predicts with the odometry increment
-///     T_prev_curr = T_map_prev^-1 T_map_ndt and updates with the GNSS/INS fix
+///     T_prev_curr = T_map_prev^-1 T_map_ndt (x, y and yaw averaged with the
+///     wheel odometry's, weighted by their variances) and updates with the GNSS/INS fix
 ///     at the stamp, when there is one (chi-square gated);
 ///  4. every keyframe_distance_m of fused travel the scan becomes a keyframe:
 ///     its points, in the map frame at the fused pose, enter the voxel tiles
@@ -64,6 +65,17 @@ struct MapBuildConfig {
   double gnss_roll_pitch_sigma_deg = 0.05;  ///< [deg]
   double gnss_yaw_sigma_deg = 0.1;          ///< [deg]
   double min_position_sigma_m = 0.01;       ///< floor under a fix's reported position sigma [m]
+  /// GNSS errors are correlated in time (multipath, atmosphere, the ambiguity search of RTK float; first-order
+  /// Gauss-Markov models of them use correlation times of tens of seconds to minutes): fixes closer than this hold
+  /// about one fix's information, so each update's covariance is scaled by correlation / interval (0 = white noise).
+  /// 10 s is the short end of that range (the simulator's own noise uses 10 s, so it does not validate this value).
+  double gnss_correlation_time_s = 10.0;    ///< [s]
+  /// Wheel odometry (CAN speed and yaw rate): its noise per scan interval. Speed from wheel rotation is off by
+  /// the tyre's effective radius (0.2-1 % with wear and pressure); a car does not slide sideways; a CAN yaw-rate
+  /// sensor drifts by about 0.1 deg/s.
+  double wheel_distance_sigma_fraction = 0.005;  ///< of the distance driven
+  double wheel_lateral_sigma_m = 0.02;           ///< [m]
+  double wheel_yaw_rate_sigma_deg_s = 0.1;       ///< [deg/s]
   ScanMatcherConfig matcher;
   PoseFilterConfig filter;
   TileMapConfig tiles;
@@ -84,6 +96,12 @@ struct GnssFix {
 /// The covariance of a fix: its reported ENU position covariance (floored), the configured attitude noise.
 [[nodiscard]] Matrix6d fix_covariance(const Covariance3& position_covariance, const MapBuildConfig& config);
 
+/// The wheel odometry (CAN) over the interval since the previous scan.
+struct WheelOdometry {
+  double distance_m = 0;  ///< driven, signed (reverse < 0) [m]
+  double yaw_rad = 0;     ///< turned, counter-clockwise positive [rad]
+};
+
 /// One scan for the builder.
 struct ScanInput {
   TimestampNs stamp_ns = 0;           ///< the rotation's stamp (agent clock)
@@ -93,6 +111,9 @@ struct ScanInput {
   /// The body's motion since the previous scan from GNSS/INS (T_prev_curr), when fixes cover both stamps:
   /// the matching's starting guess (otherwise the odometry's previous motion, constant velocity).
   std::optional<Pose> motion_hint;
+  /// CAN speed and yaw rate since the previous scan: fused with the scan match along the road, across it and in
+  /// yaw, where a freeway's flat ground and sparse roadside leave NDT weak; the guess when there is no motion_hint.
+  std::optional<WheelOdometry> wheel;
 };
 
 /// What one scan gave.
@@ -116,6 +137,7 @@ struct MapBuildCounts {
   std::uint64_t gnss_rejected = 0;
   std::uint64_t gnss_resets = 0;
   std::uint64_t without_gnss = 0;              ///< scans no fix covered
+  std::uint64_t with_wheel_odometry = 0;       ///< scans with CAN speed and yaw rate
   std::uint64_t points_in = 0;                 ///< returns offered
   std::uint64_t out_of_range = 0;              ///< nearer than min_range_m or beyond max_range_m
   DynamicFilterCounts dynamic;                 ///< the detector-box rule, over every scan
