@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "atomic_file.hpp"
 #include "cooptraj/app/app.hpp"
@@ -155,6 +156,8 @@ class MapWriter {
   [[nodiscard]] const std::vector<std::pair<TimestampNs, TimestampNs>>& outages() const noexcept { return outages_; }
   /// The bird's-eye image's extent: x_min, y_max [m] of its top-left corner.
   [[nodiscard]] std::pair<double, double> bev_origin() const noexcept { return bev_origin_; }
+  /// Its size in pixels (0 x 0 when none was written).
+  [[nodiscard]] std::pair<int, int> bev_size() const noexcept { return bev_size_; }
 
  private:
   static std::ofstream open(const fs::path& path) {
@@ -172,8 +175,8 @@ class MapWriter {
     for (const hd::MapPoint& p : t.points) {
       const int c = std::clamp(static_cast<int>((p.x - t.x_min_m) / kBevPixelM), 0, w - 1);
       const int r = std::clamp(h - 1 - static_cast<int>((p.y - t.y_min_m) / kBevPixelM), 0, h - 1);
-      // Intensity 1..255 (0 is "empty"), brightened: road returns are dark.
-      const auto v = static_cast<std::uint8_t>(std::clamp(40.0 + 3.0 * p.intensity, 1.0, 255.0));
+      // Intensity 1..255 (0 is "empty"); stretched when the image is written.
+      const auto v = static_cast<std::uint8_t>(std::clamp(1.0 + p.intensity, 1.0, 255.0));
       m.at<std::uint8_t>(r, c) = std::max(m.at<std::uint8_t>(r, c), v);
     }
   }
@@ -192,6 +195,25 @@ class MapWriter {
     for (const auto& [i, m] : rasters_) {
       m.copyTo(image(cv::Rect(static_cast<int>(i.ix - ix0) * w, static_cast<int>(iy1 - i.iy) * h, w, h)));
     }
+    // Contrast: the 99th percentile of the occupied pixels becomes white, every occupied pixel at least dark grey;
+    // a 3x3 maximum closes the gaps between the rings of a rotating LiDAR.
+    std::array<std::uint64_t, 256> histogram{};
+    std::uint64_t occupied = 0;
+    for (int r = 0; r < image.rows; ++r) {
+      for (int c = 0; c < image.cols; ++c) {
+        const std::uint8_t v = image.at<std::uint8_t>(r, c);
+        if (v > 0) ++histogram[v], ++occupied;
+      }
+    }
+    int p99 = 1;
+    for (std::uint64_t below = 0; p99 < 255 && below + histogram[static_cast<std::size_t>(p99)] < occupied * 99 / 100; ++p99) {
+      below += histogram[static_cast<std::size_t>(p99)];
+    }
+    cv::Mat lut(1, 256, CV_8U);
+    for (int v = 0; v < 256; ++v) lut.at<std::uint8_t>(v) = v == 0 ? 0 : static_cast<std::uint8_t>(std::min(255, 60 + 195 * v / p99));
+    cv::LUT(image, lut, image);
+    cv::dilate(image, image, cv::Mat::ones(3, 3, CV_8U));
+    bev_size_ = {image.cols, image.rows};
     bev_origin_ = {static_cast<double>(ix0) * tile_config_.tile_size_x_m,
                    static_cast<double>(iy1 + 1) * tile_config_.tile_size_y_m};
     const fs::path path = dir_ / "map_bev.png";
@@ -209,6 +231,7 @@ class MapWriter {
   std::vector<std::pair<TimestampNs, TimestampNs>> outages_;  ///< runs of rows without a fix (agent clock)
   std::map<hd::TileIndex, cv::Mat> rasters_;
   std::pair<double, double> bev_origin_{0, 0};
+  std::pair<int, int> bev_size_{0, 0};
 };
 
 /// The agent's fixes and rotations into the builder. The agent calls fix() from its GNSS thread and
@@ -387,69 +410,73 @@ double max_rss_mb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;  // Linux: kilobytes
 }
 
-/// report.html: the bird's-eye map with the trajectory over it, coloured by source.
+/// report.html: the bird's-eye map scaled to the page with the trajectory over it (SVG in the image's pixels),
+/// coloured by source; without an image the trajectory alone.
 std::string report_html(const nlohmann::json& report, const std::vector<hd::TrajectoryRow>& rows,
-                        std::pair<double, double> bev_origin, bool has_image) {
+                        std::pair<double, double> bev_origin, std::pair<int, int> bev_size) {
   const auto colour = [](hd::PoseSource s) {
     switch (s) {
-      case hd::PoseSource::kFused: return "#2e7d32";
-      case hd::PoseSource::kOdometryOnly: return "#f57c00";
-      case hd::PoseSource::kGnssRejected: return "#c62828";
-      case hd::PoseSource::kGnssOnly: return "#1565c0";
+      case hd::PoseSource::kFused: return "#43a047";
+      case hd::PoseSource::kOdometryOnly: return "#ff9800";
+      case hd::PoseSource::kGnssRejected: return "#e53935";
+      case hd::PoseSource::kGnssOnly: return "#1e88e5";
     }
-    return "#000";
+    return "#fff";
   };
-  std::string svg_lines;
+  const bool has_image = bev_size.first > 0;
   double x_min = 1e300, x_max = -1e300, y_min = 1e300, y_max = -1e300;
   for (const auto& r : rows) {
     x_min = std::min(x_min, r.fused.x), x_max = std::max(x_max, r.fused.x);
     y_min = std::min(y_min, r.fused.y), y_max = std::max(y_max, r.fused.y);
   }
-  // Image pixels when there is an image, else the trajectory's own box.
   const double x0 = has_image ? bev_origin.first : x_min - 20, y0 = has_image ? bev_origin.second : y_max + 20;
+  const double w = has_image ? bev_size.first : (x_max - x_min + 40) / kBevPixelM;
+  const double h = has_image ? bev_size.second : (y_max - y_min + 40) / kBevPixelM;
+  const double stroke = std::max(w, h) / 300.0;  // a line a few pixels wide once scaled to the page
+  std::string lines;
   for (std::size_t i = 1; i < rows.size(); ++i) {
-    svg_lines += fmt::format("<line x1='{:.1f}' y1='{:.1f}' x2='{:.1f}' y2='{:.1f}' stroke='{}' stroke-width='6'/>",
-                             (rows[i - 1].fused.x - x0) / kBevPixelM, (y0 - rows[i - 1].fused.y) / kBevPixelM,
-                             (rows[i].fused.x - x0) / kBevPixelM, (y0 - rows[i].fused.y) / kBevPixelM,
-                             colour(rows[i].source));
+    lines += fmt::format("<line x1='{:.1f}' y1='{:.1f}' x2='{:.1f}' y2='{:.1f}' stroke='{}' stroke-width='{:.1f}'/>",
+                         (rows[i - 1].fused.x - x0) / kBevPixelM, (y0 - rows[i - 1].fused.y) / kBevPixelM,
+                         (rows[i].fused.x - x0) / kBevPixelM, (y0 - rows[i].fused.y) / kBevPixelM,
+                         colour(rows[i].source), stroke);
   }
-  const double w = has_image ? 0 : (x_max - x_min + 40) / kBevPixelM, h = has_image ? 0 : (y_max - y_min + 40) / kBevPixelM;
   std::string legend;
   for (hd::PoseSource s : {hd::PoseSource::kFused, hd::PoseSource::kOdometryOnly, hd::PoseSource::kGnssRejected,
                            hd::PoseSource::kGnssOnly}) {
     const std::string name(hd::pose_source_name(s));
-    legend += fmt::format("<span style='color:{}'>&#9632; {} ({})</span> ", colour(s), name,
+    legend += fmt::format("<span style='color:{}'>&#9632;</span> {} ({}) &nbsp; ", colour(s), name,
                           report["sources"].value(name, 0));
   }
   std::string outages;
   for (const auto& o : report["rows_without_gnss"]) {
     outages += fmt::format("<li>{:.1f} s to {:.1f} s of the drive</li>", o[0].get<double>(), o[1].get<double>());
   }
+  const auto count = [&](const nlohmann::json& j) { return j.get<std::uint64_t>(); };
   return fmt::format(
       "<!doctype html><html><head><meta charset='utf-8'><title>CoopTraj map build: {agent}</title>"
-      "<style>body{{font-family:sans-serif;margin:1em}} .map{{position:relative;overflow:auto;max-height:80vh;"
-      "border:1px solid #999}} .map img,.map svg{{position:absolute;left:0;top:0}} td{{padding:0 1em}}</style></head>"
-      "<body><h1>Point-cloud map of {agent}</h1><p>{legend}</p>"
+      "<style>body{{font-family:sans-serif;margin:1em}} .map{{position:relative;background:#000}} "
+      ".map img{{display:block;width:100%}} .map svg{{position:absolute;left:0;top:0;width:100%;height:100%}} "
+      "td{{padding:0 1em}}</style></head>"
+      "<body><h1>Point-cloud map of {agent}</h1>"
       "<table><tr><td>map points</td><td>{points}</td></tr><tr><td>tiles</td><td>{tiles}</td></tr>"
       "<tr><td>keyframes</td><td>{keyframes}</td></tr><tr><td>travelled</td><td>{travelled:.0f} m</td></tr>"
       "<tr><td>scans matched / failed</td><td>{matched} / {failed}</td></tr>"
       "<tr><td>GNSS fixes accepted / rejected / resets</td><td>{acc} / {rej} / {resets}</td></tr>"
       "<tr><td>build time</td><td>{wall:.1f} s for a {drive:.1f} s drive</td></tr></table>"
       "<p>Rows without a GNSS fix (bridged on odometry):</p><ul>{outages}</ul>"
-      "<div class='map' style='width:100%;height:{box_h:.0f}px'>{img}"
-      "<svg xmlns='http://www.w3.org/2000/svg' {size}>{lines}</svg></div></body></html>",
+      "<p>Trajectory by source: {legend}</p>"
+      "<div class='map'>{img}<svg xmlns='http://www.w3.org/2000/svg' viewBox='0 0 {w:.0f} {h:.0f}' {box}>{lines}</svg>"
+      "</div></body></html>",
       fmt::arg("agent", report["agent"].get<std::string>()), fmt::arg("legend", legend),
-      fmt::arg("points", report["points"]["map"].get<std::uint64_t>()),
-      fmt::arg("tiles", report["tiles"].get<std::uint64_t>()), fmt::arg("keyframes", report["keyframes"].get<std::uint64_t>()),
-      fmt::arg("travelled", report["travelled_m"].get<double>()), fmt::arg("matched", report["scan_matching"]["matched"].get<std::uint64_t>()),
-      fmt::arg("failed", report["scan_matching"]["failed"].get<std::uint64_t>()),
-      fmt::arg("acc", report["gnss"]["accepted"].get<std::uint64_t>()), fmt::arg("rej", report["gnss"]["rejected"].get<std::uint64_t>()),
-      fmt::arg("resets", report["gnss"]["resets"].get<std::uint64_t>()), fmt::arg("wall", report["timing"]["wall_s"].get<double>()),
-      fmt::arg("drive", report["timing"]["drive_s"].get<double>()), fmt::arg("outages", outages.empty() ? "<li>none</li>" : outages),
-      fmt::arg("box_h", 600.0), fmt::arg("img", has_image ? "<img src='map_bev.png'>" : ""),
-      fmt::arg("size", has_image ? "width='100%' height='100%' style='width:auto;height:auto' class='overlay'"
-                                 : fmt::format("width='{:.0f}' height='{:.0f}'", w, h)),
-      fmt::arg("lines", svg_lines));
+      fmt::arg("points", count(report["points"]["map"])), fmt::arg("tiles", count(report["tiles"])),
+      fmt::arg("keyframes", count(report["keyframes"])), fmt::arg("travelled", report["travelled_m"].get<double>()),
+      fmt::arg("matched", count(report["scan_matching"]["matched"])),
+      fmt::arg("failed", count(report["scan_matching"]["failed"])), fmt::arg("acc", count(report["gnss"]["accepted"])),
+      fmt::arg("rej", count(report["gnss"]["rejected"])), fmt::arg("resets", count(report["gnss"]["resets"])),
+      fmt::arg("wall", report["timing"]["wall_s"].get<double>()), fmt::arg("drive", report["timing"]["drive_s"].get<double>()),
+      fmt::arg("outages", outages.empty() ? "<li>none</li>" : outages),
+      fmt::arg("img", has_image ? "<img src='map_bev.png' alt='bird&#39;s-eye intensity'>" : ""), fmt::arg("w", w),
+      fmt::arg("h", h), fmt::arg("box", has_image ? "" : "style='position:static;height:auto'"), fmt::arg("lines", lines));
 }
 
 int run_build(const BuildOptions& o) {
@@ -526,9 +553,9 @@ int run_build(const BuildOptions& o) {
   }
   report["warnings"] = warnings;
   write_file_atomically(out_dir / "report.json", [&](std::ostream& out) { out << report.dump(2) << '\n'; });
-  const bool has_image = fs::exists(out_dir / "map_bev.png");
-  write_file_atomically(out_dir / "report.html",
-                        [&](std::ostream& out) { out << report_html(report, *rows, writer.bev_origin(), has_image); });
+  write_file_atomically(out_dir / "report.html", [&](std::ostream& out) {
+    out << report_html(report, *rows, writer.bev_origin(), writer.bev_size());
+  });
 
   std::cerr << fmt::format(
       "map build: {} scans, {} keyframes, {:.0f} m, {} map points in {} tiles; matched {} / failed {}; GNSS {} "
