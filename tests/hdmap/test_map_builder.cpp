@@ -144,6 +144,57 @@ TEST(MapBuilder, ScansBeforeTheFirstFixAreSkippedAndBoxesStayOutOfTheMap) {
   EXPECT_EQ(in_car, 0U);
 }
 
+TEST(MapBuilder, AVehicleTheDetectorMissedIsSeenThroughLaterAndLeavesTheMap) {
+  const auto world = corridor(4);
+  const Pose T_base_sensor = make_pose(1.0, 0.0, 1.8, 0, 0, 0);
+  MapBuildConfig config;
+  config.keyframe_distance_m = 1.0;  // every scan a keyframe
+  MapBuilder builder(config, T_base_sensor, /*gnss_expected=*/true);
+  const Covariance3 rtk{1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-4};
+  for (int k = 0; k < 12; ++k) {
+    ScanInput scan;
+    scan.stamp_ns = 1'000'000'000 + k * 100'000'000LL;
+    const Pose T_map_body = truth_body(k);
+    // A truck's side 15-19 m ahead at the first scan only (then it drove off), a building front at 40 m behind it.
+    std::vector<Eigen::Vector3d> scene = world;
+    for (double y = -10; y <= 10; y += 0.05) {
+      for (double z = 0; z < 10; z += 0.05) scene.emplace_back(40.0, y, z);
+    }
+    if (k == 0) {
+      for (double x = 15; x < 19.5; x += 0.1) {
+        for (double z = 2.2; z < 3.5; z += 0.1) scene.emplace_back(x, 1.5, z);
+      }
+    }
+    scan.points = scan_of(scene, T_map_body * T_base_sensor);
+    scan.gnss = GnssFix{to_pose3d(T_map_body), fix_covariance(rtk, config)};
+    if (k > 0) scan.motion_hint = truth_body(k - 1).inverse() * T_map_body;
+    ASSERT_TRUE(builder.add_scan(std::move(scan)));
+  }
+  std::size_t car = 0, posts_and_walls = 0;  // the truck's voxels; the side walls' (later scans hit them)
+  for (const Tile& t : builder.take_all_tiles()) {
+    for (const MapPoint& p : t.points) {
+      if (p.x > 15 && p.x < 19.5 && std::abs(p.y - 1.5) < 0.3 && p.z > 2.1) ++car;
+      if (std::abs(std::abs(p.y) - 12) < 0.5 && p.z > 0.5) ++posts_and_walls;
+    }
+  }
+  EXPECT_EQ(car, 0U);
+  EXPECT_GT(posts_and_walls, 1000U);  // the walls stay: later scans hit them
+  EXPECT_GT(builder.counts().seen_through_voxels, 0U);
+}
+
+TEST(RangeImage, TellsHitsSeenThroughAndOccludedPoints) {
+  std::vector<MapPoint> wall;  // a wall 20 m ahead, 10 m wide, 4 m high
+  for (float y = -5; y <= 5; y += 0.05F) {
+    for (float z = -1.5F; z <= 2.5F; z += 0.05F) wall.push_back({20.0F, y, z, 1.0F});
+  }
+  const RangeImage image(wall, RangeImageConfig{});
+  EXPECT_EQ(image.classify(20.0F, 0.0F, 0.0F), FreeSpace::kHit);
+  EXPECT_EQ(image.classify(10.0F, 0.0F, 0.0F), FreeSpace::kSeenThrough);  // the beam went on to the wall
+  EXPECT_EQ(image.classify(30.0F, 0.0F, 0.0F), FreeSpace::kUnknown);      // behind the wall: occluded
+  EXPECT_EQ(image.classify(-10.0F, 0.0F, 0.0F), FreeSpace::kUnknown);     // no return that way
+  EXPECT_EQ(image.classify(19.6F, 0.0F, 0.0F), FreeSpace::kUnknown);      // within the margin: too close to call
+}
+
 TEST(MapBuilder, InvalidSettingsAreRefusedByKey) {
   MapBuildConfig config;
   config.keyframe_distance_m = 0;

@@ -536,6 +536,7 @@ int run_build(const BuildOptions& o) {
                       {"none", tap.rotations() - tap.deskewed_gnss() - tap.deskewed_odometry()}};
   report["points"] = {{"offered", c.points_in}, {"out_of_range", c.out_of_range},
                       {"in_detected_boxes", c.dynamic.in_detected_box}, {"kept", c.dynamic.kept},
+                      {"seen_through_voxels", c.seen_through_voxels}, {"seen_through_points", c.seen_through_points},
                       {"map", writer.map_points()}};
   report["tiles"] = writer.tile_count();
   report["timing"] = {{"wall_s", wall_s}, {"cpu_s", cpu_seconds() - cpu0}, {"drive_s", drive_s},

@@ -84,6 +84,14 @@ config::Problems problems(const MapBuildConfig& c) {
                   "tiles.tile_size_y_m", "must be >= tiles.voxel_size_m");
   non_negative(c.dynamic.box_margin_m, "dynamic.box_margin_m");
   non_negative(c.dynamic.below_bottom_m, "dynamic.below_bottom_m");
+  positive(c.range_image.azimuth_resolution_deg, "range_image.azimuth_resolution_deg");
+  positive(c.range_image.elevation_resolution_deg, "range_image.elevation_resolution_deg");
+  non_negative(c.range_image.margin_m, "range_image.margin_m");
+  non_negative(c.range_image.margin_fraction, "range_image.margin_fraction");
+  non_negative(c.range_image.hit_tolerance_m, "range_image.hit_tolerance_m");
+  config::require(p, c.range_image.hit_tolerance_m <= c.range_image.margin_m, "range_image.hit_tolerance_m",
+                  "must be <= range_image.margin_m");
+  non_negative(c.ground_band_m, "ground_band_m");
   return p;
 }
 
@@ -114,6 +122,16 @@ void bind(config::Node& n, DynamicFilterConfig& c) {
   n.optional("below_bottom_m", c.below_bottom_m);
 }
 
+void bind(config::Node& n, RangeImageConfig& c) {
+  n.optional("azimuth_resolution_deg", c.azimuth_resolution_deg);
+  n.optional("elevation_resolution_deg", c.elevation_resolution_deg);
+  n.optional("margin_m", c.margin_m);
+  n.optional("margin_fraction", c.margin_fraction);
+  n.optional("hit_tolerance_m", c.hit_tolerance_m);
+}
+
+void bind(config::Node& n, FreeSpaceRule& c) { n.optional("min_seen_through", c.min_seen_through); }
+
 void bind(config::Node& n, MapBuildConfig& c) {
   n.optional("keyframe_distance_m", c.keyframe_distance_m);
   n.optional("min_range_m", c.min_range_m);
@@ -138,6 +156,9 @@ void bind(config::Node& n, MapBuildConfig& c) {
   n.optional("filter", c.filter);
   n.optional("tiles", c.tiles);
   n.optional("dynamic", c.dynamic);
+  n.optional("range_image", c.range_image);
+  n.optional("free_space", c.free_space);
+  n.optional("ground_band_m", c.ground_band_m);
   n.check(problems(c));
 }
 
@@ -161,7 +182,7 @@ MapBuilder::MapBuilder(const MapBuildConfig& config, const Pose& T_base_sensor, 
       matcher_(config.matcher),
       filter_(config.filter),
       keyframes_(config.keyframe_distance_m),
-      tiles_(config.tiles) {
+      tiles_(config.tiles, config.free_space) {
   config::throw_if_problems("map build", problems(config));
 }
 
@@ -276,6 +297,22 @@ std::optional<ScanOutput> MapBuilder::add_scan(ScanInput scan) {
 
 void MapBuilder::add_keyframe(const std::vector<MapPoint>& points, const Pose& T_map_sensor) {
   ++counts_.keyframes;
+  if (config_.free_space.min_seen_through > 0) {  // what the map holds, against this scan, before it joins
+    const RangeImage image(points, config_.range_image);
+    const Pose T_sensor_map = T_map_sensor.inverse();
+    const Eigen::Matrix3f R = T_sensor_map.linear().cast<float>();
+    const Eigen::Vector3f origin = T_map_sensor.translation().cast<float>();  // T_sensor_map p = R (p - origin)
+    // The ground plane under the body, in the sensor frame: z = -(mount height); points below the band are not asked.
+    const float ground_z = static_cast<float>(-T_base_sensor_.translation().z() + config_.ground_band_m);
+    const auto max_sq = static_cast<float>(config_.max_range_m * config_.max_range_m);
+    tiles_.vote(T_map_sensor.translation().x(), T_map_sensor.translation().y(), config_.max_range_m,
+                [&](float x, float y, float z) {
+                  const Eigen::Vector3f d = Eigen::Vector3f(x, y, z) - origin;
+                  if (d.squaredNorm() > max_sq) return FreeSpace::kUnknown;  // the tile is near, the voxel not
+                  const Eigen::Vector3f q = R * d;
+                  return q.z() < ground_z ? FreeSpace::kUnknown : image.classify(q.x(), q.y(), q.z());
+                });
+  }
   std::vector<MapPoint> in_map;
   in_map.reserve(points.size());
   const Eigen::Matrix3f R = T_map_sensor.linear().cast<float>();
@@ -306,5 +343,11 @@ std::vector<Tile> MapBuilder::take_finished_tiles() {
 }
 
 std::vector<Tile> MapBuilder::take_all_tiles() { return tiles_.take_all(); }
+
+const MapBuildCounts& MapBuilder::counts() const noexcept {
+  counts_.seen_through_voxels = tiles_.seen_through_voxels();
+  counts_.seen_through_points = tiles_.seen_through_points();
+  return counts_;
+}
 
 }  // namespace cooptraj::hdmap

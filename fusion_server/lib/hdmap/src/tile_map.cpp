@@ -22,7 +22,8 @@ std::uint64_t voxel_key(std::int64_t vx, std::int64_t vy, std::int64_t vz) {
 
 }  // namespace
 
-VoxelTileMap::VoxelTileMap(const TileMapConfig& config) : config_(config) {
+VoxelTileMap::VoxelTileMap(const TileMapConfig& config, FreeSpaceRule free_space)
+    : config_(config), free_space_(free_space) {
   if (!(config.voxel_size_m > 0)) throw ConfigError("map: voxel_size must be > 0");
   if (!(config.tile_size_x_m >= config.voxel_size_m) || !(config.tile_size_y_m >= config.voxel_size_m)) {
     throw ConfigError("map: tile_size_x and tile_size_y must be at least voxel_size");
@@ -57,10 +58,33 @@ void VoxelTileMap::add(std::span<const MapPoint> points) {
   }
 }
 
-Tile VoxelTileMap::finish(const TileIndex& index, const Voxels& voxels) const {
+void VoxelTileMap::vote(double x_m, double y_m, double range_m,
+                        const std::function<FreeSpace(float x, float y, float z)>& classify) {
+  for (auto& [index, voxels] : tiles_) {
+    const double x0 = tile_x_min_m(index), y0 = tile_y_min_m(index);
+    const double dx = std::max({x0 - x_m, 0.0, x_m - (x0 + config_.tile_size_x_m)});
+    const double dy = std::max({y0 - y_m, 0.0, y_m - (y0 + config_.tile_size_y_m)});
+    if (std::hypot(dx, dy) > range_m) continue;
+    for (auto& [key, v] : voxels) {
+      const double n = v.n;
+      const FreeSpace f = classify(static_cast<float>(v.sx / n), static_cast<float>(v.sy / n), static_cast<float>(v.sz / n));
+      if (f == FreeSpace::kHit && v.hits < UINT16_MAX) ++v.hits;
+      if (f == FreeSpace::kSeenThrough && v.seen_through < UINT16_MAX) ++v.seen_through;
+    }
+  }
+}
+
+Tile VoxelTileMap::finish(const TileIndex& index, const Voxels& voxels) {
   std::vector<std::pair<std::uint64_t, const Voxel*>> ordered;
   ordered.reserve(voxels.size());
-  for (const auto& [key, v] : voxels) ordered.emplace_back(key, &v);
+  for (const auto& [key, v] : voxels) {
+    if (free_space_.min_seen_through > 0 && v.seen_through >= free_space_.min_seen_through && v.seen_through > v.hits) {
+      ++seen_through_voxels_;
+      seen_through_points_ += v.n;
+      continue;
+    }
+    ordered.emplace_back(key, &v);
+  }
   std::sort(ordered.begin(), ordered.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   Tile t;
   t.index = index;

@@ -80,6 +80,12 @@ struct MapBuildConfig {
   PoseFilterConfig filter;
   TileMapConfig tiles;
   DynamicFilterConfig dynamic;
+  /// The free-space check: each keyframe, as a range image, votes on the map voxels in its range; voxels above
+  /// the ground band (ground_band_m over the body's ground plane, where grazing beams make ranges ambiguous)
+  /// seen through more often than hit, at least free_space.min_seen_through times, are dropped.
+  RangeImageConfig range_image;
+  FreeSpaceRule free_space;
+  double ground_band_m = 0.3;  ///< [m]
 };
 
 /// Every problem of `config`, keyed by its YAML key (empty when valid).
@@ -142,6 +148,8 @@ struct MapBuildCounts {
   std::uint64_t out_of_range = 0;              ///< nearer than min_range_m or beyond max_range_m
   DynamicFilterCounts dynamic;                 ///< the detector-box rule, over every scan
   double travelled_m = 0;                      ///< fused path length
+  std::uint64_t seen_through_voxels = 0;       ///< map voxels the free-space check dropped (finished tiles)
+  std::uint64_t seen_through_points = 0;       ///< the scan points they held
 };
 
 /// The builder.
@@ -163,7 +171,7 @@ class MapBuilder {
   /// Every remaining tile (at the end of the drive).
   [[nodiscard]] std::vector<Tile> take_all_tiles();
 
-  [[nodiscard]] const MapBuildCounts& counts() const noexcept { return counts_; }
+  [[nodiscard]] const MapBuildCounts& counts() const noexcept;
   /// Voxels held in memory now.
   [[nodiscard]] std::size_t voxels() const noexcept { return tiles_.voxels(); }
   [[nodiscard]] const MapBuildConfig& config() const noexcept { return config_; }
@@ -184,7 +192,7 @@ class MapBuilder {
   Pose increment_ = Pose::Identity();            ///< odometry motion over the previous interval (body frame)
   double increment_dt_s_ = 0;
   Pose odometry_T_map_body_ = Pose::Identity();  ///< odometry alone
-  MapBuildCounts counts_;
+  mutable MapBuildCounts counts_;  ///< counts() copies the tiles' free-space counts in
 };
 
 }  // namespace cooptraj::hdmap

@@ -11,6 +11,7 @@
 /// Pure: no files. Deterministic: a tile's points come in voxel order.
 
 #include <compare>
+#include <functional>
 #include <cstdint>
 #include <map>
 #include <span>
@@ -33,6 +34,19 @@ struct TileMapConfig {
   double tile_size_y_m = 20.0;  ///< tile height along y (Autoware y_resolution) [m]
 };
 
+/// What one later scan says of a map voxel (the free-space check, dynamic_filter.hpp).
+enum class FreeSpace : std::uint8_t {
+  kUnknown,      ///< not in view, occluded, or not tested
+  kHit,          ///< the scan has a return at the voxel: it is still there
+  kSeenThrough,  ///< the scan's beam passed the voxel and returned from beyond it: it was not static
+};
+
+/// The free-space rule: a voxel seen through by at least `min_seen_through` later scans, more often than it was
+/// hit, is dropped when its tile is finished.
+struct FreeSpaceRule {
+  std::uint16_t min_seen_through = 2;
+};
+
 /// Index of a tile on the grid.
 struct TileIndex {
   std::int64_t ix = 0, iy = 0;
@@ -50,10 +64,17 @@ struct Tile {
 class VoxelTileMap {
  public:
   /// Throws cooptraj::ConfigError unless all sizes are > 0 and each tile holds at least one voxel.
-  explicit VoxelTileMap(const TileMapConfig& config);
+  explicit VoxelTileMap(const TileMapConfig& config, FreeSpaceRule free_space = {});
 
   /// Adds points (map frame); non-finite ones are skipped and counted.
   void add(std::span<const MapPoint> points);
+  /// Asks `classify` about every voxel's centroid (map frame) in the tiles within `range_m` of (x_m, y_m) in the
+  /// plane, and counts its hits and seen-throughs.
+  void vote(double x_m, double y_m, double range_m, const std::function<FreeSpace(float x, float y, float z)>& classify);
+  /// Voxels dropped by the free-space rule so far (at finish), and the points they held.
+  [[nodiscard]] std::uint64_t seen_through_voxels() const noexcept { return seen_through_voxels_; }
+  [[nodiscard]] std::uint64_t seen_through_points() const noexcept { return seen_through_points_; }
+
   /// Takes out every tile whose nearest point is farther than `distance_m` from (x_m, y_m) in the plane.
   [[nodiscard]] std::vector<Tile> take_tiles_beyond(double x_m, double y_m, double distance_m);
   /// Takes out every tile (at the end of the drive), in tile order.
@@ -75,13 +96,16 @@ class VoxelTileMap {
   struct Voxel {
     double sx = 0, sy = 0, sz = 0, si = 0;
     std::uint32_t n = 0;
+    std::uint16_t hits = 0, seen_through = 0;  ///< free-space votes of later scans
   };
   using Voxels = std::unordered_map<std::uint64_t, Voxel>;
-  [[nodiscard]] Tile finish(const TileIndex& index, const Voxels& voxels) const;
+  [[nodiscard]] Tile finish(const TileIndex& index, const Voxels& voxels);
 
   TileMapConfig config_;
+  FreeSpaceRule free_space_;
   std::map<TileIndex, Voxels> tiles_;
   std::uint64_t skipped_ = 0;
+  std::uint64_t seen_through_voxels_ = 0, seen_through_points_ = 0;
 };
 
 /// Name of a tile's file: "<x_min>_<y_min>.pcd" with the corner in whole metres (e.g. "-20_1240.pcd").
