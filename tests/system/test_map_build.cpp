@@ -146,6 +146,32 @@ TEST_F(MapBuildTest, MapEvalScoresTheBuildAgainstTheTruth) {
   EXPECT_GT(j["map"]["points"].get<std::uint64_t>(), 100000U);
 }
 
+TEST_F(MapBuildTest, ARoadsideUnitWithoutGnssMapsFromItsSurveyedPoseAndSaysItDidNotMove) {
+  Process build(kBin + "cooptraj-tools",
+                {"map", "build", "-c", kConfig + "sim_rsu.yaml", "--set", "source.data_dir=" + (dir_ / "sim").string(),
+                 "--out", (dir_ / "rsu_map").string()},
+                (dir_ / "rsu.log").string());
+  ASSERT_EQ(build.wait(milliseconds(120000)), 0) << read_text(dir_ / "rsu.log");
+  const auto report = nlohmann::json::parse(read_text(dir_ / "rsu_map" / "report.json"));
+  EXPECT_FALSE(report["gnss"]["available"].get<bool>());
+  EXPECT_EQ(report["sources"]["odometry_only"], report["rows"]);
+  EXPECT_EQ(report["keyframes"], 1);
+  EXPECT_LT(report["reach_m"].get<double>(), 1.0);
+  const std::string warnings = report["warnings"].dump();
+  EXPECT_NE(warnings.find("no GNSS"), std::string::npos) << warnings;
+  EXPECT_NE(warnings.find("no motion"), std::string::npos) << warnings;
+  EXPECT_NE(read_text(dir_ / "rsu.log").find("warning: no motion"), std::string::npos);
+  // Placed at its surveyed pose: its map is where the simulator's is (eval against the truth's static world).
+  Process eval(kBin + "cooptraj-tools",
+               {"map", "eval", "--map", (dir_ / "rsu_map").string(), "--sim", (dir_ / "sim").string()},
+               (dir_ / "rsu_eval.log").string());
+  ASSERT_EQ(eval.wait(milliseconds(60000)), 0) << read_text(dir_ / "rsu_eval.log");
+  const auto j = nlohmann::json::parse(read_text(dir_ / "rsu_map" / "eval.json"));
+  // A pole does not move, but scan matching against passing traffic jitters by centimetres.
+  EXPECT_LT(j["trajectory"]["fused"]["horizontal_rmse_m"].get<double>(), 0.15) << j.dump(2);
+  EXPECT_GT(j["map"]["within_tolerance_share"].get<double>(), 0.3) << j.dump(2);
+}
+
 TEST_F(MapBuildTest, AMissingAgentConfigIsOneErrorNamingIt) {
   Process build(kBin + "cooptraj-tools", {"map", "build", "-c", (dir_ / "nope.yaml").string(), "--out", (dir_ / "x").string()},
                 (dir_ / "nope.log").string());

@@ -37,6 +37,7 @@
 #include "cooptraj/hdmap/pcd.hpp"
 #include "cooptraj/lidar/deskew.hpp"
 #include "edge_agent_app.hpp"
+#include "agent_sources.hpp"
 #include "sensor_agent.hpp"
 
 namespace cooptraj::fusion {
@@ -494,6 +495,9 @@ int run_build(const BuildOptions& o) {
   const fs::path out_dir(o.out_dir);
   MapWriter writer(out_dir, map_config.tiles);
   hd::MapBuilder builder(map_config, T_base_lidar, has_gnss);
+  const geodesy::MapFrame map_frame(app::map_frame_config(agent.map_frame));
+  const std::optional<Pose3D> surveyed = has_gnss ? std::nullopt : edge::fixed_pose_in_map(agent.sensors.fixed_pose, map_frame);
+  if (surveyed) builder.place_start(make_pose(*surveyed));
   MapBuildTap tap(builder, writer, T_base_lidar);
   edge::tap_agent_offline(agent, tap);
   tap.rethrow_error();
@@ -543,11 +547,21 @@ int run_build(const BuildOptions& o) {
                       {"real_time_factor", wall_s > 0 ? drive_s / wall_s : 0.0}};
   report["memory"] = {{"max_rss_mb", max_rss_mb()}, {"max_voxels", tap.max_voxels()}};
   nlohmann::json warnings = nlohmann::json::array();
-  if (!has_gnss) warnings.push_back("no GNSS: mapped on odometry alone; the map frame is the first scan's body frame");
+  if (!has_gnss) {
+    warnings.push_back(surveyed ? "no GNSS: mapped on odometry alone from the surveyed fixed_pose"
+                                : "no GNSS: mapped on odometry alone; the map frame is the first scan's body frame");
+  }
   if (has_gnss && c.gnss_accepted == 0) warnings.push_back("GNSS configured but no fix covered any scan");
-  if (c.travelled_m < map_config.keyframe_distance_m) {
-    warnings.push_back(fmt::format("no motion: the vehicle travelled {:.2f} m, less than one keyframe distance",
-                                   c.travelled_m));
+  // Motion: how far the body got from where it started (a path length adds up the matching's jitter).
+  double reach_m = 0;
+  for (const hd::TrajectoryRow& r : *rows) {
+    reach_m = std::max(reach_m, std::hypot(r.fused.x - rows->front().fused.x, r.fused.y - rows->front().fused.y));
+  }
+  report["reach_m"] = reach_m;
+  if (reach_m < map_config.keyframe_distance_m) {
+    warnings.push_back(fmt::format("no motion: the body never got {:.1f} m from its start (at most {:.2f} m): one "
+                                   "keyframe",
+                                   map_config.keyframe_distance_m, reach_m));
   }
   if (c.scans > 0 && c.match_failed * 10 > c.scans) {
     warnings.push_back(fmt::format("scan matching failed on {} of {} scans", c.match_failed, c.scans));

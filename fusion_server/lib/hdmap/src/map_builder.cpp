@@ -213,7 +213,7 @@ std::optional<ScanOutput> MapBuilder::add_scan(ScanInput scan) {
       out.gnss.accepted = true;
       ++counts_.gnss_accepted;
     } else {
-      filter_.initialise(Pose::Identity(), Matrix6d::Identity() * 1e-6);
+      filter_.initialise(start_T_map_body_.value_or(Pose::Identity()), Matrix6d::Identity() * 1e-6);
       ++counts_.without_gnss;
     }
     out.row.source = scan.gnss ? PoseSource::kFused : PoseSource::kOdometryOnly;

@@ -159,6 +159,10 @@ class MapBuilder {
   /// skipped (without it the map frame is the first scan's body frame). Throws cooptraj::ConfigError.
   MapBuilder(const MapBuildConfig& config, const Pose& T_base_sensor, bool gnss_expected);
 
+  /// Without GNSS: where the first scan's body is in the map (a surveyed start, a roadside unit's pole); the map
+  /// frame is the first body frame otherwise. Call before the first scan.
+  void place_start(const Pose& T_map_body) { start_T_map_body_ = T_map_body; }
+
   /// One scan; nothing when it came before the first fix.
   [[nodiscard]] std::optional<ScanOutput> add_scan(ScanInput scan);
 
@@ -187,6 +191,7 @@ class MapBuilder {
   KeyframeSelector keyframes_;
   VoxelTileMap tiles_;
   std::deque<std::vector<MapPoint>> local_map_;  ///< recent keyframes, map frame, downsampled
+  std::optional<Pose> start_T_map_body_;         ///< place_start()
   std::optional<Pose> previous_T_map_body_;      ///< fused, previous scan
   std::optional<TimestampNs> previous_stamp_ns_;
   Pose increment_ = Pose::Identity();            ///< odometry motion over the previous interval (body frame)
