@@ -108,6 +108,25 @@ JSON
       failed+=("fusion_server batch")
     fi
   fi
+  # map_build_realtime_factor: drive seconds per wall second of `fusion_server map build` over cav1's drive
+  # (decode, detection, deskew, NDT, pose filter, free-space check, tiles), next to the same build with PCL's
+  # NDT settings at their defaults (no downsampling of the scan: 0.1 m voxels; 35 iterations).
+  TOOLS="$BIN_DIR/cooptraj-tools"
+  if [[ -x "$TOOLS" && -f "$sim_tmp/t2/manifest.yaml" ]]; then
+    map_rate() {  # extra --map-set options... -> drive seconds per wall second
+      rate_of "$TOOLS" map build -c "$ROOT/deploy/config/sim_cav1.yaml" --set "source.data_dir=$sim_tmp/t2" \
+        --set log.level=warn --out "$sim_tmp/map" "$@"
+    }
+    echo "== fusion_server map build (cav1, $sim_seconds s: defaults and PCL's NDT defaults)" >&2
+    if ours=$(map_rate) && reference=$(map_rate --map-set map_build.matcher.source_voxel_m=0.1 \
+      --map-set map_build.matcher.max_iterations=35); then
+      ratio_record "$OUT_DIR/extra/map_build.json" map_build_realtime_factor "drive s/wall s" "$ours" \
+        pcl_ndt_defaults "$reference"
+    else
+      echo "run-benchmarks: fusion_server map build failed" >&2
+      failed+=("fusion_server map build")
+    fi
+  fi
   rm -rf "$sim_tmp"
 fi
 

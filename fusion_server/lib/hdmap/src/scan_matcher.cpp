@@ -4,6 +4,7 @@
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/ndt.h>
+#include <pcl/search/kdtree.h>
 
 #include <cmath>
 
@@ -60,6 +61,10 @@ ScanMatcher::ScanMatcher(const ScanMatcherConfig& config) : config_(config), imp
   impl_->ndt.setStepSize(config.step_size_m);
   impl_->ndt.setTransformationEpsilon(config.epsilon);
   impl_->ndt.setMaximumIterations(config.max_iterations);
+  // NDT searches its own voxel grid; the k-d tree PCL's Registration builds over every new target only serves
+  // getFitnessScore, which the builder does not use: an empty tree, never rebuilt, saves that build per keyframe.
+  impl_->ndt.setSearchMethodTarget(std::make_shared<pcl::search::KdTree<pcl::PointXYZI>>(), true);
+  impl_->coarse.setSearchMethodTarget(std::make_shared<pcl::search::KdTree<pcl::PointXYZI>>(), true);
   impl_->coarse.setResolution(static_cast<float>(config.coarse_resolution_m));
   impl_->coarse.setStepSize(config.step_size_m * config.coarse_resolution_m / config.resolution_m);
   impl_->coarse.setTransformationEpsilon(config.epsilon);
@@ -108,7 +113,7 @@ ScanMatch ScanMatcher::align(std::span<const MapPoint> scan, const Pose& guess, 
   impl_->ndt.align(aligned, start);
   m.converged = impl_->ndt.hasConverged();
   m.iterations = impl_->ndt.getFinalNumIteration();
-  m.fitness = impl_->ndt.getFitnessScore();
+  m.likelihood = impl_->ndt.getTransformationLikelihood();
   Pose result = Pose::Identity();
   result.matrix() = impl_->ndt.getFinalTransformation().cast<double>();
   // Float arithmetic leaves the rotation slightly non-orthonormal: project it back.

@@ -35,7 +35,7 @@ struct ScanMatch {
   Pose T_map_sensor = Pose::Identity();  ///< the aligned scan's pose
   bool converged = false;                 ///< PCL converged within max_iterations
   int iterations = 0;
-  double fitness = 0;                     ///< mean squared distance of the aligned points to their nearest target point [m^2]
+  double likelihood = 0;                  ///< NDT's score per point at the result (PCL's transformation likelihood)
   std::size_t source_points = 0;          ///< points matched (after downsampling)
 };
 
