@@ -58,8 +58,8 @@ class SensorAgent {
   /// `offline`: lossless and as fast as possible, refusing live inputs (process_agent_offline).
   /// Wall time (pacing, stamps of live inputs, the heartbeat) comes from `clock`, which must outlive the agent.
   SensorAgent(const EdgeAgentConfig& config, bool offline, const Clock& clock);
-  /// Offline only: every fix and rotation also goes to `tap` (which must outlive run()); a rotation without a
-  /// pose is not dropped but tapped. Set before run().
+  /// Offline only: every fix, vehicle state and rotation also goes to `tap` (which must outlive run()); a rotation
+  /// without a pose is not dropped but tapped. Set before run().
   void set_tap(AgentTap* tap) { tap_ = tap; }
   /// Runs the threads until the replay ended (live: until a stop signal), then
   /// lingers; everything goes to `output`, which must outlive the call.
@@ -551,12 +551,12 @@ void SensorAgent::detection_loop() {
     }
     const auto t0 = std::chrono::steady_clock::now();
     detection::DetectionResult result = detector_.detect(cloud);
-    if (tap_) tap_->rotation(cloud, result.boxes, gnss_ns);
     const auto took_ns = static_cast<std::uint64_t>(
         std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count());
     counters_.detect_ns_total.fetch_add(took_ns);
     for (std::uint64_t m = counters_.detect_ns_max.load(); took_ns > m && !counters_.detect_ns_max.compare_exchange_weak(m, took_ns);) {
     }
+    if (tap_) tap_->rotation(cloud, result.boxes, gnss_ns);  // after the timing: the tap's work is not detection
     DetectionArray msg;
     msg.header.agent_id = config_.agent.id;
     msg.header.sensor_stamp_ns = stamp_ns;
