@@ -182,6 +182,34 @@ TEST(MapBuilder, AVehicleTheDetectorMissedIsSeenThroughLaterAndLeavesTheMap) {
   EXPECT_GT(builder.counts().seen_through_voxels, 0U);
 }
 
+TEST(MapBuilder, ACorruptStampIsLeftOutAndARealGapIsBridgedAtTheNextFix) {
+  const auto world = corridor(5);
+  const Pose T_base_sensor = make_pose(1.0, 0.0, 1.8, 0, 0, 0);
+  MapBuildConfig config;
+  MapBuilder builder(config, T_base_sensor, /*gnss_expected=*/true);
+  const Covariance3 rtk{1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-4};
+  const auto scan_at = [&](int k, TimestampNs stamp_ns) {
+    ScanInput scan;
+    scan.stamp_ns = stamp_ns;
+    scan.points = scan_of(world, truth_body(k) * T_base_sensor);
+    scan.gnss = GnssFix{to_pose3d(truth_body(k)), fix_covariance(rtk, config)};
+    return builder.add_scan(std::move(scan));
+  };
+  const TimestampNs t0 = 1'000'000'000;
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(scan_at(k, t0 + k * 100'000'000LL));
+  EXPECT_FALSE(scan_at(10, t0 + 500'000'000'000LL));  // a corrupt packet's stamp, 500 s ahead: left out
+  for (int k = 10; k < 15; ++k) ASSERT_TRUE(scan_at(k, t0 + k * 100'000'000LL));
+  // A real 3 s gap in the recording (the vehicle drove 30 m): the first scan after it is left out, the next
+  // continues the timeline at its fix.
+  EXPECT_FALSE(scan_at(45, t0 + 45 * 100'000'000LL));
+  const auto after = scan_at(46, t0 + 46 * 100'000'000LL);
+  ASSERT_TRUE(after);
+  EXPECT_LT((make_pose(after->row.fused).translation() - truth_body(46).translation()).norm(), 0.05);
+  EXPECT_EQ(builder.counts().time_jumps, 2U);
+  EXPECT_EQ(builder.counts().gaps_bridged, 1U);
+  EXPECT_LT(builder.counts().travelled_m, 20.0);  // no motion was made up across the gaps
+}
+
 TEST(RangeImage, TellsHitsSeenThroughAndOccludedPoints) {
   std::vector<MapPoint> wall;  // a wall 20 m ahead, 10 m wide, 4 m high
   for (float y = -5; y <= 5; y += 0.05F) {

@@ -18,7 +18,7 @@ target_include_directories(test_app_config PRIVATE ${PROJECT_SOURCE_DIR}/edge_ag
 cooptraj_add_unit_test(test_replay_timeline SOURCES test_replay_timeline.cpp LIBS cooptraj::edge_agent_runtime)
 cooptraj_add_unit_test(test_output_table SOURCES test_output_table.cpp LIBS cooptraj::output)
 cooptraj_add_unit_test(test_deploy_configs SOURCES test_deploy_configs.cpp
-  LIBS cooptraj::server_runtime cooptraj::edge_agent_runtime)
+  LIBS cooptraj::server_runtime cooptraj::edge_agent_runtime cooptraj::hdmap)
 cooptraj_add_unit_test(test_world_map SOURCES test_world_map.cpp LIBS cooptraj::server_runtime)
 
 # The daemons' service integration (common/service): Prometheus text, the /healthz + /metrics

@@ -1,10 +1,12 @@
-// The documented configurations deploy/config/fusion_server.yaml and
-// deploy/config/edge_agent.yaml list every key the programs' bindings read,
+// The documented configurations deploy/config/fusion_server.yaml,
+// deploy/config/edge_agent.yaml and deploy/config/map_build.yaml list every key the bindings read,
 // each at its built-in default (config::audit_file): a key added to a binding,
 // a changed default or a key the binding dropped fails here, naming the file
 // and key.
 
 #include <gtest/gtest.h>
+
+#include "cooptraj/hdmap/map_builder.hpp"
 #include <unistd.h>
 
 #include <filesystem>
@@ -66,6 +68,19 @@ TEST(DeployConfig, FusionServerYamlListsEveryKeyAtItsDefault) {
   const fs::path file = kConfigDir / "fusion_server.yaml";
   EXPECT_EQ(problems<cooptraj::fusion::FusionServerConfig>(config::parse_file(file), file, kServerChoices),
             std::vector<std::string>{});
+}
+
+TEST(DeployConfig, MapBuildYamlListsEveryKeyAtItsDefault) {
+  const fs::path file = kConfigDir / "map_build.yaml";
+  std::vector<std::string> found;
+  try {
+    found = config::audit_yaml<cooptraj::hdmap::MapBuildConfig>(config::parse_file(file), file.string(), "map_build",
+                                                                 config::folder_of(file))
+                .problems({});
+  } catch (const cooptraj::ConfigError& e) {
+    found = {e.what()};
+  }
+  EXPECT_EQ(found, std::vector<std::string>{});
 }
 
 TEST(DeployConfig, EdgeAgentYamlListsEveryKeyOfTheScriptedDriveAtItsDefault) {

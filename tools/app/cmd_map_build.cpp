@@ -290,7 +290,6 @@ class MapBuildTap final : public edge::AgentTap {
       }
       hd::ScanInput scan;
       scan.wheel = wheel_odometry(cloud.stamp_ns);
-      if (scan.wheel) ++wheel_scans_;
       if (previous_gnss_ns_ && fix) {
         if (Result<Pose3D> before = buffer_.at(*previous_gnss_ns_); before) {
           scan.motion_hint = make_pose(*before).inverse() * make_pose(fix->T_map_body);
@@ -330,7 +329,6 @@ class MapBuildTap final : public edge::AgentTap {
   [[nodiscard]] std::uint64_t deskewed_odometry() const noexcept { return deskewed_odometry_; }
   [[nodiscard]] std::size_t max_voxels() const noexcept { return max_voxels_; }
   [[nodiscard]] std::uint64_t fixes() const noexcept { return fixes_; }
-  [[nodiscard]] std::uint64_t wheel_scans() const noexcept { return wheel_scans_; }
 
  private:
   struct CanSample {
@@ -399,7 +397,7 @@ class MapBuildTap final : public edge::AgentTap {
   std::deque<Fix> recent_;   ///< their covariances
   std::exception_ptr error_;
   std::optional<TimestampNs> previous_gnss_ns_;  ///< the previous rotation's stamp on the GNSS clock
-  std::uint64_t rotations_ = 0, deskewed_gnss_ = 0, deskewed_odometry_ = 0, fixes_ = 0, wheel_scans_ = 0;
+  std::uint64_t rotations_ = 0, deskewed_gnss_ = 0, deskewed_odometry_ = 0, fixes_ = 0;
   std::size_t max_voxels_ = 0;
 };
 
@@ -518,6 +516,8 @@ int run_build(const BuildOptions& o) {
   report["rotations"] = tap.rotations();
   report["scans"] = c.scans;
   report["skipped_before_first_fix"] = c.skipped_before_first_fix;
+  report["time_jumps"] = c.time_jumps;      // scans left out: stamp out of order or a jump beyond max_scan_gap_s
+  report["gaps_bridged"] = c.gaps_bridged;  // real gaps in the recording the build continued across
   report["rows"] = rows->size();
   report["keyframes"] = c.keyframes;
   report["keyframe_distance_m"] = map_config.keyframe_distance_m;
@@ -563,6 +563,10 @@ int run_build(const BuildOptions& o) {
                                    "keyframe",
                                    map_config.keyframe_distance_m, reach_m));
   }
+  if (c.time_jumps > 0) {
+    warnings.push_back(fmt::format("{} scans left out for a stamp out of order or more than {:.1f} s after the last",
+                                   c.time_jumps, map_config.max_scan_gap_s));
+  }
   if (c.scans > 0 && c.match_failed * 10 > c.scans) {
     warnings.push_back(fmt::format("scan matching failed on {} of {} scans", c.match_failed, c.scans));
   }
@@ -589,8 +593,8 @@ app::SubcommandAction add_map_build_command(CLI::App& map) {
   auto o = std::make_shared<BuildOptions>();
   cmd->add_option("-c,--config", o->agent_config, "the agent's config (edge_agent YAML, source.kind: sensors)")
       ->required();
-  cmd->add_option("-s,--set", o->overrides, "override an agent key, e.g. --set sensors.lidar.path=drive.pcap (repeatable)");
-  cmd->add_option("--map-config", o->map_config, "map build settings (a map_build: section; default built in)");
+  cmd->add_option("-s,--set", o->overrides, "override an agent key, e.g. --set lidar.path=drive.pcap (repeatable)");
+  cmd->add_option("--map-config", o->map_config, "map build settings (a map_build: section, e.g. deploy/config/map_build.yaml; default built in)");
   cmd->add_option("--map-set", o->map_overrides,
                   "override a map build key, e.g. --map-set map_build.keyframe_distance_m=2 (repeatable)");
   cmd->add_option("--out", o->out_dir, "output folder (created; a former build's files are replaced)")->required();

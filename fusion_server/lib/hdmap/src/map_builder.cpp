@@ -92,6 +92,7 @@ config::Problems problems(const MapBuildConfig& c) {
   config::require(p, c.range_image.hit_tolerance_m <= c.range_image.margin_m, "range_image.hit_tolerance_m",
                   "must be <= range_image.margin_m");
   non_negative(c.ground_band_m, "ground_band_m");
+  positive(c.max_scan_gap_s, "max_scan_gap_s");
   return p;
 }
 
@@ -159,6 +160,7 @@ void bind(config::Node& n, MapBuildConfig& c) {
   n.optional("range_image", c.range_image);
   n.optional("free_space", c.free_space);
   n.optional("ground_band_m", c.ground_band_m);
+  n.optional("max_scan_gap_s", c.max_scan_gap_s);
   n.check(problems(c));
 }
 
@@ -191,6 +193,33 @@ std::optional<ScanOutput> MapBuilder::add_scan(ScanInput scan) {
   if (!filter_.initialised() && gnss_expected_ && !scan.gnss) {
     ++counts_.skipped_before_first_fix;
     return std::nullopt;
+  }
+  if (previous_stamp_ns_) {
+    // A stamp at or before the previous one, or a jump beyond max_scan_gap_s, is a corrupt packet's stamp or a
+    // gap in the recording: the scan is left out. When the next scan follows it closely, the jump was a real gap:
+    // the timeline continues from there, with no motion assumed across it.
+    const DurationNs dt_ns = scan.stamp_ns - *previous_stamp_ns_;
+    const auto max_gap_ns = static_cast<DurationNs>(config_.max_scan_gap_s * 1e9);
+    if (dt_ns <= 0 || dt_ns > max_gap_ns) {
+      const bool continues_jump = jump_stamp_ns_ && scan.stamp_ns > *jump_stamp_ns_ &&
+                                  scan.stamp_ns - *jump_stamp_ns_ <= max_gap_ns;
+      if (!continues_jump) {
+        ++counts_.time_jumps;
+        jump_stamp_ns_ = scan.stamp_ns;
+        return std::nullopt;
+      }
+      ++counts_.gaps_bridged;
+      increment_ = Pose::Identity();
+      increment_dt_s_ = 0;
+      if (scan.gnss) {  // the vehicle moved in the gap: start again at the fix, as at the first scan
+        filter_ = PoseFilter(config_.filter);
+        previous_T_map_body_.reset();
+        previous_stamp_ns_.reset();
+      } else {  // no measurement of the gap: matching goes on from the pose before it
+        previous_stamp_ns_ = *jump_stamp_ns_;
+      }
+    }
+    jump_stamp_ns_.reset();
   }
   // 1. Range and the detector's boxes.
   counts_.points_in += scan.points.size();

@@ -86,6 +86,8 @@ struct MapBuildConfig {
   RangeImageConfig range_image;
   FreeSpaceRule free_space;
   double ground_band_m = 0.3;  ///< [m]
+  /// Scans further apart than this (or out of order) are a time jump: left out (see add_scan) [s].
+  double max_scan_gap_s = 1.0;
 };
 
 /// Every problem of `config`, keyed by its YAML key (empty when valid).
@@ -148,6 +150,8 @@ struct MapBuildCounts {
   std::uint64_t out_of_range = 0;              ///< nearer than min_range_m or beyond max_range_m
   DynamicFilterCounts dynamic;                 ///< the detector-box rule, over every scan
   double travelled_m = 0;                      ///< fused path length
+  std::uint64_t time_jumps = 0;                ///< scans left out: stamp out of order or beyond max_scan_gap_s
+  std::uint64_t gaps_bridged = 0;              ///< real gaps in the recording the timeline continued across
   std::uint64_t seen_through_voxels = 0;       ///< map voxels the free-space check dropped (finished tiles)
   std::uint64_t seen_through_points = 0;       ///< the scan points they held
 };
@@ -163,7 +167,7 @@ class MapBuilder {
   /// frame is the first body frame otherwise. Call before the first scan.
   void place_start(const Pose& T_map_body) { start_T_map_body_ = T_map_body; }
 
-  /// One scan; nothing when it came before the first fix.
+  /// One scan; nothing when it came before the first fix or was left out for a time jump.
   [[nodiscard]] std::optional<ScanOutput> add_scan(ScanInput scan);
 
   /// The sensor's motion over the last scan interval, in the sensor frame at its start, and the interval [s]:
@@ -194,6 +198,7 @@ class MapBuilder {
   std::optional<Pose> start_T_map_body_;         ///< place_start()
   std::optional<Pose> previous_T_map_body_;      ///< fused, previous scan
   std::optional<TimestampNs> previous_stamp_ns_;
+  std::optional<TimestampNs> jump_stamp_ns_;     ///< the last scan left out for a time jump
   Pose increment_ = Pose::Identity();            ///< odometry motion over the previous interval (body frame)
   double increment_dt_s_ = 0;
   Pose odometry_T_map_body_ = Pose::Identity();  ///< odometry alone
