@@ -390,6 +390,13 @@ void SensorAgent::lidar_loop() {
   }
   const lidar_io::PacketSourceStats ss = lidar_source_->stats();
   counters_.lidar_source_errors.store(ss.truncated + ss.errors);
+  if (const std::string reason = lidar_source_->end_reason(); !reason.empty()) {
+    // A corrupt record ends the recording there: say so, or half a drive vanishes behind a normal summary.
+    const std::string message = fmt::format("{}: reading stopped after {} packets, the rest is not read: {}",
+                                            lidar_source_->describe(), ss.packets, reason);
+    logger_->error("{}", message);
+    if (tap_) tap_->lidar_stopped(message);
+  }
   lidar_done_ = true;
 }
 

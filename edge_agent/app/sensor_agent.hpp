@@ -71,6 +71,8 @@ class AgentTap {
   virtual void vehicle_state(const VehicleState& state) = 0;
   /// The CAN stream ended (or the agent has none): no vehicle_state() follows.
   virtual void can_done() = 0;
+  /// The LiDAR recording stopped before its end (LiDAR thread): why, with the source's name.
+  virtual void lidar_stopped(const std::string& message) = 0;
 };
 
 /// Runs the sensor agent until the replay ends (and linger passed) or a stop

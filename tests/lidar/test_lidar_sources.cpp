@@ -117,6 +117,34 @@ TEST(PcapPacketSource, ReplaysAsFastAsPossibleOrPaced) {
   EXPECT_LT(elapsed_s, recorded_s / 2.0 + 1.0);
 }
 
+TEST(PcapPacketSource, SaysWhyItStoppedAtACorruptRecord) {
+  const auto path = shared_data("lidar/velodyne_example.pcap");
+  if (!std::filesystem::exists(path)) {
+    GTEST_SKIP() << "shared data missing: " << path;
+  }
+  PcapPacketSource whole(path, {});
+  while (whole.next()) {
+  }
+  EXPECT_EQ(whole.end_reason(), "");  // the file ended normally
+
+  // Record 40's captured length overwritten with garbage (each record: 16-byte header + 1248-byte frame).
+  const auto dir = scratch_dir("pcap_corrupt");
+  std::filesystem::copy_file(path, dir / "corrupt.pcap", std::filesystem::copy_options::overwrite_existing);
+  {
+    std::fstream f(dir / "corrupt.pcap", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(24 + 40 * (16 + 1248) + 8);
+    const char garbage[4] = {'\xff', '\xff', '\xff', '\x7f'};
+    f.write(garbage, 4);
+  }
+  PcapPacketSource corrupt(dir / "corrupt.pcap", {});
+  std::size_t n = 0;
+  while (corrupt.next()) ++n;
+  EXPECT_EQ(n, 40U);
+  EXPECT_TRUE(corrupt.finished());
+  EXPECT_NE(corrupt.end_reason(), "");
+  EXPECT_EQ(corrupt.stats().errors, 1U);
+}
+
 TEST(PcapPacketSource, ThrowsNamingANonCaptureFile) {
   const auto dir = scratch_dir("pcap_bad");
   std::ofstream(dir / "x.pcap") << "this is not a capture";

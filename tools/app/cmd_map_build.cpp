@@ -267,6 +267,16 @@ class MapBuildTap final : public edge::AgentTap {
     cv_.notify_all();
   }
 
+  void lidar_stopped(const std::string& message) override {
+    std::lock_guard lock(mutex_);
+    lidar_stopped_ = message;
+  }
+  /// Why the LiDAR recording stopped early (empty: it did not). Read after the agent ran.
+  [[nodiscard]] std::string lidar_stopped_message() {
+    std::lock_guard lock(mutex_);
+    return lidar_stopped_;
+  }
+
   void rotation(const lidar::PointCloud& cloud, std::span<const DetectedBox> boxes, TimestampNs gnss_ns) override {
     if (error_) return;
     try {
@@ -393,6 +403,7 @@ class MapBuildTap final : public edge::AgentTap {
   std::deque<CanSample> pending_can_;  ///< from the CAN thread, not yet taken
   bool can_done_ = false;
   std::optional<TimestampNs> previous_stamp_ns_;  ///< the previous rotation's stamp (agent clock)
+  std::string lidar_stopped_;                     ///< lidar_stopped()
   edge::PoseBuffer buffer_;  ///< the fixes taken (detection thread only from here on)
   std::deque<Fix> recent_;   ///< their covariances
   std::exception_ptr error_;
@@ -562,6 +573,9 @@ int run_build(const BuildOptions& o) {
     warnings.push_back(fmt::format("no motion: the body never got {:.1f} m from its start (at most {:.2f} m): one "
                                    "keyframe",
                                    map_config.keyframe_distance_m, reach_m));
+  }
+  if (const std::string stopped = tap.lidar_stopped_message(); !stopped.empty()) {
+    warnings.push_back("the map covers only part of the drive: " + stopped);
   }
   if (c.time_jumps > 0) {
     warnings.push_back(fmt::format("{} scans left out for a stamp out of order or more than {:.1f} s after the last",

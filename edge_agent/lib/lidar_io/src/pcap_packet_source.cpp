@@ -70,6 +70,8 @@ PacketSourceStats PcapPacketSource::stats() const {
 
 std::string PcapPacketSource::describe() const { return "pcap " + path_.string(); }
 
-std::string PcapPacketSource::end_reason() const { return reader_->status().to_string(); }
+std::string PcapPacketSource::end_reason() const {
+  return reader_->status().is_ok() ? std::string() : reader_->status().to_string();
+}
 
 }  // namespace cooptraj::lidar_io

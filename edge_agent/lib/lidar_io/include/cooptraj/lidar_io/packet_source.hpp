@@ -41,6 +41,8 @@ class PacketSource {
   /// True when the source will never deliver another packet.
   [[nodiscard]] virtual bool finished() const = 0;
   [[nodiscard]] virtual PacketSourceStats stats() const = 0;
+  /// Why the source ended before its data did (a read error); empty when it ended normally or has no end.
+  [[nodiscard]] virtual std::string end_reason() const { return {}; }
   /// Human-readable origin, e.g. "pcap file x.pcap" or "udp 0.0.0.0:2368".
   [[nodiscard]] virtual std::string describe() const = 0;
 };

@@ -35,8 +35,8 @@ class PcapPacketSource final : public PacketSource {
   [[nodiscard]] bool finished() const override { return finished_; }
   [[nodiscard]] PacketSourceStats stats() const override;
   [[nodiscard]] std::string describe() const override;
-  /// Why reading stopped early ("ok" when the file ended normally).
-  [[nodiscard]] std::string end_reason() const;
+  /// Why reading stopped early (empty when the file ended normally).
+  [[nodiscard]] std::string end_reason() const override;
 
  private:
   std::filesystem::path path_;
