@@ -235,9 +235,10 @@ class MapWriter {
   std::pair<int, int> bev_size_{0, 0};
 };
 
-/// The agent's fixes and rotations into the builder. The agent calls fix() from its GNSS thread and
-/// rotation() from its detection thread; a rotation waits until the fixes cover it (plus the deskew span) or
-/// the GNSS stream ended, so that the result depends on the data only.
+/// The agent's fixes, CAN vehicle states and rotations into the builder. The agent calls fix() from its GNSS
+/// thread, vehicle_state() from its CAN thread and rotation() from its detection thread; a rotation waits until
+/// the fixes cover it (plus the deskew span) and CAN passed it, or those streams ended, so that the result
+/// depends on the data only.
 class MapBuildTap final : public edge::AgentTap {
  public:
   MapBuildTap(hd::MapBuilder& builder, MapWriter& writer, const Pose& T_base_lidar)
