@@ -14,6 +14,7 @@
 #include "cooptraj/app/parallel.hpp"
 #include "cooptraj/common/clock.hpp"
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/config/message_binds.hpp"
 #include "cooptraj/engine/tick_schedule.hpp"
 #include "cooptraj/engine/world_model_road.hpp"
 #include "cooptraj/fusion/detection_table.hpp"
@@ -40,7 +41,7 @@ void bind(config::Node& node, OutputSection& s) {
 }
 
 void bind(config::Node& node, QosSection& s) {
-  const config::Choices profiles{"sensor_stream", "reliable", "reliable_keep_all"};
+  const config::Choices profiles(kQosProfileNames);
   node.optional("detections", s.detections, profiles);
   node.optional("ego_state", s.ego_state, profiles);
   node.optional("agent_status", s.agent_status, profiles);

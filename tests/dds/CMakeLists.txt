@@ -7,7 +7,7 @@ target_include_directories(test_dds_interop PRIVATE ${PROJECT_SOURCE_DIR}/tests/
 
 cooptraj_add_integration_test(test_dds_profiles
   SOURCES test_dds_profiles.cpp
-  LIBS cooptraj::dds fastrtps fastcdr
+  LIBS cooptraj::dds cooptraj::config fastrtps fastcdr
   TIMEOUT 60)
 target_include_directories(test_dds_profiles PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "cooptraj/config/message_binds.hpp"
+
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -139,6 +141,17 @@ TEST(DdsNames, TypeNamesRoundTrip) {
   EXPECT_STREQ(dds::ros_type_name(dds::MessageType::kDetectionArray), "cooptraj_msgs/msg/DetectionArray");
   EXPECT_THROW((void)dds::parse_vendor("opendds"), ConfigError);
   EXPECT_THROW((void)dds::parse_qos_profile("best"), ConfigError);
+}
+
+TEST(DdsNames, TheConfigsQosNamesAreTheProfiles) {
+  // config/message_binds.hpp spells the profiles for the YAML bindings, which do not link DDS.
+  std::vector<std::string> from_configs(kQosProfileNames.begin(), kQosProfileNames.end());
+  std::vector<std::string> from_dds;
+  for (const auto p : {dds::QosProfile::kSensorStream, dds::QosProfile::kReliable, dds::QosProfile::kReliableKeepAll}) {
+    from_dds.emplace_back(dds::to_string(p));
+  }
+  EXPECT_EQ(from_configs, from_dds);
+  for (const std::string_view name : kQosProfileNames) EXPECT_NO_THROW((void)dds::parse_qos_profile(name));
 }
 
 }  // namespace

@@ -141,7 +141,7 @@ void bind(config::Node& n, TopicsSection& s) {
 }
 
 void bind(config::Node& n, QosSection& s) {
-  const config::Choices profiles{"sensor_stream", "reliable", "reliable_keep_all"};
+  const config::Choices profiles(kQosProfileNames);
   n.optional("detections", s.detections, profiles);
   n.optional("ego_state", s.ego_state, profiles);
   n.optional("vehicle_state", s.vehicle_state, profiles);

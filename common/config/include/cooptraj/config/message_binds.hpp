@@ -3,6 +3,7 @@
 /// YAML bindings of the common domain types that configuration files use.
 
 #include <array>
+#include <string_view>
 
 #include "cooptraj/common/messages.hpp"
 #include "cooptraj/common/stamp_source.hpp"
@@ -19,5 +20,9 @@ inline constexpr std::array<config::EnumName<StampSource>, 3> kStampSourceNames{
     {"sensor", StampSource::kSensor},
     {"sensor_else_receive", StampSource::kSensorElseReceive},
 }};
+
+/// The DDS QoS profile names an endpoint's `qos:` key may give (dds.hpp's QosProfile, whose parse_qos_profile
+/// reads them; the configs are bound where DDS is not linked, so the names stand here once for both daemons).
+inline constexpr std::array<std::string_view, 3> kQosProfileNames{"sensor_stream", "reliable", "reliable_keep_all"};
 
 }  // namespace cooptraj
