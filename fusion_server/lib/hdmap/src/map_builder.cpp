@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -39,11 +40,13 @@ double angle_of(const Pose& p) { return Eigen::AngleAxisd(p.linear()).angle(); }
 
 config::Problems problems(const MapBuildConfig& c) {
   config::Problems p;
+  // Every setting is finite: (0, inf) and [0, inf).
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   const auto positive = [&](double v, std::string_view key) {
-    config::require(p, v > 0 && std::isfinite(v), key, "must be > 0");
+    config::require_in(p, key, v, config::Range{0.0, kInf, true, true});
   };
   const auto non_negative = [&](double v, std::string_view key) {
-    config::require(p, v >= 0 && std::isfinite(v), key, "must be >= 0");
+    config::require_in(p, key, v, config::Range{0.0, kInf, false, true});
   };
   positive(c.keyframe_distance_m, "keyframe_distance_m");
   non_negative(c.min_range_m, "min_range_m");
@@ -69,7 +72,7 @@ config::Problems problems(const MapBuildConfig& c) {
   positive(m.resolution_m, "matcher.resolution_m");
   positive(m.step_size_m, "matcher.step_size_m");
   positive(m.epsilon, "matcher.epsilon");
-  config::require(p, m.max_iterations >= 1, "matcher.max_iterations", "must be >= 1");
+  config::require_in(p, "matcher.max_iterations", m.max_iterations, config::at_least(1));
   positive(m.source_voxel_m, "matcher.source_voxel_m");
   positive(m.target_voxel_m, "matcher.target_voxel_m");
   config::require(p, m.coarse_resolution_m >= m.resolution_m && std::isfinite(m.coarse_resolution_m),

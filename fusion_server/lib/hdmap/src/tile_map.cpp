@@ -58,13 +58,17 @@ void VoxelTileMap::add(std::span<const MapPoint> points) {
   }
 }
 
+double VoxelTileMap::distance_to_tile(const TileIndex& t, double x_m, double y_m) const noexcept {
+  const double x0 = tile_x_min_m(t), y0 = tile_y_min_m(t);
+  const double dx = std::max({x0 - x_m, 0.0, x_m - (x0 + config_.tile_size_x_m)});
+  const double dy = std::max({y0 - y_m, 0.0, y_m - (y0 + config_.tile_size_y_m)});
+  return std::hypot(dx, dy);
+}
+
 void VoxelTileMap::vote(double x_m, double y_m, double range_m,
                         const std::function<FreeSpace(float x, float y, float z)>& classify) {
   for (auto& [index, voxels] : tiles_) {
-    const double x0 = tile_x_min_m(index), y0 = tile_y_min_m(index);
-    const double dx = std::max({x0 - x_m, 0.0, x_m - (x0 + config_.tile_size_x_m)});
-    const double dy = std::max({y0 - y_m, 0.0, y_m - (y0 + config_.tile_size_y_m)});
-    if (std::hypot(dx, dy) > range_m) continue;
+    if (distance_to_tile(index, x_m, y_m) > range_m) continue;
     for (auto& [key, v] : voxels) {
       const double n = v.n;
       const FreeSpace f = classify(static_cast<float>(v.sx / n), static_cast<float>(v.sy / n), static_cast<float>(v.sz / n));
@@ -102,10 +106,7 @@ Tile VoxelTileMap::finish(const TileIndex& index, const Voxels& voxels) {
 std::vector<Tile> VoxelTileMap::take_tiles_beyond(double x_m, double y_m, double distance_m) {
   std::vector<Tile> out;
   for (auto it = tiles_.begin(); it != tiles_.end();) {
-    const double x0 = tile_x_min_m(it->first), y0 = tile_y_min_m(it->first);
-    const double dx = std::max({x0 - x_m, 0.0, x_m - (x0 + config_.tile_size_x_m)});
-    const double dy = std::max({y0 - y_m, 0.0, y_m - (y0 + config_.tile_size_y_m)});
-    if (std::hypot(dx, dy) > distance_m) {
+    if (distance_to_tile(it->first, x_m, y_m) > distance_m) {
       out.push_back(finish(it->first, it->second));
       it = tiles_.erase(it);
     } else {

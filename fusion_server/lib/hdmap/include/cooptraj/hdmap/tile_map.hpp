@@ -100,6 +100,8 @@ class VoxelTileMap {
   };
   using Voxels = std::unordered_map<std::uint64_t, Voxel>;
   [[nodiscard]] Tile finish(const TileIndex& index, const Voxels& voxels);
+  /// Distance in the plane from (x_m, y_m) to the nearest point of tile `t` (0 inside it) [m].
+  [[nodiscard]] double distance_to_tile(const TileIndex& t, double x_m, double y_m) const noexcept;
 
   TileMapConfig config_;
   FreeSpaceRule free_space_;
