@@ -87,6 +87,7 @@ class MapWriter {
 
   void trajectory(const hd::TrajectoryRow& row) {
     trajectory_ << hd::trajectory_csv_row(row) << '\n';
+    rows_.push_back(row);
     ++source_counts_[row.source];
     if (!row.gnss) {
       if (!outage_start_ns_) outage_start_ns_ = row.time_ns;
@@ -152,6 +153,8 @@ class MapWriter {
   }
 
   [[nodiscard]] std::uint64_t map_points() const noexcept { return map_points_; }
+  /// The rows written to trajectory.csv (for the report: ~150 bytes a rotation).
+  [[nodiscard]] const std::vector<hd::TrajectoryRow>& rows() const noexcept { return rows_; }
   [[nodiscard]] std::size_t tile_count() const noexcept { return files_.size(); }
   [[nodiscard]] const std::map<hd::PoseSource, std::uint64_t>& source_counts() const noexcept { return source_counts_; }
   [[nodiscard]] const std::vector<std::pair<TimestampNs, TimestampNs>>& outages() const noexcept { return outages_; }
@@ -225,6 +228,7 @@ class MapWriter {
   hd::TileMapConfig tile_config_;
   std::ofstream trajectory_, keyframes_;
   std::uint64_t keyframe_count_ = 0, map_points_ = 0;
+  std::vector<hd::TrajectoryRow> rows_;
   std::vector<hd::TileFile> files_;
   std::map<hd::PoseSource, std::uint64_t> source_counts_;
   std::optional<TimestampNs> outage_start_ns_;
@@ -452,8 +456,7 @@ std::string report_html(const nlohmann::json& report, const std::vector<hd::Traj
                          colour(rows[i].source), stroke);
   }
   std::string legend;
-  for (hd::PoseSource s : {hd::PoseSource::kFused, hd::PoseSource::kOdometryOnly, hd::PoseSource::kGnssRejected,
-                           hd::PoseSource::kGnssOnly}) {
+  for (const hd::PoseSource s : hd::kPoseSources) {
     const std::string name(hd::pose_source_name(s));
     legend += fmt::format("<span style='color:{}'>&#9632;</span> {} ({}) &nbsp; ", colour(s), name,
                           report["sources"].value(name, 0));
@@ -514,13 +517,11 @@ int run_build(const BuildOptions& o) {
   writer.tiles(builder.take_all_tiles());
   writer.finish(app::map_frame_config(agent.map_frame));
 
-  std::ifstream trajectory_in(out_dir / "trajectory.csv");
-  auto rows = hd::read_trajectory_csv(trajectory_in, (out_dir / "trajectory.csv").string());
-  if (!rows) throw IoError(rows.status().to_string());
+  const std::vector<hd::TrajectoryRow>& rows = writer.rows();
   const hd::MapBuildCounts& c = builder.counts();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  const double drive_s = rows->size() < 2 ? 0.0 : to_seconds(rows->back().time_ns - rows->front().time_ns);
-  const TimestampNs first_ns = rows->empty() ? 0 : rows->front().time_ns;
+  const double drive_s = rows.size() < 2 ? 0.0 : to_seconds(rows.back().time_ns - rows.front().time_ns);
+  const TimestampNs first_ns = rows.empty() ? 0 : rows.front().time_ns;
 
   nlohmann::json report;
   report["agent"] = agent.agent.id;
@@ -530,7 +531,7 @@ int run_build(const BuildOptions& o) {
   report["skipped_before_first_fix"] = c.skipped_before_first_fix;
   report["time_jumps"] = c.time_jumps;      // scans left out: stamp out of order or a jump beyond max_scan_gap_s
   report["gaps_bridged"] = c.gaps_bridged;  // real gaps in the recording the build continued across
-  report["rows"] = rows->size();
+  report["rows"] = rows.size();
   report["keyframes"] = c.keyframes;
   report["keyframe_distance_m"] = map_config.keyframe_distance_m;
   report["travelled_m"] = c.travelled_m;
@@ -539,8 +540,7 @@ int run_build(const BuildOptions& o) {
   report["gnss"] = {{"available", has_gnss}, {"fixes", tap.fixes()}, {"accepted", c.gnss_accepted},
                     {"rejected", c.gnss_rejected}, {"resets", c.gnss_resets}, {"scans_without_fix", c.without_gnss}};
   nlohmann::json sources = nlohmann::json::object();
-  for (hd::PoseSource s : {hd::PoseSource::kFused, hd::PoseSource::kOdometryOnly, hd::PoseSource::kGnssRejected,
-                           hd::PoseSource::kGnssOnly}) {
+  for (const hd::PoseSource s : hd::kPoseSources) {
     const auto it = writer.source_counts().find(s);
     sources[std::string(hd::pose_source_name(s))] = it == writer.source_counts().end() ? 0 : it->second;
   }
@@ -566,8 +566,8 @@ int run_build(const BuildOptions& o) {
   if (has_gnss && c.gnss_accepted == 0) warnings.push_back("GNSS configured but no fix covered any scan");
   // Motion: how far the body got from where it started (a path length adds up the matching's jitter).
   double reach_m = 0;
-  for (const hd::TrajectoryRow& r : *rows) {
-    reach_m = std::max(reach_m, std::hypot(r.fused.x - rows->front().fused.x, r.fused.y - rows->front().fused.y));
+  for (const hd::TrajectoryRow& r : rows) {
+    reach_m = std::max(reach_m, std::hypot(r.fused.x - rows.front().fused.x, r.fused.y - rows.front().fused.y));
   }
   report["reach_m"] = reach_m;
   if (reach_m < map_config.keyframe_distance_m) {
@@ -588,7 +588,7 @@ int run_build(const BuildOptions& o) {
   report["warnings"] = warnings;
   write_file_atomically(out_dir / "report.json", [&](std::ostream& out) { out << report.dump(2) << '\n'; });
   write_file_atomically(out_dir / "report.html", [&](std::ostream& out) {
-    out << report_html(report, *rows, writer.bev_origin(), writer.bev_size());
+    out << report_html(report, rows, writer.bev_origin(), writer.bev_size());
   });
 
   std::cerr << fmt::format(

@@ -18,6 +18,7 @@
 /// Reading needs the header, `time`, `x_m`, `y_m`, `z_m` and `yaw_deg`; other
 /// columns are optional (absent attitude reads as 0, absent estimates as none).
 
+#include <array>
 #include <istream>
 #include <optional>
 #include <ostream>
@@ -38,6 +39,10 @@ enum class PoseSource {
   kGnssRejected,  ///< fixes came, every one failed the chi-square gate
   kGnssOnly,      ///< scan matching failed: the fix (or the motion model) alone
 };
+
+/// Every source, in the order above (for tables and legends).
+inline constexpr std::array<PoseSource, 4> kPoseSources{PoseSource::kFused, PoseSource::kOdometryOnly,
+                                                       PoseSource::kGnssRejected, PoseSource::kGnssOnly};
 
 /// The CSV name of a source ("fused", "odometry_only", "gnss_rejected", "gnss_only").
 [[nodiscard]] std::string_view pose_source_name(PoseSource source) noexcept;
