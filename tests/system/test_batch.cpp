@@ -18,6 +18,7 @@
 
 #include "dds_test_support.hpp"
 #include "process.hpp"
+#include "text_file.hpp"
 
 namespace cooptraj {
 namespace {
@@ -25,18 +26,12 @@ namespace {
 namespace fs = std::filesystem;
 using std::chrono::milliseconds;
 using testing::Process;
+using testing::read_text;
 
 const std::string kBin = std::string(COOPTRAJ_BINARY_DIR) + "/bin/";
 const std::string kSource = COOPTRAJ_SOURCE_DIR;
 const std::string kConfig = kSource + "/deploy/config/";
 constexpr int kSimSeconds = 10;
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::size_t line_count(const fs::path& p) {
   std::ifstream in(p);

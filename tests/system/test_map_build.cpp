@@ -18,6 +18,7 @@
 #include "cooptraj/hdmap/pcd.hpp"
 #include "cooptraj/hdmap/trajectory_file.hpp"
 #include "process.hpp"
+#include "text_file.hpp"
 
 namespace cooptraj {
 namespace {
@@ -25,16 +26,10 @@ namespace {
 namespace fs = std::filesystem;
 using std::chrono::milliseconds;
 using testing::Process;
+using testing::read_text;
 
 const std::string kBin = std::string(COOPTRAJ_BINARY_DIR) + "/bin/";
 const std::string kConfig = std::string(COOPTRAJ_SOURCE_DIR) + "/deploy/config/";
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 class MapBuildTest : public ::testing::Test {
  protected:
