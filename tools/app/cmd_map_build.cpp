@@ -518,7 +518,7 @@ int run_build(const BuildOptions& o) {
   writer.finish(app::map_frame_config(agent.map_frame));
 
   const std::vector<hd::TrajectoryRow>& rows = writer.rows();
-  const hd::MapBuildCounts& c = builder.counts();
+  const hd::MapBuildCounts c = builder.counts();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double drive_s = rows.size() < 2 ? 0.0 : to_seconds(rows.back().time_ns - rows.front().time_ns);
   const TimestampNs first_ns = rows.empty() ? 0 : rows.front().time_ns;

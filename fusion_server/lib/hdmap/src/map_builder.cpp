@@ -376,10 +376,11 @@ std::vector<Tile> MapBuilder::take_finished_tiles() {
 
 std::vector<Tile> MapBuilder::take_all_tiles() { return tiles_.take_all(); }
 
-const MapBuildCounts& MapBuilder::counts() const noexcept {
-  counts_.seen_through_voxels = tiles_.seen_through_voxels();
-  counts_.seen_through_points = tiles_.seen_through_points();
-  return counts_;
+MapBuildCounts MapBuilder::counts() const noexcept {
+  MapBuildCounts c = counts_;
+  c.seen_through_voxels = tiles_.seen_through_voxels();
+  c.seen_through_points = tiles_.seen_through_points();
+  return c;
 }
 
 }  // namespace cooptraj::hdmap

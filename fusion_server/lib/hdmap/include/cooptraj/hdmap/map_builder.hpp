@@ -179,7 +179,8 @@ class MapBuilder {
   /// Every remaining tile (at the end of the drive).
   [[nodiscard]] std::vector<Tile> take_all_tiles();
 
-  [[nodiscard]] const MapBuildCounts& counts() const noexcept;
+  /// The counters so far, the free-space check's (kept by the tiles) included.
+  [[nodiscard]] MapBuildCounts counts() const noexcept;
   /// Voxels held in memory now.
   [[nodiscard]] std::size_t voxels() const noexcept { return tiles_.voxels(); }
   [[nodiscard]] const MapBuildConfig& config() const noexcept { return config_; }
@@ -202,7 +203,7 @@ class MapBuilder {
   Pose increment_ = Pose::Identity();            ///< odometry motion over the previous interval (body frame)
   double increment_dt_s_ = 0;
   Pose odometry_T_map_body_ = Pose::Identity();  ///< odometry alone
-  mutable MapBuildCounts counts_;  ///< counts() copies the tiles' free-space counts in
+  MapBuildCounts counts_;  ///< all but the free-space counts, which the tiles keep
 };
 
 }  // namespace cooptraj::hdmap
