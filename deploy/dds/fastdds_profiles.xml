@@ -11,7 +11,10 @@
      reliable = reliable keep-last 100; reliable_keep_all = reliable keep-all,
      500 samples, writes block up to 1 s, heartbeats every 10 ms (acks come
      back quickly, so a full history drains fast); automatic liveliness, 2 s lease;
-     heartbeats every 200 ms so lost fragments are repaired quickly).
+     heartbeats every 200 ms so lost fragments are repaired quickly). Writers
+     publish synchronously: an asynchronous writer's sender thread puts a
+     heartbeat between the fragments of a large sample, and a Cyclone DDS reader
+     that takes it as its first heartbeat drops that sample.
      The loopback transport asks for 4 MiB socket buffers (capped by
      net.core.rmem_max / wmem_max, see deploy/systemd/99-cooptraj-sysctl.conf):
      with the 208 KiB default, a burst overflows the receiver's socket and
@@ -107,7 +110,7 @@
         <durability><kind>VOLATILE</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>2</sec></lease_duration>
           <announcement_period><nanosec>666666666</nanosec></announcement_period></liveliness>
-        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <times><heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod></times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
@@ -129,7 +132,7 @@
         <durability><kind>VOLATILE</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>2</sec></lease_duration>
           <announcement_period><nanosec>666666666</nanosec></announcement_period></liveliness>
-        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <times><heartbeatPeriod><sec>0</sec><nanosec>200000000</nanosec></heartbeatPeriod></times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>

@@ -38,3 +38,10 @@ cooptraj_add_integration_test(test_ros2_naming
   LIBS cooptraj::dds
   TIMEOUT 60)
 target_include_directories(test_ros2_naming PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+# Reliable 70 kB samples at 30 Hz, every writer/reader vendor pair.
+cooptraj_add_integration_test(test_dds_large_samples
+  SOURCES test_dds_large_samples.cpp
+  LIBS cooptraj::dds
+  TIMEOUT 120)
+target_include_directories(test_dds_large_samples PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

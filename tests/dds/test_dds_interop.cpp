@@ -101,12 +101,7 @@ CompressedImage large_image(std::uint32_t seq) { return testing::sample_compress
 
 // A 70 kB frame travels as several DATA_FRAGs (16 kB datagrams).
 TEST_P(DdsInterop, LargeFragmentedSampleArrivesFieldEqual) {
-  const Direction d = GetParam();
-  if (d.writer == Vendor::kFastDds) {
-    GTEST_SKIP() << "known limitation: a Fast DDS 2.9 writer's reliable sample larger than one datagram is delivered "
-                    "only intermittently over UDP (to Cyclone DDS and to Fast DDS readers); see README \"DDS\"";
-  }
-  expect_round_trip<CompressedImage>(d, 6, true, &large_image);
+  expect_round_trip<CompressedImage>(GetParam(), 6, true, &large_image);
 }
 
 TEST_P(DdsInterop, EmptySequencesAndStringsArriveFieldEqual) {

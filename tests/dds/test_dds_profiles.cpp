@@ -61,6 +61,9 @@ void expect_matches_table(dds::QosProfile profile) {
   EXPECT_EQ(wq.liveliness().kind, fdds::AUTOMATIC_LIVELINESS_QOS) << base;
   EXPECT_DOUBLE_EQ(wq.liveliness().lease_duration.to_ns() * 1.0, static_cast<double>(table.liveliness_lease_ns));
   EXPECT_EQ(wq.reliable_writer_qos().times.heartbeatPeriod.to_ns(), table.heartbeat_period_ns) << base;
+  // Every writer sends synchronously, as the built-in table does (an asynchronous
+  // writer's large samples were lost to Cyclone DDS readers; see fastdds_backend.cpp).
+  EXPECT_EQ(wq.publish_mode().kind, fdds::SYNCHRONOUS_PUBLISH_MODE) << base;
 
   fdds::DataReaderQos rq;
   ASSERT_EQ(subscriber->get_datareader_qos_from_profile(base + "_reader", rq), ReturnCode::RETCODE_OK) << base;

@@ -194,7 +194,12 @@ fdds::DataWriterQos writer_qos(const QosSettings& s) {
   qos.liveliness().lease_duration = duration(s.liveliness_lease_ns);
   qos.liveliness().announcement_period = duration(s.liveliness_lease_ns / 3);
   qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
-  qos.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
+  // Synchronous: write() sends every fragment of a sample before it returns.
+  // An asynchronous writer's sender thread piggybacks a HEARTBEAT between the
+  // fragments of a large sample; a Cyclone DDS reader that takes it as its
+  // first heartbeat syncs to the sample's sequence number and discards the
+  // half-assembled sample (about every other new match lost one 70 kB frame).
+  qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
   // Heartbeat often (default 3 s) so that lost fragments of large samples are repaired quickly.
   qos.reliable_writer_qos().times.heartbeatPeriod = duration(s.heartbeat_period_ns);
   return qos;
