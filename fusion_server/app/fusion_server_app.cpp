@@ -184,12 +184,15 @@ nlohmann::json summary_json(const AgentRegistry& registry, const ServerCounters&
     for (std::size_t s = 0; s < kStreamCount; ++s) {
       streams[to_string(static_cast<Stream>(s))] = {{"accepted", a.streams[s].accepted},
                                                     {"out_of_order", a.streams[s].out_of_order},
-                                                    {"duplicates", a.streams[s].duplicates}};
+                                                    {"duplicates", a.streams[s].duplicates},
+                                                    {"other_writer", a.streams[s].other_writer},
+                                                    {"owner_changes", a.streams[s].owner_changes}};
     }
     agents[id] = {{"writers", a.writer_ids.size()},
                   {"stale", a.stale},
                   {"stale_transitions", a.stale_transitions},
                   {"returns", a.returns},
+                  {"id_conflict_flagged", a.id_conflict},
                   {"last_transport_delay_ms", static_cast<double>(a.last_transport_delay_ns) * 1e-6},
                   {"streams", streams}};
   }
@@ -227,10 +230,11 @@ nlohmann::json summary_json(const AgentRegistry& registry, const ServerCounters&
     for (const auto& [reason, n] : status.frames_rejected_by_reason()) rejected_by_reason[reason] += n;
   }
   std::uint64_t queue_drops = counters.engine_queue_drops + counters.output_queue_drops;
-  std::uint64_t conversion_errors = 0;
+  std::uint64_t conversion_errors = 0, malformed = 0;
   for (const auto& s : reader_stats) {
     queue_drops += s.dropped_queue_full;
     conversion_errors += s.conversion_errors;
+    malformed += s.malformed;
   }
   const auto& tracker = engine.tracker().stats();
   return {{"agents", agents},
@@ -250,7 +254,8 @@ nlohmann::json summary_json(const AgentRegistry& registry, const ServerCounters&
           {"detections_rejected_by_tracker", tracker.invalid_detections},
           {"detection_rows_dropped", counters.boxes_dropped.load()},
           {"queue_drops", queue_drops},
-          {"conversion_errors", conversion_errors}};
+          {"conversion_errors", conversion_errors},
+          {"malformed_samples", malformed}};
 }
 
 void bind(config::Node& node, FusionServerConfig& c) {
@@ -444,6 +449,7 @@ int run_fusion_server(const FusionServerConfig& config) {
   server_status.header.frame_id = "status";
   server_status.agent_kind = AgentKind::kServer;
   std::uint64_t ticks_at_last_status = 0;
+  std::uint64_t malformed_at_last_status = 0;
   std::map<std::string, pipeline::AgentReport> agents_at_last_status;
   // Frames rejected per agent over the status period just ended: logged (rate-limited, with the reasons) and
   // reported in the server's AgentStatus; an agent whose every frame was rejected is in error.
@@ -607,6 +613,13 @@ int run_fusion_server(const FusionServerConfig& config) {
       server_status.frames_dropped = counters.frames_rejected.load();
       server_status.packets_dropped = counters.engine_queue_drops.load() + counters.output_queue_drops.load();
       const auto [agent_in_error, agents_text] = agent_health(period_s);
+      const std::uint64_t malformed =
+          detections.stats().malformed + ego.stats().malformed + status.stats().malformed;
+      if (malformed > malformed_at_last_status) {
+        limited.warn("{} malformed DDS samples (CDR that is not the topic's type) dropped in the last {:.1f} s",
+                     malformed - malformed_at_last_status, period_s);
+      }
+      malformed_at_last_status = malformed;
       server_status.health = output_failed.load() ? Health::kError : agent_in_error ? Health::kDegraded : Health::kOk;
       server_status.message = "live_agents=" + std::to_string(registry.live_count()) +
                               " tick_ms=" + std::to_string(static_cast<double>(counters.last_tick_latency_ns) * 1e-6) +

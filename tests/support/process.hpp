@@ -69,6 +69,7 @@ class Process {
     if (!exited_) ::kill(pid_, sig);
   }
   [[nodiscard]] bool running() const { return !exited_; }
+  [[nodiscard]] pid_t pid() const { return pid_; }
 
   /// Everything the program printed so far.
   [[nodiscard]] std::string output() const {

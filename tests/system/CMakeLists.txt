@@ -28,6 +28,15 @@ cooptraj_add_test(test_bad_agents LABEL system
 target_include_directories(test_bad_agents PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_dependencies(test_bad_agents fusion_server)
 
+# fusion_server against hostile agents (a 10x flood, a clock jumping back, raw
+# malformed CDR, two vehicles with one id, an agent leaving and returning) and kill -9.
+cooptraj_add_test(test_hostile_agents LABEL system
+  SOURCES test_hostile_agents.cpp
+  LIBS cooptraj::dds nlohmann_json::nlohmann_json fastrtps fastcdr
+  TIMEOUT 120)
+target_include_directories(test_hostile_agents PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+add_dependencies(test_hostile_agents fusion_server)
+
 # fusion_server batch: a live run over DDS, its recording and the agents' raw
 # sensor recordings processed offline give the same table (fusion_server compare).
 cooptraj_add_test(test_batch LABEL system

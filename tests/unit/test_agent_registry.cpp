@@ -314,4 +314,45 @@ TEST(AgentRegistry, KeepsTheNewestStatusOfEachAgent) {
   EXPECT_EQ(counters(registry, "cav1", Stream::kStatus).accepted, 1u);
 }
 
+TEST(AgentRegistry, SecondWriterClaimingALiveAgentsIdIsRefusedAndFlagged) {
+  AgentRegistry registry = make_registry();
+  ASSERT_TRUE(registry.observe(Stream::kDetections, header("cav1", 100 * kMs), "owner", 100 * kMs));
+  // Another vehicle configured as cav1, its clock ahead: refused while the owner keeps sending.
+  const auto impostor = registry.observe(Stream::kDetections, header("cav1", 900 * kMs), "twin", 150 * kMs);
+  EXPECT_EQ(impostor.code(), StatusCode::kUnavailable) << impostor.to_string();
+  EXPECT_NE(impostor.message().find("second writer"), std::string::npos) << impostor.message();
+  ASSERT_TRUE(registry.observe(Stream::kDetections, header("cav1", 200 * kMs), "owner", 200 * kMs));
+  EXPECT_EQ(registry.observe(Stream::kDetections, header("cav1", 950 * kMs), "twin", 250 * kMs).code(),
+            StatusCode::kUnavailable);
+
+  const AgentRecord& cav1 = registry.agents().at("cav1");
+  EXPECT_TRUE(cav1.id_conflict);
+  EXPECT_EQ(cav1.writer_ids, std::set<std::string>{"owner"});
+  const StreamCounters& det = counters(registry, "cav1", Stream::kDetections);
+  EXPECT_EQ(det.accepted, 2u);
+  EXPECT_EQ(det.other_writer, 2u);
+  EXPECT_EQ(det.owner_changes, 0u);
+  EXPECT_EQ(det.last_sensor_stamp_ns, 200 * kMs);
+  // Each stream has its own owner: the agent's ego-state writer is another DDS writer.
+  EXPECT_TRUE(registry.observe(Stream::kEgoState, header("cav1", 200 * kMs), "owner_ego", 260 * kMs));
+}
+
+TEST(AgentRegistry, RestartedAgentsNewWriterTakesOverOnceTheOldOneIsGone) {
+  AgentRegistry registry = make_registry();
+  ASSERT_TRUE(registry.observe(Stream::kDetections, header("cav1", 5'000 * kMs), "old", 100 * kMs));
+  // Lost liveliness: the new writer takes over at once, even with earlier stamps (a reset clock).
+  registry.writer_liveliness("old", false, 200 * kMs);
+  EXPECT_TRUE(registry.observe(Stream::kDetections, header("cav1", 1'000 * kMs), "new", 210 * kMs));
+  EXPECT_TRUE(registry.observe(Stream::kDetections, header("cav1", 1'100 * kMs), "new", 310 * kMs));
+  // The old writer is now the outsider.
+  EXPECT_EQ(registry.observe(Stream::kDetections, header("cav1", 6'000 * kMs), "old", 320 * kMs).code(),
+            StatusCode::kUnavailable);
+  // Silence longer than stale_after also hands the stream over, without any liveliness event.
+  EXPECT_TRUE(registry.observe(Stream::kDetections, header("cav1", 2'000 * kMs), "third", 310 * kMs + kStaleAfter + 1));
+  const StreamCounters& det = counters(registry, "cav1", Stream::kDetections);
+  EXPECT_EQ(det.owner_changes, 2u);
+  EXPECT_EQ(det.accepted, 4u);
+  EXPECT_EQ(det.other_writer, 1u);
+}
+
 }  // namespace

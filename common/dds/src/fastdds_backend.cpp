@@ -18,6 +18,7 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -111,12 +112,17 @@ class HybridType final : public fdds::TopicDataType {
       envelope->bytes.assign(payload->data, payload->data + payload->length);
       return true;
     }
+    bool ok = false;
     try {
-      return inner_.deserialize(payload, &envelope->typed);
+      ok = inner_.deserialize(payload, &envelope->typed);
     } catch (const std::exception&) {  // e.g. bad_alloc on a garbage sequence length
-      return false;
     }
+    if (!ok) malformed_.fetch_add(1, std::memory_order_relaxed);
+    return ok;
   }
+
+  /// Received samples that did not deserialize (Fast DDS drops them).
+  [[nodiscard]] std::uint64_t malformed() const noexcept { return malformed_.load(std::memory_order_relaxed); }
 
   std::function<std::uint32_t()> getSerializedSizeProvider(void* data) override {
     auto* envelope = static_cast<Data*>(data);
@@ -149,6 +155,7 @@ class HybridType final : public fdds::TopicDataType {
 
  private:
   PubSub inner_;
+  std::atomic<std::uint64_t> malformed_{0};
 };
 
 std::string guid_string(const eprosima::fastrtps::rtps::GUID_t& guid) {
@@ -302,8 +309,8 @@ template <typename DomainT, typename Gen, typename PubSub>
 class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener {
  public:
   FastReader(fdds::Subscriber* subscriber, fdds::Topic* topic, const fdds::DataReaderQos& qos, ReaderSink& sink,
-             bool raw)
-      : subscriber_(subscriber), sink_(sink), raw_(raw) {
+             bool raw, const HybridType<Gen, PubSub>* type)
+      : subscriber_(subscriber), sink_(sink), raw_(raw), type_(type) {
     const auto mask = fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched()
                       << fdds::StatusMask::liveliness_changed();
     reader_ = subscriber_->create_datareader(topic, qos, this, mask);
@@ -316,6 +323,7 @@ class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener
   }
 
   [[nodiscard]] int matched_writers() const override { return matched_.load(); }
+  [[nodiscard]] std::uint64_t malformed_samples() const override { return type_->malformed(); }
 
  private:
   void on_data_available(fdds::DataReader* reader) override {
@@ -363,6 +371,7 @@ class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener
   fdds::Subscriber* subscriber_;
   ReaderSink& sink_;
   bool raw_;
+  const HybridType<Gen, PubSub>* type_;
   CallbackGuard guard_;
   std::atomic<int> matched_{0};
   SystemClock clock_;
@@ -483,7 +492,7 @@ class FastParticipant final : public Participant {
       auto* hybrid = register_type<typename T::Gen, typename T::PubSub>(T::kType);
       fdds::Topic* t = find_or_create_topic(wire_topic_name(topic, config_.ros2_naming), hybrid->getName());
       return std::make_unique<FastReader<typename T::Domain, typename T::Gen, typename T::PubSub>>(
-          subscriber_, t, resolve_reader_qos(profile), sink, raw);
+          subscriber_, t, resolve_reader_qos(profile), sink, raw, hybrid);
     });
   }
 

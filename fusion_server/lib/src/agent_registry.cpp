@@ -23,7 +23,23 @@ Status AgentRegistry::observe(Stream stream, const MessageHeader& header, const 
     agent.agent_id = header.agent_id;
     agent.first_seen_ns = receive_ns;
   }
+  StreamCounters& counters = agent.streams[static_cast<std::size_t>(stream)];
+  bool new_owner = false;
+  if (!writer_id.empty() && writer_id != counters.owner_writer) {
+    const bool owner_gone = counters.owner_writer.empty() || agent.lost_writers.contains(counters.owner_writer) ||
+                            receive_ns - counters.owner_last_ns > config_.stale_after_ns;
+    if (!owner_gone) {
+      ++counters.other_writer;
+      agent.id_conflict = true;
+      return {StatusCode::kUnavailable, std::string(to_string(stream)) + " of agent '" + header.agent_id +
+                                            "' from a second writer while its first is alive (two agents with one id?)"};
+    }
+    if (!counters.owner_writer.empty()) ++counters.owner_changes;
+    counters.owner_writer = writer_id;
+    new_owner = true;
+  }
   if (!writer_id.empty()) {
+    counters.owner_last_ns = receive_ns;
     agent.writer_ids.insert(writer_id);
     agent.lost_writers.erase(writer_id);
     agent_of_writer_[writer_id] = header.agent_id;
@@ -34,12 +50,13 @@ Status AgentRegistry::observe(Stream stream, const MessageHeader& header, const 
     ++agent.returns;
   }
 
-  StreamCounters& counters = agent.streams[static_cast<std::size_t>(stream)];
-  if (counters.accepted > 0 && header.sensor_stamp_ns == counters.last_sensor_stamp_ns) {
+  // A new owner's clock starts its own sequence of stamps.
+  const bool compare_stamps = counters.accepted > 0 && !new_owner;
+  if (compare_stamps && header.sensor_stamp_ns == counters.last_sensor_stamp_ns) {
     ++counters.duplicates;
     return {StatusCode::kOutOfOrder, "duplicate " + std::string(to_string(stream)) + " stamp from " + header.agent_id};
   }
-  if (counters.accepted > 0 && header.sensor_stamp_ns < counters.last_sensor_stamp_ns) {
+  if (compare_stamps && header.sensor_stamp_ns < counters.last_sensor_stamp_ns) {
     ++counters.out_of_order;
     return {StatusCode::kOutOfOrder,
             "out-of-order " + std::string(to_string(stream)) + " stamp from " + header.agent_id};

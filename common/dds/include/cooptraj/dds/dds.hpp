@@ -172,6 +172,9 @@ struct ReaderStats {
   std::uint64_t received = 0;             ///< samples taken from DDS
   std::uint64_t dropped_queue_full = 0;   ///< oldest samples dropped because the app was slow
   std::uint64_t conversion_errors = 0;    ///< samples that could not be converted
+  /// Samples whose CDR did not deserialize as the type (dropped): counted by
+  /// Fast DDS readers, per participant and type; Cyclone DDS drops them uncounted.
+  std::uint64_t malformed = 0;
 };
 
 namespace detail {
@@ -202,6 +205,8 @@ class ReaderEndpoint {
  public:
   virtual ~ReaderEndpoint() = default;
   [[nodiscard]] virtual int matched_writers() const = 0;
+  /// See ReaderStats::malformed.
+  [[nodiscard]] virtual std::uint64_t malformed_samples() const { return 0; }
 };
 
 }  // namespace detail
@@ -374,7 +379,9 @@ class SubscriberBase : public ReaderSink {
   }
   [[nodiscard]] ReaderStats stats() const {
     std::lock_guard lock(mutex_);
-    return stats_;
+    ReaderStats s = stats_;
+    if (endpoint_) s.malformed = endpoint_->malformed_samples();
+    return s;
   }
   [[nodiscard]] int matched_writers() const { return endpoint_ ? endpoint_->matched_writers() : 0; }
 

@@ -5,6 +5,12 @@
 /// liveliness events. An agent is stale when it sent nothing for
 /// `stale_after_ns` or when all of its writers lost liveliness; it becomes
 /// live again with its next sample.
+///
+/// One DDS writer owns each stream of an agent id: the first to send on it.
+/// Another writer claiming the same id on that stream (a second vehicle
+/// configured with the same id) is refused while the owner is alive, counted
+/// and flagged; it takes the stream over once the owner lost liveliness or was
+/// silent for `stale_after_ns` (an agent that restarted with new writers).
 
 #include <cstdint>
 #include <map>
@@ -33,7 +39,11 @@ struct StreamCounters {
   std::uint64_t accepted = 0;      ///< samples passed on
   std::uint64_t out_of_order = 0;  ///< sensor stamp older than the last accepted one (dropped)
   std::uint64_t duplicates = 0;    ///< same sensor stamp again (dropped)
+  std::uint64_t other_writer = 0;  ///< from a writer other than the stream's live owner (dropped)
+  std::uint32_t owner_changes = 0; ///< how often another writer took the stream over
   TimestampNs last_sensor_stamp_ns = 0;
+  std::string owner_writer;        ///< the writer whose samples are accepted (empty: none yet)
+  TimestampNs owner_last_ns = 0;   ///< receive time of the owner's latest sample
 };
 
 /// What the registry knows about one agent.
@@ -44,6 +54,7 @@ struct AgentRecord {
   TimestampNs first_seen_ns = 0;      ///< receive time of the first sample
   TimestampNs last_seen_ns = 0;       ///< receive time of the latest sample
   bool stale = false;
+  bool id_conflict = false;            ///< two live writers claimed this agent id on one stream
   std::uint32_t stale_transitions = 0; ///< how often it went stale
   std::uint32_t returns = 0;           ///< how often it came back after being stale
   StreamCounters streams[kStreamCount];
@@ -59,8 +70,9 @@ class AgentRegistry {
 
   /// Records a sample of `stream` from the header's agent, received at
   /// `receive_ns` through writer `writer_id`. Returns kOutOfOrder for a sensor
-  /// stamp at or before the last accepted one of that stream (the caller drops
-  /// it), kInvalidArgument for an empty agent id.
+  /// stamp at or before the last accepted one of that stream, kUnavailable for
+  /// a writer other than the stream's live owner (the caller drops both), and
+  /// kInvalidArgument for an empty agent id.
   Status observe(Stream stream, const MessageHeader& header, const std::string& writer_id, TimestampNs receive_ns);
   /// observe() for an AgentStatus, which is also kept as the agent's last_status when accepted.
   Status observe_status(const AgentStatus& status, const std::string& writer_id, TimestampNs receive_ns);
