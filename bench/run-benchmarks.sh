@@ -142,6 +142,36 @@ if [[ -x "$RECORD" ]]; then
   fi
 fi
 
+# soak_*: the fusion server under 100 agents x 50 boxes at 10 Hz over real DDS on loopback (10 agents per
+# process) for BENCH_SOAK_SECONDS (default 600): tick p99 (the server's histogram, after 60 s of warm-up),
+# frames lost, resident memory growth after warm-up. No baseline: these are limits (p99 < 100 ms, 0 lost).
+SOAK="$BIN_DIR/cooptraj-soak"
+if [[ -x "$SOAK" ]]; then
+  soak_seconds="${BENCH_SOAK_SECONDS:-600}"
+  soak_tmp="$(mktemp -d)"
+  echo "== cooptraj-soak (100 agents x 50 boxes at 10 Hz, $soak_seconds s)" >&2
+  "$SOAK" --agents 100 --per-process 10 --boxes 50 --rate 10 --duration "$soak_seconds" \
+    --warmup "$(awk -v d="$soak_seconds" 'BEGIN { print (d > 120 ? 60 : d / 3) }')" --out "$soak_tmp" \
+    --json "$soak_tmp/soak.json" --fastdds-profiles "$ROOT/deploy/dds/fastdds_profiles.xml" >/dev/null &&
+    soak_ok=1 || {
+    soak_ok=0
+    echo "run-benchmarks: cooptraj-soak failed or a limit did not hold (see $soak_tmp)" >&2
+    failed+=("cooptraj-soak")
+  }
+  if [[ -f "$soak_tmp/soak.json" ]]; then
+    /usr/bin/python3 - "$soak_tmp/soak.json" "$OUT_DIR/extra/soak.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+rec = lambda name, value, unit: {"name": name, "value": value, "unit": unit, "baseline": None,
+                                 "baseline_value": None, "ratio": None}
+json.dump([rec("soak_tick_p99_ms", r["tick_p99_ms_at_most"], "ms (bucket bound)"),
+           rec("soak_frames_lost", r["frames_lost"] + r["server_dropped_or_rejected"], "frames"),
+           rec("soak_rss_growth_mib_per_min", r["rss_mib_per_minute"], "MiB/min")], open(sys.argv[2], "w"))
+PY
+  fi
+  if [[ $soak_ok -eq 1 ]]; then rm -rf "$soak_tmp"; fi
+fi
+
 shopt -s nullglob
 extras=("$OUT_DIR"/extra/*.json)
 shopt -u nullglob

@@ -4,6 +4,7 @@
 #   app     - cooptraj-tools: batch, compare, postprocess, postprocess-eval, eval, track-kitti,
 #             frenet, detect-eval, report-data (fusion_server and edge_agent hand these subcommands over)
 #   report  - the demo's HTML report: report-data's computation (C++) and make_report.py (draws)
+#   soak    - cooptraj-soak: the fusion server under a fleet of scripted agents over DDS (./run bench, system_soak)
 add_subdirectory(metrics)
 add_subdirectory(report)
 
@@ -18,3 +19,9 @@ target_link_libraries(cooptraj-tools PRIVATE cooptraj::server_runtime cooptraj::
   cooptraj::postprocess cooptraj::hdmap cooptraj::worldmodel cooptraj::map_file cooptraj::export cooptraj::tracking cooptraj::bag cooptraj::report_data
   nlohmann_json::nlohmann_json CLI11::CLI11 opencv_core opencv_imgproc opencv_imgcodecs)
 cooptraj_set_warnings(cooptraj-tools)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SOAK_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+add_executable(cooptraj-soak soak/soak_main.cpp)
+target_link_libraries(cooptraj-soak PRIVATE cooptraj::dds nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::SOAK_HTTPLIB)
+cooptraj_set_warnings(cooptraj-soak)

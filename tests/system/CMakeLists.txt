@@ -78,3 +78,12 @@ cooptraj_add_test(test_map_build LABEL system
   TIMEOUT 240)
 target_include_directories(test_map_build PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_dependencies(test_map_build cooptraj-tools cooptraj-sim)
+
+# 100 agents x 50 boxes at 10 Hz over real DDS on loopback (25 agents per process), shortened to 20 s:
+# tick p99 < 100 ms, no frame lost between the agents' writers and the engine, resident memory flat after
+# warm-up (cooptraj-soak exits non-zero otherwise). Alone on the machine: it measures time.
+add_test(NAME system_soak
+  COMMAND cooptraj-soak --agents 100 --per-process 25 --boxes 50 --rate 10 --duration 20 --warmup 8
+          --domain 200 --metrics-port 18473 --out ${CMAKE_CURRENT_BINARY_DIR}/soak
+          --fastdds-profiles ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_profiles.xml)
+set_tests_properties(system_soak PROPERTIES LABELS system TIMEOUT 120 RUN_SERIAL TRUE)
