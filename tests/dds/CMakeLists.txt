@@ -38,3 +38,20 @@ cooptraj_add_integration_test(test_ros2_naming
   LIBS cooptraj::dds
   TIMEOUT 60)
 target_include_directories(test_ros2_naming PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+# DDS Security on both vendors (a PKI made by deploy/security/make-pki.sh at
+# test time; the capture test needs CAP_NET_RAW for an AF_PACKET socket on lo).
+# The agents, intruders and observers run as dds_security_peer processes.
+add_executable(dds_security_peer dds_security_peer.cpp)
+target_link_libraries(dds_security_peer PRIVATE cooptraj::dds)
+target_include_directories(dds_security_peer PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(dds_security_peer PRIVATE COOPTRAJ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+cooptraj_set_warnings(dds_security_peer)
+
+cooptraj_add_integration_test(test_dds_security
+  SOURCES test_dds_security.cpp
+  LIBS cooptraj::dds
+  TIMEOUT 90)
+target_include_directories(test_dds_security PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(test_dds_security PRIVATE DDS_SECURITY_PEER="$<TARGET_FILE:dds_security_peer>")
+add_dependencies(test_dds_security dds_security_peer)

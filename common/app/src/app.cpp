@@ -24,6 +24,19 @@ void bind(config::Node& node, LogConfig& section) {
 }
 }  // namespace cooptraj::log
 
+namespace cooptraj::dds {
+void bind(config::Node& node, SecurityConfig& section) {
+  node.optional("enabled", section.enabled);
+  node.optional("identity_ca", section.identity_ca);
+  node.optional("identity_certificate", section.identity_certificate);
+  node.optional("private_key", section.private_key);
+  node.optional("permissions_ca", section.permissions_ca);
+  node.optional("governance", section.governance);
+  node.optional("permissions", section.permissions);
+  if (const auto problem = security_file_problem(section)) node.check({{problem->key, problem->message}});
+}
+}  // namespace cooptraj::dds
+
 namespace cooptraj::app {
 namespace {
 std::atomic<bool> g_stop{false};
@@ -78,6 +91,7 @@ void bind(config::Node& node, DdsSection& section) {
   node.optional("config_file", section.config_file);
   node.optional("fastdds_participant_profile", section.fastdds_participant_profile);
   node.optional("ros2_naming", section.ros2_naming);
+  node.optional("security", section.security);
 }
 
 dds::ParticipantConfig participant_config(const DdsSection& section, const std::string& participant_name) {
@@ -88,6 +102,7 @@ dds::ParticipantConfig participant_config(const DdsSection& section, const std::
   config.fastdds_participant_profile = section.fastdds_participant_profile;
   config.ros2_naming = section.ros2_naming;
   config.participant_name = participant_name;
+  config.security = section.security;
   return config;
 }
 

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <array>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -419,14 +420,57 @@ std::string read_file(const std::string& path) {
   return os.str();
 }
 
+// ---- DDS Security ------------------------------------------------------------
+
+/// "file:/abs/path", as the builtin plugins take their files.
+std::string file_uri(const std::filesystem::path& path) { return "file:" + std::filesystem::absolute(path).string(); }
+
+/// The builtin plugin library `name` ("auth", "ac", "crypto"): a full path,
+/// because Debian installs them outside the loader's search path
+/// (COOPTRAJ_CYCLONE_SECURITY_DIR, found when the project is configured).
+std::string plugin_library(const char* name) {
+  return std::string(COOPTRAJ_CYCLONE_SECURITY_DIR) + "/libdds_security_" + name + ".so";
+}
+
+/// The builtin plugins' participant QoS properties for `security` (Cyclone
+/// DDS 0.10 names them dds.sec.<plugin>.*, libraries included).
+void add_security_properties(const SecurityConfig& security, dds_qos_t* qos) {
+  const auto set = [&](const char* name, const std::string& value) { dds_qset_prop(qos, name, value.c_str()); };
+  set("dds.sec.auth.library.path", plugin_library("auth"));
+  set("dds.sec.auth.library.init", "init_authentication");
+  set("dds.sec.auth.library.finalize", "finalize_authentication");
+  set("dds.sec.auth.identity_ca", file_uri(security.identity_ca));
+  set("dds.sec.auth.identity_certificate", file_uri(security.identity_certificate));
+  set("dds.sec.auth.private_key", file_uri(security.private_key));
+  set("dds.sec.access.library.path", plugin_library("ac"));
+  set("dds.sec.access.library.init", "init_access_control");
+  set("dds.sec.access.library.finalize", "finalize_access_control");
+  set("dds.sec.access.permissions_ca", file_uri(security.permissions_ca));
+  set("dds.sec.access.governance", file_uri(security.governance));
+  set("dds.sec.access.permissions", file_uri(security.permissions));
+  set("dds.sec.crypto.library.path", plugin_library("crypto"));
+  set("dds.sec.crypto.library.init", "init_crypto");
+  set("dds.sec.crypto.library.finalize", "finalize_crypto");
+}
+
 class CycloneParticipant final : public Participant {
  public:
   explicit CycloneParticipant(const ParticipantConfig& config) : config_(config) {
+    if (const auto problem = security_file_problem(config.security)) {
+      throw ConfigError(std::string("DDS Security: ") + problem->key + ": " + problem->message);
+    }
     const std::string xml = config.config_file.empty() ? std::string() : read_file(config.config_file);
     DomainRegistry::instance().acquire(config.domain_id, xml, config.config_file);
-    participant_ = dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), nullptr, nullptr);
+    QosHandle qos;
+    if (config.security.enabled) add_security_properties(config.security, qos.qos);
+    participant_ = dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), qos.qos, nullptr);
     if (participant_ < 0) {
       DomainRegistry::instance().release(config.domain_id);
+      if (config.security.enabled) {
+        throw DdsError("Cyclone DDS refused a secure participant on domain " + std::to_string(config.domain_id) +
+                       ": " + rc_text(participant_) + " (DDS Security could not use its files: " +
+                       security_files_text(config.security) + "; Cyclone DDS's log says which)");
+      }
       throw DdsError("Cyclone DDS refused a participant on domain " + std::to_string(config.domain_id) + ": " +
                      rc_text(participant_));
     }

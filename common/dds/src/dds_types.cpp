@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstdio>
+#include <system_error>
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/dds/dds.hpp"
@@ -120,6 +121,33 @@ std::string guid_to_string(const std::uint8_t (&bytes)[16]) {
   for (int i = 0; i < 16; ++i) {
     out[static_cast<std::size_t>(2 * i)] = kHex[bytes[i] >> 4];
     out[static_cast<std::size_t>(2 * i + 1)] = kHex[bytes[i] & 0x0f];
+  }
+  return out;
+}
+
+std::vector<SecurityFile> security_files(const SecurityConfig& config) {
+  return {{"identity_ca", &config.identity_ca},       {"identity_certificate", &config.identity_certificate},
+          {"private_key", &config.private_key},       {"permissions_ca", &config.permissions_ca},
+          {"governance", &config.governance},         {"permissions", &config.permissions}};
+}
+
+std::optional<SecurityFileProblem> security_file_problem(const SecurityConfig& config) {
+  if (!config.enabled) return std::nullopt;
+  for (const SecurityFile& file : security_files(config)) {
+    if (file.path->empty()) return SecurityFileProblem{file.key, "must be set when security is enabled"};
+    std::error_code error;
+    if (!std::filesystem::is_regular_file(*file.path, error)) {
+      return SecurityFileProblem{file.key, "file '" + file.path->string() + "' does not exist"};
+    }
+  }
+  return std::nullopt;
+}
+
+std::string security_files_text(const SecurityConfig& config) {
+  std::string out;
+  for (const SecurityFile& file : security_files(config)) {
+    if (!out.empty()) out += ", ";
+    out += std::string(file.key) + " '" + file.path->string() + "'";
   }
   return out;
 }

@@ -5,6 +5,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -19,14 +20,17 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
 #include <cstring>
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "cooptraj/common/clock.hpp"
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/log/logging.hpp"
 #include "cooptraj_msgsPubSubTypes.h"
 #include "callback_guard.hpp"
 #include "message_fields.hpp"
@@ -420,9 +424,119 @@ Result<std::vector<std::uint8_t>> encode_with(const void* message) {
   return std::vector<std::uint8_t>(payload.data, payload.data + payload.length);
 }
 
+// ---- DDS Security ------------------------------------------------------------
+
+/// "file:///abs/path": Fast DDS's builtin plugins take "file://" and a path.
+std::string file_uri(const std::filesystem::path& path) { return "file://" + std::filesystem::absolute(path).string(); }
+
+/// The builtin plugins' participant properties for `security`.
+void add_security_properties(const SecurityConfig& security, fdds::DomainParticipantQos& qos) {
+  auto& properties = qos.properties().properties();
+  const auto add = [&](const std::string& name, const std::string& value) { properties.emplace_back(name, value); };
+  add("dds.sec.auth.plugin", "builtin.PKI-DH");
+  add("dds.sec.auth.builtin.PKI-DH.identity_ca", file_uri(security.identity_ca));
+  add("dds.sec.auth.builtin.PKI-DH.identity_certificate", file_uri(security.identity_certificate));
+  add("dds.sec.auth.builtin.PKI-DH.private_key", file_uri(security.private_key));
+  add("dds.sec.access.plugin", "builtin.Access-Permissions");
+  add("dds.sec.access.builtin.Access-Permissions.permissions_ca", file_uri(security.permissions_ca));
+  add("dds.sec.access.builtin.Access-Permissions.governance", file_uri(security.governance));
+  add("dds.sec.access.builtin.Access-Permissions.permissions", file_uri(security.permissions));
+  add("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
+/// Watches a secure participant's handshakes with Cyclone DDS peers: one that
+/// has not authenticated `kHandshakeTimeout` after discovery is a mixed-vendor
+/// set-up that cannot work (Participant::security_problems). Fast DDS reports
+/// no failure of a handshake it started, so a timer decides.
+class SecurityWatch final : public fdds::DomainParticipantListener {
+ public:
+  static constexpr auto kHandshakeTimeout = std::chrono::seconds(3);
+
+  explicit SecurityWatch(int domain_id) : domain_id_(domain_id) {}
+  ~SecurityWatch() override { stop(); }
+  SecurityWatch(const SecurityWatch&) = delete;
+  SecurityWatch& operator=(const SecurityWatch&) = delete;
+
+  /// Starts the timer (a secure participant only).
+  void start() {
+    thread_ = std::thread([this] { run(); });
+  }
+  /// Stops the timer; the listener may still be called.
+  void stop() {
+    {
+      std::lock_guard lock(mutex_);
+      stopping_ = true;
+    }
+    wake_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+
+  void on_participant_discovery(fdds::DomainParticipant* /*participant*/,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    if (info.status != Status::DISCOVERED_PARTICIPANT) return;
+    // RTPS vendor ids: 01.0f eProsima Fast DDS, 01.10 Eclipse Cyclone DDS.
+    const auto& vendor = info.info.m_VendorId;
+    if (vendor[0] != 0x01 || vendor[1] != 0x10) return;
+    std::lock_guard lock(mutex_);
+    const std::string peer = guid_string(info.info.m_guid);
+    if (authorized_.count(peer) == 0) pending_.emplace(peer, std::chrono::steady_clock::now());
+  }
+
+  void onParticipantAuthentication(fdds::DomainParticipant* /*participant*/,
+                                   eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+    if (info.status != Status::AUTHORIZED_PARTICIPANT) return;
+    std::lock_guard lock(mutex_);
+    const std::string peer = guid_string(info.guid);
+    authorized_.insert(peer);
+    pending_.erase(peer);
+  }
+
+  [[nodiscard]] std::vector<std::string> problems() const {
+    std::lock_guard lock(mutex_);
+    return problems_;
+  }
+
+ private:
+  void run() {
+    std::unique_lock lock(mutex_);
+    while (!wake_.wait_for(lock, std::chrono::milliseconds(250), [this] { return stopping_; })) {
+      const auto now = std::chrono::steady_clock::now();
+      for (auto it = pending_.begin(); it != pending_.end();) {
+        if (now - it->second < kHandshakeTimeout) {
+          ++it;
+          continue;
+        }
+        std::string line = "DDS Security: Cyclone DDS participant " + it->first + " on domain " +
+                           std::to_string(domain_id_) + " has not authenticated " +
+                           std::to_string(kHandshakeTimeout.count()) +
+                           " s after discovery: secure Fast DDS 2.9 and Cyclone DDS 0.10 participants fail the "
+                           "handshake that Fast DDS starts (their Diffie-Hellman key encodings differ); run every "
+                           "secure participant of a domain on one vendor (dds.vendor)";
+        log::get("dds")->error("{}", line);
+        problems_.push_back(std::move(line));
+        it = pending_.erase(it);
+      }
+    }
+  }
+
+  int domain_id_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stopping_ = false;
+  std::map<std::string, std::chrono::steady_clock::time_point> pending_;  // Cyclone DDS peers not authenticated yet
+  std::set<std::string> authorized_;
+  std::vector<std::string> problems_;
+  std::thread thread_;
+};
+
 class FastParticipant final : public Participant {
  public:
-  explicit FastParticipant(const ParticipantConfig& config) : config_(config) {
+  explicit FastParticipant(const ParticipantConfig& config) : config_(config), watch_(config.domain_id) {
+    if (const auto problem = security_file_problem(config.security)) {
+      throw ConfigError(std::string("DDS Security: ") + problem->key + ": " + problem->message);
+    }
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     if (!config.config_file.empty()) {
       if (!std::filesystem::exists(config.config_file)) {
@@ -437,12 +551,14 @@ class FastParticipant final : public Participant {
         throw ConfigError("Fast DDS participant profile '" + config.fastdds_participant_profile +
                           "' not found in '" + config.config_file + "'");
       }
-      qos.name(config.participant_name);
-      participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(config.domain_id), qos);
+      create(qos);
     } else {
-      fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
-      qos.name(config.participant_name);
-      participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(config.domain_id), qos);
+      create(fdds::PARTICIPANT_QOS_DEFAULT);
+    }
+    if (participant_ == nullptr && config.security.enabled) {
+      throw DdsError("Fast DDS refused a secure participant on domain " + std::to_string(config.domain_id) +
+                     " (DDS Security could not use its files: " + security_files_text(config.security) +
+                     "; Fast DDS's log above says which)");
     }
     if (participant_ == nullptr) {
       throw DdsError("Fast DDS refused to create a participant on domain " + std::to_string(config.domain_id));
@@ -453,12 +569,14 @@ class FastParticipant final : public Participant {
   }
 
   ~FastParticipant() override {
+    watch_.stop();
     participant_->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
 
   [[nodiscard]] Vendor vendor() const noexcept override { return Vendor::kFastDds; }
   [[nodiscard]] int domain_id() const noexcept override { return config_.domain_id; }
+  [[nodiscard]] std::vector<std::string> security_problems() const override { return watch_.problems(); }
 
   std::unique_ptr<WriterEndpoint> create_writer(MessageType type, const std::string& topic,
                                                 QosProfile profile) override {
@@ -483,6 +601,19 @@ class FastParticipant final : public Participant {
   }
 
  private:
+  void create(fdds::DomainParticipantQos qos) {
+    qos.name(config_.participant_name);
+    auto* factory = fdds::DomainParticipantFactory::get_instance();
+    const auto domain = static_cast<fdds::DomainId_t>(config_.domain_id);
+    if (!config_.security.enabled) {
+      participant_ = factory->create_participant(domain, qos);
+      return;
+    }
+    add_security_properties(config_.security, qos);
+    participant_ = factory->create_participant(domain, qos, &watch_, fdds::StatusMask::none());
+    if (participant_ != nullptr) watch_.start();
+  }
+
   template <typename Gen, typename PubSub>
   HybridType<Gen, PubSub>* register_type(MessageType type) {
     std::lock_guard lock(mutex_);
@@ -536,6 +667,7 @@ class FastParticipant final : public Participant {
 
   ParticipantConfig config_;
   std::mutex mutex_;
+  SecurityWatch watch_;  // outlives participant_, whose listener it is
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;

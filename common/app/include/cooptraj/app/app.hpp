@@ -26,6 +26,13 @@ namespace cooptraj::geodesy {
 void bind(config::Node& node, GeoPoint& point);
 }  // namespace cooptraj::geodesy
 
+namespace cooptraj::dds {
+/// The `dds.security` section (enabled and the six files, each resolved against
+/// the config file's folder); found by ADL. With `enabled: true` every file must
+/// be set and exist: the error names the key and the resolved path.
+void bind(config::Node& node, SecurityConfig& section);
+}  // namespace cooptraj::dds
+
 namespace cooptraj::app {
 
 /// SIGINT / SIGTERM handling: the handler only sets a flag; loops poll it.
@@ -66,6 +73,7 @@ struct DdsSection {
   std::filesystem::path config_file;
   std::string fastdds_participant_profile = "cooptraj_participant";
   bool ros2_naming = false;        ///< ROS 2 topic and type names on the wire (dds::ParticipantConfig::ros2_naming)
+  dds::SecurityConfig security;    ///< DDS Security (dds::SecurityConfig); off by default
 };
 void bind(config::Node& node, DdsSection& section);
 

@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <filesystem>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -124,6 +125,44 @@ template <typename T>
   return detail::encode_cdr(MessageTraits<T>::kType, &message);
 }
 
+/// DDS Security with the OMG DDS Security 1.1 builtin plugins on both vendors:
+/// authentication builtin.PKI-DH, access control builtin.Access-Permissions,
+/// cryptography builtin.AES-GCM-GMAC. A secure participant talks only to
+/// participants that authenticate against the same identity CA, within what
+/// the governance and its permissions allow. Certificates and keys are PEM
+/// files (ECDSA P-256 or RSA); governance and permissions are XML documents
+/// S/MIME-signed by the permissions CA (deploy/security/make-pki.sh makes a
+/// test set). Secure participants of Fast DDS 2.9 and Cyclone DDS 0.10 do not
+/// authenticate each other (see Participant::security_problems).
+struct SecurityConfig {
+  bool enabled = false;                        ///< false: plain RTPS, every other field unused
+  std::filesystem::path identity_ca;           ///< identity CA certificate (PEM)
+  std::filesystem::path identity_certificate;  ///< this participant's certificate (PEM), signed by identity_ca
+  std::filesystem::path private_key;           ///< the certificate's private key (PEM, not encrypted)
+  std::filesystem::path permissions_ca;        ///< permissions CA certificate (PEM)
+  std::filesystem::path governance;            ///< domain governance XML, S/MIME-signed by permissions_ca
+  std::filesystem::path permissions;           ///< this participant's permissions XML, S/MIME-signed by permissions_ca
+};
+
+/// One file of a SecurityConfig: its YAML key (below `dds.security`) and path.
+struct SecurityFile {
+  const char* key;                        ///< "identity_ca", "identity_certificate", ...
+  const std::filesystem::path* path;      ///< the field in the SecurityConfig
+};
+/// The six files of `config`, in declaration order; the pointers view `config`.
+[[nodiscard]] std::vector<SecurityFile> security_files(const SecurityConfig& config);
+/// What is wrong with one file of an enabled SecurityConfig.
+struct SecurityFileProblem {
+  const char* key;      ///< its YAML key below `dds.security`, e.g. "permissions"
+  std::string message;  ///< "file '/etc/x/p.p7s' does not exist" or "must be set when security is enabled"
+};
+/// The first file of an enabled `config` that is unset or missing (its path
+/// in the message); nullopt when all six exist or security is off.
+[[nodiscard]] std::optional<SecurityFileProblem> security_file_problem(const SecurityConfig& config);
+/// "identity_ca '/a/ca.pem', identity_certificate '/a/cert.pem', ...": the
+/// files of `config` for a message about a participant that refused them.
+[[nodiscard]] std::string security_files_text(const SecurityConfig& config);
+
 /// How to create a participant.
 struct ParticipantConfig {
   Vendor vendor = Vendor::kFastDds;
@@ -138,6 +177,8 @@ struct ParticipantConfig {
   /// Fast DDS only: the participant profile to use from `config_file`.
   std::string fastdds_participant_profile = "cooptraj_participant";
   std::string participant_name = "cooptraj";
+  /// DDS Security; off by default.
+  SecurityConfig security;
 };
 
 /// Metadata of a received sample.
@@ -211,8 +252,10 @@ class ReaderEndpoint {
 /// participant first).
 class Participant {
  public:
-  /// Creates a participant; throws cooptraj::DdsError (middleware refused) or
-  /// cooptraj::ConfigError (bad domain id, unreadable config file) naming the cause.
+  /// Creates a participant; throws cooptraj::DdsError (middleware refused, e.g.
+  /// security files it cannot use: the message names them) or
+  /// cooptraj::ConfigError (bad domain id, unreadable config file, a security
+  /// file unset or missing) naming the cause.
   static std::unique_ptr<Participant> create(const ParticipantConfig& config);
 
   virtual ~Participant() = default;
@@ -221,6 +264,15 @@ class Participant {
 
   [[nodiscard]] virtual Vendor vendor() const noexcept = 0;
   [[nodiscard]] virtual int domain_id() const noexcept = 0;
+
+  /// With security on: one line per discovered participant this one cannot
+  /// authenticate because it runs the other vendor's DDS Security (Fast DDS
+  /// 2.9 and Cyclone DDS 0.10 encode the handshake's Diffie-Hellman public key
+  /// differently, so the two never match). Each is also logged once as an
+  /// error on the "dds" logger. Only a Fast DDS participant can tell: it sees
+  /// the peer's vendor id in discovery; Cyclone DDS 0.10 reports no
+  /// unauthenticated peer to the application, so its list stays empty.
+  [[nodiscard]] virtual std::vector<std::string> security_problems() const { return {}; }
 
   /// Backend hooks used by Publisher / Subscriber; throw cooptraj::DdsError.
   virtual std::unique_ptr<detail::WriterEndpoint> create_writer(MessageType type, const std::string& topic,
