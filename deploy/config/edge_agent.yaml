@@ -30,6 +30,14 @@ dds:
   config_file: ../dds/fastdds_profiles.xml   # vendor XML (Cyclone: ../dds/cyclonedds.xml) (not the default: "" = vendor defaults)
   fastdds_participant_profile: cooptraj_participant   # Fast DDS participant profile in config_file
   ros2_naming: false        # true: ROS 2 names on the wire (topics rt/cooptraj/..., types cooptraj_msgs::msg::dds_::X_); every participant of a run alike
+  security:                 # DDS Security (README "DDS", Security); deploy/security/make-pki.sh makes a test set
+    enabled: false          # true: authenticate, check permissions, encrypt; every file below must exist
+    identity_ca: ""         # identity CA certificate (PEM)
+    identity_certificate: ""   # this participant's certificate (PEM), signed by identity_ca
+    private_key: ""         # its private key (PEM, not encrypted)
+    permissions_ca: ""      # permissions CA certificate (PEM)
+    governance: ""          # domain governance, S/MIME-signed by permissions_ca (governance.p7s)
+    permissions: ""         # this participant's permissions, S/MIME-signed by permissions_ca (permissions.p7s)
 source:
   kind: scripted_csv        # scripted_csv (README "Scripted drive") | sensors (the "#| " lines)
   path: ../demo/slice/cav1.csv   # scripted_csv: the drive (required there; not a key of sensors)

@@ -9,6 +9,14 @@ dds:
   config_file: ../dds/fastdds_profiles.xml   # vendor XML profiles (not the default: "" = the vendor's defaults)
   fastdds_participant_profile: cooptraj_participant   # Fast DDS participant profile in config_file
   ros2_naming: false        # true: ROS 2 names on the wire (topics rt/cooptraj/..., types cooptraj_msgs::msg::dds_::X_); every participant of a run alike
+  security:                 # DDS Security (README "DDS", Security); deploy/security/make-pki.sh makes a test set
+    enabled: false          # true: authenticate, check permissions, encrypt; every file below must exist
+    identity_ca: ""         # identity CA certificate (PEM)
+    identity_certificate: ""   # this participant's certificate (PEM), signed by identity_ca
+    private_key: ""         # its private key (PEM, not encrypted)
+    permissions_ca: ""      # permissions CA certificate (PEM)
+    governance: ""          # domain governance, S/MIME-signed by permissions_ca (governance.p7s)
+    permissions: ""         # this participant's permissions, S/MIME-signed by permissions_ca (permissions.p7s)
 map_frame:
   kind: utm                 # utm (the paper's map frame, origin's UTM coordinates subtracted) | local_enu
   origin: {latitude_deg: 34.0689, longitude_deg: -118.4452, altitude_m: 0}   # map origin [deg, deg, m]

@@ -10,6 +10,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <vector>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -196,6 +197,71 @@ TEST(ParticipantConfig, ConfigFileIsRelativeToTheConfigFileThatNamesIt) {
   const auto s = config::load_file<app::DdsSection>(dir / "agents" / "dds.yaml", "dds");
   EXPECT_EQ(app::participant_config(s, "p").config_file, (dir / "shared" / "profiles.xml").string());
   fs::remove_all(dir);
+}
+
+/// Writes `yaml` to <dir>/agents/dds.yaml and the empty files `files` (relative to <dir>).
+fs::path write_config(const fs::path& dir, const std::string& yaml, const std::vector<std::string>& files) {
+  fs::create_directories(dir / "agents");
+  std::ofstream(dir / "agents" / "dds.yaml") << yaml;
+  for (const std::string& file : files) {
+    fs::create_directories((dir / file).parent_path());
+    std::ofstream(dir / file) << "x";
+  }
+  return dir / "agents" / "dds.yaml";
+}
+
+constexpr const char* kSecureDds =
+    "dds:\n"
+    "  security:\n"
+    "    enabled: true\n"
+    "    identity_ca: ../pki/identity_ca.pem\n"
+    "    identity_certificate: ../pki/cav1/cert.pem\n"
+    "    private_key: ../pki/cav1/key.pem\n"
+    "    permissions_ca: ../pki/permissions_ca.pem\n"
+    "    governance: ../pki/governance.p7s\n"
+    "    permissions: ../pki/cav1/permissions.p7s\n";
+const std::vector<std::string> kSecureFiles = {"pki/identity_ca.pem",    "pki/cav1/cert.pem",
+                                               "pki/cav1/key.pem",       "pki/permissions_ca.pem",
+                                               "pki/governance.p7s",     "pki/cav1/permissions.p7s"};
+
+TEST(ParticipantConfig, SecurityFilesAreRelativeToTheConfigFileAndReachTheParticipant) {
+  const fs::path dir = fs::temp_directory_path() / ("cooptraj_dds_sec_" + std::to_string(::getpid()));
+  const auto s = config::load_file<app::DdsSection>(write_config(dir, kSecureDds, kSecureFiles), "dds");
+  const dds::ParticipantConfig c = app::participant_config(s, "p");
+  EXPECT_TRUE(c.security.enabled);
+  EXPECT_EQ(c.security.identity_ca, dir / "pki" / "identity_ca.pem");
+  EXPECT_EQ(c.security.identity_certificate, dir / "pki" / "cav1" / "cert.pem");
+  EXPECT_EQ(c.security.private_key, dir / "pki" / "cav1" / "key.pem");
+  EXPECT_EQ(c.security.permissions_ca, dir / "pki" / "permissions_ca.pem");
+  EXPECT_EQ(c.security.governance, dir / "pki" / "governance.p7s");
+  EXPECT_EQ(c.security.permissions, dir / "pki" / "cav1" / "permissions.p7s");
+  fs::remove_all(dir);
+}
+
+TEST(ParticipantConfig, AMissingSecurityFileIsAnErrorNamingTheKeyAndTheResolvedPath) {
+  const fs::path dir = fs::temp_directory_path() / ("cooptraj_dds_sec_missing_" + std::to_string(::getpid()));
+  std::vector<std::string> files = kSecureFiles;
+  files.pop_back();  // no permissions.p7s
+  const fs::path yaml = write_config(dir, kSecureDds, files);
+  std::string message;
+  try {
+    (void)config::load_file<app::DdsSection>(yaml, "dds");
+  } catch (const ConfigError& e) {
+    message = e.what();
+  }
+  EXPECT_TRUE(contains(message, yaml.string() + ":9:18: dds.security.permissions: file '" +
+                                    (dir / "pki" / "cav1" / "permissions.p7s").string() + "' does not exist"));
+  fs::remove_all(dir);
+}
+
+TEST(DdsSection, SecurityIsOffByDefaultAndItsFilesAreCheckedOnlyWhenEnabled) {
+  const DdsFile off = config::load_string<DdsFile>("dds:\n  security: {identity_ca: /nonexistent/ca.pem}\n",
+                                                   "test.yaml");
+  EXPECT_FALSE(off.dds.security.enabled);
+  EXPECT_TRUE(contains(load_error<DdsFile>("dds:\n  security: {enabled: true}\n"),
+                       "dds.security.identity_ca: must be set when security is enabled"));
+  EXPECT_TRUE(contains(load_error<DdsFile>("dds:\n  security: {identity_kay: a}\n"),
+                       "unknown key 'dds.security.identity_kay'"));
 }
 
 TEST(ParticipantConfig, UnknownVendorThrowsConfigError) {
