@@ -12,7 +12,7 @@ target_link_libraries(cooptraj_dds_fastdds PUBLIC cooptraj_dds_types PRIVATE coo
 cooptraj_set_warnings(cooptraj_dds_fastdds)
 
 add_library(cooptraj_dds_cyclone STATIC src/cyclone_backend.cpp)
-target_link_libraries(cooptraj_dds_cyclone PUBLIC cooptraj_dds_types PRIVATE cooptraj_idl_cyclone)
+target_link_libraries(cooptraj_dds_cyclone PUBLIC cooptraj_dds_types PRIVATE cooptraj_idl_cyclone cooptraj::log)
 # Cyclone DDS's DDS Security plugins (libdds_security_{auth,ac,crypto}.so): Debian
 # installs them in a folder of their own, off the loader's search path.
 find_path(COOPTRAJ_CYCLONE_SECURITY_DIR libdds_security_auth.so

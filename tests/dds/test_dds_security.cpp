@@ -49,8 +49,12 @@ class Pki {
     static const fs::path made = make();
     return made;
   }
+  /// Whether dir() made a folder (a failed suite keeps it, with the peers' logs).
+  static bool made() { return made_; }
 
  private:
+  static inline bool made_ = false;
+
   static fs::path make() {
     if (std::system("command -v openssl >/dev/null 2>&1") != 0) return {};
     const fs::path dir = fs::temp_directory_path() / ("cooptraj_dds_security_" + std::to_string(::getpid()));
@@ -58,6 +62,7 @@ class Pki {
     const std::string command = std::string(COOPTRAJ_SOURCE_DIR) + "/deploy/security/make-pki.sh '" + dir.string() +
                                 "' --agents agent --observers observer >/dev/null";
     if (std::system(command.c_str()) != 0) throw Error("make-pki.sh failed: " + command);
+    made_ = true;
     return dir;
   }
 };
@@ -66,7 +71,7 @@ class Pki {
 class PkiCleanup final : public ::testing::Environment {
  public:
   void TearDown() override {
-    if (!Pki::dir().empty() && !::testing::UnitTest::GetInstance()->Failed()) fs::remove_all(Pki::dir());
+    if (Pki::made() && !::testing::UnitTest::GetInstance()->Failed()) fs::remove_all(Pki::dir());
   }
 };
 [[maybe_unused]] ::testing::Environment* const kPkiCleanup = ::testing::AddGlobalTestEnvironment(new PkiCleanup);
@@ -122,10 +127,13 @@ std::vector<DetectionArray> collect_past_first_agent_sample(dds::Subscriber<Dete
   }, std::chrono::milliseconds(10000) + kMustNotMatchFor);
 }
 
-/// Captures every frame on `lo` (AF_PACKET, needs CAP_NET_RAW) from construction to stop().
+/// Captures the UDP datagrams on `lo` to the RTPS ports of one domain (AF_PACKET,
+/// needs CAP_NET_RAW) from construction to stop(): other tests running at the
+/// same time on other domains do not count.
 class LoopbackCapture {
  public:
-  LoopbackCapture() {
+  /// `domain_id` < 0: every frame.
+  explicit LoopbackCapture(int domain_id = -1) : domain_id_(domain_id) {
     fd_ = ::socket(AF_PACKET, SOCK_RAW, htons(ETH_P_ALL));
     if (fd_ < 0) return;
     sockaddr_ll address{};
@@ -168,10 +176,28 @@ class LoopbackCapture {
     std::vector<std::uint8_t> buffer(65536 + 256);
     while (!stop_.load()) {
       const ssize_t n = ::recv(fd_, buffer.data(), buffer.size(), 0);
-      if (n > 0) frames_.emplace_back(buffer.begin(), buffer.begin() + n);
+      if (n > 0 && to_domain(buffer.data(), static_cast<std::size_t>(n))) {
+        frames_.emplace_back(buffer.begin(), buffer.begin() + n);
+      }
     }
   }
 
+  /// Whether an Ethernet frame on lo is a UDP datagram to one of the domain's
+  /// ports: 7400 + 250 * domain + 0..249 (RTPS's default port mapping).
+  [[nodiscard]] bool to_domain(const std::uint8_t* frame, std::size_t size) const {
+    if (domain_id_ < 0) return true;
+    constexpr std::size_t kEthernet = 14;
+    if (size < kEthernet + 20 + 8 || frame[12] != 0x08 || frame[13] != 0x00) return false;  // IPv4
+    const std::uint8_t* ip = frame + kEthernet;
+    const std::size_t ip_header = static_cast<std::size_t>(ip[0] & 0x0f) * 4;
+    if (ip[9] != 17 || size < kEthernet + ip_header + 8) return false;  // UDP
+    const std::uint8_t* udp = ip + ip_header;
+    const int port = (udp[2] << 8) | udp[3];
+    const int base = 7400 + 250 * domain_id_;
+    return port >= base && port < base + 250;
+  }
+
+  int domain_id_;
   int fd_ = -1;
   std::atomic<bool> stop_{false};
   std::thread thread_;
@@ -237,7 +263,7 @@ TEST_P(DdsSecurity, WriterWithoutPublishPermissionIsRefusedAndDeliversNothing) {
 /// Whether the marker's 8 bytes appeared on lo while an agent peer sent three
 /// samples to a server reader in this process on `domain`.
 bool marker_on_the_wire(Vendor v, int domain, bool secure) {
-  LoopbackCapture capture;
+  LoopbackCapture capture(domain);
   {
     auto server = secure ? secure_participant(v, domain, "server")
                          : dds::Participant::create(testing::loopback_config(v, domain));
@@ -267,9 +293,10 @@ INSTANTIATE_TEST_SUITE_P(BothVendors, DdsSecurity, ::testing::ValuesIn(kCases), 
 // the two participants' GUIDs, which DDS Security derives from the
 // certificates' subjects, so for this PKI it is fixed: the Fast DDS agent
 // starts with the Cyclone DDS server (fails), the Cyclone DDS agent with the
-// Fast DDS server (succeeds). The Fast DDS side names a peer that has not
-// authenticated after SecurityWatch's 3 s.
-TEST(DdsSecurityMixedVendors, FastDdsAgentNamesTheCycloneDdsServerItCannotAuthenticate) {
+// Fast DDS server (succeeds). The Fast DDS side names a Cyclone DDS peer that
+// has not authenticated after 3 s; the Cyclone DDS side reports the handshake
+// that failed on the Fast DDS key.
+TEST(DdsSecurityMixedVendors, BothEndsReportTheHandshakeAFastDdsAgentStartsWithACycloneDdsServer) {
   if (Pki::dir().empty()) GTEST_SKIP() << "openssl not found: no PKI for the DDS Security tests";
   const int domain = test_domain_id(113);
   auto server = secure_participant(Vendor::kCycloneDds, domain, "server");
@@ -283,7 +310,9 @@ TEST(DdsSecurityMixedVendors, FastDdsAgentNamesTheCycloneDdsServerItCannotAuthen
       << "the Fast DDS agent did not name the Cyclone DDS server: " << output;
   EXPECT_EQ(got.size(), 0U) << "samples crossed a failed mixed-vendor handshake";
   EXPECT_EQ(sub.matched_writers(), 0);
-  EXPECT_TRUE(server->security_problems().empty()) << "Cyclone DDS cannot tell (see Participant::security_problems)";
+  const std::vector<std::string> problems = server->security_problems();
+  ASSERT_EQ(problems.size(), 1U) << "the Cyclone DDS server did not report the failed handshake";
+  EXPECT_NE(problems.front().find("as it does with every Fast DDS peer"), std::string::npos) << problems.front();
 }
 
 TEST(DdsSecurityMixedVendors, CycloneDdsAgentAuthenticatesWithTheFastDdsServer) {

@@ -9,7 +9,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <array>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -17,9 +19,11 @@
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <string_view>
 
 #include "cooptraj/common/clock.hpp"
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/log/logging.hpp"
 #include "cooptraj_msgs.h"
 #include "callback_guard.hpp"
 #include "message_fields.hpp"
@@ -453,6 +457,64 @@ void add_security_properties(const SecurityConfig& security, dds_qos_t* qos) {
   set("dds.sec.crypto.library.finalize", "finalize_crypto");
 }
 
+/// Cyclone DDS's log sink, watching for secure handshakes that fail on a
+/// Fast DDS peer's Diffie-Hellman public key (Cyclone DDS 0.10 cannot decode
+/// it: "Failed to convert octet sequence to ASN1 integer"; see
+/// Participant::security_problems). Every line still goes to stderr as with
+/// Cyclone's own sink. Installed once, with the first secure participant.
+class HandshakeWatch {
+ public:
+  static HandshakeWatch& instance() {
+    static auto* const watch = new HandshakeWatch();  // never destroyed: Cyclone may log until the process ends
+    return *watch;
+  }
+
+  /// The problems seen on `domain_id` so far.
+  [[nodiscard]] std::vector<std::string> problems(int domain_id) const {
+    std::lock_guard lock(mutex_);
+    auto it = problems_.find(domain_id);
+    return it == problems_.end() ? std::vector<std::string>{} : std::vector<std::string>{it->second};
+  }
+
+ private:
+  HandshakeWatch() { dds_set_log_sink(&HandshakeWatch::sink, this); }
+
+  static void sink(void* arg, const dds_log_data_t* data) {
+    // As Cyclone's default sink: the header ("<time> [<domain>] <thread>: ") precedes the message.
+    const std::string_view header(data->message - data->hdrsize, data->hdrsize);
+    const std::string_view message(data->message, data->size);
+    std::fwrite(header.data(), 1, header.size(), stderr);
+    std::fwrite(message.data(), 1, message.size(), stderr);
+    if (message.empty() || message.back() != '\n') std::fputc('\n', stderr);
+    std::fflush(stderr);
+    if (message.find("handshake") == std::string_view::npos || message.find("ASN1 integer") == std::string_view::npos) {
+      return;
+    }
+    // The security plugins' lines leave data->domid unset; the header names the domain.
+    const std::size_t open = header.find('[');
+    if (open == std::string_view::npos) return;
+    int domain_id = -1;
+    const char* first = header.data() + open + 1;
+    if (std::from_chars(first, header.data() + header.size(), domain_id).ec != std::errc()) return;
+    static_cast<HandshakeWatch*>(arg)->failed(domain_id);
+  }
+
+  void failed(int domain_id) {
+    std::string line = "DDS Security: a secure handshake on domain " + std::to_string(domain_id) +
+                       " failed on the peer's Diffie-Hellman public key, as it does with every Fast DDS peer: secure "
+                       "Fast DDS 2.9 and Cyclone DDS 0.10 participants fail the handshake that Fast DDS starts; run "
+                       "every secure participant of a domain on one vendor (dds.vendor)";
+    {
+      std::lock_guard lock(mutex_);
+      if (!problems_.emplace(domain_id, line).second) return;  // once per domain: Cyclone retries every second
+    }
+    log::get("dds")->error("{}", line);
+  }
+
+  mutable std::mutex mutex_;
+  std::map<int, std::string> problems_;
+};
+
 class CycloneParticipant final : public Participant {
  public:
   explicit CycloneParticipant(const ParticipantConfig& config) : config_(config) {
@@ -462,7 +524,10 @@ class CycloneParticipant final : public Participant {
     const std::string xml = config.config_file.empty() ? std::string() : read_file(config.config_file);
     DomainRegistry::instance().acquire(config.domain_id, xml, config.config_file);
     QosHandle qos;
-    if (config.security.enabled) add_security_properties(config.security, qos.qos);
+    if (config.security.enabled) {
+      (void)HandshakeWatch::instance();
+      add_security_properties(config.security, qos.qos);
+    }
     participant_ = dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), qos.qos, nullptr);
     if (participant_ < 0) {
       DomainRegistry::instance().release(config.domain_id);
@@ -482,6 +547,10 @@ class CycloneParticipant final : public Participant {
 
   [[nodiscard]] Vendor vendor() const noexcept override { return Vendor::kCycloneDds; }
   [[nodiscard]] int domain_id() const noexcept override { return config_.domain_id; }
+  [[nodiscard]] std::vector<std::string> security_problems() const override {
+    return config_.security.enabled ? HandshakeWatch::instance().problems(config_.domain_id)
+                                    : std::vector<std::string>{};
+  }
 
   std::unique_ptr<WriterEndpoint> create_writer(MessageType type, const std::string& topic,
                                                 QosProfile profile) override {

@@ -265,13 +265,15 @@ class Participant {
   [[nodiscard]] virtual Vendor vendor() const noexcept = 0;
   [[nodiscard]] virtual int domain_id() const noexcept = 0;
 
-  /// With security on: one line per discovered participant this one cannot
-  /// authenticate because it runs the other vendor's DDS Security (Fast DDS
-  /// 2.9 and Cyclone DDS 0.10 encode the handshake's Diffie-Hellman public key
-  /// differently, so the two never match). Each is also logged once as an
-  /// error on the "dds" logger. Only a Fast DDS participant can tell: it sees
-  /// the peer's vendor id in discovery; Cyclone DDS 0.10 reports no
-  /// unauthenticated peer to the application, so its list stays empty.
+  /// With security on: one line per failed secure handshake with a peer of
+  /// the other vendor. Secure Fast DDS 2.9 and Cyclone DDS 0.10 participants
+  /// fail the handshake that Fast DDS starts (Cyclone DDS cannot decode Fast
+  /// DDS's Diffie-Hellman public key) and pass the one Cyclone DDS starts. A
+  /// Fast DDS participant names each Cyclone DDS peer (vendor id in discovery)
+  /// that has not authenticated 3 s after discovery; a Cyclone DDS participant
+  /// reports, once per domain, a handshake that failed on that key (seen in
+  /// Cyclone's log, which it still writes to stderr). Each line is also logged
+  /// once as an error on the "dds" logger.
   [[nodiscard]] virtual std::vector<std::string> security_problems() const { return {}; }
 
   /// Backend hooks used by Publisher / Subscriber; throw cooptraj::DdsError.
