@@ -108,7 +108,7 @@ topics() {
 }
 agent_publishes=(cooptraj/detections cooptraj/ego_state cooptraj/vehicle_state cooptraj/agent_status
                  cooptraj/camera/image)
-server_publishes=(cooptraj/tracks)
+server_publishes=(cooptraj/tracks cooptraj/agent_status)  # the server reports its own AgentStatus too
 
 # permissions <name> <publish block> <subscribe block>
 permissions() {

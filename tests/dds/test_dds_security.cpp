@@ -28,7 +28,7 @@
 #include "cooptraj/dds/dds.hpp"
 #include "dds_test_support.hpp"
 #include "process.hpp"
-#include "security_peer.hpp"
+#include "dds_security_support.hpp"
 
 namespace cooptraj {
 namespace {

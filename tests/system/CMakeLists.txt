@@ -28,6 +28,14 @@ cooptraj_add_test(test_bad_agents LABEL system
 target_include_directories(test_bad_agents PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_dependencies(test_bad_agents fusion_server)
 
+# fusion_server with DDS Security: an authenticated agent's boxes arrive, an intruder's do not.
+cooptraj_add_test(test_secure_daemons LABEL system
+  SOURCES test_secure_daemons.cpp
+  LIBS cooptraj::dds
+  TIMEOUT 60)
+target_include_directories(test_secure_daemons PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+add_dependencies(test_secure_daemons fusion_server)
+
 # fusion_server batch: a live run over DDS, its recording and the agents' raw
 # sensor recordings processed offline give the same table (fusion_server compare).
 cooptraj_add_test(test_batch LABEL system

@@ -1,7 +1,7 @@
 #pragma once
-// What test_dds_security and its peer process (dds_security_peer) share: the
-// participants' security files from a make-pki.sh folder and the marked
-// DetectionArrays the peer publishes.
+// What the DDS Security tests (test_dds_security, its peer process
+// dds_security_peer, test_secure_daemons) share: a participant's security
+// files in a make-pki.sh folder, and the marked DetectionArrays peers publish.
 
 #include <cstdint>
 #include <filesystem>
