@@ -30,7 +30,7 @@ BUILD = SOURCE = None
 PACKAGES = {
     "cooptraj-common": ["./usr/share/cooptraj/dds/fastdds_profiles.xml", "./usr/share/cooptraj/dds/cyclonedds.xml",
                         "./usr/share/cooptraj/config/fusion_server.yaml", "./usr/share/cooptraj/config/edge_agent.yaml",
-                        "./usr/lib/sysctl.d/99-cooptraj-sysctl.conf"],
+                        "./usr/lib/sysctl.d/99-cooptraj-sysctl.conf", "./usr/share/cooptraj/security/make-pki.sh"],
     "cooptraj-edge-agent": ["./usr/bin/edge_agent", "./etc/cooptraj/edge_agent.yaml",
                             "./usr/lib/systemd/system/cooptraj-edge-agent@.service"],
     "cooptraj-fusion-server": ["./usr/bin/fusion_server", "./etc/cooptraj/server.yaml",
