@@ -503,21 +503,26 @@ class SecurityWatch final : public fdds::DomainParticipantListener {
     std::unique_lock lock(mutex_);
     while (!wake_.wait_for(lock, std::chrono::milliseconds(250), [this] { return stopping_; })) {
       const auto now = std::chrono::steady_clock::now();
+      std::vector<std::string> lines;
       for (auto it = pending_.begin(); it != pending_.end();) {
         if (now - it->second < kHandshakeTimeout) {
           ++it;
           continue;
         }
-        std::string line = "DDS Security: Cyclone DDS participant " + it->first + " on domain " +
-                           std::to_string(domain_id_) + " has not authenticated " +
-                           std::to_string(kHandshakeTimeout.count()) +
-                           " s after discovery: secure Fast DDS 2.9 and Cyclone DDS 0.10 participants fail the "
-                           "handshake that Fast DDS starts (their Diffie-Hellman key encodings differ); run every "
-                           "secure participant of a domain on one vendor (dds.vendor)";
-        log::get("dds")->error("{}", line);
-        problems_.push_back(std::move(line));
+        lines.push_back("DDS Security: Cyclone DDS participant " + it->first + " on domain " +
+                        std::to_string(domain_id_) + " has not authenticated " +
+                        std::to_string(kHandshakeTimeout.count()) +
+                        " s after discovery: secure Fast DDS 2.9 and Cyclone DDS 0.10 participants fail the "
+                        "handshake that Fast DDS starts (their Diffie-Hellman key encodings differ; or its identity "
+                        "is not from this identity CA); run every secure participant of a domain on one vendor "
+                        "(dds.vendor)");
+        problems_.push_back(lines.back());
         it = pending_.erase(it);
       }
+      if (lines.empty()) continue;
+      lock.unlock();
+      for (const std::string& line : lines) log::get("dds")->error("{}", line);
+      lock.lock();
     }
   }
 
