@@ -17,8 +17,8 @@
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/dds/dds.hpp"
-#include "dds_test_support.hpp"
 #include "dds_security_support.hpp"
+#include "dds_test_support.hpp"
 
 int main(int argc, char** argv) {
   using namespace cooptraj;

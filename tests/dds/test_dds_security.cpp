@@ -26,9 +26,9 @@
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/dds/dds.hpp"
+#include "dds_security_support.hpp"
 #include "dds_test_support.hpp"
 #include "process.hpp"
-#include "dds_security_support.hpp"
 
 namespace cooptraj {
 namespace {
@@ -104,27 +104,31 @@ std::vector<DetectionArray> collect(dds::Subscriber<DetectionArray>& sub,
                                     const std::function<bool(const std::vector<DetectionArray>&)>& done,
                                     std::chrono::milliseconds timeout) {
   std::vector<DetectionArray> got;
-  (void)wait_until([&] {
-    for (auto& r : sub.take_all()) got.push_back(std::move(r.message));
-    return done(got);
-  }, timeout);
+  (void)wait_until(
+      [&] {
+        for (auto& r : sub.take_all()) got.push_back(std::move(r.message));
+        return done(got);
+      },
+      timeout);
   return got;
 }
 
 std::size_t count_frames(const std::vector<DetectionArray>& got, const std::string& frame_id) {
-  return static_cast<std::size_t>(std::count_if(got.begin(), got.end(), [&](const DetectionArray& m) {
-    return m.header.frame_id == frame_id;
-  }));
+  return static_cast<std::size_t>(
+      std::count_if(got.begin(), got.end(), [&](const DetectionArray& m) { return m.header.frame_id == frame_id; }));
 }
 
 /// Collects until an "agent" sample arrived and kMustNotMatchFor more passed
 /// (or 10 s without one): long enough for a wrongly admitted writer to deliver.
 std::vector<DetectionArray> collect_past_first_agent_sample(dds::Subscriber<DetectionArray>& sub) {
   std::optional<std::chrono::steady_clock::time_point> first;
-  return collect(sub, [&](const std::vector<DetectionArray>& got) {
-    if (!first && count_frames(got, "agent") > 0) first = std::chrono::steady_clock::now();
-    return first && std::chrono::steady_clock::now() - *first >= kMustNotMatchFor;
-  }, std::chrono::milliseconds(10000) + kMustNotMatchFor);
+  return collect(
+      sub,
+      [&](const std::vector<DetectionArray>& got) {
+        if (!first && count_frames(got, "agent") > 0) first = std::chrono::steady_clock::now();
+        return first && std::chrono::steady_clock::now() - *first >= kMustNotMatchFor;
+      },
+      std::chrono::milliseconds(10000) + kMustNotMatchFor);
 }
 
 /// Captures the UDP datagrams on `lo` to the RTPS ports of one domain (AF_PACKET,
@@ -225,7 +229,8 @@ TEST_P(DdsSecurity, AuthenticatedAgentDetectionsArriveFieldEqual) {
   auto server = secure_participant(v, domain(0), "server");
   dds::Subscriber<DetectionArray> sub(*server, topics::kDetections, dds::QosProfile::kReliable);
   Peer agent(v, domain(0), "agent", "agent");
-  const auto got = collect(sub, [](const auto& g) { return g.size() >= 3; }, std::chrono::milliseconds(10000));
+  const auto got = collect(
+      sub, [](const auto& g) { return g.size() >= 3; }, std::chrono::milliseconds(10000));
   ASSERT_GE(got.size(), 3U) << "authenticated samples did not arrive; agent: " << agent.process().output();
   for (const DetectionArray& m : got) {
     EXPECT_TRUE(m == testing::marked_detections(m.header.sequence_number, "agent"))
@@ -269,7 +274,8 @@ bool marker_on_the_wire(Vendor v, int domain, bool secure) {
                          : dds::Participant::create(testing::loopback_config(v, domain));
     dds::Subscriber<DetectionArray> sub(*server, topics::kDetections, dds::QosProfile::kReliable);
     Peer agent(v, domain, secure ? "agent" : "none", "agent");
-    const auto got = collect(sub, [](const auto& g) { return g.size() >= 3; }, std::chrono::milliseconds(10000));
+    const auto got = collect(
+        sub, [](const auto& g) { return g.size() >= 3; }, std::chrono::milliseconds(10000));
     EXPECT_GE(got.size(), 3U) << (secure ? "secure" : "plain") << " exchange failed: " << agent.process().output();
   }
   capture.stop();
@@ -302,9 +308,9 @@ TEST(DdsSecurityMixedVendors, BothEndsReportTheHandshakeAFastDdsAgentStartsWithA
   auto server = secure_participant(Vendor::kCycloneDds, domain, "server");
   dds::Subscriber<DetectionArray> sub(*server, topics::kDetections, dds::QosProfile::kReliable);
   Peer agent(Vendor::kFastDds, domain, "agent", "agent");
-  const auto got = collect(sub, [&](const auto&) {
-    return agent.process().output().find("has not authenticated") != std::string::npos;
-  }, std::chrono::milliseconds(8000));
+  const auto got = collect(
+      sub, [&](const auto&) { return agent.process().output().find("has not authenticated") != std::string::npos; },
+      std::chrono::milliseconds(8000));
   const std::string output = agent.process().output();
   EXPECT_NE(output.find("DDS Security: Cyclone DDS participant"), std::string::npos)
       << "the Fast DDS agent did not name the Cyclone DDS server: " << output;
@@ -321,7 +327,8 @@ TEST(DdsSecurityMixedVendors, CycloneDdsAgentAuthenticatesWithTheFastDdsServer) 
   auto server = secure_participant(Vendor::kFastDds, domain, "server");
   dds::Subscriber<DetectionArray> sub(*server, topics::kDetections, dds::QosProfile::kReliable);
   Peer agent(Vendor::kCycloneDds, domain, "agent", "agent");
-  const auto got = collect(sub, [](const auto& g) { return g.size() >= 3; }, std::chrono::milliseconds(10000));
+  const auto got = collect(
+      sub, [](const auto& g) { return g.size() >= 3; }, std::chrono::milliseconds(10000));
   ASSERT_GE(got.size(), 3U) << "agent: " << agent.process().output();
   for (const DetectionArray& m : got) EXPECT_TRUE(m == testing::marked_detections(m.header.sequence_number, "agent"));
   EXPECT_TRUE(server->security_problems().empty()) << server->security_problems().front();

@@ -38,8 +38,8 @@ class SecureDaemons : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("cooptraj_secure_daemons_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "config");
-    const std::string make = kSource + "/deploy/security/make-pki.sh '" + (dir_ / "pki").string() +
-                             "' --agents cav1 >/dev/null";
+    const std::string make =
+        kSource + "/deploy/security/make-pki.sh '" + (dir_ / "pki").string() + "' --agents cav1 >/dev/null";
     ASSERT_EQ(std::system(make.c_str()), 0) << make;
   }
   void TearDown() override {
@@ -97,8 +97,9 @@ TEST_F(SecureDaemons, ServerTakesTheAuthenticatedAgentsDetectionsAndNoneOfAnIntr
   ASSERT_TRUE(testing::wait_until([&] { return good.matched_readers() > 0; }, 10000ms)) << server.output();
   for (std::uint32_t k = 0; k < 10; ++k) {
     DetectionArray frame = testing::marked_detections(k, "lidar");
-    frame.header.sensor_stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                       std::chrono::system_clock::now().time_since_epoch()).count();
+    frame.header.sensor_stamp_ns =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+            .count();
     frame.header.agent_id = "cav1";
     ASSERT_TRUE(good.publish(frame, frame.header.sensor_stamp_ns).is_ok());
     frame.header.agent_id = "intruder";

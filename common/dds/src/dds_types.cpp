@@ -126,9 +126,9 @@ std::string guid_to_string(const std::uint8_t (&bytes)[16]) {
 }
 
 std::vector<SecurityFile> security_files(const SecurityConfig& config) {
-  return {{"identity_ca", &config.identity_ca},       {"identity_certificate", &config.identity_certificate},
-          {"private_key", &config.private_key},       {"permissions_ca", &config.permissions_ca},
-          {"governance", &config.governance},         {"permissions", &config.permissions}};
+  return {{"identity_ca", &config.identity_ca}, {"identity_certificate", &config.identity_certificate},
+          {"private_key", &config.private_key}, {"permissions_ca", &config.permissions_ca},
+          {"governance", &config.governance},   {"permissions", &config.permissions}};
 }
 
 std::optional<SecurityFileProblem> security_file_problem(const SecurityConfig& config) {
