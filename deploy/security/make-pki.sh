@@ -43,8 +43,8 @@ cd "$out"
 umask 077
 
 # Subject of a participant's certificate; its permissions grant names the same DN
-# in RFC 2253 order (most specific first, no spaces): Fast DDS 2.9 matches only
-# that spelling, Cyclone DDS 0.10 any order.
+# in RFC 2253 order (most specific first, no spaces): the spelling both vendors
+# match (Fast DDS 2.9 matches no other: "C=DE, O=..., CN=..." is refused).
 subject() { echo "/C=DE/O=CoopTraj/CN=$1"; }
 subject_dn() { echo "CN=$1,O=CoopTraj,C=DE"; }
 
