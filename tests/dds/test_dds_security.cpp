@@ -349,6 +349,27 @@ TEST(DdsSecurityConfig, MissingFileIsAConfigErrorNamingKeyAndPath) {
   }
 }
 
+// Cyclone DDS 0.10 applies the first participant's security set-up to every
+// participant of the domain in the process: another identity is a clear error.
+TEST(DdsSecurityConfig, CycloneDdsRefusesASecondSecuritySetUpOnADomainOfTheProcess) {
+  if (Pki::dir().empty()) GTEST_SKIP() << "openssl not found: no PKI for the DDS Security tests";
+  const int domain = test_domain_id(118);
+  auto server = secure_participant(Vendor::kCycloneDds, domain, "server");
+  auto same = secure_participant(Vendor::kCycloneDds, domain, "server");  // the same files: fine
+  for (const std::string& other : {std::string("agent"), std::string()}) {
+    dds::ParticipantConfig config = testing::loopback_config(Vendor::kCycloneDds, domain);
+    if (!other.empty()) config.security = testing::security_for(Pki::dir(), other);
+    try {
+      (void)dds::Participant::create(config);
+      ADD_FAILURE() << "a participant " << (other.empty() ? "without security" : "as " + other)
+                    << " joined a domain this process opened securely as server";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("one security set-up per domain and process"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(DdsSecurityConfig, UnusableFileIsADdsErrorNamingTheFiles) {
   if (Pki::dir().empty()) GTEST_SKIP() << "openssl not found: no PKI for the DDS Security tests";
   for (Vendor v : {Vendor::kFastDds, Vendor::kCycloneDds}) {

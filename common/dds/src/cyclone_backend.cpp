@@ -153,7 +153,11 @@ class DomainRegistry {
     return registry;
   }
 
-  void acquire(int domain_id, const std::string& config_xml, const std::string& config_file) {
+  /// `security` is the participant's security set-up as text ("" = none): Cyclone DDS 0.10 applies the first
+  /// participant's to every participant of the domain in this process (a second one with other files, or
+  /// without security, is refused or checked against the first one's permissions).
+  void acquire(int domain_id, const std::string& config_xml, const std::string& config_file,
+               const std::string& security) {
     std::lock_guard lock(mutex_);
     auto it = domains_.find(domain_id);
     if (it != domains_.end()) {
@@ -161,11 +165,19 @@ class DomainRegistry {
         throw ConfigError("Cyclone DDS domain " + std::to_string(domain_id) +
                           " is already open in this process with another configuration than '" + config_file + "'");
       }
+      if (it->second.security != security) {
+        throw ConfigError("Cyclone DDS domain " + std::to_string(domain_id) + " is already open in this process " +
+                          (it->second.security.empty() ? std::string("without DDS Security")
+                                                       : "with other DDS Security files (" + it->second.security + ")") +
+                          ": Cyclone DDS 0.10 applies one security set-up per domain and process; run this "
+                          "participant in a process of its own");
+      }
       ++it->second.users;
       return;
     }
     Entry entry;
     entry.config_xml = config_xml;
+    entry.security = security;
     if (!config_xml.empty()) {
       entry.domain = dds_create_domain(static_cast<dds_domainid_t>(domain_id), config_xml.c_str());
       if (entry.domain < 0) {
@@ -191,6 +203,7 @@ class DomainRegistry {
   struct Entry {
     dds_entity_t domain = 0;
     std::string config_xml;
+    std::string security;  // security_files_text of its participants; "" = without security
     int users = 0;
   };
   std::mutex mutex_;
@@ -522,7 +535,8 @@ class CycloneParticipant final : public Participant {
       throw ConfigError(std::string("DDS Security: ") + problem->key + ": " + problem->message);
     }
     const std::string xml = config.config_file.empty() ? std::string() : read_file(config.config_file);
-    DomainRegistry::instance().acquire(config.domain_id, xml, config.config_file);
+    DomainRegistry::instance().acquire(config.domain_id, xml, config.config_file,
+                                       config.security.enabled ? security_files_text(config.security) : "");
     QosHandle qos;
     if (config.security.enabled) {
       (void)HandshakeWatch::instance();
