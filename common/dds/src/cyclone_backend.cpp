@@ -9,16 +9,21 @@
 
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <array>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <string_view>
 
 #include "cooptraj/common/clock.hpp"
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/log/logging.hpp"
 #include "cooptraj_msgs.h"
 #include "callback_guard.hpp"
 #include "message_fields.hpp"
@@ -148,7 +153,11 @@ class DomainRegistry {
     return registry;
   }
 
-  void acquire(int domain_id, const std::string& config_xml, const std::string& config_file) {
+  /// `security` is the participant's security set-up as text ("" = none): Cyclone DDS 0.10 applies the first
+  /// participant's to every participant of the domain in this process (a second one with other files, or
+  /// without security, is refused or checked against the first one's permissions).
+  void acquire(int domain_id, const std::string& config_xml, const std::string& config_file,
+               const std::string& security) {
     std::lock_guard lock(mutex_);
     auto it = domains_.find(domain_id);
     if (it != domains_.end()) {
@@ -156,11 +165,19 @@ class DomainRegistry {
         throw ConfigError("Cyclone DDS domain " + std::to_string(domain_id) +
                           " is already open in this process with another configuration than '" + config_file + "'");
       }
+      if (it->second.security != security) {
+        throw ConfigError("Cyclone DDS domain " + std::to_string(domain_id) + " is already open in this process " +
+                          (it->second.security.empty() ? std::string("without DDS Security")
+                                                       : "with other DDS Security files (" + it->second.security + ")") +
+                          ": Cyclone DDS 0.10 applies one security set-up per domain and process; run this "
+                          "participant in a process of its own");
+      }
       ++it->second.users;
       return;
     }
     Entry entry;
     entry.config_xml = config_xml;
+    entry.security = security;
     if (!config_xml.empty()) {
       entry.domain = dds_create_domain(static_cast<dds_domainid_t>(domain_id), config_xml.c_str());
       if (entry.domain < 0) {
@@ -186,6 +203,7 @@ class DomainRegistry {
   struct Entry {
     dds_entity_t domain = 0;
     std::string config_xml;
+    std::string security;  // security_files_text of its participants; "" = without security
     int users = 0;
   };
   std::mutex mutex_;
@@ -419,14 +437,119 @@ std::string read_file(const std::string& path) {
   return os.str();
 }
 
+// ---- DDS Security ------------------------------------------------------------
+
+/// "file:/abs/path", as the builtin plugins take their files.
+std::string file_uri(const std::filesystem::path& path) { return "file:" + std::filesystem::absolute(path).string(); }
+
+/// The builtin plugin library `name` ("auth", "ac", "crypto"): a full path,
+/// because Debian installs them outside the loader's search path
+/// (COOPTRAJ_CYCLONE_SECURITY_DIR, found when the project is configured).
+std::string plugin_library(const char* name) {
+  return std::string(COOPTRAJ_CYCLONE_SECURITY_DIR) + "/libdds_security_" + name + ".so";
+}
+
+/// The builtin plugins' participant QoS properties for `security` (Cyclone
+/// DDS 0.10 names them dds.sec.<plugin>.*, libraries included).
+void add_security_properties(const SecurityConfig& security, dds_qos_t* qos) {
+  const auto set = [&](const char* name, const std::string& value) { dds_qset_prop(qos, name, value.c_str()); };
+  set("dds.sec.auth.library.path", plugin_library("auth"));
+  set("dds.sec.auth.library.init", "init_authentication");
+  set("dds.sec.auth.library.finalize", "finalize_authentication");
+  set("dds.sec.auth.identity_ca", file_uri(security.identity_ca));
+  set("dds.sec.auth.identity_certificate", file_uri(security.identity_certificate));
+  set("dds.sec.auth.private_key", file_uri(security.private_key));
+  set("dds.sec.access.library.path", plugin_library("ac"));
+  set("dds.sec.access.library.init", "init_access_control");
+  set("dds.sec.access.library.finalize", "finalize_access_control");
+  set("dds.sec.access.permissions_ca", file_uri(security.permissions_ca));
+  set("dds.sec.access.governance", file_uri(security.governance));
+  set("dds.sec.access.permissions", file_uri(security.permissions));
+  set("dds.sec.crypto.library.path", plugin_library("crypto"));
+  set("dds.sec.crypto.library.init", "init_crypto");
+  set("dds.sec.crypto.library.finalize", "finalize_crypto");
+}
+
+/// Cyclone DDS's log sink, watching for secure handshakes that fail on a
+/// Fast DDS peer's Diffie-Hellman public key (Cyclone DDS 0.10 cannot decode
+/// it: "Failed to convert octet sequence to ASN1 integer"; see
+/// Participant::security_problems). Every line still goes to stderr as with
+/// Cyclone's own sink. Installed once, with the first secure participant.
+class HandshakeWatch {
+ public:
+  static HandshakeWatch& instance() {
+    static auto* const watch = new HandshakeWatch();  // never destroyed: Cyclone may log until the process ends
+    return *watch;
+  }
+
+  /// The problems seen on `domain_id` so far.
+  [[nodiscard]] std::vector<std::string> problems(int domain_id) const {
+    std::lock_guard lock(mutex_);
+    auto it = problems_.find(domain_id);
+    return it == problems_.end() ? std::vector<std::string>{} : std::vector<std::string>{it->second};
+  }
+
+ private:
+  HandshakeWatch() { dds_set_log_sink(&HandshakeWatch::sink, this); }
+
+  static void sink(void* arg, const dds_log_data_t* data) {
+    // As Cyclone's default sink: the header ("<time> [<domain>] <thread>: ") precedes the message.
+    const std::string_view header(data->message - data->hdrsize, data->hdrsize);
+    const std::string_view message(data->message, data->size);
+    std::fwrite(header.data(), 1, header.size(), stderr);
+    std::fwrite(message.data(), 1, message.size(), stderr);
+    if (message.empty() || message.back() != '\n') std::fputc('\n', stderr);
+    std::fflush(stderr);
+    if (message.find("handshake") == std::string_view::npos || message.find("ASN1 integer") == std::string_view::npos) {
+      return;
+    }
+    // The security plugins' lines leave data->domid unset; the header names the domain.
+    const std::size_t open = header.find('[');
+    if (open == std::string_view::npos) return;
+    int domain_id = -1;
+    const char* first = header.data() + open + 1;
+    if (std::from_chars(first, header.data() + header.size(), domain_id).ec != std::errc()) return;
+    static_cast<HandshakeWatch*>(arg)->failed(domain_id);
+  }
+
+  void failed(int domain_id) {
+    std::string line = "DDS Security: a secure handshake on domain " + std::to_string(domain_id) +
+                       " failed on the peer's Diffie-Hellman public key, as it does with every Fast DDS peer: secure "
+                       "Fast DDS 2.9 and Cyclone DDS 0.10 participants fail the handshake that Fast DDS starts; run "
+                       "every secure participant of a domain on one vendor (dds.vendor)";
+    {
+      std::lock_guard lock(mutex_);
+      if (!problems_.emplace(domain_id, line).second) return;  // once per domain: Cyclone retries every second
+    }
+    log::get("dds")->error("{}", line);
+  }
+
+  mutable std::mutex mutex_;
+  std::map<int, std::string> problems_;
+};
+
 class CycloneParticipant final : public Participant {
  public:
   explicit CycloneParticipant(const ParticipantConfig& config) : config_(config) {
+    if (const auto problem = security_file_problem(config.security)) {
+      throw ConfigError(std::string("DDS Security: ") + problem->key + ": " + problem->message);
+    }
     const std::string xml = config.config_file.empty() ? std::string() : read_file(config.config_file);
-    DomainRegistry::instance().acquire(config.domain_id, xml, config.config_file);
-    participant_ = dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), nullptr, nullptr);
+    DomainRegistry::instance().acquire(config.domain_id, xml, config.config_file,
+                                       config.security.enabled ? security_files_text(config.security) : "");
+    QosHandle qos;
+    if (config.security.enabled) {
+      (void)HandshakeWatch::instance();
+      add_security_properties(config.security, qos.qos);
+    }
+    participant_ = dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), qos.qos, nullptr);
     if (participant_ < 0) {
       DomainRegistry::instance().release(config.domain_id);
+      if (config.security.enabled) {
+        throw DdsError("Cyclone DDS refused a secure participant on domain " + std::to_string(config.domain_id) +
+                       ": " + rc_text(participant_) + " (DDS Security could not use its files: " +
+                       security_files_text(config.security) + "; Cyclone DDS's log says which)");
+      }
       throw DdsError("Cyclone DDS refused a participant on domain " + std::to_string(config.domain_id) + ": " +
                      rc_text(participant_));
     }
@@ -438,6 +561,10 @@ class CycloneParticipant final : public Participant {
 
   [[nodiscard]] Vendor vendor() const noexcept override { return Vendor::kCycloneDds; }
   [[nodiscard]] int domain_id() const noexcept override { return config_.domain_id; }
+  [[nodiscard]] std::vector<std::string> security_problems() const override {
+    return config_.security.enabled ? HandshakeWatch::instance().problems(config_.domain_id)
+                                    : std::vector<std::string>{};
+  }
 
   std::unique_ptr<WriterEndpoint> create_writer(MessageType type, const std::string& topic,
                                                 QosProfile profile) override {
