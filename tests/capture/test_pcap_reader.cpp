@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <cstring>
 #include <random>
 
 #include "cooptraj/capture/pcap_reader.hpp"
@@ -99,6 +100,123 @@ TEST(PcapReader, TruncatedFileStopsWithAStatusAndKeepsWhatWasRead) {
   EXPECT_LT(n, 100U);
   EXPECT_FALSE(reader.status().is_ok());
   std::filesystem::remove(cut);
+}
+
+std::vector<char> read_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {(std::istreambuf_iterator<char>(in)), {}};
+}
+
+void write_bytes(const std::filesystem::path& path, const std::vector<char>& bytes) {
+  std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+struct ReadResult {
+  std::size_t packets = 0;
+  CaptureStats stats;
+  Status status;
+};
+
+ReadResult read_all(const std::filesystem::path& path) {
+  PcapReader reader(path);
+  ReadResult r;
+  while (reader.next()) ++r.packets;
+  r.stats = reader.stats();
+  r.status = reader.status();
+  return r;
+}
+
+TEST(PcapReader, ReadsOnPastAnyFlippedBitInARecordHeader) {
+  // Every bit of three record headers flipped in turn (records of 16 + 1248 or 16 + 554 bytes):
+  // at most the damaged record is lost, the skip is counted, reading never stops early.
+  const auto path = kData / "lidar/velodyne_vlp16.pcap";
+  REQUIRE_DATA(path);
+  const std::vector<char> original = read_bytes(path);
+  const std::size_t total = read_all(path).packets;
+  ASSERT_EQ(total, 100U);
+  std::vector<std::size_t> header_offsets;
+  for (std::size_t at = 24; at + 16 <= original.size();) {
+    header_offsets.push_back(at);
+    std::uint32_t captured = 0;
+    std::memcpy(&captured, original.data() + at + 8, 4);
+    at += 16 + captured;
+  }
+  ASSERT_EQ(header_offsets.size(), 100U);
+  const auto damaged = std::filesystem::temp_directory_path() / "cooptraj_bitflip.pcap";
+  for (const std::size_t record : {1U, 40U, 98U}) {
+    for (int bit = 0; bit < 128; ++bit) {
+      std::vector<char> bytes = original;
+      bytes[header_offsets[record] + bit / 8] = static_cast<char>(bytes[header_offsets[record] + bit / 8] ^ (1 << (bit % 8)));
+      write_bytes(damaged, bytes);
+      const ReadResult r = read_all(damaged);
+      SCOPED_TRACE("record " + std::to_string(record) + " bit " + std::to_string(bit));
+      EXPECT_TRUE(r.status.is_ok()) << r.status.to_string();
+      EXPECT_GE(r.packets, total - 1);
+      if (r.packets < total) {
+        EXPECT_EQ(r.stats.resyncs, 1U);
+        EXPECT_EQ(r.stats.damaged_records, 1U);
+        EXPECT_GT(r.stats.skipped_bytes, 0U);
+      }
+    }
+  }
+  std::filesystem::remove(damaged);
+}
+
+TEST(PcapReader, ReadsOnPastADamagedPcapngBlock) {
+  const auto path = kData / "gnss/corrimudata.pcap";
+  REQUIRE_DATA(path);
+  const std::vector<char> original = read_bytes(path);
+  const ReadResult whole = read_all(path);
+  ASSERT_GT(whole.packets, 10U);
+  // Walk the blocks; damage the leading length of a packet block in the middle.
+  std::vector<std::size_t> blocks;
+  for (std::size_t at = 0; at + 12 <= original.size();) {
+    blocks.push_back(at);
+    std::uint32_t length = 0;
+    std::memcpy(&length, original.data() + at + 4, 4);
+    ASSERT_GE(length, 12U);
+    at += length;
+  }
+  ASSERT_GT(blocks.size(), 10U);
+  const auto damaged = std::filesystem::temp_directory_path() / "cooptraj_damaged.pcapng";
+  for (const std::uint8_t flip : {0x01, 0x04, 0x40, 0x80}) {
+    std::vector<char> bytes = original;
+    bytes[blocks[blocks.size() / 2] + 4 + 1] = static_cast<char>(bytes[blocks[blocks.size() / 2] + 4 + 1] ^ flip);
+    write_bytes(damaged, bytes);
+    const ReadResult r = read_all(damaged);
+    SCOPED_TRACE("flip " + std::to_string(flip));
+    EXPECT_TRUE(r.status.is_ok()) << r.status.to_string();
+    EXPECT_GE(r.packets, whole.packets - 1);
+    EXPECT_EQ(r.stats.resyncs, 1U);
+    EXPECT_EQ(r.stats.damaged_records, 1U);
+    EXPECT_GT(r.stats.skipped_bytes, 0U);
+  }
+  std::filesystem::remove(damaged);
+}
+
+TEST(PcapReader, GarbageBetweenRecordsIsSkippedAndCounted) {
+  const auto path = kData / "lidar/velodyne_vlp16.pcap";
+  REQUIRE_DATA(path);
+  std::vector<char> bytes = read_bytes(path);
+  // 3000 random bytes inserted after the 50th record.
+  std::size_t at = 24;
+  for (int k = 0; k < 50; ++k) {
+    std::uint32_t captured = 0;
+    std::memcpy(&captured, bytes.data() + at + 8, 4);
+    at += 16 + captured;
+  }
+  std::mt19937 rng(7);
+  std::vector<char> junk(3000);
+  for (char& c : junk) c = static_cast<char>(rng());
+  bytes.insert(bytes.begin() + static_cast<std::ptrdiff_t>(at), junk.begin(), junk.end());
+  const auto damaged = std::filesystem::temp_directory_path() / "cooptraj_junk.pcap";
+  write_bytes(damaged, bytes);
+  const ReadResult r = read_all(damaged);
+  EXPECT_TRUE(r.status.is_ok()) << r.status.to_string();
+  EXPECT_EQ(r.packets, 100U);
+  EXPECT_EQ(r.stats.resyncs, 1U);
+  EXPECT_EQ(r.stats.skipped_bytes, 3000U);
+  std::filesystem::remove(damaged);
 }
 
 std::vector<std::uint8_t> ethernet_udp(std::size_t payload_size) {

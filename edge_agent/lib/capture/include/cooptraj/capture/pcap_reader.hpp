@@ -1,13 +1,19 @@
 #pragma once
 /// @file pcap_reader.hpp
-/// Reads captured network traffic (classic pcap and pcapng, through libpcap)
+/// Reads captured network traffic (classic pcap and pcapng, own record reader)
 /// and hands out the UDP datagrams and TCP segment payloads it carries, with
 /// their capture time: the replay side of every network sensor (Velodyne
 /// UDP, NovAtel / NMEA over UDP or TCP).
 ///
 /// Link types: Ethernet (with 802.1Q VLAN tags), Linux cooked (SLL, SLL2) and
 /// raw IPv4. IPv4 only; fragmented datagrams, non-UDP/TCP protocols and
-/// truncated frames are skipped and counted, never a crash.
+/// truncated frames are skipped and counted, never a crash. A damaged record
+/// header (pcap: captured length above the snap length or the original length,
+/// a fraction out of range, a stamp a day from its neighbours; pcapng: unknown
+/// block type, bad or unequal block lengths) does not end reading: the reader
+/// scans forward for the next header that is plausible and followed by another
+/// plausible one, counts the damaged record and the bytes it passed over, logs
+/// (rate-limited, logger "capture") and goes on.
 
 #include <array>
 #include <cstdint>
@@ -46,6 +52,9 @@ struct CaptureStats {
   std::uint64_t skipped_fragment = 0;
   std::uint64_t truncated = 0;        ///< frame shorter than its headers say
   std::uint64_t ip_length_mismatch = 0;  ///< IPv4 total length disagrees with the frame (used what was captured)
+  std::uint64_t resyncs = 0;          ///< damaged headers after which the reader scanned for the next record
+  std::uint64_t damaged_records = 0;  ///< records (pcapng: blocks) lost to damaged headers
+  std::uint64_t skipped_bytes = 0;    ///< bytes passed over while scanning for the next record
 };
 
 /// Which packets to keep (0 = any).
@@ -65,21 +74,27 @@ class PcapReader {
   PcapReader& operator=(const PcapReader&) = delete;
 
   /// The next packet passing the filter; nullopt at the end of the file.
-  /// A damaged record ends reading with `status()` telling why.
+  /// A damaged record header is passed over (see the file comment); a file
+  /// that ends inside a record or a read error ends reading with `status()`
+  /// telling why.
   std::optional<CapturedPacket> next();
 
   [[nodiscard]] const CaptureStats& stats() const noexcept { return stats_; }
-  /// ok, or why reading stopped early (e.g. a truncated file).
+  /// ok, or why reading stopped early (a file cut inside a record, a read error).
   [[nodiscard]] const Status& status() const noexcept { return status_; }
   [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
 
  private:
   struct Handle;
+  /// Scans from the damaged header at the read position to the next plausible one; false when
+  /// none is left before the end.
+  bool resync();
   std::filesystem::path path_;
   CaptureFilter filter_;
   std::unique_ptr<Handle> handle_;
   CaptureStats stats_;
   Status status_;
+  bool finished_ = false;
 };
 
 /// Parses one link-layer frame (exposed for tests and fuzzing). `link_type` is
