@@ -208,6 +208,7 @@ class StreamSource final : public GnssSampleSource {
   [[nodiscard]] bool ended() const override { return ended_ && ready_.empty(); }
   [[nodiscard]] bool live() const override { return live_; }
   [[nodiscard]] std::string describe() const override { return source_->describe(); }
+  [[nodiscard]] gnss_io::SourceDamage damage() const override { return source_->damage(); }
   [[nodiscard]] std::uint64_t problems() const override {
     std::uint64_t n = io_errors_;
     for (const auto& [id, d] : decoders_) {

@@ -17,6 +17,7 @@
 #include "cooptraj/edge/sensor_config.hpp"
 #include "cooptraj/geodesy/geodesy.hpp"
 #include "cooptraj/gnss/sample.hpp"
+#include "cooptraj/gnss_io/byte_source.hpp"
 #include "cooptraj/lidar/rotation_assembler.hpp"
 #include "cooptraj/lidar/velodyne_decoder.hpp"
 #include "cooptraj/lidar_io/packet_source.hpp"
@@ -46,6 +47,8 @@ class GnssSampleSource {
   [[nodiscard]] virtual std::string describe() const = 0;
   /// Decode problems so far (malformed rows, bad checksums, truncated messages).
   [[nodiscard]] virtual std::uint64_t problems() const = 0;
+  /// Damaged records a recorded input (a capture) passed over, and the bytes skipped.
+  [[nodiscard]] virtual gnss_io::SourceDamage damage() const { return {}; }
   /// Records the raw bytes read from now on (before the first next()); `clock` stamps
   /// what has no stamp of its own. Both must outlive the source.
   void record_to(Recording* recording, const Clock& clock) {

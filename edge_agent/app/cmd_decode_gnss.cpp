@@ -249,6 +249,8 @@ int run_decode_gnss(const Options& o) {
       const auto t = pcap->tcp_stats();
       report << "  tcp:      segments=" << t.segments << " duplicate_bytes=" << t.duplicate_bytes
              << " out_of_order=" << t.out_of_order << " gaps=" << t.gaps << '\n';
+      const auto d = pcap->damage();
+      report << "  capture:  damaged_records=" << d.damaged_records << " skipped_bytes=" << d.skipped_bytes << '\n';
     }
   }
   const auto& b = builder.stats();

@@ -125,7 +125,8 @@ int decode_packets(const DecodeLidarOptions& o, lidar::VelodyneModel model, lida
   const auto& as = assembler.stats();
   std::cout << "read: " << ss.packets << " packets, " << ss.bytes << " bytes (" << source.describe() << "); skipped "
             << ss.skipped << ", truncated " << ss.truncated << ", source errors " << ss.errors << ", clock jumps "
-            << ss.clock_jumps << "\n"
+            << ss.clock_jumps << ", damaged records " << ss.damaged_records << " (" << ss.skipped_bytes
+            << " bytes skipped)\n"
             << "decoded: " << ds.data_packets << " data packets, " << ds.position_packets << " position packets, "
             << ds.points << " points, " << as.rotations << " rotations (" << as.complete << " complete)\n"
             << "rejected: " << ds.rejected_packets << " packets, " << ds.invalid_blocks << " invalid blocks; "

@@ -723,6 +723,18 @@ void SensorAgent::log_summary() {
                 counters_.gnss_problems.load(), counters_.pose_duplicates.load(),
                 counters_.poses_rejected.load() + ps.out_of_order + ps.duplicates, ps.added, ps.non_finite,
                 ps.evicted, ps.interpolated, ps.extrapolated, ps.too_new, ps.too_old, ps.gaps);
+  // Recordings read on past damaged records (the capture reader scans to the next valid one): say how much.
+  const lidar_io::PacketSourceStats ls = lidar_source_->stats();
+  if (ls.damaged_records > 0) {
+    logger_->warn("lidar: {} damaged records in {} passed over ({} bytes skipped)", ls.damaged_records,
+                  lidar_source_->describe(), ls.skipped_bytes);
+  }
+  if (gnss_source_) {
+    if (const gnss_io::SourceDamage gd = gnss_source_->damage(); gd.damaged_records > 0) {
+      logger_->warn("gnss: {} damaged records in {} passed over ({} bytes skipped)", gd.damaged_records,
+                    gnss_source_->describe(), gd.skipped_bytes);
+    }
+  }
   if (can_bus_) {
     const auto cc = can_bus_->counters();
     logger_->info("can: {} frames, {} rejected, {} bad, {} lost datagrams; {} vehicle states",

@@ -117,7 +117,7 @@ TEST(PcapPacketSource, ReplaysAsFastAsPossibleOrPaced) {
   EXPECT_LT(elapsed_s, recorded_s / 2.0 + 1.0);
 }
 
-TEST(PcapPacketSource, SaysWhyItStoppedAtACorruptRecord) {
+TEST(PcapPacketSource, ReadsOnPastACorruptRecordAndCountsIt) {
   const auto path = shared_data("lidar/velodyne_example.pcap");
   if (!std::filesystem::exists(path)) {
     GTEST_SKIP() << "shared data missing: " << path;
@@ -126,6 +126,7 @@ TEST(PcapPacketSource, SaysWhyItStoppedAtACorruptRecord) {
   while (whole.next()) {
   }
   EXPECT_EQ(whole.end_reason(), "");  // the file ended normally
+  EXPECT_EQ(whole.stats().damaged_records, 0U);
 
   // Record 40's captured length overwritten with garbage (each record: 16-byte header + 1248-byte frame).
   const auto dir = scratch_dir("pcap_corrupt");
@@ -139,10 +140,20 @@ TEST(PcapPacketSource, SaysWhyItStoppedAtACorruptRecord) {
   PcapPacketSource corrupt(dir / "corrupt.pcap", {});
   std::size_t n = 0;
   while (corrupt.next()) ++n;
-  EXPECT_EQ(n, 40U);
+  EXPECT_EQ(n, 83U);  // all but the damaged one
   EXPECT_TRUE(corrupt.finished());
-  EXPECT_NE(corrupt.end_reason(), "");
-  EXPECT_EQ(corrupt.stats().errors, 1U);
+  EXPECT_EQ(corrupt.end_reason(), "");
+  EXPECT_EQ(corrupt.stats().errors, 0U);
+  EXPECT_EQ(corrupt.stats().damaged_records, 1U);
+  EXPECT_EQ(corrupt.stats().skipped_bytes, 16U + 1248U);
+
+  // Cut inside the last record: the end of the data, said by end_reason().
+  std::filesystem::resize_file(dir / "corrupt.pcap", std::filesystem::file_size(dir / "corrupt.pcap") - 100);
+  PcapPacketSource cut(dir / "corrupt.pcap", {});
+  while (cut.next()) {
+  }
+  EXPECT_NE(cut.end_reason(), "");
+  EXPECT_EQ(cut.stats().errors, 1U);
 }
 
 TEST(PcapPacketSource, ThrowsNamingANonCaptureFile) {

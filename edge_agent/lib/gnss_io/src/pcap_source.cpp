@@ -80,4 +80,8 @@ TcpReassemblyStats PcapByteSource::tcp_stats() const {
 
 Status PcapByteSource::capture_status() const { return reader_->status(); }
 
+SourceDamage PcapByteSource::damage() const {
+  return {reader_->stats().damaged_records, reader_->stats().skipped_bytes};
+}
+
 }  // namespace cooptraj::gnss_io

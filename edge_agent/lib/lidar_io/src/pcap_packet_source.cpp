@@ -65,6 +65,8 @@ PacketSourceStats PcapPacketSource::stats() const {
   const std::uint64_t seen = c.udp + c.tcp;
   s.skipped = c.skipped_non_ip + c.skipped_other_protocol + c.skipped_fragment + (seen > stats_.packets ? seen - stats_.packets : 0);
   s.errors = reader_->status().is_ok() ? 0 : 1;
+  s.damaged_records = c.damaged_records;
+  s.skipped_bytes = c.skipped_bytes;
   return s;
 }
 

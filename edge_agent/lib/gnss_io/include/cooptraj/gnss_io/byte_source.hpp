@@ -31,6 +31,12 @@ using ClockFn = std::function<TimestampNs()>;
 [[nodiscard]] TimestampNs system_clock_ns() noexcept;
 
 /// Byte stream interface.
+/// What a recorded source (a capture) passed over at damaged records.
+struct SourceDamage {
+  std::uint64_t damaged_records = 0;  ///< records / blocks with a damaged header, not read
+  std::uint64_t skipped_bytes = 0;    ///< bytes passed over to the next valid record
+};
+
 class ByteSource {
  public:
   virtual ~ByteSource() = default;
@@ -42,6 +48,8 @@ class ByteSource {
   [[nodiscard]] virtual bool at_end() const noexcept = 0;
   /// e.g. "serial /dev/ttyUSB0 @ 115200", "udp 0.0.0.0:3001", "pcap corrimudata.pcap".
   [[nodiscard]] virtual std::string describe() const = 0;
+  /// Damaged records passed over so far (captures; none for the others).
+  [[nodiscard]] virtual SourceDamage damage() const { return {}; }
 };
 
 /// Chunks given up front (tests, fuzzing, replays built in memory).

@@ -44,8 +44,10 @@ class PcapByteSource final : public ByteSource {
   [[nodiscard]] std::uint64_t packets() const noexcept { return packets_; }
   /// Summed TCP reassembly counters of every connection.
   [[nodiscard]] TcpReassemblyStats tcp_stats() const;
-  /// ok, or why the capture ended early (damaged record).
+  /// ok, or why the capture ended early (cut inside a record, read error).
   [[nodiscard]] Status capture_status() const;
+  /// Records with a damaged header the reader passed over, and the bytes it skipped.
+  [[nodiscard]] SourceDamage damage() const override;
 
  private:
   using Key = std::tuple<std::uint32_t, std::uint16_t, std::uint32_t, std::uint16_t, bool>;

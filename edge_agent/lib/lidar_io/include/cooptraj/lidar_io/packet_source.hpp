@@ -29,6 +29,8 @@ struct PacketSourceStats {
   std::uint64_t skipped = 0;       ///< not for us (other port, other topic, not UDP, ...)
   std::uint64_t errors = 0;        ///< read or parse errors
   std::uint64_t clock_jumps = 0;   ///< receipt time went backwards or jumped forward > 1 s
+  std::uint64_t damaged_records = 0;  ///< recordings: records with a damaged header, passed over
+  std::uint64_t skipped_bytes = 0;    ///< recordings: bytes passed over to the next valid record
 };
 
 /// A source of raw packets.
