@@ -73,7 +73,67 @@ TEST(Pcd, ReportsTruncatedAndMalformedFiles) {
   std::istringstream garbage("\x01\x02 garbage\n");
   EXPECT_FALSE(read_pcd(garbage).is_ok());
   std::istringstream bad_number("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 zz 3\n");
-  EXPECT_EQ(read_pcd(bad_number).status().code(), StatusCode::kInvalidArgument);
+  PcdReadStats stats;
+  const auto none = read_pcd(bad_number, &stats);
+  ASSERT_TRUE(none.is_ok()) << none.status().to_string();
+  EXPECT_TRUE(none->points.empty());
+  ASSERT_EQ(stats.skipped_lines, 1U);
+  EXPECT_EQ(stats.problems.at(0).line, 7U);
+}
+
+TEST(Pcd, MalformedAsciiLinesAreSkippedAndTheRestStayAligned) {
+  std::stringstream ss;
+  const PointCloud c = sample_cloud();
+  ASSERT_TRUE(write_pcd(ss, c, PcdEncoding::kAscii).is_ok());
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(ss, l);) lines.push_back(l);
+  const std::size_t header = lines.size() - c.points.size();
+  lines[header + 10] = "1.0 2.0";                   // too few values
+  lines[header + 20] += " 7";                       // too many
+  lines[header + 30].replace(0, 1, "x");            // not a number
+  std::string text;
+  for (const auto& l : lines) text += l + "\n";
+  std::istringstream in(text);
+  PcdReadStats stats;
+  const auto back = read_pcd(in, &stats);
+  ASSERT_TRUE(back.is_ok()) << back.status().to_string();
+  EXPECT_EQ(stats.skipped_lines, 3U);
+  ASSERT_EQ(stats.problems.size(), 3U);
+  EXPECT_EQ(stats.problems[0].line, header + 11);  // 1-based
+  ASSERT_EQ(back->points.size(), c.points.size() - 3);
+  // The last point is still the last point: nothing shifted.
+  EXPECT_FLOAT_EQ(back->points.back().x_m, c.points.back().x_m);
+  EXPECT_FLOAT_EQ(back->points.back().y_m, c.points.back().y_m);
+  EXPECT_FLOAT_EQ(back->points[10].x_m, c.points[11].x_m);
+}
+
+TEST(Pcd, DataOfTheOtherEncodingIsRefused) {
+  const PointCloud c = sample_cloud();
+  std::stringstream ascii, binary;
+  ASSERT_TRUE(write_pcd(ascii, c, PcdEncoding::kAscii).is_ok());
+  ASSERT_TRUE(write_pcd(binary, c, PcdEncoding::kBinary).is_ok());
+  std::string a = ascii.str(), b = binary.str();
+  const std::string binary_header = b.substr(0, b.find("DATA binary\n") + 12);
+  const std::string ascii_header = a.substr(0, a.find("DATA ascii\n") + 11);
+  std::istringstream text_as_binary(binary_header + a.substr(ascii_header.size()));
+  const auto r1 = read_pcd(text_as_binary);
+  ASSERT_FALSE(r1.is_ok());
+  EXPECT_NE(r1.status().message().find("data is text"), std::string::npos) << r1.status().to_string();
+  std::istringstream binary_as_text(ascii_header + b.substr(binary_header.size()));
+  const auto r2 = read_pcd(binary_as_text);
+  ASSERT_FALSE(r2.is_ok());
+  EXPECT_NE(r2.status().message().find("binary bytes"), std::string::npos) << r2.status().to_string();
+  std::istringstream longer(b + std::string(64, '\x01'));
+  EXPECT_FALSE(read_pcd(longer).is_ok());
+}
+
+TEST(Pcd, LeadingByteOrderMarkIsIgnored) {
+  std::stringstream ss;
+  ASSERT_TRUE(write_pcd(ss, sample_cloud(), PcdEncoding::kAscii).is_ok());
+  std::istringstream in("\xEF\xBB\xBF" + ss.str());
+  const auto back = read_pcd(in);
+  ASSERT_TRUE(back.is_ok()) << back.status().to_string();
+  EXPECT_EQ(back->points.size(), 50U);
 }
 
 TEST(Pcd, ReadsNebulaReferenceCloud) {

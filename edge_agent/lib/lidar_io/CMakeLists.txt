@@ -13,5 +13,5 @@ add_library(cooptraj_lidar_io
 add_library(cooptraj::lidar_io ALIAS cooptraj_lidar_io)
 target_include_directories(cooptraj_lidar_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cooptraj_lidar_io PUBLIC cooptraj::lidar cooptraj::common
-  PRIVATE cooptraj::capture cooptraj::bag cooptraj::ros1)
+  PRIVATE cooptraj::capture cooptraj::bag cooptraj::ros1 cooptraj::log)
 cooptraj_set_warnings(cooptraj_lidar_io)

@@ -2,6 +2,7 @@
 
 #include "cooptraj/lidar/pcd.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -9,6 +10,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace cooptraj::lidar {
@@ -143,7 +145,11 @@ Status write_pcd(std::ostream& out, const PointCloud& cloud, PcdEncoding encodin
   return Status::ok();
 }
 
-Result<PointCloud> read_pcd(std::istream& in) {
+Result<PointCloud> read_pcd(std::istream& in, PcdReadStats* stats) {
+  PcdReadStats local_stats;
+  PcdReadStats& st = stats != nullptr ? *stats : local_stats;
+  st = {};
+  std::size_t line_number = 0;
   std::vector<Field> fields;
   std::vector<std::size_t> sizes, counts;
   std::vector<char> types;
@@ -153,6 +159,8 @@ Result<PointCloud> read_pcd(std::istream& in) {
   PointCloud cloud;
   std::string line;
   while (std::getline(in, line)) {
+    ++line_number;
+    if (line_number == 1 && line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);  // UTF-8 byte-order mark
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
     if (line[0] == '#') {
@@ -238,36 +246,100 @@ Result<PointCloud> read_pcd(std::istream& in) {
   cloud.points.resize(points);
   for (LidarPoint& p : cloud.points) p.stamp_ns = cloud.stamp_ns;
   if (data == "ascii") {
-    for (std::size_t k = 0; k < points; ++k) {
-      LidarPoint& p = cloud.points[k];
-      for (std::size_t i = 0; i < fields.size(); ++i) {
-        for (std::size_t c = 0; c < fields[i].count; ++c) {
-          std::string token;
-          if (!(in >> token)) {
-            return Status(StatusCode::kTruncated, "PCD: ascii data ends at point " + std::to_string(k) + " of " +
-                                                      std::to_string(points));
-          }
+    // One point per line: a line with the wrong number of values or a value that is no number is
+    // skipped and counted (a token reader would shift every later point by the missing values).
+    std::size_t values = 0;
+    for (const Field& f : fields) values += f.count;
+    const auto skip = [&](std::string why) {
+      ++st.skipped_lines;
+      if (st.problems.size() < PcdReadStats::kMaxProblems) st.problems.push_back({line_number, std::move(why)});
+    };
+    std::size_t kept = 0, lines = 0;
+    std::vector<std::string_view> tokens;
+    while (lines < points && std::getline(in, line)) {
+      ++line_number;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      for (const char ch : line) {
+        const auto u = static_cast<unsigned char>(ch);
+        if ((u < 0x20 && u != '\t') || u >= 0x7F) {
+          return Status(StatusCode::kInvalidArgument, "PCD: DATA ascii, but line " + std::to_string(line_number) +
+                                                           " holds binary bytes (binary data under an ascii header?)");
+        }
+      }
+      if (line.empty()) continue;
+      ++lines;
+      tokens.clear();
+      for (std::size_t at = 0; at < line.size();) {
+        at = line.find_first_not_of(" \t", at);
+        if (at == std::string::npos) break;
+        const std::size_t end = std::min(line.find_first_of(" \t", at), line.size());
+        tokens.emplace_back(line.data() + at, end - at);
+        at = end;
+      }
+      if (tokens.size() != values) {
+        skip(std::to_string(tokens.size()) + " values, the header says " + std::to_string(values));
+        continue;
+      }
+      LidarPoint p;
+      p.stamp_ns = cloud.stamp_ns;
+      bool good = true;
+      std::size_t t = 0;
+      for (std::size_t i = 0; i < fields.size() && good; ++i) {
+        for (std::size_t c = 0; c < fields[i].count; ++c, ++t) {
+          const std::string_view token = tokens[t];
           double v = std::numeric_limits<double>::quiet_NaN();
           if (token != "nan" && token != "NaN") {
-            const char* b = token.data();
-            auto [ptr, ec] = std::from_chars(b, b + token.size(), v);
-            if (ec != std::errc() || ptr != b + token.size()) {
-              return Status(StatusCode::kInvalidArgument, "PCD: bad number '" + token + "'");
+            auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+            if (ec != std::errc() || ptr != token.data() + token.size()) {
+              skip("'" + std::string(token) + "' is not a number");
+              good = false;
+              break;
             }
           }
           if (c == 0) assign(p, m, static_cast<int>(i), v, cloud.stamp_ns);
         }
       }
+      if (!good) continue;
       finish_point(p);
+      cloud.points[kept++] = p;
     }
+    if (lines < points) {
+      return Status(StatusCode::kTruncated, "PCD: ascii data ends at point " + std::to_string(lines) + " of " +
+                                                std::to_string(points));
+    }
+    cloud.points.resize(kept);
     return cloud;
   }
   std::vector<std::uint8_t> bytes(points * record);
   if (data == "binary") {
     in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    if (static_cast<std::size_t>(in.gcount()) != bytes.size()) {
-      return Status(StatusCode::kTruncated, "PCD: binary data has " + std::to_string(in.gcount()) + " of " +
-                                                std::to_string(bytes.size()) + " bytes");
+    const auto got = static_cast<std::size_t>(in.gcount());
+    // Text under a binary header: digits, signs, points, blanks and line ends only.
+    const std::size_t probe = std::min<std::size_t>(got, 4096);
+    const bool text = probe > 0 && std::all_of(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(probe),
+                                               [](std::uint8_t b) {
+                                                 return (b >= '0' && b <= '9') || b == ' ' || b == '\t' || b == '\n' ||
+                                                        b == '\r' || b == '.' || b == '-' || b == '+' || b == 'e' ||
+                                                        b == 'E' || b == 'n' || b == 'a' || b == 'N';
+                                               }) &&
+                      std::find(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(probe), '\n') !=
+                          bytes.begin() + static_cast<std::ptrdiff_t>(probe);
+    if (text) {
+      return Status(StatusCode::kInvalidArgument,
+                    "PCD: DATA binary, but the data is text (ascii data under a binary header?)");
+    }
+    if (got != bytes.size()) {
+      return Status(StatusCode::kTruncated, "PCD: binary data has " + std::to_string(got) + " of " +
+                                                std::to_string(bytes.size()) + " bytes (POINTS x record size)");
+    }
+    if (in.peek() != std::char_traits<char>::eof()) {
+      std::size_t extra = 0;
+      while (in.get() != std::char_traits<char>::eof()) ++extra;
+      if (extra > 1) {  // a trailing line end is harmless
+        return Status(StatusCode::kInvalidArgument, "PCD: binary data has " + std::to_string(extra) +
+                                                        " bytes more than POINTS x record size (" +
+                                                        std::to_string(bytes.size()) + ")");
+      }
     }
   } else if (data == "binary_compressed") {
     std::uint32_t sizes_header[2];

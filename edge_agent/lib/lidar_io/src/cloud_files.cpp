@@ -8,14 +8,25 @@
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/lidar/kitti.hpp"
+#include "cooptraj/log/logging.hpp"
 
 namespace cooptraj::lidar_io {
 
-lidar::PointCloud read_pcd_file(const std::filesystem::path& path) {
+lidar::PointCloud read_pcd_file(const std::filesystem::path& path, lidar::PcdReadStats* stats) {
+  const std::string name = std::filesystem::absolute(path).lexically_normal().string();
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw IoError(name + ": is a directory, not a PCD file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path.string() + ": cannot open PCD file");
-  auto cloud = lidar::read_pcd(in);
-  if (!cloud) throw IoError(path.string() + ": " + cloud.status().to_string());
+  if (!in) throw IoError(name + ": cannot open PCD file");
+  lidar::PcdReadStats local;
+  lidar::PcdReadStats& st = stats != nullptr ? *stats : local;
+  auto cloud = lidar::read_pcd(in, &st);
+  if (!cloud) throw IoError(name + ": " + cloud.status().to_string());
+  if (st.skipped_lines > 0) {
+    log::RateLimitedLogger warn(log::get("lidar"));
+    for (const auto& p : st.problems) warn.warn("{}:{}: point skipped: {}", name, p.line, p.what);
+    warn.warn("{}: {} malformed data lines skipped, {} points read", name, st.skipped_lines, cloud.value().points.size());
+  }
   return std::move(cloud).value();
 }
 

@@ -10,6 +10,8 @@
 
 #include <istream>
 #include <ostream>
+#include <string>
+#include <vector>
 
 #include "cooptraj/common/status.hpp"
 #include "cooptraj/lidar/point_cloud.hpp"
@@ -21,8 +23,22 @@ enum class PcdEncoding : std::uint8_t { kAscii, kBinary };
 /// Writes `cloud` as PCD. Returns kIoError when the stream fails.
 Status write_pcd(std::ostream& out, const PointCloud& cloud, PcdEncoding encoding);
 
-/// Reads a PCD. kInvalidArgument on a malformed header, kTruncated when the
-/// data ends early. Points with non-finite x/y/z are kept as read.
-Result<PointCloud> read_pcd(std::istream& in);
+/// What read_pcd passed over.
+struct PcdReadStats {
+  static constexpr std::size_t kMaxProblems = 20;
+  struct Problem {
+    std::size_t line = 0;  ///< 1-based line of the file
+    std::string what;
+  };
+  std::size_t skipped_lines = 0;  ///< ascii data lines with the wrong value count or a non-number, not read
+  std::vector<Problem> problems;  ///< the first kMaxProblems of them
+};
+
+/// Reads a PCD (a leading UTF-8 byte-order mark is ignored). kInvalidArgument on a malformed
+/// header, on binary bytes under `DATA ascii`, on text (or the wrong size) under `DATA binary`;
+/// kTruncated when the data ends early. Ascii data is read a line per point: a line with the
+/// wrong number of values or a value that is no number is skipped and counted in `stats`, the
+/// other points kept. Points with non-finite x/y/z are kept as read.
+Result<PointCloud> read_pcd(std::istream& in, PcdReadStats* stats = nullptr);
 
 }  // namespace cooptraj::lidar

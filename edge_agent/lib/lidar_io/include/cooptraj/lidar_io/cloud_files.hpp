@@ -12,8 +12,9 @@
 
 namespace cooptraj::lidar_io {
 
-/// Reads a PCD file.
-lidar::PointCloud read_pcd_file(const std::filesystem::path& path);
+/// Reads a PCD file. Skipped ascii lines are logged (rate-limited, logger "lidar") with the
+/// file and line, and counted in `stats` when given; errors name the file's absolute path.
+lidar::PointCloud read_pcd_file(const std::filesystem::path& path, lidar::PcdReadStats* stats = nullptr);
 /// Writes a PCD file (creates or replaces it).
 void write_pcd_file(const std::filesystem::path& path, const lidar::PointCloud& cloud, lidar::PcdEncoding encoding);
 /// Reads a KITTI velodyne .bin file.
