@@ -295,6 +295,25 @@ TEST(Calibration, YamlErrorsNameTheKey) {
   EXPECT_THROW((void)parse_calibration_yaml(mistyped, "t.yaml"), ConfigError);
 }
 
+TEST(Calibration, NonFiniteOrAbsurdValuesAreOneErrorNamingLaserAndKey) {
+  for (const std::string& bad : {std::string("vert_correction: .nan"), std::string("rot_correction: 1e308"),
+                                 std::string("dist_correction: -.inf"), std::string("vert_correction: 2.0"),
+                                 std::string("horiz_offset_correction: 5"), std::string("max_intensity: 300")}) {
+    std::istringstream in("lasers:\n  - {laser_id: 0, vert_correction: 0.1}\n  - {laser_id: 1, " + bad + "}\n");
+    try {
+      (void)parse_calibration_yaml(in, "bad.yaml");
+      FAIL() << "no error for " << bad;
+    } catch (const ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("bad.yaml"), std::string::npos) << what;
+      EXPECT_NE(what.find("laser_id 1"), std::string::npos) << what;
+      EXPECT_NE(what.find(bad.substr(0, bad.find(':'))), std::string::npos) << what;
+    }
+  }
+  std::istringstream resolution("distance_resolution: .nan\nlasers:\n  - {laser_id: 0}\n");
+  EXPECT_THROW((void)parse_calibration_yaml(resolution, "r.yaml"), ConfigError);
+}
+
 TEST(Calibration, ParsesModelNames) {
   EXPECT_EQ(parse_model("VLP32"), VelodyneModel::kVlp32c);
   EXPECT_EQ(parse_model("hdl-32e"), VelodyneModel::kHdl32e);

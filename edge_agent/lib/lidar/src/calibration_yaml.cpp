@@ -1,5 +1,6 @@
 // Calibration YAML (velodyne_pointcloud / nebula layout) parsed with yaml-cpp.
 
+#include <cmath>
 #include <set>
 #include <sstream>
 
@@ -24,6 +25,46 @@ T read_scalar(const YAML::Node& node, const std::string& source, const std::stri
   }
 }
 
+/// Physical bounds of one laser's corrections (Velodyne manuals and the published tables: azimuth
+/// corrections of a few degrees, beams within +-90 deg, distance corrections of at most ~1.5 m
+/// (HDL-64E), emitter offsets of centimetres, intensity 0..255).
+struct Bound {
+  const char* key;
+  double LaserCorrection::*value;
+  double min;
+  double max;
+};
+constexpr double kPi = 3.14159265358979323846;
+constexpr Bound kBounds[] = {
+    {"rot_correction", &LaserCorrection::rot_correction_rad, -kPi, kPi},
+    {"vert_correction", &LaserCorrection::vert_correction_rad, -kPi / 2, kPi / 2},
+    {"dist_correction", &LaserCorrection::dist_correction_m, -10.0, 10.0},
+    {"dist_correction_x", &LaserCorrection::dist_correction_x_m, -10.0, 10.0},
+    {"dist_correction_y", &LaserCorrection::dist_correction_y_m, -10.0, 10.0},
+    {"vert_offset_correction", &LaserCorrection::vert_offset_m, -1.0, 1.0},
+    {"horiz_offset_correction", &LaserCorrection::horiz_offset_m, -1.0, 1.0},
+    {"focal_distance", &LaserCorrection::focal_distance, -1.0e4, 1.0e4},
+    {"focal_slope", &LaserCorrection::focal_slope, -100.0, 100.0},
+    {"min_intensity", &LaserCorrection::min_intensity, 0.0, 255.0},
+    {"max_intensity", &LaserCorrection::max_intensity, 0.0, 255.0},
+};
+
+/// Every correction of `c` finite and within its bounds; else one error naming the laser and key.
+void check_bounds(const LaserCorrection& c, const std::string& source, const std::string& where) {
+  for (const Bound& b : kBounds) {
+    const double v = c.*(b.value);
+    if (!std::isfinite(v) || v < b.min || v > b.max) {
+      std::ostringstream msg;
+      msg << where << " (laser_id " << c.laser_id << ")." << b.key << " is " << v << ", outside [" << b.min << ", "
+          << b.max << "]";
+      fail(source, msg.str());
+    }
+  }
+  if (c.min_intensity > c.max_intensity) {
+    fail(source, where + " (laser_id " + std::to_string(c.laser_id) + "): min_intensity above max_intensity");
+  }
+}
+
 }  // namespace
 
 Calibration parse_calibration_yaml(std::istream& in, const std::string& source_name, std::size_t expected_lasers) {
@@ -41,7 +82,8 @@ Calibration parse_calibration_yaml(std::istream& in, const std::string& source_n
     const auto key = item.first.as<std::string>();
     if (key == "distance_resolution") {
       cal.distance_resolution_m = read_scalar<double>(item.second, source_name, key);
-      if (!(cal.distance_resolution_m > 0.0 && cal.distance_resolution_m < 1.0)) {
+      if (!(std::isfinite(cal.distance_resolution_m) && cal.distance_resolution_m > 0.0 &&
+            cal.distance_resolution_m < 1.0)) {
         fail(source_name, "distance_resolution must be in (0, 1) m");
       }
     } else if (key == "num_lasers") {
@@ -93,6 +135,7 @@ Calibration parse_calibration_yaml(std::istream& in, const std::string& source_n
         }
         if (!have_id) fail(source_name, where + " has no laser_id");
         if (c.laser_id < 0 || c.laser_id >= 128) fail(source_name, where + ".laser_id out of range");
+        check_bounds(c, source_name, where);
         if (!seen.insert(c.laser_id).second) {
           fail(source_name, "duplicate laser_id " + std::to_string(c.laser_id));
         }

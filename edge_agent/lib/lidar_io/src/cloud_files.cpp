@@ -57,9 +57,12 @@ void write_kitti_bin_file(const std::filesystem::path& path, const lidar::PointC
 }
 
 lidar::Calibration load_calibration_file(const std::filesystem::path& path, lidar::VelodyneModel model) {
+  const std::string name = std::filesystem::absolute(path).lexically_normal().string();
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw IoError(name + ": is a directory, not a calibration file");
   std::ifstream in(path);
-  if (!in) throw IoError(path.string() + ": cannot open calibration file");
-  return lidar::parse_calibration_yaml(in, path.string(), lidar::laser_count(model));
+  if (!in) throw IoError(name + ": cannot open calibration file");
+  return lidar::parse_calibration_yaml(in, name, lidar::laser_count(model));
 }
 
 }  // namespace cooptraj::lidar_io
