@@ -77,6 +77,7 @@ int run_decode_can(const DecodeCanOptions& o) {
   std::uint64_t filtered = 0;
   std::uint64_t no_stamp = 0;
   std::uint64_t signals_outside_payload = 0;
+  std::uint64_t signals_not_finite = 0;
   std::uint64_t out_of_range = 0;
   std::map<std::string, std::uint64_t> not_decoded;  // reason -> frames
   std::map<std::string, std::uint64_t> unknown_ids;  // id -> frames
@@ -111,6 +112,7 @@ int run_decode_can(const DecodeCanOptions& o) {
     }
     ++decoded_frames;
     signals_outside_payload += decoded->signals_outside_payload;
+    signals_not_finite += decoded->signals_not_finite;
     const std::string prefix = std::to_string(*stamp) + "," + csv_field(frame.interface) + "," + id_text + "," +
                                csv_field(decoded->message->name) + ",";
     for (const can::DecodedSignal& s : decoded->signals) {
@@ -157,8 +159,12 @@ int run_decode_can(const DecodeCanOptions& o) {
     std::cout << "]";
   }
   std::cout << "\n";
+  if (signals_not_finite > 0) {
+    logger->warn("{}: {} signal values not finite (scale / offset overflow, or a NaN float) dropped", o.dbc,
+                 signals_not_finite);
+  }
   std::cout << "signals outside the frame payload: " << signals_outside_payload
-            << ", values outside the DBC range: " << out_of_range << ", clock jumps: " << c.clock_jumps_forward
+            << ", values not finite (dropped): " << signals_not_finite << ", values outside the DBC range: " << out_of_range << ", clock jumps: " << c.clock_jumps_forward
             << " forward / " << c.clock_jumps_backward << " back";
   if (filtered > 0) std::cout << ", other interfaces: " << filtered;
   if (no_stamp > 0) std::cout << ", without the requested stamp: " << no_stamp;

@@ -27,6 +27,7 @@
 #include "cooptraj/gnss_io/pcap_source.hpp"
 #include "cooptraj/gnss_io/rosbag_reader.hpp"
 #include "cooptraj/log/logging.hpp"
+#include "cooptraj/common/text.hpp"
 
 namespace cooptraj::edge {
 namespace {
@@ -73,7 +74,10 @@ bool is_capture(const std::vector<std::uint8_t>& h) {
 
 // A text table whose first line is not a GNSS message: an INS CSV.
 bool looks_like_csv(const std::vector<std::uint8_t>& h) {
-  std::size_t i = 0;
+  std::size_t i = h.size() >= kUtf8Bom.size() && std::equal(kUtf8Bom.begin(), kUtf8Bom.end(), h.begin(),
+                                                             [](char a, std::uint8_t b) { return static_cast<std::uint8_t>(a) == b; })
+                      ? kUtf8Bom.size()
+                      : 0;
   while (i < h.size() && (h[i] == '\r' || h[i] == '\n' || h[i] == ' ')) ++i;
   if (i >= h.size() || h[i] == '$' || h[i] == '#' || h[i] == '%' || h[i] == 0xAA) return false;
   std::size_t commas = 0;

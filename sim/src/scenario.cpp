@@ -209,6 +209,11 @@ void bind(config::Node& n, ScenarioSpec& s) {
   n.optional("traffic", s.traffic);
   if (n.has("agents")) {
     n.required("agents", s.agents);
+    // An empty list would silently become the default agents (finish()): refuse it.
+    if (s.agents.empty()) {
+      n.fail("agents", "is an empty list: a scenario needs at least one agent (leave the key out for the default "
+                       "cav1, cav2 and rsu)");
+    }
     // Each agent must name a unique id, and a followed agent must exist.
     std::set<std::string> ids;
     for (const AgentSpec& a : s.agents) {

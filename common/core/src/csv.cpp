@@ -1,4 +1,5 @@
 #include "cooptraj/common/csv.hpp"
+#include "cooptraj/common/text.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -50,6 +51,7 @@ bool read_csv_record(std::istream& in, std::string& record, std::size_t* lines, 
   record.clear();
   std::string line;
   if (!std::getline(in, line)) return false;
+  erase_utf8_bom(line);  // a table saved by Excel or Notepad starts with one
   record = std::move(line);
   std::size_t read = 1;
   while (open_quote(record, delimiter) && std::getline(in, line)) {

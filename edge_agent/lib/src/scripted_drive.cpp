@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cooptraj/common/csv.hpp"
+#include "cooptraj/common/text.hpp"
 
 namespace cooptraj::edge {
 namespace {
@@ -154,7 +155,10 @@ std::vector<ScriptedFrame> parse_scripted_drive(std::istream& in, std::string_vi
   Parser parser(source_name, report);
   std::string line;
   std::size_t number = 0;
-  while (std::getline(in, line)) parser.line(line, ++number);
+  while (std::getline(in, line)) {
+    if (number == 0) erase_utf8_bom(line);
+    parser.line(line, ++number);
+  }
   return parser.take();
 }
 

@@ -13,6 +13,7 @@
 
 #include "cooptraj/common/oriented_box.hpp"
 #include "cooptraj/common/assignment.hpp"
+#include "cooptraj/common/text.hpp"
 
 namespace cooptraj::metrics {
 
@@ -380,6 +381,7 @@ std::vector<KittiObject> parse_kitti_lines(std::istream& in, std::string_view so
   const std::size_t plain = lead + 15;
   while (std::getline(in, line)) {
     ++line_no;
+    if (line_no == 1) erase_utf8_bom(line);
     fields.clear();
     std::istringstream ss(line);
     for (std::string f; ss >> f;) fields.push_back(f);

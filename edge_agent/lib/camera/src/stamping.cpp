@@ -1,4 +1,5 @@
 #include "cooptraj/camera/stamping.hpp"
+#include "cooptraj/common/text.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -60,6 +61,7 @@ Sidecar read_sidecar(std::istream& input) {
   bool first = true;
   while (std::getline(input, line)) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (first) erase_utf8_bom(line);
     if (first) {
       first = false;
       if (line == sidecar_header()) {

@@ -1,4 +1,5 @@
 #include "cooptraj/can/candump.hpp"
+#include "cooptraj/common/text.hpp"
 
 #include <cstdio>
 #include <limits>
@@ -212,6 +213,7 @@ CandumpReader::CandumpReader(std::istream& input, CandumpReaderConfig config) : 
 CandumpReader::Item CandumpReader::next() {
   while (std::getline(input_, line_)) {
     ++counters_.lines;
+    if (counters_.lines == 1) erase_utf8_bom(line_);
     bool blank = true;
     for (const char c : line_) {
       if (!is_space(c)) {

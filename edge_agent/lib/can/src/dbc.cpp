@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cooptraj/can/frame.hpp"
+#include "cooptraj/common/text.hpp"
 
 namespace cooptraj::can {
 
@@ -162,6 +163,7 @@ class Parser {
     while (std::getline(input_, line)) {
       ++line_no_;
       stmt_line_ = line_no_;
+      if (line_no_ == 1) erase_utf8_bom(line);
       std::size_t first = 0;
       while (first < line.size() && is_blank(line[first])) ++first;
       if (first == line.size()) continue;

@@ -96,6 +96,11 @@ Result<DecodedMessage> DbcDecoder::decode(const CanFrame& frame) const {
     d.signal = &signal;
     d.raw_bits = extract_raw_bits(signal, payload);
     d.value = raw_to_physical(signal, d.raw_bits);
+    if (!std::isfinite(d.value)) {
+      // A scale like 1e308 overflows, a float signal may carry NaN: never hand out inf / nan.
+      ++out.signals_not_finite;
+      continue;
+    }
     if (signal.has_range()) {
       // Half a raw step of slack: DBC bounds are written rounded (645.35 for 65535 * 0.01 - 10).
       const double slack = 0.5 * std::fabs(signal.scale) + 1e-9 * std::fabs(signal.maximum - signal.minimum);
@@ -107,7 +112,7 @@ Result<DecodedMessage> DbcDecoder::decode(const CanFrame& frame) const {
     }
     out.signals.push_back(d);
   }
-  if (out.signals.empty() && out.signals_outside_payload > 0) {
+  if (out.signals.empty() && out.signals_outside_payload > 0 && out.signals_not_finite == 0) {
     return Status{StatusCode::kTruncated, "frame of " + std::to_string(frame.len) + " bytes holds none of " +
                                               message->name + "'s signals (DLC " + std::to_string(message->dlc) + ")"};
   }

@@ -10,6 +10,7 @@
 #include "cooptraj/common/csv.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/gnss/gps_time.hpp"
+#include "cooptraj/common/text.hpp"
 
 namespace cooptraj::gnss {
 namespace {
@@ -229,7 +230,7 @@ InsCsvReader::InsCsvReader(std::istream& in, InsCsvConfig config, std::string so
       if (!trim(line).empty()) break;
     }
     if (trim(line).empty()) throw IoError(source_name_ + ": no CSV header line");
-    if (line.size() >= 3 && static_cast<unsigned char>(line[0]) == 0xEF) line.erase(0, 3);  // UTF-8 BOM
+    erase_utf8_bom(line);
     header_ = split_csv(line, config_.delimiter);
   } else {
     header_ = config_.header;
@@ -305,7 +306,7 @@ void InsCsvLineDecoder::finish(std::vector<Result<GnssSample>>& out) {
 
 void InsCsvLineDecoder::line(std::string_view text, std::vector<Result<GnssSample>>& out) {
   if (!text.empty() && text.back() == '\r') text.remove_suffix(1);
-  if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF) text.remove_prefix(3);  // UTF-8 BOM
+  text = strip_utf8_bom(text);
   if (trim(text).empty()) return;
   ++stats_.lines;
   std::vector<std::string> cells = split_csv(text, config_.delimiter);

@@ -1,6 +1,7 @@
 // PCD v0.7 codec (ascii, binary, binary_compressed read).
 
 #include "cooptraj/lidar/pcd.hpp"
+#include "cooptraj/common/text.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -160,7 +161,7 @@ Result<PointCloud> read_pcd(std::istream& in, PcdReadStats* stats) {
   std::string line;
   while (std::getline(in, line)) {
     ++line_number;
-    if (line_number == 1 && line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);  // UTF-8 byte-order mark
+    if (line_number == 1) erase_utf8_bom(line);
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
     if (line[0] == '#') {

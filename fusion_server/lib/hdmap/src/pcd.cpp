@@ -1,4 +1,5 @@
 #include "cooptraj/hdmap/pcd.hpp"
+#include "cooptraj/common/text.hpp"
 
 #include <array>
 #include <bit>
@@ -42,7 +43,8 @@ Result<std::vector<MapPoint>> read_pcd(std::istream& in) {
   std::vector<char> types;
   std::uint64_t points = 0;
   std::string data, line;
-  while (data.empty() && std::getline(in, line)) {
+  for (bool first = true; data.empty() && std::getline(in, line); first = false) {
+    if (first) erase_utf8_bom(line);
     if (line.empty() || line[0] == '#') continue;
     std::istringstream words(line);
     std::string key;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cooptraj/common/csv.hpp"
+#include "cooptraj/common/text.hpp"
 
 namespace cooptraj::output {
 namespace {
@@ -378,6 +379,7 @@ Result<std::vector<OutputRow>> read_jsonl(std::istream& in, std::string_view sou
   std::size_t number = 0;
   while (std::getline(in, line)) {
     ++number;
+    if (number == 1) erase_utf8_bom(line);
     if (trim(line).empty()) continue;
     nlohmann::json object = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
     if (!object.is_object()) {

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cooptraj/common/angles.hpp"
+#include "cooptraj/common/text.hpp"
 
 namespace cooptraj::tracking::kitti {
 namespace {
@@ -75,6 +76,7 @@ Result<Calibration> parse_calibration(std::istream& in) {
   std::size_t line_no = 0;
   while (std::getline(in, line)) {
     ++line_no;
+    if (line_no == 1) erase_utf8_bom(line);
     std::string_view v = trim(line);
     if (v.empty()) continue;
     std::size_t key_end = v.find_first_of(": \t");
@@ -191,6 +193,7 @@ PointRcnnFile parse_pointrcnn(std::istream& in, std::size_t max_errors) {
   std::size_t line_no = 0;
   while (std::getline(in, line)) {
     ++line_no;
+    if (line_no == 1) erase_utf8_bom(line);
     if (trim(line).empty()) continue;
     ++out.lines;
     Result<PointRcnnDetection> d = parse_pointrcnn_line(line);

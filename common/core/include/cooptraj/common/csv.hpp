@@ -23,7 +23,8 @@ namespace cooptraj {
 /// Reads one CSV record into `record`: one line, or several while a quoted field
 /// (one whose first character is a quote) is still open, joined with '\n'. A
 /// stray quote inside a plain field is text and opens nothing. Adds the number
-/// of lines read to `*lines` when given. False at the end of the stream.
+/// of lines read to `*lines` when given. A UTF-8 byte-order mark at the start of
+/// a record is dropped. False at the end of the stream.
 bool read_csv_record(std::istream& in, std::string& record, std::size_t* lines = nullptr, char delimiter = ',');
 
 /// The fields of one record (see the file comment). An empty record is one empty field.

@@ -46,6 +46,7 @@ struct DecodedMessage {
   std::vector<DecodedSignal> signals;         ///< present signals in DBC order
   std::uint32_t signals_outside_payload = 0;  ///< signals skipped because the frame is shorter than their bits
   std::uint32_t signals_not_selected = 0;     ///< multiplexed signals whose multiplexor value did not match
+  std::uint32_t signals_not_finite = 0;       ///< signals whose physical value overflows (or a float signal's NaN), dropped
 };
 
 /// Decodes frames with one database. The database must outlive the decoder.
