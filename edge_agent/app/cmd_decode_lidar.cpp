@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "cooptraj/app/app.hpp"
 #include "cooptraj/app/enum_option.hpp"
 #include "cooptraj/app/number_check.hpp"
 #include "cooptraj/common/error.hpp"
@@ -185,8 +186,7 @@ app::SubcommandAction add_decode_lidar_command(CLI::App& parent) {
     const std::filesystem::path input(o->input);
     std::error_code ec;
     if (!std::filesystem::exists(input, ec)) throw IoError(o->input + ": no such file or directory");
-    std::filesystem::create_directories(o->out_dir, ec);
-    if (ec) throw IoError(o->out_dir + ": cannot create output directory: " + ec.message());
+    app::make_output_folder(o->out_dir, "--out");
     CloudWriter writer(o->out_dir, o->pcd_format == "ascii" ? lidar::PcdEncoding::kAscii : lidar::PcdEncoding::kBinary);
     if (lidar_io::is_rosbag2(input)) {
       lidar_io::Rosbag2PacketSource source(input, o->topic);

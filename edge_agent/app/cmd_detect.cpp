@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "cooptraj/app/app.hpp"
 #include "cooptraj/app/enum_option.hpp"
 #include "cooptraj/app/number_check.hpp"
 #include "cooptraj/common/error.hpp"
@@ -228,8 +229,7 @@ int run_detect(const DetectOptions& o) {
     if (!input_is_folder && !is_cloud_file(input)) {
       throw ConfigError("--out " + o.out + " is a folder: that needs --input as a .pcd / .bin file or a folder of them");
     }
-    std::filesystem::create_directories(o.out, ec);
-    if (ec) throw IoError(std::filesystem::absolute(o.out).string() + ": cannot create the folder: " + ec.message());
+    app::make_output_folder(o.out, "--out");
     const auto files = input_is_folder ? cloud_files_in(input) : std::vector<std::filesystem::path>{input};
     std::size_t frames = 0, boxes = 0, skipped = 0;
     for (const auto& f : files) {

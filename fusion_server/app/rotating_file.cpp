@@ -1,5 +1,11 @@
 #include "rotating_file.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
 #include "cooptraj/common/error.hpp"
 
 namespace cooptraj::fusion {
@@ -10,7 +16,7 @@ RotatingFile::RotatingFile(std::filesystem::path path, std::string header, Rotat
 }
 
 RotatingFile::~RotatingFile() {
-  if (file_ != nullptr) std::fclose(file_);
+  if (fd_ >= 0) ::close(fd_);
 }
 
 std::filesystem::path RotatingFile::part_path(int part) const {
@@ -20,23 +26,39 @@ std::filesystem::path RotatingFile::part_path(int part) const {
   return p;
 }
 
-void RotatingFile::open_part() {
-  if (file_ != nullptr) {
-    std::fflush(file_);
-    std::fclose(file_);
+bool RotatingFile::write_all(const std::string& bytes) {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = ENOSPC;
+      return false;
+    }
+    done += static_cast<std::size_t>(n);
   }
+  return true;
+}
+
+void RotatingFile::open_part() {
+  if (fd_ >= 0) ::close(fd_);
   current_ = part_path(part_);
-  file_ = std::fopen(current_.c_str(), "w");
-  if (file_ == nullptr) throw IoError("cannot create '" + current_.string() + "'");
+  fd_ = ::open(current_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    throw IoError("cannot create '" + std::filesystem::absolute(current_).string() + "': " + std::strerror(errno));
+  }
   bytes_ = 0;
+  committed_ = 0;
   part_has_data_ = false;
   if (!header_.empty()) {
-    if (std::fputs(header_.c_str(), file_) < 0 || std::fputc('\n', file_) == EOF) failed_ = true;
-    bytes_ += header_.size() + 1;
+    pending_ = header_ + '\n';
+    bytes_ = pending_.size();
+    (void)flush();
   }
 }
 
 void RotatingFile::begin_batch(TimestampNs data_time_ns) {
+  if (failed_) return;
   const bool too_big = rotation_.max_bytes > 0 && part_has_data_ && bytes_ >= rotation_.max_bytes;
   const bool too_old = rotation_.max_age_ns > 0 && part_has_data_ && data_time_ns - part_start_ns_ >= rotation_.max_age_ns;
   if (too_big || too_old) {
@@ -50,14 +72,33 @@ void RotatingFile::begin_batch(TimestampNs data_time_ns) {
 }
 
 void RotatingFile::write_line(const std::string& line) {
-  if (std::fputs(line.c_str(), file_) < 0 || std::fputc('\n', file_) == EOF) failed_ = true;
+  if (failed_) return;
+  pending_ += line;
+  pending_ += '\n';
   bytes_ += line.size() + 1;
   ++lines_;
 }
 
 Status RotatingFile::flush() {
-  if (std::fflush(file_) != 0 || std::ferror(file_) != 0) failed_ = true;
-  if (failed_) return {StatusCode::kIoError, "writing '" + current_.string() + "' failed (disk full?)"};
+  if (!failed_ && !pending_.empty()) {
+    if (write_all(pending_)) {
+      committed_ += pending_.size();
+    } else {
+      failed_ = true;
+      error_ = std::strerror(errno);
+      // Cut the batch's partial bytes off again: the file ends with the last whole batch. (A file
+      // that cannot be cut, /dev/full say, has nothing of it either.)
+      if (::ftruncate(fd_, static_cast<off_t>(committed_)) != 0 && errno != EINVAL) {
+        error_ += std::string("; cutting the partial batch off failed too: ") + std::strerror(errno);
+      }
+    }
+    pending_.clear();
+  }
+  if (failed_) {
+    return {StatusCode::kIoError, "writing '" + std::filesystem::absolute(current_).string() + "' failed: " + error_ +
+                                      " (the file keeps the " + std::to_string(committed_) +
+                                      " bytes of whole batches written before)"};
+  }
   return Status::ok();
 }
 

@@ -1,11 +1,12 @@
 #pragma once
 /// @file rotating_file.hpp
-/// Line-oriented output files that are flushed after every batch (so a crash
-/// keeps every finished batch readable) and rotated by size or age: name.csv,
-/// then name.1.csv, name.2.csv, ... each starting with the header line.
+/// Line-oriented output files that are written a whole batch at a time (so a
+/// crash keeps every finished batch readable) and rotated by size or age:
+/// name.csv, then name.1.csv, name.2.csv, ... each starting with the header
+/// line. A batch the disk cannot take (full, removed, read-only) is cut off
+/// again: the file keeps only whole batches, never a partial row.
 
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -31,9 +32,11 @@ class RotatingFile {
   /// Starts a batch (one fusion tick): rotates first if the current part is
   /// too big or too old by `data_time_ns`, so a batch never spans two parts.
   void begin_batch(TimestampNs data_time_ns);
-  /// Appends one line (newline added).
+  /// Appends one line (newline added) to the batch held in memory.
   void write_line(const std::string& line);
-  /// Flushes to the OS; kIoError (e.g. disk full) when a write failed since the last flush.
+  /// Writes the batch to the file. kIoError naming the file and the reason (e.g. "No space left
+  /// on device") when it or an earlier one failed; the file is then cut back to its last whole
+  /// batch and nothing more is written to it.
   Status flush();
 
   [[nodiscard]] std::uint64_t lines() const noexcept { return lines_; }
@@ -47,7 +50,13 @@ class RotatingFile {
   std::filesystem::path path_;
   std::string header_;
   RotationConfig rotation_;
-  std::FILE* file_ = nullptr;
+  /// Writes `bytes` at the end of the part; false (errno set) when the OS took less.
+  bool write_all(const std::string& bytes);
+
+  int fd_ = -1;
+  std::string pending_;         ///< the batch not yet written
+  std::uint64_t committed_ = 0;  ///< bytes of whole batches in the current part
+  std::string error_;
   std::filesystem::path current_;
   int part_ = 0;
   std::uint64_t bytes_ = 0;

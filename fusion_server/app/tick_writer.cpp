@@ -1,11 +1,12 @@
 #include "tick_writer.hpp"
 
+#include "cooptraj/app/app.hpp"
 #include "cooptraj/output/output_table.hpp"
 
 namespace cooptraj::fusion {
 
 TickWriter::TickWriter(const OutputSection& output) {
-  std::filesystem::create_directories(output.directory);
+  app::make_output_folder(output.directory, "output.directory");
   const RotationConfig rotation{output.rotate_bytes, output.rotate_age_ns};
   if (output.tracks_csv) {
     tracks_csv_ = std::make_unique<RotatingFile>(output.directory / "tracks.csv", output::csv_header(), rotation);

@@ -21,6 +21,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "cooptraj/app/app.hpp"
 #include "cooptraj/can/cannelloni.hpp"
 #include "cooptraj/can/dbc.hpp"
 #include "cooptraj/capture/pcap_writer.hpp"
@@ -324,7 +325,7 @@ SimSummary run_simulation(const SimOptions& options) {
   if (options.seed) spec.seed = *options.seed;
   const double duration_s = options.duration_s > 0 ? options.duration_s : spec.duration_s;
   const std::filesystem::path out = options.out_dir;
-  std::filesystem::create_directories(out);
+  app::make_output_folder(out, "--out");
 
   const sim::FreewayGeometry road(spec.road.freeway);
   TrafficModel traffic(spec, road);

@@ -69,3 +69,13 @@ cooptraj_add_test(test_map_build LABEL system
   TIMEOUT 240)
 target_include_directories(test_map_build PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_dependencies(test_map_build cooptraj-tools cooptraj-sim)
+
+# Every program fed the audit's bad inputs (damaged pcap / pcapng records, malformed PCD, absurd
+# calibrations, byte-order marks, overflowing DBC scales, an empty agents list, a file as the output
+# folder, a full or read-only output disk): one clear error or a counted skip. A few seconds.
+cooptraj_add_test(test_bad_inputs LABEL system
+  SOURCES test_bad_inputs.cpp
+  LIBS cooptraj::server_runtime cooptraj::app cooptraj::common
+  TIMEOUT 60)
+target_include_directories(test_bad_inputs PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${PROJECT_SOURCE_DIR}/fusion_server/app)
+add_dependencies(test_bad_inputs edge_agent fusion_server cooptraj-tools cooptraj-sim)

@@ -65,9 +65,7 @@ int run_export(const ExportOptions& o) {
   const trajexport::Frames frames = trajexport::number_frames(rows);
   const std::vector<trajexport::Relations> relations = trajexport::car_following(rows, positions, frames, config);
 
-  std::error_code ec;
-  std::filesystem::create_directories(o.out, ec);
-  if (ec) throw IoError("cannot create '" + o.out.string() + "': " + ec.message());
+  app::make_output_folder(o.out, "--out");
   trajexport::ExportSummary summary;
   if (o.format == "ngsim") {
     write_file_atomically(o.out / "trajectories.csv", [&](std::ostream& out) {

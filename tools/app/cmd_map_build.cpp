@@ -506,6 +506,7 @@ int run_build(const BuildOptions& o) {
   const bool has_gnss = agent.sensors.gnss.input != edge::GnssSection::Input::kNone;
   const Pose T_base_lidar = make_pose(agent.agent.lidar_mount);
   const fs::path out_dir(o.out_dir);
+  app::make_output_folder(out_dir, "--out");
   MapWriter writer(out_dir, map_config.tiles);
   hd::MapBuilder builder(map_config, T_base_lidar, has_gnss);
   const geodesy::MapFrame map_frame(app::map_frame_config(agent.map_frame));

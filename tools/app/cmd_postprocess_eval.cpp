@@ -10,6 +10,7 @@
 
 #include "atomic_file.hpp"
 #include "cmd_postprocess.hpp"
+#include "cooptraj/app/app.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/metrics/ground_truth.hpp"
 #include "cooptraj/postprocess/evaluation.hpp"
@@ -59,9 +60,7 @@ std::vector<output::OutputRow> read_truth_table(const std::filesystem::path& pat
 int run_postprocess_eval(const PostprocessEvalOptions& options) {
   if (options.out_dir.empty()) throw ConfigError("postprocess-eval: --out is required");
   const auto config = load_postprocess_config(options.config, options.overrides);
-  std::error_code ec;
-  std::filesystem::create_directories(options.out_dir, ec);
-  if (ec) throw IoError("cannot create '" + options.out_dir.string() + "': " + ec.message());
+  app::make_output_folder(options.out_dir, "--out");
 
   std::vector<output::OutputRow> truth;
   std::optional<std::uint64_t> lead = options.lead_id, reference = options.reference_id;

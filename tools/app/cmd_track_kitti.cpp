@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "cooptraj/app/app.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/config/config.hpp"
 #include "cooptraj/tracking/kitti.hpp"
@@ -228,7 +229,7 @@ app::SubcommandAction add_track_kitti_command(CLI::App& parent) {
         throw IoError("no calibration file '" + (calib_dir / f.filename()).string() + "' for '" + f.string() + "'");
       }
     }
-    fs::create_directories(options->out);
+    app::make_output_folder(options->out, "--out");
     SequenceSummary total;
     for (const fs::path& f : files) {
       const SequenceSummary s =

@@ -1,7 +1,11 @@
 #include "cooptraj/app/app.hpp"
 
+#include <unistd.h>
+
 #include <atomic>
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <iostream>
 #include <thread>
 
@@ -123,6 +127,28 @@ int run_main(const char* program, const std::function<int()>& body) {
     std::cerr << program << ": unexpected error (not a std::exception)\n";
     return exit_code::kFailure;
   }
+}
+
+void make_output_folder(const std::filesystem::path& dir, std::string_view what) {
+  namespace fs = std::filesystem;
+  const fs::path absolute = fs::absolute(dir).lexically_normal();
+  const auto fail = [&](const std::string& why) {
+    throw IoError(std::string(what) + " '" + absolute.string() + "': " + why);
+  };
+  std::error_code ec;
+  // The nearest part of the path that exists must be a folder.
+  fs::path existing = absolute;
+  while (!existing.empty() && !fs::exists(existing, ec)) {
+    if (existing == existing.parent_path()) break;
+    existing = existing.parent_path();
+  }
+  if (fs::exists(existing, ec) && !fs::is_directory(existing, ec)) {
+    fail(existing == absolute ? "is a file, not a folder"
+                              : "'" + existing.string() + "' is a file, so no folder can be made inside it");
+  }
+  fs::create_directories(absolute, ec);
+  if (ec) fail("cannot create the folder: " + ec.message());
+  if (::access(absolute.c_str(), W_OK | X_OK) != 0) fail("the folder is not writable: " + std::string(std::strerror(errno)));
 }
 
 }  // namespace cooptraj::app

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <string_view>
 
 #include "cooptraj/config/config.hpp"
 #include "cooptraj/dds/dds.hpp"
@@ -96,6 +97,12 @@ inline constexpr std::array<config::EnumName<geodesy::MapFrameConfig::Kind>, 2> 
 geodesy::MapFrameConfig map_frame_config(const MapFrameSection& section);
 
 
+
+/// Creates the output folder `dir` (and its parents) unless it exists. Throws
+/// cooptraj::IoError with one line naming `what` (the option or key, e.g.
+/// "--out") and the absolute path: a file where the folder (or one of its
+/// parents) should be, a folder that cannot be created or written to.
+void make_output_folder(const std::filesystem::path& dir, std::string_view what);
 
 /// Runs `body`, catching exceptions once: ConfigError -> exit 2, any other
 /// error -> exit 1, each with one line on stderr naming `program`.
