@@ -256,6 +256,21 @@ TEST(DbcParser, ErrorsNameFileAndLine) {
   expect_error("VERSION \"\"\nroot:x:0:0:root:/root:/bin/bash\n", "bad.dbc:2: ", "not a DBC statement: 'root'");
 }
 
+TEST(DbcDecoder, ValuesThatOverflowAreDroppedAndCountedNeverInf) {
+  const DbcDatabase db = parse("BO_ 1 X: 8 A\n SG_ Huge : 0|16@1+ (1e308,0) [0|0] \"\" A\n"
+                               " SG_ Fine : 16|8@1+ (1,0) [0|0] \"\" A\n");
+  const auto m = DbcDecoder(db).decode(frame_of(1, false, {0xFF, 0x7F, 9, 0, 0, 0, 0, 0}));
+  ASSERT_TRUE(m) << m.status().to_string();
+  EXPECT_EQ(m->signals_not_finite, 1U);
+  ASSERT_EQ(m->signals.size(), 1U);
+  EXPECT_DOUBLE_EQ(find(*m, "Fine")->value, 9.0);
+}
+
+TEST(DbcParser, LeadingByteOrderMarkIsPassedOver) {
+  const DbcDatabase db = parse("\xEF\xBB\xBFVERSION \"\"\nBO_ 1 X: 8 A\n");
+  EXPECT_EQ(db.messages.size(), 1U);
+}
+
 TEST(DbcParser, SkipsUnknownStatementsAndEmptyInput) {
   const DbcDatabase empty = parse("");
   EXPECT_TRUE(empty.messages.empty());
