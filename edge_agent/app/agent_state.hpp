@@ -62,7 +62,7 @@ struct AgentCounters {
   std::atomic<std::uint64_t> can_frames{0};
   std::atomic<std::uint64_t> can_bad{0};
   std::atomic<std::uint64_t> can_rejected{0};         ///< bad log lines / short socket reads (the bus counts them)
-  std::atomic<std::uint64_t> lidar_source_errors{0};  ///< truncated records, read errors (the source counts them)
+  std::atomic<std::uint64_t> lidar_source_errors{0};  ///< truncated and damaged records, read errors (the source counts them)
   std::atomic<std::uint64_t> vehicle_published{0};
 };
 

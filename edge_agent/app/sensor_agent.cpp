@@ -376,7 +376,7 @@ void SensorAgent::lidar_loop() {
     done.clear();
     last_packet_ns = packet.stamp_ns;
     const lidar_io::PacketSourceStats ss = lidar_source_->stats();
-    counters_.lidar_source_errors.store(ss.truncated + ss.errors);
+    counters_.lidar_source_errors.store(ss.truncated + ss.errors + ss.damaged_records);
     const auto drops = ss.dropped;
     if (drops > last_kernel_drops) {
       counters_.lidar_kernel_drops.store(drops);
@@ -389,9 +389,10 @@ void SensorAgent::lidar_loop() {
     enqueue(std::move(*last), lidar_live_ || last_packet_ns == 0 ? clock_.now_ns() : last_packet_ns);
   }
   const lidar_io::PacketSourceStats ss = lidar_source_->stats();
-  counters_.lidar_source_errors.store(ss.truncated + ss.errors);
+  counters_.lidar_source_errors.store(ss.truncated + ss.errors + ss.damaged_records);
   if (const std::string reason = lidar_source_->end_reason(); !reason.empty()) {
-    // A corrupt record ends the recording there: say so, or half a drive vanishes behind a normal summary.
+    // A file cut inside a record (or a read error) ends the recording there: say so, or half a drive vanishes
+    // behind a normal summary. (Damaged records are passed over by the reader and counted in the summary.)
     const std::string message = fmt::format("{}: reading stopped after {} packets, the rest is not read: {}",
                                             lidar_source_->describe(), ss.packets, reason);
     logger_->error("{}", message);
