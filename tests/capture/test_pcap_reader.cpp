@@ -99,6 +99,7 @@ TEST(PcapReader, TruncatedFileStopsWithAStatusAndKeepsWhatWasRead) {
   EXPECT_GT(n, 10U);
   EXPECT_LT(n, 100U);
   EXPECT_FALSE(reader.status().is_ok());
+  EXPECT_EQ(reader.stats().damaged_records, 0U);  // a cut file, not damage
   std::filesystem::remove(cut);
 }
 

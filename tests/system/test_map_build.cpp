@@ -167,8 +167,9 @@ TEST_F(MapBuildTest, ARoadsideUnitWithoutGnssMapsFromItsSurveyedPoseAndSaysItDid
   EXPECT_GT(j["map"]["within_tolerance_share"].get<double>(), 0.3) << j.dump(2);
 }
 
-TEST_F(MapBuildTest, ACorruptLidarRecordingIsReportedAndTheMapKeepsWhatCameBefore) {
-  // The drive's LiDAR capture with one record header overwritten a third of the way in.
+TEST_F(MapBuildTest, ADamagedLidarRecordIsPassedOverAndACutFileIsReported) {
+  // The drive's LiDAR capture with one record header overwritten a third of the way in (the reader
+  // passes over it) and the file cut inside its last record (the end of the data: reported).
   const fs::path corrupt = dir_ / "corrupt.pcap";
   fs::copy_file(dir_ / "sim" / "cav1" / "lidar.pcap", corrupt, fs::copy_options::overwrite_existing);
   const auto records = static_cast<std::int64_t>((fs::file_size(corrupt) - 24) / (16 + 1248));
@@ -178,15 +179,18 @@ TEST_F(MapBuildTest, ACorruptLidarRecordingIsReportedAndTheMapKeepsWhatCameBefor
     const char garbage[4] = {'\xff', '\xff', '\xff', '\x7f'};
     f.write(garbage, 4);
   }
+  fs::resize_file(corrupt, fs::file_size(corrupt) - 100);
   Process build(kBin + "cooptraj-tools",
                 {"map", "build", "-c", kConfig + "sim_cav1.yaml", "--set", "source.data_dir=" + (dir_ / "sim").string(),
                  "--set", "lidar.path=" + corrupt.string(), "--out", (dir_ / "corrupt_map").string()},
                 (dir_ / "corrupt.log").string());
   ASSERT_EQ(build.wait(milliseconds(120000)), 0) << read_text(dir_ / "corrupt.log");
+  EXPECT_NE(read_text(dir_ / "corrupt.log").find("lidar: 1 damaged records in pcap"), std::string::npos)
+      << read_text(dir_ / "corrupt.log");
   const auto report = nlohmann::json::parse(read_text(dir_ / "corrupt_map" / "report.json"));
   EXPECT_NE(report["warnings"].dump().find("reading stopped after"), std::string::npos) << report["warnings"].dump();
   const auto whole = nlohmann::json::parse(read_text(dir_ / "map" / "report.json"));
-  EXPECT_NEAR(report["rotations"].get<double>(), whole["rotations"].get<double>() / 3, 3.0);
+  EXPECT_NEAR(report["rotations"].get<double>(), whole["rotations"].get<double>(), 1.0);
   EXPECT_GT(report["points"]["map"].get<std::uint64_t>(), 0U);
 }
 

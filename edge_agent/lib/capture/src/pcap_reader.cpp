@@ -441,18 +441,20 @@ PcapReader::PcapReader(const std::filesystem::path& path, CaptureFilter filter)
 
 PcapReader::~PcapReader() = default;
 
-bool PcapReader::resync() {
+bool PcapReader::resync(bool cut_if_none) {
   Handle& h = *handle_;
   FileWindow& w = *h.window;
-  ++stats_.resyncs;
-  ++stats_.damaged_records;
   const std::uint64_t from = w.offset();
   const std::size_t step = h.pcapng ? 4 : 1;
   const std::size_t header = h.pcapng ? 12 : 16;
   std::size_t at = step;
   for (;;) {
     if (!w.ensure(at + header)) {
-      // Nothing plausible before the end: the rest of the file is passed over.
+      // Nothing plausible before the end. A record that runs past the end is a cut file (the caller
+      // says so); anything else is damage, and the rest of the file is passed over.
+      if (cut_if_none) return false;
+      ++stats_.resyncs;
+      ++stats_.damaged_records;
       stats_.skipped_bytes += w.available();
       h.warn.warn("{}: damaged {} at byte {}, no valid record after it; {} bytes to the end skipped",
                   path_.string(), h.pcapng ? "block" : "record header", from, w.available());
@@ -468,6 +470,8 @@ bool PcapReader::resync() {
       at = 0;
     }
   }
+  ++stats_.resyncs;
+  ++stats_.damaged_records;
   stats_.skipped_bytes += at;
   w.consume(at);
   h.warn.warn("{}: damaged {} at byte {}; {} bytes skipped, reading on at byte {}", path_.string(),
@@ -513,7 +517,7 @@ std::optional<CapturedPacket> PcapReader::next() {
         const std::size_t have = w.available() - 16;
         if (w.read_error()) {
           status_ = Status(StatusCode::kIoError, path_.string() + ": read error at byte " + std::to_string(at));
-        } else if (resync()) {
+        } else if (resync(/*cut_if_none=*/true)) {
           continue;
         } else {
           status_ = Status(StatusCode::kTruncated, path_.string() + ": the file ends inside the record at byte " +
@@ -550,7 +554,7 @@ std::optional<CapturedPacket> PcapReader::next() {
         const bool past_end = length >= 12 && length % 4 == 0 && length <= kMaxBlockBytes && !w.ensure(length);
         if (w.read_error()) {
           status_ = Status(StatusCode::kIoError, path_.string() + ": read error at byte " + std::to_string(at));
-        } else if (resync()) {
+        } else if (resync(past_end)) {
           continue;
         } else if (past_end) {
           status_ = Status(StatusCode::kTruncated, path_.string() + ": the file ends inside the block at byte " +

@@ -86,9 +86,10 @@ class PcapReader {
 
  private:
   struct Handle;
-  /// Scans from the damaged header at the read position to the next plausible one; false when
-  /// none is left before the end.
-  bool resync();
+  /// Scans from the damaged header at the read position to the next plausible one, counting the
+  /// damage; false when none is left before the end. With `cut_if_none` (the record runs past the
+  /// end of the file) finding none is a cut file: nothing counted, the caller reports it.
+  bool resync(bool cut_if_none = false);
   std::filesystem::path path_;
   CaptureFilter filter_;
   std::unique_ptr<Handle> handle_;
