@@ -105,6 +105,20 @@ TEST(Pcd, MalformedAsciiLinesAreSkippedAndTheRestStayAligned) {
   EXPECT_FLOAT_EQ(back->points.back().x_m, c.points.back().x_m);
   EXPECT_FLOAT_EQ(back->points.back().y_m, c.points.back().y_m);
   EXPECT_FLOAT_EQ(back->points[10].x_m, c.points[11].x_m);
+
+  // An extra malformed line is skipped and every point still read.
+  lines = std::vector<std::string>();
+  std::stringstream again;
+  ASSERT_TRUE(write_pcd(again, c, PcdEncoding::kAscii).is_ok());
+  for (std::string l; std::getline(again, l);) lines.push_back(l);
+  lines.insert(lines.begin() + static_cast<std::ptrdiff_t>(header + 5), "garbage line");
+  text.clear();
+  for (const auto& l : lines) text += l + "\n";
+  std::istringstream extra(text);
+  const auto all = read_pcd(extra, &stats);
+  ASSERT_TRUE(all.is_ok()) << all.status().to_string();
+  EXPECT_EQ(stats.skipped_lines, 1U);
+  EXPECT_EQ(all->points.size(), c.points.size());
 }
 
 TEST(Pcd, DataOfTheOtherEncodingIsRefused) {

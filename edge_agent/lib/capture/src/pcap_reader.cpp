@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <limits>
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/log/logging.hpp"
@@ -385,19 +384,17 @@ struct PcapReader::Handle {
     if (section_header != nullptr) *section_header = type == kBlockSectionHeader;
     return true;
   }
+  /// A block could start at window offset `at` and another (or the end of the file) follows it.
   bool block_candidate(std::size_t at) {
     if (!block_plausible(at)) return false;
-    const std::size_t next = at + load32(window->data() + at + 4, load32(window->data() + at, false) == kBlockSectionHeader
-                                                                        ? load32(window->data() + at + 8, false) != kByteOrderMagic
-                                                                        : swap);
+    const std::uint8_t* p = window->data() + at;
+    // A section header carries its own byte order.
+    const bool block_swap = load32(p, false) == kBlockSectionHeader ? load32(p + 8, false) != kByteOrderMagic : swap;
+    const std::size_t next = at + load32(p + 4, block_swap);
     if (!window->ensure(next + 12)) return window->available() == next;
     return block_plausible(next);
   }
 };
-
-namespace {
-
-}  // namespace
 
 PcapReader::PcapReader(const std::filesystem::path& path, CaptureFilter filter)
     : path_(path), filter_(filter), handle_(std::make_unique<Handle>()) {
@@ -617,10 +614,9 @@ std::optional<CapturedPacket> PcapReader::next() {
         frame = {i.link_type, h.last_stamp_ns.value_or(0), p + 12, captured, original};
         have_frame = true;
       }
+      // consume() only moves the read position: frame.data stays valid until the next ensure().
       w.consume(length);
       if (!have_frame) continue;
-      // The block is gone from the window after consume() only once the window refills, which
-      // happens in a later ensure(); frame.data stays valid until then.
     }
     h.last_stamp_ns = frame.stamp_ns;
     ++stats_.frames;

@@ -257,7 +257,8 @@ Result<PointCloud> read_pcd(std::istream& in, PcdReadStats* stats) {
     };
     std::size_t kept = 0, lines = 0;
     std::vector<std::string_view> tokens;
-    while (lines < points && std::getline(in, line)) {
+    // Until POINTS good points: a skipped line may have been an extra one, so read on past it.
+    while (kept < points && std::getline(in, line)) {
       ++line_number;
       if (!line.empty() && line.back() == '\r') line.pop_back();
       for (const char ch : line) {
@@ -304,7 +305,7 @@ Result<PointCloud> read_pcd(std::istream& in, PcdReadStats* stats) {
       finish_point(p);
       cloud.points[kept++] = p;
     }
-    if (lines < points) {
+    if (kept < points && st.skipped_lines == 0) {
       return Status(StatusCode::kTruncated, "PCD: ascii data ends at point " + std::to_string(lines) + " of " +
                                                 std::to_string(points));
     }
