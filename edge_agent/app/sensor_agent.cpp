@@ -376,7 +376,7 @@ void SensorAgent::lidar_loop() {
     done.clear();
     last_packet_ns = packet.stamp_ns;
     const lidar_io::PacketSourceStats ss = lidar_source_->stats();
-    counters_.lidar_source_errors.store(ss.truncated + ss.errors);
+    counters_.lidar_source_errors.store(ss.truncated + ss.errors + ss.damaged_records);
     const auto drops = ss.dropped;
     if (drops > last_kernel_drops) {
       counters_.lidar_kernel_drops.store(drops);
@@ -389,9 +389,10 @@ void SensorAgent::lidar_loop() {
     enqueue(std::move(*last), lidar_live_ || last_packet_ns == 0 ? clock_.now_ns() : last_packet_ns);
   }
   const lidar_io::PacketSourceStats ss = lidar_source_->stats();
-  counters_.lidar_source_errors.store(ss.truncated + ss.errors);
+  counters_.lidar_source_errors.store(ss.truncated + ss.errors + ss.damaged_records);
   if (const std::string reason = lidar_source_->end_reason(); !reason.empty()) {
-    // A corrupt record ends the recording there: say so, or half a drive vanishes behind a normal summary.
+    // A file cut inside a record (or a read error) ends the recording there: say so, or half a drive vanishes
+    // behind a normal summary. (Damaged records are passed over by the reader and counted in the summary.)
     const std::string message = fmt::format("{}: reading stopped after {} packets, the rest is not read: {}",
                                             lidar_source_->describe(), ss.packets, reason);
     logger_->error("{}", message);
@@ -723,6 +724,18 @@ void SensorAgent::log_summary() {
                 counters_.gnss_problems.load(), counters_.pose_duplicates.load(),
                 counters_.poses_rejected.load() + ps.out_of_order + ps.duplicates, ps.added, ps.non_finite,
                 ps.evicted, ps.interpolated, ps.extrapolated, ps.too_new, ps.too_old, ps.gaps);
+  // Recordings read on past damaged records (the capture reader scans to the next valid one): say how much.
+  const lidar_io::PacketSourceStats ls = lidar_source_->stats();
+  if (ls.damaged_records > 0) {
+    logger_->warn("lidar: {} damaged records in {} passed over ({} bytes skipped)", ls.damaged_records,
+                  lidar_source_->describe(), ls.skipped_bytes);
+  }
+  if (gnss_source_) {
+    if (const gnss_io::SourceDamage gd = gnss_source_->damage(); gd.damaged_records > 0) {
+      logger_->warn("gnss: {} damaged records in {} passed over ({} bytes skipped)", gd.damaged_records,
+                    gnss_source_->describe(), gd.skipped_bytes);
+    }
+  }
   if (can_bus_) {
     const auto cc = can_bus_->counters();
     logger_->info("can: {} frames, {} rejected, {} bad, {} lost datagrams; {} vehicle states",

@@ -95,3 +95,13 @@ add_test(NAME system_soak
           --domain 200 --metrics-port 18473 --out ${CMAKE_CURRENT_BINARY_DIR}/soak
           --fastdds-profiles ${PROJECT_SOURCE_DIR}/deploy/dds/fastdds_profiles.xml)
 set_tests_properties(system_soak PROPERTIES LABELS system TIMEOUT 120 RUN_SERIAL TRUE)
+
+# Every program fed the audit's bad inputs (damaged pcap / pcapng records, malformed PCD, absurd
+# calibrations, byte-order marks, overflowing DBC scales, an empty agents list, a file as the output
+# folder, a full or read-only output disk): one clear error or a counted skip. A few seconds.
+cooptraj_add_test(test_bad_inputs LABEL system
+  SOURCES test_bad_inputs.cpp
+  LIBS cooptraj::server_runtime cooptraj::app cooptraj::common
+  TIMEOUT 60)
+target_include_directories(test_bad_inputs PRIVATE ${PROJECT_SOURCE_DIR}/tests/support ${PROJECT_SOURCE_DIR}/fusion_server/app)
+add_dependencies(test_bad_inputs edge_agent fusion_server cooptraj-tools cooptraj-sim)
