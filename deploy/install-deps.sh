@@ -14,7 +14,7 @@ PACKAGES=(
   libeigen3-dev libpcl-dev libopencv-dev libgeographiclib-dev libboost-math-dev libboost-dev
   # configuration, logging, CLI, formats
   libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libcli11-dev
-  libpcap-dev libsqlite3-dev libpugixml-dev
+  libsqlite3-dev libpugixml-dev
   # OpenDRIVE geoReference projections
   libproj-dev
   # systemd service notifications (Type=notify, watchdog) of the daemons
