@@ -173,6 +173,15 @@ TEST(NovatelBinary, NonFiniteValuesAreRejected) {
   EXPECT_EQ(parse_novatel_binary(m).status().code(), StatusCode::kInvalidArgument);
 }
 
+TEST(NovatelBinary, StatusBeyondIntRangeIsAnUnknownStatus) {
+  // Found by fuzz_novatel: a uint32 status above INT_MAX was converted to int (undefined behaviour).
+  const auto m = test::novatel_binary(
+      507, 2080, 1, test::inspva_body(2080, 1, 51.0, -114.0, 1, 1, 1, 1, 1, 1, 1, 3'000'000'000U));
+  const auto r = parse_novatel_binary(m);
+  ASSERT_TRUE(r) << r.status().to_string();
+  EXPECT_EQ(r->fix_quality, FixQuality::kNone);
+}
+
 TEST(NovatelFixQuality, MapsPositionTypes) {
   EXPECT_EQ(novatel_fix_quality(0), FixQuality::kNone);
   EXPECT_EQ(novatel_fix_quality(16), FixQuality::kSingle);

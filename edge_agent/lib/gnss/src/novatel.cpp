@@ -264,12 +264,15 @@ void set_header_time(GnssSample& s, const Context& ctx, double offset_s = 0.0) {
 }
 
 void set_body_time(GnssSample& s, const Context& ctx, double week, double seconds) {
-  const int w = static_cast<int>(week);
-  if (week >= 0 && week < 10000 && valid_gps_week_seconds(w, seconds)) {
+  if (week >= 0 && week < 10000 && valid_gps_week_seconds(static_cast<int>(week), seconds)) {
     s.has_sensor_time = true;
-    s.sensor_stamp_ns = unix_ns_from_gps(w, seconds, ctx.config.gps_minus_utc_s);
+    s.sensor_stamp_ns = unix_ns_from_gps(static_cast<int>(week), seconds, ctx.config.gps_minus_utc_s);
   }
 }
+
+/// An enum or count field as int; -1 (no known value) when it is not a small non-negative
+/// number (a binary log's uint32 can hold anything, beyond int's range included).
+int small_int(double d) { return d >= 0 && d < 1e6 ? static_cast<int>(d) : -1; }
 
 bool finite_all(const std::vector<double>& v, std::initializer_list<std::size_t> idx) {
   for (const std::size_t i : idx) {
@@ -304,8 +307,8 @@ Result<GnssSample> build(const Layout& layout, const std::vector<double>& v, con
     s.geoid_separation_m = v[5];
     s.height_m = v[4] + v[5];
     set_diag(s.position_covariance_enu_m2, v[8] * v[8], v[7] * v[7], v[9] * v[9]);
-    s.fix_quality = v[0] == 0 ? novatel_fix_quality(static_cast<int>(v[1])) : FixQuality::kNone;
-    s.satellites_used = static_cast<int>(v[14]);
+    s.fix_quality = v[0] == 0 ? novatel_fix_quality(small_int(v[1])) : FixQuality::kNone;
+    s.satellites_used = small_int(v[14]);
     s.content = content::kPosition | content::kPositionCovariance;
     set_header_time(s, ctx);
   } else if (name == "BESTVEL") {
@@ -315,7 +318,7 @@ Result<GnssSample> build(const Layout& layout, const std::vector<double>& v, con
     s.velocity_north_mps = v[4] * std::cos(track);
     s.velocity_up_mps = v[6];
     // DOPPLER_VELOCITY (8) is the usual velocity type: the velocity is valid although no position type says so.
-    const int vel_type = static_cast<int>(v[1]);
+    const int vel_type = small_int(v[1]);
     s.fix_quality = v[0] != 0 ? FixQuality::kNone : vel_type == 8 ? FixQuality::kSingle : novatel_fix_quality(vel_type);
     s.content = content::kVelocity;
     // The velocity is valid `latency` seconds before the log time (OEM7 BESTVEL).
@@ -332,7 +335,7 @@ Result<GnssSample> build(const Layout& layout, const std::vector<double>& v, con
     s.velocity_up_mps = v[7];
     set_attitude(s, v[8], v[9], v[10]);
     s.content |= content::kPosition | content::kVelocity;
-    s.fix_quality = ins_usable(static_cast<int>(v[11])) ? FixQuality::kDeadReckoning : FixQuality::kNone;
+    s.fix_quality = ins_usable(small_int(v[11])) ? FixQuality::kDeadReckoning : FixQuality::kNone;
     set_body_time(s, ctx, v[0], v[1]);
   } else if (name == "INSPVAX") {
     if (!finite_all(v, {2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20})) return non_finite(name);
@@ -352,7 +355,7 @@ Result<GnssSample> build(const Layout& layout, const std::vector<double>& v, con
     set_diag(s.attitude_covariance_rad2, r * r, p * p, y * y);
     s.content |= content::kPosition | content::kVelocity | content::kPositionCovariance |
                  content::kVelocityCovariance | content::kAttitudeCovariance;
-    s.fix_quality = ins_usable(static_cast<int>(v[0])) ? novatel_fix_quality(static_cast<int>(v[1])) : FixQuality::kNone;
+    s.fix_quality = ins_usable(small_int(v[0])) ? novatel_fix_quality(small_int(v[1])) : FixQuality::kNone;
     set_header_time(s, ctx);
   } else if (name == "CORRIMUDATA" || name == "CORRIMUDATAS") {
     if (!finite_all(v, {1, 2, 3, 4, 5, 6, 7})) return non_finite(name);
