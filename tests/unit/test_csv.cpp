@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 #include <sstream>
 #include <string>
@@ -101,6 +102,19 @@ TEST(Csv, TimeCellsAreExactToTheNanosecond) {
   EXPECT_FALSE(parse_csv_time("99999999999999999999", t));
   EXPECT_EQ(csv_time(1700000000123456789LL), "1700000000.123456789");
   EXPECT_EQ(csv_time(-1), "-0.000000001");
+}
+
+TEST(Csv, TimeCellJustBeyondInt64NanosecondsIsRefused) {
+  // Found by fuzz_output_table: the whole seconds passed their check and seconds * 1e9 + the
+  // fraction overflowed int64 (undefined behaviour; a wrapped, negative time in practice).
+  TimestampNs t = 0;
+  ASSERT_TRUE(parse_csv_time("9223372036.854775807", t));
+  EXPECT_EQ(t, std::numeric_limits<TimestampNs>::max());
+  t = 0;
+  EXPECT_FALSE(parse_csv_time("9223372036.854775808", t));
+  EXPECT_FALSE(parse_csv_time("9223372036.999999999", t));
+  EXPECT_FALSE(parse_csv_time("-9223372036.9", t));
+  EXPECT_EQ(t, 0);
 }
 
 TEST(Csv, NumbersAreWholeFiniteFields) {

@@ -136,6 +136,7 @@ bool parse_csv_time(std::string_view field, TimestampNs& time_ns) {
     if (c < '0' || c > '9') return false;
     nanos = nanos * 10 + (c - '0');
   }
+  if (seconds > (std::numeric_limits<std::int64_t>::max() - nanos) / kNsPerSecond) return false;  // overflow
   const std::int64_t total = seconds * kNsPerSecond + nanos;
   time_ns = negative ? -total : total;
   return true;
