@@ -195,5 +195,17 @@ TEST(OutputTable, JsonRowUsesTheSameNamesAndNullForUnknown) {
   EXPECT_NE(json.find("\"observed_by\":[\"cav1\",\"rsu1\"]"), std::string::npos) << json;
 }
 
+TEST(OutputTable, JsonRowWritesTextThatIsNotUtf8AsReplacementCharacters) {
+  // Found by fuzz_output_table: a CSV cell with a byte that is not UTF-8 (here Latin-1 'é')
+  // made json_row throw nlohmann's type_error.
+  OutputRow row = full_row();
+  row.observed_by = {"caf\xe9"};
+  row.extra["note"] = "\x94";
+  std::string json;
+  ASSERT_NO_THROW(json = json_row(row));
+  EXPECT_NE(json.find("\"observed_by\":[\"caf\xef\xbf\xbd\"]"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"note\":\"\xef\xbf\xbd\""), std::string::npos) << json;
+}
+
 }  // namespace
 }  // namespace cooptraj::output

@@ -333,7 +333,8 @@ std::string json_row(const OutputRow& r) {
   j["status"] = to_string(r.status);
   j["observed_by"] = r.observed_by;
   for (const auto& [k, v] : r.extra) j[k] = v;
-  return j.dump();
+  // Text read from a CSV need not be UTF-8: invalid bytes are written as U+FFFD, not thrown.
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 namespace {
