@@ -24,6 +24,7 @@
 #include "cooptraj/dds/dds.hpp"
 #include "dds_test_support.hpp"
 #include "process.hpp"
+#include "scripted_boxes.hpp"
 
 namespace cooptraj {
 namespace {
@@ -34,10 +35,6 @@ using namespace std::chrono_literals;
 const std::string kBin = std::string(COOPTRAJ_BINARY_DIR) + "/bin/";
 const std::string kSource = COOPTRAJ_SOURCE_DIR;
 
-TimestampNs now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 /// One scripted agent: its own writers, like a separate vehicle.
 struct ScriptedAgent {
@@ -65,20 +62,8 @@ struct ScriptedAgent {
   void publish(const DetectionArray& f) { ASSERT_TRUE(detections->publish(f, f.header.sensor_stamp_ns)); }
 };
 
-DetectedBox car(double x_m, double y_m) {
-  DetectedBox b;
-  b.center_x = x_m;
-  b.center_y = y_m;
-  b.center_z = -1.0;
-  b.length = 4.5;
-  b.width = 1.8;
-  b.height = 1.5;
-  b.score = 0.9F;
-  b.class_label = ObjectClass::kCar;
-  b.point_count = 200;
-  b.position_covariance = {0.01, 0, 0, 0, 0.01, 0, 0, 0, 0.01};
-  return b;
-}
+DetectedBox car(double x_m, double y_m) { return testing::scripted_car(x_m, y_m); }
+TimestampNs now_ns() { return testing::wall_now_ns(); }
 
 class BadAgents : public ::testing::Test {
  protected:

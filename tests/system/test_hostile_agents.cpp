@@ -36,6 +36,7 @@
 #include "cooptraj/dds/dds.hpp"
 #include "dds_test_support.hpp"
 #include "process.hpp"
+#include "scripted_boxes.hpp"
 
 namespace cooptraj {
 namespace {
@@ -48,10 +49,6 @@ const std::string kBin = std::string(COOPTRAJ_BINARY_DIR) + "/bin/";
 const std::string kProfiles = std::string(COOPTRAJ_SOURCE_DIR) + "/tests/dds/profiles/";
 constexpr TimestampNs kFrameNs = 100'000'000;  // 10 Hz
 
-TimestampNs now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 /// Resident memory of a process [MiB], from /proc.
 double resident_mib(pid_t pid) {
@@ -68,20 +65,8 @@ double resident_mib(pid_t pid) {
   return -1;
 }
 
-DetectedBox car(double x_m, double y_m) {
-  DetectedBox b;
-  b.center_x = x_m;
-  b.center_y = y_m;
-  b.center_z = -1.0;
-  b.length = 4.5;
-  b.width = 1.8;
-  b.height = 1.5;
-  b.score = 0.9F;
-  b.class_label = ObjectClass::kCar;
-  b.point_count = 200;
-  b.position_covariance = {0.01, 0, 0, 0, 0.01, 0, 0, 0, 0.01};
-  return b;
-}
+DetectedBox car(double x_m, double y_m) { return testing::scripted_car(x_m, y_m); }
+TimestampNs now_ns() { return testing::wall_now_ns(); }
 
 /// A scripted agent on a participant of its own, like a separate vehicle.
 class ScriptedAgent {
