@@ -195,6 +195,39 @@ TEST(PcapReader, ReadsOnPastADamagedPcapngBlock) {
   std::filesystem::remove(damaged);
 }
 
+TEST(PcapReader, PcapngStampBeyondInt64NanosecondsIsClampedInsteadOfOverflowing) {
+  const auto path = kData / "gnss/corrimudata.pcap";
+  REQUIRE_DATA(path);
+  std::vector<char> bytes = read_bytes(path);
+  const ReadResult whole = read_all(path);
+  // The first enhanced packet block (type 6): its 64-bit tick count set to 2^64 - 1 (at microseconds: 1.8e22 ns).
+  std::size_t epb = 0;
+  for (std::size_t at = 0; at + 12 <= bytes.size();) {
+    std::uint32_t type = 0, length = 0;
+    std::memcpy(&type, bytes.data() + at, 4);
+    std::memcpy(&length, bytes.data() + at + 4, 4);
+    if (type == 6) {
+      epb = at;
+      break;
+    }
+    at += length;
+  }
+  ASSERT_GT(epb, 0U);
+  for (std::size_t k = 12; k < 20; ++k) bytes[epb + k] = static_cast<char>(0xFF);
+  const auto damaged = std::filesystem::temp_directory_path() / "cooptraj_huge_stamp.pcapng";
+  write_bytes(damaged, bytes);
+  PcapReader reader(damaged);
+  std::size_t packets = 0, clamped = 0;
+  while (auto p = reader.next()) {
+    ++packets;
+    if (p->stamp_ns == (std::int64_t{1} << 62)) ++clamped;
+  }
+  EXPECT_TRUE(reader.status().is_ok()) << reader.status().to_string();
+  EXPECT_EQ(packets, whole.packets);
+  EXPECT_EQ(clamped, 1U);
+  std::filesystem::remove(damaged);
+}
+
 TEST(PcapReader, GarbageBetweenRecordsIsSkippedAndCounted) {
   const auto path = kData / "lidar/velodyne_vlp16.pcap";
   REQUIRE_DATA(path);

@@ -259,22 +259,23 @@ struct Interface {
   std::int64_t offset_s = 0;             ///< if_tsoffset
 };
 
+/// A pcapng stamp in ns. Computed in long double (exact to 64 bits): a damaged or hostile block's ticks,
+/// resolution or offset may lie far beyond int64 nanoseconds, which is then clamped to +-2^62 ns, so
+/// that differences of two stamps still fit.
 TimestampNs ticks_to_ns(std::uint64_t ticks, const Interface& i) {
+  long double ns = 0;
   if (i.resolution_power_of_two) {
-    const long double ns = std::ldexp(static_cast<long double>(ticks) * 1e9L, -i.resolution_exponent);
-    return static_cast<TimestampNs>(ns) + i.offset_s * kNsPerSecond;
-  }
-  TimestampNs ns = 0;
-  if (i.resolution_exponent <= 9) {
-    std::uint64_t scale = 1;
-    for (int k = i.resolution_exponent; k < 9; ++k) scale *= 10;
-    ns = static_cast<TimestampNs>(ticks * scale);
+    ns = std::ldexp(static_cast<long double>(ticks) * 1e9L, -i.resolution_exponent);
+  } else if (i.resolution_exponent <= 9) {
+    ns = static_cast<long double>(ticks) * std::pow(10.0L, 9 - i.resolution_exponent);
   } else {
-    std::uint64_t scale = 1;
-    for (int k = 9; k < std::min<int>(i.resolution_exponent, 28); ++k) scale *= 10;
-    ns = static_cast<TimestampNs>(ticks / scale);
+    ns = static_cast<long double>(ticks) / std::pow(10.0L, std::min<int>(i.resolution_exponent, 28) - 9);
   }
-  return ns + i.offset_s * kNsPerSecond;
+  ns += static_cast<long double>(i.offset_s) * 1e9L;
+  constexpr long double kLimit = 4611686018427387904.0L;  // 2^62
+  if (!(ns < kLimit)) return static_cast<TimestampNs>(kLimit);
+  if (!(ns > -kLimit)) return -static_cast<TimestampNs>(kLimit);
+  return static_cast<TimestampNs>(ns);
 }
 
 /// One frame found in the file.
@@ -543,7 +544,6 @@ std::optional<CapturedPacket> PcapReader::next() {
       }
       bool section = false;
       if (!h.block_plausible(0, &section)) {
-        // A block cut short by the end of the file is a truncation, anything else damage.
         // A block cut short by the end of the file (and nothing valid after it) is a truncation.
         const std::uint32_t length = load32(w.data() + 4, h.swap);
         const std::uint64_t at = w.offset();
