@@ -6,9 +6,11 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <random>
 #include <vector>
 
 #include "cooptraj/detection/box_fitting.hpp"
+#include "cooptraj/detection/surface_scatter.hpp"
 #include "synthetic_lidar.hpp"
 
 namespace cooptraj::detection {
@@ -221,6 +223,63 @@ TEST(BoxFitting, AFlatFaceIsAWallNotAVehicle) {
   const auto rear = rule.fit(r.cloud, r.cluster, -kSensorHeight);
   ASSERT_TRUE(rear.has_value());
   EXPECT_EQ(rear->box.class_label, ObjectClass::kCar);
+}
+
+/// Returns filling the near 0.8 m of a car-sized volume, as a bush or hedge
+/// gives them: leaves at every depth (seeded).
+SeenObject bush_at(double x, double y, std::uint32_t seed) {
+  SeenObject s;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> along(-2.2, 2.2), depth(0.0, 0.8), up(0.2, 1.6);
+  for (int k = 0; k < 600; ++k) {
+    lidar::LidarPoint p;
+    p.x_m = static_cast<float>(x + depth(rng));
+    p.y_m = static_cast<float>(y + along(rng));
+    p.z_m = static_cast<float>(-kSensorHeight + up(rng));
+    s.cloud.points.push_back(p);
+  }
+  s.cluster.resize(s.cloud.points.size());
+  std::iota(s.cluster.begin(), s.cluster.end(), 0U);
+  return s;
+}
+
+TEST(SurfaceScatter, LowOnPanelsHighInAVolumeUnknownWhenTooSparse) {
+  SurfaceScatter scatter;
+  const SeenObject car = see(car_at(15.0, 10.0, 30.0), 3);
+  const double on_car = scatter.median(car.cloud, car.cluster, 0.4);
+  EXPECT_GE(on_car, 0.0);
+  EXPECT_LT(on_car, 0.04);  // two faces and a roof with 2 cm range noise
+  const SeenObject bush = bush_at(15.0, 0.0, 3);
+  EXPECT_GT(scatter.median(bush.cloud, bush.cluster, 0.4), 0.12);
+  // Points 2 m apart have no neighbours: nothing to tell.
+  lidar::PointCloud sparse;
+  for (int k = 0; k < 20; ++k) sparse.points.push_back({.x_m = 10.0F + 2.0F * static_cast<float>(k)});
+  Cluster all(sparse.points.size());
+  std::iota(all.begin(), all.end(), 0U);
+  EXPECT_EQ(scatter.median(sparse, all, 0.4), -1.0);
+  EXPECT_EQ(scatter.median(sparse, Cluster{}, 0.4), -1.0);
+}
+
+TEST(BoxFitting, ABushOfACarsSizeIsNoVehicle) {
+  const SeenObject bush = bush_at(15.0, 0.0, 9);
+  BoxFitter rule(boxes_config());
+  const auto fit = rule.fit(bush.cloud, bush.cluster, -kSensorHeight);
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_EQ(fit->box.class_label, ObjectClass::kUnknown);
+  EXPECT_GT(fit->surface_scatter, BoxFitConfig{}.max_vehicle_surface_scatter);
+  EXPECT_FALSE(fit->expanded);
+  BoxFitConfig off = boxes_config();
+  off.max_vehicle_surface_scatter = 0;
+  const auto off_fit = BoxFitter(off).fit(bush.cloud, bush.cluster, -kSensorHeight);
+  ASSERT_TRUE(off_fit.has_value());
+  EXPECT_EQ(off_fit->box.class_label, ObjectClass::kCar);  // what the rule prevents
+  EXPECT_EQ(off_fit->surface_scatter, -1.0);
+  // A car at the same place and range keeps its class.
+  const SeenObject car = see(car_at(15.0, 0.0, 20.0), 9);
+  const auto car_fit = rule.fit(car.cloud, car.cluster, -kSensorHeight);
+  ASSERT_TRUE(car_fit.has_value());
+  EXPECT_EQ(car_fit->box.class_label, ObjectClass::kCar);
+  EXPECT_GE(car_fit->surface_scatter, 0.0);
 }
 
 TEST(BoxFitting, TinyAndOversizedClustersAreHandled) {

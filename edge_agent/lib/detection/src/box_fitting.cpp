@@ -45,9 +45,6 @@ std::pair<double, double> extent(std::span<const Point2> points, double cos_h, d
   return {lo, hi};
 }
 
-/// Grows the interval [lo, hi] on an axis to at least `target` long, away
-/// from the sensor's projection `s`. A sensor between the two ends saw both
-/// (the side of a car beside it): that extent is measured and stays.
 /// Standard deviation of the points across their principal axis [m].
 double minor_spread(std::span<const Point2> points) {
   if (points.size() < 2) return 0;
@@ -75,6 +72,9 @@ double minor_spread(std::span<const Point2> points) {
   return std::sqrt(std::max(0.0, minor));
 }
 
+/// Grows the interval [lo, hi] on an axis to at least `target` long, away
+/// from the sensor's projection `s`. A sensor between the two ends saw both
+/// (the side of a car beside it): that extent is measured and stays.
 void grow_away(double& lo, double& hi, double target, double s) {
   const double extra = target - (hi - lo);
   if (extra <= 0) return;
@@ -529,6 +529,13 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
       minor_spread(points_) < config_.min_vehicle_spread_m) {
     cls = ObjectClass::kUnknown;  // one plane: a wall or fence, not a vehicle
     class_size_of = nullptr;
+  }
+  if ((cls == ObjectClass::kCar || cls == ObjectClass::kTruck) && config_.max_vehicle_surface_scatter > 0) {
+    out.surface_scatter = scatter_.median(cloud, cluster, config_.surface_scatter_radius_m);
+    if (out.surface_scatter > config_.max_vehicle_surface_scatter) {
+      cls = ObjectClass::kUnknown;  // no smooth surfaces: vegetation, not a vehicle
+      class_size_of = nullptr;
+    }
   }
   bool length_along_u = long_is_u;
   if ((cls == ObjectClass::kCar || cls == ObjectClass::kTruck) && config_.expand_partial_views) {

@@ -119,6 +119,8 @@ config::Problems problems(const BoxFitConfig& b) {
   config::add_problems(out, "pedestrian", problems(b.pedestrian));
   config::add_problems(out, "cyclist", problems(b.cyclist));
   config::require_in(out, "min_vehicle_spread_m", b.min_vehicle_spread_m, config::at_least(0.0));
+  config::require_in(out, "max_vehicle_surface_scatter", b.max_vehicle_surface_scatter, config::Range{0.0, 1.0 / 3.0});
+  config::require_in(out, "surface_scatter_radius_m", b.surface_scatter_radius_m, config::Range{0.05, 2.0});
   config::add_problems(out, "car", problems(b.car));
   config::add_problems(out, "van", problems(b.van));
   config::add_problems(out, "truck", problems(b.truck));
@@ -230,6 +232,8 @@ void bind(config::Node& n, BoxFitConfig& c) {
   n.optional("pedestrian", c.pedestrian);
   n.optional("cyclist", c.cyclist);
   n.optional("min_vehicle_spread_m", c.min_vehicle_spread_m);
+  n.optional("max_vehicle_surface_scatter", c.max_vehicle_surface_scatter);
+  n.optional("surface_scatter_radius_m", c.surface_scatter_radius_m);
   n.optional("car", c.car);
   n.optional("van", c.van);
   n.optional("truck", c.truck);

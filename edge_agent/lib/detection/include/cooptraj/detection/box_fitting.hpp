@@ -17,6 +17,7 @@
 
 #include "cooptraj/common/messages.hpp"
 #include "cooptraj/detection/detector_config.hpp"
+#include "cooptraj/detection/surface_scatter.hpp"
 #include "cooptraj/detection/types.hpp"
 #include "cooptraj/lidar/point_cloud.hpp"
 
@@ -106,6 +107,7 @@ struct FitResult {
   Rectangle visible;         ///< the rectangle around the visible points, before expansion
   bool expanded = false;     ///< grown along hidden sides
   double fit_quality = 0;    ///< fraction of points within edge_tolerance_m of the visible box edge [0..1]
+  double surface_scatter = -1;  ///< SurfaceScatter::median of a car- or truck-sized cluster; -1 not measured
 };
 
 /// Fits boxes to clusters (buffers reused).
@@ -137,6 +139,7 @@ class BoxFitter {
 
   BoxFitConfig config_;
   std::vector<Point2> points_;
+  SurfaceScatter scatter_;
 };
 
 }  // namespace cooptraj::detection

@@ -139,6 +139,15 @@ struct BoxFitConfig {
   /// axis) is a wall, fence or building face, and is no car or truck (class
   /// unknown, not grown). KITTI dev frames: every matched vehicle >= 0.18 m [m]; 0 = off.
   double min_vehicle_spread_m = 0.12;
+  /// A vehicle's returns lie on smooth panels; vegetation's fill a volume. A
+  /// car- or truck-sized cluster whose median local scatter (SurfaceScatter:
+  /// the share of the spread within `surface_scatter_radius_m` of a point
+  /// that lies off its best plane) exceeds this is a bush, hedge or tree and
+  /// no vehicle (class unknown, not grown). A panel with a few cm of range
+  /// noise gives ~0.01, a car with its edges and curves 0.02-0.06 (the
+  /// matched vehicles of the KITTI dev frames), a filled volume 1/3 [-]; 0 = off.
+  double max_vehicle_surface_scatter = 0.08;
+  double surface_scatter_radius_m = 0.4;   ///< neighbourhood of the scatter test [m]
   double edge_tolerance_m = 0.2;           ///< fit quality: points within this of the box edge [m]
   // Class sizes (footprint as seen; length >= width).
   // Pedestrians from 1.2 m (a child of seven; a bush, bollard or the lower
