@@ -167,6 +167,68 @@ TEST(ThreePointHeading, PicksTheLegWithMorePointsOfAnLSeenFromTheSensor) {
   EXPECT_LT(heading_error_mod_pi(three_point_heading(convex_hull(rot), rot, {0, 0}, 0.1), a), 1e-6);
 }
 
+/// A car seen from behind at `range` straight ahead, as a real LiDAR sees
+/// it: the rear as an arc (a rounded bumper bulging 0.15 m towards the
+/// sensor), three roof lines up to 2.5 m behind it, and two stray returns of
+/// the mirrors wider than the rear; turned by `yaw` about its rear centre.
+std::vector<Point2> car_from_behind(double range, double yaw) {
+  std::vector<Point2> pts;
+  for (int i = -17; i <= 17; ++i) {
+    const double y = 0.05 * i;
+    pts.push_back({range + 0.15 * (y / 0.85) * (y / 0.85), y});
+  }
+  for (const double depth : {1.2, 1.8, 2.5}) {
+    for (int i = -12; i <= 12; ++i) pts.push_back({range + depth + 0.1 * std::abs(0.05 * i), 0.05 * i});
+  }
+  pts.push_back({range + 2.8, 1.0});
+  pts.push_back({range + 2.8, -1.0});
+  for (auto& p : pts) {
+    const double x = p.x - range;
+    p = {range + x * std::cos(yaw) - p.y * std::sin(yaw), x * std::sin(yaw) + p.y * std::cos(yaw)};
+  }
+  return pts;
+}
+
+TEST(NearFaceDirection, FindsTheRearOfACarSeenFromBehindDespiteRoofAndMirrors) {
+  for (const double yaw_deg : {0.0, 5.0, -8.0}) {  // further round, a side shows: an L
+    const double yaw = yaw_deg * std::numbers::pi / 180.0;
+    const auto pts = car_from_behind(14.0, yaw);
+    const auto face = near_face_direction(pts, {0, 0}, 0.1, 1.0, 0.08);
+    ASSERT_TRUE(face.has_value()) << yaw_deg;
+    // The rear runs across the car: its direction is the heading + 90 deg.
+    EXPECT_LT(heading_error_mod_pi(*face, yaw + std::numbers::pi / 2), 3.0 * std::numbers::pi / 180.0) << yaw_deg;
+  }
+  // The hull's extreme points are the mirrors: the three-point legs run to
+  // them, tens of degrees off.
+  const auto pts = car_from_behind(14.0, 0.0);
+  EXPECT_GT(heading_error_mod_pi(three_point_heading(convex_hull(pts), pts, {0, 0}, 0.2), 0.0),
+            10.0 * std::numbers::pi / 180.0);
+}
+
+TEST(NearFaceDirection, NoFaceInACornerViewACurveOrTooFewPoints) {
+  // An L with two long legs: no single face within 8 cm.
+  std::vector<Point2> l;
+  for (int i = 0; i <= 45; ++i) l.push_back({10.0 + 0.1 * i, 2.0});
+  for (int i = 1; i <= 18; ++i) l.push_back({10.0, 2.0 + 0.1 * i});
+  const auto corner = near_face_direction(l, {0, 0}, 0.1, 1.0, 0.08);
+  if (corner) {
+    // Only a leg's own direction may come out (the other leg dropped as strays).
+    EXPECT_LT(std::min(heading_error_mod_pi(*corner, 0.0), heading_error_mod_pi(*corner, std::numbers::pi / 2)),
+              2.0 * std::numbers::pi / 180.0);
+  }
+  // A round column 1.4 m across: its near side is a semicircle, flat within
+  // 8 cm over less than 1 m.
+  std::vector<Point2> round;
+  for (int deg = 90; deg <= 270; deg += 2) {
+    const double a = deg * std::numbers::pi / 180.0;
+    round.push_back({16.0 + 0.7 * std::cos(a), 0.7 * std::sin(a)});
+  }
+  EXPECT_FALSE(near_face_direction(round, {0, 0}, 0.1, 1.0, 0.08).has_value());
+  const std::vector<Point2> three{{10, 0}, {10, 0.5}, {10, 1.0}};
+  EXPECT_FALSE(near_face_direction(three, {0, 0}, 0.1, 0.5, 0.08).has_value());
+  EXPECT_FALSE(near_face_direction({}, {0, 0}, 0.1, 0.5, 0.08).has_value());
+}
+
 TEST(LShapeHeading, FindsTheHeadingOfAnNoisyL) {
   std::mt19937 rng(9);
   std::normal_distribution<double> n(0.0, 0.02);

@@ -298,6 +298,134 @@ std::optional<Rectangle> min_area_rectangle(std::span<const Point2> hull) {
   return best;
 }
 
+std::optional<double> near_face_direction(std::span<const Point2> points, Point2 sensor, double sector_m,
+                                          double min_length_m, double max_rms_m, std::size_t min_sectors) {
+  min_sectors = std::max<std::size_t>(min_sectors, 3);
+  if (points.size() < min_sectors || !(sector_m > 0)) return std::nullopt;
+  Point2 c{0, 0};
+  for (const auto& p : points) {
+    c.x += p.x;
+    c.y += p.y;
+  }
+  c.x /= static_cast<double>(points.size());
+  c.y /= static_cast<double>(points.size());
+  const Point2 view = sub(c, sensor);
+  const double range = std::sqrt(dot(view, view));
+  if (range < 1e-6) return std::nullopt;
+  // Azimuths relative to the direction of the cluster: no wrap at +-pi.
+  double a_lo = std::numeric_limits<double>::infinity();
+  double a_hi = -a_lo;
+  auto azimuth = [&](Point2 p) {
+    const Point2 v = sub(p, sensor);
+    return std::atan2(view.x * v.y - view.y * v.x, dot(view, v));
+  };
+  for (const auto& p : points) {
+    const double a = azimuth(p);
+    a_lo = std::min(a_lo, a);
+    a_hi = std::max(a_hi, a);
+  }
+  constexpr std::size_t kMaxSectors = 64;
+  const std::size_t sectors =
+      std::clamp<std::size_t>(static_cast<std::size_t>((a_hi - a_lo) * range / sector_m) + 1, 1, kMaxSectors);
+  std::array<double, kMaxSectors> nearest2;
+  std::array<Point2, kMaxSectors> nearest;
+  nearest2.fill(std::numeric_limits<double>::infinity());
+  const double per_sector = static_cast<double>(sectors) / std::max(a_hi - a_lo, 1e-9);
+  for (const auto& p : points) {
+    const auto k = std::min(sectors - 1, static_cast<std::size_t>((azimuth(p) - a_lo) * per_sector));
+    const double d2 = dist2(p, sensor);
+    if (d2 < nearest2[k]) {
+      nearest2[k] = d2;
+      nearest[k] = p;
+    }
+  }
+  std::array<Point2, kMaxSectors> face;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < sectors; ++k) {
+    if (std::isfinite(nearest2[k])) face[n++] = sub(nearest[k], c);  // shifted by the centroid for range
+  }
+  if (n < min_sectors) return std::nullopt;
+  // Principal axis of face[0, m): direction and RMS distance off it.
+  struct Axis {
+    double direction, rms;
+  };
+  auto axis = [&](std::size_t m) {
+    double mx = 0, my = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+      mx += face[k].x;
+      my += face[k].y;
+    }
+    mx /= static_cast<double>(m);
+    my /= static_cast<double>(m);
+    double cxx = 0, cxy = 0, cyy = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+      const double x = face[k].x - mx, y = face[k].y - my;
+      cxx += x * x;
+      cxy += x * y;
+      cyy += y * y;
+    }
+    const double half_trace = 0.5 * (cxx + cyy);
+    const double minor = half_trace - std::sqrt(std::max(0.0, half_trace * half_trace - (cxx * cyy - cxy * cxy)));
+    return Axis{0.5 * std::atan2(2.0 * cxy, cxx - cyy), std::sqrt(std::max(0.0, minor) / static_cast<double>(m))};
+  };
+  // A stray return (a mirror, the far side through the glass) in a quarter of
+  // the sectors at most is dropped, the one farthest off the line first.
+  const std::size_t min_kept = (3 * n + 3) / 4;
+  Axis a = axis(n);
+  while (a.rms > max_rms_m && n > min_kept) {
+    const double nx = -std::sin(a.direction), ny = std::cos(a.direction);
+    double mx = 0, my = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      mx += face[k].x;
+      my += face[k].y;
+    }
+    mx /= static_cast<double>(n);
+    my /= static_cast<double>(n);
+    std::size_t worst = 0;
+    double worst_d = -1;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double d = std::abs((face[k].x - mx) * nx + (face[k].y - my) * ny);
+      if (d > worst_d) {
+        worst_d = d;
+        worst = k;
+      }
+    }
+    face[worst] = face[--n];
+    a = axis(n);
+  }
+  if (a.rms > max_rms_m) return std::nullopt;
+  // The start of a side seen beside the face (an L with a short leg) tilts
+  // the line by a few degrees: returns more than twice the RMS off it go.
+  {
+    const double nx = -std::sin(a.direction), ny = std::cos(a.direction);
+    double mx = 0, my = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      mx += face[k].x;
+      my += face[k].y;
+    }
+    mx /= static_cast<double>(n);
+    my /= static_cast<double>(n);
+    const double limit = 2.0 * a.rms;
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (std::abs((face[k].x - mx) * nx + (face[k].y - my) * ny) <= limit) face[kept++] = face[k];
+    }
+    if (kept >= min_kept && kept >= 3 && kept < n) {
+      n = kept;
+      a = axis(n);
+    }
+  }
+  const double ch = std::cos(a.direction), sh = std::sin(a.direction);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double u = face[k].x * ch + face[k].y * sh;
+    lo = std::min(lo, u);
+    hi = std::max(hi, u);
+  }
+  if (hi - lo < min_length_m) return std::nullopt;
+  return wrap_axis_angle(a.direction);
+}
+
 double three_point_heading(std::span<const Point2> hull, std::span<const Point2> points, Point2 sensor,
                            double support_distance_m) {
   if (hull.size() < 2) return 0.0;
@@ -485,9 +613,28 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
   const Point2 sensor{0, 0};
   double heading = min_rect->heading;
   switch (config_.heading) {
-    case HeadingMethod::kThreePoint:
+    case HeadingMethod::kThreePoint: {
       heading = three_point_heading(hull, points_, sensor, config_.leg_support_distance_m);
+      // One face no wider than a vehicle nearest the sensor (a rear or a
+      // front): its direction, not the hull's, whose extreme points may be
+      // the roof's or a mirror's.
+      if (config_.face_max_rms_m > 0) {
+        const auto face = near_face_direction(points_, sensor, config_.face_sector_m, config_.face_min_length_m,
+                                              config_.face_max_rms_m, config_.face_min_points);
+        if (face) {
+          // The face's line is coarser than the legs refined by all their
+          // supporting points: it replaces a heading off by more than
+          // face_override_deg (modulo 90 deg: a rectangle's sides).
+          const double off = std::abs(std::remainder(heading - *face, std::numbers::pi / 2));
+          const auto [f_lo, f_hi] = extent(hull, std::cos(*face), std::sin(*face));
+          if (off > config_.face_override_deg * std::numbers::pi / 180.0 &&
+              f_hi - f_lo <= std::max(config_.car.max_width_m, config_.van.max_width_m)) {
+            heading = *face;
+          }
+        }
+      }
       break;
+    }
     case HeadingMethod::kLShape:
       heading = lshape_heading(points_, config_.lshape_angle_step_rad, config_.lshape_min_distance_m);
       break;

@@ -108,6 +108,11 @@ config::Problems problems(const BoxFitConfig& b) {
   config::Problems out;
   const auto require = [&out](bool ok, const char* key, const char* what) { config::require(out, ok, key, what); };
   require(b.leg_support_distance_m > 0, "leg_support_distance_m", "must be > 0");
+  config::require_in(out, "face_sector_m", b.face_sector_m, config::Range{0.01, 1.0});
+  config::require_in(out, "face_min_length_m", b.face_min_length_m, config::Range{0.1, 5.0});
+  config::require_in(out, "face_max_rms_m", b.face_max_rms_m, config::Range{0.0, 1.0});
+  config::require_in(out, "face_min_points", b.face_min_points, config::Range{3.0, 64.0});
+  config::require_in(out, "face_override_deg", b.face_override_deg, config::Range{0.0, 45.0});
   require(b.lshape_angle_step_rad >= 1e-4 && b.lshape_angle_step_rad <= 0.2, "lshape_angle_step_rad",
           "must be in [1e-4, 0.2]");
   require(b.lshape_min_distance_m > 0, "lshape_min_distance_m", "must be > 0");
@@ -220,6 +225,11 @@ void bind(config::Node& n, BoxFitConfig& c) {
                                               {"l_shape", HeadingMethod::kLShape},
                                               {"min_area_rect", HeadingMethod::kMinAreaRect}});
   n.optional("leg_support_distance_m", c.leg_support_distance_m);
+  n.optional("face_sector_m", c.face_sector_m);
+  n.optional("face_min_length_m", c.face_min_length_m);
+  n.optional("face_max_rms_m", c.face_max_rms_m);
+  n.optional("face_min_points", c.face_min_points);
+  n.optional("face_override_deg", c.face_override_deg);
   n.optional("lshape_angle_step_rad", c.lshape_angle_step_rad);
   n.optional("lshape_min_distance_m", c.lshape_min_distance_m);
   n.optional("expand_partial_views", c.expand_partial_views);

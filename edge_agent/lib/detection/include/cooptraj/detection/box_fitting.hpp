@@ -61,6 +61,18 @@ Point2 axis_aligned_extent(std::span<const Point2> points);
 double three_point_heading(std::span<const Point2> hull, std::span<const Point2> points, Point2 sensor,
                            double support_distance_m);
 
+/// The face of `points` nearest `sensor`, when it is one straight face: the
+/// nearest point in each of the narrow azimuth sectors (~`sector_m` wide at
+/// the cluster's range) across the cluster, and their principal axis. Its
+/// direction [rad, in (-pi/2, pi/2]] when at least `min_sectors` sectors hold a point,
+/// they span at least `min_length_m` and lie within `max_rms_m` (RMS) of
+/// their line, after dropping up to a quarter of them, the farthest off the
+/// line first (stray returns); nullopt otherwise (a corner, too few points). A
+/// car's rear or front seen from behind or ahead is such a face even where
+/// the roof and the returns through the rear window make its hull a trapezoid.
+std::optional<double> near_face_direction(std::span<const Point2> points, Point2 sensor, double sector_m,
+                                          double min_length_m, double max_rms_m, std::size_t min_sectors = 4);
+
 /// L-shape fitting: the heading in [0, pi/2) maximising the closeness
 /// criterion of Zhang et al. 2017 (points near two perpendicular edges).
 double lshape_heading(std::span<const Point2> points, double angle_step_rad, double min_distance_m);

@@ -121,6 +121,17 @@ struct ClassSize {
 struct BoxFitConfig {
   HeadingMethod heading = HeadingMethod::kThreePoint;
   double leg_support_distance_m = 0.2;     ///< three-point: a point this close to a leg supports it [m]
+  /// Three-point: a cluster whose returns nearest the sensor form one
+  /// straight face (near_face_direction) no wider than a car or van takes its
+  /// heading from that face (a rear or front seen from behind or ahead).
+  double face_sector_m = 0.1;              ///< azimuth sectors of the nearest returns, wide at the cluster's range [m]
+  double face_min_length_m = 1.0;          ///< the face spans at least this [m]
+  double face_max_rms_m = 0.08;            ///< the nearest returns lie this close (RMS) to the face's line [m]; 0 = off
+  std::size_t face_min_points = 4;         ///< sectors with a return the face needs [-]
+  /// The face's direction (±1-2 deg at 45 m) replaces a three-point heading
+  /// only when they differ by more than this (modulo 90 deg): the hull's
+  /// extremes were then not the face's ends [deg].
+  double face_override_deg = 10.0;
   double lshape_angle_step_rad = 0.0175;   ///< L-shape: heading search step (~1 deg) [rad]
   double lshape_min_distance_m = 0.01;     ///< L-shape: closeness floor d0 [m]
   bool expand_partial_views = true;        ///< grow vehicle boxes to typical size away from the sensor
