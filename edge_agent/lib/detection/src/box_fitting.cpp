@@ -312,14 +312,16 @@ std::optional<double> near_face_direction(std::span<const Point2> points, Point2
   const Point2 view = sub(c, sensor);
   const double range = std::sqrt(dot(view, view));
   if (range < 1e-6) return std::nullopt;
-  // Azimuths relative to the direction of the cluster: no wrap at +-pi.
+  // Bearings relative to the direction of the cluster as their tangents (no
+  // wrap at +-pi, no atan2); a cluster reaching beside the sensor has no near face.
   double a_lo = std::numeric_limits<double>::infinity();
   double a_hi = -a_lo;
   auto azimuth = [&](Point2 p) {
     const Point2 v = sub(p, sensor);
-    return std::atan2(view.x * v.y - view.y * v.x, dot(view, v));
+    return (view.x * v.y - view.y * v.x) / dot(view, v);
   };
   for (const auto& p : points) {
+    if (dot(view, sub(p, sensor)) <= 0.1 * range) return std::nullopt;
     const double a = azimuth(p);
     a_lo = std::min(a_lo, a);
     a_hi = std::max(a_hi, a);

@@ -10,6 +10,7 @@ namespace cooptraj::detection {
 namespace {
 
 constexpr std::int64_t kCellBias = std::int64_t{1} << 20;  // cell indices within +-2^20 pack into 21 bits
+constexpr std::size_t kMaxPoints = 1024;                    // points of a cluster the neighbourhoods are drawn from
 
 std::uint64_t cell_key(std::int64_t ix, std::int64_t iy, std::int64_t iz) {
   const auto field = [](std::int64_t i) {
@@ -42,37 +43,39 @@ double SurfaceScatter::median(const lidar::PointCloud& cloud, std::span<const st
   shares_.clear();
   if (cluster.empty() || !(radius_m > 0) || max_queries == 0) return -1;
   const double inv_cell = 1.0 / radius_m;
+  // A dense cluster (a car beside the sensor: thousands of returns) is
+  // thinned evenly: the shares are ratios of spreads, the same at any density.
+  const std::size_t stride = (cluster.size() + kMaxPoints - 1) / kMaxPoints;
   cells_.clear();
-  cells_.reserve(cluster.size());
-  for (const auto i : cluster) {
-    const auto& p = cloud.points[i];
-    cells_.emplace_back(cell_key(cell_index(p.x_m, inv_cell), cell_index(p.y_m, inv_cell), cell_index(p.z_m, inv_cell)),
-                        i);
+  cells_.reserve(cluster.size() / stride + 1);
+  for (std::size_t k = 0; k < cluster.size(); k += stride) {
+    const auto& p = cloud.points[cluster[k]];
+    cells_.push_back(
+        {cell_key(cell_index(p.x_m, inv_cell), cell_index(p.y_m, inv_cell), cell_index(p.z_m, inv_cell)), p.x_m,
+         p.y_m, p.z_m});
   }
-  std::sort(cells_.begin(), cells_.end());
+  std::sort(cells_.begin(), cells_.end(), [](const Cell& a, const Cell& b) { return a.key < b.key; });
   const double r2 = radius_m * radius_m;
-  const std::size_t step = std::max<std::size_t>(1, cluster.size() / max_queries);
-  for (std::size_t k = 0; k < cluster.size(); k += step) {
-    const auto& q = cloud.points[cluster[k]];
-    const std::int64_t qx = cell_index(q.x_m, inv_cell), qy = cell_index(q.y_m, inv_cell),
-                       qz = cell_index(q.z_m, inv_cell);
+  const std::size_t step = std::max<std::size_t>(1, cells_.size() / max_queries);
+  for (std::size_t k = 0; k < cells_.size(); k += step) {
+    const Cell& q = cells_[k];
+    const std::int64_t qx = cell_index(q.x, inv_cell), qy = cell_index(q.y, inv_cell), qz = cell_index(q.z, inv_cell);
     // Sums of the offsets from q (small numbers: no cancellation at long range).
     std::size_t n = 0;
     double sx = 0, sy = 0, sz = 0, sxx = 0, syy = 0, szz = 0, sxy = 0, sxz = 0, syz = 0;
+    // The cells (x, y, z-1..z+1) of one column are adjacent in key order: one search per column.
     for (std::int64_t dx = -1; dx <= 1; ++dx) {
       for (std::int64_t dy = -1; dy <= 1; ++dy) {
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          const std::uint64_t key = cell_key(qx + dx, qy + dy, qz + dz);
-          auto it = std::lower_bound(cells_.begin(), cells_.end(), std::pair<std::uint64_t, std::uint32_t>{key, 0});
-          for (; it != cells_.end() && it->first == key; ++it) {
-            const auto& p = cloud.points[it->second];
-            const double x = p.x_m - q.x_m, y = p.y_m - q.y_m, z = p.z_m - q.z_m;
-            if (x * x + y * y + z * z > r2) continue;
-            ++n;
-            sx += x, sy += y, sz += z;
-            sxx += x * x, syy += y * y, szz += z * z;
-            sxy += x * y, sxz += x * z, syz += y * z;
-          }
+        const std::uint64_t first = cell_key(qx + dx, qy + dy, qz - 1);
+        const std::uint64_t last = cell_key(qx + dx, qy + dy, qz + 1);
+        auto it = std::partition_point(cells_.begin(), cells_.end(), [&](const Cell& c) { return c.key < first; });
+        for (; it != cells_.end() && it->key <= last; ++it) {
+          const double x = it->x - q.x, y = it->y - q.y, z = it->z - q.z;
+          if (x * x + y * y + z * z > r2) continue;
+          ++n;
+          sx += x, sy += y, sz += z;
+          sxx += x * x, syy += y * y, szz += z * z;
+          sxy += x * y, sxz += x * z, syz += y * z;
         }
       }
     }

@@ -4,7 +4,6 @@
 
 #include <cstdint>
 #include <span>
-#include <utility>
 #include <vector>
 
 #include "cooptraj/lidar/point_cloud.hpp"
@@ -20,16 +19,22 @@ namespace cooptraj::detection {
 /// bonnet, roof, a truck's box: range noise of a few cm against a patch of
 /// `radius_m`), up to 1/3 for points filling a volume. A bush, hedge or tree
 /// returns from leaves at many depths, so the share stays high everywhere.
-/// The result is the median over the query points that have at least
+/// A cluster of more than 1,024 points is thinned evenly first (the share is
+/// a ratio of spreads: the same at any density). The result is the median over the query points that have at least
 /// `min_neighbours` neighbours; -1 when fewer than `min_samples` have (too
 /// few or too sparse returns to tell: a distant car's dozen points).
 class SurfaceScatter {
  public:
   double median(const lidar::PointCloud& cloud, std::span<const std::uint32_t> cluster, double radius_m,
-                std::size_t max_queries = 128, std::size_t min_neighbours = 6, std::size_t min_samples = 10);
+                std::size_t max_queries = 48, std::size_t min_neighbours = 6, std::size_t min_samples = 10);
 
  private:
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> cells_;  // (cell key, point index), sorted
+  struct Cell {
+    std::uint64_t key;  // of the cell the point lies in
+    float x, y, z;      // the point [m]
+  };
+  std::vector<Cell> cells_;  // sorted by key
+
   std::vector<double> shares_;
 };
 
