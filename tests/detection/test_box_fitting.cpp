@@ -3,12 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <numeric>
 #include <random>
 #include <vector>
 
+#include "cooptraj/detection/beam_profile.hpp"
 #include "cooptraj/detection/box_fitting.hpp"
 #include "cooptraj/detection/surface_scatter.hpp"
 #include "synthetic_lidar.hpp"
@@ -280,6 +282,70 @@ TEST(BoxFitting, ABushOfACarsSizeIsNoVehicle) {
   ASSERT_TRUE(car_fit.has_value());
   EXPECT_EQ(car_fit->box.class_label, ObjectClass::kCar);
   EXPECT_GE(car_fit->surface_scatter, 0.0);
+}
+
+/// A VLP-32C rotation (the synthetic scans' pattern) in which every beam returns from `range` [m].
+lidar::PointCloud full_rotation(double range) {
+  lidar::PointCloud cloud;
+  const auto pattern = testing::vlp32c_pattern();
+  for (double az = 0; az < 360.0; az += pattern.azimuth_step_deg) {
+    for (const double el : pattern.elevations_deg) {
+      cloud.points.push_back({.x_m = static_cast<float>(range * std::cos(el * kDeg) * std::cos(az * kDeg)),
+                              .y_m = static_cast<float>(range * std::cos(el * kDeg) * std::sin(az * kDeg)),
+                              .z_m = static_cast<float>(range * std::sin(el * kDeg))});
+    }
+  }
+  return cloud;
+}
+
+TEST(BeamProfile, ASolidBandReturnsItsBeamsAtEveryAzimuthStep) {
+  BeamProfile beams;
+  EXPECT_EQ(beams.solid_returns(0.1, -0.1, 0.1), 0.0);  // nothing built
+  beams.build(full_rotation(20.0));
+  const auto pattern = testing::vlp32c_pattern();
+  // 1 rad of azimuth from -2.1 to +2.1 deg: the 12 beams -2.0 ... +1.667 deg.
+  const double lo = std::tan(-2.1 * kDeg), hi = std::tan(2.1 * kDeg);
+  const double steps = 1.0 / (pattern.azimuth_step_deg * kDeg);
+  EXPECT_NEAR(beams.solid_returns(1.0, lo, hi), 12.0 * steps, 0.02 * 12.0 * steps);
+  EXPECT_EQ(beams.solid_returns(0.0, lo, hi), 0.0);
+  EXPECT_EQ(beams.solid_returns(1.0, hi, lo), 0.0);
+  beams.build(lidar::PointCloud{});
+  EXPECT_EQ(beams.solid_returns(1.0, lo, hi), 0.0);
+}
+
+TEST(BoxFitting, ATallClusterThatCoversLittleOfItsSilhouetteIsNoVanOrTruck) {
+  // A van 5.2 x 2.0 x 2.5 m seen from the side at 15 m: solid, every beam returns.
+  SceneBox van_box = car_at(15.0, 20.0, 80.0);
+  van_box.length_m = 5.2;
+  van_box.width_m = 2.0;
+  van_box.height_m = 2.5;
+  const SeenObject van = see(van_box, 3);
+  BeamProfile beams;
+  beams.build(full_rotation(30.0));
+  BoxFitter fitter(boxes_config());
+  fitter.set_beam_profile(&beams);
+  const auto solid = fitter.fit(van.cloud, van.cluster, -kSensorHeight);
+  ASSERT_TRUE(solid.has_value());
+  EXPECT_EQ(solid->box.class_label, ObjectClass::kCar);  // a van is labelled car
+  EXPECT_GT(solid->face_fill, 0.7);
+  // The same outline with a fifth of the returns: branches and gaps.
+  SeenObject sparse = van;
+  sparse.cluster.clear();
+  for (std::uint32_t i = 0; i < van.cloud.points.size(); i += 5) sparse.cluster.push_back(i);
+  const auto tree = fitter.fit(sparse.cloud, sparse.cluster, -kSensorHeight);
+  ASSERT_TRUE(tree.has_value());
+  EXPECT_EQ(tree->box.class_label, ObjectClass::kUnknown);
+  EXPECT_LT(tree->face_fill, BoxFitConfig{}.min_tall_vehicle_fill);
+  // Without a beam profile the test is off; a car-height cluster never takes it.
+  BoxFitter no_profile(boxes_config());
+  const auto untested = no_profile.fit(sparse.cloud, sparse.cluster, -kSensorHeight);
+  ASSERT_TRUE(untested.has_value());
+  EXPECT_EQ(untested->box.class_label, ObjectClass::kCar);
+  EXPECT_EQ(untested->face_fill, -1.0);
+  const SeenObject car = see(car_at(15.0, 20.0, 80.0), 3);
+  const auto low = fitter.fit(car.cloud, car.cluster, -kSensorHeight);
+  ASSERT_TRUE(low.has_value());
+  EXPECT_EQ(low->face_fill, -1.0);
 }
 
 TEST(BoxFitting, TinyAndOversizedClustersAreHandled) {

@@ -686,6 +686,36 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
       class_size_of = nullptr;
     }
   }
+  if ((cls == ObjectClass::kCar || cls == ObjectClass::kTruck) && config_.min_tall_vehicle_fill > 0 && beams_) {
+    heights_.clear();
+    for (const auto i : cluster) heights_.push_back(cloud.points[i].z_m);
+    const auto q95 = heights_.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(heights_.size() - 1));
+    std::nth_element(heights_.begin(), q95, heights_.end());
+    if (static_cast<double>(*q95) - bottom > config_.tall_vehicle_height_m) {
+      // The silhouette: the bearings and elevations the cluster's returns span
+      // (bearings by their tangents about the cluster's direction: small spans).
+      const Point2 view = out.visible.center;
+      const double range = std::sqrt(dot(view, view));
+      double b_lo = std::numeric_limits<double>::infinity(), b_hi = -b_lo, e_lo = b_lo, e_hi = -b_lo;
+      for (const auto i : cluster) {
+        const auto& p = cloud.points[i];
+        const double along = view.x * p.x_m + view.y * p.y_m;
+        if (along <= 0.1 * range * range) continue;  // beside the sensor: no silhouette to speak of
+        const double b = (view.x * p.y_m - view.y * p.x_m) / along;
+        const double e = p.z_m / std::hypot(p.x_m, p.y_m);
+        b_lo = std::min(b_lo, b), b_hi = std::max(b_hi, b);
+        e_lo = std::min(e_lo, e), e_hi = std::max(e_hi, e);
+      }
+      const double solid = b_hi > b_lo ? beams_->solid_returns(std::atan(b_hi) - std::atan(b_lo), e_lo, e_hi) : 0.0;
+      if (solid > 0) {
+        out.face_fill = static_cast<double>(cluster.size()) / solid;
+        if (out.face_fill < config_.min_tall_vehicle_fill) {
+          cls = ObjectClass::kUnknown;  // sparse: a tree, pole or group of people, not a van or truck
+          class_size_of = nullptr;
+        }
+      }
+    }
+  }
   bool length_along_u = long_is_u;
   if ((cls == ObjectClass::kCar || cls == ObjectClass::kTruck) && config_.expand_partial_views) {
     const ClassSize& size = *class_size_of;

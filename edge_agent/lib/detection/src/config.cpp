@@ -126,6 +126,8 @@ config::Problems problems(const BoxFitConfig& b) {
   config::require_in(out, "min_vehicle_spread_m", b.min_vehicle_spread_m, config::at_least(0.0));
   config::require_in(out, "max_vehicle_surface_scatter", b.max_vehicle_surface_scatter, config::Range{0.0, 1.0 / 3.0});
   config::require_in(out, "surface_scatter_radius_m", b.surface_scatter_radius_m, config::Range{0.05, 2.0});
+  config::require_in(out, "min_tall_vehicle_fill", b.min_tall_vehicle_fill, config::Range{0.0, 1.0});
+  config::require_in(out, "tall_vehicle_height_m", b.tall_vehicle_height_m, config::Range{1.0, 5.0});
   config::add_problems(out, "car", problems(b.car));
   config::add_problems(out, "van", problems(b.van));
   config::add_problems(out, "truck", problems(b.truck));
@@ -244,6 +246,8 @@ void bind(config::Node& n, BoxFitConfig& c) {
   n.optional("min_vehicle_spread_m", c.min_vehicle_spread_m);
   n.optional("max_vehicle_surface_scatter", c.max_vehicle_surface_scatter);
   n.optional("surface_scatter_radius_m", c.surface_scatter_radius_m);
+  n.optional("min_tall_vehicle_fill", c.min_tall_vehicle_fill);
+  n.optional("tall_vehicle_height_m", c.tall_vehicle_height_m);
   n.optional("car", c.car);
   n.optional("van", c.van);
   n.optional("truck", c.truck);

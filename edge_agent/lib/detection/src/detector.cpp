@@ -237,6 +237,10 @@ void Detector::split_large(const lidar::PointCloud& cloud, std::vector<Cluster>&
 
 void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> clusters, DetectionResult& result) {
   auto& n = result.counters;
+  if (config_.box.min_tall_vehicle_fill > 0) {
+    beams_.build(cloud);
+    fitter_.set_beam_profile(&beams_);
+  }
   kept_clusters_.clear();
   const bool occlusion = config_.box.expand_partial_views && config_.box.expand_only_if_hidden;
   if (occlusion) {

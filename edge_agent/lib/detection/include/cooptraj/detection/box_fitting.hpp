@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cooptraj/common/messages.hpp"
+#include "cooptraj/detection/beam_profile.hpp"
 #include "cooptraj/detection/detector_config.hpp"
 #include "cooptraj/detection/surface_scatter.hpp"
 #include "cooptraj/detection/types.hpp"
@@ -120,6 +121,7 @@ struct FitResult {
   bool expanded = false;     ///< grown along hidden sides
   double fit_quality = 0;    ///< fraction of points within edge_tolerance_m of the visible box edge [0..1]
   double surface_scatter = -1;  ///< SurfaceScatter::median of a car- or truck-sized cluster; -1 not measured
+  double face_fill = -1;        ///< a tall vehicle-sized cluster's share of its silhouette with returns; -1 not measured
 };
 
 /// Fits boxes to clusters (buffers reused).
@@ -137,6 +139,10 @@ class BoxFitter {
   std::optional<FitResult> fit(const lidar::PointCloud& cloud, std::span<const std::uint32_t> cluster,
                                double ground_z_m, const OcclusionMap* occlusion = nullptr, std::int32_t self = -1);
 
+  /// The returns by elevation of the rotation the clusters to come are from
+  /// (kept by the caller); nullptr: unknown, and the fill test of tall vehicles is off.
+  void set_beam_profile(const BeamProfile* profile) noexcept { beams_ = profile; }
+
   /// Class of a box by size and shape: footprint `length` >= `width` and
   /// `height` [m]; `top_extent_ratio`: the extent along the length of the
   /// points in the top third of the height over the whole length [0..1] (a
@@ -151,7 +157,9 @@ class BoxFitter {
 
   BoxFitConfig config_;
   std::vector<Point2> points_;
+  std::vector<float> heights_;
   SurfaceScatter scatter_;
+  const BeamProfile* beams_ = nullptr;
 };
 
 }  // namespace cooptraj::detection

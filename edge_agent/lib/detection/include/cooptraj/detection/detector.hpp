@@ -73,6 +73,7 @@ class Detector {
   std::size_t first_split_piece_ = 0;  ///< clusters_ from here on came out of split_large
   std::unique_ptr<PclEuclideanClusterer> pcl_;
   BoxFitter fitter_;
+  BeamProfile beams_;
   OcclusionMap occlusion_;
   std::vector<std::int32_t> labels_;  ///< per point: its cluster, -1 none (occlusion map)
   std::vector<std::uint32_t> roi_;

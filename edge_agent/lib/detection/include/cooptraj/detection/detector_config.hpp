@@ -159,6 +159,15 @@ struct BoxFitConfig {
   /// matched vehicles of the KITTI dev frames), a filled volume 1/3 [-]; 0 = off.
   double max_vehicle_surface_scatter = 0.08;
   double surface_scatter_radius_m = 0.4;   ///< neighbourhood of the scatter test [m]
+  /// A van or truck is a solid box: its returns cover its silhouette. A
+  /// car- or truck-sized cluster taller than `tall_vehicle_height_m` (at the
+  /// 95th percentile of its points, so a branch over a car does not count)
+  /// with fewer returns than this share of what a solid object of its
+  /// silhouette gives at the frame's beams (BeamProfile) is a tree, pole,
+  /// sign or group of people, no vehicle (class unknown). Windows and a car
+  /// in front of the lower half leave a van about half [-]; 0 = off.
+  double min_tall_vehicle_fill = 0.3;
+  double tall_vehicle_height_m = 1.9;      ///< clusters taller than this take the fill test [m]
   double edge_tolerance_m = 0.2;           ///< fit quality: points within this of the box edge [m]
   // Class sizes (footprint as seen; length >= width).
   // Pedestrians from 1.2 m (a child of seven; a bush, bollard or the lower
