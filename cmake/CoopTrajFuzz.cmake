@@ -1,20 +1,28 @@
-# cooptraj_add_fuzzer(<name> SOURCES <.cpp files> [INCLUDES <dirs>] [LIBS <-l flags>] [SEEDS <dirs or files>] [SECONDS n])
+# cooptraj_add_fuzzer(<name> SOURCES <.cpp files> [INCLUDES <dirs>] [LIBS <-l flags>] [SEEDS <dirs or files>]
+#                     [SECONDS n] [MAX_LEN bytes] [DEPENDS <targets or files>])
 # Builds a libFuzzer harness with clang (-fsanitize=fuzzer,address,undefined),
 # independently of the main GCC build, by compiling the listed sources
 # directly (so the code under test is instrumented), into build/bin/<name>.
 # Registers a ctest `fuzz.<name>` (label fuzz) that runs it for SECONDS
 # (default 10) on a scratch corpus in build/fuzz/<name>, seeded from SEEDS.
+# MAX_LEN caps the input size (libFuzzer's -max_len; default: its own, from
+# the corpus) so that large real captures given as seeds do not slow a run;
+# `./run fuzz` (tools/fuzz/run-fuzz.sh) reads the same settings from ctest.
+# DEPENDS: what must be built first (e.g. generated sources).
 # Without clang++ the fuzzer is skipped with a configure message.
 find_program(COOPTRAJ_CLANGXX NAMES clang++ clang++-14)
 
 function(cooptraj_add_fuzzer name)
-  cmake_parse_arguments(ARG "" "SECONDS" "SOURCES;INCLUDES;LIBS;SEEDS" ${ARGN})
+  cmake_parse_arguments(ARG "" "SECONDS;MAX_LEN" "SOURCES;INCLUDES;LIBS;SEEDS;DEPENDS" ${ARGN})
   if(NOT COOPTRAJ_CLANGXX)
     message(STATUS "clang++ not found: fuzzer ${name} is not built")
     return()
   endif()
   if(NOT ARG_SECONDS)
     set(ARG_SECONDS 10)
+  endif()
+  if(NOT ARG_MAX_LEN)
+    set(ARG_MAX_LEN 0)
   endif()
   set(out ${CMAKE_BINARY_DIR}/bin/${name})
   set(flags -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
@@ -30,7 +38,7 @@ function(cooptraj_add_fuzzer name)
   add_custom_command(
     OUTPUT ${out}
     COMMAND ${COOPTRAJ_CLANGXX} ${flags} ${sources} ${ARG_LIBS} -o ${out}
-    DEPENDS ${sources}
+    DEPENDS ${sources} ${ARG_DEPENDS}
     COMMENT "clang++ libFuzzer ${name}"
     VERBATIM)
   add_custom_target(${name} ALL DEPENDS ${out})
@@ -43,7 +51,7 @@ function(cooptraj_add_fuzzer name)
   endforeach()
   add_test(NAME fuzz.${name}
     COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
-      ${CMAKE_COMMAND} -DFUZZER=${out} -DCORPUS=${corpus} -DSECONDS=${ARG_SECONDS} "-DSEEDS=${seeds}"
+      ${CMAKE_COMMAND} -DFUZZER=${out} -DCORPUS=${corpus} -DSECONDS=${ARG_SECONDS} -DMAX_LEN=${ARG_MAX_LEN} "-DSEEDS=${seeds}"
       -P ${PROJECT_SOURCE_DIR}/cmake/run-fuzzer.cmake)
   set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT 300)
 endfunction()

@@ -150,6 +150,41 @@ TEST(Pcd, LeadingByteOrderMarkIsIgnored) {
   EXPECT_EQ(back->points.size(), 50U);
 }
 
+TEST(Pcd, HeaderLineOfBlanksIsAnEmptyLine) {
+  // Found by fuzz_pcd: a header line of spaces only was read past its (empty) word list.
+  std::istringstream blanks("  ");
+  EXPECT_EQ(read_pcd(blanks).status().code(), StatusCode::kInvalidArgument);
+  std::istringstream cloud("FIELDS x y z\n \t \nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  auto read = read_pcd(cloud);
+  ASSERT_TRUE(read.is_ok()) << read.status().to_string();
+  ASSERT_EQ(read->points.size(), 1U);
+  EXPECT_EQ(read->points[0].z_m, 3.0F);
+}
+
+TEST(Pcd, PointCountOfTheHeaderIsNotAllocatedBeforeTheData) {
+  // Found by fuzz_pcd: POINTS (up to 2^28) and the compressed sizes were allocated before any data
+  // was read, so a few hundred bytes asked for gigabytes (ASan's out-of-memory, bad_alloc elsewhere).
+  const std::string header = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 268435455\nDATA ";
+  std::istringstream binary(header + "binary\n" + std::string(24, '\0'));
+  EXPECT_EQ(read_pcd(binary).status().code(), StatusCode::kTruncated);
+  std::istringstream ascii(header + "ascii\n1 2 3\n4 5 6\n");
+  EXPECT_EQ(read_pcd(ascii).status().code(), StatusCode::kTruncated);
+  // Compressed: 1 GiB of packed data and 3 GiB unpacked promised by 8 bytes.
+  const std::uint32_t sizes[2] = {1U << 30, 3U * 4U * 268435455U};
+  std::string compressed = header + "binary_compressed\n";
+  compressed.append(reinterpret_cast<const char*>(sizes), 8);
+  compressed += std::string(32, '\x1f');
+  std::istringstream packed(compressed);
+  EXPECT_EQ(read_pcd(packed).status().code(), StatusCode::kTruncated);
+  // Packed data too short to unpack to the promised size.
+  const std::uint32_t small[2] = {4, 3U * 4U * 1000U};
+  std::string too_short = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 1000\nDATA binary_compressed\n";
+  too_short.append(reinterpret_cast<const char*>(small), 8);
+  too_short += std::string(4, '\0');
+  std::istringstream short_in(too_short);
+  EXPECT_EQ(read_pcd(short_in).status().code(), StatusCode::kInvalidArgument);
+}
+
 TEST(Pcd, ReadsNebulaReferenceCloud) {
   std::ifstream in(testing::shared_data("lidar/vlp32c_nebula/1713492677464078412_decoded_ground_truth.pcd"), std::ios::binary);
   if (!in) {

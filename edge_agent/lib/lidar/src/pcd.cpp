@@ -90,6 +90,27 @@ bool lzf_decompress(const std::uint8_t* in, std::size_t in_size, std::uint8_t* o
   return op == out_size;
 }
 
+/// LZF's longest back reference: 3 bytes give 264 (so a block of data never
+/// decompresses to more than this many times its size).
+constexpr std::size_t kLzfMaxRatio = 88;
+
+/// Reads up to `n` bytes into `out` in bounded steps, so that a header
+/// promising more data than the file has never allocates the promise.
+/// False when the stream ends first (`out` holds what was there).
+bool read_bytes(std::istream& in, std::size_t n, std::vector<std::uint8_t>& out) {
+  constexpr std::size_t kStep = std::size_t{1} << 20;
+  out.clear();
+  while (out.size() < n) {
+    const std::size_t have = out.size();
+    const std::size_t want = std::min(kStep, n - have);
+    out.resize(have + want);
+    in.read(reinterpret_cast<char*>(out.data() + have), static_cast<std::streamsize>(want));
+    out.resize(have + static_cast<std::size_t>(in.gcount()));
+    if (static_cast<std::size_t>(in.gcount()) != want) return false;
+  }
+  return true;
+}
+
 struct Mapping {
   int x = -1, y = -1, z = -1, intensity = -1, ring = -1, time = -1;
 };
@@ -176,6 +197,7 @@ Result<PointCloud> read_pcd(std::istream& in, PcdReadStats* stats) {
       continue;
     }
     const auto w = split(line);
+    if (w.empty()) continue;  // blanks only: an empty line
     const std::string& key = w[0];
     auto sizes_of = [&](std::vector<std::size_t>& v) {
       v.clear();
@@ -244,9 +266,11 @@ Result<PointCloud> read_pcd(std::istream& in, PcdReadStats* stats) {
     else if (f.name == "time" || f.name == "t") m.time = idx;
   }
   if (m.x < 0 || m.y < 0 || m.z < 0) return Status(StatusCode::kInvalidArgument, "PCD: no x y z fields");
-  cloud.points.resize(points);
-  for (LidarPoint& p : cloud.points) p.stamp_ns = cloud.stamp_ns;
+  // Points are allocated as their data is read (a header's POINTS is a claim, not a size).
+  LidarPoint blank;
+  blank.stamp_ns = cloud.stamp_ns;
   if (data == "ascii") {
+    cloud.points.reserve(std::min(points, std::size_t{1} << 16));
     // One point per line: a line with the wrong number of values or a value that is no number is
     // skipped and counted (a token reader would shift every later point by the missing values).
     std::size_t values = 0;
@@ -303,19 +327,23 @@ Result<PointCloud> read_pcd(std::istream& in, PcdReadStats* stats) {
       }
       if (!good) continue;
       finish_point(p);
-      cloud.points[kept++] = p;
+      cloud.points.push_back(p);
+      ++kept;
     }
     if (kept < points && st.skipped_lines == 0) {
       return Status(StatusCode::kTruncated, "PCD: ascii data ends at point " + std::to_string(lines) + " of " +
                                                 std::to_string(points));
     }
-    cloud.points.resize(kept);
     return cloud;
   }
-  std::vector<std::uint8_t> bytes(points * record);
+  if (record > (std::size_t{1} << 40) / std::max(points, std::size_t{1})) {
+    return Status(StatusCode::kOutOfRange, "PCD: too much data (points x record size)");
+  }
+  const std::size_t data_size = points * record;
+  std::vector<std::uint8_t> bytes;
   if (data == "binary") {
-    in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    const auto got = static_cast<std::size_t>(in.gcount());
+    read_bytes(in, data_size, bytes);
+    const std::size_t got = bytes.size();
     // Text under a binary header: digits, signs, points, blanks and line ends only.
     const std::size_t probe = std::min<std::size_t>(got, 4096);
     const bool text = probe > 0 && std::all_of(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(probe),
@@ -330,9 +358,9 @@ Result<PointCloud> read_pcd(std::istream& in, PcdReadStats* stats) {
       return Status(StatusCode::kInvalidArgument,
                     "PCD: DATA binary, but the data is text (ascii data under a binary header?)");
     }
-    if (got != bytes.size()) {
+    if (got != data_size) {
       return Status(StatusCode::kTruncated, "PCD: binary data has " + std::to_string(got) + " of " +
-                                                std::to_string(bytes.size()) + " bytes (POINTS x record size)");
+                                                std::to_string(data_size) + " bytes (POINTS x record size)");
     }
     if (in.peek() != std::char_traits<char>::eof()) {
       std::size_t extra = 0;
@@ -347,12 +375,15 @@ Result<PointCloud> read_pcd(std::istream& in, PcdReadStats* stats) {
     std::uint32_t sizes_header[2];
     in.read(reinterpret_cast<char*>(sizes_header), 8);
     if (in.gcount() != 8) return Status(StatusCode::kTruncated, "PCD: compressed header missing");
-    if (sizes_header[1] != bytes.size()) return Status(StatusCode::kInvalidArgument, "PCD: compressed size mismatch");
+    if (sizes_header[1] != data_size) return Status(StatusCode::kInvalidArgument, "PCD: compressed size mismatch");
     if (sizes_header[0] > (1U << 30)) return Status(StatusCode::kInvalidArgument, "PCD: compressed size too large");
-    std::vector<std::uint8_t> packed(sizes_header[0]);
-    in.read(reinterpret_cast<char*>(packed.data()), static_cast<std::streamsize>(packed.size()));
-    if (static_cast<std::size_t>(in.gcount()) != packed.size()) return Status(StatusCode::kTruncated, "PCD: compressed data truncated");
-    std::vector<std::uint8_t> soa(bytes.size());
+    std::vector<std::uint8_t> packed;
+    if (!read_bytes(in, sizes_header[0], packed)) return Status(StatusCode::kTruncated, "PCD: compressed data truncated");
+    if (data_size / kLzfMaxRatio > packed.size()) {
+      return Status(StatusCode::kInvalidArgument, "PCD: LZF data is corrupt (too short for its size)");
+    }
+    bytes.resize(data_size);
+    std::vector<std::uint8_t> soa(data_size);
     if (!lzf_decompress(packed.data(), packed.size(), soa.data(), soa.size())) {
       return Status(StatusCode::kInvalidArgument, "PCD: LZF data is corrupt");
     }
@@ -368,6 +399,7 @@ Result<PointCloud> read_pcd(std::istream& in, PcdReadStats* stats) {
   } else {
     return Status(StatusCode::kInvalidArgument, "PCD: unknown DATA '" + data + "'");
   }
+  cloud.points.assign(points, blank);
   for (std::size_t k = 0; k < points; ++k) {
     LidarPoint& p = cloud.points[k];
     const std::uint8_t* rec = bytes.data() + k * record;
