@@ -4,7 +4,8 @@
 # independently of the main GCC build, by compiling the listed sources
 # directly (so the code under test is instrumented), into build/bin/<name>.
 # Registers a ctest `fuzz.<name>` (label fuzz) that runs it for SECONDS
-# (default 10) on a scratch corpus in build/fuzz/<name>, seeded from SEEDS.
+# (default 10) on a scratch corpus in build/fuzz/<name>, seeded from SEEDS
+# (folders, or files: those are linked into build/fuzz_seed_files/<name>).
 # MAX_LEN caps the input size (libFuzzer's -max_len; default: its own, from
 # the corpus) so that large real captures given as seeds do not slow a run;
 # `./run fuzz` (tools/fuzz/run-fuzz.sh) reads the same settings from ctest.
@@ -43,12 +44,23 @@ function(cooptraj_add_fuzzer name)
     VERBATIM)
   add_custom_target(${name} ALL DEPENDS ${out})
   set(corpus ${CMAKE_BINARY_DIR}/fuzz/${name})
+  # Seed folders are passed as they are; seed files (libFuzzer takes folders
+  # only) are linked into one folder of their own.
   set(seeds)
+  set(seed_files ${CMAKE_BINARY_DIR}/fuzz_seed_files/${name})
+  file(REMOVE_RECURSE ${seed_files})
   foreach(seed ${ARG_SEEDS})
-    if(EXISTS ${seed})
+    if(IS_DIRECTORY ${seed})
       list(APPEND seeds ${seed})
+    elseif(EXISTS ${seed})
+      get_filename_component(seed_name ${seed} NAME)
+      file(MAKE_DIRECTORY ${seed_files})
+      file(CREATE_LINK ${seed} ${seed_files}/${seed_name} SYMBOLIC)
     endif()
   endforeach()
+  if(EXISTS ${seed_files})
+    list(APPEND seeds ${seed_files})
+  endif()
   add_test(NAME fuzz.${name}
     COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
       ${CMAKE_COMMAND} -DFUZZER=${out} -DCORPUS=${corpus} -DSECONDS=${ARG_SECONDS} -DMAX_LEN=${ARG_MAX_LEN} "-DSEEDS=${seeds}"
