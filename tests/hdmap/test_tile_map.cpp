@@ -113,5 +113,19 @@ TEST(Pcd, ReadsAsciiWithOtherFieldsAndRejectsBadFiles) {
   EXPECT_EQ(read_pcd(short_file).status().code(), StatusCode::kTruncated);
 }
 
+TEST(Pcd, RejectsHeadersThatPromiseMoreThanTheyCanHold) {
+  // Found by fuzz_map_pcd: an overflowing POINTS was read as the largest count and reserved
+  // (std::length_error, an abort); negative SIZE / COUNT made the record size negative.
+  const std::string fields = "FIELDS x y z intensity\nTYPE F F F F\n";
+  std::istringstream huge(fields + "SIZE 4 4 4 4\nPOINTS 65555555555555555555555\nDATA binary\n");
+  EXPECT_EQ(read_pcd(huge).status().code(), StatusCode::kInvalidArgument);
+  std::istringstream many(fields + "SIZE 4 4 4 4\nPOINTS 4000000000000\nDATA binary\n" + std::string(16, '\0'));
+  EXPECT_EQ(read_pcd(many).status().code(), StatusCode::kTruncated);
+  std::istringstream negative_size(fields + "SIZE 4 4 4 -4000\nPOINTS 1\nDATA binary\n");
+  EXPECT_EQ(read_pcd(negative_size).status().code(), StatusCode::kInvalidArgument);
+  std::istringstream negative_count(fields + "SIZE 4 4 4 4\nCOUNT 1 1 1 -9\nPOINTS 1\nDATA ascii\n1 2 3 4\n");
+  EXPECT_EQ(read_pcd(negative_count).status().code(), StatusCode::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace cooptraj::hdmap

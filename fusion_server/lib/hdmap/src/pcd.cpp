@@ -1,6 +1,7 @@
 #include "cooptraj/hdmap/pcd.hpp"
 #include "cooptraj/common/text.hpp"
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cstring>
@@ -58,7 +59,7 @@ Result<std::vector<MapPoint>> read_pcd(std::istream& in) {
     } else if (key == "COUNT") {
       for (int v = 0; words >> v;) counts.push_back(v);
     } else if (key == "POINTS") {
-      words >> points;
+      if (!(words >> points)) return Status{StatusCode::kInvalidArgument, "PCD: bad POINTS line '" + line + "'"};
     } else if (key == "DATA") {
       words >> data;
     }
@@ -71,6 +72,11 @@ Result<std::vector<MapPoint>> read_pcd(std::istream& in) {
   // Offset (in floats, binary) or column of x, y, z, intensity.
   std::array<int, 4> at{-1, -1, -1, -1};
   int offset = 0, record = 0;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (!(sizes[i] == 1 || sizes[i] == 2 || sizes[i] == 4 || sizes[i] == 8) || counts[i] < 1 || counts[i] > 4096) {
+      return Status{StatusCode::kInvalidArgument, "PCD: field " + fields[i] + " has an unsupported SIZE or COUNT"};
+    }
+  }
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const std::array<const char*, 4> names{"x", "y", "z", "intensity"};
     for (int k = 0; k < 4; ++k) {
@@ -88,7 +94,7 @@ Result<std::vector<MapPoint>> read_pcd(std::istream& in) {
     if (a < 0) return Status{StatusCode::kInvalidArgument, "PCD: needs fields x y z intensity"};
   }
   std::vector<MapPoint> out;
-  out.reserve(points);
+  out.reserve(std::min<std::uint64_t>(points, 1U << 16));  // POINTS is a claim: grow with the data
   if (data == "binary") {
     std::vector<char> buffer(static_cast<std::size_t>(record));
     for (std::uint64_t n = 0; n < points; ++n) {
