@@ -42,3 +42,18 @@ cooptraj_add_fuzzer(fuzz_opendrive
   LIBS -lpugixml -lGeographicLib
   SEEDS ${opendrive_seeds}
   SECONDS 10)
+
+# Fuzzer: bytes -> Lanelet2 OSM reader (strict and lenient), seeded with small
+# maps of both coordinate kinds and the shared ones (cut to MAX_LEN).
+cooptraj_add_fuzzer(fuzz_osm
+  SOURCES fuzz_osm.cpp ${wm_src}/osm_reader.cpp ${wm_src}/lanelet_map.cpp
+          ${PROJECT_SOURCE_DIR}/common/geodesy/src/geodesy.cpp ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp
+          ${PROJECT_SOURCE_DIR}/common/core/src/geometry.cpp
+  INCLUDES ${PROJECT_SOURCE_DIR}/common/worldmodel/include ${PROJECT_SOURCE_DIR}/common/geodesy/include
+           /usr/include/eigen3
+  LIBS -lpugixml -lGeographicLib
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/osm
+        ${COOPTRAJ_SHARED_DATA_DIR}/maps/lanelet2/autoware_map_loader_test_map.osm
+        ${COOPTRAJ_SHARED_DATA_DIR}/maps/lanelet2/mapping_example-debug.osm
+  MAX_LEN 16384
+  SECONDS 10)
