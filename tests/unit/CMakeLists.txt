@@ -33,3 +33,14 @@ target_include_directories(test_server_metrics PRIVATE ${PROJECT_SOURCE_DIR}/fus
 cooptraj_add_unit_test(test_agent_metrics
   SOURCES test_agent_metrics.cpp
   LIBS cooptraj::edge_agent_runtime)
+
+# Fuzzer: bytes -> the paper's output table reader (CSV and JSON lines), with
+# CSV and JSON lines round trips of what it accepts.
+cooptraj_add_fuzzer(fuzz_output_table
+  SOURCES fuzz_output_table.cpp ${PROJECT_SOURCE_DIR}/fusion_server/lib/output/src/output_table.cpp
+          ${PROJECT_SOURCE_DIR}/common/core/src/csv.cpp ${PROJECT_SOURCE_DIR}/common/core/src/messages.cpp
+          ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp
+  INCLUDES ${PROJECT_SOURCE_DIR}/fusion_server/lib/output/include
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/output_table
+  MAX_LEN 4096
+  SECONDS 10)
