@@ -15,3 +15,15 @@ cooptraj_add_test(test_map_eval_cli LABEL integration
   TIMEOUT 60)
 target_include_directories(test_map_eval_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_dependencies(test_map_eval_cli cooptraj-tools)
+
+# Fuzzer: bytes -> every truth-table reader (ground truth, truth vehicles /
+# agents, clutter, detections), seeded with one small table of each.
+set(_metrics ${PROJECT_SOURCE_DIR}/tools/metrics)
+cooptraj_add_fuzzer(fuzz_truth_tables
+  SOURCES fuzz_truth_tables.cpp ${_metrics}/src/detection_eval.cpp ${_metrics}/src/ground_truth.cpp
+          ${PROJECT_SOURCE_DIR}/common/core/src/csv.cpp ${PROJECT_SOURCE_DIR}/common/core/src/messages.cpp
+          ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp ${PROJECT_SOURCE_DIR}/common/core/src/geometry.cpp
+  INCLUDES ${_metrics}/include ${PROJECT_SOURCE_DIR}/fusion_server/lib/output/include /usr/include/eigen3
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/truth
+  MAX_LEN 4096
+  SECONDS 10)
