@@ -46,3 +46,11 @@ cooptraj_add_fuzzer(fuzz_nmea
   INCLUDES ${PROJECT_SOURCE_DIR}/edge_agent/lib/gnss/include
   SEEDS ${nmea_seeds}
   SECONDS 10)
+set(ins_csv_seeds ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/ins_csv)
+cooptraj_add_fuzzer(fuzz_ins_csv
+  SOURCES fuzz_ins_csv.cpp ${gnss_src}/ins_csv.cpp ${gnss_src}/gps_time.cpp ${gnss_src}/sample.cpp
+          ${PROJECT_SOURCE_DIR}/common/core/src/csv.cpp ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp
+  INCLUDES ${PROJECT_SOURCE_DIR}/edge_agent/lib/gnss/include
+  SEEDS ${ins_csv_seeds}
+  MAX_LEN 4096
+  SECONDS 10)
