@@ -8,11 +8,13 @@ The harnesses and their settings (binary, corpus build/fuzz/<name>, seeds,
 them), so this runs exactly what CI's short runs run, only longer. Each target
 runs for SECONDS (default 60) or, with FUZZ_RUNS=N, for N executions
 (-runs=N). Prints a table (target, executions, exec/s, corpus size, result),
-writes <build_dir>/fuzz/summary.json and each run's log to
+writes <build_dir>/fuzz/summary.json (the last run of every target: a run of
+some targets replaces only their entries) and each run's log to
 <build_dir>/fuzz/logs/<name>.log. Exits 1 when any target crashed, leaked,
 timed out or ran out of memory, naming the artefact file libFuzzer wrote.
 Environment: FUZZ_RUNS (executions per target instead of seconds),
 FUZZ_TARGETS (regular expression: only the targets whose name matches),
+FUZZ_BUILD=0 (run the harnesses as built, without building first),
 JOBS (build parallelism).
 """
 
@@ -86,8 +88,10 @@ def main() -> int:
     if not targets:
         print(f"run_fuzz: no fuzz targets in {build_dir} (is clang++ installed?)", file=sys.stderr)
         return 2
-    jobs = ["--parallel", os.environ["JOBS"]] if os.environ.get("JOBS") else []
-    subprocess.run(["cmake", "--build", str(build_dir), *jobs, "--target", *[t["name"] for t in targets]], check=True)
+    if os.environ.get("FUZZ_BUILD", "1") != "0":
+        jobs = ["--parallel", os.environ["JOBS"]] if os.environ.get("JOBS") else []
+        subprocess.run(["cmake", "--build", str(build_dir), *jobs, "--target", *[t["name"] for t in targets]],
+                       check=True)
     logs = build_dir / "fuzz" / "logs"
     logs.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1")
@@ -113,6 +117,7 @@ def main() -> int:
             "target": t["name"],
             "executions": execs,
             "exec_per_s": stat(proc.stdout, "average_exec_per_sec"),
+            "limit": f"-runs={runs}" if runs > 0 else f"-max_total_time={seconds}",
             "seconds": round(wall, 1),
             "corpus_files": sum(1 for p in corpus.iterdir() if p.is_file() and not re.match(
                 r"(crash|leak|timeout|oom|slow-unit)-", p.name)),
@@ -121,9 +126,20 @@ def main() -> int:
             "artefact": artefact,
             "log": str(logs / f"{t['name']}.log"),
         })
+    # The summary keeps the last run of every target: a run of some targets
+    # (FUZZ_TARGETS) replaces theirs and leaves the others' as they were.
     summary = build_dir / "fuzz" / "summary.json"
-    summary.write_text(json.dumps({"seconds_per_target": None if runs > 0 else seconds,
-                                   "runs_per_target": runs or None, "targets": results}, indent=2) + "\n")
+    previous = []
+    if summary.exists():
+        try:
+            previous = json.loads(summary.read_text()).get("targets", [])
+        except (json.JSONDecodeError, AttributeError):
+            previous = []
+    ran = {r["target"] for r in results}
+    known = {t["name"] for t in fuzz_targets(build_dir)}
+    merged = [r for r in previous if r.get("target") in known and r.get("target") not in ran] + results
+    merged.sort(key=lambda r: r["target"])
+    summary.write_text(json.dumps({"targets": merged}, indent=2) + "\n")
     print(f"\n{'target':<22} {'executions':>12} {'exec/s':>8} {'corpus':>7}  result")
     for r in results:
         print(f"{r['target']:<22} {r['executions']:>12,} {r['exec_per_s']:>8,} {r['corpus_files']:>7}  {r['result']}"
