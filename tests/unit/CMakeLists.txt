@@ -44,3 +44,20 @@ cooptraj_add_fuzzer(fuzz_output_table
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/output_table
   MAX_LEN 4096
   SECONDS 10)
+
+# Fuzzer: bytes -> the YAML config loader (overrides, every binding kind, the
+# key audit) into a struct of every kind, the detector and postprocess configs
+# and the message bindings; seeded with the shipped configs.
+cooptraj_add_fuzzer(fuzz_config
+  SOURCES fuzz_config.cpp ${PROJECT_SOURCE_DIR}/common/config/src/config.cpp
+          ${PROJECT_SOURCE_DIR}/common/config/src/message_binds.cpp
+          ${PROJECT_SOURCE_DIR}/edge_agent/lib/detection/src/config.cpp
+          ${PROJECT_SOURCE_DIR}/fusion_server/lib/postprocess/src/config.cpp
+          ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp ${PROJECT_SOURCE_DIR}/common/core/src/messages.cpp
+  INCLUDES ${PROJECT_SOURCE_DIR}/common/config/include ${PROJECT_SOURCE_DIR}/edge_agent/lib/detection/include
+           ${PROJECT_SOURCE_DIR}/fusion_server/lib/postprocess/include ${PROJECT_SOURCE_DIR}/edge_agent/lib/lidar/include
+           /usr/include/eigen3
+  LIBS -lyaml-cpp
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/config ${PROJECT_SOURCE_DIR}/deploy/config
+  MAX_LEN 2048
+  SECONDS 10)

@@ -301,7 +301,8 @@ std::vector<std::string> KeyAudit::problems(const std::map<std::string, std::str
     }
   }
   for (const auto& [key, value] : chosen) {
-    if (std::none_of(keys_.begin(), keys_.end(), [&](const KeyUse& k) { return k.key == key; })) {
+    // `name`, not the binding itself: clang before 16 cannot capture a structured binding (fuzz_config).
+    if (std::none_of(keys_.begin(), keys_.end(), [&name = key](const KeyUse& k) { return k.key == name; })) {
       out.push_back(source_ + ": " + key + ": chosen as " + value + ", but no binding asks for it");
     }
   }
