@@ -16,3 +16,15 @@ cooptraj_add_integration_test(test_bag_record_play
   TIMEOUT 120)
 target_include_directories(test_bag_record_play PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_dependencies(test_bag_record_play cooptraj-bag)
+
+# Fuzzer: bytes -> a rosbag2 .db3 (sqlite3, not instrumented) -> BagReader, a
+# cursor over every message, the summary; seeded with a small two-topic file.
+set(_bag ${PROJECT_SOURCE_DIR}/common/bag)
+cooptraj_add_fuzzer(fuzz_rosbag2
+  SOURCES fuzz_rosbag2.cpp ${_bag}/src/storage.cpp ${_bag}/src/format.cpp
+          ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp
+  INCLUDES ${_bag}/include
+  LIBS -lsqlite3 -lyaml-cpp
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/rosbag2
+  MAX_LEN 8192
+  SECONDS 10)

@@ -532,7 +532,9 @@ void BagReader::open_file(const fs::path& path) {
       continue;
     }
     s.topic = t->second;
-    auto merged = std::find_if(stats_.begin(), stats_.end(), [&](const TopicStats& x) { return x.topic.name == s.topic.name; });
+    // Named captures, not the bindings: clang before 16 cannot capture a structured binding (fuzz_rosbag2).
+    auto merged = std::find_if(stats_.begin(), stats_.end(),
+                               [&name = s.topic.name](const TopicStats& x) { return x.topic.name == name; });
     if (merged == stats_.end()) {
       stats_.push_back(s);
     } else {
@@ -557,7 +559,7 @@ void BagReader::open_file(const fs::path& path) {
   }
   // Topics declared but without messages still appear (count 0).
   for (const auto& [id, t] : file->topics) {
-    if (std::none_of(stats_.begin(), stats_.end(), [&](const TopicStats& x) { return x.topic.name == t.name; })) {
+    if (std::none_of(stats_.begin(), stats_.end(), [&name = t.name](const TopicStats& x) { return x.topic.name == name; })) {
       stats_.push_back(TopicStats{t, 0, 0, 0});
     }
   }
