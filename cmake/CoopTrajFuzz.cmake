@@ -1,5 +1,5 @@
 # cooptraj_add_fuzzer(<name> SOURCES <.cpp files> [INCLUDES <dirs>] [LIBS <-l flags>] [SEEDS <dirs or files>]
-#                     [SECONDS n] [MAX_LEN bytes] [DEPENDS <targets or files>])
+#                     [SECONDS n] [MAX_LEN bytes] [DEPENDS <targets or files>] [FLAGS <compiler flags>])
 # Builds a libFuzzer harness with clang (-fsanitize=fuzzer,address,undefined),
 # independently of the main GCC build, by compiling the listed sources
 # directly (so the code under test is instrumented), into build/bin/<name>.
@@ -9,12 +9,13 @@
 # MAX_LEN caps the input size (libFuzzer's -max_len; default: its own, from
 # the corpus) so that large real captures given as seeds do not slow a run;
 # `./run fuzz` (tools/fuzz/run-fuzz.sh) reads the same settings from ctest.
-# DEPENDS: what must be built first (e.g. generated sources).
+# DEPENDS: what must be built first (e.g. generated sources). FLAGS come after
+# the defaults (e.g. -std=c++17 for code whose headers need it).
 # Without clang++ the fuzzer is skipped with a configure message.
 find_program(COOPTRAJ_CLANGXX NAMES clang++ clang++-14)
 
 function(cooptraj_add_fuzzer name)
-  cmake_parse_arguments(ARG "" "SECONDS;MAX_LEN" "SOURCES;INCLUDES;LIBS;SEEDS;DEPENDS" ${ARGN})
+  cmake_parse_arguments(ARG "" "SECONDS;MAX_LEN" "SOURCES;INCLUDES;LIBS;SEEDS;DEPENDS;FLAGS" ${ARGN})
   if(NOT COOPTRAJ_CLANGXX)
     message(STATUS "clang++ not found: fuzzer ${name} is not built")
     return()
@@ -31,6 +32,7 @@ function(cooptraj_add_fuzzer name)
   foreach(dir ${ARG_INCLUDES})
     list(APPEND flags -I${dir})
   endforeach()
+  list(APPEND flags ${ARG_FLAGS})
   set(sources)
   foreach(src ${ARG_SOURCES})
     get_filename_component(abs ${src} ABSOLUTE)

@@ -137,6 +137,25 @@ TEST(Ros1Bag, NotABagIsAnIoErrorNamingTheFile) {
   }
 }
 
+TEST(Ros1Bag, RecordLongerThanTheFileIsAnIoErrorBeforeRosbagAllocatesIt) {
+  // Found by fuzz_ros1_bag: rosbag_storage sized its buffer by a record's claimed header length
+  // (here 4 GiB - 256) before reading it.
+  const fs::path dir = scratch_dir("long_record");
+  std::string bytes = "#ROSBAG V2.0\n";
+  const std::uint32_t claimed = 0xFFFFFF00U;
+  bytes.append(reinterpret_cast<const char*>(&claimed), 4);
+  bytes += std::string(64, 'x');
+  std::ofstream(dir / "long.bag", std::ios::binary) << bytes;
+  try {
+    BagReader reader(dir / "long.bag", BagQuery{{}, {MessageType::kNavSatFix}});
+    ADD_FAILURE() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("record header at byte 13 claims 4294967040 bytes, 64 are left"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // python3-rosbag without sensor_msgs: hand-serialised messages with the real type md5s.
 TEST(Ros1Bag, HandsOutPointCloud2BytesAndSkipsAMessageThatDoesNotDeserialise) {
   const fs::path dir = scratch_dir("written");

@@ -11,7 +11,11 @@
 #include <sensor_msgs/PointCloud2.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <exception>
+#include <fstream>
+#include <string>
+#include <string_view>
 #include <utility>
 
 #include "cooptraj/common/error.hpp"
@@ -96,6 +100,36 @@ std::string_view type_name(MessageType type) noexcept {
   return "";
 }
 
+/// Why the top-level records of a v2.0 bag do not fit in the file (a header
+/// or data length past its end), or "" when they fit (or it is no v2.0 bag:
+/// rosbag_storage says what is wrong then). rosbag_storage sizes its buffer by
+/// a record's claimed length before reading it, so a few damaged bytes would
+/// make it allocate up to 4 GiB.
+std::string record_length_problem(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[13] = {};
+  if (!in.read(magic, sizeof magic) || std::string_view(magic, sizeof magic) != "#ROSBAG V2.0\n") return "";
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<std::uint64_t>(in.tellg());
+  std::uint64_t at = sizeof magic;
+  while (at < size) {
+    for (const char* part : {"header", "data"}) {
+      std::uint32_t length = 0;
+      in.seekg(static_cast<std::streamoff>(at));
+      if (size - at < 4 || !in.read(reinterpret_cast<char*>(&length), 4)) {
+        return "record at byte " + std::to_string(at) + " is cut off";
+      }
+      at += 4;
+      if (length > size - at) {
+        return "record " + std::string(part) + " at byte " + std::to_string(at - 4) + " claims " +
+               std::to_string(length) + " bytes, " + std::to_string(size - at) + " are left";
+      }
+      at += length;
+    }
+  }
+  return "";
+}
+
 struct BagReader::Impl {
   rosbag::Bag bag;
   std::unique_ptr<rosbag::View> view;
@@ -109,6 +143,9 @@ struct BagReader::Impl {
 
 BagReader::BagReader(const std::filesystem::path& path, const BagQuery& query) : impl_(std::make_unique<Impl>()) {
   impl_->types = query.types;
+  if (const std::string problem = record_length_problem(path); !problem.empty()) {
+    throw IoError(path.string() + ": not a readable ROS 1 bag: " + problem);
+  }
   try {
     impl_->bag.open(path.string(), rosbag::bagmode::Read);
     if (query.topics.empty()) {
