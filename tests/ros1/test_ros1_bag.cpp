@@ -156,6 +156,27 @@ TEST(Ros1Bag, RecordLongerThanTheFileIsAnIoErrorBeforeRosbagAllocatesIt) {
   }
 }
 
+TEST(Ros1Bag, HeaderFieldLongerThanItsHeaderIsAnIoError) {
+  // Found by fuzz_ros1_bag: ros::Header::parse read a field of its claimed length past the
+  // end of the record header (heap-buffer-overflow inside rosbag_storage).
+  const fs::path dir = scratch_dir("long_field");
+  std::string bytes = "#ROSBAG V2.0\n";
+  auto u32 = [&](std::uint32_t v) { bytes.append(reinterpret_cast<const char*>(&v), 4); };
+  u32(8);    // header length
+  u32(200);  // its one field claims 200 bytes
+  bytes += "op=\x03";
+  u32(0);    // data length
+  std::ofstream(dir / "field.bag", std::ios::binary) << bytes;
+  try {
+    BagReader reader(dir / "field.bag", BagQuery{{}, {MessageType::kNavSatFix}});
+    ADD_FAILURE() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("record header at byte 13 has a field of 200 bytes past its end"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // python3-rosbag without sensor_msgs: hand-serialised messages with the real type md5s.
 TEST(Ros1Bag, HandsOutPointCloud2BytesAndSkipsAMessageThatDoesNotDeserialise) {
   const fs::path dir = scratch_dir("written");

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <exception>
 #include <fstream>
 #include <string>
@@ -123,6 +124,23 @@ std::string record_length_problem(const std::filesystem::path& path) {
       if (length > size - at) {
         return "record " + std::string(part) + " at byte " + std::to_string(at - 4) + " claims " +
                std::to_string(length) + " bytes, " + std::to_string(size - at) + " are left";
+      }
+      if (std::string_view(part) == "header") {
+        // The header's fields (u32 length, name=value) must lie inside it: ros::Header::parse
+        // reads a field of any claimed length.
+        std::string header(length, '\0');
+        if (!in.read(header.data(), static_cast<std::streamsize>(length))) return "record header at byte " + std::to_string(at - 4) + " is cut off";
+        for (std::size_t field = 0; field < length;) {
+          std::uint32_t field_length = 0;
+          if (length - field < 4) return "record header at byte " + std::to_string(at - 4) + " ends inside a field length";
+          std::memcpy(&field_length, header.data() + field, 4);
+          field += 4;
+          if (field_length > length - field) {
+            return "record header at byte " + std::to_string(at - 4) + " has a field of " +
+                   std::to_string(field_length) + " bytes past its end";
+          }
+          field += field_length;
+        }
       }
       at += length;
     }
