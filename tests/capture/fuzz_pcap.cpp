@@ -1,8 +1,8 @@
 // libFuzzer harness: arbitrary bytes as a pcap / pcapng file through
-// PcapReader (libpcap reads it from a per-process temp file: the reader takes
-// paths only; on tmpfs where there is one: a disk file per run is 15x
-// slower), every TCP payload into the GNSS TCP reassembler, and the same
-// bytes as one link-layer frame of each supported link type (parse_frame).
+// PcapReader (from a per-process temp file: the reader takes paths only; on
+// tmpfs where there is one: a disk file per run is 15x slower), every TCP
+// payload into the GNSS TCP reassembler, and the same bytes as one link-layer
+// frame of each supported link type (parse_frame).
 // IoError at open and a status on a damaged record are the documented
 // answers; every packet handed out must fit in the captured frame.
 #include <unistd.h>
