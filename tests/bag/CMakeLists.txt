@@ -9,6 +9,7 @@ cooptraj_add_unit_test(test_bag_storage
   SOURCES test_bag_storage.cpp
   LIBS cooptraj::bag
   TIMEOUT 60)
+target_compile_definitions(test_bag_storage PRIVATE COOPTRAJ_BAG_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 cooptraj_add_integration_test(test_bag_record_play
   SOURCES test_bag_record_play.cpp

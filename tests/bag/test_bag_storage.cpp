@@ -416,6 +416,34 @@ TEST(BagStorage, TruncatedDatabaseKeepsItsReadablePart) {
   EXPECT_LE(errors, 1);
 }
 
+TEST(BagStorage, DamagedFileReadsEachMessageOnce) {
+  // Found by fuzz_rosbag2 (the file is its input, a two-topic bag with damaged schema, topic and
+  // message rows): each writer side-table lookup made sqlite re-read the schema, which
+  // re-prepared the cursor's statement from its first row, so the cursor handed out the same
+  // message over and over.
+  TempDir tmp;
+  const fs::path db = tmp.path() / "damaged.db3";  // a copy: the reader opens it read-write
+  fs::copy_file(fs::path(COOPTRAJ_BAG_TEST_DATA) / "damaged_schema_unknown_topics.db3", db);
+  BagReader reader(db);
+  bool named = false;
+  for (const auto& p : reader.problems()) named = named || p.find(db.string()) != std::string::npos;
+  EXPECT_TRUE(named) << "a problem names the damaged file";
+  std::uint64_t counted = 0;
+  for (const TopicStats& t : reader.topic_stats()) counted += t.message_count;
+  EXPECT_EQ(counted, 1U) << "one message of a known topic";
+  auto cursor = reader.messages();
+  StoredMessage m;
+  std::uint64_t read = 0;
+  for (int guard = 0; guard < 100; ++guard) {
+    Result<bool> got = cursor.next(m);
+    ASSERT_TRUE(got.is_ok()) << got.status().to_string();
+    if (!got.value()) break;
+    ++read;
+    EXPECT_EQ(m.topic, "/velodyne_packets");
+  }
+  EXPECT_EQ(read, counted);
+}
+
 TEST(BagStorage, GarbageFileIsNamedAndOtherFilesStillRead) {
   TempDir tmp;
   const fs::path dir = tmp.path() / "run";

@@ -362,7 +362,14 @@ struct BagReader::File {
   std::vector<TopicCount> topic_counts;      ///< `topics` in id order, with their message counts
   bool has_info_tables = false;
   bool damaged = false;  ///< a full scan failed: read in rowid order up to the damage
-  ~File() { sqlite3_close(db); }
+  /// A damaged file's second connection, for the side-table lookups: on `db`, sqlite re-reads a
+  /// damaged schema for every lookup, and that schema change re-prepares the cursor's statement,
+  /// which then starts again from its first row (the cursor handed out the same messages forever).
+  sqlite3* info_db = nullptr;
+  ~File() {
+    sqlite3_close(info_db);
+    sqlite3_close(db);
+  }
 };
 
 BagReader::BagReader(const fs::path& path) : path_(path) {
@@ -563,6 +570,15 @@ void BagReader::open_file(const fs::path& path) {
       stats_.push_back(TopicStats{t, 0, 0, 0});
     }
   }
+  if (file->damaged && file->has_info_tables) {
+    if (sqlite3_open_v2(path.c_str(), &file->info_db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+      sqlite3_exec(file->info_db, "PRAGMA writable_schema=ON", nullptr, nullptr, nullptr);
+    } else {
+      sqlite3_close(file->info_db);
+      file->info_db = nullptr;
+      problems_.push_back(path.string() + ": cannot open it again for the writer side table (no source stamps)");
+    }
+  }
   actual_.relative_file_paths.push_back(info.path);
   actual_.files.push_back(info);
   open_.push_back(std::move(file));
@@ -650,8 +666,8 @@ Status BagReader::Cursor::open_next_file() {
           "SELECT m.topic_id,m.timestamp,m.data,NULL,NULL,m.id FROM messages m NOT INDEXED "
           "WHERE m.timestamp>=?1 AND m.timestamp<=?2" +
           topic_filter + " ORDER BY m.id";
-      if (file.has_info_tables) {
-        sqlite3_prepare_v2(file.db,
+      if (file.info_db != nullptr) {
+        sqlite3_prepare_v2(file.info_db,
                            "SELECT i.source_timestamp,w.guid FROM cooptraj_message_info i "
                            "LEFT JOIN cooptraj_writers w ON w.id=i.writer_id WHERE i.message_id=?1",
                            -1, &info_statement_, nullptr);
