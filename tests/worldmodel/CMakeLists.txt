@@ -1,8 +1,8 @@
-# World model tests: ASCII-art maps, real Lanelet2 maps from ../shared/data
+# World model tests: ASCII-art maps, sparse lanelets through the spatial index, real Lanelet2 maps from ../shared/data
 # (skipped visibly when absent), malformed maps, topology, Frenet, the
 # and the frenet subcommand (on the simulator's generated freeway).
 cooptraj_add_unit_test(test_worldmodel
-  SOURCES test_osm_loading.cpp test_topology.cpp test_frenet.cpp test_real_maps.cpp
+  SOURCES test_osm_loading.cpp test_topology.cpp test_frenet.cpp test_real_maps.cpp test_spatial_index.cpp
   LIBS cooptraj::worldmodel)
 
 # The `fusion_server frenet` subcommand, run in-process on files in a temp directory.

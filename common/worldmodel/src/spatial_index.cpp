@@ -30,6 +30,64 @@ void fill_bands(double origin, double width, std::size_t bands, const std::vecto
   }
 }
 
+/// Per grid row, ranges [first, last] of cell columns.
+using RowCells = std::vector<std::vector<std::pair<std::int64_t, std::int64_t>>>;
+
+/// The cells of rows iy0..iy1 and columns ix0..ix1 (cell (ix, iy) centred at x0 + (ix + 0.5) * cell,
+/// y0 + (iy + 0.5) * cell) whose centre is inside `poly` (crossing number along +x, as
+/// point_in_polygon) or within `reach` of its boundary, possibly with some more near the boundary.
+/// Found from the edges alone: an edge's cells in a row are its x range within `reach` of the
+/// row's centre line, widened by `reach`; the inside ones lie between pairs of the row's crossings.
+RowCells cells_near_polygon(const std::vector<Vec2>& poly, double x0, double y0, double cell, std::int64_t ix0,
+                            std::int64_t ix1, std::int64_t iy0, std::int64_t iy1, double reach) {
+  const auto row_count = static_cast<std::size_t>(iy1 - iy0 + 1);
+  RowCells rows(row_count);
+  std::vector<std::vector<double>> crossings(row_count);
+  const double wide = reach * (1 + 1e-9) + 1e-9;  // rounding must not lose a cell on the limit
+  const auto centre_y = [&](std::int64_t iy) { return y0 + (static_cast<double>(iy) + 0.5) * cell; };
+  // The cells (along x from x0 or along y from y0) whose centre lies in [lo, hi], clamped to [first, last].
+  const auto index_range = [&](double lo, double hi, double origin, std::int64_t first, std::int64_t last) {
+    const double a = std::ceil((lo - origin) / cell - 0.5), b = std::floor((hi - origin) / cell - 0.5);
+    const auto f = static_cast<double>(first), l = static_cast<double>(last);
+    return std::pair{static_cast<std::int64_t>(std::clamp(a, f, l + 1)), static_cast<std::int64_t>(std::clamp(b, f - 1, l))};
+  };
+  const auto add_cells = [&](std::int64_t iy, double lo, double hi) {
+    const auto [first, last] = index_range(lo, hi, x0, ix0, ix1);
+    if (first <= last) rows[static_cast<std::size_t>(iy - iy0)].emplace_back(first, last);
+  };
+  const std::size_t n = poly.size();
+  for (std::size_t i = 0; i < n; ++i) {  // the edge from vertex j = i - 1 to vertex i
+    const Vec2& a = poly[i == 0 ? n - 1 : i - 1];
+    const Vec2& b = poly[i];
+    const double y_lo = std::min(a.y(), b.y()), y_hi = std::max(a.y(), b.y());
+    const auto [r0, r1] = index_range(y_lo - wide, y_hi + wide, y0, iy0, iy1);
+    for (std::int64_t iy = r0; iy <= r1; ++iy) {
+      const double cy = centre_y(iy);
+      double xa = std::min(a.x(), b.x()), xb = std::max(a.x(), b.x());
+      if (a.y() != b.y()) {
+        // The part of the edge within `wide` of the centre line, and where the line crosses it.
+        const double t1 = std::clamp((cy - wide - a.y()) / (b.y() - a.y()), 0.0, 1.0);
+        const double t2 = std::clamp((cy + wide - a.y()) / (b.y() - a.y()), 0.0, 1.0);
+        const double x1 = a.x() + t1 * (b.x() - a.x()), x2 = a.x() + t2 * (b.x() - a.x());
+        xa = std::min(x1, x2);
+        xb = std::max(x1, x2);
+        if ((b.y() > cy) != (a.y() > cy)) {
+          crossings[static_cast<std::size_t>(iy - iy0)].push_back(a.x() + (cy - a.y()) * (b.x() - a.x()) / (b.y() - a.y()));
+        }
+      }
+      add_cells(iy, xa - wide, xb + wide);
+    }
+  }
+  for (std::size_t r = 0; r < row_count; ++r) {
+    // A centre is inside when an odd number of crossings lie to its right: between the 1st and 2nd,
+    // the 3rd and 4th, ... (a closed polygon's count is even).
+    std::vector<double>& c = crossings[r];
+    std::sort(c.begin(), c.end());
+    for (std::size_t k = 0; k + 1 < c.size(); k += 2) add_cells(iy0 + static_cast<std::int64_t>(r), c[k], c[k + 1]);
+  }
+  return rows;
+}
+
 }  // namespace
 
 SpatialIndex::SpatialIndex(std::span<const LaneletGeometry> geometry, std::span<const std::uint32_t> road,
@@ -102,18 +160,26 @@ void SpatialIndex::build_grid(std::span<const LaneletGeometry> geometry, std::sp
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;  // (cell, lanelet)
   for (const std::uint32_t i : road) {
     const LaneletGeometry& g = geometry[i];
-    const auto ix0 = static_cast<std::int64_t>(std::floor((g.min.x() - margin - grid.x0) / cell));
-    const auto ix1 = static_cast<std::int64_t>(std::floor((g.max.x() + margin - grid.x0) / cell));
-    const auto iy0 = static_cast<std::int64_t>(std::floor((g.min.y() - margin - grid.y0) / cell));
-    const auto iy1 = static_cast<std::int64_t>(std::floor((g.max.y() + margin - grid.y0) / cell));
-    for (std::int64_t iy = std::max<std::int64_t>(0, iy0); iy <= std::min(grid.ny - 1, iy1); ++iy) {
-      for (std::int64_t ix = std::max<std::int64_t>(0, ix0); ix <= std::min(grid.nx - 1, ix1); ++ix) {
-        const double cx = grid.x0 + (static_cast<double>(ix) + 0.5) * cell;
-        const double cy = grid.y0 + (static_cast<double>(iy) + 0.5) * cell;
-        // Conservative: any point of the cell may be inside or within the margin.
-        if (point_in_polygon(g.polygon, cx, cy) || polygon_distance(g.polygon, cx, cy) <= reach) {
+    const auto iy0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor((g.min.y() - margin - grid.y0) / cell)));
+    const auto iy1 = std::min(grid.ny - 1, static_cast<std::int64_t>(std::floor((g.max.y() + margin - grid.y0) / cell)));
+    if (g.polygon.empty() || iy1 < iy0) continue;
+    // Any point of a cell may be inside or within the margin when its centre is inside the polygon
+    // or within `reach` of its boundary. Per row of cells, those centres lie in x ranges found from
+    // the edges alone (the edges reaching the row, and where the row's centre line crosses them),
+    // so the cost goes with the cells near the lanelet, not with its bounding box (a long diagonal
+    // lanelet's box holds up to max_grid_cells cells, each tested against every edge).
+    const auto ix0 = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor((g.min.x() - margin - grid.x0) / cell)));
+    const auto ix1 = std::min(grid.nx - 1, static_cast<std::int64_t>(std::floor((g.max.x() + margin - grid.x0) / cell)));
+    RowCells rows = cells_near_polygon(g.polygon, grid.x0, grid.y0, cell, ix0, ix1, iy0, iy1, reach);
+    for (std::int64_t iy = iy0; iy <= iy1; ++iy) {
+      auto& ranges = rows[static_cast<std::size_t>(iy - iy0)];
+      std::sort(ranges.begin(), ranges.end());
+      std::int64_t next = 0;  // the columns before it are taken already
+      for (const auto& [first, last] : ranges) {
+        for (std::int64_t ix = std::max(first, next); ix <= last; ++ix) {
           pairs.emplace_back(static_cast<std::uint32_t>(iy * grid.nx + ix), i);
         }
+        next = std::max(next, last + 1);
       }
     }
   }
