@@ -177,6 +177,30 @@ TEST(Ros1Bag, HeaderFieldLongerThanItsHeaderIsAnIoError) {
   }
 }
 
+TEST(Ros1Bag, VersionLineIsReadAsRosbagReadsIt) {
+  // Found by fuzz_ros1_bag: rosbag_storage takes "#ROSbAG V2.0" for a v2.0 bag as well, so the
+  // record checks must not depend on the exact spelling (a header field past its end was parsed).
+  const fs::path dir = scratch_dir("version_line");
+  std::string bytes = "#ROSbAG V2.0\n";
+  auto u32 = [&](std::uint32_t v) { bytes.append(reinterpret_cast<const char*>(&v), 4); };
+  u32(8);    // header length
+  u32(200);  // its one field claims 200 bytes
+  bytes += "op=\x03";
+  u32(0);    // data length
+  std::ofstream(dir / "spelling.bag", std::ios::binary) << bytes;
+  // A version word longer than rosbag_storage's 100-byte sscanf buffer.
+  std::ofstream(dir / "long.bag", std::ios::binary) << "#ROS" + std::string(120, 'A') + " V2.0\n";
+  for (const auto& [file, why] : {std::pair{"spelling.bag", "record header at byte 13 has a field of 200 bytes past its end"},
+                                  std::pair{"long.bag", "longer than rosbag_storage's 100-byte buffer"}}) {
+    try {
+      BagReader reader(dir / file, BagQuery{{}, {MessageType::kNavSatFix}});
+      ADD_FAILURE() << file << ": no error";
+    } catch (const IoError& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  }
+}
+
 // python3-rosbag without sensor_msgs: hand-serialised messages with the real type md5s.
 TEST(Ros1Bag, HandsOutPointCloud2BytesAndSkipsAMessageThatDoesNotDeserialise) {
   const fs::path dir = scratch_dir("written");

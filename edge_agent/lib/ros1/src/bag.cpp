@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <fstream>
@@ -102,47 +103,100 @@ std::string_view type_name(MessageType type) noexcept {
 }
 
 /// Why the top-level records of a v2.0 bag do not fit in the file (a header
-/// or data length past its end), or "" when they fit (or it is no v2.0 bag:
-/// rosbag_storage says what is wrong then). rosbag_storage sizes its buffer by
-/// a record's claimed length before reading it, so a few damaged bytes would
-/// make it allocate up to 4 GiB.
+/// or data length past its end, a header field past the header's end), or
+/// "" when they fit (or it is no v2.0 bag: rosbag_storage says what is wrong
+/// then). rosbag_storage sizes its buffer by a record's claimed length before
+/// reading it, so a few damaged bytes would make it allocate up to 4 GiB, and
+/// ros::Header::parse reads a field of any claimed length. rosbag_storage also
+/// seeks to the file header's index_pos and to each chunk info's chunk_pos:
+/// those must be the start of a record checked here. The version line is read
+/// as rosbag_storage reads it (sscanf "#ROS%s V%d.%d" into a 100-byte buffer:
+/// "#ROSbag V2.0" is a v2.0 bag to it too, and a longer word would overrun
+/// that buffer).
 std::string record_length_problem(const std::filesystem::path& path) {
+  // The fields (u32 length, name=value) of a record header, or of a connection record's data
+  // (the connection header), must lie inside it.
+  const auto split_fields = [](std::string_view bytes, std::vector<std::pair<std::string_view, std::string_view>>& fields,
+                               const std::string& what) -> std::string {
+    fields.clear();
+    for (std::size_t field = 0; field < bytes.size();) {
+      std::uint32_t field_length = 0;
+      if (bytes.size() - field < 4) return what + " ends inside a field length";
+      std::memcpy(&field_length, bytes.data() + field, 4);
+      field += 4;
+      if (field_length > bytes.size() - field) {
+        return what + " has a field of " + std::to_string(field_length) + " bytes past its end";
+      }
+      const std::string_view text = bytes.substr(field, field_length);
+      if (const std::size_t eq = text.find('='); eq != std::string_view::npos) {
+        fields.emplace_back(text.substr(0, eq), text.substr(eq + 1));
+      }
+      field += field_length;
+    }
+    return "";
+  };
   std::ifstream in(path, std::ios::binary);
-  char magic[13] = {};
-  if (!in.read(magic, sizeof magic) || std::string_view(magic, sizeof magic) != "#ROSBAG V2.0\n") return "";
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("#ROS", 0) != 0) return "";
+  const std::size_t word = line.find_first_of(" \t\n\v\f\r", 4);
+  if ((word == std::string::npos ? line.size() : word) - 4 >= 100) {
+    return "the version line's word is longer than rosbag_storage's 100-byte buffer";
+  }
+  char kind[100] = {};
+  int major = 0, minor = 0;
+  if (std::sscanf(line.c_str(), "#ROS%99s V%d.%d", kind, &major, &minor) != 3 || major * 100 + minor != 200) {
+    return "";  // not what rosbag_storage reads as version 200
+  }
+  in.clear();
   in.seekg(0, std::ios::end);
   const auto size = static_cast<std::uint64_t>(in.tellg());
-  std::uint64_t at = sizeof magic;
+  std::uint64_t at = std::min<std::uint64_t>(line.size() + 1, size);
+  std::vector<std::uint64_t> starts;                         // of every record, ascending
+  std::vector<std::pair<std::uint64_t, std::string>> seeks;  // positions rosbag_storage seeks to
+  std::string header;
+  std::vector<std::pair<std::string_view, std::string_view>> fields;
+  char op = 0;
   while (at < size) {
+    starts.push_back(at);
+    const std::string where = " at byte " + std::to_string(at);
     for (const char* part : {"header", "data"}) {
       std::uint32_t length = 0;
       in.seekg(static_cast<std::streamoff>(at));
-      if (size - at < 4 || !in.read(reinterpret_cast<char*>(&length), 4)) {
-        return "record at byte " + std::to_string(at) + " is cut off";
-      }
+      if (size - at < 4 || !in.read(reinterpret_cast<char*>(&length), 4)) return "record" + where + " is cut off";
       at += 4;
       if (length > size - at) {
-        return "record " + std::string(part) + " at byte " + std::to_string(at - 4) + " claims " +
-               std::to_string(length) + " bytes, " + std::to_string(size - at) + " are left";
+        return "record " + std::string(part) + where + " claims " + std::to_string(length) + " bytes, " +
+               std::to_string(size - at) + " are left";
       }
       if (std::string_view(part) == "header") {
-        // The header's fields (u32 length, name=value) must lie inside it: ros::Header::parse
-        // reads a field of any claimed length.
-        std::string header(length, '\0');
-        if (!in.read(header.data(), static_cast<std::streamsize>(length))) return "record header at byte " + std::to_string(at - 4) + " is cut off";
-        for (std::size_t field = 0; field < length;) {
-          std::uint32_t field_length = 0;
-          if (length - field < 4) return "record header at byte " + std::to_string(at - 4) + " ends inside a field length";
-          std::memcpy(&field_length, header.data() + field, 4);
-          field += 4;
-          if (field_length > length - field) {
-            return "record header at byte " + std::to_string(at - 4) + " has a field of " +
-                   std::to_string(field_length) + " bytes past its end";
+        header.assign(length, '\0');
+        if (!in.read(header.data(), static_cast<std::streamsize>(length))) return "record header" + where + " is cut off";
+        if (std::string p = split_fields(header, fields, "record header" + where); !p.empty()) return p;
+        op = 0;
+        for (const auto& [name, value] : fields) {
+          if (name == "op" && value.size() == 1) op = value[0];
+        }
+        // File header (op 3): index_pos; chunk info (op 6): chunk_pos (u64 each).
+        for (const auto& [name, value] : fields) {
+          if (((op == 0x03 && name == "index_pos") || (op == 0x06 && name == "chunk_pos")) && value.size() == 8) {
+            std::uint64_t pos = 0;
+            std::memcpy(&pos, value.data(), 8);
+            if (pos != 0) seeks.emplace_back(pos, std::string(name) + " of the record" + where);
           }
-          field += field_length;
         }
       }
+      if (std::string_view(part) == "data" && op == 0x07) {  // a connection: its data is a header too
+        std::string data(length, '\0');
+        if (!in.read(data.data(), static_cast<std::streamsize>(length))) return "record data" + where + " is cut off";
+        std::vector<std::pair<std::string_view, std::string_view>> connection;
+        if (std::string p = split_fields(data, connection, "connection header" + where); !p.empty()) return p;
+      }
       at += length;
+    }
+  }
+  for (const auto& [pos, what] : seeks) {
+    if (!std::binary_search(starts.begin(), starts.end(), pos)) {
+      return what + " (" + std::to_string(pos) + ") is not the start of a record";
     }
   }
   return "";
