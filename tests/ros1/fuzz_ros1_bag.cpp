@@ -3,12 +3,15 @@
 // tmpfs where there is one: it takes paths only), converting NavSatFix, Imu
 // and PointCloud2. IoError at open and a status per message are the
 // documented answers; a converted message's sizes agree with its bytes.
+#include <dlfcn.h>
+#include <link.h>
 #include <unistd.h>
 
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -61,6 +64,33 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   return 0;
 }
 
+namespace {
+/// Every rosbag::Bag loads rosbag_storage's encryption plugins (pluginlib: the plugin library with
+/// libgpgme and its dependencies) and unloads them when it is destroyed; for a harness that opens
+/// one bag per input, that dlopen / dlclose and LeakSanitizer's scan after each run (the loads
+/// leave allocations behind) were most of its time (~60 inputs/s). Loaded once more here and never
+/// unloaded (RTLD_NODELETE), they stay mapped and class_loader revives their factories. The
+/// plugin library sits in ros/ beside librosbag_storage; without it the harness only runs slower.
+void keep_encryption_plugins_loaded() {
+  std::string storage;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, std::size_t, void* out) {
+        if (info->dlpi_name != nullptr && std::strstr(info->dlpi_name, "librosbag_storage.so") != nullptr) {
+          *static_cast<std::string*>(out) = info->dlpi_name;
+          return 1;
+        }
+        return 0;
+      },
+      &storage);
+  const std::filesystem::path plugins =
+      std::filesystem::path(storage).parent_path() / "ros" / "librosbag_default_encryption_plugins.so";
+  if (storage.empty() || dlopen(plugins.c_str(), RTLD_NOW | RTLD_NODELETE) == nullptr) {
+    std::fprintf(stderr, "fuzz_ros1_bag: %s not loaded ahead (%s); each bag loads it\n", plugins.c_str(),
+                 storage.empty() ? "librosbag_storage not found" : dlerror());
+  }
+}
+}  // namespace
+
 // rosbag_storage (not ours) sizes its record buffer by the record's header
 // length as claimed, up to 4 GiB, before reading it; the pages are never
 // touched, so RSS stays small, but libFuzzer's malloc limit (= -rss_limit_mb)
@@ -68,6 +98,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 // after this one on the command line still win).
 extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
   std::atexit([] { std::filesystem::remove(temp_file()); });
+  keep_encryption_plugins_loaded();
   static std::vector<char*> args;
   static char malloc_limit[] = "-malloc_limit_mb=4200";
   args.assign(*argv, *argv + *argc);
