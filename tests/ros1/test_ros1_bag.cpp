@@ -201,6 +201,43 @@ TEST(Ros1Bag, VersionLineIsReadAsRosbagReadsIt) {
   }
 }
 
+TEST(Ros1Bag, IndexPositionAndConnectionHeaderAreCheckedBeforeRosbagReadsThem) {
+  // Found by fuzz_ros1_bag: rosbag_storage seeks to the file header's index_pos and parses a
+  // connection record's data as a header, and ros::Header::parse read past either when damaged.
+  const fs::path dir = scratch_dir("index_pos");
+  auto bag = [](std::uint64_t index_pos, std::uint32_t connection_field) {
+    std::string bytes = "#ROSBAG V2.0\n";
+    auto u32 = [&](std::uint32_t v) { bytes.append(reinterpret_cast<const char*>(&v), 4); };
+    auto field = [&](const std::string& name, const std::string& value) {
+      u32(static_cast<std::uint32_t>(name.size() + 1 + value.size()));
+      bytes += name + "=" + value;
+    };
+    // File header (op 3) with index_pos, then a connection record (op 7) at byte 13 + 4 + 30 + 4.
+    u32(8 + 22);
+    field("op", "\x03");
+    field("index_pos", std::string(reinterpret_cast<const char*>(&index_pos), 8));
+    u32(0);
+    u32(8 + 13);
+    field("op", "\x07");
+    field("conn", std::string(4, '\0'));
+    u32(8);                 // connection header: one field
+    u32(connection_field);  // claiming this many bytes
+    bytes += "type";
+    return bytes;
+  };
+  std::ofstream(dir / "index.bag", std::ios::binary) << bag(20, 4);    // index_pos inside the file header
+  std::ofstream(dir / "connection.bag", std::ios::binary) << bag(51, 300);
+  for (const auto& [file, why] : {std::pair{"index.bag", "index_pos of the record at byte 13 (20) is not the start of a record"},
+                                  std::pair{"connection.bag", "connection header at byte 51 has a field of 300 bytes past its end"}}) {
+    try {
+      BagReader reader(dir / file, BagQuery{{}, {MessageType::kNavSatFix}});
+      ADD_FAILURE() << file << ": no error";
+    } catch (const IoError& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  }
+}
+
 // python3-rosbag without sensor_msgs: hand-serialised messages with the real type md5s.
 TEST(Ros1Bag, HandsOutPointCloud2BytesAndSkipsAMessageThatDoesNotDeserialise) {
   const fs::path dir = scratch_dir("written");
