@@ -409,6 +409,13 @@ TEST(Config, SyntaxErrorInStringNamesSourceAndLine) {
   EXPECT_TRUE(contains(app_error("agent_id: a\n  bad: indentation\n"), "app.yaml:2:6: YAML syntax error: "));
 }
 
+TEST(Config, StrayCommaIsASyntaxErrorNotEndlessDocuments) {
+  // Found by fuzz_config: yaml-cpp 0.7's LoadAll read empty documents at a stray ',' until memory ran out.
+  EXPECT_TRUE(contains(app_error(", y: 0}\nagent_id: a\n"), "app.yaml:1:1: YAML syntax error: the parser cannot go on at ','"))
+      << app_error(", y: 0}\nagent_id: a\n");
+  EXPECT_TRUE(contains(app_error("agent_id: a\n---\n,\n"), "YAML syntax error"));
+}
+
 TEST(Config, SeveralDocumentsAreAnError) {
   EXPECT_TRUE(contains(app_error("agent_id: a\n---\nagent_id: b\n"), "expected one YAML document, found 2"));
 }

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <system_error>
 
+#include <yaml-cpp/eventhandler.h>
+
 namespace cooptraj::config {
 namespace {
 
@@ -681,9 +683,48 @@ std::filesystem::path resolve_path(const std::filesystem::path& base_dir, const 
 
 // ----------------------------------------------------------------- loading --
 
+namespace {
+
+/// Counts the documents of a YAML text and notes one that starts where the one before did.
+class DocumentCounter final : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    stuck = documents > 0 && mark.pos == start.pos;
+    start = mark;
+    ++documents;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+
+  std::size_t documents = 0;
+  bool stuck = false;  ///< the last document started where the one before did
+  YAML::Mark start;    ///< of the last document
+};
+
+}  // namespace
+
 YAML::Node parse_string(std::string_view yaml, std::string_view source_name) {
   std::vector<YAML::Node> documents;
   try {
+    // At a stray ',' outside a flow collection, yaml-cpp 0.7 reads an empty document at that
+    // place again and again, and YAML::LoadAll collects them until memory runs out (found by
+    // fuzz_config). So the documents are counted first, stopping at one that does not move on.
+    std::istringstream in{std::string(yaml)};
+    YAML::Parser parser(in);
+    DocumentCounter counter;
+    while (!counter.stuck && parser.HandleNextDocument(counter)) {
+    }
+    if (counter.stuck) {
+      const auto at = static_cast<std::size_t>(std::max(counter.start.pos, 0));
+      const std::string token = at < yaml.size() ? " at '" + std::string(1, yaml[at]) + "'" : "";
+      throw ConfigError(where(source_name, counter.start) + ": YAML syntax error: the parser cannot go on" + token);
+    }
     documents = YAML::LoadAll(std::string(yaml));
   } catch (const YAML::Exception& e) {
     throw ConfigError(where(source_name, e.mark) + ": YAML syntax error: " + e.msg);
