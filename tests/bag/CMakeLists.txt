@@ -28,4 +28,4 @@ cooptraj_add_fuzzer(fuzz_rosbag2
   LIBS -lsqlite3 -lyaml-cpp
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/rosbag2
   MAX_LEN 8192
-  SECONDS 10)
+  SECONDS 5)

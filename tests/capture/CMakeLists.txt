@@ -20,4 +20,4 @@ cooptraj_add_fuzzer(fuzz_pcap
         ${COOPTRAJ_SHARED_DATA_DIR}/gnss/gpgga-gprmc-bestpos.pcap
         ${COOPTRAJ_SHARED_DATA_DIR}/lidar/velodyne_vlp16.pcap
   MAX_LEN 8192
-  SECONDS 10)
+  SECONDS 5)

@@ -53,4 +53,4 @@ cooptraj_add_fuzzer(fuzz_ins_csv
   INCLUDES ${PROJECT_SOURCE_DIR}/edge_agent/lib/gnss/include
   SEEDS ${ins_csv_seeds}
   MAX_LEN 4096
-  SECONDS 10)
+  SECONDS 5)

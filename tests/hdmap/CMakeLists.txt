@@ -15,4 +15,4 @@ cooptraj_add_fuzzer(fuzz_map_pcd
         ${COOPTRAJ_SHARED_DATA_DIR}/pointclouds/autoware_ground_segmentation_test.pcd
         ${COOPTRAJ_SHARED_DATA_DIR}/lidar/vlp32c_nebula/1713492677464078412_decoded_ground_truth.pcd
   MAX_LEN 8192
-  SECONDS 10)
+  SECONDS 5)

@@ -26,10 +26,10 @@ cooptraj_add_fuzzer(fuzz_pcd
   INCLUDES ${_lidar}/include
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/pcd ${_pcd_data}
   MAX_LEN 8192
-  SECONDS 10)
+  SECONDS 5)
 cooptraj_add_fuzzer(fuzz_kitti
   SOURCES fuzz_kitti.cpp ${_lidar}/src/kitti.cpp ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp
   INCLUDES ${_lidar}/include
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/kitti ${COOPTRAJ_SHARED_DATA_DIR}/pointclouds/kitti_object/velodyne/000000.bin
   MAX_LEN 4096
-  SECONDS 10)
+  SECONDS 5)

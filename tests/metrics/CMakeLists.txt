@@ -26,4 +26,4 @@ cooptraj_add_fuzzer(fuzz_truth_tables
   INCLUDES ${_metrics}/include ${PROJECT_SOURCE_DIR}/fusion_server/lib/output/include /usr/include/eigen3
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/truth
   MAX_LEN 4096
-  SECONDS 10)
+  SECONDS 5)

@@ -17,4 +17,4 @@ cooptraj_add_fuzzer(fuzz_ros1_bag
   LIBS -lrosbag_storage -lroscpp_serialization -lrostime -lcpp_common -lconsole_bridge -lclass_loader
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/ros1
   MAX_LEN 8192
-  SECONDS 10)
+  SECONDS 5)

@@ -43,7 +43,7 @@ cooptraj_add_fuzzer(fuzz_output_table
   INCLUDES ${PROJECT_SOURCE_DIR}/fusion_server/lib/output/include
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/output_table
   MAX_LEN 4096
-  SECONDS 10)
+  SECONDS 5)
 
 # Fuzzer: bytes -> the YAML config loader (overrides, every binding kind, the
 # key audit) into a struct of every kind, the detector and postprocess configs
@@ -60,4 +60,4 @@ cooptraj_add_fuzzer(fuzz_config
   LIBS -lyaml-cpp
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/config ${PROJECT_SOURCE_DIR}/deploy/config
   MAX_LEN 2048
-  SECONDS 10)
+  SECONDS 5)

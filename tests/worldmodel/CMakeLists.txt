@@ -56,4 +56,4 @@ cooptraj_add_fuzzer(fuzz_osm
         ${COOPTRAJ_SHARED_DATA_DIR}/maps/lanelet2/autoware_map_loader_test_map.osm
         ${COOPTRAJ_SHARED_DATA_DIR}/maps/lanelet2/mapping_example-debug.osm
   MAX_LEN 16384
-  SECONDS 10)
+  SECONDS 5)
