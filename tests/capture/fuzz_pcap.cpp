@@ -19,6 +19,7 @@
 #include "cooptraj/capture/pcap_reader.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/gnss_io/tcp_reassembler.hpp"
+#include "cooptraj/log/logging.hpp"
 
 namespace {
 void fail(const char* what) {
@@ -67,5 +68,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   std::atexit([] { std::filesystem::remove(temp_file()); });
+  // Almost every input is damaged, and each new reader logs its first damaged record: a line per
+  // run on stderr was most of the harness's time. The counts are checked, the lines are not.
+  cooptraj::log::get("capture")->set_level(spdlog::level::err);
   return 0;
 }
