@@ -20,6 +20,9 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 option(COOPTRAJ_BUILD_TESTS "Build the test suite" ON)
 option(COOPTRAJ_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# Sanitizer build: a comma list for -fsanitize= (address,undefined or thread),
+# set by `./run build|test --sanitize LIST` in its own build folder.
+set(COOPTRAJ_SANITIZE "" CACHE STRING "Sanitizers for -fsanitize= (empty: none)")
 
 # Ask for CMake's file API codemodel: tools/layout/check_layout.py reads every
 # target's dependencies from it (the layout_dependency_rules test). CMake answers
@@ -29,6 +32,7 @@ file(WRITE ${CMAKE_BINARY_DIR}/.cmake/api/v1/query/client-cooptraj/codemodel-v2 
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake /usr/share/cmake/geographiclib)
 include(CoopTrajWarnings)
+include(CoopTrajSanitize)
 include(CoopTrajIdl)
 include(CoopTrajFuzz)
 

@@ -4,13 +4,18 @@
 # directly (so the code under test is instrumented), into build/bin/<name>.
 # Registers a ctest `fuzz.<name>` (label fuzz) that runs it for SECONDS
 # (default 10) on a scratch corpus in build/fuzz/<name>, seeded from SEEDS.
-# Without clang++ the fuzzer is skipped with a configure message.
+# Without clang++ the fuzzer is skipped with a configure message; in a
+# COOPTRAJ_SANITIZE build folder it is skipped silently.
 find_program(COOPTRAJ_CLANGXX NAMES clang++ clang++-14)
 
 function(cooptraj_add_fuzzer name)
   cmake_parse_arguments(ARG "" "SECONDS" "SOURCES;INCLUDES;LIBS;SEEDS" ${ARGN})
   if(NOT COOPTRAJ_CLANGXX)
     message(STATUS "clang++ not found: fuzzer ${name} is not built")
+    return()
+  endif()
+  if(COOPTRAJ_SANITIZE)
+    # A sanitizer build folder runs the unit and integration labels only.
     return()
   endif()
   if(NOT ARG_SECONDS)
