@@ -7,7 +7,29 @@
 #include <atomic>
 #include <thread>
 
+#if defined(__SANITIZE_THREAD__)
+#include <sanitizer/tsan_interface.h>
+#endif
+
 namespace cooptraj::dds::detail {
+
+/// Fast DDS and Cyclone DDS are not built with ThreadSanitizer, so it cannot
+/// see how they hand an endpoint (and everything its creator did before) from
+/// the creating thread to the threads that call its listener, and it reports
+/// every first callback as a race with the endpoint's construction. The
+/// endpoint calls hand_over(this) just before it gives itself to the
+/// middleware and each callback calls take_over(this) first: a
+/// release/acquire pair for TSan only; without -fsanitize=thread both are empty.
+inline void hand_over([[maybe_unused]] const void* endpoint) noexcept {
+#if defined(__SANITIZE_THREAD__)
+  __tsan_release(const_cast<void*>(endpoint));
+#endif
+}
+inline void take_over([[maybe_unused]] const void* endpoint) noexcept {
+#if defined(__SANITIZE_THREAD__)
+  __tsan_acquire(const_cast<void*>(endpoint));
+#endif
+}
 
 class CallbackGuard {
  public:

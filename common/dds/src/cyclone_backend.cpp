@@ -321,6 +321,7 @@ class CycloneReader final : public ReaderEndpoint {
     dds_lset_data_available(listener, &CycloneReader::on_data_available);
     dds_lset_liveliness_changed(listener, &CycloneReader::on_liveliness_changed);
     dds_lset_subscription_matched(listener, &CycloneReader::on_subscription_matched);
+    hand_over(this);
     reader_ = dds_create_reader(participant, topic, qos.qos, listener);
     dds_delete_listener(listener);
     if (reader_ < 0) throw DdsError("Cyclone DDS refused a reader on '" + topic_name + "': " + rc_text(reader_));
@@ -336,14 +337,17 @@ class CycloneReader final : public ReaderEndpoint {
   static constexpr std::uint32_t kBatch = 16;
 
   static void on_data_available(dds_entity_t reader, void* arg) {
+    take_over(arg);
     static_cast<CycloneReader*>(arg)->drain(reader);
   }
   static void on_liveliness_changed(dds_entity_t reader, const dds_liveliness_changed_status_t status, void* arg) {
+    take_over(arg);
     static_cast<CycloneReader*>(arg)->liveliness(reader, status);
   }
 
   static void on_subscription_matched(dds_entity_t reader, const dds_subscription_matched_status_t status,
                                       void* arg) {
+    take_over(arg);
     static_cast<CycloneReader*>(arg)->matched(reader, status);
   }
 

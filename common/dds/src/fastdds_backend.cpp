@@ -242,6 +242,7 @@ class FastWriter final : public WriterEndpoint {
         keep_all_(qos.history().kind == fdds::KEEP_ALL_HISTORY_QOS &&
                   qos.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS),
         max_blocking_ns_(qos.reliability().max_blocking_time.to_ns()) {
+    hand_over(&listener_);
     writer_ = publisher_->create_datawriter(topic, qos, &listener_, fdds::StatusMask::publication_matched());
     if (writer_ == nullptr) throw DdsError("Fast DDS refused to create a writer on topic '" + topic->get_name() + "'");
   }
@@ -297,6 +298,7 @@ class FastWriter final : public WriterEndpoint {
   struct Listener final : fdds::DataWriterListener {
     std::atomic<int> matched{0};
     void on_publication_matched(fdds::DataWriter* /*w*/, const fdds::PublicationMatchedStatus& s) override {
+      take_over(this);
       matched.store(s.current_count);
     }
   };
@@ -317,6 +319,7 @@ class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener
       : subscriber_(subscriber), sink_(sink), raw_(raw), type_(type) {
     const auto mask = fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched()
                       << fdds::StatusMask::liveliness_changed();
+    hand_over(this);
     reader_ = subscriber_->create_datareader(topic, qos, this, mask);
     if (reader_ == nullptr) throw DdsError("Fast DDS refused to create a reader on topic '" + topic->get_name() + "'");
   }
@@ -331,6 +334,7 @@ class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener
 
  private:
   void on_data_available(fdds::DataReader* reader) override {
+    take_over(this);
     const CallbackGuard::Scope scope(guard_);
     if (!scope) return;
     Envelope<Gen> envelope;
@@ -354,6 +358,7 @@ class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener
   }
 
   void on_subscription_matched(fdds::DataReader* /*r*/, const fdds::SubscriptionMatchedStatus& s) override {
+    take_over(this);
     matched_.store(s.current_count);
     if (s.current_count_change >= 0) return;
     // A writer that unmatched (left the domain) is gone for the app as well.
@@ -363,6 +368,7 @@ class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener
   }
 
   void on_liveliness_changed(fdds::DataReader* /*r*/, const fdds::LivelinessChangedStatus& s) override {
+    take_over(this);
     const CallbackGuard::Scope scope(guard_);
     if (!scope) return;
     LivelinessEvent event;
@@ -487,6 +493,7 @@ class SecurityWatch final : public fdds::DomainParticipantListener {
 
   void on_participant_discovery(fdds::DomainParticipant* /*participant*/,
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    take_over(this);
     using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
     if (info.status != Status::DISCOVERED_PARTICIPANT) return;
     // RTPS vendor ids: 01.0f eProsima Fast DDS, 01.10 Eclipse Cyclone DDS.
@@ -499,6 +506,7 @@ class SecurityWatch final : public fdds::DomainParticipantListener {
 
   void onParticipantAuthentication(fdds::DomainParticipant* /*participant*/,
                                    eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    take_over(this);
     using Status = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
     if (info.status != Status::AUTHORIZED_PARTICIPANT) return;
     std::lock_guard lock(mutex_);
@@ -629,6 +637,7 @@ class FastParticipant final : public Participant {
       return;
     }
     add_security_properties(config_.security, qos);
+    hand_over(&watch_);
     participant_ = factory->create_participant(domain, qos, &watch_, fdds::StatusMask::none());
     if (participant_ != nullptr) watch_.start();
   }
