@@ -352,11 +352,13 @@ class CycloneReader final : public ReaderEndpoint {
   }
 
   void matched(dds_entity_t reader, const dds_subscription_matched_status_t& status) {
+    // Inside the guard like every member access of a callback: the destructor's
+    // guard_.close() then orders this store before the reader is freed.
+    const CallbackGuard::Scope scope(guard_);
+    if (!scope) return;
     matched_count_.store(static_cast<int>(status.current_count));
     if (status.current_count_change >= 0) return;
     // A writer that unmatched (left the domain) is gone for the app as well.
-    const CallbackGuard::Scope scope(guard_);
-    if (!scope) return;
     sink_.liveliness_changed(
         LivelinessEvent{writer_ids_.lookup(reader, status.last_publication_handle), false, clock_.now_ns()});
   }
@@ -494,9 +496,13 @@ class HandshakeWatch {
   }
 
  private:
-  HandshakeWatch() { dds_set_log_sink(&HandshakeWatch::sink, this); }
+  HandshakeWatch() {
+    hand_over(this);
+    dds_set_log_sink(&HandshakeWatch::sink, this);
+  }
 
   static void sink(void* arg, const dds_log_data_t* data) {
+    take_over(arg);
     // As Cyclone's default sink: the header ("<time> [<domain>] <thread>: ") precedes the message.
     const std::string_view header(data->message - data->hdrsize, data->hdrsize);
     const std::string_view message(data->message, data->size);

@@ -359,11 +359,13 @@ class FastReader final : public ReaderEndpoint, private fdds::DataReaderListener
 
   void on_subscription_matched(fdds::DataReader* /*r*/, const fdds::SubscriptionMatchedStatus& s) override {
     take_over(this);
+    // Inside the guard like every member access of a callback: the destructor's
+    // guard_.close() then orders this store before the reader is freed.
+    const CallbackGuard::Scope scope(guard_);
+    if (!scope) return;
     matched_.store(s.current_count);
     if (s.current_count_change >= 0) return;
     // A writer that unmatched (left the domain) is gone for the app as well.
-    const CallbackGuard::Scope scope(guard_);
-    if (!scope) return;
     sink_.liveliness_changed(LivelinessEvent{handle_string(s.last_publication_handle), false, clock_.now_ns()});
   }
 
