@@ -11,13 +11,18 @@
 # `./run fuzz` (tools/fuzz/run-fuzz.sh) reads the same settings from ctest.
 # DEPENDS: what must be built first (e.g. generated sources). FLAGS come after
 # the defaults (e.g. -std=c++17 for code whose headers need it).
-# Without clang++ the fuzzer is skipped with a configure message.
+# Without clang++ the fuzzer is skipped with a configure message; in a
+# COOPTRAJ_SANITIZE build folder it is skipped silently.
 find_program(COOPTRAJ_CLANGXX NAMES clang++ clang++-14)
 
 function(cooptraj_add_fuzzer name)
   cmake_parse_arguments(ARG "" "SECONDS;MAX_LEN" "SOURCES;INCLUDES;LIBS;SEEDS;DEPENDS;FLAGS" ${ARGN})
   if(NOT COOPTRAJ_CLANGXX)
     message(STATUS "clang++ not found: fuzzer ${name} is not built")
+    return()
+  endif()
+  if(COOPTRAJ_SANITIZE)
+    # A sanitizer build folder runs the unit and integration labels only.
     return()
   endif()
   if(NOT ARG_SECONDS)

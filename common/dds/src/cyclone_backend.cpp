@@ -321,6 +321,7 @@ class CycloneReader final : public ReaderEndpoint {
     dds_lset_data_available(listener, &CycloneReader::on_data_available);
     dds_lset_liveliness_changed(listener, &CycloneReader::on_liveliness_changed);
     dds_lset_subscription_matched(listener, &CycloneReader::on_subscription_matched);
+    hand_over(this);
     reader_ = dds_create_reader(participant, topic, qos.qos, listener);
     dds_delete_listener(listener);
     if (reader_ < 0) throw DdsError("Cyclone DDS refused a reader on '" + topic_name + "': " + rc_text(reader_));
@@ -336,23 +337,28 @@ class CycloneReader final : public ReaderEndpoint {
   static constexpr std::uint32_t kBatch = 16;
 
   static void on_data_available(dds_entity_t reader, void* arg) {
+    take_over(arg);
     static_cast<CycloneReader*>(arg)->drain(reader);
   }
   static void on_liveliness_changed(dds_entity_t reader, const dds_liveliness_changed_status_t status, void* arg) {
+    take_over(arg);
     static_cast<CycloneReader*>(arg)->liveliness(reader, status);
   }
 
   static void on_subscription_matched(dds_entity_t reader, const dds_subscription_matched_status_t status,
                                       void* arg) {
+    take_over(arg);
     static_cast<CycloneReader*>(arg)->matched(reader, status);
   }
 
   void matched(dds_entity_t reader, const dds_subscription_matched_status_t& status) {
+    // Inside the guard like every member access of a callback: the destructor's
+    // guard_.close() then orders this store before the reader is freed.
+    const CallbackGuard::Scope scope(guard_);
+    if (!scope) return;
     matched_count_.store(static_cast<int>(status.current_count));
     if (status.current_count_change >= 0) return;
     // A writer that unmatched (left the domain) is gone for the app as well.
-    const CallbackGuard::Scope scope(guard_);
-    if (!scope) return;
     sink_.liveliness_changed(
         LivelinessEvent{writer_ids_.lookup(reader, status.last_publication_handle), false, clock_.now_ns()});
   }
@@ -490,9 +496,13 @@ class HandshakeWatch {
   }
 
  private:
-  HandshakeWatch() { dds_set_log_sink(&HandshakeWatch::sink, this); }
+  HandshakeWatch() {
+    hand_over(this);
+    dds_set_log_sink(&HandshakeWatch::sink, this);
+  }
 
   static void sink(void* arg, const dds_log_data_t* data) {
+    take_over(arg);
     // As Cyclone's default sink: the header ("<time> [<domain>] <thread>: ") precedes the message.
     const std::string_view header(data->message - data->hdrsize, data->hdrsize);
     const std::string_view message(data->message, data->size);
