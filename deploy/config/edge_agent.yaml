@@ -172,6 +172,11 @@ source:
 #|   box:                     # box fitting
 #|     heading: three_point   # three_point (paper) | l_shape (Zhang et al. 2017) | min_area_rect
 #|     leg_support_distance_m: 0.2   # three_point: a point this close to a leg supports it [m]
+#|     face_sector_m: 0.1            # three_point: the returns nearest the sensor per sector this wide (at the cluster's range) form its near face [m]
+#|     face_min_length_m: 1.0        # ... a face spans at least this [m]
+#|     face_max_rms_m: 0.08          # ... and lies this close (RMS) to its line (a quarter dropped as strays) [m]; 0 = off
+#|     face_min_points: 4            # ... over at least this many sectors
+#|     face_override_deg: 10.0       # a face no wider than a vehicle gives the heading when the three-point one is further off [deg]
 #|     lshape_angle_step_rad: 0.0175 # l_shape: heading search step (~1 deg) [rad]
 #|     lshape_min_distance_m: 0.01   # l_shape: closeness floor d0 [m]
 #|     expand_partial_views: true    # grow vehicle boxes to the class's typical size away from the sensor
@@ -181,6 +186,10 @@ source:
 #|     max_ground_gap_m: 0.6         # extend the box bottom to the local ground when this close [m]
 #|     max_footprint_m: 25.0         # longer clusters (walls, buildings) are dropped (counted) [m]
 #|     min_vehicle_spread_m: 0.12    # a car / truck must not be one plane: bird's-eye spread across its main axis below this = a wall [m]; 0 = off
+#|     max_vehicle_surface_scatter: 0.08   # a car / truck has smooth panels: median share of the local spread off the best plane above this = vegetation; 0 = off
+#|     surface_scatter_radius_m: 0.4 # neighbourhood of that test [m]
+#|     min_tall_vehicle_fill: 0.3    # a van / truck is solid: fewer returns than this share of a solid silhouette's = a tree, pole or people; 0 = off
+#|     tall_vehicle_height_m: 1.9    # clusters taller than this (95th percentile of their points) take that test [m]
 #|     edge_tolerance_m: 0.2         # fit quality: points within this of the box edge [m]
 #|     # class sizes (footprint as seen, length >= width) [m]; typical_*: a partial view grows to at least this
 #|     pedestrian: {min_length_m: 0.0, max_length_m: 1.2, max_width_m: 1.0, min_height_m: 1.2, max_height_m: 2.2, typical_length_m: 0.6, typical_width_m: 0.6}

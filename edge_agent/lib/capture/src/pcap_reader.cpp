@@ -219,7 +219,9 @@ class FileWindow {
         buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(position_));
         position_ = 0;
       }
-      const std::size_t want = std::max<std::size_t>(n - (buffer_.size() - position_), 1U << 20);
+      // Reads of 64 KiB at least (the bytes are zeroed before fread fills
+      // them: a larger floor costs a small file more than its reading).
+      const std::size_t want = std::max<std::size_t>(n - (buffer_.size() - position_), 1U << 16);
       const std::size_t old = buffer_.size();
       buffer_.resize(old + want);
       const std::size_t got = std::fread(buffer_.data() + old, 1, want, file_);
