@@ -348,6 +348,29 @@ TEST(BoxFitting, ATallClusterThatCoversLittleOfItsSilhouetteIsNoVanOrTruck) {
   EXPECT_EQ(low->face_fill, -1.0);
 }
 
+TEST(BoxFitting, ARearViewWithTheRoofBehindItIsGrownAwayFromTheSensor) {
+  // A car 20 m ahead seen from behind: the rear (bumper, trunk, window) and
+  // the roof up to 1.6 m behind it make a square footprint, 1.8 x 1.6 m. Its
+  // straight rear nearest the sensor says which way the length runs.
+  SceneBox bumper{20.0, 0.0, 0.3, 1.8, 0.6, 0.0, -kSensorHeight + 0.2};
+  SceneBox trunk{20.5, 0.0, 0.6, 1.7, 0.4, 0.0, -kSensorHeight + 0.6};
+  SceneBox window{21.0, 0.0, 0.5, 1.4, 0.4, 0.0, -kSensorHeight + 1.0};
+  SceneBox roof{21.3, 0.0, 0.6, 1.3, 0.1, 0.0, -kSensorHeight + 1.4};
+  const SeenObject rear = see({bumper, trunk, window, roof}, 7);
+  const auto fit = BoxFitter(boxes_config()).fit(rear.cloud, rear.cluster, -kSensorHeight);
+  ASSERT_TRUE(fit.has_value());
+  ASSERT_EQ(fit->box.class_label, ObjectClass::kCar);
+  EXPECT_LT(heading_error_mod_pi(fit->box.yaw, 0.0), 5.0 * kDeg);
+  EXPECT_GT(fit->box.length, 4.0);
+  EXPECT_GT(fit->box.center_x, 21.0);  // grown away from the sensor
+  // Without the near-face rule the length ran across the road.
+  BoxFitConfig no_face = boxes_config();
+  no_face.face_max_rms_m = 0;
+  const auto old = BoxFitter(no_face).fit(rear.cloud, rear.cluster, -kSensorHeight);
+  ASSERT_TRUE(old.has_value());
+  EXPECT_GT(heading_error_mod_pi(old->box.yaw, 0.0), 45.0 * kDeg);
+}
+
 TEST(BoxFitting, TinyAndOversizedClustersAreHandled) {
   BoxFitter fitter(boxes_config());
   lidar::PointCloud cloud;

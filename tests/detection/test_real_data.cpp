@@ -244,10 +244,10 @@ TEST(RealData, DetectsTheVehiclesOfTheKittiDevFrames) {
   const auto& v = r->groups[0];
   ASSERT_EQ(v.name, "vehicles");
   EXPECT_EQ(v.labels, 21U);
-  // Floors one label below what the defaults reach (0.762 / 0.500 / 0.952):
+  // Floors one label below what the defaults reach (0.810 / 0.531 / 0.952):
   // a change that loses vehicles on real scans fails here.
-  EXPECT_GE(v.by_iou[0].recall, 0.71);
-  EXPECT_GE(v.by_iou[0].precision, 0.47);
+  EXPECT_GE(v.by_iou[0].recall, 0.76);
+  EXPECT_GE(v.by_iou[0].precision, 0.5);
   EXPECT_GE(v.loose_recall, 0.9);
   EXPECT_LE(v.median_centre_error_m, 0.3);
   const auto& p = r->groups[1];

@@ -23,6 +23,16 @@ double dot(Point2 a, Point2 b) { return a.x * b.x + a.y * b.y; }
 Point2 sub(Point2 a, Point2 b) { return {a.x - b.x, a.y - b.y}; }
 double dist2(Point2 a, Point2 b) { return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y); }
 
+/// Mean of `points` (not empty).
+Point2 centroid(std::span<const Point2> points) {
+  Point2 c{0, 0};
+  for (const auto& p : points) {
+    c.x += p.x;
+    c.y += p.y;
+  }
+  return {c.x / static_cast<double>(points.size()), c.y / static_cast<double>(points.size())};
+}
+
 /// Squared distance from `p` to the segment [a, b].
 double segment_distance2(Point2 p, Point2 a, Point2 b) {
   const Point2 ab = sub(b, a);
@@ -302,13 +312,7 @@ std::optional<double> near_face_direction(std::span<const Point2> points, Point2
                                           double min_length_m, double max_rms_m, std::size_t min_sectors) {
   min_sectors = std::max<std::size_t>(min_sectors, 3);
   if (points.size() < min_sectors || !(sector_m > 0)) return std::nullopt;
-  Point2 c{0, 0};
-  for (const auto& p : points) {
-    c.x += p.x;
-    c.y += p.y;
-  }
-  c.x /= static_cast<double>(points.size());
-  c.y /= static_cast<double>(points.size());
+  const Point2 c = centroid(points);
   const Point2 view = sub(c, sensor);
   const double range = std::sqrt(dot(view, view));
   if (range < 1e-6) return std::nullopt;
@@ -347,50 +351,36 @@ std::optional<double> near_face_direction(std::span<const Point2> points, Point2
     if (std::isfinite(nearest2[k])) face[n++] = sub(nearest[k], c);  // shifted by the centroid for range
   }
   if (n < min_sectors) return std::nullopt;
-  // Principal axis of face[0, m): direction and RMS distance off it.
+  // Principal axis of face[0, m): through their mean, its direction and the
+  // RMS distance off it.
   struct Axis {
+    Point2 mean;
     double direction, rms;
+    [[nodiscard]] double off(Point2 p) const {
+      return std::abs(-(p.x - mean.x) * std::sin(direction) + (p.y - mean.y) * std::cos(direction));
+    }
   };
   auto axis = [&](std::size_t m) {
-    double mx = 0, my = 0;
-    for (std::size_t k = 0; k < m; ++k) {
-      mx += face[k].x;
-      my += face[k].y;
-    }
-    mx /= static_cast<double>(m);
-    my /= static_cast<double>(m);
+    const Point2 mean = centroid({face.data(), m});
     double cxx = 0, cxy = 0, cyy = 0;
     for (std::size_t k = 0; k < m; ++k) {
-      const double x = face[k].x - mx, y = face[k].y - my;
+      const double x = face[k].x - mean.x, y = face[k].y - mean.y;
       cxx += x * x;
       cxy += x * y;
       cyy += y * y;
     }
     const double half_trace = 0.5 * (cxx + cyy);
     const double minor = half_trace - std::sqrt(std::max(0.0, half_trace * half_trace - (cxx * cyy - cxy * cxy)));
-    return Axis{0.5 * std::atan2(2.0 * cxy, cxx - cyy), std::sqrt(std::max(0.0, minor) / static_cast<double>(m))};
+    return Axis{mean, 0.5 * std::atan2(2.0 * cxy, cxx - cyy), std::sqrt(std::max(0.0, minor) / static_cast<double>(m))};
   };
   // A stray return (a mirror, the far side through the glass) in a quarter of
   // the sectors at most is dropped, the one farthest off the line first.
   const std::size_t min_kept = (3 * n + 3) / 4;
   Axis a = axis(n);
   while (a.rms > max_rms_m && n > min_kept) {
-    const double nx = -std::sin(a.direction), ny = std::cos(a.direction);
-    double mx = 0, my = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      mx += face[k].x;
-      my += face[k].y;
-    }
-    mx /= static_cast<double>(n);
-    my /= static_cast<double>(n);
     std::size_t worst = 0;
-    double worst_d = -1;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double d = std::abs((face[k].x - mx) * nx + (face[k].y - my) * ny);
-      if (d > worst_d) {
-        worst_d = d;
-        worst = k;
-      }
+    for (std::size_t k = 1; k < n; ++k) {
+      if (a.off(face[k]) > a.off(face[worst])) worst = k;
     }
     face[worst] = face[--n];
     a = axis(n);
@@ -398,24 +388,16 @@ std::optional<double> near_face_direction(std::span<const Point2> points, Point2
   if (a.rms > max_rms_m) return std::nullopt;
   // The start of a side seen beside the face (an L with a short leg) tilts
   // the line by a few degrees: returns more than twice the RMS off it go.
-  {
-    const double nx = -std::sin(a.direction), ny = std::cos(a.direction);
-    double mx = 0, my = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      mx += face[k].x;
-      my += face[k].y;
-    }
-    mx /= static_cast<double>(n);
-    my /= static_cast<double>(n);
-    const double limit = 2.0 * a.rms;
-    std::size_t kept = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      if (std::abs((face[k].x - mx) * nx + (face[k].y - my) * ny) <= limit) face[kept++] = face[k];
-    }
-    if (kept >= min_kept && kept >= 3 && kept < n) {
-      n = kept;
-      a = axis(n);
-    }
+  const double limit = 2.0 * a.rms;
+  const auto kept = static_cast<std::size_t>(
+      std::count_if(face.begin(), face.begin() + static_cast<std::ptrdiff_t>(n),
+                    [&](Point2 p) { return a.off(p) <= limit; }));
+  if (kept >= min_kept && kept >= 3 && kept < n) {
+    const Axis line = a;
+    n = static_cast<std::size_t>(std::remove_if(face.begin(), face.begin() + static_cast<std::ptrdiff_t>(n),
+                                                [&](Point2 p) { return line.off(p) > limit; }) -
+                                 face.begin());
+    a = axis(n);
   }
   const double ch = std::cos(a.direction), sh = std::sin(a.direction);
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
@@ -431,14 +413,7 @@ std::optional<double> near_face_direction(std::span<const Point2> points, Point2
 double three_point_heading(std::span<const Point2> hull, std::span<const Point2> points, Point2 sensor,
                            double support_distance_m) {
   if (hull.size() < 2) return 0.0;
-  Point2 c{0, 0};
-  for (const auto& p : hull) {
-    c.x += p.x;
-    c.y += p.y;
-  }
-  c.x /= static_cast<double>(hull.size());
-  c.y /= static_cast<double>(hull.size());
-  const Point2 view = sub(c, sensor);
+  const Point2 view = sub(centroid(hull), sensor);
   // Azimuths relative to the direction of the cluster: no wrap at +-pi.
   std::size_t i_min = 0;
   std::size_t i_max = 0;
@@ -614,6 +589,7 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
   // 5. Heading.
   const Point2 sensor{0, 0};
   double heading = min_rect->heading;
+  std::optional<double> near_face;  // direction of a straight face toward the sensor no wider than a vehicle
   switch (config_.heading) {
     case HeadingMethod::kThreePoint: {
       heading = three_point_heading(hull, points_, sensor, config_.leg_support_distance_m);
@@ -624,15 +600,15 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
         const auto face = near_face_direction(points_, sensor, config_.face_sector_m, config_.face_min_length_m,
                                               config_.face_max_rms_m, config_.face_min_points);
         if (face) {
-          // The face's line is coarser than the legs refined by all their
-          // supporting points: it replaces a heading off by more than
-          // face_override_deg (modulo 90 deg: a rectangle's sides).
-          const double off = std::abs(std::remainder(heading - *face, std::numbers::pi / 2));
           const auto [f_lo, f_hi] = extent(hull, std::cos(*face), std::sin(*face));
-          if (off > config_.face_override_deg * std::numbers::pi / 180.0 &&
-              f_hi - f_lo <= std::max(config_.car.max_width_m, config_.van.max_width_m)) {
-            heading = *face;
-          }
+          if (f_hi - f_lo <= std::max(config_.car.max_width_m, config_.van.max_width_m)) near_face = face;
+        }
+        // The face's line is coarser than the legs refined by all their
+        // supporting points: it replaces a heading off by more than
+        // face_override_deg (modulo 90 deg: a rectangle's sides).
+        if (near_face && std::abs(std::remainder(heading - *near_face, std::numbers::pi / 2)) >
+                             config_.face_override_deg * std::numbers::pi / 180.0) {
+          heading = *near_face;
         }
       }
       break;
@@ -720,8 +696,15 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
   if ((cls == ObjectClass::kCar || cls == ObjectClass::kTruck) && config_.expand_partial_views) {
     const ClassSize& size = *class_size_of;
     // One face no longer than a vehicle is wide: the rear or the front; the
-    // length runs away from the sensor.
-    if (vis_long <= size.max_width_m && vis_short < 0.5 * size.typical_width_m) length_along_u = !length_along_u;
+    // length runs away from the sensor. So too when the roof behind a rear
+    // makes the footprint square: the straight face nearest the sensor runs
+    // along the longer visible side.
+    const double long_axis = long_is_u ? heading : heading + std::numbers::pi / 2;
+    const bool face_along_long =
+        near_face && std::abs(std::remainder(long_axis - *near_face, std::numbers::pi)) < std::numbers::pi / 9;
+    if (vis_long <= size.max_width_m && (vis_short < 0.5 * size.typical_width_m || face_along_long)) {
+      length_along_u = !length_along_u;
+    }
     const double target_u = length_along_u ? size.typical_length_m : size.typical_width_m;
     const double target_v = length_along_u ? size.typical_width_m : size.typical_length_m;
     const double su = sensor.x * ch + sensor.y * sh;
