@@ -325,7 +325,7 @@ std::optional<double> near_face_direction(std::span<const Point2> points, Point2
     return (view.x * v.y - view.y * v.x) / dot(view, v);
   };
   for (const auto& p : points) {
-    if (dot(view, sub(p, sensor)) <= 0.1 * range) return std::nullopt;
+    if (dot(view, sub(p, sensor)) <= 0.1 * range * range) return std::nullopt;
     const double a = azimuth(p);
     a_lo = std::min(a_lo, a);
     a_hi = std::max(a_hi, a);
