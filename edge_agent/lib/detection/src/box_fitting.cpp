@@ -577,7 +577,8 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
   // A cluster whose bounding box already has a side over sqrt(2) x the
   // footprint limit cannot fit (every enclosing rectangle is at least that
   // long): drop it before the hull (walls are the largest clusters).
-  if (const Point2 e = axis_aligned_extent(points_); std::max(e.x, e.y) > std::numbers::sqrt2 * config_.max_footprint_m) {
+  const Point2 aligned = axis_aligned_extent(points_);
+  if (std::max(aligned.x, aligned.y) > std::numbers::sqrt2 * config_.max_footprint_m) {
     return std::nullopt;
   }
   // 2.-4. Interior points out, Graham scan, rotating calipers.
@@ -596,7 +597,8 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
       // One face no wider than a vehicle nearest the sensor (a rear or a
       // front): its direction, not the hull's, whose extreme points may be
       // the roof's or a mirror's.
-      if (config_.face_max_rms_m > 0) {
+      // (A cluster smaller than a face has none: most are.)
+      if (config_.face_max_rms_m > 0 && std::hypot(aligned.x, aligned.y) >= config_.face_min_length_m) {
         const auto face = near_face_direction(points_, sensor, config_.face_sector_m, config_.face_min_length_m,
                                               config_.face_max_rms_m, config_.face_min_points);
         if (face) {
@@ -678,7 +680,7 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
         const double along = view.x * p.x_m + view.y * p.y_m;
         if (along <= 0.1 * range * range) continue;  // beside the sensor: no silhouette to speak of
         const double b = (view.x * p.y_m - view.y * p.x_m) / along;
-        const double e = p.z_m / std::hypot(p.x_m, p.y_m);
+        const double e = p.z_m / std::sqrt(p.x_m * p.x_m + p.y_m * p.y_m);
         b_lo = std::min(b_lo, b), b_hi = std::max(b_hi, b);
         e_lo = std::min(e_lo, e), e_hi = std::max(e_hi, e);
       }

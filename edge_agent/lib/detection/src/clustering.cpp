@@ -115,7 +115,7 @@ void GridClusterer::cluster(const lidar::PointCloud& cloud, std::span<const std:
     const std::int32_t iy = cell / side_;
     const double cx = (ix - half + 0.5) * config_.cell_size_m;
     const double cy = (iy - half + 0.5) * config_.cell_size_m;
-    const double r = std::hypot(cx, cy);
+    const double r = std::sqrt(cx * cx + cy * cy);  // cell centres: no overflow for hypot to guard against
     // The line of sight modulo pi picks the direction list.
     double theta = std::atan2(cy, cx);
     if (theta < 0) theta += std::numbers::pi;
