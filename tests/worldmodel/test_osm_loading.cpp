@@ -108,6 +108,25 @@ TEST(OsmLoading, DefaultFrameIsUtmAtTheFirstNode) {
   EXPECT_NEAR(r.map.points[1].y_m, 111.2, 0.2);  // 0.001 deg of latitude
 }
 
+TEST(OsmLoading, AnMgrsSquareFarOutsideItsZoneIsAMapProblemNamingTheNode) {
+  // Zone 54 with the row letter of 84 deg north lands at 111 deg east: no
+  // corner for the map frame (found by fuzz_osm: from_utm's own error escaped load_osm).
+  const std::string text =
+      "<osm><node id='1' lat='35.0' lon='139.0'><tag k='local_x' v='100.0'/><tag k='local_y' v='200.0'/>"
+      "<tag k='mgrs_code' v='54XSU'/></node></osm>";
+  try {
+    (void)load_osm(std::string_view(text));
+    ADD_FAILURE() << "strict loading accepted the square";
+  } catch (const MapError& e) {
+    EXPECT_NE(std::string(e.what()).find("node 1: mgrs_code '54XSU'"), std::string::npos) << e.what();
+  }
+  OsmLoadOptions lenient;
+  lenient.lenient = true;
+  const OsmLoadResult r = load_osm(std::string_view(text), lenient);
+  ASSERT_EQ(r.problems.size(), 1U);
+  EXPECT_NE(r.problems[0].to_string("<test>").find("54XSU"), std::string::npos);
+}
+
 struct Malformed {
   const char* name;
   std::string text;

@@ -154,11 +154,16 @@ class Reader {
     }
     if (!result_.map.frame) {
       // The map's own frame: UTM of the square's zone, its SW corner subtracted.
-      const geodesy::GeoPoint corner =
-          geodesy::from_utm({square->easting_m, square->northing_m, 0.0, square->zone, square->north});
+      // A damaged square (a letter that puts it far outside its zone) has no corner.
+      const Result<geodesy::GeoPoint> corner =
+          geodesy::try_from_utm({square->easting_m, square->northing_m, 0.0, square->zone, square->north});
+      if (!corner) {
+        problem(node, "node", id, "mgrs_code '" + code + "': " + corner.status().message());
+        return std::nullopt;
+      }
       geodesy::MapFrameConfig config;
       config.kind = geodesy::MapFrameConfig::Kind::kUtm;
-      config.origin = corner;
+      config.origin = *corner;
       config.utm_zone = square->zone;
       result_.map.frame.emplace(config);
     }
