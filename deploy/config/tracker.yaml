@@ -76,6 +76,21 @@ tracker:
   # detector grew along the wrong axis: its faces towards the sensor are used
   # on a box of the track's size (seed 1: RMSE 0.517 -> 0.280 m, MOTA 0.897 -> 0.928).
   max_face_width_m: 3.0
+  # Measured and grown extents: a detection that says what its returns spanned
+  # (visible_length / visible_width, the edge agent's do) and is longer was
+  # grown away from its sensor to its class's typical size. Only the visible
+  # faces are measured; a grown extent longer than the track's counts as a weak
+  # measurement (grown_dimension_std_m; 0 = not at all), a shorter one not.
+  # A box measured at least truck_min_width_m wide (passenger cars <= ~2.1 m,
+  # trucks and buses 2.5-2.6 m) votes truck; a truck of which less than 0.8 of
+  # truck_typical_length_m was ever measured takes that length as a weak
+  # measurement (a rear seen from behind says nothing of its length). 15
+  # development drives (seeds 1-10, dense 1-5), post-processed: MOTA mean / worst
+  # 0.921 / 0.856 -> 0.935 / 0.898 (meeting 0.90: 10 -> 14 of 15), HOTA 0.860 ->
+  # 0.865, ID switches 2.1 -> 1.9 per minute, RMSE worst 0.330 -> 0.317 m (mean 0.253 -> 0.257 m).
+  grown_dimension_std_m: 0.7
+  truck_min_width_m: 2.3
+  truck_typical_length_m: 10.0
   # Detections: scores below min_detection_score are ignored (counted); an
   # unmatched detection starts a track only from min_birth_score. Boxes with a
   # side above max_dimension_m or a coordinate beyond max_abs_coordinate_m are

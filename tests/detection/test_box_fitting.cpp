@@ -132,6 +132,9 @@ TEST(BoxFitting, ExpandsACarSeenOnlyFromBehindAwayFromTheSensor) {
   // Grown away from the sensor: the centre lies behind the visible face, not on it.
   EXPECT_NEAR(fit->box.center_x, truth.center_x_m, 0.3);
   EXPECT_GT(fit->box.center_x, min_x + 1.8);
+  // The box says what its returns spanned: the face, not the car's length.
+  EXPECT_NEAR(fit->box.visible_length, max_x - min_x, 1e-3);
+  EXPECT_NEAR(fit->box.visible_width, fit->box.width, 1e-3) << "the face was seen whole";
 }
 
 TEST(BoxFitting, WithoutExpansionTheBoxHugsTheVisiblePoints) {
@@ -144,6 +147,8 @@ TEST(BoxFitting, WithoutExpansionTheBoxHugsTheVisiblePoints) {
   ASSERT_TRUE(fit.has_value());
   EXPECT_FALSE(fit->expanded);
   EXPECT_LT(fit->box.width, 0.4);
+  EXPECT_FLOAT_EQ(fit->box.visible_length, static_cast<float>(fit->box.length));
+  EXPECT_FLOAT_EQ(fit->box.visible_width, static_cast<float>(fit->box.width));
 }
 
 TEST(BoxFitting, CovarianceGrowsWithRangeAndWithPartialViews) {

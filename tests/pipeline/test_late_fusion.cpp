@@ -113,6 +113,8 @@ TEST(LateFusion, CovarianceWeightedMergeIsTheInformationWeightedMean) {
   // Two 10 m x 10 m boxes offset by (2, 2): IoU = 64 / 136.
   MapBox a = box(0, 0, 0, 0.9F, 10, 10);
   MapBox b = box(1, 2, 2, 0.6F, 10, 10);
+  a.box.visible_length = 2.5F;  // a partial view, grown
+  a.box.visible_width = 10.0F;
   a.box.position_covariance = {1, 0, 0, 0, 4, 0, 0, 0, 1};
   b.box.position_covariance = {4, 0, 0, 0, 1, 0, 0, 0, 1};
   b.box.center_z = 1.8;
@@ -131,10 +133,13 @@ TEST(LateFusion, CovarianceWeightedMergeIsTheInformationWeightedMean) {
   EXPECT_NEAR(d.position_covariance[1], 0.0, 1e-12);
   EXPECT_FLOAT_EQ(d.score, 0.9F);  // keeper's score, size and heading
   EXPECT_EQ(d.length, 10.0);
-  // Keep-higher-confidence keeps a as it is.
+  EXPECT_EQ(d.visible_length, 0.0) << "a blend of boxes has no one sensor's faces: taken as measured";
+  // Keep-higher-confidence keeps a as it is, with the extents its sensor saw.
   const DetectionBatch keep = fuse({a, b});
   EXPECT_EQ(keep.detections[0].x, 0.0);
   EXPECT_EQ(keep.detections[0].position_covariance, a.box.position_covariance);
+  EXPECT_EQ(keep.detections[0].visible_length, 2.5);
+  EXPECT_EQ(keep.detections[0].visible_width, 10.0);
 }
 
 TEST(LateFusion, WeightedMergeUsesTheDefaultSigmaForUnknownCovariance) {

@@ -43,6 +43,8 @@ inline DetectionArray sample_detection_array(std::uint32_t seq) {
     b.point_count = 250U + static_cast<std::uint32_t>(i);
     b.capture_offset_ns = 12'345'678 + static_cast<std::int32_t>(i) * 1000;
     b.position_covariance = sample_covariance(0.1 * (i + 1));
+    b.visible_length = 2.25F + 0.5F * static_cast<float>(i);
+    b.visible_width = 1.75F - 0.25F * static_cast<float>(i);
     m.boxes.push_back(b);
   }
   return m;

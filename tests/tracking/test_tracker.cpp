@@ -742,6 +742,81 @@ TEST(TrackerPartialViews, ACarIsNoWiderThanACar) {
   }
 }
 
+/// A 9 m truck (2.5 m wide) driving along +x at 22 m/s, seen only from 40 m
+/// behind: its rear face (2.5 m across, 0.2 m deep), which the detector grew
+/// to a car's 4.5 x 2.5 m away from the sensor (class car: it saw too little
+/// of the truck to tell), saying what its returns spanned.
+Detection grown_truck_rear(int frame) {
+  const double centre = 22.0 * 0.1 * frame;
+  const double rear = centre - 4.5;
+  Detection d;
+  d.x = rear + 2.25;  // the box grew forward, away from the sensor
+  d.y = 0.0;
+  d.z = 1.6;
+  d.length = 4.5;
+  d.width = 2.5;
+  d.height = 3.2;
+  d.score = 0.8F;
+  d.object_class = ObjectClass::kCar;
+  d.has_sensor = true;
+  d.sensor_x = rear - 40.0;
+  d.visible_length = 0.2;
+  d.visible_width = 2.5;
+  return d;
+}
+
+// A box grown from a partial view measures its faces towards the sensor, not
+// its size: the grown car-sized box of a truck's rear moves neither the rear
+// face (measured) nor, once the track knows better, the length. Measured
+// 2.5 m across, it is no car but a truck, whose length a rear does not show:
+// the typical truck's.
+TEST(TrackerPartialViews, AGrownBoxMeasuresOnlyItsVisibleFacesAndATruckWideRearIsATrucks) {
+  TrackerConfig c = test_config();
+  Tracker tracker(c);
+  int frame = 0;
+  for (; frame < 60; ++frame) ASSERT_TRUE(tracker.update(batch_at(frame, {grown_truck_rear(frame)})).is_ok());
+  ASSERT_EQ(tracker.tracks().size(), 1U);
+  const Track& t = tracker.tracks()[0];
+  const double rear = 22.0 * 0.1 * (frame - 1) - 4.5;
+  EXPECT_EQ(t.object_class, ObjectClass::kTruck) << "2.5 m measured across: wider than any car";
+  EXPECT_NEAR(t.length, c.truck_typical_length_m, 0.5);
+  EXPECT_NEAR(t.x - 0.5 * t.length, rear, 0.3) << "the rear face stays where it was measured";
+  EXPECT_NEAR(t.width, 2.5, 0.15);
+
+  // Without the width vote the class stays the detector's, and the grown
+  // length is no measurement: the rear face still anchors the box.
+  c.truck_min_width_m = 0;
+  Tracker cars(c);
+  for (int k = 0; k < 60; ++k) ASSERT_TRUE(cars.update(batch_at(k, {grown_truck_rear(k)})).is_ok());
+  const Track& car_track = cars.tracks()[0];
+  EXPECT_EQ(car_track.object_class, ObjectClass::kCar);
+  EXPECT_NEAR(car_track.x - 0.5 * car_track.length, rear, 0.3);
+}
+
+// Once the truck's side comes into view (a sensor beside it measures its whole
+// 9 m), the measured length wins over the typical truck's, and later rear
+// views do not pull it back.
+TEST(TrackerPartialViews, AMeasuredLengthWinsOverTheTypicalTrucks) {
+  Tracker tracker(test_config());
+  int frame = 0;
+  for (; frame < 20; ++frame) ASSERT_TRUE(tracker.update(batch_at(frame, {grown_truck_rear(frame)})).is_ok());
+  for (; frame < 40; ++frame) {
+    Detection side = grown_truck_rear(frame);
+    side.x = 22.0 * 0.1 * frame;
+    side.length = side.visible_length = 9.0;
+    side.width = side.visible_width = 2.5;
+    side.object_class = ObjectClass::kTruck;
+    side.sensor_x = side.x;
+    side.sensor_y = -20.0;
+    ASSERT_TRUE(tracker.update(batch_at(frame, {side})).is_ok());
+  }
+  for (; frame < 60; ++frame) ASSERT_TRUE(tracker.update(batch_at(frame, {grown_truck_rear(frame)})).is_ok());
+  ASSERT_EQ(tracker.tracks().size(), 1U);
+  const Track& t = tracker.tracks()[0];
+  EXPECT_NEAR(t.length, 9.0, 0.3);
+  EXPECT_NEAR(t.x, 22.0 * 0.1 * (frame - 1), 0.3);
+}
+
 TEST(TrackerPartialViews, ABoxMeasuredEarlierThanTheBatchIsComparedWithTheTrackThen) {
   for (const bool with_offset : {true, false}) {
     Tracker tracker(test_config());

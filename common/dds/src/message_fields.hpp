@@ -19,7 +19,8 @@
 
 #define COOPTRAJ_FIELDS_DetectedBox(SCALAR, STRING, ARRAY, STRUCT, SEQ, BYTES)                               \
   SCALAR(center_x) SCALAR(center_y) SCALAR(center_z) SCALAR(length) SCALAR(width) SCALAR(height) \
-  SCALAR(yaw) SCALAR(score) SCALAR(class_label) SCALAR(point_count) SCALAR(capture_offset_ns) ARRAY(position_covariance)
+  SCALAR(yaw) SCALAR(score) SCALAR(class_label) SCALAR(point_count) SCALAR(capture_offset_ns) ARRAY(position_covariance) \
+  SCALAR(visible_length) SCALAR(visible_width)
 
 #define COOPTRAJ_FIELDS_DetectionArray(SCALAR, STRING, ARRAY, STRUCT, SEQ, BYTES) \
   STRUCT(header) STRUCT(sensor_pose) SEQ(boxes)

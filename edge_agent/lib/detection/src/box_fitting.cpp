@@ -738,6 +738,9 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
     box.width = u_hi - u_lo;
     box.yaw = wrap_axis_angle(heading + std::numbers::pi / 2);
   }
+  // What the returns span: a box grown beyond it is a partial view.
+  box.visible_length = static_cast<float>(length_along_u ? vis_u : vis_v);
+  box.visible_width = static_cast<float>(length_along_u ? vis_v : vis_u);
   box.class_label = cls;
   box.point_count = static_cast<std::uint32_t>(cluster.size());
 

@@ -265,6 +265,8 @@ tracking::DetectionBatch LateFusion::fuse(std::span<const MapBox> boxes, std::sp
     det.has_sensor = true;
     det.sensor_x = kept.sensor_x_m;
     det.sensor_y = kept.sensor_y_m;
+    det.visible_length = kept.box.visible_length;
+    det.visible_width = kept.box.visible_width;
     if (config_.merge == MergeStrategy::kCovarianceWeighted && members.size() > 1) {
       Eigen::Matrix3d info_sum = Eigen::Matrix3d::Zero();
       Eigen::Vector3d weighted = Eigen::Vector3d::Zero();
@@ -280,6 +282,7 @@ tracking::DetectionBatch LateFusion::fuse(std::span<const MapBox> boxes, std::sp
       det.y = x.y();
       det.z = x.z();
       det.capture_offset_ns = 0;  // a blend of the boxes brought to the fusion instant
+      det.visible_length = det.visible_width = 0;  // ... whose faces are no one sensor's
       det.position_covariance = to_array(0.5 * (P + P.transpose()));
     }
     det.observed_by.reserve(members.size());

@@ -20,6 +20,11 @@ using MeasVector = Eigen::Matrix<double, kMeasurementSize, 1>;
 using MeasMatrix = Eigen::Matrix<double, kMeasurementSize, kMeasurementSize>;
 
 constexpr double kPi = std::numbers::pi;
+/// A box at least this much longer (wider) than its visible extent was grown [m].
+constexpr double kGrownEpsilonM = 0.05;
+/// A truck of which this share of the typical truck's length was measured
+/// is measured whole (a rigid truck); below it, its far end may be hidden.
+constexpr double kTruckSeenWhole = 0.8;
 
 bool is_road_vehicle(ObjectClass c) { return c == ObjectClass::kCar || c == ObjectClass::kTruck; }
 
@@ -75,6 +80,9 @@ config::Problems problems(const TrackerConfig& c) {
   config::require_in(out, "vehicle_max_width_m", c.vehicle_max_width_m, config::at_least(0.0));
   config::require_in(out, "car_max_width_m", c.car_max_width_m, config::at_least(0.0));
   config::require_in(out, "max_face_width_m", c.max_face_width_m, config::at_least(0.0));
+  config::require_in(out, "grown_dimension_std_m", c.grown_dimension_std_m, config::at_least(0.0));
+  config::require_in(out, "truck_min_width_m", c.truck_min_width_m, config::at_least(0.0));
+  config::require_in(out, "truck_typical_length_m", c.truck_typical_length_m, config::at_least(0.0));
   config::require_in(out, "birth_exclusion_m", c.birth_exclusion_m, config::at_least(0.0));
   config::require_in(out, "birth_exclusion_box_m", c.birth_exclusion_box_m, config::at_least(0.0));
   config::require_in(out, "duplicate_distance_m", c.duplicate_distance_m, config::at_least(0.0));
@@ -110,29 +118,61 @@ bool Tracker::is_valid(const Detection& d) const {
 Tracker::Footprint Tracker::footprint(const StateVector& x, const Detection& d) const {
   Footprint out{d.x, d.y, d.yaw, d.length, d.width};
   if (!config_.anchor_partial_views || !d.has_sensor) return out;
+  // The part of the box its sensor saw. The detector grows a partial view
+  // away from the sensor to its class's typical size: the visible rectangle
+  // keeps the faces towards the sensor, the grown extents are the class's guess.
+  double vis_x = d.x, vis_y = d.y;
+  double vis_length = d.length, vis_width = d.width;
+  bool grown_length = false, grown_width = false;
+  {
+    const double c = std::cos(d.yaw);
+    const double s = std::sin(d.yaw);
+    const double su = (d.sensor_x - d.x) * c + (d.sensor_y - d.y) * s;
+    const double sv = -(d.sensor_x - d.x) * s + (d.sensor_y - d.y) * c;
+    double du = 0, dv = 0;
+    if (d.visible_length > 0 && d.visible_length < d.length - kGrownEpsilonM) {
+      grown_length = true;
+      vis_length = d.visible_length;
+      du = (su > 0 ? 0.5 : -0.5) * (d.length - vis_length);
+    }
+    if (d.visible_width > 0 && d.visible_width < d.width - kGrownEpsilonM) {
+      grown_width = true;
+      vis_width = d.visible_width;
+      dv = (sv > 0 ? 0.5 : -0.5) * (d.width - vis_width);
+    }
+    vis_x += du * c - dv * s;
+    vis_y += du * s + dv * c;
+  }
   const double yaw = x(kYaw);
   double dyaw = wrap_angle(d.yaw - yaw);
   if (std::abs(dyaw) > kPi / 2) dyaw = wrap_angle(dyaw + kPi);
-  double d_length = d.length;
-  double d_width = d.width;
+  double d_length = vis_length;
+  double d_width = vis_width;
+  double guess_length = d.length;  // the class's guess along the track's axes
+  double guess_width = d.width;
   // A box whose length runs across the track is, up to max_face_width_m, a
-  // face (a rear or a front); a longer one is a partial view the detector grew
-  // to a vehicle's size along the wrong axis. Either is taken in the track's
-  // axes. The detector grows boxes away from the sensor only, so the grown
-  // one's faces towards the sensor are still measured, its size is not.
+  // face (a rear or a front); a longer one (without visible extents: the
+  // detector's grown size) is a partial view the detector grew to a vehicle's
+  // size along the wrong axis. Either is taken in the track's axes. The
+  // detector grows boxes away from the sensor only, so the grown one's faces
+  // towards the sensor are still measured, its size is not.
   bool size_guessed = false;
   if (std::abs(dyaw) > kPi / 4) {
-    size_guessed = d.length > config_.max_face_width_m;
+    size_guessed = d_length > config_.max_face_width_m;
     std::swap(d_length, d_width);
+    std::swap(grown_length, grown_width);
+    std::swap(guess_length, guess_width);
     out.yaw = wrap_angle(d.yaw + (dyaw > 0 ? -kPi / 2 : kPi / 2));
-    out.length = d_length;
-    out.width = d_width;
   }
+  out.x = vis_x;
+  out.y = vis_y;
+  out.length = d_length;
+  out.width = d_width;
   const double c = std::cos(yaw);
   const double s = std::sin(yaw);
-  // The sensor in the track's axes, relative to the box centre.
-  const double su = (d.sensor_x - d.x) * c + (d.sensor_y - d.y) * s;
-  const double sv = -(d.sensor_x - d.x) * s + (d.sensor_y - d.y) * c;
+  // The sensor in the track's axes, relative to the visible part's centre.
+  const double su = (d.sensor_x - vis_x) * c + (d.sensor_y - vis_y) * s;
+  const double sv = -(d.sensor_x - vis_x) * s + (d.sensor_y - vis_y) * c;
   // The size the track stands for: its own, at least a vehicle's when it moves like one.
   double length = x(kLength);
   double width = x(kWidth);
@@ -143,14 +183,29 @@ Tracker::Footprint Tracker::footprint(const StateVector& x, const Detection& d) 
   double shift_u = 0;
   double shift_v = 0;
   // The sensor beyond a face sees that face; the opposite one is hidden (a
-  // sensor between the faces saw both, or the box grew evenly).
+  // sensor between the faces saw both, or the box grew evenly). A hidden
+  // extent is the track's own; where the detector guessed it (grown), the
+  // guess is a weak measurement of the size (grown_dimension_std_m).
+  const bool weak_guesses = config_.grown_dimension_std_m > 0;
   if ((d_length < length || size_guessed) && std::abs(su) > 0.5 * d_length) {
     shift_u = (su > 0 ? -0.5 : 0.5) * (length - d_length);
     out.length = length;
+    out.length_hidden = true;
+    if (grown_length && weak_guesses && !size_guessed && guess_length > length) {
+      out.length = guess_length;
+      out.length_std = config_.grown_dimension_std_m;
+    }
   }
-  if ((d_width < width || size_guessed) && std::abs(sv) > 0.5 * d_width) {
+  const bool width_hidden = (d_width < width || size_guessed) && std::abs(sv) > 0.5 * d_width;
+  if (!width_hidden && !grown_width && !size_guessed) out.measured_width = d_width;
+  if (!grown_length && !size_guessed) out.measured_length = d_length;
+  if (width_hidden) {
     shift_v = (sv > 0 ? -0.5 : 0.5) * (width - d_width);
     out.width = width;
+    if (grown_width && weak_guesses && !size_guessed && guess_width > width) {
+      out.width = guess_width;
+      out.width_std = config_.grown_dimension_std_m;
+    }
   }
   if (size_guessed) {
     out.length = length;
@@ -346,7 +401,7 @@ void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<i
 
 void Tracker::correct(std::size_t ti, const Detection& d, int detection_index) {
   Filter& f = filters_[ti];
-  const Footprint fp = footprint(f.x, d);
+  Footprint fp = footprint(f.x, d);
   MeasVector z;
   z << fp.x, fp.y, d.z, fp.yaw, fp.length, fp.width, d.height;
   // H: the box measures the state's pose and size; a box measured offset_s
@@ -355,13 +410,25 @@ void Tracker::correct(std::size_t ti, const Detection& d, int detection_index) {
   H.leftCols<kMeasurementSize>().setIdentity();
   const double offset_s = to_seconds(d.capture_offset_ns);
   H(0, kVx) = H(1, kVy) = H(2, kVz) = offset_s;
+  // A truck of which no more than part was ever measured (a rear seen from
+  // behind, a side behind other vehicles) is at least the typical truck's
+  // length: a weak measurement, like the detector's guesses.
+  if (fp.measured_length > 0) f.longest_seen_m = std::max(f.longest_seen_m, fp.measured_length);
+  if (config_.grown_dimension_std_m > 0 && tracks_[ti].object_class == ObjectClass::kTruck &&
+      f.longest_seen_m < kTruckSeenWhole * config_.truck_typical_length_m && z(4) < config_.truck_typical_length_m) {
+    z(4) = config_.truck_typical_length_m;
+    fp.length_std = config_.grown_dimension_std_m;
+  }
   MeasVector y = z - H * f.x;
   // A box's heading is ambiguous by pi: take the measured axis nearest the prediction.
   double dyaw = wrap_angle(y(3));
   if (std::abs(dyaw) > kPi / 2) dyaw = wrap_angle(dyaw + kPi);
   y(3) = dyaw;
   const Eigen::Matrix<double, kStateSize, kMeasurementSize> PHt = f.P * H.transpose();
-  const MeasMatrix S = H * PHt + measurement_noise(d);
+  MeasMatrix R = measurement_noise(d);
+  if (fp.length_std > 0) R(4, 4) = fp.length_std * fp.length_std;
+  if (fp.width_std > 0) R(5, 5) = fp.width_std * fp.width_std;
+  const MeasMatrix S = H * PHt + R;
   const Eigen::LDLT<MeasMatrix> ldlt(S);
   const Eigen::Matrix<double, kStateSize, kMeasurementSize> K = ldlt.solve(PHt.transpose()).transpose();
   f.x += K * y;
@@ -381,7 +448,11 @@ void Tracker::correct(std::size_t ti, const Detection& d, int detection_index) {
       t.observed_by_all.push_back(agent);
     }
   }
-  vote_class(ti, d.object_class);
+  // Wider than any car (measured, not grown): a truck or bus, whatever the
+  // class of a partial view's box.
+  const bool truck_wide = config_.truck_min_width_m > 0 && fp.measured_width >= config_.truck_min_width_m &&
+                          moves_like_vehicle(f.x);
+  vote_class(ti, truck_wide ? ObjectClass::kTruck : d.object_class);
   cap_vehicle_width(f, t.object_class);
   const double s = std::clamp(static_cast<double>(d.score), 0.0, 1.0);
   t.score = config_.score_smoothing * s + (1.0 - config_.score_smoothing) * t.score;
@@ -403,6 +474,14 @@ void Tracker::start_track(const Detection& d, int detection_index) {
   f.x << d.x, d.y, d.z, wrap_angle(d.yaw), d.length, d.width, d.height, 0, 0, 0, 0, 0, 0, 0;
   f.P.setZero();
   f.P.topLeftCorner<kMeasurementSize, kMeasurementSize>() = measurement_noise(d);
+  // A grown extent is the detector's guess of the class's size, not a measurement.
+  const double guess_var = config_.grown_dimension_std_m * config_.grown_dimension_std_m;
+  if (d.has_sensor && d.visible_length > 0 && d.visible_length < d.length - kGrownEpsilonM) {
+    f.P(kLength, kLength) = std::max(f.P(kLength, kLength), guess_var);
+  }
+  if (d.has_sensor && d.visible_width > 0 && d.visible_width < d.width - kGrownEpsilonM) {
+    f.P(kWidth, kWidth) = std::max(f.P(kWidth, kWidth), guess_var);
+  }
   const double v2 = config_.initial_velocity_std_mps * config_.initial_velocity_std_mps;
   const double a2 = config_.initial_acceleration_std_mps2 * config_.initial_acceleration_std_mps2;
   const double w2 = config_.initial_yaw_rate_std_rps * config_.initial_yaw_rate_std_rps;

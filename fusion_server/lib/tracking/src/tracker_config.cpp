@@ -60,6 +60,9 @@ void bind(config::Node& n, TrackerConfig& c) {
   n.optional("vehicle_max_width_m", c.vehicle_max_width_m);
   n.optional("car_max_width_m", c.car_max_width_m);
   n.optional("max_face_width_m", c.max_face_width_m);
+  n.optional("grown_dimension_std_m", c.grown_dimension_std_m);
+  n.optional("truck_min_width_m", c.truck_min_width_m);
+  n.optional("truck_typical_length_m", c.truck_typical_length_m);
   n.optional("min_detection_score", c.min_detection_score);
   n.optional("min_birth_score", c.min_birth_score);
   n.optional("birth_exclusion_m", c.birth_exclusion_m);

@@ -11,3 +11,5 @@ uint8 class_label                # cooptraj::ObjectClass
 uint32 point_count               # LiDAR points in the cluster
 int32 capture_offset_ns          # mean firing time of its points minus header.sensor_stamp_ns [ns]
 float64[9] position_covariance   # 3x3 row-major, [m^2]
+float32 visible_length           # extent of its returns along the length axis [m]; 0 = not given (all measured)
+float32 visible_width            # ... along the width axis [m] (a grown partial view: grown away from the sensor)

@@ -74,6 +74,12 @@ struct DetectedBox {
   /// to one rotation after the frame stamp; 0 = at the stamp).
   std::int32_t capture_offset_ns = 0;
   Covariance3 position_covariance{};                ///< [m^2]
+  /// The extents its returns span along the length and width axes [m]; 0 =
+  /// not given (the whole box was measured). A partial view (a rear, one
+  /// side) is grown to its class's typical size away from the sensor: its
+  /// faces towards the sensor are measured, the far ones are a guess.
+  float visible_length = 0;
+  float visible_width = 0;
   bool operator==(const DetectedBox&) const = default;
 };
 

@@ -129,6 +129,22 @@ struct TrackerConfig {
   /// along the wrong axis: its faces towards the sensor are used, its size
   /// is not [m].
   double max_face_width_m = 3.0;
+  /// A detection grown from a partial view (its visible extents shorter than
+  /// the box) measures only its faces towards the sensor; the grown extent,
+  /// its class's typical size, counts as a measurement of the track's size
+  /// with this standard deviation [m]; 0 = not at all (the size comes from
+  /// measured extents only).
+  double grown_dimension_std_m = 0.7;
+  /// A track moving like a vehicle whose box measured (not grown) this wide
+  /// or wider counts the box as a truck's, whatever its class: passenger
+  /// cars, large SUVs and pickups included, are at most ~2.1 m wide (body,
+  /// without mirrors), trucks and buses 2.5-2.6 m; this splits the two with
+  /// 0.2 m of measurement error either side [m]; 0 = off.
+  double truck_min_width_m = 2.3;
+  /// A truck's hidden length (only its rear or front seen) is at least this:
+  /// a weak measurement (grown_dimension_std_m) like the detector's guesses;
+  /// the detector's typical truck (ClassSize truck.typical_length_m) [m].
+  double truck_typical_length_m = 10.0;
 
   // Detection filtering.
   float min_detection_score = 0.0F;     ///< lower scores are ignored (counted) [-]
@@ -226,12 +242,19 @@ class Tracker {
     StateMatrix P;
     std::array<int, 5> class_votes{};  ///< boxes associated per ObjectClass
     int duplicate_streak = 0;          ///< consecutive batches next to an older track
+    double longest_seen_m = 0;         ///< the longest extent along the track its boxes measured [m]
   };
   /// A detection's footprint as measured against one track, in the track's
   /// axes (a box whose length runs across the track, e.g. a vehicle's rear
   /// face, has its sides swapped and its yaw turned by 90 degrees).
   struct Footprint {
     double x, y, yaw, length, width;
+    /// Standard deviation of a length (width) that is the detector's guess,
+    /// not a measurement; 0 = measured (dimension_std_m) [m].
+    double length_std = 0, width_std = 0;
+    bool length_hidden = false;  ///< the far face along the length is hidden: `length` is the track's own
+    double measured_width = 0;   ///< the width as measured (both sides seen, not grown); 0 = not measured [m]
+    double measured_length = 0;  ///< the visible extent along the length, not grown (a lower bound) [m]
   };
 
   [[nodiscard]] bool is_valid(const Detection& d) const;

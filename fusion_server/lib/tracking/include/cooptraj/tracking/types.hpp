@@ -27,6 +27,11 @@ struct Detection {
   /// towards it were measured, the far ones are a guess (partial view).
   bool has_sensor = false;
   double sensor_x = 0, sensor_y = 0;         ///< [m]
+  /// The extents the sensor's returns spanned along the box's length and
+  /// width axes; 0 = not given (the whole box was measured). A longer box
+  /// was grown away from the sensor (has_sensor) to a typical size: only its
+  /// faces towards the sensor are measurements [m].
+  double visible_length = 0, visible_width = 0;
   /// The box was measured at the batch stamp + this (a box the fusion stage
   /// could not bring to the batch instant); the tracker compares it with
   /// the track predicted that much earlier [ns].
