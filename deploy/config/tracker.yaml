@@ -86,7 +86,7 @@ tracker:
   # truck_typical_length_m was ever measured takes that length as a weak
   # measurement (a rear seen from behind says nothing of its length). 15
   # development drives (seeds 1-10, dense 1-5), post-processed: MOTA mean / worst
-  # 0.921 / 0.856 -> 0.935 / 0.898 (meeting 0.90: 10 -> 14 of 15), HOTA 0.860 ->
+  # 0.921 / 0.856 -> 0.934 / 0.898 (meeting 0.90: 10 -> 14 of 15), HOTA 0.860 ->
   # 0.865, ID switches 2.1 -> 1.9 per minute, RMSE worst 0.330 -> 0.317 m (mean 0.253 -> 0.257 m).
   grown_dimension_std_m: 0.7
   truck_min_width_m: 2.3

@@ -815,6 +815,19 @@ TEST(TrackerPartialViews, AMeasuredLengthWinsOverTheTypicalTrucks) {
   const Track& t = tracker.tracks()[0];
   EXPECT_NEAR(t.length, 9.0, 0.3);
   EXPECT_NEAR(t.x, 22.0 * 0.1 * (frame - 1), 0.3);
+
+  // A short rigid truck (6.5 m) measured whole keeps its length.
+  Tracker rigid(test_config());
+  for (int k = 0; k < 40; ++k) {
+    Detection side = grown_truck_rear(k);
+    side.x = 22.0 * 0.1 * k;
+    side.length = side.visible_length = 6.5;
+    side.object_class = ObjectClass::kTruck;
+    side.sensor_x = side.x;
+    side.sensor_y = -20.0;
+    ASSERT_TRUE(rigid.update(batch_at(k, {side})).is_ok());
+  }
+  EXPECT_NEAR(rigid.tracks()[0].length, 6.5, 0.1);
 }
 
 TEST(TrackerPartialViews, ABoxMeasuredEarlierThanTheBatchIsComparedWithTheTrackThen) {

@@ -412,9 +412,11 @@ void Tracker::correct(std::size_t ti, const Detection& d, int detection_index) {
   H(0, kVx) = H(1, kVy) = H(2, kVz) = offset_s;
   // A truck of which no more than part was ever measured (a rear seen from
   // behind, a side behind other vehicles) is at least the typical truck's
-  // length: a weak measurement, like the detector's guesses.
+  // length: a weak measurement, like the detector's guesses. A truck box whose
+  // length was measured, not grown nor hidden, is no part: a short rigid truck.
   if (fp.measured_length > 0) f.longest_seen_m = std::max(f.longest_seen_m, fp.measured_length);
-  if (config_.grown_dimension_std_m > 0 && tracks_[ti].object_class == ObjectClass::kTruck &&
+  const bool length_unknown = fp.length_hidden || fp.length_std > 0 || d.object_class != ObjectClass::kTruck;
+  if (config_.grown_dimension_std_m > 0 && tracks_[ti].object_class == ObjectClass::kTruck && length_unknown &&
       f.longest_seen_m < kTruckSeenWhole * config_.truck_typical_length_m && z(4) < config_.truck_typical_length_m) {
     z(4) = config_.truck_typical_length_m;
     fp.length_std = config_.grown_dimension_std_m;
