@@ -184,8 +184,10 @@ Tracker::Footprint Tracker::footprint(const StateVector& x, const Detection& d) 
   double shift_v = 0;
   // The sensor beyond a face sees that face; the opposite one is hidden (a
   // sensor between the faces saw both, or the box grew evenly). A hidden
-  // extent is the track's own; where the detector guessed it (grown), the
-  // guess is a weak measurement of the size (grown_dimension_std_m).
+  // extent is the track's own; where the detector guessed it (grown) longer
+  // than the track's, the guess is a weak measurement of the size
+  // (grown_dimension_std_m); a shorter guess says nothing (the vehicle may be
+  // longer than its class's typical one).
   const bool weak_guesses = config_.grown_dimension_std_m > 0;
   if ((d_length < length || size_guessed) && std::abs(su) > 0.5 * d_length) {
     shift_u = (su > 0 ? -0.5 : 0.5) * (length - d_length);

@@ -130,10 +130,10 @@ struct TrackerConfig {
   /// is not [m].
   double max_face_width_m = 3.0;
   /// A detection grown from a partial view (its visible extents shorter than
-  /// the box) measures only its faces towards the sensor; the grown extent,
-  /// its class's typical size, counts as a measurement of the track's size
-  /// with this standard deviation [m]; 0 = not at all (the size comes from
-  /// measured extents only).
+  /// the box) measures only its faces towards the sensor; a grown extent
+  /// longer than the track's (its class's typical size) counts as a
+  /// measurement of the track's size with this standard deviation, a shorter
+  /// one not at all [m]; 0 = never (the size comes from measured extents only).
   double grown_dimension_std_m = 0.7;
   /// A track moving like a vehicle whose box measured (not grown) this wide
   /// or wider counts the box as a truck's, whatever its class: passenger
@@ -141,9 +141,11 @@ struct TrackerConfig {
   /// without mirrors), trucks and buses 2.5-2.6 m; this splits the two with
   /// 0.2 m of measurement error either side [m]; 0 = off.
   double truck_min_width_m = 2.3;
-  /// A truck's hidden length (only its rear or front seen) is at least this:
-  /// a weak measurement (grown_dimension_std_m) like the detector's guesses;
-  /// the detector's typical truck (ClassSize truck.typical_length_m) [m].
+  /// A truck of which less than 0.8 of this length was ever measured (only
+  /// its rear or front, a side behind other vehicles) is at least this long:
+  /// a weak measurement (grown_dimension_std_m) like the detector's guesses,
+  /// except from a truck box whose length was measured whole (a short rigid
+  /// truck). The detector's typical truck (ClassSize truck.typical_length_m) [m].
   double truck_typical_length_m = 10.0;
 
   // Detection filtering.
@@ -252,7 +254,7 @@ class Tracker {
     /// Standard deviation of a length (width) that is the detector's guess,
     /// not a measurement; 0 = measured (dimension_std_m) [m].
     double length_std = 0, width_std = 0;
-    bool length_hidden = false;  ///< the far face along the length is hidden: `length` is the track's own
+    bool length_hidden = false;  ///< the far face along the length is hidden: `length` is the track's own or a guess
     double measured_width = 0;   ///< the width as measured (both sides seen, not grown); 0 = not measured [m]
     double measured_length = 0;  ///< the visible extent along the length, not grown (a lower bound) [m]
   };
