@@ -22,6 +22,9 @@ using MeasMatrix = Eigen::Matrix<double, kMeasurementSize, kMeasurementSize>;
 constexpr double kPi = std::numbers::pi;
 /// A box at least this much longer (wider) than its visible extent was grown [m].
 constexpr double kGrownEpsilonM = 0.05;
+/// Whether a box's `extent` was grown beyond the `visible` one its returns
+/// spanned (0 = not given: measured).
+bool grown(double visible, double extent) { return visible > 0 && visible < extent - kGrownEpsilonM; }
 /// A truck of which this share of the typical truck's length was measured
 /// is measured whole (a rigid truck); below it, its far end may be hidden.
 constexpr double kTruckSeenWhole = 0.8;
@@ -130,12 +133,12 @@ Tracker::Footprint Tracker::footprint(const StateVector& x, const Detection& d) 
     const double su = (d.sensor_x - d.x) * c + (d.sensor_y - d.y) * s;
     const double sv = -(d.sensor_x - d.x) * s + (d.sensor_y - d.y) * c;
     double du = 0, dv = 0;
-    if (d.visible_length > 0 && d.visible_length < d.length - kGrownEpsilonM) {
+    if (grown(d.visible_length, d.length)) {
       grown_length = true;
       vis_length = d.visible_length;
       du = (su > 0 ? 0.5 : -0.5) * (d.length - vis_length);
     }
-    if (d.visible_width > 0 && d.visible_width < d.width - kGrownEpsilonM) {
+    if (grown(d.visible_width, d.width)) {
       grown_width = true;
       vis_width = d.visible_width;
       dv = (sv > 0 ? 0.5 : -0.5) * (d.width - vis_width);
@@ -480,10 +483,10 @@ void Tracker::start_track(const Detection& d, int detection_index) {
   f.P.topLeftCorner<kMeasurementSize, kMeasurementSize>() = measurement_noise(d);
   // A grown extent is the detector's guess of the class's size, not a measurement.
   const double guess_var = config_.grown_dimension_std_m * config_.grown_dimension_std_m;
-  if (d.has_sensor && d.visible_length > 0 && d.visible_length < d.length - kGrownEpsilonM) {
+  if (d.has_sensor && grown(d.visible_length, d.length)) {
     f.P(kLength, kLength) = std::max(f.P(kLength, kLength), guess_var);
   }
-  if (d.has_sensor && d.visible_width > 0 && d.visible_width < d.width - kGrownEpsilonM) {
+  if (d.has_sensor && grown(d.visible_width, d.width)) {
     f.P(kWidth, kWidth) = std::max(f.P(kWidth, kWidth), guess_var);
   }
   const double v2 = config_.initial_velocity_std_mps * config_.initial_velocity_std_mps;
