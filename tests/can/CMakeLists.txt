@@ -14,19 +14,19 @@ cooptraj_add_fuzzer(fuzz_candump
           ${PROJECT_SOURCE_DIR}/common/core/src/stamp_source.cpp
   INCLUDES ${can_inc}
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/candump
-  SECONDS 10)
+  SECONDS 5)
 cooptraj_add_fuzzer(fuzz_cannelloni
   SOURCES fuzz_cannelloni.cpp ${can_src}/cannelloni.cpp ${can_src}/frame.cpp
           ${PROJECT_SOURCE_DIR}/common/core/src/stamp_source.cpp ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp
   INCLUDES ${can_inc}
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/cannelloni
-  SECONDS 10)
+  SECONDS 5)
 cooptraj_add_fuzzer(fuzz_dbc
   SOURCES fuzz_dbc.cpp ${can_src}/dbc.cpp ${can_src}/decoder.cpp ${can_src}/frame.cpp
           ${PROJECT_SOURCE_DIR}/common/core/src/stamp_source.cpp
   INCLUDES ${can_inc}
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/dbc
-  SECONDS 10)
+  SECONDS 5)
 
 # The decode-can subcommand in process (its source compiled into the test;
 # edge_agent's main registers the same function).

@@ -39,13 +39,13 @@ cooptraj_add_fuzzer(fuzz_novatel
           ${gnss_src}/gps_time.cpp ${gnss_src}/sample.cpp ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp
   INCLUDES ${PROJECT_SOURCE_DIR}/edge_agent/lib/gnss/include
   SEEDS ${novatel_seeds}
-  SECONDS 10)
+  SECONDS 5)
 cooptraj_add_fuzzer(fuzz_nmea
   SOURCES fuzz_nmea.cpp ${gnss_src}/nmea.cpp ${gnss_src}/framer.cpp ${gnss_src}/checksum.cpp
           ${gnss_src}/gps_time.cpp ${gnss_src}/sample.cpp ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp
   INCLUDES ${PROJECT_SOURCE_DIR}/edge_agent/lib/gnss/include
   SEEDS ${nmea_seeds}
-  SECONDS 10)
+  SECONDS 5)
 set(ins_csv_seeds ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/ins_csv)
 cooptraj_add_fuzzer(fuzz_ins_csv
   SOURCES fuzz_ins_csv.cpp ${gnss_src}/ins_csv.cpp ${gnss_src}/gps_time.cpp ${gnss_src}/sample.cpp

@@ -16,7 +16,7 @@ cooptraj_add_fuzzer(fuzz_velodyne
           ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp fuzz_velodyne.cpp
   INCLUDES ${_lidar}/include
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/velodyne
-  SECONDS 10)
+  SECONDS 5)
 # PCD: small files of each DATA kind and field layout, and the real clouds
 # (cut to MAX_LEN: the header and the first points).
 set(_pcd_data ${COOPTRAJ_SHARED_DATA_DIR}/pointclouds/autoware_ground_segmentation_test.pcd

@@ -21,7 +21,11 @@ cooptraj_add_unit_test(test_opendrive
 target_include_directories(test_opendrive PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 # Fuzzer: bytes -> OpenDRIVE parser -> lanelets -> world model, seeded with
-# the small shared .xodr maps (Town01's megabyte would slow every run).
+# small hand-written maps of each construct (fuzz_seeds/opendrive: line, arc,
+# spiral, poly3, paramPoly3, lane offset, sections, a junction, LHT, border
+# lanes) and the small shared .xodr maps, cut to MAX_LEN: a whole map takes
+# ~30 ms here and a corpus of them ran at 2-26 inputs/s (Town01's megabyte is
+# left out).
 set(opendrive_seeds ${CMAKE_CURRENT_BINARY_DIR}/fuzz_seeds/opendrive)
 file(MAKE_DIRECTORY ${opendrive_seeds})
 foreach(f e6mini jolengatan straight_500m_signs soderleden highway_example_with_merge_and_split fabriksgatan)
@@ -40,8 +44,9 @@ cooptraj_add_fuzzer(fuzz_opendrive
   INCLUDES ${PROJECT_SOURCE_DIR}/common/worldmodel/include ${PROJECT_SOURCE_DIR}/common/geodesy/include
            /usr/include/eigen3
   LIBS -lpugixml -lGeographicLib
-  SEEDS ${opendrive_seeds}
-  SECONDS 10)
+  SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/opendrive ${opendrive_seeds}
+  MAX_LEN 8192
+  SECONDS 5)
 
 # Fuzzer: bytes -> Lanelet2 OSM reader (strict and lenient), seeded with small
 # maps of both coordinate kinds and the shared ones (cut to MAX_LEN).

@@ -607,6 +607,26 @@ class FastParticipant final : public Participant {
   [[nodiscard]] int domain_id() const noexcept override { return config_.domain_id; }
   [[nodiscard]] std::vector<std::string> security_problems() const override { return watch_.problems(); }
 
+ private:
+  // Defined before the generic lambdas that use it: clang 14 (the fuzz build)
+  // does not instantiate a member template whose definition comes later.
+  template <typename Gen, typename PubSub>
+  HybridType<Gen, PubSub>* register_type(MessageType type) {
+    std::lock_guard lock(mutex_);
+    PubSub probe;
+    const std::string name = config_.ros2_naming ? ros2_dds_type_name(type) : std::string(probe.getName());
+    auto it = types_.find(name);
+    if (it != types_.end()) return static_cast<HybridType<Gen, PubSub>*>(it->second.get());
+    auto* hybrid = new HybridType<Gen, PubSub>(name);
+    fdds::TypeSupport support(hybrid);  // owns `hybrid`
+    if (support.register_type(participant_) != ReturnCode::RETCODE_OK) {
+      throw DdsError("Fast DDS refused to register type " + name);
+    }
+    types_.emplace(name, support);
+    return hybrid;
+  }
+
+ public:
   std::unique_ptr<WriterEndpoint> create_writer(MessageType type, const std::string& topic,
                                                 QosProfile profile) override {
     return dispatch(type, [&](auto types) -> std::unique_ptr<WriterEndpoint> {
@@ -642,22 +662,6 @@ class FastParticipant final : public Participant {
     hand_over(&watch_);
     participant_ = factory->create_participant(domain, qos, &watch_, fdds::StatusMask::none());
     if (participant_ != nullptr) watch_.start();
-  }
-
-  template <typename Gen, typename PubSub>
-  HybridType<Gen, PubSub>* register_type(MessageType type) {
-    std::lock_guard lock(mutex_);
-    PubSub probe;
-    const std::string name = config_.ros2_naming ? ros2_dds_type_name(type) : std::string(probe.getName());
-    auto it = types_.find(name);
-    if (it != types_.end()) return static_cast<HybridType<Gen, PubSub>*>(it->second.get());
-    auto* hybrid = new HybridType<Gen, PubSub>(name);
-    fdds::TypeSupport support(hybrid);  // owns `hybrid`
-    if (support.register_type(participant_) != ReturnCode::RETCODE_OK) {
-      throw DdsError("Fast DDS refused to register type " + name);
-    }
-    types_.emplace(name, support);
-    return hybrid;
   }
 
   fdds::Topic* find_or_create_topic(const std::string& topic, const std::string& type_name) {
