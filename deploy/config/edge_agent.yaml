@@ -167,6 +167,9 @@ source:
 #|     split_levels: 1        # a cluster too large for any road user is clustered again on a finer grid, this many times; 0 = off
 #|     split_scale: 0.6       # a split level's cross link distances / the level before's (along: its square) [-]
 #|     split_min_vehicle_length_m: 2.5   # a split piece (not pedestrian / cyclist) is kept only this long or longer [m]
+#|     split_side_by_side: true          # cut a cluster of two people side by side in two (a car's rear width, one person deep)
+#|     side_by_side_valley_ratio: 0.35   # the cut's 0.2 m window holds at most this share of each side's fullest [-]
+#|     side_by_side_head_drop_m: 0.25    # ... and its top lies this far (and 1.5 beam steps) below both sides' tops [m]
 #|     min_points: 4          # smaller clusters are dropped (counted) [points]
 #|     max_points: 40000      # larger clusters are dropped (counted) [points]
 #|   box:                     # box fitting
@@ -179,7 +182,7 @@ source:
 #|     face_override_deg: 10.0       # a face no wider than a vehicle gives the heading when the three-point one is further off [deg]
 #|     lshape_angle_step_rad: 0.0175 # l_shape: heading search step (~1 deg) [rad]
 #|     lshape_min_distance_m: 0.01   # l_shape: closeness floor d0 [m]
-#|     expand_partial_views: true    # grow vehicle boxes to the class's typical size away from the sensor
+#|     expand_partial_views: true    # grow vehicle and pedestrian boxes to the class's typical size away from the sensor
 #|     expand_only_if_hidden: true   # ... only along sides the LiDAR could not have seen (occlusion map)
 #|     occlusion_margin_m: 0.5       # a return up to this much behind the continuation hides it too [m]
 #|     occlusion_sector_deg: 0.2     # azimuth sectors of the occlusion map (~ the LiDAR's resolution) [deg]
@@ -192,7 +195,7 @@ source:
 #|     tall_vehicle_height_m: 1.9    # clusters taller than this (95th percentile of their points) take that test [m]
 #|     edge_tolerance_m: 0.2         # fit quality: points within this of the box edge [m]
 #|     # class sizes (footprint as seen, length >= width) [m]; typical_*: a partial view grows to at least this
-#|     pedestrian: {min_length_m: 0.0, max_length_m: 1.2, max_width_m: 1.0, min_height_m: 1.2, max_height_m: 2.2, typical_length_m: 0.6, typical_width_m: 0.6}
+#|     pedestrian: {min_length_m: 0.0, max_length_m: 1.2, max_width_m: 1.0, min_height_m: 1.2, max_height_m: 2.2, typical_length_m: 0.8, typical_width_m: 0.6}
 #|     cyclist: {min_length_m: 1.2, max_length_m: 2.2, max_width_m: 0.9, min_height_m: 1.3, max_height_m: 2.2, typical_length_m: 1.8, typical_width_m: 0.7}
 #|     car: {min_length_m: 1.2, max_length_m: 6.2, max_width_m: 2.4, min_height_m: 0.9, max_height_m: 2.2, typical_length_m: 4.5, typical_width_m: 1.8}
 #|     van: {min_length_m: 3.5, max_length_m: 6.5, max_width_m: 2.4, min_height_m: 0.9, max_height_m: 2.8, typical_length_m: 5.2, typical_width_m: 2.0}

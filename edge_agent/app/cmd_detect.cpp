@@ -199,7 +199,8 @@ void print_counters(const detection::DetectionCounters& c) {
             << "clusters: " << c.clusters << " found, " << c.clusters_too_few_points << " too few points, "
             << c.clusters_too_many_points << " too many points, " << c.clusters_oversized << " oversized, "
             << c.clusters_split_at_seam << " split at the rotation seam, " << c.clusters_split
-            << " too large for one object and split\n"
+            << " too large for one object and split, " << c.clusters_split_side_by_side
+            << " people side by side cut in two\n"
             << "boxes: " << c.boxes << " written, " << c.boxes_low_score << " low score, " << c.boxes_unknown_dropped
             << " unknown dropped, " << c.boxes_overlap_suppressed << " inside a larger box, " << c.boxes_seam_twins
             << " seam twins, " << c.boxes_split_fragments

@@ -3,6 +3,7 @@
 # bad input and configuration; real-data sanity checks (KITTI, Autoware PCD).
 cooptraj_add_unit_test(test_detection
   SOURCES test_hull_calipers.cpp test_box_fitting.cpp test_ground_clustering.cpp test_detector.cpp
+          test_side_by_side.cpp
   LIBS cooptraj::detection)
 
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)

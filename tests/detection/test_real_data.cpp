@@ -244,15 +244,17 @@ TEST(RealData, DetectsTheVehiclesOfTheKittiDevFrames) {
   const auto& v = r->groups[0];
   ASSERT_EQ(v.name, "vehicles");
   EXPECT_EQ(v.labels, 21U);
-  // Floors one label below what the defaults reach (0.810 / 0.531 / 0.952):
-  // a change that loses vehicles on real scans fails here.
+  // Floors one label below what the defaults reach (0.810 / 0.548 / 0.952;
+  // pedestrians and cyclists 0.500, loose 0.750): a change that loses
+  // vehicles or people on real scans fails here.
   EXPECT_GE(v.by_iou[0].recall, 0.76);
-  EXPECT_GE(v.by_iou[0].precision, 0.5);
+  EXPECT_GE(v.by_iou[0].precision, 0.51);
   EXPECT_GE(v.loose_recall, 0.9);
   EXPECT_LE(v.median_centre_error_m, 0.3);
   const auto& p = r->groups[1];
   EXPECT_EQ(p.labels, 12U);
   EXPECT_GE(p.by_iou[0].recall, 0.4);
+  EXPECT_GE(p.loose_recall, 0.66);  // the two people side by side in 000015 are two pedestrians
 }
 
 // Ground segmentation keeps the objects: of the points more than 0.2 m above

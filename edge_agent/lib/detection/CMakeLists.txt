@@ -21,6 +21,7 @@ add_library(cooptraj_detection
   src/box_fitting.cpp
   src/surface_scatter.cpp
   src/beam_profile.cpp
+  src/side_by_side.cpp
   src/detector.cpp)
 add_library(cooptraj::detection ALIAS cooptraj_detection)
 target_include_directories(cooptraj_detection PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -721,6 +721,14 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
     if (grow_u) grow_away(u_lo, u_hi, target_u, su);
     if (grow_v) grow_away(v_lo, v_hi, target_v, sv);
     out.expanded = (u_hi - u_lo) > vis_u + 1e-9 || (v_hi - v_lo) > vis_v + 1e-9;
+  } else if (cls == ObjectClass::kPedestrian && config_.expand_partial_views) {
+    // A body's far half is never in view: the returns span its near surface,
+    // and the box grows away from the sensor to a person's typical footprint
+    // (no occlusion test: nothing else could have shown that half).
+    const ClassSize& size = *class_size_of;
+    grow_away(u_lo, u_hi, long_is_u ? size.typical_length_m : size.typical_width_m, sensor.x * ch + sensor.y * sh);
+    grow_away(v_lo, v_hi, long_is_u ? size.typical_width_m : size.typical_length_m, -sensor.x * sh + sensor.y * ch);
+    out.expanded = (u_hi - u_lo) > vis_u + 1e-9 || (v_hi - v_lo) > vis_v + 1e-9;
   }
   const double cu = (u_lo + u_hi) / 2;
   const double cv = (v_lo + v_hi) / 2;

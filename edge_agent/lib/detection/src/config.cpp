@@ -21,6 +21,7 @@ DetectionCounters& DetectionCounters::operator+=(const DetectionCounters& o) {
   clusters_too_few_points += o.clusters_too_few_points;
   clusters_split_at_seam += o.clusters_split_at_seam;
   clusters_split += o.clusters_split;
+  clusters_split_side_by_side += o.clusters_split_side_by_side;
   boxes_split_fragments += o.boxes_split_fragments;
   boxes_seam_twins += o.boxes_seam_twins;
   clusters_too_many_points += o.clusters_too_many_points;
@@ -83,6 +84,8 @@ config::Problems problems(const ClusterConfig& k) {
   require(k.split_levels <= 4, "split_levels", "must be <= 4");
   require(k.split_scale > 0 && k.split_scale < 1, "split_scale", "must be in (0, 1)");
   config::require_in(out, "split_min_vehicle_length_m", k.split_min_vehicle_length_m, non_negative);
+  config::require_in(out, "side_by_side_valley_ratio", k.side_by_side_valley_ratio, config::Range{0.0, 1.0});
+  config::require_in(out, "side_by_side_head_drop_m", k.side_by_side_head_drop_m, non_negative);
   config::require_in(out, "min_points", k.min_points, config::at_least<std::size_t>(1));
   require(k.min_points >= 1 && k.max_points >= k.min_points, "max_points", "need 1 <= min_points <= max_points");
   return out;
@@ -205,6 +208,9 @@ void bind(config::Node& n, ClusterConfig& c) {
   n.optional("split_levels", c.split_levels);
   n.optional("split_scale", c.split_scale);
   n.optional("split_min_vehicle_length_m", c.split_min_vehicle_length_m);
+  n.optional("split_side_by_side", c.split_side_by_side);
+  n.optional("side_by_side_valley_ratio", c.side_by_side_valley_ratio);
+  n.optional("side_by_side_head_drop_m", c.side_by_side_head_drop_m);
   n.optional("min_points", c.min_points);
   n.optional("max_points", c.max_points);
   n.check(problems(c));

@@ -53,6 +53,17 @@ Detector::Detector(const DetectorConfig& config)
   if (config_.cluster.backend == ClusterBackend::kPclEuclidean) {
     pcl_ = std::make_unique<PclEuclideanClusterer>(config_.cluster);
   }
+  // Two people side by side: each of a pedestrian's height, together one pedestrian's width deep and at most two
+  // pedestrians' length (plus the window between them) long.
+  const ClassSize& person = config_.box.pedestrian;
+  side_by_side_config_.min_height_m = person.min_height_m;
+  side_by_side_config_.max_height_m = person.max_height_m;
+  side_by_side_config_.max_depth_m = person.max_width_m;
+  side_by_side_config_.max_length_m = 2 * person.max_length_m + side_by_side_config_.window_m;
+  side_by_side_config_.min_length_m = 2 * side_by_side_config_.min_side_m + side_by_side_config_.window_m;
+  side_by_side_config_.valley_ratio = config_.cluster.side_by_side_valley_ratio;
+  side_by_side_config_.head_drop_m = config_.cluster.side_by_side_head_drop_m;
+  side_by_side_config_.min_side_points = config_.cluster.min_points;
   split_grids_.reserve(config_.cluster.split_levels);
   for (std::size_t level = 1; level <= config_.cluster.split_levels; ++level) {
     split_grids_.emplace_back(split_config(config_.cluster, level), std::min(config_.roi.max_range_m, kSplitRangeM));
@@ -71,6 +82,7 @@ DetectionResult Detector::detect(const lidar::PointCloud& cloud) {
   } else {
     grid_.cluster(cloud, obstacles_, clusters_);
     split_large(cloud, clusters_, result.counters);
+    split_side_by_side(cloud, clusters_, result.counters);
   }
   fit_all(cloud, clusters_, result);
   totals_ += result.counters;
@@ -233,6 +245,47 @@ void Detector::split_large(const lidar::PointCloud& cloud, std::vector<Cluster>&
     std::swap(split_pending_, split_next_);
   }
   for (auto& c : split_pending_) clusters.push_back(std::move(c));
+}
+
+void Detector::split_side_by_side(const lidar::PointCloud& cloud, std::vector<Cluster>& clusters,
+                                  DetectionCounters& counters) {
+  if (!config_.cluster.split_side_by_side) return;
+  side_by_side_pieces_.clear();
+  std::size_t out = 0;
+  const std::size_t first_piece = std::min(first_split_piece_, clusters.size());
+  std::size_t moved_pieces = 0;  // pieces of split_large that moved down with the clusters kept
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    Cluster& cluster = clusters[c];
+    std::optional<SideBySideCut> cut;
+    if (cluster.size() >= config_.cluster.min_points) {
+      std::uint32_t lowest = cluster.front();
+      for (const auto i : cluster) {
+        if (cloud.points[i].z_m < cloud.points[lowest].z_m) lowest = i;
+      }
+      const double ground_z = ground_segmenter_.ground_z_at(cloud.points[lowest].x_m, cloud.points[lowest].y_m);
+      cut = side_by_side_.cut(cloud, cluster, ground_z, side_by_side_config_);
+    }
+    if (!cut) {
+      if (out != c) clusters[out] = std::move(cluster);
+      moved_pieces += c >= first_piece ? 1 : 0;
+      ++out;
+      continue;
+    }
+    ++counters.clusters_split_side_by_side;
+    const double ch = std::cos(cut->heading);
+    const double sh = std::sin(cut->heading);
+    Cluster first, second;
+    for (const auto i : cluster) {
+      const auto& p = cloud.points[i];
+      (p.x_m * ch + p.y_m * sh > cut->u ? second : first).push_back(i);
+    }
+    side_by_side_pieces_.push_back(std::move(first));
+    side_by_side_pieces_.push_back(std::move(second));
+  }
+  clusters.resize(out);
+  // The clusters kept keep their order: the whole ones, then split_large's pieces, then these pieces.
+  first_split_piece_ = out - moved_pieces;
+  for (auto& piece : side_by_side_pieces_) clusters.push_back(std::move(piece));
 }
 
 void Detector::fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> clusters, DetectionResult& result) {

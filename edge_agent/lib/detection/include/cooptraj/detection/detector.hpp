@@ -14,6 +14,7 @@
 #include "cooptraj/detection/clustering.hpp"
 #include "cooptraj/detection/detector_config.hpp"
 #include "cooptraj/detection/ground_segmentation.hpp"
+#include "cooptraj/detection/side_by_side.hpp"
 #include "cooptraj/detection/types.hpp"
 #include "cooptraj/lidar/point_cloud.hpp"
 
@@ -57,6 +58,10 @@ class Detector {
   void fit_all(const lidar::PointCloud& cloud, std::span<const Cluster> clusters, DetectionResult& result);
   /// Clusters again the clusters too large for one road user (ClusterConfig::split_levels).
   void split_large(const lidar::PointCloud& cloud, std::vector<Cluster>& clusters, DetectionCounters& counters);
+  /// Cuts the clusters of two people side by side in two (ClusterConfig::split_side_by_side); the pieces go to
+  /// the end, with split_large's.
+  void split_side_by_side(const lidar::PointCloud& cloud, std::vector<Cluster>& clusters,
+                          DetectionCounters& counters);
   /// True when no road user of the cluster's height has a footprint that large.
   [[nodiscard]] bool too_large(const lidar::PointCloud& cloud, const Cluster& cluster);
   /// Drops boxes mostly inside a box of more points (DetectorConfig::max_overlap_of_smaller)
@@ -70,7 +75,10 @@ class Detector {
   std::vector<GridClusterer> split_grids_;  ///< one per split level, finer each
   std::vector<Cluster> split_pending_, split_next_, split_pieces_;
   std::vector<Point2> split_points_;
-  std::size_t first_split_piece_ = 0;  ///< clusters_ from here on came out of split_large
+  std::size_t first_split_piece_ = 0;  ///< clusters_ from here on came out of split_large or split_side_by_side
+  SideBySide side_by_side_;
+  SideBySideConfig side_by_side_config_;
+  std::vector<Cluster> side_by_side_pieces_;
   std::unique_ptr<PclEuclideanClusterer> pcl_;
   BoxFitter fitter_;
   BeamProfile beams_;

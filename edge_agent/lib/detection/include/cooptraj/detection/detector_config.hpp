@@ -94,6 +94,27 @@ struct ClusterConfig {
   /// false box. Shorter pieces, and pieces of truck size (a building's
   /// face), are dropped (counted) [m].
   double split_min_vehicle_length_m = 2.5;
+  /// People standing side by side (at a crossing, on a sidewalk) merge into
+  /// one cluster as wide as a car's rear and one person deep, which is then
+  /// boxed as a car. Such a cluster is cut in two (SideBySide) where, along
+  /// its long side, a 0.2 m window holds at most `side_by_side_valley_ratio`
+  /// of the returns of each side's fullest window (the gap between two
+  /// bodies: an arm or nothing, where a car's rear is as full as at its
+  /// sides) and its top lies `side_by_side_head_drop_m` below both sides'
+  /// tops (shoulders and arms between two heads; a car's roof is highest in
+  /// the middle). A person's size is `box.pedestrian`'s: each side a
+  /// pedestrian's height, the cluster one pedestrian's width deep and at most
+  /// two pedestrians' length long. The pieces are boxed as the pieces of a
+  /// split cluster (kept as pedestrians, dropped when too short for a car).
+  bool split_side_by_side = true;
+  /// The valley's share: a body's column of returns is full at any range (a
+  /// window holds every beam that hits the body), the gap between two bodies
+  /// holds a hand's or an arm's few; a solid face's windows differ by the
+  /// beam pattern only (well within a factor of 2) [-].
+  double side_by_side_valley_ratio = 0.35;
+  /// Head and neck stand ~0.3 m above the shoulders, arms hang lower; the
+  /// beams quantise tops by ~0.15 m at 20 m on an HDL-64E [m].
+  double side_by_side_head_drop_m = 0.25;
   std::size_t min_points = 4;          ///< smaller clusters are dropped (counted) [points]
   std::size_t max_points = 40000;      ///< larger clusters are dropped (counted) [points]
 };
@@ -134,7 +155,7 @@ struct BoxFitConfig {
   double face_override_deg = 10.0;
   double lshape_angle_step_rad = 0.0175;   ///< L-shape: heading search step (~1 deg) [rad]
   double lshape_min_distance_m = 0.01;     ///< L-shape: closeness floor d0 [m]
-  bool expand_partial_views = true;        ///< grow vehicle boxes to typical size away from the sensor
+  bool expand_partial_views = true;        ///< grow vehicle and pedestrian boxes to typical size away from the sensor
   /// Grow a side only where the LiDAR could not have seen its continuation:
   /// the sensor faces the box head-on (the face hides what is behind it), or a
   /// return of another object lies in front of the continuation or at it. A
@@ -173,8 +194,11 @@ struct BoxFitConfig {
   // Pedestrians from 1.2 m (a child of seven; a bush, bollard or the lower
   // fragment of a hedge is lower: on the KITTI dev frames 0.9 -> 1.2 m took
   // the pedestrian precision from 0.09 to 0.15 at the same recall).
+  // A pedestrian's typical footprint is the KITTI labels' mean (0.84 x 0.66 m;
+  // 0.8 x 0.6 m is the usual prior of detectors trained on them): the returns
+  // of one side of a body span about half its depth, and its box grows to it.
   ClassSize pedestrian{.min_length_m = 0.0, .max_length_m = 1.2, .max_width_m = 1.0, .min_height_m = 1.2,
-                       .max_height_m = 2.2, .typical_length_m = 0.6, .typical_width_m = 0.6};
+                       .max_height_m = 2.2, .typical_length_m = 0.8, .typical_width_m = 0.6};
   ClassSize cyclist{.min_length_m = 1.2, .max_length_m = 2.2, .max_width_m = 0.9, .min_height_m = 1.3,
                     .max_height_m = 2.2, .typical_length_m = 1.8, .typical_width_m = 0.7};
   ClassSize car{.min_length_m = 1.2, .max_length_m = 6.2, .max_width_m = 2.4, .min_height_m = 0.9,

@@ -35,6 +35,7 @@ struct DetectionCounters {
   std::uint64_t clusters_bad_indices = 0;      ///< given clusters with out-of-range / non-finite indices
   std::uint64_t clusters_split_at_seam = 0;    ///< on the rotation seam: one side kept (seam_gap)
   std::uint64_t clusters_split = 0;            ///< too large for one road user: clustered again into pieces
+  std::uint64_t clusters_split_side_by_side = 0;  ///< people side by side: cut in two (split_side_by_side)
   std::uint64_t boxes_seam_twins = 0;          ///< the other side of an object on the seam (seam_twin_speed_mps)
   std::uint64_t boxes_low_score = 0;      ///< fitted, below min_score
   std::uint64_t boxes_unknown_dropped = 0;  ///< unknown class with keep_unknown = false
