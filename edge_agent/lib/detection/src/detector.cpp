@@ -257,7 +257,7 @@ void Detector::split_side_by_side(const lidar::PointCloud& cloud, std::vector<Cl
   for (std::size_t c = 0; c < clusters.size(); ++c) {
     Cluster& cluster = clusters[c];
     std::optional<SideBySideCut> cut;
-    if (cluster.size() >= config_.cluster.min_points) {
+    if (cluster.size() >= 2 * side_by_side_config_.min_window_points) {
       std::uint32_t lowest = cluster.front();
       for (const auto i : cluster) {
         if (cloud.points[i].z_m < cloud.points[lowest].z_m) lowest = i;

@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "cooptraj/detection/types.hpp"
 #include "cooptraj/lidar/point_cloud.hpp"
 
 namespace cooptraj::detection {
@@ -59,8 +60,11 @@ class SideBySide {
     double u;  // along the long side [m]
     double h;  // above the ground [m]
   };
+  std::vector<Point2> points_;   // the cluster on the ground plane
   std::vector<Sample> samples_;  // sorted by u
   std::vector<double> heights_, steps_;
+  std::vector<std::size_t> counts_, window_, fullest_left_, fullest_right_, points_left_;  // per bin / window
+  std::vector<double> tops_, top_left_, top_right_;
 };
 
 }  // namespace cooptraj::detection
