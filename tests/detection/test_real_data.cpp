@@ -258,11 +258,16 @@ TEST(RealData, DetectsTheVehiclesOfTheKittiDevFrames) {
 }
 
 // Ground segmentation keeps the objects: of the points more than 0.2 m above
-// the bottom of a labelled box (the road at the box's foot is ground), at
-// least 98.5 % stay out of the ground.
+// the foot of a labelled box, at least 99 % stay out of the ground. The foot
+// is the box's bottom, or the road around the box where that lies higher (the
+// 5th percentile of the returns within 3 m outside its footprint): a label
+// whose bottom lies below the road (000016's truck: 0.4 m) would count the
+// road under it as the object's. Both are printed; against the bottom alone
+// at least 98.5 %.
 TEST(RealData, GroundSegmentationKeepsThePointsOfTheKittiObjects) {
-  std::size_t inside = 0, ground = 0;
+  std::size_t inside = 0, ground = 0, inside_road = 0, ground_road = 0;
   Detector d(DetectorConfig{});
+  std::vector<double> around;
   for (const char* name : kKittiDevFrames) {
     auto f = load_kitti_frame(name);
     if (!f) GTEST_SKIP() << "KITTI frame " << name << " not found under " << shared("pointclouds/kitti_object");
@@ -273,21 +278,45 @@ TEST(RealData, GroundSegmentationKeepsThePointsOfTheKittiObjects) {
       if (o.type == "DontCare") continue;
       const auto b = velo_box(o, f->calib);
       const double c = std::cos(b.yaw), s = std::sin(b.yaw);
+      const double bottom = b.z - 0.5 * b.height;
+      around.clear();
+      for (const auto& q : f->cloud.points) {
+        const double du = std::abs(c * (q.x_m - b.x) + s * (q.y_m - b.y));
+        const double dv = std::abs(-s * (q.x_m - b.x) + c * (q.y_m - b.y));
+        const bool in_footprint = du <= 0.5 * b.length && dv <= 0.5 * b.width;
+        if (!in_footprint && du <= 0.5 * b.length + 3 && dv <= 0.5 * b.width + 3) around.push_back(q.z_m);
+      }
+      double road = bottom;
+      if (around.size() >= 20) {
+        const auto p5 = around.begin() + static_cast<std::ptrdiff_t>(0.05 * static_cast<double>(around.size() - 1));
+        std::nth_element(around.begin(), p5, around.end());
+        road = std::max(bottom, *p5);
+      }
       for (std::size_t i = 0; i < f->cloud.points.size(); ++i) {
         const auto& q = f->cloud.points[i];
         const double dx = q.x_m - b.x, dy = q.y_m - b.y;
         if (std::abs(c * dx + s * dy) > 0.5 * b.length || std::abs(-s * dx + c * dy) > 0.5 * b.width) continue;
-        if (q.z_m < b.z - 0.5 * b.height + 0.2 || q.z_m > b.z + 0.5 * b.height) continue;
-        ++inside;
-        ground += is_ground[i];
+        if (q.z_m > b.z + 0.5 * b.height) continue;
+        if (q.z_m >= bottom + 0.2) {
+          ++inside;
+          ground += is_ground[i];
+        }
+        if (q.z_m >= road + 0.2) {
+          ++inside_road;
+          ground_road += is_ground[i];
+        }
       }
     }
   }
   ASSERT_GT(inside, 20000U);
+  ASSERT_GT(inside_road, 20000U);
   const double kept = 1.0 - static_cast<double>(ground) / static_cast<double>(inside);
+  const double kept_road = 1.0 - static_cast<double>(ground_road) / static_cast<double>(inside_road);
   std::cout << "[ kitti    ] " << inside << " points inside labelled boxes (0.2 m above their bottom), " << 100 * kept
-            << " % kept out of the ground\n";
+            << " % kept out of the ground; " << inside_road << " 0.2 m above the box's foot (its bottom or the road "
+            << "around it), " << 100 * kept_road << " % kept\n";
   EXPECT_GE(kept, 0.985);
+  EXPECT_GE(kept_road, 0.99);
 }
 
 }  // namespace
