@@ -24,3 +24,19 @@ if(COOPTRAJ_SANITIZE)
   add_link_options(${_cooptraj_san_flags})
   message(STATUS "CoopTraj: sanitizers ${COOPTRAJ_SANITIZE} (${_cooptraj_san_flags})")
 endif()
+
+# cooptraj_match_pcl_eigen(<target>): for a target whose sources include PCL
+# headers. Under AddressSanitizer (__SANITIZE_ADDRESS__) Eigen allocates
+# aligned memory with its own allocator (the offset stored in a byte before
+# the block), while Debian's PCL library, built without sanitizers, allocates
+# its point clouds' storage with glibc's malloc, which is already 16-byte
+# aligned on LP64 (Eigen's alignment without AVX flags, as in our normal
+# build). A cloud PCL resized and our code freed would be freed at the wrong
+# address; these targets take PCL's setting. PCL is confined to such targets
+# (one translation unit each), so no Eigen block crosses between the two
+# settings. Nothing changes outside an address-sanitizer build.
+function(cooptraj_match_pcl_eigen target)
+  if("address" IN_LIST _cooptraj_sanitizers)
+    target_compile_definitions(${target} PRIVATE EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  endif()
+endfunction()

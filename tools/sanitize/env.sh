@@ -16,3 +16,10 @@ export LSAN_OPTIONS="${LSAN_OPTIONS:-print_suppressions=0:suppressions=$sanitize
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1:suppressions=$sanitize_dir_/ubsan.supp}"
 export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:print_suppressions=0:suppressions=$sanitize_dir_/tsan.supp}"
 unset sanitize_dir_
+
+# OpenCV's gPhoto2 video backend: cv::VideoCapture::open tries it for a file
+# it cannot open, and gp_camera_autodetect's USB port plugin (libgphoto2_port,
+# uninstrumented, dlopen'd and closed again) leaks the device list it builds;
+# LeakSanitizer cannot name a module that is gone, so no suppression matches.
+# Our programs never open a still camera; the backend stays out of these runs.
+export OPENCV_VIDEOIO_PRIORITY_GPHOTO2="${OPENCV_VIDEOIO_PRIORITY_GPHOTO2:-0}"

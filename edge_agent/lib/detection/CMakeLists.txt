@@ -12,6 +12,7 @@ add_library(cooptraj_detection_pcl STATIC src/pcl_euclidean.cpp)
 target_include_directories(cooptraj_detection_pcl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cooptraj_detection_pcl PUBLIC cooptraj::common cooptraj::lidar PRIVATE ${PCL_LIBRARIES})
 cooptraj_set_warnings(cooptraj_detection_pcl)
+cooptraj_match_pcl_eigen(cooptraj_detection_pcl)
 
 add_library(cooptraj_detection
   src/config.cpp

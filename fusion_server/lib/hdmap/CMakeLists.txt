@@ -19,6 +19,7 @@ add_library(cooptraj_hdmap_ndt STATIC src/scan_matcher.cpp)
 target_include_directories(cooptraj_hdmap_ndt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cooptraj_hdmap_ndt PUBLIC cooptraj::common Eigen3::Eigen PRIVATE ${PCL_LIBRARIES})
 cooptraj_set_warnings(cooptraj_hdmap_ndt)
+cooptraj_match_pcl_eigen(cooptraj_hdmap_ndt)
 # PCL 1.13's NDT instantiates Eigen's JacobiSVD in a way GCC 12 flags as maybe-uninitialized (in Eigen, not here).
 target_compile_options(cooptraj_hdmap_ndt PRIVATE -Wno-maybe-uninitialized)
 target_include_directories(cooptraj_hdmap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
