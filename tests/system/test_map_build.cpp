@@ -194,11 +194,17 @@ TEST_F(MapBuildTest, ADamagedLidarRecordIsPassedOverAndACutFileIsReported) {
   EXPECT_GT(report["points"]["map"].get<std::uint64_t>(), 0U);
 }
 
-TEST_F(MapBuildTest, AMissingAgentConfigIsOneErrorNamingIt) {
-  Process build(kBin + "cooptraj-tools", {"map", "build", "-c", (dir_ / "nope.yaml").string(), "--out", (dir_ / "x").string()},
-                (dir_ / "nope.log").string());
+// Needs no drive: ctest runs each test in a process of its own, where the
+// fixture above would simulate and map one first.
+TEST(MapBuildCli, AMissingAgentConfigIsOneErrorNamingIt) {
+  const fs::path dir = fs::temp_directory_path() / ("cooptraj_map_build_cli_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  Process build(kBin + "cooptraj-tools", {"map", "build", "-c", (dir / "nope.yaml").string(), "--out", (dir / "x").string()},
+                (dir / "nope.log").string());
   EXPECT_NE(build.wait(milliseconds(30000)), 0);
-  EXPECT_NE(read_text(dir_ / "nope.log").find("nope.yaml"), std::string::npos) << read_text(dir_ / "nope.log");
+  EXPECT_NE(read_text(dir / "nope.log").find("nope.yaml"), std::string::npos) << read_text(dir / "nope.log");
+  fs::remove_all(dir);
 }
 
 }  // namespace
