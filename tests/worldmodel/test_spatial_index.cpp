@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <utility>
 
 #include "test_fixtures.hpp"
 
@@ -82,6 +83,51 @@ TEST(SpatialIndex, SparseLaneletsOnAFineCappedGridAnswerAsTheLinearScan) {
   config.on_road_margin_m = 1.5;
   const WorldModel model = testing::model_of(sparse_map(), config);
   expect_indexed_equals_linear_scan(model, 12);
+}
+
+// One lanelet of 20,000 vertices a bound: a 400 m arc, 3.5 m wide (a long
+// road at a fine chord tolerance; a fuzzed OpenDRIVE width polynomial made
+// one). Building its index took minutes when every polygon vertex was tested
+// against every centre segment; its answers are the linear scan's.
+TEST(SpatialIndex, ALaneletOfTensOfThousandsOfVerticesAnswersAsTheLinearScan) {
+  LaneletMap map;
+  constexpr std::size_t kVertices = 20000;
+  constexpr double kRadius = 300, kWidth = 3.5, kAngle = 400.0 / kRadius;
+  LineString left, right;
+  left.id = 10;
+  right.id = 11;
+  for (std::size_t i = 0; i < kVertices; ++i) {
+    const double a = kAngle * static_cast<double>(i) / static_cast<double>(kVertices - 1);
+    for (const double r : {kRadius - kWidth / 2, kRadius + kWidth / 2}) {
+      MapPoint p;
+      p.id = static_cast<Id>(map.points.size() + 1);
+      p.x_m = r * std::sin(a);
+      p.y_m = kRadius - r * std::cos(a);
+      (r < kRadius ? left : right).points.push_back(map.points.size());
+      map.points.push_back(p);
+    }
+  }
+  map.line_strings = {left, right};
+  Lanelet lanelet;
+  lanelet.id = 100;
+  lanelet.left = 0;
+  lanelet.right = 1;
+  map.lanelets.push_back(lanelet);
+  const WorldModel model(std::move(map));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(-0.05, kAngle + 0.05), offset(-6, 6);
+  std::size_t inside = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const double a = angle(rng), r = kRadius + offset(rng);
+    const double x = r * std::sin(a), y = kRadius - r * std::cos(a);
+    const LaneQuery indexed = model.query(x, y);
+    const LaneQuery scan = model.query_linear_scan(x, y);
+    ASSERT_EQ(indexed.lanelet_id, scan.lanelet_id) << x << ", " << y;
+    ASSERT_EQ(indexed.on_road, scan.on_road) << x << ", " << y;
+    ASSERT_EQ(indexed.inside, scan.inside) << x << ", " << y;
+    inside += indexed.inside ? 1 : 0;
+  }
+  EXPECT_GT(inside, 400U);  // about 3.5 / 12 of the points fall on the lanelet
 }
 
 }  // namespace

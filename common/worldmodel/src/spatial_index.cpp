@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <utility>
+#include <vector>
 
 namespace cooptraj::worldmodel::detail {
 
@@ -88,6 +90,67 @@ RowCells cells_near_polygon(const std::vector<Vec2>& poly, double x0, double y0,
   return rows;
 }
 
+/// How far the vertices of the polygon lie from the centre line at most [m]:
+/// exact for any lanelet of sensible shape, never less than the truth (the
+/// bands only need a reach that is not too short).
+/// The centre line's segments are taken in chunks with their bounding boxes:
+/// a chunk whose box lies farther from a vertex than the nearest segment
+/// found so far cannot hold a nearer one, and the chunk nearest the previous
+/// vertex (polygon neighbours are near each other) is tried first. When more
+/// than kMaxChunks chunks would still have to be searched for one vertex
+/// (borders folded over the centre line, as a fuzzed width polynomial makes
+/// them), the nearest segment found so far stands: an upper bound. Testing
+/// every vertex against every segment took minutes for a lanelet of 20,000
+/// border points.
+double centre_reach(const LaneletGeometry& g) {
+  constexpr std::size_t kChunk = 32;     // segments per chunk
+  constexpr std::size_t kMaxChunks = 4;   // chunks searched per vertex at most
+  struct Chunk {
+    Vec2 lo, hi;
+    std::size_t first, last;  // segments first .. last-1 (vertices first .. last)
+  };
+  std::vector<Chunk> chunks;
+  for (std::size_t k = 0; k + 1 < g.centre.size(); k += kChunk) {
+    Chunk c{g.centre[k], g.centre[k], k, std::min(k + kChunk, g.centre.size() - 1)};
+    for (std::size_t j = k; j <= c.last; ++j) {
+      c.lo = c.lo.cwiseMin(g.centre[j]);
+      c.hi = c.hi.cwiseMax(g.centre[j]);
+    }
+    chunks.push_back(c);
+  }
+  if (chunks.empty()) return 0.0;
+  double reach = 0;
+  std::size_t hint = 0;
+  for (const Vec2& p : g.polygon) {
+    const auto nearest_in = [&](const Chunk& c) {
+      double d2 = std::numeric_limits<double>::infinity();
+      for (std::size_t k = c.first; k < c.last; ++k) {
+        d2 = std::min(d2, segment_distance_sq(g.centre[k], g.centre[k + 1], p.x(), p.y()));
+      }
+      return d2;
+    };
+    const auto box_d2 = [&](const Chunk& c) {
+      const double dx = std::max({0.0, c.lo.x() - p.x(), p.x() - c.hi.x()});
+      const double dy = std::max({0.0, c.lo.y() - p.y(), p.y() - c.hi.y()});
+      return dx * dx + dy * dy;
+    };
+    double d2 = nearest_in(chunks[hint]);
+    const std::size_t tried = hint;
+    std::size_t searched = 1;
+    for (std::size_t c = 0; c < chunks.size() && searched < kMaxChunks; ++c) {
+      if (c == tried || box_d2(chunks[c]) >= d2) continue;
+      ++searched;
+      const double e = nearest_in(chunks[c]);
+      if (e < d2) {
+        d2 = e;
+        hint = c;
+      }
+    }
+    reach = std::max(reach, std::sqrt(d2));
+  }
+  return reach;
+}
+
 }  // namespace
 
 SpatialIndex::SpatialIndex(std::span<const LaneletGeometry> geometry, std::span<const std::uint32_t> road,
@@ -118,13 +181,7 @@ SpatialIndex::Bands SpatialIndex::build_bands(const LaneletGeometry& g, double m
   const auto bands = static_cast<std::size_t>(std::clamp(std::ceil(length / 2.0), 1.0, 1024.0));
   tables.band_origin = g.min[tables.axis] - margin - 1e-9;
   tables.band_width = (length + 2 * margin + 2e-9) / static_cast<double>(bands);
-  double reach = 0;
-  for (const Vec2& p : g.polygon) {
-    double d2 = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k + 1 < g.centre.size(); ++k) d2 = std::min(d2, segment_distance_sq(g.centre[k], g.centre[k + 1], p.x(), p.y()));
-    reach = std::max(reach, std::sqrt(d2));
-  }
-  tables.reach_m = reach + margin + 1.0;
+  tables.reach_m = centre_reach(g) + margin + 1.0;
   ranges.clear();
   for (std::size_t k = 0; k + 1 < g.centre.size(); ++k) {
     const double a = g.centre[k][tables.axis], b = g.centre[k + 1][tables.axis];
