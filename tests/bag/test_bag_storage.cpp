@@ -11,6 +11,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include "bag_test_support.hpp"
@@ -251,6 +252,34 @@ TEST(BagStorage, RefusesNonEmptyDirectory) {
 
 // A writer that dies without close(): committed data survives, the WAL is
 // replayed, metadata.yaml is stale and the reader says so.
+// Stamps from a damaged file or a hostile agent may lie further apart than
+// int64 holds: the summaries' durations clamp instead of wrapping (a bag
+// fuzz_rosbag2 made had UBSan report the overflow).
+TEST(BagStorage, StampsFurtherApartThanInt64HoldsGiveAClampedDuration) {
+  TempDir tmp;
+  const fs::path dir = tmp.path() / "far";
+  constexpr TimestampNs kEarly = std::numeric_limits<TimestampNs>::min() + 1000;
+  constexpr TimestampNs kLate = std::numeric_limits<TimestampNs>::max() - 1000;
+  {
+    BagWriter writer(dir);
+    const std::size_t t = writer.add_topic({"cooptraj/tracks", "cooptraj_msgs/msg/TrackArray", "cdr", ""}).value();
+    ASSERT_TRUE(writer.write(t, kLate, 0, "", payload(1, 100)).is_ok());
+    ASSERT_TRUE(writer.write(t, kEarly, 0, "", payload(2, 100)).is_ok());
+    ASSERT_TRUE(writer.write(t, kStart, 0, "", payload(3, 100)).is_ok());
+    ASSERT_TRUE(writer.close().is_ok());
+  }
+  BagReader reader(dir);
+  const BagMetadata& m = reader.metadata();
+  EXPECT_EQ(m.message_count, 3U);
+  EXPECT_EQ(m.starting_time_ns, kEarly);
+  EXPECT_EQ(m.duration_ns, std::numeric_limits<DurationNs>::max());
+  auto cursor = reader.messages();
+  StoredMessage message;
+  int n = 0;
+  while (cursor.next(message).value()) ++n;
+  EXPECT_EQ(n, 3);
+}
+
 TEST(BagStorage, WriterKilledWithoutCloseLeavesReadableBag) {
   TempDir tmp;
   const fs::path dir = tmp.path() / "crash";

@@ -7,6 +7,8 @@
 #include <ctime>
 #include <sstream>
 
+#include "cooptraj/common/saturating.hpp"
+
 namespace cooptraj::bag {
 
 std::string ros_topic_name(std::string_view dds_topic) {
@@ -246,7 +248,7 @@ bool should_split(const SplitPolicy& policy, std::uint64_t file_size_bytes, std:
                   TimestampNs file_start_ns, TimestampNs stamp_ns) noexcept {
   if (file_message_count == 0) return false;
   if (policy.max_bag_size_bytes > 0 && file_size_bytes >= policy.max_bag_size_bytes) return true;
-  return policy.max_bag_duration_ns > 0 && stamp_ns - file_start_ns >= policy.max_bag_duration_ns;
+  return policy.max_bag_duration_ns > 0 && saturating_sub(stamp_ns, file_start_ns) >= policy.max_bag_duration_ns;
 }
 
 std::string storage_file_name(std::string_view bag_name, std::size_t index) {

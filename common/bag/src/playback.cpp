@@ -1,6 +1,7 @@
 #include "cooptraj/bag/playback.hpp"
 
 #include "cooptraj/bag/format.hpp"
+#include "cooptraj/common/saturating.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -39,8 +40,8 @@ Result<TimeWindow> resolve_window(TimestampNs bag_start_ns, TimestampNs bag_end_
   if (request.start_offset_ns < 0 || (request.duration_ns && *request.duration_ns < 0)) {
     return Status{StatusCode::kOutOfRange, "start offset and duration must not be negative"};
   }
-  TimeWindow w{bag_start_ns + request.start_offset_ns, bag_end_ns};
-  if (request.duration_ns) w.end_ns = std::min(w.end_ns, w.begin_ns + *request.duration_ns);
+  TimeWindow w{saturating_add(bag_start_ns, request.start_offset_ns), bag_end_ns};
+  if (request.duration_ns) w.end_ns = std::min(w.end_ns, saturating_add(w.begin_ns, *request.duration_ns));
   if (request.begin_ns) w.begin_ns = std::max(w.begin_ns, *request.begin_ns);
   if (request.end_ns) w.end_ns = std::min(w.end_ns, *request.end_ns);
   if (w.begin_ns > w.end_ns) {

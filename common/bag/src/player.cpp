@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <thread>
 
+#include "cooptraj/common/saturating.hpp"
+
 namespace cooptraj::bag {
 
 TimestampNs SteadyTimer::now_ns() {
@@ -38,7 +40,7 @@ Result<PlayStats> play(const BagReader& reader, const PlayOptions& options, Play
                        PlaybackControl& control) {
   const BagMetadata& m = reader.metadata();
   if (m.message_count == 0) return Status{StatusCode::kOutOfRange, "the bag holds no messages"};
-  Result<TimeWindow> window = resolve_window(m.starting_time_ns, m.starting_time_ns + m.duration_ns, options.window);
+  Result<TimeWindow> window = resolve_window(m.starting_time_ns, saturating_add(m.starting_time_ns, m.duration_ns), options.window);
   if (!window) return window.status();
 
   ReadOptions read;

@@ -12,6 +12,7 @@
 #include <system_error>
 
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/common/saturating.hpp"
 
 namespace cooptraj::bag {
 namespace fs = std::filesystem;
@@ -73,10 +74,10 @@ void add_to_file_info(FileInfo& file, TimestampNs stamp_ns) {
     file.starting_time_ns = stamp_ns;
     file.duration_ns = 0;
   } else if (stamp_ns < file.starting_time_ns) {
-    file.duration_ns += file.starting_time_ns - stamp_ns;
+    file.duration_ns = saturating_add(file.duration_ns, saturating_sub(file.starting_time_ns, stamp_ns));
     file.starting_time_ns = stamp_ns;
   } else {
-    file.duration_ns = std::max(file.duration_ns, stamp_ns - file.starting_time_ns);
+    file.duration_ns = std::max(file.duration_ns, saturating_sub(stamp_ns, file.starting_time_ns));
   }
   ++file.message_count;
 }
@@ -551,12 +552,12 @@ void BagReader::open_file(const fs::path& path) {
     }
     if (info.message_count == 0) {
       info.starting_time_ns = s.first_ns;
-      info.duration_ns = s.last_ns - s.first_ns;
+      info.duration_ns = saturating_sub(s.last_ns, s.first_ns);
     } else {
       const TimestampNs first = std::min(info.starting_time_ns, s.first_ns);
-      const TimestampNs last = std::max(info.starting_time_ns + info.duration_ns, s.last_ns);
+      const TimestampNs last = std::max(saturating_add(info.starting_time_ns, info.duration_ns), s.last_ns);
       info.starting_time_ns = first;
-      info.duration_ns = last - first;
+      info.duration_ns = saturating_sub(last, first);
     }
     info.message_count += s.message_count;
   }

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/common/saturating.hpp"
 #include "cooptraj/config/config.hpp"
 
 namespace cooptraj::pipeline {
@@ -27,13 +28,6 @@ std::int64_t cell_of(double v_m, double cell_m) {
 std::uint64_t cell_key(std::int64_t ix, std::int64_t iy) {
   return (static_cast<std::uint64_t>(static_cast<std::uint16_t>(ix)) << 16U) |
          static_cast<std::uint64_t>(static_cast<std::uint16_t>(iy));
-}
-
-/// a - b [ns], clamped to the int64 range (stamps from bad inputs may be anything).
-DurationNs saturating_sub(TimestampNs a, TimestampNs b) {
-  DurationNs r = 0;
-  if (__builtin_sub_overflow(a, b, &r)) return b > 0 ? std::numeric_limits<DurationNs>::min() : std::numeric_limits<DurationNs>::max();
-  return r;
 }
 
 }  // namespace

@@ -6,19 +6,10 @@
 #include <utility>
 
 #include "cooptraj/common/error.hpp"
+#include "cooptraj/common/saturating.hpp"
 #include "cooptraj/config/config.hpp"
 
 namespace cooptraj::pipeline {
-namespace {
-
-/// a - b, clamped to the int64 range (stamps from bad agents may be anything).
-TimestampNs saturating_sub(TimestampNs a, DurationNs b) {
-  TimestampNs r = 0;
-  if (__builtin_sub_overflow(a, b, &r)) return b > 0 ? std::numeric_limits<TimestampNs>::min() : std::numeric_limits<TimestampNs>::max();
-  return r;
-}
-
-}  // namespace
 
 const char* to_string(ArrivalRejection reason) noexcept {
   switch (reason) {
