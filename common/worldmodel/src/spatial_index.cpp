@@ -93,18 +93,20 @@ RowCells cells_near_polygon(const std::vector<Vec2>& poly, double x0, double y0,
 /// How far the vertices of the polygon lie from the centre line at most [m]:
 /// exact for any lanelet of sensible shape, never less than the truth (the
 /// bands only need a reach that is not too short).
-/// The centre line's segments are taken in chunks with their bounding boxes:
-/// a chunk whose box lies farther from a vertex than the nearest segment
-/// found so far cannot hold a nearer one, and the chunk nearest the previous
-/// vertex (polygon neighbours are near each other) is tried first. When more
-/// than kMaxChunks chunks would still have to be searched for one vertex
-/// (borders folded over the centre line, as a fuzzed width polynomial makes
-/// them), the nearest segment found so far stands: an upper bound. Testing
-/// every vertex against every segment took minutes for a lanelet of 20,000
-/// border points.
+/// The centre line's segments are taken in chunks of kChunk with their
+/// bounding boxes. Each vertex is measured against the chunks around the one
+/// nearest the previous vertex (polygon neighbours lie near each other, and
+/// the left bound runs forward, the reversed right bound back). On a lanelet
+/// of at most kWholeChunks chunks it is then measured against every other
+/// chunk whose box lies nearer than the nearest segment found so far. A longer
+/// lanelet keeps the nearest of the chunks around: an upper bound, exact
+/// unless its borders fold back over the centre line (a fuzzed width
+/// polynomial). Testing every vertex against every segment took minutes for a
+/// lanelet of 20,000 border points.
 double centre_reach(const LaneletGeometry& g) {
-  constexpr std::size_t kChunk = 32;     // segments per chunk
-  constexpr std::size_t kMaxChunks = 4;   // chunks searched per vertex at most
+  constexpr std::size_t kChunk = 32;        // segments per chunk
+  constexpr std::size_t kAround = 2;        // chunks on each side of the previous vertex's
+  constexpr std::size_t kWholeChunks = 64;  // lanelets of up to this many chunks are searched whole
   struct Chunk {
     Vec2 lo, hi;
     std::size_t first, last;  // segments first .. last-1 (vertices first .. last)
@@ -134,16 +136,24 @@ double centre_reach(const LaneletGeometry& g) {
       const double dy = std::max({0.0, c.lo.y() - p.y(), p.y() - c.hi.y()});
       return dx * dx + dy * dy;
     };
-    double d2 = nearest_in(chunks[hint]);
-    const std::size_t tried = hint;
-    std::size_t searched = 1;
-    for (std::size_t c = 0; c < chunks.size() && searched < kMaxChunks; ++c) {
-      if (c == tried || box_d2(chunks[c]) >= d2) continue;
-      ++searched;
+    const std::size_t around_lo = hint > kAround ? hint - kAround : 0;
+    const std::size_t around_hi = std::min(chunks.size() - 1, hint + kAround);
+    double d2 = std::numeric_limits<double>::infinity();
+    for (std::size_t c = around_lo; c <= around_hi; ++c) {
       const double e = nearest_in(chunks[c]);
       if (e < d2) {
         d2 = e;
         hint = c;
+      }
+    }
+    if (chunks.size() <= kWholeChunks) {
+      for (std::size_t c = 0; c < chunks.size(); ++c) {
+        if ((c >= around_lo && c <= around_hi) || box_d2(chunks[c]) >= d2) continue;
+        const double e = nearest_in(chunks[c]);
+        if (e < d2) {
+          d2 = e;
+          hint = c;
+        }
       }
     }
     reach = std::max(reach, std::sqrt(d2));
