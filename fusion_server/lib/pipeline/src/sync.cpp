@@ -1,7 +1,6 @@
 #include "cooptraj/pipeline/sync.hpp"
 
 #include <algorithm>
-#include <limits>
 #include <string>
 #include <utility>
 
