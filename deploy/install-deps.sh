@@ -25,8 +25,9 @@ PACKAGES=(
   libwebsocketpp-dev
   # browser tests of the live view page (headless)
   chromium chromium-driver
-  # ROS 1 bag reading (rosbag_storage + sensor_msgs), and python3-rosbag for tests that write bags
-  librosbag-storage-dev libsensor-msgs-dev python3-rosbag
+  # ROS 1 bag reading (rosbag_storage + sensor_msgs; the chunk checks decompress with libbz2 and
+  # roslz4 themselves), and python3-rosbag for tests that write bags
+  librosbag-storage-dev libsensor-msgs-dev libbz2-dev libroslz4-dev python3-rosbag
   # fuzzing: clang with libFuzzer
   clang libclang-rt-14-dev
   # tests and benchmarks

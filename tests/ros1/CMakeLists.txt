@@ -10,11 +10,12 @@ target_include_directories(test_ros1_bag PRIVATE ${PROJECT_SOURCE_DIR}/tests/sup
 # (uncompressed, bz2, lz4) written by python3-rosbag. C++17 as the adapter.
 cooptraj_add_fuzzer(fuzz_ros1_bag
   SOURCES fuzz_ros1_bag.cpp ${PROJECT_SOURCE_DIR}/edge_agent/lib/ros1/src/bag.cpp
+          ${PROJECT_SOURCE_DIR}/edge_agent/lib/ros1/src/bag_layout.cpp
           ${PROJECT_SOURCE_DIR}/common/core/src/status.cpp
   INCLUDES ${PROJECT_SOURCE_DIR}/edge_agent/lib/ros1/include /usr/include/pluginlib /usr/include/class_loader
            /usr/include/rcpputils /usr/include/rcutils /usr/include/ament_index_cpp
   FLAGS -std=c++17
-  LIBS -lrosbag_storage -lroscpp_serialization -lrostime -lcpp_common -lconsole_bridge -lclass_loader
+  LIBS -lrosbag_storage -lroscpp_serialization -lrostime -lcpp_common -lconsole_bridge -lclass_loader -lbz2 -lroslz4
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/ros1
   MAX_LEN 8192
   SECONDS 5)

@@ -242,10 +242,7 @@ TEST(Ros1Bag, IndexPositionAndConnectionHeaderAreCheckedBeforeRosbagReadsThem) {
 TEST(Ros1Bag, HandsOutPointCloud2BytesAndSkipsAMessageThatDoesNotDeserialise) {
   const fs::path dir = scratch_dir("written");
   const fs::path bag = dir / "mixed.bag";
-  const bool written = cooptraj::testing::write_ros1_bag_with_python(dir, bag, R"(def fix(k):
-    body = struct.pack('<III', k, 1700000000 + k, 250) + s('gps') + struct.pack('<bH', 2, 1)
-    body += struct.pack('<ddd', 42.5, -71.25, 12.0) + struct.pack('<9d', *range(9)) + struct.pack('<B', 2)
-    return Raw('sensor_msgs/NavSatFix', '2d3a8cd499b9b4a0249fb98fd05cfa48', body)
+  const bool written = cooptraj::testing::write_ros1_bag_with_python(dir, bag, R"(fix = nav_sat_fix
 fields = [('x', 0, 7), ('y', 4, 7), ('z', 8, 7), ('ring', 12, 4)]
 data = b''.join(struct.pack('>fffH', 1.0 + i, 2.0, 3.0, i) for i in range(4))
 cloud = struct.pack('<III', 7, 1700000001, 500) + s('lidar') + struct.pack('<II', 2, 2)
@@ -312,6 +309,58 @@ bag.close()
   EXPECT_TRUE(std::holds_alternative<NavSatFix>(m.message));
   EXPECT_FALSE(reader.next(m).value());
   EXPECT_FALSE(reader.next(m).value()) << "stays at the end";
+}
+
+// Found by fuzz_ros1_bag: rosbag_storage reads a message at whatever offset of its decompressed
+// chunk an index entry names, and a damaged one made it read outside the buffer (SEGV). Each
+// message is in a chunk of its own; the one a damage touches is skipped, the others are read.
+TEST(Ros1Bag, DamagedChunksAndIndexEntriesSkipOnlyTheirMessages) {
+  for (const std::string compression : {"none", "bz2", "lz4"}) {
+    const fs::path dir = scratch_dir("chunks_" + compression);
+    const fs::path bag = dir / "damaged.bag";
+    const bool written = cooptraj::testing::write_ros1_bag_with_python(dir, bag, R"(
+bag = rosbag.Bag(sys.argv[1], 'w', compression=')" + compression + R"(', chunk_threshold=1)
+for k in range(5):
+    bag.write('/fix', nav_sat_fix(k), genpy.Time(1700000000 + k, 0))
+bag.close()
+data = bytearray(open(sys.argv[1], 'rb').read())
+chunks = [r for r in records(data) if r[0] == 5]
+indexes = [r for r in records(data) if r[0] == 4]
+assert len(chunks) == 5 and len(indexes) == 5
+struct.pack_into('<I', data, indexes[1][2] + 8, 3)  # message 1: an offset inside its record's header
+struct.pack_into('<I', data, indexes[2][2] + 8, 1 << 30)  # message 2: an offset far past its chunk
+pos, length = chunks[3][2], chunks[3][3]  # message 3: its chunk's bytes damaged
+data[pos + 4:pos + length] = bytes(length - 4)
+open(sys.argv[1], 'wb').write(data)
+)");
+    if (!written) {
+      GTEST_SKIP() << "python3-rosbag could not write a test bag (see " << (dir / "log.txt") << ")";
+    }
+    BagReader reader(bag, BagQuery{{}, {MessageType::kNavSatFix}});
+    ASSERT_EQ(reader.size(), 5U) << compression;
+    std::vector<std::string> problems;
+    std::vector<std::uint32_t> read;
+    BagMessage m;
+    for (;;) {
+      const Result<bool> more = reader.next(m);
+      if (more.is_ok() && !*more) break;
+      if (more.is_ok()) {
+        read.push_back(static_cast<std::uint32_t>(m.record_ns / 1'000'000'000LL - 1'700'000'000LL));
+      } else {
+        problems.push_back(more.status().message());
+      }
+    }
+    EXPECT_EQ(read, (std::vector<std::uint32_t>{0, 4})) << compression;
+    ASSERT_EQ(problems.size(), 3U) << compression;
+    for (const std::string& p : problems) {
+      EXPECT_NE(p.find("/fix: sensor_msgs/NavSatFix: index entry names offset"), std::string::npos) << p;
+    }
+    EXPECT_NE(problems[0].find("offset 3 of the chunk"), std::string::npos) << problems[0];
+    EXPECT_NE(problems[1].find("offset 1073741824 of the chunk"), std::string::npos) << problems[1];
+    if (compression != "none") {
+      EXPECT_NE(problems[2].find("does not decompress to the"), std::string::npos) << problems[2];
+    }
+  }
 }
 
 TEST(Ros1Bag, TypeNamesAreTheRosNames) {

@@ -683,6 +683,28 @@ TEST(OpenDrive, MalformedDocumentsGiveOneClearError) {
                               "length='10'><clothoid/></geometry></planView></road>"))
                 .find("found <clothoid>"),
             std::string::npos);
+  // Found by fuzz_opendrive: a spiral of 402 1/m over 30 m (12,000 rad of turn) took minutes to sample.
+  EXPECT_NE(error_of(document("<road id='9' length='30'><planView><geometry s='0' x='0' y='0' hdg='0' "
+                              "length='30'><spiral curvStart='0' curvEnd='402'/></geometry></planView></road>"))
+                .find("road 9: <spiral> of 30.000000 m would turn the heading by 12060"),
+            std::string::npos);
+  EXPECT_NE(error_of(document("<road id='10' length='30'><planView><geometry s='0' x='0' y='0' hdg='0' "
+                              "length='30'><arc curvature='-1e300'/></geometry></planView></road>"))
+                .find("road 10: <arc> of 30.000000 m would turn"),
+            std::string::npos);
+}
+
+TEST(OpenDrive, ATinyRecordOfHighCurvatureLoads) {
+  // Converted maps hold millimetre records of high curvature: they turn little and are no error.
+  std::string road = straight_road("1", 0);
+  const std::string line = "<geometry s='0' x='0' y='0' hdg='0' length='100'><line/></geometry>";
+  road.replace(road.find(line), line.size(),
+               "<geometry s='0' x='0' y='0' hdg='0' length='99.999'><line/></geometry>"
+               "<geometry s='99.999' x='99.999' y='0' hdg='0' length='0.001'><spiral curvStart='0' curvEnd='400'/>"
+               "</geometry>");
+  const odr::LoadResult loaded = odr::load_opendrive(document(road), odr::LoadOptions{});
+  EXPECT_EQ(loaded.map.lanelets.size(), odr::load_opendrive(document(straight_road("1", 0))).map.lanelets.size());
+  EXPECT_EQ(loaded.build.lanes_unusable, 0u);
 }
 
 TEST(OpenDrive, UnusableElementsAreCountedAndTheRestLoads) {

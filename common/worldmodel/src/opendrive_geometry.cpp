@@ -22,11 +22,14 @@ constexpr std::array<double, 5> kGaussNodes = {-0.9061798459386640, -0.538469310
 constexpr std::array<double, 5> kGaussWeights = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
                                                  0.4786286704993665, 0.2369268850561891};
 
-/// Integral of f over [a, b], composite 5-point Gauss-Legendre on pieces of at most `piece` length.
+/// Integral of f over [a, b], composite 5-point Gauss-Legendre on pieces of at most `piece` length
+/// (at most 2^20 pieces: the parser bounds what the callers ask far below that).
 template <typename F>
 double integrate(F&& f, double a, double b, double piece) {
   if (!(b > a)) return 0.0;
-  const int n = std::max(1, static_cast<int>(std::ceil((b - a) / piece)));
+  constexpr double kMaxPieces = 1 << 20;
+  const double pieces = std::ceil((b - a) / piece);
+  const int n = pieces >= 1 ? static_cast<int>(std::min(pieces, kMaxPieces)) : 1;
   const double h = (b - a) / n;
   double sum = 0.0;
   for (int i = 0; i < n; ++i) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <numbers>
 #include <pugixml.hpp>
 #include <sstream>
 #include <unordered_set>
@@ -69,6 +70,14 @@ using detail::parse_number;
 /// Longest road or geometry record accepted [m]: longer is a broken file (and
 /// would make sampling and spiral integration unbounded).
 constexpr double kMaxRoadLengthM = 1e6;
+
+/// Most heading one arc or spiral record may turn through [rad]: ten full
+/// circles, more than any road (a car park's helix ramp turns a few). A
+/// spiral is integrated in pieces of 0.25 rad of turn from its start for every
+/// point sampled on it, so an absurd curvature (a fuzzed spiral of 402 1/m
+/// over 30 m turns 12,000 rad) made one map take minutes; tiny records of high
+/// curvature, which converted maps do hold, turn little and stay accepted.
+constexpr double kMaxGeometryTurnRad = 20 * std::numbers::pi;
 
 /// Children a road may have that this reader does not model (counted).
 constexpr std::string_view kIgnoredRoadChildren[] = {"objects", "signals", "surface", "railroad", "userData",
@@ -258,6 +267,15 @@ class Parser {
     } else {
       throw MapError(where(node.offset_debug()) + "road " + road.id + ": <geometry> has no line, arc, spiral, " +
                      "poly3 or paramPoly3" + (kind.empty() ? std::string() : " (found <" + std::string(kind) + ">)"));
+    }
+    const double turn = g.kind == Geometry::Kind::kArc      ? std::abs(g.curvature) * g.length
+                        : g.kind == Geometry::Kind::kSpiral ? std::max(std::abs(g.curv_start), std::abs(g.curv_end)) * g.length
+                                                            : 0.0;
+    if (!(turn <= kMaxGeometryTurnRad)) {
+      throw MapError(where(node.offset_debug()) + "road " + road.id + ": <" + std::string(kind) + "> of " +
+                     std::to_string(g.length) + " m would turn the heading by " + std::to_string(turn) +
+                     " rad, more than " + std::to_string(static_cast<int>(kMaxGeometryTurnRad)) +
+                     " (its curvature is no road's)");
     }
     road.plan_view.push_back(g);
   }

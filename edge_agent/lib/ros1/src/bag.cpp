@@ -12,14 +12,12 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <cstdio>
-#include <cstring>
 #include <exception>
-#include <fstream>
 #include <string>
 #include <string_view>
 #include <utility>
 
+#include "bag_layout.hpp"
 #include "cooptraj/common/error.hpp"
 
 namespace cooptraj::ros1 {
@@ -102,120 +100,17 @@ std::string_view type_name(MessageType type) noexcept {
   return "";
 }
 
-/// Why the top-level records of a v2.0 bag do not fit in the file (a header
-/// or data length past its end, a header field past the header's end), or
-/// "" when they fit (or it is no v2.0 bag: rosbag_storage says what is wrong
-/// then). rosbag_storage sizes its buffer by a record's claimed length before
-/// reading it, so a few damaged bytes would make it allocate up to 4 GiB, and
-/// ros::Header::parse reads a field of any claimed length. rosbag_storage also
-/// seeks to the file header's index_pos and to each chunk info's chunk_pos:
-/// those must be the start of a record checked here. The version line is read
-/// as rosbag_storage reads it (sscanf "#ROS%s V%d.%d" into a 100-byte buffer:
-/// "#ROSbag V2.0" is a v2.0 bag to it too, and a longer word would overrun
-/// that buffer).
-std::string record_length_problem(const std::filesystem::path& path) {
-  // The fields (u32 length, name=value) of a record header, or of a connection record's data
-  // (the connection header), must lie inside it.
-  const auto split_fields = [](std::string_view bytes, std::vector<std::pair<std::string_view, std::string_view>>& fields,
-                               const std::string& what) -> std::string {
-    fields.clear();
-    for (std::size_t field = 0; field < bytes.size();) {
-      std::uint32_t field_length = 0;
-      if (bytes.size() - field < 4) return what + " ends inside a field length";
-      std::memcpy(&field_length, bytes.data() + field, 4);
-      field += 4;
-      if (field_length > bytes.size() - field) {
-        return what + " has a field of " + std::to_string(field_length) + " bytes past its end";
-      }
-      const std::string_view text = bytes.substr(field, field_length);
-      if (const std::size_t eq = text.find('='); eq != std::string_view::npos) {
-        fields.emplace_back(text.substr(0, eq), text.substr(eq + 1));
-      }
-      field += field_length;
-    }
-    return "";
-  };
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  if (!std::getline(in, line) || line.rfind("#ROS", 0) != 0) return "";
-  const std::size_t word = line.find_first_of(" \t\n\v\f\r", 4);
-  if ((word == std::string::npos ? line.size() : word) - 4 >= 100) {
-    return "the version line's word is longer than rosbag_storage's 100-byte buffer";
-  }
-  char kind[100] = {};
-  int major = 0, minor = 0;
-  if (std::sscanf(line.c_str(), "#ROS%99s V%d.%d", kind, &major, &minor) != 3 || major * 100 + minor != 200) {
-    return "";  // not what rosbag_storage reads as version 200
-  }
-  in.clear();
-  in.seekg(0, std::ios::end);
-  const auto size = static_cast<std::uint64_t>(in.tellg());
-  std::uint64_t at = std::min<std::uint64_t>(line.size() + 1, size);
-  std::vector<std::uint64_t> starts;                         // of every record, ascending
-  std::vector<std::pair<std::uint64_t, std::string>> seeks;  // positions rosbag_storage seeks to
-  std::string header;
-  std::vector<std::pair<std::string_view, std::string_view>> fields;
-  char op = 0;
-  while (at < size) {
-    starts.push_back(at);
-    const std::string where = " at byte " + std::to_string(at);
-    for (const char* part : {"header", "data"}) {
-      std::uint32_t length = 0;
-      in.seekg(static_cast<std::streamoff>(at));
-      if (size - at < 4 || !in.read(reinterpret_cast<char*>(&length), 4)) return "record" + where + " is cut off";
-      at += 4;
-      if (length > size - at) {
-        return "record " + std::string(part) + where + " claims " + std::to_string(length) + " bytes, " +
-               std::to_string(size - at) + " are left";
-      }
-      if (std::string_view(part) == "header") {
-        header.assign(length, '\0');
-        if (!in.read(header.data(), static_cast<std::streamsize>(length))) return "record header" + where + " is cut off";
-        if (std::string p = split_fields(header, fields, "record header" + where); !p.empty()) return p;
-        op = 0;
-        for (const auto& [name, value] : fields) {
-          if (name == "op" && value.size() == 1) op = value[0];
-        }
-        // File header (op 3): index_pos; chunk info (op 6): chunk_pos (u64 each).
-        for (const auto& [name, value] : fields) {
-          if (((op == 0x03 && name == "index_pos") || (op == 0x06 && name == "chunk_pos")) && value.size() == 8) {
-            std::uint64_t pos = 0;
-            std::memcpy(&pos, value.data(), 8);
-            if (pos != 0) seeks.emplace_back(pos, std::string(name) + " of the record" + where);
-          }
-        }
-      }
-      if (std::string_view(part) == "data" && op == 0x07) {  // a connection: its data is a header too
-        std::string data(length, '\0');
-        if (!in.read(data.data(), static_cast<std::streamsize>(length))) return "record data" + where + " is cut off";
-        std::vector<std::pair<std::string_view, std::string_view>> connection;
-        if (std::string p = split_fields(data, connection, "connection header" + where); !p.empty()) return p;
-      }
-      at += length;
-    }
-  }
-  for (const auto& [pos, what] : seeks) {
-    if (!std::binary_search(starts.begin(), starts.end(), pos)) {
-      return what + " (" + std::to_string(pos) + ") is not the start of a record";
-    }
-  }
-  return "";
-}
-
 struct BagReader::Impl {
+  detail::BagLayout layout;  ///< checked before rosbag_storage reads what it names
   rosbag::Bag bag;
   std::unique_ptr<rosbag::View> view;
   rosbag::View::iterator it;
   std::vector<MessageType> types;  ///< converted
-
-  [[nodiscard]] bool converts(MessageType type) const {
-    return std::find(types.begin(), types.end(), type) != types.end();
-  }
 };
 
 BagReader::BagReader(const std::filesystem::path& path, const BagQuery& query) : impl_(std::make_unique<Impl>()) {
   impl_->types = query.types;
-  if (const std::string problem = record_length_problem(path); !problem.empty()) {
+  if (const std::string problem = impl_->layout.read(path); !problem.empty()) {
     throw IoError(path.string() + ": not a readable ROS 1 bag: " + problem);
   }
   try {
@@ -244,22 +139,31 @@ Result<bool> BagReader::next(BagMessage& out) {
   out.topic = m.getTopic();
   out.record_ns = to_ns(m.getTime());
   out.datatype = m.getDataType();
+  // The type converted, if any.
+  const MessageType* type = nullptr;
+  for (const MessageType& t : impl_->types) {
+    if (out.datatype == type_name(t)) type = &t;
+  }
   Status status;
-  try {
-    bool converted = true;
-    if (out.datatype == type_name(MessageType::kPointCloud2) && impl_->converts(MessageType::kPointCloud2)) {
-      converted = instantiate_into<sensor_msgs::PointCloud2>(m, out);
-    } else if (out.datatype == type_name(MessageType::kNavSatFix) && impl_->converts(MessageType::kNavSatFix)) {
-      converted = instantiate_into<sensor_msgs::NavSatFix>(m, out);
-    } else if (out.datatype == type_name(MessageType::kImu) && impl_->converts(MessageType::kImu)) {
-      converted = instantiate_into<sensor_msgs::Imu>(m, out);
+  if (type != nullptr) {
+    if (const std::string problem = impl_->layout.message_problem(out.topic, out.record_ns); !problem.empty()) {
+      status = Status(StatusCode::kInvalidArgument, out.topic + ": " + out.datatype + ": " + problem);
+    } else {
+      try {
+        bool converted = false;
+        switch (*type) {
+          case MessageType::kPointCloud2: converted = instantiate_into<sensor_msgs::PointCloud2>(m, out); break;
+          case MessageType::kNavSatFix: converted = instantiate_into<sensor_msgs::NavSatFix>(m, out); break;
+          case MessageType::kImu: converted = instantiate_into<sensor_msgs::Imu>(m, out); break;
+        }
+        if (!converted) {
+          status = Status(StatusCode::kInvalidArgument,
+                          out.topic + ": " + out.datatype + " does not deserialise (type or md5 mismatch)");
+        }
+      } catch (const std::exception& e) {
+        status = Status(StatusCode::kInvalidArgument, out.topic + ": " + out.datatype + ": " + e.what());
+      }
     }
-    if (!converted) {
-      status = Status(StatusCode::kInvalidArgument,
-                      out.topic + ": " + out.datatype + " does not deserialise (type or md5 mismatch)");
-    }
-  } catch (const std::exception& e) {
-    status = Status(StatusCode::kInvalidArgument, out.topic + ": " + out.datatype + ": " + e.what());
   }
   // `m` refers into the iterator: nothing reads it past this point.
   try {
