@@ -1,8 +1,10 @@
-# cooptraj_sim: scenario files, the road (freeway.hpp: analytic geometry and its Lanelet2 map) and its traffic (IDM + MOBIL), the
+# cooptraj_sim: scenario files, the road (freeway.hpp: analytic geometry and its Lanelet2 map) and its traffic (IDM + MOBIL),
+# the urban traffic on a map's lane graph (urban_traffic.hpp: routes, junctions first come first served, turn movements), the
 # static clutter, the scene each sensor sees, the ground-truth rows and the live schedule (live_pacer.hpp).
 add_library(cooptraj_sim
   ${CMAKE_CURRENT_LIST_DIR}/src/scenario.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/traffic.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/urban_traffic.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/world.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/freeway.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/live_pacer.cpp)

@@ -14,3 +14,9 @@ cooptraj_add_integration_test(test_sim_program
   LIBS cooptraj::metrics cooptraj::capture cooptraj::lidar_io cooptraj::can_io yaml-cpp nlohmann_json::nlohmann_json
   TIMEOUT 300)
 add_dependencies(test_sim_program cooptraj-sim edge_agent cooptraj-tools)
+
+# Urban traffic on a synthetic city grid (OpenDRIVE) and the real Karlsruhe Lanelet2 network.
+cooptraj_add_unit_test(test_sim_urban_traffic
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_urban_traffic.cpp
+  LIBS cooptraj::sim cooptraj::worldmodel cooptraj::map_file)
+target_include_directories(test_sim_urban_traffic PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

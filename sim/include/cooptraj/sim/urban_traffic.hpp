@@ -1,0 +1,149 @@
+#pragma once
+/// @file urban_traffic.hpp
+/// Traffic on a road network from a map: vehicles routed over the lane graph
+/// (a random turn at every branch), car following with the Intelligent Driver
+/// Model along the route, speed kept to what each bend allows, and junctions
+/// passed in the order the vehicles would arrive: the first vehicle before a
+/// junction asks for its lanelets within braking distance and gets them when no
+/// lanelet crossing, merging with or touching them is occupied, promised, or
+/// asked for by a vehicle arriving earlier, and when its exit has room, so
+/// queues form behind the stop line and never block the junction. Every passage
+/// through a junction is recorded as a turn movement (approach, exit, left /
+/// straight / right / U). Deterministic for a seed; time is a parameter.
+///
+/// Not modelled yet: lane changes, signals, parked cars, pedestrians and
+/// cyclists (issue 26 names them all).
+
+#include <cstdint>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "cooptraj/sim/scenario.hpp"
+#include "cooptraj/sim/scene.hpp"
+#include "cooptraj/worldmodel/world_model.hpp"
+
+namespace cooptraj::sim {
+
+/// Settings of the urban traffic model.
+struct UrbanTrafficSpec {
+  int vehicles = 40;                     ///< kept on the network (a vehicle leaving it is replaced)
+  double desired_speed_mps = 13.9;       ///< mean desired speed (50 km/h) [m/s]
+  double desired_speed_spread = 0.10;    ///< relative standard deviation of the desired speed
+  double max_lateral_accel_mps2 = 2.0;   ///< in bends: v <= sqrt(a_lat / curvature) [m/s^2]
+  double max_accel_mps2 = 1.5;           ///< IDM a [m/s^2]
+  double comfortable_decel_mps2 = 2.0;   ///< IDM b [m/s^2]
+  double time_headway_s = 1.2;           ///< IDM T [s]
+  double min_gap_m = 2.0;                ///< IDM s0 [m]
+  double spawn_gap_m = 20.0;             ///< free distance around a spawned vehicle [m]
+  std::uint64_t seed = 1;
+};
+
+/// A turn through a junction, from the heading change between entering and leaving it.
+enum class Turn { kStraight, kLeft, kRight, kUTurn };
+[[nodiscard]] const char* turn_name(Turn turn) noexcept;
+/// The turn of a heading change `delta_rad` (CCW positive): within 30 deg straight, beyond 150 deg a U-turn.
+[[nodiscard]] Turn classify_turn(double delta_rad) noexcept;
+
+/// One passage through a junction.
+struct TurnMovement {
+  ObjectId vehicle = 0;
+  double entered_s = 0, left_s = 0;   ///< simulation time [s]
+  worldmodel::Id approach = 0;        ///< the lanelet it came from
+  worldmodel::Id exit = 0;            ///< the lanelet it left into
+  Turn turn = Turn::kStraight;
+};
+
+/// One vehicle of the urban traffic.
+struct UrbanVehicle {
+  ObjectId id = 0;
+  ObjectClass object_class = ObjectClass::kCar;
+  double length_m = 4.5, width_m = 1.8, height_m = 1.5;  ///< [m]
+  double desired_speed_mps = 13.9;
+  std::vector<std::uint32_t> route;  ///< lanelet indices; route[0] holds the box centre
+  /// The lanelet before route[0] (its rear may still be on it); none: UINT32_MAX.
+  std::uint32_t previous = 0xFFFFFFFFU;
+  std::vector<std::uint32_t> behind;  ///< the last few lanelets passed, the latest last
+  double s_m = 0;                    ///< along route[0]'s centre line [m]
+  double speed_mps = 0, accel_mps2 = 0;
+  double x_m = 0, y_m = 0, yaw_rad = 0, yaw_rate_radps = 0;  ///< box centre, map frame
+  double vx_mps = 0, vy_mps = 0;
+  bool waiting = false;              ///< held at a junction's stop line this step
+  bool waiting_for_room = false;     ///< held only because its exit is full
+  // Junction bookkeeping
+  double arrival_s = -1;             ///< predicted arrival at the stop line of the junction it asks for (-1: none) [s]
+  std::vector<std::uint32_t> requested;  ///< the junction lanelets it asks for (in route order)
+  std::vector<std::uint32_t> granted;    ///< the junction lanelets promised to it (in route order)
+  std::uint32_t approach = 0xFFFFFFFFU;  ///< lanelet index before the granted passage
+  double entry_yaw_rad = 0, entered_s = 0;
+  bool in_junction = false;
+};
+
+/// Counters.
+struct UrbanTrafficStats {
+  std::uint64_t spawned = 0;
+  std::uint64_t removed = 0;            ///< reached a lanelet without successors
+  std::uint64_t junction_passages = 0;
+  std::uint64_t waits = 0;              ///< steps a vehicle was held at a stop line
+  std::uint64_t min_gap_violations = 0; ///< steps where a gap along a route fell below 0.5 m (should stay 0)
+};
+
+class UrbanTraffic {
+ public:
+  /// Places `spec.vehicles` vehicles on the road lanelets of `world` (which
+  /// must outlive this). Throws ConfigError when the map has no road lanelet
+  /// with a successor.
+  UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTrafficSpec& spec);
+
+  /// Advances by `dt_s`.
+  void step(double dt_s);
+
+  [[nodiscard]] double time_s() const noexcept { return time_s_; }
+  [[nodiscard]] const std::vector<UrbanVehicle>& vehicles() const noexcept { return vehicles_; }
+  [[nodiscard]] const std::vector<TurnMovement>& movements() const noexcept { return movements_; }
+  [[nodiscard]] const UrbanTrafficStats& stats() const noexcept { return stats_; }
+  /// Junction lanelets (those that cross or merge with another lanelet).
+  [[nodiscard]] bool is_junction(std::uint32_t lanelet) const { return !conflicts_[lanelet].empty(); }
+  /// The lanelets that cross or merge with `lanelet`.
+  [[nodiscard]] const std::vector<std::uint32_t>& conflicts(std::uint32_t lanelet) const { return conflicts_[lanelet]; }
+  /// The current scene boxes of the vehicles (z on the map's ground, 0 here).
+  [[nodiscard]] std::vector<SceneBox> boxes() const;
+
+ private:
+  void find_conflicts();
+  /// |heading change| where `from`'s centre line ends and `to`'s begins [rad].
+  [[nodiscard]] double joint_turn(std::uint32_t from, std::uint32_t to) const;
+  bool spawn(ObjectId id);
+  void extend_route(UrbanVehicle& v);
+  /// Distance along v's route to the box rear of the nearest vehicle ahead, and that vehicle's speed.
+  [[nodiscard]] std::pair<double, double> leader(const UrbanVehicle& v, double horizon_m) const;
+  /// Largest speed v may have now so it can slow to every bend's limit within the lookahead [m/s].
+  [[nodiscard]] double bend_speed(const UrbanVehicle& v) const;
+  /// The junction lanelets v's route enters next (contiguous), or empty; and the distance to their start.
+  [[nodiscard]] std::vector<std::uint32_t> junction_ahead(const UrbanVehicle& v, double& distance_m) const;
+  enum class Entry { kFree, kConflict, kNoRoom };
+  /// Whether v may enter the passage it asks for; `before`: the vehicles decided before it this step.
+  [[nodiscard]] Entry may_enter(const UrbanVehicle& v, std::span<const std::size_t> before) const;
+  /// A point on v's centre path `along_m` from the start of route[0] (negative: on the lanelets passed).
+  [[nodiscard]] Eigen::Vector2d route_point(const UrbanVehicle& v, double along_m) const;
+  void place(UrbanVehicle& v) const;
+  [[nodiscard]] double length_of(std::uint32_t lanelet) const { return world_.lanelet_length_m(lanelet); }
+
+  const worldmodel::WorldModel& world_;
+  UrbanTrafficSpec spec_;
+  std::mt19937_64 rng_;
+  std::vector<std::uint32_t> roads_;                  ///< road lanelets with a drivable successor
+  std::vector<std::uint32_t> entries_;                ///< those no lanelet drives into (spawn first here)
+  std::vector<std::vector<std::uint32_t>> conflicts_;  ///< per lanelet
+  /// Per lanelet: road successors joined at most kMaxJointTurnRad apart.
+  std::vector<std::vector<std::uint32_t>> drivable_successors_;
+  std::vector<std::vector<double>> curvature_;        ///< per lanelet, every metre of its centre line [1/m]
+  std::vector<UrbanVehicle> vehicles_;
+  std::vector<TurnMovement> movements_;
+  UrbanTrafficStats stats_;
+  ObjectId next_id_ = 1;
+  double time_s_ = 0;
+};
+
+}  // namespace cooptraj::sim

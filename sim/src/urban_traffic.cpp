@@ -1,0 +1,585 @@
+#include "cooptraj/sim/urban_traffic.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <span>
+#include <unordered_map>
+
+#include "cooptraj/common/error.hpp"
+
+namespace cooptraj::sim {
+namespace {
+
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+/// Heading samples for the bend speeds, along each centre line [m].
+constexpr double kCurvatureStepM = 1.0;
+/// The heading change is measured over this window, so short centre-line segments do not read as kinks [m].
+constexpr double kCurvatureWindowM = 4.0;
+/// The route is kept at least this long ahead of a vehicle [m].
+constexpr double kRouteAheadM = 150.0;
+/// Hardest braking the model asks for (an emergency stop) [m/s^2].
+constexpr double kMaxDecelMps2 = 8.0;
+/// A centre line this close to another lanelet's outline conflicts with it [m].
+constexpr double kNearM = 0.5;
+/// Lanelet ends closer than this meet [m].
+constexpr double kMeetM = 1.0;
+/// Largest heading change where a lanelet joins its successor that a vehicle drives through [rad].
+constexpr double kMaxJointTurnRad = 60.0 * std::numbers::pi / 180.0;
+/// Time in which a vehicle above a bend's speed limit slows to it [s].
+constexpr double kBendResponseS = 1.0;
+/// Lanelets passed that a vehicle remembers (for the chord behind it over short lanelets).
+constexpr std::size_t kBehindKept = 4;
+/// Least half-length of the chord whose direction is a vehicle's yaw [m].
+constexpr double kHalfChordM = 2.5;
+/// A vehicle asks to enter a junction this far before it would have to start braking for it [m].
+constexpr double kRequestMarginM = 3.0;
+
+double wrap(double a) {
+  while (a > std::numbers::pi) a -= 2 * std::numbers::pi;
+  while (a <= -std::numbers::pi) a += 2 * std::numbers::pi;
+  return a;
+}
+
+/// Position and heading on a centre line at arc length s (clamped).
+struct CentrePoint {
+  Eigen::Vector2d p;
+  double heading = 0;
+};
+CentrePoint centre_at(const worldmodel::LaneletGeometry& g, double s) {
+  const auto& c = g.centre;
+  const auto& cs = g.centre_s;
+  if (c.size() < 2) return {c.empty() ? Eigen::Vector2d::Zero() : c.front(), 0.0};
+  s = std::clamp(s, 0.0, cs.back());
+  std::size_t i = static_cast<std::size_t>(std::upper_bound(cs.begin(), cs.end(), s) - cs.begin());
+  i = std::clamp<std::size_t>(i, 1, c.size() - 1) - 1;
+  const double len = cs[i + 1] - cs[i];
+  const double u = len > 0 ? (s - cs[i]) / len : 0.0;
+  const Eigen::Vector2d d = c[i + 1] - c[i];
+  return {c[i] + u * d, std::atan2(d.y(), d.x())};
+}
+
+bool inside(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p) {
+  bool in = false;
+  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
+    const Eigen::Vector2d& a = polygon[i];
+    const Eigen::Vector2d& b = polygon[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+      in = !in;
+    }
+  }
+  return in;
+}
+
+double distance_to_outline(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
+    const Eigen::Vector2d e = polygon[i] - polygon[j];
+    const double t = e.squaredNorm() > 0 ? std::clamp((p - polygon[j]).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
+    best = std::min(best, (polygon[j] + t * e - p).norm());
+  }
+  return best;
+}
+
+bool contains(const std::vector<std::uint32_t>& v, std::uint32_t x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+
+}  // namespace
+
+const char* turn_name(Turn turn) noexcept {
+  switch (turn) {
+    case Turn::kStraight: return "straight";
+    case Turn::kLeft: return "left";
+    case Turn::kRight: return "right";
+    case Turn::kUTurn: return "u_turn";
+  }
+  return "";
+}
+
+Turn classify_turn(double delta_rad) noexcept {
+  const double d = wrap(delta_rad);
+  constexpr double kStraight = 30.0 * std::numbers::pi / 180.0;
+  constexpr double kU = 150.0 * std::numbers::pi / 180.0;
+  if (std::abs(d) <= kStraight) return Turn::kStraight;
+  if (std::abs(d) >= kU) return Turn::kUTurn;
+  return d > 0 ? Turn::kLeft : Turn::kRight;
+}
+
+double UrbanTraffic::joint_turn(std::uint32_t from, std::uint32_t to) const {
+  // Headings over the last and the first half window of the two centre lines.
+  const auto heading = [&](std::uint32_t l, bool at_end) {
+    const auto& g = world_.geometry(l);
+    const double len = g.centre_s.back();
+    const double reach = std::min(0.5 * kCurvatureWindowM, 0.5 * len);
+    const Eigen::Vector2d d = at_end ? Eigen::Vector2d(centre_at(g, len).p - centre_at(g, len - reach).p)
+                                     : Eigen::Vector2d(centre_at(g, reach).p - centre_at(g, 0.0).p);
+    return std::atan2(d.y(), d.x());
+  };
+  return std::abs(wrap(heading(to, false) - heading(from, true)));
+}
+
+UrbanTraffic::UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTrafficSpec& spec)
+    : world_(world), spec_(spec), rng_(spec.seed) {
+  const std::size_t n = world_.map().lanelets.size();
+  // Successors a vehicle can drive into: road lanelets that do not kink away by more than 60 deg at
+  // the joint (real maps link a lane's end to the opposite lane's start at some dead ends).
+  drivable_successors_.resize(n);
+  for (std::uint32_t l = 0; l < n; ++l) {
+    if (!world_.is_road(l) || world_.geometry(l).centre.size() < 2) continue;
+    for (const std::uint32_t s : world_.successors(l)) {
+      if (!world_.is_road(s) || world_.geometry(s).centre.size() < 2) continue;
+      if (joint_turn(l, s) > kMaxJointTurnRad) continue;
+      drivable_successors_[l].push_back(s);
+    }
+  }
+  std::vector<bool> reached(n, false);
+  for (std::uint32_t l = 0; l < n; ++l) {
+    for (const std::uint32_t s : drivable_successors_[l]) reached[s] = true;
+  }
+  for (std::uint32_t l = 0; l < n; ++l) {
+    if (drivable_successors_[l].empty() || length_of(l) <= 0) continue;
+    roads_.push_back(l);
+    if (!reached[l]) entries_.push_back(l);
+  }
+  if (roads_.empty()) throw ConfigError("urban traffic: the map has no road lanelet with a successor");
+  find_conflicts();
+  // Curvature along each centre line, every metre: the turn between the chords to the points half a
+  // window behind and ahead, over the chord length (positions, not segment headings: converted centre
+  // lines hold vertices a few centimetres apart whose segments point anywhere).
+  curvature_.resize(n);
+  for (std::uint32_t l = 0; l < n; ++l) {  // every lanelet a route may take, the network's exits too
+    const auto& g = world_.geometry(l);
+    if (!world_.is_road(l) || g.centre.size() < 2) continue;
+    const double len = g.centre_s.back();
+    const double h = 0.5 * kCurvatureWindowM;
+    for (double s = 0; s <= len; s += kCurvatureStepM) {
+      const Eigen::Vector2d a = centre_at(g, s - h).p, m = centre_at(g, s).p, b = centre_at(g, s + h).p;
+      const Eigen::Vector2d in = m - a, out = b - m;
+      const double chord = 0.5 * (in.norm() + out.norm());
+      const double turn = std::abs(std::atan2(in.x() * out.y() - in.y() * out.x(), in.dot(out)));
+      curvature_[l].push_back(in.norm() > 0.25 * h && out.norm() > 0.25 * h ? turn / chord : 0.0);
+    }
+  }
+  for (int i = 0; i < spec_.vehicles; ++i) {
+    if (!spawn(next_id_)) break;
+    ++next_id_;
+  }
+}
+
+void UrbanTraffic::find_conflicts() {
+  const std::size_t n = world_.map().lanelets.size();
+  conflicts_.assign(n, {});
+  // Lanelets that belong together and may overlap without conflict: successors, predecessors,
+  // neighbours, and siblings that fork from one lanelet (vehicles reach them in one queue).
+  // Only drivable joints count: a lane's end linked to the opposite lane's start is a conflict.
+  const auto related = [&](std::uint32_t a, std::uint32_t b) {
+    if (contains(drivable_successors_[a], b) || contains(drivable_successors_[b], a)) return true;
+    if (world_.left_neighbour(a) == b || world_.right_neighbour(a) == b || world_.opposite_left_neighbour(a) == b ||
+        world_.opposite_left_neighbour(b) == a) {
+      return true;
+    }
+    for (const std::uint32_t p : world_.predecessors(a)) {
+      if (contains(drivable_successors_[p], a) && contains(drivable_successors_[p], b)) return true;
+    }
+    return false;
+  };
+  // a's centre line (its ends left out: touching lanelets share a border there) inside b's polygon or
+  // within kNearM of it: a vehicle is wider than the line it follows, and hand-drawn lanelets that
+  // almost touch carry vehicles that do.
+  const auto crosses = [&](std::uint32_t a, std::uint32_t b) {
+    const auto& ga = world_.geometry(a);
+    const auto& gb = world_.geometry(b);
+    const double len = ga.centre_s.back();
+    for (double s = 0.5; s < len - 0.5; s += 0.5) {
+      const Eigen::Vector2d p = centre_at(ga, s).p;
+      if (p.x() < gb.min.x() - kNearM || p.y() < gb.min.y() - kNearM || p.x() > gb.max.x() + kNearM ||
+          p.y() > gb.max.y() + kNearM) {
+        continue;
+      }
+      if (inside(gb.polygon, p) || distance_to_outline(gb.polygon, p) < kNearM) return true;
+    }
+    return false;
+  };
+  // Every lanelet a vehicle may drive on, the network's exits (no successor) too.
+  std::vector<std::uint32_t> drivable;
+  for (std::uint32_t l = 0; l < n; ++l) {
+    if (world_.is_road(l) && world_.geometry(l).centre.size() >= 2 && length_of(l) > 0) drivable.push_back(l);
+  }
+  for (std::size_t i = 0; i < drivable.size(); ++i) {
+    const std::uint32_t a = drivable[i];
+    const auto& ga = world_.geometry(a);
+    for (std::size_t j = i + 1; j < drivable.size(); ++j) {
+      const std::uint32_t b = drivable[j];
+      const auto& gb = world_.geometry(b);
+      if (ga.max.x() < gb.min.x() || gb.max.x() < ga.min.x() || ga.max.y() < gb.min.y() || gb.max.y() < ga.min.y()) {
+        continue;
+      }
+      if (related(a, b) || related(b, a)) continue;
+      // Ends that meet without a drivable joint between them (two lanes ending head-on, a lane's end at the
+      // opposite lane's start) are a conflict too; their polygons touch only there.
+      const auto meet = [&](const Eigen::Vector2d& p, const Eigen::Vector2d& q) { return (p - q).norm() < kMeetM; };
+      const bool ends_meet = meet(ga.centre.back(), gb.centre.back()) || meet(ga.centre.front(), gb.centre.front()) ||
+                             meet(ga.centre.back(), gb.centre.front()) || meet(ga.centre.front(), gb.centre.back());
+      if (ends_meet || crosses(a, b) || crosses(b, a)) {
+        conflicts_[a].push_back(b);
+        conflicts_[b].push_back(a);
+      }
+    }
+  }
+}
+
+bool UrbanTraffic::spawn(ObjectId id) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const bool initial = time_s_ == 0.0;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    // At the start anywhere on the network (by length); later at its entries when it has some.
+    std::uint32_t l = 0;
+    if (!initial && !entries_.empty() && unit(rng_) < 0.8) {
+      l = entries_[std::uniform_int_distribution<std::size_t>(0, entries_.size() - 1)(rng_)];
+    } else {
+      l = roads_[std::uniform_int_distribution<std::size_t>(0, roads_.size() - 1)(rng_)];
+    }
+    if (is_junction(l)) continue;
+    UrbanVehicle v;
+    v.id = id;
+    const bool truck = unit(rng_) < 0.08;
+    v.object_class = truck ? ObjectClass::kTruck : ObjectClass::kCar;
+    v.length_m = truck ? 7.5 + 2.5 * unit(rng_) : 4.0 + 1.0 * unit(rng_);
+    v.width_m = truck ? 2.4 + 0.15 * unit(rng_) : 1.7 + 0.2 * unit(rng_);
+    v.height_m = truck ? 3.0 + 0.8 * unit(rng_) : 1.4 + 0.3 * unit(rng_);
+    v.desired_speed_mps =
+        std::max(3.0, spec_.desired_speed_mps * (1.0 + spec_.desired_speed_spread * std::clamp(normal(rng_), -2.5, 2.5)) *
+                          (truck ? 0.85 : 1.0));
+    const double len = length_of(l);
+    if (len < v.length_m + 1.0) continue;
+    v.s_m = initial ? 0.5 * v.length_m + unit(rng_) * (len - v.length_m) : 0.5 * v.length_m;
+    v.route = {l};
+    // Free: nobody within the spawn gap along the lanelet or bound for it, nobody touching.
+    const Eigen::Vector2d at = centre_at(world_.geometry(l), v.s_m).p;
+    const bool free = std::none_of(vehicles_.begin(), vehicles_.end(), [&](const UrbanVehicle& w) {
+      const double clearance = spec_.spawn_gap_m + 0.5 * (v.length_m + w.length_m);
+      if ((Eigen::Vector2d(w.x_m, w.y_m) - at).norm() < 0.5 * (v.length_m + w.length_m) + spec_.min_gap_m) return true;
+      double offset = -w.s_m;  // of w.route[k]'s start from w's centre
+      for (std::size_t k = 0; k < w.route.size() && offset < clearance + v.s_m; ++k) {
+        if (w.route[k] == l) return std::abs(offset + v.s_m) < clearance;
+        offset += length_of(w.route[k]);
+      }
+      return false;
+    });
+    if (!free) continue;
+    extend_route(v);
+    if (leader(v, spec_.spawn_gap_m + 10.0).first < spec_.spawn_gap_m) continue;  // someone just ahead (its rear on l)
+    // Not on a junction's doorstep either: it would enter without having asked in time.
+    double junction = 0;
+    if (!junction_ahead(v, junction).empty() && junction - 0.5 * v.length_m < spec_.spawn_gap_m) continue;
+    v.speed_mps = initial ? 0.0 : std::min(0.5 * v.desired_speed_mps, bend_speed(v));
+    vehicles_.push_back(std::move(v));
+    place(vehicles_.back());
+    ++stats_.spawned;
+    return true;
+  }
+  return false;
+}
+
+void UrbanTraffic::extend_route(UrbanVehicle& v) {
+  double ahead = length_of(v.route.front()) - v.s_m;
+  for (std::size_t k = 1; k < v.route.size(); ++k) ahead += length_of(v.route[k]);
+  while (ahead < kRouteAheadM) {
+    const std::vector<std::uint32_t>& next = drivable_successors_[v.route.back()];
+    if (next.empty()) return;  // the network ends: the vehicle drives off there
+    const std::uint32_t pick = next[std::uniform_int_distribution<std::size_t>(0, next.size() - 1)(rng_)];
+    v.route.push_back(pick);
+    ahead += length_of(pick);
+  }
+}
+
+std::pair<double, double> UrbanTraffic::leader(const UrbanVehicle& v, double horizon_m) const {
+  double best = std::numeric_limits<double>::infinity();
+  double best_speed = 0;
+  double offset = -v.s_m;  // of route[k]'s start from v's centre
+  for (std::size_t k = 0; k < v.route.size() && offset < horizon_m; ++k) {
+    const std::uint32_t l = v.route[k];
+    for (const UrbanVehicle& w : vehicles_) {
+      if (w.id == v.id) continue;
+      double centre = std::numeric_limits<double>::infinity();
+      if (w.route.front() == l && (k > 0 || w.s_m > v.s_m)) centre = offset + w.s_m;
+      // Its rear still over the lanelet it came from.
+      if (w.previous == l && w.s_m < 0.5 * w.length_m && (k > 0 || length_of(l) + w.s_m > v.s_m)) {
+        centre = std::min(centre, offset + length_of(l) + w.s_m);
+      }
+      const double gap = centre - 0.5 * (v.length_m + w.length_m);
+      if (gap < best) {
+        best = gap;
+        best_speed = w.speed_mps;
+      }
+    }
+    offset += length_of(l);
+  }
+  return {best, best_speed};
+}
+
+double UrbanTraffic::bend_speed(const UrbanVehicle& v) const {
+  // Planned with half the comfortable deceleration: IDM approaches a lower desired speed from above
+  // only gradually, and must reach it by the bend.
+  const double b = 0.5 * spec_.comfortable_decel_mps2;
+  const double lookahead = v.speed_mps * v.speed_mps / (2 * b) + 20.0;
+  double allowed = v.desired_speed_mps;
+  double offset = -v.s_m;
+  for (std::size_t k = 0; k < v.route.size() && offset < lookahead; ++k) {
+    const auto limit_at = [&](double d, double kappa) {
+      if (d < -0.5 * v.length_m || d > lookahead || kappa <= 1e-4) return;
+      const double limit = std::sqrt(spec_.max_lateral_accel_mps2 / kappa);
+      allowed = std::min(allowed, std::sqrt(limit * limit + 2 * b * std::max(0.0, d)));
+    };
+    const std::vector<double>& kappa = curvature_[v.route[k]];
+    for (std::size_t i = 0; i < kappa.size(); ++i) limit_at(offset + static_cast<double>(i) * kCurvatureStepM, kappa[i]);
+    offset += length_of(v.route[k]);
+    // A kink where two lanelets join is a bend of the window's length.
+    if (k + 1 < v.route.size()) limit_at(offset, joint_turn(v.route[k], v.route[k + 1]) / kCurvatureWindowM);
+  }
+  return allowed;
+}
+
+std::vector<std::uint32_t> UrbanTraffic::junction_ahead(const UrbanVehicle& v, double& distance_m) const {
+  std::vector<std::uint32_t> passage;
+  double offset = -v.s_m;
+  for (std::size_t k = 0; k < v.route.size(); ++k) {
+    const std::uint32_t l = v.route[k];
+    if (is_junction(l) && !contains(v.granted, l)) {
+      if (passage.empty()) distance_m = offset;
+      passage.push_back(l);
+    } else if (!passage.empty()) {
+      return passage;
+    }
+    offset += length_of(l);
+  }
+  return passage;
+}
+
+UrbanTraffic::Entry UrbanTraffic::may_enter(const UrbanVehicle& v, std::span<const std::size_t> before) const {
+  for (const std::uint32_t p : v.requested) {
+    for (const std::uint32_t c : conflicts_[p]) {
+      for (const UrbanVehicle& w : vehicles_) {
+        if (w.id == v.id) continue;
+        // Promised to another vehicle, or occupied by one (its centre or its rear).
+        if (contains(w.granted, c)) return Entry::kConflict;
+        if (w.route.front() == c || (w.previous == c && w.s_m < 0.5 * w.length_m)) return Entry::kConflict;
+      }
+      // Asked for by a vehicle arriving earlier that is held by the traffic (not by its exit).
+      for (const std::size_t i : before) {
+        const UrbanVehicle& w = vehicles_[i];
+        if (w.waiting && !w.waiting_for_room && contains(w.requested, c)) return Entry::kConflict;
+      }
+    }
+  }
+  // Room behind the passage: the free distance along the route after it (exit lanelets can be
+  // shorter than a car), less what the vehicles already promised this passage will take.
+  const auto last = std::find(v.route.begin(), v.route.end(), v.requested.back());
+  if (last == v.route.end() || last + 1 == v.route.end()) return Entry::kFree;
+  const auto exit = static_cast<std::size_t>(last - v.route.begin()) + 1;
+  const double needed = v.length_m + spec_.min_gap_m;
+  double room = std::numeric_limits<double>::infinity();
+  double offset = 0;  // of route[k]'s start from the passage's end
+  for (std::size_t k = exit; k < v.route.size() && offset < needed + 10.0; ++k) {
+    const std::uint32_t l = v.route[k];
+    for (const UrbanVehicle& w : vehicles_) {
+      if (w.id == v.id) continue;
+      if (w.route.front() == l) room = std::min(room, offset + w.s_m - 0.5 * w.length_m);
+      if (w.previous == l && w.s_m < 0.5 * w.length_m) room = std::min(room, offset + length_of(l) + w.s_m - 0.5 * w.length_m);
+    }
+    offset += length_of(l);
+  }
+  for (const UrbanVehicle& w : vehicles_) {
+    if (w.id != v.id && contains(w.granted, v.requested.back()) && contains(w.route, v.requested.back())) {
+      room -= w.length_m + spec_.min_gap_m;
+    }
+  }
+  return room >= needed ? Entry::kFree : Entry::kNoRoom;
+}
+
+Eigen::Vector2d UrbanTraffic::route_point(const UrbanVehicle& v, double along_m) const {
+  // along_m from the start of route[0]: before it on the lanelets passed, past it on the next ones.
+  for (auto l = v.behind.rbegin(); along_m < 0 && l != v.behind.rend(); ++l) {
+    const auto& g = world_.geometry(*l);
+    along_m += g.centre_s.back();
+    if (along_m >= 0 || l + 1 == v.behind.rend()) return centre_at(g, along_m).p;
+  }
+  for (std::size_t k = 0; k < v.route.size(); ++k) {
+    const double len = length_of(v.route[k]);
+    if (along_m <= len || k + 1 == v.route.size()) return centre_at(world_.geometry(v.route[k]), along_m).p;
+    along_m -= len;
+  }
+  return Eigen::Vector2d::Zero();
+}
+
+void UrbanTraffic::place(UrbanVehicle& v) const {
+  const auto& g = world_.geometry(v.route.front());
+  const CentrePoint c = centre_at(g, v.s_m);
+  // The heading of a chord around the centre, across lanelet joins too: the axles' chord (a quarter
+  // length ahead and behind), but at least 5 m long, the spacing of a centre line's vertices on gentle
+  // bends (a shorter chord turns in steps at each vertex, with yaw rates twice the path's).
+  const double half = std::max(0.25 * v.length_m, kHalfChordM);
+  const Eigen::Vector2d d = route_point(v, v.s_m + half) - route_point(v, v.s_m - half);
+  v.x_m = c.p.x();
+  v.y_m = c.p.y();
+  v.yaw_rad = d.norm() > 1e-6 ? std::atan2(d.y(), d.x()) : c.heading;
+  v.vx_mps = v.speed_mps * std::cos(v.yaw_rad);
+  v.vy_mps = v.speed_mps * std::sin(v.yaw_rad);
+}
+
+void UrbanTraffic::step(double dt_s) {
+  // Junctions: requests from vehicles within braking distance of one, decided in the order they
+  // would arrive at its stop line; a vehicle held only for room on its exit holds nobody else.
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    UrbanVehicle& v = vehicles_[i];
+    v.waiting = false;
+    v.waiting_for_room = false;
+    // Junction lanelets its rear has left are free again.
+    std::erase_if(v.granted, [&](std::uint32_t l) {
+      return !contains(v.route, l) && !(v.previous == l && v.s_m < 0.5 * v.length_m);
+    });
+    double distance = 0;
+    std::vector<std::uint32_t> passage = junction_ahead(v, distance);
+    const double stop_gap = distance - 0.5 * v.length_m;
+    const double reach = v.speed_mps * v.speed_mps / (2 * spec_.comfortable_decel_mps2) + kRequestMarginM;
+    // Only the first vehicle before the stop line asks (one behind it could be promised the
+    // junction and then not reach it, holding every crossing flow).
+    if (passage.empty() || stop_gap > reach || leader(v, stop_gap + 1.0).first < stop_gap) {
+      v.requested.clear();
+      v.arrival_s = -1;
+      continue;
+    }
+    // The predicted arrival time, kept from the first request on: one held at the stop line keeps
+    // its turn against those who arrive later.
+    const double arrival = time_s_ + std::max(0.0, stop_gap) / std::max(v.speed_mps, 1.0);
+    if (v.requested != passage || v.arrival_s < 0 || arrival < v.arrival_s) v.arrival_s = arrival;
+    v.requested = std::move(passage);
+    order.push_back(i);
+  }
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const UrbanVehicle& va = vehicles_[a];
+    const UrbanVehicle& vb = vehicles_[b];
+    return va.arrival_s != vb.arrival_s ? va.arrival_s < vb.arrival_s : va.id < vb.id;
+  });
+  for (std::size_t n = 0; n < order.size(); ++n) {
+    UrbanVehicle& v = vehicles_[order[n]];
+    const Entry entry = may_enter(v, std::span(order).first(n));
+    if (entry == Entry::kFree) {
+      v.granted.insert(v.granted.end(), v.requested.begin(), v.requested.end());
+      v.requested.clear();
+      v.arrival_s = -1;
+    } else {
+      v.waiting = true;
+      v.waiting_for_room = entry == Entry::kNoRoom;
+      ++stats_.waits;
+    }
+  }
+
+  // Accelerations (IDM) from the leader, the stop line and the bends, all from this step's state.
+  std::vector<double> accel(vehicles_.size());
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    const UrbanVehicle& v = vehicles_[i];
+    const double horizon = std::max(60.0, v.speed_mps * 6.0);
+    auto [gap, lead_speed] = leader(v, horizon);
+    if (v.waiting) {  // hold at the stop line
+      double distance = 0;
+      (void)junction_ahead(v, distance);
+      const double stop_gap = distance - 0.5 * v.length_m;
+      if (stop_gap < gap) {
+        gap = stop_gap;
+        lead_speed = 0;
+      }
+    }
+    if (gap < 0.5 && gap < std::numeric_limits<double>::infinity()) ++stats_.min_gap_violations;
+    const double v0 = std::max(0.1, bend_speed(v));
+    const double a = spec_.max_accel_mps2;
+    double free_term = 1.0 - std::pow(v.speed_mps / v0, 4);
+    double interaction = 0;
+    if (gap < std::numeric_limits<double>::infinity()) {
+      const double s_star = spec_.min_gap_m + std::max(0.0, v.speed_mps * spec_.time_headway_s +
+                                                               v.speed_mps * (v.speed_mps - lead_speed) /
+                                                                   (2 * std::sqrt(a * spec_.comfortable_decel_mps2)));
+      interaction = std::pow(s_star / std::max(gap, 0.1), 2);
+    }
+    double wanted = a * (free_term - interaction);
+    // IDM nears a lower desired speed from above only gradually: above a bend's limit, close the gap
+    // within a second.
+    if (v.speed_mps > v0) wanted = std::min(wanted, (v0 - v.speed_mps) / kBendResponseS);
+    accel[i] = std::clamp(wanted, -kMaxDecelMps2, a);
+  }
+
+  // Motion along the routes.
+  std::vector<ObjectId> gone;
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    UrbanVehicle& v = vehicles_[i];
+    const double old_yaw = v.yaw_rad;
+    const double speed = std::max(0.0, v.speed_mps + accel[i] * dt_s);
+    const double ds = speed <= 0 ? 0.0 : 0.5 * (v.speed_mps + speed) * dt_s;
+    v.accel_mps2 = (speed - v.speed_mps) / dt_s;
+    v.speed_mps = speed;
+    v.s_m += ds;
+    while (v.s_m > length_of(v.route.front()) && v.route.size() > 1) {
+      v.s_m -= length_of(v.route.front());
+      v.previous = v.route.front();
+      v.behind.push_back(v.previous);
+      if (v.behind.size() > kBehindKept) v.behind.erase(v.behind.begin());
+      v.route.erase(v.route.begin());
+    }
+    if (v.s_m > length_of(v.route.front())) {  // drove off the network
+      gone.push_back(v.id);
+      continue;
+    }
+    extend_route(v);
+    // Junction passage: entered from the approach, left when the rear is clear of it, recorded.
+    if (!v.in_junction && is_junction(v.route.front())) {
+      v.in_junction = true;
+      v.entered_s = time_s_ + dt_s;
+      v.approach = v.previous;
+      const auto& g = world_.geometry(v.previous == kNone ? v.route.front() : v.previous);
+      v.entry_yaw_rad = centre_at(g, v.previous == kNone ? 0.0 : g.centre_s.back()).heading;
+    } else if (v.in_junction && !is_junction(v.route.front()) && v.s_m >= 0.5 * v.length_m) {
+      const auto& g = world_.geometry(v.route.front());
+      TurnMovement m;
+      m.vehicle = v.id;
+      m.entered_s = v.entered_s;
+      m.left_s = time_s_ + dt_s;
+      m.approach = v.approach == kNone ? 0 : world_.map().lanelets[v.approach].id;
+      m.exit = world_.map().lanelets[v.route.front()].id;
+      m.turn = classify_turn(centre_at(g, 0.0).heading - v.entry_yaw_rad);
+      movements_.push_back(m);
+      ++stats_.junction_passages;
+      v.in_junction = false;
+    }
+    place(v);
+    v.yaw_rate_radps = wrap(v.yaw_rad - old_yaw) / dt_s;
+  }
+  time_s_ += dt_s;
+  for (const ObjectId id : gone) {
+    std::erase_if(vehicles_, [&](const UrbanVehicle& v) { return v.id == id; });
+    ++stats_.removed;
+    if (spawn(next_id_)) ++next_id_;
+  }
+}
+
+std::vector<SceneBox> UrbanTraffic::boxes() const {
+  std::vector<SceneBox> out;
+  out.reserve(vehicles_.size());
+  for (const UrbanVehicle& v : vehicles_) {
+    SceneBox b;
+    b.id = v.id;
+    b.centre_m = Eigen::Vector3d(v.x_m, v.y_m, 0.5 * v.height_m);
+    b.yaw_rad = v.yaw_rad;
+    b.length_m = v.length_m;
+    b.width_m = v.width_m;
+    b.height_m = v.height_m;
+    b.velocity_mps = Eigen::Vector3d(v.vx_mps, v.vy_mps, 0);
+    b.yaw_rate_radps = v.yaw_rate_radps;
+    b.surface = v.object_class == ObjectClass::kTruck ? Surface::kMetal : Surface::kPaint;
+    out.push_back(b);
+  }
+  return out;
+}
+
+}  // namespace cooptraj::sim

@@ -1,0 +1,222 @@
+// The urban traffic model on junction networks: a synthetic city grid
+// (tests/support/xodr_grid.hpp through the OpenDRIVE loader) and the real
+// Karlsruhe Lanelet2 network of ../shared/data. What must hold: no two
+// vehicles ever overlap (junctions included), nobody is stuck, bends are taken
+// within the lateral acceleration, every junction passage is counted with its
+// turn, and a seed gives the same traffic.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <numbers>
+
+#include "cooptraj/sim/urban_traffic.hpp"
+#include "cooptraj/worldmodel/map_file.hpp"
+#include "cooptraj/worldmodel/opendrive.hpp"
+#include "xodr_grid.hpp"
+
+namespace cooptraj::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+worldmodel::WorldModel grid_world(bool lht = false) {
+  testing::XodrGridOptions o;
+  o.rows = 3;
+  o.cols = 3;
+  o.lht = lht;
+  return worldmodel::WorldModel(worldmodel::opendrive::load_opendrive(testing::make_xodr_grid(o)).map);
+}
+
+/// The corners of a vehicle's footprint, scaled by `scale`.
+std::array<Eigen::Vector2d, 4> corners(const UrbanVehicle& v, double scale) {
+  const Eigen::Vector2d c(v.x_m, v.y_m);
+  const Eigen::Vector2d f(std::cos(v.yaw_rad), std::sin(v.yaw_rad));
+  const Eigen::Vector2d l(-f.y(), f.x());
+  const Eigen::Vector2d a = 0.5 * scale * v.length_m * f;
+  const Eigen::Vector2d b = 0.5 * scale * v.width_m * l;
+  return {c + a + b, c + a - b, c - a - b, c - a + b};
+}
+
+/// Separating-axis test of two footprints.
+bool overlap(const UrbanVehicle& p, const UrbanVehicle& q, double scale) {
+  const auto a = corners(p, scale);
+  const auto b = corners(q, scale);
+  for (const auto* box : {&a, &b}) {
+    for (int e = 0; e < 2; ++e) {
+      const Eigen::Vector2d axis = ((*box)[e + 1] - (*box)[e]).normalized();
+      double amin = 1e18, amax = -1e18, bmin = 1e18, bmax = -1e18;
+      for (const auto& x : a) {
+        amin = std::min(amin, axis.dot(x));
+        amax = std::max(amax, axis.dot(x));
+      }
+      for (const auto& x : b) {
+        bmin = std::min(bmin, axis.dot(x));
+        bmax = std::max(bmax, axis.dot(x));
+      }
+      if (amax < bmin || bmax < amin) return false;
+    }
+  }
+  return true;
+}
+
+struct RunStats {
+  std::size_t overlaps = 0;
+  double longest_stop_s = 0;  ///< longest time any vehicle stood still
+  double mean_speed_mps = 0;
+  double worst_lateral_mps2 = 0;
+  std::map<Turn, std::size_t> turns;
+};
+
+RunStats run(UrbanTraffic& traffic, double seconds, double dt = 0.1) {
+  RunStats out;
+  std::map<ObjectId, double> stopped_since;
+  double speed_sum = 0;
+  std::size_t samples = 0;
+  for (int k = 0; k * dt < seconds; ++k) {
+    traffic.step(dt);
+    const auto& vs = traffic.vehicles();
+    for (std::size_t i = 0; i < vs.size(); ++i) {
+      for (std::size_t j = i + 1; j < vs.size(); ++j) {
+        if (overlap(vs[i], vs[j], 0.9)) {
+          if (out.overlaps == 0) {
+            std::cout << "overlap at " << traffic.time_s() << " s: vehicles " << vs[i].id << " and " << vs[j].id
+                      << " at (" << vs[i].x_m << ", " << vs[i].y_m << ")\n";
+          }
+          ++out.overlaps;
+        }
+      }
+      const UrbanVehicle& v = vs[i];
+      speed_sum += v.speed_mps;
+      ++samples;
+      out.worst_lateral_mps2 = std::max(out.worst_lateral_mps2, std::abs(v.yaw_rate_radps * v.speed_mps));
+      if (v.speed_mps < 0.1) {
+        stopped_since.try_emplace(v.id, traffic.time_s());
+        out.longest_stop_s = std::max(out.longest_stop_s, traffic.time_s() - stopped_since[v.id]);
+      } else {
+        stopped_since.erase(v.id);
+      }
+    }
+  }
+  out.mean_speed_mps = samples > 0 ? speed_sum / static_cast<double>(samples) : 0.0;
+  for (const TurnMovement& m : traffic.movements()) ++out.turns[m.turn];
+  return out;
+}
+
+TEST(UrbanTraffic, TurnsAreClassifiedByTheHeadingChange) {
+  constexpr double deg = std::numbers::pi / 180.0;
+  EXPECT_EQ(classify_turn(10 * deg), Turn::kStraight);
+  EXPECT_EQ(classify_turn(-29 * deg), Turn::kStraight);
+  EXPECT_EQ(classify_turn(90 * deg), Turn::kLeft);
+  EXPECT_EQ(classify_turn(-90 * deg), Turn::kRight);
+  EXPECT_EQ(classify_turn(175 * deg), Turn::kUTurn);
+  EXPECT_EQ(classify_turn(270 * deg), Turn::kRight) << "wrapped to -90";
+  EXPECT_STREQ(turn_name(Turn::kUTurn), "u_turn");
+}
+
+TEST(UrbanTraffic, JunctionLaneletsAreTheConnectingRoadsOfTheGrid) {
+  const worldmodel::WorldModel world = grid_world();
+  UrbanTraffic traffic(world, UrbanTrafficSpec{});
+  std::size_t junctions = 0, roads = 0;
+  for (std::uint32_t l = 0; l < world.map().lanelets.size(); ++l) {
+    if (!world.is_road(l)) continue;
+    ++roads;
+    junctions += traffic.is_junction(l) ? 1 : 0;
+    for (const std::uint32_t c : traffic.conflicts(l)) {
+      EXPECT_TRUE(std::find(traffic.conflicts(c).begin(), traffic.conflicts(c).end(), l) != traffic.conflicts(c).end())
+          << "conflicts are mutual";
+    }
+  }
+  std::cout << roads << " road lanelets, " << junctions << " in junctions\n";
+  EXPECT_GT(junctions, 0u);
+  EXPECT_LT(junctions, roads);
+  // A lanelet between junctions is 90 m long here; every junction lanelet is shorter than the junction (2 x 15 m + turns).
+  for (std::uint32_t l = 0; l < world.map().lanelets.size(); ++l) {
+    if (world.is_road(l) && traffic.is_junction(l)) {
+      EXPECT_LT(world.lanelet_length_m(l), 50.0) << l;
+    }
+  }
+}
+
+TEST(UrbanTraffic, GridTrafficNeverOverlapsKeepsMovingAndCountsEveryTurn) {
+  for (const bool lht : {false, true}) {
+    const worldmodel::WorldModel world = grid_world(lht);
+    UrbanTrafficSpec spec;
+    spec.vehicles = 60;
+    spec.seed = 7;
+    UrbanTraffic traffic(world, spec);
+    ASSERT_EQ(traffic.vehicles().size(), 60u);
+    RunStats s = run(traffic, 180.0);
+    std::cout << (lht ? "LHT" : "RHT") << " grid, 180 s: " << traffic.movements().size() << " junction passages ("
+              << s.turns[Turn::kStraight] << " straight, " << s.turns[Turn::kLeft] << " left, " << s.turns[Turn::kRight]
+              << " right, " << s.turns[Turn::kUTurn] << " U), mean speed " << s.mean_speed_mps << " m/s, longest stop "
+              << s.longest_stop_s << " s, worst lateral acceleration " << s.worst_lateral_mps2 << " m/s^2, "
+              << traffic.stats().waits << " vehicle-steps held at stop lines\n";
+    EXPECT_EQ(s.overlaps, 0u);
+    EXPECT_EQ(traffic.stats().min_gap_violations, 0u);
+    EXPECT_LT(s.longest_stop_s, 60.0) << "a vehicle stuck: a junction deadlock";
+    EXPECT_GT(s.mean_speed_mps, 4.0);
+    EXPECT_LT(s.worst_lateral_mps2, spec.max_lateral_accel_mps2 + 1.0);
+    EXPECT_GT(s.turns[Turn::kStraight], 20u);
+    EXPECT_GT(s.turns[Turn::kLeft], 5u);
+    EXPECT_GT(s.turns[Turn::kRight], 5u);
+    EXPECT_EQ(s.turns[Turn::kUTurn], 0u) << "the grid has no U-turn connections";
+    EXPECT_GT(traffic.stats().waits, 0u) << "conflicting traffic had to wait somewhere";
+    EXPECT_EQ(traffic.vehicles().size(), 60u) << "vehicles leaving the network are replaced";
+  }
+}
+
+TEST(UrbanTraffic, ASeedGivesTheSameTraffic) {
+  const worldmodel::WorldModel world = grid_world();
+  UrbanTrafficSpec spec;
+  spec.vehicles = 30;
+  UrbanTraffic a(world, spec), b(world, spec);
+  spec.seed = 2;
+  UrbanTraffic c(world, spec);
+  for (int k = 0; k < 300; ++k) {
+    a.step(0.1);
+    b.step(0.1);
+    c.step(0.1);
+  }
+  ASSERT_EQ(a.vehicles().size(), b.vehicles().size());
+  bool differs = false;
+  for (std::size_t i = 0; i < a.vehicles().size(); ++i) {
+    EXPECT_EQ(a.vehicles()[i].x_m, b.vehicles()[i].x_m);
+    EXPECT_EQ(a.vehicles()[i].y_m, b.vehicles()[i].y_m);
+    differs = differs || i >= c.vehicles().size() || c.vehicles()[i].x_m != a.vehicles()[i].x_m;
+  }
+  EXPECT_TRUE(differs) << "another seed, other traffic";
+}
+
+TEST(UrbanTraffic, RealKarlsruheNetworkNeverOverlaps) {
+  const fs::path map = fs::path(COOPTRAJ_SHARED_DATA_DIR) / "maps/lanelet2/mapping_example.osm";
+  if (!fs::exists(map)) GTEST_SKIP() << "shared data missing: " << map;
+  const worldmodel::WorldModel world(worldmodel::load_map_file(map).map);
+  UrbanTrafficSpec spec;
+  spec.vehicles = 40;
+  UrbanTraffic traffic(world, spec);
+  RunStats s = run(traffic, 120.0);
+  std::size_t junctions = 0;
+  for (std::uint32_t l = 0; l < world.map().lanelets.size(); ++l) junctions += traffic.is_junction(l) ? 1 : 0;
+  std::cout << "Karlsruhe, 120 s: " << junctions << " junction lanelets, " << traffic.movements().size()
+            << " passages (" << s.turns[Turn::kStraight] << " straight, " << s.turns[Turn::kLeft] << " left, "
+            << s.turns[Turn::kRight] << " right, " << s.turns[Turn::kUTurn] << " U), mean speed " << s.mean_speed_mps
+            << " m/s, longest stop " << s.longest_stop_s << " s, worst lateral acceleration " << s.worst_lateral_mps2
+            << " m/s^2, " << traffic.stats().removed << " left the network\n";
+  EXPECT_EQ(s.overlaps, 0u);
+  EXPECT_EQ(traffic.stats().min_gap_violations, 0u);
+  // Hand-drawn lanelets meet at kinks of up to 60 deg, which the chord of a vehicle's yaw turns through
+  // faster than the bend speeds foresee: twice the limit there (4.0 m/s^2 over 20 seeds), not more.
+  EXPECT_LT(s.worst_lateral_mps2, 2.5 * spec.max_lateral_accel_mps2);
+  EXPECT_GT(junctions, 0u);
+  EXPECT_GT(traffic.movements().size(), 10u);
+  EXPECT_LT(s.longest_stop_s, 60.0);
+}
+
+}  // namespace
+}  // namespace cooptraj::sim
