@@ -16,7 +16,7 @@ cooptraj_set_warnings(cooptraj_sim)
 # The program. Needs the LiDAR and sensor encoder modules (lidar.cmake, sensors.cmake).
 add_executable(cooptraj-sim ${CMAKE_CURRENT_LIST_DIR}/app/main.cpp ${CMAKE_CURRENT_LIST_DIR}/app/sim_runner.cpp)
 target_link_libraries(cooptraj-sim PRIVATE cooptraj::sim cooptraj::sim_lidar cooptraj::sim_sensors cooptraj::capture
-  cooptraj::lidar_io cooptraj::app CLI11::CLI11 fmt::fmt spdlog::spdlog yaml-cpp)
+  cooptraj::lidar_io cooptraj::map_file cooptraj::app CLI11::CLI11 fmt::fmt spdlog::spdlog yaml-cpp)
 target_compile_definitions(cooptraj-sim PRIVATE
   COOPTRAJ_SIM_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/sim/scenarios")
 cooptraj_set_warnings(cooptraj-sim)

@@ -38,7 +38,9 @@
 #include "cooptraj/sim/live_pacer.hpp"
 #include "cooptraj/sim/scenario.hpp"
 #include "cooptraj/sim/traffic.hpp"
+#include "cooptraj/sim/urban_traffic.hpp"
 #include "cooptraj/sim/world.hpp"
+#include "cooptraj/worldmodel/map_file.hpp"
 #include "cooptraj/worldmodel/osm.hpp"
 #include "cooptraj/worldmodel/world_model.hpp"
 
@@ -327,23 +329,60 @@ SimSummary run_simulation(const SimOptions& options) {
   const std::filesystem::path out = options.out_dir;
   app::make_output_folder(out, "--out");
 
-  const sim::FreewayGeometry road(spec.road.freeway);
-  TrafficModel traffic(spec, road);
-  const std::vector<ClutterObject> clutter = place_clutter(spec, road, spec.seed);
   geodesy::MapFrameConfig frame_config;
   frame_config.kind = geodesy::MapFrameConfig::Kind::kLocalEnu;
   frame_config.origin = {spec.origin.latitude_deg, spec.origin.longitude_deg, spec.origin.altitude_m};
   const geodesy::MapFrame frame(frame_config);
 
-  // The map, and the world model that labels the truth with lanelets and lanes.
-  sim::FreewayMap freeway = sim::make_freeway_map(spec.road.freeway);
-  apply_grade(freeway.map, road, spec.road.freeway.elevation_m, spec.road.grade);
+  // The road and its traffic: the generated freeway (TrafficModel), or a road network from a map file
+  // (UrbanTraffic), which is read in the scenario's local ENU frame. The world model labels the truth
+  // with lanelets and lanes.
+  const bool network = !spec.road.network.empty();
+  std::unique_ptr<sim::FreewayGeometry> road;
+  std::unique_ptr<TrafficModel> freeway_traffic;
+  std::unique_ptr<UrbanTraffic> urban;
+  std::vector<ClutterObject> clutter;
+  worldmodel::LaneletMap map;
+  if (network) {
+    worldmodel::MapFileOptions map_options;
+    map_options.frame = frame_config;
+    worldmodel::MapFile file = worldmodel::load_map_file(spec.road.network, map_options);
+    for (const std::string& w : file.warnings) spdlog::warn("{}", w);
+    map = std::move(file.map);
+  } else {
+    road = std::make_unique<sim::FreewayGeometry>(spec.road.freeway);
+    freeway_traffic = std::make_unique<TrafficModel>(spec, *road);
+    clutter = place_clutter(spec, *road, spec.seed);
+    map = sim::make_freeway_map(spec.road.freeway).map;
+    apply_grade(map, *road, spec.road.freeway.elevation_m, spec.road.grade);
+  }
   {
     std::ofstream osm = open_output(out / "map.osm");
-    worldmodel::write_osm(freeway.map, osm, frame);
+    worldmodel::write_osm(map, osm, frame);
     if (!osm) throw IoError("cannot write " + (out / "map.osm").string());
   }
-  const worldmodel::WorldModel world(freeway.map);
+  const worldmodel::WorldModel world(map);
+  if (network) {
+    UrbanTrafficSpec urban_spec = spec.urban;
+    urban_spec.seed = spec.seed;
+    std::vector<UrbanAgentSpec> cavs;
+    for (const AgentSpec& a : spec.agents) {
+      if (a.kind == AgentKind::kCav) {
+        cavs.push_back({a.id, a.length_m, a.width_m, a.height_m, a.desired_speed_mps, a.start_lanelet});
+      }
+    }
+    try {
+      urban = std::make_unique<UrbanTraffic>(world, urban_spec, cavs);
+    } catch (const ConfigError& e) {
+      throw ConfigError(options.scenario.string() + ": " + e.what());
+    }
+  }
+  const auto vehicles_now = [&]() -> const std::vector<Vehicle>& {
+    return urban ? urban->bodies() : freeway_traffic->vehicles();
+  };
+  const auto agent_vehicle = [&](const std::string& id) -> const Vehicle* {
+    return urban ? urban->agent(id) : freeway_traffic->agent(id);
+  };
 
   // Agents.
   std::vector<std::unique_ptr<AgentRuntime>> agents;
@@ -353,7 +392,7 @@ SimSummary run_simulation(const SimOptions& options) {
     rt->dir = out / a.id;
     std::filesystem::create_directories(rt->dir);
     if (a.kind == AgentKind::kCav) {
-      const Vehicle* v = traffic.agent(a.id);
+      const Vehicle* v = agent_vehicle(a.id);
       if (v == nullptr) throw ConfigError(options.scenario.string() + ": agent '" + a.id + "' is not on the road");
       rt->vehicle_id = v->id;
     }
@@ -420,7 +459,7 @@ SimSummary run_simulation(const SimOptions& options) {
     }
   }
 
-  {
+  if (road) {
     // The static world's ground, for map evaluation: the LiDAR's ground is level across the road and rises
     // with the grade along it, z = ground_z(u) at arc length u of the nearest reference-line point (exact on
     // the straights; on the curve each scan's ground is the plane tangent at the sensor, within
@@ -428,9 +467,9 @@ SimSummary run_simulation(const SimOptions& options) {
     // clutter.csv's boxes.
     std::ofstream ground_csv = open_output(out / "ground_profile.csv");
     ground_csv << "u_m,x_m,y_m,z_m\n";
-    for (double u = 0; u <= road.length_m(); u += 1.0) {
-      const sim::FreewayPose p = road.at(u, 0);
-      ground_csv << fmt::format("{:.1f},{:.4f},{:.4f},{:.4f}\n", u, p.x_m, p.y_m, traffic.ground_z_m(u));
+    for (double u = 0; u <= road->length_m(); u += 1.0) {
+      const sim::FreewayPose p = road->at(u, 0);
+      ground_csv << fmt::format("{:.1f},{:.4f},{:.4f},{:.4f}\n", u, p.x_m, p.y_m, freeway_traffic->ground_z_m(u));
     }
     if (!ground_csv) throw IoError("cannot write " + (out / "ground_profile.csv").string());
   }
@@ -446,12 +485,20 @@ SimSummary run_simulation(const SimOptions& options) {
 
   const auto pose_of = [&](const AgentRuntime& rt) -> AgentPose {
     if (rt.spec->kind == AgentKind::kRsu) {
-      return rsu_pose(*rt.spec, road, traffic.ground_z_m(rt.spec->rsu_u_m));
+      return road ? rsu_pose(*rt.spec, *road, freeway_traffic->ground_z_m(rt.spec->rsu_u_m)) : rsu_pose(*rt.spec, 0.0);
     }
-    return cav_pose(*traffic.agent(rt.spec->id));
+    return cav_pose(*agent_vehicle(rt.spec->id));
   };
-  const auto u_of = [&](const AgentRuntime& rt) {
-    return rt.spec->kind == AgentKind::kRsu ? rt.spec->rsu_u_m : traffic.agent(rt.spec->id)->u_m;
+  // What an agent's LiDAR sees at t: on the freeway with the ground through the road where it is, on a
+  // network with the flat ground (z = 0) of the map frame.
+  const auto snapshot_for = [&](const AgentRuntime& rt, TimestampNs t) {
+    if (!road) {
+      GroundPlane flat;
+      flat.origin_m = pose_of(rt).T_map_base.T_map_body.translation().head<2>();
+      return make_snapshot(vehicles_now(), clutter, t, flat);
+    }
+    const double u = rt.spec->kind == AgentKind::kRsu ? rt.spec->rsu_u_m : agent_vehicle(rt.spec->id)->u_m;
+    return make_snapshot(*freeway_traffic, clutter, t, u);
   };
 
   // The manifest: what was simulated and where each agent's files are (live: the ports, before streaming;
@@ -470,13 +517,21 @@ SimSummary run_simulation(const SimOptions& options) {
     m["map_frame"]["origin"]["longitude_deg"] = num(spec.origin.longitude_deg);
     m["map_frame"]["origin"]["altitude_m"] = num(spec.origin.altitude_m);
     m["map"] = "map.osm";
-    m["lane_numbering"] = fmt::format("lane_id 1 = leftmost lane in the driving direction; lane {} is the on-ramp's "
-                                      "acceleration lane; lanelet_id 0 = off the map",
-                                      spec.road.freeway.lanes + 1);
+    if (network) {
+      m["road"]["network"] = std::filesystem::absolute(spec.road.network).lexically_normal().string();
+      m["lane_numbering"] = "lane_id 1 = leftmost lane in the driving direction (the world model's lane chains); "
+                            "lanelet_id 0 = off the map";
+      m["truth"]["turn_movements"] = "turn_movements.csv";
+    } else {
+      m["road"]["freeway"] = true;
+      m["lane_numbering"] = fmt::format("lane_id 1 = leftmost lane in the driving direction; lane {} is the on-ramp's "
+                                        "acceleration lane; lanelet_id 0 = off the map",
+                                        spec.road.freeway.lanes + 1);
+    }
     m["truth"]["vehicles"] = "truth_vehicles.csv";
     m["truth"]["agents"] = "truth_agents.csv";
     m["truth"]["clutter"] = "clutter.csv";
-    m["truth"]["ground"] = "ground_profile.csv";
+    if (road) m["truth"]["ground"] = "ground_profile.csv";
     m["truth"]["tick_s"] = num(0.1);
     m["truth"]["vehicle_position"] = "box centre, map frame";
     m["truth"]["agent_position"] = "rear axle centre on the ground (RSU: pole foot), map frame";
@@ -540,6 +595,7 @@ SimSummary run_simulation(const SimOptions& options) {
     m["stats"]["vehicles"] = summary.vehicles_seen;
     m["stats"]["lane_changes"] = summary.lane_changes;
     m["stats"]["merges"] = summary.merges;
+    if (network) m["stats"]["junction_passages"] = summary.junction_passages;
     m["stats"]["lidar_packets"] = summary.lidar_packets;
     YAML::Emitter emitter;
     emitter << m;
@@ -588,7 +644,7 @@ SimSummary run_simulation(const SimOptions& options) {
     }
     const std::optional<AgentPose> reference_pose =
         reference != nullptr ? std::optional<AgentPose>(pose_of(*reference)) : std::nullopt;
-    for (const Vehicle& v : traffic.vehicles()) {
+    for (const Vehicle& v : vehicles_now()) {
       TruthVehicleRow r;
       r.id = v.id;
       r.time_ns = tick_ns;
@@ -636,7 +692,7 @@ SimSummary run_simulation(const SimOptions& options) {
       for (const auto& rt : agents) {
         const AgentPose body = pose_of(*rt);
         LidarJob job;
-        job.scene = make_snapshot(traffic, clutter, t, u_of(*rt));
+        job.scene = snapshot_for(*rt, t);
         job.motion = lidar_motion(body, rt->spec->lidar.mount);
         job.motion.time_ns = t;
         job.begin_ns = t;
@@ -673,7 +729,7 @@ SimSummary run_simulation(const SimOptions& options) {
         if (rt->can) {
           // The CAN logger stamps frames on the agent's clock.
           const TimestampNs host_ns = t + static_cast<DurationNs>(std::llround(rt->spec->clock_offset_ms * 1e6));
-          const Vehicle* v = traffic.agent(rt->spec->id);
+          const Vehicle* v = agent_vehicle(rt->spec->id);
           const std::vector<can::CanFrame> frames =
               rt->can->poll(make_vehicle_signals(*v, rt->steering_ratio), host_ns);
           for (const can::CanFrame& f : frames) {
@@ -694,7 +750,11 @@ SimSummary run_simulation(const SimOptions& options) {
           }
         }
       }
-      traffic.step(spec.step_s);
+      if (urban) {
+        urban->step(spec.step_s);
+      } else {
+        freeway_traffic->step(spec.step_s);
+      }
     }
 
     // LiDAR: the agents in parallel (each has its own simulator and random stream).
@@ -770,8 +830,23 @@ SimSummary run_simulation(const SimOptions& options) {
   summary.simulated_s = static_cast<double>(ticks) * 0.1;
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   summary.vehicles_seen = seen.size();
-  summary.lane_changes = traffic.stats().lane_changes;
-  summary.merges = traffic.stats().merges;
+  if (freeway_traffic) {
+    summary.lane_changes = freeway_traffic->stats().lane_changes;
+    summary.merges = freeway_traffic->stats().merges;
+  }
+  if (urban) {
+    summary.junction_passages = urban->stats().junction_passages;
+    // Turn movements: one row per junction passage (the traffic engineer's count per approach).
+    std::ofstream turns = open_output(out / "turn_movements.csv");
+    turns << "vehicle_id,entered_s,left_s,approach_lanelet,exit_lanelet,turn\n";
+    for (const TurnMovement& m : urban->movements()) {
+      turns << fmt::format("{},{},{},{},{},{}\n", m.vehicle,
+                           seconds_text(t0 + static_cast<DurationNs>(std::llround(m.entered_s * 1e9))),
+                           seconds_text(t0 + static_cast<DurationNs>(std::llround(m.left_s * 1e9))), m.approach,
+                           m.exit, turn_name(m.turn));
+    }
+    if (!turns) throw IoError("cannot write " + (out / "turn_movements.csv").string());
+  }
   for (const auto& rt : agents) {
     summary.lidar_packets += rt->lidar_packets;
     summary.ins_samples += rt->ins_samples;

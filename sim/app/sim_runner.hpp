@@ -39,6 +39,7 @@ struct SimSummary {
   std::uint64_t vehicles_seen = 0;   ///< distinct vehicles in the truth table
   std::uint64_t lane_changes = 0;
   std::uint64_t merges = 0;
+  std::uint64_t junction_passages = 0;  ///< on a road network: vehicles through a junction
   std::uint64_t late_live_packets = 0;  ///< --live: packets sent more than 5 ms behind their schedule
 };
 

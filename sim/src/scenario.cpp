@@ -43,6 +43,7 @@ void bind(config::Node& n, OriginSpec& s) {
 }
 
 void bind(config::Node& n, RoadSpec& s) {
+  n.optional("network", s.network);
   n.optional("freeway", s.freeway);
   n.optional("grade", s.grade, config::Range{-0.1, 0.1});
   n.optional("shoulder_width_m", s.shoulder_width_m, config::Range{0.0, 10.0});
@@ -100,6 +101,18 @@ void bind(config::Node& n, TrafficSpec& s) {
   if (s.desired_speed_min_mps > s.desired_speed_max_mps) {
     n.fail("desired_speed_min_mps", "must not exceed desired_speed_max_mps");
   }
+}
+
+void bind(config::Node& n, UrbanTrafficSpec& s) {
+  n.optional("vehicles", s.vehicles, config::Range{0, 1000});
+  n.optional("desired_speed_mps", s.desired_speed_mps, config::Range{1.0, 40.0});
+  n.optional("desired_speed_spread", s.desired_speed_spread, config::Range{0.0, 0.5});
+  n.optional("max_lateral_accel_mps2", s.max_lateral_accel_mps2, config::Range{0.5, 8.0});
+  n.optional("max_accel_mps2", s.max_accel_mps2, config::Range{0.1, 5.0});
+  n.optional("comfortable_decel_mps2", s.comfortable_decel_mps2, config::Range{0.1, 6.0});
+  n.optional("time_headway_s", s.time_headway_s, config::Range{0.1, 5.0});
+  n.optional("min_gap_m", s.min_gap_m, config::Range{0.5, 10.0});
+  n.optional("spawn_gap_m", s.spawn_gap_m, config::Range{1.0, 200.0});
 }
 
 void bind(config::Node& n, LidarSpec& s) {
@@ -181,6 +194,9 @@ void bind(config::Node& n, AgentSpec& s) {
   n.optional("rsu_u_m", s.rsu_u_m, config::at_least(0.0));
   n.optional("rsu_offset_m", s.rsu_offset_m);
   n.optional("rsu_yaw_deg", s.rsu_yaw_deg, config::Range{-180.0, 180.0});
+  n.optional("rsu_x_m", s.rsu_x_m);
+  n.optional("rsu_y_m", s.rsu_y_m);
+  n.optional("start_lanelet", s.start_lanelet, config::at_least<worldmodel::Id>(0));
   n.optional("clock_offset_ms", s.clock_offset_ms, config::Range{-10000.0, 10000.0});
   n.optional("lidar", s.lidar);
   n.optional("gnss", s.gnss);
@@ -207,6 +223,7 @@ void bind(config::Node& n, ScenarioSpec& s) {
   n.optional("origin", s.origin);
   n.optional("road", s.road);
   n.optional("traffic", s.traffic);
+  n.optional("urban", s.urban);
   if (n.has("agents")) {
     n.required("agents", s.agents);
     // An empty list would silently become the default agents (finish()): refuse it.
@@ -223,7 +240,7 @@ void bind(config::Node& n, ScenarioSpec& s) {
       if (!a.follow.empty() && (ids.count(a.follow) == 0 || a.follow == a.id)) {
         n.fail("agents", "agent '" + a.id + "' follows unknown agent '" + a.follow + "'");
       }
-      if (a.kind == AgentKind::kCav && a.lane > s.road.freeway.lanes) {
+      if (a.kind == AgentKind::kCav && s.road.network.empty() && a.lane > s.road.freeway.lanes) {
         n.fail("agents", "agent '" + a.id + "' starts in lane " + std::to_string(a.lane) + " of a " +
                              std::to_string(s.road.freeway.lanes) + "-lane road");
       }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <span>
 #include <unordered_map>
 
@@ -118,7 +119,8 @@ double UrbanTraffic::joint_turn(std::uint32_t from, std::uint32_t to) const {
   return std::abs(wrap(heading(to, false) - heading(from, true)));
 }
 
-UrbanTraffic::UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTrafficSpec& spec)
+UrbanTraffic::UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTrafficSpec& spec,
+                           const std::vector<UrbanAgentSpec>& agents)
     : world_(world), spec_(spec), rng_(spec.seed) {
   const std::size_t n = world_.map().lanelets.size();
   // Successors a vehicle can drive into: road lanelets that do not kink away by more than 60 deg at
@@ -160,10 +162,15 @@ UrbanTraffic::UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTraff
       curvature_[l].push_back(in.norm() > 0.25 * h && out.norm() > 0.25 * h ? turn / chord : 0.0);
     }
   }
+  for (const UrbanAgentSpec& a : agents) {
+    if (!spawn(next_id_, &a)) throw ConfigError("agent '" + a.id + "': no free place on the network");
+    ++next_id_;
+  }
   for (int i = 0; i < spec_.vehicles; ++i) {
     if (!spawn(next_id_)) break;
     ++next_id_;
   }
+  update_bodies();
 }
 
 void UrbanTraffic::find_conflicts() {
@@ -228,31 +235,57 @@ void UrbanTraffic::find_conflicts() {
   }
 }
 
-bool UrbanTraffic::spawn(ObjectId id) {
+bool UrbanTraffic::spawn(ObjectId id, const UrbanAgentSpec* agent) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> normal(0.0, 1.0);
   const bool initial = time_s_ == 0.0;
-  for (int attempt = 0; attempt < 100; ++attempt) {
+  std::optional<std::uint32_t> fixed;
+  if (agent != nullptr && agent->start_lanelet != 0) {
+    const auto index = world_.map().lanelet_index(agent->start_lanelet);
+    if (!index || !contains(roads_, static_cast<std::uint32_t>(*index))) {
+      throw ConfigError("agent '" + agent->id + "': start lanelet " + std::to_string(agent->start_lanelet) +
+                        " is no road lanelet of the map with a drivable successor");
+    }
+    fixed = static_cast<std::uint32_t>(*index);
+  }
+  // Random places until a free one: many at the start, when the network fills up, few later (a
+  // vehicle that finds no place now is tried again when the next one leaves).
+  const int attempts = initial ? 2000 : 100;
+  for (int attempt = 0; attempt < attempts; ++attempt) {
     // At the start anywhere on the network (by length); later at its entries when it has some.
     std::uint32_t l = 0;
-    if (!initial && !entries_.empty() && unit(rng_) < 0.8) {
+    if (fixed) {
+      l = *fixed;
+    } else if (!initial && !entries_.empty() && unit(rng_) < 0.8) {
       l = entries_[std::uniform_int_distribution<std::size_t>(0, entries_.size() - 1)(rng_)];
     } else {
       l = roads_[std::uniform_int_distribution<std::size_t>(0, roads_.size() - 1)(rng_)];
     }
-    if (is_junction(l)) continue;
+    if (is_junction(l) && !fixed) continue;
     UrbanVehicle v;
     v.id = id;
-    const bool truck = unit(rng_) < 0.08;
-    v.object_class = truck ? ObjectClass::kTruck : ObjectClass::kCar;
-    v.length_m = truck ? 7.5 + 2.5 * unit(rng_) : 4.0 + 1.0 * unit(rng_);
-    v.width_m = truck ? 2.4 + 0.15 * unit(rng_) : 1.7 + 0.2 * unit(rng_);
-    v.height_m = truck ? 3.0 + 0.8 * unit(rng_) : 1.4 + 0.3 * unit(rng_);
-    v.desired_speed_mps =
-        std::max(3.0, spec_.desired_speed_mps * (1.0 + spec_.desired_speed_spread * std::clamp(normal(rng_), -2.5, 2.5)) *
-                          (truck ? 0.85 : 1.0));
+    if (agent != nullptr) {
+      v.agent_id = agent->id;
+      v.length_m = agent->length_m;
+      v.width_m = agent->width_m;
+      v.height_m = agent->height_m;
+      v.desired_speed_mps = agent->desired_speed_mps;
+    } else {
+      const bool truck = unit(rng_) < 0.08;
+      v.object_class = truck ? ObjectClass::kTruck : ObjectClass::kCar;
+      v.length_m = truck ? 7.5 + 2.5 * unit(rng_) : 4.0 + 1.0 * unit(rng_);
+      v.width_m = truck ? 2.4 + 0.15 * unit(rng_) : 1.7 + 0.2 * unit(rng_);
+      v.height_m = truck ? 3.0 + 0.8 * unit(rng_) : 1.4 + 0.3 * unit(rng_);
+      v.desired_speed_mps = std::max(
+          3.0, spec_.desired_speed_mps * (1.0 + spec_.desired_speed_spread * std::clamp(normal(rng_), -2.5, 2.5)) *
+                   (truck ? 0.85 : 1.0));
+    }
     const double len = length_of(l);
-    if (len < v.length_m + 1.0) continue;
+    if (len < v.length_m + 1.0) {
+      if (fixed) throw ConfigError("agent '" + agent->id + "': start lanelet " + std::to_string(agent->start_lanelet) +
+                                   " is shorter than the vehicle");
+      continue;
+    }
     v.s_m = initial ? 0.5 * v.length_m + unit(rng_) * (len - v.length_m) : 0.5 * v.length_m;
     v.route = {l};
     // Free: nobody within the spawn gap along the lanelet or bound for it, nobody touching.
@@ -286,8 +319,15 @@ void UrbanTraffic::extend_route(UrbanVehicle& v) {
   double ahead = length_of(v.route.front()) - v.s_m;
   for (std::size_t k = 1; k < v.route.size(); ++k) ahead += length_of(v.route[k]);
   while (ahead < kRouteAheadM) {
-    const std::vector<std::uint32_t>& next = drivable_successors_[v.route.back()];
-    if (next.empty()) return;  // the network ends: the vehicle drives off there
+    std::vector<std::uint32_t> next = drivable_successors_[v.route.back()];
+    if (next.empty()) return;  // the network ends: the vehicle drives off there (an agent stops)
+    if (!v.agent_id.empty()) {  // an agent stays on the network where it can
+      std::vector<std::uint32_t> onward;
+      for (const std::uint32_t l : next) {
+        if (!drivable_successors_[l].empty()) onward.push_back(l);
+      }
+      if (!onward.empty()) next = std::move(onward);
+    }
     const std::uint32_t pick = next[std::uniform_int_distribution<std::size_t>(0, next.size() - 1)(rng_)];
     v.route.push_back(pick);
     ahead += length_of(pick);
@@ -315,6 +355,14 @@ std::pair<double, double> UrbanTraffic::leader(const UrbanVehicle& v, double hor
       }
     }
     offset += length_of(l);
+  }
+  // An agent's route that ends (a dead end) ends in a wall.
+  if (!v.agent_id.empty() && drivable_successors_[v.route.back()].empty() && offset < horizon_m) {
+    const double wall = offset - 0.5 * v.length_m;
+    if (wall < best) {
+      best = wall;
+      best_speed = 0;
+    }
   }
   return {best, best_speed};
 }
@@ -527,9 +575,13 @@ void UrbanTraffic::step(double dt_s) {
       if (v.behind.size() > kBehindKept) v.behind.erase(v.behind.begin());
       v.route.erase(v.route.begin());
     }
-    if (v.s_m > length_of(v.route.front())) {  // drove off the network
-      gone.push_back(v.id);
-      continue;
+    if (v.s_m > length_of(v.route.front())) {  // drove off the network; an agent stops at its end
+      if (v.agent_id.empty()) {
+        gone.push_back(v.id);
+        continue;
+      }
+      v.s_m = length_of(v.route.front());
+      v.speed_mps = 0;
     }
     extend_route(v);
     // Junction passage: entered from the approach, left when the rear is clear of it, recorded.
@@ -561,25 +613,39 @@ void UrbanTraffic::step(double dt_s) {
     ++stats_.removed;
     if (spawn(next_id_)) ++next_id_;
   }
+  update_bodies();
 }
 
-std::vector<SceneBox> UrbanTraffic::boxes() const {
-  std::vector<SceneBox> out;
-  out.reserve(vehicles_.size());
-  for (const UrbanVehicle& v : vehicles_) {
-    SceneBox b;
-    b.id = v.id;
-    b.centre_m = Eigen::Vector3d(v.x_m, v.y_m, 0.5 * v.height_m);
-    b.yaw_rad = v.yaw_rad;
-    b.length_m = v.length_m;
-    b.width_m = v.width_m;
-    b.height_m = v.height_m;
-    b.velocity_mps = Eigen::Vector3d(v.vx_mps, v.vy_mps, 0);
-    b.yaw_rate_radps = v.yaw_rate_radps;
-    b.surface = v.object_class == ObjectClass::kTruck ? Surface::kMetal : Surface::kPaint;
-    out.push_back(b);
+void UrbanTraffic::update_bodies() {
+  bodies_.clear();
+  bodies_.reserve(vehicles_.size());
+  for (const UrbanVehicle& u : vehicles_) {
+    Vehicle v;
+    v.id = u.id;
+    v.agent_id = u.agent_id;
+    v.type = !u.agent_id.empty() ? "cav" : u.object_class == ObjectClass::kTruck ? "truck" : "car";
+    v.object_class = u.object_class;
+    v.length_m = u.length_m;
+    v.width_m = u.width_m;
+    v.height_m = u.height_m;
+    v.surface = u.object_class == ObjectClass::kTruck ? Surface::kMetal : Surface::kPaint;
+    v.speed_mps = u.speed_mps;
+    v.accel_mps2 = u.accel_mps2;
+    v.desired_speed_mps = u.desired_speed_mps;
+    v.x_m = u.x_m;
+    v.y_m = u.y_m;
+    v.z_m = 0.5 * u.height_m;
+    v.yaw_rad = u.yaw_rad;
+    v.yaw_rate_radps = u.yaw_rate_radps;
+    v.vx_mps = u.vx_mps;
+    v.vy_mps = u.vy_mps;
+    bodies_.push_back(std::move(v));
   }
-  return out;
+}
+
+const Vehicle* UrbanTraffic::agent(const std::string& id) const {
+  const auto it = std::find_if(bodies_.begin(), bodies_.end(), [&](const Vehicle& v) { return v.agent_id == id; });
+  return it == bodies_.end() ? nullptr : &*it;
 }
 
 }  // namespace cooptraj::sim

@@ -140,6 +140,14 @@ AgentPose rsu_pose(const AgentSpec& rsu, const sim::FreewayGeometry& road, doubl
   return p;
 }
 
+AgentPose rsu_pose(const AgentSpec& rsu, double ground_z_m) {
+  AgentPose p;
+  p.yaw_rad = rsu.rsu_yaw_deg * std::numbers::pi / 180.0;
+  p.T_map_base.T_map_body.linear() = rotation_from_rpy(0, 0, p.yaw_rad);
+  p.T_map_base.T_map_body.translation() = Eigen::Vector3d(rsu.rsu_x_m, rsu.rsu_y_m, ground_z_m);
+  return p;
+}
+
 RigidMotion lidar_motion(const AgentPose& body, const Pose3D& T_base_lidar) {
   RigidMotion m = body.T_map_base;
   const Pose mount = make_pose(T_base_lidar);
@@ -149,12 +157,12 @@ RigidMotion lidar_motion(const AgentPose& body, const Pose3D& T_base_lidar) {
   return m;
 }
 
-SceneSnapshot make_snapshot(const TrafficModel& traffic, const std::vector<ClutterObject>& clutter,
-                            TimestampNs time_ns, double near_u_m) {
+SceneSnapshot make_snapshot(const std::vector<Vehicle>& vehicles, const std::vector<ClutterObject>& clutter,
+                            TimestampNs time_ns, const GroundPlane& ground) {
   SceneSnapshot s;
   s.time_ns = time_ns;
-  s.boxes.reserve(traffic.vehicles().size() + clutter.size());
-  for (const Vehicle& v : traffic.vehicles()) {
+  s.boxes.reserve(vehicles.size() + clutter.size());
+  for (const Vehicle& v : vehicles) {
     SceneBox b;
     b.id = v.id;
     b.centre_m = {v.x_m, v.y_m, v.z_m};
@@ -169,13 +177,20 @@ SceneSnapshot make_snapshot(const TrafficModel& traffic, const std::vector<Clutt
     s.boxes.push_back(b);
   }
   for (const ClutterObject& c : clutter) s.boxes.push_back(c.box);
+  s.ground = ground;
+  return s;
+}
+
+SceneSnapshot make_snapshot(const TrafficModel& traffic, const std::vector<ClutterObject>& clutter,
+                            TimestampNs time_ns, double near_u_m) {
   // The ground plane through the reference line at near_u_m, tilted by the grade.
   const sim::FreewayPose p = traffic.road().at(near_u_m, 0);
   const double grade = traffic.ground_z_m(1) - traffic.ground_z_m(0);
-  s.ground.origin_m = {p.x_m, p.y_m};
-  s.ground.z0_m = traffic.ground_z_m(near_u_m);
-  s.ground.gradient = grade * Eigen::Vector2d(std::cos(p.heading_rad), std::sin(p.heading_rad));
-  return s;
+  GroundPlane ground;
+  ground.origin_m = {p.x_m, p.y_m};
+  ground.z0_m = traffic.ground_z_m(near_u_m);
+  ground.gradient = grade * Eigen::Vector2d(std::cos(p.heading_rad), std::sin(p.heading_rad));
+  return make_snapshot(traffic.vehicles(), clutter, time_ns, ground);
 }
 
 void fill_lane_columns(const worldmodel::WorldModel& world, TruthVehicleRow& row, double yaw_rad) {

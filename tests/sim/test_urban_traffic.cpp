@@ -15,6 +15,7 @@
 #include <map>
 #include <numbers>
 
+#include "cooptraj/common/error.hpp"
 #include "cooptraj/sim/urban_traffic.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
 #include "cooptraj/worldmodel/opendrive.hpp"
@@ -216,6 +217,44 @@ TEST(UrbanTraffic, RealKarlsruheNetworkNeverOverlaps) {
   EXPECT_GT(junctions, 0u);
   EXPECT_GT(traffic.movements().size(), 10u);
   EXPECT_LT(s.longest_stop_s, 60.0);
+}
+
+TEST(UrbanTraffic, AgentsStayOnTheNetworkWhereTheyStart) {
+  const worldmodel::WorldModel world = grid_world();
+  // A start lanelet: the first road lanelet away from junctions.
+  UrbanTraffic probe(world, UrbanTrafficSpec{});
+  worldmodel::Id start = 0;
+  for (std::uint32_t l = 0; l < world.map().lanelets.size() && start == 0; ++l) {
+    if (world.is_road(l) && !probe.is_junction(l) && !world.successors(l).empty()) start = world.map().lanelets[l].id;
+  }
+  ASSERT_NE(start, 0);
+  UrbanTrafficSpec spec;
+  spec.vehicles = 40;
+  UrbanAgentSpec cav1{.id = "cav1", .start_lanelet = start};
+  UrbanAgentSpec cav2{.id = "cav2", .length_m = 4.9};
+  UrbanTraffic traffic(world, spec, {cav1, cav2});
+  ASSERT_NE(traffic.agent("cav1"), nullptr);
+  ASSERT_NE(traffic.agent("cav2"), nullptr);
+  EXPECT_EQ(traffic.agent("nobody"), nullptr);
+  EXPECT_EQ(traffic.agent("cav2")->length_m, 4.9);
+  EXPECT_EQ(traffic.agent("cav1")->type, "cav");
+  const worldmodel::LaneQuery at = world.query(traffic.agent("cav1")->x_m, traffic.agent("cav1")->y_m);
+  EXPECT_EQ(world.map().lanelets[at.lanelet_index].id, start);
+  const Eigen::Vector2d from(traffic.agent("cav1")->x_m, traffic.agent("cav1")->y_m);
+  const RunStats s = run(traffic, 120.0);
+  EXPECT_EQ(s.overlaps, 0u);
+  ASSERT_NE(traffic.agent("cav1"), nullptr) << "an agent never leaves";
+  ASSERT_NE(traffic.agent("cav2"), nullptr);
+  EXPECT_GT((Eigen::Vector2d(traffic.agent("cav1")->x_m, traffic.agent("cav1")->y_m) - from).norm(), 50.0);
+  EXPECT_EQ(traffic.bodies().size(), traffic.vehicles().size());
+  try {
+    UrbanTraffic bad(world, spec, {UrbanAgentSpec{.id = "cav1", .start_lanelet = 987654321}});
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("agent 'cav1': start lanelet 987654321 is no road lanelet"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

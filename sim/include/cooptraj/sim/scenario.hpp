@@ -19,6 +19,7 @@
 #include "cooptraj/common/time.hpp"
 #include "cooptraj/sim/scene.hpp"
 #include "cooptraj/sim/freeway.hpp"
+#include "cooptraj/worldmodel/lanelet_map.hpp"
 
 namespace cooptraj::sim {
 
@@ -36,6 +37,9 @@ struct OriginSpec {
 
 /// The freeway (see freeway.hpp for the geometry) and its profile.
 struct RoadSpec {
+  /// A road network map (Lanelet2 .osm or OpenDRIVE .xodr, relative to the scenario file): when set, the
+  /// traffic drives on it (`urban`) instead of on the generated freeway, and the freeway keys are unused.
+  std::filesystem::path network;
   sim::FreewaySpec freeway = default_freeway_spec();  ///< lanes, widths, straights, curve, ramp
   double grade = 0.01;              ///< rise per metre along the road (uphill > 0) [m/m]
   double shoulder_width_m = 3.0;    ///< paved shoulder beyond each edge line [m]
@@ -88,6 +92,20 @@ struct TrafficSpec {
   std::vector<VehicleTypeSpec> types;         ///< empty = cars, SUVs, vans, trucks (defaults)
   DriverSpec driver;
   std::vector<SlowdownSpec> slowdowns;        ///< empty = none
+};
+
+/// The traffic on a road network (road.network): see urban_traffic.hpp.
+struct UrbanTrafficSpec {
+  int vehicles = 40;                     ///< kept on the network (a vehicle leaving it is replaced)
+  double desired_speed_mps = 13.9;       ///< mean desired speed (50 km/h) [m/s]
+  double desired_speed_spread = 0.10;    ///< relative standard deviation of the desired speed
+  double max_lateral_accel_mps2 = 2.0;   ///< in bends: v <= sqrt(a_lat / curvature) [m/s^2]
+  double max_accel_mps2 = 1.5;           ///< IDM a [m/s^2]
+  double comfortable_decel_mps2 = 2.0;   ///< IDM b [m/s^2]
+  double time_headway_s = 1.2;           ///< IDM T [s]
+  double min_gap_m = 2.0;                ///< IDM s0 [m]
+  double spawn_gap_m = 20.0;             ///< free distance around a spawned vehicle [m]
+  std::uint64_t seed = 1;                ///< the scenario's seed when run by cooptraj-sim
 };
 
 /// Where a LiDAR sits and how it behaves.
@@ -167,7 +185,9 @@ struct AgentSpec {
   // RSU
   double rsu_u_m = 560;              ///< position along the reference line [m]
   double rsu_offset_m = 24;          ///< to the right of the reference line [m]
-  double rsu_yaw_deg = 0;            ///< body yaw relative to the road direction [deg]; the pole height is lidar.mount.z
+  double rsu_yaw_deg = 0;            ///< body yaw relative to the road direction (on a network: map heading) [deg]; the pole height is lidar.mount.z
+  double rsu_x_m = 0, rsu_y_m = 0;   ///< on a road network (road.network): position in the map frame [m]
+  worldmodel::Id start_lanelet = 0;  ///< CAV on a road network: the lanelet it starts on; 0 = any
   // both
   double clock_offset_ms = 0;        ///< agent clock minus true time [ms]
   LidarSpec lidar;
@@ -196,6 +216,7 @@ struct ScenarioSpec {
   OriginSpec origin;
   RoadSpec road;
   TrafficSpec traffic;
+  UrbanTrafficSpec urban;                 ///< the traffic on road.network (its seed is the scenario's)
   std::vector<AgentSpec> agents;          ///< empty = cav1, cav2, rsu (defaults)
   ClutterSpec clutter;
 };

@@ -22,23 +22,10 @@
 
 #include "cooptraj/sim/scenario.hpp"
 #include "cooptraj/sim/scene.hpp"
+#include "cooptraj/sim/traffic.hpp"
 #include "cooptraj/worldmodel/world_model.hpp"
 
 namespace cooptraj::sim {
-
-/// Settings of the urban traffic model.
-struct UrbanTrafficSpec {
-  int vehicles = 40;                     ///< kept on the network (a vehicle leaving it is replaced)
-  double desired_speed_mps = 13.9;       ///< mean desired speed (50 km/h) [m/s]
-  double desired_speed_spread = 0.10;    ///< relative standard deviation of the desired speed
-  double max_lateral_accel_mps2 = 2.0;   ///< in bends: v <= sqrt(a_lat / curvature) [m/s^2]
-  double max_accel_mps2 = 1.5;           ///< IDM a [m/s^2]
-  double comfortable_decel_mps2 = 2.0;   ///< IDM b [m/s^2]
-  double time_headway_s = 1.2;           ///< IDM T [s]
-  double min_gap_m = 2.0;                ///< IDM s0 [m]
-  double spawn_gap_m = 20.0;             ///< free distance around a spawned vehicle [m]
-  std::uint64_t seed = 1;
-};
 
 /// A turn through a junction, from the heading change between entering and leaving it.
 enum class Turn { kStraight, kLeft, kRight, kUTurn };
@@ -55,9 +42,19 @@ struct TurnMovement {
   Turn turn = Turn::kStraight;
 };
 
+/// A CAV in the urban traffic: a vehicle like the others (routed at random,
+/// yielding at junctions) that never leaves: at a dead end it stops.
+struct UrbanAgentSpec {
+  std::string id;
+  double length_m = 4.7, width_m = 1.85, height_m = 1.5;  ///< [m]
+  double desired_speed_mps = 13.9;
+  worldmodel::Id start_lanelet = 0;  ///< 0: any road lanelet away from junctions
+};
+
 /// One vehicle of the urban traffic.
 struct UrbanVehicle {
   ObjectId id = 0;
+  std::string agent_id;  ///< non-empty for a CAV
   ObjectClass object_class = ObjectClass::kCar;
   double length_m = 4.5, width_m = 1.8, height_m = 1.5;  ///< [m]
   double desired_speed_mps = 13.9;
@@ -94,7 +91,8 @@ class UrbanTraffic {
   /// Places `spec.vehicles` vehicles on the road lanelets of `world` (which
   /// must outlive this). Throws ConfigError when the map has no road lanelet
   /// with a successor.
-  UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTrafficSpec& spec);
+  UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTrafficSpec& spec,
+               const std::vector<UrbanAgentSpec>& agents = {});
 
   /// Advances by `dt_s`.
   void step(double dt_s);
@@ -107,14 +105,19 @@ class UrbanTraffic {
   [[nodiscard]] bool is_junction(std::uint32_t lanelet) const { return !conflicts_[lanelet].empty(); }
   /// The lanelets that cross or merge with `lanelet`.
   [[nodiscard]] const std::vector<std::uint32_t>& conflicts(std::uint32_t lanelet) const { return conflicts_[lanelet]; }
-  /// The current scene boxes of the vehicles (z on the map's ground, 0 here).
-  [[nodiscard]] std::vector<SceneBox> boxes() const;
+  /// The vehicles as the freeway model's Vehicle (pose, size, class, agent), on flat ground (z = 0),
+  /// for the sensors and the truth; updated by every step.
+  [[nodiscard]] const std::vector<Vehicle>& bodies() const noexcept { return bodies_; }
+  /// The agent's vehicle, or nullptr.
+  [[nodiscard]] const Vehicle* agent(const std::string& id) const;
 
  private:
   void find_conflicts();
   /// |heading change| where `from`'s centre line ends and `to`'s begins [rad].
   [[nodiscard]] double joint_turn(std::uint32_t from, std::uint32_t to) const;
-  bool spawn(ObjectId id);
+  /// Places a new vehicle (an agent's when `agent` is given); false when no free place was found.
+  bool spawn(ObjectId id, const UrbanAgentSpec* agent = nullptr);
+  void update_bodies();
   void extend_route(UrbanVehicle& v);
   /// Distance along v's route to the box rear of the nearest vehicle ahead, and that vehicle's speed.
   [[nodiscard]] std::pair<double, double> leader(const UrbanVehicle& v, double horizon_m) const;
@@ -140,6 +143,7 @@ class UrbanTraffic {
   std::vector<std::vector<std::uint32_t>> drivable_successors_;
   std::vector<std::vector<double>> curvature_;        ///< per lanelet, every metre of its centre line [1/m]
   std::vector<UrbanVehicle> vehicles_;
+  std::vector<Vehicle> bodies_;
   std::vector<TurnMovement> movements_;
   UrbanTrafficStats stats_;
   ObjectId next_id_ = 1;

@@ -41,6 +41,8 @@ struct AgentPose {
 [[nodiscard]] AgentPose cav_pose(const Vehicle& v);
 /// Body pose of a roadside unit: fixed, on the ground at its surveyed point.
 [[nodiscard]] AgentPose rsu_pose(const AgentSpec& rsu, const sim::FreewayGeometry& road, double ground_z_m);
+/// The same on a road network: at (rsu_x_m, rsu_y_m), heading rsu_yaw_deg, both in the map frame.
+[[nodiscard]] AgentPose rsu_pose(const AgentSpec& rsu, double ground_z_m);
 
 /// The LiDAR's motion: T_map_lidar = T_map_base * T_base_lidar, velocity of
 /// the sensor point (lever arm included).
@@ -51,6 +53,9 @@ struct AgentPose {
 /// road at reference arc length `near_u_m` (where the sensor is).
 [[nodiscard]] SceneSnapshot make_snapshot(const TrafficModel& traffic, const std::vector<ClutterObject>& clutter,
                                           TimestampNs time_ns, double near_u_m);
+/// The same from any traffic's vehicles and a given ground plane.
+[[nodiscard]] SceneSnapshot make_snapshot(const std::vector<Vehicle>& vehicles, const std::vector<ClutterObject>& clutter,
+                                          TimestampNs time_ns, const GroundPlane& ground);
 
 /// One row of truth_vehicles.csv (see the README's ground-truth section).
 struct TruthVehicleRow {
