@@ -16,7 +16,10 @@
 # loopback at real time (and writes the same recordings), the agents read live UDP (LiDAR, GNSS/INS)
 # and CAN (cannelloni) with the ports from the simulator's manifest, and the server runs on its own clock
 # (run.clock: live).
-# Usage: deploy/demo/run-demo.sh <build_dir> [--speed X] [--duration S] [--seed N] [--out DIR] [--domain N]
+# Usage: deploy/demo/run-demo.sh <build_dir> [--scenario NAME] [--speed X] [--duration S] [--seed N] [--out DIR] [--domain N]
+#        [--scenario NAME]  a cooptraj-sim scenario (default: default, the freeway; urban: the Karlsruhe road
+#                         network, default --out out/demo_urban); the map frame and the RSU's surveyed pose
+#                         of every stage come from the simulator's manifest
 #        [--server-set key=value]...   (fusion_server overrides, e.g. engine.tracker.max_distance_m=4)
 #        [--robustness]   faults in the live run: CAV1 0.5 m / 1 deg pose noise, RSU +100 ms latency,
 #                         CAV2 killed for 10 s a third into the drive (default --out out/demo_robustness)
@@ -28,6 +31,7 @@ shift
 SPEED=1.0
 DURATION=60
 SEED=1
+SCENARIO=default
 OUT="$ROOT/out/demo"
 DOMAIN="${COOPTRAJ_DEMO_DOMAIN:-42}"
 SERVER_SET=()
@@ -40,6 +44,7 @@ while [[ $# -gt 0 ]]; do
     --speed) SPEED="$2"; shift 2 ;;
     --duration) DURATION="$2"; shift 2 ;;
     --seed) SEED="$2"; shift 2 ;;
+    --scenario) SCENARIO="$2"; shift 2 ;;
     --out) OUT="$2"; OUT_GIVEN=1; shift 2 ;;
     --robustness) ROBUSTNESS=1; shift ;;
     --live) LIVE=1; shift ;;
@@ -50,6 +55,7 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 BIN="$BUILD_DIR/bin"
+if [[ $SCENARIO != default && $OUT_GIVEN -eq 0 ]]; then OUT="$ROOT/out/demo_$SCENARIO"; fi
 if [[ $ROBUSTNESS -eq 1 && $OUT_GIVEN -eq 0 ]]; then OUT="$ROOT/out/demo_robustness"; fi
 if [[ $LIVE -eq 1 && $OUT_GIVEN -eq 0 ]]; then OUT="$ROOT/out/demo_live"; fi
 if [[ $LIVE -eq 1 && ($ROBUSTNESS -eq 1 || $(awk -v s="$SPEED" 'BEGIN { print (s != 1) }') -eq 1) ]]; then
@@ -71,12 +77,13 @@ elapsed() { echo "$(($(date +%s) - t_start)) s"; }
 if [[ $LIVE -eq 1 ]]; then
   : # simulated while it streams, below
 elif [[ -f "$SIM/manifest.yaml" ]] && grep -q "^seed: $SEED\$" "$SIM/manifest.yaml" &&
+  grep -q "^scenario: $SCENARIO\$" "$SIM/manifest.yaml" &&
   grep -q "^duration_s: $DURATION\$" "$SIM/manifest.yaml" && [[ "$SIM/manifest.yaml" -nt "$BIN/cooptraj-sim" ]]; then
-  echo "demo: reusing the simulated drive in $SIM (seed $SEED, $DURATION s)"
+  echo "demo: reusing the simulated drive in $SIM ($SCENARIO, seed $SEED, $DURATION s)"
 else
-  echo "demo: simulating $DURATION s of the default scenario (seed $SEED) ..."
+  echo "demo: simulating $DURATION s of the $SCENARIO scenario (seed $SEED) ..."
   rm -rf "$SIM"
-  "$BIN/cooptraj-sim" --scenario default --duration "$DURATION" --seed "$SEED" --out "$SIM" --quiet \
+  "$BIN/cooptraj-sim" --scenario "$SCENARIO" --duration "$DURATION" --seed "$SEED" --out "$SIM" --quiet \
     >"$LOGS/sim.log" 2>&1 || { cat "$LOGS/sim.log" >&2; exit 1; }
   sed 's/^/  /' "$LOGS/sim.log"
 fi
@@ -98,9 +105,9 @@ LIVE_SET=()
 if [[ $LIVE -eq 1 ]]; then
   # The simulator writes its manifest (ports, INS columns) and map at once and starts the drive 6 s
   # later, at whatever sub-second instant it was launched (DDS discovery of every participant).
-  echo "demo: cooptraj-sim --live: $DURATION s of the default scenario (seed $SEED) over UDP on loopback [$(elapsed)]"
+  echo "demo: cooptraj-sim --live: $DURATION s of the $SCENARIO scenario (seed $SEED) over UDP on loopback [$(elapsed)]"
   rm -rf "$SIM"
-  "$BIN/cooptraj-sim" --scenario default --duration "$DURATION" --seed "$SEED" --out "$SIM" --quiet \
+  "$BIN/cooptraj-sim" --scenario "$SCENARIO" --duration "$DURATION" --seed "$SEED" --out "$SIM" --quiet \
     --live --live-delay 6 >"$LOGS/sim.log" 2>&1 &
   sim_pid=$!
   pids+=("$sim_pid")
@@ -108,8 +115,33 @@ if [[ $LIVE -eq 1 ]]; then
   [[ -f "$SIM/manifest.yaml" ]] || { cat "$LOGS/sim.log" >&2; echo "demo: no manifest from cooptraj-sim" >&2; exit 1; }
   LIVE_SET=(--set run.clock=live)
 fi
+# The simulator's map frame and the RSU's surveyed pose, for every stage (the sim_*.yaml configs hold the
+# default scenario's).
+mapfile -t MANIFEST < <(/usr/bin/python3 - "$SIM/manifest.yaml" <<'PY'
+import sys, yaml
+m = yaml.safe_load(open(sys.argv[1]))
+o = m["map_frame"]["origin"]
+print(o["latitude_deg"], o["longitude_deg"], o["altitude_m"], sep="\n")
+rsu = next((a for a in m["agents"] if a["kind"] == "rsu"), None)
+p = rsu["surveyed_pose"] if rsu else {"latitude_deg": 0, "longitude_deg": 0, "altitude_m": 0, "heading_deg": 0}
+print(p["latitude_deg"], p["longitude_deg"], p["altitude_m"], p["heading_deg"], sep="\n")
+PY
+)
+FRAME_SET=(--set "map_frame.origin.latitude_deg=${MANIFEST[0]}" --set "map_frame.origin.longitude_deg=${MANIFEST[1]}"
+  --set "map_frame.origin.altitude_m=${MANIFEST[2]}")
+RSU_SET=(--set "fixed_pose.latitude_deg=${MANIFEST[3]}" --set "fixed_pose.longitude_deg=${MANIFEST[4]}"
+  --set "fixed_pose.altitude_m=${MANIFEST[5]}" --set "fixed_pose.yaw_deg=${MANIFEST[6]}")
+ORIGIN=(--frame local_enu --origin-lat "${MANIFEST[0]}" --origin-lon "${MANIFEST[1]}" --origin-alt "${MANIFEST[2]}")
+# The same as batch --agent-set overrides: the frame for every agent (AGENT_SET), the pose for the RSU
+# (with all three agents: RSU_AGENT_SET; the RSU alone: RSU_ALONE_SET).
+AGENT_SET=() RSU_AGENT_SET=() RSU_ALONE_SET=()
+for ((i = 1; i < ${#FRAME_SET[@]}; i += 2)); do AGENT_SET+=(--agent-set "${FRAME_SET[i]}"); done
+for ((i = 1; i < ${#RSU_SET[@]}; i += 2)); do
+  RSU_AGENT_SET+=(--agent-set "rsu:${RSU_SET[i]}")
+  RSU_ALONE_SET+=(--agent-set "${RSU_SET[i]}")
+done
 "$BIN/fusion_server" run -c "$CONFIG/sim_server.yaml" --set "dds.domain_id=$DOMAIN" --set "output.directory=$OUT" \
-  --set "world.map=$SIM/map.osm" --set "viz.port=$VIZ_PORT" "${LIVE_SET[@]}" "${SERVER_SET[@]}" \
+  --set "world.map=$SIM/map.osm" --set "viz.port=$VIZ_PORT" "${FRAME_SET[@]}" "${LIVE_SET[@]}" "${SERVER_SET[@]}" \
   >"$LOGS/fusion_server.log" 2>&1 &
 server=$!
 pids+=("$server")
@@ -145,8 +177,9 @@ PY
 }
 start_agent() {  # agent [extra args...]
   local agent="$1"; shift
-  local dds inputs=()
+  local dds inputs=() pose=()
   if [[ $agent == cav2 ]]; then dds=("${CYCLONE_LOOPBACK[@]}"); else dds=("${FASTDDS_LOOPBACK[@]}"); fi
+  if [[ $agent == rsu ]]; then pose=("${RSU_SET[@]}"); fi
   if [[ $LIVE -eq 1 ]]; then
     mapfile -t inputs < <(live_inputs "$agent")
   else
@@ -154,7 +187,7 @@ start_agent() {  # agent [extra args...]
   fi
   # shellcheck disable=SC2086
   "$BIN/edge_agent" run -c "$CONFIG/sim_$agent.yaml" "${dds[@]}" --set "dds.domain_id=$DOMAIN" \
-    "${inputs[@]}" ${FAULTS[$agent]:-} "$@" >>"$LOGS/$agent.log" 2>&1 &
+    "${FRAME_SET[@]}" "${pose[@]}" "${inputs[@]}" ${FAULTS[$agent]:-} "$@" >>"$LOGS/$agent.log" 2>&1 &
 }
 rm -f "$LOGS"/cav1.log "$LOGS"/cav2.log "$LOGS"/rsu.log
 for agent in cav1 cav2 rsu; do
@@ -210,14 +243,14 @@ tail -n 3 "$LOGS/fusion_server.log" | sed 's/^.*\] /  /'
 # 3. Post-processing.
 echo "demo: post-processing the trajectories [$(elapsed)]"
 "$BIN/fusion_server" postprocess --in "$OUT/tracks.csv" --out "$OUT/tracks_refined.csv" --map "$SIM/map.osm" \
-  --frame local_enu --origin-lat 34.0689 --origin-lon -118.4452 --origin-alt 100 --report "$EVAL/postprocess.json" \
+  "${ORIGIN[@]}" --report "$EVAL/postprocess.json" \
   >"$LOGS/postprocess.log" 2>&1 ||
   { cat "$LOGS/postprocess.log" >&2; exit 1; }
 
 # Car-following datasets of the refined table: NGSIM (feet) and highD, lanes from the map.
 for format in ngsim highd; do
   "$BIN/fusion_server" export --format "$format" --in "$OUT/tracks_refined.csv" --out "$OUT/$format" --map "$SIM/map.osm" \
-    --frame local_enu --origin-lat 34.0689 --origin-lon -118.4452 --origin-alt 100 >>"$LOGS/export.log" 2>&1 ||
+    "${ORIGIN[@]}" >>"$LOGS/export.log" 2>&1 ||
     { cat "$LOGS/export.log" >&2; exit 1; }
 done
 
@@ -238,7 +271,7 @@ done
 # 5. Offline: the DDS recording through the batch mode (compared with the live table), and each
 #    agent's raw sensor recordings alone (what one agent covers without cooperation).
 echo "demo: offline batch of the recording, and single-agent batches [$(elapsed)]"
-BATCH=(-c "$CONFIG/sim_server.yaml" --set "world.map=$SIM/map.osm" "${SERVER_SET[@]}")
+BATCH=(-c "$CONFIG/sim_server.yaml" --set "world.map=$SIM/map.osm" "${FRAME_SET[@]}" "${SERVER_SET[@]}")
 rm -rf "$OUT/offline" "$OUT/single"
 "$BIN/fusion_server" batch "${BATCH[@]}" --set "output.directory=$OUT/offline" --bag "$OUT/bag" \
   >"$LOGS/offline.log" 2>&1 || { cat "$LOGS/offline.log" >&2; exit 1; }
@@ -249,7 +282,8 @@ rm -rf "$OUT/offline" "$OUT/single"
 for agent in cav1 cav2 rsu; do
   # shellcheck disable=SC2086
   "$BIN/fusion_server" batch "${BATCH[@]}" --set "output.directory=$OUT/single/$agent" \
-    --agent "$CONFIG/sim_$agent.yaml" --agent-set "source.data_dir=$SIM" \
+    --agent "$CONFIG/sim_$agent.yaml" --agent-set "source.data_dir=$SIM" "${AGENT_SET[@]}" \
+    $(if [[ $agent == rsu ]]; then printf '%s\n' "${RSU_ALONE_SET[@]}"; fi) \
     $(if [[ $ROBUSTNESS -eq 1 ]]; then echo "${FAULTS[$agent]:-}" | sed 's/--set/--agent-set/g'; fi) \
     >"$LOGS/single_$agent.log" 2>&1 || { cat "$LOGS/single_$agent.log" >&2; exit 1; }
   "$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/single/$agent/tracks.csv" \
@@ -261,9 +295,9 @@ if [[ $LIVE -eq 1 ]]; then
   rm -rf "$OUT/replay"
   "$BIN/fusion_server" batch "${BATCH[@]}" --set "output.directory=$OUT/replay" \
     --agent "$CONFIG/sim_cav1.yaml" --agent "$CONFIG/sim_cav2.yaml" --agent "$CONFIG/sim_rsu.yaml" \
-    --agent-set "source.data_dir=$SIM" >"$LOGS/replay.log" 2>&1 || { cat "$LOGS/replay.log" >&2; exit 1; }
+    --agent-set "source.data_dir=$SIM" "${AGENT_SET[@]}" "${RSU_AGENT_SET[@]}" >"$LOGS/replay.log" 2>&1 || { cat "$LOGS/replay.log" >&2; exit 1; }
   "$BIN/fusion_server" postprocess --in "$OUT/replay/tracks.csv" --out "$OUT/replay/tracks_refined.csv" \
-    --map "$SIM/map.osm" --frame local_enu --origin-lat 34.0689 --origin-lon -118.4452 --origin-alt 100 \
+    --map "$SIM/map.osm" "${ORIGIN[@]}" \
     >>"$LOGS/replay.log" 2>&1 || { cat "$LOGS/replay.log" >&2; exit 1; }
   for stage in tracks tracks_refined; do
     "$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/replay/$stage.csv" \
