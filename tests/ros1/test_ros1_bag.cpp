@@ -190,8 +190,11 @@ TEST(Ros1Bag, VersionLineIsReadAsRosbagReadsIt) {
   std::ofstream(dir / "spelling.bag", std::ios::binary) << bytes;
   // A version word longer than rosbag_storage's 100-byte sscanf buffer.
   std::ofstream(dir / "long.bag", std::ios::binary) << "#ROS" + std::string(120, 'A') + " V2.0\n";
+  // 42949673 * 100 + 196 wraps to 200 in rosbag_storage's int (the overflow found by fuzz_ros1_bag).
+  std::ofstream(dir / "wrapped.bag", std::ios::binary) << "#ROSBAG V42949673.196\n" + bytes.substr(13);
   for (const auto& [file, why] : {std::pair{"spelling.bag", "record header at byte 13 has a field of 200 bytes past its end"},
-                                  std::pair{"long.bag", "longer than rosbag_storage's 100-byte buffer"}}) {
+                                  std::pair{"long.bag", "longer than rosbag_storage's 100-byte buffer"},
+                                  std::pair{"wrapped.bag", "record header at byte 22 has a field of 200 bytes past its end"}}) {
     try {
       BagReader reader(dir / file, BagQuery{{}, {MessageType::kNavSatFix}});
       ADD_FAILURE() << file << ": no error";

@@ -326,11 +326,13 @@ def section_map(data):
                         "</code>. Fused trajectories from <code>tracks.csv</code> (rows off the road removed); the "
                         "CAVs' true paths from <code>truth_agents.csv</code>."))
 
-    # Zoom on the busiest stretch: the RSU (the on-ramp merge), else the first off-road row or track.
+    # Zoom on the busiest stretch: the RSU (on the freeway at the on-ramp merge, on a road network at a
+    # junction), else the first off-road row or track.
     centre, what = None, ""
     rsu = [s for a, s in sorted((data.truth_agents or {}).items()) if _stationary(data, a, s)]
     if rsu:
-        centre, what = (rsu[0][0][1], rsu[0][0][2]), "the RSU (the on-ramp merge)"
+        on_network = bool(((data.manifest or {}).get("road") or {}).get("network"))
+        centre, what = (rsu[0][0][1], rsu[0][0][2]), "the RSU (at a junction)" if on_network else "the RSU (the on-ramp merge)"
     elif off_tracks:
         centre, what = (off_tracks[0]["x"], off_tracks[0]["y"]), "the first track row off the road"
     elif tracks:

@@ -84,9 +84,11 @@ std::string BagLayout::read(const std::filesystem::path& path) {
   }
   char kind[100] = {};
   int major = 0, minor = 0;
-  if (std::sscanf(line.c_str(), "#ROS%99s V%d.%d", kind, &major, &minor) != 3 || major * 100 + minor != 200) {
-    return "";  // not what rosbag_storage reads as version 200
-  }
+  if (std::sscanf(line.c_str(), "#ROS%99s V%d.%d", kind, &major, &minor) != 3) return "";
+  // rosbag_storage computes major * 100 + minor in int, which wraps for huge numbers (found by
+  // fuzz_ros1_bag): the same value, computed without the overflow.
+  const auto version = static_cast<std::int32_t>(static_cast<std::uint32_t>(major) * 100U + static_cast<std::uint32_t>(minor));
+  if (version != 200) return "";  // not what rosbag_storage reads as version 200
   in.clear();
   in.seekg(0, std::ios::end);
   const auto size = static_cast<std::uint64_t>(in.tellg());
