@@ -11,7 +11,7 @@ add_subdirectory(report)
 add_executable(cooptraj-tools app/main.cpp app/batch.cpp app/cmd_batch.cpp app/cmd_compare.cpp app/cmd_eval.cpp
   app/cmd_frenet.cpp app/cmd_postprocess.cpp app/cmd_postprocess_eval.cpp app/cmd_track_kitti.cpp
   app/road_frame_loader.cpp app/cmd_detect_eval.cpp app/kitti_bev.cpp app/cmd_map.cpp app/cmd_map_build.cpp
-  app/cmd_map_eval.cpp app/cmd_export.cpp app/cmd_report_data.cpp)
+  app/cmd_map_eval.cpp app/cmd_export.cpp app/cmd_report_data.cpp app/turn_counts.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 target_include_directories(cooptraj-tools PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app)
 target_include_directories(cooptraj-tools SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -3,6 +3,7 @@
 #   osm.hpp          Lanelet2 OSM parsing from text / std::istream and writing to std::ostream
 #   opendrive.hpp    OpenDRIVE (.xodr) parsing, analytic geometry, lanelets, geoReference (PROJ)
 #   world_model.hpp  topology, spatial index, lane queries, Frenet coordinates
+#   junctions.hpp    drivable successors, lanelets that cross or merge, turn movements through junctions
 # No file access in cooptraj_worldmodel: cooptraj_map_file (map_file.hpp) opens the files.
 find_package(pugixml REQUIRED)
 find_package(PROJ REQUIRED CONFIG)
@@ -16,6 +17,7 @@ add_library(cooptraj_worldmodel
   src/opendrive_lanelets.cpp
   src/opendrive_load.cpp
   src/world_model.cpp
+  src/junctions.cpp
   src/world_model_geometry.cpp
   src/spatial_index.cpp
   src/routing.cpp

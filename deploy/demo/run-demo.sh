@@ -263,10 +263,12 @@ for agent in cav1 cav2 rsu; do
   "$BIN/edge_agent" detect-eval --sim "$SIM" --agent "$agent" --detections "$EVAL/detections_$agent.csv" \
     --json "$EVAL/detection_$agent.json" >"$EVAL/detection_$agent.txt"
 done
+# With the map: turn movements per approach, the tracks' against the truth's.
+TURNS=(--map "$SIM/map.osm" "${ORIGIN[@]}")
 "$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/tracks.csv" --out "$EVAL/fused.json" \
-  >"$EVAL/fused.txt" 2>&1
+  "${TURNS[@]}" >"$EVAL/fused.txt" 2>&1
 "$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/tracks_refined.csv" \
-  --out "$EVAL/refined.json" >"$EVAL/refined.txt" 2>&1
+  --out "$EVAL/refined.json" "${TURNS[@]}" >"$EVAL/refined.txt" 2>&1
 
 # 5. Offline: the DDS recording through the batch mode (compared with the live table), and each
 #    agent's raw sensor recordings alone (what one agent covers without cooperation).
@@ -320,6 +322,11 @@ for stage, name in (("fused", "fused tracks"), ("refined", "post-processed")):
     mota = m["MOTA"] if m["MOTA"] is not None else float("nan")
     print(f"{name:<26} {m['recall']:.3f}   {m['precision']:.3f}      {mota:.3f}  {m['id_switches']:>4}  "
           f"{m['errors']['position_rmse_m']:.3f}")
+for stage, name in (("fused", "fused tracks"), ("refined", "post-processed")):
+    t = json.load(open(os.path.join(d, f"{stage}.json"))).get("turn_movements")
+    if t and t["truth_passages"] > 0:
+        print(f"turn movements, {name:<15} {t['counted']} of {t['truth_passages']} observable junction passages counted "
+              f"in their approach and turn ({100 * t['accuracy']:.1f} %), {t['overcounted']} too many")
 print("\nwithout cooperation (one agent's recordings through the batch mode, same ground truth):")
 best = None
 for agent in ("cav1", "cav2", "rsu"):

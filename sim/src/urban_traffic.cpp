@@ -22,12 +22,6 @@ constexpr double kCurvatureWindowM = 4.0;
 constexpr double kRouteAheadM = 150.0;
 /// Hardest braking the model asks for (an emergency stop) [m/s^2].
 constexpr double kMaxDecelMps2 = 8.0;
-/// A centre line this close to another lanelet's outline conflicts with it [m].
-constexpr double kNearM = 0.5;
-/// Lanelet ends closer than this meet [m].
-constexpr double kMeetM = 1.0;
-/// Largest heading change where a lanelet joins its successor that a vehicle drives through [rad].
-constexpr double kMaxJointTurnRad = 60.0 * std::numbers::pi / 180.0;
 /// Time in which a vehicle above a bend's speed limit slows to it [s].
 constexpr double kBendResponseS = 1.0;
 /// Lanelets passed that a vehicle remembers (for the chord behind it over short lanelets).
@@ -43,108 +37,24 @@ double wrap(double a) {
   return a;
 }
 
-/// Position and heading on a centre line at arc length s (clamped).
-struct CentrePoint {
-  Eigen::Vector2d p;
-  double heading = 0;
-};
-CentrePoint centre_at(const worldmodel::LaneletGeometry& g, double s) {
-  const auto& c = g.centre;
-  const auto& cs = g.centre_s;
-  if (c.size() < 2) return {c.empty() ? Eigen::Vector2d::Zero() : c.front(), 0.0};
-  s = std::clamp(s, 0.0, cs.back());
-  std::size_t i = static_cast<std::size_t>(std::upper_bound(cs.begin(), cs.end(), s) - cs.begin());
-  i = std::clamp<std::size_t>(i, 1, c.size() - 1) - 1;
-  const double len = cs[i + 1] - cs[i];
-  const double u = len > 0 ? (s - cs[i]) / len : 0.0;
-  const Eigen::Vector2d d = c[i + 1] - c[i];
-  return {c[i] + u * d, std::atan2(d.y(), d.x())};
-}
-
-bool inside(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p) {
-  bool in = false;
-  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
-    const Eigen::Vector2d& a = polygon[i];
-    const Eigen::Vector2d& b = polygon[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
-      in = !in;
-    }
-  }
-  return in;
-}
-
-double distance_to_outline(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p) {
-  double best = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
-    const Eigen::Vector2d e = polygon[i] - polygon[j];
-    const double t = e.squaredNorm() > 0 ? std::clamp((p - polygon[j]).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
-    best = std::min(best, (polygon[j] + t * e - p).norm());
-  }
-  return best;
-}
-
 bool contains(const std::vector<std::uint32_t>& v, std::uint32_t x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
 }  // namespace
 
-const char* turn_name(Turn turn) noexcept {
-  switch (turn) {
-    case Turn::kStraight: return "straight";
-    case Turn::kLeft: return "left";
-    case Turn::kRight: return "right";
-    case Turn::kUTurn: return "u_turn";
-  }
-  return "";
-}
-
-Turn classify_turn(double delta_rad) noexcept {
-  const double d = wrap(delta_rad);
-  constexpr double kStraight = 30.0 * std::numbers::pi / 180.0;
-  constexpr double kU = 150.0 * std::numbers::pi / 180.0;
-  if (std::abs(d) <= kStraight) return Turn::kStraight;
-  if (std::abs(d) >= kU) return Turn::kUTurn;
-  return d > 0 ? Turn::kLeft : Turn::kRight;
-}
-
-double UrbanTraffic::joint_turn(std::uint32_t from, std::uint32_t to) const {
-  // Headings over the last and the first half window of the two centre lines.
-  const auto heading = [&](std::uint32_t l, bool at_end) {
-    const auto& g = world_.geometry(l);
-    const double len = g.centre_s.back();
-    const double reach = std::min(0.5 * kCurvatureWindowM, 0.5 * len);
-    const Eigen::Vector2d d = at_end ? Eigen::Vector2d(centre_at(g, len).p - centre_at(g, len - reach).p)
-                                     : Eigen::Vector2d(centre_at(g, reach).p - centre_at(g, 0.0).p);
-    return std::atan2(d.y(), d.x());
-  };
-  return std::abs(wrap(heading(to, false) - heading(from, true)));
-}
-
 UrbanTraffic::UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTrafficSpec& spec,
                            const std::vector<UrbanAgentSpec>& agents)
-    : world_(world), spec_(spec), rng_(spec.seed) {
+    : world_(world), junctions_(world), spec_(spec), rng_(spec.seed) {
   const std::size_t n = world_.map().lanelets.size();
-  // Successors a vehicle can drive into: road lanelets that do not kink away by more than 60 deg at
-  // the joint (real maps link a lane's end to the opposite lane's start at some dead ends).
-  drivable_successors_.resize(n);
-  for (std::uint32_t l = 0; l < n; ++l) {
-    if (!world_.is_road(l) || world_.geometry(l).centre.size() < 2) continue;
-    for (const std::uint32_t s : world_.successors(l)) {
-      if (!world_.is_road(s) || world_.geometry(s).centre.size() < 2) continue;
-      if (joint_turn(l, s) > kMaxJointTurnRad) continue;
-      drivable_successors_[l].push_back(s);
-    }
-  }
   std::vector<bool> reached(n, false);
   for (std::uint32_t l = 0; l < n; ++l) {
-    for (const std::uint32_t s : drivable_successors_[l]) reached[s] = true;
+    for (const std::uint32_t s : junctions_.drivable_successors(l)) reached[s] = true;
   }
   for (std::uint32_t l = 0; l < n; ++l) {
-    if (drivable_successors_[l].empty() || length_of(l) <= 0) continue;
+    if (junctions_.drivable_successors(l).empty() || length_of(l) <= 0) continue;
     roads_.push_back(l);
     if (!reached[l]) entries_.push_back(l);
   }
   if (roads_.empty()) throw ConfigError("urban traffic: the map has no road lanelet with a successor");
-  find_conflicts();
   // Curvature along each centre line, every metre: the turn between the chords to the points half a
   // window behind and ahead, over the chord length (positions, not segment headings: converted centre
   // lines hold vertices a few centimetres apart whose segments point anywhere).
@@ -155,7 +65,7 @@ UrbanTraffic::UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTraff
     const double len = g.centre_s.back();
     const double h = 0.5 * kCurvatureWindowM;
     for (double s = 0; s <= len; s += kCurvatureStepM) {
-      const Eigen::Vector2d a = centre_at(g, s - h).p, m = centre_at(g, s).p, b = centre_at(g, s + h).p;
+      const Eigen::Vector2d a = worldmodel::centre_point(g, s - h).p, m = worldmodel::centre_point(g, s).p, b = worldmodel::centre_point(g, s + h).p;
       const Eigen::Vector2d in = m - a, out = b - m;
       const double chord = 0.5 * (in.norm() + out.norm());
       const double turn = std::abs(std::atan2(in.x() * out.y() - in.y() * out.x(), in.dot(out)));
@@ -171,68 +81,6 @@ UrbanTraffic::UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTraff
     ++next_id_;
   }
   update_bodies();
-}
-
-void UrbanTraffic::find_conflicts() {
-  const std::size_t n = world_.map().lanelets.size();
-  conflicts_.assign(n, {});
-  // Lanelets that belong together and may overlap without conflict: successors, predecessors,
-  // neighbours, and siblings that fork from one lanelet (vehicles reach them in one queue).
-  // Only drivable joints count: a lane's end linked to the opposite lane's start is a conflict.
-  const auto related = [&](std::uint32_t a, std::uint32_t b) {
-    if (contains(drivable_successors_[a], b) || contains(drivable_successors_[b], a)) return true;
-    if (world_.left_neighbour(a) == b || world_.right_neighbour(a) == b || world_.opposite_left_neighbour(a) == b ||
-        world_.opposite_left_neighbour(b) == a) {
-      return true;
-    }
-    for (const std::uint32_t p : world_.predecessors(a)) {
-      if (contains(drivable_successors_[p], a) && contains(drivable_successors_[p], b)) return true;
-    }
-    return false;
-  };
-  // a's centre line (its ends left out: touching lanelets share a border there) inside b's polygon or
-  // within kNearM of it: a vehicle is wider than the line it follows, and hand-drawn lanelets that
-  // almost touch carry vehicles that do.
-  const auto crosses = [&](std::uint32_t a, std::uint32_t b) {
-    const auto& ga = world_.geometry(a);
-    const auto& gb = world_.geometry(b);
-    const double len = ga.centre_s.back();
-    for (double s = 0.5; s < len - 0.5; s += 0.5) {
-      const Eigen::Vector2d p = centre_at(ga, s).p;
-      if (p.x() < gb.min.x() - kNearM || p.y() < gb.min.y() - kNearM || p.x() > gb.max.x() + kNearM ||
-          p.y() > gb.max.y() + kNearM) {
-        continue;
-      }
-      if (inside(gb.polygon, p) || distance_to_outline(gb.polygon, p) < kNearM) return true;
-    }
-    return false;
-  };
-  // Every lanelet a vehicle may drive on, the network's exits (no successor) too.
-  std::vector<std::uint32_t> drivable;
-  for (std::uint32_t l = 0; l < n; ++l) {
-    if (world_.is_road(l) && world_.geometry(l).centre.size() >= 2 && length_of(l) > 0) drivable.push_back(l);
-  }
-  for (std::size_t i = 0; i < drivable.size(); ++i) {
-    const std::uint32_t a = drivable[i];
-    const auto& ga = world_.geometry(a);
-    for (std::size_t j = i + 1; j < drivable.size(); ++j) {
-      const std::uint32_t b = drivable[j];
-      const auto& gb = world_.geometry(b);
-      if (ga.max.x() < gb.min.x() || gb.max.x() < ga.min.x() || ga.max.y() < gb.min.y() || gb.max.y() < ga.min.y()) {
-        continue;
-      }
-      if (related(a, b) || related(b, a)) continue;
-      // Ends that meet without a drivable joint between them (two lanes ending head-on, a lane's end at the
-      // opposite lane's start) are a conflict too; their polygons touch only there.
-      const auto meet = [&](const Eigen::Vector2d& p, const Eigen::Vector2d& q) { return (p - q).norm() < kMeetM; };
-      const bool ends_meet = meet(ga.centre.back(), gb.centre.back()) || meet(ga.centre.front(), gb.centre.front()) ||
-                             meet(ga.centre.back(), gb.centre.front()) || meet(ga.centre.front(), gb.centre.back());
-      if (ends_meet || crosses(a, b) || crosses(b, a)) {
-        conflicts_[a].push_back(b);
-        conflicts_[b].push_back(a);
-      }
-    }
-  }
 }
 
 bool UrbanTraffic::spawn(ObjectId id, const UrbanAgentSpec* agent) {
@@ -289,7 +137,7 @@ bool UrbanTraffic::spawn(ObjectId id, const UrbanAgentSpec* agent) {
     v.s_m = initial ? 0.5 * v.length_m + unit(rng_) * (len - v.length_m) : 0.5 * v.length_m;
     v.route = {l};
     // Free: nobody within the spawn gap along the lanelet or bound for it, nobody touching.
-    const Eigen::Vector2d at = centre_at(world_.geometry(l), v.s_m).p;
+    const Eigen::Vector2d at = worldmodel::centre_point(world_.geometry(l), v.s_m).p;
     const bool free = std::none_of(vehicles_.begin(), vehicles_.end(), [&](const UrbanVehicle& w) {
       const double clearance = spec_.spawn_gap_m + 0.5 * (v.length_m + w.length_m);
       if ((Eigen::Vector2d(w.x_m, w.y_m) - at).norm() < 0.5 * (v.length_m + w.length_m) + spec_.min_gap_m) return true;
@@ -319,12 +167,12 @@ void UrbanTraffic::extend_route(UrbanVehicle& v) {
   double ahead = length_of(v.route.front()) - v.s_m;
   for (std::size_t k = 1; k < v.route.size(); ++k) ahead += length_of(v.route[k]);
   while (ahead < kRouteAheadM) {
-    std::vector<std::uint32_t> next = drivable_successors_[v.route.back()];
+    std::vector<std::uint32_t> next = junctions_.drivable_successors(v.route.back());
     if (next.empty()) return;  // the network ends: the vehicle drives off there (an agent stops)
     if (!v.agent_id.empty()) {  // an agent stays on the network where it can
       std::vector<std::uint32_t> onward;
       for (const std::uint32_t l : next) {
-        if (!drivable_successors_[l].empty()) onward.push_back(l);
+        if (!junctions_.drivable_successors(l).empty()) onward.push_back(l);
       }
       if (!onward.empty()) next = std::move(onward);
     }
@@ -357,7 +205,7 @@ std::pair<double, double> UrbanTraffic::leader(const UrbanVehicle& v, double hor
     offset += length_of(l);
   }
   // An agent's route that ends (a dead end) ends in a wall.
-  if (!v.agent_id.empty() && drivable_successors_[v.route.back()].empty() && offset < horizon_m) {
+  if (!v.agent_id.empty() && junctions_.drivable_successors(v.route.back()).empty() && offset < horizon_m) {
     const double wall = offset - 0.5 * v.length_m;
     if (wall < best) {
       best = wall;
@@ -384,7 +232,9 @@ double UrbanTraffic::bend_speed(const UrbanVehicle& v) const {
     for (std::size_t i = 0; i < kappa.size(); ++i) limit_at(offset + static_cast<double>(i) * kCurvatureStepM, kappa[i]);
     offset += length_of(v.route[k]);
     // A kink where two lanelets join is a bend of the window's length.
-    if (k + 1 < v.route.size()) limit_at(offset, joint_turn(v.route[k], v.route[k + 1]) / kCurvatureWindowM);
+    if (k + 1 < v.route.size()) {
+      limit_at(offset, junctions_.joint_turn(v.route[k], v.route[k + 1]) / kCurvatureWindowM);
+    }
   }
   return allowed;
 }
@@ -407,7 +257,7 @@ std::vector<std::uint32_t> UrbanTraffic::junction_ahead(const UrbanVehicle& v, d
 
 UrbanTraffic::Entry UrbanTraffic::may_enter(const UrbanVehicle& v, std::span<const std::size_t> before) const {
   for (const std::uint32_t p : v.requested) {
-    for (const std::uint32_t c : conflicts_[p]) {
+    for (const std::uint32_t c : junctions_.conflicts(p)) {
       for (const UrbanVehicle& w : vehicles_) {
         if (w.id == v.id) continue;
         // Promised to another vehicle, or occupied by one (its centre or its rear).
@@ -451,11 +301,11 @@ Eigen::Vector2d UrbanTraffic::route_point(const UrbanVehicle& v, double along_m)
   for (auto l = v.behind.rbegin(); along_m < 0 && l != v.behind.rend(); ++l) {
     const auto& g = world_.geometry(*l);
     along_m += g.centre_s.back();
-    if (along_m >= 0 || l + 1 == v.behind.rend()) return centre_at(g, along_m).p;
+    if (along_m >= 0 || l + 1 == v.behind.rend()) return worldmodel::centre_point(g, along_m).p;
   }
   for (std::size_t k = 0; k < v.route.size(); ++k) {
     const double len = length_of(v.route[k]);
-    if (along_m <= len || k + 1 == v.route.size()) return centre_at(world_.geometry(v.route[k]), along_m).p;
+    if (along_m <= len || k + 1 == v.route.size()) return worldmodel::centre_point(world_.geometry(v.route[k]), along_m).p;
     along_m -= len;
   }
   return Eigen::Vector2d::Zero();
@@ -463,7 +313,7 @@ Eigen::Vector2d UrbanTraffic::route_point(const UrbanVehicle& v, double along_m)
 
 void UrbanTraffic::place(UrbanVehicle& v) const {
   const auto& g = world_.geometry(v.route.front());
-  const CentrePoint c = centre_at(g, v.s_m);
+  const worldmodel::CentrePoint c = worldmodel::centre_point(g, v.s_m);
   // The heading of a chord around the centre, across lanelet joins too: the axles' chord (a quarter
   // length ahead and behind), but at least 5 m long, the spacing of a centre line's vertices on gentle
   // bends (a shorter chord turns in steps at each vertex, with yaw rates twice the path's).
@@ -471,7 +321,7 @@ void UrbanTraffic::place(UrbanVehicle& v) const {
   const Eigen::Vector2d d = route_point(v, v.s_m + half) - route_point(v, v.s_m - half);
   v.x_m = c.p.x();
   v.y_m = c.p.y();
-  v.yaw_rad = d.norm() > 1e-6 ? std::atan2(d.y(), d.x()) : c.heading;
+  v.yaw_rad = d.norm() > 1e-6 ? std::atan2(d.y(), d.x()) : c.heading_rad;
   v.vx_mps = v.speed_mps * std::cos(v.yaw_rad);
   v.vy_mps = v.speed_mps * std::sin(v.yaw_rad);
 }
@@ -590,7 +440,7 @@ void UrbanTraffic::step(double dt_s) {
       v.entered_s = time_s_ + dt_s;
       v.approach = v.previous;
       const auto& g = world_.geometry(v.previous == kNone ? v.route.front() : v.previous);
-      v.entry_yaw_rad = centre_at(g, v.previous == kNone ? 0.0 : g.centre_s.back()).heading;
+      v.entry_yaw_rad = worldmodel::centre_point(g, v.previous == kNone ? 0.0 : g.centre_s.back()).heading_rad;
     } else if (v.in_junction && !is_junction(v.route.front()) && v.s_m >= 0.5 * v.length_m) {
       const auto& g = world_.geometry(v.route.front());
       TurnMovement m;
@@ -599,7 +449,7 @@ void UrbanTraffic::step(double dt_s) {
       m.left_s = time_s_ + dt_s;
       m.approach = v.approach == kNone ? 0 : world_.map().lanelets[v.approach].id;
       m.exit = world_.map().lanelets[v.route.front()].id;
-      m.turn = classify_turn(centre_at(g, 0.0).heading - v.entry_yaw_rad);
+      m.turn = classify_turn(worldmodel::centre_point(g, 0.0).heading_rad - v.entry_yaw_rad);
       movements_.push_back(m);
       ++stats_.junction_passages;
       v.in_junction = false;

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <tuple>
 #include <numbers>
 
 #include "cooptraj/common/error.hpp"
@@ -217,6 +218,36 @@ TEST(UrbanTraffic, RealKarlsruheNetworkNeverOverlaps) {
   EXPECT_GT(junctions, 0u);
   EXPECT_GT(traffic.movements().size(), 10u);
   EXPECT_LT(s.longest_stop_s, 60.0);
+}
+
+// eval --map counts turn movements from trajectories alone (junction_passages): on the simulator's own
+// trajectories it must find the movements the traffic model made.
+TEST(UrbanTraffic, TrajectoriesGiveTheTurnMovementsTheTrafficMade) {
+  for (const bool lht : {false, true}) {
+    const worldmodel::WorldModel world = grid_world(lht);
+    UrbanTrafficSpec spec;
+    spec.vehicles = 50;
+    spec.seed = 3;
+    UrbanTraffic traffic(world, spec);
+    std::map<ObjectId, std::vector<worldmodel::TrajectoryPoint>> paths;
+    for (int k = 0; k < 1200; ++k) {
+      traffic.step(0.1);
+      for (const UrbanVehicle& v : traffic.vehicles()) paths[v.id].push_back({v.x_m, v.y_m, v.yaw_rad});
+    }
+    std::map<std::tuple<worldmodel::Id, worldmodel::Id, Turn>, int> made, found;
+    for (const TurnMovement& m : traffic.movements()) ++made[{m.approach, m.exit, m.turn}];
+    std::size_t passages = 0;
+    for (const auto& [id, points] : paths) {
+      for (const worldmodel::JunctionPassage& p : worldmodel::junction_passages(world, traffic.junctions(), points)) {
+        ++found[{world.map().lanelets[p.approach].id, world.map().lanelets[p.exit].id, p.turn}];
+        ++passages;
+      }
+    }
+    std::cout << (lht ? "LHT" : "RHT") << ": the traffic made " << traffic.movements().size()
+              << " passages, its trajectories show " << passages << "\n";
+    // A vehicle still inside a junction at the end has no recorded passage and no exit point either.
+    EXPECT_EQ(found, made);
+  }
 }
 
 TEST(UrbanTraffic, AgentsStayOnTheNetworkWhereTheyStart) {

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -22,6 +23,10 @@
 #include "cooptraj/metrics/track_eval.hpp"
 #include "cooptraj/output/output_table.hpp"
 #include "cooptraj/postprocess/plausibility.hpp"
+#include "cooptraj/worldmodel/map_file.hpp"
+#include "cooptraj/app/enum_option.hpp"
+#include "frame_options.hpp"
+#include "turn_counts.hpp"
 
 namespace cooptraj::fusion {
 
@@ -46,6 +51,10 @@ struct EvalOptions {
   std::vector<double> range_bins_m = {0, 20, 40, 60, 80, 100, 150};
   bool skip_tentative = false;
   std::uint32_t min_points = 0;  ///< truth with a visible_by column: fewer returns = don't care
+  std::string map_path;           ///< turn movements per approach on this map (empty: none)
+  std::optional<double> origin_lat_deg, origin_lon_deg;
+  double origin_alt_m = 0;
+  geodesy::MapFrameConfig::Kind frame_kind = geodesy::MapFrameConfig::Kind::kUtm;
   // KITTI mode
   bool kitti = false;
   std::string labels_dir;
@@ -403,6 +412,27 @@ int run_table(const EvalOptions& o) {
                   {"track_rows", tracks_report.rows}, {"track_rows_skipped", tracks_report.skipped},
                   {"track_rows_outside_frames", r.track_rows_outside_frames}, {"duplicate_rows", r.duplicate_rows},
                   {"problems_truth", truth_report.problems}, {"problems_tracks", tracks_report.problems}};
+  if (!o.map_path.empty()) {
+    // Turn movements per approach: the truth's passages through the map's junctions against the table's.
+    worldmodel::MapFileOptions map_options;
+    map_options.frame = origin_frame(o.origin_lat_deg, o.origin_lon_deg, o.origin_alt_m, o.frame_kind);
+    const worldmodel::MapFile loaded = worldmodel::load_map_file(o.map_path, map_options);
+    const worldmodel::WorldModel world(loaded.map);
+    const worldmodel::Junctions junctions(world);
+    const TurnCounts turns = count_turns(world, junctions, *truth, *tracks);
+    if (!o.quiet) {
+      std::printf("  turn movements per approach (%s): %zu of %zu observable truth passages counted in their "
+                  "approach and turn (%.1f %%), %zu counted too many, %zu truth passages not observable\n",
+                  o.map_path.c_str(), turns.counted, turns.truth_passages, 100 * turns.accuracy(), turns.overcounted,
+                  turns.truth_unobservable);
+      std::printf("  %-22s %-9s %6s %6s\n", "approach lanelet", "turn", "truth", "tracks");
+      for (const TurnCountCell& c : turns.cells) {
+        std::printf("  %-22lld %-9s %6zu %6zu\n", static_cast<long long>(c.approach), worldmodel::turn_name(c.turn),
+                    c.truth, c.tracks);
+      }
+    }
+    doc["turn_movements"] = to_json(turns);
+  }
   fs::path out;
   if (o.out_path.empty()) {
     const fs::path tracks_path(o.tracks_path);
@@ -439,6 +469,13 @@ app::SubcommandAction add_eval_command(CLI::App& parent) {
                   "simulator truth (visible_by): vehicles whose best agent had fewer LiDAR returns are don't care "
                   "(default 0: any return counts)")
       ->check(app::integer_in(0, 1000000));
+  cmd->add_option("--map", o->map_path,
+                  "Lanelet2 or OpenDRIVE map: also count turn movements per approach (truth vs tracks)");
+  add_origin_options(*cmd, o->origin_lat_deg, o->origin_lon_deg, o->origin_alt_m,
+                     {"--map: map frame origin latitude [deg] (default: the map's own frame)",
+                      "--map: map frame origin longitude [deg]", "--map: map frame origin altitude [m] (default 0)"});
+  app::add_enum_option(*cmd, "--frame", o->frame_kind, app::kMapFrameKindNames,
+                       "--map: map frame kind with --origin-*: utm (default) or local_enu");
   cmd->add_flag("--kitti", o->kitti, "KITTI tracking protocol (AB3DMOT evaluation) on --labels / --results");
   cmd->add_option("--labels", o->labels_dir, "KITTI label_02 directory (one SEQ.txt per sequence)");
   cmd->add_option("--results", o->results_dir, "KITTI results directory (SEQ.txt with scores)");

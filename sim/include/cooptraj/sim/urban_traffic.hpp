@@ -23,15 +23,15 @@
 #include "cooptraj/sim/scenario.hpp"
 #include "cooptraj/sim/scene.hpp"
 #include "cooptraj/sim/traffic.hpp"
+#include "cooptraj/worldmodel/junctions.hpp"
 #include "cooptraj/worldmodel/world_model.hpp"
 
 namespace cooptraj::sim {
 
-/// A turn through a junction, from the heading change between entering and leaving it.
-enum class Turn { kStraight, kLeft, kRight, kUTurn };
-[[nodiscard]] const char* turn_name(Turn turn) noexcept;
-/// The turn of a heading change `delta_rad` (CCW positive): within 30 deg straight, beyond 150 deg a U-turn.
-[[nodiscard]] Turn classify_turn(double delta_rad) noexcept;
+/// The turn kinds and their names, as junctions.hpp defines them.
+using worldmodel::classify_turn;
+using worldmodel::Turn;
+using worldmodel::turn_name;
 
 /// One passage through a junction.
 struct TurnMovement {
@@ -101,10 +101,12 @@ class UrbanTraffic {
   [[nodiscard]] const std::vector<UrbanVehicle>& vehicles() const noexcept { return vehicles_; }
   [[nodiscard]] const std::vector<TurnMovement>& movements() const noexcept { return movements_; }
   [[nodiscard]] const UrbanTrafficStats& stats() const noexcept { return stats_; }
-  /// Junction lanelets (those that cross or merge with another lanelet).
-  [[nodiscard]] bool is_junction(std::uint32_t lanelet) const { return !conflicts_[lanelet].empty(); }
-  /// The lanelets that cross or merge with `lanelet`.
-  [[nodiscard]] const std::vector<std::uint32_t>& conflicts(std::uint32_t lanelet) const { return conflicts_[lanelet]; }
+  /// The map's junction structure (which lanelets cross, merge or touch).
+  [[nodiscard]] const worldmodel::Junctions& junctions() const noexcept { return junctions_; }
+  [[nodiscard]] bool is_junction(std::uint32_t lanelet) const { return junctions_.is_junction(lanelet); }
+  [[nodiscard]] const std::vector<std::uint32_t>& conflicts(std::uint32_t lanelet) const {
+    return junctions_.conflicts(lanelet);
+  }
   /// The vehicles as the freeway model's Vehicle (pose, size, class, agent), on flat ground (z = 0),
   /// for the sensors and the truth; updated by every step.
   [[nodiscard]] const std::vector<Vehicle>& bodies() const noexcept { return bodies_; }
@@ -112,9 +114,6 @@ class UrbanTraffic {
   [[nodiscard]] const Vehicle* agent(const std::string& id) const;
 
  private:
-  void find_conflicts();
-  /// |heading change| where `from`'s centre line ends and `to`'s begins [rad].
-  [[nodiscard]] double joint_turn(std::uint32_t from, std::uint32_t to) const;
   /// Places a new vehicle (an agent's when `agent` is given); false when no free place was found.
   bool spawn(ObjectId id, const UrbanAgentSpec* agent = nullptr);
   void update_bodies();
@@ -134,13 +133,11 @@ class UrbanTraffic {
   [[nodiscard]] double length_of(std::uint32_t lanelet) const { return world_.lanelet_length_m(lanelet); }
 
   const worldmodel::WorldModel& world_;
+  worldmodel::Junctions junctions_;
   UrbanTrafficSpec spec_;
   std::mt19937_64 rng_;
   std::vector<std::uint32_t> roads_;                  ///< road lanelets with a drivable successor
   std::vector<std::uint32_t> entries_;                ///< those no lanelet drives into (spawn first here)
-  std::vector<std::vector<std::uint32_t>> conflicts_;  ///< per lanelet
-  /// Per lanelet: road successors joined at most kMaxJointTurnRad apart.
-  std::vector<std::vector<std::uint32_t>> drivable_successors_;
   std::vector<std::vector<double>> curvature_;        ///< per lanelet, every metre of its centre line [1/m]
   std::vector<UrbanVehicle> vehicles_;
   std::vector<Vehicle> bodies_;
