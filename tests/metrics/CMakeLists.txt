@@ -27,3 +27,9 @@ cooptraj_add_fuzzer(fuzz_truth_tables
   SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/truth
   MAX_LEN 4096
   SECONDS 5)
+
+# eval --map: turn movements per approach on a synthetic city grid (OpenDRIVE).
+cooptraj_add_unit_test(test_turn_counts
+  SOURCES test_turn_counts.cpp ${PROJECT_SOURCE_DIR}/tools/app/turn_counts.cpp
+  LIBS cooptraj::metrics cooptraj::worldmodel nlohmann_json::nlohmann_json)
+target_include_directories(test_turn_counts PRIVATE ${PROJECT_SOURCE_DIR}/tools/app ${PROJECT_SOURCE_DIR}/tests/support)
