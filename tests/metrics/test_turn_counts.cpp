@@ -61,7 +61,12 @@ TEST(TurnCounts, CountsObservablePassagesPerApproachAndTurn) {
   const wm::Junctions junctions(world);
   const std::vector<Movement> all = movements(world, junctions);
   ASSERT_GE(all.size(), 2u);
-  const Movement m = all.front();
+  // A movement whose approach has another turn too (the grid's outer lanes go straight or right).
+  const auto first = std::find_if(all.begin(), all.end(), [&](const Movement& x) {
+    return std::any_of(all.begin(), all.end(), [&](const Movement& y) { return y.approach == x.approach && y.turn != x.turn; });
+  });
+  ASSERT_NE(first, all.end());
+  const Movement m = *first;
   // Another movement from another approach with another turn.
   const auto other = std::find_if(all.begin(), all.end(), [&](const Movement& x) {
     return x.approach != m.approach && x.turn != m.turn;
