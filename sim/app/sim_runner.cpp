@@ -376,6 +376,11 @@ SimSummary run_simulation(const SimOptions& options) {
     } catch (const ConfigError& e) {
       throw ConfigError(options.scenario.string() + ": " + e.what());
     }
+    if (urban->stats().unplaced > 0) {
+      spdlog::warn("{}: {} of urban.vehicles = {} found no free place on the network ({} m apart, away from "
+                   "junctions) and are left out",
+                   spec.road.network.string(), urban->stats().unplaced, urban_spec.vehicles, urban_spec.spawn_gap_m);
+    }
   }
   const auto vehicles_now = [&]() -> const std::vector<Vehicle>& {
     return urban ? urban->bodies() : freeway_traffic->vehicles();

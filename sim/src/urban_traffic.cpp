@@ -77,7 +77,10 @@ UrbanTraffic::UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTraff
     ++next_id_;
   }
   for (int i = 0; i < spec_.vehicles; ++i) {
-    if (!spawn(next_id_)) break;
+    if (!spawn(next_id_)) {
+      stats_.unplaced = static_cast<std::uint64_t>(spec_.vehicles - i);
+      break;
+    }
     ++next_id_;
   }
   update_bodies();

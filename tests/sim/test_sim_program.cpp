@@ -11,6 +11,7 @@
 #include <fstream>
 #include <map>
 #include <numbers>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -329,6 +330,61 @@ TEST(SimProgram, BadScenarioFileGetsOneClearError) {
                            (dir / "log2.txt").string());
   EXPECT_NE(missing.wait(30s), 0);
   EXPECT_NE(missing.output().find("no_such_scenario.yaml"), std::string::npos) << missing.output();
+}
+
+TEST(SimProgram, UrbanScenarioDrivesTheRealNetworkAndCountsTurnMovements) {
+  const fs::path map = fs::path(COOPTRAJ_SHARED_DATA_DIR) / "maps/lanelet2/mapping_example.osm";
+  if (!fs::exists(map)) GTEST_SKIP() << "shared data missing: " << map;
+  const fs::path dir = fresh_dir("urban");
+  const fs::path out = dir / "out";
+  ASSERT_EQ(run_sim({"--scenario", "urban", "--duration", "20", "--seed", "3", "--out", out.string()}, dir / "log.txt"), 0);
+  const YAML::Node m = YAML::LoadFile((out / "manifest.yaml").string());
+  EXPECT_EQ(m["scenario"].as<std::string>(), "urban");
+  EXPECT_EQ(fs::path(m["road"]["network"].as<std::string>()).filename(), "mapping_example.osm");
+  EXPECT_EQ(m["truth"]["turn_movements"].as<std::string>(), "turn_movements.csv");
+  EXPECT_FALSE(m["truth"]["ground"]) << "no freeway ground profile on a network";
+  ASSERT_EQ(m["agents"].size(), 3U);
+  for (const YAML::Node& a : m["agents"]) {
+    EXPECT_TRUE(fs::exists(out / a["lidar"]["pcap"].as<std::string>())) << a["id"];
+    EXPECT_NEAR(a["lidar"]["packets"].as<double>(), 20.0 / (12 * 55.296e-6), 3) << a["id"];
+  }
+  // Every vehicle on a lanelet of the network; the CAVs among them; the RSU sees the junction's traffic.
+  std::ifstream in(out / "truth_vehicles.csv");
+  metrics::GroundTruthReadReport report;
+  ASSERT_TRUE(metrics::read_ground_truth_csv(in, "truth_vehicles.csv", report).is_ok());
+  const std::string truth = slurp(out / "truth_vehicles.csv");
+  std::size_t rows = 0, off_map = 0, seen_by_rsu = 0;
+  std::set<std::string> agents;
+  std::istringstream lines(truth);
+  std::string line;
+  std::getline(lines, line);
+  while (std::getline(lines, line)) {
+    ++rows;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+    ASSERT_GE(f.size(), 19U) << line;
+    off_map += f[11] == "0" ? 1 : 0;
+    seen_by_rsu += f[16].find("rsu:") != std::string::npos ? 1 : 0;
+    if (!f[18].empty()) agents.insert(f[18]);
+  }
+  EXPECT_EQ(report.skipped, 0U);
+  EXPECT_GT(rows, 200U * 20);
+  EXPECT_EQ(off_map, 0U) << "a vehicle off the map";
+  EXPECT_EQ(agents, (std::set<std::string>{"cav1", "cav2"}));
+  EXPECT_GT(seen_by_rsu, 200U);
+  // Turn movements: one row per junction passage.
+  const std::string turns = slurp(out / "turn_movements.csv");
+  EXPECT_EQ(turns.substr(0, turns.find('\n')), "vehicle_id,entered_s,left_s,approach_lanelet,exit_lanelet,turn");
+  EXPECT_GE(std::count(turns.begin(), turns.end(), '\n'), 10);
+  EXPECT_EQ(m["stats"]["junction_passages"].as<long>() + 1, std::count(turns.begin(), turns.end(), '\n'));
+
+  // A network that is no map is one clear error naming it.
+  testing::Process bad(kBin + "cooptraj-sim",
+                       {"--scenario", "urban", "--out", (dir / "bad").string(), "--set", "road.network=" + (dir / "none.osm").string()},
+                       (dir / "bad_log.txt").string());
+  EXPECT_NE(bad.wait(30s), 0);
+  EXPECT_NE(bad.output().find((dir / "none.osm").string()), std::string::npos) << bad.output();
 }
 
 /// The Velodyne packet's own stamp minus its arrival, from the microseconds past the hour it carries [ns].

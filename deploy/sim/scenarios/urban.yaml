@@ -20,7 +20,7 @@ road:
   network: ../../../../shared/data/maps/lanelet2/mapping_example.osm
 
 urban:
-  vehicles: 60
+  vehicles: 40                   # as many as fit 20 m apart away from junctions (more are left out, with a warning)
   desired_speed_mps: 13.9        # 50 km/h
   desired_speed_spread: 0.10
   max_lateral_accel_mps2: 2.0

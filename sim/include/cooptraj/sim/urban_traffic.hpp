@@ -80,6 +80,7 @@ struct UrbanVehicle {
 /// Counters.
 struct UrbanTrafficStats {
   std::uint64_t spawned = 0;
+  std::uint64_t unplaced = 0;           ///< of UrbanTrafficSpec::vehicles, found no free place at the start
   std::uint64_t removed = 0;            ///< reached a lanelet without successors
   std::uint64_t junction_passages = 0;
   std::uint64_t waits = 0;              ///< steps a vehicle was held at a stop line
