@@ -117,16 +117,7 @@ if [[ $LIVE -eq 1 ]]; then
 fi
 # The simulator's map frame and the RSU's surveyed pose, for every stage (the sim_*.yaml configs hold the
 # default scenario's).
-mapfile -t MANIFEST < <(/usr/bin/python3 - "$SIM/manifest.yaml" <<'PY'
-import sys, yaml
-m = yaml.safe_load(open(sys.argv[1]))
-o = m["map_frame"]["origin"]
-print(o["latitude_deg"], o["longitude_deg"], o["altitude_m"], sep="\n")
-rsu = next((a for a in m["agents"] if a["kind"] == "rsu"), None)
-p = rsu["surveyed_pose"] if rsu else {"latitude_deg": 0, "longitude_deg": 0, "altitude_m": 0, "heading_deg": 0}
-print(p["latitude_deg"], p["longitude_deg"], p["altitude_m"], p["heading_deg"], sep="\n")
-PY
-)
+mapfile -t MANIFEST < <("$ROOT/deploy/demo/manifest_frame.py" "$SIM/manifest.yaml")
 FRAME_SET=(--set "map_frame.origin.latitude_deg=${MANIFEST[0]}" --set "map_frame.origin.longitude_deg=${MANIFEST[1]}"
   --set "map_frame.origin.altitude_m=${MANIFEST[2]}")
 RSU_SET=(--set "fixed_pose.latitude_deg=${MANIFEST[3]}" --set "fixed_pose.longitude_deg=${MANIFEST[4]}"

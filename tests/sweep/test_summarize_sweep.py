@@ -52,6 +52,19 @@ class Summary(unittest.TestCase):
         self.assertIn("MOTA 0.900 / 0.850 (1/2)", summary)
         self.assertIn("idsw_per_min 1.8 / 3.0 (1/2)", summary)
 
+    def test_turn_movements_are_judged_only_where_the_truth_has_junction_passages(self):
+        urban = dict(eval_json(0.95, 1, 0.25), turn_movements={"truth_passages": 20, "counted": 18, "accuracy": 0.9})
+        freeway = dict(eval_json(0.95, 1, 0.25), turn_movements={"truth_passages": 0, "counted": 0, "accuracy": 1.0})
+        result, figures = self.run_summary({("urban", 1): (urban, urban), ("default", 1): (freeway, freeway)})
+        self.assertEqual(result.returncode, 0, result.stderr)
+        lines = result.stdout.splitlines()
+        self.assertIn("misses turn_share", next(l for l in lines if l.startswith("urban")))
+        self.assertIn("all goals", next(l for l in lines if l.startswith("default")))
+        self.assertIsNone(figures["default"]["1"]["turn_share"])
+        summary = next(l for l in lines if l.strip().startswith("urban") and "runs:" in l)
+        self.assertIn("turn_share 90.0% / 90.0% (0/1)", summary)
+        self.assertNotIn("turn_share", next(l for l in lines if l.strip().startswith("default") and "runs:" in l))
+
     def test_an_empty_sweep_fails(self):
         result, _ = self.run_summary({})
         self.assertEqual(result.returncode, 1)

@@ -6,7 +6,9 @@
 # and the refined table; then one table of every run and the distribution (mean, worst) of MOTA,
 # HOTA, ID switches per minute, position RMSE and the plausibility figures
 # (tools/sweep/summarize_sweep.py; everything it prints comes from the tools' JSON).
-# Variants: default (the built-in scenario), dense (100 vehicles), four_lane (four lanes, 80 vehicles).
+# Variants: default (the built-in scenario), dense (100 vehicles), four_lane (four lanes, 80 vehicles),
+# urban (the urban scenario on the Karlsruhe road network: also turn movements per approach; not in the
+# default list). Every stage takes the map frame and the RSU's pose from the drive's manifest.
 # Seeds 1-5 are the development seeds; the default validation seeds 101-120 are never tuned on.
 # Each drive's simulated sensor data (~340 MB) is deleted once its batch ran (--keep keeps it).
 set -euo pipefail
@@ -46,10 +48,10 @@ done
 
 variant_sets() {
   case "$1" in
-    default) ;;
+    default | urban) ;;
     dense) echo "--set traffic.vehicles=100" ;;
     four_lane) echo "--set road.freeway.lanes=4 --set traffic.vehicles=80" ;;
-    *) echo "run-sweep: unknown variant '$1' (default, dense, four_lane)" >&2; return 2 ;;
+    *) echo "run-sweep: unknown variant '$1' (default, dense, four_lane, urban)" >&2; return 2 ;;
   esac
 }
 
@@ -64,21 +66,31 @@ for variant in "${variants[@]}"; do
     rm -rf "$run"
     mkdir -p "$run"
     # shellcheck disable=SC2086
-    "$BIN/cooptraj-sim" --scenario default --duration "$DURATION" --seed "$seed" --out "$sim" --quiet $sets \
+    scenario=default
+    [[ $variant == urban ]] && scenario=urban
+    "$BIN/cooptraj-sim" --scenario "$scenario" --duration "$DURATION" --seed "$seed" --out "$sim" --quiet $sets \
       >"$run/sim.log" 2>&1 || { cat "$run/sim.log" >&2; exit 1; }
-    "$BIN/fusion_server" batch -c "$CONFIG/sim_server.yaml" --set "world.map=$sim/map.osm" \
+    mapfile -t m < <("$ROOT/deploy/demo/manifest_frame.py" "$sim/manifest.yaml")
+    origin=(--frame local_enu --origin-lat "${m[0]}" --origin-lon "${m[1]}" --origin-alt "${m[2]}")
+    frame=(--set "map_frame.origin.latitude_deg=${m[0]}" --set "map_frame.origin.longitude_deg=${m[1]}"
+      --set "map_frame.origin.altitude_m=${m[2]}")
+    agent_frame=(--agent-set "map_frame.origin.latitude_deg=${m[0]}" --agent-set "map_frame.origin.longitude_deg=${m[1]}"
+      --agent-set "map_frame.origin.altitude_m=${m[2]}" --agent-set "rsu:fixed_pose.latitude_deg=${m[3]}"
+      --agent-set "rsu:fixed_pose.longitude_deg=${m[4]}" --agent-set "rsu:fixed_pose.altitude_m=${m[5]}"
+      --agent-set "rsu:fixed_pose.yaw_deg=${m[6]}")
+    "$BIN/fusion_server" batch -c "$CONFIG/sim_server.yaml" --set "world.map=$sim/map.osm" "${frame[@]}" \
       --set "output.directory=$run/fused" \
       --agent "$CONFIG/sim_cav1.yaml" --agent "$CONFIG/sim_cav2.yaml" --agent "$CONFIG/sim_rsu.yaml" \
-      --agent-set "source.data_dir=$sim" >"$run/batch.log" 2>&1 || { cat "$run/batch.log" >&2; exit 1; }
+      --agent-set "source.data_dir=$sim" "${agent_frame[@]}" >"$run/batch.log" 2>&1 || { cat "$run/batch.log" >&2; exit 1; }
     "$BIN/fusion_server" postprocess --in "$run/fused/tracks.csv" --out "$run/refined.csv" --map "$sim/map.osm" \
-      --frame local_enu --origin-lat 34.0689 --origin-lon -118.4452 --origin-alt 100 \
-      --report "$run/postprocess.json" -c "$CONFIG/postprocess.yaml" >"$run/postprocess.log" 2>&1 \
+      "${origin[@]}" --report "$run/postprocess.json" -c "$CONFIG/postprocess.yaml" >"$run/postprocess.log" 2>&1 \
       || { cat "$run/postprocess.log" >&2; exit 1; }
     for stage in fused refined; do
       table="$run/fused/tracks.csv"
       [[ $stage == refined ]] && table="$run/refined.csv"
       "$BIN/fusion_server" eval --truth "$sim/truth_vehicles.csv" --min-points 20 --tracks "$table" \
-        --out "$run/eval_$stage.json" --quiet >"$run/eval_$stage.log" 2>&1 || { cat "$run/eval_$stage.log" >&2; exit 1; }
+        --map "$sim/map.osm" "${origin[@]}" --out "$run/eval_$stage.json" --quiet >"$run/eval_$stage.log" 2>&1 ||
+        { cat "$run/eval_$stage.log" >&2; exit 1; }
     done
     cp "$sim/manifest.yaml" "$run/manifest.yaml"
     [[ $KEEP -eq 1 ]] || rm -rf "$sim"

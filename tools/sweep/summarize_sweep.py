@@ -16,8 +16,10 @@ import sys
 from pathlib import Path
 
 # The goals of the tracking issue, checked on every run (refined table).
+# turn_share: the refined tracks' turn movements per approach (eval --map), where the truth has passages
+# through junctions (the urban variant), else None and not judged.
 GOALS = {"MOTA": (">=", 0.90), "idsw_per_min": ("<=", 2.0), "rmse_m": ("<=", 0.30),
-         "jerk_share": ("<=", 0.005), "accel_share": ("<=", 0.0)}
+         "jerk_share": ("<=", 0.005), "accel_share": ("<=", 0.0), "turn_share": (">=", 0.95)}
 
 
 def run_figures(run_dir: Path, duration_s: float) -> dict:
@@ -25,6 +27,7 @@ def run_figures(run_dir: Path, duration_s: float) -> dict:
     refined = json.loads((run_dir / "eval_refined.json").read_text())
     minutes = duration_s / 60.0
     p = refined["plausibility"]["tracks"]
+    turns = refined.get("turn_movements")
     return {
         "fused_MOTA": fused["MOTA"],
         "fused_idsw": fused["id_switches"],
@@ -38,10 +41,13 @@ def run_figures(run_dir: Path, duration_s: float) -> dict:
         "sign_inv_per_s": p["jerk_sign_inversions_per_s"],
         "overlaps": p["overlapping_pairs"],
         "truth_accel_share": refined["plausibility"]["truth"]["accel_out_of_range_share"],
+        "turn_share": turns["accuracy"] if turns and turns["truth_passages"] > 0 else None,
     }
 
 
-def meets(name: str, value: float) -> bool:
+def meets(name: str, value) -> bool:
+    if value is None:
+        return True
     op, bound = GOALS[name]
     return value >= bound if op == ">=" else value <= bound
 
@@ -53,7 +59,11 @@ def worst(name: str, values):
 
 COLUMNS = [("fused_MOTA", "{:.3f}"), ("fused_idsw", "{:d}"), ("MOTA", "{:.3f}"), ("HOTA", "{:.3f}"), ("idsw", "{:d}"),
            ("idsw_per_min", "{:.1f}"), ("rmse_m", "{:.3f}"), ("jerk_share", "{:.2%}"), ("accel_share", "{:.2%}"),
-           ("sign_inv_per_s", "{:.2f}"), ("overlaps", "{:d}")]
+           ("sign_inv_per_s", "{:.2f}"), ("overlaps", "{:d}"), ("turn_share", "{:.1%}")]
+
+
+def cell(fmt: str, value) -> str:
+    return "-" if value is None else fmt.format(value)
 
 
 def main() -> int:
@@ -76,7 +86,7 @@ def main() -> int:
     for variant, by_seed in runs.items():
         for seed, f in by_seed.items():
             misses = [n for n in GOALS if not meets(n, f[n])]
-            cells = " ".join(f"{fmt.format(f[name]):>12}" for name, fmt in COLUMNS)
+            cells = " ".join(f"{cell(fmt, f[name]):>12}" for name, fmt in COLUMNS)
             print(f"{variant:10} {seed:>5} {cells}  {'misses ' + ', '.join(misses) if misses else 'all goals'}")
     print("\ndistribution (mean / worst) and runs meeting each goal:")
     groups = list(runs.items()) + [("all", {f"{v}/{s}": f for v, by in runs.items() for s, f in by.items()})]
@@ -84,7 +94,9 @@ def main() -> int:
         figures = list(by_seed.values())
         parts = []
         for goal in GOALS:
-            values = [f[goal] for f in figures]
+            values = [f[goal] for f in figures if f[goal] is not None]
+            if not values:
+                continue
             fmt = dict(COLUMNS)[goal]
             parts.append(f"{goal} {fmt.format(statistics.mean(values))} / {fmt.format(worst(goal, values))}"
                          f" ({sum(meets(goal, v) for v in values)}/{len(values)})")
