@@ -67,6 +67,29 @@ TEST(RowBuilder, FillsFrenetLaneAndClosestDistancesFromTheRoadModel) {
   EXPECT_EQ(r.observed_by, std::vector<std::string>{"cav1"});
 }
 
+TEST(RowBuilder, ASlowTrackPointingAgainstItsLaneIsWrittenAlongIt) {
+  // A stopped vehicle's box axis is ambiguous by 180 deg, the tracker resolves it only when it moves.
+  StraightRoad road;
+  const auto heading_of = [&](double heading_deg, double speed, const RowBuilderConfig& config, RowStats& stats) {
+    tracking::Track t = track(1, 20.0, 1.0);
+    t.heading = heading_deg * std::numbers::pi / 180.0;
+    t.speed = speed;
+    const auto rows = build_rows({t}, 0, config, &road, std::nullopt, stats);
+    EXPECT_EQ(rows.size(), 1U);
+    return rows.empty() ? 0.0 : rows[0].heading_sv_m_deg;
+  };
+  RowStats stats;
+  EXPECT_DOUBLE_EQ(heading_of(178.0, 0.5, {}, stats), -2.0) << "queued, pointing backwards: turned";
+  EXPECT_EQ(stats.headings_from_lane, 1U);
+  EXPECT_DOUBLE_EQ(heading_of(178.0, 5.0, {}, stats), 178.0) << "moving: the tracker's velocity decides";
+  EXPECT_DOUBLE_EQ(heading_of(60.0, 0.5, {}, stats), 60.0) << "not against the lane";
+  EXPECT_EQ(stats.headings_from_lane, 1U);
+  RowBuilderConfig off;
+  off.heading_from_lane_below_mps = 0;
+  EXPECT_DOUBLE_EQ(heading_of(178.0, 0.5, off, stats), 178.0);
+  EXPECT_EQ(stats.headings_from_lane, 1U);
+}
+
 TEST(RowBuilder, DropsOrFlagsOffRoadTracksByConfig) {
   StraightRoad road;
   RowStats stats;

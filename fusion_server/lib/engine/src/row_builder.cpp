@@ -61,6 +61,11 @@ std::vector<output::OutputRow> build_rows(const std::vector<tracking::Track>& tr
         ++stats.off_road_flagged;
         r.extra["off_road"] = "1";
       }
+      if (p && t.speed < config.heading_from_lane_below_mps && std::isfinite(p->road_heading_rad) &&
+          std::abs(wrap_angle(t.heading - p->road_heading_rad)) > std::numbers::pi / 2) {
+        r.heading_sv_m_deg = degrees_wrapped(t.heading + std::numbers::pi);
+        ++stats.headings_from_lane;
+      }
       if (p) {
         r.pos_x_sv_f = p->s_m;
         r.pos_y_sv_f = p->d_m;

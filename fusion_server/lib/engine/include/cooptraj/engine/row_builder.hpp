@@ -22,6 +22,11 @@ struct ReferencePose {
 struct RowBuilderConfig {
   bool drop_off_road = true;      ///< drop tracks the road model says are off the road
   bool confirmed_only = true;     ///< emit only confirmed (and coasting) tracks
+  /// A box's heading is ambiguous by pi, and the tracker resolves it with the velocity only above its
+  /// heading_flip_min_speed_mps (2 m/s): a track slower than this whose heading opposes its lane's
+  /// direction (by more than 90 deg) is written pointing along the lane, a vehicle queued at a junction
+  /// not being one that reverses. The tracker's own state is left alone [m/s]; 0 = off.
+  double heading_from_lane_below_mps = 2.0;
 };
 
 /// Counters of one build call.
@@ -30,6 +35,7 @@ struct RowStats {
   std::size_t off_road_dropped = 0;
   std::size_t off_road_flagged = 0;
   std::size_t tentative_skipped = 0;
+  std::size_t headings_from_lane = 0;  ///< rows whose heading was turned to their lane's direction
 };
 
 /// Builds the rows of one tick. `road` and `reference` may be null/absent: the
