@@ -725,6 +725,25 @@ TEST(OpenDrive, UnusableElementsAreCountedAndTheRestLoads) {
   EXPECT_EQ(r.map.lanelets.size(), 4u) << "road 2's only lane has width 0 ('abc' read as 0): no lanelet";
 }
 
+TEST(OpenDrive, ASuperelevationNoRoadHasIsReadAsFlatWithAWarning) {
+  // Found by fuzz_opendrive: a cubic term of 2 rolled the road through thousands of turns, and every
+  // lane border took 20,000 points.
+  const std::string rolled = straight_road(
+      "1", 0, "", "<lateralProfile><superelevation s='0' a='0.02' b='0' c='0' d='2'/></lateralProfile>");
+  const std::string banked = straight_road(
+      "1", 0, "", "<lateralProfile><superelevation s='0' a='0.1' b='0' c='0' d='0'/></lateralProfile>");
+  const odr::LoadResult r = odr::load_opendrive(document(rolled));
+  ASSERT_EQ(r.document.roads.size(), 1u);
+  EXPECT_EQ(r.document.roads[0].superelevation.at(0).d, 0.0);
+  EXPECT_EQ(r.parse.warning_count, 1u);
+  EXPECT_NE(r.parse.warnings.at(0).find("road 1: superelevation at s=0.000000 reaches 2000000.02"), std::string::npos)
+      << r.parse.warnings.at(0);
+  EXPECT_EQ(r.map.lanelets.size(), odr::load_opendrive(document(straight_road("1", 0))).map.lanelets.size());
+  const odr::LoadResult b = odr::load_opendrive(document(banked));
+  EXPECT_EQ(b.document.roads[0].superelevation.at(0).a, 0.1) << "a 6 deg bank is a road's";
+  EXPECT_EQ(b.parse.warning_count, 0u);
+}
+
 TEST(OpenDrive, MapFileRefusesAFolderAndAMapWithoutLanelets) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("cooptraj_map_file_" + std::to_string(::getpid()));

@@ -79,6 +79,9 @@ constexpr double kMaxRoadLengthM = 1e6;
 /// curvature, which converted maps do hold, turn little and stay accepted.
 constexpr double kMaxGeometryTurnRad = 20 * std::numbers::pi;
 
+/// Steepest superelevation (roll) accepted [rad]: 45 deg, steeper than any banked track.
+constexpr double kMaxRollRad = std::numbers::pi / 4;
+
 /// Children a road may have that this reader does not model (counted).
 constexpr std::string_view kIgnoredRoadChildren[] = {"objects", "signals", "surface", "railroad", "userData",
                                                     "include", "dataQuality"};
@@ -455,6 +458,20 @@ class Parser {
     std::stable_sort(road.plan_view.begin(), road.plan_view.end(), by_s);
     std::stable_sort(road.elevation.begin(), road.elevation.end(), by_s);
     std::stable_sort(road.superelevation.begin(), road.superelevation.end(), by_s);
+    // A roll beyond kMaxRollRad is no road's: such a record is read as flat, with a warning. (Found by
+    // fuzz_opendrive: a cubic term of 2 rolled the road through thousands of turns over 80 m, and the
+    // lane borders that follow it took 20,000 points each.)
+    for (std::size_t i = 0; i < road.superelevation.size(); ++i) {
+      Cubic& c = road.superelevation[i];
+      const double end = i + 1 < road.superelevation.size() ? road.superelevation[i + 1].s : road.length;
+      double worst = std::abs(c.value(c.s));
+      for (int k = 1; k <= 64 && end > c.s; ++k) worst = std::max(worst, std::abs(c.value(c.s + (end - c.s) * k / 64.0)));
+      if (!(worst <= kMaxRollRad)) {
+        warn(node, "road " + road.id + ": superelevation at s=" + std::to_string(c.s) + " reaches " +
+                       std::to_string(worst) + " rad (more than " + std::to_string(kMaxRollRad) + "); read as flat");
+        c = Cubic{c.s, 0, 0, 0, 0};
+      }
+    }
     std::stable_sort(road.lane_offset.begin(), road.lane_offset.end(), by_s);
     std::stable_sort(road.sections.begin(), road.sections.end(), by_s);
     std::stable_sort(road.types.begin(), road.types.end(), by_s);
