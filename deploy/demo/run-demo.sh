@@ -18,8 +18,8 @@
 # (run.clock: live).
 # Usage: deploy/demo/run-demo.sh <build_dir> [--scenario NAME] [--speed X] [--duration S] [--seed N] [--out DIR] [--domain N]
 #        [--scenario NAME]  a cooptraj-sim scenario (default: default, the freeway; urban: the Karlsruhe road
-#                         network, default --out out/demo_urban); the map frame and the RSU's surveyed pose
-#                         of every stage come from the simulator's manifest
+#                         network; the default --out folders get _NAME appended); the map frame and the RSU's
+#                         surveyed pose of every stage come from the simulator's manifest
 #        [--server-set key=value]...   (fusion_server overrides, e.g. engine.tracker.max_distance_m=4)
 #        [--robustness]   faults in the live run: CAV1 0.5 m / 1 deg pose noise, RSU +100 ms latency,
 #                         CAV2 killed for 10 s a third into the drive (default --out out/demo_robustness)
@@ -55,9 +55,12 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 BIN="$BUILD_DIR/bin"
-if [[ $SCENARIO != default && $OUT_GIVEN -eq 0 ]]; then OUT="$ROOT/out/demo_$SCENARIO"; fi
-if [[ $ROBUSTNESS -eq 1 && $OUT_GIVEN -eq 0 ]]; then OUT="$ROOT/out/demo_robustness"; fi
-if [[ $LIVE -eq 1 && $OUT_GIVEN -eq 0 ]]; then OUT="$ROOT/out/demo_live"; fi
+# Default output folders: out/demo, out/demo_robustness, out/demo_live; another scenario's get its name appended.
+SUFFIX=""
+if [[ $SCENARIO != default ]]; then SUFFIX="_$SCENARIO"; fi
+if [[ $OUT_GIVEN -eq 0 ]]; then OUT="$ROOT/out/demo$SUFFIX"; fi
+if [[ $ROBUSTNESS -eq 1 && $OUT_GIVEN -eq 0 ]]; then OUT="$ROOT/out/demo_robustness$SUFFIX"; fi
+if [[ $LIVE -eq 1 && $OUT_GIVEN -eq 0 ]]; then OUT="$ROOT/out/demo_live$SUFFIX"; fi
 if [[ $LIVE -eq 1 && ($ROBUSTNESS -eq 1 || $(awk -v s="$SPEED" 'BEGIN { print (s != 1) }') -eq 1) ]]; then
   echo "run-demo: --live runs at real time, without --robustness" >&2
   exit 2
