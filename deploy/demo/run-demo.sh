@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The main job on the built-in default scenario:
-#  1. cooptraj-sim simulates 60 s of freeway traffic with CAV1, CAV2 and an RSU
+# The main job on a simulated drive (the built-in default scenario, or --scenario NAME):
+#  1. cooptraj-sim simulates 60 s of freeway (or urban) traffic with CAV1, CAV2 and an RSU
 #     (VLP-32C pcap, INS / NovAtel / NMEA, CAN logs, Lanelet2 map, ground truth);
 #  2. three edge_agents replay their agent's recordings at --speed, detect and
 #     publish over DDS on loopback (cav1 and rsu on Fast DDS, cav2 on Cyclone DDS);
