@@ -8,6 +8,7 @@
 #include <span>
 #include <unordered_map>
 
+#include "cooptraj/common/angles.hpp"
 #include "cooptraj/common/error.hpp"
 
 namespace cooptraj::sim {
@@ -31,11 +32,6 @@ constexpr double kHalfChordM = 2.5;
 /// A vehicle asks to enter a junction this far before it would have to start braking for it [m].
 constexpr double kRequestMarginM = 3.0;
 
-double wrap(double a) {
-  while (a > std::numbers::pi) a -= 2 * std::numbers::pi;
-  while (a <= -std::numbers::pi) a += 2 * std::numbers::pi;
-  return a;
-}
 
 bool contains(const std::vector<std::uint32_t>& v, std::uint32_t x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
@@ -458,7 +454,7 @@ void UrbanTraffic::step(double dt_s) {
       v.in_junction = false;
     }
     place(v);
-    v.yaw_rate_radps = wrap(v.yaw_rad - old_yaw) / dt_s;
+    v.yaw_rate_radps = wrap_angle(v.yaw_rad - old_yaw) / dt_s;
   }
   time_s_ += dt_s;
   for (const ObjectId id : gone) {

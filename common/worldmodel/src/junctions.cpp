@@ -7,17 +7,39 @@
 #include <limits>
 #include <numbers>
 
+#include "cooptraj/common/angles.hpp"
+
 namespace cooptraj::worldmodel {
 namespace {
 
 /// The heading of a lanelet's end or start is measured over this much of its centre line [m].
 constexpr double kJointReachM = 2.0;
 
-double wrap(double a) {
-  while (a > std::numbers::pi) a -= 2 * std::numbers::pi;
-  while (a <= -std::numbers::pi) a += 2 * std::numbers::pi;
-  return a;
+/// Whether p lies inside the polygon (even-odd rule).
+bool inside(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p) {
+  bool in = false;
+  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
+    const Eigen::Vector2d& a = polygon[i];
+    const Eigen::Vector2d& b = polygon[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+      in = !in;
+    }
+  }
+  return in;
 }
+
+/// Distance from p to the polygon's outline [m].
+double distance_to_outline(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
+    const Eigen::Vector2d e = polygon[i] - polygon[j];
+    const double t = e.squaredNorm() > 0 ? std::clamp((p - polygon[j]).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
+    best = std::min(best, (polygon[j] + t * e - p).norm());
+  }
+  return best;
+}
+
+bool contains(const std::vector<std::uint32_t>& v, std::uint32_t x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
 }  // namespace
 
@@ -34,34 +56,6 @@ CentrePoint centre_point(const LaneletGeometry& g, double s) {
   return {c[i] + u * d, std::atan2(d.y(), d.x())};
 }
 
-namespace {
-
-bool inside(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p) {
-  bool in = false;
-  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
-    const Eigen::Vector2d& a = polygon[i];
-    const Eigen::Vector2d& b = polygon[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
-      in = !in;
-    }
-  }
-  return in;
-}
-
-double distance_to_outline(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p) {
-  double best = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
-    const Eigen::Vector2d e = polygon[i] - polygon[j];
-    const double t = e.squaredNorm() > 0 ? std::clamp((p - polygon[j]).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
-    best = std::min(best, (polygon[j] + t * e - p).norm());
-  }
-  return best;
-}
-
-bool contains(const std::vector<std::uint32_t>& v, std::uint32_t x) { return std::find(v.begin(), v.end(), x) != v.end(); }
-
-}  // namespace
-
 const char* turn_name(Turn turn) noexcept {
   switch (turn) {
     case Turn::kStraight: return "straight";
@@ -73,7 +67,7 @@ const char* turn_name(Turn turn) noexcept {
 }
 
 Turn classify_turn(double delta_rad) noexcept {
-  const double d = wrap(delta_rad);
+  const double d = wrap_angle(delta_rad);
   constexpr double kStraight = 30.0 * std::numbers::pi / 180.0;
   constexpr double kU = 150.0 * std::numbers::pi / 180.0;
   if (std::abs(d) <= kStraight) return Turn::kStraight;
@@ -91,7 +85,7 @@ double Junctions::joint_turn(std::uint32_t from, std::uint32_t to) const {
                                      : Eigen::Vector2d(centre_point(g, reach).p - centre_point(g, 0.0).p);
     return std::atan2(d.y(), d.x());
   };
-  return std::abs(wrap(heading(to, false) - heading(from, true)));
+  return std::abs(wrap_angle(heading(to, false) - heading(from, true)));
 }
 
 Turn Junctions::turn(std::uint32_t approach, std::uint32_t exit) const {
