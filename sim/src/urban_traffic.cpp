@@ -6,7 +6,6 @@
 #include <numbers>
 #include <optional>
 #include <span>
-#include <unordered_map>
 
 #include "cooptraj/common/angles.hpp"
 #include "cooptraj/common/error.hpp"
@@ -31,7 +30,6 @@ constexpr std::size_t kBehindKept = 4;
 constexpr double kHalfChordM = 2.5;
 /// A vehicle asks to enter a junction this far before it would have to start braking for it [m].
 constexpr double kRequestMarginM = 3.0;
-
 
 bool contains(const std::vector<std::uint32_t>& v, std::uint32_t x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 
@@ -61,7 +59,9 @@ UrbanTraffic::UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTraff
     const double len = g.centre_s.back();
     const double h = 0.5 * kCurvatureWindowM;
     for (double s = 0; s <= len; s += kCurvatureStepM) {
-      const Eigen::Vector2d a = worldmodel::centre_point(g, s - h).p, m = worldmodel::centre_point(g, s).p, b = worldmodel::centre_point(g, s + h).p;
+      const Eigen::Vector2d a = worldmodel::centre_point(g, s - h).p;
+      const Eigen::Vector2d m = worldmodel::centre_point(g, s).p;
+      const Eigen::Vector2d b = worldmodel::centre_point(g, s + h).p;
       const Eigen::Vector2d in = m - a, out = b - m;
       const double chord = 0.5 * (in.norm() + out.norm());
       const double turn = std::abs(std::atan2(in.x() * out.y() - in.y() * out.x(), in.dot(out)));
@@ -79,6 +79,7 @@ UrbanTraffic::UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTraff
     }
     ++next_id_;
   }
+  placed_ = vehicles_.size();
   update_bodies();
 }
 
@@ -96,10 +97,10 @@ bool UrbanTraffic::spawn(ObjectId id, const UrbanAgentSpec* agent) {
     fixed = static_cast<std::uint32_t>(*index);
   }
   // Random places until a free one: many at the start, when the network fills up, few later (a
-  // vehicle that finds no place now is tried again when the next one leaves).
+  // vehicle that finds no place then is tried again at the next step).
   const int attempts = initial ? 2000 : 100;
   for (int attempt = 0; attempt < attempts; ++attempt) {
-    // At the start anywhere on the network (by length); later at its entries when it has some.
+    // At the start on any road lanelet; later mostly at the network's entries when it has some.
     std::uint32_t l = 0;
     if (fixed) {
       l = *fixed;
@@ -460,8 +461,9 @@ void UrbanTraffic::step(double dt_s) {
   for (const ObjectId id : gone) {
     std::erase_if(vehicles_, [&](const UrbanVehicle& v) { return v.id == id; });
     ++stats_.removed;
-    if (spawn(next_id_)) ++next_id_;
   }
+  // Those that left are replaced, as many as find a place now (the rest at later steps).
+  while (vehicles_.size() < placed_ && spawn(next_id_)) ++next_id_;
   update_bodies();
 }
 

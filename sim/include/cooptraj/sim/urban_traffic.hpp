@@ -144,6 +144,7 @@ class UrbanTraffic {
   std::vector<Vehicle> bodies_;
   std::vector<TurnMovement> movements_;
   UrbanTrafficStats stats_;
+  std::size_t placed_ = 0;  ///< vehicles (agents included) kept on the network: those placed at the start
   ObjectId next_id_ = 1;
   double time_s_ = 0;
 };
