@@ -71,8 +71,8 @@ struct UrbanVehicle {
   // Junction bookkeeping
   double arrival_s = -1;             ///< predicted arrival at the stop line of the junction it asks for (-1: none) [s]
   std::vector<std::uint32_t> requested;  ///< the junction lanelets it asks for (in route order)
-  std::vector<std::uint32_t> granted;    ///< the junction lanelets promised to it (in route order)
-  std::uint32_t approach = 0xFFFFFFFFU;  ///< lanelet index before the granted passage
+  std::vector<std::uint32_t> granted;    ///< the junction lanelets promised to it, until its rear leaves each
+  std::uint32_t approach = 0xFFFFFFFFU;  ///< lanelet index it entered the junction it is in from
   double entry_yaw_rad = 0, entered_s = 0;
   bool in_junction = false;
 };
