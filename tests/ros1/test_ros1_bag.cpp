@@ -366,6 +366,41 @@ open(sys.argv[1], 'wb').write(data)
   }
 }
 
+// Found by fuzz_ros1_bag: ros::serialization resizes a vector to its claimed length before it checks
+// the bytes left, so a point cloud claiming 2^30 fields allocated hundreds of gigabytes.
+TEST(Ros1Bag, APointCloudClaimingMoreThanItHoldsIsSkippedBeforeItIsRead) {
+  const fs::path dir = scratch_dir("cloud_lengths");
+  const fs::path bag = dir / "clouds.bag";
+  const bool written = cooptraj::testing::write_ros1_bag_with_python(dir, bag, R"(
+def cloud(fields, data_length, data):
+    body = struct.pack('<III', 1, 1700000000, 0) + s('lidar') + struct.pack('<II', 1, 1)
+    body += struct.pack('<I', fields) + (s('x') + struct.pack('<IBI', 0, 7, 1) if fields == 1 else b'')
+    body += struct.pack('<BII', 0, 4, 4) + struct.pack('<I', data_length) + data + struct.pack('<B', 1)
+    return Raw('sensor_msgs/PointCloud2', '1158d486dd51d683ce2f1be655c3c181', body)
+bag = rosbag.Bag(sys.argv[1], 'w')
+bag.write('/points', cloud(1 << 30, 4, b'\0\0\x80?'), genpy.Time(1700000000, 0))
+bag.write('/points', cloud(1, 0xFFFFFFF0, b'\0\0\x80?'), genpy.Time(1700000001, 0))
+bag.write('/points', cloud(1, 4, b'\0\0\x80?'), genpy.Time(1700000002, 0))
+bag.close()
+)");
+  if (!written) {
+    GTEST_SKIP() << "python3-rosbag could not write a test bag (see " << (dir / "log.txt") << ")";
+  }
+  BagReader reader(bag, BagQuery{{}, {MessageType::kPointCloud2}});
+  BagMessage m;
+  const Result<bool> fields = reader.next(m);
+  ASSERT_FALSE(fields.is_ok());
+  EXPECT_NE(fields.status().message().find("1073741824 fields claimed"), std::string::npos) << fields.status().to_string();
+  const Result<bool> data = reader.next(m);
+  ASSERT_FALSE(data.is_ok());
+  EXPECT_NE(data.status().message().find("4294967280 data bytes claimed"), std::string::npos) << data.status().to_string();
+  ASSERT_TRUE(reader.next(m).value()) << "the sound cloud after them";
+  const auto* cloud = std::get_if<PointCloud2>(&m.message);
+  ASSERT_NE(cloud, nullptr);
+  EXPECT_EQ(cloud->fields.size(), 1U);
+  EXPECT_EQ(cloud->data.size(), 4U);
+}
+
 TEST(Ros1Bag, TypeNamesAreTheRosNames) {
   EXPECT_EQ(type_name(MessageType::kPointCloud2), "sensor_msgs/PointCloud2");
   EXPECT_EQ(type_name(MessageType::kNavSatFix), "sensor_msgs/NavSatFix");

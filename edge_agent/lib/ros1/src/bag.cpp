@@ -12,10 +12,14 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <exception>
+#include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "bag_layout.hpp"
 #include "cooptraj/common/error.hpp"
@@ -79,13 +83,53 @@ Imu convert(const sensor_msgs::Imu& msg) {
   return out;
 }
 
-/// Deserialises `m` as `RosType` into `out`; false when rosbag_storage gives
-/// no message (the connection's type or md5 does not match).
+/// Why the serialised sensor_msgs/PointCloud2 in `bytes` claims more than it holds, or "" when it fits.
+/// ros::serialization resizes a vector to its claimed length before it checks the bytes left, so one
+/// damaged length (of `fields` or `data`) allocated hundreds of gigabytes (found by fuzz_ros1_bag).
+std::string cloud_layout_problem(const std::vector<std::uint8_t>& bytes) {
+  std::size_t at = 0;
+  const auto skip = [&](std::size_t n) {
+    if (n > bytes.size() - at) return false;
+    at += n;
+    return true;
+  };
+  const auto length = [&](std::uint32_t& n) {
+    if (bytes.size() - at < 4) return false;
+    std::memcpy(&n, bytes.data() + at, 4);
+    at += 4;
+    return true;
+  };
+  std::uint32_t n = 0, fields = 0;
+  // header (seq, stamp, frame_id), height, width
+  if (!skip(12) || !length(n) || !skip(n) || !skip(8)) return "the header or the sizes are cut off";
+  if (!length(fields)) return "the field count is cut off";
+  // Each field: name, offset (4), datatype (1), count (4): at least 13 bytes.
+  if (fields > (bytes.size() - at) / 13) return std::to_string(fields) + " fields claimed, the message holds fewer";
+  for (std::uint32_t i = 0; i < fields; ++i) {
+    if (!length(n) || !skip(n) || !skip(9)) return "field " + std::to_string(i) + " is cut off";
+  }
+  // is_bigendian (1), point_step, row_step, data, is_dense (1)
+  if (!skip(9) || !length(n)) return "the point layout is cut off";
+  if (n > bytes.size() - at) return std::to_string(n) + " data bytes claimed, " + std::to_string(bytes.size() - at) + " left";
+  return "";
+}
+
+/// Deserialises `m` as `RosType` into `out`; false when the connection's type or md5 does not match.
+/// The message's bytes are copied out of rosbag_storage's buffer (their size is its record's, inside a
+/// chunk BagLayout checked) and a point cloud's lengths checked before ros::serialization reads them.
 template <typename RosType>
 bool instantiate_into(const rosbag::MessageInstance& m, BagMessage& out) {
-  const boost::shared_ptr<RosType> msg = m.instantiate<RosType>();
-  if (!msg) return false;
-  out.message = convert(*msg);
+  if (!m.isType<RosType>()) return false;
+  std::vector<std::uint8_t> bytes(m.size());
+  ros::serialization::OStream copy(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
+  m.write(copy);
+  if constexpr (std::is_same_v<RosType, sensor_msgs::PointCloud2>) {
+    if (const std::string problem = cloud_layout_problem(bytes); !problem.empty()) throw std::runtime_error(problem);
+  }
+  RosType msg;
+  ros::serialization::IStream in(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
+  ros::serialization::deserialize(in, msg);
+  out.message = convert(msg);
   return true;
 }
 
