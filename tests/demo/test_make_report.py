@@ -406,6 +406,23 @@ class MakeReportTest(unittest.TestCase):
         self.assertIn("0.050", body)  # refined position RMSE
         self.assertIn("tracks born", body)
         self.assertIn("1 (fuzzy stage: candidates 2", body)
+        self.assertNotIn("Turn movements per approach", body, "the fixture's truth passes no junction")
+
+    def test_turn_movements_per_approach_are_shown_when_the_truth_passes_junctions(self):
+        turns = {"truth_passages": 3, "truth_unobservable": 1, "track_passages": 2, "counted": 2, "overcounted": 0,
+                 "accuracy": 2 / 3, "cells": [{"approach_lanelet": 44990, "turn": "left", "truth": 2, "tracks": 1},
+                                              {"approach_lanelet": 45476, "turn": "straight", "truth": 1,
+                                               "tracks": 1}]}
+        for name in ("fused", "refined"):
+            path = os.path.join(self.out, "eval", f"{name}.json")
+            with open(path) as f:
+                doc = json.load(f)
+            doc["turn_movements"] = turns
+            write_json(path, doc)
+        body = section(self.report()[0], "summary")
+        self.assertIn("Turn movements per approach", body)
+        self.assertIn("<td>44990</td><td>left</td><td>2</td><td>1</td><td>1</td>", body)
+        self.assertIn("2 of 3 observable passages counted in their approach and turn (66.7 %)", body)
 
     def test_map_counts_come_from_report_data(self):
         body = section(self.full_report()[0], "map")

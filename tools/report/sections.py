@@ -99,6 +99,9 @@ def section_summary(data):
             parts.append("<h3>Agents</h3>" + table(["agent", "kind", "vehicle_id", "clock offset", "LiDAR", "GNSS",
                                                      "length"], arows))
     parts.append("<h3>Metrics per stage</h3>" + _metrics(data))
+    turns = _turn_movements(data)
+    if turns:
+        parts.append("<h3>Turn movements per approach</h3>" + turns)
     parts.append("<h3>Fusion server counters</h3>" + _counters(data))
     parts.append("<h3>Post-processing</h3>" + _postprocess(data))
     return "".join(parts)
@@ -132,6 +135,30 @@ def _metrics(data):
                       "position error = RMSE over matches. Recall/precision/MOTA/HOTA/IDF1 are fractions."))
     parts.append(_detection_bins(data))
     return "".join(parts)
+
+
+def _turn_movements(data):
+    """The count per approach lanelet and turn (eval --map), truth against the fused and the refined tracks;
+    "" when the evaluation has no junction passage of the truth (the freeway)."""
+    stages = [(name, get(d or {}, "turn_movements")) for name, d in
+              (("fused tracks", data.fused_eval), ("post-processed", data.refined_eval))]
+    stages = [(name, t) for name, t in stages if t]
+    if not stages or not any((t.get("truth_passages") or 0) > 0 for _, t in stages):
+        return ""
+    cells = {}
+    for i, (_, t) in enumerate(stages):
+        for c in t.get("cells") or []:
+            row = cells.setdefault((c.get("approach_lanelet"), c.get("turn")), [c.get("truth"), None, None])
+            row[1 + i] = c.get("tracks")
+    rows = [[esc(str(a)), esc(str(turn)), fmt(v[0])] + [fmt(x) if x is not None else "0" for x in v[1:1 + len(stages)]]
+            for (a, turn), v in sorted(cells.items(), key=lambda kv: (str(kv[0][0]), str(kv[0][1])))]
+    summary = "; ".join(f"{esc(name)}: {fmt(t.get('counted'))} of {fmt(t.get('truth_passages'))} observable passages "
+                        f"counted in their approach and turn ({100 * (t.get('accuracy') or 0):.1f} %), "
+                        f"{fmt(t.get('overcounted'))} too many" for name, t in stages)
+    return table(["approach lanelet", "turn", "truth"] + [name for name, _ in stages], rows) + note(
+        f"{summary}. <code>fusion_server eval --map</code>: each trajectory walked along the map's lanelets, a run "
+        "through junction lanelets between the lanelet before it and a different one after it is a passage; "
+        f"{fmt(stages[0][1].get('truth_unobservable'))} truth passages of vehicles seen with too few returns are left out.")
 
 
 def _detection_bins(data):
