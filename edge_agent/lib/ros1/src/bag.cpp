@@ -121,6 +121,8 @@ template <typename RosType>
 bool instantiate_into(const rosbag::MessageInstance& m, BagMessage& out) {
   if (!m.isType<RosType>()) return false;
   std::vector<std::uint8_t> bytes(m.size());
+  // (ros::serialization would read an empty message through a null pointer: found by fuzz_ros1_bag.)
+  if (bytes.empty()) throw std::runtime_error("the message has no bytes");
   ros::serialization::OStream copy(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
   m.write(copy);
   if constexpr (std::is_same_v<RosType, sensor_msgs::PointCloud2>) {
