@@ -367,7 +367,8 @@ open(sys.argv[1], 'wb').write(data)
 }
 
 // Found by fuzz_ros1_bag: ros::serialization resizes a vector to its claimed length before it checks
-// the bytes left, so a point cloud claiming 2^30 fields allocated hundreds of gigabytes.
+// the bytes left, so a point cloud claiming 2^30 fields allocated hundreds of gigabytes; and it reads an
+// empty message through a null pointer.
 TEST(Ros1Bag, APointCloudClaimingMoreThanItHoldsIsSkippedBeforeItIsRead) {
   const fs::path dir = scratch_dir("cloud_lengths");
   const fs::path bag = dir / "clouds.bag";
@@ -380,6 +381,7 @@ def cloud(fields, data_length, data):
 bag = rosbag.Bag(sys.argv[1], 'w')
 bag.write('/points', cloud(1 << 30, 4, b'\0\0\x80?'), genpy.Time(1700000000, 0))
 bag.write('/points', cloud(1, 0xFFFFFFF0, b'\0\0\x80?'), genpy.Time(1700000001, 0))
+bag.write('/points', Raw('sensor_msgs/PointCloud2', '1158d486dd51d683ce2f1be655c3c181', b''), genpy.Time(1700000001, 500))
 bag.write('/points', cloud(1, 4, b'\0\0\x80?'), genpy.Time(1700000002, 0))
 bag.close()
 )");
@@ -394,6 +396,9 @@ bag.close()
   const Result<bool> data = reader.next(m);
   ASSERT_FALSE(data.is_ok());
   EXPECT_NE(data.status().message().find("4294967280 data bytes claimed"), std::string::npos) << data.status().to_string();
+  const Result<bool> empty = reader.next(m);
+  ASSERT_FALSE(empty.is_ok());
+  EXPECT_NE(empty.status().message().find("the message has no bytes"), std::string::npos) << empty.status().to_string();
   ASSERT_TRUE(reader.next(m).value()) << "the sound cloud after them";
   const auto* cloud = std::get_if<PointCloud2>(&m.message);
   ASSERT_NE(cloud, nullptr);
