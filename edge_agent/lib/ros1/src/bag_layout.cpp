@@ -87,8 +87,9 @@ std::string BagLayout::read(const std::filesystem::path& path) {
   if (std::sscanf(line.c_str(), "#ROS%99s V%d.%d", kind, &major, &minor) != 3) return "";
   // rosbag_storage computes major * 100 + minor in int, which wraps for huge numbers (found by
   // fuzz_ros1_bag): the same value, computed without the overflow.
-  const auto version = static_cast<std::int32_t>(static_cast<std::uint32_t>(major) * 100U + static_cast<std::uint32_t>(minor));
-  if (version != 200) return "";  // not what rosbag_storage reads as version 200
+  const auto bag_version =
+      static_cast<std::int32_t>(static_cast<std::uint32_t>(major) * 100U + static_cast<std::uint32_t>(minor));
+  if (bag_version != 200) return "";  // not what rosbag_storage reads as version 200
   in.clear();
   in.seekg(0, std::ios::end);
   const auto size = static_cast<std::uint64_t>(in.tellg());
