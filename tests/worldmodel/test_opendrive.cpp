@@ -725,7 +725,7 @@ TEST(OpenDrive, UnusableElementsAreCountedAndTheRestLoads) {
   EXPECT_EQ(r.map.lanelets.size(), 4u) << "road 2's only lane has width 0 ('abc' read as 0): no lanelet";
 }
 
-TEST(OpenDrive, ASuperelevationNoRoadHasIsReadAsFlatWithAWarning) {
+TEST(OpenDrive, ASuperelevationOrLaneWidthNoRoadHasIsReadAsZeroWithAWarning) {
   // Found by fuzz_opendrive: a cubic term of 2 rolled the road through thousands of turns, and every
   // lane border took 20,000 points.
   const std::string rolled = straight_road(
@@ -739,6 +739,19 @@ TEST(OpenDrive, ASuperelevationNoRoadHasIsReadAsFlatWithAWarning) {
   EXPECT_NE(r.parse.warnings.at(0).find("road 1: superelevation at s=0.000000 reaches 2000000.02"), std::string::npos)
       << r.parse.warnings.at(0);
   EXPECT_EQ(r.map.lanelets.size(), odr::load_opendrive(document(straight_road("1", 0))).map.lanelets.size());
+  // Found by fuzz_opendrive likewise: a width cubic of 5 made a lane 7.8 km wide.
+  std::string wide = straight_road("1", 0);
+  const std::string width = "<lane id='-1' type='driving'><link><predecessor id='-1'/><successor id='-1'/></link>"
+                            "<width sOffset='0' a='3.5' b='0' c='0' d='0'/>";
+  ASSERT_NE(wide.find(width), std::string::npos);
+  wide.replace(wide.find(width), width.size(),
+               "<lane id='-1' type='driving'><link><predecessor id='-1'/><successor id='-1'/></link>"
+               "<width sOffset='0' a='3.5' b='0' c='0' d='5'/>");
+  const odr::LoadResult w = odr::load_opendrive(document(wide));
+  EXPECT_EQ(w.parse.warning_count, 1u);
+  EXPECT_NE(w.parse.warnings.at(0).find("road 1 lane -1: width at s=0.000000 grows past 100 m; read as 0"),
+            std::string::npos)
+      << w.parse.warnings.at(0);
   const odr::LoadResult b = odr::load_opendrive(document(banked));
   EXPECT_EQ(b.document.roads[0].superelevation.at(0).a, 0.1) << "a 6 deg bank is a road's";
   EXPECT_EQ(b.parse.warning_count, 0u);

@@ -82,6 +82,16 @@ constexpr double kMaxGeometryTurnRad = 20 * std::numbers::pi;
 /// Steepest superelevation (roll) accepted [rad]: 45 deg, steeper than any banked track.
 constexpr double kMaxRollRad = std::numbers::pi / 4;
 
+/// Widest lane accepted [m]: real lanes are under 10 m, medians and shoulders of junction areas some tens.
+constexpr double kMaxLaneWidthM = 100.0;
+
+/// The largest |value| of cubic `c` from its start to `end` (sampled at 65 points).
+double largest_magnitude(const Cubic& c, double end) {
+  double worst = std::abs(c.value(c.s));
+  for (int k = 1; k <= 64 && end > c.s; ++k) worst = std::max(worst, std::abs(c.value(c.s + (end - c.s) * k / 64.0)));
+  return worst;
+}
+
 /// Children a road may have that this reader does not model (counted).
 constexpr std::string_view kIgnoredRoadChildren[] = {"objects", "signals", "surface", "railroad", "userData",
                                                     "include", "dataQuality"};
@@ -464,8 +474,7 @@ class Parser {
     for (std::size_t i = 0; i < road.superelevation.size(); ++i) {
       Cubic& c = road.superelevation[i];
       const double end = i + 1 < road.superelevation.size() ? road.superelevation[i + 1].s : road.length;
-      double worst = std::abs(c.value(c.s));
-      for (int k = 1; k <= 64 && end > c.s; ++k) worst = std::max(worst, std::abs(c.value(c.s + (end - c.s) * k / 64.0)));
+      const double worst = largest_magnitude(c, end);
       if (!(worst <= kMaxRollRad)) {
         warn(node, "road " + road.id + ": superelevation at s=" + std::to_string(c.s) + " reaches " +
                        std::to_string(worst) + " rad (more than " + std::to_string(kMaxRollRad) + "); read as flat");
@@ -485,6 +494,24 @@ class Parser {
     for (std::size_t i = 0; i < road.sections.size(); ++i) {
       road.sections[i].s = std::clamp(road.sections[i].s, 0.0, road.length);
       road.sections[i].s_end = i + 1 < road.sections.size() ? road.sections[i + 1].s : road.length;
+    }
+    // A width polynomial wider than kMaxLaneWidthM somewhere is no lane's: read as 0 (as an unreadable
+    // width is), with a warning. (Found by fuzz_opendrive: a cubic term of 5 made a lane 7.8 km wide and
+    // its borders 20,000 points long.)
+    for (LaneSection& section : road.sections) {
+      for (std::vector<Lane>* side : {&section.left, &section.right}) {
+        for (Lane& lane : *side) {
+          for (std::size_t k = 0; k < lane.width.size(); ++k) {
+            const double end = k + 1 < lane.width.size() ? lane.width[k + 1].s : section.s_end;
+            if (!(largest_magnitude(lane.width[k], end) <= kMaxLaneWidthM)) {
+              warn(node, "road " + road.id + " lane " + std::to_string(lane.id) + ": width at s=" +
+                             std::to_string(lane.width[k].s) + " grows past " +
+                             std::to_string(static_cast<int>(kMaxLaneWidthM)) + " m; read as 0");
+              lane.width[k] = Cubic{lane.width[k].s, 0, 0, 0, 0};
+            }
+          }
+        }
+      }
     }
     document_.roads.push_back(std::move(road));
   }
