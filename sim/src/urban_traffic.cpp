@@ -31,7 +31,9 @@ constexpr double kHalfChordM = 2.5;
 /// A vehicle asks to enter a junction this far before it would have to start braking for it [m].
 constexpr double kRequestMarginM = 3.0;
 
-bool contains(const std::vector<std::uint32_t>& v, std::uint32_t x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+bool contains(const std::vector<std::uint32_t>& v, std::uint32_t x) {
+  return std::find(v.begin(), v.end(), x) != v.end();
+}
 
 }  // namespace
 
@@ -124,14 +126,15 @@ bool UrbanTraffic::spawn(ObjectId id, const UrbanAgentSpec* agent) {
       v.length_m = truck ? 7.5 + 2.5 * unit(rng_) : 4.0 + 1.0 * unit(rng_);
       v.width_m = truck ? 2.4 + 0.15 * unit(rng_) : 1.7 + 0.2 * unit(rng_);
       v.height_m = truck ? 3.0 + 0.8 * unit(rng_) : 1.4 + 0.3 * unit(rng_);
-      v.desired_speed_mps = std::max(
-          3.0, spec_.desired_speed_mps * (1.0 + spec_.desired_speed_spread * std::clamp(normal(rng_), -2.5, 2.5)) *
-                   (truck ? 0.85 : 1.0));
+      v.desired_speed_mps = std::max(3.0, spec_.desired_speed_mps *
+                                              (1.0 + spec_.desired_speed_spread * std::clamp(normal(rng_), -2.5, 2.5)) *
+                                              (truck ? 0.85 : 1.0));
     }
     const double len = length_of(l);
     if (len < v.length_m + 1.0) {
-      if (fixed) throw ConfigError("agent '" + agent->id + "': start lanelet " + std::to_string(agent->start_lanelet) +
-                                   " is shorter than the vehicle");
+      if (fixed)
+        throw ConfigError("agent '" + agent->id + "': start lanelet " + std::to_string(agent->start_lanelet) +
+                          " is shorter than the vehicle");
       continue;
     }
     v.s_m = initial ? 0.5 * v.length_m + unit(rng_) * (len - v.length_m) : 0.5 * v.length_m;
@@ -168,7 +171,7 @@ void UrbanTraffic::extend_route(UrbanVehicle& v) {
   for (std::size_t k = 1; k < v.route.size(); ++k) ahead += length_of(v.route[k]);
   while (ahead < kRouteAheadM) {
     std::vector<std::uint32_t> next = junctions_.drivable_successors(v.route.back());
-    if (next.empty()) return;  // the network ends: the vehicle drives off there (an agent stops)
+    if (next.empty()) return;   // the network ends: the vehicle drives off there (an agent stops)
     if (!v.agent_id.empty()) {  // an agent stays on the network where it can
       std::vector<std::uint32_t> onward;
       for (const std::uint32_t l : next) {
@@ -229,7 +232,8 @@ double UrbanTraffic::bend_speed(const UrbanVehicle& v) const {
       allowed = std::min(allowed, std::sqrt(limit * limit + 2 * b * std::max(0.0, d)));
     };
     const std::vector<double>& kappa = curvature_[v.route[k]];
-    for (std::size_t i = 0; i < kappa.size(); ++i) limit_at(offset + static_cast<double>(i) * kCurvatureStepM, kappa[i]);
+    for (std::size_t i = 0; i < kappa.size(); ++i)
+      limit_at(offset + static_cast<double>(i) * kCurvatureStepM, kappa[i]);
     offset += length_of(v.route[k]);
     // A kink where two lanelets join is a bend of the window's length.
     if (k + 1 < v.route.size()) {
@@ -284,7 +288,8 @@ UrbanTraffic::Entry UrbanTraffic::may_enter(const UrbanVehicle& v, std::span<con
     for (const UrbanVehicle& w : vehicles_) {
       if (w.id == v.id) continue;
       if (w.route.front() == l) room = std::min(room, offset + w.s_m - 0.5 * w.length_m);
-      if (w.previous == l && w.s_m < 0.5 * w.length_m) room = std::min(room, offset + length_of(l) + w.s_m - 0.5 * w.length_m);
+      if (w.previous == l && w.s_m < 0.5 * w.length_m)
+        room = std::min(room, offset + length_of(l) + w.s_m - 0.5 * w.length_m);
     }
     offset += length_of(l);
   }
@@ -305,7 +310,8 @@ Eigen::Vector2d UrbanTraffic::route_point(const UrbanVehicle& v, double along_m)
   }
   for (std::size_t k = 0; k < v.route.size(); ++k) {
     const double len = length_of(v.route[k]);
-    if (along_m <= len || k + 1 == v.route.size()) return worldmodel::centre_point(world_.geometry(v.route[k]), along_m).p;
+    if (along_m <= len || k + 1 == v.route.size())
+      return worldmodel::centre_point(world_.geometry(v.route[k]), along_m).p;
     along_m -= len;
   }
   return Eigen::Vector2d::Zero();
@@ -397,8 +403,8 @@ void UrbanTraffic::step(double dt_s) {
     double interaction = 0;
     if (gap < std::numeric_limits<double>::infinity()) {
       const double s_star = spec_.min_gap_m + std::max(0.0, v.speed_mps * spec_.time_headway_s +
-                                                               v.speed_mps * (v.speed_mps - lead_speed) /
-                                                                   (2 * std::sqrt(a * spec_.comfortable_decel_mps2)));
+                                                                v.speed_mps * (v.speed_mps - lead_speed) /
+                                                                    (2 * std::sqrt(a * spec_.comfortable_decel_mps2)));
       interaction = std::pow(s_star / std::max(gap, 0.1), 2);
     }
     double wanted = a * (free_term - interaction);

@@ -63,14 +63,14 @@ TEST(TurnCounts, CountsObservablePassagesPerApproachAndTurn) {
   ASSERT_GE(all.size(), 2u);
   // A movement whose approach has another turn too (the grid's outer lanes go straight or right).
   const auto first = std::find_if(all.begin(), all.end(), [&](const Movement& x) {
-    return std::any_of(all.begin(), all.end(), [&](const Movement& y) { return y.approach == x.approach && y.turn != x.turn; });
+    return std::any_of(all.begin(), all.end(),
+                       [&](const Movement& y) { return y.approach == x.approach && y.turn != x.turn; });
   });
   ASSERT_NE(first, all.end());
   const Movement m = *first;
   // Another movement from another approach with another turn.
-  const auto other = std::find_if(all.begin(), all.end(), [&](const Movement& x) {
-    return x.approach != m.approach && x.turn != m.turn;
-  });
+  const auto other = std::find_if(all.begin(), all.end(),
+                                  [&](const Movement& x) { return x.approach != m.approach && x.turn != m.turn; });
   ASSERT_NE(other, all.end());
 
   std::vector<metrics::GroundTruthRow> truth;
@@ -124,9 +124,8 @@ TEST(TurnCounts, CountsObservablePassagesPerApproachAndTurn) {
 
   // A track that turns the other way from the same approach is no count.
   tracks.clear();
-  const auto wrong = std::find_if(all.begin(), all.end(), [&](const Movement& x) {
-    return x.approach == m.approach && x.turn != m.turn;
-  });
+  const auto wrong = std::find_if(all.begin(), all.end(),
+                                  [&](const Movement& x) { return x.approach == m.approach && x.turn != m.turn; });
   ASSERT_NE(wrong, all.end());
   drive(*wrong, 0, false, 9);
   const TurnCounts w = count_turns(world, junctions, truth, tracks);

@@ -13,8 +13,8 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
-#include <tuple>
 #include <numbers>
+#include <tuple>
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/sim/urban_traffic.hpp"
@@ -137,7 +137,8 @@ TEST(UrbanTraffic, JunctionLaneletsAreTheConnectingRoadsOfTheGrid) {
   std::cout << roads << " road lanelets, " << junctions << " in junctions\n";
   EXPECT_GT(junctions, 0u);
   EXPECT_LT(junctions, roads);
-  // A lanelet between junctions is 90 m long here; every junction lanelet is shorter than the junction (2 x 15 m + turns).
+  // A lanelet between junctions is 90 m long here; every junction lanelet is shorter than the junction (2 x 15 m +
+  // turns).
   for (std::uint32_t l = 0; l < world.map().lanelets.size(); ++l) {
     if (world.is_road(l) && traffic.is_junction(l)) {
       EXPECT_LT(world.lanelet_length_m(l), 50.0) << l;
@@ -282,8 +283,7 @@ TEST(UrbanTraffic, AgentsStayOnTheNetworkWhereTheyStart) {
     UrbanTraffic bad(world, spec, {UrbanAgentSpec{.id = "cav1", .start_lanelet = 987654321}});
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("agent 'cav1': start lanelet 987654321 is no road lanelet"),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("agent 'cav1': start lanelet 987654321 is no road lanelet"), std::string::npos)
         << e.what();
   }
 }

@@ -27,7 +27,8 @@ std::map<std::uint64_t, std::vector<std::size_t>> by_object(const std::vector<Ro
 }  // namespace
 
 TurnCounts count_turns(const wm::WorldModel& world, const wm::Junctions& junctions,
-                       const std::vector<metrics::GroundTruthRow>& truth, const std::vector<output::OutputRow>& tracks) {
+                       const std::vector<metrics::GroundTruthRow>& truth,
+                       const std::vector<output::OutputRow>& tracks) {
   std::map<std::pair<wm::Id, wm::Turn>, TurnCountCell> cells;
   const auto cell = [&](std::uint32_t approach, wm::Turn turn) -> TurnCountCell& {
     const wm::Id id = world.map().lanelets[approach].id;
@@ -37,10 +38,12 @@ TurnCounts count_turns(const wm::WorldModel& world, const wm::Junctions& junctio
     return c;
   };
   TurnCounts out;
-  for (const auto& [id, indices] : by_object(truth, [](const auto& r) { return r.id; }, [](const auto& r) { return r.time_ns; })) {
+  for (const auto& [id, indices] : by_object(
+           truth, [](const auto& r) { return r.id; }, [](const auto& r) { return r.time_ns; })) {
     std::vector<wm::TrajectoryPoint> points;
     points.reserve(indices.size());
-    for (const std::size_t i : indices) points.push_back({truth[i].x_m, truth[i].y_m, truth[i].heading_deg * kDegToRad});
+    for (const std::size_t i : indices)
+      points.push_back({truth[i].x_m, truth[i].y_m, truth[i].heading_deg * kDegToRad});
     for (const wm::JunctionPassage& p : wm::junction_passages(world, junctions, points)) {
       std::size_t visible = 0;
       for (std::size_t k = p.first; k <= p.last; ++k) visible += truth[indices[k]].visible ? 1 : 0;
@@ -52,7 +55,8 @@ TurnCounts count_turns(const wm::WorldModel& world, const wm::Junctions& junctio
       ++out.truth_passages;
     }
   }
-  for (const auto& [id, indices] : by_object(tracks, [](const auto& r) { return r.id; }, [](const auto& r) { return r.time_ns; })) {
+  for (const auto& [id, indices] : by_object(
+           tracks, [](const auto& r) { return r.id; }, [](const auto& r) { return r.time_ns; })) {
     std::vector<wm::TrajectoryPoint> points;
     points.reserve(indices.size());
     for (const std::size_t i : indices) {
@@ -74,12 +78,16 @@ TurnCounts count_turns(const wm::WorldModel& world, const wm::Junctions& junctio
 nlohmann::json to_json(const TurnCounts& counts) {
   nlohmann::json cells = nlohmann::json::array();
   for (const TurnCountCell& c : counts.cells) {
-    cells.push_back({{"approach_lanelet", c.approach}, {"turn", wm::turn_name(c.turn)}, {"truth", c.truth},
-                     {"tracks", c.tracks}});
+    cells.push_back(
+        {{"approach_lanelet", c.approach}, {"turn", wm::turn_name(c.turn)}, {"truth", c.truth}, {"tracks", c.tracks}});
   }
-  return {{"truth_passages", counts.truth_passages}, {"truth_unobservable", counts.truth_unobservable},
-          {"track_passages", counts.track_passages}, {"counted", counts.counted},
-          {"overcounted", counts.overcounted}, {"accuracy", counts.accuracy()}, {"cells", cells}};
+  return {{"truth_passages", counts.truth_passages},
+          {"truth_unobservable", counts.truth_unobservable},
+          {"track_passages", counts.track_passages},
+          {"counted", counts.counted},
+          {"overcounted", counts.overcounted},
+          {"accuracy", counts.accuracy()},
+          {"cells", cells}};
 }
 
 }  // namespace cooptraj::fusion

@@ -24,12 +24,12 @@ struct TurnCountCell {
 };
 
 struct TurnCounts {
-  std::vector<TurnCountCell> cells;      ///< by approach id, then turn
-  std::size_t truth_passages = 0;        ///< observable ones (the count's reference)
-  std::size_t truth_unobservable = 0;    ///< passed while don't care (too few returns) on most of its rows: left out
+  std::vector<TurnCountCell> cells;    ///< by approach id, then turn
+  std::size_t truth_passages = 0;      ///< observable ones (the count's reference)
+  std::size_t truth_unobservable = 0;  ///< passed while don't care (too few returns) on most of its rows: left out
   std::size_t track_passages = 0;
-  std::size_t counted = 0;               ///< sum over cells of min(truth, tracks)
-  std::size_t overcounted = 0;           ///< sum over cells of max(0, tracks - truth)
+  std::size_t counted = 0;      ///< sum over cells of min(truth, tracks)
+  std::size_t overcounted = 0;  ///< sum over cells of max(0, tracks - truth)
   /// counted / truth_passages: the share of vehicles the table counts in the right approach and turn
   /// (1 when the truth has no passage).
   [[nodiscard]] double accuracy() const { return truth_passages > 0 ? double(counted) / double(truth_passages) : 1.0; }

@@ -281,9 +281,9 @@ class Parser {
       throw MapError(where(node.offset_debug()) + "road " + road.id + ": <geometry> has no line, arc, spiral, " +
                      "poly3 or paramPoly3" + (kind.empty() ? std::string() : " (found <" + std::string(kind) + ">)"));
     }
-    const double turn = g.kind == Geometry::Kind::kArc      ? std::abs(g.curvature) * g.length
-                        : g.kind == Geometry::Kind::kSpiral ? std::max(std::abs(g.curv_start), std::abs(g.curv_end)) * g.length
-                                                            : 0.0;
+    double turn = 0.0;  // [rad]
+    if (g.kind == Geometry::Kind::kArc) turn = std::abs(g.curvature) * g.length;
+    if (g.kind == Geometry::Kind::kSpiral) turn = std::max(std::abs(g.curv_start), std::abs(g.curv_end)) * g.length;
     if (!(turn <= kMaxGeometryTurnRad)) {
       throw MapError(where(node.offset_debug()) + "road " + road.id + ": <" + std::string(kind) + "> of " +
                      std::to_string(g.length) + " m would turn the heading by " + std::to_string(turn) +

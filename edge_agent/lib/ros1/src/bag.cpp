@@ -110,7 +110,9 @@ std::string cloud_layout_problem(const std::vector<std::uint8_t>& bytes) {
   }
   // is_bigendian (1), point_step, row_step, data, is_dense (1)
   if (!skip(9) || !length(n)) return "the point layout is cut off";
-  if (n > bytes.size() - at) return std::to_string(n) + " data bytes claimed, " + std::to_string(bytes.size() - at) + " left";
+  if (n > bytes.size() - at) {
+    return std::to_string(n) + " data bytes claimed, " + std::to_string(bytes.size() - at) + " left";
+  }
   return "";
 }
 

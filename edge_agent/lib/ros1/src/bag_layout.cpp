@@ -119,7 +119,8 @@ std::string BagLayout::read(const std::filesystem::path& path) {
       }
       if (std::string_view(part) == "header") {
         header.assign(length, '\0');
-        if (!in.read(header.data(), static_cast<std::streamsize>(length))) return "record header" + where + " is cut off";
+        if (!in.read(header.data(), static_cast<std::streamsize>(length)))
+          return "record header" + where + " is cut off";
         if (std::string p = split_fields(header, fields, "record header" + where); !p.empty()) return p;
         op = op_of(fields);
         // File header: index_pos; chunk info: chunk_pos (u64 each).
@@ -213,11 +214,10 @@ const BagLayout::ChunkCheck& BagLayout::check_chunk(std::uint64_t chunk_pos) {
     }
     std::unique_ptr<char[]> out(new char[chunk.size + 1U]);  // one more: a longer stream shows
     unsigned int produced = chunk.size + 1U;
-    const int rc = chunk.compression == "bz2"
-                       ? BZ2_bzBuffToBuffDecompress(out.get(), &produced, raw.data(),
-                                                    static_cast<unsigned int>(raw.size()), 0, 0)
-                       : roslz4_buffToBuffDecompress(raw.data(), static_cast<unsigned int>(raw.size()), out.get(),
-                                                     &produced);
+    const int rc =
+        chunk.compression == "bz2"
+            ? BZ2_bzBuffToBuffDecompress(out.get(), &produced, raw.data(), static_cast<unsigned int>(raw.size()), 0, 0)
+            : roslz4_buffToBuffDecompress(raw.data(), static_cast<unsigned int>(raw.size()), out.get(), &produced);
     if ((chunk.compression == "bz2" ? rc != BZ_OK : rc != ROSLZ4_OK) || produced != chunk.size) {
       check.problem = where + ": its " + chunk.compression + " data does not decompress to the " +
                       std::to_string(chunk.size) + " bytes its header claims";

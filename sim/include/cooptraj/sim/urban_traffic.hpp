@@ -36,9 +36,9 @@ using worldmodel::turn_name;
 /// One passage through a junction.
 struct TurnMovement {
   ObjectId vehicle = 0;
-  double entered_s = 0, left_s = 0;   ///< simulation time [s]
-  worldmodel::Id approach = 0;        ///< the lanelet it came from
-  worldmodel::Id exit = 0;            ///< the lanelet it left into
+  double entered_s = 0, left_s = 0;  ///< simulation time [s]
+  worldmodel::Id approach = 0;       ///< the lanelet it came from
+  worldmodel::Id exit = 0;           ///< the lanelet it left into
   Turn turn = Turn::kStraight;
 };
 
@@ -62,14 +62,14 @@ struct UrbanVehicle {
   /// The lanelet before route[0] (its rear may still be on it); none: UINT32_MAX.
   std::uint32_t previous = 0xFFFFFFFFU;
   std::vector<std::uint32_t> behind;  ///< the last few lanelets passed, the latest last
-  double s_m = 0;                    ///< along route[0]'s centre line [m]
+  double s_m = 0;                     ///< along route[0]'s centre line [m]
   double speed_mps = 0, accel_mps2 = 0;
   double x_m = 0, y_m = 0, yaw_rad = 0, yaw_rate_radps = 0;  ///< box centre, map frame
   double vx_mps = 0, vy_mps = 0;
-  bool waiting = false;              ///< held at a junction's stop line this step
-  bool waiting_for_room = false;     ///< held only because its exit is full
+  bool waiting = false;           ///< held at a junction's stop line this step
+  bool waiting_for_room = false;  ///< held only because its exit is full
   // Junction bookkeeping
-  double arrival_s = -1;             ///< predicted arrival at the stop line of the junction it asks for (-1: none) [s]
+  double arrival_s = -1;  ///< predicted arrival at the stop line of the junction it asks for (-1: none) [s]
   std::vector<std::uint32_t> requested;  ///< the junction lanelets it asks for (in route order)
   std::vector<std::uint32_t> granted;    ///< the junction lanelets promised to it, until its rear leaves each
   std::uint32_t approach = 0xFFFFFFFFU;  ///< lanelet index it entered the junction it is in from
@@ -80,11 +80,11 @@ struct UrbanVehicle {
 /// Counters.
 struct UrbanTrafficStats {
   std::uint64_t spawned = 0;
-  std::uint64_t unplaced = 0;           ///< of UrbanTrafficSpec::vehicles, found no free place at the start
-  std::uint64_t removed = 0;            ///< reached a lanelet without successors
+  std::uint64_t unplaced = 0;  ///< of UrbanTrafficSpec::vehicles, found no free place at the start
+  std::uint64_t removed = 0;   ///< reached a lanelet without successors
   std::uint64_t junction_passages = 0;
-  std::uint64_t waits = 0;              ///< steps a vehicle was held at a stop line
-  std::uint64_t min_gap_violations = 0; ///< steps where a gap along a route fell below 0.5 m (should stay 0)
+  std::uint64_t waits = 0;               ///< steps a vehicle was held at a stop line
+  std::uint64_t min_gap_violations = 0;  ///< steps where a gap along a route fell below 0.5 m (should stay 0)
 };
 
 class UrbanTraffic {
@@ -137,9 +137,9 @@ class UrbanTraffic {
   worldmodel::Junctions junctions_;
   UrbanTrafficSpec spec_;
   std::mt19937_64 rng_;
-  std::vector<std::uint32_t> roads_;                  ///< road lanelets with a drivable successor
-  std::vector<std::uint32_t> entries_;                ///< those no lanelet drives into (spawn first here)
-  std::vector<std::vector<double>> curvature_;        ///< per lanelet, every metre of its centre line [1/m]
+  std::vector<std::uint32_t> roads_;            ///< road lanelets with a drivable successor
+  std::vector<std::uint32_t> entries_;          ///< those no lanelet drives into (spawn first here)
+  std::vector<std::vector<double>> curvature_;  ///< per lanelet, every metre of its centre line [1/m]
   std::vector<UrbanVehicle> vehicles_;
   std::vector<Vehicle> bodies_;
   std::vector<TurnMovement> movements_;
