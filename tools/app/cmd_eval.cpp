@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "cooptraj/app/enum_option.hpp"
 #include "cooptraj/app/number_check.hpp"
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/metrics/ground_truth.hpp"
@@ -24,7 +25,6 @@
 #include "cooptraj/output/output_table.hpp"
 #include "cooptraj/postprocess/plausibility.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
-#include "cooptraj/app/enum_option.hpp"
 #include "frame_options.hpp"
 #include "turn_counts.hpp"
 
