@@ -180,13 +180,17 @@ VizServer::VizServer(const std::string& address, std::uint16_t port, std::vector
 
 VizServer::~VizServer() {
   Impl& s = *impl_;
-  websocketpp::lib::error_code ec;
-  s.server.stop_listening(ec);
-  {
-    std::lock_guard lock(s.mutex);
-    for (const auto& [h, subs] : s.clients) s.server.close(h, websocketpp::close::status::going_away, "bye", ec);
-  }
-  s.server.stop();
+  // The acceptor and the connections are asio objects, not thread-safe: they are closed on the server's own
+  // thread (ThreadSanitizer: stop_listening called here raced the accept pending on that thread).
+  websocketpp::lib::asio::post(s.server.get_io_service(), [&s] {
+    websocketpp::lib::error_code ec;
+    s.server.stop_listening(ec);
+    {
+      std::lock_guard lock(s.mutex);
+      for (const auto& [h, subs] : s.clients) s.server.close(h, websocketpp::close::status::going_away, "bye", ec);
+    }
+    s.server.stop();
+  });
   if (s.thread.joinable()) s.thread.join();
 }
 
