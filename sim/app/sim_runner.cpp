@@ -494,12 +494,12 @@ SimSummary run_simulation(const SimOptions& options) {
     }
     return cav_pose(*agent_vehicle(rt.spec->id));
   };
-  // What an agent's LiDAR sees at t: on the freeway with the ground through the road where it is, on a
-  // network with the flat ground (z = 0) of the map frame.
-  const auto snapshot_for = [&](const AgentRuntime& rt, TimestampNs t) {
+  // What an agent's LiDAR sees at t (its body pose `body` then): on the freeway with the ground through the
+  // road where it is, on a network with the flat ground (z = 0) of the map frame.
+  const auto snapshot_for = [&](const AgentRuntime& rt, const AgentPose& body, TimestampNs t) {
     if (!road) {
       GroundPlane flat;
-      flat.origin_m = pose_of(rt).T_map_base.T_map_body.translation().head<2>();
+      flat.origin_m = body.T_map_base.T_map_body.translation().head<2>();
       return make_snapshot(vehicles_now(), clutter, t, flat);
     }
     const double u = rt.spec->kind == AgentKind::kRsu ? rt.spec->rsu_u_m : agent_vehicle(rt.spec->id)->u_m;
@@ -697,7 +697,7 @@ SimSummary run_simulation(const SimOptions& options) {
       for (const auto& rt : agents) {
         const AgentPose body = pose_of(*rt);
         LidarJob job;
-        job.scene = snapshot_for(*rt, t);
+        job.scene = snapshot_for(*rt, body, t);
         job.motion = lidar_motion(body, rt->spec->lidar.mount);
         job.motion.time_ns = t;
         job.begin_ns = t;
