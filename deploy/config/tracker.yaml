@@ -62,6 +62,11 @@ tracker:
   # MOTA 0.730 -> 0.755 / 0.744 -> 0.773 (this alone, before the face handling below).
   anchor_partial_views: true
   vehicle_min_speed_mps: 8.0
+  # ... or faster than road_vehicle_min_speed_mps (0 = off) when most of its boxes
+  # were cars or trucks: the class tells it from a person, the speed has only to
+  # make the direction of travel trustworthy and stay above a walk. City traffic
+  # turns and queues at 2-8 m/s.
+  road_vehicle_min_speed_mps: 3.0
   vehicle_min_length_m: 4.0
   vehicle_min_width_m: 1.6
   # ... and at most this wide (0 = no cap): a wider state comes from a view

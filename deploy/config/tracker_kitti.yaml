@@ -21,6 +21,7 @@ tracker:
   min_hits_to_confirm: 3
   startup_confirm_batches: 3      # objects present at the start are reported at once
   vehicle_min_speed_mps: 0.0      # off: velocities are relative to the moving ego (sAMOTA 90.12 with 8 m/s)
+  road_vehicle_min_speed_mps: 0.0 # off, likewise
   max_coast: 500ms                # bridge detector misses, keep the id
   max_tentative_coast: 200ms
   birth_exclusion_m: 0.0          # off: one detector, no duplicate boxes from several agents

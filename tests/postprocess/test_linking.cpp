@@ -320,6 +320,25 @@ TEST(ReentryScore, AConsistentReturnCostsLittleAndEachGateHolds) {
   EXPECT_EQ(score_reentry(a, reentry_end(2, 22.0, 400, 25), cfg).gate, ReentryGate::kDisplacement);
 }
 
+// On a road network the two ends may lie on reference lines that do not join:
+// the downtrack then runs along the old end's heading, and an end 600 m aside
+// would look like 36 m ahead. The straight line between them gates first.
+TEST(ReentryScore, EndsFartherApartThanTheTravelAreTwoVehicles) {
+  const ReentryConfig cfg;
+  PieceEnd a = reentry_end(1, 10.0, 0, 8);
+  a.s_m = 33.0;  // its own lanelet's station
+  PieceEnd far = reentry_end(2, 13.2, 0, 7);
+  far.s_m = 3.0;  // another lanelet's station: no common reference line
+  far.x_m = 25.0;
+  far.y_m = -590.0;
+  EXPECT_EQ(score_reentry(a, far, cfg).gate, ReentryGate::kDisplacement);
+  // The same return where the travel puts it (24 m ahead) passes.
+  PieceEnd near = far;
+  near.x_m = 24.0;
+  near.y_m = 0.5;
+  EXPECT_EQ(score_reentry(a, near, cfg).gate, ReentryGate::kPassed);
+}
+
 TEST(DecideReentry, LinksOnlyMutualUnambiguousPairs) {
   const ReentryConfig cfg;
   const auto a = reentry_end(1, 10.0, 0, 25);

@@ -708,6 +708,45 @@ TEST(TrackerPartialViews, AnObjectMovingLikeAVehicleIsAtLeastAVehicleLong) {
   EXPECT_LT(slow.tracks()[0].length, 1.0);
 }
 
+// City traffic turns and queues at 2-8 m/s, below vehicle_min_speed_mps. A
+// track whose boxes are cars moves like a vehicle from
+// road_vehicle_min_speed_mps: its class already tells it from a person.
+TEST(TrackerPartialViews, ACarTrackMovesLikeAVehicleAtCitySpeeds) {
+  // Only the rear face, boxed as the detector does (1.8 m across the road,
+  // 0.1 m deep), classed car, at 5 m/s; the sensor 20 m behind.
+  const auto face_at = [](int frame, ObjectClass object_class) {
+    Detection d = car(0.5 * frame, 0.0, std::numbers::pi / 2);
+    d.length = 1.8;
+    d.width = 0.1;
+    d.object_class = object_class;
+    d.has_sensor = true;
+    d.sensor_x = d.x - 20.0;
+    return d;
+  };
+  const auto run = [&](double road_vehicle_min_speed_mps, ObjectClass object_class) {
+    TrackerConfig c = test_config();
+    c.vehicle_min_speed_mps = 8.0;
+    c.road_vehicle_min_speed_mps = road_vehicle_min_speed_mps;
+    Tracker tracker(c);
+    for (int frame = 0; frame < 40; ++frame) {
+      EXPECT_TRUE(tracker.update(batch_at(frame, {face_at(frame, object_class)})).is_ok());
+    }
+    EXPECT_EQ(tracker.tracks().size(), 1U);
+    return tracker.tracks().empty() ? Track{} : tracker.tracks()[0];
+  };
+  const Track car_track = run(3.0, ObjectClass::kCar);
+  EXPECT_NEAR(std::cos(car_track.heading), 1.0, 0.01) << "its length axis is its travel";
+  EXPECT_GE(car_track.length, 4.0 - 0.1);
+  EXPECT_NEAR(car_track.x, 0.5 * 39 + 2.0, 0.3) << "centre half a vehicle ahead of the face";
+
+  const Track off = run(0.0, ObjectClass::kCar);
+  EXPECT_LT(off.length, 2.0) << "off: below vehicle_min_speed_mps the face's axes stay";
+
+  // A person's or a cyclist's track at that speed keeps its own size.
+  const Track cyclist = run(3.0, ObjectClass::kCyclist);
+  EXPECT_LT(cyclist.length, 2.0);
+}
+
 // A car first boxed square (4.5 x 4.5: a face expanded along the wrong axis),
 // then seen from the side by a sensor 30 m to its right (4.5 x 1.8 boxes at the
 // true centre). Narrower views are partial views, so without a cap the width

@@ -27,6 +27,9 @@ struct Offset {
 // and the lanes' curvature, not by more.
 constexpr double kFrenetChordToleranceM = 4.0;
 constexpr double kFrenetChordToleranceRatio = 0.05;
+/// A lane's width, for the sideways displacement of a lane change [m] (the
+/// widest usual lane: 3.75 m).
+constexpr double kLaneWidthM = 3.75;
 
 /// Downtrack and crosstrack of the new start relative to the old end: Frenet
 /// when both have it on one reference line, else along and across the old
@@ -200,9 +203,21 @@ ReentryScore score_reentry(const PieceEnd& old_end, const PieceEnd& new_start, c
     score.gate = ReentryGate::kAcceleration;
     return score;
   }
+  const double travel = 0.5 * (old_end.speed_mps + new_start.speed_mps) * dt;
+  const double sigma = config.displacement_sigma_m + config.displacement_sigma_per_s * dt;
+  // No path is shorter than the straight line: ends farther apart than the
+  // travel (plus its error and the lanes it may change) are two vehicles,
+  // whatever the downtrack says (on a road network the two ends may lie on
+  // reference lines that do not join, and the downtrack along the old end's
+  // heading ignores how far aside the new start is).
+  const double chord = std::hypot(new_start.x_m - old_end.x_m, new_start.y_m - old_end.y_m);
+  if (chord > std::abs(travel) + config.max_displacement_z * sigma + kLaneWidthM * config.max_lane_change) {
+    score.gate = ReentryGate::kDisplacement;
+    return score;
+  }
   const double ds = offset_of(old_end, new_start).downtrack_m;
-  score.displacement_residual_m = ds - 0.5 * (old_end.speed_mps + new_start.speed_mps) * dt;
-  const double z = score.displacement_residual_m / (config.displacement_sigma_m + config.displacement_sigma_per_s * dt);
+  score.displacement_residual_m = ds - travel;
+  const double z = score.displacement_residual_m / sigma;
   if (std::abs(z) > config.max_displacement_z) {
     score.gate = ReentryGate::kDisplacement;
     return score;

@@ -53,6 +53,7 @@ TrackerConfig tuned_tracker_config() {
   // at the ego's speed, so speed and travel direction say nothing of its size
   // or heading (on: sAMOTA 90.12, MOTP 77.45 instead of 90.14 / 79.19).
   t.vehicle_min_speed_mps = 0.0;
+  t.road_vehicle_min_speed_mps = 0.0;
   t.score_smoothing = 1.0;
   // A coasting track's box is a prediction: its score halves every 200 ms
   // unseen, so its rows drop out of the sAMOTA sweep before the seen ones.

@@ -78,6 +78,7 @@ config::Problems problems(const TrackerConfig& c) {
   config::require_in(out, "max_dimension_m", c.max_dimension_m, positive);
   config::require_in(out, "max_abs_coordinate_m", c.max_abs_coordinate_m, positive);
   config::require_in(out, "vehicle_min_speed_mps", c.vehicle_min_speed_mps, config::at_least(0.0));
+  config::require_in(out, "road_vehicle_min_speed_mps", c.road_vehicle_min_speed_mps, config::at_least(0.0));
   config::require_in(out, "vehicle_min_length_m", c.vehicle_min_length_m, config::at_least(0.0));
   config::require_in(out, "vehicle_min_width_m", c.vehicle_min_width_m, config::at_least(0.0));
   config::require_in(out, "vehicle_max_width_m", c.vehicle_max_width_m, config::at_least(0.0));
@@ -118,7 +119,7 @@ bool Tracker::is_valid(const Detection& d) const {
   return std::isfinite(d.yaw) && std::isfinite(d.score);
 }
 
-Tracker::Footprint Tracker::footprint(const StateVector& x, const Detection& d) const {
+Tracker::Footprint Tracker::footprint(const StateVector& x, ObjectClass object_class, const Detection& d) const {
   Footprint out{d.x, d.y, d.yaw, d.length, d.width};
   if (!config_.anchor_partial_views || !d.has_sensor) return out;
   // The part of the box its sensor saw. The detector grows a partial view
@@ -179,7 +180,7 @@ Tracker::Footprint Tracker::footprint(const StateVector& x, const Detection& d) 
   // The size the track stands for: its own, at least a vehicle's when it moves like one.
   double length = x(kLength);
   double width = x(kWidth);
-  if (moves_like_vehicle(x)) {
+  if (moves_like_vehicle(x, object_class)) {
     length = std::max(length, config_.vehicle_min_length_m);
     width = std::max(width, config_.vehicle_min_width_m);
   }
@@ -243,7 +244,7 @@ void Tracker::predict_all(double dt_s) {
     predict_state(config_.motion_model, config_.process_noise, dt_s, f.x, F, Q);
     f.P = F * f.P * F.transpose() + Q;
     f.x(kYaw) = wrap_angle(f.x(kYaw));
-    align_with_travel(f);
+    align_with_travel(f, tracks_[t].object_class);
     cap_vehicle_width(f, tracks_[t].object_class);
   }
 }
@@ -289,7 +290,7 @@ void Tracker::vote_class(std::size_t ti, ObjectClass c) {
   auto& votes = filters_[ti].class_votes;
   // A track moving like a vehicle is no person or bicycle: its fragments'
   // small classes do not count.
-  const bool fast = moves_like_vehicle(filters_[ti].x);
+  const bool fast = moves_like_vehicle(filters_[ti].x, tracks_[ti].object_class);
   if (c != ObjectClass::kUnknown && (!fast || is_road_vehicle(c))) ++votes[static_cast<std::size_t>(c)];
   // The class most of its boxes had (ties: the one it has).
   Track& t = tracks_[ti];
@@ -302,21 +303,24 @@ void Tracker::vote_class(std::size_t ti, ObjectClass c) {
   t.object_class = static_cast<ObjectClass>(best);
 }
 
-bool Tracker::moves_like_vehicle(const StateVector& x) const {
-  return config_.vehicle_min_speed_mps > 0 && std::hypot(x(kVx), x(kVy)) > config_.vehicle_min_speed_mps;
+bool Tracker::moves_like_vehicle(const StateVector& x, ObjectClass object_class) const {
+  const double speed = std::hypot(x(kVx), x(kVy));
+  if (config_.vehicle_min_speed_mps > 0 && speed > config_.vehicle_min_speed_mps) return true;
+  return config_.road_vehicle_min_speed_mps > 0 && is_road_vehicle(object_class) &&
+         speed > config_.road_vehicle_min_speed_mps;
 }
 
 void Tracker::cap_vehicle_width(Filter& f, ObjectClass object_class) const {
-  if (!config_.anchor_partial_views || !moves_like_vehicle(f.x)) return;
+  if (!config_.anchor_partial_views || !moves_like_vehicle(f.x, object_class)) return;
   const double cap = object_class == ObjectClass::kCar ? config_.car_max_width_m : config_.vehicle_max_width_m;
   if (cap > 0) f.x(kWidth) = std::min(f.x(kWidth), cap);
 }
 
-void Tracker::align_with_travel(Filter& f) const {
+void Tracker::align_with_travel(Filter& f, ObjectClass object_class) const {
   // A track born from a face (a vehicle's rear seen from behind) has that
   // face's axes: its "length" runs across the road. Once it moves like a
   // vehicle, its length axis is its direction of travel.
-  if (!config_.anchor_partial_views || !moves_like_vehicle(f.x)) return;
+  if (!config_.anchor_partial_views || !moves_like_vehicle(f.x, object_class)) return;
   double across = wrap_angle(f.x(kYaw) - std::atan2(f.x(kVy), f.x(kVx)));
   if (std::abs(across) > kPi / 2) across = wrap_angle(across + kPi);
   if (std::abs(across) <= kPi / 4) return;
@@ -333,7 +337,7 @@ void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<i
   cost_.cost.assign(nt * nd, kAssignmentForbidden);
   for (std::size_t t = 0; t < nt; ++t) {
     const Filter& f = filters_[t];
-    const bool fast = moves_like_vehicle(f.x);
+    const bool fast = moves_like_vehicle(f.x, tracks_[t].object_class);
     // The kinematic gate across the direction of travel (see TrackerConfig).
     const bool lateral_gate = fast && config_.lateral_gate_m > 0;
     const double speed = std::hypot(f.x(kVx), f.x(kVy));  // > 0 where the gate applies (fast)
@@ -357,7 +361,7 @@ void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<i
           !classes_compatible(tracks_[t].object_class, d.object_class, config_.vehicle_classes_compatible)) {
         continue;
       }
-      const Footprint fp = footprint(f.x, d);
+      const Footprint fp = footprint(f.x, tracks_[t].object_class, d);
       const double offset_s = to_seconds(d.capture_offset_ns);
       const double dx = fp.x - (f.x(kX) + f.x(kVx) * offset_s);
       const double dy = fp.y - (f.x(kY) + f.x(kVy) * offset_s);
@@ -406,7 +410,7 @@ void Tracker::build_cost(const std::vector<Detection>& dets, const std::vector<i
 
 void Tracker::correct(std::size_t ti, const Detection& d, int detection_index) {
   Filter& f = filters_[ti];
-  Footprint fp = footprint(f.x, d);
+  Footprint fp = footprint(f.x, tracks_[ti].object_class, d);
   MeasVector z;
   z << fp.x, fp.y, d.z, fp.yaw, fp.length, fp.width, d.height;
   // H: the box measures the state's pose and size; a box measured offset_s
@@ -458,7 +462,7 @@ void Tracker::correct(std::size_t ti, const Detection& d, int detection_index) {
   // Wider than any car (measured, not grown): a truck or bus, whatever the
   // class of a partial view's box.
   const bool truck_wide = config_.truck_min_width_m > 0 && fp.measured_width >= config_.truck_min_width_m &&
-                          moves_like_vehicle(f.x);
+                          moves_like_vehicle(f.x, tracks_[ti].object_class);
   vote_class(ti, truck_wide ? ObjectClass::kTruck : d.object_class);
   cap_vehicle_width(f, t.object_class);
   const double s = std::clamp(static_cast<double>(d.score), 0.0, 1.0);

@@ -55,6 +55,7 @@ void bind(config::Node& n, TrackerConfig& c) {
   n.optional("fragments_of_fast_tracks", c.fragments_of_fast_tracks);
   n.optional("anchor_partial_views", c.anchor_partial_views);
   n.optional("vehicle_min_speed_mps", c.vehicle_min_speed_mps);
+  n.optional("road_vehicle_min_speed_mps", c.road_vehicle_min_speed_mps);
   n.optional("vehicle_min_length_m", c.vehicle_min_length_m);
   n.optional("vehicle_min_width_m", c.vehicle_min_width_m);
   n.optional("vehicle_max_width_m", c.vehicle_max_width_m);

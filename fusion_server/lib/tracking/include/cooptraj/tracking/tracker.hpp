@@ -116,6 +116,12 @@ struct TrackerConfig {
   /// along its travel [m/s]; 0 = off. Needs velocities over the ground (a
   /// map frame), not relative to a moving sensor.
   double vehicle_min_speed_mps = 8.0;
+  /// ... or faster than this when most of its boxes were cars or trucks: the
+  /// class already tells it from a person or a bicycle, the speed has only to
+  /// make its direction of travel trustworthy and stay above a person's walk
+  /// (a pedestrian track whose first boxes were classed car keeps its size).
+  /// Turning and queueing city traffic moves at 2-8 m/s [m/s]; 0 = off.
+  double road_vehicle_min_speed_mps = 3.0;
   double vehicle_min_length_m = 4.0;  ///< [m]
   double vehicle_min_width_m = 1.6;   ///< [m]
   /// ... and at most this wide (a track of class car: car_max_width_m): a
@@ -260,17 +266,18 @@ class Tracker {
   };
 
   [[nodiscard]] bool is_valid(const Detection& d) const;
-  [[nodiscard]] Footprint footprint(const StateVector& x, const Detection& d) const;
+  [[nodiscard]] Footprint footprint(const StateVector& x, ObjectClass object_class, const Detection& d) const;
   void predict_all(double dt_s);
-  void align_with_travel(Filter& f) const;
+  void align_with_travel(Filter& f, ObjectClass object_class) const;
   /// Per track of the first `n`: whether it is a duplicate to drop (see
   /// TrackerConfig::duplicate_distance_m); updates the streaks.
   [[nodiscard]] std::vector<char> find_duplicates(std::size_t n);
   /// Counts a box's class for the track (one moving like a vehicle counts car
   /// and truck only); its class becomes the most counted.
   void vote_class(std::size_t ti, ObjectClass c);
-  /// Whether the state moves like a road vehicle (vehicle_min_speed_mps).
-  [[nodiscard]] bool moves_like_vehicle(const StateVector& x) const;
+  /// Whether a track of this state and class moves like a road vehicle
+  /// (vehicle_min_speed_mps, road_vehicle_min_speed_mps).
+  [[nodiscard]] bool moves_like_vehicle(const StateVector& x, ObjectClass object_class) const;
   /// Caps a vehicle's width at vehicle_max_width_m (car_max_width_m for cars).
   void cap_vehicle_width(Filter& f, ObjectClass object_class) const;
   void build_cost(const std::vector<Detection>& dets, const std::vector<int>& usable);
