@@ -747,6 +747,38 @@ TEST(TrackerPartialViews, ACarTrackMovesLikeAVehicleAtCitySpeeds) {
   EXPECT_LT(cyclist.length, 2.0);
 }
 
+// A car at 6 m/s seen from its side (a sensor 30 m aside and ahead of it)
+// drives in behind an occluder: the part still visible shrinks from the
+// front. Which end another object hides is unknown, so the part measures the
+// centre only where the prediction leaves it. Taken as the front face (the
+// sensor is ahead), it dragged the track back and stopped it: x 11.2 m for
+// 15.6 m, 0.7 m/s (the car came out 7 m ahead of it as a new track).
+TEST(TrackerPartialViews, APartOfAVehicleSeenFromBesideDoesNotDragItsTrack) {
+  constexpr double kSpeed = 6.0;
+  constexpr double kEdge = 0.6 * 20 + 1.0;  // the occluder's edge: the front reaches it at frame 20
+  const auto view = [&](int frame) {
+    Detection d = car(0.1 * kSpeed * frame, 0.0);
+    d.has_sensor = true;
+    d.sensor_x = 25.0;  // ahead of the car as well as beside it: the part is no front face
+    d.sensor_y = -30.0;
+    const double rear = d.x - 0.5 * d.length;
+    const double front = std::min(d.x + 0.5 * d.length, kEdge);
+    d.x = 0.5 * (rear + front);
+    d.length = front - rear;
+    if (d.length < 1.0) d.object_class = ObjectClass::kPedestrian;  // what the detector calls a small part
+    return d;
+  };
+  Tracker tracker(test_config());
+  int frame = 0;
+  for (; frame < 27; ++frame) ASSERT_TRUE(tracker.update(batch_at(frame, {view(frame)})).is_ok());
+  ASSERT_EQ(tracker.tracks().size(), 1U);
+  const Track& t = tracker.tracks()[0];
+  EXPECT_LT(view(frame - 1).length, 1.0) << "the test ends with a small part";
+  EXPECT_NEAR(t.x, 0.1 * kSpeed * (frame - 1), 0.3);
+  EXPECT_NEAR(t.speed, kSpeed, 0.5);
+  EXPECT_NEAR(t.length, 4.5, 0.2) << "a part is no length measurement";
+}
+
 // A car first boxed square (4.5 x 4.5: a face expanded along the wrong axis),
 // then seen from the side by a sensor 30 m to its right (4.5 x 1.8 boxes at the
 // true centre). Narrower views are partial views, so without a cap the width
