@@ -65,6 +65,19 @@ class Summary(unittest.TestCase):
         self.assertIn("turn_share 90.0% / 90.0% (0/1)", summary)
         self.assertNotIn("turn_share", next(l for l in lines if l.strip().startswith("default") and "runs:" in l))
 
+    def test_the_urban_variant_is_judged_by_the_city_goals(self):
+        # MOTA 0.87, 2.5 switches per minute, RMSE 0.33 m: the urban goals (>= 0.85, <= 3, <= 0.35) are met,
+        # the freeway's (>= 0.90, <= 2, <= 0.30) are not.
+        figures = eval_json(0.87, 5, 0.33)
+        result, _ = self.run_summary({("urban", 1): (figures, figures), ("default", 1): (figures, figures)},
+                                     duration=120)
+        self.assertEqual(result.returncode, 0, result.stderr)
+        lines = result.stdout.splitlines()
+        self.assertIn("all goals", next(l for l in lines if l.startswith("urban")))
+        self.assertIn("misses MOTA, idsw_per_min, rmse_m", next(l for l in lines if l.startswith("default")))
+        summary = next(l for l in lines if l.strip().startswith("all") and "runs:" in l)
+        self.assertIn("MOTA 0.870 / 0.870 (1/2)", summary)
+
     def test_an_empty_sweep_fails(self):
         result, _ = self.run_summary({})
         self.assertEqual(result.returncode, 1)

@@ -20,6 +20,12 @@ from pathlib import Path
 # through junctions (the urban variant), else None and not judged.
 GOALS = {"MOTA": (">=", 0.90), "idsw_per_min": ("<=", 2.0), "rmse_m": ("<=", 0.30),
          "jerk_share": ("<=", 0.005), "accel_share": ("<=", 0.0), "turn_share": (">=", 0.95)}
+# A variant with goals of its own: the urban scenario's issue (city streets) asks for these.
+VARIANT_GOALS = {"urban": {"MOTA": (">=", 0.85), "idsw_per_min": ("<=", 3.0), "rmse_m": ("<=", 0.35)}}
+
+
+def goals_of(variant: str) -> dict:
+    return {**GOALS, **VARIANT_GOALS.get(variant, {})}
 
 
 def run_figures(run_dir: Path, duration_s: float) -> dict:
@@ -45,10 +51,10 @@ def run_figures(run_dir: Path, duration_s: float) -> dict:
     }
 
 
-def meets(name: str, value) -> bool:
+def meets(name: str, value, variant: str) -> bool:
     if value is None:
         return True
-    op, bound = GOALS[name]
+    op, bound = goals_of(variant)[name]
     return value >= bound if op == ">=" else value <= bound
 
 
@@ -85,21 +91,24 @@ def main() -> int:
     print(header)
     for variant, by_seed in runs.items():
         for seed, f in by_seed.items():
-            misses = [n for n in GOALS if not meets(n, f[n])]
+            misses = [n for n in GOALS if not meets(n, f[n], variant)]
             cells = " ".join(f"{cell(fmt, f[name]):>12}" for name, fmt in COLUMNS)
             print(f"{variant:10} {seed:>5} {cells}  {'misses ' + ', '.join(misses) if misses else 'all goals'}")
     print("\ndistribution (mean / worst) and runs meeting each goal:")
-    groups = list(runs.items()) + [("all", {f"{v}/{s}": f for v, by in runs.items() for s, f in by.items()})]
-    for name, by_seed in groups:
-        figures = list(by_seed.values())
+    # Each run is judged by its own variant's goals, in "all" too.
+    groups = [(v, [(v, f) for f in by.values()]) for v, by in runs.items()]
+    groups.append(("all", [(v, f) for v, by in runs.items() for f in by.values()]))
+    for name, judged in groups:
+        figures = [f for _, f in judged]
         parts = []
         for goal in GOALS:
-            values = [f[goal] for f in figures if f[goal] is not None]
+            values = [(v, f[goal]) for v, f in judged if f[goal] is not None]
             if not values:
                 continue
             fmt = dict(COLUMNS)[goal]
-            parts.append(f"{goal} {fmt.format(statistics.mean(values))} / {fmt.format(worst(goal, values))}"
-                         f" ({sum(meets(goal, v) for v in values)}/{len(values)})")
+            numbers = [x for _, x in values]
+            parts.append(f"{goal} {fmt.format(statistics.mean(numbers))} / {fmt.format(worst(goal, numbers))}"
+                         f" ({sum(meets(goal, x, v) for v, x in values)}/{len(values)})")
         hota = statistics.mean(f["HOTA"] for f in figures)
         print(f"  {name:10} {len(figures):>3} runs: HOTA {hota:.3f}; " + "; ".join(parts))
     if args.json:
