@@ -192,9 +192,16 @@ TEST(Ros1Bag, VersionLineIsReadAsRosbagReadsIt) {
   std::ofstream(dir / "long.bag", std::ios::binary) << "#ROS" + std::string(120, 'A') + " V2.0\n";
   // 42949673 * 100 + 196 wraps to 200 in rosbag_storage's int (the overflow found by fuzz_ros1_bag).
   std::ofstream(dir / "wrapped.bag", std::ios::binary) << "#ROSBAG V42949673.196\n" + bytes.substr(13);
+  // No newline: rosbag_storage's line ends after 1023 bytes (fgets), where four spaces read as a
+  // 539 MB header length (found by fuzz_ros1_bag: 0.4 s per input in its allocation); and a NUL ends
+  // it early (strlen).
+  std::ofstream(dir / "no_newline.bag", std::ios::binary) << "#ROSBAG V2.0" + std::string(2000, ' ');
+  std::ofstream(dir / "nul.bag", std::ios::binary) << std::string("#ROSBAG V2.0 \0", 14) + bytes.substr(13);
   for (const auto& [file, why] : {std::pair{"spelling.bag", "record header at byte 13 has a field of 200 bytes past its end"},
                                   std::pair{"long.bag", "longer than rosbag_storage's 100-byte buffer"},
-                                  std::pair{"wrapped.bag", "record header at byte 22 has a field of 200 bytes past its end"}}) {
+                                  std::pair{"wrapped.bag", "record header at byte 22 has a field of 200 bytes past its end"},
+                                  std::pair{"no_newline.bag", "record header at byte 1023 claims 538976288 bytes, 985 are left"},
+                                  std::pair{"nul.bag", "record header at byte 13 claims"}}) {
     try {
       BagReader reader(dir / file, BagQuery{{}, {MessageType::kNavSatFix}});
       ADD_FAILURE() << file << ": no error";

@@ -76,8 +76,16 @@ std::uint32_t u32_at(const char* p) {
 std::string BagLayout::read(const std::filesystem::path& path) {
   path_ = path;
   std::ifstream in(path, std::ios::binary);
-  std::string line;
-  if (!std::getline(in, line) || line.rfind("#ROS", 0) != 0) return "";
+  // rosbag_storage reads the version line with fgets into 1024 bytes and reads on at its strlen:
+  // up to and including the first newline, at most 1023 bytes, cut at a NUL (found by
+  // fuzz_ros1_bag: a line without a newline ran on past 1023 bytes here, so the record checks
+  // started elsewhere than rosbag_storage, which took four spaces for a 539 MB header length).
+  std::string line(1023, '\0');
+  in.read(line.data(), static_cast<std::streamsize>(line.size()));
+  line.resize(static_cast<std::size_t>(in.gcount()));
+  if (const std::size_t newline = line.find('\n'); newline != std::string::npos) line.resize(newline + 1);
+  if (const std::size_t nul = line.find('\0'); nul != std::string::npos) line.resize(nul);
+  if (line.rfind("#ROS", 0) != 0) return "";
   const std::size_t word = line.find_first_of(" \t\n\v\f\r", 4);
   if ((word == std::string::npos ? line.size() : word) - 4 >= 100) {
     return "the version line's word is longer than rosbag_storage's 100-byte buffer";
@@ -93,7 +101,7 @@ std::string BagLayout::read(const std::filesystem::path& path) {
   in.clear();
   in.seekg(0, std::ios::end);
   const auto size = static_cast<std::uint64_t>(in.tellg());
-  std::uint64_t at = std::min<std::uint64_t>(line.size() + 1, size);
+  std::uint64_t at = std::min<std::uint64_t>(line.size(), size);
   std::vector<std::uint64_t> starts;                         // of every record, ascending
   std::vector<std::pair<std::uint64_t, std::string>> seeks;  // positions rosbag_storage seeks to, and what names them
   std::vector<std::uint64_t> chunk_starts;                   // the records chunk infos must name
