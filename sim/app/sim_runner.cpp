@@ -480,6 +480,7 @@ SimSummary run_simulation(const SimOptions& options) {
   }
 
   SimSummary summary;
+  if (urban) summary.signal_heads = urban->signals().size();
   std::set<ObjectId> seen;
   std::uint64_t encode_failures = 0;
   std::uint64_t can_encode_failures = 0;  // --live: polls with a frame a cannelloni datagram cannot carry
@@ -527,6 +528,7 @@ SimSummary run_simulation(const SimOptions& options) {
       m["lane_numbering"] = "lane_id 1 = leftmost lane in the driving direction (the world model's lane chains); "
                             "lanelet_id 0 = off the map";
       m["truth"]["turn_movements"] = "turn_movements.csv";
+      m["truth"]["signals"] = "signals.csv";
     } else {
       m["road"]["freeway"] = true;
       m["lane_numbering"] = fmt::format("lane_id 1 = leftmost lane in the driving direction; lane {} is the on-ramp's "
@@ -600,7 +602,10 @@ SimSummary run_simulation(const SimOptions& options) {
     m["stats"]["vehicles"] = summary.vehicles_seen;
     m["stats"]["lane_changes"] = summary.lane_changes;
     m["stats"]["merges"] = summary.merges;
-    if (network) m["stats"]["junction_passages"] = summary.junction_passages;
+    if (network) {
+      m["stats"]["junction_passages"] = summary.junction_passages;
+      m["stats"]["signal_heads"] = summary.signal_heads;
+    }
     m["stats"]["lidar_packets"] = summary.lidar_packets;
     YAML::Emitter emitter;
     emitter << m;
@@ -851,6 +856,30 @@ SimSummary run_simulation(const SimOptions& options) {
                            m.exit, turn_name(m.turn));
     }
     if (!turns) throw IoError("cannot write " + (out / "turn_movements.csv").string());
+    // Signals: what each head showed, one row per change (the first at the start).
+    std::ofstream lights = open_output(out / "signals.csv");
+    lights << "time,signal_id,plan,phase,approach_lanelets,state\n";
+    const auto& heads = urban->signals();
+    std::vector<int> shown(heads.size(), -1);
+    for (std::int64_t k = 0; k <= ticks; ++k) {  // at the truth's ticks
+      const double t = static_cast<double>(k * kTickNs) * 1e-9;
+      for (std::size_t h = 0; h < heads.size(); ++h) {
+        const SignalState state = urban->signal_state(h, t);
+        if (static_cast<int>(state) == shown[h]) continue;
+        shown[h] = static_cast<int>(state);
+        std::string approaches;
+        for (const std::uint32_t a : heads[h].approaches) {
+          approaches += (approaches.empty() ? "" : ";") + std::to_string(world.map().lanelets[a].id);
+        }
+        lights << fmt::format("{},{},{},{},{},{}\n", seconds_text(t0 + k * kTickNs),
+                              heads[h].regulatory_element, heads[h].plan, heads[h].phase, approaches,
+                              signal_state_name(state));
+      }
+    }
+    if (!lights) throw IoError("cannot write " + (out / "signals.csv").string());
+    if (urban->stats().red_entries > 0) {
+      spdlog::warn("{} vehicles entered a junction past a red light", urban->stats().red_entries);
+    }
   }
   for (const auto& rt : agents) {
     summary.lidar_packets += rt->lidar_packets;

@@ -113,6 +113,10 @@ void bind(config::Node& n, UrbanTrafficSpec& s) {
   n.optional("time_headway_s", s.time_headway_s, config::Range{0.1, 5.0});
   n.optional("min_gap_m", s.min_gap_m, config::Range{0.5, 10.0});
   n.optional("spawn_gap_m", s.spawn_gap_m, config::Range{1.0, 200.0});
+  n.optional("signals", s.signals);
+  n.optional("signal_green_s", s.signal_green_s, config::Range{3.0, 300.0});
+  n.optional("signal_amber_s", s.signal_amber_s, config::Range{1.0, 10.0});
+  n.optional("signal_all_red_s", s.signal_all_red_s, config::Range{0.0, 30.0});
 }
 
 void bind(config::Node& n, LidarSpec& s) {

@@ -30,6 +30,10 @@ constexpr std::size_t kBehindKept = 4;
 constexpr double kHalfChordM = 2.5;
 /// A vehicle asks to enter a junction this far before it would have to start braking for it [m].
 constexpr double kRequestMarginM = 3.0;
+/// Signal heads whose stop lines lie this close (by a chain of heads) belong to one junction [m].
+constexpr double kJunctionRadiusM = 60.0;
+/// A head controls the junction lanelets up to this far beyond its stop line [m].
+constexpr double kPassageReachM = 100.0;
 
 bool contains(const std::vector<std::uint32_t>& v, std::uint32_t x) {
   return std::find(v.begin(), v.end(), x) != v.end();
@@ -70,6 +74,8 @@ UrbanTraffic::UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTraff
       curvature_[l].push_back(in.norm() > 0.25 * h && out.norm() > 0.25 * h ? turn / chord : 0.0);
     }
   }
+  signal_at_.assign(n, -1);
+  if (spec_.signals) build_signals();
   for (const UrbanAgentSpec& a : agents) {
     if (!spawn(next_id_, &a)) throw ConfigError("agent '" + a.id + "': no free place on the network");
     ++next_id_;
@@ -83,6 +89,176 @@ UrbanTraffic::UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTraff
   }
   placed_ = vehicles_.size();
   update_bodies();
+}
+
+const char* signal_state_name(SignalState state) noexcept {
+  switch (state) {
+    case SignalState::kGreen: return "green";
+    case SignalState::kAmber: return "amber";
+    case SignalState::kRed: return "red";
+  }
+  return "red";
+}
+
+std::vector<std::uint32_t> UrbanTraffic::passages_from(std::uint32_t approach) const {
+  // The junction lanelets reachable from the head's stop line within kPassageReachM: the junction may
+  // begin a few short lanelets on, or the head's lanelet may lie in it already.
+  std::vector<std::uint32_t> out;
+  std::vector<std::uint32_t> seen;
+  std::vector<std::pair<std::uint32_t, double>> todo;  // lanelet, distance of its start from the stop line
+  if (is_junction(approach)) {
+    todo.emplace_back(approach, 0.0);
+  } else {
+    for (const std::uint32_t s : junctions_.drivable_successors(approach)) todo.emplace_back(s, 0.0);
+  }
+  while (!todo.empty()) {
+    const auto [l, from] = todo.back();
+    todo.pop_back();
+    if (contains(seen, l)) continue;
+    seen.push_back(l);
+    if (is_junction(l)) out.push_back(l);
+    const double to = from + length_of(l);
+    if (to > kPassageReachM) continue;
+    for (const std::uint32_t s : junctions_.drivable_successors(l)) {
+      // Out of the junction again: the passage ends.
+      if (!contains(seen, s) && (is_junction(s) || !is_junction(l))) todo.emplace_back(s, to);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void UrbanTraffic::build_signals() {
+  const worldmodel::LaneletMap& map = world_.map();
+  // Heads: the traffic_light regulatory elements and the road lanelets before a junction that refer to them.
+  std::vector<std::vector<std::uint32_t>> reach;  // per head: the junction lanelets its approaches lead into
+  for (std::uint32_t l = 0; l < map.lanelets.size(); ++l) {
+    if (!world_.is_road(l)) continue;
+    const std::vector<std::uint32_t> passages = passages_from(l);
+    if (passages.empty()) continue;  // a light before no junction holds nobody here
+    for (const std::size_t r : map.lanelets[l].regulatory_elements) {
+      const worldmodel::RegulatoryElement& element = map.regulatory_elements[r];
+      const std::string* subtype = worldmodel::find_attribute(element.attributes, "subtype");
+      if (subtype == nullptr || *subtype != "traffic_light") continue;
+      auto head = std::find_if(signals_.begin(), signals_.end(),
+                               [&](const UrbanSignal& h) { return h.regulatory_element == element.id; });
+      if (head == signals_.end()) {
+        signals_.push_back({element.id, {}, 0, 0});
+        reach.emplace_back();
+        head = signals_.end() - 1;
+      }
+      head->approaches.push_back(l);
+      auto& r_head = reach[static_cast<std::size_t>(head - signals_.begin())];
+      r_head.insert(r_head.end(), passages.begin(), passages.end());
+      if (signal_at_[l] < 0) signal_at_[l] = static_cast<int>(head - signals_.begin());
+    }
+  }
+  const std::size_t n = signals_.size();
+  if (n == 0) return;
+  // Junctions: heads chained by stop lines within kJunctionRadiusM (union-find).
+  std::vector<std::size_t> root(n);
+  for (std::size_t i = 0; i < n; ++i) root[i] = i;
+  const auto find = [&](std::size_t i) {
+    while (root[i] != i) i = root[i] = root[root[i]];
+    return i;
+  };
+  const auto stop_line = [&](std::uint32_t l) {
+    return worldmodel::centre_point(world_.geometry(l), length_of(l)).p;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      for (const std::uint32_t a : signals_[i].approaches) {
+        for (const std::uint32_t b : signals_[j].approaches) {
+          if ((stop_line(a) - stop_line(b)).norm() <= kJunctionRadiusM) root[find(i)] = find(j);
+        }
+      }
+    }
+  }
+  // Phases: within a junction, heads in the order of their ids each take the first phase none of
+  // whose heads conflict with it (their passages cross, merge or touch).
+  const auto conflict = [&](std::size_t i, std::size_t j) {
+    for (const std::uint32_t p : reach[i]) {
+      for (const std::uint32_t c : junctions_.conflicts(p)) {
+        if (contains(reach[j], c)) return true;
+      }
+    }
+    return false;
+  };
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return signals_[a].regulatory_element < signals_[b].regulatory_element; });
+  std::vector<std::size_t> plan_of_root(n, n);
+  // The offsets come from the seed, apart from the traffic's random numbers.
+  std::mt19937_64 rng(spec_.seed ^ 0x9E3779B97F4A7C15ULL);
+  for (const std::size_t i : order) {
+    const std::size_t r = find(i);
+    if (plan_of_root[r] == n) {
+      plan_of_root[r] = plans_.size();
+      plans_.push_back({});
+    }
+    UrbanSignal& head = signals_[i];
+    head.plan = plan_of_root[r];
+    std::size_t phase = 0;
+    for (bool clash = true; clash; phase += clash ? 1 : 0) {
+      clash = false;
+      for (const std::size_t j : order) {
+        if (j == i) break;
+        if (signals_[j].plan == head.plan && signals_[j].phase == phase && conflict(i, j)) clash = true;
+      }
+    }
+    head.phase = phase;
+    plans_[head.plan].phases = std::max(plans_[head.plan].phases, phase + 1);
+  }
+  const double slot = spec_.signal_green_s + spec_.signal_amber_s + spec_.signal_all_red_s;
+  for (SignalPlan& plan : plans_) {
+    plan.offset_s = std::uniform_real_distribution<double>(0.0, slot * static_cast<double>(plan.phases))(rng);
+  }
+}
+
+SignalState UrbanTraffic::signal_state(std::size_t signal, double time_s, double* since_s) const {
+  const UrbanSignal& head = signals_.at(signal);
+  const SignalPlan& plan = plans_[head.plan];
+  const double green = spec_.signal_green_s, amber = spec_.signal_amber_s;
+  const double slot = green + amber + spec_.signal_all_red_s;
+  const double cycle = slot * static_cast<double>(plan.phases);
+  double local = std::fmod(time_s + plan.offset_s, cycle);
+  if (local < 0) local += cycle;
+  double in = local - slot * static_cast<double>(head.phase);  // time into the head's own slot
+  if (in < 0) in += cycle;
+  SignalState state = SignalState::kRed;
+  double since = in - green - amber;  // red from the end of its amber to the start of its green
+  if (in < green) {
+    state = SignalState::kGreen;
+    since = in;
+  } else if (in < green + amber) {
+    state = SignalState::kAmber;
+    since = in - green;
+  }
+  if (since_s != nullptr) *since_s = since;
+  return state;
+}
+
+int UrbanTraffic::signal_ahead(const UrbanVehicle& v, double& stop_gap_m) const {
+  double offset = -v.s_m;          // of route[k]'s start from v's centre
+  double junction_start = offset;  // where the run of junction lanelets route[k] lies in begins
+  for (std::size_t k = 0; k < v.route.size() && offset < kRouteAheadM; ++k) {
+    const std::uint32_t l = v.route[k];
+    if (!is_junction(l) || k == 0 || !is_junction(v.route[k - 1])) junction_start = offset;
+    const double end = offset + length_of(l);
+    const int head = signal_at_[l];
+    // Let in already (its passage promised to it): the head is behind it.
+    if (head >= 0 && !contains(v.granted, l)) {
+      const double line = is_junction(l) ? junction_start : end;
+      const double gap = line - 0.5 * v.length_m;
+      if (gap > -0.5 * v.length_m) {  // its front is not past the line by half its length
+        stop_gap_m = gap;
+        return head;
+      }
+    }
+    offset = end;
+  }
+  return -1;
 }
 
 bool UrbanTraffic::spawn(ObjectId id, const UrbanAgentSpec* agent) {
@@ -344,10 +520,25 @@ void UrbanTraffic::step(double dt_s) {
     std::erase_if(v.granted, [&](std::uint32_t l) {
       return !contains(v.route, l) && !(v.previous == l && v.s_m < 0.5 * v.length_m);
     });
+    const double reach = v.speed_mps * v.speed_mps / (2 * spec_.comfortable_decel_mps2) + kRequestMarginM;
+    // A red light ahead, or amber where it can still stop comfortably, with nobody before the line.
+    double signal_gap = 0;
+    const int head = signal_ahead(v, signal_gap);
+    if (head >= 0 && signal_gap <= reach && !(leader(v, signal_gap + 1.0).first < signal_gap)) {
+      const SignalState state = signal_state(static_cast<std::size_t>(head), time_s_);
+      const double braking = v.speed_mps * v.speed_mps / (2 * spec_.comfortable_decel_mps2);
+      if (state == SignalState::kRed || (state == SignalState::kAmber && signal_gap >= braking)) {
+        v.requested.clear();
+        v.arrival_s = -1;
+        v.waiting = true;
+        v.hold_gap_m = signal_gap;
+        ++stats_.signal_waits;
+        continue;
+      }
+    }
     double distance = 0;
     std::vector<std::uint32_t> passage = junction_ahead(v, distance);
     const double stop_gap = distance - 0.5 * v.length_m;
-    const double reach = v.speed_mps * v.speed_mps / (2 * spec_.comfortable_decel_mps2) + kRequestMarginM;
     // Only the first vehicle before the stop line asks (one behind it could be promised the
     // junction and then not reach it, holding every crossing flow).
     if (passage.empty() || stop_gap > reach || leader(v, stop_gap + 1.0).first < stop_gap) {
@@ -355,6 +546,7 @@ void UrbanTraffic::step(double dt_s) {
       v.arrival_s = -1;
       continue;
     }
+
     // The predicted arrival time, kept from the first request on: one held at the stop line keeps
     // its turn against those who arrive later.
     const double arrival = time_s_ + std::max(0.0, stop_gap) / std::max(v.speed_mps, 1.0);
@@ -375,7 +567,10 @@ void UrbanTraffic::step(double dt_s) {
       v.requested.clear();
       v.arrival_s = -1;
     } else {
+      double distance = 0;
+      (void)junction_ahead(v, distance);
       v.waiting = true;
+      v.hold_gap_m = distance - 0.5 * v.length_m;
       v.waiting_for_room = entry == Entry::kNoRoom;
       ++stats_.waits;
     }
@@ -387,14 +582,9 @@ void UrbanTraffic::step(double dt_s) {
     const UrbanVehicle& v = vehicles_[i];
     const double horizon = std::max(60.0, v.speed_mps * 6.0);
     auto [gap, lead_speed] = leader(v, horizon);
-    if (v.waiting) {  // hold at the stop line
-      double distance = 0;
-      (void)junction_ahead(v, distance);
-      const double stop_gap = distance - 0.5 * v.length_m;
-      if (stop_gap < gap) {
-        gap = stop_gap;
-        lead_speed = 0;
-      }
+    if (v.waiting && v.hold_gap_m < gap) {  // hold at the stop line
+      gap = v.hold_gap_m;
+      lead_speed = 0;
     }
     if (gap < 0.5 && gap < std::numeric_limits<double>::infinity()) ++stats_.min_gap_violations;
     const double v0 = std::max(0.1, bend_speed(v));
@@ -442,6 +632,14 @@ void UrbanTraffic::step(double dt_s) {
     extend_route(v);
     // Junction passage: entered from the approach, left when the rear is clear of it, recorded.
     if (!v.in_junction && is_junction(v.route.front())) {
+      if (v.previous != kNone && signal_at_[v.previous] >= 0) {
+        double red_for = 0;
+        if (signal_state(static_cast<std::size_t>(signal_at_[v.previous]), time_s_ + dt_s, &red_for) ==
+                SignalState::kRed &&
+            red_for > spec_.signal_all_red_s) {
+          ++stats_.red_entries;
+        }
+      }
       v.in_junction = true;
       v.entered_s = time_s_ + dt_s;
       v.approach = v.previous;

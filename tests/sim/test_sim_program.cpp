@@ -378,6 +378,27 @@ TEST(SimProgram, UrbanScenarioDrivesTheRealNetworkAndCountsTurnMovements) {
   EXPECT_EQ(turns.substr(0, turns.find('\n')), "vehicle_id,entered_s,left_s,approach_lanelet,exit_lanelet,turn");
   EXPECT_GE(std::count(turns.begin(), turns.end(), '\n'), 10);
   EXPECT_EQ(m["stats"]["junction_passages"].as<long>() + 1, std::count(turns.begin(), turns.end(), '\n'));
+  // Signals: the six heads of the busiest junction, each shown from the start, changing along its plan
+  // (20 s: at least one change of some head).
+  EXPECT_EQ(m["truth"]["signals"].as<std::string>(), "signals.csv");
+  EXPECT_EQ(m["stats"]["signal_heads"].as<int>(), 6);
+  const std::string lights = slurp(out / "signals.csv");
+  EXPECT_EQ(lights.substr(0, lights.find('\n')), "time,signal_id,plan,phase,approach_lanelets,state");
+  std::set<std::string> heads, states;
+  std::istringstream light_lines(lights);
+  std::getline(light_lines, line);
+  std::size_t changes = 0;
+  while (std::getline(light_lines, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+    ASSERT_EQ(f.size(), 6U) << line;
+    if (!heads.insert(f[1]).second) ++changes;
+    states.insert(f[5]);
+  }
+  EXPECT_EQ(heads.size(), 6U);
+  EXPECT_GT(changes, 0U);
+  EXPECT_TRUE(states.count("red") && states.count("green")) << lights;
 
   // A network that is no map is one clear error naming it.
   testing::Process bad(kBin + "cooptraj-sim",

@@ -14,6 +14,7 @@
 #include <iostream>
 #include <map>
 #include <numbers>
+#include <set>
 #include <tuple>
 
 #include "cooptraj/common/error.hpp"
@@ -219,6 +220,106 @@ TEST(UrbanTraffic, RealKarlsruheNetworkNeverOverlaps) {
   EXPECT_GT(junctions, 0u);
   EXPECT_GT(traffic.movements().size(), 10u);
   EXPECT_LT(s.longest_stop_s, 60.0);
+}
+
+// The Karlsruhe example maps six traffic_light regulatory elements at one junction (four arms, ten
+// approach lanes): one fixed-time plan whose conflicting heads never show green or amber together,
+// queues at red, no vehicle entering on red past the all-red time, and traffic still through.
+TEST(UrbanTraffic, TrafficLightsRunAFixedTimePlanAndHoldTheirApproaches) {
+  const fs::path map = fs::path(COOPTRAJ_SHARED_DATA_DIR) / "maps/lanelet2/mapping_example.osm";
+  if (!fs::exists(map)) GTEST_SKIP() << "shared data missing: " << map;
+  const worldmodel::WorldModel world(worldmodel::load_map_file(map).map);
+  UrbanTrafficSpec spec;
+  spec.vehicles = 40;
+  UrbanTraffic traffic(world, spec);
+  const auto& heads = traffic.signals();
+  ASSERT_EQ(heads.size(), 6u);
+  ASSERT_EQ(traffic.signal_plans().size(), 1u) << "one junction";
+  std::size_t approaches = 0;
+  for (const UrbanSignal& h : heads) approaches += h.approaches.size();
+  // Ten lanelets refer to them; those that lead into no junction within reach hold nobody.
+  EXPECT_GE(approaches, 9u);
+  EXPECT_LE(approaches, 10u);
+  const std::size_t phases = traffic.signal_plans()[0].phases;
+  EXPECT_GE(phases, 2u);
+  EXPECT_LE(phases, heads.size());
+  // Heads in one phase never conflict: no lanelet of one's passages crosses, merges with or touches
+  // one of the other's.
+  const auto passages = [&](const UrbanSignal& h) {
+    std::set<std::uint32_t> out;
+    for (const std::uint32_t a : h.approaches) {
+      std::vector<std::uint32_t> todo(traffic.junctions().drivable_successors(a).begin(),
+                                      traffic.junctions().drivable_successors(a).end());
+      while (!todo.empty()) {
+        const std::uint32_t l = todo.back();
+        todo.pop_back();
+        if (!traffic.is_junction(l) || !out.insert(l).second) continue;
+        for (const std::uint32_t s : traffic.junctions().drivable_successors(l)) todo.push_back(s);
+      }
+    }
+    return out;
+  };
+  for (std::size_t i = 0; i < heads.size(); ++i) {
+    for (std::size_t j = i + 1; j < heads.size(); ++j) {
+      if (heads[i].phase != heads[j].phase) continue;
+      const auto pj = passages(heads[j]);
+      for (const std::uint32_t l : passages(heads[i])) {
+        for (const std::uint32_t c : traffic.conflicts(l)) {
+          EXPECT_FALSE(pj.count(c)) << "heads " << heads[i].regulatory_element << " and "
+                                    << heads[j].regulatory_element << " share phase " << heads[i].phase;
+        }
+      }
+    }
+  }
+  // Over one cycle each head shows green, amber and red for their planned times, and a head is green
+  // or amber only in its own phase.
+  const double slot = spec.signal_green_s + spec.signal_amber_s + spec.signal_all_red_s;
+  for (std::size_t i = 0; i < heads.size(); ++i) {
+    std::map<SignalState, int> ticks;
+    for (int k = 0; k < static_cast<int>(std::lround(slot * phases * 10)); ++k) ++ticks[traffic.signal_state(i, 0.1 * k)];
+    EXPECT_NEAR(ticks[SignalState::kGreen], spec.signal_green_s * 10, 1);
+    EXPECT_NEAR(ticks[SignalState::kAmber], spec.signal_amber_s * 10, 1);
+    for (std::size_t j = 0; j < heads.size(); ++j) {
+      if (heads[j].phase == heads[i].phase) continue;
+      for (int k = 0; k < 600; ++k) {
+        const bool open_i = traffic.signal_state(i, 0.1 * k) != SignalState::kRed;
+        const bool open_j = traffic.signal_state(j, 0.1 * k) != SignalState::kRed;
+        ASSERT_FALSE(open_i && open_j) << "heads of two phases open at " << 0.1 * k << " s";
+      }
+    }
+  }
+  // The traffic obeys them: held at red, through at green (a vehicle leaving a head's lanelet). (The
+  // Karlsruhe test above runs it with the lights for overlaps and gaps.)
+  std::size_t from_signals = 0;
+  std::map<ObjectId, std::uint32_t> previous;
+  std::map<ObjectId, double> stopped_since;
+  RunStats s;
+  for (int k = 0; k < 1800; ++k) {
+    traffic.step(0.1);
+    for (const UrbanVehicle& v : traffic.vehicles()) {
+      const auto [it, fresh] = previous.try_emplace(v.id, v.previous);
+      if (!fresh && it->second != v.previous && traffic.signal_at(v.previous) >= 0) ++from_signals;
+      it->second = v.previous;
+      if (v.speed_mps < 0.1) {
+        stopped_since.try_emplace(v.id, traffic.time_s());
+        s.longest_stop_s = std::max(s.longest_stop_s, traffic.time_s() - stopped_since[v.id]);
+      } else {
+        stopped_since.erase(v.id);
+      }
+    }
+  }
+  std::cout << "Karlsruhe, 180 s with " << heads.size() << " heads in " << phases << " phases: "
+            << traffic.stats().signal_waits << " vehicle-steps held at a signal, " << from_signals
+            << " passages from signalled approaches of " << traffic.movements().size() << ", longest stop "
+            << s.longest_stop_s << " s\n";
+  EXPECT_EQ(traffic.stats().red_entries, 0u);
+  EXPECT_GT(traffic.stats().signal_waits, 0u) << "someone met a red light";
+  EXPECT_GT(from_signals, 5u) << "and went on at green";
+  EXPECT_LT(s.longest_stop_s, 90.0);
+
+  // Off: no heads, the same junctions passed in arrival order.
+  spec.signals = false;
+  EXPECT_TRUE(UrbanTraffic(world, spec).signals().empty());
 }
 
 // eval --map counts turn movements from trajectories alone (junction_passages): on the simulator's own

@@ -4,10 +4,13 @@
 # routed at random over the lane graph, follow one another (IDM), slow for
 # bends and take each junction in the order they would arrive, queueing behind
 # the stop line while a crossing or merging lanelet is taken (urban_traffic.hpp).
+# The map's traffic lights (the busiest junction's six heads) run a fixed-time
+# plan: conflicting movements never green together; red and amber hold the
+# approach at the stop line (signals.csv: what each head showed when).
 # Two CAVs drive their own routes; a roadside unit stands at the junction's corner.
 # Any other network works the same: `--set road.network=FILE` (.osm or .xodr),
 # with an `origin` near it and the RSU's rsu_x_m / rsu_y_m in that frame.
-# Not simulated yet: signals, parked cars, pedestrians, cyclists, lane changes
+# Not simulated yet: parked cars, pedestrians, cyclists, lane changes
 # and roadside clutter. Every key is optional (defaults in
 # sim/include/cooptraj/sim/scenario.hpp).
 name: urban
@@ -26,6 +29,10 @@ urban:
   max_lateral_accel_mps2: 2.0
   time_headway_s: 1.2
   min_gap_m: 2.0
+  signals: true                  # the map's traffic lights run fixed-time plans (false: arrival order everywhere)
+  signal_green_s: 20.0           # per phase
+  signal_amber_s: 3.0
+  signal_all_red_s: 2.0          # between phases: the junction clears
 
 agents:
   - id: cav1            # INS CSV export, Tesla DBC

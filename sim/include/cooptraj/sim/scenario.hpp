@@ -105,6 +105,13 @@ struct UrbanTrafficSpec {
   double time_headway_s = 1.2;           ///< IDM T [s]
   double min_gap_m = 2.0;                ///< IDM s0 [m]
   double spawn_gap_m = 20.0;             ///< free distance around a spawned vehicle [m]
+  /// The map's traffic lights (Lanelet2 traffic_light regulatory elements) run fixed-time plans:
+  /// each junction's heads in phases of green, amber and all-red, conflicting movements never
+  /// green together. false: every junction is passed in arrival order.
+  bool signals = true;
+  double signal_green_s = 20.0;          ///< green per phase [s]
+  double signal_amber_s = 3.0;           ///< amber after each green [s]
+  double signal_all_red_s = 2.0;         ///< all heads red between phases (the junction clears) [s]
   std::uint64_t seed = 1;                ///< the scenario's seed when run by cooptraj-sim
 };
 

@@ -11,8 +11,18 @@
 /// through a junction is recorded as a turn movement (approach, exit, left /
 /// straight / right / U). Deterministic for a seed; time is a parameter.
 ///
-/// Not modelled yet: lane changes, signals, parked cars, pedestrians and
-/// cyclists (issue 26 names them all).
+/// Traffic lights: the approach lanelets that refer to one of the map's
+/// traffic_light regulatory elements stop at their end while it shows red, or
+/// amber to a vehicle that can still stop comfortably. The heads of a junction
+/// (those within 60 m of each other) share one fixed-time plan: phases of
+/// green, amber and all-red, found by colouring the heads so that two whose
+/// passages cross, merge or touch never share a phase; each junction's plan
+/// starts at an offset drawn from the seed. On green the arrival order still
+/// decides between movements that conflict (a left turn against the oncoming
+/// traffic).
+///
+/// Not modelled yet: lane changes, parked cars, pedestrians and cyclists
+/// (issue 26 names them all).
 
 #include <cstdint>
 #include <random>
@@ -66,7 +76,8 @@ struct UrbanVehicle {
   double speed_mps = 0, accel_mps2 = 0;
   double x_m = 0, y_m = 0, yaw_rad = 0, yaw_rate_radps = 0;  ///< box centre, map frame
   double vx_mps = 0, vy_mps = 0;
-  bool waiting = false;           ///< held at a junction's stop line this step
+  bool waiting = false;           ///< held at a junction's stop line or a signal this step
+  double hold_gap_m = 0;          ///< while waiting: from its front to where it holds [m]
   bool waiting_for_room = false;  ///< held only because its exit is full
   // Junction bookkeeping
   double arrival_s = -1;  ///< predicted arrival at the stop line of the junction it asks for (-1: none) [s]
@@ -77,6 +88,25 @@ struct UrbanVehicle {
   bool in_junction = false;
 };
 
+/// What a signal head shows.
+enum class SignalState : std::uint8_t { kGreen, kAmber, kRed };
+[[nodiscard]] const char* signal_state_name(SignalState state) noexcept;
+
+/// A signal head: one traffic_light regulatory element of the map and the
+/// approach lanelets that refer to it (the stop line is each one's end).
+struct UrbanSignal {
+  worldmodel::Id regulatory_element = 0;
+  std::vector<std::uint32_t> approaches;  ///< lanelet indices
+  std::size_t plan = 0;                   ///< its junction's plan (index into signal_plans())
+  std::size_t phase = 0;                  ///< its phase in that plan
+};
+
+/// A junction's fixed-time plan: `phases` x (green + amber + all-red), starting at `offset_s`.
+struct SignalPlan {
+  std::size_t phases = 1;
+  double offset_s = 0;  ///< [s]
+};
+
 /// Counters.
 struct UrbanTrafficStats {
   std::uint64_t spawned = 0;
@@ -85,6 +115,10 @@ struct UrbanTrafficStats {
   std::uint64_t junction_passages = 0;
   std::uint64_t waits = 0;               ///< steps a vehicle was held at a stop line
   std::uint64_t min_gap_violations = 0;  ///< steps where a gap along a route fell below 0.5 m (should stay 0)
+  std::uint64_t signal_waits = 0;        ///< steps a vehicle was held at a red or amber signal
+  /// Vehicles that entered a junction past a head red for longer than the all-red time (should stay 0:
+  /// one let in on green or amber clears the stop line by then).
+  std::uint64_t red_entries = 0;
 };
 
 class UrbanTraffic {
@@ -114,6 +148,14 @@ class UrbanTraffic {
   /// The agent's vehicle, or nullptr.
   [[nodiscard]] const Vehicle* agent(const std::string& id) const;
 
+  /// The signal heads (none when UrbanTrafficSpec::signals is off or the map has no traffic light).
+  [[nodiscard]] const std::vector<UrbanSignal>& signals() const noexcept { return signals_; }
+  [[nodiscard]] const std::vector<SignalPlan>& signal_plans() const noexcept { return plans_; }
+  /// What head `signal` shows at simulation time `time_s`; `since_s`: for how long it has shown it.
+  [[nodiscard]] SignalState signal_state(std::size_t signal, double time_s, double* since_s = nullptr) const;
+  /// The head at the end of lanelet `lanelet` (index), or -1.
+  [[nodiscard]] int signal_at(std::uint32_t lanelet) const { return signal_at_[lanelet]; }
+
  private:
   /// Places a new vehicle (an agent's when `agent` is given); false when no free place was found.
   bool spawn(ObjectId id, const UrbanAgentSpec* agent = nullptr);
@@ -131,6 +173,13 @@ class UrbanTraffic {
   /// A point on v's centre path `along_m` from the start of route[0] (negative: on the lanelets passed).
   [[nodiscard]] Eigen::Vector2d route_point(const UrbanVehicle& v, double along_m) const;
   void place(UrbanVehicle& v) const;
+  /// Finds the heads, their junctions and phases (UrbanTrafficSpec::signals).
+  void build_signals();
+  /// The junction lanelets a vehicle may drive through past the stop line of a head on `approach`.
+  [[nodiscard]] std::vector<std::uint32_t> passages_from(std::uint32_t approach) const;
+  /// The next head on v's route whose stop line its front has not passed, or -1; `stop_gap_m`: from
+  /// its front to that stop line (a head's lanelet's end, or where the junction it lies in begins).
+  [[nodiscard]] int signal_ahead(const UrbanVehicle& v, double& stop_gap_m) const;
   [[nodiscard]] double length_of(std::uint32_t lanelet) const { return world_.lanelet_length_m(lanelet); }
 
   const worldmodel::WorldModel& world_;
@@ -143,6 +192,9 @@ class UrbanTraffic {
   std::vector<UrbanVehicle> vehicles_;
   std::vector<Vehicle> bodies_;
   std::vector<TurnMovement> movements_;
+  std::vector<UrbanSignal> signals_;
+  std::vector<SignalPlan> plans_;
+  std::vector<int> signal_at_;  ///< per lanelet: the head at its end, or -1
   UrbanTrafficStats stats_;
   std::size_t placed_ = 0;  ///< vehicles (agents included) kept on the network: those placed at the start
   ObjectId next_id_ = 1;
