@@ -193,20 +193,18 @@ Tracker::Footprint Tracker::footprint(const StateVector& x, ObjectClass object_c
   // (grown_dimension_std_m); a shorter guess says nothing (the vehicle may be
   // longer than its class's typical one).
   const bool weak_guesses = config_.grown_dimension_std_m > 0;
-  // A box clearly shorter than the track seen from beside it (the sensor
-  // more to its side than ahead or behind: it would see the whole side) is a
-  // part of the vehicle another object left visible:
+  // Along the length, that holds for a sensor more ahead or behind than
+  // beside. One more to the side would see the whole side: a box clearly
+  // shorter than the track is then a part another object left visible, and
   // which end is hidden is unknown, so the vehicle's centre lies anywhere
-  // within half the missing length of the part's. The part then measures the
+  // within half the missing length of the part's. The part measures the
   // centre only where the prediction lies outside that interval (at its
-  // nearest end), and its length is no measurement. Taken as the centre, the
-  // part of a vehicle drawing in behind an occluder drags its track back and
-  // stops it.
+  // nearest end), and its length is no measurement. Taken as a face, the part
+  // of a vehicle drawing in behind an occluder dragged its track back and
+  // stopped it.
   const double clearly_shorter = 2.0 * config_.dimension_std_m;
   const double offset_s = to_seconds(d.capture_offset_ns);
   const double pred_u = (x(kX) + x(kVx) * offset_s - vis_x) * c + (x(kY) + x(kVy) * offset_s - vis_y) * s;
-  const double pred_v = -(x(kX) + x(kVx) * offset_s - vis_x) * s + (x(kY) + x(kVy) * offset_s - vis_y) * c;
-  bool part_across = false;
   if ((d_length < length || size_guessed) && std::abs(su) > 0.5 * d_length && std::abs(su) >= std::abs(sv)) {
     shift_u = (su > 0 ? -0.5 : 0.5) * (length - d_length);
     out.length = length;
@@ -222,15 +220,10 @@ Tracker::Footprint Tracker::footprint(const StateVector& x, ObjectClass object_c
     out.length_hidden = true;
   }
   const bool width_hidden = (d_width < width || size_guessed) && std::abs(sv) > 0.5 * d_width;
-  if (!width_hidden && d_width < width - clearly_shorter) {
-    const double half = 0.5 * (width - d_width);
-    shift_v = std::clamp(pred_v, -half, half);
-    part_across = true;
-  }
-  if (!width_hidden && !grown_width && !size_guessed && !part_across) out.measured_width = d_width;
+  if (!width_hidden && !grown_width && !size_guessed) out.measured_width = d_width;
   if (!grown_length && !size_guessed) out.measured_length = d_length;
-  if (width_hidden || part_across) {
-    if (width_hidden) shift_v = (sv > 0 ? -0.5 : 0.5) * (width - d_width);
+  if (width_hidden) {
+    shift_v = (sv > 0 ? -0.5 : 0.5) * (width - d_width);
     out.width = width;
     if (grown_width && weak_guesses && !size_guessed && guess_width > width) {
       out.width = guess_width;
