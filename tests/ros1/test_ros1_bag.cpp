@@ -249,6 +249,32 @@ TEST(Ros1Bag, IndexPositionAndConnectionHeaderAreCheckedBeforeRosbagReadsThem) {
 }
 
 // python3-rosbag without sensor_msgs: hand-serialised messages with the real type md5s.
+TEST(Ros1Bag, AChunkInfoNamingByteZeroIsAnIoError) {
+  // Found by fuzz_ros1_bag: rosbag_storage seeks to a chunk info's chunk_pos even when it is 0 and
+  // read the version line as a chunk header of 1.4 GB (2.8 s per input in its allocation).
+  const fs::path dir = scratch_dir("chunk_pos_zero");
+  std::string bytes = "#ROSBAG V2.0\n";
+  auto u32 = [&](std::uint32_t v) { bytes.append(reinterpret_cast<const char*>(&v), 4); };
+  auto field = [&](const std::string& name, const std::string& value) {
+    u32(static_cast<std::uint32_t>(name.size() + 1 + value.size()));
+    bytes += name + "=" + value;
+  };
+  const std::uint64_t zero = 0;
+  u32(8 + 22);  // a chunk info record (op 6) whose chunk_pos is 0
+  field("op", "\x06");
+  field("chunk_pos", std::string(reinterpret_cast<const char*>(&zero), 8));
+  u32(0);
+  std::ofstream(dir / "zero.bag", std::ios::binary) << bytes;
+  try {
+    BagReader reader(dir / "zero.bag", BagQuery{{}, {MessageType::kNavSatFix}});
+    ADD_FAILURE() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("chunk_pos of the record at byte 13 (0) is not the start of a record"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Ros1Bag, HandsOutPointCloud2BytesAndSkipsAMessageThatDoesNotDeserialise) {
   const fs::path dir = scratch_dir("written");
   const fs::path bag = dir / "mixed.bag";

@@ -136,7 +136,9 @@ std::string BagLayout::read(const std::filesystem::path& path) {
         if (op == kOpFileHeader && scalar(fields, "index_pos", pos) && pos != 0) {
           seeks.emplace_back(pos, "index_pos of the record" + where);
         }
-        if (op == kOpChunkInfo && scalar(fields, "chunk_pos", pos) && pos != 0) {
+        // (index_pos 0 is an unindexed bag, which rosbag_storage refuses; chunk_pos 0 it seeks to:
+        // found by fuzz_ros1_bag, it read the version line as a 1.4 GB chunk header.)
+        if (op == kOpChunkInfo && scalar(fields, "chunk_pos", pos)) {
           seeks.emplace_back(pos, "chunk_pos of the record" + where);
           chunk_starts.push_back(pos);
         }
