@@ -26,6 +26,16 @@ fs::path scratch_dir(const std::string& name) {
   return dir;
 }
 
+/// Opening `bag` must be one IoError that says `why`.
+void expect_refused(const fs::path& bag, const std::string& why) {
+  try {
+    BagReader reader(bag, BagQuery{{}, {MessageType::kNavSatFix}});
+    ADD_FAILURE() << bag << ": no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+  }
+}
+
 /// Every message of `reader`; fails the test on a message that does not deserialise.
 std::vector<BagMessage> read_all(BagReader& reader) {
   std::vector<BagMessage> out;
@@ -127,13 +137,7 @@ TEST(Ros1Bag, NotABagIsAnIoErrorNamingTheFile) {
   const fs::path dir = scratch_dir("not_a_bag");
   std::ofstream(dir / "x.bag") << "#ROSBAG V2.0\nthis is not a bag";
   for (const fs::path& path : {dir / "x.bag", dir / "missing.bag"}) {
-    try {
-      BagReader reader(path, BagQuery{{}, {MessageType::kNavSatFix}});
-      ADD_FAILURE() << "no error for " << path;
-    } catch (const IoError& e) {
-      EXPECT_NE(std::string(e.what()).find(path.string() + ": not a readable ROS 1 bag: "), std::string::npos)
-          << e.what();
-    }
+    expect_refused(path, path.string() + ": not a readable ROS 1 bag: ");
   }
 }
 
@@ -146,14 +150,7 @@ TEST(Ros1Bag, RecordLongerThanTheFileIsAnIoErrorBeforeRosbagAllocatesIt) {
   bytes.append(reinterpret_cast<const char*>(&claimed), 4);
   bytes += std::string(64, 'x');
   std::ofstream(dir / "long.bag", std::ios::binary) << bytes;
-  try {
-    BagReader reader(dir / "long.bag", BagQuery{{}, {MessageType::kNavSatFix}});
-    ADD_FAILURE() << "no error";
-  } catch (const IoError& e) {
-    EXPECT_NE(std::string(e.what()).find("record header at byte 13 claims 4294967040 bytes, 64 are left"),
-              std::string::npos)
-        << e.what();
-  }
+  expect_refused(dir / "long.bag", "record header at byte 13 claims 4294967040 bytes, 64 are left");
 }
 
 TEST(Ros1Bag, HeaderFieldLongerThanItsHeaderIsAnIoError) {
@@ -167,14 +164,7 @@ TEST(Ros1Bag, HeaderFieldLongerThanItsHeaderIsAnIoError) {
   bytes += "op=\x03";
   u32(0);    // data length
   std::ofstream(dir / "field.bag", std::ios::binary) << bytes;
-  try {
-    BagReader reader(dir / "field.bag", BagQuery{{}, {MessageType::kNavSatFix}});
-    ADD_FAILURE() << "no error";
-  } catch (const IoError& e) {
-    EXPECT_NE(std::string(e.what()).find("record header at byte 13 has a field of 200 bytes past its end"),
-              std::string::npos)
-        << e.what();
-  }
+  expect_refused(dir / "field.bag", "record header at byte 13 has a field of 200 bytes past its end");
 }
 
 TEST(Ros1Bag, VersionLineIsReadAsRosbagReadsIt) {
@@ -202,12 +192,7 @@ TEST(Ros1Bag, VersionLineIsReadAsRosbagReadsIt) {
                                   std::pair{"wrapped.bag", "record header at byte 22 has a field of 200 bytes past its end"},
                                   std::pair{"no_newline.bag", "record header at byte 1023 claims 538976288 bytes, 985 are left"},
                                   std::pair{"nul.bag", "record header at byte 13 claims"}}) {
-    try {
-      BagReader reader(dir / file, BagQuery{{}, {MessageType::kNavSatFix}});
-      ADD_FAILURE() << file << ": no error";
-    } catch (const IoError& e) {
-      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
-    }
+    expect_refused(dir / file, why);
   }
 }
 
@@ -239,12 +224,7 @@ TEST(Ros1Bag, IndexPositionAndConnectionHeaderAreCheckedBeforeRosbagReadsThem) {
   std::ofstream(dir / "connection.bag", std::ios::binary) << bag(51, 300);
   for (const auto& [file, why] : {std::pair{"index.bag", "index_pos of the record at byte 13 (20) is not the start of a record"},
                                   std::pair{"connection.bag", "connection header at byte 51 has a field of 300 bytes past its end"}}) {
-    try {
-      BagReader reader(dir / file, BagQuery{{}, {MessageType::kNavSatFix}});
-      ADD_FAILURE() << file << ": no error";
-    } catch (const IoError& e) {
-      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
-    }
+    expect_refused(dir / file, why);
   }
 }
 
@@ -265,14 +245,7 @@ TEST(Ros1Bag, AChunkInfoNamingByteZeroIsAnIoError) {
   field("chunk_pos", std::string(reinterpret_cast<const char*>(&zero), 8));
   u32(0);
   std::ofstream(dir / "zero.bag", std::ios::binary) << bytes;
-  try {
-    BagReader reader(dir / "zero.bag", BagQuery{{}, {MessageType::kNavSatFix}});
-    ADD_FAILURE() << "no error";
-  } catch (const IoError& e) {
-    EXPECT_NE(std::string(e.what()).find("chunk_pos of the record at byte 13 (0) is not the start of a record"),
-              std::string::npos)
-        << e.what();
-  }
+  expect_refused(dir / "zero.bag", "chunk_pos of the record at byte 13 (0) is not the start of a record");
 }
 
 TEST(Ros1Bag, HandsOutPointCloud2BytesAndSkipsAMessageThatDoesNotDeserialise) {

@@ -14,6 +14,7 @@
 #include <iostream>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <tuple>
 
@@ -197,12 +198,23 @@ TEST(UrbanTraffic, ASeedGivesTheSameTraffic) {
   EXPECT_TRUE(differs) << "another seed, other traffic";
 }
 
-TEST(UrbanTraffic, RealKarlsruheNetworkNeverOverlaps) {
-  const fs::path map = fs::path(COOPTRAJ_SHARED_DATA_DIR) / "maps/lanelet2/mapping_example.osm";
-  if (!fs::exists(map)) GTEST_SKIP() << "shared data missing: " << map;
-  const worldmodel::WorldModel world(worldmodel::load_map_file(map).map);
-  UrbanTrafficSpec spec;
-  spec.vehicles = 40;
+/// The real Karlsruhe network of ../shared/data (Lanelet2 mapping example) and 40 vehicles on it;
+/// skipped, saying so, where the data is missing.
+class KarlsruheTraffic : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const fs::path map = fs::path(COOPTRAJ_SHARED_DATA_DIR) / "maps/lanelet2/mapping_example.osm";
+    if (!fs::exists(map)) GTEST_SKIP() << "shared data missing: " << map;
+    world_.emplace(worldmodel::load_map_file(map).map);
+    spec_.vehicles = 40;
+  }
+  std::optional<worldmodel::WorldModel> world_;
+  UrbanTrafficSpec spec_;
+};
+
+TEST_F(KarlsruheTraffic, NeverOverlaps) {
+  const worldmodel::WorldModel& world = *world_;
+  const UrbanTrafficSpec& spec = spec_;
   UrbanTraffic traffic(world, spec);
   RunStats s = run(traffic, 120.0);
   std::size_t junctions = 0;
@@ -225,12 +237,9 @@ TEST(UrbanTraffic, RealKarlsruheNetworkNeverOverlaps) {
 // The Karlsruhe example maps six traffic_light regulatory elements at one junction (four arms, ten
 // approach lanes): one fixed-time plan whose conflicting heads never show green or amber together,
 // queues at red, no vehicle entering on red past the all-red time, and traffic still through.
-TEST(UrbanTraffic, TrafficLightsRunAFixedTimePlanAndHoldTheirApproaches) {
-  const fs::path map = fs::path(COOPTRAJ_SHARED_DATA_DIR) / "maps/lanelet2/mapping_example.osm";
-  if (!fs::exists(map)) GTEST_SKIP() << "shared data missing: " << map;
-  const worldmodel::WorldModel world(worldmodel::load_map_file(map).map);
-  UrbanTrafficSpec spec;
-  spec.vehicles = 40;
+TEST_F(KarlsruheTraffic, TrafficLightsRunAFixedTimePlanAndHoldTheirApproaches) {
+  const worldmodel::WorldModel& world = *world_;
+  UrbanTrafficSpec& spec = spec_;
   UrbanTraffic traffic(world, spec);
   const auto& heads = traffic.signals();
   ASSERT_EQ(heads.size(), 6u);
