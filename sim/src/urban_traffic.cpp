@@ -251,7 +251,7 @@ int UrbanTraffic::signal_ahead(const UrbanVehicle& v, double& stop_gap_m) const 
     if (head >= 0 && !contains(v.granted, l)) {
       const double line = is_junction(l) ? junction_start : end;
       const double gap = line - 0.5 * v.length_m;
-      if (gap > -0.5 * v.length_m) {  // its front is not past the line by half its length
+      if (gap > 0) {  // its front is not past the line (one held stops the IDM gap before it)
         stop_gap_m = gap;
         return head;
       }
@@ -546,7 +546,6 @@ void UrbanTraffic::step(double dt_s) {
       v.arrival_s = -1;
       continue;
     }
-
     // The predicted arrival time, kept from the first request on: one held at the stop line keeps
     // its turn against those who arrive later.
     const double arrival = time_s_ + std::max(0.0, stop_gap) / std::max(v.speed_mps, 1.0);
