@@ -407,6 +407,7 @@ class MakeReportTest(unittest.TestCase):
         self.assertIn("tracks born", body)
         self.assertIn("1 (fuzzy stage: candidates 2", body)
         self.assertNotIn("Turn movements per approach", body, "the fixture's truth passes no junction")
+        self.assertNotIn("Road network", body, "nor is it a road network")
 
     def test_turn_movements_per_approach_are_shown_when_the_truth_passes_junctions(self):
         turns = {"truth_passages": 3, "truth_unobservable": 1, "track_passages": 2, "counted": 2, "overcounted": 0,
@@ -419,7 +420,11 @@ class MakeReportTest(unittest.TestCase):
                 doc = json.load(f)
             doc["turn_movements"] = turns
             write_json(path, doc)
+        sim_manifest = os.path.join(self.out, "sim", "manifest.yaml")
+        with open(sim_manifest, "a") as f:
+            f.write("  junction_passages: 3\n  signal_heads: 6\n")
         body = section(self.report()[0], "summary")
+        self.assertIn("3 junction passages, 6 traffic-light heads", body)
         self.assertIn("Turn movements per approach", body)
         self.assertIn("<td>44990</td><td>left</td><td>2</td><td>1</td><td>1</td>", body)
         self.assertIn("2 of 3 observable passages counted in their approach and turn (66.7 %)", body)

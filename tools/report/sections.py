@@ -87,6 +87,10 @@ def section_summary(data):
                 ("Truth", f"{fmt(stats.get('vehicles'))} vehicles, {fmt(stats.get('truth_rows'))} rows, "
                           f"{fmt(stats.get('lane_changes'))} lane changes, {fmt(stats.get('merges'))} merges, "
                           f"tick {data.tick_s:.2f} s")]
+        if "junction_passages" in stats:  # a road network (the urban scenario)
+            rows.append(("Road network", f"{fmt(stats.get('junction_passages'))} junction passages, "
+                                         f"{fmt(stats.get('signal_heads'))} traffic-light heads on fixed-time plans "
+                                         f"(<code>sim/signals.csv</code>)"))
         parts.append(table(["", ""], rows, cls="kv"))
         arows = []
         for a in data.agents:
