@@ -860,6 +860,12 @@ SimSummary run_simulation(const SimOptions& options) {
     std::ofstream lights = open_output(out / "signals.csv");
     lights << "time,signal_id,plan,phase,approach_lanelets,state\n";
     const auto& heads = urban->signals();
+    std::vector<std::string> approaches(heads.size());  // each head's lanelet ids, ';'-separated
+    for (std::size_t h = 0; h < heads.size(); ++h) {
+      for (const std::uint32_t a : heads[h].approaches) {
+        approaches[h] += (approaches[h].empty() ? "" : ";") + std::to_string(world.map().lanelets[a].id);
+      }
+    }
     std::vector<int> shown(heads.size(), -1);
     for (std::int64_t k = 0; k <= ticks; ++k) {  // at the truth's ticks
       const double t = static_cast<double>(k * kTickNs) * 1e-9;
@@ -867,12 +873,8 @@ SimSummary run_simulation(const SimOptions& options) {
         const SignalState state = urban->signal_state(h, t);
         if (static_cast<int>(state) == shown[h]) continue;
         shown[h] = static_cast<int>(state);
-        std::string approaches;
-        for (const std::uint32_t a : heads[h].approaches) {
-          approaches += (approaches.empty() ? "" : ";") + std::to_string(world.map().lanelets[a].id);
-        }
         lights << fmt::format("{},{},{},{},{},{}\n", seconds_text(t0 + k * kTickNs),
-                              heads[h].regulatory_element, heads[h].plan, heads[h].phase, approaches,
+                              heads[h].regulatory_element, heads[h].plan, heads[h].phase, approaches[h],
                               signal_state_name(state));
       }
     }

@@ -134,12 +134,13 @@ void UrbanTraffic::build_signals() {
   std::vector<std::vector<std::uint32_t>> reach;  // per head: the junction lanelets its approaches lead into
   for (std::uint32_t l = 0; l < map.lanelets.size(); ++l) {
     if (!world_.is_road(l)) continue;
-    const std::vector<std::uint32_t> passages = passages_from(l);
-    if (passages.empty()) continue;  // a light before no junction holds nobody here
+    std::vector<std::uint32_t> passages;
     for (const std::size_t r : map.lanelets[l].regulatory_elements) {
       const worldmodel::RegulatoryElement& element = map.regulatory_elements[r];
       const std::string* subtype = worldmodel::find_attribute(element.attributes, "subtype");
       if (subtype == nullptr || *subtype != "traffic_light") continue;
+      if (passages.empty()) passages = passages_from(l);
+      if (passages.empty()) break;  // a light before no junction holds nobody here
       auto head = std::find_if(signals_.begin(), signals_.end(),
                                [&](const UrbanSignal& h) { return h.regulatory_element == element.id; });
       if (head == signals_.end()) {
@@ -520,13 +521,13 @@ void UrbanTraffic::step(double dt_s) {
     std::erase_if(v.granted, [&](std::uint32_t l) {
       return !contains(v.route, l) && !(v.previous == l && v.s_m < 0.5 * v.length_m);
     });
-    const double reach = v.speed_mps * v.speed_mps / (2 * spec_.comfortable_decel_mps2) + kRequestMarginM;
+    const double braking = v.speed_mps * v.speed_mps / (2 * spec_.comfortable_decel_mps2);
+    const double reach = braking + kRequestMarginM;
     // A red light ahead, or amber where it can still stop comfortably, with nobody before the line.
     double signal_gap = 0;
     const int head = signal_ahead(v, signal_gap);
     if (head >= 0 && signal_gap <= reach && !(leader(v, signal_gap + 1.0).first < signal_gap)) {
       const SignalState state = signal_state(static_cast<std::size_t>(head), time_s_);
-      const double braking = v.speed_mps * v.speed_mps / (2 * spec_.comfortable_decel_mps2);
       if (state == SignalState::kRed || (state == SignalState::kAmber && signal_gap >= braking)) {
         v.requested.clear();
         v.arrival_s = -1;
@@ -551,6 +552,7 @@ void UrbanTraffic::step(double dt_s) {
     const double arrival = time_s_ + std::max(0.0, stop_gap) / std::max(v.speed_mps, 1.0);
     if (v.requested != passage || v.arrival_s < 0 || arrival < v.arrival_s) v.arrival_s = arrival;
     v.requested = std::move(passage);
+    v.hold_gap_m = stop_gap;  // where it holds if it is not let in
     order.push_back(i);
   }
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -566,10 +568,7 @@ void UrbanTraffic::step(double dt_s) {
       v.requested.clear();
       v.arrival_s = -1;
     } else {
-      double distance = 0;
-      (void)junction_ahead(v, distance);
       v.waiting = true;
-      v.hold_gap_m = distance - 0.5 * v.length_m;
       v.waiting_for_room = entry == Entry::kNoRoom;
       ++stats_.waits;
     }

@@ -203,8 +203,6 @@ Tracker::Footprint Tracker::footprint(const StateVector& x, ObjectClass object_c
   // of a vehicle drawing in behind an occluder dragged its track back and
   // stopped it.
   const double clearly_shorter = 2.0 * config_.dimension_std_m;
-  const double offset_s = to_seconds(d.capture_offset_ns);
-  const double pred_u = (x(kX) + x(kVx) * offset_s - vis_x) * c + (x(kY) + x(kVy) * offset_s - vis_y) * s;
   if ((d_length < length || size_guessed) && std::abs(su) > 0.5 * d_length && std::abs(su) >= std::abs(sv)) {
     shift_u = (su > 0 ? -0.5 : 0.5) * (length - d_length);
     out.length = length;
@@ -214,6 +212,9 @@ Tracker::Footprint Tracker::footprint(const StateVector& x, ObjectClass object_c
       out.length_std = config_.grown_dimension_std_m;
     }
   } else if (d_length < length - clearly_shorter) {
+    // The predicted centre at the box's capture, along the track from the part's centre.
+    const double offset_s = to_seconds(d.capture_offset_ns);
+    const double pred_u = (x(kX) + x(kVx) * offset_s - vis_x) * c + (x(kY) + x(kVy) * offset_s - vis_y) * s;
     const double half = 0.5 * (length - d_length);
     shift_u = std::clamp(pred_u, -half, half);
     out.length = length;
