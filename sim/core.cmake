@@ -5,6 +5,7 @@ add_library(cooptraj_sim
   ${CMAKE_CURRENT_LIST_DIR}/src/scenario.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/traffic.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/urban_traffic.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/pedestrians.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/world.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/freeway.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/live_pacer.cpp)

@@ -29,6 +29,7 @@ engine:
   rows:
     drop_off_road: true     # drop tracks the map says are off the road (false: keep them, flagged)
     confirmed_only: true    # rows of confirmed (and coasting) tracks only
+    person_road_margin_m: 4.0  # a pedestrian / cyclist track off the road but this near it (a sidewalk) is kept, flagged off_road; 0 = like vehicles
     heading_from_lane_below_mps: 2.0  # a slower track pointing against its lane is written along it; 0 = off
   pipeline:
     reference_agent: ""     # agent whose LiDAR frame the tick's T_map_reference reports; "" = none

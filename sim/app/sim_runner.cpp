@@ -381,6 +381,15 @@ SimSummary run_simulation(const SimOptions& options) {
                    "junctions) and are left out",
                    spec.road.network.string(), urban->stats().unplaced, urban_spec.vehicles, urban_spec.spawn_gap_m);
     }
+    if (urban->stats().unplaced_cyclists > 0) {
+      spdlog::warn("{}: {} of urban.cyclists = {} found no free place on the network after the vehicles and are "
+                   "left out",
+                   spec.road.network.string(), urban->stats().unplaced_cyclists, urban_spec.cyclists);
+    }
+    if (urban_spec.pedestrians > 0 && urban->pedestrians().people().empty()) {
+      spdlog::warn("{}: no sidewalk found beside the roads ({} m beyond the kerb): no pedestrians",
+                   spec.road.network.string(), urban_spec.sidewalk_offset_m);
+    }
   }
   const auto vehicles_now = [&]() -> const std::vector<Vehicle>& {
     return urban ? urban->bodies() : freeway_traffic->vehicles();
@@ -480,7 +489,11 @@ SimSummary run_simulation(const SimOptions& options) {
   }
 
   SimSummary summary;
-  if (urban) summary.signal_heads = urban->signals().size();
+  if (urban) {
+    summary.signal_heads = urban->signals().size();
+    summary.pedestrians = urban->pedestrians().people().size();
+    for (const SidewalkPath& p : urban->pedestrians().paths()) summary.sidewalk_m += p.length_m();
+  }
   std::set<ObjectId> seen;
   std::uint64_t encode_failures = 0;
   std::uint64_t can_encode_failures = 0;  // --live: polls with a frame a cannelloni datagram cannot carry
@@ -605,6 +618,8 @@ SimSummary run_simulation(const SimOptions& options) {
     if (network) {
       m["stats"]["junction_passages"] = summary.junction_passages;
       m["stats"]["signal_heads"] = summary.signal_heads;
+      m["stats"]["pedestrians"] = summary.pedestrians;
+      m["stats"]["sidewalk_m"] = std::round(summary.sidewalk_m);
     }
     m["stats"]["lidar_packets"] = summary.lidar_packets;
     YAML::Emitter emitter;

@@ -41,6 +41,8 @@ struct SimSummary {
   std::uint64_t merges = 0;
   std::uint64_t junction_passages = 0;  ///< on a road network: vehicles through a junction
   std::uint64_t signal_heads = 0;       ///< on a road network: traffic lights running fixed-time plans
+  std::uint64_t pedestrians = 0;        ///< on a road network: people on the sidewalks
+  double sidewalk_m = 0;                ///< on a road network: length of the sidewalks they walk [m]
   std::uint64_t late_live_packets = 0;  ///< --live: packets sent more than 5 ms behind their schedule
 };
 

@@ -117,6 +117,11 @@ void bind(config::Node& n, UrbanTrafficSpec& s) {
   n.optional("signal_green_s", s.signal_green_s, config::Range{3.0, 300.0});
   n.optional("signal_amber_s", s.signal_amber_s, config::Range{1.0, 10.0});
   n.optional("signal_all_red_s", s.signal_all_red_s, config::Range{0.0, 30.0});
+  n.optional("cyclists", s.cyclists, config::Range{0, 200});
+  n.optional("cyclist_speed_mps", s.cyclist_speed_mps, config::Range{1.0, 12.0});
+  n.optional("pedestrians", s.pedestrians, config::Range{0, 1000});
+  n.optional("pedestrian_speed_mps", s.pedestrian_speed_mps, config::Range{0.3, 3.0});
+  n.optional("sidewalk_offset_m", s.sidewalk_offset_m, config::Range{0.5, 10.0});
 }
 
 void bind(config::Node& n, LidarSpec& s) {

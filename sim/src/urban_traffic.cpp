@@ -34,6 +34,8 @@ constexpr double kRequestMarginM = 3.0;
 constexpr double kJunctionRadiusM = 60.0;
 /// A head controls the junction lanelets up to this far beyond its stop line [m].
 constexpr double kPassageReachM = 100.0;
+/// A cyclist rides this far right of its lane's centre line: about 1 m from the kerb of a 3.0-3.5 m lane [m].
+constexpr double kCyclistKeepRightM = 0.8;
 
 bool contains(const std::vector<std::uint32_t>& v, std::uint32_t x) {
   return std::find(v.begin(), v.end(), x) != v.end();
@@ -87,7 +89,21 @@ UrbanTraffic::UrbanTraffic(const worldmodel::WorldModel& world, const UrbanTraff
     }
     ++next_id_;
   }
+  for (int i = 0; i < spec_.cyclists; ++i) {
+    if (!spawn(next_id_, nullptr, ObjectClass::kCyclist)) {
+      stats_.unplaced_cyclists = static_cast<std::uint64_t>(spec_.cyclists - i);
+      break;
+    }
+    ++next_id_;
+    ++cyclists_placed_;
+  }
   placed_ = vehicles_.size();
+  // The walkers draw from their own generator: the traffic of a seed does not depend on their number.
+  pedestrians_.emplace(world_, junctions_,
+                       PedestrianSpec{.count = spec_.pedestrians, .speed_mps = spec_.pedestrian_speed_mps,
+                                      .sidewalk_offset_m = spec_.sidewalk_offset_m},
+                       next_id_, spec_.seed ^ 0x5045444553545249ULL);
+  next_id_ += static_cast<ObjectId>(pedestrians_->people().size());
   update_bodies();
 }
 
@@ -262,7 +278,7 @@ int UrbanTraffic::signal_ahead(const UrbanVehicle& v, double& stop_gap_m) const 
   return -1;
 }
 
-bool UrbanTraffic::spawn(ObjectId id, const UrbanAgentSpec* agent) {
+bool UrbanTraffic::spawn(ObjectId id, const UrbanAgentSpec* agent, ObjectClass kind) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> normal(0.0, 1.0);
   const bool initial = time_s_ == 0.0;
@@ -297,6 +313,13 @@ bool UrbanTraffic::spawn(ObjectId id, const UrbanAgentSpec* agent) {
       v.width_m = agent->width_m;
       v.height_m = agent->height_m;
       v.desired_speed_mps = agent->desired_speed_mps;
+    } else if (kind == ObjectClass::kCyclist) {
+      v.object_class = ObjectClass::kCyclist;
+      v.length_m = 1.7 + 0.2 * unit(rng_);
+      v.width_m = 0.6 + 0.1 * unit(rng_);
+      v.height_m = 1.65 + 0.2 * unit(rng_);
+      v.desired_speed_mps = spec_.cyclist_speed_mps * (0.85 + 0.3 * unit(rng_));
+      v.lateral_offset_m = kCyclistKeepRightM;
     } else {
       const bool truck = unit(rng_) < 0.08;
       v.object_class = truck ? ObjectClass::kTruck : ObjectClass::kCar;
@@ -502,9 +525,9 @@ void UrbanTraffic::place(UrbanVehicle& v) const {
   // bends (a shorter chord turns in steps at each vertex, with yaw rates twice the path's).
   const double half = std::max(0.25 * v.length_m, kHalfChordM);
   const Eigen::Vector2d d = route_point(v, v.s_m + half) - route_point(v, v.s_m - half);
-  v.x_m = c.p.x();
-  v.y_m = c.p.y();
   v.yaw_rad = d.norm() > 1e-6 ? std::atan2(d.y(), d.x()) : c.heading_rad;
+  v.x_m = c.p.x() + v.lateral_offset_m * std::sin(v.yaw_rad);
+  v.y_m = c.p.y() - v.lateral_offset_m * std::cos(v.yaw_rad);
   v.vx_mps = v.speed_mps * std::cos(v.yaw_rad);
   v.vy_mps = v.speed_mps * std::sin(v.yaw_rad);
 }
@@ -659,24 +682,30 @@ void UrbanTraffic::step(double dt_s) {
     place(v);
     v.yaw_rate_radps = wrap_angle(v.yaw_rad - old_yaw) / dt_s;
   }
+  pedestrians_->step(time_s_, dt_s);
   time_s_ += dt_s;
   for (const ObjectId id : gone) {
     std::erase_if(vehicles_, [&](const UrbanVehicle& v) { return v.id == id; });
     ++stats_.removed;
   }
-  // Those that left are replaced, as many as find a place now (the rest at later steps).
-  while (vehicles_.size() < placed_ && spawn(next_id_)) ++next_id_;
+  // Those that left are replaced, cyclists by cyclists, as many as find a place now (the rest at later steps).
+  while (vehicles_.size() < placed_) {
+    const auto cyclists = static_cast<std::size_t>(std::count_if(
+        vehicles_.begin(), vehicles_.end(), [](const UrbanVehicle& v) { return v.object_class == ObjectClass::kCyclist; }));
+    if (!spawn(next_id_, nullptr, cyclists < cyclists_placed_ ? ObjectClass::kCyclist : ObjectClass::kCar)) break;
+    ++next_id_;
+  }
   update_bodies();
 }
 
 void UrbanTraffic::update_bodies() {
   bodies_.clear();
-  bodies_.reserve(vehicles_.size());
+  bodies_.reserve(vehicles_.size() + pedestrians_->people().size());
   for (const UrbanVehicle& u : vehicles_) {
     Vehicle v;
     v.id = u.id;
     v.agent_id = u.agent_id;
-    v.type = !u.agent_id.empty() ? "cav" : u.object_class == ObjectClass::kTruck ? "truck" : "car";
+    v.type = !u.agent_id.empty() ? "cav" : to_string(u.object_class);
     v.object_class = u.object_class;
     v.length_m = u.length_m;
     v.width_m = u.width_m;
@@ -694,6 +723,7 @@ void UrbanTraffic::update_bodies() {
     v.vy_mps = u.vy_mps;
     bodies_.push_back(std::move(v));
   }
+  pedestrians_->append_bodies(bodies_);
 }
 
 const Vehicle* UrbanTraffic::agent(const std::string& id) const {

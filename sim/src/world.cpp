@@ -174,6 +174,20 @@ SceneSnapshot make_snapshot(const std::vector<Vehicle>& vehicles, const std::vec
     b.yaw_rate_radps = v.yaw_rate_radps;
     b.surface = v.surface;
     b.is_vehicle = true;
+    if (v.object_class == ObjectClass::kCyclist) {
+      // A bicycle and its rider: the bicycle the whole length up to the handlebars (60 % of the height),
+      // the rider's body above it, a third of the length, over the saddle (behind the middle).
+      const double bike_h = 0.6 * v.height_m, rider_l = v.length_m / 3.0;
+      const Eigen::Vector3d forward(std::cos(v.yaw_rad), std::sin(v.yaw_rad), 0.0);
+      SceneBox rider = b;
+      b.height_m = bike_h;
+      b.centre_m.z() = v.z_m - 0.5 * (v.height_m - bike_h);
+      rider.length_m = rider_l;
+      rider.height_m = v.height_m - bike_h;
+      rider.centre_m = b.centre_m - 0.1 * v.length_m * forward;
+      rider.centre_m.z() = v.z_m + 0.5 * bike_h;
+      s.boxes.push_back(rider);
+    }
     s.boxes.push_back(b);
   }
   for (const ClutterObject& c : clutter) s.boxes.push_back(c.box);

@@ -208,6 +208,30 @@ TEST(BoxFitting, ClassifiesPedestrianCyclistTruckAndPoleBySize) {
   }
 }
 
+// A bicycle whose rider's head fell between two beams, seen from behind and a little aside: a thin footprint
+// along the line of sight (its side face) whose top third is as long as the bicycle. No car's face lies that
+// way (a car's rear lies across the view, and no car is 0.6 m wide), so it is a cyclist, where the top-third
+// test alone made it a car. The same footprint across the view stays a car (a car's rear face).
+TEST(BoxFitting, AThinFootprintAlongTheLineOfSightIsACyclistNotACar) {
+  BoxFitter fitter(boxes_config());
+  for (const double bearing : {0.0, 20.0, -35.0}) {
+    const double r = 12.0;
+    SceneBox bicycle{r * std::cos(bearing * kDeg), r * std::sin(bearing * kDeg), 1.8, 0.6, 1.45,
+                     (bearing + 30.0) * kDeg, -kSensorHeight};
+    const SeenObject s = see(bicycle, 5);
+    const auto fit = fitter.fit(s.cloud, s.cluster, -kSensorHeight);
+    ASSERT_TRUE(fit.has_value());
+    EXPECT_EQ(fit->box.class_label, ObjectClass::kCyclist) << "bearing " << bearing << ": fitted " << fit->box.length
+                                                           << " x " << fit->box.width << " x " << fit->box.height;
+    SceneBox across = bicycle;
+    across.yaw_rad = (bearing + 90.0) * kDeg;
+    const SeenObject c = see(across, 5);
+    const auto car = fitter.fit(c.cloud, c.cluster, -kSensorHeight);
+    ASSERT_TRUE(car.has_value());
+    EXPECT_EQ(car->box.class_label, ObjectClass::kCar) << "bearing " << bearing;
+  }
+}
+
 TEST(BoxFitting, AFlatFaceIsAWallNotAVehicle) {
   // A wall 3 m long and 1.5 m high seen obliquely: car-sized, but one plane.
   // A car's rear with its bumper and sloping window (three boxes at different

@@ -107,6 +107,30 @@ TEST(RowBuilder, DropsOrFlagsOffRoadTracksByConfig) {
   EXPECT_FALSE(rows[0].distance_sv.has_value()); // no reference CAV
 }
 
+// People beside the road are kept (flagged off_road): a pedestrian 3 m beyond the edge, not one 10 m
+// away, and never a car there.
+TEST(RowBuilder, PeopleOnTheSidewalkAreKeptCarsThereAreNot) {
+  StraightRoad road;
+  std::vector<tracking::Track> tracks = {track(1, 0.0, 10.0), track(2, 0.0, 17.0), track(3, 0.0, 10.0),
+                                         track(4, 0.0, -2.5)};
+  tracks[0].object_class = ObjectClass::kPedestrian;
+  tracks[1].object_class = ObjectClass::kPedestrian;
+  tracks[2].object_class = ObjectClass::kCar;
+  tracks[3].object_class = ObjectClass::kCyclist;
+  RowStats stats;
+  const auto rows = build_rows(tracks, 0, {}, &road, std::nullopt, stats);
+  ASSERT_EQ(rows.size(), 2U);
+  EXPECT_EQ(rows[0].id, 1U);
+  EXPECT_EQ(rows[1].id, 4U);
+  EXPECT_EQ(rows[0].extra.at("off_road"), "1");
+  EXPECT_EQ(stats.persons_beside_road, 2U);
+  EXPECT_EQ(stats.off_road_dropped, 2U);
+  RowBuilderConfig like_vehicles;
+  like_vehicles.person_road_margin_m = 0;
+  RowStats none;
+  EXPECT_TRUE(build_rows({tracks[0]}, 0, like_vehicles, &road, std::nullopt, none).empty());
+}
+
 TEST(RowBuilder, WithoutARoadModelTheWorldColumnsStayEmpty) {
   RowStats stats;
   auto t = track(4, 1.0, 2.0);

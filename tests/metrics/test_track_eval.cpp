@@ -192,6 +192,55 @@ output::OutputRow track(TimestampNs t, std::uint64_t id, double x) {
 
 }  // namespace
 
+// A car and a pedestrian in every frame; the car tracked, the pedestrian tracked half the time, and a false
+// pedestrian and a false car track elsewhere. Each group counts its own truth, and only its own classes'
+// unmatched tracks as false positives; matching runs over everything.
+TEST(EvaluateTracks, ClassGroupsCountTheirOwnObjects) {
+  const TimestampNs t0 = 1700000000000000000LL;
+  std::vector<GroundTruthRow> gt;
+  std::vector<output::OutputRow> tr;
+  for (int f = 0; f < 4; ++f) {
+    const TimestampNs t = t0 + f * 100 * kNsPerMs;
+    gt.push_back(truth(t, 1, 10.0 + f));
+    gt.back().object_class = ObjectClass::kCar;
+    gt.push_back(truth(t, 2, 30.0));
+    gt.back().object_class = ObjectClass::kPedestrian;
+    tr.push_back(track(t, 7, 10.0 + f));
+    tr.back().object_class = ObjectClass::kCar;
+    if (f % 2 == 0) {
+      tr.push_back(track(t, 8, 30.2));
+      tr.back().object_class = ObjectClass::kUnknown;  // tracked, whatever its class
+    }
+    tr.push_back(track(t, 9, 60.0));
+    tr.back().object_class = ObjectClass::kPedestrian;
+    tr.push_back(track(t, 10, 80.0));
+    tr.back().object_class = ObjectClass::kCar;
+  }
+  TrackEvalConfig config;
+  const TrackEvalResult all = evaluate_tracks(gt, tr, config);
+  EXPECT_EQ(all.gt_objects, 8);
+  EXPECT_EQ(all.tp, 6);
+  EXPECT_EQ(all.fp, 8);
+  config.classes = ClassGroup::kVehicles;
+  const TrackEvalResult vehicles = evaluate_tracks(gt, tr, config);
+  EXPECT_EQ(vehicles.gt_objects, 4);
+  EXPECT_EQ(vehicles.tp, 4);
+  EXPECT_EQ(vehicles.fn, 0);
+  EXPECT_EQ(vehicles.fp, 4) << "the false car, not the false pedestrian";
+  EXPECT_EQ(vehicles.dont_care_tracker, 6) << "the pedestrian's track (2) and the false pedestrian (4)";
+  config.classes = ClassGroup::kPersons;
+  const TrackEvalResult persons = evaluate_tracks(gt, tr, config);
+  EXPECT_EQ(persons.gt_objects, 4);
+  EXPECT_EQ(persons.tp, 2);
+  EXPECT_EQ(persons.fn, 2);
+  EXPECT_EQ(persons.fp, 4) << "the false pedestrian, not the false car";
+  EXPECT_DOUBLE_EQ(persons.recall, 0.5);
+  ClassGroup parsed = ClassGroup::kAll;
+  EXPECT_TRUE(parse_class_group("persons", parsed));
+  EXPECT_EQ(parsed, ClassGroup::kPersons);
+  EXPECT_FALSE(parse_class_group("people", parsed));
+}
+
 TEST(EvaluateTracks, MatchesRowsByTimeWithinTolerance) {
   const TimestampNs t0 = 1700000000000000000LL;
   std::vector<GroundTruthRow> gt;

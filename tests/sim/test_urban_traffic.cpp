@@ -153,9 +153,10 @@ TEST(UrbanTraffic, GridTrafficNeverOverlapsKeepsMovingAndCountsEveryTurn) {
     const worldmodel::WorldModel world = grid_world(lht);
     UrbanTrafficSpec spec;
     spec.vehicles = 60;
+    spec.cyclists = 6;
     spec.seed = 7;
     UrbanTraffic traffic(world, spec);
-    ASSERT_EQ(traffic.vehicles().size(), 60u);
+    ASSERT_EQ(traffic.vehicles().size(), 66u);
     RunStats s = run(traffic, 180.0);
     std::cout << (lht ? "LHT" : "RHT") << " grid, 180 s: " << traffic.movements().size() << " junction passages ("
               << s.turns[Turn::kStraight] << " straight, " << s.turns[Turn::kLeft] << " left, " << s.turns[Turn::kRight]
@@ -172,7 +173,11 @@ TEST(UrbanTraffic, GridTrafficNeverOverlapsKeepsMovingAndCountsEveryTurn) {
     EXPECT_GT(s.turns[Turn::kRight], 5u);
     EXPECT_EQ(s.turns[Turn::kUTurn], 0u) << "the grid has no U-turn connections";
     EXPECT_GT(traffic.stats().waits, 0u) << "conflicting traffic had to wait somewhere";
-    EXPECT_EQ(traffic.vehicles().size(), 60u) << "vehicles leaving the network are replaced";
+    EXPECT_EQ(traffic.vehicles().size(), 66u) << "vehicles leaving the network are replaced";
+    EXPECT_EQ(std::count_if(traffic.vehicles().begin(), traffic.vehicles().end(),
+                            [](const UrbanVehicle& v) { return v.object_class == ObjectClass::kCyclist; }),
+              6)
+        << "cyclists by cyclists";
   }
 }
 
@@ -232,6 +237,80 @@ TEST_F(KarlsruheTraffic, NeverOverlaps) {
   EXPECT_GT(junctions, 0u);
   EXPECT_GT(traffic.movements().size(), 10u);
   EXPECT_LT(s.longest_stop_s, 60.0);
+}
+
+// People on the sidewalks: found beside the kerbs of the real network, never on the road, walking at a
+// person's pace and all of them getting somewhere; cyclists ride in the traffic, right of their lane's centre
+// line at their own speed, and count with the vehicles' bodies as their class.
+TEST_F(KarlsruheTraffic, PeopleWalkTheSidewalksAndCyclistsRideWithTheTraffic) {
+  const worldmodel::WorldModel& world = *world_;
+  UrbanTrafficSpec& spec = spec_;
+  spec.pedestrians = 24;
+  spec.cyclists = 6;
+  UrbanTraffic traffic(world, spec);
+  const Pedestrians& people = traffic.pedestrians();
+  ASSERT_EQ(people.people().size(), 24u);
+  double sidewalk_m = 0;
+  for (const SidewalkPath& p : people.paths()) {
+    sidewalk_m += p.length_m();
+    EXPECT_GE(p.length_m(), 15.0);
+  }
+  std::cout << "Karlsruhe: " << people.paths().size() << " sidewalks, " << sidewalk_m << " m\n";
+  EXPECT_GT(sidewalk_m, 500.0);
+  std::map<ObjectId, Eigen::Vector2d> start;
+  for (const Pedestrian& p : people.people()) start[p.id] = {p.x_m, p.y_m};
+  std::map<ObjectId, double> walked;
+  std::size_t on_road = 0, too_fast = 0, steps = 0;
+  double worst_cyclist_offset_error_m = 0;
+  for (int k = 0; k < 1200; ++k) {
+    traffic.step(0.1);
+    for (const Pedestrian& p : people.people()) {
+      on_road += world.query(p.x_m, p.y_m).on_road ? 1 : 0;
+      too_fast += p.speed_mps > 1.16 * spec.pedestrian_speed_mps ? 1 : 0;
+      walked[p.id] += p.speed_mps * 0.1;
+      ++steps;
+    }
+    for (const UrbanVehicle& v : traffic.vehicles()) {
+      if (v.object_class != ObjectClass::kCyclist || traffic.is_junction(v.route.front())) continue;
+      // Its distance right of the centre line it rides along.
+      const worldmodel::FrenetPoint f = world.frenet_in_lanelet(v.route.front(), v.x_m, v.y_m);
+      worst_cyclist_offset_error_m = std::max(worst_cyclist_offset_error_m, std::abs(f.d_m - 0.8));
+      EXPECT_LE(v.speed_mps, v.desired_speed_mps * 1.01);
+    }
+  }
+  EXPECT_EQ(on_road, 0u) << "of " << steps << " pedestrian positions";
+  EXPECT_EQ(too_fast, 0u);
+  const std::size_t walkers = static_cast<std::size_t>(
+      std::count_if(walked.begin(), walked.end(), [](const auto& w) { return w.second > 20.0; }));
+  EXPECT_GE(walkers, 20u) << "nearly everybody walked 20 m or more in 120 s (stops and turns included)";
+  // Bends: the offset is along the chord's normal, the lanelet's centre line bends under it.
+  EXPECT_LT(worst_cyclist_offset_error_m, 0.3);
+  const std::size_t cyclists = static_cast<std::size_t>(
+      std::count_if(traffic.vehicles().begin(), traffic.vehicles().end(),
+                    [](const UrbanVehicle& v) { return v.object_class == ObjectClass::kCyclist; }));
+  EXPECT_EQ(cyclists, 6u);
+  // Bodies: the vehicles (cyclists among them), then the walkers.
+  ASSERT_EQ(traffic.bodies().size(), traffic.vehicles().size() + 24u);
+  std::size_t pedestrian_bodies = 0;
+  for (const Vehicle& b : traffic.bodies()) pedestrian_bodies += b.object_class == ObjectClass::kPedestrian ? 1 : 0;
+  EXPECT_EQ(pedestrian_bodies, 24u);
+}
+
+TEST(UrbanTraffic, TheWalkersDoNotChangeTheTraffic) {
+  const worldmodel::WorldModel world = grid_world();
+  UrbanTrafficSpec spec;
+  spec.vehicles = 30;
+  spec.pedestrians = 0;
+  UrbanTraffic a(world, spec);
+  spec.pedestrians = 40;
+  UrbanTraffic b(world, spec);
+  EXPECT_EQ(b.pedestrians().people().size(), 40u) << "the grid's roads have sidewalks";
+  for (int k = 0; k < 300; ++k) {
+    a.step(0.1);
+    b.step(0.1);
+  }
+  ASSERT_EQ(a.vehicles().size(), b.vehicles().size());
+  for (std::size_t i = 0; i < a.vehicles().size(); ++i) EXPECT_EQ(a.vehicles()[i].x_m, b.vehicles()[i].x_m);
 }
 
 // The Karlsruhe example maps six traffic_light regulatory elements at one junction (four arms, ten
@@ -338,6 +417,7 @@ TEST(UrbanTraffic, TrajectoriesGiveTheTurnMovementsTheTrafficMade) {
     const worldmodel::WorldModel world = grid_world(lht);
     UrbanTrafficSpec spec;
     spec.vehicles = 50;
+    spec.cyclists = 0;  // a cyclist rides 0.8 m right of its lane's centre: near a junction that may be the next lane
     spec.seed = 3;
     UrbanTraffic traffic(world, spec);
     std::map<ObjectId, std::vector<worldmodel::TrajectoryPoint>> paths;
@@ -388,7 +468,7 @@ TEST(UrbanTraffic, AgentsStayOnTheNetworkWhereTheyStart) {
   ASSERT_NE(traffic.agent("cav1"), nullptr) << "an agent never leaves";
   ASSERT_NE(traffic.agent("cav2"), nullptr);
   EXPECT_GT((Eigen::Vector2d(traffic.agent("cav1")->x_m, traffic.agent("cav1")->y_m) - from).norm(), 50.0);
-  EXPECT_EQ(traffic.bodies().size(), traffic.vehicles().size());
+  EXPECT_EQ(traffic.bodies().size(), traffic.vehicles().size() + traffic.pedestrians().people().size());
   try {
     UrbanTraffic bad(world, spec, {UrbanAgentSpec{.id = "cav1", .start_lanelet = 987654321}});
     ADD_FAILURE() << "no error";

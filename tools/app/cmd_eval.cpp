@@ -48,6 +48,7 @@ struct EvalOptions {
   double min_bev_iou = 0.3;
   double time_tolerance_s = 0.005;
   std::string frames = "truth";
+  std::string classes = "all";
   std::vector<double> range_bins_m = {0, 20, 40, 60, 80, 100, 150};
   bool skip_tentative = false;
   std::uint32_t min_points = 0;  ///< truth with a visible_by column: fewer returns = don't care
@@ -282,6 +283,9 @@ int run_table(const EvalOptions& o) {
   } else {
     throw ConfigError("--frames must be 'truth' or 'tracks', not '" + o.frames + "'");
   }
+  if (!metrics::parse_class_group(o.classes, config.classes)) {
+    throw ConfigError("--classes must be 'all', 'vehicles' or 'persons', not '" + o.classes + "'");
+  }
   config.max_center_distance_m = o.gate_m;
   config.min_bev_iou = o.min_bev_iou;
   config.time_tolerance_ns = from_seconds(o.time_tolerance_s);
@@ -306,7 +310,7 @@ int run_table(const EvalOptions& o) {
 
   if (!o.quiet) {
     std::printf("Tracking evaluation: %s vs %s\n", o.tracks_path.c_str(), o.truth_path.c_str());
-    std::printf("match: %s, frames: %s, time tolerance %.3f s, max range %s\n",
+    std::printf("classes: %s, match: %s, frames: %s, time tolerance %.3f s, max range %s\n", o.classes.c_str(),
                 config.match == metrics::MatchMetric::kCenterDistance ? ("centre distance <= " + std::to_string(o.gate_m) + " m").c_str()
                                                                       : ("BEV IoU >= " + std::to_string(o.min_bev_iou)).c_str(),
                 o.frames.c_str(), o.time_tolerance_s, o.max_range_m > 0 ? (std::to_string(o.max_range_m) + " m").c_str() : "none");
@@ -341,6 +345,27 @@ int run_table(const EvalOptions& o) {
     row("all", r.gt_objects, r.tp, r.fn, r.fp, r.recall, r.errors);
     std::printf("  RMSE units: position m, speed m/s, heading deg\n");
   }
+  // A table with both vehicles and people in its truth: each group on its own as well.
+  json groups = json::object();
+  const bool has_persons = std::any_of(truth->begin(), truth->end(), [](const metrics::GroundTruthRow& g) {
+    return metrics::in_group(metrics::ClassGroup::kPersons, g.object_class);
+  });
+  if (has_persons) {
+    for (const metrics::ClassGroup g : {metrics::ClassGroup::kVehicles, metrics::ClassGroup::kPersons}) {
+      metrics::TrackEvalConfig group_config = config;
+      group_config.classes = g;
+      const metrics::TrackEvalResult gr = g == config.classes ? r : metrics::evaluate_tracks(*truth, *tracks, group_config);
+      groups[metrics::class_group_name(g)] = {
+          {"GT", gr.gt_objects}, {"TP", gr.tp}, {"FP", gr.fp}, {"FN", gr.fn}, {"id_switches", gr.id_switches},
+          {"MOTA", number(gr.mota)}, {"HOTA", gr.hota.hota}, {"recall", gr.recall}, {"precision", gr.precision},
+          {"gt_trajectories", gr.gt_trajectories}, {"errors", to_json(gr.errors)}};
+      if (!o.quiet) {
+        std::printf("  %-8s GT %lld, recall %.3f, precision %.3f, MOTA %.2f, IDS %lld, position RMSE %.3f m\n",
+                    metrics::class_group_name(g), static_cast<long long>(gr.gt_objects), gr.recall, gr.precision,
+                    100 * gr.mota, static_cast<long long>(gr.id_switches), gr.errors.position_rmse_m);
+      }
+    }
+  }
   // Physical plausibility of the tracks, next to the truth's own (a real hard brake is in both).
   std::vector<output::OutputRow> truth_rows;
   truth_rows.reserve(truth->size());
@@ -359,7 +384,7 @@ int run_table(const EvalOptions& o) {
   doc["config"] = {{"match", o.match}, {"gate_m", o.gate_m}, {"min_bev_iou", o.min_bev_iou},
                    {"time_tolerance_s", o.time_tolerance_s}, {"frames", o.frames},
                    {"max_range_m", o.max_range_m}, {"range_bins_m", config.range_bin_edges_m},
-                   {"skip_tentative", o.skip_tentative}, {"min_points", o.min_points}};
+                   {"skip_tentative", o.skip_tentative}, {"min_points", o.min_points}, {"classes", o.classes}};
   doc["MOTA"] = number(r.mota);
   doc["MOTP"] = number(r.motp);
   doc["MOTP_unit"] = config.match == metrics::MatchMetric::kCenterDistance ? "m" : "bev_iou";
@@ -406,6 +431,7 @@ int run_table(const EvalOptions& o) {
                     {"recall", b.recall}, {"precision", b.precision}, {"errors", to_json(b.errors)}});
   }
   doc["range_bins"] = bins;
+  if (has_persons) doc["class_groups"] = groups;
   doc["plausibility"] = {{"tracks", json::parse(postprocess::plausibility_to_json(tracks_plausibility))},
                          {"truth", json::parse(postprocess::plausibility_to_json(truth_plausibility))}};
   doc["input"] = {{"truth_rows", truth_report.rows}, {"truth_rows_skipped", truth_report.skipped},
@@ -464,6 +490,9 @@ app::SubcommandAction add_eval_command(CLI::App& parent) {
   cmd->add_option("--frames", o->frames, "evaluated ticks: truth (every truth tick, default) or tracks (ticks with output rows)");
   cmd->add_option("--range-bins", o->range_bins_m, "lower edges of the range bins [m], e.g. 0,20,40 (last bin open)")->delimiter(',')
       ->check(app::finite_number(0.0, 1e5));
+  cmd->add_option("--classes", o->classes,
+                  "counted objects: all (default), vehicles (car, truck, unknown) or persons (pedestrians, "
+                  "cyclists); a truth with people reports both groups as well");
   cmd->add_flag("--skip-tentative", o->skip_tentative, "drop output rows whose status is tentative");
   cmd->add_option("--min-points", o->min_points,
                   "simulator truth (visible_by): vehicles whose best agent had fewer LiDAR returns are don't care "

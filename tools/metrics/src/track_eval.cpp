@@ -174,7 +174,7 @@ void MotAccumulator::add_frame(std::span<const FrameObject> gt, std::span<const 
   }
   for (std::size_t j = 0; j < nh; ++j) {
     if (!hyp_taken[j]) {
-      if (limit && h_range(j) > config_.max_range_m) {
+      if (hyp[j].dont_care || (limit && h_range(j) > config_.max_range_m)) {
         ++counts_.dont_care_tracker;
         continue;
       }
@@ -402,6 +402,30 @@ TrackEvalResult MotAccumulator::result() const {
   return r;
 }
 
+const char* class_group_name(ClassGroup group) noexcept {
+  switch (group) {
+    case ClassGroup::kVehicles: return "vehicles";
+    case ClassGroup::kPersons: return "persons";
+    case ClassGroup::kAll: break;
+  }
+  return "all";
+}
+
+bool parse_class_group(std::string_view name, ClassGroup& group) noexcept {
+  for (const ClassGroup g : {ClassGroup::kAll, ClassGroup::kVehicles, ClassGroup::kPersons}) {
+    if (name == class_group_name(g)) {
+      group = g;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool in_group(ClassGroup group, ObjectClass c) noexcept {
+  const bool person = c == ObjectClass::kPedestrian || c == ObjectClass::kCyclist;
+  return group == ClassGroup::kAll || (group == ClassGroup::kPersons) == person;
+}
+
 TrackEvalResult evaluate_tracks(std::span<const GroundTruthRow> truth, std::span<const output::OutputRow> tracks,
                                 const TrackEvalConfig& config, std::vector<TrackMatch>* matches) {
   // Truth frames by time stamp.
@@ -465,7 +489,7 @@ TrackEvalResult evaluate_tracks(std::span<const GroundTruthRow> truth, std::span
         continue;
       }
       g.push_back(FrameObject{row->id, row->x_m, row->y_m, row->length_m, row->width_m, row->heading_deg,
-                              row->speed_mps, !row->visible});
+                              row->speed_mps, !row->visible || !in_group(config.classes, row->object_class)});
       gr.push_back(std::hypot(row->x_m - ref_x, row->y_m - ref_y));
     }
     for (const output::OutputRow* row : hyp_frames[f]) {
@@ -474,7 +498,8 @@ TrackEvalResult evaluate_tracks(std::span<const GroundTruthRow> truth, std::span
         continue;
       }
       hy.push_back(FrameObject{row->id, row->pos_x_sv_m, row->pos_y_sv_m, row->dim_x_sv, row->dim_y_sv,
-                               row->heading_sv_m_deg, row->speed_sv, false});
+                               row->heading_sv_m_deg, row->speed_sv,
+                               !in_group(config.classes, row->object_class)});
       hyp_rows.push_back(static_cast<std::size_t>(row - tracks.data()));
       hr.push_back(std::hypot(row->pos_x_sv_m - ref_x, row->pos_y_sv_m - ref_y));
     }

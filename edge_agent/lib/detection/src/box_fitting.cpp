@@ -652,6 +652,18 @@ std::optional<FitResult> BoxFitter::fit(const lidar::PointCloud& cloud, std::spa
   }
   const double top_ratio = vis_long > 1e-6 && top_hi >= top_lo ? (top_hi - top_lo) / vis_long : 1.0;
   auto [cls, class_size_of] = class_size(vis_long, vis_short, height, top_ratio);
+  if (cls == ObjectClass::kCar && vis_short <= config_.cyclist.max_width_m && vis_long <= config_.cyclist.max_length_m) {
+    // A car's faces lie across the line of sight, and a car is never this narrow across it: a thin short
+    // cluster whose long side runs along the line of sight is a bicycle seen from behind or ahead (its
+    // rider's head between two beams, so the top-third test missed the rider), or no vehicle.
+    const double long_axis = long_is_u ? heading : heading + std::numbers::pi / 2;
+    const double sight = std::atan2(out.visible.center.y, out.visible.center.x);
+    if (std::abs(std::remainder(long_axis - sight, std::numbers::pi)) < std::numbers::pi / 4) {
+      const bool cyclist = height >= config_.cyclist.min_height_m && height <= config_.cyclist.max_height_m;
+      cls = cyclist ? ObjectClass::kCyclist : ObjectClass::kUnknown;
+      class_size_of = cyclist ? &config_.cyclist : nullptr;
+    }
+  }
   if ((cls == ObjectClass::kCar || cls == ObjectClass::kTruck) && config_.min_vehicle_spread_m > 0 &&
       minor_spread(points_) < config_.min_vehicle_spread_m) {
     cls = ObjectClass::kUnknown;  // one plane: a wall or fence, not a vehicle

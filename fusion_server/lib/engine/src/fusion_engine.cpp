@@ -9,6 +9,7 @@ namespace cooptraj::engine {
 void bind(config::Node& node, RowBuilderConfig& c) {
   node.optional("drop_off_road", c.drop_off_road);
   node.optional("confirmed_only", c.confirmed_only);
+  node.optional("person_road_margin_m", c.person_road_margin_m, config::Range{0.0, 50.0});
   node.optional("heading_from_lane_below_mps", c.heading_from_lane_below_mps, config::Range{0.0, 10.0});
 }
 

@@ -1,6 +1,7 @@
 #include "cooptraj/engine/row_builder.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "cooptraj/common/geometry.hpp"
@@ -14,6 +15,19 @@ double degrees_wrapped(double rad) {
   double deg = std::round(wrap_angle(rad) * kRadToDeg * 1000.0) / 1000.0;
   if (deg <= -180.0) deg += 360.0;
   return deg;
+}
+
+/// Whether a road lanelet lies within `radius_m` of (x, y): the road model asked at eight points around
+/// it, at the radius and half of it (a road is wider than the gaps between them).
+bool near_road(const RoadModel& road, double x_m, double y_m, double radius_m) {
+  for (const double r : {0.5 * radius_m, radius_m}) {
+    for (int k = 0; k < 8; ++k) {
+      const double a = k * std::numbers::pi / 4;
+      const auto p = road.locate(x_m + r * std::cos(a), y_m + r * std::sin(a), std::numeric_limits<double>::quiet_NaN());
+      if (p && p->on_road) return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace
@@ -53,7 +67,12 @@ std::vector<output::OutputRow> build_rows(const std::vector<tracking::Track>& tr
 
     if (road != nullptr) {
       const std::optional<RoadPosition> p = road->locate(t.x, t.y, t.heading);
-      if (!p || !p->on_road) {
+      const bool person = t.object_class == ObjectClass::kPedestrian || t.object_class == ObjectClass::kCyclist;
+      if ((!p || !p->on_road) && person && config.person_road_margin_m > 0 &&
+          near_road(*road, t.x, t.y, config.person_road_margin_m)) {
+        ++stats.persons_beside_road;
+        r.extra["off_road"] = "1";
+      } else if (!p || !p->on_road) {
         if (config.drop_off_road) {
           ++stats.off_road_dropped;
           continue;

@@ -112,6 +112,14 @@ struct UrbanTrafficSpec {
   double signal_green_s = 20.0;          ///< green per phase [s]
   double signal_amber_s = 3.0;           ///< amber after each green [s]
   double signal_all_red_s = 2.0;         ///< all heads red between phases (the junction clears) [s]
+  /// Cyclists riding in the traffic (a vehicle of class cyclist, kept to the right of its lane), kept on the
+  /// network like the vehicles; they count apart from `vehicles`.
+  int cyclists = 6;
+  double cyclist_speed_mps = 5.5;        ///< mean desired speed (20 km/h, +-15 %) [m/s]
+  /// People walking on the sidewalks (pedestrians.hpp: found beside the kerb of every rightmost lane).
+  int pedestrians = 24;
+  double pedestrian_speed_mps = 1.35;    ///< mean walking speed (+-15 %) [m/s]
+  double sidewalk_offset_m = 2.0;        ///< kerb line to the middle of a sidewalk [m]
   std::uint64_t seed = 1;                ///< the scenario's seed when run by cooptraj-sim
 };
 

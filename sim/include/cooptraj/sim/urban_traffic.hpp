@@ -21,15 +21,22 @@
 /// decides between movements that conflict (a left turn against the oncoming
 /// traffic).
 ///
-/// Not modelled yet: lane changes, parked cars, pedestrians and cyclists
-/// (issue 26 names them all).
+/// Cyclists are vehicles of this traffic (class cyclist, 1.8 m long, at about
+/// 20 km/h, 0.8 m right of their lane's centre line): they take the junctions
+/// and lights like the others, and a vehicle behind one follows it. People walk
+/// on the sidewalks (pedestrians.hpp).
+///
+/// Not modelled yet: lane changes (so nobody overtakes a cyclist), parked cars,
+/// pedestrians crossing the road.
 
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "cooptraj/sim/pedestrians.hpp"
 #include "cooptraj/sim/scenario.hpp"
 #include "cooptraj/sim/scene.hpp"
 #include "cooptraj/sim/traffic.hpp"
@@ -74,6 +81,7 @@ struct UrbanVehicle {
   std::vector<std::uint32_t> behind;  ///< the last few lanelets passed, the latest last
   double s_m = 0;                     ///< along route[0]'s centre line [m]
   double speed_mps = 0, accel_mps2 = 0;
+  double lateral_offset_m = 0;  ///< right of the centre line (a cyclist keeps right) [m]
   double x_m = 0, y_m = 0, yaw_rad = 0, yaw_rate_radps = 0;  ///< box centre, map frame
   double vx_mps = 0, vy_mps = 0;
   bool waiting = false;           ///< held at a junction's stop line or a signal this step
@@ -111,6 +119,7 @@ struct SignalPlan {
 struct UrbanTrafficStats {
   std::uint64_t spawned = 0;
   std::uint64_t unplaced = 0;  ///< of UrbanTrafficSpec::vehicles, found no free place at the start
+  std::uint64_t unplaced_cyclists = 0;  ///< of UrbanTrafficSpec::cyclists, the same
   std::uint64_t removed = 0;   ///< reached a lanelet without successors
   std::uint64_t junction_passages = 0;
   std::uint64_t waits = 0;               ///< steps a vehicle was held at a stop line
@@ -142,8 +151,10 @@ class UrbanTraffic {
   [[nodiscard]] const std::vector<std::uint32_t>& conflicts(std::uint32_t lanelet) const {
     return junctions_.conflicts(lanelet);
   }
-  /// The vehicles as the freeway model's Vehicle (pose, size, class, agent), on flat ground (z = 0),
-  /// for the sensors and the truth; updated by every step.
+  /// The people on the sidewalks.
+  [[nodiscard]] const Pedestrians& pedestrians() const noexcept { return *pedestrians_; }
+  /// The vehicles (cyclists included) and then the pedestrians as the freeway model's Vehicle (pose, size,
+  /// class, agent), on flat ground (z = 0), for the sensors and the truth; updated by every step.
   [[nodiscard]] const std::vector<Vehicle>& bodies() const noexcept { return bodies_; }
   /// The agent's vehicle, or nullptr.
   [[nodiscard]] const Vehicle* agent(const std::string& id) const;
@@ -157,8 +168,9 @@ class UrbanTraffic {
   [[nodiscard]] int signal_at(std::uint32_t lanelet) const { return signal_at_[lanelet]; }
 
  private:
-  /// Places a new vehicle (an agent's when `agent` is given); false when no free place was found.
-  bool spawn(ObjectId id, const UrbanAgentSpec* agent = nullptr);
+  /// Places a new vehicle (an agent's when `agent` is given; else a car or truck, or a cyclist for
+  /// `kind` kCyclist); false when no free place was found.
+  bool spawn(ObjectId id, const UrbanAgentSpec* agent = nullptr, ObjectClass kind = ObjectClass::kCar);
   void update_bodies();
   void extend_route(UrbanVehicle& v);
   /// Distance along v's route to the box rear of the nearest vehicle ahead, and that vehicle's speed.
@@ -196,7 +208,9 @@ class UrbanTraffic {
   std::vector<SignalPlan> plans_;
   std::vector<int> signal_at_;  ///< per lanelet: the head at its end, or -1
   UrbanTrafficStats stats_;
+  std::optional<Pedestrians> pedestrians_;  ///< set by the constructor, after the vehicles (their ids follow)
   std::size_t placed_ = 0;  ///< vehicles (agents included) kept on the network: those placed at the start
+  std::size_t cyclists_placed_ = 0;  ///< of those, cyclists
   ObjectId next_id_ = 1;
   double time_s_ = 0;
 };

@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <map>
 #include <span>
+#include <string_view>
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
@@ -49,8 +50,23 @@ enum class FrameSelection {
   kTrackTicks,      ///< only ticks with at least one output row within the time tolerance
 };
 
+/// Which objects an evaluation counts. Matching always runs over every object (a pedestrian beside a car
+/// takes the track that follows it either way); the group decides what is counted:
+///  - kAll: everything;
+///  - kVehicles: truth of class car, truck or unknown; other truth is don't care, and an unmatched
+///    hypothesis of class pedestrian or cyclist is no false positive;
+///  - kPersons: truth of class pedestrian or cyclist, and only unmatched hypotheses of those classes
+///    are false positives.
+enum class ClassGroup { kAll, kVehicles, kPersons };
+[[nodiscard]] const char* class_group_name(ClassGroup group) noexcept;
+/// "all", "vehicles" or "persons"; false for another name.
+[[nodiscard]] bool parse_class_group(std::string_view name, ClassGroup& group) noexcept;
+/// Whether a truth object, or a hypothesis that matches nothing, of class `c` is counted in `group`.
+[[nodiscard]] bool in_group(ClassGroup group, ObjectClass c) noexcept;
+
 /// Evaluation settings.
 struct TrackEvalConfig {
+  ClassGroup classes = ClassGroup::kAll;
   MatchMetric match = MatchMetric::kCenterDistance;
   double max_center_distance_m = 2.0;  ///< gate of the centre distance [m]; also HOTA's zero-similarity distance
   double min_bev_iou = 0.3;            ///< gate of the BEV IoU (kBevIou)
@@ -71,7 +87,9 @@ struct FrameObject {
   double length_m = 0, width_m = 0;    ///< [m]
   double heading_deg = 0;              ///< ENU, CCW from east [deg]
   double speed_mps = 0;                ///< [m/s]
-  bool dont_care = false;              ///< ground truth: not counted (e.g. not visible)
+  /// Ground truth: not counted (e.g. not visible). A hypothesis: not counted when it matches nothing
+  /// (a class outside the evaluated group).
+  bool dont_care = false;
 };
 
 /// Root-mean-square errors of matched pairs.
