@@ -259,9 +259,9 @@ for agent in cav1 cav2 rsu; do
 done
 # With the map: turn movements per approach, the tracks' against the truth's.
 TURNS=(--map "$SIM/map.osm" "${ORIGIN[@]}")
-"$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/tracks.csv" --out "$EVAL/fused.json" \
+"$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --classes vehicles --tracks "$OUT/tracks.csv" --out "$EVAL/fused.json" \
   "${TURNS[@]}" >"$EVAL/fused.txt" 2>&1
-"$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/tracks_refined.csv" \
+"$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --classes vehicles --tracks "$OUT/tracks_refined.csv" \
   --out "$EVAL/refined.json" "${TURNS[@]}" >"$EVAL/refined.txt" 2>&1
 
 # 5. Offline: the DDS recording through the batch mode (compared with the live table), and each
@@ -273,7 +273,7 @@ rm -rf "$OUT/offline" "$OUT/single"
   >"$LOGS/offline.log" 2>&1 || { cat "$LOGS/offline.log" >&2; exit 1; }
 "$BIN/fusion_server" compare "$OUT/tracks.csv" "$OUT/offline/tracks.csv" --json "$EVAL/offline_vs_live.json" \
   >"$EVAL/offline_vs_live.txt"
-"$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/offline/tracks.csv" \
+"$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --classes vehicles --tracks "$OUT/offline/tracks.csv" \
   --out "$EVAL/offline.json" >"$EVAL/offline.txt" 2>&1
 for agent in cav1 cav2 rsu; do
   # shellcheck disable=SC2086
@@ -282,7 +282,7 @@ for agent in cav1 cav2 rsu; do
     $(if [[ $agent == rsu ]]; then printf '%s\n' "${RSU_ALONE_SET[@]}"; fi) \
     $(if [[ $ROBUSTNESS -eq 1 ]]; then echo "${FAULTS[$agent]:-}" | sed 's/--set/--agent-set/g'; fi) \
     >"$LOGS/single_$agent.log" 2>&1 || { cat "$LOGS/single_$agent.log" >&2; exit 1; }
-  "$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/single/$agent/tracks.csv" \
+  "$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --classes vehicles --tracks "$OUT/single/$agent/tracks.csv" \
     --out "$EVAL/single_$agent.json" >"$EVAL/single_$agent.txt" 2>&1
 done
 if [[ $LIVE -eq 1 ]]; then
@@ -296,7 +296,7 @@ if [[ $LIVE -eq 1 ]]; then
     --map "$SIM/map.osm" "${ORIGIN[@]}" \
     >>"$LOGS/replay.log" 2>&1 || { cat "$LOGS/replay.log" >&2; exit 1; }
   for stage in tracks tracks_refined; do
-    "$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --tracks "$OUT/replay/$stage.csv" \
+    "$BIN/fusion_server" eval --truth "$SIM/truth_vehicles.csv" --min-points 20 --classes vehicles --tracks "$OUT/replay/$stage.csv" \
       --out "$EVAL/replay_$stage.json" >"$EVAL/replay_$stage.txt" 2>&1
   done
 fi
@@ -316,6 +316,12 @@ for stage, name in (("fused", "fused tracks"), ("refined", "post-processed")):
     mota = m["MOTA"] if m["MOTA"] is not None else float("nan")
     print(f"{name:<26} {m['recall']:.3f}   {m['precision']:.3f}      {mota:.3f}  {m['id_switches']:>4}  "
           f"{m['errors']['position_rmse_m']:.3f}")
+for stage, name in (("fused", "people, fused"), ("refined", "people, post-processed")):
+    # Pedestrians and cyclists (the urban scenario's; a truth without them has no such group).
+    g = json.load(open(os.path.join(d, f"{stage}.json"))).get("class_groups", {}).get("persons")
+    if g and g["GT"] > 0:
+        print(f"{name:<26} {g['recall']:.3f}   {g['precision']:.3f}      {g['MOTA']:.3f}  {g['id_switches']:>4}  "
+              f"{g['errors']['position_rmse_m']:.3f}")
 for stage, name in (("fused", "fused tracks"), ("refined", "post-processed")):
     t = json.load(open(os.path.join(d, f"{stage}.json"))).get("turn_movements")
     if t and t["truth_passages"] > 0:

@@ -828,7 +828,7 @@ SimSummary run_simulation(const SimOptions& options) {
         visible += fmt::format("{}:{}", rt->spec->id, n);
       }
       r.visible_by = visible;
-      seen.insert(r.id);
+      if (r.object_class != ObjectClass::kPedestrian) seen.insert(r.id);  // vehicles (cyclists among them)
       write_text(truth_vehicles, truth_vehicles_csv(r) + "\n", out / "truth_vehicles.csv");
       ++summary.truth_rows;
     }

@@ -36,7 +36,7 @@ struct SimSummary {
   std::uint64_t truth_rows = 0;
   std::uint64_t ins_samples = 0;
   std::uint64_t can_frames = 0;
-  std::uint64_t vehicles_seen = 0;   ///< distinct vehicles in the truth table
+  std::uint64_t vehicles_seen = 0;   ///< distinct vehicles (cyclists included, pedestrians not) in the truth table
   std::uint64_t lane_changes = 0;
   std::uint64_t merges = 0;
   std::uint64_t junction_passages = 0;  ///< on a road network: vehicles through a junction

@@ -429,6 +429,24 @@ class MakeReportTest(unittest.TestCase):
         self.assertIn("<td>44990</td><td>left</td><td>2</td><td>1</td><td>1</td>", body)
         self.assertIn("2 of 3 observable passages counted in their approach and turn (66.7 %)", body)
 
+    def test_people_get_rows_of_their_own_where_the_truth_has_them(self):
+        persons = {"GT": 300, "TP": 270, "FP": 3, "FN": 30, "id_switches": 2, "MOTA": 0.893, "HOTA": 0.7,
+                   "recall": 0.9, "precision": 0.989, "errors": {"position_rmse_m": 0.123}}
+        for name in ("fused", "refined"):
+            path = os.path.join(self.out, "eval", f"{name}.json")
+            with open(path) as f:
+                doc = json.load(f)
+            doc["class_groups"] = {"vehicles": {}, "persons": persons}
+            doc["config"]["classes"] = "vehicles"
+            write_json(path, doc)
+        with open(os.path.join(self.out, "sim", "manifest.yaml"), "a") as f:
+            f.write("  junction_passages: 3\n  signal_heads: 6\n  pedestrians: 24\n  sidewalk_m: 1209\n")
+        body = section(self.report()[0], "summary")
+        self.assertIn("<td>people, fused</td><td>0.900</td><td>0.989</td><td>0.893</td>", body)
+        self.assertIn("people, post-processed", body)
+        self.assertIn("24 pedestrians on 1,209 m of sidewalk", body)
+        self.assertIn("counted: vehicles", body)
+
     def test_map_counts_come_from_report_data(self):
         body = section(self.full_report()[0], "map")
         self.assertRegex(body, r"fused track rows off the road \(<code>tracks.csv</code>\)</td><td>10 of 480</td>"

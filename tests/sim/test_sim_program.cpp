@@ -348,12 +348,14 @@ TEST(SimProgram, UrbanScenarioDrivesTheRealNetworkAndCountsTurnMovements) {
     EXPECT_TRUE(fs::exists(out / a["lidar"]["pcap"].as<std::string>())) << a["id"];
     EXPECT_NEAR(a["lidar"]["packets"].as<double>(), 20.0 / (12 * 55.296e-6), 3) << a["id"];
   }
-  // Every vehicle on a lanelet of the network; the CAVs among them; the RSU sees the junction's traffic.
+  // Every vehicle on a lanelet of the network, the pedestrians beside them; the CAVs among them; the RSU sees
+  // the junction's traffic.
   std::ifstream in(out / "truth_vehicles.csv");
   metrics::GroundTruthReadReport report;
   ASSERT_TRUE(metrics::read_ground_truth_csv(in, "truth_vehicles.csv", report).is_ok());
   const std::string truth = slurp(out / "truth_vehicles.csv");
-  std::size_t rows = 0, off_map = 0, seen_by_rsu = 0;
+  std::size_t rows = 0, off_map = 0, seen_by_rsu = 0, pedestrian_rows = 0, pedestrians_on_lanelets = 0,
+              cyclist_rows = 0;
   std::set<std::string> agents;
   std::istringstream lines(truth);
   std::string line;
@@ -364,6 +366,12 @@ TEST(SimProgram, UrbanScenarioDrivesTheRealNetworkAndCountsTurnMovements) {
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
     ASSERT_GE(f.size(), 19U) << line;
+    if (f[17] == "pedestrian") {
+      ++pedestrian_rows;
+      pedestrians_on_lanelets += f[11] != "0" ? 1 : 0;
+      continue;
+    }
+    cyclist_rows += f[17] == "cyclist" ? 1 : 0;
     off_map += f[11] == "0" ? 1 : 0;
     seen_by_rsu += f[16].find("rsu:") != std::string::npos ? 1 : 0;
     if (!f[18].empty()) agents.insert(f[18]);
@@ -371,6 +379,11 @@ TEST(SimProgram, UrbanScenarioDrivesTheRealNetworkAndCountsTurnMovements) {
   EXPECT_EQ(report.skipped, 0U);
   EXPECT_GT(rows, 200U * 20);
   EXPECT_EQ(off_map, 0U) << "a vehicle off the map";
+  EXPECT_EQ(m["stats"]["pedestrians"].as<int>(), 24);
+  EXPECT_GT(m["stats"]["sidewalk_m"].as<double>(), 500.0);
+  EXPECT_EQ(pedestrian_rows, 24U * 200);
+  EXPECT_EQ(pedestrians_on_lanelets, 0U) << "people on the sidewalks, not on the road";
+  EXPECT_EQ(cyclist_rows, 6U * 200) << "six cyclists kept on the network";
   EXPECT_EQ(agents, (std::set<std::string>{"cav1", "cav2"}));
   EXPECT_GT(seen_by_rsu, 200U);
   // Turn movements: one row per junction passage.

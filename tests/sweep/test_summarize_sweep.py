@@ -65,6 +65,17 @@ class Summary(unittest.TestCase):
         self.assertIn("turn_share 90.0% / 90.0% (0/1)", summary)
         self.assertNotIn("turn_share", next(l for l in lines if l.strip().startswith("default") and "runs:" in l))
 
+    def test_the_people_are_judged_only_where_the_truth_has_them(self):
+        people = dict(eval_json(0.95, 1, 0.25), class_groups={"persons": {"GT": 300, "recall": 0.6}})
+        result, figures = self.run_summary({("urban", 1): (people, people),
+                                            ("default", 1): (eval_json(0.95, 1, 0.25),) * 2})
+        self.assertEqual(result.returncode, 0, result.stderr)
+        lines = result.stdout.splitlines()
+        self.assertIn("misses persons_recall", next(l for l in lines if l.startswith("urban")))
+        self.assertIn("all goals", next(l for l in lines if l.startswith("default")))
+        self.assertEqual(figures["urban"]["1"]["persons_recall"], 0.6)
+        self.assertIsNone(figures["default"]["1"]["persons_recall"])
+
     def test_the_urban_variant_is_judged_by_the_city_goals(self):
         # MOTA 0.87, 2.5 switches per minute, RMSE 0.33 m: the urban goals (>= 0.85, <= 3, <= 0.35) are met,
         # the freeway's (>= 0.90, <= 2, <= 0.30) are not.

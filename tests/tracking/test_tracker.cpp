@@ -284,6 +284,37 @@ TEST(Tracker, NoTrackIsBornFromASecondBoxInsideATrackedTrucksBox) {
   }
 }
 
+// A car drawing up abreast of a tracked one in the next lane of a city street (2.9 m apart, closer than
+// birth_exclusion_m, their boxes 1.1 m apart) gets a track of its own; a second box of the tracked car
+// overlapping its box (2 m ahead) does not, nor does an unknown fragment beside it.
+TEST(Tracker, AVehicleAbreastIsBornADuplicateBoxIsNot) {
+  TrackerConfig c = test_config();
+  c.birth_exclusion_m = 6.0;  // the simulator's: partial views of trucks from several agents
+  c.birth_exclusion_box_m = 0.0;
+  Tracker tracker(c);
+  int frame = 0;
+  for (; frame < 10; ++frame) ASSERT_TRUE(tracker.update(batch_at(frame, {car(1.0 * frame, 0.0)})).is_ok());
+  for (; frame < 16; ++frame) {
+    ASSERT_TRUE(tracker.update(batch_at(frame, {car(1.0 * frame, 0.0), car(1.0 * frame + 2.0, 0.0)})).is_ok());
+  }
+  EXPECT_EQ(tracker.tracks().size(), 1U) << "an overlapping box is a duplicate";
+  EXPECT_EQ(tracker.stats().births_suppressed, 6U);
+  for (; frame < 19; ++frame) {
+    Detection fragment = car(1.0 * frame, 2.9);
+    fragment.length = 1.5;
+    fragment.width = 0.8;
+    fragment.object_class = ObjectClass::kUnknown;
+    ASSERT_TRUE(tracker.update(batch_at(frame, {car(1.0 * frame, 0.0), fragment})).is_ok());
+  }
+  EXPECT_EQ(tracker.tracks().size(), 1U) << "an unknown fragment nearby is no object of its own";
+  EXPECT_EQ(tracker.stats().births_suppressed, 9U);
+  for (; frame < 25; ++frame) {
+    ASSERT_TRUE(tracker.update(batch_at(frame, {car(1.0 * frame, 0.0), car(1.0 * frame, 2.9)})).is_ok());
+  }
+  ASSERT_EQ(tracker.tracks().size(), 2U) << "the neighbour is born";
+  EXPECT_EQ(tracker.stats().births_suppressed, 9U);
+}
+
 // Two agents' boxes of one car, born 8 m apart (beyond the birth exclusion),
 // drifting to 1.2 m apart, each keep a track of their own (the late fusion could not
 // merge them): the younger track goes.

@@ -91,6 +91,9 @@ def section_summary(data):
             rows.append(("Road network", f"{fmt(stats.get('junction_passages'))} junction passages, "
                                          f"{fmt(stats.get('signal_heads'))} traffic-light heads on fixed-time plans "
                                          f"(<code>sim/signals.csv</code>)"))
+            if stats.get("pedestrians"):
+                rows.append(("People", f"{fmt(stats.get('pedestrians'))} pedestrians on "
+                                       f"{fmt(stats.get('sidewalk_m'))} m of sidewalk; cyclists ride in the traffic"))
         parts.append(table(["", ""], rows, cls="kv"))
         arows = []
         for a in data.agents:
@@ -127,6 +130,12 @@ def _metrics(data):
         rows.append([name, fnumf(d.get("recall")), fnumf(d.get("precision")), fnumf(d.get("MOTA")),
                      fnumf(d.get("id_switches")), fnumf(d.get("HOTA")), fnumf(d.get("IDF1")),
                      fnumf(get(d, "errors", "position_rmse_m")), fnumf(d.get("GT")), fnumf(d.get("FP"))])
+    for name, d in (("people, fused", data.fused_eval), ("people, post-processed", data.refined_eval)):
+        g = get(d or {}, "class_groups", "persons")
+        if g and fnum(g.get("GT")):  # pedestrians and cyclists, where the truth has them
+            rows.append([name, fnumf(g.get("recall")), fnumf(g.get("precision")), fnumf(g.get("MOTA")),
+                         fnumf(g.get("id_switches")), fnumf(g.get("HOTA")), "&mdash;",
+                         fnumf(get(g, "errors", "position_rmse_m")), fnumf(g.get("GT")), fnumf(g.get("FP"))])
     if not data.detection_eval and data.fused_eval is None and data.refined_eval is None:
         return note("No evaluation files in OUT/eval (detection_*.json, fused.json, refined.json).")
     parts = [table(["stage", "recall", "precision", "MOTA", "ID switches", "HOTA", "IDF1", "position error [m]",
@@ -135,7 +144,9 @@ def _metrics(data):
     gate = fnum(get(data.fused_eval or data.refined_eval or {}, "config", "gate_m"))
     parts.append(note(f"Detection: <code>edge_agent detect-eval</code>, vehicles with &ge; {fmt(min_pts)} LiDAR "
                       "returns must be found, bird's-eye centre gate; position error = median centre error. "
-                      f"Tracks: <code>fusion_server eval</code> (CLEAR MOT, HOTA, IDF1; centre gate {fmt(gate, 1)} m); "
+                      f"Tracks: <code>fusion_server eval</code> (CLEAR MOT, HOTA, IDF1; centre gate {fmt(gate, 1)} m; "
+                      f"counted: {esc(get(data.fused_eval or data.refined_eval or {}, 'config', 'classes') or 'all')}"
+                      ", people apart where the truth has them); "
                       "position error = RMSE over matches. Recall/precision/MOTA/HOTA/IDF1 are fractions."))
     parts.append(_detection_bins(data))
     return "".join(parts)

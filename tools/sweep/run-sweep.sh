@@ -88,7 +88,7 @@ for variant in "${variants[@]}"; do
     for stage in fused refined; do
       table="$run/fused/tracks.csv"
       [[ $stage == refined ]] && table="$run/refined.csv"
-      "$BIN/fusion_server" eval --truth "$sim/truth_vehicles.csv" --min-points 20 --tracks "$table" \
+      "$BIN/fusion_server" eval --truth "$sim/truth_vehicles.csv" --min-points 20 --classes vehicles --tracks "$table" \
         --map "$sim/map.osm" "${origin[@]}" --out "$run/eval_$stage.json" --quiet >"$run/eval_$stage.log" 2>&1 ||
         { cat "$run/eval_$stage.log" >&2; exit 1; }
     done

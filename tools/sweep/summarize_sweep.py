@@ -18,8 +18,11 @@ from pathlib import Path
 # The goals of the tracking issue, checked on every run (refined table).
 # turn_share: the refined tracks' turn movements per approach (eval --map), where the truth has passages
 # through junctions (the urban variant), else None and not judged.
+# MOTA, ID switches and RMSE are the vehicles' (eval --classes vehicles); persons_recall: the pedestrians' and
+# cyclists' recall where the truth has them (the urban variant), else None and not judged.
 GOALS = {"MOTA": (">=", 0.90), "idsw_per_min": ("<=", 2.0), "rmse_m": ("<=", 0.30),
-         "jerk_share": ("<=", 0.005), "accel_share": ("<=", 0.0), "turn_share": (">=", 0.95)}
+         "jerk_share": ("<=", 0.005), "accel_share": ("<=", 0.0), "turn_share": (">=", 0.95),
+         "persons_recall": (">=", 0.70)}
 # A variant with goals of its own: the urban scenario's issue (city streets) asks for these.
 VARIANT_GOALS = {"urban": {"MOTA": (">=", 0.85), "idsw_per_min": ("<=", 3.0), "rmse_m": ("<=", 0.35)}}
 
@@ -34,6 +37,7 @@ def run_figures(run_dir: Path, duration_s: float) -> dict:
     minutes = duration_s / 60.0
     p = refined["plausibility"]["tracks"]
     turns = refined.get("turn_movements")
+    persons = refined.get("class_groups", {}).get("persons")
     return {
         "fused_MOTA": fused["MOTA"],
         "fused_idsw": fused["id_switches"],
@@ -48,6 +52,7 @@ def run_figures(run_dir: Path, duration_s: float) -> dict:
         "overlaps": p["overlapping_pairs"],
         "truth_accel_share": refined["plausibility"]["truth"]["accel_out_of_range_share"],
         "turn_share": turns["accuracy"] if turns and turns["truth_passages"] > 0 else None,
+        "persons_recall": persons["recall"] if persons and persons["GT"] > 0 else None,
     }
 
 
@@ -65,7 +70,7 @@ def worst(name: str, values):
 
 COLUMNS = [("fused_MOTA", "{:.3f}"), ("fused_idsw", "{:d}"), ("MOTA", "{:.3f}"), ("HOTA", "{:.3f}"), ("idsw", "{:d}"),
            ("idsw_per_min", "{:.1f}"), ("rmse_m", "{:.3f}"), ("jerk_share", "{:.2%}"), ("accel_share", "{:.2%}"),
-           ("sign_inv_per_s", "{:.2f}"), ("overlaps", "{:d}"), ("turn_share", "{:.1%}")]
+           ("sign_inv_per_s", "{:.2f}"), ("overlaps", "{:d}"), ("turn_share", "{:.1%}"), ("persons_recall", "{:.3f}")]
 
 
 def cell(fmt: str, value) -> str:

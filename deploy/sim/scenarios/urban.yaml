@@ -7,10 +7,12 @@
 # The map's traffic lights (the busiest junction's six heads) run a fixed-time
 # plan: conflicting movements never green together; red and amber hold the
 # approach at the stop line (signals.csv: what each head showed when).
+# Cyclists ride in the traffic (0.8 m right of their lane's centre line); pedestrians walk the
+# sidewalks found beside the kerbs of the rightmost lanes (sim/include/cooptraj/sim/pedestrians.hpp).
 # Two CAVs drive their own routes; a roadside unit stands at the junction's corner.
 # Any other network works the same: `--set road.network=FILE` (.osm or .xodr),
 # with an `origin` near it and the RSU's rsu_x_m / rsu_y_m in that frame.
-# Not simulated yet: parked cars, pedestrians, cyclists, lane changes
+# Not simulated yet: parked cars, pedestrians crossing the road, lane changes
 # and roadside clutter. Every key is optional (defaults in
 # sim/include/cooptraj/sim/scenario.hpp).
 name: urban
@@ -33,6 +35,11 @@ urban:
   signal_green_s: 20.0           # per phase
   signal_amber_s: 3.0
   signal_all_red_s: 2.0          # between phases: the junction clears
+  cyclists: 6                    # in the traffic, kept on the network like the vehicles
+  cyclist_speed_mps: 5.5         # mean desired speed (+-15 %)
+  pedestrians: 24                # on the sidewalks
+  pedestrian_speed_mps: 1.35     # mean walking speed (+-15 %)
+  sidewalk_offset_m: 2.0         # kerb line to the middle of a sidewalk
 
 agents:
   - id: cav1            # INS CSV export, Tesla DBC

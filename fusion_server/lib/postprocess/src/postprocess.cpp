@@ -266,7 +266,9 @@ void refine_track(Track& tr, const PostprocessConfig& config, const RoadFrame* r
   for (std::size_t k = 0; k < n; ++k) {
     if (road != nullptr) {
       out_frenet[k] = road->to_frenet(xs[k], ys[k], hs[k]);
-      if (!out_frenet[k]) ++report.road_frame_misses;
+      const ObjectClass c = tr.rows[k].object_class;
+      const bool person = c == ObjectClass::kPedestrian || c == ObjectClass::kCyclist;
+      if (!out_frenet[k] && !person) ++report.road_frame_misses;  // people on a sidewalk have none
     } else if (fre) {
       FrenetSample fs;
       fs.s_m = fre->states[k].s_m;

@@ -677,9 +677,13 @@ Status Tracker::update(const DetectionBatch& batch) {
     // boxes the late fusion could not merge) must not start a duplicate.
     // Tracks born earlier in this batch count too: two agents' boxes of one
     // new object must not start two tracks.
-    // Near means within birth_exclusion_m of its centre, or within
-    // birth_exclusion_box_m of its box (the far end of a truck).
+    // Near means within birth_exclusion_m of its centre, a classed box only
+    // when it overlaps the track's (a vehicle abreast in a narrow lane, or a
+    // person beside another, is a neighbour; an unknown box is a fragment whose
+    // extent says little), or within birth_exclusion_box_m of its box (the far
+    // end of a truck).
     bool duplicate = false;
+    const OrientedBox2D born{d.x, d.y, d.length, d.width, d.yaw};
     for (std::size_t t = 0; t < tracks_.size() && exclude; ++t) {
       if (tracks_[t].detection_index < 0) continue;
       const StateVector& x = filters_[t].x;
@@ -689,7 +693,10 @@ Status Tracker::update(const DetectionBatch& batch) {
       const double s = std::sin(x(kYaw));
       const double out_u = std::max(0.0, std::abs(dx * c + dy * s) - 0.5 * x(kLength));
       const double out_v = std::max(0.0, std::abs(-dx * s + dy * c) - 0.5 * x(kWidth));
-      if (dx * dx + dy * dy < exclusion_sq || std::hypot(out_u, out_v) < config_.birth_exclusion_box_m) {
+      const bool near = dx * dx + dy * dy < exclusion_sq &&
+                        (d.object_class == ObjectClass::kUnknown ||
+                         intersection_area(born, OrientedBox2D{x(kX), x(kY), x(kLength), x(kWidth), x(kYaw)}) > 0);
+      if (near || std::hypot(out_u, out_v) < config_.birth_exclusion_box_m) {
         duplicate = true;
         break;
       }

@@ -85,7 +85,7 @@ struct PostprocessReport {
   double nis_mean_map = 0;                  ///< mean lambda of accepted samples; ~4 when the noise model fits
   double nis_mean_frenet = 0;               ///< ~2 when the noise model fits
   std::string frenet_source;                ///< "map", "input" or "none"
-  std::size_t road_frame_misses = 0;        ///< rows the road frame could not place (Frenet left empty)
+  std::size_t road_frame_misses = 0;        ///< vehicle rows the road frame could not place (Frenet left empty)
   // Linking and reconstruction
   std::size_t link_candidates = 0;          ///< pairs inside the horizon
   std::size_t rejected_lane = 0;

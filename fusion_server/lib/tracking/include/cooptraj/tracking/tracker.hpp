@@ -158,7 +158,10 @@ struct TrackerConfig {
   float min_detection_score = 0.0F;     ///< lower scores are ignored (counted) [-]
   float min_birth_score = 0.0F;         ///< an unmatched detection starts a track from this score [-]
   /// No track is born from a detection closer than this to a track updated in
-  /// the same batch (a duplicate box of that object) [m]; 0 = off.
+  /// the same batch (a duplicate box of that object), if the detection has a
+  /// class, only when its box overlaps the track's (a vehicle abreast in the
+  /// next lane, 2.8-3.2 m apart on city streets, does not; an unknown box is a
+  /// fragment whose extent says little) [m]; 0 = off.
   double birth_exclusion_m = 3.0;
   /// ... nor from one whose centre lies within this of such a track's box
   /// (a box of a long vehicle's far end) [m]; 0 = off.
