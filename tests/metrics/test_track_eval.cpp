@@ -192,9 +192,10 @@ output::OutputRow track(TimestampNs t, std::uint64_t id, double x) {
 
 }  // namespace
 
-// A car and a pedestrian in every frame; the car tracked, the pedestrian tracked half the time, and a false
-// pedestrian and a false car track elsewhere. Each group counts its own truth, and only its own classes'
-// unmatched tracks as false positives; matching runs over everything.
+// A car and a pedestrian in every frame; the car tracked, the pedestrian tracked half the time (by an
+// unknown track), a false pedestrian and a false car track elsewhere, and a pedestrian track beside the
+// car. Each group counts its own truth, matched to its own classes' tracks and unknown ones, and only its
+// own classes' unmatched tracks as false positives.
 TEST(EvaluateTracks, ClassGroupsCountTheirOwnObjects) {
   const TimestampNs t0 = 1700000000000000000LL;
   std::vector<GroundTruthRow> gt;
@@ -216,18 +217,26 @@ TEST(EvaluateTracks, ClassGroupsCountTheirOwnObjects) {
     tr.push_back(track(t, 10, 80.0));
     tr.back().object_class = ObjectClass::kCar;
   }
+  // A second frame set: the car seen only as a pedestrian-sized corner (a pedestrian track 1.5 m off).
+  for (int f = 4; f < 6; ++f) {
+    const TimestampNs t = t0 + f * 100 * kNsPerMs;
+    gt.push_back(truth(t, 1, 10.0 + f));
+    gt.back().object_class = ObjectClass::kCar;
+    tr.push_back(track(t, 11, 11.5 + f));
+    tr.back().object_class = ObjectClass::kPedestrian;
+  }
   TrackEvalConfig config;
   const TrackEvalResult all = evaluate_tracks(gt, tr, config);
-  EXPECT_EQ(all.gt_objects, 8);
-  EXPECT_EQ(all.tp, 6);
+  EXPECT_EQ(all.gt_objects, 10);
+  EXPECT_EQ(all.tp, 8) << "everything matches everything";
   EXPECT_EQ(all.fp, 8);
   config.classes = ClassGroup::kVehicles;
   const TrackEvalResult vehicles = evaluate_tracks(gt, tr, config);
-  EXPECT_EQ(vehicles.gt_objects, 4);
+  EXPECT_EQ(vehicles.gt_objects, 6);
   EXPECT_EQ(vehicles.tp, 4);
-  EXPECT_EQ(vehicles.fn, 0);
+  EXPECT_EQ(vehicles.fn, 2) << "a pedestrian track is no car's";
   EXPECT_EQ(vehicles.fp, 4) << "the false car, not the false pedestrian";
-  EXPECT_EQ(vehicles.dont_care_tracker, 6) << "the pedestrian's track (2) and the false pedestrian (4)";
+  EXPECT_EQ(vehicles.dont_care_tracker, 2) << "the unknown track of the pedestrian";
   config.classes = ClassGroup::kPersons;
   const TrackEvalResult persons = evaluate_tracks(gt, tr, config);
   EXPECT_EQ(persons.gt_objects, 4);

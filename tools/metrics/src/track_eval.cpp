@@ -426,6 +426,10 @@ bool in_group(ClassGroup group, ObjectClass c) noexcept {
   return group == ClassGroup::kAll || (group == ClassGroup::kPersons) == person;
 }
 
+bool matches_in_group(ClassGroup group, ObjectClass c) noexcept {
+  return c == ObjectClass::kUnknown || in_group(group, c);
+}
+
 TrackEvalResult evaluate_tracks(std::span<const GroundTruthRow> truth, std::span<const output::OutputRow> tracks,
                                 const TrackEvalConfig& config, std::vector<TrackMatch>* matches) {
   // Truth frames by time stamp.
@@ -493,6 +497,7 @@ TrackEvalResult evaluate_tracks(std::span<const GroundTruthRow> truth, std::span
       gr.push_back(std::hypot(row->x_m - ref_x, row->y_m - ref_y));
     }
     for (const output::OutputRow* row : hyp_frames[f]) {
+      if (!matches_in_group(config.classes, row->object_class)) continue;
       if (std::any_of(hy.begin(), hy.end(), [&](const FrameObject& o) { return o.id == row->id; })) {
         ++duplicates;
         continue;

@@ -50,19 +50,21 @@ enum class FrameSelection {
   kTrackTicks,      ///< only ticks with at least one output row within the time tolerance
 };
 
-/// Which objects an evaluation counts. Matching always runs over every object (a pedestrian beside a car
-/// takes the track that follows it either way); the group decides what is counted:
+/// Which objects an evaluation counts, as per-class benchmarks do (a pedestrian track is no vehicle's):
 ///  - kAll: everything;
-///  - kVehicles: truth of class car, truck or unknown; other truth is don't care, and an unmatched
-///    hypothesis of class pedestrian or cyclist is no false positive;
-///  - kPersons: truth of class pedestrian or cyclist, and only unmatched hypotheses of those classes
-///    are false positives.
+///  - kVehicles: truth of class car, truck or unknown, matched to hypotheses of those classes; other truth
+///    takes part in the matching as don't care, pedestrian and cyclist hypotheses take no part;
+///  - kPersons: truth of class pedestrian or cyclist, matched to hypotheses of those classes or unknown
+///    (an unknown hypothesis that matches nothing is no false positive); other truth is don't care, car
+///    and truck hypotheses take no part.
 enum class ClassGroup { kAll, kVehicles, kPersons };
 [[nodiscard]] const char* class_group_name(ClassGroup group) noexcept;
 /// "all", "vehicles" or "persons"; false for another name.
 [[nodiscard]] bool parse_class_group(std::string_view name, ClassGroup& group) noexcept;
 /// Whether a truth object, or a hypothesis that matches nothing, of class `c` is counted in `group`.
 [[nodiscard]] bool in_group(ClassGroup group, ObjectClass c) noexcept;
+/// Whether a hypothesis of class `c` takes part in the matching of `group` (its own classes and unknown).
+[[nodiscard]] bool matches_in_group(ClassGroup group, ObjectClass c) noexcept;
 
 /// Evaluation settings.
 struct TrackEvalConfig {
