@@ -170,6 +170,14 @@ TEST_F(ReportDataTest, ListsTheRowsTheWorldModelCallsOffTheRoad) {
   for (auto& r : in_.fused->rows) r.lanelet_id_sv = r.id == 20 ? 0 : 20;
   EXPECT_EQ(report_data(in_)["off_road"]["tracks"]["rule"], "lanelet_column");
   EXPECT_EQ(report_data(in_)["off_road"]["tracks"]["rows"].size(), 3U);
+
+  // A pedestrian there is one the server kept beside the road: counted apart, drawn with the tracks.
+  for (auto& r : in_.fused->rows) {
+    if (r.id == 20) r.object_class = ObjectClass::kPedestrian;
+  }
+  const json people = report_data(in_)["off_road"]["tracks"];
+  EXPECT_TRUE(people["rows"].empty());
+  EXPECT_EQ(people["people_rows_beside_road"], 3);
 }
 
 TEST_F(ReportDataTest, CoverageUsesEvalsMatchingSoItsTotalIsEvalsRecall) {

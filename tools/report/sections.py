@@ -405,6 +405,9 @@ def _off_road_table(data, off, why):
             rows.append([f"fused track rows off the road (<code>{esc(t.get('table', 'tracks.csv'))}</code>)",
                          f"{fmt(len(t.get('rows') or []))} of {fnumf(t.get('rows_total'))}",
                          f"{fnumf(t.get('ids_off'))} of {fnumf(t.get('ids_total'))} track IDs"])
+            if fnum(t.get("people_rows_beside_road")):
+                rows.append(["pedestrian and cyclist rows beside the road (kept, drawn with the tracks)",
+                             fnumf(t.get("people_rows_beside_road")), ""])
         d = off.get("detections") if isinstance(off.get("detections"), dict) else None
         if d is None:
             rows.append(["received detections off the road", '<span class="miss">not in report_data.json</span>', ""])
@@ -412,7 +415,7 @@ def _off_road_table(data, off, why):
             rows.append(["received detections off the road", f'<span class="miss">{esc(d["note"])}</span>', ""])
         else:
             by = d.get("by_agent") if isinstance(d.get("by_agent"), dict) else {}
-            rows.append(["received detections off the road (map filter removes them)",
+            rows.append(["received detections off the road (their tracks dropped, but people beside the road)",
                          f"{fmt(len(d.get('rows') or []))} of {fnumf(d.get('rows_total'))}",
                          ", ".join(f"{esc(a)} {fnumf(get(v, 'off'))}/{fnumf(get(v, 'total'))}"
                                    for a, v in sorted(by.items()))])

@@ -94,7 +94,8 @@ json map_section(const ReportInputs& in) {
 }
 
 /// Rows of a track table off the road: by its lanelet column where it has one
-/// (the server wrote it with a map), else by the world model.
+/// (the server wrote it with a map), else by the world model. Pedestrians and
+/// cyclists beside the road are kept by the server and counted apart.
 json off_road_tracks(const NamedTable& table, const worldmodel::WorldModel* world) {
   const bool lanelets = std::any_of(table.rows.begin(), table.rows.end(), [](const output::OutputRow& r) {
     return r.lanelet_id_sv && *r.lanelet_id_sv != 0;
@@ -102,6 +103,7 @@ json off_road_tracks(const NamedTable& table, const worldmodel::WorldModel* worl
   std::string rule = lanelets ? "lanelet_column" : world != nullptr ? "map" : "off_road_column";
   json rows = json::array();
   std::set<std::uint64_t> ids, off_ids;
+  std::size_t people_beside_road = 0;
   for (std::size_t i = 0; i < table.rows.size(); ++i) {
     const output::OutputRow& r = table.rows[i];
     ids.insert(r.id);
@@ -112,11 +114,20 @@ json off_road_tracks(const NamedTable& table, const worldmodel::WorldModel* worl
       off = off || !world->query(r.pos_x_sv_m, r.pos_y_sv_m, r.heading_sv_m_deg * kRadPerDeg).on_road;
     }
     if (!off) continue;
+    if (r.object_class == ObjectClass::kPedestrian || r.object_class == ObjectClass::kCyclist) {
+      ++people_beside_road;
+      continue;
+    }
     rows.push_back(i);
     off_ids.insert(r.id);
   }
-  return {{"table", table.name}, {"rule", rule},       {"rows", std::move(rows)}, {"rows_total", table.rows.size()},
-          {"ids_off", off_ids.size()}, {"ids_total", ids.size()}};
+  return {{"table", table.name},
+          {"rule", rule},
+          {"rows", std::move(rows)},
+          {"rows_total", table.rows.size()},
+          {"ids_off", off_ids.size()},
+          {"ids_total", ids.size()},
+          {"people_rows_beside_road", people_beside_road}};
 }
 
 json off_road_detections(const std::vector<DetectionPoint>& detections, const worldmodel::WorldModel& world) {
