@@ -157,6 +157,30 @@ RigidMotion lidar_motion(const AgentPose& body, const Pose3D& T_base_lidar) {
   return m;
 }
 
+void append_bicycle_and_rider(const SceneBox& body, double length_m, double width_m, double height_m,
+                              std::vector<SceneBox>& out) {
+  // Proportions of a city bicycle (1.8 m long: 0.7 m wheels, handlebar at 1.05 m, saddle at 0.95 m) and
+  // of its upright rider (head at the body's height).
+  const Eigen::Vector3d forward(std::cos(body.yaw_rad), std::sin(body.yaw_rad), 0.0);
+  const double ground = body.centre_m.z() - 0.5 * height_m;
+  const auto part = [&](double along_m, double length, double width, double z_lo, double z_hi, Surface surface) {
+    SceneBox p = body;
+    p.centre_m = body.centre_m + along_m * forward;
+    p.centre_m.z() = ground + 0.5 * (z_lo + z_hi);
+    p.length_m = length;
+    p.width_m = width;
+    p.height_m = z_hi - z_lo;
+    p.surface = surface;
+    out.push_back(p);
+  };
+  const double wheel = 0.38 * length_m;  // diameter
+  for (const double side : {-1.0, 1.0}) part(side * 0.5 * (length_m - wheel), wheel, 0.05, 0.0, wheel, Surface::kMetal);
+  const double saddle = 0.55 * height_m, bar = 0.6 * height_m;
+  part(0.0, 0.4 * length_m, 0.35, 0.3 * wheel, saddle, Surface::kPaint);              // frame and the rider's legs
+  part(0.3 * length_m, 0.1, width_m, saddle, bar, Surface::kMetal);                   // handlebar
+  part(-0.08 * length_m, 0.25 * length_m, 0.45, saddle, height_m, Surface::kPaint);  // the rider's body and head
+}
+
 SceneSnapshot make_snapshot(const std::vector<Vehicle>& vehicles, const std::vector<ClutterObject>& clutter,
                             TimestampNs time_ns, const GroundPlane& ground) {
   SceneSnapshot s;
@@ -175,18 +199,8 @@ SceneSnapshot make_snapshot(const std::vector<Vehicle>& vehicles, const std::vec
     b.surface = v.surface;
     b.is_vehicle = true;
     if (v.object_class == ObjectClass::kCyclist) {
-      // A bicycle and its rider: the bicycle the whole length up to the handlebars (60 % of the height),
-      // the rider's body above it, a third of the length, over the saddle (behind the middle).
-      const double bike_h = 0.6 * v.height_m, rider_l = v.length_m / 3.0;
-      const Eigen::Vector3d forward(std::cos(v.yaw_rad), std::sin(v.yaw_rad), 0.0);
-      SceneBox rider = b;
-      b.height_m = bike_h;
-      b.centre_m.z() = v.z_m - 0.5 * (v.height_m - bike_h);
-      rider.length_m = rider_l;
-      rider.height_m = v.height_m - bike_h;
-      rider.centre_m = b.centre_m - 0.1 * v.length_m * forward;
-      rider.centre_m.z() = v.z_m + 0.5 * bike_h;
-      s.boxes.push_back(rider);
+      append_bicycle_and_rider(b, v.length_m, v.width_m, v.height_m, s.boxes);
+      continue;
     }
     s.boxes.push_back(b);
   }

@@ -20,6 +20,7 @@
 
 #include "cooptraj/common/error.hpp"
 #include "cooptraj/sim/urban_traffic.hpp"
+#include "cooptraj/sim/world.hpp"
 #include "cooptraj/worldmodel/map_file.hpp"
 #include "cooptraj/worldmodel/opendrive.hpp"
 #include "xodr_grid.hpp"
@@ -294,6 +295,49 @@ TEST_F(KarlsruheTraffic, PeopleWalkTheSidewalksAndCyclistsRideWithTheTraffic) {
   std::size_t pedestrian_bodies = 0;
   for (const Vehicle& b : traffic.bodies()) pedestrian_bodies += b.object_class == ObjectClass::kPedestrian ? 1 : 0;
   EXPECT_EQ(pedestrian_bodies, 24u);
+}
+
+// What the LiDAR sees of a cyclist: a bicycle and its rider in parts, all inside the truth's box, the top
+// third of the height only the rider's body (the detector's cyclist test), the wheels thin.
+TEST(UrbanTraffic, ACyclistIsSeenAsABicycleAndItsRider) {
+  Vehicle cyclist;
+  cyclist.id = 7;
+  cyclist.object_class = ObjectClass::kCyclist;
+  cyclist.length_m = 1.8;
+  cyclist.width_m = 0.65;
+  cyclist.height_m = 1.75;
+  cyclist.x_m = 10;
+  cyclist.y_m = -4;
+  cyclist.z_m = 0.5 * cyclist.height_m;
+  cyclist.yaw_rad = 0.7;
+  Vehicle car = cyclist;
+  car.id = 8;
+  car.object_class = ObjectClass::kCar;
+  const SceneSnapshot s = make_snapshot({cyclist, car}, {}, 0, GroundPlane{});
+  ASSERT_EQ(s.boxes.size(), 6U) << "five parts and the car";
+  const Eigen::Vector2d forward(std::cos(cyclist.yaw_rad), std::sin(cyclist.yaw_rad));
+  double top_lo = 1e9, top_hi = -1e9;
+  std::size_t thin = 0;
+  for (const SceneBox& b : s.boxes) {
+    if (b.id == 8) {
+      EXPECT_EQ(b.length_m, 1.8) << "a car stays one box";
+      continue;
+    }
+    EXPECT_EQ(b.id, 7U);
+    EXPECT_EQ(b.yaw_rad, cyclist.yaw_rad);
+    const double along = (b.centre_m.head<2>() - Eigen::Vector2d(cyclist.x_m, cyclist.y_m)).dot(forward);
+    EXPECT_LE(std::abs(along) + 0.5 * b.length_m, 0.5 * cyclist.length_m + 1e-9);
+    EXPECT_LE(b.width_m, cyclist.width_m + 1e-9);
+    EXPECT_GE(b.centre_m.z() - 0.5 * b.height_m, -1e-9);
+    EXPECT_LE(b.centre_m.z() + 0.5 * b.height_m, cyclist.height_m + 1e-9);
+    thin += b.width_m < 0.1 ? 1 : 0;
+    if (b.centre_m.z() + 0.5 * b.height_m > cyclist.height_m * 2.0 / 3.0 + 1e-9) {
+      top_lo = std::min(top_lo, along - 0.5 * b.length_m);
+      top_hi = std::max(top_hi, along + 0.5 * b.length_m);
+    }
+  }
+  EXPECT_EQ(thin, 2U) << "two wheels";
+  EXPECT_LT((top_hi - top_lo) / cyclist.length_m, 0.6) << "the top third is the rider, shorter than the bicycle";
 }
 
 TEST(UrbanTraffic, TheWalkersDoNotChangeTheTraffic) {
