@@ -157,11 +157,11 @@ RigidMotion lidar_motion(const AgentPose& body, const Pose3D& T_base_lidar) {
   return m;
 }
 
-void append_bicycle_and_rider(const SceneBox& body, double length_m, double width_m, double height_m,
-                              std::vector<SceneBox>& out) {
+void append_bicycle_and_rider(const SceneBox& body, std::vector<SceneBox>& out) {
   // Proportions of a city bicycle (1.8 m long: 0.7 m wheels, handlebar at 1.05 m, saddle at 0.95 m) and
   // of its upright rider (head at the body's height).
   const Eigen::Vector3d forward(std::cos(body.yaw_rad), std::sin(body.yaw_rad), 0.0);
+  const double length_m = body.length_m, width_m = body.width_m, height_m = body.height_m;
   const double ground = body.centre_m.z() - 0.5 * height_m;
   const auto part = [&](double along_m, double length, double width, double z_lo, double z_hi, Surface surface) {
     SceneBox p = body;
@@ -199,7 +199,7 @@ SceneSnapshot make_snapshot(const std::vector<Vehicle>& vehicles, const std::vec
     b.surface = v.surface;
     b.is_vehicle = true;
     if (v.object_class == ObjectClass::kCyclist) {
-      append_bicycle_and_rider(b, v.length_m, v.width_m, v.height_m, s.boxes);
+      append_bicycle_and_rider(b, s.boxes);
       continue;
     }
     s.boxes.push_back(b);

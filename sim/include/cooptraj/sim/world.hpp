@@ -56,8 +56,7 @@ struct AgentPose {
 /// A cyclist as the LiDAR sees it, in parts with the body's id and motion: two wheels (0.38 of the
 /// length across, 5 cm thick), the frame with the rider's legs, the handlebar across the whole width and
 /// the rider's body over the saddle up to the full height; `body` is the whole box (the truth's).
-void append_bicycle_and_rider(const SceneBox& body, double length_m, double width_m, double height_m,
-                              std::vector<SceneBox>& out);
+void append_bicycle_and_rider(const SceneBox& body, std::vector<SceneBox>& out);
 /// The same from any traffic's vehicles and a given ground plane; a cyclist in parts (append_bicycle_and_rider).
 [[nodiscard]] SceneSnapshot make_snapshot(const std::vector<Vehicle>& vehicles, const std::vector<ClutterObject>& clutter,
                                           TimestampNs time_ns, const GroundPlane& ground);
